@@ -1,0 +1,67 @@
+//! Criterion benches of the pure core. Compare a change with main:
+//!   git switch main && cargo bench --bench engine -- --save-baseline main
+//!   git switch my-branch && cargo bench --bench engine -- --baseline main
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
+use shoulderfire::params::N_PARAMS;
+use shoulderfire::{solve, Burst, Gravity, ManGun, Params, SolveConfig, State, Summary};
+
+fn rhs(c: &mut Criterion) {
+    let model = ManGun::new(&Params::default(), Gravity::Compensated).unwrap();
+    let y = State::new(0.19, 0.01, -0.8, 0.2);
+    c.bench_function("rhs", |b| b.iter(|| model.rhs(black_box(1000.0), black_box(&y))));
+}
+
+fn trajectory(c: &mut Criterion) {
+    let (p, burst, cfg) = (Params::default(), Burst::default(), SolveConfig::default());
+    c.bench_function("trajectory_default", |b| {
+        b.iter(|| solve(black_box(&p), black_box(&burst), black_box(&cfg)).unwrap())
+    });
+}
+
+/// Parameter sets with K1, K2, C1, C2 uniform in +-50 % of Table 1 (a fixed LCG, so
+/// every run benches the same inputs).
+pub fn random_params(n: usize) -> Vec<f64> {
+    let base = Params::default().to_array();
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut next = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut out = Vec::with_capacity(n * N_PARAMS);
+    for _ in 0..n {
+        let mut row = base;
+        for col in [4, 5, 6, 7] {
+            row[col] *= 0.5 + next();
+        }
+        out.extend_from_slice(&row);
+    }
+    out
+}
+
+fn batch(c: &mut Criterion) {
+    let burst = Burst::default();
+    let mut group = c.benchmark_group("batch");
+    group.sample_size(10);
+    for n in [10_000usize, 100_000] {
+        let params = random_params(n);
+        group.throughput(Throughput::Elements(n as u64));
+        for threads in [1usize, 2] {
+            let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+            let mut summaries = vec![Summary::default(); n];
+            let mut shots = vec![0.0; n * burst.rounds];
+            group.bench_with_input(BenchmarkId::new(format!("{threads}_threads"), n), &n, |b, _| {
+                b.iter(|| {
+                    let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };
+                    run_batch_with_threads(&input, &mut out, Some(threads)).unwrap()
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, rhs, trajectory, batch);
+criterion_main!(benches);

@@ -1,0 +1,171 @@
+//! N trajectories in parallel (rayon), written into caller-owned buffers.
+//! Each row is solved independently in a fixed order of operations, so results
+//! are bit-identical whatever the thread count or scheduling.
+
+use rayon::prelude::*;
+
+use crate::error::CoreError;
+use crate::excitation::{Burst, PulseShape};
+use crate::model::ManGun;
+use crate::params::{Params, N_PARAMS};
+use crate::simulate::{check_burst_fits, solve_into, SolveConfig, Summary, Workspace};
+
+/// Per-row burst columns, in this order: impulse (N s), duration (s),
+/// rate_rpm (1/min), barrel_time (s).
+pub const N_BURST_COLS: usize = 4;
+pub const BURST_COL_NAMES: [&str; N_BURST_COLS] = ["impulse", "duration", "rate_rpm", "barrel_time"];
+
+/// What a batch reads.
+pub struct BatchInput<'a> {
+    /// Row-major (N, N_PARAMS) parameter matrix in [`crate::params::PARAM_NAMES`] order.
+    pub params: &'a [f64],
+    /// The shared burst: shape, rounds, and the values used where `burst_rows` is None.
+    pub burst: &'a Burst,
+    /// Optional row-major (N, N_BURST_COLS) per-row burst values.
+    pub burst_rows: Option<&'a [f64]>,
+    pub cfg: SolveConfig,
+    /// Optional sorted sample times in [0, t_end] (s).
+    pub t_eval: Option<&'a [f64]>,
+}
+
+/// Where a batch writes; lengths N, N * rounds and N * len(t_eval) * 4.
+pub struct BatchOutput<'a> {
+    pub summaries: &'a mut [Summary],
+    pub shot_angles: &'a mut [f64],
+    pub samples: Option<&'a mut [f64]>,
+}
+
+impl BatchInput<'_> {
+    pub fn rows(&self) -> usize {
+        self.params.len() / N_PARAMS
+    }
+
+    fn burst_for_row(&self, row: usize) -> Burst {
+        match self.burst_rows {
+            None => self.burst.clone(),
+            Some(b) => {
+                let r = &b[row * N_BURST_COLS..(row + 1) * N_BURST_COLS];
+                Burst { impulse: r[0], duration: r[1], rate_rpm: r[2], barrel_time: r[3], ..self.burst.clone() }
+            }
+        }
+    }
+
+    /// Validate every input; a bad row is reported with its index.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        self.cfg.validate()?;
+        if self.params.len() % N_PARAMS != 0 {
+            return Err(CoreError::InvalidInput(format!(
+                "the parameter matrix needs {N_PARAMS} columns, got {} values",
+                self.params.len()
+            )));
+        }
+        let n = self.rows();
+        if let Some(b) = self.burst_rows {
+            if b.len() != n * N_BURST_COLS {
+                return Err(CoreError::InvalidInput(format!(
+                    "per-row burst values need shape ({n}, {N_BURST_COLS}), got {} values",
+                    b.len()
+                )));
+            }
+        }
+        if let Some(t) = self.t_eval {
+            for (i, &ti) in t.iter().enumerate() {
+                if !(ti.is_finite() && (0.0..=self.cfg.t_end).contains(&ti)) {
+                    return Err(CoreError::InvalidInput(format!(
+                        "`t_eval[{i}]` = {ti} lies outside [0, t_end = {}]",
+                        self.cfg.t_end
+                    )));
+                }
+                if i > 0 && ti < t[i - 1] {
+                    return Err(CoreError::InvalidInput(format!(
+                        "`t_eval` must be sorted, but t_eval[{i}] = {ti} < t_eval[{}] = {}",
+                        i - 1,
+                        t[i - 1]
+                    )));
+                }
+            }
+        }
+        if self.burst_rows.is_none() {
+            check_burst_fits(self.burst, self.cfg.t_end)?;
+        }
+        for row in 0..n {
+            Params::from_slice(&self.params[row * N_PARAMS..(row + 1) * N_PARAMS])
+                .map_err(|e| e.in_row(row))?;
+            if self.burst_rows.is_some() {
+                check_burst_fits(&self.burst_for_row(row), self.cfg.t_end).map_err(|e| e.in_row(row))?;
+            }
+        }
+        if let PulseShape::Tabulated(_) = self.burst.shape {
+            // Nothing per row beyond the scaling checked above.
+        }
+        Ok(())
+    }
+
+    fn solve_row(&self, row: usize, ws: &mut Workspace, summary: &mut Summary, shots: &mut [f64], samples: Option<&mut [f64]>) {
+        let params = Params::from_slice(&self.params[row * N_PARAMS..(row + 1) * N_PARAMS])
+            .expect("validated before the parallel section");
+        let model = ManGun::new(&params, self.cfg.gravity).expect("validated");
+        let burst = self.burst_for_row(row);
+        let samples = match (self.t_eval, samples) {
+            (Some(t), Some(s)) => Some((t, s)),
+            _ => None,
+        };
+        *summary = solve_into(&model, &burst, &self.cfg, ws, shots, samples, |_, _| {});
+    }
+}
+
+/// Run a batch on the current rayon pool. Inputs are validated first (sequentially,
+/// cheap); nothing is written for invalid input.
+pub fn run_batch(input: &BatchInput<'_>, output: &mut BatchOutput<'_>) -> Result<(), CoreError> {
+    input.validate()?;
+    let n = input.rows();
+    let rounds = input.burst.rounds;
+    let n_t = input.t_eval.map_or(0, <[f64]>::len);
+    if output.summaries.len() != n || output.shot_angles.len() != n * rounds {
+        return Err(CoreError::InvalidInput("batch output buffers have the wrong length".into()));
+    }
+    let summaries = &mut *output.summaries;
+    let shots = &mut *output.shot_angles;
+    match output.samples.as_deref_mut() {
+        Some(samples) if n_t > 0 => {
+            if samples.len() != n * n_t * 4 {
+                return Err(CoreError::InvalidInput("batch sample buffer has the wrong length".into()));
+            }
+            summaries
+                .par_iter_mut()
+                .zip(shots.par_chunks_mut(rounds))
+                .zip(samples.par_chunks_mut(n_t * 4))
+                .enumerate()
+                .for_each_init(Workspace::default, |ws, (row, ((s, sh), sa))| {
+                    input.solve_row(row, ws, s, sh, Some(sa))
+                });
+        }
+        _ => {
+            summaries
+                .par_iter_mut()
+                .zip(shots.par_chunks_mut(rounds))
+                .enumerate()
+                .for_each_init(Workspace::default, |ws, (row, (s, sh))| input.solve_row(row, ws, s, sh, None));
+        }
+    }
+    Ok(())
+}
+
+/// Run a batch on `threads` threads (None: rayon's global pool).
+pub fn run_batch_with_threads(
+    input: &BatchInput<'_>,
+    output: &mut BatchOutput<'_>,
+    threads: Option<usize>,
+) -> Result<(), CoreError> {
+    match threads {
+        None => run_batch(input, output),
+        Some(0) => Err(CoreError::value("threads", 0.0, ">= 1")),
+        Some(k) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(k)
+                .build()
+                .map_err(|e| CoreError::InvalidInput(format!("could not start {k} threads: {e}")))?;
+            pool.install(|| run_batch(input, output))
+        }
+    }
+}

@@ -1,0 +1,143 @@
+//! Model parameters (Table 1 of the paper, SI units, angles in radians).
+
+use crate::error::{finite, non_negative, positive, CoreError};
+
+/// Number of parameters and the column order of a batch parameter matrix.
+pub const N_PARAMS: usize = 15;
+pub const PARAM_NAMES: [&str; N_PARAMS] = [
+    "MA", "MB", "IA", "IB", "K1", "K2", "C1", "C2", "L0", "delta0", "X0", "delta", "delta_p",
+    "theta0", "g",
+];
+
+/// The man-gun parameters. All SI: kg, kg m^2, N/m, N m/rad, N s/m, N m s/rad, m, rad, m/s^2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    /// Weapon mass M_A (kg).
+    pub ma: f64,
+    /// Equivalent arm mass M_B (kg).
+    pub mb: f64,
+    /// Weapon moment of inertia about its centroid I_A (kg m^2).
+    pub ia: f64,
+    /// Arm moment of inertia about its centroid I_B (kg m^2).
+    pub ib: f64,
+    /// Shoulder recoil stiffness K1 (N/m).
+    pub k1: f64,
+    /// Pitch stiffness K2 (N m/rad).
+    pub k2: f64,
+    /// Shoulder recoil damping C1 (N s/m).
+    pub c1: f64,
+    /// Pitch damping C2 (N m s/rad).
+    pub c2: f64,
+    /// Arm centroid along the bore L0 (m).
+    pub l0: f64,
+    /// Arm centroid across the bore delta0 (m).
+    pub delta0: f64,
+    /// Weapon centroid rest position along the bore X0 (m).
+    pub x0: f64,
+    /// Weapon centroid across the bore delta (m).
+    pub delta: f64,
+    /// Lever arm of the gas force about O, delta' (m).
+    pub delta_p: f64,
+    /// Aim (rest) pitch angle theta0 (rad).
+    pub theta0: f64,
+    /// Gravitational acceleration g (m/s^2).
+    pub g: f64,
+}
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+impl Default for Params {
+    /// Table 1 of the paper, K2 and C2 converted from per degree to per radian.
+    fn default() -> Self {
+        Params {
+            ma: 4.5,
+            mb: 7.5,
+            ia: 0.2056,
+            ib: 0.6349,
+            k1: 2000.0,
+            k2: 0.96 * DEG,
+            c1: 300.0,
+            c2: 1.13 * DEG,
+            l0: 0.4,
+            delta0: 0.02,
+            x0: 0.205,
+            delta: 0.02,
+            delta_p: 0.02,
+            theta0: 0.0,
+            g: 9.81,
+        }
+    }
+}
+
+impl Params {
+    /// Build from a row in [`PARAM_NAMES`] order, validating every field.
+    pub fn from_slice(row: &[f64]) -> Result<Self, CoreError> {
+        if row.len() != N_PARAMS {
+            return Err(CoreError::InvalidInput(format!(
+                "a parameter row needs {N_PARAMS} values ({}), got {}",
+                PARAM_NAMES.join(", "),
+                row.len()
+            )));
+        }
+        let p = Params {
+            ma: row[0],
+            mb: row[1],
+            ia: row[2],
+            ib: row[3],
+            k1: row[4],
+            k2: row[5],
+            c1: row[6],
+            c2: row[7],
+            l0: row[8],
+            delta0: row[9],
+            x0: row[10],
+            delta: row[11],
+            delta_p: row[12],
+            theta0: row[13],
+            g: row[14],
+        };
+        p.validate()?;
+        Ok(p)
+    }
+
+    pub fn to_array(&self) -> [f64; N_PARAMS] {
+        [
+            self.ma, self.mb, self.ia, self.ib, self.k1, self.k2, self.c1, self.c2, self.l0,
+            self.delta0, self.x0, self.delta, self.delta_p, self.theta0, self.g,
+        ]
+    }
+
+    /// Domain checks: positive masses and inertias, non-negative springs, dampers
+    /// and gravity, finite geometry, and a positive definite mass matrix at rest.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        positive("MA", self.ma)?;
+        positive("MB", self.mb)?;
+        positive("IA", self.ia)?;
+        positive("IB", self.ib)?;
+        non_negative("K1", self.k1)?;
+        non_negative("K2", self.k2)?;
+        non_negative("C1", self.c1)?;
+        non_negative("C2", self.c2)?;
+        finite("L0", self.l0)?;
+        finite("delta0", self.delta0)?;
+        finite("X0", self.x0)?;
+        finite("delta", self.delta)?;
+        finite("delta_p", self.delta_p)?;
+        finite("theta0", self.theta0)?;
+        non_negative("g", self.g)?;
+        // det M / (MA a22) = 1 - MA delta^2 / a22; with positive masses and inertias it is
+        // > 0 analytically, but overflow or cancellation in extreme inputs can break that.
+        let a22 = self.ia
+            + self.ib
+            + self.ma * (self.x0 * self.x0 + self.delta * self.delta)
+            + self.mb * (self.l0 * self.l0 + self.delta0 * self.delta0);
+        let rel_det = 1.0 - self.ma * self.delta * self.delta / a22;
+        if !(a22.is_finite() && rel_det > 1e-12) {
+            return Err(CoreError::InvalidInput(format!(
+                "the mass matrix is not positive definite at rest (a22 = {a22}, \
+                 1 - MA delta^2 / a22 = {rel_det}); check MA, IA, IB, X0, delta, L0, delta0"
+            )));
+        }
+        Ok(())
+    }
+}
