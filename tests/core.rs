@@ -1,0 +1,138 @@
+//! Integration tests of the pure core against independent numbers: MODEL.md's
+//! reference solution, conservation laws and closed forms.
+use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
+use shoulderfire::simulate::{solve_into, Workspace};
+use shoulderfire::{solve, Burst, Gravity, ManGun, Options, Params, PulseShape, SolveConfig, Status, Summary};
+
+fn tight() -> SolveConfig {
+    SolveConfig { opts: Options { rtol: 1e-10, atol: 1e-13, ..Options::default() }, ..SolveConfig::default() }
+}
+
+#[test]
+fn defaults_reproduce_model_md_reference() {
+    // MODEL.md: theta(0.3 s) = 8.49368e-3 rad; min (x - X0) = -30.58 mm.
+    let (s, _) = solve(&Params::default(), &Burst::default(), &tight()).unwrap();
+    assert_eq!(s.status, Status::Success);
+    assert!((s.theta_end - 8.49368e-3).abs() < 1e-8, "theta_end {}", s.theta_end);
+    assert!((s.peak_recoil - 30.58e-3).abs() < 0.01e-3, "peak recoil {}", s.peak_recoil);
+}
+
+#[test]
+fn energy_is_conserved_without_damping_or_shots() {
+    use shoulderfire::dopri5::Dopri5;
+    for gravity in [Gravity::Compensated, Gravity::Raw, Gravity::Off] {
+        let p = Params { c1: 0.0, c2: 0.0, theta0: 0.05, ..Params::default() };
+        let model = ManGun::new(&p, gravity).unwrap();
+        // Start away from rest, so there is motion whose energy must be kept.
+        let mut y = model.initial_state() + shoulderfire::State::new(0.01, 0.05, 0.5, 0.3);
+        let e0 = model.energy(&y);
+        let mut worst: f64 = 0.0;
+        let mut solver = Dopri5::new(Options { rtol: 1e-11, atol: 1e-13, ..Options::default() });
+        let (st, _) = solver.integrate_segment(|_t, y| model.rhs(0.0, y), 0.0, 2.0, &mut y, None, |step| {
+            worst = worst.max((model.energy(step.y_new) - e0).abs());
+        });
+        assert_eq!(st, Status::Success);
+        let ke0 = model.kinetic_energy(&(model.initial_state() + shoulderfire::State::new(0.01, 0.05, 0.5, 0.3)));
+        assert!(worst / ke0 < 1e-8, "{gravity:?}: energy drift {worst} of {ke0}");
+        // And damping does dissipate: the check can fail.
+        let damped = ManGun::new(&Params { theta0: 0.05, ..Params::default() }, gravity).unwrap();
+        let mut yd = damped.initial_state() + shoulderfire::State::new(0.01, 0.05, 0.5, 0.3);
+        let e0d = damped.energy(&yd);
+        Dopri5::new(Options::default()).integrate_segment(|_t, y| damped.rhs(0.0, y), 0.0, 0.5, &mut yd, None, |_| {});
+        assert!(damped.energy(&yd) < e0d - 0.1 * ke0);
+    }
+}
+
+#[test]
+fn one_pulse_changes_momentum_by_its_impulse() {
+    // Springs, dampers and gravity off: the only force on the weapon along the bore is
+    // the pulse, and with theta fixed by inertia coupling the total linear momentum
+    // along x_a is M_A x_dot - M_A delta theta_dot = -J (generalized momentum p_x).
+    for shape in [PulseShape::Rectangular, PulseShape::HalfSine, PulseShape::Triangular, PulseShape::BoreExp] {
+        let p = Params { k1: 0.0, k2: 0.0, c1: 0.0, c2: 0.0, g: 0.0, ..Params::default() };
+        let burst = Burst { rounds: 1, impulse: 6.0, shape: shape.clone(), ..Burst::default() };
+        let cfg = SolveConfig { t_end: 0.01, gravity: Gravity::Off, ..tight() };
+        let (s, _) = solve(&p, &burst, &cfg).unwrap();
+        // p_x = dT/dx_dot = M_A x_dot - M_A delta theta_dot; dp_x/dt = -F + M_A x theta_dot^2.
+        let px = p.ma * s.y_end[2] - p.ma * p.delta * s.y_end[3];
+        // The centrifugal term is tiny but not zero: bound it instead of ignoring it.
+        assert!((px + 6.0).abs() < 1e-4, "{shape:?}: p_x = {px}");
+        // Angular momentum about O: dp_theta/dt = F delta' exactly (no x-coupling in it),
+        // so p_theta = J delta' after the pulse.
+        let model = ManGun::new(&p, Gravity::Off).unwrap();
+        let m = model.mass_matrix(s.y_end[0]);
+        let ptheta = m[(1, 0)] * s.y_end[2] + m[(1, 1)] * s.y_end[3];
+        assert!((ptheta - 6.0 * p.delta_p).abs() < 1e-9, "{shape:?}: p_theta = {ptheta}");
+    }
+}
+
+#[test]
+fn late_short_pulse_is_not_stepped_over() {
+    // Two 0.1 ms shots at 240 rpm: the second starts at t = 0.25 s, after 0.25 s in
+    // which the controller has grown its step far beyond 0.1 ms. Across the pulse the
+    // generalized momentum p_x must drop by the impulse J, up to the spring and damper
+    // forces integrated over 0.1 ms (a few 0.01 N s).
+    let burst = Burst { rounds: 2, duration: 1e-4, barrel_time: 5e-5, impulse: 6.0, rate_rpm: 240.0, ..Burst::default() };
+    let cfg = SolveConfig::default();
+    let p = Params::default();
+    let model = ManGun::new(&p, cfg.gravity).unwrap();
+    let t_eval = [0.25, 0.2501];
+    let mut out = [0.0; 8];
+    let mut shots = [0.0; 2];
+    let mut max_step: f64 = 0.0;
+    let mut t_prev = 0.0;
+    let s = solve_into(&model, &burst, &cfg, &mut Workspace::default(), &mut shots, Some((&t_eval, &mut out)), |t, _| {
+        if t < 0.25 { max_step = max_step.max(t - t_prev); }
+        t_prev = t;
+    });
+    assert_eq!(s.status, Status::Success);
+    assert!(max_step > 1e-3, "the controller never grew its step ({max_step})");
+    let px = |i: usize| p.ma * out[4 * i + 2] - p.ma * p.delta * out[4 * i + 3];
+    let dp = px(1) - px(0);
+    assert!((dp + 6.0).abs() < 0.1, "p_x changed by {dp} across the late pulse");
+}
+
+fn batch_params(n: usize) -> Vec<f64> {
+    let mut out = Vec::new();
+    for i in 0..n {
+        let f = 0.5 + i as f64 / n as f64;
+        let p = Params { k1: 2000.0 * f, c2: 64.74 / f, ..Params::default() };
+        out.extend_from_slice(&p.to_array());
+    }
+    out
+}
+
+#[test]
+fn batch_equals_singles_and_is_thread_independent() {
+    let n = 64;
+    let params = batch_params(n);
+    let burst = Burst::default();
+    let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+    let run = |threads| {
+        let mut sums = vec![Summary::default(); n];
+        let mut shots = vec![0.0; n * 3];
+        let mut out = BatchOutput { summaries: &mut sums, shot_angles: &mut shots, samples: None };
+        run_batch_with_threads(&input, &mut out, Some(threads)).unwrap();
+        (sums, shots)
+    };
+    let (s1, sh1) = run(1);
+    let (s2, sh2) = run(2);
+    assert_eq!(s1, s2);
+    assert_eq!(sh1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), sh2.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    for row in 0..n {
+        let p = Params::from_slice(&params[row * 15..row * 15 + 15]).unwrap();
+        let (single, shots) = solve(&p, &burst, &SolveConfig::default()).unwrap();
+        assert_eq!(single, s1[row]);
+        assert_eq!(shots[..], sh1[row * 3..row * 3 + 3]);
+    }
+}
+
+#[test]
+fn bad_rows_report_their_index() {
+    let mut params = batch_params(5);
+    params[3 * 15] = -1.0; // MA of row 3
+    let burst = Burst::default();
+    let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+    let err = input.validate().unwrap_err().to_string();
+    assert!(err.contains("row 3") && err.contains("MA"), "{err}");
+}
