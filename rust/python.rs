@@ -1,0 +1,318 @@
+//! The only module that knows Python: thin PyO3 wrappers over the pure core.
+//! Inputs are borrowed numpy views; the GIL is released around every solve.
+
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::batch::{run_batch_with_threads, BatchInput, BatchOutput, N_BURST_COLS};
+use crate::dopri5::{Options, Status};
+use crate::error::CoreError;
+use crate::excitation::{Burst, PulseShape, Table};
+use crate::model::{Gravity, ManGun};
+use crate::params::{Params, N_PARAMS, PARAM_NAMES};
+use crate::simulate::{check_burst_fits, solve_into, SolveConfig, Summary, Workspace};
+
+create_exception!(
+    _core,
+    InputError,
+    PyValueError,
+    "An input outside its domain (a subclass of ValueError); the message names it."
+);
+
+impl From<CoreError> for PyErr {
+    fn from(e: CoreError) -> PyErr {
+        InputError::new_err(e.to_string())
+    }
+}
+
+/// A validated burst, built once per Python `Burst` and shared by every call.
+#[pyclass(frozen, module = "shoulderfire._core")]
+#[derive(Clone)]
+pub struct CoreBurst {
+    inner: Burst,
+}
+
+fn shape_from_name(
+    shape: &str,
+    table_t: Option<PyReadonlyArray1<'_, f64>>,
+    table_f: Option<PyReadonlyArray1<'_, f64>>,
+) -> PyResult<PulseShape> {
+    Ok(match shape {
+        "rectangular" => PulseShape::Rectangular,
+        "half-sine" => PulseShape::HalfSine,
+        "triangular" => PulseShape::Triangular,
+        "bore-exp" => PulseShape::BoreExp,
+        "tabulated" => {
+            let (Some(t), Some(f)) = (table_t, table_f) else {
+                return Err(InputError::new_err("shape 'tabulated' needs `table_t` and `table_f`"));
+            };
+            let (t, f) = (t.as_array().to_vec(), f.as_array().to_vec());
+            Table::new(&t, &f)?.0.into()
+        }
+        other => {
+            return Err(InputError::new_err(format!(
+                "`shape` must be one of 'rectangular', 'half-sine', 'triangular', 'bore-exp', 'tabulated', got {other:?}"
+            )))
+        }
+    })
+}
+
+impl From<Table> for PulseShape {
+    fn from(t: Table) -> Self {
+        PulseShape::Tabulated(t)
+    }
+}
+
+#[pymethods]
+impl CoreBurst {
+    #[new]
+    #[pyo3(signature = (shape, rounds, impulse, duration, rate_rpm, barrel_time, table_t=None, table_f=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        shape: &str,
+        rounds: i64,
+        impulse: f64,
+        duration: f64,
+        rate_rpm: f64,
+        barrel_time: f64,
+        table_t: Option<PyReadonlyArray1<'_, f64>>,
+        table_f: Option<PyReadonlyArray1<'_, f64>>,
+    ) -> PyResult<Self> {
+        if rounds < 1 {
+            return Err(CoreError::value("rounds", rounds as f64, ">= 1").into());
+        }
+        let inner = Burst {
+            rounds: rounds as usize,
+            rate_rpm,
+            impulse,
+            duration,
+            barrel_time,
+            shape: shape_from_name(shape, table_t, table_f)?,
+        };
+        inner.validate()?;
+        Ok(CoreBurst { inner })
+    }
+
+    /// Every breakpoint in [0, t_end] (s): pulse starts, ends, kinks, table knots.
+    fn breakpoints<'py>(&self, py: Python<'py>, t_end: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::error::positive("t_end", t_end)?;
+        Ok(self.inner.breakpoints(t_end).into_pyarray(py))
+    }
+
+    /// F(t) (N) at the times `t` (s), right-continuous at pulse edges.
+    fn force<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'_, f64>, t_end: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::error::positive("t_end", t_end)?;
+        let mut segs = Vec::new();
+        self.inner.segments_into(t_end, &mut segs);
+        let out: Vec<f64> = t
+            .as_array()
+            .iter()
+            .map(|&ti| segs.iter().rev().find(|s| s.t0 <= ti && ti <= s.t1).map_or(0.0, |s| s.piece.force(ti)))
+            .collect();
+        Ok(out.into_pyarray(py))
+    }
+}
+
+fn config(t_end: f64, rtol: f64, atol: f64, max_steps: i64, gravity: &str) -> PyResult<SolveConfig> {
+    if max_steps < 1 {
+        return Err(CoreError::value("max_steps", max_steps as f64, ">= 1").into());
+    }
+    let cfg = SolveConfig {
+        t_end,
+        gravity: Gravity::from_name(gravity)?,
+        opts: Options { rtol, atol, max_steps: max_steps as u64, ..Options::default() },
+    };
+    cfg.validate()?;
+    Ok(cfg)
+}
+
+/// A contiguous copy only when numpy hands a strided view.
+fn contiguous(a: &PyReadonlyArray2<'_, f64>) -> Vec<f64> {
+    a.as_array().iter().copied().collect()
+}
+
+fn summary_dict<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, s: &[Summary]) -> PyResult<()> {
+    let col = |f: fn(&Summary) -> f64| s.iter().map(f).collect::<Vec<f64>>().into_pyarray(py);
+    d.set_item("theta_end", col(|s| s.theta_end))?;
+    d.set_item("peak_recoil", col(|s| s.peak_recoil))?;
+    d.set_item("peak_pitch", col(|s| s.peak_pitch))?;
+    d.set_item("t_reached", col(|s| s.t_reached))?;
+    let y: Vec<f64> = s.iter().flat_map(|s| s.y_end).collect();
+    d.set_item("y_end", y.into_pyarray(py).reshape([s.len(), 4])?)?;
+    let icol = |f: fn(&Summary) -> u64| s.iter().map(f).collect::<Vec<u64>>().into_pyarray(py);
+    d.set_item("nfev", icol(|s| s.stats.nfev))?;
+    d.set_item("nsteps", icol(|s| s.stats.nsteps))?;
+    d.set_item("nrejected", icol(|s| s.stats.nrejected))?;
+    d.set_item("status", s.iter().map(|s| s.status as i8).collect::<Vec<i8>>().into_pyarray(py))?;
+    Ok(())
+}
+
+/// Solve N trajectories; see `shoulderfire.simulate_batch` for the Python-facing API.
+#[pyfunction]
+#[pyo3(signature = (params, burst, burst_rows, t_end, rtol, atol, max_steps, gravity, t_eval=None, threads=None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_batch<'py>(
+    py: Python<'py>,
+    params: PyReadonlyArray2<'py, f64>,
+    burst: &CoreBurst,
+    burst_rows: Option<PyReadonlyArray2<'py, f64>>,
+    t_end: f64,
+    rtol: f64,
+    atol: f64,
+    max_steps: i64,
+    gravity: &str,
+    t_eval: Option<PyReadonlyArray1<'py, f64>>,
+    threads: Option<i64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let cfg = config(t_end, rtol, atol, max_steps, gravity)?;
+    let threads = match threads {
+        None => None,
+        Some(k) if k >= 1 => Some(k as usize),
+        Some(k) => return Err(CoreError::value("threads", k as f64, ">= 1").into()),
+    };
+    let shape = params.shape();
+    if shape[1] != N_PARAMS {
+        return Err(InputError::new_err(format!(
+            "`params` needs {N_PARAMS} columns ({}), got shape ({}, {})",
+            PARAM_NAMES.join(", "),
+            shape[0],
+            shape[1]
+        )));
+    }
+    let n = shape[0];
+    let p_owned;
+    let p_slice = match params.as_slice() {
+        Ok(s) => s,
+        Err(_) => {
+            p_owned = contiguous(&params);
+            &p_owned
+        }
+    };
+    let b_owned;
+    let b_slice = match &burst_rows {
+        None => None,
+        Some(b) => {
+            if b.shape() != [n, N_BURST_COLS] {
+                return Err(InputError::new_err(format!(
+                    "`burst_rows` needs shape ({n}, {N_BURST_COLS}), got {:?}",
+                    b.shape()
+                )));
+            }
+            b_owned = contiguous(b);
+            Some(&b_owned[..])
+        }
+    };
+    let t_owned = t_eval.as_ref().map(|t| t.as_array().to_vec());
+    let n_t = t_owned.as_ref().map_or(0, Vec::len);
+    let rounds = burst.inner.rounds;
+    let input = BatchInput { params: p_slice, burst: &burst.inner, burst_rows: b_slice, cfg, t_eval: t_owned.as_deref() };
+    let mut summaries = vec![Summary::default(); n];
+    let mut shots = vec![0.0; n * rounds];
+    let mut samples = if n_t > 0 { vec![0.0; n * n_t * 4] } else { Vec::new() };
+    py.detach(|| {
+        let mut out = BatchOutput {
+            summaries: &mut summaries,
+            shot_angles: &mut shots,
+            samples: if n_t > 0 { Some(&mut samples) } else { None },
+        };
+        run_batch_with_threads(&input, &mut out, threads)
+    })?;
+    let d = PyDict::new(py);
+    summary_dict(py, &d, &summaries)?;
+    d.set_item("shot_angles", shots.into_pyarray(py).reshape([n, rounds])?)?;
+    if t_eval.is_some() {
+        d.set_item("samples", samples.into_pyarray(py).reshape([n, n_t, 4])?)?;
+    }
+    Ok(d)
+}
+
+/// Solve one trajectory and keep it: the state at every accepted step (or at
+/// `t_eval`), plus the summary outputs.
+#[pyfunction]
+#[pyo3(signature = (params, burst, t_end, rtol, atol, max_steps, gravity, t_eval=None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_one<'py>(
+    py: Python<'py>,
+    params: PyReadonlyArray1<'py, f64>,
+    burst: &CoreBurst,
+    t_end: f64,
+    rtol: f64,
+    atol: f64,
+    max_steps: i64,
+    gravity: &str,
+    t_eval: Option<PyReadonlyArray1<'py, f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let cfg = config(t_end, rtol, atol, max_steps, gravity)?;
+    let p = Params::from_slice(&params.as_array().to_vec())?;
+    check_burst_fits(&burst.inner, cfg.t_end)?;
+    let model = ManGun::new(&p, cfg.gravity)?;
+    let t_eval = t_eval.map(|t| t.as_array().to_vec());
+    if let Some(t) = &t_eval {
+        // Reuse the batch's checks of t_eval (range, order) with a one-row input.
+        let row = p.to_array();
+        BatchInput { params: &row, burst: &burst.inner, burst_rows: None, cfg, t_eval: Some(t) }.validate()?;
+    }
+    let rounds = burst.inner.rounds;
+    let burst_inner = burst.inner.clone();
+    let (summary, shots, t, y) = py.detach(move || {
+        let mut shots = vec![0.0; rounds];
+        let mut t_out = vec![0.0];
+        let mut y_out: Vec<f64> = model.initial_state().iter().copied().collect();
+        let mut ws = Workspace::default();
+        let summary = match &t_eval {
+            Some(te) => {
+                let mut samples = vec![0.0; te.len() * 4];
+                let s = solve_into(&model, &burst_inner, &cfg, &mut ws, &mut shots, Some((te, &mut samples)), |_, _| {});
+                t_out = te.clone();
+                y_out = samples;
+                s
+            }
+            None => solve_into(&model, &burst_inner, &cfg, &mut ws, &mut shots, None, |t, y| {
+                t_out.push(t);
+                y_out.extend(y.iter());
+            }),
+        };
+        (summary, shots, t_out, y_out)
+    });
+    let d = PyDict::new(py);
+    summary_dict(py, &d, std::slice::from_ref(&summary))?;
+    let n_t = t.len();
+    d.set_item("t", t.into_pyarray(py))?;
+    // (n, 4) row-major; Python transposes to scipy's (4, n) view.
+    d.set_item("y", y.into_pyarray(py).reshape([n_t, 4])?)?;
+    d.set_item("shot_angles", shots.into_pyarray(py))?;
+    d.set_item("message", summary.status_message())?;
+    Ok(d)
+}
+
+/// Raise InputError if a parameter row (PARAM_NAMES order, SI) is invalid.
+#[pyfunction]
+fn validate_params(row: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+    Params::from_slice(&row.as_array().to_vec())?;
+    Ok(())
+}
+
+/// The status messages by code, for the Python Status enum.
+#[pyfunction]
+fn status_messages() -> Vec<(u8, &'static str)> {
+    [Status::Success, Status::MaxStepsReached, Status::StepSizeUnderflow, Status::NonFiniteState]
+        .iter()
+        .map(|s| (*s as u8, s.message()))
+        .collect()
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("InputError", m.py().get_type::<InputError>())?;
+    m.add("PARAM_NAMES", PARAM_NAMES.to_vec())?;
+    m.add("N_BURST_COLS", N_BURST_COLS)?;
+    m.add_class::<CoreBurst>()?;
+    m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_one, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_params, m)?)?;
+    m.add_function(wrap_pyfunction!(status_messages, m)?)?;
+    Ok(())
+}
