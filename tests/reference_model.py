@@ -37,7 +37,7 @@ def pulse_pieces(shape, impulse, duration, barrel_time=1e-3, table=None):
                 return Fg * math.sin(math.pi * u / (2 * tb))
             return Fg * math.exp(-(u - tb) / b)
         return [0.0, tb, tau], f
-    if shape == "table":
+    if shape == "tabulated":
         tt, ff = (np.asarray(a, float) for a in table)
         scale_t = tau / tt[-1]
         scale_f = J / (np.trapezoid(ff, tt) * scale_t)

@@ -1,0 +1,145 @@
+"""The excitation: a burst of shots, each a gas-force pulse scaled to its impulse."""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _core
+from .params import _as_float
+
+#: Pulse shapes (MODEL.md, "Excitation F(t)").
+SHAPES = ("rectangular", "half-sine", "triangular", "bore-exp", "tabulated")
+#: Burst fields that may vary per row of a batch, in the core's column order.
+ROW_FIELDS = ("impulse", "duration", "rate_rpm", "barrel_time")
+
+
+@dataclass(frozen=True)
+class Burst:
+    """A burst of identical shots.
+
+    Shot ``k`` (k = 0 .. rounds-1) starts at ``k * 60 / rate_rpm`` s; its force
+    pulse F(t) >= 0 pushes the weapon back along the bore, and its integral over
+    one shot equals ``impulse``.
+
+    Parameters
+    ----------
+    rounds : int
+        Number of shots (>= 1).
+    rate_rpm : float
+        Cyclic rate (rounds per minute).
+    impulse : float
+        Recoil impulse per shot (N s).
+    duration : float
+        Pulse duration tau (s); must not exceed the shot period 60 / rate_rpm.
+    shape : str
+        ``"rectangular"``, ``"half-sine"``, ``"triangular"``, ``"bore-exp"``
+        (in-bore sine rise to ``barrel_time``, then an exponential after-effect with
+        time constant (tau - barrel_time)/5) or ``"tabulated"`` (see :meth:`tabulated`).
+    barrel_time : float
+        Time from the shot's start to muzzle exit (s): where the bullet's angle is
+        taken, and the kink of the bore-exp shape.
+    table : tuple of (t, force), optional
+        For ``shape="tabulated"``: one shot's force-time curve, times (s) strictly
+        increasing from >= 0, forces (N) >= 0, interpolated linearly. The curve is
+        rescaled to ``duration`` (its last time) and ``impulse`` (its integral).
+
+    Raises
+    ------
+    shoulderfire.InputError
+        On a value outside its domain or pulses longer than the shot period.
+    """
+
+    rounds: int = 3
+    rate_rpm: float = 600.0
+    impulse: float = 6.0
+    duration: float = 3e-3
+    shape: str = "half-sine"
+    barrel_time: float = 1e-3
+    table: Optional[Tuple[Tuple[float, ...], Tuple[float, ...]]] = None
+    _core: Any = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.rounds, (bool, np.bool_)) or not isinstance(self.rounds, (int, np.integer)):
+            raise TypeError(f"`rounds` must be an integer, got {self.rounds!r}")
+        object.__setattr__(self, "rounds", int(self.rounds))
+        for name in ROW_FIELDS:
+            object.__setattr__(self, name, _as_float(name, getattr(self, name)))
+        if self.shape not in SHAPES:
+            raise _core.InputError(f"`shape` must be one of {SHAPES}, got {self.shape!r}")
+        table_t = table_f = None
+        if self.shape == "tabulated":
+            if self.table is None:
+                raise _core.InputError("shape 'tabulated' needs `table=(t, force)`; see Burst.tabulated")
+            table_t, table_f = (np.ascontiguousarray(a, dtype=np.float64) for a in self.table)
+            if table_t.ndim != 1 or table_f.ndim != 1:
+                raise _core.InputError("`table` must hold two 1-D sequences (t, force)")
+            object.__setattr__(self, "table", (tuple(table_t.tolist()), tuple(table_f.tolist())))
+        elif self.table is not None:
+            raise _core.InputError(f"`table` is only used with shape='tabulated', not {self.shape!r}")
+        core = _core.CoreBurst(self.shape, self.rounds, self.impulse, self.duration,
+                               self.rate_rpm, self.barrel_time, table_t, table_f)
+        object.__setattr__(self, "_core", core)
+
+    @classmethod
+    def tabulated(cls, t: Sequence[float], force: Sequence[float], *, rounds: int = 3,
+                  rate_rpm: float = 600.0, barrel_time: float = 1e-3,
+                  impulse: Optional[float] = None, duration: Optional[float] = None) -> "Burst":
+        """A burst whose shots follow a measured force-time curve.
+
+        Parameters
+        ----------
+        t, force : sequence of float
+            One shot's curve: times since the shot start (s), forces (N).
+        impulse, duration : float, optional
+            Rescale the curve to this impulse (N s) and duration (s); by default the
+            curve's own trapezoidal integral and last time, i.e. used as given.
+        """
+        t_arr = np.asarray(t, dtype=np.float64)
+        f_arr = np.asarray(force, dtype=np.float64)
+        if t_arr.ndim != 1 or f_arr.ndim != 1 or t_arr.size != f_arr.size or t_arr.size < 2:
+            raise _core.InputError(
+                f"`t` and `force` must be 1-D of equal length >= 2, got shapes {t_arr.shape} and {f_arr.shape}")
+        if impulse is None:
+            impulse = float(np.sum(0.5 * (f_arr[1:] + f_arr[:-1]) * np.diff(t_arr)))
+        if duration is None:
+            duration = float(t_arr[-1])
+        return cls(rounds=rounds, rate_rpm=rate_rpm, impulse=impulse, duration=duration,
+                   shape="tabulated", barrel_time=barrel_time,
+                   table=(tuple(t_arr.tolist()), tuple(f_arr.tolist())))
+
+    def replace(self, **kw: Any) -> "Burst":
+        """A copy with the given fields replaced."""
+        return dataclasses.replace(self, **kw)
+
+    @property
+    def period(self) -> float:
+        """Time between shot starts (s)."""
+        return 60.0 / self.rate_rpm
+
+    @property
+    def shot_times(self) -> np.ndarray:
+        """Start time of each shot (s)."""
+        return np.arange(self.rounds) * self.period
+
+    @property
+    def muzzle_exit_times(self) -> np.ndarray:
+        """Muzzle exit time of each shot, shot start + barrel_time (s)."""
+        return self.shot_times + self.barrel_time
+
+    def breakpoints(self, t_end: float = 0.3) -> np.ndarray:
+        """Every pulse start, end, kink and table knot in [0, t_end] (s)."""
+        return self._core.breakpoints(float(t_end))
+
+    def force(self, t: Any, t_end: Optional[float] = None) -> np.ndarray:
+        """Gas force F (N) at times ``t`` (s), right-continuous at pulse edges."""
+        t_arr = np.atleast_1d(np.asarray(t, dtype=np.float64))
+        if t_end is None:
+            t_end = float(max(t_arr.max(initial=0.0), self.shot_times[-1] + self.duration))
+        return self._core.force(np.ascontiguousarray(t_arr.ravel()), float(t_end)).reshape(t_arr.shape)
+
+    def row_values(self) -> np.ndarray:
+        """The per-row batch columns (impulse, duration, rate_rpm, barrel_time)."""
+        return np.array([getattr(self, k) for k in ROW_FIELDS], dtype=np.float64)

@@ -1,0 +1,384 @@
+"""Solving the model: one trajectory (`simulate`) or many in parallel (`simulate_batch`)."""
+from __future__ import annotations
+
+import enum
+import math
+import numbers
+from dataclasses import dataclass
+from typing import Any, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _core
+from .burst import ROW_FIELDS, Burst
+from .params import Params
+
+GRAVITY_MODES = ("compensated", "raw", "off")
+DEFAULT_MAX_STEPS = 100_000
+
+_MESSAGES = dict(_core.status_messages())
+
+
+class Status(enum.IntEnum):
+    """Outcome of one solve (the ``status`` arrays hold these codes)."""
+
+    SUCCESS = 0
+    MAX_STEPS_REACHED = 1
+    STEP_SIZE_UNDERFLOW = 2
+    NON_FINITE_STATE = 3
+
+    @property
+    def message(self) -> str:
+        return _MESSAGES[int(self)]
+
+
+def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any) -> tuple:
+    """Validate the solver options in Python, naming the argument (scipy's style)."""
+    values = {}
+    for name, value in (("t_end", t_end), ("rtol", rtol), ("atol", atol)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise TypeError(f"`{name}` must be a real number, got {value!r}")
+        value = float(value)
+        if not (math.isfinite(value) and value > 0):
+            raise _core.InputError(f"`{name}` must be finite and > 0, got {value}")
+        values[name] = value
+    if gravity not in GRAVITY_MODES:
+        raise _core.InputError(f"`gravity` must be one of {GRAVITY_MODES}, got {gravity!r}")
+    if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral) or max_steps < 1:
+        raise _core.InputError(f"`max_steps` must be an integer >= 1, got {max_steps!r}")
+    return values["t_end"], values["rtol"], values["atol"], gravity, int(max_steps)
+
+
+def _as_float_array(name: str, value: Any, ndim: int) -> np.ndarray:
+    """A C-contiguous float64 array of the given rank, or a clear error."""
+    if isinstance(value, np.ndarray):
+        arr = value
+    else:
+        try:
+            arr = np.asarray(value)
+        except (ValueError, TypeError) as exc:  # ragged nested sequences
+            raise _core.InputError(f"`{name}` cannot be read as a numeric array: {exc}") from None
+    if arr.dtype.kind not in "fiu":
+        raise _core.InputError(f"`{name}` must hold real numbers, got dtype {arr.dtype}")
+    if arr.ndim != ndim:
+        raise _core.InputError(f"`{name}` must be {ndim}-D, got shape {arr.shape}")
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def _t_eval_array(t_eval: Any) -> Optional[np.ndarray]:
+    return None if t_eval is None else _as_float_array("t_eval", t_eval, 1)
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """One trajectory, in scipy's ``OdeResult`` spirit.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Times (s): every accepted step, or ``t_eval``.
+    y : ndarray, shape (4, n)
+        State rows x (m), theta (rad), x_dot (m/s), theta_dot (rad/s).
+    theta_end : float
+        theta(t_end) - theta0 (rad), the paper's objective; NaN if the solve failed.
+    shot_angles : ndarray, shape (rounds,)
+        theta - theta0 at each shot's muzzle exit (rad).
+    peak_recoil : float
+        Largest rearward displacement max(X0 - x) (m).
+    peak_pitch : float
+        Largest muzzle rise max(theta - theta0) (rad).
+    nfev, nsteps, nrejected : int
+        Right-hand-side evaluations, attempted steps, rejected steps.
+    status : Status
+    message : str
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    theta_end: float
+    shot_angles: np.ndarray
+    peak_recoil: float
+    peak_pitch: float
+    nfev: int
+    nsteps: int
+    nrejected: int
+    status: Status
+    message: str
+    params: Params
+    burst: Burst
+
+    @property
+    def success(self) -> bool:
+        return self.status == Status.SUCCESS
+
+    @property
+    def x(self) -> np.ndarray:
+        """Recoil coordinate x (m)."""
+        return self.y[0]
+
+    @property
+    def theta(self) -> np.ndarray:
+        """Pitch angle theta (rad)."""
+        return self.y[1]
+
+    @property
+    def xdot(self) -> np.ndarray:
+        """Recoil velocity x_dot (m/s); negative = rearward."""
+        return self.y[2]
+
+    @property
+    def thetadot(self) -> np.ndarray:
+        """Pitch rate theta_dot (rad/s)."""
+        return self.y[3]
+
+    @property
+    def recoil(self) -> np.ndarray:
+        """Recoil displacement x - X0 (m); negative = rearward."""
+        return self.y[0] - self.params.X0
+
+    @property
+    def pitch(self) -> np.ndarray:
+        """Pitch relative to the aim, theta - theta0 (rad)."""
+        return self.y[1] - self.params.theta0
+
+    def impact_offsets(self, range_m: float = 100.0) -> np.ndarray:
+        """Vertical impact offset of each shot at ``range_m`` (m): R tan(shot angle)."""
+        return range_m * np.tan(self.shot_angles)
+
+
+def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, t_end: float = 0.3,
+             t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
+             gravity: str = "compensated", max_steps: int = DEFAULT_MAX_STEPS) -> SimulationResult:
+    """Simulate one burst fired from the shoulder.
+
+    Parameters
+    ----------
+    params : Params, optional
+        Shooter and weapon parameters (SI); Table 1 by default.
+    burst : Burst, optional
+        The shots; 3 rounds of 6 N s half-sine pulses at 600 rpm by default.
+    t_end : float
+        End of the simulation (s); must reach the last shot's muzzle exit.
+    t_eval : array_like, optional
+        Sorted times in [0, t_end] (s) at which to report the state (dense output;
+        the steps are not shortened). By default every accepted step is reported.
+    rtol, atol : float
+        Relative and absolute tolerances of the DOPRI5 error control (> 0).
+    gravity : {"compensated", "raw", "off"}
+        ``compensated``: a muscle preload makes the aim a static equilibrium;
+        ``raw``: the paper's potential as printed (the weapon sags); ``off``: g = 0.
+    max_steps : int
+        Limit on attempted steps over the whole solve.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    shoulderfire.InputError
+        A bad option, or ``t_end`` before the last shot's muzzle exit.
+    """
+    params = Params() if params is None else params
+    burst = Burst() if burst is None else burst
+    if not isinstance(params, Params):
+        raise TypeError(f"`params` must be a Params, got {type(params).__name__}")
+    if not isinstance(burst, Burst):
+        raise TypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
+    t_end, rtol, atol, gravity, max_steps = _check_options(t_end, rtol, atol, gravity, max_steps)
+    out = _core.simulate_one(params.to_array(), burst._core, t_end, rtol, atol, max_steps, gravity,
+                             _t_eval_array(t_eval))
+    status = Status(int(out["status"][0]))
+    return SimulationResult(
+        t=out["t"], y=out["y"].T, theta_end=float(out["theta_end"][0]),
+        shot_angles=out["shot_angles"], peak_recoil=float(out["peak_recoil"][0]),
+        peak_pitch=float(out["peak_pitch"][0]), nfev=int(out["nfev"][0]),
+        nsteps=int(out["nsteps"][0]), nrejected=int(out["nrejected"][0]), status=status,
+        message=out["message"], params=params, burst=burst)
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Outputs of N trajectories; every array has N rows.
+
+    Attributes
+    ----------
+    theta_end : ndarray (N,)
+        theta(t_end) - theta0 (rad); NaN where the solve failed.
+    y_end : ndarray (N, 4)
+        Final state x (m), theta (rad), x_dot (m/s), theta_dot (rad/s).
+    shot_angles : ndarray (N, rounds)
+        theta - theta0 at each shot's muzzle exit (rad).
+    peak_recoil : ndarray (N,)
+        max(X0 - x) (m).
+    peak_pitch : ndarray (N,)
+        max(theta - theta0) (rad).
+    nfev, nsteps, nrejected : ndarray (N,) of uint64
+    status : ndarray (N,) of int8
+        :class:`Status` codes.
+    t_reached : ndarray (N,)
+        Time reached (s): t_end on success.
+    samples : ndarray (N, len(t_eval), 4) or None
+        States at ``t_eval`` when it was given.
+    t_eval : ndarray or None
+    """
+
+    theta_end: np.ndarray
+    y_end: np.ndarray
+    shot_angles: np.ndarray
+    peak_recoil: np.ndarray
+    peak_pitch: np.ndarray
+    nfev: np.ndarray
+    nsteps: np.ndarray
+    nrejected: np.ndarray
+    status: np.ndarray
+    t_reached: np.ndarray
+    samples: Optional[np.ndarray] = None
+    t_eval: Optional[np.ndarray] = None
+
+    def __len__(self) -> int:
+        return int(self.theta_end.shape[0])
+
+    @property
+    def success(self) -> np.ndarray:
+        """Boolean mask of rows solved successfully."""
+        return self.status == Status.SUCCESS
+
+    def messages(self) -> list:
+        """The status message of each row."""
+        return [Status(int(s)).message for s in self.status]
+
+    def impact_offsets(self, range_m: float = 100.0) -> np.ndarray:
+        """Vertical impact offsets (N, rounds) at ``range_m`` (m): R tan(shot angle)."""
+        return range_m * np.tan(self.shot_angles)
+
+    def output(self, name: str) -> np.ndarray:
+        """A named per-row output (see :data:`OUTPUTS`), e.g. for sensitivity objectives."""
+        try:
+            fn = OUTPUTS[name]
+        except KeyError:
+            raise _core.InputError(f"unknown output {name!r}; choose one of {sorted(OUTPUTS)}") from None
+        return fn(self)
+
+
+#: Scalar per-row outputs an analysis can use as its objective (rad, m).
+OUTPUTS = {
+    "theta_end": lambda r: r.theta_end,
+    "peak_pitch": lambda r: r.peak_pitch,
+    "peak_recoil": lambda r: r.peak_recoil,
+    "shot_mean": lambda r: r.shot_angles.mean(axis=1),
+    "shot_spread": lambda r: r.shot_angles.max(axis=1) - r.shot_angles.min(axis=1),
+    "shot_sd": lambda r: r.shot_angles.std(axis=1, ddof=1) if r.shot_angles.shape[1] > 1
+    else np.zeros(len(r)),
+}
+
+ParamsInput = Union[Params, Sequence[Params], Mapping[str, Any], np.ndarray]
+
+
+def params_matrix(params: ParamsInput, base: Optional[Params] = None) -> np.ndarray:
+    """Normalise any accepted batch parameter input to an (N, P) float64 matrix.
+
+    Accepted: a ``Params`` (N = 1); a sequence of ``Params``; a mapping from field
+    names to equal-length 1-D arrays (other fields from ``base``, Table 1 by default);
+    an (N, P) array with columns in ``Params.FIELDS`` order.
+    """
+    fields = Params.FIELDS
+    if isinstance(params, Params):
+        return params.to_array()[None, :]
+    if isinstance(params, Mapping):
+        base = Params() if base is None else base
+        Params._check_names(params)
+        cols = {k: _as_float_array(f"params[{k!r}]", v, 1) for k, v in params.items()}
+        lengths = {k: v.shape[0] for k, v in cols.items()}
+        if len(set(lengths.values())) > 1:
+            raise _core.InputError(f"the arrays in `params` need equal lengths, got {lengths}")
+        n = next(iter(lengths.values()), 1)
+        mat = np.tile(base.to_array(), (n, 1))
+        for k, v in cols.items():
+            mat[:, fields.index(k)] = v
+        return mat
+    if isinstance(params, Sequence) and not isinstance(params, (str, bytes)) and len(params) > 0 \
+            and all(isinstance(p, Params) for p in params):
+        return np.array([p.to_array() for p in params], dtype=np.float64)
+    mat = _as_float_array("params", params, 2)
+    if mat.shape[1] != len(fields):
+        raise _core.InputError(
+            f"`params` needs {len(fields)} columns in the order {list(fields)}, got shape {mat.shape}")
+    return mat
+
+
+def _burst_rows(burst: Union[Burst, Sequence[Burst]], burst_values: Optional[Mapping[str, Any]],
+                n: int) -> tuple:
+    """Return (template burst, per-row (N, 4) matrix or None)."""
+    if isinstance(burst, Burst):
+        template, rows = burst, None
+    else:
+        bursts = list(burst)
+        if len(bursts) != n or not all(isinstance(b, Burst) for b in bursts):
+            raise _core.InputError(f"`burst` must be a Burst or a sequence of {n} Bursts (one per row)")
+        template = bursts[0]
+        for i, b in enumerate(bursts):
+            if (b.shape, b.rounds, b.table) != (template.shape, template.rounds, template.table):
+                raise _core.InputError(
+                    f"burst row {i}: every Burst of a batch needs the same shape, rounds and table")
+        rows = np.array([b.row_values() for b in bursts], dtype=np.float64).reshape(n, len(ROW_FIELDS))
+    if burst_values:
+        unknown = sorted(set(burst_values) - set(ROW_FIELDS))
+        if unknown:
+            raise _core.InputError(f"`burst_values` keys {unknown} cannot vary per row; use {ROW_FIELDS}")
+        if rows is None:
+            rows = np.tile(template.row_values(), (n, 1))
+        for k, v in burst_values.items():
+            col = _as_float_array(f"burst_values[{k!r}]", v, 1)
+            if col.shape[0] != n:
+                raise _core.InputError(f"`burst_values[{k!r}]` needs length {n}, got {col.shape[0]}")
+            rows[:, ROW_FIELDS.index(k)] = col
+    return template, rows
+
+
+def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], None] = None, *,
+                   base: Optional[Params] = None, burst_values: Optional[Mapping[str, Any]] = None,
+                   t_end: float = 0.3, t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
+                   gravity: str = "compensated", max_steps: int = DEFAULT_MAX_STEPS,
+                   threads: Optional[int] = None) -> BatchResult:
+    """Simulate N trajectories in parallel in the Rust core (the GIL is released).
+
+    Parameters
+    ----------
+    params : Params, sequence of Params, mapping or (N, P) array
+        The N parameter sets. A mapping gives equal-length arrays for the varied
+        fields, e.g. ``{"K1": k1s, "C2": c2s}``, the rest taken from ``base``. An
+        array has ``len(Params.FIELDS)`` columns in ``Params.FIELDS`` order (SI,
+        K2 and C2 per radian).
+    burst : Burst or sequence of N Bursts, optional
+        One burst for every row, or one per row (same shape, rounds and table).
+    base : Params, optional
+        Fields not given in a mapping ``params`` (Table 1 by default).
+    burst_values : mapping, optional
+        Per-row arrays for ``impulse`` (N s), ``duration`` (s), ``rate_rpm``
+        (1/min) and ``barrel_time`` (s), overriding ``burst``'s values.
+    t_end, t_eval, rtol, atol, gravity, max_steps
+        As in :func:`simulate`; ``t_eval`` (s) returns ``samples``.
+    threads : int, optional
+        Worker threads; all cores by default. Results do not depend on it.
+
+    Returns
+    -------
+    BatchResult
+
+    Raises
+    ------
+    shoulderfire.InputError
+        A malformed array or a bad row; the message gives the row index and field.
+    """
+    burst = Burst() if burst is None else burst
+    t_end, rtol, atol, gravity, max_steps = _check_options(t_end, rtol, atol, gravity, max_steps)
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, numbers.Integral)
+                                or threads < 1):
+        raise _core.InputError(f"`threads` must be an integer >= 1 or None, got {threads!r}")
+    mat = params_matrix(params, base)
+    template, rows = _burst_rows(burst, burst_values, mat.shape[0])
+    t_arr = _t_eval_array(t_eval)
+    out = _core.simulate_batch(mat, template._core, rows, t_end, rtol, atol, max_steps, gravity,
+                               t_arr, None if threads is None else int(threads))
+    return BatchResult(samples=out.pop("samples", None), t_eval=t_arr, **out)
