@@ -28,7 +28,7 @@ impl fmt::Display for CoreError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             CoreError::InvalidValue { name, value, reason } => {
-                write!(f, "`{name}` must be {reason}, got {value}")
+                write!(f, "`{name}` must be {reason}, got {value:?}")
             }
             CoreError::InvalidInput(msg) => f.write_str(msg),
             CoreError::InRow { row, source } => write!(f, "row {row}: {source}"),

@@ -1,0 +1,56 @@
+"""Type stub of the Rust extension (hand-written; checked with mypy.stubtest)."""
+from typing import Any, Dict, List, Optional, Tuple, final
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "CoreBurst", "InputError", "N_BURST_COLS", "PARAM_NAMES", "simulate_batch", "simulate_one",
+    "status_messages", "validate_params",
+]
+
+PARAM_NAMES: List[str]
+N_BURST_COLS: int
+
+class InputError(ValueError): ...
+
+@final
+class CoreBurst:
+    def __new__(
+        cls,
+        shape: str,
+        rounds: int,
+        impulse: float,
+        duration: float,
+        rate_rpm: float,
+        barrel_time: float,
+        table_t: Optional[npt.NDArray[np.float64]] = None,
+        table_f: Optional[npt.NDArray[np.float64]] = None,
+    ) -> "CoreBurst": ...
+    def breakpoints(self, t_end: float) -> npt.NDArray[np.float64]: ...
+    def force(self, t: npt.NDArray[np.float64], t_end: float) -> npt.NDArray[np.float64]: ...
+
+def simulate_batch(
+    params: npt.NDArray[np.float64],
+    burst: CoreBurst,
+    burst_rows: Optional[npt.NDArray[np.float64]],
+    t_end: float,
+    rtol: float,
+    atol: float,
+    max_steps: int,
+    gravity: str,
+    t_eval: Optional[npt.NDArray[np.float64]] = None,
+    threads: Optional[int] = None,
+) -> Dict[str, Any]: ...
+def simulate_one(
+    params: npt.NDArray[np.float64],
+    burst: CoreBurst,
+    t_end: float,
+    rtol: float,
+    atol: float,
+    max_steps: int,
+    gravity: str,
+    t_eval: Optional[npt.NDArray[np.float64]] = None,
+) -> Dict[str, Any]: ...
+def validate_params(row: npt.NDArray[np.float64]) -> None: ...
+def status_messages() -> List[Tuple[int, str]]: ...
