@@ -117,3 +117,129 @@ def save(fig_or_ax: Any, path: str, dpi: int = 120) -> str:
         raise
     _pyplot().close(fig)
     return path
+
+
+# ------------------------------------------------------------------ analyses
+
+_OBJECTIVE_LABELS = {
+    "theta_end": ("Pitch at end of firing theta_end", "mrad", 1e3),
+    "peak_pitch": ("Peak pitch", "mrad", 1e3),
+    "peak_recoil": ("Peak recoil", "mm", 1e3),
+    "shot_mean": ("Mean shot angle", "mrad", 1e3),
+    "shot_spread": ("Shot angle spread", "mrad", 1e3),
+    "shot_sd": ("Shot angle sd", "mrad", 1e3),
+}
+
+
+def plot_oat(result: Any, ax: Any = None, title: Optional[str] = None):
+    """The paper's Figure 5: the objective against each parameter's factor."""
+    ax = _new_ax(ax)
+    label, unit, scale = _OBJECTIVE_LABELS[result.objective]
+    for name in result.names:
+        ax.plot(result.factors[name], scale * result.curves[name], marker="o", ms=3, label=name)
+    ax.axvline(1.0, color="0.6", lw=0.8, ls="--")
+    ax.set_xlabel("Parameter / base value")
+    ax.set_ylabel(f"{label} ({unit})")
+    ax.set_title(title or "One-at-a-time sensitivity (Figure 5)")
+    ax.legend(title="varied", fontsize="small")
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def plot_tornado(result: Any, ax: Any = None, title: Optional[str] = None, reference: Any = None):
+    """Horizontal bars of each parameter's spread (m at the range), largest on top.
+
+    ``reference``: an optional ``{name: spread}`` (e.g. the paper's) drawn beside.
+    """
+    ax = _new_ax(ax)
+    names = list(reversed(result.ranking))
+    y = np.arange(len(names))
+    angle = result.objective in ("theta_end", "peak_pitch", "shot_mean", "shot_spread", "shot_sd")
+    h = 0.38 if reference else 0.7
+    ax.barh(y + (h / 2 if reference else 0), [result.spread[n] for n in names], height=h, label="shoulderfire")
+    if reference:
+        ax.barh(y - h / 2, [reference.get(n, np.nan) for n in names], height=h, label="paper", color="0.6")
+        ax.legend(fontsize="small", loc="lower right")
+    ax.set_yticks(y, names)
+    ax.set_xlabel(f"Spread at {result.range_m:g} m (m)" if angle else "Spread (m)")
+    ax.set_title(title or "Spread of the impact point, each parameter swept")
+    ax.grid(True, axis="x", alpha=0.3)
+    return ax
+
+
+def plot_impacts(result: Any, ax: Any = None, title: Optional[str] = None, max_points: int = 20000):
+    """The burst's impact pattern on the target face at ``result.range_m``.
+
+    The model is planar (pitch only), so impacts spread vertically: each shot
+    number gets a column; the mean point of impact (MPI) and the R50 band
+    (MPI +- R50) are drawn across. With ``keep="all"`` every impact (up to
+    ``max_points`` shooters) is drawn; otherwise each shot's mean +- sd.
+    """
+    ax = _new_ax(ax)
+    imp = result.summary["impact"]
+    shots = np.arange(1, result.rounds + 1)
+    if result.outputs is not None:
+        offsets = result.range_m * np.tan(result.outputs["shot_angles"][:max_points])
+        for k in range(result.rounds):
+            ax.plot(np.full(offsets.shape[0], shots[k]), offsets[:, k], "o", ms=2, alpha=0.15, color="C0",
+                    label="impacts" if k == 0 else None, rasterized=True)
+    ax.errorbar(shots, imp["per_shot_mean"], yerr=imp["per_shot_sd"], fmt="s", color="C3", capsize=4,
+                label="shot mean +- sd")
+    mpi, r50 = imp["mpi"], imp["r50"]
+    ax.axhline(mpi, color="k", lw=1.2, label=f"MPI {mpi:.3f} m")
+    ax.axhspan(mpi - r50, mpi + r50, color="C1", alpha=0.15, label=f"R50 {r50:.3f} m")
+    ax.axhline(0.0, color="0.5", lw=0.8, ls=":", label="aim point")
+    ax.set_xticks(shots)
+    ax.set_xlabel("Shot number in the burst")
+    ax.set_ylabel(f"Vertical impact offset at {result.range_m:g} m (m)")
+    ax.set_title(title or f"Impact pattern of {result.n:,} shooters")
+    ax.legend(fontsize="small", loc="upper left")
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def plot_theta_histogram(result: Any, ax: Any = None, bins: int = 60, title: Optional[str] = None):
+    """Histogram of theta_end (mrad) over the population (from the quantile sketch,
+    so it needs no kept samples)."""
+    ax = _new_ax(ax)
+    vals, counts = result.theta_sketch.bins()
+    if vals.size:
+        edges = np.linspace(vals.min(), vals.max(), bins + 1) if vals.max() > vals.min() else bins
+        hist, edges = np.histogram(vals, bins=edges, weights=counts)
+        ax.stairs(hist / max(hist.sum(), 1) / np.diff(edges * 1e3), edges * 1e3, fill=True, alpha=0.6)
+    s = result.summary["theta_end"]
+    ax.axvline(1e3 * s["mean"], color="k", lw=1.2, label=f"mean {1e3 * s['mean']:.3f} mrad")
+    for p in (5, 95):
+        ax.axvline(1e3 * s["percentiles"][p], color="C3", ls="--", lw=1, label=f"P{p}")
+    ax.set_xlabel("theta_end (mrad)")
+    ax.set_ylabel("Probability density (1/mrad)")
+    ax.set_title(title or "Pitch at the end of firing")
+    ax.legend(fontsize="small")
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def plot_indices(result: Any, ax: Any = None, title: Optional[str] = None):
+    """Sobol (S1, ST) or Morris (mu*) bars with confidence intervals."""
+    ax = _new_ax(ax)
+    names = list(result.names)
+    x = np.arange(len(names))
+    if result.method == "sobol":
+        w = 0.38
+        ax.bar(x - w / 2, result.indices["S1"], w, yerr=result.indices["S1_conf"], capsize=3, label="S1 (first order)")
+        ax.bar(x + w / 2, result.indices["ST"], w, yerr=result.indices["ST_conf"], capsize=3, label="ST (total)")
+        ax.set_ylabel("Sobol index (fraction of variance)")
+        ax.legend(fontsize="small")
+        default = f"Sobol indices of {result.objective}"
+    else:
+        label, unit, scale = _OBJECTIVE_LABELS[result.objective]
+        ax.bar(x, scale * result.indices["mu_star"], 0.6, yerr=scale * result.indices["mu_star_conf"], capsize=3,
+               label="mu*")
+        ax.plot(x, scale * result.indices["sigma"], "kD", label="sigma")
+        ax.set_ylabel(f"Elementary effect of {result.objective} ({unit})")
+        ax.legend(fontsize="small")
+        default = f"Morris screening of {result.objective}"
+    ax.set_xticks(x, names)
+    ax.set_title(title or default)
+    ax.grid(True, axis="y", alpha=0.3)
+    return ax

@@ -1,0 +1,84 @@
+"""Shared plumbing of the analyses: which fields may vary, their base values and
+default bounds, and evaluating a whole design in one `simulate_batch` call."""
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _core
+from .burst import ROW_FIELDS, Burst
+from .engine import BatchResult, simulate_batch
+from .params import Params
+
+#: Every field an analysis may vary: the Params fields and the per-row Burst fields.
+VARIABLE_FIELDS = tuple(Params.FIELDS) + tuple(ROW_FIELDS)
+
+#: Units of every variable field.
+UNITS = {**Params.UNITS, "impulse": "N s", "duration": "s", "rate_rpm": "1/min", "barrel_time": "s"}
+
+#: Objectives that are angles (rad): their spread at a range is R (max tan - min tan).
+ANGLE_OUTPUTS = ("theta_end", "peak_pitch", "shot_mean", "shot_spread", "shot_sd")
+
+
+def check_names(names: Sequence[str], what: str = "names") -> Tuple[str, ...]:
+    if isinstance(names, str):
+        names = (names,)
+    names = tuple(names)
+    if not names:
+        raise _core.InputError(f"`{what}` must name at least one field")
+    unknown = [n for n in names if n not in VARIABLE_FIELDS]
+    if unknown:
+        raise _core.InputError(f"`{what}`: unknown field(s) {unknown}; choose from {list(VARIABLE_FIELDS)}")
+    if len(set(names)) != len(names):
+        raise _core.InputError(f"`{what}` names a field twice: {list(names)}")
+    return names
+
+
+def base_value(name: str, params: Params, burst: Burst) -> float:
+    return float(getattr(burst if name in ROW_FIELDS else params, name))
+
+
+def relative_bounds(names: Sequence[str], params: Params, burst: Burst, span: float,
+                    bounds: Optional[Mapping[str, Sequence[float]]] = None) -> Dict[str, Tuple[float, float]]:
+    """Bounds per name: ``bounds[name]`` if given, else base * (1 -+ span)."""
+    if not (isinstance(span, (int, float)) and math.isfinite(span) and span > 0):
+        raise _core.InputError(f"`span` must be finite and > 0, got {span!r}")
+    bounds = dict(bounds or {})
+    extra = sorted(set(bounds) - set(names))
+    if extra:
+        raise _core.InputError(f"`bounds` given for {extra}, which are not among the varied names {list(names)}")
+    out = {}
+    for n in names:
+        if n in bounds:
+            lo, hi = (float(v) for v in bounds[n])
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise _core.InputError(f"`bounds[{n!r}]` must be finite with low < high, got {bounds[n]!r}")
+        else:
+            b = base_value(n, params, burst)
+            if b == 0.0:
+                raise _core.InputError(
+                    f"cannot vary `{n}` by a fraction of its base value 0; give `bounds={{{n!r}: (low, high)}}`")
+            lo, hi = sorted((b * (1 - span), b * (1 + span)))
+        out[n] = (lo, hi)
+    return out
+
+
+def evaluate(columns: Mapping[str, np.ndarray], params: Params, burst: Burst,
+             threads: Optional[int] = None, **solve_kw: Any) -> BatchResult:
+    """Solve one batch in which the named fields take the given per-row values."""
+    p_cols = {k: v for k, v in columns.items() if k in Params.FIELDS}
+    b_cols = {k: v for k, v in columns.items() if k in ROW_FIELDS}
+    n = len(next(iter(columns.values()))) if columns else 1
+    if not p_cols:  # all rows share the base parameters
+        p_cols = {"MA": np.full(n, params.MA)}
+    return simulate_batch(p_cols, burst, base=params, burst_values=b_cols or None, threads=threads, **solve_kw)
+
+
+def spread_at_range(values: np.ndarray, objective: str, range_m: float) -> float:
+    """The paper's spread: R (max tan - min tan) for angles (m), else max - min."""
+    if objective in ANGLE_OUTPUTS:
+        t = np.tan(values)
+        return float(range_m * (t.max() - t.min()))
+    return float(values.max() - values.min())

@@ -1,0 +1,312 @@
+"""Monte Carlo dispersion over a population of shooters.
+
+Samples are drawn in fixed blocks of :data:`BLOCK` rows, block ``b`` from its own
+``SeedSequence(entropy, spawn_key=(b,))``, and every statistic is reduced per block
+and merged in block order. A result therefore depends only on the seed and ``n``:
+not on ``chunk``, the thread count or (issue 5) the executor.
+"""
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from .burst import Burst
+from .design import base_value, check_names, evaluate
+from .distributions import Distribution, from_spec
+from .engine import Status
+from .params import Params
+from .sketch import QuantileSketch
+
+#: Rows per seeding/reduction block; `chunk` is rounded up to a multiple of it.
+BLOCK = 4096
+PERCENTILES = (1, 5, 25, 50, 75, 95, 99)
+
+
+def normalize_seed(seed: Union[None, int, np.random.SeedSequence, np.random.Generator]) -> np.random.SeedSequence:
+    """One place that turns ``seed`` (None, int, SeedSequence or Generator) into a SeedSequence."""
+    if seed is None or isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        if seed is not None and seed < 0:
+            raise _core.InputError(f"`seed` must be >= 0, got {seed}")
+        return np.random.SeedSequence(None if seed is None else int(seed))
+    if isinstance(seed, np.random.SeedSequence):
+        return seed
+    if isinstance(seed, np.random.Generator):
+        return np.random.SeedSequence(seed.integers(0, 2**63, size=4).tolist())
+    raise _core.InputError(f"`seed` must be None, an int, a SeedSequence or a Generator, got {seed!r}")
+
+
+class _Moments:
+    """Count, mean and M2 per column, merged in a fixed order (Chan et al.)."""
+
+    def __init__(self, width: int):
+        self.n = np.zeros(width)
+        self.mean = np.zeros(width)
+        self.m2 = np.zeros(width)
+
+    def add(self, x: np.ndarray) -> None:
+        """Merge a block of rows (NaN rows ignored per column)."""
+        x = np.asarray(x, dtype=np.float64).reshape(len(x), -1)
+        ok = np.isfinite(x)
+        nb = ok.sum(axis=0).astype(np.float64)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mb = np.where(nb > 0, np.where(ok, x, 0.0).sum(axis=0) / np.maximum(nb, 1), 0.0)
+            m2b = np.where(ok, (x - mb) ** 2, 0.0).sum(axis=0)
+        n = self.n + nb
+        delta = mb - self.mean
+        with np.errstate(invalid="ignore", divide="ignore"):
+            frac = np.where(n > 0, nb / np.maximum(n, 1), 0.0)
+        self.mean = self.mean + delta * frac
+        self.m2 = self.m2 + m2b + delta ** 2 * self.n * frac
+        self.n = n
+
+    @property
+    def sd(self) -> np.ndarray:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(self.n > 1, np.sqrt(self.m2 / np.maximum(self.n - 1, 1)), np.nan)
+
+
+@dataclass
+class _Accumulator:
+    """Everything a summary needs, mergeable block by block."""
+
+    rounds: int
+    range_m: float
+    theta: _Moments = None
+    peaks: _Moments = None
+    shots: _Moments = None
+    impacts_all: _Moments = None
+    burst_spread: _Moments = None
+    theta_sketch: QuantileSketch = field(default_factory=QuantileSketch)
+    impact_sketch: QuantileSketch = field(default_factory=QuantileSketch)
+    spread_sketch: QuantileSketch = field(default_factory=QuantileSketch)
+    status_counts: np.ndarray = None
+    impact_min: float = math.inf
+    impact_max: float = -math.inf
+
+    def __post_init__(self):
+        self.theta, self.peaks = _Moments(1), _Moments(2)
+        self.shots, self.impacts_all, self.burst_spread = _Moments(self.rounds), _Moments(1), _Moments(1)
+        self.status_counts = np.zeros(len(Status), dtype=np.int64)
+
+    def add_block(self, theta_end, peak_recoil, peak_pitch, shot_angles, status) -> None:
+        ok = status == Status.SUCCESS
+        self.status_counts += np.bincount(status.astype(np.int64), minlength=len(Status))
+        th, shots = theta_end[ok], shot_angles[ok]
+        offsets = self.range_m * np.tan(shots)
+        spread = offsets.max(axis=1) - offsets.min(axis=1) if len(shots) else np.empty(0)
+        self.theta.add(th)
+        self.peaks.add(np.column_stack([peak_recoil[ok], peak_pitch[ok]]))
+        self.shots.add(offsets)
+        self.impacts_all.add(offsets.reshape(-1, 1))
+        self.burst_spread.add(spread)
+        self.theta_sketch.add(th)
+        self.impact_sketch.add(offsets)
+        self.spread_sketch.add(spread)
+        if offsets.size:
+            self.impact_min = min(self.impact_min, float(offsets.min()))
+            self.impact_max = max(self.impact_max, float(offsets.max()))
+
+    def summary(self) -> Dict[str, Any]:
+        q = np.array(PERCENTILES) / 100.0
+        mpi = float(self.impacts_all.mean[0]) if self.impacts_all.n[0] else math.nan
+        return {
+            "n_ok": int(self.status_counts[Status.SUCCESS]),
+            "failures": {Status(i).name.lower(): int(c) for i, c in enumerate(self.status_counts)
+                         if i != Status.SUCCESS},
+            "theta_end": {"mean": float(self.theta.mean[0]), "sd": float(self.theta.sd[0]),
+                          "percentiles": dict(zip(PERCENTILES, self.theta_sketch.quantile(q).tolist()))},
+            "peak_recoil": {"mean": float(self.peaks.mean[0]), "sd": float(self.peaks.sd[0])},
+            "peak_pitch": {"mean": float(self.peaks.mean[1]), "sd": float(self.peaks.sd[1])},
+            "impact": {
+                "range_m": self.range_m,
+                "mpi": mpi,
+                "vertical_sd": float(self.impacts_all.sd[0]),
+                "r50": self.impact_sketch.median_abs_deviation_from(mpi),
+                "cep50": self.impact_sketch.median_abs_deviation_from(0.0),
+                "min": self.impact_min, "max": self.impact_max,
+                "per_shot_mean": self.shots.mean.tolist(), "per_shot_sd": self.shots.sd.tolist(),
+            },
+            "burst_spread": {"mean": float(self.burst_spread.mean[0]), "sd": float(self.burst_spread.sd[0]),
+                             "p50": float(self.spread_sketch.quantile(0.5)[0]),
+                             "p95": float(self.spread_sketch.quantile(0.95)[0])},
+        }
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """Everything a chunk needs, picklable (executors send it to workers)."""
+
+    params: Params
+    burst: Burst
+    names: Tuple[str, ...]
+    dists: Tuple[Distribution, ...]
+    entropy: Any
+    spawn_key: Tuple[int, ...]
+    n: int
+    solve_kw: Tuple[Tuple[str, Any], ...]
+    threads: Optional[int]
+
+    def block_samples(self, b: int) -> np.ndarray:
+        """The (rows, d) samples of block b, the same whoever draws them."""
+        rows = min(BLOCK, self.n - b * BLOCK)
+        ss = np.random.SeedSequence(self.entropy, spawn_key=self.spawn_key + (b,))
+        u = np.random.Generator(np.random.PCG64(ss)).random((BLOCK, len(self.names)))[:rows]
+        return np.column_stack([d.ppf(u[:, j]) for j, d in enumerate(self.dists)]) if self.names else u
+
+
+def _solve_blocks(plan: _Plan, first: int, last: int, keep: bool):
+    """Solve blocks [first, last) in one batch; return per-block outputs."""
+    x = np.concatenate([plan.block_samples(b) for b in range(first, last)])
+    batch = evaluate({n: x[:, j] for j, n in enumerate(plan.names)}, plan.params, plan.burst,
+                     threads=plan.threads, **dict(plan.solve_kw))
+    return x, batch
+
+
+def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
+        dists: Mapping[str, Any], n: int, seed: Any = None, range_m: float = 100.0,
+        chunk: int = 65536, progress: bool = True, keep: str = "summary",
+        threads: Optional[int] = None, **solve_kw: Any) -> "MonteCarloResult":
+    """Monte Carlo over shooter (and shot) variability.
+
+    Parameters
+    ----------
+    params, burst : optional
+        The nominal shooter and burst; distributions default to their values.
+    dists : mapping name -> distribution
+        Any Params field or ``impulse``, ``duration``, ``rate_rpm``, ``barrel_time``,
+        each a :class:`~shoulderfire.distributions.Normal`, ``LogNormal``,
+        ``Uniform``, a mapping ``{"dist": "normal", "rel_sd": 0.1}`` or a string
+        ``"normal:rel_sd=0.1"``. Units are those of the field.
+    n : int
+        Number of shooters (trajectories).
+    seed : None, int, SeedSequence or Generator
+        Reproducibility; the result does not depend on ``chunk`` or ``threads``.
+    range_m : float
+        Target range for the impact pattern (m).
+    chunk : int
+        Trajectories per batch (rounded up to a multiple of 4096). Memory with
+        ``keep="summary"`` is bounded by it, whatever ``n``.
+    progress : bool
+        A tqdm progress bar on stderr when it is a terminal.
+    keep : {"summary", "all"}
+        ``"all"`` also returns every sample and output (memory grows with n).
+
+    Returns
+    -------
+    MonteCarloResult
+    """
+    params = Params() if params is None else params
+    burst = Burst() if burst is None else burst
+    if not isinstance(dists, Mapping) or not dists:
+        raise _core.InputError("`dists` must be a non-empty mapping of field name -> distribution")
+    names = check_names(tuple(dists), "dists")
+    resolved = tuple(from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)) for nm in names)
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise _core.InputError(f"`n` must be an integer >= 1, got {n!r}")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise _core.InputError(f"`chunk` must be an integer >= 1, got {chunk!r}")
+    if keep not in ("summary", "all"):
+        raise _core.InputError(f"`keep` must be 'summary' or 'all', got {keep!r}")
+    if not (isinstance(range_m, (int, float)) and math.isfinite(range_m) and range_m > 0):
+        raise _core.InputError(f"`range_m` must be finite and > 0, got {range_m!r}")
+    ss = normalize_seed(seed)
+    plan = _Plan(params=params, burst=burst, names=names, dists=resolved, entropy=ss.entropy,
+                 spawn_key=tuple(ss.spawn_key), n=int(n), solve_kw=tuple(sorted(solve_kw.items())),
+                 threads=threads)
+    # Check the solver options and every distribution's first block before the long run.
+    blocks_per_chunk = max(1, -(-int(chunk) // BLOCK))
+    n_blocks = -(-int(n) // BLOCK)
+    acc = _Accumulator(rounds=burst.rounds, range_m=float(range_m))
+    kept: List[Tuple[np.ndarray, Any]] = []
+    bar = _progress_bar(progress, int(n))
+    try:
+        for first in range(0, n_blocks, blocks_per_chunk):
+            last = min(first + blocks_per_chunk, n_blocks)
+            x, batch = _solve_blocks(plan, first, last, keep == "all")
+            for b in range(first, last):
+                lo = (b - first) * BLOCK
+                hi = min(lo + BLOCK, len(x))
+                acc.add_block(batch.theta_end[lo:hi], batch.peak_recoil[lo:hi], batch.peak_pitch[lo:hi],
+                              batch.shot_angles[lo:hi], batch.status[lo:hi])
+            if keep == "all":
+                kept.append((x, batch))
+            if bar is not None:
+                bar.update(len(x))
+    finally:
+        if bar is not None:
+            bar.close()
+    samples = outputs = None
+    if keep == "all":
+        xs = np.concatenate([k[0] for k in kept])
+        samples = {nm: xs[:, j] for j, nm in enumerate(names)}
+        outputs = {key: np.concatenate([getattr(k[1], key) for k in kept])
+                   for key in ("theta_end", "shot_angles", "peak_recoil", "peak_pitch", "status")}
+    return MonteCarloResult(n=int(n), names=names, dists=dict(zip(names, resolved)), seed_entropy=ss.entropy,
+                            summary=acc.summary(), samples=samples, outputs=outputs,
+                            theta_sketch=acc.theta_sketch, impact_sketch=acc.impact_sketch,
+                            rounds=burst.rounds, range_m=float(range_m))
+
+
+def _progress_bar(progress: bool, total: int):
+    if not progress or not sys.stderr.isatty():
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, unit="traj", unit_scale=True, desc="Monte Carlo", file=sys.stderr)
+
+
+@dataclass(frozen=True)
+class MonteCarloResult:
+    """Dispersion of a population of shooters.
+
+    Attributes
+    ----------
+    summary : dict
+        ``theta_end`` (rad: mean, sd, percentiles 1..99), ``peak_recoil`` (m),
+        ``peak_pitch`` (rad), ``impact`` at ``range_m`` (m: mean point of impact
+        ``mpi``, ``vertical_sd``, ``r50`` = median distance of the shots from the
+        MPI, ``cep50`` = the same about the aim point, per-shot mean and sd),
+        ``burst_spread`` (m: each shooter's max - min impact offset), ``failures``
+        (count per failure status) and ``n_ok``. Percentiles and R50 come from a
+        sketch with 1e-4 relative accuracy; means and sds are exact.
+    samples : dict name -> ndarray (n,) or None
+        The drawn values (``keep="all"``).
+    outputs : dict or None
+        ``theta_end``, ``shot_angles``, ``peak_recoil``, ``peak_pitch``, ``status``
+        per shooter (``keep="all"``).
+    seed_entropy : int
+        Pass as ``seed`` to reproduce the run.
+    """
+
+    n: int
+    names: Tuple[str, ...]
+    dists: Dict[str, Distribution]
+    seed_entropy: Any
+    summary: Dict[str, Any]
+    samples: Optional[Dict[str, np.ndarray]]
+    outputs: Optional[Dict[str, np.ndarray]]
+    theta_sketch: QuantileSketch = field(repr=False)
+    impact_sketch: QuantileSketch = field(repr=False)
+    rounds: int = 3
+    range_m: float = 100.0
+
+    def to_dict(self) -> Dict[str, Any]:
+        return {"n": self.n, "seed_entropy": self.seed_entropy,
+                "dists": {k: repr(v) for k, v in self.dists.items()}, **self.summary}
+
+    def plot_impacts(self, ax: Any = None, **kw: Any):
+        """The burst's impact pattern at the target with its MPI and R50 band."""
+        from .plotting import plot_impacts
+
+        return plot_impacts(self, ax=ax, **kw)
+
+    def plot_histogram(self, ax: Any = None, **kw: Any):
+        """Histogram of theta_end over the population."""
+        from .plotting import plot_theta_histogram
+
+        return plot_theta_histogram(self, ax=ax, **kw)

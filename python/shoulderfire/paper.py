@@ -1,0 +1,72 @@
+"""Rerun the paper's study: Table 1, one-at-a-time +-50 % on K1, K2, C1, C2, and
+the spread of the impact point at 100 m beside the paper's numbers."""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any, Dict, Optional
+
+from .burst import Burst
+from .engine import simulate
+from .params import Params
+from .sensitivity import OATResult, oat
+
+#: The paper's spreads at 100 m (m) from +-50 % of each parameter (its Figure 5 text).
+PAPER_SPREAD_M = {"K1": 0.0237, "K2": 0.0063, "C1": 0.0698, "C2": 0.3496}
+
+
+@dataclass(frozen=True)
+class PaperComparison:
+    oat: OATResult
+    paper_spread: Dict[str, float]
+    figures: Dict[str, str]
+
+    @property
+    def paper_ranking(self):
+        return sorted(self.paper_spread, key=lambda n: -self.paper_spread[n])
+
+    @property
+    def ranking_agrees(self) -> bool:
+        return list(self.oat.ranking) == self.paper_ranking
+
+    def table(self) -> str:
+        """Side-by-side text table: our spread and rank, the paper's spread and rank."""
+        ours = {n: i + 1 for i, n in enumerate(self.oat.ranking)}
+        theirs = {n: i + 1 for i, n in enumerate(self.paper_ranking)}
+        lines = [f"Spread of the impact point at {self.oat.range_m:g} m, each parameter +-50 % (others at Table 1)",
+                 "",
+                 f"  {'param':<6}{'shoulderfire (m)':>18}{'rank':>6}{'paper (m)':>12}{'rank':>6}{'ratio':>8}",
+                 ]
+        for n in self.oat.names:
+            lines.append(f"  {n:<6}{self.oat.spread[n]:>18.4f}{ours[n]:>6}{self.paper_spread[n]:>12.4f}"
+                         f"{theirs[n]:>6}{self.oat.spread[n] / self.paper_spread[n]:>8.2f}")
+        lines += ["",
+                  f"  ranking: shoulderfire {' > '.join(self.oat.ranking)}; paper {' > '.join(self.paper_ranking)}"
+                  f" ({'same' if self.ranking_agrees else 'DIFFERENT'})",
+                  "  The paper does not give its F(t), so magnitudes are not expected to match; "
+                  "the ranking and the method are."]
+        return "\n".join(lines)
+
+
+def reproduce(outdir: Optional[str] = ".", params: Optional[Params] = None, burst: Optional[Burst] = None,
+              points: int = 21, **solve_kw: Any) -> PaperComparison:
+    """Run the paper's sensitivity study; write Figure 3 and Figure 5 PNGs to ``outdir``
+    (``None``: no figures). Returns the comparison (see :meth:`PaperComparison.table`)."""
+    import numpy as np
+
+    res = oat(params, burst, names=tuple(PAPER_SPREAD_M), span=0.5, points=points, range_m=100.0, **solve_kw)
+    figures: Dict[str, str] = {}
+    if outdir is not None:
+        from . import plotting
+
+        os.makedirs(outdir, exist_ok=True)
+        t_end = solve_kw.get("t_end", 0.3)
+        fine = simulate(params, burst, t_eval=np.linspace(0, t_end, 1501), **solve_kw)
+        figures["figure3"] = plotting.save(plotting.plot_trajectory(fine, title="Figure 3: simulated recoil and pitch"),
+                                           os.path.join(outdir, "figure3.png"))
+        plt = plotting._pyplot()
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained")
+        plotting.plot_oat(res, ax=axes[0], title="Figure 5: sensitivity curves")
+        plotting.plot_tornado(res, ax=axes[1], reference=PAPER_SPREAD_M, title="Spread at 100 m")
+        figures["figure5"] = plotting.save(fig, os.path.join(outdir, "figure5.png"))
+    return PaperComparison(oat=res, paper_spread=dict(PAPER_SPREAD_M), figures=figures)

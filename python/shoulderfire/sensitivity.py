@@ -1,0 +1,347 @@
+"""Sensitivity of the burst to shooter parameters.
+
+- :func:`oat`: one-at-a-time sweeps, the paper's Figure 5 and its spread at 100 m;
+- :func:`sobol`: variance-based first/total (and second) order indices;
+- :func:`morris`: elementary-effects screening.
+
+Sobol and Morris sample and analyse with SALib (the standard estimators); each
+design is solved in one :func:`~shoulderfire.simulate_batch` call.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _core
+from .burst import Burst
+from .design import UNITS, check_names, evaluate, relative_bounds, spread_at_range
+from .engine import OUTPUTS, BatchResult
+from .params import Params
+
+
+def _check_objective(objective: str) -> str:
+    if objective not in OUTPUTS:
+        raise _core.InputError(f"`objective` must be one of {sorted(OUTPUTS)}, got {objective!r}")
+    return objective
+
+
+def _objective_values(batch: BatchResult, objective: str) -> np.ndarray:
+    return batch.output(objective)
+
+
+@dataclass(frozen=True)
+class OATResult:
+    """One-at-a-time sensitivity curves.
+
+    Attributes
+    ----------
+    names : tuple of str
+    values : dict name -> ndarray (points,)
+        The varied field's values (SI units of the field).
+    factors : dict name -> ndarray (points,)
+        ``values / base`` (1 = the base value).
+    curves : dict name -> ndarray (points,)
+        The objective at each value (rad for angles, m for peak_recoil).
+    spread : dict name -> float
+        Spread over the sweep: R (max tan - min tan) for angle objectives (m at
+        ``range_m``), max - min otherwise; NaN when a solve failed.
+    ranking : list of str
+        Names by decreasing spread.
+    base_objective : float
+        The objective at the base parameters.
+    n_failed : int
+        Solves that did not succeed (their curve points are NaN).
+    """
+
+    names: Tuple[str, ...]
+    values: Dict[str, np.ndarray]
+    factors: Dict[str, np.ndarray]
+    curves: Dict[str, np.ndarray]
+    spread: Dict[str, float]
+    ranking: List[str]
+    objective: str
+    range_m: float
+    base_objective: float
+    n_failed: int
+
+    def to_dict(self) -> Dict[str, Any]:
+        """Plain-Python form (lists), e.g. for JSON."""
+        return {
+            "objective": self.objective, "range_m": self.range_m, "base_objective": self.base_objective,
+            "ranking": list(self.ranking), "n_failed": self.n_failed,
+            "parameters": {n: {"values": self.values[n].tolist(), "factors": self.factors[n].tolist(),
+                               "objective": self.curves[n].tolist(), "spread": self.spread[n],
+                               "unit": UNITS[n]} for n in self.names},
+        }
+
+    def to_frame(self):
+        """Long-form pandas DataFrame: parameter, factor, value, objective."""
+        import pandas as pd
+
+        return pd.DataFrame([
+            {"parameter": n, "factor": f, "value": v, self.objective: y}
+            for n in self.names for f, v, y in zip(self.factors[n], self.values[n], self.curves[n])
+        ])
+
+    def plot(self, ax: Any = None, **kw: Any):
+        """Figure 5: objective against the factor, one curve per parameter."""
+        from .plotting import plot_oat
+
+        return plot_oat(self, ax=ax, **kw)
+
+    def tornado(self, ax: Any = None, **kw: Any):
+        """Bar chart of the spread per parameter, largest on top."""
+        from .plotting import plot_tornado
+
+        return plot_tornado(self, ax=ax, **kw)
+
+
+def oat(params: Optional[Params] = None, burst: Optional[Burst] = None,
+        names: Sequence[str] = ("K1", "K2", "C1", "C2"), span: float = 0.5, points: int = 21,
+        range_m: float = 100.0, objective: str = "theta_end",
+        bounds: Optional[Mapping[str, Sequence[float]]] = None, threads: Optional[int] = None,
+        **solve_kw: Any) -> OATResult:
+    """One-at-a-time sensitivity, as in the paper's Figure 5.
+
+    Each named field is swept over [1 - span, 1 + span] x its base value (or over
+    ``bounds[name]``), the others held at their base; all ``len(names) * points``
+    solves (plus the base point) run in one batch.
+
+    Parameters
+    ----------
+    params, burst : optional
+        The base point (Table 1 and the default burst).
+    names : sequence of str
+        Any Params field, or the burst fields impulse, duration, rate_rpm, barrel_time.
+    span : float
+        Relative half-width of the sweep (0.5 = +-50 %).
+    points : int
+        Points per sweep (>= 2), evenly spaced.
+    range_m : float
+        Target range for the spread (m).
+    objective : str
+        A batch output: ``theta_end``, ``peak_pitch``, ``peak_recoil``, ``shot_mean``,
+        ``shot_spread``, ``shot_sd``.
+    bounds : mapping, optional
+        Absolute (low, high) per name, overriding ``span``.
+    **solve_kw
+        ``t_end``, ``rtol``, ``atol``, ``gravity``, ``max_steps`` for every solve.
+    """
+    params = Params() if params is None else params
+    burst = Burst() if burst is None else burst
+    names = check_names(names)
+    objective = _check_objective(objective)
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
+        raise _core.InputError(f"`points` must be an integer >= 2, got {points!r}")
+    if not (isinstance(range_m, (int, float)) and math.isfinite(range_m) and range_m > 0):
+        raise _core.InputError(f"`range_m` must be finite and > 0, got {range_m!r}")
+    lims = relative_bounds(names, params, burst, span, bounds)
+    from .design import base_value
+
+    sweeps = {n: np.linspace(*lims[n], int(points)) for n in names}
+    # One design: every sweep stacked, other fields at base; plus the base point last.
+    columns = {n: np.full(len(names) * points + 1, base_value(n, params, burst)) for n in names}
+    for i, n in enumerate(names):
+        columns[n][i * points:(i + 1) * points] = sweeps[n]
+    batch = evaluate(columns, params, burst, threads=threads, **solve_kw)
+    y = _objective_values(batch, objective)
+    curves = {n: y[i * points:(i + 1) * points] for i, n in enumerate(names)}
+    spread = {n: spread_at_range(curves[n], objective, range_m) for n in names}
+    ranking = sorted(names, key=lambda n: -spread[n] if not math.isnan(spread[n]) else math.inf)
+    factors = {}
+    for n in names:
+        b = base_value(n, params, burst)
+        factors[n] = sweeps[n] / b if b != 0 else np.full(points, np.nan)
+    return OATResult(names=names, values=sweeps, factors=factors, curves=curves, spread=spread,
+                     ranking=ranking, objective=objective, range_m=float(range_m),
+                     base_objective=float(y[-1]), n_failed=int((~batch.success).sum()))
+
+
+# ---------------------------------------------------------------- global methods
+
+
+@dataclass(frozen=True)
+class GlobalResult:
+    """Indices of a global method, one row per parameter, with confidence intervals.
+
+    Attributes
+    ----------
+    method : {"sobol", "morris"}
+    names : tuple of str
+    bounds : dict name -> (low, high)
+    indices : dict column -> ndarray (len(names),)
+        Sobol: ``S1``, ``S1_conf``, ``ST``, ``ST_conf``; Morris: ``mu``, ``mu_star``,
+        ``mu_star_conf``, ``sigma``.
+    S2, S2_conf : ndarray (d, d) or None
+        Sobol second-order indices (upper triangle), when asked for.
+    n_evaluations : int
+        Solves (model evaluations) used.
+    n_failed : int
+        Failed solves; the analysis refuses to run when any failed.
+    """
+
+    method: str
+    names: Tuple[str, ...]
+    bounds: Dict[str, Tuple[float, float]]
+    indices: Dict[str, np.ndarray]
+    objective: str
+    n_evaluations: int
+    n_failed: int = 0
+    S2: Optional[np.ndarray] = None
+    S2_conf: Optional[np.ndarray] = None
+    samples: Optional[np.ndarray] = field(default=None, repr=False)
+    outputs: Optional[np.ndarray] = field(default=None, repr=False)
+
+    def to_dict(self) -> Dict[str, Any]:
+        d = {"method": self.method, "objective": self.objective, "n_evaluations": self.n_evaluations,
+             "parameters": {n: {k: float(v[i]) for k, v in self.indices.items()} | {"bounds": list(self.bounds[n])}
+                            for i, n in enumerate(self.names)}}
+        if self.S2 is not None:
+            d["S2"] = self.S2.tolist()
+            d["S2_conf"] = self.S2_conf.tolist()
+        return d
+
+    def to_frame(self):
+        """pandas DataFrame indexed by parameter, one column per index."""
+        import pandas as pd
+
+        return pd.DataFrame(self.indices, index=pd.Index(self.names, name="parameter"))
+
+    def ranking(self) -> List[str]:
+        """Names by decreasing total-order index (Sobol) or mu* (Morris)."""
+        key = self.indices["ST" if self.method == "sobol" else "mu_star"]
+        return [self.names[i] for i in np.argsort(-key, kind="stable")]
+
+    def plot(self, ax: Any = None, **kw: Any):
+        """Bar chart of the indices with their confidence intervals."""
+        from .plotting import plot_indices
+
+        return plot_indices(self, ax=ax, **kw)
+
+
+def _problem(names: Sequence[str], lims: Mapping[str, Tuple[float, float]]) -> Dict[str, Any]:
+    return {"num_vars": len(names), "names": list(names), "bounds": [list(lims[n]) for n in names]}
+
+
+def _model_evaluator(params: Params, burst: Burst, names: Sequence[str], objective: str,
+                     threads: Optional[int], solve_kw: Mapping[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
+    def run(x: np.ndarray) -> np.ndarray:
+        batch = evaluate({n: x[:, i] for i, n in enumerate(names)}, params, burst, threads=threads, **solve_kw)
+        y = _objective_values(batch, objective)
+        bad = np.flatnonzero(~batch.success)
+        if bad.size:
+            raise RuntimeError(
+                f"{bad.size} of {len(y)} solves failed (first: row {bad[0]}, {batch.messages()[bad[0]]}); "
+                "narrow the bounds or loosen max_steps before computing indices")
+        return y
+    return run
+
+
+def sobol_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray], np.ndarray], n: int, *,
+                  second_order: bool = False, seed: Optional[int] = None, num_resamples: int = 100,
+                  conf_level: float = 0.95) -> Dict[str, Any]:
+    """Saltelli sampling and Sobol analysis (SALib) of any vectorised function.
+
+    ``n`` is the base sample size (a power of 2); the design has n (d + 2) rows,
+    or n (2 d + 2) with second-order indices.
+    """
+    from SALib.analyze import sobol as sobol_analyze
+    from SALib.sample import sobol as sobol_sample
+
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2 or (n & (n - 1)):
+        raise _core.InputError(f"`n` must be a power of 2 >= 2 (Sobol' sequence balance), got {n!r}")
+    x = sobol_sample.sample(dict(problem), int(n), calc_second_order=second_order, seed=seed)
+    y = np.asarray(evaluate_fn(x), dtype=np.float64)
+    res = sobol_analyze.analyze(dict(problem), y, calc_second_order=second_order,
+                                num_resamples=num_resamples, conf_level=conf_level, seed=seed)
+    return {"x": x, "y": y, "res": res}
+
+
+def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
+          names: Sequence[str] = ("K1", "K2", "C1", "C2"), *, n: int = 1024, span: float = 0.5,
+          bounds: Optional[Mapping[str, Sequence[float]]] = None, objective: str = "theta_end",
+          second_order: bool = False, seed: Optional[int] = None, num_resamples: int = 100,
+          conf_level: float = 0.95, keep: bool = False, threads: Optional[int] = None,
+          **solve_kw: Any) -> GlobalResult:
+    """Sobol' indices of the objective over uniform parameter ranges (SALib).
+
+    Parameters
+    ----------
+    names : sequence of str
+        Fields to vary (Params fields or burst impulse/duration/rate_rpm/barrel_time).
+    n : int
+        Base sample size, a power of 2; the model runs n (d + 2) times
+        (n (2d + 2) with ``second_order``).
+    span, bounds :
+        Uniform ranges: base x (1 -+ span) unless ``bounds[name] = (low, high)``
+        (units of the field).
+    objective : str
+        Batch output to analyse (see :data:`shoulderfire.OUTPUTS`).
+    seed : int, optional
+        Seeds the scrambled Sobol' sequence and the bootstrap.
+    keep : bool
+        Keep the design and outputs on the result.
+    """
+    params = Params() if params is None else params
+    burst = Burst() if burst is None else burst
+    names = check_names(names)
+    objective = _check_objective(objective)
+    lims = relative_bounds(names, params, burst, span, bounds)
+    problem = _problem(names, lims)
+    out = sobol_indices(problem, _model_evaluator(params, burst, names, objective, threads, solve_kw), n,
+                        second_order=second_order, seed=seed, num_resamples=num_resamples,
+                        conf_level=conf_level)
+    res = out["res"]
+    indices = {k: np.asarray(res[k], dtype=float) for k in ("S1", "S1_conf", "ST", "ST_conf")}
+    return GlobalResult(method="sobol", names=names, bounds=lims, indices=indices, objective=objective,
+                        n_evaluations=len(out["y"]), S2=np.asarray(res["S2"]) if second_order else None,
+                        S2_conf=np.asarray(res["S2_conf"]) if second_order else None,
+                        samples=out["x"] if keep else None, outputs=out["y"] if keep else None)
+
+
+def morris_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray], np.ndarray], trajectories: int,
+                   *, levels: int = 4, seed: Optional[int] = None, num_resamples: int = 100,
+                   conf_level: float = 0.95) -> Dict[str, Any]:
+    """Morris sampling and elementary-effects analysis (SALib) of any vectorised function."""
+    from SALib.analyze import morris as morris_analyze
+    from SALib.sample import morris as morris_sample
+
+    if isinstance(trajectories, bool) or not isinstance(trajectories, (int, np.integer)) or trajectories < 2:
+        raise _core.InputError(f"`trajectories` must be an integer >= 2, got {trajectories!r}")
+    if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 2 or levels % 2:
+        raise _core.InputError(f"`levels` must be an even integer >= 2, got {levels!r}")
+    x = morris_sample.sample(dict(problem), int(trajectories), num_levels=int(levels), seed=seed)
+    y = np.asarray(evaluate_fn(x), dtype=np.float64)
+    res = morris_analyze.analyze(dict(problem), x, y, num_resamples=num_resamples, conf_level=conf_level,
+                                 num_levels=int(levels), seed=seed)
+    return {"x": x, "y": y, "res": res}
+
+
+def morris(params: Optional[Params] = None, burst: Optional[Burst] = None,
+           names: Sequence[str] = ("K1", "K2", "C1", "C2"), *, trajectories: int = 100, levels: int = 4,
+           span: float = 0.5, bounds: Optional[Mapping[str, Sequence[float]]] = None,
+           objective: str = "theta_end", seed: Optional[int] = None, num_resamples: int = 100,
+           conf_level: float = 0.95, keep: bool = False, threads: Optional[int] = None,
+           **solve_kw: Any) -> GlobalResult:
+    """Morris elementary-effects screening (SALib): mu, mu*, sigma per parameter.
+
+    The model runs ``trajectories * (d + 1)`` times. ``mu_star`` is in the
+    objective's units (rad for angles) per unit of the normalised range.
+    """
+    params = Params() if params is None else params
+    burst = Burst() if burst is None else burst
+    names = check_names(names)
+    objective = _check_objective(objective)
+    lims = relative_bounds(names, params, burst, span, bounds)
+    problem = _problem(names, lims)
+    out = morris_indices(problem, _model_evaluator(params, burst, names, objective, threads, solve_kw),
+                         trajectories, levels=levels, seed=seed, num_resamples=num_resamples,
+                         conf_level=conf_level)
+    res = out["res"]
+    indices = {k: np.asarray(res[k], dtype=float) for k in ("mu", "mu_star", "mu_star_conf", "sigma")}
+    return GlobalResult(method="morris", names=names, bounds=lims, indices=indices, objective=objective,
+                        n_evaluations=len(out["y"]), samples=out["x"] if keep else None,
+                        outputs=out["y"] if keep else None)
