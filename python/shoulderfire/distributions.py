@@ -46,6 +46,11 @@ class Distribution(abc.ABC):
     def ppf(self, u: np.ndarray) -> np.ndarray:
         """Inverse CDF of the resolved distribution at u in [0, 1)."""
 
+    def __str__(self) -> str:
+        kind = next(k for k, c in KINDS.items() if c is type(self))
+        parts = [f"{k}={v:.6g}" for k, v in vars(self).items() if v is not None]
+        return f"{kind}({', '.join(parts)})"
+
 
 def _truncated_normal_ppf(u: np.ndarray, mu: float, sigma: float, lo: float, hi: float) -> np.ndarray:
     a = ndtr((lo - mu) / sigma) if lo > -math.inf else 0.0

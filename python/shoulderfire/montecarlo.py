@@ -297,7 +297,7 @@ class MonteCarloResult:
 
     def to_dict(self) -> Dict[str, Any]:
         return {"n": self.n, "seed_entropy": self.seed_entropy,
-                "dists": {k: repr(v) for k, v in self.dists.items()}, **self.summary}
+                "dists": {k: str(v) for k, v in self.dists.items()}, **self.summary}
 
     def plot_impacts(self, ax: Any = None, **kw: Any):
         """The burst's impact pattern at the target with its MPI and R50 band."""

@@ -1,0 +1,105 @@
+"""Scenario files (TOML). Every table and key is checked: an unknown one is an
+error naming it. Schema (all tables optional)::
+
+    [params]            # any Params field, SI (K2, C2 per radian) ...
+    K1 = 2500.0
+    per_degree = false  # ... or true: K2 in N m/deg, C2 in N m s/deg as in the paper
+
+    [burst]             # rounds, rate_rpm, impulse, duration, shape, barrel_time
+    shape = "tabulated"
+    table = { t = [0.0, 0.001, 0.003], force = [0.0, 4000.0, 0.0] }
+
+    [solver]            # t_end, rtol, atol, gravity, max_steps, threads
+    t_end = 0.3
+
+    [sensitivity]       # names, span, points, objective, range_m
+    [montecarlo]        # n, seed, chunk, range_m, keep, and a [montecarlo.dists] table:
+    [montecarlo.dists]
+    K1 = { dist = "normal", rel_sd = 0.1 }
+    C2 = "lognormal:rel_sd=0.2"
+    [sobol]             # names, n, span, objective, second_order, seed, bounds = { K1 = [1000, 3000] }
+    [morris]            # names, trajectories, levels, span, objective, seed, bounds
+"""
+from __future__ import annotations
+
+import sys
+from typing import Any, Dict, Mapping
+
+from . import _core
+from .burst import Burst
+from .params import Params
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python < 3.11 only
+    import tomli as tomllib
+
+SCHEMA: Dict[str, tuple] = {
+    "params": tuple(Params.FIELDS) + ("per_degree",),
+    "burst": ("rounds", "rate_rpm", "impulse", "duration", "shape", "barrel_time", "table"),
+    "solver": ("t_end", "rtol", "atol", "gravity", "max_steps", "threads"),
+    "sensitivity": ("names", "span", "points", "objective", "range_m"),
+    "montecarlo": ("n", "seed", "chunk", "range_m", "keep", "dists"),
+    "sobol": ("names", "n", "span", "objective", "second_order", "seed", "bounds"),
+    "morris": ("names", "trajectories", "levels", "span", "objective", "seed", "bounds"),
+}
+
+
+class ConfigError(_core.InputError):
+    """A scenario file that cannot be read or does not follow the schema."""
+
+
+def load(path: str) -> Dict[str, Dict[str, Any]]:
+    """Read and check a scenario file; returns ``{table: {key: value}}``."""
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    return check(data, path)
+
+
+def check(data: Mapping[str, Any], source: str = "config") -> Dict[str, Dict[str, Any]]:
+    out: Dict[str, Dict[str, Any]] = {}
+    for table, body in data.items():
+        if table not in SCHEMA:
+            raise ConfigError(f"{source}: unknown table [{table}]; allowed: {', '.join(SCHEMA)}")
+        if not isinstance(body, Mapping):
+            raise ConfigError(f"{source}: `{table}` must be a table")
+        for key in body:
+            if key not in SCHEMA[table]:
+                raise ConfigError(f"{source}: unknown key `{table}.{key}`; allowed: {', '.join(SCHEMA[table])}")
+        out[table] = dict(body)
+    if "table" in out.get("burst", {}):
+        tab = out["burst"]["table"]
+        if not isinstance(tab, Mapping) or set(tab) != {"t", "force"}:
+            raise ConfigError(f"{source}: `burst.table` must be {{ t = [...], force = [...] }}")
+    return out
+
+
+def params_from(cfg: Mapping[str, Any], overrides: Mapping[str, float]) -> Params:
+    """The file's [params] (converted to SI if per_degree), then ``overrides`` (SI)."""
+    section = cfg.get("params", {})
+    per_degree = section.get("per_degree", False)
+    if not isinstance(per_degree, bool):
+        raise ConfigError(f"`params.per_degree` must be true or false, got {per_degree!r}")
+    values = {k: v for k, v in section.items() if k != "per_degree"}
+    if per_degree:
+        values = Params.from_paper(**values).as_dict()
+    values.update(overrides)
+    return Params(**values)
+
+
+def burst_from(cfg: Mapping[str, Any], overrides: Mapping[str, Any]) -> Burst:
+    values = dict(cfg.get("burst", {}))
+    values.update(overrides)
+    table = values.pop("table", None)
+    if table is not None:
+        values.setdefault("shape", "tabulated")
+        if values["shape"] != "tabulated":
+            raise ConfigError("`burst.table` needs shape = \"tabulated\"")
+        rest = {k: v for k, v in values.items() if k != "shape"}
+        return Burst.tabulated(table["t"], table["force"], **rest)
+    return Burst(**values)
