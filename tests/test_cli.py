@@ -57,3 +57,79 @@ def test_failed_solve_exits_1(capsys):
     captured = capsys.readouterr()
     assert "max_steps_reached" in captured.out
     assert "maximum number of steps" in captured.err
+
+
+def test_sensitivity_command_matches_the_api(capsys, tmp_path):
+    out = tmp_path / "oat.json"
+    assert main(["sensitivity", "--points", "3", "--names", "K1,C2", "--json", str(out),
+                 "--plot", str(tmp_path / "oat.png")]) == 0
+    data = json.loads(out.read_text())
+    api = sf.sensitivity.oat(names=("K1", "C2"), points=3)
+    assert data["ranking"] == api.ranking
+    assert data["parameters"]["C2"]["spread"] == pytest.approx(api.spread["C2"], rel=1e-12)
+    assert (tmp_path / "oat.png").stat().st_size > 5000
+
+
+def test_montecarlo_command_csv_and_seed(capsys):
+    assert main(["montecarlo", "--n", "200", "--seed", "4", "--dist", "K1=normal:rel_sd=0.1",
+                 "--csv", "--no-progress"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "key,value"
+    rows = dict(line.split(",", 1) for line in lines[1:])
+    api = sf.montecarlo.run(dists={"K1": "normal:rel_sd=0.1"}, n=200, seed=4, progress=False)
+    assert float(rows["theta_end.mean"]) == pytest.approx(api.summary["theta_end"]["mean"], rel=1e-12)
+
+
+def test_sobol_and_morris_commands(capsys):
+    assert main(["sobol", "--n", "16", "--seed", "1", "--names", "K1,C2", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["method"] == "sobol" and set(data["parameters"]) == {"K1", "C2"}
+    assert main(["morris", "--trajectories", "4", "--seed", "1", "--bound", "K1=1000:3000"]) == 0
+    out = capsys.readouterr().out
+    assert "Morris indices" in out and "ranking" in out
+
+
+def test_paper_command_prints_side_by_side(capsys, tmp_path):
+    assert main(["paper", "--outdir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    for name, value in (("K1", 0.0237), ("K2", 0.0063), ("C1", 0.0698), ("C2", 0.3496)):
+        assert f"{value:.4f}" in out and name in out
+    assert "C2 > C1 > K1 > K2" in out and "(same)" in out
+    assert (tmp_path / "figure3.png").exists() and (tmp_path / "figure5.png").exists()
+
+
+def test_config_file_drives_the_scenario(tmp_path, capsys):
+    cfg = tmp_path / "scenario.toml"
+    cfg.write_text(
+        "[params]\nK2 = 1.5\nper_degree = true\n\n"
+        "[burst]\nrounds = 2\ntable = { t = [0.0, 0.001, 0.003], force = [0.0, 4000.0, 0.0] }\n\n"
+        "[solver]\nt_end = 0.25\ngravity = \"raw\"\n")
+    assert main(["simulate", "--config", str(cfg), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    burst = sf.Burst.tabulated([0.0, 0.001, 0.003], [0.0, 4000.0, 0.0], rounds=2)
+    res = sf.simulate(sf.Params.from_paper(K2=1.5), burst, t_end=0.25, gravity="raw")
+    assert data["theta_end_mrad"] == pytest.approx(1e3 * res.theta_end, rel=1e-12)
+    # The command line overrides the file.
+    assert main(["simulate", "--config", str(cfg), "--json", "--rounds", "3"]) == 0
+    assert len(json.loads(capsys.readouterr().out)["shots"]) == 3
+
+
+@pytest.mark.parametrize("text,match", [
+    ("[params]\nK9 = 1\n", "unknown key `params.K9`"),
+    ("[plots]\nx = 1\n", "unknown table [plots]"),
+    ("[params\n", "not valid TOML"),
+    ("[montecarlo]\nn = 10\n[montecarlo.dists]\nK1 = \"normal:foo=1\"\n", "unknown key"),
+    ("[burst]\ntable = [1, 2]\n", "`burst.table` must be"),
+])
+def test_bad_config_files(tmp_path, capsys, text, match):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(text)
+    cmd = "montecarlo" if "montecarlo" in text else "simulate"
+    assert main([cmd, "--config", str(cfg), "--no-progress"] if cmd == "montecarlo" else [cmd, "--config", str(cfg)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert match in err and "\n" not in err
+
+
+def test_missing_config_file(capsys):
+    assert main(["simulate", "--config", "/nonexistent/x.toml"]) == 2
+    assert "no such file" in capsys.readouterr().err

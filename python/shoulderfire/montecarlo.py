@@ -44,25 +44,31 @@ class _Moments:
     """Count, mean and M2 per column, merged in a fixed order (Chan et al.)."""
 
     def __init__(self, width: int):
+        self.width = width
         self.n = np.zeros(width)
-        self.mean = np.zeros(width)
+        self._mean = np.zeros(width)
         self.m2 = np.zeros(width)
 
     def add(self, x: np.ndarray) -> None:
         """Merge a block of rows (NaN rows ignored per column)."""
-        x = np.asarray(x, dtype=np.float64).reshape(len(x), -1)
+        x = np.asarray(x, dtype=np.float64).reshape(len(x), self.width)
         ok = np.isfinite(x)
         nb = ok.sum(axis=0).astype(np.float64)
         with np.errstate(invalid="ignore", divide="ignore"):
             mb = np.where(nb > 0, np.where(ok, x, 0.0).sum(axis=0) / np.maximum(nb, 1), 0.0)
             m2b = np.where(ok, (x - mb) ** 2, 0.0).sum(axis=0)
         n = self.n + nb
-        delta = mb - self.mean
+        delta = mb - self._mean
         with np.errstate(invalid="ignore", divide="ignore"):
             frac = np.where(n > 0, nb / np.maximum(n, 1), 0.0)
-        self.mean = self.mean + delta * frac
+        self._mean = self._mean + delta * frac
         self.m2 = self.m2 + m2b + delta ** 2 * self.n * frac
         self.n = n
+
+    @property
+    def mean(self) -> np.ndarray:
+        """Column means, NaN where no value was seen."""
+        return np.where(self.n > 0, self._mean, np.nan)
 
     @property
     def sd(self) -> np.ndarray:

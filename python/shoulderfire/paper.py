@@ -49,12 +49,13 @@ class PaperComparison:
 
 
 def reproduce(outdir: Optional[str] = ".", params: Optional[Params] = None, burst: Optional[Burst] = None,
-              points: int = 21, **solve_kw: Any) -> PaperComparison:
+              points: int = 21, threads: Optional[int] = None, **solve_kw: Any) -> PaperComparison:
     """Run the paper's sensitivity study; write Figure 3 and Figure 5 PNGs to ``outdir``
     (``None``: no figures). Returns the comparison (see :meth:`PaperComparison.table`)."""
     import numpy as np
 
-    res = oat(params, burst, names=tuple(PAPER_SPREAD_M), span=0.5, points=points, range_m=100.0, **solve_kw)
+    res = oat(params, burst, names=tuple(PAPER_SPREAD_M), span=0.5, points=points, range_m=100.0,
+              threads=threads, **solve_kw)
     figures: Dict[str, str] = {}
     if outdir is not None:
         from . import plotting
