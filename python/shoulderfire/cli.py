@@ -13,14 +13,13 @@ import csv
 import io
 import json
 import math
-import os
 import sys
-import tempfile
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
 from . import _core, config
+from ._io import write_text
 from .burst import SHAPES
 from .engine import GRAVITY_MODES, OUTPUTS, simulate
 from .params import DEG, Params
@@ -184,20 +183,6 @@ class Scenario:
 # ------------------------------------------------------------------ output
 
 
-def write_atomic(path: str, text: str) -> None:
-    """Write to a temporary file beside ``path`` and rename it into place."""
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".shoulderfire-", dir=directory)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def _jsonable(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {str(k): _jsonable(v) for k, v in obj.items()}
@@ -219,13 +204,13 @@ def _emit(args, data: Dict[str, Any], rows: List[Dict[str, Any]], text: Callable
         print(text())
     if args.json:
         payload = json.dumps(_jsonable(data), indent=2)
-        print(payload) if args.json == "-" else write_atomic(args.json, payload + "\n")
+        print(payload) if args.json == "-" else write_text(args.json, payload + "\n")
     if args.csv:
         buf = io.StringIO()
         writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
         writer.writeheader()
         writer.writerows(_jsonable(rows))
-        sys.stdout.write(buf.getvalue()) if args.csv == "-" else write_atomic(args.csv, buf.getvalue())
+        sys.stdout.write(buf.getvalue()) if args.csv == "-" else write_text(args.csv, buf.getvalue())
 
 
 def _save_plot(args, draw: Callable[[], Any]) -> None:

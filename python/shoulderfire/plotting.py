@@ -2,6 +2,7 @@
 ``axes=None`` for multi-panel figures) and returns what it drew on."""
 from __future__ import annotations
 
+import os
 from typing import Any, Optional, Sequence
 
 import numpy as np
@@ -28,8 +29,6 @@ def _pyplot():
 
 
 def _has_display() -> bool:
-    import os
-
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
@@ -97,25 +96,18 @@ def plot_overlay(results: Sequence[Any], labels: Sequence[str], quantities: Sequ
 
 
 def save(fig_or_ax: Any, path: str, dpi: int = 120) -> str:
-    """Save the figure holding ``fig_or_ax`` to ``path`` (written to a temporary file
-    first and renamed, so an interrupted run never leaves a truncated image)."""
-    import os
-    import tempfile
+    """Save the figure holding ``fig_or_ax`` (a figure, an axes or an array of axes)
+    to ``path`` atomically, and close it. Returns ``path``."""
+    from ._io import atomic_path
 
     obj = fig_or_ax.flat[0] if isinstance(fig_or_ax, np.ndarray) else fig_or_ax
     fig = obj if hasattr(obj, "savefig") else obj.get_figure()
-    directory = os.path.dirname(os.path.abspath(path))
-    suffix = os.path.splitext(path)[1] or ".png"
-    fd, tmp = tempfile.mkstemp(prefix=".shoulderfire-", suffix=suffix, dir=directory)
-    os.close(fd)
+    fmt = os.path.splitext(path)[1].lstrip(".") or "png"
     try:
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    _pyplot().close(fig)
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=dpi, format=fmt)
+    finally:
+        _pyplot().close(fig)
     return path
 
 
