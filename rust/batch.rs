@@ -4,11 +4,14 @@
 
 use rayon::prelude::*;
 
+use std::borrow::Cow;
+
 use crate::error::CoreError;
-use crate::excitation::{Burst, PulseShape};
+use crate::excitation::Burst;
+use crate::lanes::{solve_rows, LaneOut, RowSource};
 use crate::model::ManGun;
 use crate::params::{Params, N_PARAMS};
-use crate::simulate::{check_burst_fits, solve_into, SolveConfig, Summary, Workspace};
+use crate::simulate::{check_burst_fits, SolveConfig, Summary};
 
 /// Per-row burst columns, in this order: impulse (N s), duration (s),
 /// rate_rpm (1/min), barrel_time (s).
@@ -95,24 +98,27 @@ impl BatchInput<'_> {
                 check_burst_fits(&self.burst_for_row(row), self.cfg.t_end).map_err(|e| e.in_row(row))?;
             }
         }
-        if let PulseShape::Tabulated(_) = self.burst.shape {
-            // Nothing per row beyond the scaling checked above.
-        }
-        Ok(())
+            Ok(())
     }
 
-    fn solve_row(&self, row: usize, ws: &mut Workspace, summary: &mut Summary, shots: &mut [f64], samples: Option<&mut [f64]>) {
+}
+
+impl RowSource for BatchInput<'_> {
+    fn row(&self, row: usize) -> (ManGun, Cow<'_, Burst>) {
         let params = Params::from_slice(&self.params[row * N_PARAMS..(row + 1) * N_PARAMS])
             .expect("validated before the parallel section");
         let model = ManGun::new(&params, self.cfg.gravity).expect("validated");
-        let burst = self.burst_for_row(row);
-        let samples = match (self.t_eval, samples) {
-            (Some(t), Some(s)) => Some((t, s)),
-            _ => None,
+        let burst = match self.burst_rows {
+            None => Cow::Borrowed(self.burst),
+            Some(_) => Cow::Owned(self.burst_for_row(row)),
         };
-        *summary = solve_into(&model, &burst, &self.cfg, ws, shots, samples, |_, _| {});
+        (model, burst)
     }
 }
+
+/// Rows per parallel task: enough to keep every SIMD lane busy to the end of a
+/// task, few enough for rayon to balance the threads.
+const TASK_ROWS: usize = 128;
 
 /// Run a batch on the current rayon pool. Inputs are validated first (sequentially,
 /// cheap); nothing is written for invalid input.
@@ -124,28 +130,32 @@ pub fn run_batch(input: &BatchInput<'_>, output: &mut BatchOutput<'_>) -> Result
     if output.summaries.len() != n || output.shot_angles.len() != n * rounds {
         return Err(CoreError::InvalidInput("batch output buffers have the wrong length".into()));
     }
+    let t_eval = input.t_eval.unwrap_or(&[]);
     let summaries = &mut *output.summaries;
     let shots = &mut *output.shot_angles;
+    let run = |task: usize, summaries: &mut [Summary], shots: &mut [f64], samples: Option<&mut [f64]>| {
+        let start = task * TASK_ROWS;
+        let out = LaneOut { summaries, shot_angles: shots, samples };
+        solve_rows(input, start..start + out.summaries.len(), &input.cfg, t_eval, rounds, out, |_, _, _| {});
+    };
     match output.samples.as_deref_mut() {
         Some(samples) if n_t > 0 => {
             if samples.len() != n * n_t * 4 {
                 return Err(CoreError::InvalidInput("batch sample buffer has the wrong length".into()));
             }
             summaries
-                .par_iter_mut()
-                .zip(shots.par_chunks_mut(rounds))
-                .zip(samples.par_chunks_mut(n_t * 4))
+                .par_chunks_mut(TASK_ROWS)
+                .zip(shots.par_chunks_mut(TASK_ROWS * rounds))
+                .zip(samples.par_chunks_mut(TASK_ROWS * n_t * 4))
                 .enumerate()
-                .for_each_init(Workspace::default, |ws, (row, ((s, sh), sa))| {
-                    input.solve_row(row, ws, s, sh, Some(sa))
-                });
+                .for_each(|(task, ((s, sh), sa))| run(task, s, sh, Some(sa)));
         }
         _ => {
             summaries
-                .par_iter_mut()
-                .zip(shots.par_chunks_mut(rounds))
+                .par_chunks_mut(TASK_ROWS)
+                .zip(shots.par_chunks_mut(TASK_ROWS * rounds))
                 .enumerate()
-                .for_each_init(Workspace::default, |ws, (row, (s, sh))| input.solve_row(row, ws, s, sh, None));
+                .for_each(|(task, (s, sh))| run(task, s, sh, None));
         }
     }
     Ok(())

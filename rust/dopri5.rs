@@ -103,7 +103,17 @@ pub struct Step<'a, const N: usize> {
     k: &'a [SVector<f64, N>; 7],
 }
 
-impl<const N: usize> Step<'_, N> {
+impl<'a, const N: usize> Step<'a, N> {
+    pub fn new(
+        t_old: f64,
+        t_new: f64,
+        y_old: &'a SVector<f64, N>,
+        y_new: &'a SVector<f64, N>,
+        k: &'a [SVector<f64, N>; 7],
+    ) -> Self {
+        Step { t_old, t_new, y_old, y_new, k }
+    }
+
     /// Shampine's continuous extension at time t in [t_old, t_new]: 4th order, C1.
     #[inline]
     pub fn eval(&self, t: f64) -> SVector<f64, N> {
@@ -133,7 +143,7 @@ impl<const N: usize> Step<'_, N> {
 
 /// RMS norm of `v` scaled by atol + rtol * max(|a|, |b|).
 #[inline(always)]
-fn scaled_rms<const N: usize>(
+pub fn scaled_rms<const N: usize>(
     v: &SVector<f64, N>,
     a: &SVector<f64, N>,
     b: &SVector<f64, N>,
@@ -150,10 +160,68 @@ fn scaled_rms<const N: usize>(
 
 /// Step-size controller constants (Hairer's defaults).
 const SAFE: f64 = 0.9;
-const FAC_MIN: f64 = 0.2; // hnew >= 0.2 h
+pub const FAC_MIN: f64 = 0.2; // hnew >= 0.2 h
 const FAC_MAX: f64 = 10.0; // hnew <= 10 h
 const BETA: f64 = 0.04; // PI controller: the "I" exponent
 const EXPO1: f64 = 0.2 - BETA * 0.75;
+
+/// PI step-size control after an accepted step with error ratio `err` <= 1.
+/// Returns (next step, new `ln_facold`). `ln_facold` is ln of the last accepted
+/// error ratio: err^0.17 / facold^0.04 is one `exp` of a difference of logs.
+#[inline(always)]
+pub fn control_accept(h: f64, err: f64, ln_facold: f64, h_max: f64, rejected_last: bool) -> (f64, f64) {
+    let ln_err = err.max(1e-300).ln();
+    let fac = ((EXPO1 * ln_err - BETA * ln_facold).exp() / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+    let mut h_new = (h / fac).min(h_max);
+    if rejected_last {
+        h_new = h_new.min(h);
+    }
+    (h_new, ln_err.max(LN_FACOLD_MIN))
+}
+
+/// Step after a rejected step with error ratio `err` > 1.
+#[inline(always)]
+pub fn control_reject(h: f64, err: f64) -> f64 {
+    h / ((EXPO1 * err.ln()).exp() / SAFE).min(1.0 / FAC_MIN)
+}
+
+/// ln(1e-4): Hairer keeps facold >= 1e-4.
+const LN_FACOLD_MIN: f64 = -9.210340371976182;
+
+/// Hairer's `hinit`: a first step from the size of f and a finite-difference
+/// estimate of the second derivative. Calls `f` once; returns the step (s).
+pub fn initial_step<const N: usize, F>(
+    opts: &Options,
+    f: &mut F,
+    t0: f64,
+    y0: &SVector<f64, N>,
+    f0: &SVector<f64, N>,
+    span: f64,
+) -> f64
+where
+    F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+{
+    let (mut dnf, mut dny) = (0.0, 0.0);
+    for i in 0..N {
+        let sk = opts.atol + opts.rtol * y0[i].abs();
+        dnf += (f0[i] / sk).powi(2);
+        dny += (y0[i] / sk).powi(2);
+    }
+    let h_cap = opts.h_max.min(span);
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
+    h = h.min(h_cap);
+    let y1 = y0 + f0 * h;
+    let f1 = f(t0 + h, &y1);
+    let mut der2 = 0.0;
+    for i in 0..N {
+        let sk = opts.atol + opts.rtol * y0[i].abs();
+        der2 += ((f1[i] - f0[i]) / sk).powi(2);
+    }
+    let der2 = der2.sqrt() / h;
+    let der12 = der2.max(dnf.sqrt());
+    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(0.2) };
+    (100.0 * h).min(h1).min(h_cap)
+}
 
 /// The integrator state that survives between segments: counters and the
 /// controller memory.
@@ -161,15 +229,15 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 pub struct Dopri5 {
     pub opts: Options,
     pub stats: Stats,
-    /// Last error ratio of the PI controller.
-    facold: f64,
+    /// ln of the last accepted error ratio (the PI controller's memory).
+    ln_facold: f64,
     /// Step size proposed for the next step (s), 0 before the first step.
     h_next: f64,
 }
 
 impl Dopri5 {
     pub fn new(opts: Options) -> Self {
-        Dopri5 { opts, stats: Stats::default(), facold: 1e-4, h_next: 0.0 }
+        Dopri5 { opts, stats: Stats::default(), ln_facold: LN_FACOLD_MIN, h_next: 0.0 }
     }
 
     /// Step proposed by the controller after the last accepted step (s).
@@ -177,47 +245,10 @@ impl Dopri5 {
         self.h_next
     }
 
-    /// Hairer's `hinit`: a first step from the size of f and a finite-difference
-    /// estimate of the second derivative. Costs one evaluation of `f`.
-    pub fn initial_step<const N: usize, F>(
-        &mut self,
-        f: &mut F,
-        t0: f64,
-        y0: &SVector<f64, N>,
-        f0: &SVector<f64, N>,
-        span: f64,
-    ) -> f64
-    where
-        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
-    {
-        let o = &self.opts;
-        let (mut dnf, mut dny) = (0.0, 0.0);
-        for i in 0..N {
-            let sk = o.atol + o.rtol * y0[i].abs();
-            dnf += (f0[i] / sk).powi(2);
-            dny += (y0[i] / sk).powi(2);
-        }
-        let h_cap = o.h_max.min(span);
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
-        h = h.min(h_cap);
-        let y1 = y0 + f0 * h;
-        let f1 = f(t0 + h, &y1);
-        self.stats.nfev += 1;
-        let mut der2 = 0.0;
-        for i in 0..N {
-            let sk = o.atol + o.rtol * y0[i].abs();
-            der2 += ((f1[i] - f0[i]) / sk).powi(2);
-        }
-        let der2 = der2.sqrt() / h;
-        let der12 = der2.max(dnf.sqrt());
-        let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(0.2) };
-        (100.0 * h).min(h1).min(h_cap)
-    }
-
     /// Integrate dy/dt = f(t, y) from `t0` to exactly `t1` on a smooth segment.
     ///
     /// `y` holds the state at `t0` on entry and at the end reached on return. `h0`
-    /// is the first step to try (s); `None` computes one with [`Self::initial_step`].
+    /// is the first step to try (s); `None` computes one with [`initial_step`].
     /// `observer` sees every accepted step with its dense output.
     pub fn integrate_segment<const N: usize, F, O>(
         &mut self,
@@ -242,7 +273,10 @@ impl Dopri5 {
         self.stats.nfev += 1;
         let mut h = match h0 {
             Some(h) if h > 0.0 => h.min(span).min(self.opts.h_max),
-            _ => self.initial_step(&mut f, t, y, &k[0].clone(), span),
+            _ => {
+                self.stats.nfev += 1;
+                initial_step(&self.opts, &mut f, t, y, &k[0].clone(), span)
+            }
         };
         let mut rejected_last = false;
         loop {
@@ -291,15 +325,10 @@ impl Dopri5 {
                 self.stats.nrejected += 1;
                 continue;
             }
-            let fac11 = err.powf(EXPO1);
             if err <= 1.0 {
                 // PI (Lund) stabilisation with the previous error ratio.
-                let fac = (fac11 / self.facold.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-                let mut h_new = (h / fac).min(self.opts.h_max);
-                if rejected_last {
-                    h_new = h_new.min(h);
-                }
-                self.facold = err.max(1e-4);
+                let (h_new, ln_facold) = control_accept(h, err, self.ln_facold, self.opts.h_max, rejected_last);
+                self.ln_facold = ln_facold;
                 self.stats.naccepted += 1;
                 let t_new = if last { t1 } else { t + h };
                 if !y_new.iter().all(|v| v.is_finite()) {
@@ -316,7 +345,7 @@ impl Dopri5 {
                 h = h_new;
                 rejected_last = false;
             } else {
-                h /= (fac11 / SAFE).min(1.0 / FAC_MIN);
+                h = control_reject(h, err);
                 rejected_last = true;
                 if self.stats.naccepted >= 1 {
                     self.stats.nrejected += 1;

@@ -5,6 +5,7 @@
 use std::f64::consts::PI;
 
 use crate::error::{non_negative, positive, CoreError};
+use crate::simd::{Real, F};
 
 /// The pulse shape of one shot (MODEL.md, "Excitation F(t)").
 #[derive(Debug, Clone, PartialEq)]
@@ -109,14 +110,72 @@ pub enum Piece {
 }
 
 impl Piece {
+    /// F(t) (N), through the same unified formula the SIMD lanes use.
     #[inline(always)]
     pub fn force(&self, t: f64) -> f64 {
+        self.coeffs().force(t)
+    }
+
+    /// The piece as coefficients of the one formula every piece shares.
+    pub fn coeffs(&self) -> PieceCoeffs<f64> {
+        let zero = PieceCoeffs { t0: 0.0, c0: 0.0, c1: 0.0, amp_s: 0.0, omega: 0.0, amp_e: 0.0, rate: 0.0 };
         match *self {
-            Piece::Zero => 0.0,
-            Piece::Constant(f) => f,
-            Piece::Sine { amp, omega, t0 } => amp * (omega * (t - t0)).sin(),
-            Piece::Exp { amp, rate, t0 } => amp * (-(t - t0) * rate).exp(),
-            Piece::Linear { f0, slope, t0 } => f0 + slope * (t - t0),
+            Piece::Zero => zero,
+            Piece::Constant(f) => PieceCoeffs { c0: f, ..zero },
+            Piece::Sine { amp, omega, t0 } => PieceCoeffs { t0, amp_s: amp, omega, ..zero },
+            Piece::Exp { amp, rate, t0 } => PieceCoeffs { t0, amp_e: amp, rate, ..zero },
+            Piece::Linear { f0, slope, t0 } => PieceCoeffs { t0, c0: f0, c1: slope, ..zero },
+        }
+    }
+}
+
+/// Every piece as F = c0 + c1 u + amp_s sin(omega u) + amp_e exp(-rate u), u = t - t0:
+/// one branch-free formula (the exp only where amp_e != 0), so lanes on different
+/// pieces still share their vector instructions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PieceCoeffs<T = f64> {
+    pub t0: T,
+    pub c0: T,
+    pub c1: T,
+    pub amp_s: T,
+    pub omega: T,
+    pub amp_e: T,
+    pub rate: T,
+}
+
+impl<T: Real> PieceCoeffs<T> {
+    #[inline(always)]
+    pub fn force(&self, t: T) -> T {
+        let u = t - self.t0;
+        self.c0 + self.c1 * u + self.amp_s * (self.omega * u).sin_cos().0 + T::exp_decay(self.amp_e, u, self.rate)
+    }
+}
+
+impl<const L: usize> PieceCoeffs<F<L>> {
+    pub fn zeros() -> Self {
+        let z = F([0.0; L]);
+        PieceCoeffs { t0: z, c0: z, c1: z, amp_s: z, omega: z, amp_e: z, rate: z }
+    }
+
+    pub fn set_lane(&mut self, l: usize, p: &PieceCoeffs<f64>) {
+        self.t0.0[l] = p.t0;
+        self.c0.0[l] = p.c0;
+        self.c1.0[l] = p.c1;
+        self.amp_s.0[l] = p.amp_s;
+        self.omega.0[l] = p.omega;
+        self.amp_e.0[l] = p.amp_e;
+        self.rate.0[l] = p.rate;
+    }
+
+    pub fn lane(&self, l: usize) -> PieceCoeffs<f64> {
+        PieceCoeffs {
+            t0: self.t0.0[l],
+            c0: self.c0.0[l],
+            c1: self.c1.0[l],
+            amp_s: self.amp_s.0[l],
+            omega: self.omega.0[l],
+            amp_e: self.amp_e.0[l],
+            rate: self.rate.0[l],
         }
     }
 }

@@ -7,8 +7,11 @@ pub mod batch;
 pub mod dopri5;
 pub mod error;
 pub mod excitation;
+pub mod fastmath;
+pub mod lanes;
 pub mod model;
 pub mod params;
+pub mod simd;
 pub mod simulate;
 
 #[cfg(feature = "python")]

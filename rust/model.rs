@@ -4,6 +4,7 @@ use nalgebra::{Matrix2, Vector2, Vector4};
 
 use crate::error::CoreError;
 use crate::params::Params;
+use crate::simd::{Real, F};
 
 /// State y = (x, theta, x_dot, theta_dot) in m, rad, m/s, rad/s.
 pub type State = Vector4<f64>;
@@ -32,21 +33,137 @@ impl Gravity {
     }
 }
 
-/// The model with its parameter combinations precomputed for the right-hand side.
+/// The parameter combinations the right-hand side needs, precomputed once.
+/// Generic over the number type: `Coeffs<f64>` for one trajectory and
+/// `Coeffs<F<L>>` for L SIMD lanes (one column per field).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coeffs<T = f64> {
+    pub ma: T,
+    /// M_A delta (kg m): the off-diagonal of M.
+    pub ma_delta: T,
+    /// a22 without the x-dependent part: I_A + I_B + M_A delta^2 + M_B (L0^2 + delta0^2).
+    pub a22_const: T,
+    pub k1: T,
+    pub k2: T,
+    pub c1: T,
+    pub c2: T,
+    pub x0: T,
+    pub theta0: T,
+    pub delta_p: T,
+    /// Gravity terms M_A g, M_B g L0, M_B g delta0, M_A g delta (N, N m).
+    pub mag: T,
+    pub mbg_l0: T,
+    pub mbg_d0: T,
+    pub mag_delta: T,
+    /// Constant preload forces P_x (N) and P_theta (N m).
+    pub px: T,
+    pub ptheta: T,
+}
+
+impl<const L: usize> Coeffs<F<L>> {
+    pub fn zeros() -> Self {
+        let z = F([0.0; L]);
+        Coeffs {
+            ma: z,
+            ma_delta: z,
+            a22_const: z,
+            k1: z,
+            k2: z,
+            c1: z,
+            c2: z,
+            x0: z,
+            theta0: z,
+            delta_p: z,
+            mag: z,
+            mbg_l0: z,
+            mbg_d0: z,
+            mag_delta: z,
+            px: z,
+            ptheta: z,
+        }
+    }
+
+    /// Put one trajectory's coefficients into lane `l`.
+    pub fn set_lane(&mut self, l: usize, c: &Coeffs<f64>) {
+        self.ma.0[l] = c.ma;
+        self.ma_delta.0[l] = c.ma_delta;
+        self.a22_const.0[l] = c.a22_const;
+        self.k1.0[l] = c.k1;
+        self.k2.0[l] = c.k2;
+        self.c1.0[l] = c.c1;
+        self.c2.0[l] = c.c2;
+        self.x0.0[l] = c.x0;
+        self.theta0.0[l] = c.theta0;
+        self.delta_p.0[l] = c.delta_p;
+        self.mag.0[l] = c.mag;
+        self.mbg_l0.0[l] = c.mbg_l0;
+        self.mbg_d0.0[l] = c.mbg_d0;
+        self.mag_delta.0[l] = c.mag_delta;
+        self.px.0[l] = c.px;
+        self.ptheta.0[l] = c.ptheta;
+    }
+
+    /// Lane `l` as scalar coefficients.
+    pub fn lane(&self, l: usize) -> Coeffs<f64> {
+        Coeffs {
+            ma: self.ma.0[l],
+            ma_delta: self.ma_delta.0[l],
+            a22_const: self.a22_const.0[l],
+            k1: self.k1.0[l],
+            k2: self.k2.0[l],
+            c1: self.c1.0[l],
+            c2: self.c2.0[l],
+            x0: self.x0.0[l],
+            theta0: self.theta0.0[l],
+            delta_p: self.delta_p.0[l],
+            mag: self.mag.0[l],
+            mbg_l0: self.mbg_l0.0[l],
+            mbg_d0: self.mbg_d0.0[l],
+            mag_delta: self.mag_delta.0[l],
+            px: self.px.0[l],
+            ptheta: self.ptheta.0[l],
+        }
+    }
+}
+
+impl<T: Real> Coeffs<T> {
+    /// (x'', theta'') from M(q) q'' = f given sin(theta) and cos(theta): the 2x2 SPD
+    /// system solved in closed form (Cramer's rule: exact, branch-free, no pivoting).
+    /// The one kernel behind every right-hand side, single or SIMD lanes.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn accel_sc(&self, force: T, x: T, th: T, xd: T, thd: T, s: T, c: T) -> (T, T) {
+        let two = T::splat(2.0);
+        let a22 = self.a22_const + self.ma * x * x;
+        let f1 = -force - self.c1 * xd + self.ma * x * thd * thd - self.k1 * (x - self.x0) - self.mag * s
+            + self.px;
+        let f2 = force * self.delta_p - self.c2 * thd - two * self.ma * x * xd * thd
+            - self.k2 * (th - self.theta0)
+            - self.mbg_l0 * c
+            + self.mbg_d0 * s
+            - self.mag * x * c
+            + self.mag_delta * s
+            + self.ptheta;
+        let inv_det = T::splat(1.0) / (self.ma * a22 - self.ma_delta * self.ma_delta);
+        ((a22 * f1 + self.ma_delta * f2) * inv_det, (self.ma_delta * f1 + self.ma * f2) * inv_det)
+    }
+}
+
+impl<T: Real> Coeffs<T> {
+    /// [`Coeffs::accel_sc`] with its own sin/cos: the right-hand side kernel.
+    #[inline(always)]
+    pub fn accel(&self, force: T, x: T, th: T, xd: T, thd: T) -> (T, T) {
+        let (s, c) = th.sin_cos();
+        self.accel_sc(force, x, th, xd, thd, s, c)
+    }
+}
+
+/// The model: its parameters and the precomputed coefficients.
 #[derive(Debug, Clone, Copy)]
 pub struct ManGun {
     p: Params,
     g: f64,
-    /// Constant preload forces P_x (N) and P_theta (N m).
-    preload: Vector2<f64>,
-    /// a22 without the x-dependent part: I_A + I_B + M_A delta^2 + M_B (L0^2 + delta0^2).
-    a22_const: f64,
-    ma_delta: f64,
-    /// Gravity moments: M_B g L0 + ..., split so one sin/cos pair serves the whole RHS.
-    mbg_l0: f64,
-    mbg_d0: f64,
-    mag: f64,
-    mag_delta: f64,
+    coeffs: Coeffs,
 }
 
 impl ManGun {
@@ -54,27 +171,36 @@ impl ManGun {
         p.validate()?;
         let g = if gravity == Gravity::Off { 0.0 } else { p.g };
         let (s0, c0) = p.theta0.sin_cos();
-        let preload = match gravity {
-            Gravity::Compensated => Vector2::new(
+        let (px, ptheta) = match gravity {
+            Gravity::Compensated => (
                 p.ma * g * s0,
                 p.mb * g * (p.l0 * c0 - p.delta0 * s0) + p.ma * g * (p.x0 * c0 - p.delta * s0),
             ),
-            Gravity::Raw | Gravity::Off => Vector2::zeros(),
+            Gravity::Raw | Gravity::Off => (0.0, 0.0),
         };
-        Ok(ManGun {
-            p: *p,
-            g,
-            preload,
-            a22_const: p.ia
-                + p.ib
-                + p.ma * p.delta * p.delta
-                + p.mb * (p.l0 * p.l0 + p.delta0 * p.delta0),
+        let coeffs = Coeffs {
+            ma: p.ma,
             ma_delta: p.ma * p.delta,
+            a22_const: p.ia + p.ib + p.ma * p.delta * p.delta + p.mb * (p.l0 * p.l0 + p.delta0 * p.delta0),
+            k1: p.k1,
+            k2: p.k2,
+            c1: p.c1,
+            c2: p.c2,
+            x0: p.x0,
+            theta0: p.theta0,
+            delta_p: p.delta_p,
+            mag: p.ma * g,
             mbg_l0: p.mb * g * p.l0,
             mbg_d0: p.mb * g * p.delta0,
-            mag: p.ma * g,
             mag_delta: p.ma * g * p.delta,
-        })
+            px,
+            ptheta,
+        };
+        Ok(ManGun { p: *p, g, coeffs })
+    }
+
+    pub fn coeffs(&self) -> &Coeffs {
+        &self.coeffs
     }
 
     pub fn params(&self) -> &Params {
@@ -89,34 +215,15 @@ impl ManGun {
     /// The mass matrix M(q) at recoil coordinate `x` (m).
     #[inline(always)]
     pub fn mass_matrix(&self, x: f64) -> Matrix2<f64> {
-        let a22 = self.a22_const + self.p.ma * x * x;
-        Matrix2::new(self.p.ma, -self.ma_delta, -self.ma_delta, a22)
+        let c = &self.coeffs;
+        let a22 = c.a22_const + c.ma * x * x;
+        Matrix2::new(c.ma, -c.ma_delta, -c.ma_delta, a22)
     }
 
-    /// Generalized forces f(t, q, q') for gas force `force` (N) at state `y`.
-    #[inline(always)]
-    pub fn generalized_forces(&self, force: f64, y: &State) -> Vector2<f64> {
-        let p = &self.p;
-        let (x, th, xd, thd) = (y[0], y[1], y[2], y[3]);
-        let (s, c) = th.sin_cos();
-        let f1 = -force - p.c1 * xd + p.ma * x * thd * thd - p.k1 * (x - p.x0) - self.mag * s;
-        let f2 = force * p.delta_p - p.c2 * thd - 2.0 * p.ma * x * xd * thd - p.k2 * (th - p.theta0)
-            - self.mbg_l0 * c
-            + self.mbg_d0 * s
-            - self.mag * x * c
-            + self.mag_delta * s;
-        Vector2::new(f1, f2) + self.preload
-    }
-
-    /// dy/dt for gas force `force` (N). The 2x2 SPD solve is done in closed form
-    /// (Cramer's rule on the nalgebra matrix): exact, branch-free, no pivoting needed.
+    /// dy/dt for gas force `force` (N).
     #[inline(always)]
     pub fn rhs(&self, force: f64, y: &State) -> State {
-        let m = self.mass_matrix(y[0]);
-        let f = self.generalized_forces(force, y);
-        let inv_det = 1.0 / m.determinant();
-        let xdd = (m[(1, 1)] * f[0] - m[(0, 1)] * f[1]) * inv_det;
-        let thdd = (m[(0, 0)] * f[1] - m[(1, 0)] * f[0]) * inv_det;
+        let (xdd, thdd) = self.coeffs.accel(force, y[0], y[1], y[2], y[3]);
         State::new(y[2], y[3], xdd, thdd)
     }
 
@@ -135,8 +242,8 @@ impl ManGun {
         0.5 * p.k2 * (th - p.theta0).powi(2) + 0.5 * p.k1 * (x - p.x0).powi(2)
             + p.mb * self.g * (p.l0 * s + p.delta0 * c)
             + p.ma * self.g * (x * s + p.delta * c)
-            - self.preload[0] * x
-            - self.preload[1] * th
+            - self.coeffs.px * x
+            - self.coeffs.ptheta * th
     }
 
     pub fn energy(&self, y: &State) -> f64 {

@@ -13,7 +13,7 @@ use crate::error::CoreError;
 use crate::excitation::{Burst, PulseShape, Table};
 use crate::model::{Gravity, ManGun};
 use crate::params::{Params, N_PARAMS, PARAM_NAMES};
-use crate::simulate::{check_burst_fits, solve_into, SolveConfig, Summary, Workspace};
+use crate::simulate::{check_burst_fits, solve_into, SolveConfig, Summary};
 
 create_exception!(
     _core,
@@ -261,16 +261,15 @@ fn simulate_one<'py>(
         let mut shots = vec![0.0; rounds];
         let mut t_out = vec![0.0];
         let mut y_out: Vec<f64> = model.initial_state().iter().copied().collect();
-        let mut ws = Workspace::default();
         let summary = match &t_eval {
             Some(te) => {
                 let mut samples = vec![0.0; te.len() * 4];
-                let s = solve_into(&model, &burst_inner, &cfg, &mut ws, &mut shots, Some((te, &mut samples)), |_, _| {});
+                let s = solve_into(&model, &burst_inner, &cfg, &mut shots, Some((te, &mut samples)), |_, _| {});
                 t_out = te.clone();
                 y_out = samples;
                 s
             }
-            None => solve_into(&model, &burst_inner, &cfg, &mut ws, &mut shots, None, |t, y| {
+            None => solve_into(&model, &burst_inner, &cfg, &mut shots, None, |t, y| {
                 t_out.push(t);
                 y_out.extend(y.iter());
             }),

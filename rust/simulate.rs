@@ -1,9 +1,12 @@
 //! One trajectory of the man-gun model under a burst: segment by segment over the
 //! excitation's breakpoints, with the outputs the analyses need gathered on the fly.
 
-use crate::dopri5::{Dopri5, Options, Stats, Status, Step};
+use std::borrow::Cow;
+
+use crate::dopri5::{Options, Stats, Status, Step};
 use crate::error::{positive, CoreError};
-use crate::excitation::{Burst, Segment};
+use crate::excitation::Burst;
+use crate::lanes::{solve_rows_single, LaneOut, RowSource};
 use crate::model::{Gravity, ManGun, State};
 use crate::params::Params;
 
@@ -65,7 +68,7 @@ impl Summary {
         }
     }
 
-    fn failed(status: Status, t: f64, stats: Stats) -> Self {
+    pub(crate) fn failed(status: Status, t: f64, stats: Stats) -> Self {
         Summary {
             theta_end: f64::NAN,
             y_end: [f64::NAN; 4],
@@ -95,15 +98,9 @@ pub fn check_burst_fits(burst: &Burst, t_end: f64) -> Result<(), CoreError> {
     Ok(())
 }
 
-/// Reusable per-worker buffers, so that a batch allocates once per thread.
-#[derive(Default)]
-pub struct Workspace {
-    segments: Vec<Segment>,
-}
-
 /// The extremum of component `i` inside one step, where its derivative (component
 /// `i + 2`) changes sign, located on the dense output by the Illinois method.
-fn refine_extremum(step: &Step<'_, 4>, i: usize) -> f64 {
+pub(crate) fn refine_extremum(step: &Step<'_, 4>, i: usize) -> f64 {
     let d = |t: f64| step.eval(t)[i + 2];
     let (mut a, mut b) = (step.t_old, step.t_new);
     let (mut fa, mut fb) = (step.y_old[i + 2], step.y_new[i + 2]);
@@ -135,7 +132,19 @@ fn refine_extremum(step: &Step<'_, 4>, i: usize) -> f64 {
     step.eval(0.5 * (a + b))[i]
 }
 
-/// Solve one trajectory.
+/// One validated trajectory as a row source of the lane engine.
+struct OneRow<'a> {
+    model: &'a ManGun,
+    burst: &'a Burst,
+}
+
+impl RowSource for OneRow<'_> {
+    fn row(&self, _i: usize) -> (ManGun, Cow<'_, Burst>) {
+        (*self.model, Cow::Borrowed(self.burst))
+    }
+}
+
+/// Solve one trajectory (the lane engine with a single lane).
 ///
 /// `shot_angles` (len = rounds) receives theta(t_k + barrel_time) - theta0 (rad).
 /// With `samples = Some((t_eval, out))`, `out` (len 4 * t_eval.len(), row-major by time)
@@ -146,87 +155,18 @@ pub fn solve_into(
     model: &ManGun,
     burst: &Burst,
     cfg: &SolveConfig,
-    ws: &mut Workspace,
     shot_angles: &mut [f64],
-    mut samples: Option<(&[f64], &mut [f64])>,
+    samples: Option<(&[f64], &mut [f64])>,
     mut on_step: impl FnMut(f64, &State),
 ) -> Summary {
-    let p: &Params = model.params();
-    let (x0, theta0) = (p.x0, p.theta0);
-    burst.segments_into(cfg.t_end, &mut ws.segments);
-    let mut solver = Dopri5::new(cfg.opts);
-    let mut y = model.initial_state();
-    let mut peak_recoil: f64 = 0.0;
-    let mut peak_pitch: f64 = 0.0;
-
-    shot_angles.fill(f64::NAN);
-    let exit_times = |k: usize| burst.shot_time(k) + burst.barrel_time;
-    let mut next_shot = 0;
-    let mut next_sample = 0;
-    if let Some((t_eval, out)) = samples.as_mut() {
-        out.fill(f64::NAN);
-        while next_sample < t_eval.len() && t_eval[next_sample] <= 0.0 {
-            out[4 * next_sample..4 * next_sample + 4].copy_from_slice(y.as_slice());
-            next_sample += 1;
-        }
-    }
-    while next_shot < shot_angles.len() && exit_times(next_shot) <= 0.0 {
-        shot_angles[next_shot] = 0.0;
-        next_shot += 1;
-    }
-
-    let mut h_restart = None;
-    for seg in ws.segments.iter() {
-        let piece = seg.piece;
-        let (status, t_stop) = solver.integrate_segment(
-            |t, y: &State| model.rhs(piece.force(t), y),
-            seg.t0,
-            seg.t1,
-            &mut y,
-            h_restart,
-            |step: &Step<'_, 4>| {
-                let (ya, yb) = (step.y_old, step.y_new);
-                // Extrema between step ends: a sign change of the velocity.
-                let mut recoil = x0 - yb[0];
-                if ya[2] < 0.0 && yb[2] >= 0.0 {
-                    recoil = recoil.max(x0 - refine_extremum(step, 0));
-                }
-                peak_recoil = peak_recoil.max(recoil);
-                let mut pitch = yb[1] - theta0;
-                if ya[3] > 0.0 && yb[3] <= 0.0 {
-                    pitch = pitch.max(refine_extremum(step, 1) - theta0);
-                }
-                peak_pitch = peak_pitch.max(pitch);
-                while next_shot < shot_angles.len() && exit_times(next_shot) <= step.t_new {
-                    shot_angles[next_shot] = step.eval(exit_times(next_shot))[1] - theta0;
-                    next_shot += 1;
-                }
-                if let Some((t_eval, out)) = samples.as_mut() {
-                    while next_sample < t_eval.len() && t_eval[next_sample] <= step.t_new {
-                        let ys = step.eval(t_eval[next_sample]);
-                        out[4 * next_sample..4 * next_sample + 4].copy_from_slice(ys.as_slice());
-                        next_sample += 1;
-                    }
-                }
-                on_step(step.t_new, step.y_new);
-            },
-        );
-        if status != Status::Success {
-            return Summary::failed(status, t_stop, solver.stats);
-        }
-        // Restart on the next segment with the step the controller proposed, capped by
-        // hinit inside the integrator when none is known yet.
-        h_restart = None;
-    }
-    Summary {
-        theta_end: y[1] - theta0,
-        y_end: [y[0], y[1], y[2], y[3]],
-        peak_recoil,
-        peak_pitch,
-        stats: solver.stats,
-        status: Status::Success,
-        t_reached: cfg.t_end,
-    }
+    let mut summary = [Summary::default()];
+    let (t_eval, samples): (&[f64], Option<&mut [f64]>) = match samples {
+        Some((t, s)) => (t, Some(s)),
+        None => (&[], None),
+    };
+    let out = LaneOut { summaries: &mut summary, shot_angles, samples };
+    solve_rows_single(&OneRow { model, burst }, 0..1, cfg, t_eval, burst.rounds, out, |_, t, y| on_step(t, y));
+    summary[0]
 }
 
 /// Validate inputs and solve one trajectory; the convenience entry of the core.
@@ -239,6 +179,6 @@ pub fn solve(
     check_burst_fits(burst, cfg.t_end)?;
     let model = ManGun::new(params, cfg.gravity)?;
     let mut shots = vec![0.0; burst.rounds];
-    let summary = solve_into(&model, burst, cfg, &mut Workspace::default(), &mut shots, None, |_, _| {});
+    let summary = solve_into(&model, burst, cfg, &mut shots, None, |_, _| {});
     Ok((summary, shots))
 }

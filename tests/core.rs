@@ -1,7 +1,7 @@
 //! Integration tests of the pure core against independent numbers: MODEL.md's
 //! reference solution, conservation laws and closed forms.
 use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
-use shoulderfire::simulate::{solve_into, Workspace};
+use shoulderfire::simulate::solve_into;
 use shoulderfire::{solve, Burst, Gravity, ManGun, Options, Params, PulseShape, SolveConfig, Status, Summary};
 
 fn tight() -> SolveConfig {
@@ -81,7 +81,7 @@ fn late_short_pulse_is_not_stepped_over() {
     let mut shots = [0.0; 2];
     let mut max_step: f64 = 0.0;
     let mut t_prev = 0.0;
-    let s = solve_into(&model, &burst, &cfg, &mut Workspace::default(), &mut shots, Some((&t_eval, &mut out)), |t, _| {
+    let s = solve_into(&model, &burst, &cfg, &mut shots, Some((&t_eval, &mut out)), |t, _| {
         if t < 0.25 { max_step = max_step.max(t - t_prev); }
         t_prev = t;
     });

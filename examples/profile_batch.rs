@@ -1,0 +1,31 @@
+//! A fixed workload for profilers (perf, callgrind): N default trajectories with
+//! K1, K2, C1, C2 uniform in +-50 %, on the current rayon pool.
+//!   cargo build --profile profiling --example profile_batch
+//!   valgrind --tool=callgrind target/profiling/examples/profile_batch 2000
+use shoulderfire::batch::{run_batch, BatchInput, BatchOutput};
+use shoulderfire::params::N_PARAMS;
+use shoulderfire::{Burst, Params, SolveConfig, Summary};
+
+fn main() {
+    let n: usize = std::env::args().nth(1).map_or(20_000, |a| a.parse().expect("N"));
+    let base = Params::default().to_array();
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut params = Vec::with_capacity(n * N_PARAMS);
+    for _ in 0..n {
+        let mut row = base;
+        for col in [4, 5, 6, 7] {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            row[col] *= 0.5 + (state >> 11) as f64 / (1u64 << 53) as f64;
+        }
+        params.extend_from_slice(&row);
+    }
+    let burst = Burst::default();
+    let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+    let mut summaries = vec![Summary::default(); n];
+    let mut shots = vec![0.0; n * burst.rounds];
+    let t = std::time::Instant::now();
+    run_batch(&input, &mut BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None }).unwrap();
+    let dt = t.elapsed().as_secs_f64();
+    let mean: f64 = summaries.iter().map(|s| s.theta_end).sum::<f64>() / n as f64;
+    println!("{n} trajectories in {dt:.3} s: {:.0}/s; mean theta_end {mean:.9e}", n as f64 / dt);
+}

@@ -1,0 +1,142 @@
+//! sin and cos without a libm call, written branch-free so that a loop over SIMD
+//! lanes vectorizes (libm's sincos is a scalar call and was 27 % of a batch profile).
+//! fdlibm's kernels (__kernel_sin/__kernel_cos, |error| < 1 ulp on [-pi/4, pi/4])
+//! after a Cody-Waite reduction by pi/2 in three parts, exact for |x| < 2^19 pi/2.
+//! Larger |x| (never reached by a pitch angle) falls back to the standard library.
+//! The same function serves one lane or many, so results are bit-identical.
+
+use crate::simd::{Real, F};
+
+const INV_PIO2: f64 = 6.36619772367581382433e-01;
+const PIO2_1: f64 = 1.57079632673412561417e+00;
+const PIO2_2: f64 = 6.07710050630396597660e-11;
+const PIO2_3: f64 = 2.02226624871116645580e-21;
+/// Above this |x| the three-part reduction loses exactness.
+pub const REDUCTION_LIMIT: f64 = 8.0e5;
+
+const S1: f64 = -1.66666666666666324348e-01;
+const S2: f64 = 8.33333333332248946124e-03;
+const S3: f64 = -1.98412698298579493134e-04;
+const S4: f64 = 2.75573137070700676789e-06;
+const S5: f64 = -2.50507602534068634195e-08;
+const S6: f64 = 1.58969099521155010221e-10;
+
+const C1: f64 = 4.16666666666666019037e-02;
+const C2: f64 = -1.38888888888741095749e-03;
+const C3: f64 = 2.48015872894767294178e-05;
+const C4: f64 = -2.75573143513906633035e-07;
+const C5: f64 = 2.08757232129817482790e-09;
+const C6: f64 = -1.13596475577881948265e-11;
+
+/// (sin x, cos x) by polynomial, valid for |x| <= REDUCTION_LIMIT; generic so
+/// that one source serves a scalar and SIMD lanes.
+#[inline(always)]
+pub fn sin_cos_reduced<T: Real>(x: T) -> (T, T) {
+    let c = T::splat;
+    // Round-to-nearest quadrant; adding 0x1.8p52 forces the rounding without a branch.
+    let k = (x * c(INV_PIO2) + c(6755399441055744.0)) - c(6755399441055744.0);
+    let r = ((x - k * c(PIO2_1)) - k * c(PIO2_2)) - k * c(PIO2_3);
+    let z = r * r;
+    let sp = c(S1) + z * (c(S2) + z * (c(S3) + z * (c(S4) + z * (c(S5) + z * c(S6)))));
+    let s = r + r * z * sp;
+    let hz = c(0.5) * z;
+    let w = c(1.0) - hz;
+    let cp = c(C1) + z * (c(C2) + z * (c(C3) + z * (c(C4) + z * (c(C5) + z * c(C6)))));
+    let co = w + (((c(1.0) - w) - hz) + z * z * cp);
+    // Quadrant q = k mod 4 rotates (s, co) by q pi/2. Kept in floating point with
+    // selects: AVX2 has no vector f64 -> i64 conversion, and branches stop vectorizing.
+    let q = k - c(4.0) * (k * c(0.25)).floor();
+    let odd = T::or(q.eq(1.0), q.eq(3.0));
+    let a = T::select(odd, co, s);
+    let b = T::select(odd, s, co);
+    let sin = T::select(q.ge(2.0), -a, a);
+    let cos = T::select(T::or(q.eq(1.0), q.eq(2.0)), -b, b);
+    (sin, cos)
+}
+
+/// (sin x, cos x) for any x; NaN for non-finite x, as the standard library.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() <= REDUCTION_LIMIT {
+        sin_cos_reduced(x)
+    } else {
+        sin_cos_std(x)
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn sin_cos_std(x: f64) -> (f64, f64) {
+    x.sin_cos()
+}
+
+/// sin and cos of L lanes: the polynomial everywhere, then the standard library
+/// for the (never expected) lanes beyond the reduction's range.
+#[inline(always)]
+pub fn sin_cos_lanes<const L: usize>(x: F<L>) -> (F<L>, F<L>) {
+    let (mut s, mut c) = sin_cos_reduced(x);
+    let mut outside = false;
+    for l in 0..L {
+        outside |= !(x.0[l].abs() <= REDUCTION_LIMIT);
+    }
+    if outside {
+        patch_outside(&x.0, &mut s.0, &mut c.0);
+    }
+    (s, c)
+}
+
+/// Out of line and cold, so the compiler cannot speculate libm calls for every lane.
+#[cold]
+#[inline(never)]
+fn patch_outside<const L: usize>(x: &[f64; L], s: &mut [f64; L], c: &mut [f64; L]) {
+    for l in 0..L {
+        if !(x[l].abs() <= REDUCTION_LIMIT) {
+            (s[l], c[l]) = x[l].sin_cos();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ulps(a: f64, b: f64) -> f64 {
+        if a == b {
+            return 0.0;
+        }
+        let scale = b.abs().max(f64::MIN_POSITIVE);
+        let ulp = f64::EPSILON * 2f64.powi(scale.log2().floor() as i32);
+        (a - b).abs() / ulp
+    }
+
+    #[test]
+    fn matches_the_standard_library_to_two_ulp() {
+        let mut worst: f64 = 0.0;
+        let mut x = -20.0;
+        while x < 20.0 {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            // Near a zero of sin or cos, compare absolutely (relative ulps blow up).
+            let es = if s0.abs() > 1e-3 { ulps(s, s0) } else { (s - s0).abs() / f64::EPSILON };
+            let ec = if c0.abs() > 1e-3 { ulps(c, c0) } else { (c - c0).abs() / f64::EPSILON };
+            worst = worst.max(es).max(ec);
+            x += 0.000_731;
+        }
+        assert!(worst <= 2.0, "worst error {worst} ulp");
+        for x in [0.0, 1e-300, -1e-8, 1e-3, 0.7853981633974483, 3.0e5, -7.9e5] {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            assert!((s - s0).abs() <= 4.0 * f64::EPSILON * s0.abs().max(1e-300) + 1e-16 * (x.abs() > 1.0) as u8 as f64);
+            assert!((c - c0).abs() <= 4.0 * f64::EPSILON + 1e-16 * (x.abs() > 1.0) as u8 as f64);
+        }
+        assert!(sin_cos(f64::NAN).0.is_nan() && sin_cos(f64::INFINITY).1.is_nan());
+        assert_eq!(sin_cos(1e9), 1e9f64.sin_cos());
+        // Lanes give the scalar's bits.
+        let xs = [0.3, -2.9, 1e6, f64::NAN];
+        let (s, c) = sin_cos_lanes(F(xs));
+        for l in 0..4 {
+            let (s1, c1) = sin_cos(xs[l]);
+            assert_eq!((s.0[l].to_bits(), c.0[l].to_bits()), (s1.to_bits(), c1.to_bits()));
+        }
+    }
+}

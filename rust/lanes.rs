@@ -1,0 +1,482 @@
+//! The lane engine: L trajectories advance in lockstep, one DOPRI5 attempt each
+//! per iteration. Every lane keeps its own step size, segment, controller memory
+//! and accept/reject decision; a lane whose trajectory ends is refilled with the
+//! next row. The stage arithmetic runs over `[f64; L]` columns (structure of
+//! arrays) so that it vectorizes; everything per lane is plain scalar code.
+//!
+//! Each lane's arithmetic is exactly that of the scalar [`crate::dopri5::Dopri5`]
+//! on [`ManGun::rhs`], operation for operation and without fused multiply-adds, so
+//! a trajectory's bits do not depend on L, on its neighbours or on the CPU's vector
+//! width (checked by `tests/core.rs`).
+
+use std::borrow::Cow;
+use std::ops::Range;
+
+use nalgebra::SVector;
+
+use crate::dopri5::{
+    control_accept, control_reject, initial_step, Stats, Status, Step, A, B, C, E, FAC_MIN,
+};
+use crate::excitation::{Burst, PieceCoeffs, Segment};
+use crate::model::{Coeffs, ManGun, State};
+use crate::simd::F;
+use crate::simulate::{refine_extremum, SolveConfig, Summary};
+
+/// Lanes per SIMD group in batches: four f64 fill an AVX2 register.
+pub const LANES: usize = 4;
+/// ln(1e-4), the controller memory of a fresh solve.
+const LN_FACOLD_START: f64 = -9.210340371976182;
+
+/// Where the trajectories of a run come from (rows already validated).
+pub trait RowSource: Sync {
+    fn row(&self, i: usize) -> (ManGun, Cow<'_, Burst>);
+}
+
+/// Where a run writes, indexed by row - range.start.
+pub struct LaneOut<'a> {
+    pub summaries: &'a mut [Summary],
+    pub shot_angles: &'a mut [f64],
+    pub samples: Option<&'a mut [f64]>,
+}
+
+/// The scalar state of one lane.
+struct Lane {
+    active: bool,
+    /// Index into the output slices.
+    slot: usize,
+    segs: Vec<Segment>,
+    exits: Vec<f64>,
+    seg: usize,
+    t: f64,
+    h: f64,
+    t_seg_end: f64,
+    last: bool,
+    rejected_last: bool,
+    ln_facold: f64,
+    stats: Stats,
+    next_shot: usize,
+    next_sample: usize,
+    peak_recoil: f64,
+    peak_pitch: f64,
+    x0: f64,
+    theta0: f64,
+}
+
+impl Lane {
+    fn idle() -> Self {
+        Lane {
+            active: false,
+            slot: 0,
+            segs: Vec::new(),
+            exits: Vec::new(),
+            seg: 0,
+            t: 0.0,
+            h: 0.0,
+            t_seg_end: 0.0,
+            last: false,
+            rejected_last: false,
+            ln_facold: LN_FACOLD_START,
+            stats: Stats::default(),
+            next_shot: 0,
+            next_sample: 0,
+            peak_recoil: 0.0,
+            peak_pitch: 0.0,
+            x0: 0.0,
+            theta0: 0.0,
+        }
+    }
+}
+
+type Cols<const L: usize> = [[f64; L]; 4];
+
+/// The column data of L lanes.
+struct Group<const L: usize> {
+    coef: Coeffs<F<L>>,
+    piece: PieceCoeffs<F<L>>,
+    y: Cols<L>,
+    k: [Cols<L>; 7],
+}
+
+impl<const L: usize> Group<L> {
+    #[inline(always)]
+    fn lane_state(c: &Cols<L>, l: usize) -> State {
+        State::new(c[0][l], c[1][l], c[2][l], c[3][l])
+    }
+
+    #[inline(always)]
+    fn set_lane(c: &mut Cols<L>, l: usize, v: &State) {
+        for i in 0..4 {
+            c[i][l] = v[i];
+        }
+    }
+
+    /// dy/dt for every lane: sin/cos in one branch-free pass, then the kernel.
+    #[inline(always)]
+    fn rhs(&self, force: &[f64; L], y: &Cols<L>) -> Cols<L> {
+        let (xdd, thdd) = self.coef.accel(F(*force), F(y[0]), F(y[1]), F(y[2]), F(y[3]));
+        [y[2], y[3], xdd.0, thdd.0]
+    }
+}
+
+struct Engine<'r, 'o, const L: usize, R: RowSource + ?Sized, O> {
+    rows: &'r R,
+    cfg: SolveConfig,
+    t_eval: &'r [f64],
+    out: LaneOut<'o>,
+    first_row: usize,
+    rounds: usize,
+    on_step: O,
+    lanes: [Lane; L],
+    g: Group<L>,
+}
+
+impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine<'_, '_, L, R, O> {
+    /// One lane's RHS alone (segment restarts): the same kernel as the columns.
+    #[inline(always)]
+    fn rhs_one(&self, l: usize, t: f64, y: &State) -> State {
+        let model_coeffs = self.g.coef.lane(l);
+        let (xdd, thdd) = model_coeffs.accel(self.g.piece.lane(l).force(t), y[0], y[1], y[2], y[3]);
+        State::new(y[2], y[3], xdd, thdd)
+    }
+
+    fn start_row(&mut self, l: usize, row: usize) {
+        let (model, burst) = self.rows.row(row);
+        self.g.coef.set_lane(l, model.coeffs());
+        let slot = row - self.first_row;
+        let y0 = model.initial_state();
+        Group::<L>::set_lane(&mut self.g.y, l, &y0);
+        let lane = &mut self.lanes[l];
+        burst.segments_into(self.cfg.t_end, &mut lane.segs);
+        lane.exits.clear();
+        lane.exits.extend((0..burst.rounds).map(|k| burst.shot_time(k) + burst.barrel_time));
+        let p = model.params();
+        *lane = Lane {
+            active: true,
+            slot,
+            segs: std::mem::take(&mut lane.segs),
+            exits: std::mem::take(&mut lane.exits),
+            x0: p.x0,
+            theta0: p.theta0,
+            ..Lane::idle()
+        };
+        let shots = &mut self.out.shot_angles[slot * self.rounds..(slot + 1) * self.rounds];
+        shots.fill(f64::NAN);
+        while lane.next_shot < lane.exits.len() && lane.exits[lane.next_shot] <= 0.0 {
+            shots[lane.next_shot] = 0.0;
+            lane.next_shot += 1;
+        }
+        let n_t = self.t_eval.len();
+        if let Some(samples) = self.out.samples.as_deref_mut() {
+            let s = &mut samples[slot * n_t * 4..(slot + 1) * n_t * 4];
+            s.fill(f64::NAN);
+            while lane.next_sample < n_t && self.t_eval[lane.next_sample] <= 0.0 {
+                s[4 * lane.next_sample..4 * lane.next_sample + 4].copy_from_slice(y0.as_slice());
+                lane.next_sample += 1;
+            }
+        }
+        self.begin_segment(l);
+    }
+
+    /// Restart lane l on its current segment: f at the segment start with the new
+    /// force piece, then Hairer's initial step (as the scalar integrator does).
+    fn begin_segment(&mut self, l: usize) {
+        let seg = self.lanes[l].segs[self.lanes[l].seg];
+        self.g.piece.set_lane(l, &seg.piece.coeffs());
+        let y = Group::<L>::lane_state(&self.g.y, l);
+        let f0 = self.rhs_one(l, seg.t0, &y);
+        Group::<L>::set_lane(&mut self.g.k[0], l, &f0);
+        let opts = self.cfg.opts;
+        let h = initial_step(&opts, &mut |t, y: &SVector<f64, 4>| self.rhs_one(l, t, y), seg.t0, &y, &f0, seg.t1 - seg.t0);
+        let lane = &mut self.lanes[l];
+        lane.stats.nfev += 2;
+        lane.t = seg.t0;
+        lane.t_seg_end = seg.t1;
+        lane.h = h;
+        lane.rejected_last = false;
+    }
+
+    fn finish(&mut self, l: usize, status: Status) {
+        let lane = &mut self.lanes[l];
+        lane.active = false;
+        let summary = if status == Status::Success {
+            Summary {
+                theta_end: self.g.y[1][l] - lane.theta0,
+                y_end: std::array::from_fn(|i| self.g.y[i][l]),
+                peak_recoil: lane.peak_recoil,
+                peak_pitch: lane.peak_pitch,
+                stats: lane.stats,
+                status,
+                t_reached: self.cfg.t_end,
+            }
+        } else {
+            Summary::failed(status, lane.t, lane.stats)
+        };
+        self.out.summaries[lane.slot] = summary;
+    }
+
+    /// The scalar checks before an attempt; Err(status) ends the lane's solve.
+    #[inline(always)]
+    fn pre_step(&mut self, l: usize) -> Result<(), Status> {
+        let max_steps = self.cfg.opts.max_steps;
+        let lane = &mut self.lanes[l];
+        if lane.stats.nsteps >= max_steps {
+            return Err(Status::MaxStepsReached);
+        }
+        if 0.1 * lane.h.abs() <= lane.t.abs() * f64::EPSILON || lane.h <= f64::MIN_POSITIVE {
+            return Err(Status::StepSizeUnderflow);
+        }
+        lane.last = lane.t + 1.01 * lane.h >= lane.t_seg_end;
+        if lane.last {
+            lane.h = lane.t_seg_end - lane.t;
+        }
+        lane.stats.nsteps += 1;
+        Ok(())
+    }
+
+    /// Outputs gathered on an accepted step of lane l (peaks, shots, samples).
+    fn observe(&mut self, l: usize, t_new: f64, y_old: &State, y_new: &State) {
+        let lane = &mut self.lanes[l];
+        let k: [State; 7] = std::array::from_fn(|j| Group::<L>::lane_state(&self.g.k[j], l));
+        let step = Step::new(lane.t, t_new, y_old, y_new, &k);
+        let mut recoil = lane.x0 - y_new[0];
+        if y_old[2] < 0.0 && y_new[2] >= 0.0 {
+            recoil = recoil.max(lane.x0 - refine_extremum(&step, 0));
+        }
+        lane.peak_recoil = lane.peak_recoil.max(recoil);
+        let mut pitch = y_new[1] - lane.theta0;
+        if y_old[3] > 0.0 && y_new[3] <= 0.0 {
+            pitch = pitch.max(refine_extremum(&step, 1) - lane.theta0);
+        }
+        lane.peak_pitch = lane.peak_pitch.max(pitch);
+        let slot = lane.slot;
+        while lane.next_shot < lane.exits.len() && lane.exits[lane.next_shot] <= t_new {
+            let te = lane.exits[lane.next_shot];
+            self.out.shot_angles[slot * self.rounds + lane.next_shot] = step.eval(te)[1] - lane.theta0;
+            lane.next_shot += 1;
+        }
+        let n_t = self.t_eval.len();
+        if let Some(samples) = self.out.samples.as_deref_mut() {
+            while lane.next_sample < n_t && self.t_eval[lane.next_sample] <= t_new {
+                let ys = step.eval(self.t_eval[lane.next_sample]);
+                let at = (slot * n_t + lane.next_sample) * 4;
+                samples[at..at + 4].copy_from_slice(ys.as_slice());
+                lane.next_sample += 1;
+            }
+        }
+        (self.on_step)(slot + self.first_row, t_new, y_new);
+    }
+
+    #[inline(always)]
+    fn run(&mut self, range: Range<usize>) {
+        let opts = self.cfg.opts;
+        let mut next_row = range.start;
+        loop {
+            // Scalar preparation: refill idle lanes, end those that cannot step.
+            let mut any = false;
+            for l in 0..L {
+                loop {
+                    if !self.lanes[l].active {
+                        if next_row >= range.end {
+                            break;
+                        }
+                        self.start_row(l, next_row);
+                        next_row += 1;
+                    }
+                    match self.pre_step(l) {
+                        Ok(()) => {
+                            any = true;
+                            break;
+                        }
+                        Err(status) => self.finish(l, status),
+                    }
+                }
+            }
+            if !any {
+                return;
+            }
+            let mut hv = [0.0; L];
+            let mut tv = [0.0; L];
+            for l in 0..L {
+                if self.lanes[l].active {
+                    hv[l] = self.lanes[l].h;
+                    tv[l] = self.lanes[l].t;
+                }
+            }
+            // Vector part: the six new stages, the 5th-order solution and the error.
+            let g = &mut self.g;
+            for s in 1..7 {
+                let mut ys = g.y;
+                for j in 0..s {
+                    let a = A[s][j];
+                    if a != 0.0 {
+                        for c in 0..4 {
+                            for l in 0..L {
+                                ys[c][l] += g.k[j][c][l] * (a * hv[l]);
+                            }
+                        }
+                    }
+                }
+                let mut ts = [0.0; L];
+                for l in 0..L {
+                    ts[l] = if s >= 5 { tv[l] + hv[l] } else { tv[l] + C[s] * hv[l] };
+                }
+                let force = g.piece.force(F(ts)).0;
+                g.k[s] = g.rhs(&force, &ys);
+            }
+            let mut y_new = g.y;
+            for j in 0..6 {
+                if B[j] != 0.0 {
+                    for c in 0..4 {
+                        for l in 0..L {
+                            y_new[c][l] += g.k[j][c][l] * (B[j] * hv[l]);
+                        }
+                    }
+                }
+            }
+            let mut err = [0.0; L];
+            {
+                let mut sum = [0.0; L];
+                for c in 0..4 {
+                    for l in 0..L {
+                        let mut e = g.k[0][c][l] * E[0];
+                        for j in 2..7 {
+                            e += g.k[j][c][l] * E[j];
+                        }
+                        e *= hv[l];
+                        let sk = opts.atol + opts.rtol * g.y[c][l].abs().max(y_new[c][l].abs());
+                        let r = e / sk;
+                        sum[l] += r * r;
+                    }
+                }
+                for l in 0..L {
+                    err[l] = (sum[l] / 4.0).sqrt();
+                }
+            }
+            // Scalar decisions per lane.
+            for l in 0..L {
+                if !self.lanes[l].active {
+                    continue;
+                }
+                self.lanes[l].stats.nfev += 6;
+                let e = err[l];
+                if !e.is_finite() {
+                    let lane = &mut self.lanes[l];
+                    lane.h *= FAC_MIN;
+                    lane.rejected_last = true;
+                    lane.stats.nrejected += 1;
+                    continue;
+                }
+                if e <= 1.0 {
+                    let lane = &mut self.lanes[l];
+                    let (h_new, ln_facold) = control_accept(lane.h, e, lane.ln_facold, opts.h_max, lane.rejected_last);
+                    lane.ln_facold = ln_facold;
+                    lane.stats.naccepted += 1;
+                    let t_new = if lane.last { lane.t_seg_end } else { lane.t + lane.h };
+                    let yn = Group::<L>::lane_state(&y_new, l);
+                    if !yn.iter().all(|v| v.is_finite()) {
+                        self.finish(l, Status::NonFiniteState);
+                        continue;
+                    }
+                    let yo = Group::<L>::lane_state(&self.g.y, l);
+                    self.observe(l, t_new, &yo, &yn);
+                    Group::<L>::set_lane(&mut self.g.y, l, &yn);
+                    for c in 0..4 {
+                        self.g.k[0][c][l] = self.g.k[6][c][l];
+                    }
+                    let lane = &mut self.lanes[l];
+                    lane.t = t_new;
+                    if lane.last {
+                        lane.seg += 1;
+                        if lane.seg == lane.segs.len() {
+                            self.finish(l, Status::Success);
+                        } else {
+                            self.begin_segment(l);
+                        }
+                    } else {
+                        lane.h = h_new;
+                        lane.rejected_last = false;
+                    }
+                } else {
+                    let lane = &mut self.lanes[l];
+                    lane.h = control_reject(lane.h, e);
+                    lane.rejected_last = true;
+                    if lane.stats.naccepted >= 1 {
+                        lane.stats.nrejected += 1;
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn run_engine<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
+    rows: &R,
+    range: Range<usize>,
+    cfg: &SolveConfig,
+    t_eval: &[f64],
+    rounds: usize,
+    out: LaneOut<'_>,
+    on_step: O,
+) {
+    let mut engine = Engine::<L, R, O> {
+        rows,
+        cfg: *cfg,
+        t_eval,
+        out,
+        first_row: range.start,
+        rounds,
+        on_step,
+        lanes: std::array::from_fn(|_| Lane::idle()),
+        g: Group { coef: Coeffs::zeros(), piece: PieceCoeffs::zeros(), y: [[0.0; L]; 4], k: [[[0.0; L]; 4]; 7] },
+    };
+    engine.run(range);
+}
+
+/// Solve rows `range` of `rows` with [`LANES`] lanes, on AVX2 where the CPU has it.
+pub fn solve_rows<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
+    rows: &R,
+    range: Range<usize>,
+    cfg: &SolveConfig,
+    t_eval: &[f64],
+    rounds: usize,
+    out: LaneOut<'_>,
+    on_step: O,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { solve_rows_avx2(rows, range, cfg, t_eval, rounds, out, on_step) };
+            return;
+        }
+    }
+    run_engine::<LANES, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn solve_rows_avx2<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
+    rows: &R,
+    range: Range<usize>,
+    cfg: &SolveConfig,
+    t_eval: &[f64],
+    rounds: usize,
+    out: LaneOut<'_>,
+    on_step: O,
+) {
+    run_engine::<LANES, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
+}
+
+/// Solve rows one at a time (one lane): for single trajectories that keep every step.
+pub fn solve_rows_single<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
+    rows: &R,
+    range: Range<usize>,
+    cfg: &SolveConfig,
+    t_eval: &[f64],
+    rounds: usize,
+    out: LaneOut<'_>,
+    on_step: O,
+) {
+    run_engine::<1, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
+}

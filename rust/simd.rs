@@ -1,0 +1,187 @@
+//! A minimal lane-wise number type for the hot kernels. `F<L>` holds L f64 lanes;
+//! every operator is a loop over the lanes, which LLVM turns into packed vector
+//! instructions. The kernels are written once, generic over [`Real`], and run on
+//! `f64` (one trajectory) and on `F<L>` (L trajectories) with the same operations
+//! in the same order, so each lane's result is bit-identical to the scalar one.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// What the kernels need of a number: IEEE arithmetic, floor, comparisons that
+/// give a mask, and a bitwise select.
+pub trait Real:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
+{
+    type Mask: Copy;
+    fn splat(v: f64) -> Self;
+    fn floor(self) -> Self;
+    fn eq(self, v: f64) -> Self::Mask;
+    fn ge(self, v: f64) -> Self::Mask;
+    fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    /// `a` where `m` is set, else `b`.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// (sin, cos), see [`crate::fastmath`].
+    fn sin_cos(self) -> (Self, Self);
+    /// amp exp(-u rate), exactly 0 where amp is 0 (no exp evaluated there).
+    fn exp_decay(amp: Self, u: Self, rate: Self) -> Self;
+}
+
+#[inline(always)]
+fn exp_decay_one(amp: f64, u: f64, rate: f64) -> f64 {
+    if amp == 0.0 {
+        0.0
+    } else {
+        amp * ((-u) * rate).exp()
+    }
+}
+
+impl Real for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn floor(self) -> Self {
+        f64::floor(self)
+    }
+    #[inline(always)]
+    fn eq(self, v: f64) -> bool {
+        self == v
+    }
+    #[inline(always)]
+    fn ge(self, v: f64) -> bool {
+        self >= v
+    }
+    #[inline(always)]
+    fn or(a: bool, b: bool) -> bool {
+        a | b
+    }
+    #[inline(always)]
+    fn select(m: bool, a: f64, b: f64) -> f64 {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (f64, f64) {
+        crate::fastmath::sin_cos(self)
+    }
+    #[inline(always)]
+    fn exp_decay(amp: f64, u: f64, rate: f64) -> f64 {
+        exp_decay_one(amp, u, rate)
+    }
+}
+
+/// Out of line, so the exp is not speculated for lanes that do not need it.
+#[inline(never)]
+fn exp_decay_lanes<const L: usize>(amp: &[f64; L], u: &[f64; L], rate: &[f64; L]) -> F<L> {
+    let mut out = [0.0; L];
+    for l in 0..L {
+        out[l] = exp_decay_one(amp[l], u[l], rate[l]);
+    }
+    F(out)
+}
+
+/// L lanes of f64.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(transparent)]
+pub struct F<const L: usize>(pub [f64; L]);
+
+macro_rules! lanewise {
+    ($trait:ident, $method:ident, $op:tt) => {
+        impl<const L: usize> $trait for F<L> {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, rhs: Self) -> Self {
+                let mut out = [0.0; L];
+                for l in 0..L {
+                    out[l] = self.0[l] $op rhs.0[l];
+                }
+                F(out)
+            }
+        }
+    };
+}
+lanewise!(Add, add, +);
+lanewise!(Sub, sub, -);
+lanewise!(Mul, mul, *);
+lanewise!(Div, div, /);
+
+impl<const L: usize> Neg for F<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        let mut out = [0.0; L];
+        for l in 0..L {
+            out[l] = -self.0[l];
+        }
+        F(out)
+    }
+}
+
+impl<const L: usize> Real for F<L> {
+    /// All-ones or all-zeros bit masks per lane (what a vector compare gives).
+    type Mask = [u64; L];
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        F([v; L])
+    }
+    #[inline(always)]
+    fn floor(self) -> Self {
+        let mut out = [0.0; L];
+        for l in 0..L {
+            out[l] = self.0[l].floor();
+        }
+        F(out)
+    }
+    #[inline(always)]
+    fn eq(self, v: f64) -> [u64; L] {
+        let mut m = [0; L];
+        for l in 0..L {
+            m[l] = if self.0[l] == v { u64::MAX } else { 0 };
+        }
+        m
+    }
+    #[inline(always)]
+    fn ge(self, v: f64) -> [u64; L] {
+        let mut m = [0; L];
+        for l in 0..L {
+            m[l] = if self.0[l] >= v { u64::MAX } else { 0 };
+        }
+        m
+    }
+    #[inline(always)]
+    fn or(a: [u64; L], b: [u64; L]) -> [u64; L] {
+        let mut m = [0; L];
+        for l in 0..L {
+            m[l] = a[l] | b[l];
+        }
+        m
+    }
+    #[inline(always)]
+    fn select(m: [u64; L], a: Self, b: Self) -> Self {
+        let mut out = [0.0; L];
+        for l in 0..L {
+            out[l] = f64::from_bits((a.0[l].to_bits() & m[l]) | (b.0[l].to_bits() & !m[l]));
+        }
+        F(out)
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        crate::fastmath::sin_cos_lanes(self)
+    }
+    #[inline(always)]
+    fn exp_decay(amp: Self, u: Self, rate: Self) -> Self {
+        let mut any = false;
+        for l in 0..L {
+            any |= amp.0[l] != 0.0;
+        }
+        if any {
+            exp_decay_lanes(&amp.0, &u.0, &rate.0)
+        } else {
+            F([0.0; L])
+        }
+    }
+}
