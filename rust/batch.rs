@@ -118,7 +118,7 @@ impl RowSource for BatchInput<'_> {
 
 /// Rows per parallel task: enough to keep every SIMD lane busy to the end of a
 /// task, few enough for rayon to balance the threads.
-const TASK_ROWS: usize = 128;
+const TASK_ROWS: usize = 256;
 
 /// Run a batch on the current rayon pool. Inputs are validated first (sequentially,
 /// cheap); nothing is written for invalid input.

@@ -8,6 +8,8 @@
 
 use nalgebra::SVector;
 
+use crate::fastmath::{exp_ctrl, ln_ctrl};
+
 /// Butcher tableau nodes c_i.
 pub const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
 /// Butcher tableau a_ij, row i holds the coefficients of stages 0..i.
@@ -170,8 +172,8 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 /// error ratio: err^0.17 / facold^0.04 is one `exp` of a difference of logs.
 #[inline(always)]
 pub fn control_accept(h: f64, err: f64, ln_facold: f64, h_max: f64, rejected_last: bool) -> (f64, f64) {
-    let ln_err = err.max(1e-300).ln();
-    let fac = ((EXPO1 * ln_err - BETA * ln_facold).exp() / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+    let ln_err = ln_ctrl(err.max(1e-300));
+    let fac = (exp_ctrl(EXPO1 * ln_err - BETA * ln_facold) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
     let mut h_new = (h / fac).min(h_max);
     if rejected_last {
         h_new = h_new.min(h);
@@ -182,7 +184,7 @@ pub fn control_accept(h: f64, err: f64, ln_facold: f64, h_max: f64, rejected_las
 /// Step after a rejected step with error ratio `err` > 1.
 #[inline(always)]
 pub fn control_reject(h: f64, err: f64) -> f64 {
-    h / ((EXPO1 * err.ln()).exp() / SAFE).min(1.0 / FAC_MIN)
+    h / (exp_ctrl(EXPO1 * ln_ctrl(err)) / SAFE).min(1.0 / FAC_MIN)
 }
 
 /// ln(1e-4): Hairer keeps facold >= 1e-4.
@@ -219,7 +221,7 @@ where
     }
     let der2 = der2.sqrt() / h;
     let der12 = der2.max(dnf.sqrt());
-    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(0.2) };
+    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { exp_ctrl(0.2 * ln_ctrl(0.01 / der12)) };
     (100.0 * h).min(h1).min(h_cap)
 }
 

@@ -96,9 +96,57 @@ fn patch_outside<const L: usize>(x: &[f64; L], s: &mut [f64; L], c: &mut [f64; L
     }
 }
 
+/// ln x for x > 0 (normal), relative error < 1e-9: for the step-size controller,
+/// a heuristic whose factors need a few digits, not libm's last ulp.
+#[inline(always)]
+pub fn ln_ctrl(x: f64) -> f64 {
+    let bits = x.to_bits();
+    let mut e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    if m > std::f64::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    let ln_m = 2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (0.2 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0 + s2 * (1.0 / 11.0))))));
+    e as f64 * std::f64::consts::LN_2 + ln_m
+}
+
+/// e^y for -700 < y < 700, relative error < 1e-12 (see [`ln_ctrl`]).
+#[inline(always)]
+pub fn exp_ctrl(y: f64) -> f64 {
+    // Round to nearest without a libm call (0x1.8p52 trick), then Taylor to r^11.
+    let k = (y * std::f64::consts::LOG2_E + 6755399441055744.0) - 6755399441055744.0;
+    let r = y - k * std::f64::consts::LN_2;
+    const INV_FACT: [f64; 12] = [
+        1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0, 1.0 / 5040.0, 1.0 / 40320.0,
+        1.0 / 362880.0, 1.0 / 3628800.0, 1.0 / 39916800.0,
+    ];
+    let mut p = INV_FACT[11];
+    for c in INV_FACT[..11].iter().rev() {
+        p = p * r + c;
+    }
+    p * f64::from_bits(((k as i64 + 1023) as u64) << 52)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn controller_ln_and_exp_are_accurate() {
+        let mut x = 1e-300;
+        while x < 1e300 {
+            assert!((ln_ctrl(x) - x.ln()).abs() <= 1e-9 * x.ln().abs().max(1.0), "ln {x}");
+            x *= 1.37;
+        }
+        let mut y = -690.0;
+        while y < 690.0 {
+            assert!((exp_ctrl(y) / y.exp() - 1.0).abs() < 1e-12, "exp {y}");
+            y += 0.173;
+        }
+    }
 
     fn ulps(a: f64, b: f64) -> f64 {
         if a == b {

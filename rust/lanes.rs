@@ -22,7 +22,8 @@ use crate::model::{Coeffs, ManGun, State};
 use crate::simd::F;
 use crate::simulate::{refine_extremum, SolveConfig, Summary};
 
-/// Lanes per SIMD group in batches: four f64 fill an AVX2 register.
+/// Lanes per SIMD group in batches without AVX-512: four f64 fill an AVX2 register
+/// (AVX-512 CPUs run eight, see [`solve_rows`]).
 pub const LANES: usize = 4;
 /// ln(1e-4), the controller memory of a fresh solve.
 const LN_FACOLD_START: f64 = -9.210340371976182;
@@ -234,20 +235,33 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
     }
 
     /// Outputs gathered on an accepted step of lane l (peaks, shots, samples).
+    /// The dense output (lane l's stages) is gathered only when a step needs it.
+    #[inline(always)]
     fn observe(&mut self, l: usize, t_new: f64, y_old: &State, y_new: &State) {
+        let lane = &mut self.lanes[l];
+        let recoil_min = y_old[2] < 0.0 && y_new[2] >= 0.0;
+        let pitch_max = y_old[3] > 0.0 && y_new[3] <= 0.0;
+        let shot = lane.next_shot < lane.exits.len() && lane.exits[lane.next_shot] <= t_new;
+        let sample = lane.next_sample < self.t_eval.len() && self.t_eval[lane.next_sample] <= t_new;
+        lane.peak_recoil = lane.peak_recoil.max(lane.x0 - y_new[0]);
+        lane.peak_pitch = lane.peak_pitch.max(y_new[1] - lane.theta0);
+        if recoil_min || pitch_max || shot || sample {
+            self.observe_dense(l, t_new, y_old, y_new, recoil_min, pitch_max);
+        }
+        (self.on_step)(self.lanes[l].slot + self.first_row, t_new, y_new);
+    }
+
+    #[inline(never)]
+    fn observe_dense(&mut self, l: usize, t_new: f64, y_old: &State, y_new: &State, recoil_min: bool, pitch_max: bool) {
         let lane = &mut self.lanes[l];
         let k: [State; 7] = std::array::from_fn(|j| Group::<L>::lane_state(&self.g.k[j], l));
         let step = Step::new(lane.t, t_new, y_old, y_new, &k);
-        let mut recoil = lane.x0 - y_new[0];
-        if y_old[2] < 0.0 && y_new[2] >= 0.0 {
-            recoil = recoil.max(lane.x0 - refine_extremum(&step, 0));
+        if recoil_min {
+            lane.peak_recoil = lane.peak_recoil.max(lane.x0 - refine_extremum(&step, 0));
         }
-        lane.peak_recoil = lane.peak_recoil.max(recoil);
-        let mut pitch = y_new[1] - lane.theta0;
-        if y_old[3] > 0.0 && y_new[3] <= 0.0 {
-            pitch = pitch.max(refine_extremum(&step, 1) - lane.theta0);
+        if pitch_max {
+            lane.peak_pitch = lane.peak_pitch.max(refine_extremum(&step, 1) - lane.theta0);
         }
-        lane.peak_pitch = lane.peak_pitch.max(pitch);
         let slot = lane.slot;
         while lane.next_shot < lane.exits.len() && lane.exits[lane.next_shot] <= t_new {
             let te = lane.exits[lane.next_shot];
@@ -263,7 +277,6 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
                 lane.next_sample += 1;
             }
         }
-        (self.on_step)(slot + self.first_row, t_new, y_new);
     }
 
     #[inline(always)]
@@ -445,6 +458,11 @@ pub fn solve_rows<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
 ) {
     #[cfg(target_arch = "x86_64")]
     {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F, checked just above.
+            unsafe { solve_rows_avx512(rows, range, cfg, t_eval, rounds, out, on_step) };
+            return;
+        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
             unsafe { solve_rows_avx2(rows, range, cfg, t_eval, rounds, out, on_step) };
@@ -466,6 +484,20 @@ unsafe fn solve_rows_avx2<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
     on_step: O,
 ) {
     run_engine::<LANES, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn solve_rows_avx512<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
+    rows: &R,
+    range: Range<usize>,
+    cfg: &SolveConfig,
+    t_eval: &[f64],
+    rounds: usize,
+    out: LaneOut<'_>,
+    on_step: O,
+) {
+    run_engine::<8, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
 }
 
 /// Solve rows one at a time (one lane): for single trajectories that keep every step.
