@@ -422,8 +422,9 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
     }
 }
 
+/// The engine with L lanes on the compile-time target's instructions (no dispatch).
 #[inline(always)]
-fn run_engine<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
+pub fn run_engine<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
     rows: &R,
     range: Range<usize>,
     cfg: &SolveConfig,

@@ -136,3 +136,59 @@ fn bad_rows_report_their_index() {
     let err = input.validate().unwrap_err().to_string();
     assert!(err.contains("row 3") && err.contains("MA"), "{err}");
 }
+
+#[test]
+fn lane_engine_is_the_scalar_integrator_bit_for_bit() {
+    // The batch and single paths run the SIMD lane engine; the generic Dopri5 is the
+    // integrator the order/error tests check. Driven segment by segment over the same
+    // breakpoints, both must give the same bits.
+    use shoulderfire::dopri5::Dopri5;
+    for shape in [PulseShape::HalfSine, PulseShape::BoreExp, PulseShape::Triangular] {
+        let p = Params { k1: 1500.0, theta0: 0.03, ..Params::default() };
+        let burst = Burst { shape: shape.clone(), rounds: 4, ..Burst::default() };
+        let cfg = SolveConfig { t_end: 0.4, gravity: Gravity::Raw, ..SolveConfig::default() };
+        let model = ManGun::new(&p, cfg.gravity).unwrap();
+        let mut segs = Vec::new();
+        burst.segments_into(cfg.t_end, &mut segs);
+        let mut solver = Dopri5::new(cfg.opts);
+        let mut y = model.initial_state();
+        for seg in &segs {
+            let piece = seg.piece;
+            let (st, _) = solver.integrate_segment(|t, y| model.rhs(piece.force(t), y), seg.t0, seg.t1, &mut y, None, |_| {});
+            assert_eq!(st, Status::Success);
+        }
+        let (s, _) = solve(&p, &burst, &cfg).unwrap();
+        assert_eq!(s.y_end.map(f64::to_bits), [y[0], y[1], y[2], y[3]].map(f64::to_bits), "{shape:?}");
+        assert_eq!(s.stats, solver.stats);
+    }
+}
+
+#[test]
+fn any_lane_count_gives_the_same_bits() {
+    use shoulderfire::batch::BatchInput;
+    use shoulderfire::lanes::{run_engine, LaneOut};
+    let n = 37; // not a multiple of any lane count: lanes go idle at the end
+    let mut params = Vec::new();
+    for i in 0..n {
+        let f = 0.5 + i as f64 / n as f64;
+        params.extend_from_slice(&Params { k1: 2000.0 * f, c2: 20.0 + 90.0 * f * f, ..Params::default() }.to_array());
+    }
+    let burst = Burst::default();
+    let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+    let run = |lanes: usize| {
+        let mut sums = vec![Summary::default(); n];
+        let mut shots = vec![0.0; n * 3];
+        let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
+        match lanes {
+            1 => run_engine::<1, _, _>(&input, 0..n, &input.cfg, &[], 3, out, |_, _, _| {}),
+            2 => run_engine::<2, _, _>(&input, 0..n, &input.cfg, &[], 3, out, |_, _, _| {}),
+            4 => run_engine::<4, _, _>(&input, 0..n, &input.cfg, &[], 3, out, |_, _, _| {}),
+            _ => run_engine::<8, _, _>(&input, 0..n, &input.cfg, &[], 3, out, |_, _, _| {}),
+        }
+        (sums, shots.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
+    };
+    let one = run(1);
+    for lanes in [2, 4, 8] {
+        assert_eq!(run(lanes), one, "{lanes} lanes");
+    }
+}
