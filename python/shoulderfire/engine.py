@@ -36,13 +36,16 @@ def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: An
     """Validate the solver options in Python, naming the argument (scipy's style)."""
     values = {}
     for name, value in (("t_end", t_end), ("rtol", rtol), ("atol", atol)):
+        if type(value) is float and math.isfinite(value) and value > 0:  # the common case, fast
+            values[name] = value
+            continue
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise TypeError(f"`{name}` must be a real number, got {value!r}")
         value = float(value)
         if not (math.isfinite(value) and value > 0):
             raise _core.InputError(f"`{name}` must be finite and > 0, got {value}")
         values[name] = value
-    if gravity not in GRAVITY_MODES:
+    if not isinstance(gravity, str) or gravity not in GRAVITY_MODES:
         raise _core.InputError(f"`gravity` must be one of {GRAVITY_MODES}, got {gravity!r}")
     if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral) or max_steps < 1:
         raise _core.InputError(f"`max_steps` must be an integer >= 1, got {max_steps!r}")
@@ -186,7 +189,7 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     if not isinstance(burst, Burst):
         raise TypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
     t_end, rtol, atol, gravity, max_steps = _check_options(t_end, rtol, atol, gravity, max_steps)
-    out = _core.simulate_one(params.to_array(), burst._core, t_end, rtol, atol, max_steps, gravity,
+    out = _core.simulate_one(params._row, burst._core, t_end, rtol, atol, max_steps, gravity,
                              _t_eval_array(t_eval))
     status = Status(int(out["status"][0]))
     return SimulationResult(

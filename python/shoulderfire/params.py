@@ -98,7 +98,10 @@ class Params:
     def __post_init__(self) -> None:
         for name in self.FIELDS:
             object.__setattr__(self, name, _as_float(name, getattr(self, name)))
-        _core.validate_params(self.to_array())
+        row = np.array([getattr(self, name) for name in self.FIELDS], dtype=np.float64)
+        row.flags.writeable = False
+        _core.validate_params(row)
+        object.__setattr__(self, "_row", row)
 
     @classmethod
     def from_paper(cls, **kw: float) -> "Params":
@@ -133,8 +136,8 @@ class Params:
         return {name: getattr(self, name) for name in self.FIELDS}
 
     def to_array(self) -> np.ndarray:
-        """The fields as a float64 array in :attr:`FIELDS` order."""
-        return np.array([getattr(self, name) for name in self.FIELDS], dtype=np.float64)
+        """The fields as a float64 array in :attr:`FIELDS` order (a fresh copy)."""
+        return self._row.copy()
 
     @classmethod
     def from_array(cls, row: Any) -> "Params":
