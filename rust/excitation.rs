@@ -147,7 +147,10 @@ impl<T: Real> PieceCoeffs<T> {
     #[inline(always)]
     pub fn force(&self, t: T) -> T {
         let u = t - self.t0;
-        self.c0 + self.c1 * u + self.amp_s * (self.omega * u).sin_cos().0 + T::exp_decay(self.amp_e, u, self.rate)
+        // Most steps fall between pulses: skip the sine when no lane is on one.
+        // (amp_s = 0 there, so the skipped term is an exact zero either way.)
+        let sine = if self.amp_s.any_nonzero() { self.amp_s * (self.omega * u).sin_cos().0 } else { T::splat(0.0) };
+        self.c0 + self.c1 * u + sine + T::exp_decay(self.amp_e, u, self.rate)
     }
 }
 

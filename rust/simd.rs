@@ -21,6 +21,8 @@ pub trait Real:
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     /// (sin, cos), see [`crate::fastmath`].
     fn sin_cos(self) -> (Self, Self);
+    /// Whether any lane is non-zero (a uniform branch for work most groups skip).
+    fn any_nonzero(self) -> bool;
     /// amp exp(-u rate), exactly 0 where amp is 0 (no exp evaluated there).
     fn exp_decay(amp: Self, u: Self, rate: Self) -> Self;
 }
@@ -67,6 +69,10 @@ impl Real for f64 {
     #[inline(always)]
     fn sin_cos(self) -> (f64, f64) {
         crate::fastmath::sin_cos(self)
+    }
+    #[inline(always)]
+    fn any_nonzero(self) -> bool {
+        self != 0.0
     }
     #[inline(always)]
     fn exp_decay(amp: f64, u: f64, rate: f64) -> f64 {
@@ -173,12 +179,16 @@ impl<const L: usize> Real for F<L> {
         crate::fastmath::sin_cos_lanes(self)
     }
     #[inline(always)]
-    fn exp_decay(amp: Self, u: Self, rate: Self) -> Self {
+    fn any_nonzero(self) -> bool {
         let mut any = false;
         for l in 0..L {
-            any |= amp.0[l] != 0.0;
+            any |= self.0[l] != 0.0;
         }
-        if any {
+        any
+    }
+    #[inline(always)]
+    fn exp_decay(amp: Self, u: Self, rate: Self) -> Self {
+        if amp.any_nonzero() {
             exp_decay_lanes(&amp.0, &u.0, &rate.0)
         } else {
             F([0.0; L])
