@@ -502,7 +502,31 @@ unsafe fn solve_rows_avx512<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>
 }
 
 /// Solve rows one at a time (one lane): for single trajectories that keep every step.
+/// On AVX2 CPUs it runs with AVX2 enabled too: not for vectors, but so that floor()
+/// in the sin/cos reduction is one instruction (SSE4.1) rather than a libm call.
 pub fn solve_rows_single<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
+    rows: &R,
+    range: Range<usize>,
+    cfg: &SolveConfig,
+    t_eval: &[f64],
+    rounds: usize,
+    out: LaneOut<'_>,
+    on_step: O,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { solve_rows_single_avx2(rows, range, cfg, t_eval, rounds, out, on_step) };
+            return;
+        }
+    }
+    run_engine::<1, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn solve_rows_single_avx2<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
     rows: &R,
     range: Range<usize>,
     cfg: &SolveConfig,
