@@ -83,6 +83,11 @@ class Burst:
                                self.rate_rpm, self.barrel_time, table_t, table_f)
         object.__setattr__(self, "_core", core)
 
+    def __reduce__(self):
+        # The validated core object is rebuilt on unpickling (it does not pickle).
+        return (self.__class__, (self.rounds, self.rate_rpm, self.impulse, self.duration, self.shape,
+                                 self.barrel_time, self.table))
+
     @classmethod
     def tabulated(cls, t: Sequence[float], force: Sequence[float], *, rounds: int = 3,
                   rate_rpm: float = 600.0, barrel_time: float = 1e-3,

@@ -85,6 +85,9 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     s.add_argument("--gravity", choices=GRAVITY_MODES, help="gravity mode (default compensated)")
     s.add_argument("--max-steps", type=int, help="limit on solver steps per trajectory (default 100000)")
     s.add_argument("--threads", type=int, help="worker threads (default: all cores)")
+    d = p.add_argument_group("distributed (dask)")
+    d.add_argument("--scheduler", metavar="ADDRESS", help="run the analysis on a running Dask scheduler, e.g. tcp://host:8786")
+    d.add_argument("--workers", type=int, metavar="N", help="start a local Dask cluster of N worker processes")
     o = p.add_argument_group("output")
     o.add_argument("--json", nargs="?", const="-", metavar="FILE", help="write JSON (to stdout without FILE)")
     o.add_argument("--csv", nargs="?", const="-", metavar="FILE", help="write CSV (to stdout without FILE)")
@@ -160,6 +163,8 @@ class Scenario:
 
     def __init__(self, args: argparse.Namespace):
         self.args = args
+        self.executor = None
+        args.scenarios.append(self)  # main() closes what this opens, whatever happens
         self.cfg = config.load(args.config) if args.config else {}
         given = {k: getattr(args, k) for k in Params.FIELDS if getattr(args, k) is not None}
         if args.per_degree:
@@ -171,6 +176,22 @@ class Scenario:
         solver.update({k: getattr(args, k) for k in SOLVER_OPTIONS if getattr(args, k) is not None})
         self.threads = solver.pop("threads", None)
         self.solve_kw = solver
+        if args.scheduler and args.workers:
+            raise UsageError("shoulderfire: give --scheduler or --workers, not both")
+        if args.workers is not None and args.workers < 1:
+            raise UsageError(f"shoulderfire: --workers must be >= 1, got {args.workers}")
+        if args.scheduler or args.workers:
+            from .parallel import dask_executor
+
+            self.executor = dask_executor(args.scheduler, args.workers)
+
+    def close(self) -> None:
+        if self.executor is not None:
+            cluster = getattr(self.executor, "_shoulderfire_cluster", None)
+            self.executor.close()
+            if cluster is not None:
+                cluster.close()
+            self.executor = None
 
     def option(self, table: str, name: str, default: Any, attr: Optional[str] = None) -> Any:
         """The command line's value, else the config table's, else the default."""
@@ -287,7 +308,8 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
     res = oat(sc.params, sc.burst, names=sc.option("sensitivity", "names", ("K1", "K2", "C1", "C2")),
               span=sc.option("sensitivity", "span", 0.5), points=sc.option("sensitivity", "points", 21),
               range_m=sc.option("sensitivity", "range_m", 100.0),
-              objective=sc.option("sensitivity", "objective", "theta_end"), threads=sc.threads, **sc.solve_kw)
+              objective=sc.option("sensitivity", "objective", "theta_end"), threads=sc.threads,
+              executor=sc.executor, **sc.solve_kw)
     rows = [{"parameter": n, "factor": f, "value": v, res.objective: y}
             for n in res.names for f, v, y in zip(res.factors[n], res.values[n], res.curves[n])]
 
@@ -328,7 +350,7 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     res = montecarlo.run(sc.params, sc.burst, dists=dists, n=sc.option("montecarlo", "n", 10_000), seed=seed,
                          range_m=sc.option("montecarlo", "range_m", 100.0),
                          chunk=sc.option("montecarlo", "chunk", 65536), progress=not args.no_progress,
-                         keep=keep, threads=sc.threads, **sc.solve_kw)
+                         keep=keep, threads=sc.threads, executor=sc.executor, **sc.solve_kw)
     s = res.summary
     rows = _flatten(res.to_dict())
 
@@ -397,7 +419,7 @@ def _cmd_global(args: argparse.Namespace, table: str, run: Callable[..., Any], *
     res = run(sc.params, sc.burst, names=sc.option(table, "names", ("K1", "K2", "C1", "C2")),
               span=sc.option(table, "span", 0.5), bounds=_bounds_option(sc, table),
               objective=sc.option(table, "objective", "theta_end"), seed=sc.option(table, "seed", None),
-              threads=sc.threads, **kw, **sc.solve_kw)
+              threads=sc.threads, executor=sc.executor, **kw, **sc.solve_kw)
     _emit(args, res.to_dict(), _global_rows(res), lambda: _global_text(res))
     _save_plot(args, lambda: res.plot())
     return 0
@@ -439,7 +461,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if args.command is None:
             parser.print_help()
             return 2
-        return int(args.func(args))
+        args.scenarios = []
+        try:
+            return int(args.func(args))
+        finally:
+            for sc in args.scenarios:
+                sc.close()
+    except KeyboardInterrupt:
+        print("shoulderfire: interrupted", file=sys.stderr)
+        return 130
     except UsageError as exc:
         print(f"{exc}", file=sys.stderr)
         return 2

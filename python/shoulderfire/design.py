@@ -11,6 +11,7 @@ from . import _core
 from .burst import ROW_FIELDS, Burst
 from .engine import BatchResult, simulate_batch
 from .params import Params
+from .parallel import map_ordered
 
 #: Every field an analysis may vary: the Params fields and the per-row Burst fields.
 VARIABLE_FIELDS = tuple(Params.FIELDS) + tuple(ROW_FIELDS)
@@ -74,6 +75,27 @@ def evaluate(columns: Mapping[str, np.ndarray], params: Params, burst: Burst,
     if not p_cols:  # all rows share the base parameters
         p_cols = {"MA": np.full(n, params.MA)}
     return simulate_batch(p_cols, burst, base=params, burst_values=b_cols or None, threads=threads, **solve_kw)
+
+
+def _objective_chunk(columns: Mapping[str, np.ndarray], params: Params, burst: Burst, objective: str,
+                     threads: Optional[int], solve_kw: Mapping[str, Any]):
+    """One chunk of a design: the unit of work sent to an executor (small results)."""
+    batch = evaluate(columns, params, burst, threads=threads, **solve_kw)
+    return batch.output(objective), batch.status
+
+
+def evaluate_objective(columns: Mapping[str, np.ndarray], params: Params, burst: Burst, objective: str, *,
+                       threads: Optional[int] = None, executor: Any = None, chunk: int = 16384,
+                       **solve_kw: Any) -> Tuple[np.ndarray, np.ndarray]:
+    """The objective and status of every row of a design: one batch locally, or
+    chunks of ``chunk`` rows on ``executor``; identical numbers either way."""
+    n = len(next(iter(columns.values())))
+    if executor is None:
+        return _objective_chunk(columns, params, burst, objective, threads, solve_kw)
+    tasks = (({k: v[a:a + chunk] for k, v in columns.items()}, params, burst, objective, threads, solve_kw)
+             for a in range(0, n, chunk))
+    parts = list(map_ordered(_objective_chunk, tasks, executor))
+    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
 
 def spread_at_range(values: np.ndarray, objective: str, range_m: float) -> float:

@@ -19,6 +19,7 @@ from .burst import Burst
 from .design import base_value, check_names, evaluate
 from .distributions import Distribution, from_spec
 from .engine import Status
+from .parallel import check_executor, map_ordered
 from .params import Params
 from .sketch import QuantileSketch
 
@@ -41,7 +42,7 @@ def normalize_seed(seed: Union[None, int, np.random.SeedSequence, np.random.Gene
 
 
 class _Moments:
-    """Count, mean and M2 per column, merged in a fixed order (Chan et al.)."""
+    """Count, mean and M2 per column, merged block by block in a fixed order (Chan et al.)."""
 
     def __init__(self, width: int):
         self.width = width
@@ -49,18 +50,21 @@ class _Moments:
         self._mean = np.zeros(width)
         self.m2 = np.zeros(width)
 
-    def add(self, x: np.ndarray) -> None:
-        """Merge a block of rows (NaN rows ignored per column)."""
-        x = np.asarray(x, dtype=np.float64).reshape(len(x), self.width)
+    @staticmethod
+    def block(x: np.ndarray, width: int) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(count, mean, M2) per column of a block of rows (NaN ignored per column)."""
+        x = np.asarray(x, dtype=np.float64).reshape(len(x), width)
         ok = np.isfinite(x)
         nb = ok.sum(axis=0).astype(np.float64)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            mb = np.where(nb > 0, np.where(ok, x, 0.0).sum(axis=0) / np.maximum(nb, 1), 0.0)
-            m2b = np.where(ok, (x - mb) ** 2, 0.0).sum(axis=0)
+        mb = np.where(nb > 0, np.where(ok, x, 0.0).sum(axis=0) / np.maximum(nb, 1), 0.0)
+        m2b = np.where(ok, (x - mb) ** 2, 0.0).sum(axis=0)
+        return nb, mb, m2b
+
+    def merge(self, stats: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
+        nb, mb, m2b = stats
         n = self.n + nb
         delta = mb - self._mean
-        with np.errstate(invalid="ignore", divide="ignore"):
-            frac = np.where(n > 0, nb / np.maximum(n, 1), 0.0)
+        frac = np.where(n > 0, nb / np.maximum(n, 1), 0.0)
         self._mean = self._mean + delta * frac
         self.m2 = self.m2 + m2b + delta ** 2 * self.n * frac
         self.n = n
@@ -72,13 +76,54 @@ class _Moments:
 
     @property
     def sd(self) -> np.ndarray:
-        with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(self.n > 1, np.sqrt(self.m2 / np.maximum(self.n - 1, 1)), np.nan)
+        return np.where(self.n > 1, np.sqrt(self.m2 / np.maximum(self.n - 1, 1)), np.nan)
+
+
+@dataclass
+class _BlockStats:
+    """Everything one block of rows contributes to a summary: small, picklable,
+    computed where the block was solved (a worker) and merged on the client."""
+
+    theta: tuple
+    peaks: tuple
+    shots: tuple
+    impacts_all: tuple
+    burst_spread: tuple
+    theta_sketch: QuantileSketch
+    impact_sketch: QuantileSketch
+    spread_sketch: QuantileSketch
+    status_counts: np.ndarray
+    impact_min: float
+    impact_max: float
+
+
+def _block_stats(theta_end, peak_recoil, peak_pitch, shot_angles, status, range_m: float) -> _BlockStats:
+    rounds = shot_angles.shape[1]
+    ok = status == Status.SUCCESS
+    th, shots = theta_end[ok], shot_angles[ok]
+    offsets = range_m * np.tan(shots)
+    spread = offsets.max(axis=1) - offsets.min(axis=1) if len(shots) else np.empty(0)
+    sketches = []
+    for values in (th, offsets, spread):
+        sk = QuantileSketch()
+        sk.add(values)
+        sketches.append(sk)
+    return _BlockStats(
+        theta=_Moments.block(th, 1),
+        peaks=_Moments.block(np.column_stack([peak_recoil[ok], peak_pitch[ok]]), 2),
+        shots=_Moments.block(offsets, rounds),
+        impacts_all=_Moments.block(offsets.reshape(-1, 1), 1),
+        burst_spread=_Moments.block(spread, 1),
+        theta_sketch=sketches[0], impact_sketch=sketches[1], spread_sketch=sketches[2],
+        status_counts=np.bincount(status.astype(np.int64), minlength=len(Status)),
+        impact_min=float(offsets.min()) if offsets.size else math.inf,
+        impact_max=float(offsets.max()) if offsets.size else -math.inf,
+    )
 
 
 @dataclass
 class _Accumulator:
-    """Everything a summary needs, mergeable block by block."""
+    """The running summary, merged from block statistics in block order."""
 
     rounds: int
     range_m: float
@@ -99,23 +144,14 @@ class _Accumulator:
         self.shots, self.impacts_all, self.burst_spread = _Moments(self.rounds), _Moments(1), _Moments(1)
         self.status_counts = np.zeros(len(Status), dtype=np.int64)
 
-    def add_block(self, theta_end, peak_recoil, peak_pitch, shot_angles, status) -> None:
-        ok = status == Status.SUCCESS
-        self.status_counts += np.bincount(status.astype(np.int64), minlength=len(Status))
-        th, shots = theta_end[ok], shot_angles[ok]
-        offsets = self.range_m * np.tan(shots)
-        spread = offsets.max(axis=1) - offsets.min(axis=1) if len(shots) else np.empty(0)
-        self.theta.add(th)
-        self.peaks.add(np.column_stack([peak_recoil[ok], peak_pitch[ok]]))
-        self.shots.add(offsets)
-        self.impacts_all.add(offsets.reshape(-1, 1))
-        self.burst_spread.add(spread)
-        self.theta_sketch.add(th)
-        self.impact_sketch.add(offsets)
-        self.spread_sketch.add(spread)
-        if offsets.size:
-            self.impact_min = min(self.impact_min, float(offsets.min()))
-            self.impact_max = max(self.impact_max, float(offsets.max()))
+    def merge(self, b: _BlockStats) -> None:
+        for name in ("theta", "peaks", "shots", "impacts_all", "burst_spread"):
+            getattr(self, name).merge(getattr(b, name))
+        for name in ("theta_sketch", "impact_sketch", "spread_sketch"):
+            getattr(self, name).merge(getattr(b, name))
+        self.status_counts += b.status_counts
+        self.impact_min = min(self.impact_min, b.impact_min)
+        self.impact_max = max(self.impact_max, b.impact_max)
 
     def summary(self) -> Dict[str, Any]:
         q = np.array(PERCENTILES) / 100.0
@@ -165,18 +201,33 @@ class _Plan:
         return np.column_stack([d.ppf(u[:, j]) for j, d in enumerate(self.dists)]) if self.names else u
 
 
-def _solve_blocks(plan: _Plan, first: int, last: int, keep: bool):
-    """Solve blocks [first, last) in one batch; return per-block outputs."""
+def _run_chunk(plan: _Plan, first: int, last: int, range_m: float, keep: bool):
+    """Solve blocks [first, last) in one batch: the unit of work sent to an executor.
+
+    Returns the per-block statistics (small) and, with ``keep``, the samples and outputs.
+    """
     x = np.concatenate([plan.block_samples(b) for b in range(first, last)])
     batch = evaluate({n: x[:, j] for j, n in enumerate(plan.names)}, plan.params, plan.burst,
                      threads=plan.threads, **dict(plan.solve_kw))
-    return x, batch
+    stats = []
+    for b in range(first, last):
+        lo = (b - first) * BLOCK
+        hi = min(lo + BLOCK, len(x))
+        stats.append(_block_stats(batch.theta_end[lo:hi], batch.peak_recoil[lo:hi], batch.peak_pitch[lo:hi],
+                                  batch.shot_angles[lo:hi], batch.status[lo:hi], range_m))
+    kept = None
+    if keep:
+        kept = (x, {key: getattr(batch, key) for key in KEPT_OUTPUTS})
+    return stats, kept
+
+
+KEPT_OUTPUTS = ("theta_end", "shot_angles", "peak_recoil", "peak_pitch", "status")
 
 
 def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         dists: Mapping[str, Any], n: int, seed: Any = None, range_m: float = 100.0,
         chunk: int = 65536, progress: bool = True, keep: str = "summary",
-        threads: Optional[int] = None, **solve_kw: Any) -> "MonteCarloResult":
+        threads: Optional[int] = None, executor: Any = None, **solve_kw: Any) -> "MonteCarloResult":
     """Monte Carlo over shooter (and shot) variability.
 
     Parameters
@@ -201,6 +252,10 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         A tqdm progress bar on stderr when it is a terminal.
     keep : {"summary", "all"}
         ``"all"`` also returns every sample and output (memory grows with n).
+    executor : optional
+        Run the chunks on a ``concurrent.futures`` executor or a
+        ``dask.distributed.Client``; only per-block summaries travel back (and the
+        samples with ``keep="all"``). The numbers are identical to a local run.
 
     Returns
     -------
@@ -224,25 +279,22 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     plan = _Plan(params=params, burst=burst, names=names, dists=resolved, entropy=ss.entropy,
                  spawn_key=tuple(ss.spawn_key), n=int(n), solve_kw=tuple(sorted(solve_kw.items())),
                  threads=threads)
-    # Check the solver options and every distribution's first block before the long run.
+    check_executor(executor)
     blocks_per_chunk = max(1, -(-int(chunk) // BLOCK))
     n_blocks = -(-int(n) // BLOCK)
     acc = _Accumulator(rounds=burst.rounds, range_m=float(range_m))
-    kept: List[Tuple[np.ndarray, Any]] = []
+    kept: List[Tuple[np.ndarray, Dict[str, np.ndarray]]] = []
+    tasks = ((plan, first, min(first + blocks_per_chunk, n_blocks), float(range_m), keep == "all")
+             for first in range(0, n_blocks, blocks_per_chunk))
     bar = _progress_bar(progress, int(n))
     try:
-        for first in range(0, n_blocks, blocks_per_chunk):
-            last = min(first + blocks_per_chunk, n_blocks)
-            x, batch = _solve_blocks(plan, first, last, keep == "all")
-            for b in range(first, last):
-                lo = (b - first) * BLOCK
-                hi = min(lo + BLOCK, len(x))
-                acc.add_block(batch.theta_end[lo:hi], batch.peak_recoil[lo:hi], batch.peak_pitch[lo:hi],
-                              batch.shot_angles[lo:hi], batch.status[lo:hi])
-            if keep == "all":
-                kept.append((x, batch))
+        for stats, part in map_ordered(_run_chunk, tasks, executor):
+            for b in stats:
+                acc.merge(b)
+            if part is not None:
+                kept.append(part)
             if bar is not None:
-                bar.update(len(x))
+                bar.update(int(sum(b.status_counts.sum() for b in stats)))
     finally:
         if bar is not None:
             bar.close()
@@ -250,8 +302,7 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     if keep == "all":
         xs = np.concatenate([k[0] for k in kept])
         samples = {nm: xs[:, j] for j, nm in enumerate(names)}
-        outputs = {key: np.concatenate([getattr(k[1], key) for k in kept])
-                   for key in ("theta_end", "shot_angles", "peak_recoil", "peak_pitch", "status")}
+        outputs = {key: np.concatenate([k[1][key] for k in kept]) for key in KEPT_OUTPUTS}
     return MonteCarloResult(n=int(n), names=names, dists=dict(zip(names, resolved)), seed_entropy=ss.entropy,
                             summary=acc.summary(), samples=samples, outputs=outputs,
                             theta_sketch=acc.theta_sketch, impact_sketch=acc.impact_sketch,

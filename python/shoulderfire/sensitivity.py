@@ -17,8 +17,8 @@ import numpy as np
 
 from . import _core
 from .burst import Burst
-from .design import UNITS, check_names, evaluate, relative_bounds, spread_at_range
-from .engine import OUTPUTS, BatchResult
+from .design import UNITS, check_names, evaluate_objective, relative_bounds, spread_at_range
+from .engine import OUTPUTS, Status
 from .params import Params
 
 
@@ -26,10 +26,6 @@ def _check_objective(objective: str) -> str:
     if objective not in OUTPUTS:
         raise _core.InputError(f"`objective` must be one of {sorted(OUTPUTS)}, got {objective!r}")
     return objective
-
-
-def _objective_values(batch: BatchResult, objective: str) -> np.ndarray:
-    return batch.output(objective)
 
 
 @dataclass(frozen=True)
@@ -103,7 +99,7 @@ def oat(params: Optional[Params] = None, burst: Optional[Burst] = None,
         names: Sequence[str] = ("K1", "K2", "C1", "C2"), span: float = 0.5, points: int = 21,
         range_m: float = 100.0, objective: str = "theta_end",
         bounds: Optional[Mapping[str, Sequence[float]]] = None, threads: Optional[int] = None,
-        **solve_kw: Any) -> OATResult:
+        executor: Any = None, **solve_kw: Any) -> OATResult:
     """One-at-a-time sensitivity, as in the paper's Figure 5.
 
     Each named field is swept over [1 - span, 1 + span] x its base value (or over
@@ -127,6 +123,9 @@ def oat(params: Optional[Params] = None, burst: Optional[Burst] = None,
         ``shot_spread``, ``shot_sd``.
     bounds : mapping, optional
         Absolute (low, high) per name, overriding ``span``.
+    executor : optional
+        A ``concurrent.futures`` executor or ``dask.distributed.Client`` to run the
+        design in chunks; the result is identical to a local run.
     **solve_kw
         ``t_end``, ``rtol``, ``atol``, ``gravity``, ``max_steps`` for every solve.
     """
@@ -146,8 +145,8 @@ def oat(params: Optional[Params] = None, burst: Optional[Burst] = None,
     columns = {n: np.full(len(names) * points + 1, base_value(n, params, burst)) for n in names}
     for i, n in enumerate(names):
         columns[n][i * points:(i + 1) * points] = sweeps[n]
-    batch = evaluate(columns, params, burst, threads=threads, **solve_kw)
-    y = _objective_values(batch, objective)
+    y, status = evaluate_objective(columns, params, burst, objective, threads=threads, executor=executor,
+                                   **solve_kw)
     curves = {n: y[i * points:(i + 1) * points] for i, n in enumerate(names)}
     spread = {n: spread_at_range(curves[n], objective, range_m) for n in names}
     ranking = sorted(names, key=lambda n: -spread[n] if not math.isnan(spread[n]) else math.inf)
@@ -157,7 +156,7 @@ def oat(params: Optional[Params] = None, burst: Optional[Burst] = None,
         factors[n] = sweeps[n] / b if b != 0 else np.full(points, np.nan)
     return OATResult(names=names, values=sweeps, factors=factors, curves=curves, spread=spread,
                      ranking=ranking, objective=objective, range_m=float(range_m),
-                     base_objective=float(y[-1]), n_failed=int((~batch.success).sum()))
+                     base_objective=float(y[-1]), n_failed=int((status != 0).sum()))
 
 
 # ---------------------------------------------------------------- global methods
@@ -227,14 +226,15 @@ def _problem(names: Sequence[str], lims: Mapping[str, Tuple[float, float]]) -> D
 
 
 def _model_evaluator(params: Params, burst: Burst, names: Sequence[str], objective: str,
-                     threads: Optional[int], solve_kw: Mapping[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
+                     threads: Optional[int], executor: Any,
+                     solve_kw: Mapping[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
     def run(x: np.ndarray) -> np.ndarray:
-        batch = evaluate({n: x[:, i] for i, n in enumerate(names)}, params, burst, threads=threads, **solve_kw)
-        y = _objective_values(batch, objective)
-        bad = np.flatnonzero(~batch.success)
+        y, status = evaluate_objective({n: x[:, i] for i, n in enumerate(names)}, params, burst, objective,
+                                       threads=threads, executor=executor, **solve_kw)
+        bad = np.flatnonzero(status != 0)
         if bad.size:
             raise RuntimeError(
-                f"{bad.size} of {len(y)} solves failed (first: row {bad[0]}, {batch.messages()[bad[0]]}); "
+                f"{bad.size} of {len(y)} solves failed (first: row {bad[0]}, {Status(int(status[bad[0]])).message}); "
                 "narrow the bounds or loosen max_steps before computing indices")
         return y
     return run
@@ -265,7 +265,7 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
           bounds: Optional[Mapping[str, Sequence[float]]] = None, objective: str = "theta_end",
           second_order: bool = False, seed: Optional[int] = None, num_resamples: int = 100,
           conf_level: float = 0.95, keep: bool = False, threads: Optional[int] = None,
-          **solve_kw: Any) -> GlobalResult:
+          executor: Any = None, **solve_kw: Any) -> GlobalResult:
     """Sobol' indices of the objective over uniform parameter ranges (SALib).
 
     Parameters
@@ -284,6 +284,9 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
         Seeds the scrambled Sobol' sequence and the bootstrap.
     keep : bool
         Keep the design and outputs on the result.
+    executor : optional
+        Evaluate the design in chunks on a ``concurrent.futures`` executor or a
+        ``dask.distributed.Client`` (identical numbers).
     """
     params = Params() if params is None else params
     burst = Burst() if burst is None else burst
@@ -291,7 +294,7 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
     objective = _check_objective(objective)
     lims = relative_bounds(names, params, burst, span, bounds)
     problem = _problem(names, lims)
-    out = sobol_indices(problem, _model_evaluator(params, burst, names, objective, threads, solve_kw), n,
+    out = sobol_indices(problem, _model_evaluator(params, burst, names, objective, threads, executor, solve_kw), n,
                         second_order=second_order, seed=seed, num_resamples=num_resamples,
                         conf_level=conf_level)
     res = out["res"]
@@ -325,7 +328,7 @@ def morris(params: Optional[Params] = None, burst: Optional[Burst] = None,
            span: float = 0.5, bounds: Optional[Mapping[str, Sequence[float]]] = None,
            objective: str = "theta_end", seed: Optional[int] = None, num_resamples: int = 100,
            conf_level: float = 0.95, keep: bool = False, threads: Optional[int] = None,
-           **solve_kw: Any) -> GlobalResult:
+           executor: Any = None, **solve_kw: Any) -> GlobalResult:
     """Morris elementary-effects screening (SALib): mu, mu*, sigma per parameter.
 
     The model runs ``trajectories * (d + 1)`` times. ``mu_star`` is in the
@@ -337,7 +340,7 @@ def morris(params: Optional[Params] = None, burst: Optional[Burst] = None,
     objective = _check_objective(objective)
     lims = relative_bounds(names, params, burst, span, bounds)
     problem = _problem(names, lims)
-    out = morris_indices(problem, _model_evaluator(params, burst, names, objective, threads, solve_kw),
+    out = morris_indices(problem, _model_evaluator(params, burst, names, objective, threads, executor, solve_kw),
                          trajectories, levels=levels, seed=seed, num_resamples=num_resamples,
                          conf_level=conf_level)
     res = out["res"]

@@ -1,0 +1,67 @@
+"""Running chunks of work on an executor: none (in this process), any
+``concurrent.futures`` executor, or a ``dask.distributed.Client``.
+
+Results come back in submission order, so a reduction on the client sees the
+same sequence whatever ran the chunks, and numbers do not depend on the executor.
+"""
+from __future__ import annotations
+
+import collections
+from typing import Any, Callable, Iterable, Iterator, Optional, Tuple
+
+from . import _core
+
+
+def check_executor(executor: Any) -> Any:
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise _core.InputError(
+            "`executor` must have a submit() method: a concurrent.futures executor or a "
+            f"dask.distributed Client, got {type(executor).__name__}")
+    return executor
+
+
+def _is_dask(executor: Any) -> bool:
+    return type(executor).__module__.split(".")[0] == "distributed"
+
+
+def map_ordered(fn: Callable[..., Any], tasks: Iterable[Tuple[Any, ...]], executor: Any = None,
+                max_in_flight: int = 64) -> Iterator[Any]:
+    """Yield ``fn(*args)`` for each task, in order.
+
+    With an executor, at most ``max_in_flight`` tasks are outstanding at once, so
+    memory stays bounded however many tasks there are. If the consumer stops early
+    (an error, KeyboardInterrupt), pending tasks are cancelled.
+    """
+    if executor is None:
+        for args in tasks:
+            yield fn(*args)
+        return
+    check_executor(executor)
+    extra = {"pure": False} if _is_dask(executor) else {}
+    window: "collections.deque" = collections.deque()
+    try:
+        for args in tasks:
+            window.append(executor.submit(fn, *args, **extra))
+            if len(window) >= max_in_flight:
+                yield window.popleft().result()
+        while window:
+            yield window.popleft().result()
+    finally:
+        for fut in window:
+            fut.cancel()
+
+
+def dask_executor(scheduler: Optional[str] = None, workers: Optional[int] = None):
+    """A dask Client on a running scheduler (``scheduler`` address) or on a new
+    LocalCluster of ``workers`` processes. The caller closes it."""
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError as exc:
+        raise ImportError("distributed runs need dask: pip install 'shoulderfire[dask]'") from exc
+    if scheduler:
+        return Client(scheduler)
+    cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
+                           dashboard_address=None)
+    client = Client(cluster)
+    client._shoulderfire_cluster = cluster  # closed together with the client
+    return client
