@@ -161,21 +161,50 @@ pub fn run_batch(input: &BatchInput<'_>, output: &mut BatchOutput<'_>) -> Result
     Ok(())
 }
 
+/// A rayon pool of `threads` threads, or None for the global pool.
+pub fn thread_pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, CoreError> {
+    match threads {
+        None => Ok(None),
+        Some(0) => Err(CoreError::value("threads", 0.0, ">= 1")),
+        Some(k) => rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .build()
+            .map(Some)
+            .map_err(|e| CoreError::InvalidInput(format!("could not start {k} threads: {e}"))),
+    }
+}
+
+/// Run a batch on `pool` (None: rayon's global pool).
+pub fn run_batch_in(
+    pool: Option<&rayon::ThreadPool>,
+    input: &BatchInput<'_>,
+    output: &mut BatchOutput<'_>,
+) -> Result<(), CoreError> {
+    match pool {
+        None => run_batch(input, output),
+        Some(p) => p.install(|| run_batch(input, output)),
+    }
+}
+
 /// Run a batch on `threads` threads (None: rayon's global pool).
 pub fn run_batch_with_threads(
     input: &BatchInput<'_>,
     output: &mut BatchOutput<'_>,
     threads: Option<usize>,
 ) -> Result<(), CoreError> {
-    match threads {
-        None => run_batch(input, output),
-        Some(0) => Err(CoreError::value("threads", 0.0, ">= 1")),
-        Some(k) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(k)
-                .build()
-                .map_err(|e| CoreError::InvalidInput(format!("could not start {k} threads: {e}")))?;
-            pool.install(|| run_batch(input, output))
+    let pool = thread_pool(threads)?;
+    run_batch_in(pool.as_ref(), input, output)
+}
+
+impl<'a> BatchInput<'a> {
+    /// The same batch restricted to rows `range` (for slicing long runs).
+    pub fn slice(&self, range: std::ops::Range<usize>) -> BatchInput<'a> {
+        BatchInput {
+            params: &self.params[range.start * N_PARAMS..range.end * N_PARAMS],
+            burst: self.burst,
+            burst_rows: self.burst_rows.map(|b| &b[range.start * N_BURST_COLS..range.end * N_BURST_COLS]),
+            cfg: self.cfg,
+            t_eval: self.t_eval,
         }
     }
 }

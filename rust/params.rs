@@ -132,7 +132,9 @@ impl Params {
             + self.ma * (self.x0 * self.x0 + self.delta * self.delta)
             + self.mb * (self.l0 * self.l0 + self.delta0 * self.delta0);
         let rel_det = 1.0 - self.ma * self.delta * self.delta / a22;
-        if !(a22.is_finite() && rel_det > 1e-12) {
+        // The right-hand side divides by det M itself: it must not overflow either.
+        let det = self.ma * a22 - (self.ma * self.delta).powi(2);
+        if !(a22.is_finite() && det.is_finite() && rel_det > 1e-12) {
             return Err(CoreError::InvalidInput(format!(
                 "the mass matrix is not positive definite at rest (a22 = {a22}, \
                  1 - MA delta^2 / a22 = {rel_det}); check MA, IA, IB, X0, delta, L0, delta0"

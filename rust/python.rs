@@ -3,11 +3,11 @@
 
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::batch::{run_batch_with_threads, BatchInput, BatchOutput, N_BURST_COLS};
+use crate::batch::{run_batch_in, thread_pool, BatchInput, BatchOutput, N_BURST_COLS};
 use crate::dopri5::{Options, Status};
 use crate::error::CoreError;
 use crate::excitation::{Burst, PulseShape, Table};
@@ -21,6 +21,42 @@ create_exception!(
     PyValueError,
     "An input outside its domain (a subclass of ValueError); the message names it."
 );
+
+/// Rows solved between two checks for Ctrl-C: ~0.1 s of work on two cores.
+const SLICE_ROWS: usize = 16_384;
+
+/// Run `f`, turning a Rust panic (a bug) into a Python RuntimeError instead of
+/// pyo3's PanicException, which `except Exception` would not catch.
+fn guard_panics<T>(f: impl FnOnce() -> T) -> PyResult<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|payload| {
+        let msg = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".into());
+        PyRuntimeError::new_err(format!("internal error in the shoulderfire core (please report): {msg}"))
+    })
+}
+
+/// For the test suite only: panic inside the core, directly or inside a rayon
+/// batch, to check that a panic surfaces as a Python RuntimeError.
+#[pyfunction]
+fn _panic_for_tests(py: Python<'_>, in_parallel: bool) -> PyResult<()> {
+    py.detach(|| {
+        guard_panics(|| {
+            if in_parallel {
+                use rayon::prelude::*;
+                (0..64).into_par_iter().for_each(|i| {
+                    if i == 37 {
+                        panic!("deliberate test panic in row {i}");
+                    }
+                });
+            } else {
+                panic!("deliberate test panic");
+            }
+        })
+    })
+}
 
 impl From<CoreError> for PyErr {
     fn from(e: CoreError) -> PyErr {
@@ -212,14 +248,28 @@ fn simulate_batch<'py>(
     let mut summaries = vec![Summary::default(); n];
     let mut shots = vec![0.0; n * rounds];
     let mut samples = if n_t > 0 { vec![0.0; n * n_t * 4] } else { Vec::new() };
-    py.detach(|| {
-        let mut out = BatchOutput {
-            summaries: &mut summaries,
-            shot_angles: &mut shots,
-            samples: if n_t > 0 { Some(&mut samples) } else { None },
-        };
-        run_batch_with_threads(&input, &mut out, threads)
-    })?;
+    // Validate everything before the first row is solved, then solve in slices with
+    // the GIL released, checking for Ctrl-C between slices.
+    input.validate()?;
+    let pool = thread_pool(threads)?;
+    let mut start = 0;
+    while start < n {
+        let end = (start + SLICE_ROWS).min(n);
+        let sub = input.slice(start..end);
+        let (sums, sh, sa) = (
+            &mut summaries[start..end],
+            &mut shots[start * rounds..end * rounds],
+            if n_t > 0 { Some(&mut samples[start * n_t * 4..end * n_t * 4]) } else { None },
+        );
+        py.detach(|| {
+            guard_panics(|| {
+                let mut out = BatchOutput { summaries: sums, shot_angles: sh, samples: sa };
+                run_batch_in(pool.as_ref(), &sub, &mut out)
+            })
+        })??;
+        py.check_signals()?;
+        start = end;
+    }
     let d = PyDict::new(py);
     summary_dict(py, &d, &summaries)?;
     d.set_item("shot_angles", shots.into_pyarray(py).reshape([n, rounds])?)?;
@@ -257,7 +307,7 @@ fn simulate_one<'py>(
     }
     let rounds = burst.inner.rounds;
     let burst_inner = burst.inner.clone();
-    let (summary, shots, t, y) = py.detach(move || {
+    let (summary, shots, t, y) = py.detach(move || guard_panics(move || {
         let mut shots = vec![0.0; rounds];
         let mut t_out = vec![0.0];
         let mut y_out: Vec<f64> = model.initial_state().iter().copied().collect();
@@ -275,7 +325,7 @@ fn simulate_one<'py>(
             }),
         };
         (summary, shots, t_out, y_out)
-    });
+    }))?;
     let d = PyDict::new(py);
     summary_dict(py, &d, std::slice::from_ref(&summary))?;
     let n_t = t.len();
@@ -313,5 +363,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_one, m)?)?;
     m.add_function(wrap_pyfunction!(validate_params, m)?)?;
     m.add_function(wrap_pyfunction!(status_messages, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())
 }

@@ -13,6 +13,10 @@ import shoulderfire as sf
 from shoulderfire import montecarlo as mc
 from shoulderfire import sensitivity
 
+# Dask's own sockets and servers are closed lazily at interpreter shutdown.
+pytestmark = [pytest.mark.filterwarnings("ignore::ResourceWarning"),
+              pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")]
+
 DISTS = {"K1": "normal:rel_sd=0.1", "C2": "lognormal:rel_sd=0.2", "impulse": "uniform:rel=0.05"}
 
 
@@ -53,7 +57,7 @@ def test_bad_executor():
 def client():
     distributed = pytest.importorskip("dask.distributed")
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                       dashboard_address=None)
+                                       dashboard_address=":0")
     with distributed.Client(cluster) as c:
         yield c
     cluster.close()

@@ -6,7 +6,7 @@ import numpy.typing as npt
 
 __all__ = [
     "CoreBurst", "InputError", "N_BURST_COLS", "PARAM_NAMES", "simulate_batch", "simulate_one",
-    "status_messages", "validate_params",
+    "status_messages", "validate_params", "_panic_for_tests",
 ]
 
 PARAM_NAMES: List[str]
@@ -54,3 +54,4 @@ def simulate_one(
 ) -> Dict[str, Any]: ...
 def validate_params(row: npt.NDArray[np.float64]) -> None: ...
 def status_messages() -> List[Tuple[int, str]]: ...
+def _panic_for_tests(in_parallel: bool) -> None: ...

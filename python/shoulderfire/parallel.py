@@ -61,7 +61,7 @@ def dask_executor(scheduler: Optional[str] = None, workers: Optional[int] = None
     if scheduler:
         return Client(scheduler)
     cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
-                           dashboard_address=None)
+                           host="127.0.0.1", dashboard_address=":0")
     client = Client(cluster)
     client._shoulderfire_cluster = cluster  # closed together with the client
     return client

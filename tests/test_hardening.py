@@ -1,0 +1,201 @@
+"""Hardening: property tests over the valid parameter space, a fuzzed Python
+boundary, extreme physics, Ctrl-C and Rust panics."""
+import math
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import shoulderfire as sf
+from reference_model import rhs_factory
+from shoulderfire import montecarlo
+
+NP = len(sf.Params.FIELDS)
+
+params_st = st.builds(
+    sf.Params,
+    MA=st.floats(0.5, 20), MB=st.floats(0.5, 30), IA=st.floats(0.01, 5), IB=st.floats(0.01, 5),
+    K1=st.floats(0, 1e5), K2=st.floats(0, 1e3), C1=st.floats(0, 3e3), C2=st.floats(0, 500),
+    L0=st.floats(0, 1), delta0=st.floats(-0.1, 0.1), X0=st.floats(0.05, 0.5), delta=st.floats(-0.1, 0.1),
+    delta_p=st.floats(-0.1, 0.1), theta0=st.floats(-0.5, 0.5),
+)
+burst_st = st.builds(
+    sf.Burst, rounds=st.integers(1, 5), rate_rpm=st.floats(100, 1200), impulse=st.floats(0, 20),
+    duration=st.floats(1e-4, 0.01), barrel_time=st.floats(1e-6, 9e-5),
+    shape=st.sampled_from(["rectangular", "half-sine", "triangular", "bore-exp"]),
+)
+gravity_st = st.sampled_from(["compensated", "raw", "off"])
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@SETTINGS
+@given(params_st, burst_st, gravity_st)
+def test_every_solve_is_finite_or_reports_failure(p, b, gravity):
+    t_end = b.shot_times[-1] + b.barrel_time + 0.05
+    res = sf.simulate(p, b, t_end=t_end, gravity=gravity, max_steps=20_000)
+    if res.success:
+        assert np.isfinite(res.y).all() and math.isfinite(res.theta_end)
+        assert np.isfinite(res.shot_angles).all() and res.t[-1] == t_end
+    else:
+        assert res.message and math.isnan(res.theta_end)
+        assert res.status in (sf.Status.MAX_STEPS_REACHED, sf.Status.STEP_SIZE_UNDERFLOW,
+                              sf.Status.NON_FINITE_STATE)
+
+
+@SETTINGS
+@given(st.lists(params_st, min_size=1, max_size=6), burst_st)
+def test_batch_equals_single(ps, b):
+    t_end = b.shot_times[-1] + b.barrel_time + 0.05
+    batch = sf.simulate_batch(ps, b, t_end=t_end, max_steps=20_000)
+    for i, p in enumerate(ps):
+        single = sf.simulate(p, b, t_end=t_end, max_steps=20_000)
+        assert int(single.status) == int(batch.status[i])
+        np.testing.assert_array_equal(single.shot_angles, batch.shot_angles[i])
+        if single.success:
+            np.testing.assert_array_equal(single.y[:, -1], batch.y_end[i])
+
+
+@SETTINGS
+@given(params_st)
+def test_energy_never_grows_without_shots(p):
+    # The raw mode sags under gravity from rest: T + V (independent formula) must not
+    # increase, damping only removes energy (up to the solver's tolerance).
+    res = sf.simulate(p, sf.Burst(impulse=0.0), gravity="raw", t_end=0.5, rtol=1e-9, atol=1e-12,
+                      max_steps=50_000)
+    if not res.success:
+        return
+    _, energy = rhs_factory(p.as_dict(), "raw")
+    e = np.array([energy(res.y[:, i]) for i in range(res.t.size)])
+    x, xd, thd = res.y[0], res.y[2], res.y[3]
+    a22 = p.IA + p.IB + p.MA * (x ** 2 + p.delta ** 2) + p.MB * (p.L0 ** 2 + p.delta0 ** 2)
+    kinetic = 0.5 * (a22 * thd ** 2 + p.MA * xd ** 2 - 2 * p.MA * p.delta * xd * thd)
+    scale = max(kinetic.max(), 1e-12)  # the energy that moves between T and V
+    assert (e - e[0]).max() <= 1e-6 * scale, (e - e[0]).max() / scale
+
+
+# ------------------------------------------------------------- the Python boundary
+
+def _rows(n=3):
+    return np.tile(sf.Params().to_array(), (n, 1))
+
+
+def _fuzz_cases():
+    base = _rows()
+    huge = base.copy()
+    huge[1, 0] = 1e308
+    tiny = base.copy()
+    tiny[2, 2] = 1e-308
+    neg_inf = base.copy()
+    neg_inf[0, 4] = -np.inf
+    ro = base.copy()
+    ro.flags.writeable = False
+    return {
+        "nan": (np.where(np.eye(3, NP, 5) > 0, np.nan, base), sf.InputError),
+        "inf": (neg_inf, sf.InputError),
+        "huge": (huge, sf.InputError),
+        "tiny inertia": (tiny, None),
+        "empty": (np.empty((0, NP)), None),
+        "0-d": (np.array(1.0), sf.InputError),
+        "1-d": (base[0], sf.InputError),
+        "3-d": (base[None], sf.InputError),
+        "too few columns": (base[:, :-1], sf.InputError),
+        "too many columns": (np.hstack([base, base[:, :1]]), sf.InputError),
+        "int dtype": (np.round(base).astype(int) + (np.arange(NP) < 4), None),
+        "object dtype": (base.astype(object), sf.InputError),
+        "bool dtype": (base > 0, sf.InputError),
+        "fortran order": (np.asfortranarray(base), None),
+        "strided": (np.repeat(base, 2, axis=1)[:, ::2], None),
+        "read-only": (ro, None),
+        "mixed list": ([list(base[0]), ["a"] * NP], sf.InputError),
+        "ragged list": ([list(base[0]), list(base[0][:3])], sf.InputError),
+        "none": (None, sf.InputError),
+        "string": ("K1", sf.InputError),
+    }
+
+
+@pytest.mark.parametrize("case", sorted(_fuzz_cases()))
+def test_fuzzed_batch_inputs(case):
+    arr, error = _fuzz_cases()[case]
+    if error is None:
+        out = sf.simulate_batch(arr, max_steps=50_000)
+        assert len(out) == (0 if np.size(arr) == 0 else 3)
+    else:
+        with pytest.raises(error):
+            sf.simulate_batch(arr)
+
+
+@pytest.mark.parametrize("t_eval", [np.array([np.nan]), np.array([[0.1]]), np.array(["a"]),
+                                    np.array([0.2, 0.1]), np.array([-1.0]), [0.1, "x"]])
+def test_fuzzed_t_eval(t_eval):
+    with pytest.raises(sf.InputError):
+        sf.simulate(t_eval=t_eval)
+
+
+def test_t_eval_conversions():
+    ro = np.linspace(0, 0.3, 7)
+    ro.flags.writeable = False
+    np.testing.assert_array_equal(sf.simulate(t_eval=ro).t, ro)
+    np.testing.assert_array_equal(sf.simulate(t_eval=np.linspace(0, 0.3, 13)[::2]).t, ro)
+    assert sf.simulate(t_eval=[]).y.shape == (4, 0)
+    np.testing.assert_array_equal(sf.simulate(t_eval=[0, 0.1]).t, [0.0, 0.1])  # ints convert
+
+
+# ------------------------------------------------------------- extreme physics
+
+@pytest.mark.parametrize("kw,burst_kw,t_end", [
+    (dict(K1=1e8, K2=1e6), {}, 0.3),
+    (dict(C1=1e-9, C2=1e-9), {}, 0.3),
+    ({}, dict(rounds=100), 10.2),
+    ({}, {}, 10.0),
+    (dict(K1=1e12, C1=0.0), {}, 0.3),
+])
+def test_extreme_but_valid_physics_ends_in_bounded_time(kw, burst_kw, t_end):
+    t0 = time.perf_counter()
+    res = sf.simulate(sf.Params(**kw), sf.Burst(**burst_kw), t_end=t_end)
+    assert time.perf_counter() - t0 < 10.0
+    assert res.status in (sf.Status.SUCCESS, sf.Status.MAX_STEPS_REACHED), res.message
+    if res.success:
+        assert np.isfinite(res.y).all()
+    else:
+        assert "maximum number of steps" in res.message
+
+
+# ------------------------------------------------------------- interruption, panics
+
+def _interrupt_after(seconds):
+    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    return timer
+
+
+def test_ctrl_c_stops_a_long_batch_within_a_second():
+    rng = np.random.default_rng(0)
+    cols = {"K1": 2000 * rng.uniform(0.5, 1.5, 3_000_000)}  # ~15 s of work
+    timer = _interrupt_after(0.5)
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        sf.simulate_batch(cols)
+    timer.join()
+    assert time.perf_counter() - t0 < 1.5
+
+
+def test_ctrl_c_stops_a_monte_carlo_within_a_second():
+    timer = _interrupt_after(0.5)
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        montecarlo.run(dists={"K1": "normal:rel_sd=0.1"}, n=5_000_000, seed=1, progress=False)
+    timer.join()
+    assert time.perf_counter() - t0 < 1.5
+
+
+@pytest.mark.parametrize("in_parallel", [False, True])
+def test_a_rust_panic_is_a_python_exception(in_parallel):
+    with pytest.raises(RuntimeError, match="internal error in the shoulderfire core.*deliberate test panic"):
+        sf._core._panic_for_tests(in_parallel)
+    # The interpreter and the thread pool still work afterwards.
+    assert sf.simulate_batch({"K1": [2000.0, 2100.0]}).success.all()
