@@ -133,3 +133,29 @@ def test_bad_config_files(tmp_path, capsys, text, match):
 def test_missing_config_file(capsys):
     assert main(["simulate", "--config", "/nonexistent/x.toml"]) == 2
     assert "no such file" in capsys.readouterr().err
+
+
+def test_interrupted_writes_leave_no_file(tmp_path):
+    from shoulderfire._io import atomic_path, write_text
+
+    target = tmp_path / "out.json"
+    with pytest.raises(KeyboardInterrupt):
+        with atomic_path(str(target)) as tmp:
+            with open(tmp, "w") as fh:
+                fh.write("{ half")
+            raise KeyboardInterrupt
+    assert list(tmp_path.iterdir()) == []
+    write_text(str(target), "{}\n")
+    assert target.read_text() == "{}\n" and list(tmp_path.iterdir()) == [target]
+
+
+def test_ctrl_c_in_the_cli_exits_130(monkeypatch, capsys, tmp_path):
+    import shoulderfire.montecarlo as mc
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(mc, "run", interrupted)
+    out = tmp_path / "mc.json"
+    assert main(["montecarlo", "--n", "10", "--json", str(out)]) == 130
+    assert "interrupted" in capsys.readouterr().err and not out.exists()
