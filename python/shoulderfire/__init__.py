@@ -16,10 +16,12 @@ from .burst import SHAPES, Burst
 from .engine import (GRAVITY_MODES, OUTPUTS, BatchResult, SimulationResult, Status, simulate,
                      simulate_batch)
 from .params import DEG, Params
+from .calibration import CalibrationWarning, calibrate
+from .optimization import optimize
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "BatchResult", "Burst", "DEG", "GRAVITY_MODES", "InputError", "OUTPUTS", "Params", "SHAPES",
+    "BatchResult", "Burst", "CalibrationWarning", "DEG", "calibrate", "optimize", "GRAVITY_MODES", "InputError", "OUTPUTS", "Params", "SHAPES",
     "SimulationResult", "Status", "simulate", "simulate_batch", "__version__",
 ]

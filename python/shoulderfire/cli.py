@@ -1,6 +1,6 @@
 """The command line::
 
-    shoulderfire simulate | sensitivity | montecarlo | sobol | morris | paper
+    shoulderfire simulate | sensitivity | montecarlo | sobol | morris | fit | optimize | paper
 
 ``main(argv) -> int`` never raises for a user error: it prints one line on
 stderr and returns 2. Values come from the defaults, then ``--config FILE.toml``,
@@ -21,6 +21,7 @@ import numpy as np
 from . import _core, config
 from ._io import write_text
 from .burst import SHAPES
+from .design import UNITS
 from .engine import GRAVITY_MODES, OUTPUTS, simulate
 from .params import DEG, Params
 
@@ -146,6 +147,28 @@ def build_parser() -> argparse.ArgumentParser:
             g.add_argument("--trajectories", type=int, help="Morris trajectories (default 100)")
             g.add_argument("--levels", type=int, help="grid levels, even (default 4)")
             g.set_defaults(func=cmd_morris)
+
+    fit = sub.add_parser("fit", help="calibrate parameters to measured recoil/velocity/pitch (CSV)")
+    _add_common(fit)
+    fit.add_argument("data", metavar="DATA.csv", help="header names columns and units, e.g. 't (ms),recoil (mm)'")
+    fit.add_argument("--fit", dest="fit_names", type=_names, help="fields to fit (default K1,C1,K2,C2)")
+    fit.add_argument("--bound", type=_bound, action="append", metavar="NAME=LOW:HIGH", help="bounds of a fitted field")
+    fit.set_defaults(func=cmd_fit)
+
+    opt = sub.add_parser("optimize", help="minimise muzzle climb, spread or recoil over parameters")
+    _add_common(opt)
+    _add_range(opt, seed=True)
+    opt.add_argument("--vary", type=_bound, action="append", metavar="NAME=LOW:HIGH", required=True,
+                     help="a design variable and its bounds (repeatable)")
+    opt.add_argument("--objective", dest="opt_objective", default="theta_end",
+                     choices=["theta_end", "spread", "peak_recoil", "peak_pitch", "impact"],
+                     help="what to minimise (default theta_end = |pitch at the end of firing|)")
+    opt.add_argument("--robust", type=_dist, action="append", metavar="NAME=SPEC",
+                     help="a shooter-population distribution: minimise over the population (repeatable)")
+    opt.add_argument("--robust-n", type=int, default=128, help="population size per candidate (default 128)")
+    opt.add_argument("--robust-stat", default="mean", help="mean or pNN, e.g. p95 (default mean)")
+    opt.add_argument("--maxiter", type=int, default=100, help="generations of differential evolution (default 100)")
+    opt.set_defaults(func=cmd_optimize)
 
     pap = sub.add_parser("paper", help="rerun the paper's study and compare with its numbers")
     _add_common(pap)
@@ -436,6 +459,53 @@ def cmd_morris(args: argparse.Namespace) -> int:
     from .sensitivity import morris
 
     return _cmd_global(args, "morris", morris, trajectories=100, levels=4)
+
+
+def cmd_fit(args: argparse.Namespace) -> int:
+    from .calibration import calibrate
+
+    sc = Scenario(args)
+    res = calibrate(args.data, fit=args.fit_names or ("K1", "C1", "K2", "C2"), params=sc.params, burst=sc.burst,
+                    bounds=dict(args.bound or []) or None, threads=sc.threads, **sc.solve_kw)
+    rows = [{"parameter": n, "value": res.values[n], "stderr": res.stderr[n], "unit": UNITS[n]} for n in res.names]
+
+    def text() -> str:
+        lines = [f"Calibration to {args.data}: {res.message} ({res.nfev} evaluations)", "",
+                 f"  {'param':<10}{'value':>14}{'std. error':>14}  unit"]
+        lines += [f"  {r['parameter']:<10}{r['value']:>14.6g}{r['stderr']:>14.3g}  {r['unit']}" for r in rows]
+        lines.append("  residual RMS: " + ", ".join(f"{c} {v:.4g}" for c, v in res.residual_rms.items()) + " (SI)")
+        if not res.identifiable:
+            lines.append("  warning: some parameters are not identifiable from these data (std. error inf)")
+        return "\n".join(lines)
+
+    _emit(args, res.to_dict(), rows, text)
+    _save_plot(args, lambda: res.plot())
+    return 0 if res.success else 1
+
+
+def cmd_optimize(args: argparse.Namespace) -> int:
+    from .optimization import optimize
+
+    sc = Scenario(args)
+    robust = None
+    if args.robust:
+        robust = {"dists": dict(args.robust), "n": args.robust_n, "stat": args.robust_stat,
+                  "seed": 0 if args.seed is None else args.seed}
+    res = optimize(args.opt_objective, vary=dict(args.vary), params=sc.params, burst=sc.burst, robust=robust,
+                   range_m=args.range_m or 100.0, seed=args.seed, maxiter=args.maxiter, threads=sc.threads,
+                   **sc.solve_kw)
+    rows = [{"parameter": n, "value": v, "unit": UNITS[n]} for n, v in res.values.items()]
+
+    def text() -> str:
+        lines = [f"Minimised {res.objective}{' (robust: ' + args.robust_stat + ' over the population)' if robust else ''}: "
+                 f"{res.fun:.6g} {res.unit} after {res.nit} generations, {res.n_evaluations:,} solves", ""]
+        lines += [f"  {r['parameter']:<10}{r['value']:>14.6g}  {r['unit']}" for r in rows]
+        lines.append(f"  {res.message}")
+        return "\n".join(lines)
+
+    _emit(args, res.to_dict(), rows, text)
+    _save_plot(args, lambda: res.plot())
+    return 0
 
 
 def cmd_paper(args: argparse.Namespace) -> int:

@@ -235,3 +235,42 @@ def plot_indices(result: Any, ax: Any = None, title: Optional[str] = None):
     ax.set_title(title or default)
     ax.grid(True, axis="y", alpha=0.3)
     return ax
+
+
+def plot_calibration(result: Any, axes: Any = None, title: Optional[str] = None):
+    """Measured (points) against fitted (line) for each calibrated channel."""
+    labels = {"recoil": ("Recoil x - X0", "mm", 1e3), "velocity": ("Recoil velocity", "m/s", 1.0),
+              "pitch": ("Pitch theta - theta0", "mrad", 1e3)}
+    chans = list(result.fitted)
+    if axes is None:
+        fig, axes = _pyplot().subplots(len(chans), 1, figsize=(6.4, 2.5 * len(chans)), sharex=True,
+                                       layout="constrained", squeeze=False)
+        axes = axes[:, 0]
+        fit_txt = ", ".join(f"{n} = {v:.4g} +- {result.stderr[n]:.2g}" for n, v in result.values.items())
+        fig.suptitle(title or f"Calibration: {fit_txt}", fontsize="small")
+    axes = np.atleast_1d(axes)
+    t_ms = 1e3 * result.data["t"]
+    for ax, c in zip(axes, chans):
+        name, unit, k = labels[c]
+        ax.plot(t_ms, k * result.data[c], ".", ms=3, color="0.4", label="measured")
+        ax.plot(t_ms, k * result.fitted[c], "-", color="C3", label=f"fitted (RMS {k * result.residual_rms[c]:.3g} {unit})")
+        ax.set_ylabel(f"{name} ({unit})")
+        ax.legend(fontsize="small")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("Time (ms)")
+    return axes
+
+
+def plot_convergence(result: Any, ax: Any = None, title: Optional[str] = None):
+    """Best objective per generation of a design optimisation."""
+    ax = _new_ax(ax)
+    h = np.asarray(result.history)
+    ax.plot(np.arange(1, h.size + 1), h, marker="o", ms=3)
+    if h.size and (h > 0).all():
+        ax.set_yscale("log")
+    ax.set_xlabel("Generation")
+    ax.set_ylabel(f"Best {result.objective}" + (f" ({result.unit})" if result.unit else ""))
+    best = ", ".join(f"{n} = {v:.4g}" for n, v in result.values.items())
+    ax.set_title(title or f"Optimisation: {best}", fontsize="small")
+    ax.grid(True, alpha=0.3)
+    return ax

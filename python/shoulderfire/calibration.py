@@ -1,0 +1,300 @@
+"""Fitting shooter (and shot) parameters to measured recoil and pitch.
+
+The model is solved at the measured times (dense output, the steps are not
+shortened); ``scipy.optimize.least_squares`` minimises the weighted residuals, its
+Jacobian from forward differences solved in the same batch as the point itself.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import re
+import warnings
+from dataclasses import dataclass, field
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from .burst import Burst
+from .design import UNITS, base_value, check_names, evaluate
+from .params import Params
+
+#: Measured channels: state column, offset function and SI unit.
+CHANNELS = {"recoil": (0, "m"), "velocity": (2, "m/s"), "pitch": (1, "rad")}
+#: Units a CSV header may give, as factors to SI.
+UNIT_FACTORS = {
+    "t": {"s": 1.0, "ms": 1e-3},
+    "recoil": {"m": 1.0, "mm": 1e-3},
+    "velocity": {"m/s": 1.0, "mm/s": 1e-3},
+    "pitch": {"rad": 1.0, "mrad": 1e-3, "deg": math.pi / 180.0},
+}
+
+
+class CalibrationWarning(UserWarning):
+    """Some fitted parameters are not identifiable from the data."""
+
+
+def read_csv(path: str) -> Dict[str, np.ndarray]:
+    """Read measured series from a CSV file whose header names each column and its
+    unit, e.g. ``t (ms), recoil (mm), velocity (m/s)``; returns SI arrays.
+
+    Columns: ``t`` (s, ms), ``recoil`` = x - X0 (m, mm), ``velocity`` = x_dot (m/s,
+    mm/s), ``pitch`` = theta - theta0 (rad, mrad, deg). A column without a unit is SI.
+    """
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise _core.InputError(f"{path}: cannot read: {exc.strerror}") from None
+    if len(rows) < 2:
+        raise _core.InputError(f"{path}: needs a header and at least one data row")
+    out: Dict[str, np.ndarray] = {}
+    cols = []
+    for head in rows[0]:
+        m = re.fullmatch(r"\s*([A-Za-z_]+)\s*(?:[\(\[]\s*([^\)\]]+?)\s*[\)\]])?\s*", head)
+        if not m or m.group(1) not in UNIT_FACTORS:
+            raise _core.InputError(
+                f"{path}: column {head!r}: expected one of {list(UNIT_FACTORS)} with an optional unit, e.g. 't (ms)'")
+        name, unit = m.group(1), m.group(2) or next(iter(UNIT_FACTORS[m.group(1)]))
+        if unit not in UNIT_FACTORS[name]:
+            raise _core.InputError(f"{path}: column {head!r}: unit must be one of {list(UNIT_FACTORS[name])}")
+        cols.append((name, UNIT_FACTORS[name][unit]))
+    try:
+        values = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=np.float64)
+    except ValueError as exc:
+        raise _core.InputError(f"{path}: {exc}") from None
+    if values.ndim != 2 or values.shape[1] != len(cols):
+        raise _core.InputError(f"{path}: every row needs {len(cols)} values")
+    for j, (name, factor) in enumerate(cols):
+        out[name] = values[:, j] * factor
+    return out
+
+
+def _check_data(data: Union[str, Mapping[str, Any]]) -> Dict[str, np.ndarray]:
+    if isinstance(data, str):
+        data = read_csv(data)
+    if not isinstance(data, Mapping) or "t" not in data:
+        raise _core.InputError("`data` must be a CSV path or a mapping with 't' and measured channels")
+    unknown = sorted(set(data) - {"t", *CHANNELS})
+    if unknown:
+        raise _core.InputError(f"`data`: unknown channel(s) {unknown}; use {list(CHANNELS)}")
+    t = np.asarray(data["t"], dtype=np.float64)
+    if t.ndim != 1 or t.size < 2 or not np.isfinite(t).all() or (np.diff(t) <= 0).any() or t[0] < 0:
+        raise _core.InputError("`data['t']` must be 1-D, finite, >= 0 and strictly increasing (s)")
+    out = {"t": t}
+    for ch in CHANNELS:
+        if ch in data:
+            v = np.asarray(data[ch], dtype=np.float64)
+            if v.shape != t.shape or not np.isfinite(v).all():
+                raise _core.InputError(f"`data[{ch!r}]` must be finite with the shape of `t` {t.shape}")
+            out[ch] = v
+    if len(out) == 1:
+        raise _core.InputError(f"`data` holds no measured channel; give any of {list(CHANNELS)}")
+    return out
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """Fitted values with their uncertainty.
+
+    Attributes
+    ----------
+    names : tuple of str
+    values, stderr : dict name -> float
+        Best fit and standard error (units of the field); ``inf`` where the data
+        cannot identify the parameter.
+    corr : ndarray (k, k)
+        Correlation matrix of the estimates (NaN for unidentifiable ones).
+    residual_rms : dict channel -> float
+        RMS of (model - data) per channel (SI units).
+    identifiable : bool
+        False when the Jacobian is rank deficient (a CalibrationWarning was issued).
+    params, burst : the fitted model.
+    """
+
+    names: Tuple[str, ...]
+    values: Dict[str, float]
+    stderr: Dict[str, float]
+    corr: np.ndarray
+    cov: np.ndarray
+    residual_rms: Dict[str, float]
+    identifiable: bool
+    success: bool
+    message: str
+    nfev: int
+    params: Params
+    burst: Burst
+    data: Dict[str, np.ndarray] = field(repr=False)
+    fitted: Dict[str, np.ndarray] = field(repr=False)
+
+    def to_dict(self) -> Dict[str, Any]:
+        return {"values": self.values, "stderr": self.stderr, "corr": self.corr.tolist(),
+                "residual_rms": self.residual_rms, "identifiable": self.identifiable,
+                "success": self.success, "message": self.message, "nfev": self.nfev,
+                "units": {n: UNITS[n] for n in self.names}}
+
+    def plot(self, axes: Any = None):
+        """Measured (points) against fitted (line), one panel per channel."""
+        from .plotting import plot_calibration
+
+        return plot_calibration(self, axes=axes)
+
+
+def _split(names: Sequence[str], x: np.ndarray, params: Params, burst: Burst):
+    p_kw = {n: float(v) for n, v in zip(names, x) if n in Params.FIELDS}
+    b_kw = {n: float(v) for n, v in zip(names, x) if n not in Params.FIELDS}
+    return params.replace(**p_kw), burst.replace(**b_kw)
+
+
+def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "C1", "K2", "C2"),
+              params: Optional[Params] = None, burst: Optional[Burst] = None,
+              bounds: Optional[Mapping[str, Sequence[float]]] = None,
+              weights: Optional[Mapping[str, float]] = None, *, x0: Optional[Mapping[str, float]] = None,
+              rel_step: float = 1e-5, threads: Optional[int] = None, **solve_kw: Any) -> CalibrationResult:
+    """Fit parameters to measured recoil displacement, velocity and/or pitch.
+
+    Parameters
+    ----------
+    data : str or mapping
+        A CSV path (see :func:`read_csv`) or ``{"t": s, "recoil": m, "velocity": m/s,
+        "pitch": rad}`` with any subset of the channels; recoil = x - X0, pitch =
+        theta - theta0.
+    fit : sequence of str
+        Fields to fit: Params fields and/or ``impulse``, ``duration`` (the shot force is
+        rarely known), ``rate_rpm``, ``barrel_time``.
+    params, burst : optional
+        The model for every field not fitted, and the starting point.
+    bounds : mapping name -> (low, high), optional
+        Default: base / 100 .. base x 100 (fields whose base is 0 need bounds).
+    weights : mapping channel -> float, optional
+        Weight of each channel's residuals (1 / its noise sd). Default 1 / RMS of the
+        channel's data, which makes channels in different units comparable.
+    x0 : mapping, optional
+        Starting values (default: the base values).
+    rel_step : float
+        Relative forward-difference step of the Jacobian.
+    **solve_kw
+        t_end (default: the last measured time), rtol (default 1e-8), atol, gravity.
+
+    Returns
+    -------
+    CalibrationResult
+        Standard errors from s^2 (J^T J)^-1 with s^2 = weighted RSS / (m - k).
+
+    Warns
+    -----
+    CalibrationWarning
+        When the data cannot identify some parameters (rank-deficient Jacobian);
+        their standard errors are ``inf``.
+    """
+    from scipy.optimize import least_squares
+
+    params = Params() if params is None else params
+    burst = Burst() if burst is None else burst
+    names = check_names(fit, "fit")
+    d = _check_data(data)
+    channels = [c for c in CHANNELS if c in d]
+    t = d["t"]
+    solve_kw = {"rtol": 1e-8, "atol": 1e-11, **solve_kw}
+    solve_kw.setdefault("t_end", float(t[-1]))
+    if t[-1] > solve_kw["t_end"]:
+        raise _core.InputError(f"measured times reach {t[-1]} s, beyond t_end = {solve_kw['t_end']} s")
+    base = np.array([base_value(n, params, burst) for n in names])
+    start = base.copy()
+    for n, v in (x0 or {}).items():
+        if n not in names:
+            raise _core.InputError(f"`x0` names {n!r}, which is not fitted")
+        start[names.index(n)] = float(v)
+    lo, hi = np.empty(len(names)), np.empty(len(names))
+    for i, n in enumerate(names):
+        if bounds and n in bounds:
+            lo[i], hi[i] = (float(v) for v in bounds[n])
+        elif base[i] > 0:
+            lo[i], hi[i] = base[i] / 100.0, base[i] * 100.0
+        else:
+            raise _core.InputError(f"`{n}` has base value {base[i]}: give `bounds={{{n!r}: (low, high)}}`")
+        if not (lo[i] < hi[i] and lo[i] <= start[i] <= hi[i]):
+            raise _core.InputError(f"`{n}`: need low < high and the start {start[i]} inside [{lo[i]}, {hi[i]}]")
+    w = {}
+    for c in channels:
+        if weights and c in weights:
+            w[c] = float(weights[c])
+        else:
+            rms = float(np.sqrt(np.mean(d[c] ** 2)))
+            w[c] = 1.0 / rms if rms > 0 else 1.0
+    scale = np.where(base != 0, np.abs(base), hi - lo)
+
+    def model_rows(xs: np.ndarray) -> np.ndarray:
+        """Model channels at the measured times for each row of xs: (rows, channels, m)."""
+        batch = evaluate({n: xs[:, i] for i, n in enumerate(names)}, params, burst, threads=threads,
+                         t_eval=t, **solve_kw)
+        if not batch.success.all():
+            bad = int(np.flatnonzero(~batch.success)[0])
+            raise RuntimeError(f"a solve failed during the fit at {dict(zip(names, xs[bad]))}: "
+                               f"{batch.messages()[bad]}")
+        out = np.empty((xs.shape[0], len(channels), t.size))
+        for j, c in enumerate(channels):
+            col = CHANNELS[c][0]
+            ref = 0.0
+            if c == "recoil":
+                ref = np.array([(_split(names, x, params, burst)[0]).X0 for x in xs])[:, None]
+            elif c == "pitch":
+                ref = np.array([(_split(names, x, params, burst)[0]).theta0 for x in xs])[:, None]
+            out[:, j, :] = batch.samples[:, :, col] - ref
+        return out
+
+    def weighted(models: np.ndarray) -> np.ndarray:
+        return np.concatenate([w[c] * (models[..., j, :] - d[c]) for j, c in enumerate(channels)], axis=-1)
+
+    cache: Dict[bytes, Tuple[np.ndarray, np.ndarray]] = {}
+
+    def both(z: np.ndarray):
+        key = z.tobytes()
+        if key not in cache:
+            x = z * scale
+            steps = rel_step * np.maximum(np.abs(x), scale * 1e-3)
+            # Step inward near an upper bound so every perturbed point stays feasible.
+            steps = np.where(x + steps > hi, -steps, steps)
+            xs = np.vstack([x, x + np.diag(steps)])
+            r = weighted(model_rows(xs))
+            jac = ((r[1:] - r[0]) / (steps / scale)[:, None]).T
+            cache.clear()
+            cache[key] = (r[0], jac)
+        return cache[key]
+
+    sol = least_squares(lambda z: both(z)[0], start / scale, jac=lambda z: both(z)[1],
+                        bounds=(lo / scale, hi / scale), x_scale="jac", method="trf")
+    x_fit = sol.x * scale
+    r, jz = both(sol.x)
+    jac = jz / scale  # d r / d x (physical units)
+    m, k = r.size, len(names)
+    dof = max(m - k, 1)
+    s2 = float(r @ r) / dof
+    u, sv, vt = np.linalg.svd(jac, full_matrices=False)
+    tol = sv.max() * max(m, k) * 1e-10 if sv.size else 0.0
+    good = sv > tol
+    # Covariance on the identifiable subspace; a parameter that loads on a
+    # null direction gets an infinite standard error.
+    cov = s2 * (vt[good].T / sv[good] ** 2) @ vt[good]
+    null_load = (vt[~good] ** 2).sum(axis=0) if (~good).any() else np.zeros(k)
+    unident = null_load > 1e-6
+    se = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    se[unident] = np.inf
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(se, se)
+    corr[unident, :] = np.nan
+    corr[:, unident] = np.nan
+    identifiable = not unident.any()
+    if not identifiable:
+        warnings.warn(f"the data cannot identify {[n for n, u_ in zip(names, unident) if u_]} "
+                      f"(Jacobian rank {int(good.sum())} of {k}); their standard errors are inf",
+                      CalibrationWarning, stacklevel=2)
+    fitted_model = model_rows(x_fit[None, :])[0]
+    p_fit, b_fit = _split(names, x_fit, params, burst)
+    return CalibrationResult(
+        names=names, values=dict(zip(names, x_fit.tolist())), stderr=dict(zip(names, se.tolist())),
+        corr=corr, cov=cov,
+        residual_rms={c: float(np.sqrt(np.mean((fitted_model[j] - d[c]) ** 2))) for j, c in enumerate(channels)},
+        identifiable=identifiable, success=bool(sol.success), message=str(sol.message), nfev=int(sol.nfev),
+        params=p_fit, burst=b_fit, data=d, fitted={c: fitted_model[j] for j, c in enumerate(channels)})

@@ -1,0 +1,192 @@
+"""Design optimisation: minimise muzzle climb (or spread, or recoil) over chosen
+shooter or weapon parameters within bounds, optionally robustly over a population
+of shooters. scipy's differential_evolution drives the search; each generation is
+one vectorised objective call, i.e. one `simulate_batch` for the whole population.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from .burst import Burst
+from .design import UNITS, base_value, check_names, evaluate
+from .distributions import from_spec
+from .engine import BatchResult
+from .montecarlo import normalize_seed
+from .params import Params
+
+
+def _spread(batch: BatchResult, range_m: float) -> np.ndarray:
+    off = range_m * np.tan(batch.shot_angles)
+    return off.max(axis=1) - off.min(axis=1)
+
+
+#: Objectives to minimise: name -> (function of a batch and the range, unit).
+OBJECTIVES: Dict[str, Tuple[Callable[[BatchResult, float], np.ndarray], str]] = {
+    "theta_end": (lambda b, r: np.abs(b.theta_end), "rad"),
+    "spread": (_spread, "m"),
+    "peak_recoil": (lambda b, r: b.peak_recoil, "m"),
+    "peak_pitch": (lambda b, r: b.peak_pitch, "rad"),
+    "impact": (lambda b, r: np.abs(r * np.tan(b.shot_angles)).mean(axis=1), "m"),
+}
+
+
+@dataclass(frozen=True)
+class OptimizationResult:
+    """Best design found.
+
+    Attributes
+    ----------
+    values : dict name -> float
+        The optimal values (units of each field).
+    fun : float
+        The objective there (rad or m; for ``robust`` the population statistic).
+    history : ndarray
+        Best objective after each generation.
+    params, burst : the optimal model.
+    """
+
+    names: Tuple[str, ...]
+    values: Dict[str, float]
+    fun: float
+    objective: str
+    unit: str
+    success: bool
+    message: str
+    nit: int
+    n_evaluations: int
+    history: np.ndarray = field(repr=False)
+    params: Params = field(repr=False)
+    burst: Burst = field(repr=False)
+
+    def to_dict(self) -> Dict[str, Any]:
+        return {"values": self.values, "fun": self.fun, "objective": self.objective, "unit": self.unit,
+                "success": self.success, "message": self.message, "nit": self.nit,
+                "n_evaluations": self.n_evaluations, "units": {n: UNITS[n] for n in self.names}}
+
+    def plot(self, ax: Any = None):
+        """Convergence: the best objective per generation."""
+        from .plotting import plot_convergence
+
+        return plot_convergence(self, ax=ax)
+
+
+def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta_end",
+             vary: Optional[Mapping[str, Sequence[float]]] = None, params: Optional[Params] = None,
+             burst: Optional[Burst] = None, robust: Optional[Mapping[str, Any]] = None, *,
+             range_m: float = 100.0, seed: Any = None, maxiter: int = 100, popsize: int = 15,
+             tol: float = 1e-6, polish: bool = True, threads: Optional[int] = None,
+             **solve_kw: Any) -> OptimizationResult:
+    """Minimise an objective over parameters within bounds (differential evolution).
+
+    Parameters
+    ----------
+    objective : str or callable
+        ``"theta_end"`` (|pitch at the end of firing|, rad), ``"spread"`` (the burst's
+        vertical spread at ``range_m``, m), ``"peak_recoil"`` (m), ``"peak_pitch"``
+        (rad), ``"impact"`` (mean |impact offset| at ``range_m``, m), or a function of
+        a :class:`~shoulderfire.BatchResult` returning one value per row.
+    vary : mapping name -> (low, high)
+        The design variables: any Params field (e.g. weapon geometry X0, delta,
+        delta_p, or the shooter's K1..C2) or a burst field, in its units.
+    robust : mapping, optional
+        ``{"dists": {...}, "n": 256, "stat": "mean" | "p95" | ..., "seed": 0}``: each
+        candidate is evaluated over a population of shooters drawn from ``dists`` (as in
+        Monte Carlo; the same draws for every candidate) and the statistic minimised.
+    seed : optional
+        Seeds differential evolution.
+    maxiter, popsize, tol, polish :
+        Passed to ``scipy.optimize.differential_evolution``.
+    """
+    from scipy.optimize import differential_evolution
+
+    params = Params() if params is None else params
+    burst = Burst() if burst is None else burst
+    if not vary:
+        raise _core.InputError("`vary` must map at least one field to (low, high) bounds")
+    names = check_names(tuple(vary), "vary")
+    lims = []
+    for n in names:
+        lo, hi = (float(v) for v in vary[n])
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise _core.InputError(f"`vary[{n!r}]` must be finite with low < high, got {vary[n]!r}")
+        lims.append((lo, hi))
+    if callable(objective):
+        fn, unit, label = (lambda b, r: np.asarray(objective(b), dtype=float)), "", getattr(objective, "__name__", "custom")
+    elif objective in OBJECTIVES:
+        (fn, unit), label = OBJECTIVES[objective], objective
+    else:
+        raise _core.InputError(f"`objective` must be one of {sorted(OBJECTIVES)} or a callable, got {objective!r}")
+
+    population = None
+    stat: Callable[[np.ndarray], np.ndarray] = lambda v: v[:, 0]  # noqa: E731
+    if robust is not None:
+        unknown = sorted(set(robust) - {"dists", "n", "stat", "seed"})
+        if unknown:
+            raise _core.InputError(f"`robust`: unknown key(s) {unknown}; allowed dists, n, stat, seed")
+        dists = robust.get("dists") or {}
+        pop_names = check_names(tuple(dists), "robust['dists']")
+        clash = sorted(set(pop_names) & set(names))
+        if clash:
+            raise _core.InputError(f"{clash} are both design variables and population variables")
+        n_pop = int(robust.get("n", 256))
+        if n_pop < 2:
+            raise _core.InputError(f"`robust['n']` must be >= 2, got {n_pop}")
+        rng = np.random.Generator(np.random.PCG64(normalize_seed(robust.get("seed", 0))))
+        u = rng.random((n_pop, len(pop_names)))
+        population = {nm: from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)).ppf(u[:, j])
+                      for j, nm in enumerate(pop_names)}
+        which = robust.get("stat", "mean")
+        if which == "mean":
+            stat = lambda v: v.mean(axis=1)  # noqa: E731
+        elif isinstance(which, str) and which.startswith("p") and which[1:].replace(".", "", 1).isdigit():
+            q = float(which[1:])
+            if not 0 <= q <= 100:
+                raise _core.InputError(f"`robust['stat']` percentile must be in [0, 100], got {q}")
+            stat = lambda v: np.percentile(v, q, axis=1)  # noqa: E731
+        else:
+            raise _core.InputError(f"`robust['stat']` must be 'mean' or 'pNN' (a percentile), got {which!r}")
+    n_per = 1 if population is None else len(next(iter(population.values())))
+    history: List[float] = []
+    count = [0]
+
+    def evaluate_candidates(x: np.ndarray) -> np.ndarray:
+        # x: (k, S), one column per candidate (differential_evolution's vectorised form).
+        n_cand = x.shape[1]
+        cols = {n: np.repeat(x[i], n_per) for i, n in enumerate(names)}
+        if population is not None:
+            for nm, v in population.items():
+                cols[nm] = np.tile(v, n_cand)
+        batch = evaluate(cols, params, burst, threads=threads, **solve_kw)
+        count[0] += len(batch)
+        vals = np.asarray(fn(batch, range_m), dtype=float).reshape(n_cand, n_per)
+        vals[~batch.success.reshape(n_cand, n_per)] = np.inf  # a failed solve is never optimal
+        return stat(vals)
+
+    def callback(intermediate_result=None, *args):
+        history.append(float(getattr(intermediate_result, "fun", np.nan)))
+
+    res = differential_evolution(
+        evaluate_candidates, lims, seed=None if seed is None else normalize_seed(seed).generate_state(1)[0],
+        maxiter=maxiter, popsize=popsize, tol=tol, polish=False, vectorized=True, updating="deferred",
+        callback=callback)
+    x_best, f_best = res.x, float(res.fun)
+    if polish:
+        # A bounded local polish (L-BFGS-B on the same vectorised objective).
+        from scipy.optimize import minimize
+
+        loc = minimize(lambda z: float(evaluate_candidates(np.asarray(z)[:, None])[0]), x_best,
+                       method="L-BFGS-B", bounds=lims)
+        if loc.fun < f_best:
+            x_best, f_best = loc.x, float(loc.fun)
+    values = dict(zip(names, (float(v) for v in x_best)))
+    p_kw = {n: v for n, v in values.items() if n in Params.FIELDS}
+    b_kw = {n: v for n, v in values.items() if n not in Params.FIELDS}
+    return OptimizationResult(names=names, values=values, fun=f_best, objective=label, unit=unit,
+                              success=bool(res.success), message=str(res.message), nit=int(res.nit),
+                              n_evaluations=count[0], history=np.array(history),
+                              params=params.replace(**p_kw), burst=burst.replace(**b_kw))
