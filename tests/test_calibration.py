@@ -110,6 +110,7 @@ def test_optimize_finds_the_zero_climb_lever_arm():
                   -0.05, 0.05, xtol=1e-12)
     assert res.values["delta_p"] == pytest.approx(root, abs=1e-6)
     assert res.fun < 1e-8 and res.params.delta_p == res.values["delta_p"]
+    assert res.history.size == res.nit and (np.diff(res.history) <= 0).all()
 
 
 def test_optimize_at_a_bound_and_spread():

@@ -167,8 +167,8 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
         vals[~batch.success.reshape(n_cand, n_per)] = np.inf  # a failed solve is never optimal
         return stat(vals)
 
-    def callback(intermediate_result=None, *args):
-        history.append(float(getattr(intermediate_result, "fun", np.nan)))
+    def callback(intermediate_result):  # scipy's new-style callback: the name matters
+        history.append(float(intermediate_result.fun))
 
     res = differential_evolution(
         evaluate_candidates, lims, seed=None if seed is None else normalize_seed(seed).generate_state(1)[0],

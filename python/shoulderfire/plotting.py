@@ -266,7 +266,7 @@ def plot_convergence(result: Any, ax: Any = None, title: Optional[str] = None):
     ax = _new_ax(ax)
     h = np.asarray(result.history)
     ax.plot(np.arange(1, h.size + 1), h, marker="o", ms=3)
-    if h.size and (h > 0).all():
+    if h.size and (h > 0).all() and h.max() > 20 * h.min():
         ax.set_yscale("log")
     ax.set_xlabel("Generation")
     ax.set_ylabel(f"Best {result.objective}" + (f" ({result.unit})" if result.unit else ""))
