@@ -473,33 +473,29 @@ pub fn solve_rows<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
     run_engine::<LANES, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn solve_rows_avx2<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
-    rows: &R,
-    range: Range<usize>,
-    cfg: &SolveConfig,
-    t_eval: &[f64],
-    rounds: usize,
-    out: LaneOut<'_>,
-    on_step: O,
-) {
-    run_engine::<LANES, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
+/// An entry point compiled with a CPU feature enabled, around the generic engine
+/// with L lanes; callers check the feature at run time first.
+macro_rules! feature_entry {
+    ($name:ident, $feature:literal, $lanes:literal) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $feature)]
+        unsafe fn $name<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
+            rows: &R,
+            range: Range<usize>,
+            cfg: &SolveConfig,
+            t_eval: &[f64],
+            rounds: usize,
+            out: LaneOut<'_>,
+            on_step: O,
+        ) {
+            run_engine::<$lanes, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
+        }
+    };
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn solve_rows_avx512<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
-    rows: &R,
-    range: Range<usize>,
-    cfg: &SolveConfig,
-    t_eval: &[f64],
-    rounds: usize,
-    out: LaneOut<'_>,
-    on_step: O,
-) {
-    run_engine::<8, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
-}
+feature_entry!(solve_rows_avx2, "avx2", 4);
+feature_entry!(solve_rows_avx512, "avx512f", 8);
+feature_entry!(solve_rows_single_avx2, "avx2", 1);
 
 /// Solve rows one at a time (one lane): for single trajectories that keep every step.
 /// On AVX2 CPUs it runs with AVX2 enabled too: not for vectors, but so that floor()
@@ -524,16 +520,3 @@ pub fn solve_rows_single<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
     run_engine::<1, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn solve_rows_single_avx2<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
-    rows: &R,
-    range: Range<usize>,
-    cfg: &SolveConfig,
-    t_eval: &[f64],
-    rounds: usize,
-    out: LaneOut<'_>,
-    on_step: O,
-) {
-    run_engine::<1, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
-}

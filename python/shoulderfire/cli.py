@@ -257,6 +257,16 @@ def _emit(args, data: Dict[str, Any], rows: List[Dict[str, Any]], text: Callable
         sys.stdout.write(buf.getvalue()) if args.csv == "-" else write_text(args.csv, buf.getvalue())
 
 
+def _two_panels(res: Any, left: str, right: str):
+    """A figure of two plotting functions (by name) side by side."""
+    from . import plotting
+
+    fig, axes = plotting._pyplot().subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    getattr(plotting, left)(res, ax=axes[0])
+    getattr(plotting, right)(res, ax=axes[1])
+    return fig
+
+
 def _save_plot(args, draw: Callable[[], Any]) -> None:
     if args.plot:
         from . import plotting
@@ -348,15 +358,7 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
 
     _emit(args, res.to_dict(), rows, text)
 
-    def draw():
-        from . import plotting
-
-        fig, axes = plotting._pyplot().subplots(1, 2, figsize=(11, 4), layout="constrained")
-        plotting.plot_oat(res, ax=axes[0])
-        plotting.plot_tornado(res, ax=axes[1])
-        return fig
-
-    _save_plot(args, draw)
+    _save_plot(args, lambda: _two_panels(res, "plot_oat", "plot_tornado"))
     return 0 if res.n_failed == 0 else 1
 
 
@@ -397,15 +399,7 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
 
     _emit(args, res.to_dict(), rows, text)
 
-    def draw():
-        from . import plotting
-
-        fig, axes = plotting._pyplot().subplots(1, 2, figsize=(11, 4.2), layout="constrained")
-        plotting.plot_impacts(res, ax=axes[0])
-        plotting.plot_theta_histogram(res, ax=axes[1])
-        return fig
-
-    _save_plot(args, draw)
+    _save_plot(args, lambda: _two_panels(res, "plot_impacts", "plot_theta_histogram"))
     return 0 if s["n_ok"] == res.n else 1
 
 

@@ -240,6 +240,18 @@ def _model_evaluator(params: Params, burst: Burst, names: Sequence[str], objecti
     return run
 
 
+def _global_setup(params, burst, names, objective, span, bounds, threads, executor, solve_kw):
+    """What Sobol and Morris share: checked names, uniform bounds, the SALib problem
+    and the batch evaluator of the objective."""
+    params = Params() if params is None else params
+    burst = Burst() if burst is None else burst
+    names = check_names(names)
+    objective = _check_objective(objective)
+    lims = relative_bounds(names, params, burst, span, bounds)
+    evaluator = _model_evaluator(params, burst, names, objective, threads, executor, solve_kw)
+    return names, lims, _problem(names, lims), evaluator
+
+
 def sobol_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray], np.ndarray], n: int, *,
                   second_order: bool = False, seed: Optional[int] = None, num_resamples: int = 100,
                   conf_level: float = 0.95) -> Dict[str, Any]:
@@ -288,13 +300,9 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
         Evaluate the design in chunks on a ``concurrent.futures`` executor or a
         ``dask.distributed.Client`` (identical numbers).
     """
-    params = Params() if params is None else params
-    burst = Burst() if burst is None else burst
-    names = check_names(names)
-    objective = _check_objective(objective)
-    lims = relative_bounds(names, params, burst, span, bounds)
-    problem = _problem(names, lims)
-    out = sobol_indices(problem, _model_evaluator(params, burst, names, objective, threads, executor, solve_kw), n,
+    names, lims, problem, evaluator = _global_setup(params, burst, names, objective, span, bounds, threads,
+                                                    executor, solve_kw)
+    out = sobol_indices(problem, evaluator, n,
                         second_order=second_order, seed=seed, num_resamples=num_resamples,
                         conf_level=conf_level)
     res = out["res"]
@@ -334,14 +342,9 @@ def morris(params: Optional[Params] = None, burst: Optional[Burst] = None,
     The model runs ``trajectories * (d + 1)`` times. ``mu_star`` is in the
     objective's units (rad for angles) per unit of the normalised range.
     """
-    params = Params() if params is None else params
-    burst = Burst() if burst is None else burst
-    names = check_names(names)
-    objective = _check_objective(objective)
-    lims = relative_bounds(names, params, burst, span, bounds)
-    problem = _problem(names, lims)
-    out = morris_indices(problem, _model_evaluator(params, burst, names, objective, threads, executor, solve_kw),
-                         trajectories, levels=levels, seed=seed, num_resamples=num_resamples,
+    names, lims, problem, evaluator = _global_setup(params, burst, names, objective, span, bounds, threads,
+                                                    executor, solve_kw)
+    out = morris_indices(problem, evaluator, trajectories, levels=levels, seed=seed, num_resamples=num_resamples,
                          conf_level=conf_level)
     res = out["res"]
     indices = {k: np.asarray(res[k], dtype=float) for k in ("mu", "mu_star", "mu_star_conf", "sigma")}
