@@ -5,9 +5,12 @@
 //! Larger |x| (never reached by a pitch angle) falls back to the standard library.
 //! The same function serves one lane or many, so results are bit-identical.
 
+// The constants are fdlibm's, printed to the digits that define them.
+#![allow(clippy::excessive_precision)]
+
 use crate::simd::{Real, F};
 
-const INV_PIO2: f64 = 6.36619772367581382433e-01;
+const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 const PIO2_1: f64 = 1.57079632673412561417e+00;
 const PIO2_2: f64 = 6.07710050630396597660e-11;
 const PIO2_3: f64 = 2.02226624871116645580e-21;
@@ -171,7 +174,7 @@ mod tests {
             x += 0.000_731;
         }
         assert!(worst <= 2.0, "worst error {worst} ulp");
-        for x in [0.0, 1e-300, -1e-8, 1e-3, 0.7853981633974483, 3.0e5, -7.9e5] {
+        for x in [0.0, 1e-300, -1e-8, 1e-3, std::f64::consts::FRAC_PI_4, 3.0e5, -7.9e5] {
             let (s, c) = sin_cos(x);
             let (s0, c0) = x.sin_cos();
             assert!((s - s0).abs() <= 4.0 * f64::EPSILON * s0.abs().max(1e-300) + 1e-16 * (x.abs() > 1.0) as u8 as f64);

@@ -3,6 +3,11 @@
 //! A pure Rust core (model, excitation, integrator, batch); the Python binding
 //! lives in [`python`] behind the `python` cargo feature.
 
+// Lane loops index several arrays by the same lane: an index reads clearer than zips.
+#![allow(clippy::needless_range_loop)]
+// `!(x <= limit)` is meant: it is true for NaN too.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod batch;
 pub mod dopri5;
 pub mod error;

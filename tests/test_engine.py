@@ -194,3 +194,16 @@ def test_max_steps_is_reported_not_raised():
     batch = sf.simulate_batch({"K1": [2000.0, 2000.0]}, max_steps=10)
     assert (batch.status == sf.Status.MAX_STEPS_REACHED).all()
     assert np.isnan(batch.theta_end).all()
+
+
+def test_long_batches_are_solved_in_slices_without_seams():
+    # The binding solves 16,384 rows at a time (Ctrl-C checks in between): rows on
+    # both sides of a seam must equal their single solves, samples included.
+    n = 16_384 + 700
+    k1 = np.linspace(1000.0, 3000.0, n)
+    t_eval = [0.05, 0.15, 0.3]
+    batch = sf.simulate_batch({"K1": k1}, t_eval=t_eval, burst_values={"impulse": np.linspace(5, 7, n)})
+    for i in (0, 16_383, 16_384, n - 1):
+        single = sf.simulate(sf.Params(K1=k1[i]), sf.Burst(impulse=np.linspace(5, 7, n)[i]), t_eval=t_eval)
+        np.testing.assert_array_equal(batch.samples[i].T, single.y)
+        assert batch.theta_end[i] == single.theta_end
