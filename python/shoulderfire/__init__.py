@@ -16,12 +16,30 @@ from .burst import SHAPES, Burst
 from .engine import (GRAVITY_MODES, OUTPUTS, BatchResult, SimulationResult, Status, simulate,
                      simulate_batch)
 from .params import DEG, Params
-from .calibration import CalibrationWarning, calibrate
-from .optimization import optimize
 
 __version__ = "0.1.0"
 
+# The analysis entry points import scipy; load them on first use (PEP 562) so that
+# `import shoulderfire` and the CLI start fast.
+_LAZY = {"calibrate": "calibration", "CalibrationWarning": "calibration", "optimize": "optimization"}
+_SUBMODULES = ("calibration", "cli", "config", "distributions", "montecarlo", "optimization", "paper",
+               "parallel", "plotting", "sensitivity", "sketch")
+
+
+def __getattr__(name):
+    import importlib
+
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module 'shoulderfire' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
 __all__ = [
-    "BatchResult", "Burst", "CalibrationWarning", "DEG", "calibrate", "optimize", "GRAVITY_MODES", "InputError", "OUTPUTS", "Params", "SHAPES",
-    "SimulationResult", "Status", "simulate", "simulate_batch", "__version__",
+    "BatchResult", "Burst", "CalibrationWarning", "DEG", "GRAVITY_MODES", "InputError", "OUTPUTS", "Params",
+    "SHAPES", "SimulationResult", "Status", "calibrate", "optimize", "simulate", "simulate_batch", "__version__",
 ]

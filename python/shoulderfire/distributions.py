@@ -10,7 +10,6 @@ from dataclasses import dataclass
 from typing import Any, Mapping, Optional
 
 import numpy as np
-from scipy.special import ndtr, ndtri
 
 from . import _core
 
@@ -53,6 +52,8 @@ class Distribution(abc.ABC):
 
 
 def _truncated_normal_ppf(u: np.ndarray, mu: float, sigma: float, lo: float, hi: float) -> np.ndarray:
+    from scipy.special import ndtr, ndtri  # here, so `import shoulderfire` stays light
+
     a = ndtr((lo - mu) / sigma) if lo > -math.inf else 0.0
     b = ndtr((hi - mu) / sigma) if hi < math.inf else 1.0
     if not b > a:
