@@ -8,7 +8,7 @@ use std::borrow::Cow;
 
 use crate::error::CoreError;
 use crate::excitation::Burst;
-use crate::lanes::{solve_rows, LaneOut, RowSource};
+use crate::lanes::{solve_rows, LaneOut, RowSource, Run};
 use crate::model::ManGun;
 use crate::params::{Params, N_PARAMS};
 use crate::simulate::{check_burst_fits, SolveConfig, Summary};
@@ -135,8 +135,9 @@ pub fn run_batch(input: &BatchInput<'_>, output: &mut BatchOutput<'_>) -> Result
     let shots = &mut *output.shot_angles;
     let run = |task: usize, summaries: &mut [Summary], shots: &mut [f64], samples: Option<&mut [f64]>| {
         let start = task * TASK_ROWS;
+        let range = start..start + summaries.len();
         let out = LaneOut { summaries, shot_angles: shots, samples };
-        solve_rows(input, start..start + out.summaries.len(), &input.cfg, t_eval, rounds, out, |_, _, _| {});
+        solve_rows(Run { rows: input, range, cfg: &input.cfg, t_eval, rounds, out, on_step: |_, _, _: &_| {} });
     };
     match output.samples.as_deref_mut() {
         Some(samples) if n_t > 0 => {

@@ -422,55 +422,53 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
     }
 }
 
+/// One run of the engine: rows `range` of `rows`, written to `out` (indexed by
+/// row - range.start); `on_step(row, t, y)` sees every accepted step.
+pub struct Run<'a, R: RowSource + ?Sized, O> {
+    pub rows: &'a R,
+    pub range: Range<usize>,
+    pub cfg: &'a SolveConfig,
+    /// Sorted sample times (s), empty for none.
+    pub t_eval: &'a [f64],
+    pub rounds: usize,
+    pub out: LaneOut<'a>,
+    pub on_step: O,
+}
+
 /// The engine with L lanes on the compile-time target's instructions (no dispatch).
 #[inline(always)]
-pub fn run_engine<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
-    rows: &R,
-    range: Range<usize>,
-    cfg: &SolveConfig,
-    t_eval: &[f64],
-    rounds: usize,
-    out: LaneOut<'_>,
-    on_step: O,
-) {
+pub fn run_engine<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(run: Run<'_, R, O>) {
     let mut engine = Engine::<L, R, O> {
-        rows,
-        cfg: *cfg,
-        t_eval,
-        out,
-        first_row: range.start,
-        rounds,
-        on_step,
+        rows: run.rows,
+        cfg: *run.cfg,
+        t_eval: run.t_eval,
+        out: run.out,
+        first_row: run.range.start,
+        rounds: run.rounds,
+        on_step: run.on_step,
         lanes: std::array::from_fn(|_| Lane::idle()),
         g: Group { coef: Coeffs::zeros(), piece: PieceCoeffs::zeros(), y: [[0.0; L]; 4], k: [[[0.0; L]; 4]; 7] },
     };
-    engine.run(range);
+    engine.run(run.range);
 }
 
-/// Solve rows `range` of `rows` with [`LANES`] lanes, on AVX2 where the CPU has it.
-pub fn solve_rows<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
-    rows: &R,
-    range: Range<usize>,
-    cfg: &SolveConfig,
-    t_eval: &[f64],
-    rounds: usize,
-    out: LaneOut<'_>,
-    on_step: O,
-) {
+/// Solve a run with as many lanes as the CPU's vectors hold: 8 with AVX-512, 4 with
+/// AVX2 (or on other CPUs, portable code).
+pub fn solve_rows<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(run: Run<'_, R, O>) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU supports AVX-512F, checked just above.
-            unsafe { solve_rows_avx512(rows, range, cfg, t_eval, rounds, out, on_step) };
+            unsafe { solve_rows_avx512(run) };
             return;
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
-            unsafe { solve_rows_avx2(rows, range, cfg, t_eval, rounds, out, on_step) };
+            unsafe { solve_rows_avx2(run) };
             return;
         }
     }
-    run_engine::<LANES, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
+    run_engine::<LANES, R, O>(run)
 }
 
 /// An entry point compiled with a CPU feature enabled, around the generic engine
@@ -479,16 +477,8 @@ macro_rules! feature_entry {
     ($name:ident, $feature:literal, $lanes:literal) => {
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $feature)]
-        unsafe fn $name<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
-            rows: &R,
-            range: Range<usize>,
-            cfg: &SolveConfig,
-            t_eval: &[f64],
-            rounds: usize,
-            out: LaneOut<'_>,
-            on_step: O,
-        ) {
-            run_engine::<$lanes, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
+        unsafe fn $name<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(run: Run<'_, R, O>) {
+            run_engine::<$lanes, R, O>(run)
         }
     };
 }
@@ -497,26 +487,17 @@ feature_entry!(solve_rows_avx2, "avx2", 4);
 feature_entry!(solve_rows_avx512, "avx512f", 8);
 feature_entry!(solve_rows_single_avx2, "avx2", 1);
 
-/// Solve rows one at a time (one lane): for single trajectories that keep every step.
-/// On AVX2 CPUs it runs with AVX2 enabled too: not for vectors, but so that floor()
-/// in the sin/cos reduction is one instruction (SSE4.1) rather than a libm call.
-pub fn solve_rows_single<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(
-    rows: &R,
-    range: Range<usize>,
-    cfg: &SolveConfig,
-    t_eval: &[f64],
-    rounds: usize,
-    out: LaneOut<'_>,
-    on_step: O,
-) {
+/// Solve a run one row at a time (one lane): for single trajectories that keep every
+/// step. On AVX2 CPUs it runs with AVX2 enabled too: not for vectors, but so that
+/// floor() in the sin/cos reduction is one instruction (SSE4.1), not a libm call.
+pub fn solve_rows_single<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(run: Run<'_, R, O>) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
-            unsafe { solve_rows_single_avx2(rows, range, cfg, t_eval, rounds, out, on_step) };
+            unsafe { solve_rows_single_avx2(run) };
             return;
         }
     }
-    run_engine::<1, R, O>(rows, range, cfg, t_eval, rounds, out, on_step)
+    run_engine::<1, R, O>(run)
 }
-

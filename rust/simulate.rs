@@ -6,7 +6,7 @@ use std::borrow::Cow;
 use crate::dopri5::{Options, Stats, Status, Step};
 use crate::error::{positive, CoreError};
 use crate::excitation::Burst;
-use crate::lanes::{solve_rows_single, LaneOut, RowSource};
+use crate::lanes::{solve_rows_single, LaneOut, RowSource, Run};
 use crate::model::{Gravity, ManGun, State};
 use crate::params::Params;
 
@@ -164,8 +164,15 @@ pub fn solve_into(
         Some((t, s)) => (t, Some(s)),
         None => (&[], None),
     };
-    let out = LaneOut { summaries: &mut summary, shot_angles, samples };
-    solve_rows_single(&OneRow { model, burst }, 0..1, cfg, t_eval, burst.rounds, out, |_, t, y| on_step(t, y));
+    solve_rows_single(Run {
+        rows: &OneRow { model, burst },
+        range: 0..1,
+        cfg,
+        t_eval,
+        rounds: burst.rounds,
+        out: LaneOut { summaries: &mut summary, shot_angles, samples },
+        on_step: |_, t: f64, y: &State| on_step(t, y),
+    });
     summary[0]
 }
 

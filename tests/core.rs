@@ -166,7 +166,7 @@ fn lane_engine_is_the_scalar_integrator_bit_for_bit() {
 #[test]
 fn any_lane_count_gives_the_same_bits() {
     use shoulderfire::batch::BatchInput;
-    use shoulderfire::lanes::{run_engine, LaneOut};
+    use shoulderfire::lanes::{run_engine, LaneOut, Run};
     let n = 37; // not a multiple of any lane count: lanes go idle at the end
     let mut params = Vec::new();
     for i in 0..n {
@@ -179,11 +179,12 @@ fn any_lane_count_gives_the_same_bits() {
         let mut sums = vec![Summary::default(); n];
         let mut shots = vec![0.0; n * 3];
         let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
+        let run = Run { rows: &input, range: 0..n, cfg: &input.cfg, t_eval: &[], rounds: 3, out, on_step: |_, _, _: &_| {} };
         match lanes {
-            1 => run_engine::<1, _, _>(&input, 0..n, &input.cfg, &[], 3, out, |_, _, _| {}),
-            2 => run_engine::<2, _, _>(&input, 0..n, &input.cfg, &[], 3, out, |_, _, _| {}),
-            4 => run_engine::<4, _, _>(&input, 0..n, &input.cfg, &[], 3, out, |_, _, _| {}),
-            _ => run_engine::<8, _, _>(&input, 0..n, &input.cfg, &[], 3, out, |_, _, _| {}),
+            1 => run_engine::<1, _, _>(run),
+            2 => run_engine::<2, _, _>(run),
+            4 => run_engine::<4, _, _>(run),
+            _ => run_engine::<8, _, _>(run),
         }
         (sums, shots.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
     };
