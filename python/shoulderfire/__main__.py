@@ -1,0 +1,6 @@
+"""``python -m shoulderfire ...`` runs the command line."""
+import sys
+
+from .cli import main
+
+sys.exit(main())
