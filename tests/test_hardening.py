@@ -30,7 +30,11 @@ burst_st = st.builds(
     shape=st.sampled_from(["rectangular", "half-sine", "triangular", "bore-exp"]),
 )
 gravity_st = st.sampled_from(["compensated", "raw", "off"])
-SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# CI sees the same examples every run (derandomized). A wider random search by hand:
+#   SHOULDERFIRE_HYPOTHESIS_RANDOM=1 SHOULDERFIRE_HYPOTHESIS_EXAMPLES=500 pytest tests/test_hardening.py
+SETTINGS = settings(max_examples=int(os.environ.get("SHOULDERFIRE_HYPOTHESIS_EXAMPLES", "60")), deadline=None,
+                    derandomize=os.environ.get("SHOULDERFIRE_HYPOTHESIS_RANDOM") != "1",
+                    suppress_health_check=[HealthCheck.too_slow])
 
 
 @SETTINGS
