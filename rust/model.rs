@@ -286,6 +286,32 @@ mod tests {
         }
     }
 
+    /// The closed-form (Cramer) solve of the kernel against nalgebra's LU solve of
+    /// M q'' = f, with f written out here from MODEL.md independently of the kernel.
+    #[test]
+    fn kernel_solve_matches_nalgebra_lu() {
+        let p = Params { theta0: -0.07, ..Params::default() };
+        let m = ManGun::new(&p, Gravity::Compensated).unwrap();
+        let g = p.g;
+        let (px, pt) = (p.ma * g * p.theta0.sin(), p.mb * g * (p.l0 * p.theta0.cos() - p.delta0 * p.theta0.sin())
+            + p.ma * g * (p.x0 * p.theta0.cos() - p.delta * p.theta0.sin()));
+        for (i, force) in [0.0, 1500.0, 4000.0].iter().enumerate() {
+            let y = State::new(0.18 + 0.01 * i as f64, 0.2 - 0.1 * i as f64, -1.1 + 0.4 * i as f64, 0.3);
+            let (x, th, xd, thd) = (y[0], y[1], y[2], y[3]);
+            let f = Vector2::new(
+                -force - p.c1 * xd + p.ma * x * thd * thd - p.k1 * (x - p.x0) - p.ma * g * th.sin() + px,
+                force * p.delta_p - p.c2 * thd - 2.0 * p.ma * x * xd * thd - p.k2 * (th - p.theta0)
+                    - p.mb * g * (p.l0 * th.cos() - p.delta0 * th.sin())
+                    - p.ma * g * (x * th.cos() - p.delta * th.sin())
+                    + pt,
+            );
+            let qdd = m.mass_matrix(x).lu().solve(&f).unwrap();
+            let d = m.rhs(*force, &y);
+            assert!((d[2] - qdd[0]).abs() <= 1e-12 * qdd[0].abs().max(1.0), "{} vs {}", d[2], qdd[0]);
+            assert!((d[3] - qdd[1]).abs() <= 1e-12 * qdd[1].abs().max(1.0), "{} vs {}", d[3], qdd[1]);
+        }
+    }
+
     #[test]
     fn compensated_rest_is_equilibrium() {
         let p = Params { theta0: 0.2, ..Params::default() };
