@@ -207,3 +207,20 @@ def test_long_batches_are_solved_in_slices_without_seams():
         single = sf.simulate(sf.Params(K1=k1[i]), sf.Burst(impulse=np.linspace(5, 7, n)[i]), t_eval=t_eval)
         np.testing.assert_array_equal(batch.samples[i].T, single.y)
         assert batch.theta_end[i] == single.theta_end
+
+
+def test_batch_to_frame_and_result_plot(tmp_path):
+    pytest.importorskip("pandas")
+    b = sf.simulate_batch({"K1": [1500.0, 2500.0]})
+    df = b.to_frame()
+    assert list(df["theta_end"]) == list(b.theta_end) and df.shape[0] == 2
+    np.testing.assert_array_equal(df["shot3_offset"], 100.0 * np.tan(b.shot_angles[:, 2]))
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from shoulderfire import plotting
+
+    axes = sf.simulate(t_eval=np.linspace(0, 0.3, 61)).plot()
+    assert len(axes) == 3
+    plotting.save(axes, str(tmp_path / "r.png"))
+    assert (tmp_path / "r.png").stat().st_size > 5000

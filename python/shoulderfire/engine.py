@@ -148,6 +148,12 @@ class SimulationResult:
         """Vertical impact offset of each shot at ``range_m`` (m): R tan(shot angle)."""
         return range_m * np.tan(self.shot_angles)
 
+    def plot(self, axes: Any = None, **kw: Any):
+        """Recoil displacement, recoil velocity and pitch against time (Figure 3)."""
+        from .plotting import plot_trajectory
+
+        return plot_trajectory(self, axes=axes, **kw)
+
 
 def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, t_end: float = 0.3,
              t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
@@ -254,6 +260,21 @@ class BatchResult:
     def impact_offsets(self, range_m: float = 100.0) -> np.ndarray:
         """Vertical impact offsets (N, rounds) at ``range_m`` (m): R tan(shot angle)."""
         return range_m * np.tan(self.shot_angles)
+
+    def to_frame(self, range_m: float = 100.0):
+        """One row per trajectory as a pandas DataFrame: the scalar outputs, the final
+        state, each shot's angle (rad) and impact offset at ``range_m`` (m), the status."""
+        import pandas as pd
+
+        cols = {"theta_end": self.theta_end, "peak_recoil": self.peak_recoil, "peak_pitch": self.peak_pitch}
+        for j, name in enumerate(("x_end", "theta_end_abs", "xdot_end", "thetadot_end")):
+            cols[name] = self.y_end[:, j]
+        offsets = self.impact_offsets(range_m)
+        for k in range(self.shot_angles.shape[1]):
+            cols[f"shot{k + 1}_angle"] = self.shot_angles[:, k]
+            cols[f"shot{k + 1}_offset"] = offsets[:, k]
+        cols.update(nfev=self.nfev, status=self.status, t_reached=self.t_reached)
+        return pd.DataFrame(cols)
 
     def output(self, name: str) -> np.ndarray:
         """A named per-row output (see :data:`OUTPUTS`), e.g. for sensitivity objectives."""
