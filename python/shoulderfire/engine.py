@@ -267,7 +267,7 @@ class BatchResult:
         import pandas as pd
 
         cols = {"theta_end": self.theta_end, "peak_recoil": self.peak_recoil, "peak_pitch": self.peak_pitch}
-        for j, name in enumerate(("x_end", "theta_end_abs", "xdot_end", "thetadot_end")):
+        for j, name in enumerate(("x_final", "theta_final", "xdot_final", "thetadot_final")):  # y(t_end)
             cols[name] = self.y_end[:, j]
         offsets = self.impact_offsets(range_m)
         for k in range(self.shot_angles.shape[1]):
