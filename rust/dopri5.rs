@@ -233,18 +233,11 @@ pub struct Dopri5 {
     pub stats: Stats,
     /// ln of the last accepted error ratio (the PI controller's memory).
     ln_facold: f64,
-    /// Step size proposed for the next step (s), 0 before the first step.
-    h_next: f64,
 }
 
 impl Dopri5 {
     pub fn new(opts: Options) -> Self {
-        Dopri5 { opts, stats: Stats::default(), ln_facold: LN_FACOLD_MIN, h_next: 0.0 }
-    }
-
-    /// Step proposed by the controller after the last accepted step (s).
-    pub fn proposed_step(&self) -> f64 {
-        self.h_next
+        Dopri5 { opts, stats: Stats::default(), ln_facold: LN_FACOLD_MIN }
     }
 
     /// Integrate dy/dt = f(t, y) from `t0` to exactly `t1` on a smooth segment.
@@ -340,7 +333,6 @@ impl Dopri5 {
                 *y = y_new;
                 k[0] = k[6];
                 t = t_new;
-                self.h_next = h_new;
                 if last {
                     return (Status::Success, t);
                 }

@@ -355,15 +355,14 @@ impl Burst {
         bp
     }
 
-    /// F(t) (N) at an arbitrary time, for plotting and tests; at a discontinuity the
-    /// value of the segment starting there (right limit).
-    pub fn force_at(&self, t: f64, t_end: f64) -> f64 {
+    /// F(t) (N) at arbitrary times, for plotting and tests; at a discontinuity the
+    /// value of the segment starting there (right limit), 0 outside [0, t_end].
+    pub fn force_many(&self, t: &[f64], t_end: f64) -> Vec<f64> {
         let mut segs = Vec::new();
         self.segments_into(t_end, &mut segs);
-        segs.iter()
-            .rev()
-            .find(|s| s.t0 <= t && t <= s.t1)
-            .map_or(0.0, |s| s.piece.force(t))
+        t.iter()
+            .map(|&ti| segs.iter().rev().find(|s| s.t0 <= ti && ti <= s.t1).map_or(0.0, |s| s.piece.force(ti)))
+            .collect()
     }
 }
 

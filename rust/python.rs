@@ -141,14 +141,8 @@ impl CoreBurst {
     /// F(t) (N) at the times `t` (s), right-continuous at pulse edges.
     fn force<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'_, f64>, t_end: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
         crate::error::positive("t_end", t_end)?;
-        let mut segs = Vec::new();
-        self.inner.segments_into(t_end, &mut segs);
-        let out: Vec<f64> = t
-            .as_array()
-            .iter()
-            .map(|&ti| segs.iter().rev().find(|s| s.t0 <= ti && ti <= s.t1).map_or(0.0, |s| s.piece.force(ti)))
-            .collect();
-        Ok(out.into_pyarray(py))
+        let t = t.as_array().to_vec();
+        Ok(self.inner.force_many(&t, t_end).into_pyarray(py))
     }
 }
 

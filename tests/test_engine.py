@@ -224,3 +224,12 @@ def test_batch_to_frame_and_result_plot(tmp_path):
     assert len(axes) == 3
     plotting.save(axes, str(tmp_path / "r.png"))
     assert (tmp_path / "r.png").stat().st_size > 5000
+
+
+@pytest.mark.parametrize("shape", ["rectangular", "half-sine", "triangular", "bore-exp"])
+def test_burst_force_integrates_to_the_impulse(shape):
+    b = sf.Burst(shape=shape, rounds=2, impulse=5.5)
+    t = np.linspace(0.0, 0.2, 400_001)
+    assert np.trapezoid(b.force(t), t) == pytest.approx(2 * 5.5, rel=1e-4)
+    assert b.force(0.2) == 0.0 and b.force(b.duration + 1e-6) == 0.0
+    np.testing.assert_array_equal(b.breakpoints(0.2)[[0, -1]], [0.0, 0.2])

@@ -20,8 +20,8 @@ from .burst import Burst
 from .design import UNITS, base_value, check_names, evaluate
 from .params import Params
 
-#: Measured channels: state column, offset function and SI unit.
-CHANNELS = {"recoil": (0, "m"), "velocity": (2, "m/s"), "pitch": (1, "rad")}
+#: Measured channels: state column, SI unit, and the rest value measured from (a Params field).
+CHANNELS = {"recoil": (0, "m", "X0"), "velocity": (2, "m/s", None), "pitch": (1, "rad", "theta0")}
 #: Units a CSV header may give, as factors to SI.
 UNIT_FACTORS = {
     "t": {"s": 1.0, "ms": 1e-3},
@@ -235,12 +235,10 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
                                f"{batch.messages()[bad]}")
         out = np.empty((xs.shape[0], len(channels), t.size))
         for j, c in enumerate(channels):
-            col = CHANNELS[c][0]
-            ref = 0.0
-            if c == "recoil":
-                ref = np.array([(_split(names, x, params, burst)[0]).X0 for x in xs])[:, None]
-            elif c == "pitch":
-                ref = np.array([(_split(names, x, params, burst)[0]).theta0 for x in xs])[:, None]
+            col, _, rest = CHANNELS[c]
+            # Recoil and pitch are measured from the rest value, which may itself be fitted.
+            ref = 0.0 if rest is None else (xs[:, names.index(rest)][:, None] if rest in names
+                                            else getattr(params, rest))
             out[:, j, :] = batch.samples[:, :, col] - ref
         return out
 
