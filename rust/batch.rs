@@ -2,9 +2,9 @@
 //! Each row is solved independently in a fixed order of operations, so results
 //! are bit-identical whatever the thread count or scheduling.
 
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-use std::borrow::Cow;
+use rayon::prelude::*;
 
 use crate::error::CoreError;
 use crate::excitation::Burst;
@@ -16,7 +16,6 @@ use crate::simulate::{check_burst_fits, SolveConfig, Summary};
 /// Per-row burst columns, in this order: impulse (N s), duration (s),
 /// rate_rpm (1/min), barrel_time (s).
 pub const N_BURST_COLS: usize = 4;
-pub const BURST_COL_NAMES: [&str; N_BURST_COLS] = ["impulse", "duration", "rate_rpm", "barrel_time"];
 
 /// What a batch reads.
 pub struct BatchInput<'a> {
@@ -98,21 +97,16 @@ impl BatchInput<'_> {
                 check_burst_fits(&self.burst_for_row(row), self.cfg.t_end).map_err(|e| e.in_row(row))?;
             }
         }
-            Ok(())
+        Ok(())
     }
-
 }
 
 impl RowSource for BatchInput<'_> {
-    fn row(&self, row: usize) -> (ManGun, Cow<'_, Burst>) {
+    fn row(&self, row: usize) -> (ManGun, Burst) {
         let params = Params::from_slice(&self.params[row * N_PARAMS..(row + 1) * N_PARAMS])
             .expect("validated before the parallel section");
         let model = ManGun::new(&params, self.cfg.gravity).expect("validated");
-        let burst = match self.burst_rows {
-            None => Cow::Borrowed(self.burst),
-            Some(_) => Cow::Owned(self.burst_for_row(row)),
-        };
-        (model, burst)
+        (model, self.burst_for_row(row))
     }
 }
 
@@ -123,6 +117,13 @@ const TASK_ROWS: usize = 256;
 /// Run a batch on the current rayon pool. Inputs are validated first (sequentially,
 /// cheap); nothing is written for invalid input.
 pub fn run_batch(input: &BatchInput<'_>, output: &mut BatchOutput<'_>) -> Result<(), CoreError> {
+    let never = AtomicBool::new(false);
+    run_batch_until(input, output, &never).map(|_| ())
+}
+
+/// [`run_batch`] that stops soon after `stop` is set (every lane checks it every few
+/// microseconds of work); Ok(false) then, with the outputs incomplete.
+pub fn run_batch_until(input: &BatchInput<'_>, output: &mut BatchOutput<'_>, stop: &AtomicBool) -> Result<bool, CoreError> {
     input.validate()?;
     let n = input.rows();
     let rounds = input.burst.rounds;
@@ -137,7 +138,10 @@ pub fn run_batch(input: &BatchInput<'_>, output: &mut BatchOutput<'_>) -> Result
         let start = task * TASK_ROWS;
         let range = start..start + summaries.len();
         let out = LaneOut { summaries, shot_angles: shots, samples };
-        solve_rows(Run { rows: input, range, cfg: &input.cfg, t_eval, rounds, out, on_step: |_, _, _: &_| {} });
+        let poll = || !stop.load(Ordering::Relaxed);
+        if !solve_rows(Run { rows: input, range, cfg: &input.cfg, t_eval, rounds, out, on_step: |_, _, _: &_| {}, poll }) {
+            stop.store(true, Ordering::Relaxed);
+        }
     };
     match output.samples.as_deref_mut() {
         Some(samples) if n_t > 0 => {
@@ -159,53 +163,15 @@ pub fn run_batch(input: &BatchInput<'_>, output: &mut BatchOutput<'_>) -> Result
                 .for_each(|(task, (s, sh))| run(task, s, sh, None));
         }
     }
-    Ok(())
+    Ok(!stop.load(Ordering::Relaxed))
 }
 
-/// A rayon pool of `threads` threads, or None for the global pool.
-pub fn thread_pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, CoreError> {
-    match threads {
-        None => Ok(None),
-        Some(0) => Err(CoreError::value("threads", 0.0, ">= 1")),
-        Some(k) => rayon::ThreadPoolBuilder::new()
-            .num_threads(k)
-            .build()
-            .map(Some)
-            .map_err(|e| CoreError::InvalidInput(format!("could not start {k} threads: {e}"))),
-    }
-}
-
-/// Run a batch on `pool` (None: rayon's global pool).
-pub fn run_batch_in(
-    pool: Option<&rayon::ThreadPool>,
-    input: &BatchInput<'_>,
-    output: &mut BatchOutput<'_>,
-) -> Result<(), CoreError> {
-    match pool {
-        None => run_batch(input, output),
-        Some(p) => p.install(|| run_batch(input, output)),
-    }
-}
-
-/// Run a batch on `threads` threads (None: rayon's global pool).
+/// Run a batch on the shared pool of `threads` threads (None: the default count).
 pub fn run_batch_with_threads(
     input: &BatchInput<'_>,
     output: &mut BatchOutput<'_>,
     threads: Option<usize>,
 ) -> Result<(), CoreError> {
-    let pool = thread_pool(threads)?;
-    run_batch_in(pool.as_ref(), input, output)
-}
-
-impl<'a> BatchInput<'a> {
-    /// The same batch restricted to rows `range` (for slicing long runs).
-    pub fn slice(&self, range: std::ops::Range<usize>) -> BatchInput<'a> {
-        BatchInput {
-            params: &self.params[range.start * N_PARAMS..range.end * N_PARAMS],
-            burst: self.burst,
-            burst_rows: self.burst_rows.map(|b| &b[range.start * N_BURST_COLS..range.end * N_BURST_COLS]),
-            cfg: self.cfg,
-            t_eval: self.t_eval,
-        }
-    }
+    let pool = crate::pool::pool(threads)?;
+    pool.install(|| run_batch(input, output))
 }

@@ -11,6 +11,8 @@ pub enum CoreError {
     InvalidInput(String),
     /// Something wrong in one row of a batch; `row` is the 0-based row index.
     InRow { row: usize, source: Box<CoreError> },
+    /// An output or work buffer too large to allocate (Python: MemoryError).
+    TooLarge(String),
 }
 
 impl CoreError {
@@ -22,6 +24,14 @@ impl CoreError {
     pub fn in_row(self, row: usize) -> Self {
         CoreError::InRow { row, source: Box::new(self) }
     }
+
+    /// The same error with its row index shifted by `offset` (a chunk of a larger design).
+    pub fn offset_row(self, offset: usize) -> Self {
+        match self {
+            CoreError::InRow { row, source } => CoreError::InRow { row: row + offset, source },
+            other => other,
+        }
+    }
 }
 
 impl fmt::Display for CoreError {
@@ -32,6 +42,7 @@ impl fmt::Display for CoreError {
             }
             CoreError::InvalidInput(msg) => f.write_str(msg),
             CoreError::InRow { row, source } => write!(f, "row {row}: {source}"),
+            CoreError::TooLarge(msg) => f.write_str(msg),
         }
     }
 }
@@ -63,4 +74,34 @@ pub fn non_negative(name: &'static str, value: f64) -> Result<f64, CoreError> {
     } else {
         Err(CoreError::value(name, value, "finite and >= 0"))
     }
+}
+
+fn too_large(what: &str, count: Option<usize>, size: usize) -> CoreError {
+    match count {
+        Some(n) => CoreError::TooLarge(format!(
+            "cannot allocate {what}: {n} values of {size} bytes ({:.1} GB)",
+            n as f64 * size as f64 / 1e9
+        )),
+        None => CoreError::TooLarge(format!("cannot allocate {what}: its size overflows the address space")),
+    }
+}
+
+/// The product of `dims`, or a TooLarge error naming `what` if it overflows.
+pub fn checked_len(what: &str, dims: &[usize]) -> Result<usize, CoreError> {
+    dims.iter().try_fold(1usize, |acc, &d| acc.checked_mul(d)).ok_or_else(|| too_large(what, None, 0))
+}
+
+/// An empty Vec with room for `n` values, or a TooLarge error instead of the abort
+/// that a failed infallible allocation would be.
+pub fn try_vec_with_capacity<T>(what: &str, n: usize) -> Result<Vec<T>, CoreError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| too_large(what, Some(n), std::mem::size_of::<T>()))?;
+    Ok(v)
+}
+
+/// `vec![value; n]` without the abort on allocation failure.
+pub fn try_filled<T: Clone>(what: &str, n: usize, value: T) -> Result<Vec<T>, CoreError> {
+    let mut v = try_vec_with_capacity(what, n)?;
+    v.resize(n, value);
+    Ok(v)
 }

@@ -3,6 +3,7 @@
 //! integrator can stop exactly at every pulse start, end, kink and table knot.
 
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 use crate::error::{non_negative, positive, CoreError};
 use crate::simd::{Real, F};
@@ -16,20 +17,7 @@ pub enum PulseShape {
     /// In-bore sine rise to the barrel time, then an exponential gas after-effect.
     BoreExp,
     /// A tabulated force-time curve, linearly interpolated.
-    Tabulated(Table),
-}
-
-/// Shape codes shared with the Python binding.
-impl PulseShape {
-    pub fn code(&self) -> u8 {
-        match self {
-            PulseShape::Rectangular => 0,
-            PulseShape::HalfSine => 1,
-            PulseShape::Triangular => 2,
-            PulseShape::BoreExp => 3,
-            PulseShape::Tabulated(_) => 4,
-        }
-    }
+    Tabulated(Arc<Table>),
 }
 
 /// A force-time table normalised to unit duration and unit impulse:
@@ -81,13 +69,29 @@ impl Table {
             .zip(force.windows(2))
             .map(|(tw, fw)| 0.5 * (fw[0] + fw[1]) * (tw[1] - tw[0]))
             .sum();
-        if impulse <= 0.0 {
-            return Err(CoreError::InvalidInput(
-                "tabulated pulse: the curve's impulse (its integral) must be > 0".into(),
-            ));
+        if !(impulse > 0.0 && impulse.is_finite()) {
+            return Err(CoreError::InvalidInput(format!(
+                "tabulated pulse: the curve's impulse (its integral) must be finite and > 0, got {impulse}"
+            )));
         }
-        let u = t.iter().map(|&ti| ti / duration).collect();
-        let f = force.iter().map(|&fi| fi * duration / impulse).collect();
+        let u: Vec<f64> = t.iter().map(|&ti| ti / duration).collect();
+        let f: Vec<f64> = force.iter().map(|&fi| fi * duration / impulse).collect();
+        // Normalising must keep the knots apart and the values finite, or the curve
+        // would silently lose (or gain) impulse.
+        if let Some(i) = (1..u.len()).find(|&i| !(u[i] > u[i - 1])) {
+            return Err(CoreError::InvalidInput(format!(
+                "tabulated pulse: knots t[{}] = {} and t[{i}] = {} are too close to resolve relative to the duration {duration} s",
+                i - 1,
+                t[i - 1],
+                t[i]
+            )));
+        }
+        if let Some(i) = f.iter().position(|v| !v.is_finite()) {
+            return Err(CoreError::InvalidInput(format!(
+                "tabulated pulse: `force[{i}]` = {} is too large relative to the curve's impulse {impulse} N s",
+                force[i]
+            )));
+        }
         Ok((Table { u, f }, impulse, duration))
     }
 
@@ -114,6 +118,17 @@ impl Piece {
     #[inline(always)]
     pub fn force(&self, t: f64) -> f64 {
         self.coeffs().force(t)
+    }
+
+    /// The integral of F over [a, b] (N s), in closed form.
+    pub fn integral(&self, a: f64, b: f64) -> f64 {
+        match *self {
+            Piece::Zero => 0.0,
+            Piece::Constant(f) => f * (b - a),
+            Piece::Sine { amp, omega, t0 } => amp / omega * ((omega * (a - t0)).cos() - (omega * (b - t0)).cos()),
+            Piece::Exp { amp, rate, t0 } => amp / rate * ((-(a - t0) * rate).exp() - (-(b - t0) * rate).exp()),
+            Piece::Linear { f0, slope, t0 } => f0 * (b - a) + 0.5 * slope * ((b - t0).powi(2) - (a - t0).powi(2)),
+        }
     }
 
     /// The piece as coefficients of the one formula every piece shares.
@@ -260,109 +275,297 @@ impl Burst {
                 self.barrel_time, self.duration
             )));
         }
-        Ok(())
+        self.check_resolvable()
     }
 
-    /// The smooth pieces of one shot, relative to its start (u in s from shot start).
-    /// Calls `emit(u0, u1, piece_at(shot_start))` for each piece.
-    fn shot_pieces(&self, start: f64, emit: &mut impl FnMut(f64, f64, Piece)) {
+    /// Number of smooth pieces in one shot's pulse.
+    fn pieces_per_shot(&self) -> usize {
+        match &self.shape {
+            PulseShape::Rectangular | PulseShape::HalfSine => 1,
+            PulseShape::Triangular | PulseShape::BoreExp => 2,
+            PulseShape::Tabulated(table) => {
+                let (u, _) = table.knots();
+                u.len() - 1 + usize::from(u[0] > 0.0)
+            }
+        }
+    }
+
+    /// Piece `i` of the shot starting at `start` (s): (u0, u1, piece), u in s from
+    /// the shot start; None past the last piece. O(1) for every shape, so a lane
+    /// walks a burst of any length without storing its segments.
+    fn shot_piece(&self, i: usize, start: f64) -> Option<(f64, f64, Piece)> {
         let (j, tau) = (self.impulse, self.duration);
         match &self.shape {
-            PulseShape::Rectangular => emit(0.0, tau, Piece::Constant(j / tau)),
-            PulseShape::HalfSine => emit(
-                0.0,
-                tau,
-                Piece::Sine { amp: PI * j / (2.0 * tau), omega: PI / tau, t0: start },
-            ),
+            PulseShape::Rectangular => (i == 0).then(|| (0.0, tau, Piece::Constant(j / tau))),
+            PulseShape::HalfSine => {
+                (i == 0).then(|| (0.0, tau, Piece::Sine { amp: PI * j / (2.0 * tau), omega: PI / tau, t0: start }))
+            }
             PulseShape::Triangular => {
                 let peak = 2.0 * j / tau;
                 let slope = peak / (0.5 * tau);
-                emit(0.0, 0.5 * tau, Piece::Linear { f0: 0.0, slope, t0: start });
-                emit(
-                    0.5 * tau,
-                    tau,
-                    Piece::Linear { f0: peak, slope: -slope, t0: start + 0.5 * tau },
-                );
+                match i {
+                    0 => Some((0.0, 0.5 * tau, Piece::Linear { f0: 0.0, slope, t0: start })),
+                    1 => Some((0.5 * tau, tau, Piece::Linear { f0: peak, slope: -slope, t0: start + 0.5 * tau })),
+                    _ => None,
+                }
             }
             PulseShape::BoreExp => {
                 let tb = self.barrel_time;
                 let b = (tau - tb) / 5.0;
                 let unit = 2.0 * tb / PI + b * (1.0 - (-(tau - tb) / b).exp());
                 let fg = j / unit;
-                emit(0.0, tb, Piece::Sine { amp: fg, omega: PI / (2.0 * tb), t0: start });
-                emit(tb, tau, Piece::Exp { amp: fg, rate: 1.0 / b, t0: start + tb });
+                match i {
+                    0 => Some((0.0, tb, Piece::Sine { amp: fg, omega: PI / (2.0 * tb), t0: start })),
+                    1 => Some((tb, tau, Piece::Exp { amp: fg, rate: 1.0 / b, t0: start + tb })),
+                    _ => None,
+                }
             }
             PulseShape::Tabulated(table) => {
                 let (u, f) = table.knots();
+                let lead = usize::from(u[0] > 0.0);
+                if lead == 1 && i == 0 {
+                    return Some((0.0, u[0] * tau, Piece::Zero));
+                }
+                let k = i - lead;
+                if k + 1 >= u.len() {
+                    return None;
+                }
                 let scale_f = j / tau;
-                if u[0] > 0.0 {
-                    emit(0.0, u[0] * tau, Piece::Zero);
-                }
-                for i in 0..u.len() - 1 {
-                    let (ua, ub) = (u[i] * tau, u[i + 1] * tau);
-                    let (fa, fb) = (f[i] * scale_f, f[i + 1] * scale_f);
-                    emit(ua, ub, Piece::Linear { f0: fa, slope: (fb - fa) / (ub - ua), t0: start + ua });
-                }
+                let (ua, ub) = (u[k] * tau, u[k + 1] * tau);
+                let (fa, fb) = (f[k] * scale_f, f[k + 1] * scale_f);
+                Some((ua, ub, Piece::Linear { f0: fa, slope: (fb - fa) / (ub - ua), t0: start + ua }))
             }
         }
     }
 
-    /// Fill `out` with contiguous smooth segments covering [0, t_end] (s).
-    /// Reuses `out`'s allocation, so a batch worker allocates once.
+    /// The contiguous smooth segments covering [0, t_end] (s), generated lazily:
+    /// memory does not grow with the number of rounds.
+    pub fn segments(&self, t_end: f64) -> Segments<'_> {
+        Segments { burst: self, t_end, cursor: SegmentCursor::default() }
+    }
+
+    /// Fill `out` with the segments covering [0, t_end] (s), reusing its allocation.
     pub fn segments_into(&self, t_end: f64, out: &mut Vec<Segment>) {
         out.clear();
-        let mut cursor = 0.0;
-        let push = |a: f64, b: f64, piece: Piece, out: &mut Vec<Segment>| {
-            let b = b.min(t_end);
-            if b > a {
-                out.push(Segment { t0: a, t1: b, piece });
-            }
-        };
-        for k in 0..self.rounds {
-            let start = self.shot_time(k);
-            if start >= t_end {
-                break;
-            }
-            if start > cursor {
-                push(cursor, start, Piece::Zero, out);
-            }
-            // A pulse as long as the period ends exactly where the next shot starts,
-            // whatever the rounding of start + u1.
-            let next_start = if k + 1 < self.rounds { self.shot_time(k + 1) } else { f64::INFINITY };
-            let mut last_end = start;
-            self.shot_pieces(start, &mut |u0, u1, piece| {
-                let end = (start + u1).min(next_start);
-                if start + u0 < t_end {
-                    push(start + u0, end, piece, out);
-                }
-                last_end = end;
-            });
-            cursor = last_end;
-        }
-        if cursor < t_end {
-            push(cursor, t_end, Piece::Zero, out);
-        }
+        out.extend(self.segments(t_end));
+    }
+
+    /// An upper bound on the number of segments in [0, t_end].
+    pub fn segment_count_bound(&self, t_end: f64) -> usize {
+        let shots = ((t_end / self.period()).max(0.0).min(usize::MAX as f64) as usize).saturating_add(1).min(self.rounds);
+        shots.saturating_mul(self.pieces_per_shot() + 1).saturating_add(1)
     }
 
     /// Every breakpoint in [0, t_end]: pulse starts, ends, kinks and table knots (s).
-    pub fn breakpoints(&self, t_end: f64) -> Vec<f64> {
-        let mut segs = Vec::new();
-        self.segments_into(t_end, &mut segs);
-        let mut bp: Vec<f64> = segs.iter().map(|s| s.t0).collect();
-        if let Some(last) = segs.last() {
-            bp.push(last.t1);
+    pub fn breakpoints(&self, t_end: f64) -> Result<Vec<f64>, CoreError> {
+        let mut bp = crate::error::try_vec_with_capacity("breakpoints", self.segment_count_bound(t_end))?;
+        let mut last = None;
+        for s in self.segments(t_end) {
+            bp.push(s.t0);
+            last = Some(s.t1);
         }
-        bp
+        bp.extend(last);
+        Ok(bp)
     }
 
-    /// F(t) (N) at arbitrary times, for plotting and tests; at a discontinuity the
-    /// value of the segment starting there (right limit), 0 outside [0, t_end].
-    pub fn force_many(&self, t: &[f64], t_end: f64) -> Vec<f64> {
-        let mut segs = Vec::new();
-        self.segments_into(t_end, &mut segs);
-        t.iter()
-            .map(|&ti| segs.iter().rev().find(|s| s.t0 <= ti && ti <= s.t1).map_or(0.0, |s| s.piece.force(ti)))
-            .collect()
+    /// F(t) (N) at one time: at a discontinuity the value of the segment starting
+    /// there (right limit), 0 outside [0, t_end]. O(log pieces): the shot from the
+    /// time, the piece by bisection.
+    pub fn force_at(&self, t: f64, t_end: f64) -> f64 {
+        if !(t >= 0.0 && t <= t_end) {
+            return 0.0;
+        }
+        // The last shot starting at or before t (shot_time is k * period exactly).
+        let period = self.period();
+        let mut k = ((t / period).floor().max(0.0).min((self.rounds - 1) as f64)) as usize;
+        while k > 0 && self.shot_time(k) > t {
+            k -= 1;
+        }
+        while k + 1 < self.rounds && self.shot_time(k + 1) <= t {
+            k += 1;
+        }
+        let start = self.shot_time(k);
+        if start > t {
+            return 0.0;
+        }
+        let next_start = if k + 1 < self.rounds { self.shot_time(k + 1) } else { f64::INFINITY };
+        let n = self.pieces_per_shot();
+        // The last piece whose start is at or before t.
+        let (mut i, mut hi) = (0, n);
+        while i < hi {
+            let mid = i + (hi - i) / 2;
+            if self.shot_piece(mid, start).is_some_and(|(u0, _, _)| start + u0 <= t) {
+                i = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        if i == 0 {
+            return 0.0;
+        }
+        let (_, u1, piece) = self.shot_piece(i - 1, start).expect("i - 1 < pieces");
+        if t <= (start + u1).min(next_start) {
+            piece.force(t)
+        } else {
+            0.0
+        }
+    }
+
+    /// F(t) (N) at arbitrary times, for plotting and tests (see [`Burst::force_at`]).
+    pub fn force_many(&self, t: &[f64], t_end: f64) -> Result<Vec<f64>, CoreError> {
+        let mut out = crate::error::try_vec_with_capacity("force values", t.len())?;
+        out.extend(t.iter().map(|&ti| self.force_at(ti, t_end)));
+        Ok(out)
+    }
+
+    /// The impulse (N s) that shot k's pieces deliver once their ends are rounded to
+    /// floating-point times (without the cut at t_end).
+    fn delivered_impulse(&self, k: usize) -> f64 {
+        let start = self.shot_time(k);
+        let next_start = if k + 1 < self.rounds { self.shot_time(k + 1) } else { f64::INFINITY };
+        let mut total = 0.0;
+        let mut i = 0;
+        while let Some((u0, u1, piece)) = self.shot_piece(i, start) {
+            let (a, b) = (start + u0, (start + u1).min(next_start));
+            if b > a {
+                total += piece.integral(a, b);
+            }
+            i += 1;
+        }
+        total
+    }
+
+    /// Every shot must deliver its impulse in floating point: a pulse much shorter
+    /// than the spacing of doubles at its start time would be cut short or dropped.
+    /// The last shot starts latest, where the spacing is widest.
+    fn check_resolvable(&self) -> Result<(), CoreError> {
+        if self.impulse == 0.0 {
+            return Ok(());
+        }
+        for k in [0, self.rounds - 1] {
+            let got = self.delivered_impulse(k);
+            let rel = (got - self.impulse).abs() / self.impulse;
+            if !(rel <= 1e-6) {
+                let start = self.shot_time(k);
+                return Err(CoreError::InvalidInput(format!(
+                    "the pulse of shot {} (starting at t = {start} s, duration {} s) cannot be represented in \
+                     double precision: the spacing of floating-point times there is {:e} s, and the shot would \
+                     deliver {got} N s instead of its impulse {} N s; lengthen `duration` or shorten the burst",
+                    k + 1,
+                    self.duration,
+                    ulp(start),
+                    self.impulse
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The distance from |x| to the next larger double (s, for times).
+fn ulp(x: f64) -> f64 {
+    let x = x.abs();
+    f64::from_bits(x.to_bits() + 1) - x
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Phase {
+    StartShot,
+    Piece(usize),
+    Tail,
+    Done,
+}
+
+/// Where a walk over a burst's segments stands (see [`Burst::segments`]): shot by
+/// shot, the zero-force gap before each pulse, the pulse's pieces, and the tail to
+/// t_end. It holds no reference to the burst, so a lane can own both side by side.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentCursor {
+    k: usize,
+    phase: Phase,
+    /// End of the previous shot's last piece (s).
+    cursor: f64,
+    /// End of the current shot's latest piece (s).
+    last_end: f64,
+}
+
+impl Default for SegmentCursor {
+    fn default() -> Self {
+        SegmentCursor { k: 0, phase: Phase::StartShot, cursor: 0.0, last_end: 0.0 }
+    }
+}
+
+fn clip(a: f64, b: f64, t_end: f64, piece: Piece) -> Option<Segment> {
+    let b = b.min(t_end);
+    (b > a).then_some(Segment { t0: a, t1: b, piece })
+}
+
+impl SegmentCursor {
+    /// The next segment of `burst` in [0, t_end], or None after the last.
+    pub fn next(&mut self, burst: &Burst, t_end: f64) -> Option<Segment> {
+        loop {
+            match self.phase {
+                Phase::StartShot => {
+                    let start = burst.shot_time(self.k);
+                    if self.k >= burst.rounds || start >= t_end {
+                        self.phase = Phase::Tail;
+                        continue;
+                    }
+                    self.phase = Phase::Piece(0);
+                    self.last_end = start;
+                    if start > self.cursor {
+                        if let Some(s) = clip(self.cursor, start, t_end, Piece::Zero) {
+                            return Some(s);
+                        }
+                    }
+                }
+                Phase::Piece(i) => {
+                    let start = burst.shot_time(self.k);
+                    let Some((u0, u1, piece)) = burst.shot_piece(i, start) else {
+                        self.cursor = self.last_end;
+                        self.k += 1;
+                        self.phase = Phase::StartShot;
+                        continue;
+                    };
+                    self.phase = Phase::Piece(i + 1);
+                    // A pulse as long as the period ends exactly where the next shot
+                    // starts, whatever the rounding of start + u1.
+                    let next_start = if self.k + 1 < burst.rounds { burst.shot_time(self.k + 1) } else { f64::INFINITY };
+                    let end = (start + u1).min(next_start);
+                    self.last_end = end;
+                    if start + u0 < t_end {
+                        if let Some(s) = clip(start + u0, end, t_end, piece) {
+                            return Some(s);
+                        }
+                    }
+                }
+                Phase::Tail => {
+                    self.phase = Phase::Done;
+                    if self.cursor < t_end {
+                        if let Some(s) = clip(self.cursor, t_end, t_end, Piece::Zero) {
+                            return Some(s);
+                        }
+                    }
+                }
+                Phase::Done => return None,
+            }
+        }
+    }
+}
+
+/// Iterator over a burst's segments in [0, t_end].
+#[derive(Debug, Clone)]
+pub struct Segments<'a> {
+    burst: &'a Burst,
+    t_end: f64,
+    cursor: SegmentCursor,
+}
+
+impl Iterator for Segments<'_> {
+    type Item = Segment;
+
+    fn next(&mut self) -> Option<Segment> {
+        self.cursor.next(self.burst, self.t_end)
     }
 }
 
@@ -399,7 +602,7 @@ mod tests {
             PulseShape::HalfSine,
             PulseShape::Triangular,
             PulseShape::BoreExp,
-            PulseShape::Tabulated(table),
+            PulseShape::Tabulated(Arc::new(table)),
         ] {
             let burst = Burst { shape: shape.clone(), rounds: 4, impulse: 7.5, ..Burst::default() };
             let total = integral(&burst, 1.0);
@@ -417,7 +620,7 @@ mod tests {
         for w in segs.windows(2) {
             assert_eq!(w[0].t1, w[1].t0);
         }
-        let bp = burst.breakpoints(0.25);
+        let bp = burst.breakpoints(0.25).unwrap();
         let expect = [0.0, 1.5e-3, 3e-3, 0.1, 0.1015, 0.103, 0.2, 0.2015, 0.203, 0.25];
         assert_eq!(bp.len(), expect.len());
         for (a, b) in bp.iter().zip(expect) {

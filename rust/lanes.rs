@@ -9,7 +9,6 @@
 //! a trajectory's bits do not depend on L, on its neighbours or on the CPU's vector
 //! width (checked by `tests/core.rs`).
 
-use std::borrow::Cow;
 use std::ops::Range;
 
 use nalgebra::SVector;
@@ -17,7 +16,7 @@ use nalgebra::SVector;
 use crate::dopri5::{
     control_accept, control_reject, initial_step, Stats, Status, Step, A, B, C, E, FAC_MIN,
 };
-use crate::excitation::{Burst, PieceCoeffs, Segment};
+use crate::excitation::{Burst, PieceCoeffs, Segment, SegmentCursor};
 use crate::model::{Coeffs, ManGun, State};
 use crate::simd::F;
 use crate::simulate::{refine_extremum, SolveConfig, Summary};
@@ -28,10 +27,14 @@ pub const LANES: usize = 4;
 /// ln(1e-4), the controller memory of a fresh solve.
 const LN_FACOLD_START: f64 = -9.210340371976182;
 
-/// Where the trajectories of a run come from (rows already validated).
+/// Where the trajectories of a run come from (rows already validated). A burst
+/// is cheap to clone (a tabulated curve is shared), so each lane owns its row's.
 pub trait RowSource: Sync {
-    fn row(&self, i: usize) -> (ManGun, Cow<'_, Burst>);
+    fn row(&self, i: usize) -> (ManGun, Burst);
 }
+
+/// Engine iterations between two calls of a run's `poll` (a few microseconds of work).
+const POLL_EVERY: u32 = 64;
 
 /// Where a run writes, indexed by row - range.start.
 pub struct LaneOut<'a> {
@@ -45,9 +48,11 @@ struct Lane {
     active: bool,
     /// Index into the output slices.
     slot: usize,
-    segs: Vec<Segment>,
-    exits: Vec<f64>,
-    seg: usize,
+    /// The row's burst and where its segment walk stands: memory per lane does not
+    /// grow with the burst's length.
+    burst: Burst,
+    cursor: SegmentCursor,
+    seg: Segment,
     t: f64,
     h: f64,
     t_seg_end: f64,
@@ -64,13 +69,19 @@ struct Lane {
 }
 
 impl Lane {
+    /// Muzzle exit of shot k (s).
+    #[inline(always)]
+    fn exit_time(&self, k: usize) -> f64 {
+        self.burst.shot_time(k) + self.burst.barrel_time
+    }
+
     fn idle() -> Self {
         Lane {
             active: false,
             slot: 0,
-            segs: Vec::new(),
-            exits: Vec::new(),
-            seg: 0,
+            burst: Burst::default(),
+            cursor: SegmentCursor::default(),
+            seg: Segment { t0: 0.0, t1: 0.0, piece: crate::excitation::Piece::Zero },
             t: 0.0,
             h: 0.0,
             t_seg_end: 0.0,
@@ -119,7 +130,7 @@ impl<const L: usize> Group<L> {
     }
 }
 
-struct Engine<'r, 'o, const L: usize, R: RowSource + ?Sized, O> {
+struct Engine<'r, 'o, const L: usize, R: RowSource + ?Sized, O, P> {
     rows: &'r R,
     cfg: SolveConfig,
     t_eval: &'r [f64],
@@ -127,11 +138,12 @@ struct Engine<'r, 'o, const L: usize, R: RowSource + ?Sized, O> {
     first_row: usize,
     rounds: usize,
     on_step: O,
+    poll: P,
     lanes: [Lane; L],
     g: Group<L>,
 }
 
-impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine<'_, '_, L, R, O> {
+impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool> Engine<'_, '_, L, R, O, P> {
     /// One lane's RHS alone (segment restarts): the same kernel as the columns.
     #[inline(always)]
     fn rhs_one(&self, l: usize, t: f64, y: &State) -> State {
@@ -147,22 +159,11 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
         let y0 = model.initial_state();
         Group::<L>::set_lane(&mut self.g.y, l, &y0);
         let lane = &mut self.lanes[l];
-        burst.segments_into(self.cfg.t_end, &mut lane.segs);
-        lane.exits.clear();
-        lane.exits.extend((0..burst.rounds).map(|k| burst.shot_time(k) + burst.barrel_time));
         let p = model.params();
-        *lane = Lane {
-            active: true,
-            slot,
-            segs: std::mem::take(&mut lane.segs),
-            exits: std::mem::take(&mut lane.exits),
-            x0: p.x0,
-            theta0: p.theta0,
-            ..Lane::idle()
-        };
+        *lane = Lane { active: true, slot, burst, x0: p.x0, theta0: p.theta0, ..Lane::idle() };
         let shots = &mut self.out.shot_angles[slot * self.rounds..(slot + 1) * self.rounds];
         shots.fill(f64::NAN);
-        while lane.next_shot < lane.exits.len() && lane.exits[lane.next_shot] <= 0.0 {
+        while lane.next_shot < lane.burst.rounds && lane.exit_time(lane.next_shot) <= 0.0 {
             shots[lane.next_shot] = 0.0;
             lane.next_shot += 1;
         }
@@ -175,13 +176,15 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
                 lane.next_sample += 1;
             }
         }
+        let first = lane.cursor.next(&lane.burst, self.cfg.t_end).expect("t_end > 0: at least one segment");
+        lane.seg = first;
         self.begin_segment(l);
     }
 
     /// Restart lane l on its current segment: f at the segment start with the new
     /// force piece, then Hairer's initial step (as the scalar integrator does).
     fn begin_segment(&mut self, l: usize) {
-        let seg = self.lanes[l].segs[self.lanes[l].seg];
+        let seg = self.lanes[l].seg;
         self.g.piece.set_lane(l, &seg.piece.coeffs());
         let y = Group::<L>::lane_state(&self.g.y, l);
         let f0 = self.rhs_one(l, seg.t0, &y);
@@ -241,7 +244,7 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
         let lane = &mut self.lanes[l];
         let recoil_min = y_old[2] < 0.0 && y_new[2] >= 0.0;
         let pitch_max = y_old[3] > 0.0 && y_new[3] <= 0.0;
-        let shot = lane.next_shot < lane.exits.len() && lane.exits[lane.next_shot] <= t_new;
+        let shot = lane.next_shot < lane.burst.rounds && lane.exit_time(lane.next_shot) <= t_new;
         let sample = lane.next_sample < self.t_eval.len() && self.t_eval[lane.next_sample] <= t_new;
         lane.peak_recoil = lane.peak_recoil.max(lane.x0 - y_new[0]);
         lane.peak_pitch = lane.peak_pitch.max(y_new[1] - lane.theta0);
@@ -263,8 +266,8 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
             lane.peak_pitch = lane.peak_pitch.max(refine_extremum(&step, 1) - lane.theta0);
         }
         let slot = lane.slot;
-        while lane.next_shot < lane.exits.len() && lane.exits[lane.next_shot] <= t_new {
-            let te = lane.exits[lane.next_shot];
+        while lane.next_shot < lane.burst.rounds && lane.exit_time(lane.next_shot) <= t_new {
+            let te = lane.exit_time(lane.next_shot);
             self.out.shot_angles[slot * self.rounds + lane.next_shot] = step.eval(te)[1] - lane.theta0;
             lane.next_shot += 1;
         }
@@ -279,11 +282,20 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
         }
     }
 
+    /// Solve rows `range`; false if `poll` asked to stop first (outputs incomplete).
     #[inline(always)]
-    fn run(&mut self, range: Range<usize>) {
+    fn run(&mut self, range: Range<usize>) -> bool {
         let opts = self.cfg.opts;
         let mut next_row = range.start;
+        let mut until_poll = POLL_EVERY;
         loop {
+            until_poll -= 1;
+            if until_poll == 0 {
+                until_poll = POLL_EVERY;
+                if !(self.poll)() {
+                    return false;
+                }
+            }
             // Scalar preparation: refill idle lanes, end those that cannot step.
             let mut any = false;
             for l in 0..L {
@@ -305,7 +317,7 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
                 }
             }
             if !any {
-                return;
+                return true;
             }
             let mut hv = [0.0; L];
             let mut tv = [0.0; L];
@@ -399,11 +411,12 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
                     let lane = &mut self.lanes[l];
                     lane.t = t_new;
                     if lane.last {
-                        lane.seg += 1;
-                        if lane.seg == lane.segs.len() {
-                            self.finish(l, Status::Success);
-                        } else {
-                            self.begin_segment(l);
+                        match lane.cursor.next(&lane.burst, self.cfg.t_end) {
+                            Some(seg) => {
+                                lane.seg = seg;
+                                self.begin_segment(l);
+                            }
+                            None => self.finish(l, Status::Success),
                         }
                     } else {
                         lane.h = h_new;
@@ -423,8 +436,9 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)> Engine
 }
 
 /// One run of the engine: rows `range` of `rows`, written to `out` (indexed by
-/// row - range.start); `on_step(row, t, y)` sees every accepted step.
-pub struct Run<'a, R: RowSource + ?Sized, O> {
+/// row - range.start); `on_step(row, t, y)` sees every accepted step, and `poll()`
+/// is asked every few microseconds of work whether to go on (false stops the run).
+pub struct Run<'a, R: RowSource + ?Sized, O, P> {
     pub rows: &'a R,
     pub range: Range<usize>,
     pub cfg: &'a SolveConfig,
@@ -433,12 +447,16 @@ pub struct Run<'a, R: RowSource + ?Sized, O> {
     pub rounds: usize,
     pub out: LaneOut<'a>,
     pub on_step: O,
+    pub poll: P,
 }
 
 /// The engine with L lanes on the compile-time target's instructions (no dispatch).
+/// Returns false if the run's `poll` stopped it.
 #[inline(always)]
-pub fn run_engine<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(run: Run<'_, R, O>) {
-    let mut engine = Engine::<L, R, O> {
+pub fn run_engine<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>(
+    run: Run<'_, R, O, P>,
+) -> bool {
+    let mut engine = Engine::<L, R, O, P> {
         rows: run.rows,
         cfg: *run.cfg,
         t_eval: run.t_eval,
@@ -446,29 +464,28 @@ pub fn run_engine<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &S
         first_row: run.range.start,
         rounds: run.rounds,
         on_step: run.on_step,
+        poll: run.poll,
         lanes: std::array::from_fn(|_| Lane::idle()),
         g: Group { coef: Coeffs::zeros(), piece: PieceCoeffs::zeros(), y: [[0.0; L]; 4], k: [[[0.0; L]; 4]; 7] },
     };
-    engine.run(run.range);
+    engine.run(run.range)
 }
 
 /// Solve a run with as many lanes as the CPU's vectors hold: 8 with AVX-512, 4 with
 /// AVX2 (or on other CPUs, portable code).
-pub fn solve_rows<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(run: Run<'_, R, O>) {
+pub fn solve_rows<R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>(run: Run<'_, R, O, P>) -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU supports AVX-512F, checked just above.
-            unsafe { solve_rows_avx512(run) };
-            return;
+            return unsafe { solve_rows_avx512(run) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
-            unsafe { solve_rows_avx2(run) };
-            return;
+            return unsafe { solve_rows_avx2(run) };
         }
     }
-    run_engine::<LANES, R, O>(run)
+    run_engine::<LANES, R, O, P>(run)
 }
 
 /// An entry point compiled with a CPU feature enabled, around the generic engine
@@ -477,8 +494,10 @@ macro_rules! feature_entry {
     ($name:ident, $feature:literal, $lanes:literal) => {
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $feature)]
-        unsafe fn $name<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(run: Run<'_, R, O>) {
-            run_engine::<$lanes, R, O>(run)
+        unsafe fn $name<R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>(
+            run: Run<'_, R, O, P>,
+        ) -> bool {
+            run_engine::<$lanes, R, O, P>(run)
         }
     };
 }
@@ -490,14 +509,15 @@ feature_entry!(solve_rows_single_avx2, "avx2", 1);
 /// Solve a run one row at a time (one lane): for single trajectories that keep every
 /// step. On AVX2 CPUs it runs with AVX2 enabled too: not for vectors, but so that
 /// floor() in the sin/cos reduction is one instruction (SSE4.1), not a libm call.
-pub fn solve_rows_single<R: RowSource + ?Sized, O: FnMut(usize, f64, &State)>(run: Run<'_, R, O>) {
+pub fn solve_rows_single<R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>(
+    run: Run<'_, R, O, P>,
+) -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
-            unsafe { solve_rows_single_avx2(run) };
-            return;
+            return unsafe { solve_rows_single_avx2(run) };
         }
     }
-    run_engine::<1, R, O>(run)
+    run_engine::<1, R, O, P>(run)
 }

@@ -16,6 +16,7 @@ pub mod fastmath;
 pub mod lanes;
 pub mod model;
 pub mod params;
+pub mod pool;
 pub mod simd;
 pub mod simulate;
 

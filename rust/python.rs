@@ -1,34 +1,37 @@
 //! The only module that knows Python: thin PyO3 wrappers over the pure core.
 //! Inputs are borrowed numpy views; the GIL is released around every solve.
 
+use std::panic::AssertUnwindSafe;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{channel, RecvTimeoutError};
+use std::time::{Duration, Instant};
+
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::create_exception;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::batch::{run_batch_in, thread_pool, BatchInput, BatchOutput, N_BURST_COLS};
+use crate::batch::{run_batch_until, BatchInput, BatchOutput, N_BURST_COLS};
 use crate::dopri5::{Options, Status};
-use crate::error::CoreError;
+use crate::error::{checked_len, try_filled, CoreError};
 use crate::excitation::{Burst, PulseShape, Table};
 use crate::model::{Gravity, ManGun};
 use crate::params::{Params, N_PARAMS, PARAM_NAMES};
-use crate::simulate::{check_burst_fits, solve_into, SolveConfig, Summary};
+use crate::pool;
+use crate::simulate::{check_burst_fits, solve_into_polled, SolveConfig, Summary};
 
-create_exception!(
-    _core,
-    InputError,
-    PyValueError,
-    "An input outside its domain (a subclass of ValueError); the message names it."
-);
+// The exceptions are Python classes (shoulderfire/errors.py), so that they pickle
+// and can subclass TypeError and MemoryError too.
+pyo3::import_exception!(shoulderfire.errors, InputError);
+pyo3::import_exception!(shoulderfire.errors, InputTooLargeError);
 
-/// Rows solved between two checks for Ctrl-C: ~0.1 s of work on two cores.
-const SLICE_ROWS: usize = 16_384;
+/// How often a waiting solve checks for Ctrl-C.
+const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
 /// Run `f`, turning a Rust panic (a bug) into a Python RuntimeError instead of
 /// pyo3's PanicException, which `except Exception` would not catch.
 fn guard_panics<T>(f: impl FnOnce() -> T) -> PyResult<T> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|payload| {
+    std::panic::catch_unwind(AssertUnwindSafe(f)).map_err(|payload| {
         let msg = payload
             .downcast_ref::<&str>()
             .map(|s| s.to_string())
@@ -36,6 +39,47 @@ fn guard_panics<T>(f: impl FnOnce() -> T) -> PyResult<T> {
             .unwrap_or_else(|| "unknown panic".into());
         PyRuntimeError::new_err(format!("internal error in the shoulderfire core (please report): {msg}"))
     })
+}
+
+/// Run `job` on `pool` with the GIL released while this thread waits, checking for
+/// Ctrl-C (and other signal handlers' exceptions) every [`SIGNAL_POLL`]; on one, `stop`
+/// is set, the job winds down within microseconds and the handler's error is returned.
+fn run_interruptible<T: Send>(
+    py: Python<'_>,
+    pool: &rayon::ThreadPool,
+    job: impl FnOnce(&AtomicBool) -> T + Send,
+) -> PyResult<T> {
+    let stop = AtomicBool::new(false);
+    let (result, signal) = py.detach(|| {
+        let (tx, rx) = channel();
+        let mut signal: Option<PyErr> = None;
+        let stop = &stop;
+        let result = pool.in_place_scope(|scope| {
+            scope.spawn(move |_| {
+                let _ = tx.send(guard_panics(|| job(stop)));
+            });
+            loop {
+                match rx.recv_timeout(SIGNAL_POLL) {
+                    Ok(r) => return r,
+                    Err(RecvTimeoutError::Disconnected) => {
+                        return Err(PyRuntimeError::new_err("internal error: a batch worker vanished"))
+                    }
+                    Err(RecvTimeoutError::Timeout) if signal.is_none() => {
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            stop.store(true, Ordering::Relaxed);
+                            signal = Some(e);
+                        }
+                    }
+                    Err(RecvTimeoutError::Timeout) => {}
+                }
+            }
+        });
+        (result, signal)
+    });
+    match signal {
+        Some(e) => Err(e),
+        None => result,
+    }
 }
 
 /// For the test suite only: panic inside the core, directly or inside a rayon
@@ -46,10 +90,12 @@ fn _panic_for_tests(py: Python<'_>, in_parallel: bool) -> PyResult<()> {
         guard_panics(|| {
             if in_parallel {
                 use rayon::prelude::*;
-                (0..64).into_par_iter().for_each(|i| {
-                    if i == 37 {
-                        panic!("deliberate test panic in row {i}");
-                    }
+                pool::pool(None).expect("default pool").install(|| {
+                    (0..64).into_par_iter().for_each(|i| {
+                        if i == 37 {
+                            panic!("deliberate test panic in row {i}");
+                        }
+                    })
                 });
             } else {
                 panic!("deliberate test panic");
@@ -60,7 +106,10 @@ fn _panic_for_tests(py: Python<'_>, in_parallel: bool) -> PyResult<()> {
 
 impl From<CoreError> for PyErr {
     fn from(e: CoreError) -> PyErr {
-        InputError::new_err(e.to_string())
+        match e {
+            CoreError::TooLarge(_) => InputTooLargeError::new_err(e.to_string()),
+            _ => InputError::new_err(e.to_string()),
+        }
     }
 }
 
@@ -86,7 +135,7 @@ fn shape_from_name(
                 return Err(InputError::new_err("shape 'tabulated' needs `table_t` and `table_f`"));
             };
             let (t, f) = (t.as_array().to_vec(), f.as_array().to_vec());
-            Table::new(&t, &f)?.0.into()
+            PulseShape::Tabulated(std::sync::Arc::new(Table::new(&t, &f)?.0))
         }
         other => {
             return Err(InputError::new_err(format!(
@@ -94,12 +143,6 @@ fn shape_from_name(
             )))
         }
     })
-}
-
-impl From<Table> for PulseShape {
-    fn from(t: Table) -> Self {
-        PulseShape::Tabulated(t)
-    }
 }
 
 #[pymethods]
@@ -135,14 +178,16 @@ impl CoreBurst {
     /// Every breakpoint in [0, t_end] (s): pulse starts, ends, kinks, table knots.
     fn breakpoints<'py>(&self, py: Python<'py>, t_end: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
         crate::error::positive("t_end", t_end)?;
-        Ok(self.inner.breakpoints(t_end).into_pyarray(py))
+        Ok(self.inner.breakpoints(t_end)?.into_pyarray(py))
     }
 
     /// F(t) (N) at the times `t` (s), right-continuous at pulse edges.
     fn force<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'_, f64>, t_end: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
         crate::error::positive("t_end", t_end)?;
         let t = t.as_array().to_vec();
-        Ok(self.inner.force_many(&t, t_end).into_pyarray(py))
+        let burst = &self.inner;
+        let f = py.detach(|| burst.force_many(&t, t_end))?;
+        Ok(f.into_pyarray(py))
     }
 }
 
@@ -181,8 +226,9 @@ fn summary_dict<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, s: &[Summary]) -> 
 }
 
 /// Solve N trajectories; see `shoulderfire.simulate_batch` for the Python-facing API.
+/// Row indices in error messages start at `row_offset` (a chunk of a larger design).
 #[pyfunction]
-#[pyo3(signature = (params, burst, burst_rows, t_end, rtol, atol, max_steps, gravity, t_eval=None, threads=None))]
+#[pyo3(signature = (params, burst, burst_rows, t_end, rtol, atol, max_steps, gravity, t_eval=None, threads=None, row_offset=0))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_batch<'py>(
     py: Python<'py>,
@@ -196,6 +242,7 @@ fn simulate_batch<'py>(
     gravity: &str,
     t_eval: Option<PyReadonlyArray1<'py, f64>>,
     threads: Option<i64>,
+    row_offset: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cfg = config(t_end, rtol, atol, max_steps, gravity)?;
     let threads = match threads {
@@ -239,30 +286,28 @@ fn simulate_batch<'py>(
     let n_t = t_owned.as_ref().map_or(0, Vec::len);
     let rounds = burst.inner.rounds;
     let input = BatchInput { params: p_slice, burst: &burst.inner, burst_rows: b_slice, cfg, t_eval: t_owned.as_deref() };
-    let mut summaries = vec![Summary::default(); n];
-    let mut shots = vec![0.0; n * rounds];
-    let mut samples = if n_t > 0 { vec![0.0; n * n_t * 4] } else { Vec::new() };
-    // Validate everything before the first row is solved, then solve in slices with
-    // the GIL released, checking for Ctrl-C between slices.
-    input.validate()?;
-    let pool = thread_pool(threads)?;
-    let mut start = 0;
-    while start < n {
-        let end = (start + SLICE_ROWS).min(n);
-        let sub = input.slice(start..end);
-        let (sums, sh, sa) = (
-            &mut summaries[start..end],
-            &mut shots[start * rounds..end * rounds],
-            if n_t > 0 { Some(&mut samples[start * n_t * 4..end * n_t * 4]) } else { None },
-        );
-        py.detach(|| {
-            guard_panics(|| {
-                let mut out = BatchOutput { summaries: sums, shot_angles: sh, samples: sa };
-                run_batch_in(pool.as_ref(), &sub, &mut out)
-            })
-        })??;
-        py.check_signals()?;
-        start = end;
+    // Validate everything, then size the outputs (an impossible size is an error, not
+    // an abort), then solve with the GIL released, checking for Ctrl-C meanwhile.
+    input.validate().map_err(|e| e.offset_row(row_offset))?;
+    let pool = pool::pool(threads)?;
+    let mut summaries = try_filled("the batch summaries", n, Summary::default())?;
+    let mut shots = try_filled("`shot_angles` (rows x rounds)", checked_len("`shot_angles`", &[n, rounds])?, 0.0)?;
+    let mut samples = if n_t > 0 {
+        try_filled("`samples` (rows x len(t_eval) x 4)", checked_len("`samples`", &[n, n_t, 4])?, 0.0)?
+    } else {
+        Vec::new()
+    };
+    let done = run_interruptible(py, &pool, |stop| {
+        let mut out = BatchOutput {
+            summaries: &mut summaries,
+            shot_angles: &mut shots,
+            samples: (n_t > 0).then_some(&mut samples[..]),
+        };
+        run_batch_until(&input, &mut out, stop)
+    })??;
+    if !done {
+        // Only a signal stops a batch; its error was returned above.
+        return Err(PyRuntimeError::new_err("internal error: the batch stopped without a signal"));
     }
     let d = PyDict::new(py);
     summary_dict(py, &d, &summaries)?;
@@ -271,6 +316,14 @@ fn simulate_batch<'py>(
         d.set_item("samples", samples.into_pyarray(py).reshape([n, n_t, 4])?)?;
     }
     Ok(d)
+}
+
+/// Append to `v` without the abort of a failed allocation; false if it failed.
+fn try_push<T: Copy>(v: &mut Vec<T>, values: &[T]) -> bool {
+    v.try_reserve(values.len()).is_ok() && {
+        v.extend_from_slice(values);
+        true
+    }
 }
 
 /// Solve one trajectory and keep it: the state at every accepted step (or at
@@ -300,26 +353,62 @@ fn simulate_one<'py>(
         BatchInput { params: &row, burst: &burst.inner, burst_rows: None, cfg, t_eval: Some(t) }.validate()?;
     }
     let rounds = burst.inner.rounds;
-    let burst_inner = burst.inner.clone();
-    let (summary, shots, t, y) = py.detach(move || guard_panics(move || {
-        let mut shots = vec![0.0; rounds];
-        let mut t_out = vec![0.0];
-        let mut y_out: Vec<f64> = model.initial_state().iter().copied().collect();
-        let summary = match &t_eval {
-            Some(te) => {
-                let mut samples = vec![0.0; te.len() * 4];
-                let s = solve_into(&model, &burst_inner, &cfg, &mut shots, Some((te, &mut samples)), |_, _| {});
-                t_out = te.clone();
-                y_out = samples;
-                s
-            }
-            None => solve_into(&model, &burst_inner, &cfg, &mut shots, None, |t, y| {
-                t_out.push(t);
-                y_out.extend(y.iter());
-            }),
-        };
-        (summary, shots, t_out, y_out)
-    }))?;
+    let mut shots = try_filled("`shot_angles`", rounds, 0.0)?;
+    let mut samples = match &t_eval {
+        Some(te) => try_filled("the samples at `t_eval`", checked_len("the samples", &[te.len(), 4])?, 0.0)?,
+        None => Vec::new(),
+    };
+    let burst_inner = &burst.inner;
+    // On this thread: check for Ctrl-C every SIGNAL_POLL of work, and stop if the
+    // kept trajectory cannot grow.
+    let mut signal: Option<PyErr> = None;
+    let (summary, t, y) = py.detach(|| {
+        guard_panics(|| {
+            let mut last_check = Instant::now();
+            let mut t_out = vec![0.0];
+            let mut y_out: Vec<f64> = model.initial_state().iter().copied().collect();
+            let keep_all = t_eval.is_none();
+            let oom = std::cell::Cell::new(false);
+            let poll = || {
+                if oom.get() {
+                    return false;
+                }
+                if last_check.elapsed() < SIGNAL_POLL {
+                    return true;
+                }
+                last_check = Instant::now();
+                match Python::attach(|py| py.check_signals()) {
+                    Ok(()) => true,
+                    Err(e) => {
+                        signal = Some(e);
+                        false
+                    }
+                }
+            };
+            let sampled = t_eval.as_deref().map(|te| (te, &mut samples[..]));
+            let summary = solve_into_polled(&model, burst_inner, &cfg, &mut shots, sampled, |t, y| {
+                if keep_all && !(try_push(&mut t_out, &[t]) && try_push(&mut y_out, y.as_slice())) {
+                    oom.set(true);
+                }
+            }, poll);
+            (summary, t_out, y_out)
+        })
+    })?;
+    if let Some(e) = signal {
+        return Err(e);
+    }
+    let Some(summary) = summary else {
+        return Err(CoreError::TooLarge(format!(
+            "cannot keep every step of this trajectory in memory (out of memory after {} steps); \
+             give `t_eval` to keep only chosen times",
+            t.len()
+        ))
+        .into());
+    };
+    let (t, y) = match &t_eval {
+        Some(te) => (te.clone(), samples),
+        None => (t, y),
+    };
     let d = PyDict::new(py);
     summary_dict(py, &d, std::slice::from_ref(&summary))?;
     let n_t = t.len();
@@ -351,6 +440,7 @@ fn status_messages() -> Vec<(u8, &'static str)> {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", m.py().get_type::<InputError>())?;
     m.add("PARAM_NAMES", PARAM_NAMES.to_vec())?;
+    m.add("MAX_THREADS", pool::max_threads())?;
     m.add("N_BURST_COLS", N_BURST_COLS)?;
     m.add_class::<CoreBurst>()?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;

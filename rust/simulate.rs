@@ -1,8 +1,6 @@
 //! One trajectory of the man-gun model under a burst: segment by segment over the
 //! excitation's breakpoints, with the outputs the analyses need gathered on the fly.
 
-use std::borrow::Cow;
-
 use crate::dopri5::{Options, Stats, Status, Step};
 use crate::error::{positive, CoreError};
 use crate::excitation::Burst;
@@ -139,8 +137,8 @@ struct OneRow<'a> {
 }
 
 impl RowSource for OneRow<'_> {
-    fn row(&self, _i: usize) -> (ManGun, Cow<'_, Burst>) {
-        (*self.model, Cow::Borrowed(self.burst))
+    fn row(&self, _i: usize) -> (ManGun, Burst) {
+        (*self.model, self.burst.clone())
     }
 }
 
@@ -157,14 +155,28 @@ pub fn solve_into(
     cfg: &SolveConfig,
     shot_angles: &mut [f64],
     samples: Option<(&[f64], &mut [f64])>,
-    mut on_step: impl FnMut(f64, &State),
+    on_step: impl FnMut(f64, &State),
 ) -> Summary {
+    solve_into_polled(model, burst, cfg, shot_angles, samples, on_step, || true).expect("never asked to stop")
+}
+
+/// [`solve_into`] that asks `poll()` every few microseconds of work whether to go
+/// on; None if it said stop (for interrupts from the caller).
+pub fn solve_into_polled(
+    model: &ManGun,
+    burst: &Burst,
+    cfg: &SolveConfig,
+    shot_angles: &mut [f64],
+    samples: Option<(&[f64], &mut [f64])>,
+    mut on_step: impl FnMut(f64, &State),
+    poll: impl FnMut() -> bool,
+) -> Option<Summary> {
     let mut summary = [Summary::default()];
     let (t_eval, samples): (&[f64], Option<&mut [f64]>) = match samples {
         Some((t, s)) => (t, Some(s)),
         None => (&[], None),
     };
-    solve_rows_single(Run {
+    let done = solve_rows_single(Run {
         rows: &OneRow { model, burst },
         range: 0..1,
         cfg,
@@ -172,8 +184,9 @@ pub fn solve_into(
         rounds: burst.rounds,
         out: LaneOut { summaries: &mut summary, shot_angles, samples },
         on_step: |_, t: f64, y: &State| on_step(t, y),
+        poll,
     });
-    summary[0]
+    done.then_some(summary[0])
 }
 
 /// Validate inputs and solve one trajectory; the convenience entry of the core.
@@ -185,7 +198,7 @@ pub fn solve(
     cfg.validate()?;
     check_burst_fits(burst, cfg.t_end)?;
     let model = ManGun::new(params, cfg.gravity)?;
-    let mut shots = vec![0.0; burst.rounds];
+    let mut shots = crate::error::try_filled("shot angles", burst.rounds, 0.0)?;
     let summary = solve_into(&model, burst, cfg, &mut shots, None, |_, _| {});
     Ok((summary, shots))
 }

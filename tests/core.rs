@@ -179,12 +179,12 @@ fn any_lane_count_gives_the_same_bits() {
         let mut sums = vec![Summary::default(); n];
         let mut shots = vec![0.0; n * 3];
         let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
-        let run = Run { rows: &input, range: 0..n, cfg: &input.cfg, t_eval: &[], rounds: 3, out, on_step: |_, _, _: &_| {} };
+        let run = Run { rows: &input, range: 0..n, cfg: &input.cfg, t_eval: &[], rounds: 3, out, on_step: |_, _, _: &_| {}, poll: || true };
         match lanes {
-            1 => run_engine::<1, _, _>(run),
-            2 => run_engine::<2, _, _>(run),
-            4 => run_engine::<4, _, _>(run),
-            _ => run_engine::<8, _, _>(run),
+            1 => assert!(run_engine::<1, _, _, _>(run)),
+            2 => assert!(run_engine::<2, _, _, _>(run)),
+            4 => assert!(run_engine::<4, _, _, _>(run)),
+            _ => assert!(run_engine::<8, _, _, _>(run)),
         }
         (sums, shots.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
     };

@@ -5,14 +5,15 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "CoreBurst", "InputError", "N_BURST_COLS", "PARAM_NAMES", "simulate_batch", "simulate_one",
+    "CoreBurst", "InputError", "MAX_THREADS", "N_BURST_COLS", "PARAM_NAMES", "simulate_batch", "simulate_one",
     "status_messages", "validate_params", "_panic_for_tests",
 ]
 
 PARAM_NAMES: List[str]
 N_BURST_COLS: int
+MAX_THREADS: int
 
-class InputError(ValueError): ...
+from .errors import InputError as InputError
 
 @final
 class CoreBurst:
@@ -41,6 +42,7 @@ def simulate_batch(
     gravity: str,
     t_eval: Optional[npt.NDArray[np.float64]] = None,
     threads: Optional[int] = None,
+    row_offset: int = 0,
 ) -> Dict[str, Any]: ...
 def simulate_one(
     params: npt.NDArray[np.float64],

@@ -8,6 +8,7 @@ from typing import Any, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
+from .errors import InputError
 from .params import _as_float
 
 #: Pulse shapes (MODEL.md, "Excitation F(t)").
@@ -68,17 +69,17 @@ class Burst:
         for name in ROW_FIELDS:
             object.__setattr__(self, name, _as_float(name, getattr(self, name)))
         if self.shape not in SHAPES:
-            raise _core.InputError(f"`shape` must be one of {SHAPES}, got {self.shape!r}")
+            raise InputError(f"`shape` must be one of {SHAPES}, got {self.shape!r}")
         table_t = table_f = None
         if self.shape == "tabulated":
             if self.table is None:
-                raise _core.InputError("shape 'tabulated' needs `table=(t, force)`; see Burst.tabulated")
+                raise InputError("shape 'tabulated' needs `table=(t, force)`; see Burst.tabulated")
             table_t, table_f = (np.ascontiguousarray(a, dtype=np.float64) for a in self.table)
             if table_t.ndim != 1 or table_f.ndim != 1:
-                raise _core.InputError("`table` must hold two 1-D sequences (t, force)")
+                raise InputError("`table` must hold two 1-D sequences (t, force)")
             object.__setattr__(self, "table", (tuple(table_t.tolist()), tuple(table_f.tolist())))
         elif self.table is not None:
-            raise _core.InputError(f"`table` is only used with shape='tabulated', not {self.shape!r}")
+            raise InputError(f"`table` is only used with shape='tabulated', not {self.shape!r}")
         core = _core.CoreBurst(self.shape, self.rounds, self.impulse, self.duration,
                                self.rate_rpm, self.barrel_time, table_t, table_f)
         object.__setattr__(self, "_core", core)
@@ -105,7 +106,7 @@ class Burst:
         t_arr = np.asarray(t, dtype=np.float64)
         f_arr = np.asarray(force, dtype=np.float64)
         if t_arr.ndim != 1 or f_arr.ndim != 1 or t_arr.size != f_arr.size or t_arr.size < 2:
-            raise _core.InputError(
+            raise InputError(
                 f"`t` and `force` must be 1-D of equal length >= 2, got shapes {t_arr.shape} and {f_arr.shape}")
         if impulse is None:
             impulse = float(np.sum(0.5 * (f_arr[1:] + f_arr[:-1]) * np.diff(t_arr)))

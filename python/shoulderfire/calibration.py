@@ -15,7 +15,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _core
+from .errors import InputError
 from .burst import Burst
 from .design import UNITS, base_value, check_names, evaluate
 from .params import Params
@@ -46,26 +46,26 @@ def read_csv(path: str) -> Dict[str, np.ndarray]:
         with open(path, newline="") as fh:
             rows = list(csv.reader(fh))
     except OSError as exc:
-        raise _core.InputError(f"{path}: cannot read: {exc.strerror}") from None
+        raise InputError(f"{path}: cannot read: {exc.strerror}") from None
     if len(rows) < 2:
-        raise _core.InputError(f"{path}: needs a header and at least one data row")
+        raise InputError(f"{path}: needs a header and at least one data row")
     out: Dict[str, np.ndarray] = {}
     cols = []
     for head in rows[0]:
         m = re.fullmatch(r"\s*([A-Za-z_]+)\s*(?:[\(\[]\s*([^\)\]]+?)\s*[\)\]])?\s*", head)
         if not m or m.group(1) not in UNIT_FACTORS:
-            raise _core.InputError(
+            raise InputError(
                 f"{path}: column {head!r}: expected one of {list(UNIT_FACTORS)} with an optional unit, e.g. 't (ms)'")
         name, unit = m.group(1), m.group(2) or next(iter(UNIT_FACTORS[m.group(1)]))
         if unit not in UNIT_FACTORS[name]:
-            raise _core.InputError(f"{path}: column {head!r}: unit must be one of {list(UNIT_FACTORS[name])}")
+            raise InputError(f"{path}: column {head!r}: unit must be one of {list(UNIT_FACTORS[name])}")
         cols.append((name, UNIT_FACTORS[name][unit]))
     try:
         values = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=np.float64)
     except ValueError as exc:
-        raise _core.InputError(f"{path}: {exc}") from None
+        raise InputError(f"{path}: {exc}") from None
     if values.ndim != 2 or values.shape[1] != len(cols):
-        raise _core.InputError(f"{path}: every row needs {len(cols)} values")
+        raise InputError(f"{path}: every row needs {len(cols)} values")
     for j, (name, factor) in enumerate(cols):
         out[name] = values[:, j] * factor
     return out
@@ -75,22 +75,22 @@ def _check_data(data: Union[str, Mapping[str, Any]]) -> Dict[str, np.ndarray]:
     if isinstance(data, str):
         data = read_csv(data)
     if not isinstance(data, Mapping) or "t" not in data:
-        raise _core.InputError("`data` must be a CSV path or a mapping with 't' and measured channels")
+        raise InputError("`data` must be a CSV path or a mapping with 't' and measured channels")
     unknown = sorted(set(data) - {"t", *CHANNELS})
     if unknown:
-        raise _core.InputError(f"`data`: unknown channel(s) {unknown}; use {list(CHANNELS)}")
+        raise InputError(f"`data`: unknown channel(s) {unknown}; use {list(CHANNELS)}")
     t = np.asarray(data["t"], dtype=np.float64)
     if t.ndim != 1 or t.size < 2 or not np.isfinite(t).all() or (np.diff(t) <= 0).any() or t[0] < 0:
-        raise _core.InputError("`data['t']` must be 1-D, finite, >= 0 and strictly increasing (s)")
+        raise InputError("`data['t']` must be 1-D, finite, >= 0 and strictly increasing (s)")
     out = {"t": t}
     for ch in CHANNELS:
         if ch in data:
             v = np.asarray(data[ch], dtype=np.float64)
             if v.shape != t.shape or not np.isfinite(v).all():
-                raise _core.InputError(f"`data[{ch!r}]` must be finite with the shape of `t` {t.shape}")
+                raise InputError(f"`data[{ch!r}]` must be finite with the shape of `t` {t.shape}")
             out[ch] = v
     if len(out) == 1:
-        raise _core.InputError(f"`data` holds no measured channel; give any of {list(CHANNELS)}")
+        raise InputError(f"`data` holds no measured channel; give any of {list(CHANNELS)}")
     return out
 
 
@@ -199,12 +199,12 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
     solve_kw = {"rtol": 1e-8, "atol": 1e-11, **solve_kw}
     solve_kw.setdefault("t_end", float(t[-1]))
     if t[-1] > solve_kw["t_end"]:
-        raise _core.InputError(f"measured times reach {t[-1]} s, beyond t_end = {solve_kw['t_end']} s")
+        raise InputError(f"measured times reach {t[-1]} s, beyond t_end = {solve_kw['t_end']} s")
     base = np.array([base_value(n, params, burst) for n in names])
     start = base.copy()
     for n, v in (x0 or {}).items():
         if n not in names:
-            raise _core.InputError(f"`x0` names {n!r}, which is not fitted")
+            raise InputError(f"`x0` names {n!r}, which is not fitted")
         start[names.index(n)] = float(v)
     lo, hi = np.empty(len(names)), np.empty(len(names))
     for i, n in enumerate(names):
@@ -213,9 +213,9 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
         elif base[i] > 0:
             lo[i], hi[i] = base[i] / 100.0, base[i] * 100.0
         else:
-            raise _core.InputError(f"`{n}` has base value {base[i]}: give `bounds={{{n!r}: (low, high)}}`")
+            raise InputError(f"`{n}` has base value {base[i]}: give `bounds={{{n!r}: (low, high)}}`")
         if not (lo[i] < hi[i] and lo[i] <= start[i] <= hi[i]):
-            raise _core.InputError(f"`{n}`: need low < high and the start {start[i]} inside [{lo[i]}, {hi[i]}]")
+            raise InputError(f"`{n}`: need low < high and the start {start[i]} inside [{lo[i]}, {hi[i]}]")
     w = {}
     for c in channels:
         if weights and c in weights:

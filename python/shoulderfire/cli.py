@@ -19,6 +19,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from . import _core, config
+from .errors import InputError
 from ._io import write_text
 from .burst import SHAPES
 from .design import UNITS
@@ -537,7 +538,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except UsageError as exc:
         print(f"{exc}", file=sys.stderr)
         return 2
-    except (_core.InputError, TypeError, OSError, ImportError) as exc:
+    except (InputError, TypeError, OSError, ImportError) as exc:
         print(f"shoulderfire: error: {exc}", file=sys.stderr)
         return 2
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 import sys
 from typing import Any, Dict, Mapping
 
-from . import _core
+from .errors import InputError
 from .burst import Burst
 from .params import Params
 
@@ -45,7 +45,7 @@ SCHEMA: Dict[str, tuple] = {
 }
 
 
-class ConfigError(_core.InputError):
+class ConfigError(InputError):
     """A scenario file that cannot be read or does not follow the schema."""
 
 

@@ -7,7 +7,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
+from .errors import InputError
 from .burst import ROW_FIELDS, Burst
 from .engine import BatchResult, simulate_batch
 from .params import Params
@@ -28,12 +28,12 @@ def check_names(names: Sequence[str], what: str = "names") -> Tuple[str, ...]:
         names = (names,)
     names = tuple(names)
     if not names:
-        raise _core.InputError(f"`{what}` must name at least one field")
+        raise InputError(f"`{what}` must name at least one field")
     unknown = [n for n in names if n not in VARIABLE_FIELDS]
     if unknown:
-        raise _core.InputError(f"`{what}`: unknown field(s) {unknown}; choose from {list(VARIABLE_FIELDS)}")
+        raise InputError(f"`{what}`: unknown field(s) {unknown}; choose from {list(VARIABLE_FIELDS)}")
     if len(set(names)) != len(names):
-        raise _core.InputError(f"`{what}` names a field twice: {list(names)}")
+        raise InputError(f"`{what}` names a field twice: {list(names)}")
     return names
 
 
@@ -45,21 +45,21 @@ def relative_bounds(names: Sequence[str], params: Params, burst: Burst, span: fl
                     bounds: Optional[Mapping[str, Sequence[float]]] = None) -> Dict[str, Tuple[float, float]]:
     """Bounds per name: ``bounds[name]`` if given, else base * (1 -+ span)."""
     if not (isinstance(span, (int, float)) and math.isfinite(span) and span > 0):
-        raise _core.InputError(f"`span` must be finite and > 0, got {span!r}")
+        raise InputError(f"`span` must be finite and > 0, got {span!r}")
     bounds = dict(bounds or {})
     extra = sorted(set(bounds) - set(names))
     if extra:
-        raise _core.InputError(f"`bounds` given for {extra}, which are not among the varied names {list(names)}")
+        raise InputError(f"`bounds` given for {extra}, which are not among the varied names {list(names)}")
     out = {}
     for n in names:
         if n in bounds:
             lo, hi = (float(v) for v in bounds[n])
             if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-                raise _core.InputError(f"`bounds[{n!r}]` must be finite with low < high, got {bounds[n]!r}")
+                raise InputError(f"`bounds[{n!r}]` must be finite with low < high, got {bounds[n]!r}")
         else:
             b = base_value(n, params, burst)
             if b == 0.0:
-                raise _core.InputError(
+                raise InputError(
                     f"cannot vary `{n}` by a fraction of its base value 0; give `bounds={{{n!r}: (low, high)}}`")
             lo, hi = sorted((b * (1 - span), b * (1 + span)))
         out[n] = (lo, hi)

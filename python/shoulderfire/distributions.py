@@ -11,17 +11,17 @@ from typing import Any, Mapping, Optional
 
 import numpy as np
 
-from . import _core
+from .errors import InputError
 
 
 def _num(name: str, value: Any, positive: bool = False) -> Optional[float]:
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise _core.InputError(f"`{name}` must be a real number, got {value!r}")
+        raise InputError(f"`{name}` must be a real number, got {value!r}")
     value = float(value)
     if not math.isfinite(value) or (positive and value <= 0):
-        raise _core.InputError(f"`{name}` must be finite{' and > 0' if positive else ''}, got {value}")
+        raise InputError(f"`{name}` must be finite{' and > 0' if positive else ''}, got {value}")
     return value
 
 
@@ -35,7 +35,7 @@ class Distribution(abc.ABC):
     def _check_truncation(self) -> None:
         lo, hi = _num("low", self.low), _num("high", self.high)
         if lo is not None and hi is not None and not lo < hi:
-            raise _core.InputError(f"truncation needs low < high, got low={lo}, high={hi}")
+            raise InputError(f"truncation needs low < high, got low={lo}, high={hi}")
 
     @abc.abstractmethod
     def resolve(self, base: float) -> "Distribution":
@@ -57,7 +57,7 @@ def _truncated_normal_ppf(u: np.ndarray, mu: float, sigma: float, lo: float, hi:
     a = ndtr((lo - mu) / sigma) if lo > -math.inf else 0.0
     b = ndtr((hi - mu) / sigma) if hi < math.inf else 1.0
     if not b > a:
-        raise _core.InputError(f"the truncation [{lo}, {hi}] holds no probability mass")
+        raise InputError(f"the truncation [{lo}, {hi}] holds no probability mass")
     z = ndtri(a + u * (b - a))
     return np.clip(mu + sigma * z, lo, hi)
 
@@ -75,10 +75,10 @@ class Normal(Distribution):
         self._check_truncation()
         mean = _num("mean", self.mean) if self.mean is not None else base
         if (self.sd is None) == (self.rel_sd is None):
-            raise _core.InputError("normal: give exactly one of `sd` and `rel_sd`")
+            raise InputError("normal: give exactly one of `sd` and `rel_sd`")
         sd = _num("sd", self.sd, True) if self.sd is not None else _num("rel_sd", self.rel_sd, True) * abs(mean)
         if sd <= 0:
-            raise _core.InputError(f"normal: the sd must be > 0 (rel_sd of a zero mean?), got {sd}")
+            raise InputError(f"normal: the sd must be > 0 (rel_sd of a zero mean?), got {sd}")
         return Normal(low=self.low, high=self.high, mean=mean, sd=sd)
 
     def ppf(self, u):
@@ -100,9 +100,9 @@ class LogNormal(Distribution):
         self._check_truncation()
         mean = _num("mean", self.mean, True) if self.mean is not None else base
         if not mean > 0:
-            raise _core.InputError(f"lognormal: the mean must be > 0, got {mean}")
+            raise InputError(f"lognormal: the mean must be > 0, got {mean}")
         if (self.sd is None) == (self.rel_sd is None):
-            raise _core.InputError("lognormal: give exactly one of `sd` and `rel_sd`")
+            raise InputError("lognormal: give exactly one of `sd` and `rel_sd`")
         sd = _num("sd", self.sd, True) if self.sd is not None else _num("rel_sd", self.rel_sd, True) * mean
         return LogNormal(low=self.low, high=self.high, mean=mean, sd=sd)
 
@@ -127,14 +127,14 @@ class Uniform(Distribution):
     def resolve(self, base: float) -> "Uniform":
         if self.rel is not None:
             if self.low is not None or self.high is not None:
-                raise _core.InputError("uniform: give either `rel` or `low` and `high`, not both")
+                raise InputError("uniform: give either `rel` or `low` and `high`, not both")
             r = _num("rel", self.rel, True)
             lo, hi = sorted((base * (1 - r), base * (1 + r)))
             if lo == hi:
-                raise _core.InputError("uniform: `rel` of a zero base value gives an empty range; use low/high")
+                raise InputError("uniform: `rel` of a zero base value gives an empty range; use low/high")
             return Uniform(low=lo, high=hi)
         if self.low is None or self.high is None:
-            raise _core.InputError("uniform: give `low` and `high`, or `rel`")
+            raise InputError("uniform: give `low` and `high`, or `rel`")
         self._check_truncation()
         return Uniform(low=float(self.low), high=float(self.high))
 
@@ -156,21 +156,21 @@ def from_spec(spec: Any, name: str = "?") -> Distribution:
         for item in filter(None, rest.split(",")):
             key, eq, val = item.partition("=")
             if not eq:
-                raise _core.InputError(f"distribution of `{name}`: expected key=value, got {item!r}")
+                raise InputError(f"distribution of `{name}`: expected key=value, got {item!r}")
             try:
                 kw[key.strip()] = float(val)
             except ValueError:
-                raise _core.InputError(f"distribution of `{name}`: {key.strip()}={val!r} is not a number") from None
+                raise InputError(f"distribution of `{name}`: {key.strip()}={val!r} is not a number") from None
         spec = {"dist": kind.strip(), **kw}
     if not isinstance(spec, Mapping):
-        raise _core.InputError(f"distribution of `{name}` must be a Distribution, a mapping or a string, got {spec!r}")
+        raise InputError(f"distribution of `{name}` must be a Distribution, a mapping or a string, got {spec!r}")
     spec = dict(spec)
     kind = spec.pop("dist", None)
     if kind not in KINDS:
-        raise _core.InputError(f"distribution of `{name}`: `dist` must be one of {sorted(KINDS)}, got {kind!r}")
+        raise InputError(f"distribution of `{name}`: `dist` must be one of {sorted(KINDS)}, got {kind!r}")
     cls = KINDS[kind]
     allowed = set(cls.__dataclass_fields__)
     unknown = sorted(set(spec) - allowed)
     if unknown:
-        raise _core.InputError(f"distribution of `{name}` ({kind}): unknown key(s) {unknown}; allowed {sorted(allowed)}")
+        raise InputError(f"distribution of `{name}` ({kind}): unknown key(s) {unknown}; allowed {sorted(allowed)}")
     return cls(**spec)

@@ -10,6 +10,7 @@ from typing import Any, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
+from .errors import InputError
 from .burst import ROW_FIELDS, Burst
 from .params import Params
 
@@ -43,12 +44,12 @@ def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: An
             raise TypeError(f"`{name}` must be a real number, got {value!r}")
         value = float(value)
         if not (math.isfinite(value) and value > 0):
-            raise _core.InputError(f"`{name}` must be finite and > 0, got {value}")
+            raise InputError(f"`{name}` must be finite and > 0, got {value}")
         values[name] = value
     if not isinstance(gravity, str) or gravity not in GRAVITY_MODES:
-        raise _core.InputError(f"`gravity` must be one of {GRAVITY_MODES}, got {gravity!r}")
+        raise InputError(f"`gravity` must be one of {GRAVITY_MODES}, got {gravity!r}")
     if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral) or max_steps < 1:
-        raise _core.InputError(f"`max_steps` must be an integer >= 1, got {max_steps!r}")
+        raise InputError(f"`max_steps` must be an integer >= 1, got {max_steps!r}")
     return values["t_end"], values["rtol"], values["atol"], gravity, int(max_steps)
 
 
@@ -60,11 +61,11 @@ def _as_float_array(name: str, value: Any, ndim: int) -> np.ndarray:
         try:
             arr = np.asarray(value)
         except (ValueError, TypeError) as exc:  # ragged nested sequences
-            raise _core.InputError(f"`{name}` cannot be read as a numeric array: {exc}") from None
+            raise InputError(f"`{name}` cannot be read as a numeric array: {exc}") from None
     if arr.dtype.kind not in "fiu":
-        raise _core.InputError(f"`{name}` must hold real numbers, got dtype {arr.dtype}")
+        raise InputError(f"`{name}` must hold real numbers, got dtype {arr.dtype}")
     if arr.ndim != ndim:
-        raise _core.InputError(f"`{name}` must be {ndim}-D, got shape {arr.shape}")
+        raise InputError(f"`{name}` must be {ndim}-D, got shape {arr.shape}")
     return np.ascontiguousarray(arr, dtype=np.float64)
 
 
@@ -281,7 +282,7 @@ class BatchResult:
         try:
             fn = OUTPUTS[name]
         except KeyError:
-            raise _core.InputError(f"unknown output {name!r}; choose one of {sorted(OUTPUTS)}") from None
+            raise InputError(f"unknown output {name!r}; choose one of {sorted(OUTPUTS)}") from None
         return fn(self)
 
 
@@ -315,7 +316,7 @@ def params_matrix(params: ParamsInput, base: Optional[Params] = None) -> np.ndar
         cols = {k: _as_float_array(f"params[{k!r}]", v, 1) for k, v in params.items()}
         lengths = {k: v.shape[0] for k, v in cols.items()}
         if len(set(lengths.values())) > 1:
-            raise _core.InputError(f"the arrays in `params` need equal lengths, got {lengths}")
+            raise InputError(f"the arrays in `params` need equal lengths, got {lengths}")
         n = next(iter(lengths.values()), 1)
         mat = np.tile(base.to_array(), (n, 1))
         for k, v in cols.items():
@@ -326,7 +327,7 @@ def params_matrix(params: ParamsInput, base: Optional[Params] = None) -> np.ndar
         return np.array([p.to_array() for p in params], dtype=np.float64)
     mat = _as_float_array("params", params, 2)
     if mat.shape[1] != len(fields):
-        raise _core.InputError(
+        raise InputError(
             f"`params` needs {len(fields)} columns in the order {list(fields)}, got shape {mat.shape}")
     return mat
 
@@ -339,23 +340,23 @@ def _burst_rows(burst: Union[Burst, Sequence[Burst]], burst_values: Optional[Map
     else:
         bursts = list(burst)
         if len(bursts) != n or not all(isinstance(b, Burst) for b in bursts):
-            raise _core.InputError(f"`burst` must be a Burst or a sequence of {n} Bursts (one per row)")
+            raise InputError(f"`burst` must be a Burst or a sequence of {n} Bursts (one per row)")
         template = bursts[0]
         for i, b in enumerate(bursts):
             if (b.shape, b.rounds, b.table) != (template.shape, template.rounds, template.table):
-                raise _core.InputError(
+                raise InputError(
                     f"burst row {i}: every Burst of a batch needs the same shape, rounds and table")
         rows = np.array([b.row_values() for b in bursts], dtype=np.float64).reshape(n, len(ROW_FIELDS))
     if burst_values:
         unknown = sorted(set(burst_values) - set(ROW_FIELDS))
         if unknown:
-            raise _core.InputError(f"`burst_values` keys {unknown} cannot vary per row; use {ROW_FIELDS}")
+            raise InputError(f"`burst_values` keys {unknown} cannot vary per row; use {ROW_FIELDS}")
         if rows is None:
             rows = np.tile(template.row_values(), (n, 1))
         for k, v in burst_values.items():
             col = _as_float_array(f"burst_values[{k!r}]", v, 1)
             if col.shape[0] != n:
-                raise _core.InputError(f"`burst_values[{k!r}]` needs length {n}, got {col.shape[0]}")
+                raise InputError(f"`burst_values[{k!r}]` needs length {n}, got {col.shape[0]}")
             rows[:, ROW_FIELDS.index(k)] = col
     return template, rows
 
@@ -399,7 +400,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     t_end, rtol, atol, gravity, max_steps = _check_options(t_end, rtol, atol, gravity, max_steps)
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, numbers.Integral)
                                 or threads < 1):
-        raise _core.InputError(f"`threads` must be an integer >= 1 or None, got {threads!r}")
+        raise InputError(f"`threads` must be an integer >= 1 or None, got {threads!r}")
     mat = params_matrix(params, base)
     template, rows = _burst_rows(burst, burst_values, mat.shape[0])
     t_arr = _t_eval_array(t_eval)

@@ -14,7 +14,7 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _core
+from .errors import InputError
 from .burst import Burst
 from .design import base_value, check_names, evaluate
 from .distributions import Distribution, from_spec
@@ -32,13 +32,13 @@ def normalize_seed(seed: Union[None, int, np.random.SeedSequence, np.random.Gene
     """One place that turns ``seed`` (None, int, SeedSequence or Generator) into a SeedSequence."""
     if seed is None or isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
         if seed is not None and seed < 0:
-            raise _core.InputError(f"`seed` must be >= 0, got {seed}")
+            raise InputError(f"`seed` must be >= 0, got {seed}")
         return np.random.SeedSequence(None if seed is None else int(seed))
     if isinstance(seed, np.random.SeedSequence):
         return seed
     if isinstance(seed, np.random.Generator):
         return np.random.SeedSequence(seed.integers(0, 2**63, size=4).tolist())
-    raise _core.InputError(f"`seed` must be None, an int, a SeedSequence or a Generator, got {seed!r}")
+    raise InputError(f"`seed` must be None, an int, a SeedSequence or a Generator, got {seed!r}")
 
 
 class _Moments:
@@ -264,17 +264,17 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     params = Params() if params is None else params
     burst = Burst() if burst is None else burst
     if not isinstance(dists, Mapping) or not dists:
-        raise _core.InputError("`dists` must be a non-empty mapping of field name -> distribution")
+        raise InputError("`dists` must be a non-empty mapping of field name -> distribution")
     names = check_names(tuple(dists), "dists")
     resolved = tuple(from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)) for nm in names)
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise _core.InputError(f"`n` must be an integer >= 1, got {n!r}")
+        raise InputError(f"`n` must be an integer >= 1, got {n!r}")
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise _core.InputError(f"`chunk` must be an integer >= 1, got {chunk!r}")
+        raise InputError(f"`chunk` must be an integer >= 1, got {chunk!r}")
     if keep not in ("summary", "all"):
-        raise _core.InputError(f"`keep` must be 'summary' or 'all', got {keep!r}")
+        raise InputError(f"`keep` must be 'summary' or 'all', got {keep!r}")
     if not (isinstance(range_m, (int, float)) and math.isfinite(range_m) and range_m > 0):
-        raise _core.InputError(f"`range_m` must be finite and > 0, got {range_m!r}")
+        raise InputError(f"`range_m` must be finite and > 0, got {range_m!r}")
     ss = normalize_seed(seed)
     plan = _Plan(params=params, burst=burst, names=names, dists=resolved, entropy=ss.entropy,
                  spawn_key=tuple(ss.spawn_key), n=int(n), solve_kw=tuple(sorted(solve_kw.items())),

@@ -11,7 +11,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
+from .errors import InputError
 from .burst import Burst
 from .design import UNITS, base_value, check_names, evaluate
 from .distributions import from_spec
@@ -107,35 +107,35 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     params = Params() if params is None else params
     burst = Burst() if burst is None else burst
     if not vary:
-        raise _core.InputError("`vary` must map at least one field to (low, high) bounds")
+        raise InputError("`vary` must map at least one field to (low, high) bounds")
     names = check_names(tuple(vary), "vary")
     lims = []
     for n in names:
         lo, hi = (float(v) for v in vary[n])
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise _core.InputError(f"`vary[{n!r}]` must be finite with low < high, got {vary[n]!r}")
+            raise InputError(f"`vary[{n!r}]` must be finite with low < high, got {vary[n]!r}")
         lims.append((lo, hi))
     if callable(objective):
         fn, unit, label = (lambda b, r: np.asarray(objective(b), dtype=float)), "", getattr(objective, "__name__", "custom")
     elif objective in OBJECTIVES:
         (fn, unit), label = OBJECTIVES[objective], objective
     else:
-        raise _core.InputError(f"`objective` must be one of {sorted(OBJECTIVES)} or a callable, got {objective!r}")
+        raise InputError(f"`objective` must be one of {sorted(OBJECTIVES)} or a callable, got {objective!r}")
 
     population = None
     stat: Callable[[np.ndarray], np.ndarray] = lambda v: v[:, 0]  # noqa: E731
     if robust is not None:
         unknown = sorted(set(robust) - {"dists", "n", "stat", "seed"})
         if unknown:
-            raise _core.InputError(f"`robust`: unknown key(s) {unknown}; allowed dists, n, stat, seed")
+            raise InputError(f"`robust`: unknown key(s) {unknown}; allowed dists, n, stat, seed")
         dists = robust.get("dists") or {}
         pop_names = check_names(tuple(dists), "robust['dists']")
         clash = sorted(set(pop_names) & set(names))
         if clash:
-            raise _core.InputError(f"{clash} are both design variables and population variables")
+            raise InputError(f"{clash} are both design variables and population variables")
         n_pop = int(robust.get("n", 256))
         if n_pop < 2:
-            raise _core.InputError(f"`robust['n']` must be >= 2, got {n_pop}")
+            raise InputError(f"`robust['n']` must be >= 2, got {n_pop}")
         rng = np.random.Generator(np.random.PCG64(normalize_seed(robust.get("seed", 0))))
         u = rng.random((n_pop, len(pop_names)))
         population = {nm: from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)).ppf(u[:, j])
@@ -146,10 +146,10 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
         elif isinstance(which, str) and which.startswith("p") and which[1:].replace(".", "", 1).isdigit():
             q = float(which[1:])
             if not 0 <= q <= 100:
-                raise _core.InputError(f"`robust['stat']` percentile must be in [0, 100], got {q}")
+                raise InputError(f"`robust['stat']` percentile must be in [0, 100], got {q}")
             stat = lambda v: np.percentile(v, q, axis=1)  # noqa: E731
         else:
-            raise _core.InputError(f"`robust['stat']` must be 'mean' or 'pNN' (a percentile), got {which!r}")
+            raise InputError(f"`robust['stat']` must be 'mean' or 'pNN' (a percentile), got {which!r}")
     n_per = 1 if population is None else len(next(iter(population.values())))
     history: List[float] = []
     count = [0]

@@ -9,12 +9,12 @@ from __future__ import annotations
 import collections
 from typing import Any, Callable, Iterable, Iterator, Optional, Tuple
 
-from . import _core
+from .errors import InputError
 
 
 def check_executor(executor: Any) -> Any:
     if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise _core.InputError(
+        raise InputError(
             "`executor` must have a submit() method: a concurrent.futures executor or a "
             f"dask.distributed Client, got {type(executor).__name__}")
     return executor

@@ -15,7 +15,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
+from .errors import InputError
 from .burst import Burst
 from .design import UNITS, check_names, evaluate_objective, relative_bounds, spread_at_range
 from .engine import OUTPUTS, Status
@@ -24,7 +24,7 @@ from .params import Params
 
 def _check_objective(objective: str) -> str:
     if objective not in OUTPUTS:
-        raise _core.InputError(f"`objective` must be one of {sorted(OUTPUTS)}, got {objective!r}")
+        raise InputError(f"`objective` must be one of {sorted(OUTPUTS)}, got {objective!r}")
     return objective
 
 
@@ -134,9 +134,9 @@ def oat(params: Optional[Params] = None, burst: Optional[Burst] = None,
     names = check_names(names)
     objective = _check_objective(objective)
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
-        raise _core.InputError(f"`points` must be an integer >= 2, got {points!r}")
+        raise InputError(f"`points` must be an integer >= 2, got {points!r}")
     if not (isinstance(range_m, (int, float)) and math.isfinite(range_m) and range_m > 0):
-        raise _core.InputError(f"`range_m` must be finite and > 0, got {range_m!r}")
+        raise InputError(f"`range_m` must be finite and > 0, got {range_m!r}")
     lims = relative_bounds(names, params, burst, span, bounds)
     from .design import base_value
 
@@ -264,7 +264,7 @@ def sobol_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray]
     from SALib.sample import sobol as sobol_sample
 
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2 or (n & (n - 1)):
-        raise _core.InputError(f"`n` must be a power of 2 >= 2 (Sobol' sequence balance), got {n!r}")
+        raise InputError(f"`n` must be a power of 2 >= 2 (Sobol' sequence balance), got {n!r}")
     x = sobol_sample.sample(dict(problem), int(n), calc_second_order=second_order, seed=seed)
     y = np.asarray(evaluate_fn(x), dtype=np.float64)
     res = sobol_analyze.analyze(dict(problem), y, calc_second_order=second_order,
@@ -321,9 +321,9 @@ def morris_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray
     from SALib.sample import morris as morris_sample
 
     if isinstance(trajectories, bool) or not isinstance(trajectories, (int, np.integer)) or trajectories < 2:
-        raise _core.InputError(f"`trajectories` must be an integer >= 2, got {trajectories!r}")
+        raise InputError(f"`trajectories` must be an integer >= 2, got {trajectories!r}")
     if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 2 or levels % 2:
-        raise _core.InputError(f"`levels` must be an even integer >= 2, got {levels!r}")
+        raise InputError(f"`levels` must be an even integer >= 2, got {levels!r}")
     x = morris_sample.sample(dict(problem), int(trajectories), num_levels=int(levels), seed=seed)
     y = np.asarray(evaluate_fn(x), dtype=np.float64)
     res = morris_analyze.analyze(dict(problem), x, y, num_resamples=num_resamples, conf_level=conf_level,

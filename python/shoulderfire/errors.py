@@ -1,0 +1,33 @@
+"""The package's exceptions: one type for every bad input.
+
+:class:`InputError` (a ``ValueError``) is raised for any input outside its domain,
+with a message that names the argument. Two subclasses keep the built-in meaning
+where it applies, so ``except TypeError`` and ``except MemoryError`` still work:
+:class:`InputTypeError` for a value of the wrong type and :class:`InputTooLargeError`
+for a request whose outputs cannot be allocated. All of them pickle with their
+class and message (they cross process pools and Dask workers).
+
+The Rust core raises these same classes; this module imports nothing, so the core
+can import it while the package is still loading.
+"""
+from __future__ import annotations
+
+__all__ = ["InputError", "InputTypeError", "InputTooLargeError"]
+
+
+class InputError(ValueError):
+    """An input outside its domain (a subclass of ValueError); the message names it."""
+
+    __module__ = "shoulderfire"
+
+
+class InputTypeError(InputError, TypeError):
+    """An input of the wrong type (an InputError and a TypeError)."""
+
+    __module__ = "shoulderfire"
+
+
+class InputTooLargeError(InputError, MemoryError):
+    """A request whose outputs or work buffers cannot be allocated (an InputError and a MemoryError)."""
+
+    __module__ = "shoulderfire"
