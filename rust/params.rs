@@ -1,6 +1,6 @@
 //! Model parameters (Table 1 of the paper, SI units, angles in radians).
 
-use crate::error::{finite, non_negative, positive, CoreError};
+use crate::error::{non_negative, positive, CoreError};
 
 /// Number of parameters and the column order of a batch parameter matrix.
 pub const N_PARAMS: usize = 15;
@@ -45,6 +45,21 @@ pub struct Params {
 }
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// Largest |length| accepted (m): its rounding (1e-13 m) still resolves a recoil of a
+/// micrometre to seven digits.
+pub const MAX_LENGTH: f64 = 1e3;
+/// Largest gravity accepted (m/s^2): above it the compensated mode's preload and the
+/// gravity torque cancel to fewer digits than the pitch dynamics need.
+pub const MAX_G: f64 = 1e4;
+
+fn within(name: &'static str, value: f64, limit: f64, reason: &'static str) -> Result<f64, CoreError> {
+    if value.abs() <= limit {
+        Ok(value)
+    } else {
+        Err(CoreError::value(name, value, reason))
+    }
+}
 
 impl Default for Params {
     /// Table 1 of the paper, K2 and C2 converted from per degree to per radian.
@@ -118,13 +133,14 @@ impl Params {
         non_negative("K2", self.k2)?;
         non_negative("C1", self.c1)?;
         non_negative("C2", self.c2)?;
-        finite("L0", self.l0)?;
-        finite("delta0", self.delta0)?;
-        finite("X0", self.x0)?;
-        finite("delta", self.delta)?;
-        finite("delta_p", self.delta_p)?;
-        finite("theta0", self.theta0)?;
+        // Beyond these limits the model's small motions (mm, mrad) would vanish in the
+        // rounding of x = X0 + recoil or theta = theta0 + pitch: an error, not zeros.
+        for (name, v) in [("L0", self.l0), ("delta0", self.delta0), ("X0", self.x0), ("delta", self.delta), ("delta_p", self.delta_p)] {
+            within(name, v, MAX_LENGTH, "finite with |value| <= 1000 m")?;
+        }
+        within("theta0", self.theta0, std::f64::consts::FRAC_PI_2, "finite with |theta0| <= pi/2 rad (aim between straight down and straight up)")?;
         non_negative("g", self.g)?;
+        within("g", self.g, MAX_G, "finite and <= 1e4 m/s^2 (1000 g)")?;
         // det M / (MA a22) = 1 - MA delta^2 / a22; with positive masses and inertias it is
         // > 0 analytically, but overflow or cancellation in extreme inputs can break that.
         let a22 = self.ia

@@ -35,13 +35,13 @@ def test_params_type_and_name_errors():
 
 
 def test_mass_matrix_not_positive_definite():
-    # det M = M_A (a22 - M_A delta^2) underflows relative to a22 for an absurd offset.
+    # det M = M_A (a22 - M_A delta^2) vanishes relative to a22 when delta dominates a22.
     with pytest.raises(sf.InputError, match="positive definite"):
-        sf.Params(delta=1e9, IA=1e-12, IB=1e-12, X0=0.0, L0=0.0, delta0=0.0)
+        sf.Params(delta=1e3, IA=1e-12, IB=1e-12, X0=0.0, L0=0.0, delta0=0.0)
 
 
 @pytest.mark.parametrize("kw,match", [
-    (dict(rounds=0), "`rounds` must be >= 1"),
+    (dict(rounds=0), "`rounds` must be an integer >= 1"),
     (dict(rate_rpm=0.0), "`rate_rpm` must be finite and > 0"),
     (dict(rate_rpm=float("nan")), "`rate_rpm`"),
     (dict(impulse=-1.0), "`impulse` must be finite and >= 0"),

@@ -10,6 +10,7 @@ import numpy as np
 from . import _core
 from .errors import InputError
 from .params import _as_float
+from .validation import choice, float_array, integer, real
 
 #: Pulse shapes (MODEL.md, "Excitation F(t)").
 SHAPES = ("rectangular", "half-sine", "triangular", "bore-exp", "tabulated")
@@ -63,20 +64,19 @@ class Burst:
     _core: Any = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if isinstance(self.rounds, (bool, np.bool_)) or not isinstance(self.rounds, (int, np.integer)):
-            raise TypeError(f"`rounds` must be an integer, got {self.rounds!r}")
-        object.__setattr__(self, "rounds", int(self.rounds))
+        object.__setattr__(self, "rounds", integer("rounds", self.rounds))
         for name in ROW_FIELDS:
             object.__setattr__(self, name, _as_float(name, getattr(self, name)))
-        if self.shape not in SHAPES:
-            raise InputError(f"`shape` must be one of {SHAPES}, got {self.shape!r}")
+        choice("shape", self.shape, SHAPES)
         table_t = table_f = None
         if self.shape == "tabulated":
             if self.table is None:
                 raise InputError("shape 'tabulated' needs `table=(t, force)`; see Burst.tabulated")
-            table_t, table_f = (np.ascontiguousarray(a, dtype=np.float64) for a in self.table)
-            if table_t.ndim != 1 or table_f.ndim != 1:
-                raise InputError("`table` must hold two 1-D sequences (t, force)")
+            try:
+                t_raw, f_raw = self.table
+            except (TypeError, ValueError):
+                raise InputError("`table` must be a pair (t, force) of 1-D sequences") from None
+            table_t, table_f = float_array("table t", t_raw, 1), float_array("table force", f_raw, 1)
             object.__setattr__(self, "table", (tuple(table_t.tolist()), tuple(table_f.tolist())))
         elif self.table is not None:
             raise InputError(f"`table` is only used with shape='tabulated', not {self.shape!r}")
@@ -103,13 +103,15 @@ class Burst:
             Rescale the curve to this impulse (N s) and duration (s); by default the
             curve's own trapezoidal integral and last time, i.e. used as given.
         """
-        t_arr = np.asarray(t, dtype=np.float64)
-        f_arr = np.asarray(force, dtype=np.float64)
-        if t_arr.ndim != 1 or f_arr.ndim != 1 or t_arr.size != f_arr.size or t_arr.size < 2:
+        t_arr, f_arr = float_array("t", t, 1), float_array("force", force, 1)
+        if t_arr.size != f_arr.size or t_arr.size < 2:
             raise InputError(
                 f"`t` and `force` must be 1-D of equal length >= 2, got shapes {t_arr.shape} and {f_arr.shape}")
         if impulse is None:
-            impulse = float(np.sum(0.5 * (f_arr[1:] + f_arr[:-1]) * np.diff(t_arr)))
+            with np.errstate(over="ignore", invalid="ignore"):  # an overflowing curve is checked below
+                impulse = float(np.sum(0.5 * (f_arr[1:] + f_arr[:-1]) * np.diff(t_arr)))
+            if not np.isfinite(impulse):  # the core checks each value and the sign
+                raise InputError(f"the curve's impulse (its integral) overflows: {impulse} N s")
         if duration is None:
             duration = float(t_arr[-1])
         return cls(rounds=rounds, rate_rpm=rate_rpm, impulse=impulse, duration=duration,
@@ -137,14 +139,18 @@ class Burst:
 
     def breakpoints(self, t_end: float = 0.3) -> np.ndarray:
         """Every pulse start, end, kink and table knot in [0, t_end] (s)."""
-        return self._core.breakpoints(float(t_end))
+        return self._core.breakpoints(real("t_end", t_end, positive=True))
 
     def force(self, t: Any, t_end: Optional[float] = None) -> np.ndarray:
-        """Gas force F (N) at times ``t`` (s), right-continuous at pulse edges."""
-        t_arr = np.atleast_1d(np.asarray(t, dtype=np.float64))
+        """Gas force F (N) at times ``t`` (s), right-continuous at pulse edges; 0 outside
+        [0, t_end] (default: the end of the last pulse or the latest time asked).
+        O(log pieces) per time."""
+        t_arr = np.asarray(t)
+        flat = float_array("t", t_arr.ravel(), 1)
         if t_end is None:
-            t_end = float(max(t_arr.max(initial=0.0), self.shot_times[-1] + self.duration))
-        return self._core.force(np.ascontiguousarray(t_arr.ravel()), float(t_end)).reshape(t_arr.shape)
+            last = (self.rounds - 1) * self.period + self.duration
+            t_end = max(float(np.max(flat[np.isfinite(flat)], initial=0.0)), last)
+        return self._core.force(flat, real("t_end", t_end, positive=True)).reshape(t_arr.shape)
 
     def row_values(self) -> np.ndarray:
         """The per-row batch columns (impulse, duration, rate_rpm, barrel_time)."""

@@ -2,16 +2,18 @@
 default bounds, and evaluating a whole design in one `simulate_batch` call."""
 from __future__ import annotations
 
-import math
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, InputTypeError
 from .burst import ROW_FIELDS, Burst
 from .engine import BatchResult, simulate_batch
 from .params import Params
 from .parallel import map_ordered
+from .validation import bounds as check_bounds
+from .validation import range_m as check_range
+from .validation import real
 
 #: Every field an analysis may vary: the Params fields and the per-row Burst fields.
 VARIABLE_FIELDS = tuple(Params.FIELDS) + tuple(ROW_FIELDS)
@@ -44,8 +46,9 @@ def base_value(name: str, params: Params, burst: Burst) -> float:
 def relative_bounds(names: Sequence[str], params: Params, burst: Burst, span: float,
                     bounds: Optional[Mapping[str, Sequence[float]]] = None) -> Dict[str, Tuple[float, float]]:
     """Bounds per name: ``bounds[name]`` if given, else base * (1 -+ span)."""
-    if not (isinstance(span, (int, float)) and math.isfinite(span) and span > 0):
-        raise InputError(f"`span` must be finite and > 0, got {span!r}")
+    span = real("span", span, positive=True)
+    if bounds is not None and not isinstance(bounds, Mapping):
+        raise InputTypeError(f"`bounds` must be a mapping name -> (low, high), got {type(bounds).__name__}")
     bounds = dict(bounds or {})
     extra = sorted(set(bounds) - set(names))
     if extra:
@@ -53,9 +56,7 @@ def relative_bounds(names: Sequence[str], params: Params, burst: Burst, span: fl
     out = {}
     for n in names:
         if n in bounds:
-            lo, hi = (float(v) for v in bounds[n])
-            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-                raise InputError(f"`bounds[{n!r}]` must be finite with low < high, got {bounds[n]!r}")
+            lo, hi = check_bounds(f"bounds[{n!r}]", bounds[n])
         else:
             b = base_value(n, params, burst)
             if b == 0.0:
@@ -67,20 +68,22 @@ def relative_bounds(names: Sequence[str], params: Params, burst: Burst, span: fl
 
 
 def evaluate(columns: Mapping[str, np.ndarray], params: Params, burst: Burst,
-             threads: Optional[int] = None, **solve_kw: Any) -> BatchResult:
-    """Solve one batch in which the named fields take the given per-row values."""
+             threads: Optional[int] = None, row_offset: int = 0, **solve_kw: Any) -> BatchResult:
+    """Solve one batch in which the named fields take the given per-row values
+    (``row_offset``: the index of its first row in the whole design, for errors)."""
     p_cols = {k: v for k, v in columns.items() if k in Params.FIELDS}
     b_cols = {k: v for k, v in columns.items() if k in ROW_FIELDS}
     n = len(next(iter(columns.values()))) if columns else 1
     if not p_cols:  # all rows share the base parameters
         p_cols = {"MA": np.full(n, params.MA)}
-    return simulate_batch(p_cols, burst, base=params, burst_values=b_cols or None, threads=threads, **solve_kw)
+    return simulate_batch(p_cols, burst, base=params, burst_values=b_cols or None, threads=threads,
+                          row_offset=row_offset, **solve_kw)
 
 
 def _objective_chunk(columns: Mapping[str, np.ndarray], params: Params, burst: Burst, objective: str,
-                     threads: Optional[int], solve_kw: Mapping[str, Any]):
+                     threads: Optional[int], solve_kw: Mapping[str, Any], row_offset: int = 0):
     """One chunk of a design: the unit of work sent to an executor (small results)."""
-    batch = evaluate(columns, params, burst, threads=threads, **solve_kw)
+    batch = evaluate(columns, params, burst, threads=threads, row_offset=row_offset, **solve_kw)
     return batch.output(objective), batch.status
 
 
@@ -92,7 +95,7 @@ def evaluate_objective(columns: Mapping[str, np.ndarray], params: Params, burst:
     n = len(next(iter(columns.values())))
     if executor is None:
         return _objective_chunk(columns, params, burst, objective, threads, solve_kw)
-    tasks = (({k: v[a:a + chunk] for k, v in columns.items()}, params, burst, objective, threads, solve_kw)
+    tasks = (({k: v[a:a + chunk] for k, v in columns.items()}, params, burst, objective, threads, solve_kw, a)
              for a in range(0, n, chunk))
     parts = list(map_ordered(_objective_chunk, tasks, executor))
     return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
@@ -102,5 +105,5 @@ def spread_at_range(values: np.ndarray, objective: str, range_m: float) -> float
     """The paper's spread: R (max tan - min tan) for angles (m), else max - min."""
     if objective in ANGLE_OUTPUTS:
         t = np.tan(values)
-        return float(range_m * (t.max() - t.min()))
+        return float(check_range(range_m) * (t.max() - t.min()))
     return float(values.max() - values.min())

@@ -12,17 +12,11 @@ from typing import Any, Mapping, Optional
 import numpy as np
 
 from .errors import InputError
+from .validation import real
 
 
 def _num(name: str, value: Any, positive: bool = False) -> Optional[float]:
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InputError(f"`{name}` must be a real number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value) or (positive and value <= 0):
-        raise InputError(f"`{name}` must be finite{' and > 0' if positive else ''}, got {value}")
-    return value
+    return None if value is None else real(name, value, positive=positive)
 
 
 @dataclass(frozen=True)
@@ -77,8 +71,8 @@ class Normal(Distribution):
         if (self.sd is None) == (self.rel_sd is None):
             raise InputError("normal: give exactly one of `sd` and `rel_sd`")
         sd = _num("sd", self.sd, True) if self.sd is not None else _num("rel_sd", self.rel_sd, True) * abs(mean)
-        if sd <= 0:
-            raise InputError(f"normal: the sd must be > 0 (rel_sd of a zero mean?), got {sd}")
+        if not (sd > 0 and math.isfinite(sd)):
+            raise InputError(f"normal: the sd must be finite and > 0 (rel_sd of a zero mean, or an overflow?), got {sd}")
         return Normal(low=self.low, high=self.high, mean=mean, sd=sd)
 
     def ppf(self, u):
@@ -104,11 +98,14 @@ class LogNormal(Distribution):
         if (self.sd is None) == (self.rel_sd is None):
             raise InputError("lognormal: give exactly one of `sd` and `rel_sd`")
         sd = _num("sd", self.sd, True) if self.sd is not None else _num("rel_sd", self.rel_sd, True) * mean
+        if not math.isfinite(sd):
+            raise InputError(f"lognormal: the sd overflows ({self.rel_sd} x {mean})")
         return LogNormal(low=self.low, high=self.high, mean=mean, sd=sd)
 
     @property
     def log_params(self):
-        s2 = math.log1p((self.sd / self.mean) ** 2)
+        r = self.sd / self.mean
+        s2 = math.log1p(r * r) if r < 1e150 else 2.0 * math.log(r)  # r * r would overflow
         return math.log(self.mean) - 0.5 * s2, math.sqrt(s2)
 
     def ppf(self, u):
@@ -130,6 +127,8 @@ class Uniform(Distribution):
                 raise InputError("uniform: give either `rel` or `low` and `high`, not both")
             r = _num("rel", self.rel, True)
             lo, hi = sorted((base * (1 - r), base * (1 + r)))
+            if not (math.isfinite(lo) and math.isfinite(hi)):
+                raise InputError(f"uniform: base x (1 -+ rel) overflows for rel = {r}")
             if lo == hi:
                 raise InputError("uniform: `rel` of a zero base value gives an empty range; use low/high")
             return Uniform(low=lo, high=hi)

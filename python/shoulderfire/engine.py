@@ -2,17 +2,18 @@
 from __future__ import annotations
 
 import enum
-import math
-import numbers
 from dataclasses import dataclass
 from typing import Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
 from . import _core
-from .errors import InputError
+from .errors import InputError, InputTypeError
 from .burst import ROW_FIELDS, Burst
 from .params import Params
+from .validation import choice, float_array, integer, real
+from .validation import range_m as check_range
+from .validation import threads as check_threads
 
 GRAVITY_MODES = ("compensated", "raw", "off")
 DEFAULT_MAX_STEPS = 100_000
@@ -35,42 +36,13 @@ class Status(enum.IntEnum):
 
 def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any) -> tuple:
     """Validate the solver options in Python, naming the argument (scipy's style)."""
-    values = {}
-    for name, value in (("t_end", t_end), ("rtol", rtol), ("atol", atol)):
-        if type(value) is float and math.isfinite(value) and value > 0:  # the common case, fast
-            values[name] = value
-            continue
-        if isinstance(value, bool) or not isinstance(value, numbers.Real):
-            raise TypeError(f"`{name}` must be a real number, got {value!r}")
-        value = float(value)
-        if not (math.isfinite(value) and value > 0):
-            raise InputError(f"`{name}` must be finite and > 0, got {value}")
-        values[name] = value
-    if not isinstance(gravity, str) or gravity not in GRAVITY_MODES:
-        raise InputError(f"`gravity` must be one of {GRAVITY_MODES}, got {gravity!r}")
-    if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral) or max_steps < 1:
-        raise InputError(f"`max_steps` must be an integer >= 1, got {max_steps!r}")
-    return values["t_end"], values["rtol"], values["atol"], gravity, int(max_steps)
-
-
-def _as_float_array(name: str, value: Any, ndim: int) -> np.ndarray:
-    """A C-contiguous float64 array of the given rank, or a clear error."""
-    if isinstance(value, np.ndarray):
-        arr = value
-    else:
-        try:
-            arr = np.asarray(value)
-        except (ValueError, TypeError) as exc:  # ragged nested sequences
-            raise InputError(f"`{name}` cannot be read as a numeric array: {exc}") from None
-    if arr.dtype.kind not in "fiu":
-        raise InputError(f"`{name}` must hold real numbers, got dtype {arr.dtype}")
-    if arr.ndim != ndim:
-        raise InputError(f"`{name}` must be {ndim}-D, got shape {arr.shape}")
-    return np.ascontiguousarray(arr, dtype=np.float64)
+    return (real("t_end", t_end, positive=True), real("rtol", rtol, positive=True),
+            real("atol", atol, positive=True), choice("gravity", gravity, GRAVITY_MODES),
+            integer("max_steps", max_steps))
 
 
 def _t_eval_array(t_eval: Any) -> Optional[np.ndarray]:
-    return None if t_eval is None else _as_float_array("t_eval", t_eval, 1)
+    return None if t_eval is None else float_array("t_eval", t_eval, 1)
 
 
 @dataclass(frozen=True)
@@ -146,8 +118,8 @@ class SimulationResult:
         return self.y[1] - self.params.theta0
 
     def impact_offsets(self, range_m: float = 100.0) -> np.ndarray:
-        """Vertical impact offset of each shot at ``range_m`` (m): R tan(shot angle)."""
-        return range_m * np.tan(self.shot_angles)
+        """Vertical impact offset of each shot at ``range_m`` (m, finite and > 0): R tan(shot angle)."""
+        return check_range(range_m) * np.tan(self.shot_angles)
 
     def plot(self, axes: Any = None, **kw: Any):
         """Recoil displacement, recoil velocity and pitch against time (Figure 3)."""
@@ -192,9 +164,9 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     params = Params() if params is None else params
     burst = Burst() if burst is None else burst
     if not isinstance(params, Params):
-        raise TypeError(f"`params` must be a Params, got {type(params).__name__}")
+        raise InputTypeError(f"`params` must be a Params, got {type(params).__name__}")
     if not isinstance(burst, Burst):
-        raise TypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
+        raise InputTypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
     t_end, rtol, atol, gravity, max_steps = _check_options(t_end, rtol, atol, gravity, max_steps)
     out = _core.simulate_one(params._row, burst._core, t_end, rtol, atol, max_steps, gravity,
                              _t_eval_array(t_eval))
@@ -259,8 +231,8 @@ class BatchResult:
         return [Status(int(s)).message for s in self.status]
 
     def impact_offsets(self, range_m: float = 100.0) -> np.ndarray:
-        """Vertical impact offsets (N, rounds) at ``range_m`` (m): R tan(shot angle)."""
-        return range_m * np.tan(self.shot_angles)
+        """Vertical impact offsets (N, rounds) at ``range_m`` (m, finite and > 0): R tan(shot angle)."""
+        return check_range(range_m) * np.tan(self.shot_angles)
 
     def to_frame(self, range_m: float = 100.0):
         """One row per trajectory as a pandas DataFrame: the scalar outputs, the final
@@ -305,15 +277,29 @@ def params_matrix(params: ParamsInput, base: Optional[Params] = None) -> np.ndar
 
     Accepted: a ``Params`` (N = 1); a sequence of ``Params``; a mapping from field
     names to equal-length 1-D arrays (other fields from ``base``, Table 1 by default);
-    an (N, P) array with columns in ``Params.FIELDS`` order.
+    a table with named columns (a pandas DataFrame or a numpy structured array), read
+    by name and holding every field; an (N, P) array with columns in
+    ``Params.FIELDS`` order.
     """
     fields = Params.FIELDS
+    if base is not None and not isinstance(base, Params):
+        raise InputTypeError(f"`base` must be a Params, got {type(base).__name__}")
     if isinstance(params, Params):
         return params.to_array()[None, :]
+    names = _column_names(params)
+    if names is not None:
+        # A named table is read by name, never by position; it must name every field
+        # (a mapping is the way to vary a few and take the rest from `base`).
+        Params._check_names(dict.fromkeys(names))
+        missing = [f for f in fields if f not in names]
+        if missing:
+            raise InputError(f"`params` has named columns but lacks {missing}; give every field, or pass a "
+                             "mapping such as {name: column} to take the others from `base`")
+        params = {k: params[k] for k in names}
     if isinstance(params, Mapping):
         base = Params() if base is None else base
         Params._check_names(params)
-        cols = {k: _as_float_array(f"params[{k!r}]", v, 1) for k, v in params.items()}
+        cols = {k: float_array(f"params[{k!r}]", v, 1) for k, v in params.items()}
         lengths = {k: v.shape[0] for k, v in cols.items()}
         if len(set(lengths.values())) > 1:
             raise InputError(f"the arrays in `params` need equal lengths, got {lengths}")
@@ -325,19 +311,31 @@ def params_matrix(params: ParamsInput, base: Optional[Params] = None) -> np.ndar
     if isinstance(params, Sequence) and not isinstance(params, (str, bytes)) and len(params) > 0 \
             and all(isinstance(p, Params) for p in params):
         return np.array([p.to_array() for p in params], dtype=np.float64)
-    mat = _as_float_array("params", params, 2)
+    mat = float_array("params", params, 2)
     if mat.shape[1] != len(fields):
         raise InputError(
             f"`params` needs {len(fields)} columns in the order {list(fields)}, got shape {mat.shape}")
     return mat
 
 
+def _column_names(obj: Any) -> Optional[list]:
+    """The column names of a named table (DataFrame, structured array), else None."""
+    if isinstance(obj, np.ndarray):
+        return list(obj.dtype.names) if obj.dtype.names else None
+    columns = getattr(obj, "columns", None)
+    if columns is not None and not isinstance(obj, Mapping) and hasattr(obj, "__getitem__"):
+        return [str(c) for c in columns]
+    return None
+
+
 def _burst_rows(burst: Union[Burst, Sequence[Burst]], burst_values: Optional[Mapping[str, Any]],
-                n: int) -> tuple:
+                n: int, row_offset: int = 0) -> tuple:
     """Return (template burst, per-row (N, 4) matrix or None)."""
     if isinstance(burst, Burst):
         template, rows = burst, None
     else:
+        if isinstance(burst, (str, bytes)) or not isinstance(burst, Sequence):
+            raise InputTypeError(f"`burst` must be a Burst or a sequence of {n} Bursts, got {type(burst).__name__}")
         bursts = list(burst)
         if len(bursts) != n or not all(isinstance(b, Burst) for b in bursts):
             raise InputError(f"`burst` must be a Burst or a sequence of {n} Bursts (one per row)")
@@ -345,16 +343,19 @@ def _burst_rows(burst: Union[Burst, Sequence[Burst]], burst_values: Optional[Map
         for i, b in enumerate(bursts):
             if (b.shape, b.rounds, b.table) != (template.shape, template.rounds, template.table):
                 raise InputError(
-                    f"burst row {i}: every Burst of a batch needs the same shape, rounds and table")
+                    f"burst row {i + row_offset}: every Burst of a batch needs the same shape, rounds and table")
         rows = np.array([b.row_values() for b in bursts], dtype=np.float64).reshape(n, len(ROW_FIELDS))
-    if burst_values:
-        unknown = sorted(set(burst_values) - set(ROW_FIELDS))
+    if burst_values is not None and not isinstance(burst_values, Mapping) and _column_names(burst_values) is None:
+        raise InputTypeError(f"`burst_values` must be a mapping of field -> per-row values, got "
+                             f"{type(burst_values).__name__}")
+    if burst_values is not None and len(burst_values):
+        unknown = sorted(set(map(str, burst_values)) - set(ROW_FIELDS))
         if unknown:
             raise InputError(f"`burst_values` keys {unknown} cannot vary per row; use {ROW_FIELDS}")
         if rows is None:
             rows = np.tile(template.row_values(), (n, 1))
-        for k, v in burst_values.items():
-            col = _as_float_array(f"burst_values[{k!r}]", v, 1)
+        for k in burst_values:
+            col = float_array(f"burst_values[{k!r}]", burst_values[k], 1)
             if col.shape[0] != n:
                 raise InputError(f"`burst_values[{k!r}]` needs length {n}, got {col.shape[0]}")
             rows[:, ROW_FIELDS.index(k)] = col
@@ -365,7 +366,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
                    base: Optional[Params] = None, burst_values: Optional[Mapping[str, Any]] = None,
                    t_end: float = 0.3, t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
                    gravity: str = "compensated", max_steps: int = DEFAULT_MAX_STEPS,
-                   threads: Optional[int] = None) -> BatchResult:
+                   threads: Optional[int] = None, row_offset: int = 0) -> BatchResult:
     """Simulate N trajectories in parallel in the Rust core (the GIL is released).
 
     Parameters
@@ -385,7 +386,11 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     t_end, t_eval, rtol, atol, gravity, max_steps
         As in :func:`simulate`; ``t_eval`` (s) returns ``samples``.
     threads : int, optional
-        Worker threads; all cores by default. Results do not depend on it.
+        Worker threads, 1 to ``shoulderfire._core.MAX_THREADS`` (4 per CPU, at least
+        64); all cores (or ``RAYON_NUM_THREADS``) by default. Results do not depend on it.
+    row_offset : int
+        Index of the first row in error messages, for callers that solve one chunk
+        of a larger design (Monte Carlo samples, say).
 
     Returns
     -------
@@ -395,15 +400,16 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     ------
     shoulderfire.InputError
         A malformed array or a bad row; the message gives the row index and field.
+    shoulderfire.InputTooLargeError
+        The outputs (rows x rounds, rows x len(t_eval) x 4) cannot be allocated.
     """
     burst = Burst() if burst is None else burst
     t_end, rtol, atol, gravity, max_steps = _check_options(t_end, rtol, atol, gravity, max_steps)
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, numbers.Integral)
-                                or threads < 1):
-        raise InputError(f"`threads` must be an integer >= 1 or None, got {threads!r}")
+    threads = check_threads(threads)
+    row_offset = integer("row_offset", row_offset, low=0)
     mat = params_matrix(params, base)
-    template, rows = _burst_rows(burst, burst_values, mat.shape[0])
+    template, rows = _burst_rows(burst, burst_values, mat.shape[0], row_offset)
     t_arr = _t_eval_array(t_eval)
     out = _core.simulate_batch(mat, template._core, rows, t_end, rtol, atol, max_steps, gravity,
-                               t_arr, None if threads is None else int(threads))
+                               t_arr, threads, row_offset)
     return BatchResult(samples=out.pop("samples", None), t_eval=t_arr, **out)

@@ -7,6 +7,7 @@ not on ``chunk``, the thread count or (issue 5) the executor.
 """
 from __future__ import annotations
 
+import itertools
 import math
 import sys
 from dataclasses import dataclass, field
@@ -22,6 +23,9 @@ from .engine import Status
 from .parallel import check_executor, map_ordered
 from .params import Params
 from .sketch import QuantileSketch
+from .validation import choice, integer
+from .validation import range_m as check_range
+from .validation import threads as check_threads
 
 #: Rows per seeding/reduction block; `chunk` is rounded up to a multiple of it.
 BLOCK = 4096
@@ -97,15 +101,35 @@ class _BlockStats:
     impact_max: float
 
 
-def _block_stats(theta_end, peak_recoil, peak_pitch, shot_angles, status, range_m: float) -> _BlockStats:
+@dataclass(frozen=True)
+class _Centers:
+    """Where the sketches of theta_end (rad) and of the impacts (m) are centred: the
+    means over block 0, which is the same whoever solves it and however the run is
+    chunked. Centred sketches make percentiles and R50 accurate relative to the
+    spread, not to the values (see :class:`~shoulderfire.sketch.QuantileSketch`)."""
+
+    theta: float = 0.0
+    impact: float = 0.0
+
+    @classmethod
+    def of_block(cls, theta_end: np.ndarray, shot_angles: np.ndarray, status: np.ndarray,
+                 range_m: float) -> "_Centers":
+        ok = status == Status.SUCCESS
+        th, offsets = theta_end[ok], range_m * np.tan(shot_angles[ok])
+        return cls(theta=float(th.mean()) if th.size else 0.0,
+                   impact=float(offsets.mean()) if offsets.size else 0.0)
+
+
+def _block_stats(theta_end, peak_recoil, peak_pitch, shot_angles, status, range_m: float,
+                 centers: _Centers) -> _BlockStats:
     rounds = shot_angles.shape[1]
     ok = status == Status.SUCCESS
     th, shots = theta_end[ok], shot_angles[ok]
     offsets = range_m * np.tan(shots)
     spread = offsets.max(axis=1) - offsets.min(axis=1) if len(shots) else np.empty(0)
     sketches = []
-    for values in (th, offsets, spread):
-        sk = QuantileSketch()
+    for values, center in ((th, centers.theta), (offsets, centers.impact), (spread, 0.0)):
+        sk = QuantileSketch(center=center)
         sk.add(values)
         sketches.append(sk)
     return _BlockStats(
@@ -127,6 +151,7 @@ class _Accumulator:
 
     rounds: int
     range_m: float
+    centers: _Centers = field(default_factory=_Centers)
     theta: _Moments = None
     peaks: _Moments = None
     shots: _Moments = None
@@ -143,6 +168,8 @@ class _Accumulator:
         self.theta, self.peaks = _Moments(1), _Moments(2)
         self.shots, self.impacts_all, self.burst_spread = _Moments(self.rounds), _Moments(1), _Moments(1)
         self.status_counts = np.zeros(len(Status), dtype=np.int64)
+        self.theta_sketch = QuantileSketch(center=self.centers.theta)
+        self.impact_sketch = QuantileSketch(center=self.centers.impact)
 
     def merge(self, b: _BlockStats) -> None:
         for name in ("theta", "peaks", "shots", "impacts_all", "burst_spread"):
@@ -156,6 +183,9 @@ class _Accumulator:
     def summary(self) -> Dict[str, Any]:
         q = np.array(PERCENTILES) / 100.0
         mpi = float(self.impacts_all.mean[0]) if self.impacts_all.n[0] else math.nan
+        r50 = self.impact_sketch.median_abs_deviation_from(mpi)
+        cep50 = self.impact_sketch.median_abs_deviation_from(0.0)
+        acc, c = self.impact_sketch.rel_acc, self.centers.impact
         return {
             "n_ok": int(self.status_counts[Status.SUCCESS]),
             "failures": {Status(i).name.lower(): int(c) for i, c in enumerate(self.status_counts)
@@ -168,8 +198,11 @@ class _Accumulator:
                 "range_m": self.range_m,
                 "mpi": mpi,
                 "vertical_sd": float(self.impacts_all.sd[0]),
-                "r50": self.impact_sketch.median_abs_deviation_from(mpi),
-                "cep50": self.impact_sketch.median_abs_deviation_from(0.0),
+                "r50": r50,
+                "cep50": cep50,
+                # The sketch's guarantee for these two (m): rel_acc (R + |point - center|).
+                "r50_error_bound": acc * (r50 + abs(mpi - c)),
+                "cep50_error_bound": acc * (cep50 + abs(c)),
                 "min": self.impact_min, "max": self.impact_max,
                 "per_shot_mean": self.shots.mean.tolist(), "per_shot_sd": self.shots.sd.tolist(),
             },
@@ -201,24 +234,33 @@ class _Plan:
         return np.column_stack([d.ppf(u[:, j]) for j, d in enumerate(self.dists)]) if self.names else u
 
 
-def _run_chunk(plan: _Plan, first: int, last: int, range_m: float, keep: bool):
-    """Solve blocks [first, last) in one batch: the unit of work sent to an executor.
-
-    Returns the per-block statistics (small) and, with ``keep``, the samples and outputs.
-    """
+def _solve_blocks(plan: _Plan, first: int, last: int) -> Tuple[np.ndarray, Dict[str, np.ndarray]]:
+    """The samples of blocks [first, last) and their outputs, in one batch (error
+    messages give the sample's index in the whole run)."""
     x = np.concatenate([plan.block_samples(b) for b in range(first, last)])
     batch = evaluate({n: x[:, j] for j, n in enumerate(plan.names)}, plan.params, plan.burst,
-                     threads=plan.threads, **dict(plan.solve_kw))
+                     threads=plan.threads, row_offset=first * BLOCK, **dict(plan.solve_kw))
+    return x, {key: getattr(batch, key) for key in KEPT_OUTPUTS}
+
+
+def _reduce_blocks(first: int, last: int, x: np.ndarray, out: Dict[str, np.ndarray], range_m: float,
+                   centers: _Centers, keep: bool):
     stats = []
     for b in range(first, last):
         lo = (b - first) * BLOCK
         hi = min(lo + BLOCK, len(x))
-        stats.append(_block_stats(batch.theta_end[lo:hi], batch.peak_recoil[lo:hi], batch.peak_pitch[lo:hi],
-                                  batch.shot_angles[lo:hi], batch.status[lo:hi], range_m))
-    kept = None
-    if keep:
-        kept = (x, {key: getattr(batch, key) for key in KEPT_OUTPUTS})
-    return stats, kept
+        stats.append(_block_stats(out["theta_end"][lo:hi], out["peak_recoil"][lo:hi], out["peak_pitch"][lo:hi],
+                                  out["shot_angles"][lo:hi], out["status"][lo:hi], range_m, centers))
+    return stats, ((x, out) if keep else None)
+
+
+def _run_chunk(plan: _Plan, first: int, last: int, range_m: float, keep: bool, centers: _Centers):
+    """Solve blocks [first, last) in one batch: the unit of work sent to an executor.
+
+    Returns the per-block statistics (small) and, with ``keep``, the samples and outputs.
+    """
+    x, out = _solve_blocks(plan, first, last)
+    return _reduce_blocks(first, last, x, out, range_m, centers, keep)
 
 
 KEPT_OUTPUTS = ("theta_end", "shot_angles", "peak_recoil", "peak_pitch", "status")
@@ -267,14 +309,11 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         raise InputError("`dists` must be a non-empty mapping of field name -> distribution")
     names = check_names(tuple(dists), "dists")
     resolved = tuple(from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)) for nm in names)
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise InputError(f"`n` must be an integer >= 1, got {n!r}")
-    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise InputError(f"`chunk` must be an integer >= 1, got {chunk!r}")
-    if keep not in ("summary", "all"):
-        raise InputError(f"`keep` must be 'summary' or 'all', got {keep!r}")
-    if not (isinstance(range_m, (int, float)) and math.isfinite(range_m) and range_m > 0):
-        raise InputError(f"`range_m` must be finite and > 0, got {range_m!r}")
+    n = integer("n", n)
+    chunk = integer("chunk", chunk)
+    choice("keep", keep, ("summary", "all"))
+    range_m = check_range(range_m)
+    threads = check_threads(threads)
     ss = normalize_seed(seed)
     plan = _Plan(params=params, burst=burst, names=names, dists=resolved, entropy=ss.entropy,
                  spawn_key=tuple(ss.spawn_key), n=int(n), solve_kw=tuple(sorted(solve_kw.items())),
@@ -282,13 +321,17 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     check_executor(executor)
     blocks_per_chunk = max(1, -(-int(chunk) // BLOCK))
     n_blocks = -(-int(n) // BLOCK)
-    acc = _Accumulator(rounds=burst.rounds, range_m=float(range_m))
     kept: List[Tuple[np.ndarray, Dict[str, np.ndarray]]] = []
-    tasks = ((plan, first, min(first + blocks_per_chunk, n_blocks), float(range_m), keep == "all")
-             for first in range(0, n_blocks, blocks_per_chunk))
     bar = _progress_bar(progress, int(n))
     try:
-        for stats, part in map_ordered(_run_chunk, tasks, executor):
+        # Block 0 first: it fixes the sketches' centers for every later block.
+        x0, out0 = next(map_ordered(_solve_blocks, [(plan, 0, 1)], executor))
+        centers = _Centers.of_block(out0["theta_end"], out0["shot_angles"], out0["status"], range_m)
+        acc = _Accumulator(rounds=burst.rounds, range_m=range_m, centers=centers)
+        first_part = [_reduce_blocks(0, 1, x0, out0, range_m, centers, keep == "all")]
+        tasks = ((plan, first, min(first + blocks_per_chunk, n_blocks), range_m, keep == "all", centers)
+                 for first in range(1, n_blocks, blocks_per_chunk))
+        for stats, part in itertools.chain(first_part, map_ordered(_run_chunk, tasks, executor)):
             for b in stats:
                 acc.merge(b)
             if part is not None:
@@ -303,10 +346,10 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         xs = np.concatenate([k[0] for k in kept])
         samples = {nm: xs[:, j] for j, nm in enumerate(names)}
         outputs = {key: np.concatenate([k[1][key] for k in kept]) for key in KEPT_OUTPUTS}
-    return MonteCarloResult(n=int(n), names=names, dists=dict(zip(names, resolved)), seed_entropy=ss.entropy,
+    return MonteCarloResult(n=n, names=names, dists=dict(zip(names, resolved)), seed_entropy=ss.entropy,
                             summary=acc.summary(), samples=samples, outputs=outputs,
                             theta_sketch=acc.theta_sketch, impact_sketch=acc.impact_sketch,
-                            rounds=burst.rounds, range_m=float(range_m))
+                            rounds=burst.rounds, range_m=range_m)
 
 
 def _progress_bar(progress: bool, total: int):
@@ -329,8 +372,11 @@ class MonteCarloResult:
         ``mpi``, ``vertical_sd``, ``r50`` = median distance of the shots from the
         MPI, ``cep50`` = the same about the aim point, per-shot mean and sd),
         ``burst_spread`` (m: each shooter's max - min impact offset), ``failures``
-        (count per failure status) and ``n_ok``. Percentiles and R50 come from a
-        sketch with 1e-4 relative accuracy; means and sds are exact.
+        (count per failure status) and ``n_ok``. Percentiles, R50 and CEP50 come
+        from quantile sketches centred on block 0's means: a percentile is within
+        1e-4 x its distance from that center, R50 within 1e-4 x (R50 + |MPI - center|)
+        (``r50_error_bound``, likewise ``cep50_error_bound``), so they are accurate
+        relative to the spread however small it is. Means and sds are exact.
     samples : dict name -> ndarray (n,) or None
         The drawn values (``keep="all"``).
     outputs : dict or None

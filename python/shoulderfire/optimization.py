@@ -18,6 +18,9 @@ from .distributions import from_spec
 from .engine import BatchResult
 from .montecarlo import normalize_seed
 from .params import Params
+from .validation import bounds as check_bounds
+from .validation import integer
+from .validation import range_m as check_range
 
 
 def _spread(batch: BatchResult, range_m: float) -> np.ndarray:
@@ -75,6 +78,37 @@ class OptimizationResult:
         return plot_convergence(self, ax=ax)
 
 
+class _Abort(Exception):
+    """Carries an InputError through scipy, which turns ValueErrors into its own."""
+
+    def __init__(self, error: InputError):
+        super().__init__(str(error))
+        self.error = error
+
+
+def _check_corners(names: Sequence[str], lims: Sequence[Tuple[float, float]], params: Params,
+                   burst: Burst) -> None:
+    """Every corner of the design box must be a valid model (all of them for up to 10
+    variables, else each bound with the others at base), so that a bad bound is
+    reported as such before the search starts."""
+    import itertools
+
+    if len(names) <= 10:
+        corners = itertools.product(*lims)
+    else:
+        base = [base_value(n, params, burst) for n in names]
+        corners = (tuple(v if j == i else base[j] for j in range(len(names))) for i in range(len(names))
+                   for v in lims[i])
+    for corner in corners:
+        values = dict(zip(names, corner))
+        where = ", ".join(f"{n} = {v:g}" for n, v in values.items())
+        try:
+            params.replace(**{n: v for n, v in values.items() if n in Params.FIELDS})
+            burst.replace(**{n: v for n, v in values.items() if n not in Params.FIELDS})
+        except InputError as exc:
+            raise InputError(f"`vary`: the bounds reach an invalid model at {where}: {exc}") from None
+
+
 def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta_end",
              vary: Optional[Mapping[str, Sequence[float]]] = None, params: Optional[Params] = None,
              burst: Optional[Burst] = None, robust: Optional[Mapping[str, Any]] = None, *,
@@ -106,15 +140,14 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
 
     params = Params() if params is None else params
     burst = Burst() if burst is None else burst
-    if not vary:
+    if not isinstance(vary, Mapping) or not vary:
         raise InputError("`vary` must map at least one field to (low, high) bounds")
     names = check_names(tuple(vary), "vary")
-    lims = []
-    for n in names:
-        lo, hi = (float(v) for v in vary[n])
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise InputError(f"`vary[{n!r}]` must be finite with low < high, got {vary[n]!r}")
-        lims.append((lo, hi))
+    lims = [check_bounds(f"vary[{n!r}]", vary[n]) for n in names]
+    _check_corners(names, lims, params, burst)
+    range_m = check_range(range_m)
+    maxiter = integer("maxiter", maxiter, low=1, high=10**6)
+    popsize = integer("popsize", popsize, low=1, high=10**5)
     if callable(objective):
         fn, unit, label = (lambda b, r: np.asarray(objective(b), dtype=float)), "", getattr(objective, "__name__", "custom")
     elif objective in OBJECTIVES:
@@ -133,9 +166,7 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
         clash = sorted(set(pop_names) & set(names))
         if clash:
             raise InputError(f"{clash} are both design variables and population variables")
-        n_pop = int(robust.get("n", 256))
-        if n_pop < 2:
-            raise InputError(f"`robust['n']` must be >= 2, got {n_pop}")
+        n_pop = integer("robust['n']", robust.get("n", 256), low=2, high=10**7)
         rng = np.random.Generator(np.random.PCG64(normalize_seed(robust.get("seed", 0))))
         u = rng.random((n_pop, len(pop_names)))
         population = {nm: from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)).ppf(u[:, j])
@@ -161,7 +192,10 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
         if population is not None:
             for nm, v in population.items():
                 cols[nm] = np.tile(v, n_cand)
-        batch = evaluate(cols, params, burst, threads=threads, **solve_kw)
+        try:
+            batch = evaluate(cols, params, burst, threads=threads, **solve_kw)
+        except InputError as exc:  # scipy would hide it behind its "map-like callable" error
+            raise _Abort(exc) from exc
         count[0] += len(batch)
         vals = np.asarray(fn(batch, range_m), dtype=float).reshape(n_cand, n_per)
         vals[~batch.success.reshape(n_cand, n_per)] = np.inf  # a failed solve is never optimal
@@ -170,10 +204,13 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     def callback(intermediate_result):  # scipy's new-style callback: the name matters
         history.append(float(intermediate_result.fun))
 
-    res = differential_evolution(
-        evaluate_candidates, lims, seed=None if seed is None else normalize_seed(seed).generate_state(1)[0],
-        maxiter=maxiter, popsize=popsize, tol=tol, polish=False, vectorized=True, updating="deferred",
-        callback=callback)
+    try:
+        res = differential_evolution(
+            evaluate_candidates, lims, seed=None if seed is None else normalize_seed(seed).generate_state(1)[0],
+            maxiter=maxiter, popsize=popsize, tol=tol, polish=False, vectorized=True, updating="deferred",
+            callback=callback)
+    except _Abort as abort:
+        raise abort.error from None
     x_best, f_best = res.x, float(res.fun)
     if polish:
         # A bounded local polish (L-BFGS-B on the same vectorised objective).

@@ -9,16 +9,17 @@ from typing import Any, ClassVar, Dict, Mapping, Tuple
 import numpy as np
 
 from . import _core
+from .errors import InputError, InputTypeError
+from .validation import real
 
 #: Radians per degree; the paper prints K2 and C2 per degree.
 DEG = math.pi / 180.0
 
 
 def _as_float(name: str, value: Any) -> float:
-    """Convert a field value to float, with a message that names the field."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"`{name}` must be a real number, got {value!r} ({type(value).__name__})")
-    return float(value)
+    """Convert a field value to float, with a message that names the field (the core
+    checks its domain)."""
+    return real(name, value, allow_inf=True)
 
 
 @dataclass(frozen=True)
@@ -63,11 +64,13 @@ class Params:
 
     Raises
     ------
-    TypeError
-        A field is not a real number.
+    shoulderfire.InputTypeError
+        A field is not a real number (also a TypeError).
     shoulderfire.InputError
-        A value is outside its domain (non-finite, non-positive mass or inertia,
-        negative stiffness or damping, a mass matrix that is not positive definite).
+        A value is outside its domain: non-finite; a non-positive mass or inertia; a
+        negative stiffness or damping; a length beyond +-1000 m, |theta0| > pi/2 or
+        g > 1e4 m/s^2 (where the model's millimetre and milliradian motions would be
+        lost in floating-point rounding); a mass matrix that is not positive definite.
     """
 
     MA: float = 4.5
@@ -117,9 +120,9 @@ class Params:
 
     @classmethod
     def _check_names(cls, kw: Mapping[str, Any]) -> None:
-        unknown = sorted(set(kw) - set(cls.FIELDS))
+        unknown = sorted(set(kw) - set(cls.FIELDS), key=str)
         if unknown:
-            raise TypeError(f"unknown Params field(s) {unknown}; fields are {list(cls.FIELDS)}")
+            raise InputTypeError(f"unknown Params field(s) {unknown}; fields are {list(cls.FIELDS)}")
 
     def replace(self, **kw: float) -> "Params":
         """A copy with the given fields replaced (SI units)."""
@@ -142,7 +145,9 @@ class Params:
     @classmethod
     def from_array(cls, row: Any) -> "Params":
         """Inverse of :meth:`to_array`."""
-        row = np.asarray(row, dtype=np.float64)
+        from .validation import float_array
+
+        row = float_array("row", row, 1)
         if row.shape != (len(cls.FIELDS),):
-            raise ValueError(f"a parameter row needs shape ({len(cls.FIELDS)},), got {row.shape}")
+            raise InputError(f"a parameter row needs shape ({len(cls.FIELDS)},), got {row.shape}")
         return cls(**dict(zip(cls.FIELDS, row.tolist())))

@@ -20,6 +20,8 @@ from .burst import Burst
 from .design import UNITS, check_names, evaluate_objective, relative_bounds, spread_at_range
 from .engine import OUTPUTS, Status
 from .params import Params
+from .validation import integer
+from .validation import range_m as check_range
 
 
 def _check_objective(objective: str) -> str:
@@ -133,10 +135,8 @@ def oat(params: Optional[Params] = None, burst: Optional[Burst] = None,
     burst = Burst() if burst is None else burst
     names = check_names(names)
     objective = _check_objective(objective)
-    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
-        raise InputError(f"`points` must be an integer >= 2, got {points!r}")
-    if not (isinstance(range_m, (int, float)) and math.isfinite(range_m) and range_m > 0):
-        raise InputError(f"`range_m` must be finite and > 0, got {range_m!r}")
+    points = integer("points", points, low=2, high=10**7)
+    range_m = check_range(range_m)
     lims = relative_bounds(names, params, burst, span, bounds)
     from .design import base_value
 
@@ -263,7 +263,8 @@ def sobol_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray]
     from SALib.analyze import sobol as sobol_analyze
     from SALib.sample import sobol as sobol_sample
 
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2 or (n & (n - 1)):
+    n = integer("n", n, low=2, high=2**30)
+    if n & (n - 1):
         raise InputError(f"`n` must be a power of 2 >= 2 (Sobol' sequence balance), got {n!r}")
     x = sobol_sample.sample(dict(problem), int(n), calc_second_order=second_order, seed=seed)
     y = np.asarray(evaluate_fn(x), dtype=np.float64)
@@ -320,9 +321,9 @@ def morris_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray
     from SALib.analyze import morris as morris_analyze
     from SALib.sample import morris as morris_sample
 
-    if isinstance(trajectories, bool) or not isinstance(trajectories, (int, np.integer)) or trajectories < 2:
-        raise InputError(f"`trajectories` must be an integer >= 2, got {trajectories!r}")
-    if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 2 or levels % 2:
+    trajectories = integer("trajectories", trajectories, low=2, high=10**7)
+    levels = integer("levels", levels, low=2, high=10**6)
+    if levels % 2:
         raise InputError(f"`levels` must be an even integer >= 2, got {levels!r}")
     x = morris_sample.sample(dict(problem), int(trajectories), num_levels=int(levels), seed=seed)
     y = np.asarray(evaluate_fn(x), dtype=np.float64)

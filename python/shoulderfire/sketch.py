@@ -15,13 +15,21 @@ import numpy as np
 
 
 class QuantileSketch:
-    """Quantiles of a stream of floats to relative accuracy ``rel_acc``.
+    """Quantiles of a stream of floats, accurate relative to their distance from ``center``.
 
-    Values with ``|v| < min_abs`` count as zero.
+    Values are binned as ``v - center``, so a quantile ``q`` comes back within
+    ``rel_acc * |q - center|`` of the exact value of that rank (rank
+    floor(p (n - 1)), numpy's ``method="lower"``), and the median distance from a
+    point ``x`` within ``rel_acc * (that distance + |x - center|)``. With the center
+    near the data (a first block's mean, say) dispersion statistics are therefore
+    accurate relative to themselves, however small the spread is against the
+    values. Values with ``|v - center| < min_abs`` count as the center itself.
     """
 
-    def __init__(self, rel_acc: float = 1e-4, min_abs: float = 1e-15):
+    def __init__(self, rel_acc: float = 1e-4, min_abs: float = float(np.finfo(np.float64).tiny),
+                 center: float = 0.0):
         self.rel_acc = rel_acc
+        self.center = float(center)
         self.gamma = (1 + rel_acc) / (1 - rel_acc)
         self._log_gamma = math.log(self.gamma)
         self.min_abs = min_abs
@@ -43,15 +51,15 @@ class QuantileSketch:
 
     def add(self, values: np.ndarray) -> None:
         v = np.asarray(values, dtype=np.float64).ravel()
-        v = v[np.isfinite(v)]
+        v = v[np.isfinite(v)] - self.center
         small = np.abs(v) < self.min_abs
         self.zeros += int(small.sum())
         keys, counts = np.unique(self._encode(v[~small]), return_counts=True)
         self._merge_counts(keys, counts)
 
     def merge(self, other: "QuantileSketch") -> None:
-        if (other.rel_acc, other.min_abs) != (self.rel_acc, self.min_abs):
-            raise ValueError("can only merge sketches of the same accuracy")
+        if (other.rel_acc, other.min_abs, other.center) != (self.rel_acc, self.min_abs, self.center):
+            raise ValueError("can only merge sketches of the same accuracy and center")
         self.zeros += other.zeros
         self._merge_counts(other.keys, other.counts)
 
@@ -65,29 +73,35 @@ class QuantileSketch:
     def count(self) -> int:
         return int(self.counts.sum()) + self.zeros
 
-    def bins(self) -> Tuple[np.ndarray, np.ndarray]:
-        """Representative values (sorted ascending) and their counts."""
+    def _offset_bins(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Representative values minus the center (sorted ascending) and their counts."""
         vals = np.append(self._decode(self.keys), 0.0) if self.zeros else self._decode(self.keys)
         cnts = np.append(self.counts, self.zeros) if self.zeros else self.counts
         order = np.argsort(vals, kind="stable")
         return vals[order], cnts[order]
+
+    def bins(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Representative values (sorted ascending) and their counts."""
+        vals, cnts = self._offset_bins()
+        return self.center + vals, cnts
 
     def quantile(self, q) -> np.ndarray:
         """Quantiles at ``q`` in [0, 1] (lower-rank convention), NaN if empty."""
         q = np.atleast_1d(np.asarray(q, dtype=np.float64))
         if self.count == 0:
             return np.full(q.shape, np.nan)
-        vals, cnts = self.bins()
+        vals, cnts = self._offset_bins()
         cum = np.cumsum(cnts)
         rank = np.floor(q * (self.count - 1))
-        return vals[np.searchsorted(cum, rank, side="right")]
+        return self.center + vals[np.searchsorted(cum, rank, side="right")]
 
     def median_abs_deviation_from(self, center: float) -> float:
-        """Median of |v - center|: the radius about ``center`` holding half the values."""
+        """Median of |v - center| (lower median): the radius about ``center`` holding
+        half the values, to ``rel_acc * (radius + |center - self.center|)``."""
         if self.count == 0:
             return math.nan
-        vals, cnts = self.bins()
-        dev = np.abs(vals - center)
+        vals, cnts = self._offset_bins()
+        dev = np.abs(vals - (center - self.center))
         order = np.argsort(dev, kind="stable")
         cum = np.cumsum(cnts[order])
         return float(dev[order][np.searchsorted(cum, 0.5 * (self.count - 1), side="right")])

@@ -1,0 +1,98 @@
+"""The one home of input checks shared by the Python layer (as scipy's
+``integrate/_ivp/common.py`` is for its solvers). Every check raises
+:class:`~shoulderfire.InputError` naming the argument: :class:`InputTypeError` (also
+a TypeError) for a value of the wrong type, InputError for a value outside its domain.
+"""
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .errors import InputError, InputTypeError
+
+#: Largest integer the core takes (its counters are 64-bit).
+INT64_MAX = 2**63 - 1
+
+
+def real(name: str, value: Any, *, low: Optional[float] = None, positive: bool = False,
+         allow_inf: bool = False) -> float:
+    """A real number as float: finite (unless ``allow_inf``), > 0 with ``positive``,
+    >= ``low`` when given."""
+    if type(value) is float and math.isfinite(value) and (value > 0 or not positive) \
+            and (low is None or value >= low):  # the common case, fast
+        return value
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InputTypeError(f"`{name}` must be a real number, got {value!r} ({type(value).__name__})")
+    try:
+        out = float(value)
+    except OverflowError:
+        raise InputError(f"`{name}` = {value!r} is too large for a double-precision float") from None
+    if positive and not (out > 0 and (allow_inf or math.isfinite(out))):
+        raise InputError(f"`{name}` must be finite and > 0, got {out}")
+    if low is not None and not (out >= low and (allow_inf or math.isfinite(out))):
+        raise InputError(f"`{name}` must be finite and >= {low:g}, got {out}")
+    if math.isnan(out) or (math.isinf(out) and not allow_inf):
+        raise InputError(f"`{name}` must be finite, got {out}")
+    return out
+
+
+def integer(name: str, value: Any, *, low: int = 1, high: int = INT64_MAX, what: str = "") -> int:
+    """An integer in [low, high] as int (numpy integers accepted, floats and bools not)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise InputTypeError(f"`{name}` must be an integer, got {value!r} ({type(value).__name__})")
+    out = int(value)
+    if not low <= out <= high:
+        limit = f">= {low} and <= {high}" if high < INT64_MAX else f">= {low}"
+        raise InputError(f"`{name}` must be an integer {limit}{what}, got {out}")
+    return out
+
+
+def threads(value: Any) -> Optional[int]:
+    """Worker threads: None (all cores) or an integer in [1, MAX_THREADS]."""
+    if value is None:
+        return None
+    from . import _core
+
+    return integer("threads", value, low=1, high=_core.MAX_THREADS, what=" (4 per CPU, at least 64)")
+
+
+def range_m(value: Any) -> float:
+    """A target range (m): finite and > 0."""
+    return real("range_m", value, positive=True)
+
+
+def choice(name: str, value: Any, options: Sequence[str]) -> str:
+    if not isinstance(value, str) or value not in options:
+        raise InputError(f"`{name}` must be one of {tuple(options)}, got {value!r}")
+    return value
+
+
+def float_array(name: str, value: Any, ndim: int) -> np.ndarray:
+    """A C-contiguous float64 array of rank ``ndim`` holding real numbers."""
+    if isinstance(value, np.ndarray):
+        arr = value
+    else:
+        try:
+            arr = np.asarray(value)
+        except (ValueError, TypeError, OverflowError) as exc:  # ragged or mixed sequences
+            raise InputError(f"`{name}` cannot be read as a numeric array: {exc}") from None
+    if arr.dtype.kind not in "fiu":
+        raise InputError(f"`{name}` must hold real numbers, got dtype {arr.dtype}")
+    if arr.ndim != ndim:
+        raise InputError(f"`{name}` must be {ndim}-D, got shape {arr.shape}")
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def bounds(name: str, value: Any) -> Tuple[float, float]:
+    """A (low, high) pair of finite reals with low < high."""
+    try:
+        lo, hi = value
+    except (TypeError, ValueError):
+        raise InputError(f"`{name}` must be a (low, high) pair, got {value!r}") from None
+    lo, hi = real(f"{name}[0]", lo), real(f"{name}[1]", hi)
+    if not lo < hi:
+        raise InputError(f"`{name}` needs low < high, got ({lo}, {hi})")
+    return lo, hi
