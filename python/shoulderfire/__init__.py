@@ -11,7 +11,7 @@ Quick start::
     print(res.theta_end, res.peak_recoil)    # rad, m
     batch = sf.simulate_batch({"C2": [30.0, 60.0, 90.0]})
 """
-from .errors import InputError, InputTooLargeError, InputTypeError
+from .errors import InputError, InputTooLargeError, InputTypeError, SolveError
 from .burst import SHAPES, Burst
 from .engine import (GRAVITY_MODES, OUTPUTS, BatchResult, SimulationResult, Status, simulate,
                      simulate_batch)
@@ -41,6 +41,6 @@ def __getattr__(name):
 
 __all__ = [
     "BatchResult", "Burst", "CalibrationWarning", "DEG", "GRAVITY_MODES", "InputError", "InputTooLargeError",
-    "InputTypeError", "OUTPUTS", "Params",
+    "InputTypeError", "OUTPUTS", "Params", "SolveError",
     "SHAPES", "SimulationResult", "Status", "calibrate", "optimize", "simulate", "simulate_batch", "__version__",
 ]

@@ -15,10 +15,12 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, SolveError
 from .burst import Burst
 from .design import UNITS, base_value, check_names, evaluate
 from .params import Params
+from .validation import bounds as check_bounds
+from .validation import real
 
 #: Measured channels: state column, SI unit, and the rest value measured from (a Params field).
 CHANNELS = {"recoil": (0, "m", "X0"), "velocity": (2, "m/s", None), "pitch": (1, "rad", "theta0")}
@@ -43,10 +45,14 @@ def read_csv(path: str) -> Dict[str, np.ndarray]:
     mm/s), ``pitch`` = theta - theta0 (rad, mrad, deg). A column without a unit is SI.
     """
     try:
-        with open(path, newline="") as fh:
+        with open(path, newline="", encoding="utf-8") as fh:
             rows = list(csv.reader(fh))
     except OSError as exc:
         raise InputError(f"{path}: cannot read: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+    except csv.Error as exc:
+        raise InputError(f"{path}: not a CSV file: {exc}") from None
     if len(rows) < 2:
         raise InputError(f"{path}: needs a header and at least one data row")
     out: Dict[str, np.ndarray] = {}
@@ -59,6 +65,8 @@ def read_csv(path: str) -> Dict[str, np.ndarray]:
         name, unit = m.group(1), m.group(2) or next(iter(UNIT_FACTORS[m.group(1)]))
         if unit not in UNIT_FACTORS[name]:
             raise InputError(f"{path}: column {head!r}: unit must be one of {list(UNIT_FACTORS[name])}")
+        if any(name == seen for seen, _ in cols):
+            raise InputError(f"{path}: column {head!r}: a second column for {name!r}; give each channel once")
         cols.append((name, UNIT_FACTORS[name][unit]))
     try:
         values = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=np.float64)
@@ -205,11 +213,11 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
     for n, v in (x0 or {}).items():
         if n not in names:
             raise InputError(f"`x0` names {n!r}, which is not fitted")
-        start[names.index(n)] = float(v)
+        start[names.index(n)] = real(f"x0[{n!r}]", v)
     lo, hi = np.empty(len(names)), np.empty(len(names))
     for i, n in enumerate(names):
         if bounds and n in bounds:
-            lo[i], hi[i] = (float(v) for v in bounds[n])
+            lo[i], hi[i] = check_bounds(f"bounds[{n!r}]", bounds[n])
         elif base[i] > 0:
             lo[i], hi[i] = base[i] / 100.0, base[i] * 100.0
         else:
@@ -219,7 +227,7 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
     w = {}
     for c in channels:
         if weights and c in weights:
-            w[c] = float(weights[c])
+            w[c] = real(f"weights[{c!r}]", weights[c], positive=True)
         else:
             rms = float(np.sqrt(np.mean(d[c] ** 2)))
             w[c] = 1.0 / rms if rms > 0 else 1.0
@@ -231,8 +239,8 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
                          t_eval=t, **solve_kw)
         if not batch.success.all():
             bad = int(np.flatnonzero(~batch.success)[0])
-            raise RuntimeError(f"a solve failed during the fit at {dict(zip(names, xs[bad]))}: "
-                               f"{batch.messages()[bad]}")
+            raise SolveError(f"a solve failed during the fit at {dict(zip(names, xs[bad].tolist()))}: "
+                             f"{batch.messages()[bad]}")
         out = np.empty((xs.shape[0], len(channels), t.size))
         for j, c in enumerate(channels):
             col, _, rest = CHANNELS[c]

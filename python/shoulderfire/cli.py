@@ -13,18 +13,21 @@ import csv
 import io
 import json
 import math
+import os
 import sys
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
 from . import _core, config
-from .errors import InputError
-from ._io import write_text
+from .errors import InputError, SolveError
+from ._io import check_writable, write_text
 from .burst import SHAPES
 from .design import UNITS
 from .engine import GRAVITY_MODES, OUTPUTS, simulate
 from .params import DEG, Params
+from .validation import integer
+from .validation import range_m as check_range
 
 BURST_OPTIONS = {"rounds": int, "rate_rpm": float, "impulse": float, "duration": float,
                  "shape": str, "barrel_time": float}
@@ -96,8 +99,18 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     o.add_argument("--plot", metavar="FILE.png", help="draw the analysis' figure")
 
 
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text!r}")
+    return value
+
+
 def _add_range(p, seed: bool = False):
-    p.add_argument("--range", dest="range_m", type=float, help="target range, m (default 100)")
+    p.add_argument("--range", dest="range_m", type=_positive_float, help="target range, m (default 100)")
     if seed:
         p.add_argument("--seed", type=int, help="random seed (default: fresh entropy, printed)")
 
@@ -202,8 +215,8 @@ class Scenario:
         self.solve_kw = solver
         if args.scheduler and args.workers:
             raise UsageError("shoulderfire: give --scheduler or --workers, not both")
-        if args.workers is not None and args.workers < 1:
-            raise UsageError(f"shoulderfire: --workers must be >= 1, got {args.workers}")
+        if args.workers is not None:
+            integer("--workers", args.workers, low=1, high=_core.MAX_THREADS)
         if args.scheduler or args.workers:
             from .parallel import dask_executor
 
@@ -281,7 +294,7 @@ def _save_plot(args, draw: Callable[[], Any]) -> None:
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     sc = Scenario(args)
-    range_m = sc.option("sensitivity", "range_m", 100.0)
+    range_m = check_range(sc.option("sensitivity", "range_m", 100.0))
     res = simulate(sc.params, sc.burst, **sc.solve_kw)
     offsets = res.impact_offsets(range_m)
     shots = [{"shot": k + 1, "muzzle_exit_ms": 1e3 * te, "angle_mrad": 1e3 * a, "offset_m": float(o)}
@@ -518,6 +531,23 @@ def cmd_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def check_outputs(args: argparse.Namespace) -> None:
+    """Every output path is checked before any work, by one rule (see ``_io``)."""
+    for option, path in (("--json", args.json), ("--csv", args.csv), ("--plot", getattr(args, "plot", None))):
+        if path and path != "-":
+            check_writable(path, option)
+    if getattr(args, "plot", None):
+        from .plotting import check_format
+
+        check_format(args.plot)
+    outdir = getattr(args, "outdir", None)
+    if outdir and not getattr(args, "no_figures", False):
+        if os.path.exists(outdir) and not os.path.isdir(outdir):
+            raise InputError(f"--outdir {outdir!r} exists and is not a directory")
+        os.makedirs(outdir, exist_ok=True)
+        check_writable(os.path.join(outdir, "figure3.png"), "--outdir")
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the command line; returns the exit code (0 ok, 1 a solve failed, 2 usage error)."""
     parser = build_parser()
@@ -527,6 +557,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             parser.print_help()
             return 2
         args.scenarios = []
+        check_outputs(args)
         try:
             return int(args.func(args))
         finally:
@@ -537,6 +568,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 130
     except UsageError as exc:
         print(f"{exc}", file=sys.stderr)
+        return 2
+    except SolveError as exc:
+        print(f"shoulderfire: solve failed: {exc}", file=sys.stderr)
+        return 1
+    except MemoryError as exc:  # InputTooLargeError, or numpy's own
+        print(f"shoulderfire: error: out of memory: {exc or 'the request is too large'}", file=sys.stderr)
         return 2
     except (InputError, TypeError, OSError, ImportError) as exc:
         print(f"shoulderfire: error: {exc}", file=sys.stderr)

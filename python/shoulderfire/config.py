@@ -49,15 +49,31 @@ class ConfigError(InputError):
     """A scenario file that cannot be read or does not follow the schema."""
 
 
+#: A scenario file is a few hundred bytes; anything past this is not one (e.g. /dev/zero).
+MAX_BYTES = 1 << 20
+
+
 def load(path: str) -> Dict[str, Dict[str, Any]]:
-    """Read and check a scenario file; returns ``{table: {key: value}}``."""
+    """Read and check a scenario file (UTF-8 TOML, at most 1 MiB); returns ``{table: {key: value}}``."""
     try:
         with open(path, "rb") as fh:
-            data = tomllib.load(fh)
+            raw = fh.read(MAX_BYTES + 1)
     except FileNotFoundError:
         raise ConfigError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{path}: is a directory, not a scenario file") from None
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if len(raw) > MAX_BYTES:
+        raise ConfigError(f"{path}: larger than {MAX_BYTES // 1024} KiB; not a scenario file")
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: nested too deeply to be a scenario file") from None
     return check(data, path)
 
 

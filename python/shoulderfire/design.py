@@ -28,7 +28,10 @@ ANGLE_OUTPUTS = ("theta_end", "peak_pitch", "shot_mean", "shot_spread", "shot_sd
 def check_names(names: Sequence[str], what: str = "names") -> Tuple[str, ...]:
     if isinstance(names, str):
         names = (names,)
-    names = tuple(names)
+    try:
+        names = tuple(names)
+    except TypeError:
+        raise InputTypeError(f"`{what}` must be a field name or a sequence of them, got {names!r}") from None
     if not names:
         raise InputError(f"`{what}` must name at least one field")
     unknown = [n for n in names if n not in VARIABLE_FIELDS]

@@ -12,7 +12,7 @@ can import it while the package is still loading.
 """
 from __future__ import annotations
 
-__all__ = ["InputError", "InputTypeError", "InputTooLargeError"]
+__all__ = ["InputError", "InputTypeError", "InputTooLargeError", "SolveError"]
 
 
 class InputError(ValueError):
@@ -29,5 +29,13 @@ class InputTypeError(InputError, TypeError):
 
 class InputTooLargeError(InputError, MemoryError):
     """A request whose outputs or work buffers cannot be allocated (an InputError and a MemoryError)."""
+
+    __module__ = "shoulderfire"
+
+
+class SolveError(RuntimeError):
+    """A solve failed where the analysis cannot go on without it (a fit, Sobol'
+    indices); the message gives the parameters and the solver's status. Not a bad
+    input: single and batch solves report failures per row instead."""
 
     __module__ = "shoulderfire"

@@ -51,6 +51,10 @@ def map_ordered(fn: Callable[..., Any], tasks: Iterable[Tuple[Any, ...]], execut
             fut.cancel()
 
 
+#: How long to wait for a Dask scheduler to answer (s).
+CONNECT_TIMEOUT_S = 5
+
+
 def dask_executor(scheduler: Optional[str] = None, workers: Optional[int] = None):
     """A dask Client on a running scheduler (``scheduler`` address) or on a new
     LocalCluster of ``workers`` processes. The caller closes it."""
@@ -59,7 +63,16 @@ def dask_executor(scheduler: Optional[str] = None, workers: Optional[int] = None
     except ImportError as exc:
         raise ImportError("distributed runs need dask: pip install 'shoulderfire[dask]'") from exc
     if scheduler:
-        return Client(scheduler)
+        import re
+
+        if not re.fullmatch(r"(?:[a-z]+://)?[A-Za-z0-9_.\-]+(?::\d{1,5})?|(?:[a-z]+://)?\[[0-9A-Fa-f:]+\](?::\d{1,5})?",
+                            scheduler):
+            raise InputError(f"`scheduler` {scheduler!r} is not an address like tcp://host:8786")
+        try:
+            return Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+        except (OSError, ValueError, TypeError) as exc:  # unreachable, refused, timed out, malformed
+            raise InputError(f"cannot reach the Dask scheduler at {scheduler!r} within "
+                             f"{CONNECT_TIMEOUT_S} s: {exc}") from None
     cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
                            host="127.0.0.1", dashboard_address=":0")
     client = Client(cluster)

@@ -95,6 +95,20 @@ def plot_overlay(results: Sequence[Any], labels: Sequence[str], quantities: Sequ
     return axes
 
 
+def check_format(path: str) -> str:
+    """The image format that ``path``'s extension names (png without one), or an
+    InputError listing the formats matplotlib can write."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    from .errors import InputError
+
+    fmt = os.path.splitext(path)[1].lstrip(".").lower() or "png"
+    supported = FigureCanvasBase.get_supported_filetypes()
+    if fmt not in supported:
+        raise InputError(f"cannot draw {path!r}: unknown image format {fmt!r}; use one of {', '.join(sorted(supported))}")
+    return fmt
+
+
 def save(fig_or_ax: Any, path: str, dpi: int = 120) -> str:
     """Save the figure holding ``fig_or_ax`` (a figure, an axes or an array of axes)
     to ``path`` atomically, and close it. Returns ``path``."""
@@ -102,7 +116,7 @@ def save(fig_or_ax: Any, path: str, dpi: int = 120) -> str:
 
     obj = fig_or_ax.flat[0] if isinstance(fig_or_ax, np.ndarray) else fig_or_ax
     fig = obj if hasattr(obj, "savefig") else obj.get_figure()
-    fmt = os.path.splitext(path)[1].lstrip(".") or "png"
+    fmt = check_format(path)
     try:
         with atomic_path(path) as tmp:
             fig.savefig(tmp, dpi=dpi, format=fmt)

@@ -15,7 +15,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, SolveError
 from .burst import Burst
 from .design import UNITS, check_names, evaluate_objective, relative_bounds, spread_at_range
 from .engine import OUTPUTS, Status
@@ -233,7 +233,7 @@ def _model_evaluator(params: Params, burst: Burst, names: Sequence[str], objecti
                                        threads=threads, executor=executor, **solve_kw)
         bad = np.flatnonzero(status != 0)
         if bad.size:
-            raise RuntimeError(
+            raise SolveError(
                 f"{bad.size} of {len(y)} solves failed (first: row {bad[0]}, {Status(int(status[bad[0]])).message}); "
                 "narrow the bounds or loosen max_steps before computing indices")
         return y
