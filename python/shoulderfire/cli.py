@@ -28,6 +28,7 @@ from .engine import GRAVITY_MODES, OUTPUTS, simulate
 from .params import DEG, Params
 from .validation import integer
 from .validation import range_m as check_range
+from .validation import threads as check_threads
 
 BURST_OPTIONS = {"rounds": int, "rate_rpm": float, "impulse": float, "duration": float,
                  "shape": str, "barrel_time": float}
@@ -211,7 +212,7 @@ class Scenario:
                                                   if getattr(args, k) is not None})
         solver = dict(self.cfg.get("solver", {}))
         solver.update({k: getattr(args, k) for k in SOLVER_OPTIONS if getattr(args, k) is not None})
-        self.threads = solver.pop("threads", None)
+        self.threads = check_threads(solver.pop("threads", None))
         self.solve_kw = solver
         if args.scheduler and args.workers:
             raise UsageError("shoulderfire: give --scheduler or --workers, not both")

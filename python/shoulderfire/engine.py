@@ -251,11 +251,7 @@ class BatchResult:
 
     def output(self, name: str) -> np.ndarray:
         """A named per-row output (see :data:`OUTPUTS`), e.g. for sensitivity objectives."""
-        try:
-            fn = OUTPUTS[name]
-        except KeyError:
-            raise InputError(f"unknown output {name!r}; choose one of {sorted(OUTPUTS)}") from None
-        return fn(self)
+        return OUTPUTS[choice("output", name, sorted(OUTPUTS))](self)
 
 
 #: Scalar per-row outputs an analysis can use as its objective (rad, m).

@@ -20,14 +20,12 @@ from .burst import Burst
 from .design import UNITS, check_names, evaluate_objective, relative_bounds, spread_at_range
 from .engine import OUTPUTS, Status
 from .params import Params
-from .validation import integer
+from .validation import choice, integer
 from .validation import range_m as check_range
 
 
 def _check_objective(objective: str) -> str:
-    if objective not in OUTPUTS:
-        raise InputError(f"`objective` must be one of {sorted(OUTPUTS)}, got {objective!r}")
-    return objective
+    return choice("objective", objective, sorted(OUTPUTS))
 
 
 @dataclass(frozen=True)

@@ -59,9 +59,17 @@ def threads(value: Any) -> Optional[int]:
     return integer("threads", value, low=1, high=_core.MAX_THREADS, what=" (4 per CPU, at least 64)")
 
 
+#: Largest target range (m): far past any small-arms range, small enough that
+#: squared impact offsets (variances) cannot overflow.
+MAX_RANGE_M = 1e6
+
+
 def range_m(value: Any) -> float:
-    """A target range (m): finite and > 0."""
-    return real("range_m", value, positive=True)
+    """A target range (m): finite, > 0 and at most 1e6 m."""
+    out = real("range_m", value, positive=True)
+    if out > MAX_RANGE_M:
+        raise InputError(f"`range_m` must be <= {MAX_RANGE_M:g} m, got {out}")
+    return out
 
 
 def choice(name: str, value: Any, options: Sequence[str]) -> str:
