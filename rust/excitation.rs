@@ -404,7 +404,10 @@ impl Burst {
             return 0.0;
         }
         let (_, u1, piece) = self.shot_piece(i - 1, start).expect("i - 1 < pieces");
-        if t <= (start + u1).min(next_start) {
+        let end = (start + u1).min(next_start).min(t_end);
+        // At the piece's end the zero gap after it starts (right limit), unless the
+        // piece ends the whole interval.
+        if t < end || (t == end && end == t_end) {
             piece.force(t)
         } else {
             0.0
@@ -653,5 +656,41 @@ mod tests {
         }
         assert!(Table::new(&[0.0, 2e-3, 1e-3], &[0.0, 1.0, 0.0]).is_err());
         assert!(Table::new(&[-1e-3, 2e-3], &[0.0, 1.0]).is_err());
+    }
+
+    #[test]
+    fn force_at_equals_a_search_over_all_segments() {
+        // The O(log) lookup against the definition: the last segment containing t.
+        let (table, _, _) = Table::new(&[1e-4, 1e-3, 2e-3, 5e-3], &[0.0, 10.0, 4.0, 0.0]).unwrap();
+        for shape in [PulseShape::Rectangular, PulseShape::HalfSine, PulseShape::Triangular, PulseShape::BoreExp,
+                      PulseShape::Tabulated(Arc::new(table))] {
+            let burst = Burst { shape: shape.clone(), rounds: 4, duration: 6e-3, ..Burst::default() };
+            let t_end = 0.35;
+            let mut segs = Vec::new();
+            burst.segments_into(t_end, &mut segs);
+            let mut times: Vec<f64> = burst.breakpoints(t_end).unwrap();
+            times.extend((0..2000).map(|i| -0.01 + 0.37 * i as f64 / 1999.0));
+            for t in times {
+                let brute = segs.iter().rev().find(|s| s.t0 <= t && t <= s.t1).map_or(0.0, |s| s.piece.force(t));
+                assert_eq!(burst.force_at(t, t_end), brute, "{shape:?} at t = {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn unresolvable_pulses_are_rejected_and_resolvable_ones_kept() {
+        let late = Burst { rounds: 2, rate_rpm: 1e-3, duration: 1e-12, barrel_time: 0.0, ..Burst::default() };
+        assert!(late.validate().unwrap_err().to_string().contains("cannot be represented"));
+        let short = Burst { duration: 1e-9, barrel_time: 0.0, ..Burst::default() };
+        short.validate().unwrap();
+        for k in [0, short.rounds - 1] {
+            assert!((short.delivered_impulse(k) - short.impulse).abs() < 1e-6 * short.impulse);
+        }
+    }
+
+    #[test]
+    fn breakpoints_of_an_impossible_burst_are_an_error_not_an_abort() {
+        let burst = Burst { rounds: 1_000_000_000_000, rate_rpm: 6e5, duration: 5e-5, barrel_time: 1e-5, ..Burst::default() };
+        assert!(matches!(burst.breakpoints(2e8), Err(CoreError::TooLarge(_))));
     }
 }

@@ -463,9 +463,10 @@ def test_tabulated_force_matches_linear_interpolation_at_scale():
     b = sf.Burst.tabulated(t, f, rounds=2)
     times = np.linspace(0.0, 0.2, 60_001)
     got = b.force(times, t_end=0.2)
-    # Independent: np.interp of the curve within each shot, zero between pulses.
+    # Independent: np.interp of the curve within each shot, zero between pulses
+    # (right-continuous: at a pulse's end the force is already the gap's zero).
     expect = np.zeros_like(times)
-    for k, start in enumerate(b.shot_times):
-        inside = (times >= start) & (times <= start + 3e-3)
+    for start in b.shot_times:
+        inside = (times >= start) & (times < start + 3e-3)
         expect[inside] = np.interp(times[inside] - start, t, f)
     np.testing.assert_allclose(got, expect, rtol=1e-9, atol=1e-9)
