@@ -448,7 +448,9 @@ impl Burst {
         for k in [0, self.rounds - 1] {
             let got = self.delivered_impulse(k);
             let rel = (got - self.impulse).abs() / self.impulse;
-            if !(rel <= 1e-6) {
+            // An error below 1e-290 N s is nothing to any physics (subnormal impulses
+            // underflow to zero force, and that is right).
+            if !(rel <= 1e-6 || (got - self.impulse).abs() <= 1e-290) {
                 let start = self.shot_time(k);
                 return Err(CoreError::InvalidInput(format!(
                     "the pulse of shot {} (starting at t = {start} s, duration {} s) cannot be represented in \
