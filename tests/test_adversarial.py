@@ -357,6 +357,8 @@ def test_an_input_error_crosses_a_spawn_process_pool_with_the_sample_index():
     (lambda: montecarlo.run(dists={"K1": "uniform:rel=1e308"}, n=10), "overflow"),
     (lambda: sf.simulate().impact_offsets(float("nan")), "range_m"),
     (lambda: sf.sensitivity.oat(objective=["theta_end"]), "objective"),
+    (lambda: sf.sensitivity.oat(span=1e305), "span"),
+    (lambda: sf.sensitivity.oat(bounds={"K1": (-1e308, 1e308)}), "overflows"),
 ])
 def test_every_bad_input_raises_input_error_naming_it(call, match):
     with pytest.raises(sf.InputError, match=match):

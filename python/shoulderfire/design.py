@@ -66,6 +66,8 @@ def relative_bounds(names: Sequence[str], params: Params, burst: Burst, span: fl
                 raise InputError(
                     f"cannot vary `{n}` by a fraction of its base value 0; give `bounds={{{n!r}: (low, high)}}`")
             lo, hi = sorted((b * (1 - span), b * (1 + span)))
+            if not (np.isfinite(lo) and np.isfinite(hi) and np.isfinite(hi - lo)):
+                raise InputError(f"`span` = {span:g} takes `{n}` (base {b:g}) past the float range")
         out[n] = (lo, hi)
     return out
 

@@ -103,4 +103,6 @@ def bounds(name: str, value: Any) -> Tuple[float, float]:
     lo, hi = real(f"{name}[0]", lo), real(f"{name}[1]", hi)
     if not lo < hi:
         raise InputError(f"`{name}` needs low < high, got ({lo}, {hi})")
+    if not math.isfinite(hi - lo):
+        raise InputError(f"`{name}`: the width high - low overflows, got ({lo}, {hi})")
     return lo, hi
