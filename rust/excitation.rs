@@ -246,6 +246,20 @@ impl Burst {
         k as f64 * self.period()
     }
 
+    /// Start time of the shot after shot k (s); infinity after the last shot.
+    pub fn next_shot_start(&self, k: usize) -> f64 {
+        if k + 1 < self.rounds {
+            self.shot_time(k + 1)
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Muzzle exit of shot k (s): its start plus the barrel time.
+    pub fn muzzle_exit(&self, k: usize) -> f64 {
+        self.shot_time(k) + self.barrel_time
+    }
+
     pub fn validate(&self) -> Result<(), CoreError> {
         if self.rounds < 1 {
             return Err(CoreError::value("rounds", self.rounds as f64, ">= 1"));
@@ -351,7 +365,7 @@ impl Burst {
     }
 
     /// An upper bound on the number of segments in [0, t_end].
-    pub fn segment_count_bound(&self, t_end: f64) -> usize {
+    fn segment_count_bound(&self, t_end: f64) -> usize {
         let shots = ((t_end / self.period()).max(0.0).min(usize::MAX as f64) as usize).saturating_add(1).min(self.rounds);
         shots.saturating_mul(self.pieces_per_shot() + 1).saturating_add(1)
     }
@@ -388,7 +402,7 @@ impl Burst {
         if start > t {
             return 0.0;
         }
-        let next_start = if k + 1 < self.rounds { self.shot_time(k + 1) } else { f64::INFINITY };
+        let next_start = self.next_shot_start(k);
         let n = self.pieces_per_shot();
         // The last piece whose start is at or before t.
         let (mut i, mut hi) = (0, n);
@@ -425,7 +439,7 @@ impl Burst {
     /// floating-point times (without the cut at t_end).
     fn delivered_impulse(&self, k: usize) -> f64 {
         let start = self.shot_time(k);
-        let next_start = if k + 1 < self.rounds { self.shot_time(k + 1) } else { f64::INFINITY };
+        let next_start = self.next_shot_start(k);
         let mut total = 0.0;
         let mut i = 0;
         while let Some((u0, u1, piece)) = self.shot_piece(i, start) {
@@ -535,7 +549,7 @@ impl SegmentCursor {
                     self.phase = Phase::Piece(i + 1);
                     // A pulse as long as the period ends exactly where the next shot
                     // starts, whatever the rounding of start + u1.
-                    let next_start = if self.k + 1 < burst.rounds { burst.shot_time(self.k + 1) } else { f64::INFINITY };
+                    let next_start = burst.next_shot_start(self.k);
                     let end = (start + u1).min(next_start);
                     self.last_end = end;
                     if start + u0 < t_end {

@@ -69,12 +69,6 @@ struct Lane {
 }
 
 impl Lane {
-    /// Muzzle exit of shot k (s).
-    #[inline(always)]
-    fn exit_time(&self, k: usize) -> f64 {
-        self.burst.shot_time(k) + self.burst.barrel_time
-    }
-
     fn idle() -> Self {
         Lane {
             active: false,
@@ -163,7 +157,7 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
         *lane = Lane { active: true, slot, burst, x0: p.x0, theta0: p.theta0, ..Lane::idle() };
         let shots = &mut self.out.shot_angles[slot * self.rounds..(slot + 1) * self.rounds];
         shots.fill(f64::NAN);
-        while lane.next_shot < lane.burst.rounds && lane.exit_time(lane.next_shot) <= 0.0 {
+        while lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= 0.0 {
             shots[lane.next_shot] = 0.0;
             lane.next_shot += 1;
         }
@@ -244,7 +238,7 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
         let lane = &mut self.lanes[l];
         let recoil_min = y_old[2] < 0.0 && y_new[2] >= 0.0;
         let pitch_max = y_old[3] > 0.0 && y_new[3] <= 0.0;
-        let shot = lane.next_shot < lane.burst.rounds && lane.exit_time(lane.next_shot) <= t_new;
+        let shot = lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= t_new;
         let sample = lane.next_sample < self.t_eval.len() && self.t_eval[lane.next_sample] <= t_new;
         lane.peak_recoil = lane.peak_recoil.max(lane.x0 - y_new[0]);
         lane.peak_pitch = lane.peak_pitch.max(y_new[1] - lane.theta0);
@@ -266,8 +260,8 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
             lane.peak_pitch = lane.peak_pitch.max(refine_extremum(&step, 1) - lane.theta0);
         }
         let slot = lane.slot;
-        while lane.next_shot < lane.burst.rounds && lane.exit_time(lane.next_shot) <= t_new {
-            let te = lane.exit_time(lane.next_shot);
+        while lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= t_new {
+            let te = lane.burst.muzzle_exit(lane.next_shot);
             self.out.shot_angles[slot * self.rounds + lane.next_shot] = step.eval(te)[1] - lane.theta0;
             lane.next_shot += 1;
         }

@@ -83,7 +83,7 @@ impl Summary {
 /// inside [0, t_end], otherwise its shot angle would be undefined.
 pub fn check_burst_fits(burst: &Burst, t_end: f64) -> Result<(), CoreError> {
     burst.validate()?;
-    let last_exit = burst.shot_time(burst.rounds - 1) + burst.barrel_time;
+    let last_exit = burst.muzzle_exit(burst.rounds - 1);
     if last_exit > t_end {
         return Err(CoreError::InvalidInput(format!(
             "`t_end` ({t_end} s) ends before the muzzle exit of the last shot ({last_exit} s = \

@@ -100,18 +100,16 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     o.add_argument("--plot", metavar="FILE.png", help="draw the analysis' figure")
 
 
-def _positive_float(text: str) -> float:
+def _range_arg(text: str) -> float:
+    """--range through the API's own range check (finite, > 0, <= 1e6 m)."""
     try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text!r}")
-    return value
+        return check_range(float(text))
+    except ValueError as exc:  # float() or InputError
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _add_range(p, seed: bool = False):
-    p.add_argument("--range", dest="range_m", type=_positive_float, help="target range, m (default 100)")
+    p.add_argument("--range", dest="range_m", type=_range_arg, help="target range, m (default 100)")
     if seed:
         p.add_argument("--seed", type=int, help="random seed (default: fresh entropy, printed)")
 

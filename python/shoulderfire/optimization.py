@@ -5,7 +5,6 @@ one vectorised objective call, i.e. one `simulate_batch` for the whole populatio
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
