@@ -49,7 +49,13 @@ fn batch(c: &mut Criterion) {
         let params = random_params(n);
         group.throughput(Throughput::Elements(n as u64));
         for threads in [1usize, 2] {
-            let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+            let input = BatchInput {
+                params: &params,
+                burst: &burst,
+                burst_rows: None,
+                cfg: SolveConfig::default(),
+                t_eval: None,
+            };
             let mut summaries = vec![Summary::default(); n];
             let mut shots = vec![0.0; n * burst.rounds];
             group.bench_with_input(BenchmarkId::new(format!("{threads}_threads"), n), &n, |b, _| {

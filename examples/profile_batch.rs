@@ -20,7 +20,8 @@ fn main() {
         params.extend_from_slice(&row);
     }
     let burst = Burst::default();
-    let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+    let input =
+        BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
     let mut summaries = vec![Summary::default(); n];
     let mut shots = vec![0.0; n * burst.rounds];
     let t = std::time::Instant::now();

@@ -91,8 +91,7 @@ impl BatchInput<'_> {
             check_burst_fits(self.burst, self.cfg.t_end)?;
         }
         for row in 0..n {
-            Params::from_slice(&self.params[row * N_PARAMS..(row + 1) * N_PARAMS])
-                .map_err(|e| e.in_row(row))?;
+            Params::from_slice(&self.params[row * N_PARAMS..(row + 1) * N_PARAMS]).map_err(|e| e.in_row(row))?;
             if self.burst_rows.is_some() {
                 check_burst_fits(&self.burst_for_row(row), self.cfg.t_end).map_err(|e| e.in_row(row))?;
             }
@@ -123,7 +122,11 @@ pub fn run_batch(input: &BatchInput<'_>, output: &mut BatchOutput<'_>) -> Result
 
 /// [`run_batch`] that stops soon after `stop` is set (every lane checks it every few
 /// microseconds of work); Ok(false) then, with the outputs incomplete.
-pub fn run_batch_until(input: &BatchInput<'_>, output: &mut BatchOutput<'_>, stop: &AtomicBool) -> Result<bool, CoreError> {
+pub fn run_batch_until(
+    input: &BatchInput<'_>,
+    output: &mut BatchOutput<'_>,
+    stop: &AtomicBool,
+) -> Result<bool, CoreError> {
     input.validate()?;
     let n = input.rows();
     let rounds = input.burst.rounds;
@@ -139,7 +142,16 @@ pub fn run_batch_until(input: &BatchInput<'_>, output: &mut BatchOutput<'_>, sto
         let range = start..start + summaries.len();
         let out = LaneOut { summaries, shot_angles: shots, samples };
         let poll = || !stop.load(Ordering::Relaxed);
-        if !solve_rows(Run { rows: input, range, cfg: &input.cfg, t_eval, rounds, out, on_step: |_, _, _: &_| {}, poll }) {
+        if !solve_rows(Run {
+            rows: input,
+            range,
+            cfg: &input.cfg,
+            t_eval,
+            rounds,
+            out,
+            on_step: |_, _, _: &_| {},
+            poll,
+        }) {
             stop.store(true, Ordering::Relaxed);
         }
     };

@@ -23,18 +23,10 @@ pub const A: [[f64; 6]; 7] = [
     [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
 ];
 /// 5th-order weights (= the last row of A: first same as last).
-pub const B: [f64; 7] =
-    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
+pub const B: [f64; 7] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
 /// Error weights b - b_hat (5th minus embedded 4th order).
-pub const E: [f64; 7] = [
-    71.0 / 57600.0,
-    0.0,
-    -71.0 / 16695.0,
-    71.0 / 1920.0,
-    -17253.0 / 339200.0,
-    22.0 / 525.0,
-    -1.0 / 40.0,
-];
+pub const E: [f64; 7] =
+    [71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0];
 /// Shampine's dense-output coefficients (Hairer's d1..d7).
 pub const D: [f64; 7] = [
     -12715105075.0 / 11282082432.0,
@@ -385,12 +377,7 @@ mod tests {
 
     /// Fixed-step order: error on y' = -y y^2... use the smooth oscillator.
     fn fixed_step_error(n: usize) -> f64 {
-        let mut solver = Dopri5::new(Options {
-            rtol: 1e3,
-            atol: 1e3,
-            max_steps: 1_000_000,
-            h_max: 1.0 / n as f64,
-        });
+        let mut solver = Dopri5::new(Options { rtol: 1e3, atol: 1e3, max_steps: 1_000_000, h_max: 1.0 / n as f64 });
         let mut y = Vector2::new(1.0, 0.0);
         let (st, _) = solver.integrate_segment(
             |t: f64, y: &Vector2<f64>| Vector2::new(y[1], -y[0] * (1.0 + 0.5 * t.sin())),
@@ -482,12 +469,20 @@ mod tests {
     fn max_steps_and_non_finite_are_reported() {
         let mut solver = Dopri5::new(Options { max_steps: 5, ..Options::default() });
         let mut y = Vector1::new(1.0);
-        let (st, _) = solver.integrate_segment(|t: f64, _y: &Vector1<f64>| Vector1::new((50.0 * t).cos()), 0.0, 100.0, &mut y, None, |_| {});
+        let (st, _) = solver.integrate_segment(
+            |t: f64, _y: &Vector1<f64>| Vector1::new((50.0 * t).cos()),
+            0.0,
+            100.0,
+            &mut y,
+            None,
+            |_| {},
+        );
         assert_eq!(st, Status::MaxStepsReached);
         // Finite-time blow-up y' = y^2 from y = 1 at t = 1.
         let mut solver = Dopri5::new(Options { max_steps: 1_000_000, ..Options::default() });
         let mut y = Vector1::new(1.0);
-        let (st, t) = solver.integrate_segment(|_t, y: &Vector1<f64>| Vector1::new(y[0] * y[0]), 0.0, 2.0, &mut y, None, |_| {});
+        let (st, t) =
+            solver.integrate_segment(|_t, y: &Vector1<f64>| Vector1::new(y[0] * y[0]), 0.0, 2.0, &mut y, None, |_| {});
         assert_ne!(st, Status::Success);
         assert!(t < 1.001 && t > 0.99, "stopped at {t}");
     }

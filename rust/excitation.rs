@@ -40,9 +40,7 @@ impl Table {
             )));
         }
         if t.len() < 2 {
-            return Err(CoreError::InvalidInput(
-                "tabulated pulse: need at least 2 points".into(),
-            ));
+            return Err(CoreError::InvalidInput("tabulated pulse: need at least 2 points".into()));
         }
         for (i, (&ti, &fi)) in t.iter().zip(force).enumerate() {
             if !ti.is_finite() || ti < 0.0 {
@@ -64,11 +62,8 @@ impl Table {
             }
         }
         let duration = t[t.len() - 1];
-        let impulse: f64 = t
-            .windows(2)
-            .zip(force.windows(2))
-            .map(|(tw, fw)| 0.5 * (fw[0] + fw[1]) * (tw[1] - tw[0]))
-            .sum();
+        let impulse: f64 =
+            t.windows(2).zip(force.windows(2)).map(|(tw, fw)| 0.5 * (fw[0] + fw[1]) * (tw[1] - tw[0])).sum();
         if !(impulse > 0.0 && impulse.is_finite()) {
             return Err(CoreError::InvalidInput(format!(
                 "tabulated pulse: the curve's impulse (its integral) must be finite and > 0, got {impulse}"
@@ -106,11 +101,23 @@ pub enum Piece {
     Zero,
     Constant(f64),
     /// amp * sin(omega (t - t0))
-    Sine { amp: f64, omega: f64, t0: f64 },
+    Sine {
+        amp: f64,
+        omega: f64,
+        t0: f64,
+    },
     /// amp * exp(-(t - t0) * rate)
-    Exp { amp: f64, rate: f64, t0: f64 },
+    Exp {
+        amp: f64,
+        rate: f64,
+        t0: f64,
+    },
     /// f0 + slope (t - t0)
-    Linear { f0: f64, slope: f64, t0: f64 },
+    Linear {
+        f0: f64,
+        slope: f64,
+        t0: f64,
+    },
 }
 
 impl Piece {
@@ -281,9 +288,7 @@ impl Burst {
                 self.barrel_time, period
             )));
         }
-        if self.shape == PulseShape::BoreExp
-            && !(self.barrel_time > 0.0 && self.barrel_time < self.duration)
-        {
+        if self.shape == PulseShape::BoreExp && !(self.barrel_time > 0.0 && self.barrel_time < self.duration) {
             return Err(CoreError::InvalidInput(format!(
                 "bore-exp pulse: `barrel_time` ({} s) must lie strictly inside (0, duration = {} s)",
                 self.barrel_time, self.duration
@@ -366,7 +371,8 @@ impl Burst {
 
     /// An upper bound on the number of segments in [0, t_end].
     fn segment_count_bound(&self, t_end: f64) -> usize {
-        let shots = ((t_end / self.period()).max(0.0).min(usize::MAX as f64) as usize).saturating_add(1).min(self.rounds);
+        let shots =
+            ((t_end / self.period()).max(0.0).min(usize::MAX as f64) as usize).saturating_add(1).min(self.rounds);
         shots.saturating_mul(self.pieces_per_shot() + 1).saturating_add(1)
     }
 
@@ -678,8 +684,13 @@ mod tests {
     fn force_at_equals_a_search_over_all_segments() {
         // The O(log) lookup against the definition: the last segment containing t.
         let (table, _, _) = Table::new(&[1e-4, 1e-3, 2e-3, 5e-3], &[0.0, 10.0, 4.0, 0.0]).unwrap();
-        for shape in [PulseShape::Rectangular, PulseShape::HalfSine, PulseShape::Triangular, PulseShape::BoreExp,
-                      PulseShape::Tabulated(Arc::new(table))] {
+        for shape in [
+            PulseShape::Rectangular,
+            PulseShape::HalfSine,
+            PulseShape::Triangular,
+            PulseShape::BoreExp,
+            PulseShape::Tabulated(Arc::new(table)),
+        ] {
             let burst = Burst { shape: shape.clone(), rounds: 4, duration: 6e-3, ..Burst::default() };
             let t_end = 0.35;
             let mut segs = Vec::new();
@@ -706,7 +717,8 @@ mod tests {
 
     #[test]
     fn breakpoints_of_an_impossible_burst_are_an_error_not_an_abort() {
-        let burst = Burst { rounds: 1_000_000_000_000, rate_rpm: 6e5, duration: 5e-5, barrel_time: 1e-5, ..Burst::default() };
+        let burst =
+            Burst { rounds: 1_000_000_000_000, rate_rpm: 6e5, duration: 5e-5, barrel_time: 1e-5, ..Burst::default() };
         assert!(matches!(burst.breakpoints(2e8), Err(CoreError::TooLarge(_))));
     }
 }

@@ -13,9 +13,7 @@ use std::ops::Range;
 
 use nalgebra::SVector;
 
-use crate::dopri5::{
-    control_accept, control_reject, initial_step, Stats, Status, Step, A, B, C, E, FAC_MIN,
-};
+use crate::dopri5::{control_accept, control_reject, initial_step, Stats, Status, Step, A, B, C, E, FAC_MIN};
 use crate::excitation::{Burst, PieceCoeffs, Segment, SegmentCursor};
 use crate::model::{Coeffs, ManGun, State};
 use crate::simd::F;
@@ -137,7 +135,9 @@ struct Engine<'r, 'o, const L: usize, R: RowSource + ?Sized, O, P> {
     g: Group<L>,
 }
 
-impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool> Engine<'_, '_, L, R, O, P> {
+impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>
+    Engine<'_, '_, L, R, O, P>
+{
     /// One lane's RHS alone (segment restarts): the same kernel as the columns.
     #[inline(always)]
     fn rhs_one(&self, l: usize, t: f64, y: &State) -> State {
@@ -184,7 +184,8 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
         let f0 = self.rhs_one(l, seg.t0, &y);
         Group::<L>::set_lane(&mut self.g.k[0], l, &f0);
         let opts = self.cfg.opts;
-        let h = initial_step(&opts, &mut |t, y: &SVector<f64, 4>| self.rhs_one(l, t, y), seg.t0, &y, &f0, seg.t1 - seg.t0);
+        let h =
+            initial_step(&opts, &mut |t, y: &SVector<f64, 4>| self.rhs_one(l, t, y), seg.t0, &y, &f0, seg.t1 - seg.t0);
         let lane = &mut self.lanes[l];
         lane.stats.nfev += 2;
         lane.t = seg.t0;
@@ -467,7 +468,9 @@ pub fn run_engine<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &S
 
 /// Solve a run with as many lanes as the CPU's vectors hold: 8 with AVX-512, 4 with
 /// AVX2 (or on other CPUs, portable code).
-pub fn solve_rows<R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>(run: Run<'_, R, O, P>) -> bool {
+pub fn solve_rows<R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>(
+    run: Run<'_, R, O, P>,
+) -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {

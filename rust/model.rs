@@ -135,9 +135,10 @@ impl<T: Real> Coeffs<T> {
     pub fn accel_sc(&self, force: T, x: T, th: T, xd: T, thd: T, s: T, c: T) -> (T, T) {
         let two = T::splat(2.0);
         let a22 = self.a22_const + self.ma * x * x;
-        let f1 = -force - self.c1 * xd + self.ma * x * thd * thd - self.k1 * (x - self.x0) - self.mag * s
-            + self.px;
-        let f2 = force * self.delta_p - self.c2 * thd - two * self.ma * x * xd * thd
+        let f1 = -force - self.c1 * xd + self.ma * x * thd * thd - self.k1 * (x - self.x0) - self.mag * s + self.px;
+        let f2 = force * self.delta_p
+            - self.c2 * thd
+            - two * self.ma * x * xd * thd
             - self.k2 * (th - self.theta0)
             - self.mbg_l0 * c
             + self.mbg_d0 * s
@@ -172,10 +173,9 @@ impl ManGun {
         let g = if gravity == Gravity::Off { 0.0 } else { p.g };
         let (s0, c0) = p.theta0.sin_cos();
         let (px, ptheta) = match gravity {
-            Gravity::Compensated => (
-                p.ma * g * s0,
-                p.mb * g * (p.l0 * c0 - p.delta0 * s0) + p.ma * g * (p.x0 * c0 - p.delta * s0),
-            ),
+            Gravity::Compensated => {
+                (p.ma * g * s0, p.mb * g * (p.l0 * c0 - p.delta0 * s0) + p.ma * g * (p.x0 * c0 - p.delta * s0))
+            }
             Gravity::Raw | Gravity::Off => (0.0, 0.0),
         };
         let coeffs = Coeffs {
@@ -239,7 +239,8 @@ impl ManGun {
         let p = &self.p;
         let (x, th) = (y[0], y[1]);
         let (s, c) = th.sin_cos();
-        0.5 * p.k2 * (th - p.theta0).powi(2) + 0.5 * p.k1 * (x - p.x0).powi(2)
+        0.5 * p.k2 * (th - p.theta0).powi(2)
+            + 0.5 * p.k1 * (x - p.x0).powi(2)
             + p.mb * self.g * (p.l0 * s + p.delta0 * c)
             + p.ma * self.g * (x * s + p.delta * c)
             - self.coeffs.px * x
@@ -293,14 +294,20 @@ mod tests {
         let p = Params { theta0: -0.07, ..Params::default() };
         let m = ManGun::new(&p, Gravity::Compensated).unwrap();
         let g = p.g;
-        let (px, pt) = (p.ma * g * p.theta0.sin(), p.mb * g * (p.l0 * p.theta0.cos() - p.delta0 * p.theta0.sin())
-            + p.ma * g * (p.x0 * p.theta0.cos() - p.delta * p.theta0.sin()));
+        let (px, pt) = (
+            p.ma * g * p.theta0.sin(),
+            p.mb * g * (p.l0 * p.theta0.cos() - p.delta0 * p.theta0.sin())
+                + p.ma * g * (p.x0 * p.theta0.cos() - p.delta * p.theta0.sin()),
+        );
         for (i, force) in [0.0, 1500.0, 4000.0].iter().enumerate() {
             let y = State::new(0.18 + 0.01 * i as f64, 0.2 - 0.1 * i as f64, -1.1 + 0.4 * i as f64, 0.3);
             let (x, th, xd, thd) = (y[0], y[1], y[2], y[3]);
             let f = Vector2::new(
                 -force - p.c1 * xd + p.ma * x * thd * thd - p.k1 * (x - p.x0) - p.ma * g * th.sin() + px,
-                force * p.delta_p - p.c2 * thd - 2.0 * p.ma * x * xd * thd - p.k2 * (th - p.theta0)
+                force * p.delta_p
+                    - p.c2 * thd
+                    - 2.0 * p.ma * x * xd * thd
+                    - p.k2 * (th - p.theta0)
                     - p.mb * g * (p.l0 * th.cos() - p.delta0 * th.sin())
                     - p.ma * g * (x * th.cos() - p.delta * th.sin())
                     + pt,

@@ -4,10 +4,8 @@ use crate::error::{non_negative, positive, CoreError};
 
 /// Number of parameters and the column order of a batch parameter matrix.
 pub const N_PARAMS: usize = 15;
-pub const PARAM_NAMES: [&str; N_PARAMS] = [
-    "MA", "MB", "IA", "IB", "K1", "K2", "C1", "C2", "L0", "delta0", "X0", "delta", "delta_p",
-    "theta0", "g",
-];
+pub const PARAM_NAMES: [&str; N_PARAMS] =
+    ["MA", "MB", "IA", "IB", "K1", "K2", "C1", "C2", "L0", "delta0", "X0", "delta", "delta_p", "theta0", "g"];
 
 /// The man-gun parameters. All SI: kg, kg m^2, N/m, N m/rad, N s/m, N m s/rad, m, rad, m/s^2.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,8 +115,21 @@ impl Params {
 
     pub fn to_array(&self) -> [f64; N_PARAMS] {
         [
-            self.ma, self.mb, self.ia, self.ib, self.k1, self.k2, self.c1, self.c2, self.l0,
-            self.delta0, self.x0, self.delta, self.delta_p, self.theta0, self.g,
+            self.ma,
+            self.mb,
+            self.ia,
+            self.ib,
+            self.k1,
+            self.k2,
+            self.c1,
+            self.c2,
+            self.l0,
+            self.delta0,
+            self.x0,
+            self.delta,
+            self.delta_p,
+            self.theta0,
+            self.g,
         ]
     }
 
@@ -135,10 +146,21 @@ impl Params {
         non_negative("C2", self.c2)?;
         // Beyond these limits the model's small motions (mm, mrad) would vanish in the
         // rounding of x = X0 + recoil or theta = theta0 + pitch: an error, not zeros.
-        for (name, v) in [("L0", self.l0), ("delta0", self.delta0), ("X0", self.x0), ("delta", self.delta), ("delta_p", self.delta_p)] {
+        for (name, v) in [
+            ("L0", self.l0),
+            ("delta0", self.delta0),
+            ("X0", self.x0),
+            ("delta", self.delta),
+            ("delta_p", self.delta_p),
+        ] {
             within(name, v, MAX_LENGTH, "finite with |value| <= 1000 m")?;
         }
-        within("theta0", self.theta0, std::f64::consts::FRAC_PI_2, "finite with |theta0| <= pi/2 rad (aim between straight down and straight up)")?;
+        within(
+            "theta0",
+            self.theta0,
+            std::f64::consts::FRAC_PI_2,
+            "finite with |theta0| <= pi/2 rad (aim between straight down and straight up)",
+        )?;
         non_negative("g", self.g)?;
         within("g", self.g, MAX_G, "finite and <= 1e4 m/s^2 (1000 g)")?;
         // det M / (MA a22) = 1 - MA delta^2 / a22; with positive masses and inertias it is

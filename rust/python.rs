@@ -137,11 +137,9 @@ fn shape_from_name(
             let (t, f) = (t.as_array().to_vec(), f.as_array().to_vec());
             PulseShape::Tabulated(std::sync::Arc::new(Table::new(&t, &f)?.0))
         }
-        other => {
-            return Err(InputError::new_err(format!(
-                "`shape` must be one of 'rectangular', 'half-sine', 'triangular', 'bore-exp', 'tabulated', got {other:?}"
-            )))
-        }
+        other => return Err(InputError::new_err(format!(
+            "`shape` must be one of 'rectangular', 'half-sine', 'triangular', 'bore-exp', 'tabulated', got {other:?}"
+        ))),
     })
 }
 
@@ -182,7 +180,12 @@ impl CoreBurst {
     }
 
     /// F(t) (N) at the times `t` (s), right-continuous at pulse edges.
-    fn force<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'_, f64>, t_end: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn force<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'_, f64>,
+        t_end: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         crate::error::positive("t_end", t_end)?;
         let t = t.as_array().to_vec();
         let burst = &self.inner;
@@ -285,7 +288,8 @@ fn simulate_batch<'py>(
     let t_owned = t_eval.as_ref().map(|t| t.as_array().to_vec());
     let n_t = t_owned.as_ref().map_or(0, Vec::len);
     let rounds = burst.inner.rounds;
-    let input = BatchInput { params: p_slice, burst: &burst.inner, burst_rows: b_slice, cfg, t_eval: t_owned.as_deref() };
+    let input =
+        BatchInput { params: p_slice, burst: &burst.inner, burst_rows: b_slice, cfg, t_eval: t_owned.as_deref() };
     // Validate everything, then size the outputs (an impossible size is an error, not
     // an abort), then solve with the GIL released, checking for Ctrl-C meanwhile.
     input.validate().map_err(|e| e.offset_row(row_offset))?;
@@ -386,11 +390,19 @@ fn simulate_one<'py>(
                 }
             };
             let sampled = t_eval.as_deref().map(|te| (te, &mut samples[..]));
-            let summary = solve_into_polled(&model, burst_inner, &cfg, &mut shots, sampled, |t, y| {
-                if keep_all && !(try_push(&mut t_out, &[t]) && try_push(&mut y_out, y.as_slice())) {
-                    oom.set(true);
-                }
-            }, poll);
+            let summary = solve_into_polled(
+                &model,
+                burst_inner,
+                &cfg,
+                &mut shots,
+                sampled,
+                |t, y| {
+                    if keep_all && !(try_push(&mut t_out, &[t]) && try_push(&mut y_out, y.as_slice())) {
+                        oom.set(true);
+                    }
+                },
+                poll,
+            );
             (summary, t_out, y_out)
         })
     })?;

@@ -190,11 +190,7 @@ pub fn solve_into_polled(
 }
 
 /// Validate inputs and solve one trajectory; the convenience entry of the core.
-pub fn solve(
-    params: &Params,
-    burst: &Burst,
-    cfg: &SolveConfig,
-) -> Result<(Summary, Vec<f64>), CoreError> {
+pub fn solve(params: &Params, burst: &Burst, cfg: &SolveConfig) -> Result<(Summary, Vec<f64>), CoreError> {
     cfg.validate()?;
     check_burst_fits(burst, cfg.t_end)?;
     let model = ManGun::new(params, cfg.gravity)?;

@@ -28,9 +28,16 @@ fn energy_is_conserved_without_damping_or_shots() {
         let e0 = model.energy(&y);
         let mut worst: f64 = 0.0;
         let mut solver = Dopri5::new(Options { rtol: 1e-11, atol: 1e-13, ..Options::default() });
-        let (st, _) = solver.integrate_segment(|_t, y| model.rhs(0.0, y), 0.0, 2.0, &mut y, None, |step| {
-            worst = worst.max((model.energy(step.y_new) - e0).abs());
-        });
+        let (st, _) = solver.integrate_segment(
+            |_t, y| model.rhs(0.0, y),
+            0.0,
+            2.0,
+            &mut y,
+            None,
+            |step| {
+                worst = worst.max((model.energy(step.y_new) - e0).abs());
+            },
+        );
         assert_eq!(st, Status::Success);
         let ke0 = model.kinetic_energy(&(model.initial_state() + shoulderfire::State::new(0.01, 0.05, 0.5, 0.3)));
         assert!(worst / ke0 < 1e-8, "{gravity:?}: energy drift {worst} of {ke0}");
@@ -72,7 +79,8 @@ fn late_short_pulse_is_not_stepped_over() {
     // which the controller has grown its step far beyond 0.1 ms. Across the pulse the
     // generalized momentum p_x must drop by the impulse J, up to the spring and damper
     // forces integrated over 0.1 ms (a few 0.01 N s).
-    let burst = Burst { rounds: 2, duration: 1e-4, barrel_time: 5e-5, impulse: 6.0, rate_rpm: 240.0, ..Burst::default() };
+    let burst =
+        Burst { rounds: 2, duration: 1e-4, barrel_time: 5e-5, impulse: 6.0, rate_rpm: 240.0, ..Burst::default() };
     let cfg = SolveConfig::default();
     let p = Params::default();
     let model = ManGun::new(&p, cfg.gravity).unwrap();
@@ -82,7 +90,9 @@ fn late_short_pulse_is_not_stepped_over() {
     let mut max_step: f64 = 0.0;
     let mut t_prev = 0.0;
     let s = solve_into(&model, &burst, &cfg, &mut shots, Some((&t_eval, &mut out)), |t, _| {
-        if t < 0.25 { max_step = max_step.max(t - t_prev); }
+        if t < 0.25 {
+            max_step = max_step.max(t - t_prev);
+        }
         t_prev = t;
     });
     assert_eq!(s.status, Status::Success);
@@ -107,7 +117,8 @@ fn batch_equals_singles_and_is_thread_independent() {
     let n = 64;
     let params = batch_params(n);
     let burst = Burst::default();
-    let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+    let input =
+        BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
     let run = |threads| {
         let mut sums = vec![Summary::default(); n];
         let mut shots = vec![0.0; n * 3];
@@ -118,7 +129,10 @@ fn batch_equals_singles_and_is_thread_independent() {
     let (s1, sh1) = run(1);
     let (s2, sh2) = run(2);
     assert_eq!(s1, s2);
-    assert_eq!(sh1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), sh2.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    assert_eq!(
+        sh1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        sh2.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
     for row in 0..n {
         let p = Params::from_slice(&params[row * 15..row * 15 + 15]).unwrap();
         let (single, shots) = solve(&p, &burst, &SolveConfig::default()).unwrap();
@@ -132,7 +146,8 @@ fn bad_rows_report_their_index() {
     let mut params = batch_params(5);
     params[3 * 15] = -1.0; // MA of row 3
     let burst = Burst::default();
-    let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+    let input =
+        BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
     let err = input.validate().unwrap_err().to_string();
     assert!(err.contains("row 3") && err.contains("MA"), "{err}");
 }
@@ -154,7 +169,8 @@ fn lane_engine_is_the_scalar_integrator_bit_for_bit() {
         let mut y = model.initial_state();
         for seg in &segs {
             let piece = seg.piece;
-            let (st, _) = solver.integrate_segment(|t, y| model.rhs(piece.force(t), y), seg.t0, seg.t1, &mut y, None, |_| {});
+            let (st, _) =
+                solver.integrate_segment(|t, y| model.rhs(piece.force(t), y), seg.t0, seg.t1, &mut y, None, |_| {});
             assert_eq!(st, Status::Success);
         }
         let (s, _) = solve(&p, &burst, &cfg).unwrap();
@@ -174,12 +190,22 @@ fn any_lane_count_gives_the_same_bits() {
         params.extend_from_slice(&Params { k1: 2000.0 * f, c2: 20.0 + 90.0 * f * f, ..Params::default() }.to_array());
     }
     let burst = Burst::default();
-    let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+    let input =
+        BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
     let run = |lanes: usize| {
         let mut sums = vec![Summary::default(); n];
         let mut shots = vec![0.0; n * 3];
         let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
-        let run = Run { rows: &input, range: 0..n, cfg: &input.cfg, t_eval: &[], rounds: 3, out, on_step: |_, _, _: &_| {}, poll: || true };
+        let run = Run {
+            rows: &input,
+            range: 0..n,
+            cfg: &input.cfg,
+            t_eval: &[],
+            rounds: 3,
+            out,
+            on_step: |_, _, _: &_| {},
+            poll: || true,
+        };
         match lanes {
             1 => assert!(run_engine::<1, _, _, _>(run)),
             2 => assert!(run_engine::<2, _, _, _>(run)),

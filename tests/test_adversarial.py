@@ -72,7 +72,8 @@ def test_adversarial_api_in_a_subprocess():
     # Valid but too large to allocate: InputTooLargeError (a MemoryError too).
     ("sf.simulate_batch({'K1': np.full(100_000, 2000.0)}, t_eval=np.linspace(0, 0.3, 100_000))",
      "InputTooLargeError"),
-    ("sf.simulate(burst=sf.Burst(rounds=10**12, rate_rpm=6e5, duration=5e-5, barrel_time=1e-5), t_end=2e8)", "InputTooLargeError"),
+    ("sf.simulate(burst=sf.Burst(rounds=10**12, rate_rpm=6e5, duration=5e-5, barrel_time=1e-5), t_end=2e8)",
+     "InputTooLargeError"),
     ("sf.Burst(rounds=10**12, rate_rpm=6e5, duration=5e-5, barrel_time=1e-5).breakpoints(2e8)", "InputTooLargeError"),
 ])
 def test_impossible_sizes_raise_instead_of_aborting(code, error):

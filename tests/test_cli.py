@@ -125,7 +125,8 @@ def test_bad_config_files(tmp_path, capsys, text, match):
     cfg = tmp_path / "bad.toml"
     cfg.write_text(text)
     cmd = "montecarlo" if "montecarlo" in text else "simulate"
-    assert main([cmd, "--config", str(cfg), "--no-progress"] if cmd == "montecarlo" else [cmd, "--config", str(cfg)]) == 2
+    argv = [cmd, "--config", str(cfg)] + (["--no-progress"] if cmd == "montecarlo" else [])
+    assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert match in err and "\n" not in err
 

@@ -3,12 +3,12 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
 
-import shoulderfire as sf  # noqa: E402
-from shoulderfire import montecarlo, plotting, sensitivity  # noqa: E402
+import shoulderfire as sf
+from shoulderfire import montecarlo, plotting, sensitivity
 
 
 def _png_ok(path):

@@ -11,10 +11,9 @@ Quick start::
     print(res.theta_end, res.peak_recoil)    # rad, m
     batch = sf.simulate_batch({"C2": [30.0, 60.0, 90.0]})
 """
-from .errors import InputError, InputTooLargeError, InputTypeError, SolveError
 from .burst import SHAPES, Burst
-from .engine import (GRAVITY_MODES, OUTPUTS, BatchResult, SimulationResult, Status, simulate,
-                     simulate_batch)
+from .engine import GRAVITY_MODES, OUTPUTS, BatchResult, SimulationResult, Status, simulate, simulate_batch
+from .errors import InputError, InputTooLargeError, InputTypeError, SolveError
 from .params import DEG, Params
 
 __version__ = "0.1.0"

@@ -4,6 +4,8 @@ from typing import Any, Dict, List, Optional, Tuple, final
 import numpy as np
 import numpy.typing as npt
 
+from .errors import InputError as InputError
+
 __all__ = [
     "CoreBurst", "InputError", "MAX_THREADS", "N_BURST_COLS", "PARAM_NAMES", "simulate_batch", "simulate_one",
     "status_messages", "validate_params", "_panic_for_tests",
@@ -12,8 +14,6 @@ __all__ = [
 PARAM_NAMES: List[str]
 N_BURST_COLS: int
 MAX_THREADS: int
-
-from .errors import InputError as InputError
 
 @final
 class CoreBurst:

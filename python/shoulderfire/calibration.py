@@ -15,9 +15,9 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from .errors import InputError, SolveError
 from .burst import Burst
 from .design import UNITS, base_value, check_names, evaluate
+from .errors import InputError, SolveError
 from .params import Params
 from .validation import bounds as check_bounds
 from .validation import real
@@ -56,7 +56,7 @@ def read_csv(path: str) -> Dict[str, np.ndarray]:
     if len(rows) < 2:
         raise InputError(f"{path}: needs a header and at least one data row")
     out: Dict[str, np.ndarray] = {}
-    cols = []
+    cols: list = []
     for head in rows[0]:
         m = re.fullmatch(r"\s*([A-Za-z_]+)\s*(?:[\(\[]\s*([^\)\]]+?)\s*[\)\]])?\s*", head)
         if not m or m.group(1) not in UNIT_FACTORS:
@@ -247,6 +247,7 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
             # Recoil and pitch are measured from the rest value, which may itself be fitted.
             ref = 0.0 if rest is None else (xs[:, names.index(rest)][:, None] if rest in names
                                             else getattr(params, rest))
+            assert batch.samples is not None  # t_eval was given
             out[:, j, :] = batch.samples[:, :, col] - ref
         return out
 

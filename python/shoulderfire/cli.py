@@ -20,11 +20,11 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from . import _core, config
-from .errors import InputError, SolveError
 from ._io import check_writable, write_text
 from .burst import SHAPES
 from .design import UNITS
 from .engine import GRAVITY_MODES, OUTPUTS, simulate
+from .errors import InputError, SolveError
 from .params import DEG, Params
 from .validation import integer
 from .validation import range_m as check_range
@@ -364,7 +364,8 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
         lines = [f"One-at-a-time sensitivity of {res.objective}: each parameter over its sweep, others at base", "",
                  f"  {'rank':>4}  {'param':<12}{'low':>12}{'high':>12}  spread ({unit})"]
         for i, n in enumerate(res.ranking):
-            lines.append(f"  {i + 1:>4}  {n:<12}{res.values[n][0]:>12.5g}{res.values[n][-1]:>12.5g}  {res.spread[n]:.4f}")
+            lo, hi = res.values[n][0], res.values[n][-1]
+            lines.append(f"  {i + 1:>4}  {n:<12}{lo:>12.5g}{hi:>12.5g}  {res.spread[n]:.4f}")
         if res.n_failed:
             lines.append(f"  warning: {res.n_failed} solves failed; their spreads are NaN")
         return "\n".join(lines)
@@ -504,7 +505,8 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     rows = [{"parameter": n, "value": v, "unit": UNITS[n]} for n, v in res.values.items()]
 
     def text() -> str:
-        lines = [f"Minimised {res.objective}{' (robust: ' + args.robust_stat + ' over the population)' if robust else ''}: "
+        how = f" (robust: {args.robust_stat} over the population)" if robust else ""
+        lines = [f"Minimised {res.objective}{how}: "
                  f"{res.fun:.6g} {res.unit} after {res.nit} generations, {res.n_evaluations:,} solves", ""]
         lines += [f"  {r['parameter']:<10}{r['value']:>14.6g}  {r['unit']}" for r in rows]
         lines.append(f"  {res.message}")

@@ -25,14 +25,14 @@ from __future__ import annotations
 import sys
 from typing import Any, Dict, Mapping
 
-from .errors import InputError
 from .burst import Burst
+from .errors import InputError
 from .params import Params
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - exercised on Python < 3.11 only
-    import tomli as tomllib
+    import tomli as tomllib  # type: ignore[import-not-found, no-redef, unused-ignore]
 
 SCHEMA: Dict[str, tuple] = {
     "params": tuple(Params.FIELDS) + ("per_degree",),

@@ -6,11 +6,11 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .errors import InputError, InputTypeError
 from .burst import ROW_FIELDS, Burst
 from .engine import BatchResult, simulate_batch
-from .params import Params
+from .errors import InputError, InputTypeError
 from .parallel import map_ordered
+from .params import Params
 from .validation import bounds as check_bounds
 from .validation import range_m as check_range
 from .validation import real

@@ -5,13 +5,15 @@ distribution costs no rejection loop and stays reproducible."""
 from __future__ import annotations
 
 import abc
+import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any, Mapping, Optional
+from typing import Any, Dict, Mapping, Optional, Type
 
 import numpy as np
 
 from .errors import InputError
+from .validation import bounds as check_bounds
 from .validation import real
 
 
@@ -67,15 +69,18 @@ class Normal(Distribution):
 
     def resolve(self, base: float) -> "Normal":
         self._check_truncation()
-        mean = _num("mean", self.mean) if self.mean is not None else base
+        mean = real("mean", self.mean) if self.mean is not None else base
         if (self.sd is None) == (self.rel_sd is None):
             raise InputError("normal: give exactly one of `sd` and `rel_sd`")
-        sd = _num("sd", self.sd, True) if self.sd is not None else _num("rel_sd", self.rel_sd, True) * abs(mean)
+        sd = real("sd", self.sd, positive=True) if self.sd is not None else \
+            real("rel_sd", self.rel_sd, positive=True) * abs(mean)
         if not (sd > 0 and math.isfinite(sd)):
-            raise InputError(f"normal: the sd must be finite and > 0 (rel_sd of a zero mean, or an overflow?), got {sd}")
+            raise InputError(f"normal: the sd must be finite and > 0 (rel_sd of a zero mean, or an overflow?), "
+                             f"got {sd}")
         return Normal(low=self.low, high=self.high, mean=mean, sd=sd)
 
     def ppf(self, u):
+        assert self.mean is not None and self.sd is not None, "resolve() first"
         lo = -math.inf if self.low is None else self.low
         hi = math.inf if self.high is None else self.high
         return _truncated_normal_ppf(u, self.mean, self.sd, lo, hi)
@@ -92,18 +97,20 @@ class LogNormal(Distribution):
 
     def resolve(self, base: float) -> "LogNormal":
         self._check_truncation()
-        mean = _num("mean", self.mean, True) if self.mean is not None else base
+        mean = real("mean", self.mean, positive=True) if self.mean is not None else base
         if not mean > 0:
             raise InputError(f"lognormal: the mean must be > 0, got {mean}")
         if (self.sd is None) == (self.rel_sd is None):
             raise InputError("lognormal: give exactly one of `sd` and `rel_sd`")
-        sd = _num("sd", self.sd, True) if self.sd is not None else _num("rel_sd", self.rel_sd, True) * mean
+        sd = real("sd", self.sd, positive=True) if self.sd is not None else \
+            real("rel_sd", self.rel_sd, positive=True) * mean
         if not math.isfinite(sd):
             raise InputError(f"lognormal: the sd overflows ({self.rel_sd} x {mean})")
         return LogNormal(low=self.low, high=self.high, mean=mean, sd=sd)
 
     @property
     def log_params(self):
+        assert self.mean is not None and self.sd is not None, "resolve() first"
         r = self.sd / self.mean
         s2 = math.log1p(r * r) if r < 1e150 else 2.0 * math.log(r)  # r * r would overflow
         return math.log(self.mean) - 0.5 * s2, math.sqrt(s2)
@@ -125,7 +132,7 @@ class Uniform(Distribution):
         if self.rel is not None:
             if self.low is not None or self.high is not None:
                 raise InputError("uniform: give either `rel` or `low` and `high`, not both")
-            r = _num("rel", self.rel, True)
+            r = real("rel", self.rel, positive=True)
             lo, hi = sorted((base * (1 - r), base * (1 + r)))
             if not (math.isfinite(lo) and math.isfinite(hi)):
                 raise InputError(f"uniform: base x (1 -+ rel) overflows for rel = {r}")
@@ -134,14 +141,15 @@ class Uniform(Distribution):
             return Uniform(low=lo, high=hi)
         if self.low is None or self.high is None:
             raise InputError("uniform: give `low` and `high`, or `rel`")
-        self._check_truncation()
-        return Uniform(low=float(self.low), high=float(self.high))
+        lo, hi = check_bounds("uniform (low, high)", (self.low, self.high))
+        return Uniform(low=lo, high=hi)
 
     def ppf(self, u):
+        assert self.low is not None and self.high is not None, "resolve() first"
         return self.low + u * (self.high - self.low)
 
 
-KINDS = {"normal": Normal, "lognormal": LogNormal, "uniform": Uniform}
+KINDS: Dict[str, Type[Distribution]] = {"normal": Normal, "lognormal": LogNormal, "uniform": Uniform}
 
 
 def from_spec(spec: Any, name: str = "?") -> Distribution:
@@ -168,7 +176,7 @@ def from_spec(spec: Any, name: str = "?") -> Distribution:
     if kind not in KINDS:
         raise InputError(f"distribution of `{name}`: `dist` must be one of {sorted(KINDS)}, got {kind!r}")
     cls = KINDS[kind]
-    allowed = set(cls.__dataclass_fields__)
+    allowed = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(spec) - allowed)
     if unknown:
         raise InputError(f"distribution of `{name}` ({kind}): unknown key(s) {unknown}; allowed {sorted(allowed)}")

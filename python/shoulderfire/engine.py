@@ -8,8 +8,8 @@ from typing import Any, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
-from .errors import InputError, InputTypeError
 from .burst import ROW_FIELDS, Burst
+from .errors import InputError, InputTypeError
 from .params import Params
 from .validation import choice, float_array, integer, real
 from .validation import range_m as check_range

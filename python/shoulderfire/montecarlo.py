@@ -15,11 +15,11 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from .errors import InputError
 from .burst import Burst
 from .design import base_value, check_names, evaluate
 from .distributions import Distribution, from_spec
 from .engine import Status
+from .errors import InputError
 from .parallel import check_executor, map_ordered
 from .params import Params
 from .sketch import QuantileSketch
@@ -152,15 +152,15 @@ class _Accumulator:
     rounds: int
     range_m: float
     centers: _Centers = field(default_factory=_Centers)
-    theta: _Moments = None
-    peaks: _Moments = None
-    shots: _Moments = None
-    impacts_all: _Moments = None
-    burst_spread: _Moments = None
-    theta_sketch: QuantileSketch = field(default_factory=QuantileSketch)
-    impact_sketch: QuantileSketch = field(default_factory=QuantileSketch)
+    theta: _Moments = field(init=False)
+    peaks: _Moments = field(init=False)
+    shots: _Moments = field(init=False)
+    impacts_all: _Moments = field(init=False)
+    burst_spread: _Moments = field(init=False)
+    theta_sketch: QuantileSketch = field(init=False)
+    impact_sketch: QuantileSketch = field(init=False)
     spread_sketch: QuantileSketch = field(default_factory=QuantileSketch)
-    status_counts: np.ndarray = None
+    status_counts: np.ndarray = field(init=False)
     impact_min: float = math.inf
     impact_max: float = -math.inf
 

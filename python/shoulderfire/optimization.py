@@ -6,15 +6,15 @@ one vectorised objective call, i.e. one `simulate_batch` for the whole populatio
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from .errors import InputError
 from .burst import Burst
 from .design import UNITS, base_value, check_names, evaluate
 from .distributions import from_spec
 from .engine import BatchResult
+from .errors import InputError
 from .montecarlo import normalize_seed
 from .params import Params
 from .validation import bounds as check_bounds
@@ -92,6 +92,7 @@ def _check_corners(names: Sequence[str], lims: Sequence[Tuple[float, float]], pa
     reported as such before the search starts."""
     import itertools
 
+    corners: Iterable[Tuple[float, ...]]
     if len(names) <= 10:
         corners = itertools.product(*lims)
     else:
@@ -148,14 +149,15 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     maxiter = integer("maxiter", maxiter, low=1, high=10**6)
     popsize = integer("popsize", popsize, low=1, high=10**5)
     if callable(objective):
-        fn, unit, label = (lambda b, r: np.asarray(objective(b), dtype=float)), "", getattr(objective, "__name__", "custom")
+        fn, unit = (lambda b, r: np.asarray(objective(b), dtype=float)), ""
+        label = getattr(objective, "__name__", "custom")
     elif objective in OBJECTIVES:
         (fn, unit), label = OBJECTIVES[objective], objective
     else:
         raise InputError(f"`objective` must be one of {sorted(OBJECTIVES)} or a callable, got {objective!r}")
 
     population = None
-    stat: Callable[[np.ndarray], np.ndarray] = lambda v: v[:, 0]  # noqa: E731
+    stat: Callable[[np.ndarray], np.ndarray] = lambda v: v[:, 0]
     if robust is not None:
         unknown = sorted(set(robust) - {"dists", "n", "stat", "seed"})
         if unknown:
@@ -172,12 +174,12 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
                       for j, nm in enumerate(pop_names)}
         which = robust.get("stat", "mean")
         if which == "mean":
-            stat = lambda v: v.mean(axis=1)  # noqa: E731
+            stat = lambda v: v.mean(axis=1)
         elif isinstance(which, str) and which.startswith("p") and which[1:].replace(".", "", 1).isdigit():
             q = float(which[1:])
             if not 0 <= q <= 100:
                 raise InputError(f"`robust['stat']` percentile must be in [0, 100], got {q}")
-            stat = lambda v: np.percentile(v, q, axis=1)  # noqa: E731
+            stat = lambda v: np.percentile(v, q, axis=1)
         else:
             raise InputError(f"`robust['stat']` must be 'mean' or 'pNN' (a percentile), got {which!r}")
     n_per = 1 if population is None else len(next(iter(population.values())))

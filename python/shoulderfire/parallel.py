@@ -73,8 +73,10 @@ def dask_executor(scheduler: Optional[str] = None, workers: Optional[int] = None
         except (OSError, ValueError, TypeError) as exc:  # unreachable, refused, timed out, malformed
             raise InputError(f"cannot reach the Dask scheduler at {scheduler!r} within "
                              f"{CONNECT_TIMEOUT_S} s: {exc}") from None
+    if workers is None:
+        raise InputError("give a scheduler address or a number of workers")
     cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
                            host="127.0.0.1", dashboard_address=":0")
     client = Client(cluster)
-    client._shoulderfire_cluster = cluster  # closed together with the client
+    setattr(client, "_shoulderfire_cluster", cluster)  # noqa: B010 - closed together with the client
     return client

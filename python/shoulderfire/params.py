@@ -88,6 +88,8 @@ class Params:
     delta_p: float = 0.02
     theta0: float = 0.0
     g: float = 9.81
+    #: The validated row in FIELDS order (read-only), set by __post_init__.
+    _row: np.ndarray = dataclasses.field(init=False, repr=False, compare=False)
 
     #: Field order of :meth:`to_array` and of an (N, P) batch matrix.
     FIELDS: ClassVar[Tuple[str, ...]] = tuple(_core.PARAM_NAMES)
@@ -127,7 +129,7 @@ class Params:
     def replace(self, **kw: float) -> "Params":
         """A copy with the given fields replaced (SI units)."""
         self._check_names(kw)
-        return dataclasses.replace(self, **kw)
+        return type(self)(**{**self.as_dict(), **kw})
 
     def scaled(self, **factors: float) -> "Params":
         """A copy with fields multiplied by factors, e.g. ``p.scaled(K1=1.5, C2=0.5)``."""

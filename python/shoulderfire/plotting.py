@@ -105,7 +105,8 @@ def check_format(path: str) -> str:
     fmt = os.path.splitext(path)[1].lstrip(".").lower() or "png"
     supported = FigureCanvasBase.get_supported_filetypes()
     if fmt not in supported:
-        raise InputError(f"cannot draw {path!r}: unknown image format {fmt!r}; use one of {', '.join(sorted(supported))}")
+        raise InputError(f"cannot draw {path!r}: unknown image format {fmt!r}; "
+                         f"use one of {', '.join(sorted(supported))}")
     return fmt
 
 
@@ -267,7 +268,8 @@ def plot_calibration(result: Any, axes: Any = None, title: Optional[str] = None)
     for ax, c in zip(axes, chans):
         name, unit, k = labels[c]
         ax.plot(t_ms, k * result.data[c], ".", ms=3, color="0.4", label="measured")
-        ax.plot(t_ms, k * result.fitted[c], "-", color="C3", label=f"fitted (RMS {k * result.residual_rms[c]:.3g} {unit})")
+        rms = k * result.residual_rms[c]
+        ax.plot(t_ms, k * result.fitted[c], "-", color="C3", label=f"fitted (RMS {rms:.3g} {unit})")
         ax.set_ylabel(f"{name} ({unit})")
         ax.legend(fontsize="small")
         ax.grid(True, alpha=0.3)

@@ -15,10 +15,10 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .errors import InputError, SolveError
 from .burst import Burst
 from .design import UNITS, check_names, evaluate_objective, relative_bounds, spread_at_range
 from .engine import OUTPUTS, Status
+from .errors import InputError, SolveError
 from .params import Params
 from .validation import choice, integer
 from .validation import range_m as check_range
@@ -196,7 +196,7 @@ class GlobalResult:
         d = {"method": self.method, "objective": self.objective, "n_evaluations": self.n_evaluations,
              "parameters": {n: {k: float(v[i]) for k, v in self.indices.items()} | {"bounds": list(self.bounds[n])}
                             for i, n in enumerate(self.names)}}
-        if self.S2 is not None:
+        if self.S2 is not None and self.S2_conf is not None:
             d["S2"] = self.S2.tolist()
             d["S2_conf"] = self.S2_conf.tolist()
         return d
@@ -306,7 +306,7 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
                         conf_level=conf_level)
     res = out["res"]
     indices = {k: np.asarray(res[k], dtype=float) for k in ("S1", "S1_conf", "ST", "ST_conf")}
-    return GlobalResult(method="sobol", names=names, bounds=lims, indices=indices, objective=objective,
+    return GlobalResult(method="sobol", names=tuple(names), bounds=lims, indices=indices, objective=objective,
                         n_evaluations=len(out["y"]), S2=np.asarray(res["S2"]) if second_order else None,
                         S2_conf=np.asarray(res["S2_conf"]) if second_order else None,
                         samples=out["x"] if keep else None, outputs=out["y"] if keep else None)
@@ -347,6 +347,6 @@ def morris(params: Optional[Params] = None, burst: Optional[Burst] = None,
                          conf_level=conf_level)
     res = out["res"]
     indices = {k: np.asarray(res[k], dtype=float) for k in ("mu", "mu_star", "mu_star_conf", "sigma")}
-    return GlobalResult(method="morris", names=names, bounds=lims, indices=indices, objective=objective,
+    return GlobalResult(method="morris", names=tuple(names), bounds=lims, indices=indices, objective=objective,
                         n_evaluations=len(out["y"]), samples=out["x"] if keep else None,
                         outputs=out["y"] if keep else None)
