@@ -137,9 +137,11 @@ fn shape_from_name(
             let (t, f) = (t.as_array().to_vec(), f.as_array().to_vec());
             PulseShape::Tabulated(std::sync::Arc::new(Table::new(&t, &f)?.0))
         }
-        other => return Err(InputError::new_err(format!(
+        other => {
+            return Err(InputError::new_err(format!(
             "`shape` must be one of 'rectangular', 'half-sine', 'triangular', 'bore-exp', 'tabulated', got {other:?}"
-        ))),
+        )))
+        }
     })
 }
 
