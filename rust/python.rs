@@ -455,6 +455,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", m.py().get_type::<InputError>())?;
     m.add("PARAM_NAMES", PARAM_NAMES.to_vec())?;
     m.add("MAX_THREADS", pool::max_threads())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("N_BURST_COLS", N_BURST_COLS)?;
     m.add_class::<CoreBurst>()?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;

@@ -11,12 +11,13 @@ Quick start::
     print(res.theta_end, res.peak_recoil)    # rad, m
     batch = sf.simulate_batch({"C2": [30.0, 60.0, 90.0]})
 """
+from . import _core
 from .burst import SHAPES, Burst
 from .engine import GRAVITY_MODES, OUTPUTS, BatchResult, SimulationResult, Status, simulate, simulate_batch
 from .errors import InputError, InputTooLargeError, InputTypeError, SolveError
 from .params import DEG, Params
 
-__version__ = "0.1.0"
+__version__: str = _core.__version__  # Cargo.toml's version, the one place it is written
 
 # The analysis entry points import scipy; load them on first use (PEP 562) so that
 # `import shoulderfire` and the CLI start fast.
