@@ -7,8 +7,8 @@ import numpy.typing as npt
 from .errors import InputError as InputError
 
 __all__ = [
-    "CoreBurst", "InputError", "MAX_THREADS", "__version__", "N_BURST_COLS", "PARAM_NAMES", "simulate_batch", "simulate_one",
-    "status_messages", "validate_params", "_panic_for_tests",
+    "CoreBurst", "InputError", "MAX_THREADS", "__version__", "N_BURST_COLS", "PARAM_NAMES", "simulate_batch",
+    "simulate_one", "status_messages", "validate_params", "_panic_for_tests",
 ]
 
 PARAM_NAMES: List[str]
