@@ -154,7 +154,7 @@ pub fn scaled_rms<const N: usize>(
 
 /// Step-size controller constants (Hairer's defaults).
 const SAFE: f64 = 0.9;
-pub const FAC_MIN: f64 = 0.2; // hnew >= 0.2 h
+const FAC_MIN: f64 = 0.2; // hnew >= 0.2 h
 const FAC_MAX: f64 = 10.0; // hnew <= 10 h
 const BETA: f64 = 0.04; // PI controller: the "I" exponent
 const EXPO1: f64 = 0.2 - BETA * 0.75;
@@ -163,7 +163,7 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 /// Returns (next step, new `ln_facold`). `ln_facold` is ln of the last accepted
 /// error ratio: err^0.17 / facold^0.04 is one `exp` of a difference of logs.
 #[inline(always)]
-pub fn control_accept(h: f64, err: f64, ln_facold: f64, h_max: f64, rejected_last: bool) -> (f64, f64) {
+fn control_accept(h: f64, err: f64, ln_facold: f64, h_max: f64, rejected_last: bool) -> (f64, f64) {
     let ln_err = ln_ctrl(err.max(1e-300));
     let fac = (exp_ctrl(EXPO1 * ln_err - BETA * ln_facold) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
     let mut h_new = (h / fac).min(h_max);
@@ -175,7 +175,7 @@ pub fn control_accept(h: f64, err: f64, ln_facold: f64, h_max: f64, rejected_las
 
 /// Step after a rejected step with error ratio `err` > 1.
 #[inline(always)]
-pub fn control_reject(h: f64, err: f64) -> f64 {
+fn control_reject(h: f64, err: f64) -> f64 {
     h / (exp_ctrl(EXPO1 * ln_ctrl(err)) / SAFE).min(1.0 / FAC_MIN)
 }
 
@@ -217,19 +217,136 @@ where
     (100.0 * h).min(h1).min(h_cap)
 }
 
+/// What the error test decided for one attempted step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Verdict {
+    /// Accept the step: the solution moves to `t_new` (the segment's end if `ends_segment`).
+    Accepted { t_new: f64, ends_segment: bool },
+    /// Retry from the same t with the smaller step the controller chose.
+    Rejected,
+}
+
+/// The step control of one trajectory, shared by the scalar [`Dopri5`] and every
+/// lane of the lane engine: where it stands (t, h, the segment's end), the
+/// accept/reject decision, landing exactly on a segment's end, the PI controller's
+/// memory and the work counters. One type, so the two cannot drift apart.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepControl {
+    /// Time reached (s).
+    pub t: f64,
+    /// Step to attempt next (s).
+    pub h: f64,
+    t_seg_end: f64,
+    /// The attempt in flight lands on the segment's end.
+    last: bool,
+    rejected_last: bool,
+    /// ln of the last accepted error ratio (the PI controller's memory).
+    ln_facold: f64,
+    /// Step after the accepted attempt in flight.
+    h_next: f64,
+    pub stats: Stats,
+}
+
+impl Default for StepControl {
+    fn default() -> Self {
+        StepControl {
+            t: 0.0,
+            h: 0.0,
+            t_seg_end: 0.0,
+            last: false,
+            rejected_last: false,
+            ln_facold: LN_FACOLD_MIN,
+            h_next: 0.0,
+            stats: Stats::default(),
+        }
+    }
+}
+
+impl StepControl {
+    /// Start the smooth segment [t0, t1] with first step `h` (the counters and the
+    /// controller memory carry over from earlier segments).
+    #[inline(always)]
+    pub fn begin_segment(&mut self, t0: f64, t1: f64, h: f64) {
+        self.t = t0;
+        self.t_seg_end = t1;
+        self.h = h;
+        self.rejected_last = false;
+    }
+
+    /// The checks before an attempt: the step limit, step-size underflow, and
+    /// stretching the step to land on the segment's end. Returns the step to attempt.
+    #[inline(always)]
+    pub fn before_attempt(&mut self, opts: &Options) -> Result<f64, Status> {
+        if self.stats.nsteps >= opts.max_steps {
+            return Err(Status::MaxStepsReached);
+        }
+        if 0.1 * self.h.abs() <= self.t.abs() * f64::EPSILON || self.h <= f64::MIN_POSITIVE {
+            return Err(Status::StepSizeUnderflow);
+        }
+        self.last = self.t + 1.01 * self.h >= self.t_seg_end;
+        if self.last {
+            self.h = self.t_seg_end - self.t;
+        }
+        self.stats.nsteps += 1;
+        Ok(self.h)
+    }
+
+    /// The error test of the attempt with error ratio `err` (RMS of the scaled
+    /// error estimate). A rejection already shrinks `h` for the retry.
+    #[inline(always)]
+    pub fn judge(&mut self, err: f64, opts: &Options) -> Verdict {
+        if !err.is_finite() {
+            // A step too large for the dynamics (overflow): shrink hard and retry.
+            self.h *= FAC_MIN;
+            self.rejected_last = true;
+            self.stats.nrejected += 1;
+            return Verdict::Rejected;
+        }
+        if err <= 1.0 {
+            // PI (Lund) stabilisation with the previous error ratio.
+            let (h_new, ln_facold) = control_accept(self.h, err, self.ln_facold, opts.h_max, self.rejected_last);
+            self.ln_facold = ln_facold;
+            self.h_next = h_new;
+            self.stats.naccepted += 1;
+            let t_new = if self.last { self.t_seg_end } else { self.t + self.h };
+            return Verdict::Accepted { t_new, ends_segment: self.last };
+        }
+        self.h = control_reject(self.h, err);
+        self.rejected_last = true;
+        if self.stats.naccepted >= 1 {
+            self.stats.nrejected += 1;
+        }
+        Verdict::Rejected
+    }
+
+    /// Move to the end of an accepted step (once its new state passed the caller's
+    /// checks); within a segment, take the controller's next step.
+    #[inline(always)]
+    pub fn advance(&mut self, t_new: f64) {
+        self.t = t_new;
+        if !self.last {
+            self.h = self.h_next;
+            self.rejected_last = false;
+        }
+    }
+}
+
 /// The integrator state that survives between segments: counters and the
-/// controller memory.
+/// controller memory (its [`StepControl`]).
 #[derive(Debug, Clone)]
 pub struct Dopri5 {
     pub opts: Options,
-    pub stats: Stats,
-    /// ln of the last accepted error ratio (the PI controller's memory).
-    ln_facold: f64,
+    control: StepControl,
 }
 
 impl Dopri5 {
     pub fn new(opts: Options) -> Self {
-        Dopri5 { opts, stats: Stats::default(), ln_facold: LN_FACOLD_MIN }
+        Dopri5 { opts, control: StepControl::default() }
+    }
+
+    /// Work counters over all segments so far.
+    pub fn stats(&self) -> Stats {
+        self.control.stats
     }
 
     /// Integrate dy/dt = f(t, y) from `t0` to exactly `t1` on a smooth segment.
@@ -251,34 +368,27 @@ impl Dopri5 {
         O: FnMut(&Step<'_, N>),
     {
         let span = t1 - t0;
-        let mut t = t0;
         if span <= 0.0 {
-            return (Status::Success, t);
+            return (Status::Success, t0);
         }
+        let ctl = &mut self.control;
         let mut k: [SVector<f64, N>; 7] = [SVector::zeros(); 7];
-        k[0] = f(t, y);
-        self.stats.nfev += 1;
-        let mut h = match h0 {
+        k[0] = f(t0, y);
+        ctl.stats.nfev += 1;
+        let h = match h0 {
             Some(h) if h > 0.0 => h.min(span).min(self.opts.h_max),
             _ => {
-                self.stats.nfev += 1;
-                initial_step(&self.opts, &mut f, t, y, &k[0].clone(), span)
+                ctl.stats.nfev += 1;
+                initial_step(&self.opts, &mut f, t0, y, &k[0].clone(), span)
             }
         };
-        let mut rejected_last = false;
+        ctl.begin_segment(t0, t1, h);
         loop {
-            if self.stats.nsteps >= self.opts.max_steps {
-                return (Status::MaxStepsReached, t);
-            }
-            if 0.1 * h.abs() <= t.abs() * f64::EPSILON || h <= f64::MIN_POSITIVE {
-                return (Status::StepSizeUnderflow, t);
-            }
-            // Stretch the last step of a segment to land exactly on t1.
-            let last = t + 1.01 * h >= t1;
-            if last {
-                h = t1 - t;
-            }
-            self.stats.nsteps += 1;
+            let h = match ctl.before_attempt(&self.opts) {
+                Ok(h) => h,
+                Err(status) => return (status, ctl.t),
+            };
+            let t = ctl.t;
             let mut y_stage;
             for s in 1..7 {
                 y_stage = *y;
@@ -290,7 +400,7 @@ impl Dopri5 {
                 let ts = if s >= 5 { t + h } else { t + C[s] * h };
                 k[s] = f(ts, &y_stage);
             }
-            self.stats.nfev += 6;
+            ctl.stats.nfev += 6;
             // y_new is the stage-6 input (the FSAL row of A); rebuild it once more.
             let mut y_new = *y;
             for j in 0..6 {
@@ -304,37 +414,16 @@ impl Dopri5 {
             }
             err_v *= h;
             let err = scaled_rms(&err_v, y, &y_new, &self.opts);
-
-            if !err.is_finite() {
-                // A step too large for the dynamics (overflow): shrink hard and retry.
-                h *= FAC_MIN;
-                rejected_last = true;
-                self.stats.nrejected += 1;
-                continue;
-            }
-            if err <= 1.0 {
-                // PI (Lund) stabilisation with the previous error ratio.
-                let (h_new, ln_facold) = control_accept(h, err, self.ln_facold, self.opts.h_max, rejected_last);
-                self.ln_facold = ln_facold;
-                self.stats.naccepted += 1;
-                let t_new = if last { t1 } else { t + h };
+            if let Verdict::Accepted { t_new, ends_segment } = ctl.judge(err, &self.opts) {
                 if !y_new.iter().all(|v| v.is_finite()) {
                     return (Status::NonFiniteState, t);
                 }
                 observer(&Step { t_old: t, t_new, y_old: y, y_new: &y_new, k: &k });
                 *y = y_new;
                 k[0] = k[6];
-                t = t_new;
-                if last {
-                    return (Status::Success, t);
-                }
-                h = h_new;
-                rejected_last = false;
-            } else {
-                h = control_reject(h, err);
-                rejected_last = true;
-                if self.stats.naccepted >= 1 {
-                    self.stats.nrejected += 1;
+                ctl.advance(t_new);
+                if ends_segment {
+                    return (Status::Success, t_new);
                 }
             }
         }

@@ -13,7 +13,7 @@ use std::ops::Range;
 
 use nalgebra::SVector;
 
-use crate::dopri5::{control_accept, control_reject, initial_step, Stats, Status, Step, A, B, C, E, FAC_MIN};
+use crate::dopri5::{initial_step, Status, Step, StepControl, Verdict, A, B, C, E};
 use crate::excitation::{Burst, PieceCoeffs, Segment, SegmentCursor};
 use crate::model::{Coeffs, ManGun, State};
 use crate::simd::F;
@@ -22,8 +22,6 @@ use crate::simulate::{refine_extremum, SolveConfig, Summary};
 /// Lanes per SIMD group in batches without AVX-512: four f64 fill an AVX2 register
 /// (AVX-512 CPUs run eight, see [`solve_rows`]).
 pub const LANES: usize = 4;
-/// ln(1e-4), the controller memory of a fresh solve.
-const LN_FACOLD_START: f64 = -9.210340371976182;
 
 /// Where the trajectories of a run come from (rows already validated). A burst
 /// is cheap to clone (a tabulated curve is shared), so each lane owns its row's.
@@ -51,13 +49,8 @@ struct Lane {
     burst: Burst,
     cursor: SegmentCursor,
     seg: Segment,
-    t: f64,
-    h: f64,
-    t_seg_end: f64,
-    last: bool,
-    rejected_last: bool,
-    ln_facold: f64,
-    stats: Stats,
+    /// t, h, the accept/reject decision and the counters: the scalar integrator's own type.
+    ctl: StepControl,
     next_shot: usize,
     next_sample: usize,
     peak_recoil: f64,
@@ -74,13 +67,7 @@ impl Lane {
             burst: Burst::default(),
             cursor: SegmentCursor::default(),
             seg: Segment { t0: 0.0, t1: 0.0, piece: crate::excitation::Piece::Zero },
-            t: 0.0,
-            h: 0.0,
-            t_seg_end: 0.0,
-            last: false,
-            rejected_last: false,
-            ln_facold: LN_FACOLD_START,
-            stats: Stats::default(),
+            ctl: StepControl::default(),
             next_shot: 0,
             next_sample: 0,
             peak_recoil: 0.0,
@@ -187,11 +174,8 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
         let h =
             initial_step(&opts, &mut |t, y: &SVector<f64, 4>| self.rhs_one(l, t, y), seg.t0, &y, &f0, seg.t1 - seg.t0);
         let lane = &mut self.lanes[l];
-        lane.stats.nfev += 2;
-        lane.t = seg.t0;
-        lane.t_seg_end = seg.t1;
-        lane.h = h;
-        lane.rejected_last = false;
+        lane.ctl.stats.nfev += 2;
+        lane.ctl.begin_segment(seg.t0, seg.t1, h);
     }
 
     fn finish(&mut self, l: usize, status: Status) {
@@ -203,12 +187,12 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
                 y_end: std::array::from_fn(|i| self.g.y[i][l]),
                 peak_recoil: lane.peak_recoil,
                 peak_pitch: lane.peak_pitch,
-                stats: lane.stats,
+                stats: lane.ctl.stats,
                 status,
                 t_reached: self.cfg.t_end,
             }
         } else {
-            Summary::failed(status, lane.t, lane.stats)
+            Summary::failed(status, lane.ctl.t, lane.ctl.stats)
         };
         self.out.summaries[lane.slot] = summary;
     }
@@ -216,20 +200,7 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
     /// The scalar checks before an attempt; Err(status) ends the lane's solve.
     #[inline(always)]
     fn pre_step(&mut self, l: usize) -> Result<(), Status> {
-        let max_steps = self.cfg.opts.max_steps;
-        let lane = &mut self.lanes[l];
-        if lane.stats.nsteps >= max_steps {
-            return Err(Status::MaxStepsReached);
-        }
-        if 0.1 * lane.h.abs() <= lane.t.abs() * f64::EPSILON || lane.h <= f64::MIN_POSITIVE {
-            return Err(Status::StepSizeUnderflow);
-        }
-        lane.last = lane.t + 1.01 * lane.h >= lane.t_seg_end;
-        if lane.last {
-            lane.h = lane.t_seg_end - lane.t;
-        }
-        lane.stats.nsteps += 1;
-        Ok(())
+        self.lanes[l].ctl.before_attempt(&self.cfg.opts).map(|_| ())
     }
 
     /// Outputs gathered on an accepted step of lane l (peaks, shots, samples).
@@ -253,7 +224,7 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
     fn observe_dense(&mut self, l: usize, t_new: f64, y_old: &State, y_new: &State, recoil_min: bool, pitch_max: bool) {
         let lane = &mut self.lanes[l];
         let k: [State; 7] = std::array::from_fn(|j| Group::<L>::lane_state(&self.g.k[j], l));
-        let step = Step::new(lane.t, t_new, y_old, y_new, &k);
+        let step = Step::new(lane.ctl.t, t_new, y_old, y_new, &k);
         if recoil_min {
             lane.peak_recoil = lane.peak_recoil.max(lane.x0 - refine_extremum(&step, 0));
         }
@@ -318,8 +289,8 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
             let mut tv = [0.0; L];
             for l in 0..L {
                 if self.lanes[l].active {
-                    hv[l] = self.lanes[l].h;
-                    tv[l] = self.lanes[l].t;
+                    hv[l] = self.lanes[l].ctl.h;
+                    tv[l] = self.lanes[l].ctl.t;
                 }
             }
             // Vector part: the six new stages, the 5th-order solution and the error.
@@ -377,21 +348,9 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
                 if !self.lanes[l].active {
                     continue;
                 }
-                self.lanes[l].stats.nfev += 6;
-                let e = err[l];
-                if !e.is_finite() {
-                    let lane = &mut self.lanes[l];
-                    lane.h *= FAC_MIN;
-                    lane.rejected_last = true;
-                    lane.stats.nrejected += 1;
-                    continue;
-                }
-                if e <= 1.0 {
-                    let lane = &mut self.lanes[l];
-                    let (h_new, ln_facold) = control_accept(lane.h, e, lane.ln_facold, opts.h_max, lane.rejected_last);
-                    lane.ln_facold = ln_facold;
-                    lane.stats.naccepted += 1;
-                    let t_new = if lane.last { lane.t_seg_end } else { lane.t + lane.h };
+                let ctl = &mut self.lanes[l].ctl;
+                ctl.stats.nfev += 6;
+                if let Verdict::Accepted { t_new, ends_segment } = ctl.judge(err[l], &opts) {
                     let yn = Group::<L>::lane_state(&y_new, l);
                     if !yn.iter().all(|v| v.is_finite()) {
                         self.finish(l, Status::NonFiniteState);
@@ -404,8 +363,8 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
                         self.g.k[0][c][l] = self.g.k[6][c][l];
                     }
                     let lane = &mut self.lanes[l];
-                    lane.t = t_new;
-                    if lane.last {
+                    lane.ctl.advance(t_new);
+                    if ends_segment {
                         match lane.cursor.next(&lane.burst, self.cfg.t_end) {
                             Some(seg) => {
                                 lane.seg = seg;
@@ -413,16 +372,6 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
                             }
                             None => self.finish(l, Status::Success),
                         }
-                    } else {
-                        lane.h = h_new;
-                        lane.rejected_last = false;
-                    }
-                } else {
-                    let lane = &mut self.lanes[l];
-                    lane.h = control_reject(lane.h, e);
-                    lane.rejected_last = true;
-                    if lane.stats.naccepted >= 1 {
-                        lane.stats.nrejected += 1;
                     }
                 }
             }

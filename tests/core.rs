@@ -175,7 +175,7 @@ fn lane_engine_is_the_scalar_integrator_bit_for_bit() {
         }
         let (s, _) = solve(&p, &burst, &cfg).unwrap();
         assert_eq!(s.y_end.map(f64::to_bits), [y[0], y[1], y[2], y[3]].map(f64::to_bits), "{shape:?}");
-        assert_eq!(s.stats, solver.stats);
+        assert_eq!(s.stats, solver.stats());
     }
 }
 
