@@ -11,7 +11,8 @@ use crate::excitation::Burst;
 use crate::lanes::{solve_rows, LaneOut, RowSource, Run};
 use crate::model::ManGun;
 use crate::params::{Params, N_PARAMS};
-use crate::simulate::{check_burst_fits, SolveConfig, Summary};
+use crate::simulate::check_burst_fits;
+use crate::solution::{SolveConfig, Summary};
 
 /// Per-row burst columns, in this order: impulse (N s), duration (s),
 /// rate_rpm (1/min), barrel_time (s).

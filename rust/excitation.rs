@@ -6,7 +6,8 @@ use std::f64::consts::PI;
 use std::sync::Arc;
 
 use crate::error::{non_negative, positive, CoreError};
-use crate::simd::{Real, F};
+use crate::fastmath::Elementary;
+use crate::simd::F;
 
 /// The pulse shape of one shot (MODEL.md, "Excitation F(t)").
 #[derive(Debug, Clone, PartialEq)]
@@ -165,7 +166,7 @@ pub struct PieceCoeffs<T = f64> {
     pub rate: T,
 }
 
-impl<T: Real> PieceCoeffs<T> {
+impl<T: Elementary> PieceCoeffs<T> {
     #[inline(always)]
     pub fn force(&self, t: T) -> T {
         let u = t - self.t0;

@@ -144,6 +144,60 @@ pub fn exp_ctrl(y: f64) -> f64 {
     p * f64::from_bits(((k as i64 + 1023) as u64) << 52)
 }
 
+/// The elementary functions the kernels need, on top of [`Real`]'s arithmetic:
+/// implemented here, so this module builds on `simd` and not the other way round.
+pub trait Elementary: Real {
+    /// (sin, cos), fdlibm-accurate (see [`sin_cos`]).
+    fn sin_cos(self) -> (Self, Self);
+    /// amp exp(-u rate), exactly 0 where amp is 0 (no exp evaluated there).
+    fn exp_decay(amp: Self, u: Self, rate: Self) -> Self;
+}
+
+#[inline(always)]
+fn exp_decay_one(amp: f64, u: f64, rate: f64) -> f64 {
+    if amp == 0.0 {
+        0.0
+    } else {
+        amp * ((-u) * rate).exp()
+    }
+}
+
+/// Out of line, so the exp is not speculated for lanes that do not need it.
+#[inline(never)]
+fn exp_decay_lanes<const L: usize>(amp: &[f64; L], u: &[f64; L], rate: &[f64; L]) -> F<L> {
+    let mut out = [0.0; L];
+    for l in 0..L {
+        out[l] = exp_decay_one(amp[l], u[l], rate[l]);
+    }
+    F(out)
+}
+
+impl Elementary for f64 {
+    #[inline(always)]
+    fn sin_cos(self) -> (f64, f64) {
+        sin_cos(self)
+    }
+    #[inline(always)]
+    fn exp_decay(amp: f64, u: f64, rate: f64) -> f64 {
+        exp_decay_one(amp, u, rate)
+    }
+}
+
+impl<const L: usize> Elementary for F<L> {
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        sin_cos_lanes(self)
+    }
+    #[inline(always)]
+    fn exp_decay(amp: Self, u: Self, rate: Self) -> Self {
+        if amp.any_nonzero() {
+            exp_decay_lanes(&amp.0, &u.0, &rate.0)
+        } else {
+            F([0.0; L])
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -17,7 +17,7 @@ use crate::dopri5::{initial_step, Status, Step, StepControl, Verdict, A, B, C, E
 use crate::excitation::{Burst, PieceCoeffs, Segment, SegmentCursor};
 use crate::model::{Coeffs, ManGun, State};
 use crate::simd::F;
-use crate::simulate::{refine_extremum, SolveConfig, Summary};
+use crate::solution::{refine_extremum, SolveConfig, Summary};
 
 /// Lanes per SIMD group in batches without AVX-512: four f64 fill an AVX2 register
 /// (AVX-512 CPUs run eight, see [`solve_rows`]).

@@ -19,6 +19,7 @@ pub mod params;
 pub mod pool;
 pub mod simd;
 pub mod simulate;
+pub mod solution;
 
 #[cfg(feature = "python")]
 mod python;
@@ -28,4 +29,5 @@ pub use error::CoreError;
 pub use excitation::{Burst, PulseShape, Table};
 pub use model::{Gravity, ManGun, State};
 pub use params::Params;
-pub use simulate::{solve, SolveConfig, Summary};
+pub use simulate::solve;
+pub use solution::{SolveConfig, Summary};

@@ -3,8 +3,9 @@
 use nalgebra::{Matrix2, Vector2, Vector4};
 
 use crate::error::CoreError;
+use crate::fastmath::Elementary;
 use crate::params::Params;
-use crate::simd::{Real, F};
+use crate::simd::F;
 
 /// State y = (x, theta, x_dot, theta_dot) in m, rad, m/s, rad/s.
 pub type State = Vector4<f64>;
@@ -126,7 +127,7 @@ impl<const L: usize> Coeffs<F<L>> {
     }
 }
 
-impl<T: Real> Coeffs<T> {
+impl<T: Elementary> Coeffs<T> {
     /// (x'', theta'') from M(q) q'' = f given sin(theta) and cos(theta): the 2x2 SPD
     /// system solved in closed form (Cramer's rule: exact, branch-free, no pivoting).
     /// The one kernel behind every right-hand side, single or SIMD lanes.
@@ -150,7 +151,7 @@ impl<T: Real> Coeffs<T> {
     }
 }
 
-impl<T: Real> Coeffs<T> {
+impl<T: Elementary> Coeffs<T> {
     /// [`Coeffs::accel_sc`] with its own sin/cos: the right-hand side kernel.
     #[inline(always)]
     pub fn accel(&self, force: T, x: T, th: T, xd: T, thd: T) -> (T, T) {

@@ -18,7 +18,8 @@ use crate::excitation::{Burst, PulseShape, Table};
 use crate::model::{Gravity, ManGun};
 use crate::params::{Params, N_PARAMS, PARAM_NAMES};
 use crate::pool;
-use crate::simulate::{check_burst_fits, solve_into_polled, SolveConfig, Summary};
+use crate::simulate::{check_burst_fits, solve_into_polled};
+use crate::solution::{SolveConfig, Summary};
 
 // The exceptions are Python classes (shoulderfire/errors.py), so that they pickle
 // and can subclass TypeError and MemoryError too.

@@ -1,6 +1,7 @@
 //! A minimal lane-wise number type for the hot kernels. `F<L>` holds L f64 lanes;
 //! every operator is a loop over the lanes, which LLVM turns into packed vector
-//! instructions. The kernels are written once, generic over [`Real`], and run on
+//! instructions. The kernels are written once, generic over [`Real`] (and the
+//! elementary functions of [`crate::fastmath::Elementary`]), and run on
 //! `f64` (one trajectory) and on `F<L>` (L trajectories) with the same operations
 //! in the same order, so each lane's result is bit-identical to the scalar one.
 
@@ -19,21 +20,8 @@ pub trait Real:
     fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     /// `a` where `m` is set, else `b`.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
-    /// (sin, cos), see [`crate::fastmath`].
-    fn sin_cos(self) -> (Self, Self);
     /// Whether any lane is non-zero (a uniform branch for work most groups skip).
     fn any_nonzero(self) -> bool;
-    /// amp exp(-u rate), exactly 0 where amp is 0 (no exp evaluated there).
-    fn exp_decay(amp: Self, u: Self, rate: Self) -> Self;
-}
-
-#[inline(always)]
-fn exp_decay_one(amp: f64, u: f64, rate: f64) -> f64 {
-    if amp == 0.0 {
-        0.0
-    } else {
-        amp * ((-u) * rate).exp()
-    }
 }
 
 impl Real for f64 {
@@ -67,27 +55,9 @@ impl Real for f64 {
         }
     }
     #[inline(always)]
-    fn sin_cos(self) -> (f64, f64) {
-        crate::fastmath::sin_cos(self)
-    }
-    #[inline(always)]
     fn any_nonzero(self) -> bool {
         self != 0.0
     }
-    #[inline(always)]
-    fn exp_decay(amp: f64, u: f64, rate: f64) -> f64 {
-        exp_decay_one(amp, u, rate)
-    }
-}
-
-/// Out of line, so the exp is not speculated for lanes that do not need it.
-#[inline(never)]
-fn exp_decay_lanes<const L: usize>(amp: &[f64; L], u: &[f64; L], rate: &[f64; L]) -> F<L> {
-    let mut out = [0.0; L];
-    for l in 0..L {
-        out[l] = exp_decay_one(amp[l], u[l], rate[l]);
-    }
-    F(out)
 }
 
 /// L lanes of f64.
@@ -175,23 +145,11 @@ impl<const L: usize> Real for F<L> {
         F(out)
     }
     #[inline(always)]
-    fn sin_cos(self) -> (Self, Self) {
-        crate::fastmath::sin_cos_lanes(self)
-    }
-    #[inline(always)]
     fn any_nonzero(self) -> bool {
         let mut any = false;
         for l in 0..L {
             any |= self.0[l] != 0.0;
         }
         any
-    }
-    #[inline(always)]
-    fn exp_decay(amp: Self, u: Self, rate: Self) -> Self {
-        if amp.any_nonzero() {
-            exp_decay_lanes(&amp.0, &u.0, &rate.0)
-        } else {
-            F([0.0; L])
-        }
     }
 }
