@@ -9,7 +9,7 @@ use crate::error::{non_negative, positive, CoreError};
 use crate::fastmath::Elementary;
 use crate::simd::F;
 
-/// The pulse shape of one shot (MODEL.md, "Excitation F(t)").
+/// The pulse shape of one shot (docs/model.md, "Excitation F(t)").
 #[derive(Debug, Clone, PartialEq)]
 pub enum PulseShape {
     Rectangular,
@@ -230,7 +230,7 @@ pub struct Burst {
 }
 
 impl Default for Burst {
-    /// MODEL.md defaults: 3 rounds at 600 rpm, 6 N s half-sine pulses of 3 ms.
+    /// docs/model.md defaults: 3 rounds at 600 rpm, 6 N s half-sine pulses of 3 ms.
     fn default() -> Self {
         Burst {
             rounds: 3,

@@ -1,4 +1,4 @@
-//! The 2-DOF man-gun equations of motion, M(q) q'' = f(t, q, q') (MODEL.md).
+//! The 2-DOF man-gun equations of motion, M(q) q'' = f(t, q, q') (docs/model.md).
 
 use nalgebra::{Matrix2, Vector2, Vector4};
 
@@ -10,7 +10,7 @@ use crate::simd::F;
 /// State y = (x, theta, x_dot, theta_dot) in m, rad, m/s, rad/s.
 pub type State = Vector4<f64>;
 
-/// How gravity enters the model (MODEL.md, "Gravity modes").
+/// How gravity enters the model (docs/model.md, "Gravity modes").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Gravity {
     /// Gravity acts, and a constant muscle preload makes rest at (X0, theta0) an equilibrium.

@@ -13,8 +13,9 @@ Quick start::
 """
 from . import _core
 from .burst import SHAPES, Burst
-from .engine import GRAVITY_MODES, OUTPUTS, BatchResult, SimulationResult, Status, simulate, simulate_batch
+from .engine import GRAVITY_MODES, BatchResult, SimulationResult, Status, simulate, simulate_batch
 from .errors import InputError, InputTooLargeError, InputTypeError, SolveError
+from .outputs import OUTPUTS
 from .params import DEG, Params
 
 __version__: str = _core.__version__  # Cargo.toml's version, the one place it is written

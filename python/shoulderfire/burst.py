@@ -12,7 +12,7 @@ from .errors import InputError
 from .params import _as_float
 from .validation import choice, float_array, integer, real
 
-#: Pulse shapes (MODEL.md, "Excitation F(t)").
+#: Pulse shapes (docs/model.md, "Excitation F(t)").
 SHAPES = ("rectangular", "half-sine", "triangular", "bore-exp", "tabulated")
 #: Burst fields that may vary per row of a batch, in the core's column order.
 ROW_FIELDS = ("impulse", "duration", "rate_rpm", "barrel_time")

@@ -23,8 +23,9 @@ from . import _core, config
 from ._io import check_writable, write_text
 from .burst import SHAPES
 from .design import UNITS
-from .engine import GRAVITY_MODES, OUTPUTS, simulate
+from .engine import GRAVITY_MODES, simulate
 from .errors import InputError, SolveError
+from .outputs import ALIASES, OUTPUTS, impact_offsets
 from .params import DEG, Params
 from .validation import integer
 from .validation import range_m as check_range
@@ -174,7 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--vary", type=_bound, action="append", metavar="NAME=LOW:HIGH", required=True,
                      help="a design variable and its bounds (repeatable)")
     opt.add_argument("--objective", dest="opt_objective", default="theta_end",
-                     choices=["theta_end", "spread", "peak_recoil", "peak_pitch", "impact"],
+                     choices=sorted([*OUTPUTS, *ALIASES]),
                      help="what to minimise (default theta_end = |pitch at the end of firing|)")
     opt.add_argument("--robust", type=_dist, action="append", metavar="NAME=SPEC",
                      help="a shooter-population distribution: minimise over the population (repeatable)")
@@ -300,7 +301,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
              for k, (te, a, o) in enumerate(zip(res.burst.muzzle_exit_times, res.shot_angles, offsets))]
     data = {
         "status": res.status.name.lower(), "message": res.message,
-        "theta_end_mrad": 1e3 * res.theta_end, "offset_at_range_m": range_m * math.tan(res.theta_end),
+        "theta_end_mrad": 1e3 * res.theta_end, "offset_at_range_m": float(impact_offsets(res.theta_end, range_m)),
         "burst_spread_at_range_m": float(offsets.max() - offsets.min()),
         "peak_recoil_mm": 1e3 * res.peak_recoil, "peak_pitch_mrad": 1e3 * res.peak_pitch,
         "range_m": range_m, "shots": shots, "nfev": res.nfev, "nsteps": res.nsteps, "nrejected": res.nrejected,
@@ -450,6 +451,7 @@ def _cmd_global(args: argparse.Namespace, table: str, run: Callable[..., Any], *
     res = run(sc.params, sc.burst, names=sc.option(table, "names", ("K1", "K2", "C1", "C2")),
               span=sc.option(table, "span", 0.5), bounds=_bounds_option(sc, table),
               objective=sc.option(table, "objective", "theta_end"), seed=sc.option(table, "seed", None),
+              range_m=sc.option(table, "range_m", 100.0),
               threads=sc.threads, executor=sc.executor, **kw, **sc.solve_kw)
     _emit(args, res.to_dict(), _global_rows(res), lambda: _global_text(res))
     _save_plot(args, lambda: res.plot())

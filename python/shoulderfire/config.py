@@ -17,8 +17,8 @@ error naming it. Schema (all tables optional)::
     [montecarlo.dists]
     K1 = { dist = "normal", rel_sd = 0.1 }
     C2 = "lognormal:rel_sd=0.2"
-    [sobol]             # names, n, span, objective, second_order, seed, bounds = { K1 = [1000, 3000] }
-    [morris]            # names, trajectories, levels, span, objective, seed, bounds
+    [sobol]             # names, n, span, objective, second_order, seed, range_m, bounds = { K1 = [1000, 3000] }
+    [morris]            # names, trajectories, levels, span, objective, seed, range_m, bounds
 """
 from __future__ import annotations
 
@@ -40,8 +40,8 @@ SCHEMA: Dict[str, tuple] = {
     "solver": ("t_end", "rtol", "atol", "gravity", "max_steps", "threads"),
     "sensitivity": ("names", "span", "points", "objective", "range_m"),
     "montecarlo": ("n", "seed", "chunk", "range_m", "keep", "dists"),
-    "sobol": ("names", "n", "span", "objective", "second_order", "seed", "bounds"),
-    "morris": ("names", "trajectories", "levels", "span", "objective", "seed", "bounds"),
+    "sobol": ("names", "n", "span", "objective", "second_order", "seed", "bounds", "range_m"),
+    "morris": ("names", "trajectories", "levels", "span", "objective", "seed", "bounds", "range_m"),
 }
 
 

@@ -9,10 +9,11 @@ import numpy as np
 from .burst import ROW_FIELDS, Burst
 from .engine import BatchResult, simulate_batch
 from .errors import InputError, InputTypeError
+from .outputs import get as get_output
+from .outputs import impact_offsets
 from .parallel import map_ordered
 from .params import Params
 from .validation import bounds as check_bounds
-from .validation import range_m as check_range
 from .validation import real
 
 #: Every field an analysis may vary: the Params fields and the per-row Burst fields.
@@ -21,8 +22,6 @@ VARIABLE_FIELDS = tuple(Params.FIELDS) + tuple(ROW_FIELDS)
 #: Units of every variable field.
 UNITS = {**Params.UNITS, "impulse": "N s", "duration": "s", "rate_rpm": "1/min", "barrel_time": "s"}
 
-#: Objectives that are angles (rad): their spread at a range is R (max tan - min tan).
-ANGLE_OUTPUTS = ("theta_end", "peak_pitch", "shot_mean", "shot_spread", "shot_sd")
 
 
 def check_names(names: Sequence[str], what: str = "names") -> Tuple[str, ...]:
@@ -86,29 +85,29 @@ def evaluate(columns: Mapping[str, np.ndarray], params: Params, burst: Burst,
 
 
 def _objective_chunk(columns: Mapping[str, np.ndarray], params: Params, burst: Burst, objective: str,
-                     threads: Optional[int], solve_kw: Mapping[str, Any], row_offset: int = 0):
+                     range_m: float, threads: Optional[int], solve_kw: Mapping[str, Any], row_offset: int = 0):
     """One chunk of a design: the unit of work sent to an executor (small results)."""
     batch = evaluate(columns, params, burst, threads=threads, row_offset=row_offset, **solve_kw)
-    return batch.output(objective), batch.status
+    return batch.output(objective, range_m), batch.status
 
 
 def evaluate_objective(columns: Mapping[str, np.ndarray], params: Params, burst: Burst, objective: str, *,
-                       threads: Optional[int] = None, executor: Any = None, chunk: int = 16384,
-                       **solve_kw: Any) -> Tuple[np.ndarray, np.ndarray]:
+                       range_m: float = 100.0, threads: Optional[int] = None, executor: Any = None,
+                       chunk: int = 16384, **solve_kw: Any) -> Tuple[np.ndarray, np.ndarray]:
     """The objective and status of every row of a design: one batch locally, or
     chunks of ``chunk`` rows on ``executor``; identical numbers either way."""
     n = len(next(iter(columns.values())))
     if executor is None:
-        return _objective_chunk(columns, params, burst, objective, threads, solve_kw)
-    tasks = (({k: v[a:a + chunk] for k, v in columns.items()}, params, burst, objective, threads, solve_kw, a)
-             for a in range(0, n, chunk))
+        return _objective_chunk(columns, params, burst, objective, range_m, threads, solve_kw)
+    tasks = (({k: v[a:a + chunk] for k, v in columns.items()}, params, burst, objective, range_m, threads, solve_kw,
+              a) for a in range(0, n, chunk))
     parts = list(map_ordered(_objective_chunk, tasks, executor))
     return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
 
 def spread_at_range(values: np.ndarray, objective: str, range_m: float) -> float:
     """The paper's spread: R (max tan - min tan) for angles (m), else max - min."""
-    if objective in ANGLE_OUTPUTS:
-        t = np.tan(values)
-        return float(check_range(range_m) * (t.max() - t.min()))
+    if get_output(objective).is_angle:
+        t = impact_offsets(values, range_m)
+        return float(t.max() - t.min())
     return float(values.max() - values.min())

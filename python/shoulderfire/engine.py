@@ -10,9 +10,10 @@ import numpy as np
 from . import _core
 from .burst import ROW_FIELDS, Burst
 from .errors import InputError, InputTypeError
+from .outputs import get as get_output
+from .outputs import impact_offsets
 from .params import Params
 from .validation import choice, float_array, integer, real
-from .validation import range_m as check_range
 from .validation import threads as check_threads
 
 GRAVITY_MODES = ("compensated", "raw", "off")
@@ -119,7 +120,7 @@ class SimulationResult:
 
     def impact_offsets(self, range_m: float = 100.0) -> np.ndarray:
         """Vertical impact offset of each shot at ``range_m`` (m, finite and > 0): R tan(shot angle)."""
-        return check_range(range_m) * np.tan(self.shot_angles)
+        return impact_offsets(self.shot_angles, range_m)
 
     def plot(self, axes: Any = None, **kw: Any):
         """Recoil displacement, recoil velocity and pitch against time (Figure 3)."""
@@ -232,7 +233,7 @@ class BatchResult:
 
     def impact_offsets(self, range_m: float = 100.0) -> np.ndarray:
         """Vertical impact offsets (N, rounds) at ``range_m`` (m, finite and > 0): R tan(shot angle)."""
-        return check_range(range_m) * np.tan(self.shot_angles)
+        return impact_offsets(self.shot_angles, range_m)
 
     def to_frame(self, range_m: float = 100.0):
         """One row per trajectory as a pandas DataFrame: the scalar outputs, the final
@@ -249,21 +250,11 @@ class BatchResult:
         cols.update(nfev=self.nfev, status=self.status, t_reached=self.t_reached)
         return pd.DataFrame(cols)
 
-    def output(self, name: str) -> np.ndarray:
-        """A named per-row output (see :data:`OUTPUTS`), e.g. for sensitivity objectives."""
-        return OUTPUTS[choice("output", name, sorted(OUTPUTS))](self)
+    def output(self, name: str, range_m: float = 100.0) -> np.ndarray:
+        """A named per-row output (see :data:`shoulderfire.OUTPUTS`; units there), at
+        target range ``range_m`` (m) for the outputs measured at the target."""
+        return get_output(name, "output")(self, range_m)
 
-
-#: Scalar per-row outputs an analysis can use as its objective (rad, m).
-OUTPUTS = {
-    "theta_end": lambda r: r.theta_end,
-    "peak_pitch": lambda r: r.peak_pitch,
-    "peak_recoil": lambda r: r.peak_recoil,
-    "shot_mean": lambda r: r.shot_angles.mean(axis=1),
-    "shot_spread": lambda r: r.shot_angles.max(axis=1) - r.shot_angles.min(axis=1),
-    "shot_sd": lambda r: r.shot_angles.std(axis=1, ddof=1) if r.shot_angles.shape[1] > 1
-    else np.zeros(len(r)),
-}
 
 ParamsInput = Union[Params, Sequence[Params], Mapping[str, Any], np.ndarray]
 

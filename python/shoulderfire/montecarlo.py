@@ -20,6 +20,7 @@ from .design import base_value, check_names, evaluate
 from .distributions import Distribution, from_spec
 from .engine import Status
 from .errors import InputError
+from .outputs import impact_offsets
 from .parallel import check_executor, map_ordered
 from .params import Params
 from .sketch import QuantileSketch
@@ -115,7 +116,7 @@ class _Centers:
     def of_block(cls, theta_end: np.ndarray, shot_angles: np.ndarray, status: np.ndarray,
                  range_m: float) -> "_Centers":
         ok = status == Status.SUCCESS
-        th, offsets = theta_end[ok], range_m * np.tan(shot_angles[ok])
+        th, offsets = theta_end[ok], impact_offsets(shot_angles[ok], range_m)
         return cls(theta=float(th.mean()) if th.size else 0.0,
                    impact=float(offsets.mean()) if offsets.size else 0.0)
 
@@ -125,7 +126,7 @@ def _block_stats(theta_end, peak_recoil, peak_pitch, shot_angles, status, range_
     rounds = shot_angles.shape[1]
     ok = status == Status.SUCCESS
     th, shots = theta_end[ok], shot_angles[ok]
-    offsets = range_m * np.tan(shots)
+    offsets = impact_offsets(shots, range_m)
     spread = offsets.max(axis=1) - offsets.min(axis=1) if len(shots) else np.empty(0)
     sketches = []
     for values, center in ((th, centers.theta), (offsets, centers.impact), (spread, 0.0)):

@@ -16,25 +16,20 @@ from .distributions import from_spec
 from .engine import BatchResult
 from .errors import InputError
 from .montecarlo import normalize_seed
+from .outputs import get as get_output
 from .params import Params
 from .validation import bounds as check_bounds
 from .validation import integer
 from .validation import range_m as check_range
 
 
-def _spread(batch: BatchResult, range_m: float) -> np.ndarray:
-    off = range_m * np.tan(batch.shot_angles)
-    return off.max(axis=1) - off.min(axis=1)
-
-
-#: Objectives to minimise: name -> (function of a batch and the range, unit).
-OBJECTIVES: Dict[str, Tuple[Callable[[BatchResult, float], np.ndarray], str]] = {
-    "theta_end": (lambda b, r: np.abs(b.theta_end), "rad"),
-    "spread": (_spread, "m"),
-    "peak_recoil": (lambda b, r: b.peak_recoil, "m"),
-    "peak_pitch": (lambda b, r: b.peak_pitch, "rad"),
-    "impact": (lambda b, r: np.abs(r * np.tan(b.shot_angles)).mean(axis=1), "m"),
-}
+def objective_function(name: str) -> Tuple[Callable[[BatchResult, float], np.ndarray], str]:
+    """What minimising the registry output ``name`` means: (function of a batch and the
+    range, unit). A signed output (theta_end) is minimised in magnitude."""
+    out = get_output(name)
+    if out.signed:
+        return (lambda b, r: np.abs(out(b, r))), out.unit
+    return out, out.unit
 
 
 @dataclass(frozen=True)
@@ -151,10 +146,8 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     if callable(objective):
         fn, unit = (lambda b, r: np.asarray(objective(b), dtype=float)), ""
         label = getattr(objective, "__name__", "custom")
-    elif objective in OBJECTIVES:
-        (fn, unit), label = OBJECTIVES[objective], objective
     else:
-        raise InputError(f"`objective` must be one of {sorted(OBJECTIVES)} or a callable, got {objective!r}")
+        (fn, unit), label = objective_function(objective), objective
 
     population = None
     stat: Callable[[np.ndarray], np.ndarray] = lambda v: v[:, 0]

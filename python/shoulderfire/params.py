@@ -24,7 +24,7 @@ def _as_float(name: str, value: Any) -> float:
 
 @dataclass(frozen=True)
 class Params:
-    """Parameters of the two-body man-gun model (MODEL.md, Table 1 defaults).
+    """Parameters of the two-body man-gun model (docs/model.md, Table 1 defaults).
 
     Every field is SI; pitch quantities are per **radian**. Use
     :meth:`from_paper` to give K2 and C2 per degree, as the paper prints them.

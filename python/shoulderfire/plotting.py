@@ -7,6 +7,8 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from .outputs import impact_offsets
+
 #: Trajectory quantities: (label, unit, function of a result giving the values).
 QUANTITIES = {
     "recoil": ("Recoil x - X0", "mm", lambda r: 1e3 * r.recoil),
@@ -128,20 +130,18 @@ def save(fig_or_ax: Any, path: str, dpi: int = 120) -> str:
 
 # ------------------------------------------------------------------ analyses
 
-_OBJECTIVE_LABELS = {
-    "theta_end": ("Pitch at end of firing theta_end", "mrad", 1e3),
-    "peak_pitch": ("Peak pitch", "mrad", 1e3),
-    "peak_recoil": ("Peak recoil", "mm", 1e3),
-    "shot_mean": ("Mean shot angle", "mrad", 1e3),
-    "shot_spread": ("Shot angle spread", "mrad", 1e3),
-    "shot_sd": ("Shot angle sd", "mrad", 1e3),
-}
+def _objective_display(name: str):
+    """(label, display unit, display scale) of a registry output."""
+    from .outputs import OUTPUTS
+
+    out = OUTPUTS[name]
+    return out.label, out.display_unit, out.display_scale
 
 
 def plot_oat(result: Any, ax: Any = None, title: Optional[str] = None):
     """The paper's Figure 5: the objective against each parameter's factor."""
     ax = _new_ax(ax)
-    label, unit, scale = _OBJECTIVE_LABELS[result.objective]
+    label, unit, scale = _objective_display(result.objective)
     for name in result.names:
         ax.plot(result.factors[name], scale * result.curves[name], marker="o", ms=3, label=name)
     ax.axvline(1.0, color="0.6", lw=0.8, ls="--")
@@ -186,7 +186,7 @@ def plot_impacts(result: Any, ax: Any = None, title: Optional[str] = None, max_p
     imp = result.summary["impact"]
     shots = np.arange(1, result.rounds + 1)
     if result.outputs is not None:
-        offsets = result.range_m * np.tan(result.outputs["shot_angles"][:max_points])
+        offsets = impact_offsets(result.outputs["shot_angles"][:max_points], result.range_m)
         for k in range(result.rounds):
             ax.plot(np.full(offsets.shape[0], shots[k]), offsets[:, k], "o", ms=2, alpha=0.15, color="C0",
                     label="impacts" if k == 0 else None, rasterized=True)
@@ -239,7 +239,7 @@ def plot_indices(result: Any, ax: Any = None, title: Optional[str] = None):
         ax.legend(fontsize="small")
         default = f"Sobol indices of {result.objective}"
     else:
-        label, unit, scale = _OBJECTIVE_LABELS[result.objective]
+        label, unit, scale = _objective_display(result.objective)
         ax.bar(x, scale * result.indices["mu_star"], 0.6, yerr=scale * result.indices["mu_star_conf"], capsize=3,
                label="mu*")
         ax.plot(x, scale * result.indices["sigma"], "kD", label="sigma")

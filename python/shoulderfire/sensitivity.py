@@ -17,15 +17,16 @@ import numpy as np
 
 from .burst import Burst
 from .design import UNITS, check_names, evaluate_objective, relative_bounds, spread_at_range
-from .engine import OUTPUTS, Status
+from .engine import Status
 from .errors import InputError, SolveError
+from .outputs import get as get_output
 from .params import Params
-from .validation import choice, integer
+from .validation import integer
 from .validation import range_m as check_range
 
 
 def _check_objective(objective: str) -> str:
-    return choice("objective", objective, sorted(OUTPUTS))
+    return get_output(objective).name
 
 
 @dataclass(frozen=True)
@@ -143,7 +144,8 @@ def oat(params: Optional[Params] = None, burst: Optional[Burst] = None,
     columns = {n: np.full(len(names) * points + 1, base_value(n, params, burst)) for n in names}
     for i, n in enumerate(names):
         columns[n][i * points:(i + 1) * points] = sweeps[n]
-    y, status = evaluate_objective(columns, params, burst, objective, threads=threads, executor=executor,
+    y, status = evaluate_objective(columns, params, burst, objective, range_m=range_m, threads=threads,
+                                   executor=executor,
                                    **solve_kw)
     curves = {n: y[i * points:(i + 1) * points] for i, n in enumerate(names)}
     spread = {n: spread_at_range(curves[n], objective, range_m) for n in names}
@@ -223,12 +225,12 @@ def _problem(names: Sequence[str], lims: Mapping[str, Tuple[float, float]]) -> D
     return {"num_vars": len(names), "names": list(names), "bounds": [list(lims[n]) for n in names]}
 
 
-def _model_evaluator(params: Params, burst: Burst, names: Sequence[str], objective: str,
+def _model_evaluator(params: Params, burst: Burst, names: Sequence[str], objective: str, range_m: float,
                      threads: Optional[int], executor: Any,
                      solve_kw: Mapping[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
     def run(x: np.ndarray) -> np.ndarray:
         y, status = evaluate_objective({n: x[:, i] for i, n in enumerate(names)}, params, burst, objective,
-                                       threads=threads, executor=executor, **solve_kw)
+                                       range_m=range_m, threads=threads, executor=executor, **solve_kw)
         bad = np.flatnonzero(status != 0)
         if bad.size:
             raise SolveError(
@@ -238,7 +240,7 @@ def _model_evaluator(params: Params, burst: Burst, names: Sequence[str], objecti
     return run
 
 
-def _global_setup(params, burst, names, objective, span, bounds, threads, executor, solve_kw):
+def _global_setup(params, burst, names, objective, range_m, span, bounds, threads, executor, solve_kw):
     """What Sobol and Morris share: checked names, uniform bounds, the SALib problem
     and the batch evaluator of the objective."""
     params = Params() if params is None else params
@@ -246,7 +248,8 @@ def _global_setup(params, burst, names, objective, span, bounds, threads, execut
     names = check_names(names)
     objective = _check_objective(objective)
     lims = relative_bounds(names, params, burst, span, bounds)
-    evaluator = _model_evaluator(params, burst, names, objective, threads, executor, solve_kw)
+    evaluator = _model_evaluator(params, burst, names, objective, check_range(range_m), threads, executor,
+                                 solve_kw)
     return names, lims, _problem(names, lims), evaluator
 
 
@@ -274,7 +277,7 @@ def sobol_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray]
 def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
           names: Sequence[str] = ("K1", "K2", "C1", "C2"), *, n: int = 1024, span: float = 0.5,
           bounds: Optional[Mapping[str, Sequence[float]]] = None, objective: str = "theta_end",
-          second_order: bool = False, seed: Optional[int] = None, num_resamples: int = 100,
+          range_m: float = 100.0, second_order: bool = False, seed: Optional[int] = None, num_resamples: int = 100,
           conf_level: float = 0.95, keep: bool = False, threads: Optional[int] = None,
           executor: Any = None, **solve_kw: Any) -> GlobalResult:
     """Sobol' indices of the objective over uniform parameter ranges (SALib).
@@ -291,6 +294,9 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
         (units of the field).
     objective : str
         Batch output to analyse (see :data:`shoulderfire.OUTPUTS`).
+    range_m : float
+        Target range (m) for the outputs measured at the target (``burst_spread``,
+        ``impact``); the angles do not depend on it.
     seed : int, optional
         Seeds the scrambled Sobol' sequence and the bootstrap.
     keep : bool
@@ -299,8 +305,8 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
         Evaluate the design in chunks on a ``concurrent.futures`` executor or a
         ``dask.distributed.Client`` (identical numbers).
     """
-    names, lims, problem, evaluator = _global_setup(params, burst, names, objective, span, bounds, threads,
-                                                    executor, solve_kw)
+    names, lims, problem, evaluator = _global_setup(params, burst, names, objective, range_m, span, bounds,
+                                                    threads, executor, solve_kw)
     out = sobol_indices(problem, evaluator, n,
                         second_order=second_order, seed=seed, num_resamples=num_resamples,
                         conf_level=conf_level)
@@ -333,16 +339,17 @@ def morris_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray
 def morris(params: Optional[Params] = None, burst: Optional[Burst] = None,
            names: Sequence[str] = ("K1", "K2", "C1", "C2"), *, trajectories: int = 100, levels: int = 4,
            span: float = 0.5, bounds: Optional[Mapping[str, Sequence[float]]] = None,
-           objective: str = "theta_end", seed: Optional[int] = None, num_resamples: int = 100,
-           conf_level: float = 0.95, keep: bool = False, threads: Optional[int] = None,
+           objective: str = "theta_end", range_m: float = 100.0, seed: Optional[int] = None,
+           num_resamples: int = 100, conf_level: float = 0.95, keep: bool = False, threads: Optional[int] = None,
            executor: Any = None, **solve_kw: Any) -> GlobalResult:
     """Morris elementary-effects screening (SALib): mu, mu*, sigma per parameter.
 
     The model runs ``trajectories * (d + 1)`` times. ``mu_star`` is in the
-    objective's units (rad for angles) per unit of the normalised range.
+    objective's units (rad for angles) per unit of the normalised range; ``range_m``
+    (m) as in :func:`sobol`.
     """
-    names, lims, problem, evaluator = _global_setup(params, burst, names, objective, span, bounds, threads,
-                                                    executor, solve_kw)
+    names, lims, problem, evaluator = _global_setup(params, burst, names, objective, range_m, span, bounds,
+                                                    threads, executor, solve_kw)
     out = morris_indices(problem, evaluator, trajectories, levels=levels, seed=seed, num_resamples=num_resamples,
                          conf_level=conf_level)
     res = out["res"]
