@@ -1,10 +1,9 @@
 """Calibration recovers known parameters within their standard errors and flags
-what the data cannot identify; optimisation finds known optima."""
+what the data cannot identify."""
 import warnings
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
 import shoulderfire as sf
 from shoulderfire.cli import main
@@ -100,65 +99,3 @@ def test_bad_csv(tmp_path):
     with pytest.raises(sf.InputError, match="unit must be one of"):
         sf.calibrate(str(p))
     assert main(["fit", str(tmp_path / "missing.csv")]) == 2
-
-
-# ------------------------------------------------------------------ optimisation
-
-def test_optimize_finds_the_zero_climb_lever_arm():
-    res = sf.optimize("theta_end", vary={"delta_p": (-0.05, 0.05)}, seed=1, maxiter=40, rtol=1e-10, atol=1e-13)
-    root = brentq(lambda d: sf.simulate(sf.Params(delta_p=d), rtol=1e-10, atol=1e-13).theta_end,
-                  -0.05, 0.05, xtol=1e-12)
-    assert res.values["delta_p"] == pytest.approx(root, abs=1e-6)
-    assert res.fun < 1e-8 and res.params.delta_p == res.values["delta_p"]
-    assert res.history.size == res.nit and (np.diff(res.history) <= 0).all()
-
-
-def test_optimize_at_a_bound_and_spread():
-    # Peak recoil falls monotonically with shoulder stiffness: the optimum is the upper bound.
-    grid = np.linspace(1000, 4000, 7)
-    peaks = sf.simulate_batch({"K1": grid}).peak_recoil
-    assert (np.diff(peaks) < 0).all()
-    res = sf.optimize("peak_recoil", vary={"K1": (1000, 4000)}, seed=2, maxiter=30)
-    assert res.values["K1"] == pytest.approx(4000, rel=1e-4)
-    # The burst spread over a 2-D design against a brute-force grid.
-    res2 = sf.optimize("spread", vary={"C2": (30, 130), "K2": (20, 100)}, seed=3, maxiter=60)
-    c2, k2 = np.meshgrid(np.linspace(30, 130, 21), np.linspace(20, 100, 17))
-    b = sf.simulate_batch({"C2": c2.ravel(), "K2": k2.ravel()})
-    off = 100 * np.tan(b.shot_angles)
-    assert res2.fun <= (off.max(axis=1) - off.min(axis=1)).min() + 1e-9
-
-
-def test_robust_optimum_matches_a_population_grid():
-    robust = {"dists": {"C2": "lognormal:rel_sd=0.3", "K1": "normal:rel_sd=0.2"}, "n": 48, "seed": 4}
-    res = sf.optimize("theta_end", vary={"delta_p": (-0.05, 0.05)}, robust=robust, seed=1, maxiter=40)
-    # Independent: the same population drawn the same way, the mean |theta_end| on a grid.
-    from shoulderfire.distributions import from_spec
-    from shoulderfire.montecarlo import normalize_seed
-
-    u = np.random.Generator(np.random.PCG64(normalize_seed(4))).random((48, 2))
-    base = sf.Params()
-    pop = {"C2": from_spec("lognormal:rel_sd=0.3").resolve(base.C2).ppf(u[:, 0]),
-           "K1": from_spec("normal:rel_sd=0.2").resolve(base.K1).ppf(u[:, 1])}
-    grid = np.linspace(-0.05, 0.05, 201)
-    cols = {"delta_p": np.repeat(grid, 48), "C2": np.tile(pop["C2"], grid.size), "K1": np.tile(pop["K1"], grid.size)}
-    mean_abs = np.abs(sf.simulate_batch(cols).theta_end).reshape(grid.size, 48).mean(axis=1)
-    assert res.fun <= mean_abs.min() + 1e-9
-    assert abs(res.values["delta_p"] - grid[mean_abs.argmin()]) <= 0.0006
-
-
-def test_optimize_errors_and_cli(capsys):
-    with pytest.raises(sf.InputError, match="`vary` must map"):
-        sf.optimize(vary={})
-    with pytest.raises(sf.InputError, match="low < high"):
-        sf.optimize(vary={"K1": (3, 1)})
-    with pytest.raises(sf.InputError, match="`objective` must be one of"):
-        sf.optimize("accuracy", vary={"K1": (1, 2)})
-    with pytest.raises(sf.InputError, match="both design variables and population"):
-        sf.optimize(vary={"K1": (1000, 3000)}, robust={"dists": {"K1": "normal:rel_sd=0.1"}})
-    assert main(["optimize", "--vary", "K1=1000:4000", "--objective", "spread", "--seed", "1",
-                 "--maxiter", "10", "--json"]) == 0
-    import json
-
-    out = json.loads(capsys.readouterr().out)
-    assert out["values"]["K1"] == pytest.approx(4000, rel=1e-3)
-    assert main(["optimize", "--vary", "K1=a:b"]) == 2

@@ -1,5 +1,6 @@
 """Hardening: property tests over the valid parameter space, a fuzzed Python
 boundary, extreme physics, Ctrl-C and Rust panics."""
+import contextlib
 import math
 import os
 import signal
@@ -8,7 +9,7 @@ import time
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import shoulderfire as sf
@@ -71,8 +72,7 @@ def test_energy_never_grows_without_shots(p):
     # increase, damping only removes energy (up to the solver's tolerance).
     res = sf.simulate(p, sf.Burst(impulse=0.0), gravity="raw", t_end=0.5, rtol=1e-9, atol=1e-12,
                       max_steps=50_000)
-    if not res.success:
-        return
+    assume(res.success)  # a failed solve is covered by the first property
     _, energy = rhs_factory(p.as_dict(), "raw")
     e = np.array([energy(res.y[:, i]) for i in range(res.t.size)])
     x, xd, thd = res.y[0], res.y[2], res.y[3]
@@ -159,14 +159,29 @@ def test_t_eval_conversions():
     (dict(K1=1e12, C1=0.0), {}, 0.3),
 ])
 def test_extreme_but_valid_physics_ends_in_bounded_time(kw, burst_kw, t_end):
-    t0 = time.perf_counter()
-    res = sf.simulate(sf.Params(**kw), sf.Burst(**burst_kw), t_end=t_end)
-    assert time.perf_counter() - t0 < 10.0
+    with _timeout(10):  # a hang fails the test instead of stalling the suite
+        res = sf.simulate(sf.Params(**kw), sf.Burst(**burst_kw), t_end=t_end)
     assert res.status in (sf.Status.SUCCESS, sf.Status.MAX_STEPS_REACHED), res.message
     if res.success:
         assert np.isfinite(res.y).all()
     else:
         assert "maximum number of steps" in res.message
+
+
+@contextlib.contextmanager
+def _timeout(seconds):
+    """Raise TimeoutError if the block runs longer than `seconds` (SIGALRM; the core
+    checks for signals every 20 ms, so a long solve is interrupted too)."""
+    def on_alarm(signum, frame):
+        raise TimeoutError(f"took longer than {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, on_alarm)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
 
 
 # ------------------------------------------------------------- interruption, panics

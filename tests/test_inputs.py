@@ -144,7 +144,14 @@ def test_bad_batch_mappings_and_bursts():
 
 
 def test_integer_arrays_are_converted():
-    mat = np.tile(np.round(sf.Params().to_array() * 1000).astype(np.int64), (2, 1))
-    mat[:, sf.Params.FIELDS.index("theta0")] = 0
-    out = sf.simulate_batch(mat.astype(float) / 1000)
-    assert out.success.all()
+    # A parameter matrix of int64 (every field a whole number in SI) gives the same bits
+    # as the same values as float64.
+    ints = sf.Params(MA=4, MB=7, IA=1, IB=1, K1=2000, K2=55, C1=300, C2=65, L0=1, delta0=0, X0=1, delta=0,
+                     delta_p=1, theta0=0, g=10).to_array().astype(np.int64)
+    mat = np.tile(ints, (2, 1))
+    assert mat.dtype == np.int64
+    out = sf.simulate_batch(mat)
+    ref = sf.simulate_batch(mat.astype(np.float64))
+    assert out.success.all() and np.isfinite(out.theta_end).all()
+    np.testing.assert_array_equal(out.theta_end, ref.theta_end)
+    np.testing.assert_array_equal(out.shot_angles, ref.shot_angles)
