@@ -1,5 +1,5 @@
 """Type stub of the Rust extension (hand-written; checked with mypy.stubtest)."""
-from typing import Any, Dict, List, Optional, Tuple, final
+from typing import List, Optional, Tuple, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -15,6 +15,31 @@ PARAM_NAMES: List[str]
 N_BURST_COLS: int
 MAX_THREADS: int
 __version__: str
+
+_F64 = npt.NDArray[np.float64]
+_U64 = npt.NDArray[np.uint64]
+
+class _Summaries(TypedDict):
+    """Per-row summary columns (length N, or 1 for a single solve)."""
+
+    theta_end: _F64  # rad
+    peak_recoil: _F64  # m
+    peak_pitch: _F64  # rad
+    t_reached: _F64  # s
+    y_end: _F64  # (N, 4): m, rad, m/s, rad/s
+    nfev: _U64
+    nsteps: _U64
+    nrejected: _U64
+    status: npt.NDArray[np.int8]
+    shot_angles: _F64  # (N, rounds) rad; (rounds,) for a single solve
+
+class _BatchOutputs(_Summaries, total=False):
+    samples: _F64  # (N, len(t_eval), 4), only with t_eval
+
+class _OneOutputs(_Summaries):
+    t: _F64  # (n,) s
+    y: _F64  # (n, 4)
+    message: str
 
 @final
 class CoreBurst:
@@ -44,7 +69,7 @@ def simulate_batch(
     t_eval: Optional[npt.NDArray[np.float64]] = None,
     threads: Optional[int] = None,
     row_offset: int = 0,
-) -> Dict[str, Any]: ...
+) -> _BatchOutputs: ...
 def simulate_one(
     params: npt.NDArray[np.float64],
     burst: CoreBurst,
@@ -54,7 +79,7 @@ def simulate_one(
     max_steps: int,
     gravity: str,
     t_eval: Optional[npt.NDArray[np.float64]] = None,
-) -> Dict[str, Any]: ...
+) -> _OneOutputs: ...
 def validate_params(row: npt.NDArray[np.float64]) -> None: ...
 def status_messages() -> List[Tuple[int, str]]: ...
 def _panic_for_tests(in_parallel: bool) -> None: ...

@@ -399,4 +399,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     t_arr = _t_eval_array(t_eval)
     out = _core.simulate_batch(mat, template._core, rows, t_end, rtol, atol, max_steps, gravity,
                                t_arr, threads, row_offset)
-    return BatchResult(samples=out.pop("samples", None), t_eval=t_arr, **out)
+    return BatchResult(theta_end=out["theta_end"], y_end=out["y_end"], shot_angles=out["shot_angles"],
+                       peak_recoil=out["peak_recoil"], peak_pitch=out["peak_pitch"], nfev=out["nfev"],
+                       nsteps=out["nsteps"], nrejected=out["nrejected"], status=out["status"],
+                       t_reached=out["t_reached"], samples=out.get("samples"), t_eval=t_arr)
