@@ -18,6 +18,23 @@ use crate::solution::{SolveConfig, Summary};
 /// rate_rpm (1/min), barrel_time (s).
 pub const N_BURST_COLS: usize = 4;
 
+/// Sample times must be finite, sorted and inside [0, t_end] (s).
+pub fn check_t_eval(t: &[f64], t_end: f64) -> Result<(), CoreError> {
+    for (i, &ti) in t.iter().enumerate() {
+        if !(ti.is_finite() && (0.0..=t_end).contains(&ti)) {
+            return Err(CoreError::InvalidInput(format!("`t_eval[{i}]` = {ti} lies outside [0, t_end = {t_end}]")));
+        }
+        if i > 0 && ti < t[i - 1] {
+            return Err(CoreError::InvalidInput(format!(
+                "`t_eval` must be sorted, but t_eval[{i}] = {ti} < t_eval[{}] = {}",
+                i - 1,
+                t[i - 1]
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// What a batch reads.
 pub struct BatchInput<'a> {
     /// Row-major (N, N_PARAMS) parameter matrix in [`crate::params::PARAM_NAMES`] order.
@@ -53,8 +70,9 @@ impl BatchInput<'_> {
         }
     }
 
-    /// Validate every input; a bad row is reported with its index.
-    pub fn validate(&self) -> Result<(), CoreError> {
+    /// Validate every input once; a bad row is reported with its index. The
+    /// returned [`ValidBatch`] is what the engine solves, so no row is checked twice.
+    pub fn validate(&self) -> Result<ValidBatch<'_>, CoreError> {
         self.cfg.validate()?;
         if self.params.len() % N_PARAMS != 0 {
             return Err(CoreError::InvalidInput(format!(
@@ -72,21 +90,7 @@ impl BatchInput<'_> {
             }
         }
         if let Some(t) = self.t_eval {
-            for (i, &ti) in t.iter().enumerate() {
-                if !(ti.is_finite() && (0.0..=self.cfg.t_end).contains(&ti)) {
-                    return Err(CoreError::InvalidInput(format!(
-                        "`t_eval[{i}]` = {ti} lies outside [0, t_end = {}]",
-                        self.cfg.t_end
-                    )));
-                }
-                if i > 0 && ti < t[i - 1] {
-                    return Err(CoreError::InvalidInput(format!(
-                        "`t_eval` must be sorted, but t_eval[{i}] = {ti} < t_eval[{}] = {}",
-                        i - 1,
-                        t[i - 1]
-                    )));
-                }
-            }
+            check_t_eval(t, self.cfg.t_end)?;
         }
         if self.burst_rows.is_none() {
             check_burst_fits(self.burst, self.cfg.t_end)?;
@@ -97,16 +101,35 @@ impl BatchInput<'_> {
                 check_burst_fits(&self.burst_for_row(row), self.cfg.t_end).map_err(|e| e.in_row(row))?;
             }
         }
-        Ok(())
+        Ok(ValidBatch { input: self })
     }
 }
 
-impl RowSource for BatchInput<'_> {
+/// A batch whose every row passed [`BatchInput::validate`]: only it can be solved,
+/// and its rows are built without checking them again.
+#[derive(Clone, Copy)]
+pub struct ValidBatch<'a> {
+    input: &'a BatchInput<'a>,
+}
+
+impl std::fmt::Debug for ValidBatch<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ValidBatch").field("rows", &self.input.rows()).finish()
+    }
+}
+
+impl<'a> ValidBatch<'a> {
+    pub fn input(&self) -> &'a BatchInput<'a> {
+        self.input
+    }
+}
+
+impl RowSource for ValidBatch<'_> {
     fn row(&self, row: usize) -> (ManGun, Burst) {
-        let params = Params::from_slice(&self.params[row * N_PARAMS..(row + 1) * N_PARAMS])
-            .expect("validated before the parallel section");
-        let model = ManGun::new(&params, self.cfg.gravity).expect("validated");
-        (model, self.burst_for_row(row))
+        let input = self.input;
+        let params = Params::from_slice_unchecked(&input.params[row * N_PARAMS..(row + 1) * N_PARAMS])
+            .expect("row length checked by validate");
+        (ManGun::from_valid(&params, input.cfg.gravity), input.burst_for_row(row))
     }
 }
 
@@ -118,17 +141,17 @@ const TASK_ROWS: usize = 256;
 /// cheap); nothing is written for invalid input.
 pub fn run_batch(input: &BatchInput<'_>, output: &mut BatchOutput<'_>) -> Result<(), CoreError> {
     let never = AtomicBool::new(false);
-    run_batch_until(input, output, &never).map(|_| ())
+    run_batch_until(&input.validate()?, output, &never).map(|_| ())
 }
 
 /// [`run_batch`] that stops soon after `stop` is set (every lane checks it every few
 /// microseconds of work); Ok(false) then, with the outputs incomplete.
 pub fn run_batch_until(
-    input: &BatchInput<'_>,
+    valid: &ValidBatch<'_>,
     output: &mut BatchOutput<'_>,
     stop: &AtomicBool,
 ) -> Result<bool, CoreError> {
-    input.validate()?;
+    let input = valid.input();
     let n = input.rows();
     let rounds = input.burst.rounds;
     let n_t = input.t_eval.map_or(0, <[f64]>::len);
@@ -144,7 +167,7 @@ pub fn run_batch_until(
         let out = LaneOut { summaries, shot_angles: shots, samples };
         let poll = || !stop.load(Ordering::Relaxed);
         if !solve_rows(Run {
-            rows: input,
+            rows: valid,
             range,
             cfg: &input.cfg,
             t_eval,

@@ -171,6 +171,12 @@ pub struct ManGun {
 impl ManGun {
     pub fn new(p: &Params, gravity: Gravity) -> Result<Self, CoreError> {
         p.validate()?;
+        Ok(Self::from_valid(p, gravity))
+    }
+
+    /// The model of parameters already validated ([`Params::validate`]): for rows a
+    /// batch checked once up front.
+    pub(crate) fn from_valid(p: &Params, gravity: Gravity) -> Self {
         let g = if gravity == Gravity::Off { 0.0 } else { p.g };
         let (s0, c0) = p.theta0.sin_cos();
         let (px, ptheta) = match gravity {
@@ -197,7 +203,7 @@ impl ManGun {
             px,
             ptheta,
         };
-        Ok(ManGun { p: *p, g, coeffs })
+        ManGun { p: *p, g, coeffs }
     }
 
     pub fn coeffs(&self) -> &Coeffs {

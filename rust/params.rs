@@ -85,6 +85,14 @@ impl Default for Params {
 impl Params {
     /// Build from a row in [`PARAM_NAMES`] order, validating every field.
     pub fn from_slice(row: &[f64]) -> Result<Self, CoreError> {
+        let p = Self::from_slice_unchecked(row)?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Build from a row without the domain checks (only its length is checked), for
+    /// rows validated before.
+    pub(crate) fn from_slice_unchecked(row: &[f64]) -> Result<Self, CoreError> {
         if row.len() != N_PARAMS {
             return Err(CoreError::InvalidInput(format!(
                 "a parameter row needs {N_PARAMS} values ({}), got {}",
@@ -109,7 +117,6 @@ impl Params {
             theta0: row[13],
             g: row[14],
         };
-        p.validate()?;
         Ok(p)
     }
 

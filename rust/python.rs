@@ -11,7 +11,7 @@ use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::batch::{run_batch_until, BatchInput, BatchOutput, N_BURST_COLS};
+use crate::batch::{check_t_eval, run_batch_until, BatchInput, BatchOutput, N_BURST_COLS};
 use crate::dopri5::{Options, Status};
 use crate::error::{checked_len, try_filled, CoreError};
 use crate::excitation::{Burst, PulseShape, Table};
@@ -295,7 +295,7 @@ fn simulate_batch<'py>(
         BatchInput { params: p_slice, burst: &burst.inner, burst_rows: b_slice, cfg, t_eval: t_owned.as_deref() };
     // Validate everything, then size the outputs (an impossible size is an error, not
     // an abort), then solve with the GIL released, checking for Ctrl-C meanwhile.
-    input.validate().map_err(|e| e.offset_row(row_offset))?;
+    let valid = input.validate().map_err(|e| e.offset_row(row_offset))?;
     let pool = pool::pool(threads)?;
     let mut summaries = try_filled("the batch summaries", n, Summary::default())?;
     let mut shots = try_filled("`shot_angles` (rows x rounds)", checked_len("`shot_angles`", &[n, rounds])?, 0.0)?;
@@ -310,7 +310,7 @@ fn simulate_batch<'py>(
             shot_angles: &mut shots,
             samples: (n_t > 0).then_some(&mut samples[..]),
         };
-        run_batch_until(&input, &mut out, stop)
+        run_batch_until(&valid, &mut out, stop)
     })??;
     if !done {
         // Only a signal stops a batch; its error was returned above.
@@ -352,12 +352,10 @@ fn simulate_one<'py>(
     let cfg = config(t_end, rtol, atol, max_steps, gravity)?;
     let p = Params::from_slice(&params.as_array().to_vec())?;
     check_burst_fits(&burst.inner, cfg.t_end)?;
-    let model = ManGun::new(&p, cfg.gravity)?;
+    let model = ManGun::from_valid(&p, cfg.gravity);
     let t_eval = t_eval.map(|t| t.as_array().to_vec());
     if let Some(t) = &t_eval {
-        // Reuse the batch's checks of t_eval (range, order) with a one-row input.
-        let row = p.to_array();
-        BatchInput { params: &row, burst: &burst.inner, burst_rows: None, cfg, t_eval: Some(t) }.validate()?;
+        check_t_eval(t, cfg.t_end)?;
     }
     let rounds = burst.inner.rounds;
     let mut shots = try_filled("`shot_angles`", rounds, 0.0)?;

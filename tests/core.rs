@@ -192,12 +192,13 @@ fn any_lane_count_gives_the_same_bits() {
     let burst = Burst::default();
     let input =
         BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+    let valid = input.validate().unwrap();
     let run = |lanes: usize| {
         let mut sums = vec![Summary::default(); n];
         let mut shots = vec![0.0; n * 3];
         let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
         let run = Run {
-            rows: &input,
+            rows: &valid,
             range: 0..n,
             cfg: &input.cfg,
             t_eval: &[],
