@@ -9,10 +9,10 @@ use rayon::prelude::*;
 use crate::error::CoreError;
 use crate::excitation::Burst;
 use crate::lanes::{solve_rows, LaneOut, RowSource, Run};
-use crate::model::ManGun;
+use crate::model::{ManGun, Summary, N_STATE};
 use crate::params::{Params, N_PARAMS};
 use crate::simulate::check_burst_fits;
-use crate::solution::{SolveConfig, Summary};
+use crate::solution::SolveConfig;
 
 /// Per-row burst columns, in this order: impulse (N s), duration (s),
 /// rate_rpm (1/min), barrel_time (s).
@@ -48,7 +48,7 @@ pub struct BatchInput<'a> {
     pub t_eval: Option<&'a [f64]>,
 }
 
-/// Where a batch writes; lengths N, N * rounds and N * len(t_eval) * 4.
+/// Where a batch writes; lengths N, N * rounds and N * len(t_eval) * N_STATE.
 pub struct BatchOutput<'a> {
     pub summaries: &'a mut [Summary],
     pub shot_angles: &'a mut [f64],
@@ -124,7 +124,9 @@ impl<'a> ValidBatch<'a> {
     }
 }
 
-impl RowSource for ValidBatch<'_> {
+impl RowSource<N_STATE> for ValidBatch<'_> {
+    type Model = ManGun;
+
     fn row(&self, row: usize) -> (ManGun, Burst) {
         let input = self.input;
         let params = Params::from_slice_unchecked(&input.params[row * N_PARAMS..(row + 1) * N_PARAMS])
@@ -181,13 +183,13 @@ pub fn run_batch_until(
     };
     match output.samples.as_deref_mut() {
         Some(samples) if n_t > 0 => {
-            if samples.len() != n * n_t * 4 {
+            if samples.len() != n * n_t * N_STATE {
                 return Err(CoreError::InvalidInput("batch sample buffer has the wrong length".into()));
             }
             summaries
                 .par_chunks_mut(TASK_ROWS)
                 .zip(shots.par_chunks_mut(TASK_ROWS * rounds))
-                .zip(samples.par_chunks_mut(TASK_ROWS * n_t * 4))
+                .zip(samples.par_chunks_mut(TASK_ROWS * n_t * N_STATE))
                 .enumerate()
                 .for_each(|(task, ((s, sh), sa))| run(task, s, sh, Some(sa)));
         }

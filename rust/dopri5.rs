@@ -126,6 +126,40 @@ impl<'a, const N: usize> Step<'a, N> {
         self.y_old + (ydiff + (bspl + (r4 + r5 * s1) * s) * s1) * s
     }
 
+    /// The extremum of component `i` inside the step, where component `di` (its
+    /// derivative) changes sign, located on the dense output by the Illinois method.
+    pub fn extremum(&self, i: usize, di: usize) -> f64 {
+        let d = |t: f64| self.eval(t)[di];
+        let (mut a, mut b) = (self.t_old, self.t_new);
+        let (mut fa, mut fb) = (self.y_old[di], self.y_new[di]);
+        let mut side = 0;
+        for _ in 0..60 {
+            let c = (a * fb - b * fa) / (fb - fa);
+            let fc = d(c);
+            if fc == 0.0 || (b - a).abs() <= 4.0 * f64::EPSILON * b.abs() {
+                a = c;
+                b = c;
+                break;
+            }
+            if (fc > 0.0) == (fb > 0.0) {
+                b = c;
+                fb = fc;
+                if side == 1 {
+                    fa *= 0.5;
+                }
+                side = 1;
+            } else {
+                a = c;
+                fa = fc;
+                if side == -1 {
+                    fb *= 0.5;
+                }
+                side = -1;
+            }
+        }
+        self.eval(0.5 * (a + b))[i]
+    }
+
     /// dy/dt at the step's start and end (FSAL stages, no extra evaluation).
     pub fn f_old(&self) -> &SVector<f64, N> {
         &self.k[0]

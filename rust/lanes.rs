@@ -4,8 +4,9 @@
 //! next row. The stage arithmetic runs over `[f64; L]` columns (structure of
 //! arrays) so that it vectorizes; everything per lane is plain scalar code.
 //!
+//! The engine is generic over the model ([`crate::system::Model`], state size N).
 //! Each lane's arithmetic is exactly that of the scalar [`crate::dopri5::Dopri5`]
-//! on [`ManGun::rhs`], operation for operation and without fused multiply-adds, so
+//! on the model's right-hand side, operation for operation and without fused multiply-adds, so
 //! a trajectory's bits do not depend on L, on its neighbours or on the CPU's vector
 //! width (checked by `tests/core.rs`).
 
@@ -15,35 +16,42 @@ use nalgebra::SVector;
 
 use crate::dopri5::{initial_step, Status, Step, StepControl, Verdict, A, B, C, E};
 use crate::excitation::{Burst, PieceCoeffs, Segment, SegmentCursor};
-use crate::model::{Coeffs, ManGun, State};
 use crate::simd::F;
-use crate::solution::{refine_extremum, SolveConfig, Summary};
+use crate::solution::SolveConfig;
+use crate::system::Model;
 
 /// Lanes per SIMD group in batches without AVX-512: four f64 fill an AVX2 register
 /// (AVX-512 CPUs run eight, see [`solve_rows`]).
 pub const LANES: usize = 4;
 
-/// Where the trajectories of a run come from (rows already validated). A burst
-/// is cheap to clone (a tabulated curve is shared), so each lane owns its row's.
-pub trait RowSource: Sync {
-    fn row(&self, i: usize) -> (ManGun, Burst);
+/// Where the trajectories of a run come from (rows already validated): a model of
+/// state size N and a burst per row. A burst is cheap to clone (a tabulated curve is
+/// shared), so each lane owns its row's.
+pub trait RowSource<const N: usize>: Sync {
+    type Model: Model<N>;
+    fn row(&self, i: usize) -> (Self::Model, Burst);
 }
+
+/// The report type of a row source's model.
+pub type SummaryOf<R, const N: usize> = <<R as RowSource<N>>::Model as Model<N>>::Summary;
 
 /// Engine iterations between two calls of a run's `poll` (a few microseconds of work).
 const POLL_EVERY: u32 = 64;
 
-/// Where a run writes, indexed by row - range.start.
-pub struct LaneOut<'a> {
-    pub summaries: &'a mut [Summary],
+/// Where a run writes, indexed by row - range.start: one summary per row, the
+/// model's SHOT_VALUES per shot per row, and N values per sample time per row.
+pub struct LaneOut<'a, S> {
+    pub summaries: &'a mut [S],
     pub shot_angles: &'a mut [f64],
     pub samples: Option<&'a mut [f64]>,
 }
 
 /// The scalar state of one lane.
-struct Lane {
+struct Lane<M: Model<N>, const N: usize> {
     active: bool,
     /// Index into the output slices.
     slot: usize,
+    model: M,
     /// The row's burst and where its segment walk stands: memory per lane does not
     /// grow with the burst's length.
     burst: Burst,
@@ -53,107 +61,118 @@ struct Lane {
     ctl: StepControl,
     next_shot: usize,
     next_sample: usize,
-    peak_recoil: f64,
-    peak_pitch: f64,
-    x0: f64,
-    theta0: f64,
+    tracker: M::Tracker,
 }
 
-impl Lane {
+impl<M: Model<N>, const N: usize> Lane<M, N> {
     fn idle() -> Self {
+        let model = M::default();
         Lane {
             active: false,
             slot: 0,
+            tracker: model.tracker(),
+            model,
             burst: Burst::default(),
             cursor: SegmentCursor::default(),
             seg: Segment { t0: 0.0, t1: 0.0, piece: crate::excitation::Piece::Zero },
             ctl: StepControl::default(),
             next_shot: 0,
             next_sample: 0,
-            peak_recoil: 0.0,
-            peak_pitch: 0.0,
-            x0: 0.0,
-            theta0: 0.0,
         }
     }
 }
 
-type Cols<const L: usize> = [[f64; L]; 4];
+type Cols<const L: usize, const N: usize> = [[f64; L]; N];
 
 /// The column data of L lanes.
-struct Group<const L: usize> {
-    coef: Coeffs<F<L>>,
+struct Group<M: Model<N>, const L: usize, const N: usize> {
+    coef: M::Lanes<L>,
     piece: PieceCoeffs<F<L>>,
-    y: Cols<L>,
-    k: [Cols<L>; 7],
+    y: Cols<L, N>,
+    k: [Cols<L, N>; 7],
 }
 
-impl<const L: usize> Group<L> {
+impl<M: Model<N>, const L: usize, const N: usize> Group<M, L, N> {
     #[inline(always)]
-    fn lane_state(c: &Cols<L>, l: usize) -> State {
-        State::new(c[0][l], c[1][l], c[2][l], c[3][l])
+    fn lane_state(c: &Cols<L, N>, l: usize) -> SVector<f64, N> {
+        let mut v = [0.0; N];
+        for i in 0..N {
+            v[i] = c[i][l];
+        }
+        SVector::from(v)
     }
 
     #[inline(always)]
-    fn set_lane(c: &mut Cols<L>, l: usize, v: &State) {
-        for i in 0..4 {
+    fn set_lane(c: &mut Cols<L, N>, l: usize, v: &SVector<f64, N>) {
+        for i in 0..N {
             c[i][l] = v[i];
         }
     }
-
-    /// dy/dt for every lane: sin/cos in one branch-free pass, then the kernel.
-    #[inline(always)]
-    fn rhs(&self, force: &[f64; L], y: &Cols<L>) -> Cols<L> {
-        let (xdd, thdd) = self.coef.accel(F(*force), F(y[0]), F(y[1]), F(y[2]), F(y[3]));
-        [y[2], y[3], xdd.0, thdd.0]
-    }
 }
 
-struct Engine<'r, 'o, const L: usize, R: RowSource + ?Sized, O, P> {
+struct Engine<'r, 'o, const L: usize, const N: usize, R: RowSource<N> + ?Sized, O, P> {
     rows: &'r R,
     cfg: SolveConfig,
     t_eval: &'r [f64],
-    out: LaneOut<'o>,
+    out: LaneOut<'o, SummaryOf<R, N>>,
     first_row: usize,
     rounds: usize,
     on_step: O,
     poll: P,
-    lanes: [Lane; L],
-    g: Group<L>,
+    lanes: [Lane<R::Model, N>; L],
+    g: Group<R::Model, L, N>,
 }
 
-impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>
-    Engine<'_, '_, L, R, O, P>
+impl<
+        const L: usize,
+        const N: usize,
+        R: RowSource<N> + ?Sized,
+        O: FnMut(usize, f64, &SVector<f64, N>),
+        P: FnMut() -> bool,
+    > Engine<'_, '_, L, N, R, O, P>
 {
-    /// One lane's RHS alone (segment restarts): the same kernel as the columns.
+    /// Values recorded per shot.
+    const W: usize = <R::Model as Model<N>>::SHOT_VALUES;
+
+    /// One lane's RHS alone (segment restarts): the model's scalar kernel, the same
+    /// arithmetic as the columns.
     #[inline(always)]
-    fn rhs_one(&self, l: usize, t: f64, y: &State) -> State {
-        let model_coeffs = self.g.coef.lane(l);
-        let (xdd, thdd) = model_coeffs.accel(self.g.piece.lane(l).force(t), y[0], y[1], y[2], y[3]);
-        State::new(y[2], y[3], xdd, thdd)
+    fn rhs_one(&self, l: usize, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
+        self.lanes[l].model.rhs(self.g.piece.lane(l).force(t), y)
     }
 
     fn start_row(&mut self, l: usize, row: usize) {
         let (model, burst) = self.rows.row(row);
-        self.g.coef.set_lane(l, model.coeffs());
+        model.set_lane(&mut self.g.coef, l);
         let slot = row - self.first_row;
         let y0 = model.initial_state();
-        Group::<L>::set_lane(&mut self.g.y, l, &y0);
+        Group::<R::Model, L, N>::set_lane(&mut self.g.y, l, &y0);
         let lane = &mut self.lanes[l];
-        let p = model.params();
-        *lane = Lane { active: true, slot, burst, x0: p.x0, theta0: p.theta0, ..Lane::idle() };
-        let shots = &mut self.out.shot_angles[slot * self.rounds..(slot + 1) * self.rounds];
+        *lane = Lane {
+            active: true,
+            slot,
+            model,
+            burst,
+            cursor: SegmentCursor::default(),
+            seg: lane.seg,
+            ctl: StepControl::default(),
+            next_shot: 0,
+            next_sample: 0,
+            tracker: model.tracker(),
+        };
+        let w = Self::W;
+        let shots = &mut self.out.shot_angles[slot * self.rounds * w..(slot + 1) * self.rounds * w];
         shots.fill(f64::NAN);
         while lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= 0.0 {
-            shots[lane.next_shot] = 0.0;
+            model.record_shot(&y0, &mut shots[lane.next_shot * w..(lane.next_shot + 1) * w]);
             lane.next_shot += 1;
         }
         let n_t = self.t_eval.len();
         if let Some(samples) = self.out.samples.as_deref_mut() {
-            let s = &mut samples[slot * n_t * 4..(slot + 1) * n_t * 4];
+            let s = &mut samples[slot * n_t * N..(slot + 1) * n_t * N];
             s.fill(f64::NAN);
             while lane.next_sample < n_t && self.t_eval[lane.next_sample] <= 0.0 {
-                s[4 * lane.next_sample..4 * lane.next_sample + 4].copy_from_slice(y0.as_slice());
+                s[N * lane.next_sample..N * lane.next_sample + N].copy_from_slice(y0.as_slice());
                 lane.next_sample += 1;
             }
         }
@@ -167,12 +186,12 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
     fn begin_segment(&mut self, l: usize) {
         let seg = self.lanes[l].seg;
         self.g.piece.set_lane(l, &seg.piece.coeffs());
-        let y = Group::<L>::lane_state(&self.g.y, l);
+        let y = Group::<R::Model, L, N>::lane_state(&self.g.y, l);
         let f0 = self.rhs_one(l, seg.t0, &y);
-        Group::<L>::set_lane(&mut self.g.k[0], l, &f0);
+        Group::<R::Model, L, N>::set_lane(&mut self.g.k[0], l, &f0);
         let opts = self.cfg.opts;
         let h =
-            initial_step(&opts, &mut |t, y: &SVector<f64, 4>| self.rhs_one(l, t, y), seg.t0, &y, &f0, seg.t1 - seg.t0);
+            initial_step(&opts, &mut |t, y: &SVector<f64, N>| self.rhs_one(l, t, y), seg.t0, &y, &f0, seg.t1 - seg.t0);
         let lane = &mut self.lanes[l];
         lane.ctl.stats.nfev += 2;
         lane.ctl.begin_segment(seg.t0, seg.t1, h);
@@ -182,17 +201,10 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
         let lane = &mut self.lanes[l];
         lane.active = false;
         let summary = if status == Status::Success {
-            Summary {
-                theta_end: self.g.y[1][l] - lane.theta0,
-                y_end: std::array::from_fn(|i| self.g.y[i][l]),
-                peak_recoil: lane.peak_recoil,
-                peak_pitch: lane.peak_pitch,
-                stats: lane.ctl.stats,
-                status,
-                t_reached: self.cfg.t_end,
-            }
+            let y_end = Group::<R::Model, L, N>::lane_state(&self.g.y, l);
+            lane.model.summary(&lane.tracker, &y_end, lane.ctl.stats, self.cfg.t_end)
         } else {
-            Summary::failed(status, lane.ctl.t, lane.ctl.stats)
+            <R::Model as Model<N>>::failed(status, lane.ctl.t, lane.ctl.stats)
         };
         self.out.summaries[lane.slot] = summary;
     }
@@ -203,46 +215,48 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
         self.lanes[l].ctl.before_attempt(&self.cfg.opts).map(|_| ())
     }
 
-    /// Outputs gathered on an accepted step of lane l (peaks, shots, samples).
-    /// The dense output (lane l's stages) is gathered only when a step needs it.
+    /// Outputs gathered on an accepted step of lane l (the model's tracker, shots,
+    /// samples). The dense output (lane l's stages) is gathered only when needed.
     #[inline(always)]
-    fn observe(&mut self, l: usize, t_new: f64, y_old: &State, y_new: &State) {
+    fn observe(&mut self, l: usize, t_new: f64, y_old: &SVector<f64, N>, y_new: &SVector<f64, N>) {
         let lane = &mut self.lanes[l];
-        let recoil_min = y_old[2] < 0.0 && y_new[2] >= 0.0;
-        let pitch_max = y_old[3] > 0.0 && y_new[3] <= 0.0;
         let shot = lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= t_new;
         let sample = lane.next_sample < self.t_eval.len() && self.t_eval[lane.next_sample] <= t_new;
-        lane.peak_recoil = lane.peak_recoil.max(lane.x0 - y_new[0]);
-        lane.peak_pitch = lane.peak_pitch.max(y_new[1] - lane.theta0);
-        if recoil_min || pitch_max || shot || sample {
-            self.observe_dense(l, t_new, y_old, y_new, recoil_min, pitch_max);
+        let dense_tracking = lane.model.track(&mut lane.tracker, y_old, y_new);
+        if dense_tracking || shot || sample {
+            self.observe_dense(l, t_new, y_old, y_new, dense_tracking);
         }
         (self.on_step)(self.lanes[l].slot + self.first_row, t_new, y_new);
     }
 
     #[inline(never)]
-    fn observe_dense(&mut self, l: usize, t_new: f64, y_old: &State, y_new: &State, recoil_min: bool, pitch_max: bool) {
+    fn observe_dense(
+        &mut self,
+        l: usize,
+        t_new: f64,
+        y_old: &SVector<f64, N>,
+        y_new: &SVector<f64, N>,
+        dense_tracking: bool,
+    ) {
         let lane = &mut self.lanes[l];
-        let k: [State; 7] = std::array::from_fn(|j| Group::<L>::lane_state(&self.g.k[j], l));
+        let k: [SVector<f64, N>; 7] = std::array::from_fn(|j| Group::<R::Model, L, N>::lane_state(&self.g.k[j], l));
         let step = Step::new(lane.ctl.t, t_new, y_old, y_new, &k);
-        if recoil_min {
-            lane.peak_recoil = lane.peak_recoil.max(lane.x0 - refine_extremum(&step, 0));
+        if dense_tracking {
+            lane.model.track_dense(&mut lane.tracker, &step);
         }
-        if pitch_max {
-            lane.peak_pitch = lane.peak_pitch.max(refine_extremum(&step, 1) - lane.theta0);
-        }
-        let slot = lane.slot;
+        let (slot, w) = (lane.slot, Self::W);
         while lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= t_new {
-            let te = lane.burst.muzzle_exit(lane.next_shot);
-            self.out.shot_angles[slot * self.rounds + lane.next_shot] = step.eval(te)[1] - lane.theta0;
+            let at = (slot * self.rounds + lane.next_shot) * w;
+            lane.model
+                .record_shot(&step.eval(lane.burst.muzzle_exit(lane.next_shot)), &mut self.out.shot_angles[at..at + w]);
             lane.next_shot += 1;
         }
         let n_t = self.t_eval.len();
         if let Some(samples) = self.out.samples.as_deref_mut() {
             while lane.next_sample < n_t && self.t_eval[lane.next_sample] <= t_new {
                 let ys = step.eval(self.t_eval[lane.next_sample]);
-                let at = (slot * n_t + lane.next_sample) * 4;
-                samples[at..at + 4].copy_from_slice(ys.as_slice());
+                let at = (slot * n_t + lane.next_sample) * N;
+                samples[at..at + N].copy_from_slice(ys.as_slice());
                 lane.next_sample += 1;
             }
         }
@@ -312,12 +326,12 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
                     ts[l] = if s >= 5 { tv[l] + hv[l] } else { tv[l] + C[s] * hv[l] };
                 }
                 let force = g.piece.force(F(ts)).0;
-                g.k[s] = g.rhs(&force, &ys);
+                g.k[s] = <R::Model as Model<N>>::rhs_lanes(&g.coef, F(force), &ys);
             }
             let mut y_new = g.y;
             for j in 0..6 {
                 if B[j] != 0.0 {
-                    for c in 0..4 {
+                    for c in 0..N {
                         for l in 0..L {
                             y_new[c][l] += g.k[j][c][l] * (B[j] * hv[l]);
                         }
@@ -327,7 +341,7 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
             let mut err = [0.0; L];
             {
                 let mut sum = [0.0; L];
-                for c in 0..4 {
+                for c in 0..N {
                     for l in 0..L {
                         let mut e = g.k[0][c][l] * E[0];
                         for j in 2..7 {
@@ -340,7 +354,7 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
                     }
                 }
                 for l in 0..L {
-                    err[l] = (sum[l] / 4.0).sqrt();
+                    err[l] = (sum[l] / N as f64).sqrt();
                 }
             }
             // Scalar decisions per lane.
@@ -351,15 +365,15 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
                 let ctl = &mut self.lanes[l].ctl;
                 ctl.stats.nfev += 6;
                 if let Verdict::Accepted { t_new, ends_segment } = ctl.judge(err[l], &opts) {
-                    let yn = Group::<L>::lane_state(&y_new, l);
+                    let yn = Group::<R::Model, L, N>::lane_state(&y_new, l);
                     if !yn.iter().all(|v| v.is_finite()) {
                         self.finish(l, Status::NonFiniteState);
                         continue;
                     }
-                    let yo = Group::<L>::lane_state(&self.g.y, l);
+                    let yo = Group::<R::Model, L, N>::lane_state(&self.g.y, l);
                     self.observe(l, t_new, &yo, &yn);
-                    Group::<L>::set_lane(&mut self.g.y, l, &yn);
-                    for c in 0..4 {
+                    Group::<R::Model, L, N>::set_lane(&mut self.g.y, l, &yn);
+                    for c in 0..N {
                         self.g.k[0][c][l] = self.g.k[6][c][l];
                     }
                     let lane = &mut self.lanes[l];
@@ -382,14 +396,14 @@ impl<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnM
 /// One run of the engine: rows `range` of `rows`, written to `out` (indexed by
 /// row - range.start); `on_step(row, t, y)` sees every accepted step, and `poll()`
 /// is asked every few microseconds of work whether to go on (false stops the run).
-pub struct Run<'a, R: RowSource + ?Sized, O, P> {
+pub struct Run<'a, const N: usize, R: RowSource<N> + ?Sized, O, P> {
     pub rows: &'a R,
     pub range: Range<usize>,
     pub cfg: &'a SolveConfig,
     /// Sorted sample times (s), empty for none.
     pub t_eval: &'a [f64],
     pub rounds: usize,
-    pub out: LaneOut<'a>,
+    pub out: LaneOut<'a, SummaryOf<R, N>>,
     pub on_step: O,
     pub poll: P,
 }
@@ -397,10 +411,16 @@ pub struct Run<'a, R: RowSource + ?Sized, O, P> {
 /// The engine with L lanes on the compile-time target's instructions (no dispatch).
 /// Returns false if the run's `poll` stopped it.
 #[inline(always)]
-pub fn run_engine<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>(
-    run: Run<'_, R, O, P>,
+pub fn run_engine<
+    const L: usize,
+    const N: usize,
+    R: RowSource<N> + ?Sized,
+    O: FnMut(usize, f64, &SVector<f64, N>),
+    P: FnMut() -> bool,
+>(
+    run: Run<'_, N, R, O, P>,
 ) -> bool {
-    let mut engine = Engine::<L, R, O, P> {
+    let mut engine = Engine::<L, N, R, O, P> {
         rows: run.rows,
         cfg: *run.cfg,
         t_eval: run.t_eval,
@@ -410,15 +430,25 @@ pub fn run_engine<const L: usize, R: RowSource + ?Sized, O: FnMut(usize, f64, &S
         on_step: run.on_step,
         poll: run.poll,
         lanes: std::array::from_fn(|_| Lane::idle()),
-        g: Group { coef: Coeffs::zeros(), piece: PieceCoeffs::zeros(), y: [[0.0; L]; 4], k: [[[0.0; L]; 4]; 7] },
+        g: Group {
+            coef: <R::Model as Model<N>>::zero_lanes(),
+            piece: PieceCoeffs::zeros(),
+            y: [[0.0; L]; N],
+            k: [[[0.0; L]; N]; 7],
+        },
     };
     engine.run(run.range)
 }
 
 /// Solve a run with as many lanes as the CPU's vectors hold: 8 with AVX-512, 4 with
 /// AVX2 (or on other CPUs, portable code).
-pub fn solve_rows<R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>(
-    run: Run<'_, R, O, P>,
+pub fn solve_rows<
+    const N: usize,
+    R: RowSource<N> + ?Sized,
+    O: FnMut(usize, f64, &SVector<f64, N>),
+    P: FnMut() -> bool,
+>(
+    run: Run<'_, N, R, O, P>,
 ) -> bool {
     #[cfg(target_arch = "x86_64")]
     {
@@ -431,7 +461,7 @@ pub fn solve_rows<R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut(
             return unsafe { solve_rows_avx2(run) };
         }
     }
-    run_engine::<LANES, R, O, P>(run)
+    run_engine::<LANES, N, R, O, P>(run)
 }
 
 /// An entry point compiled with a CPU feature enabled, around the generic engine
@@ -440,10 +470,15 @@ macro_rules! feature_entry {
     ($name:ident, $feature:literal, $lanes:literal) => {
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $feature)]
-        unsafe fn $name<R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>(
-            run: Run<'_, R, O, P>,
+        unsafe fn $name<
+            const N: usize,
+            R: RowSource<N> + ?Sized,
+            O: FnMut(usize, f64, &SVector<f64, N>),
+            P: FnMut() -> bool,
+        >(
+            run: Run<'_, N, R, O, P>,
         ) -> bool {
-            run_engine::<$lanes, R, O, P>(run)
+            run_engine::<$lanes, N, R, O, P>(run)
         }
     };
 }
@@ -455,8 +490,13 @@ feature_entry!(solve_rows_single_avx2, "avx2", 1);
 /// Solve a run one row at a time (one lane): for single trajectories that keep every
 /// step. On AVX2 CPUs it runs with AVX2 enabled too: not for vectors, but so that
 /// floor() in the sin/cos reduction is one instruction (SSE4.1), not a libm call.
-pub fn solve_rows_single<R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P: FnMut() -> bool>(
-    run: Run<'_, R, O, P>,
+pub fn solve_rows_single<
+    const N: usize,
+    R: RowSource<N> + ?Sized,
+    O: FnMut(usize, f64, &SVector<f64, N>),
+    P: FnMut() -> bool,
+>(
+    run: Run<'_, N, R, O, P>,
 ) -> bool {
     #[cfg(target_arch = "x86_64")]
     {
@@ -465,5 +505,5 @@ pub fn solve_rows_single<R: RowSource + ?Sized, O: FnMut(usize, f64, &State), P:
             return unsafe { solve_rows_single_avx2(run) };
         }
     }
-    run_engine::<1, R, O, P>(run)
+    run_engine::<1, N, R, O, P>(run)
 }

@@ -20,6 +20,7 @@ pub mod pool;
 pub mod simd;
 pub mod simulate;
 pub mod solution;
+pub mod system;
 
 #[cfg(feature = "python")]
 mod python;
@@ -27,7 +28,8 @@ mod python;
 pub use dopri5::{Options, Stats, Status};
 pub use error::CoreError;
 pub use excitation::{Burst, PulseShape, Table};
+pub use model::Summary;
 pub use model::{Gravity, ManGun, State};
 pub use params::Params;
 pub use simulate::solve;
-pub use solution::{SolveConfig, Summary};
+pub use solution::SolveConfig;

@@ -1,14 +1,19 @@
 //! The 2-DOF man-gun equations of motion, M(q) q'' = f(t, q, q') (docs/model.md).
 
-use nalgebra::{Matrix2, Vector2, Vector4};
+use nalgebra::{Matrix2, SVector, Vector2};
 
+use crate::dopri5::{Stats, Status, Step};
 use crate::error::CoreError;
 use crate::fastmath::Elementary;
 use crate::params::Params;
 use crate::simd::F;
+use crate::system::Model;
 
 /// State y = (x, theta, x_dot, theta_dot) in m, rad, m/s, rad/s.
-pub type State = Vector4<f64>;
+pub type State = SVector<f64, N_STATE>;
+
+/// The planar model's state size: (x, theta, x_dot, theta_dot).
+pub const N_STATE: usize = 4;
 
 /// How gravity enters the model (docs/model.md, "Gravity modes").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -334,5 +339,153 @@ mod tests {
         assert!(d.norm() < 1e-12, "{d}");
         let raw = ManGun::new(&p, Gravity::Raw).unwrap();
         assert!(raw.rhs(0.0, &raw.initial_state())[3] < -1.0);
+    }
+}
+
+impl Default for ManGun {
+    /// Table 1 with compensated gravity.
+    fn default() -> Self {
+        ManGun::from_valid(&Params::default(), Gravity::Compensated)
+    }
+}
+
+/// Running peaks of the planar model: rearward recoil and muzzle rise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Peaks {
+    pub recoil: f64,
+    pub pitch: f64,
+}
+
+impl Model<N_STATE> for ManGun {
+    type Lanes<const L: usize> = Coeffs<F<L>>;
+    type Tracker = Peaks;
+    type Summary = Summary;
+    const SHOT_VALUES: usize = 1;
+
+    #[inline(always)]
+    fn zero_lanes<const L: usize>() -> Coeffs<F<L>> {
+        Coeffs::zeros()
+    }
+
+    #[inline(always)]
+    fn set_lane<const L: usize>(&self, lanes: &mut Coeffs<F<L>>, l: usize) {
+        lanes.set_lane(l, &self.coeffs);
+    }
+
+    #[inline(always)]
+    fn rhs(&self, force: f64, y: &State) -> State {
+        ManGun::rhs(self, force, y)
+    }
+
+    /// sin/cos in one branch-free pass over the lanes, then the kernel.
+    #[inline(always)]
+    fn rhs_lanes<const L: usize>(lanes: &Coeffs<F<L>>, force: F<L>, y: &[[f64; L]; N_STATE]) -> [[f64; L]; N_STATE] {
+        let (xdd, thdd) = lanes.accel(force, F(y[0]), F(y[1]), F(y[2]), F(y[3]));
+        [y[2], y[3], xdd.0, thdd.0]
+    }
+
+    #[inline(always)]
+    fn initial_state(&self) -> State {
+        ManGun::initial_state(self)
+    }
+
+    /// The shot angle theta - theta0 (rad).
+    #[inline(always)]
+    fn record_shot(&self, y: &State, out: &mut [f64]) {
+        out[0] = y[1] - self.p.theta0;
+    }
+
+    fn tracker(&self) -> Peaks {
+        Peaks { recoil: 0.0, pitch: 0.0 }
+    }
+
+    /// Peaks from the step's end; the dense output where the recoil velocity turns
+    /// (largest rearward recoil) or the pitch rate does (largest rise) inside the step.
+    #[inline(always)]
+    fn track(&self, peaks: &mut Peaks, y_old: &State, y_new: &State) -> bool {
+        peaks.recoil = peaks.recoil.max(self.p.x0 - y_new[0]);
+        peaks.pitch = peaks.pitch.max(y_new[1] - self.p.theta0);
+        recoil_turns(y_old, y_new) || pitch_turns(y_old, y_new)
+    }
+
+    fn track_dense(&self, peaks: &mut Peaks, step: &Step<'_, N_STATE>) {
+        if recoil_turns(step.y_old, step.y_new) {
+            peaks.recoil = peaks.recoil.max(self.p.x0 - step.extremum(0, 2));
+        }
+        if pitch_turns(step.y_old, step.y_new) {
+            peaks.pitch = peaks.pitch.max(step.extremum(1, 3) - self.p.theta0);
+        }
+    }
+
+    fn summary(&self, peaks: &Peaks, y_end: &State, stats: Stats, t_end: f64) -> Summary {
+        Summary {
+            theta_end: y_end[1] - self.p.theta0,
+            y_end: std::array::from_fn(|i| y_end[i]),
+            peak_recoil: peaks.recoil,
+            peak_pitch: peaks.pitch,
+            stats,
+            status: Status::Success,
+            t_reached: t_end,
+        }
+    }
+
+    fn failed(status: Status, t: f64, stats: Stats) -> Summary {
+        Summary::failed(status, t, stats)
+    }
+}
+
+/// The recoil velocity turns from rearward to forward within the step.
+#[inline(always)]
+fn recoil_turns(y_old: &State, y_new: &State) -> bool {
+    y_old[2] < 0.0 && y_new[2] >= 0.0
+}
+
+/// The pitch rate turns from rising to falling within the step.
+#[inline(always)]
+fn pitch_turns(y_old: &State, y_new: &State) -> bool {
+    y_old[3] > 0.0 && y_new[3] <= 0.0
+}
+
+/// Scalar outputs of one trajectory. On failure every physical output is NaN.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Summary {
+    /// theta(t_end) - theta0 (rad): the paper's objective.
+    pub theta_end: f64,
+    /// State at t_end (m, rad, m/s, rad/s).
+    pub y_end: [f64; N_STATE],
+    /// Largest rearward recoil max(X0 - x) (m).
+    pub peak_recoil: f64,
+    /// Largest muzzle rise max(theta - theta0) (rad).
+    pub peak_pitch: f64,
+    pub stats: Stats,
+    pub status: Status,
+    /// Time reached (s): t_end on success, where the solver stopped otherwise.
+    pub t_reached: f64,
+}
+
+impl Default for Summary {
+    fn default() -> Self {
+        Summary::failed(Status::Success, 0.0, Stats::default())
+    }
+}
+
+impl Summary {
+    pub fn status_message(&self) -> String {
+        match self.status {
+            Status::Success => self.status.message().to_string(),
+            other => format!("{} (stopped at t = {} s)", other.message(), self.t_reached),
+        }
+    }
+
+    pub(crate) fn failed(status: Status, t: f64, stats: Stats) -> Self {
+        Summary {
+            theta_end: f64::NAN,
+            y_end: [f64::NAN; N_STATE],
+            peak_recoil: f64::NAN,
+            peak_pitch: f64::NAN,
+            stats,
+            status,
+            t_reached: t,
+        }
     }
 }

@@ -15,11 +15,11 @@ use crate::batch::{check_t_eval, run_batch_until, BatchInput, BatchOutput, N_BUR
 use crate::dopri5::{Options, Status};
 use crate::error::{checked_len, try_filled, CoreError};
 use crate::excitation::{Burst, PulseShape, Table};
-use crate::model::{Gravity, ManGun};
+use crate::model::{Gravity, ManGun, Summary, N_STATE};
 use crate::params::{Params, N_PARAMS, PARAM_NAMES};
 use crate::pool;
 use crate::simulate::{check_burst_fits, solve_into_polled};
-use crate::solution::{SolveConfig, Summary};
+use crate::solution::SolveConfig;
 
 // The exceptions are Python classes (shoulderfire/errors.py), so that they pickle
 // and can subclass TypeError and MemoryError too.
@@ -222,7 +222,7 @@ fn summary_dict<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, s: &[Summary]) -> 
     d.set_item("peak_pitch", col(|s| s.peak_pitch))?;
     d.set_item("t_reached", col(|s| s.t_reached))?;
     let y: Vec<f64> = s.iter().flat_map(|s| s.y_end).collect();
-    d.set_item("y_end", y.into_pyarray(py).reshape([s.len(), 4])?)?;
+    d.set_item("y_end", y.into_pyarray(py).reshape([s.len(), N_STATE])?)?;
     let icol = |f: fn(&Summary) -> u64| s.iter().map(f).collect::<Vec<u64>>().into_pyarray(py);
     d.set_item("nfev", icol(|s| s.stats.nfev))?;
     d.set_item("nsteps", icol(|s| s.stats.nsteps))?;
@@ -300,7 +300,7 @@ fn simulate_batch<'py>(
     let mut summaries = try_filled("the batch summaries", n, Summary::default())?;
     let mut shots = try_filled("`shot_angles` (rows x rounds)", checked_len("`shot_angles`", &[n, rounds])?, 0.0)?;
     let mut samples = if n_t > 0 {
-        try_filled("`samples` (rows x len(t_eval) x 4)", checked_len("`samples`", &[n, n_t, 4])?, 0.0)?
+        try_filled("`samples` (rows x len(t_eval) x state size)", checked_len("`samples`", &[n, n_t, N_STATE])?, 0.0)?
     } else {
         Vec::new()
     };
@@ -320,7 +320,7 @@ fn simulate_batch<'py>(
     summary_dict(py, &d, &summaries)?;
     d.set_item("shot_angles", shots.into_pyarray(py).reshape([n, rounds])?)?;
     if t_eval.is_some() {
-        d.set_item("samples", samples.into_pyarray(py).reshape([n, n_t, 4])?)?;
+        d.set_item("samples", samples.into_pyarray(py).reshape([n, n_t, N_STATE])?)?;
     }
     Ok(d)
 }
@@ -360,7 +360,7 @@ fn simulate_one<'py>(
     let rounds = burst.inner.rounds;
     let mut shots = try_filled("`shot_angles`", rounds, 0.0)?;
     let mut samples = match &t_eval {
-        Some(te) => try_filled("the samples at `t_eval`", checked_len("the samples", &[te.len(), 4])?, 0.0)?,
+        Some(te) => try_filled("the samples at `t_eval`", checked_len("the samples", &[te.len(), N_STATE])?, 0.0)?,
         None => Vec::new(),
     };
     let burst_inner = &burst.inner;
@@ -426,8 +426,8 @@ fn simulate_one<'py>(
     summary_dict(py, &d, std::slice::from_ref(&summary))?;
     let n_t = t.len();
     d.set_item("t", t.into_pyarray(py))?;
-    // (n, 4) row-major; Python transposes to scipy's (4, n) view.
-    d.set_item("y", y.into_pyarray(py).reshape([n_t, 4])?)?;
+    // (n, N_STATE) row-major; Python transposes to scipy's (N_STATE, n) view.
+    d.set_item("y", y.into_pyarray(py).reshape([n_t, N_STATE])?)?;
     d.set_item("shot_angles", shots.into_pyarray(py))?;
     d.set_item("message", summary.status_message())?;
     Ok(d)

@@ -4,9 +4,9 @@
 use crate::error::CoreError;
 use crate::excitation::Burst;
 use crate::lanes::{solve_rows_single, LaneOut, RowSource, Run};
-use crate::model::{ManGun, State};
+use crate::model::{ManGun, State, Summary, N_STATE};
 use crate::params::Params;
-use crate::solution::{SolveConfig, Summary};
+use crate::solution::SolveConfig;
 
 /// Check the burst against the run length: every shot's muzzle exit must fall
 /// inside [0, t_end], otherwise its shot angle would be undefined.
@@ -31,7 +31,9 @@ struct OneRow<'a> {
     burst: &'a Burst,
 }
 
-impl RowSource for OneRow<'_> {
+impl RowSource<N_STATE> for OneRow<'_> {
+    type Model = ManGun;
+
     fn row(&self, _i: usize) -> (ManGun, Burst) {
         (*self.model, self.burst.clone())
     }
@@ -40,7 +42,7 @@ impl RowSource for OneRow<'_> {
 /// Solve one trajectory (the lane engine with a single lane).
 ///
 /// `shot_angles` (len = rounds) receives theta(t_k + barrel_time) - theta0 (rad).
-/// With `samples = Some((t_eval, out))`, `out` (len 4 * t_eval.len(), row-major by time)
+/// With `samples = Some((t_eval, out))`, `out` (len N_STATE * t_eval.len(), row-major by time)
 /// receives the state at each sorted time in `t_eval` (s). `on_step` sees every
 /// accepted step (t_new, y_new), for callers that keep the whole trajectory.
 /// Inputs are assumed validated ([`ManGun::new`], [`check_burst_fits`], [`SolveConfig::validate`]).

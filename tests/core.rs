@@ -208,10 +208,10 @@ fn any_lane_count_gives_the_same_bits() {
             poll: || true,
         };
         match lanes {
-            1 => assert!(run_engine::<1, _, _, _>(run)),
-            2 => assert!(run_engine::<2, _, _, _>(run)),
-            4 => assert!(run_engine::<4, _, _, _>(run)),
-            _ => assert!(run_engine::<8, _, _, _>(run)),
+            1 => assert!(run_engine::<1, 4, _, _, _>(run)),
+            2 => assert!(run_engine::<2, 4, _, _, _>(run)),
+            4 => assert!(run_engine::<4, 4, _, _, _>(run)),
+            _ => assert!(run_engine::<8, 4, _, _, _>(run)),
         }
         (sums, shots.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
     };
