@@ -13,18 +13,18 @@ Quick start::
 """
 from . import _core
 from .burst import SHAPES, Burst
-from .engine import GRAVITY_MODES, BatchResult, SimulationResult, Status, simulate, simulate_batch
 from .errors import InputError, InputTooLargeError, InputTypeError, SolveError
 from .outputs import OUTPUTS
 from .params import DEG, Params
+from .simulation import GRAVITY_MODES, BatchResult, SimulationResult, Status, simulate, simulate_batch
 
 __version__: str = _core.__version__  # Cargo.toml's version, the one place it is written
 
 # The analysis entry points import scipy; load them on first use (PEP 562) so that
 # `import shoulderfire` and the CLI start fast.
 _LAZY = {"calibrate": "calibration", "CalibrationWarning": "calibration", "optimize": "optimization"}
-_SUBMODULES = ("calibration", "cli", "config", "distributions", "montecarlo", "optimization", "paper",
-               "parallel", "plotting", "sensitivity", "sketch")
+_SUBMODULES = ("calibration", "cli", "config", "distributions", "doe", "montecarlo", "optimization", "paper",
+               "parallel", "plotting", "sensitivity", "sketch", "validation")
 
 
 def __getattr__(name):

@@ -16,7 +16,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from .burst import Burst
-from .design import UNITS, base_value, check_names, evaluate
+from .doe import UNITS, base_value, check_names, evaluate
 from .errors import InputError, SolveError
 from .params import Params
 from .validation import bounds as check_bounds

@@ -22,11 +22,11 @@ import numpy as np
 from . import _core, config
 from ._io import check_writable, write_text
 from .burst import SHAPES
-from .design import UNITS
-from .engine import GRAVITY_MODES, simulate
+from .doe import UNITS
 from .errors import InputError, SolveError
 from .outputs import ALIASES, OUTPUTS, impact_offsets
 from .params import DEG, Params
+from .simulation import GRAVITY_MODES, simulate
 from .validation import integer
 from .validation import range_m as check_range
 from .validation import threads as check_threads

@@ -16,13 +16,13 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 import numpy as np
 
 from .burst import Burst
-from .design import base_value, check_names, evaluate
 from .distributions import Distribution, from_spec
-from .engine import Status
+from .doe import base_value, check_names, evaluate
 from .errors import InputError
 from .outputs import impact_offsets
 from .parallel import check_executor, map_ordered
 from .params import Params
+from .simulation import Status
 from .sketch import QuantileSketch
 from .validation import choice, integer
 from .validation import range_m as check_range

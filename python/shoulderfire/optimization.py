@@ -11,13 +11,13 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 import numpy as np
 
 from .burst import Burst
-from .design import UNITS, base_value, check_names, evaluate
 from .distributions import from_spec
-from .engine import BatchResult
+from .doe import UNITS, base_value, check_names, evaluate
 from .errors import InputError
 from .montecarlo import normalize_seed
 from .outputs import get as get_output
 from .params import Params
+from .simulation import BatchResult
 from .validation import bounds as check_bounds
 from .validation import integer
 from .validation import range_m as check_range

@@ -17,7 +17,7 @@ from .validation import choice
 from .validation import range_m as check_range
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .engine import BatchResult
+    from .simulation import BatchResult
 
 
 def impact_offsets(angles: Any, range_m: float) -> np.ndarray:

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 from typing import Any, Dict, Optional
 
 from .burst import Burst
-from .engine import simulate
 from .params import Params
 from .sensitivity import OATResult, oat
+from .simulation import simulate
 
 #: The paper's spreads at 100 m (m) from +-50 % of each parameter (its Figure 5 text).
 PAPER_SPREAD_M = {"K1": 0.0237, "K2": 0.0063, "C1": 0.0698, "C2": 0.3496}

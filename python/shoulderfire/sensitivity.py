@@ -16,11 +16,11 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .burst import Burst
-from .design import UNITS, check_names, evaluate_objective, relative_bounds, spread_at_range
-from .engine import Status
+from .doe import UNITS, check_names, evaluate_objective, relative_bounds, spread_at_range
 from .errors import InputError, SolveError
 from .outputs import get as get_output
 from .params import Params
+from .simulation import Status
 from .validation import integer
 from .validation import range_m as check_range
 
@@ -137,7 +137,7 @@ def oat(params: Optional[Params] = None, burst: Optional[Burst] = None,
     points = integer("points", points, low=2, high=10**7)
     range_m = check_range(range_m)
     lims = relative_bounds(names, params, burst, span, bounds)
-    from .design import base_value
+    from .doe import base_value
 
     sweeps = {n: np.linspace(*lims[n], int(points)) for n in names}
     # One design: every sweep stacked, other fields at base; plus the base point last.

@@ -1,4 +1,4 @@
-"""Shared plumbing of the analyses: which fields may vary, their base values and
+"""Design of experiments, shared by the analyses: which fields may vary, their base values and
 default bounds, and evaluating a whole design in one `simulate_batch` call."""
 from __future__ import annotations
 
@@ -7,12 +7,12 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .burst import ROW_FIELDS, Burst
-from .engine import BatchResult, simulate_batch
 from .errors import InputError, InputTypeError
 from .outputs import get as get_output
 from .outputs import impact_offsets
 from .parallel import map_ordered
 from .params import Params
+from .simulation import BatchResult, simulate_batch
 from .validation import bounds as check_bounds
 from .validation import real
 
