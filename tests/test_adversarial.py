@@ -388,7 +388,7 @@ def test_cli_bad_inputs_end_in_one_line(tmp_path):
         ("simulate", "--config", _write(tmp_path, "deep.toml", "[params]\nK1 = " + "[" * 100000 + "]" * 100000)),
         ("simulate", "--config", _write(tmp_path, "table.toml",
                                         '[burst]\ntable = { t = ["a", "b"], force = [1, 2] }\n')),
-        ("simulate", "--config", _write(tmp_path, "names.toml", "[sensitivity]\nrange_m = \"far\"\n")),
+        ("simulate", "--config", _write(tmp_path, "names.toml", "[simulate]\nrange_m = \"far\"\n")),
         ("sensitivity", "--config", _write(tmp_path, "names2.toml", "[sensitivity]\nnames = 5\n")),
         ("simulate", "--plot", str(tmp_path / "figure.xyz")),
         ("simulate", "--rounds", str(2**64)),

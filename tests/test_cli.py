@@ -160,3 +160,32 @@ def test_ctrl_c_in_the_cli_exits_130(monkeypatch, capsys, tmp_path):
     out = tmp_path / "mc.json"
     assert main(["montecarlo", "--n", "10", "--json", str(out)]) == 130
     assert "interrupted" in capsys.readouterr().err and not out.exists()
+
+
+def test_options_and_scenario_keys_come_from_one_table():
+    from shoulderfire import config, options
+    from shoulderfire.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    for command, (_, opts) in options.COMMANDS.items():
+        dests = {a.dest for a in sub.choices[command]._actions}
+        assert {o.key for o in opts} <= dests
+        assert set(config.SCHEMA[command]) == {o.key for o in opts if o.in_file}
+
+
+def test_fit_optimize_and_simulate_read_their_own_tables(tmp_path, capsys):
+    t = np.linspace(0.001, 0.2, 40)
+    res = sf.simulate(sf.Params(K1=2600.0), sf.Burst(rounds=1), t_eval=t, t_end=0.2)
+    data = tmp_path / "d.csv"
+    data.write_text("t (s),recoil (m)\n" + "".join(f"{a},{b}\n" for a, b in zip(t, res.recoil)))
+    cfg = tmp_path / "s.toml"
+    cfg.write_text(f'[burst]\nrounds = 1\n[solver]\nt_end = 0.2\n[fit]\ndata = "{data}"\nfit = ["K1"]\n'
+                   '[optimize]\nmaxiter = 3\nseed = 1\nobjective = "peak_recoil"\nvary = { K1 = [1000.0, 4000.0] }\n'
+                   "[simulate]\nrange_m = 250.0\n")
+    assert main(["fit", "--config", str(cfg), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["values"]["K1"] == pytest.approx(2600.0, rel=1e-3)
+    assert main(["optimize", "--config", str(cfg), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["objective"] == "peak_recoil" and 1000.0 <= out["values"]["K1"] <= 4000.0
+    assert main(["simulate", "--config", str(cfg), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["range_m"] == 250.0

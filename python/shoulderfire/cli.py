@@ -19,21 +19,17 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
-from . import _core, config
+from . import _core, config, options
 from ._io import check_writable, write_text
-from .burst import SHAPES
 from .doe import UNITS
 from .errors import InputError, SolveError
-from .outputs import ALIASES, OUTPUTS, impact_offsets
+from .options import names_arg
+from .outputs import impact_offsets
 from .params import DEG, Params
-from .simulation import GRAVITY_MODES, simulate
+from .simulation import simulate
 from .validation import integer
 from .validation import range_m as check_range
 from .validation import threads as check_threads
-
-BURST_OPTIONS = {"rounds": int, "rate_rpm": float, "impulse": float, "duration": float,
-                 "shape": str, "barrel_time": float}
-SOLVER_OPTIONS = ("t_end", "rtol", "atol", "gravity", "max_steps", "threads")
 
 
 class UsageError(Exception):
@@ -45,29 +41,7 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message}")
 
 
-# ------------------------------------------------------------------ options
-
-
-def _names(text: str) -> List[str]:
-    return [n.strip() for n in text.split(",") if n.strip()]
-
-
-def _bound(text: str):
-    name, eq, rng = text.partition("=")
-    lo, colon, hi = rng.partition(":")
-    try:
-        if not (eq and colon):
-            raise ValueError
-        return name.strip(), (float(lo), float(hi))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected NAME=LOW:HIGH, got {text!r}") from None
-
-
-def _dist(text: str):
-    name, eq, spec = text.partition("=")
-    if not eq or not spec:
-        raise argparse.ArgumentTypeError(f"expected NAME=KIND:key=value,..., got {text!r}")
-    return name.strip(), spec.strip()
+# ------------------------------------------------------------------ parser
 
 
 def _add_common(p: argparse.ArgumentParser) -> None:
@@ -78,20 +52,10 @@ def _add_common(p: argparse.ArgumentParser) -> None:
                        help=f"{name} ({Params.UNITS[name]}); default {getattr(Params(), name):.6g}")
     g.add_argument("--per-degree", action="store_true",
                    help="read --K2 in N m/deg and --C2 in N m s/deg, as the paper prints them")
-    b = p.add_argument_group("burst")
-    b.add_argument("--rounds", type=int, help="number of shots (default 3)")
-    b.add_argument("--rate-rpm", type=float, help="cyclic rate, rounds/min (default 600)")
-    b.add_argument("--impulse", type=float, help="recoil impulse per shot, N s (default 6)")
-    b.add_argument("--duration", type=float, help="pulse duration, s (default 3e-3)")
-    b.add_argument("--shape", choices=SHAPES[:-1], help="pulse shape (default half-sine; tabulated via --config)")
-    b.add_argument("--barrel-time", type=float, help="shot start to muzzle exit, s (default 1e-3)")
-    s = p.add_argument_group("solver")
-    s.add_argument("--t-end", type=float, help="end of the simulation, s (default 0.3)")
-    s.add_argument("--rtol", type=float, help="relative tolerance (default 1e-6)")
-    s.add_argument("--atol", type=float, help="absolute tolerance (default 1e-9)")
-    s.add_argument("--gravity", choices=GRAVITY_MODES, help="gravity mode (default compensated)")
-    s.add_argument("--max-steps", type=int, help="limit on solver steps per trajectory (default 100000)")
-    s.add_argument("--threads", type=int, help="worker threads (default: all cores)")
+    for title, table in (("burst", options.BURST), ("solver", options.SOLVER)):
+        group = p.add_argument_group(title)
+        for opt in table:
+            opt.add_to(group)
     d = p.add_argument_group("distributed (dask)")
     d.add_argument("--scheduler", metavar="ADDRESS", help="run the analysis on a running Dask scheduler, e.g. tcp://host:8786")
     d.add_argument("--workers", type=int, metavar="N", help="start a local Dask cluster of N worker processes")
@@ -101,94 +65,17 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     o.add_argument("--plot", metavar="FILE.png", help="draw the analysis' figure")
 
 
-def _range_arg(text: str) -> float:
-    """--range through the API's own range check (finite, > 0, <= 1e6 m)."""
-    try:
-        return check_range(float(text))
-    except ValueError as exc:  # float() or InputError
-        raise argparse.ArgumentTypeError(str(exc)) from None
-
-
-def _add_range(p, seed: bool = False):
-    p.add_argument("--range", dest="range_m", type=_range_arg, help="target range, m (default 100)")
-    if seed:
-        p.add_argument("--seed", type=int, help="random seed (default: fresh entropy, printed)")
-
-
 def build_parser() -> argparse.ArgumentParser:
+    """The parser, built from :data:`shoulderfire.options.COMMANDS` (one table for the
+    options and the scenario file's keys)."""
     parser = _Parser(prog="shoulderfire", description="Man-gun model of shoulder-supported automatic fire.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-
-    sim = sub.add_parser("simulate", help="simulate one burst and print a summary table")
-    _add_common(sim)
-    _add_range(sim)
-    sim.set_defaults(func=cmd_simulate)
-
-    sens = sub.add_parser("sensitivity", help="one-at-a-time sensitivity (the paper's Figure 5)")
-    _add_common(sens)
-    _add_range(sens)
-    sens.add_argument("--names", type=_names, help="fields to vary, comma-separated (default K1,K2,C1,C2)")
-    sens.add_argument("--span", type=float, help="relative half-width of each sweep (default 0.5)")
-    sens.add_argument("--points", type=int, help="points per sweep (default 21)")
-    sens.add_argument("--objective", choices=sorted(OUTPUTS), help="output to study (default theta_end)")
-    sens.set_defaults(func=cmd_sensitivity)
-
-    mc = sub.add_parser("montecarlo", help="Monte Carlo dispersion over a shooter population")
-    _add_common(mc)
-    _add_range(mc, seed=True)
-    mc.add_argument("--n", type=int, help="number of shooters (default 10000)")
-    mc.add_argument("--dist", type=_dist, action="append", metavar="NAME=SPEC",
-                    help="e.g. K1=normal:rel_sd=0.1, C2=lognormal:rel_sd=0.2, impulse=uniform:rel=0.05 "
-                         "(repeatable; default K1, K2, C1, C2 normal with rel_sd 0.1)")
-    mc.add_argument("--chunk", type=int, help="trajectories per batch (default 65536)")
-    mc.add_argument("--no-progress", action="store_true", help="no progress bar")
-    mc.set_defaults(func=cmd_montecarlo)
-
-    for name, helptext in (("sobol", "Sobol' global sensitivity indices (SALib)"),
-                           ("morris", "Morris elementary-effects screening (SALib)")):
-        g = sub.add_parser(name, help=helptext)
-        _add_common(g)
-        _add_range(g, seed=True)
-        g.add_argument("--names", type=_names, help="fields to vary (default K1,K2,C1,C2)")
-        g.add_argument("--span", type=float, help="uniform ranges base x (1 -+ span) (default 0.5)")
-        g.add_argument("--bound", type=_bound, action="append", metavar="NAME=LOW:HIGH", help="absolute range")
-        g.add_argument("--objective", choices=sorted(OUTPUTS), help="output to study (default theta_end)")
-        if name == "sobol":
-            g.add_argument("--n", type=int, help="base sample size, a power of 2 (default 1024)")
-            g.add_argument("--second-order", action="store_true", help="also second-order indices")
-            g.set_defaults(func=cmd_sobol)
-        else:
-            g.add_argument("--trajectories", type=int, help="Morris trajectories (default 100)")
-            g.add_argument("--levels", type=int, help="grid levels, even (default 4)")
-            g.set_defaults(func=cmd_morris)
-
-    fit = sub.add_parser("fit", help="calibrate parameters to measured recoil/velocity/pitch (CSV)")
-    _add_common(fit)
-    fit.add_argument("data", metavar="DATA.csv", help="header names columns and units, e.g. 't (ms),recoil (mm)'")
-    fit.add_argument("--fit", dest="fit_names", type=_names, help="fields to fit (default K1,C1,K2,C2)")
-    fit.add_argument("--bound", type=_bound, action="append", metavar="NAME=LOW:HIGH", help="bounds of a fitted field")
-    fit.set_defaults(func=cmd_fit)
-
-    opt = sub.add_parser("optimize", help="minimise muzzle climb, spread or recoil over parameters")
-    _add_common(opt)
-    _add_range(opt, seed=True)
-    opt.add_argument("--vary", type=_bound, action="append", metavar="NAME=LOW:HIGH", required=True,
-                     help="a design variable and its bounds (repeatable)")
-    opt.add_argument("--objective", dest="opt_objective", default="theta_end",
-                     choices=sorted([*OUTPUTS, *ALIASES]),
-                     help="what to minimise (default theta_end = |pitch at the end of firing|)")
-    opt.add_argument("--robust", type=_dist, action="append", metavar="NAME=SPEC",
-                     help="a shooter-population distribution: minimise over the population (repeatable)")
-    opt.add_argument("--robust-n", type=int, default=128, help="population size per candidate (default 128)")
-    opt.add_argument("--robust-stat", default="mean", help="mean or pNN, e.g. p95 (default mean)")
-    opt.add_argument("--maxiter", type=int, default=100, help="generations of differential evolution (default 100)")
-    opt.set_defaults(func=cmd_optimize)
-
-    pap = sub.add_parser("paper", help="rerun the paper's study and compare with its numbers")
-    _add_common(pap)
-    pap.add_argument("--outdir", default=".", help="where figure3.png and figure5.png go (default .)")
-    pap.add_argument("--no-figures", action="store_true", help="only print the table")
-    pap.set_defaults(func=cmd_paper)
+    for command, (helptext, opts) in options.COMMANDS.items():
+        p = sub.add_parser(command, help=helptext)
+        _add_common(p)
+        for opt in opts:
+            opt.add_to(p)
+        p.set_defaults(func=COMMAND_FUNCTIONS[command])
     return parser
 
 
@@ -200,6 +87,7 @@ class Scenario:
 
     def __init__(self, args: argparse.Namespace):
         self.args = args
+        self.command = args.command
         self.executor = None
         args.scenarios.append(self)  # main() closes what this opens, whatever happens
         self.cfg = config.load(args.config) if args.config else {}
@@ -207,10 +95,10 @@ class Scenario:
         if args.per_degree:
             given = {k: (v / DEG if k in ("K2", "C2") else v) for k, v in given.items()}
         self.params = config.params_from(self.cfg, given)
-        self.burst = config.burst_from(self.cfg, {k: getattr(args, k) for k in BURST_OPTIONS
-                                                  if getattr(args, k) is not None})
+        self.burst = config.burst_from(self.cfg, {o.key: getattr(args, o.key) for o in options.BURST
+                                                  if getattr(args, o.key) is not None})
         solver = dict(self.cfg.get("solver", {}))
-        solver.update({k: getattr(args, k) for k in SOLVER_OPTIONS if getattr(args, k) is not None})
+        solver.update({o.key: getattr(args, o.key) for o in options.SOLVER if getattr(args, o.key) is not None})
         self.threads = check_threads(solver.pop("threads", None))
         self.solve_kw = solver
         if args.scheduler and args.workers:
@@ -230,12 +118,22 @@ class Scenario:
                 cluster.close()
             self.executor = None
 
-    def option(self, table: str, name: str, default: Any, attr: Optional[str] = None) -> Any:
-        """The command line's value, else the config table's, else the default."""
-        value = getattr(self.args, attr or name, None)
-        if value is not None:
-            return value
-        return self.cfg.get(table, {}).get(name, default)
+    def __getitem__(self, key: str) -> Any:
+        """Option `key` of this command: the command line's value, else the scenario
+        file's (its table of the command's name), else the table's default. A
+        repeatable NAME=... option is the file's table updated by the options given."""
+        opt = next(o for o in options.COMMANDS[self.command][1] if o.key == key)
+        given = getattr(self.args, key, None)
+        from_file = self.cfg.get(self.command, {}).get(key)
+        if opt.kind == "pairs":
+            merged = dict(from_file or {})
+            merged.update(dict(given or []))
+            return merged
+        if given is not None:
+            return given
+        if from_file is not None:
+            return from_file
+        return names_arg(opt.default) if opt.type is names_arg and isinstance(opt.default, str) else opt.default
 
 
 # ------------------------------------------------------------------ output
@@ -294,7 +192,7 @@ def _save_plot(args, draw: Callable[[], Any]) -> None:
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     sc = Scenario(args)
-    range_m = check_range(sc.option("sensitivity", "range_m", 100.0))
+    range_m = check_range(sc["range_m"])
     res = simulate(sc.params, sc.burst, **sc.solve_kw)
     offsets = res.impact_offsets(range_m)
     shots = [{"shot": k + 1, "muzzle_exit_ms": 1e3 * te, "angle_mrad": 1e3 * a, "offset_m": float(o)}
@@ -342,21 +240,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0 if res.success else 1
 
 
-def _bounds_option(sc: Scenario, table: str):
-    bounds = dict(sc.cfg.get(table, {}).get("bounds", {}))
-    bounds.update(dict(sc.args.bound or []))
-    return bounds or None
-
-
 def cmd_sensitivity(args: argparse.Namespace) -> int:
     from .sensitivity import oat
 
     sc = Scenario(args)
-    res = oat(sc.params, sc.burst, names=sc.option("sensitivity", "names", ("K1", "K2", "C1", "C2")),
-              span=sc.option("sensitivity", "span", 0.5), points=sc.option("sensitivity", "points", 21),
-              range_m=sc.option("sensitivity", "range_m", 100.0),
-              objective=sc.option("sensitivity", "objective", "theta_end"), threads=sc.threads,
-              executor=sc.executor, **sc.solve_kw)
+    res = oat(sc.params, sc.burst, names=sc["names"], span=sc["span"], points=sc["points"],
+              range_m=sc["range_m"], objective=sc["objective"], threads=sc.threads, executor=sc.executor,
+              **sc.solve_kw)
     rows = [{"parameter": n, "factor": f, "value": v, res.objective: y}
             for n in res.names for f, v, y in zip(res.factors[n], res.values[n], res.curves[n])]
 
@@ -381,16 +271,10 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     from . import montecarlo
 
     sc = Scenario(args)
-    dists = dict(sc.cfg.get("montecarlo", {}).get("dists", {}))
-    dists.update(dict(args.dist or []))
-    if not dists:
-        dists = {n: {"dist": "normal", "rel_sd": 0.1} for n in ("K1", "K2", "C1", "C2")}
-    seed = sc.option("montecarlo", "seed", None)
-    keep = sc.option("montecarlo", "keep", "summary")
-    res = montecarlo.run(sc.params, sc.burst, dists=dists, n=sc.option("montecarlo", "n", 10_000), seed=seed,
-                         range_m=sc.option("montecarlo", "range_m", 100.0),
-                         chunk=sc.option("montecarlo", "chunk", 65536), progress=not args.no_progress,
-                         keep=keep, threads=sc.threads, executor=sc.executor, **sc.solve_kw)
+    dists = sc["dists"] or {n: {"dist": "normal", "rel_sd": 0.1} for n in ("K1", "K2", "C1", "C2")}
+    res = montecarlo.run(sc.params, sc.burst, dists=dists, n=sc["n"], seed=sc["seed"], range_m=sc["range_m"],
+                         chunk=sc["chunk"], progress=not args.no_progress, keep=sc["keep"], threads=sc.threads,
+                         executor=sc.executor, **sc.solve_kw)
     s = res.summary
     rows = _flatten(res.to_dict())
 
@@ -445,14 +329,11 @@ def _global_rows(res) -> List[Dict[str, Any]]:
              **{c: res.indices[c][i] for c in res.indices}} for i, n in enumerate(res.names)]
 
 
-def _cmd_global(args: argparse.Namespace, table: str, run: Callable[..., Any], **extra: Any) -> int:
+def _cmd_global(args: argparse.Namespace, run: Callable[..., Any], *own: str) -> int:
     sc = Scenario(args)
-    kw = {k: sc.option(table, k, d) for k, d in extra.items()}
-    res = run(sc.params, sc.burst, names=sc.option(table, "names", ("K1", "K2", "C1", "C2")),
-              span=sc.option(table, "span", 0.5), bounds=_bounds_option(sc, table),
-              objective=sc.option(table, "objective", "theta_end"), seed=sc.option(table, "seed", None),
-              range_m=sc.option(table, "range_m", 100.0),
-              threads=sc.threads, executor=sc.executor, **kw, **sc.solve_kw)
+    res = run(sc.params, sc.burst, names=sc["names"], span=sc["span"], bounds=sc["bounds"] or None,
+              objective=sc["objective"], seed=sc["seed"], range_m=sc["range_m"], threads=sc.threads,
+              executor=sc.executor, **{k: sc[k] for k in own}, **sc.solve_kw)
     _emit(args, res.to_dict(), _global_rows(res), lambda: _global_text(res))
     _save_plot(args, lambda: res.plot())
     return 0
@@ -461,26 +342,28 @@ def _cmd_global(args: argparse.Namespace, table: str, run: Callable[..., Any], *
 def cmd_sobol(args: argparse.Namespace) -> int:
     from .sensitivity import sobol
 
-    args.second_order = args.second_order or None
-    return _cmd_global(args, "sobol", sobol, n=1024, second_order=False)
+    return _cmd_global(args, sobol, "n", "second_order")
 
 
 def cmd_morris(args: argparse.Namespace) -> int:
     from .sensitivity import morris
 
-    return _cmd_global(args, "morris", morris, trajectories=100, levels=4)
+    return _cmd_global(args, morris, "trajectories", "levels")
 
 
 def cmd_fit(args: argparse.Namespace) -> int:
     from .calibration import calibrate
 
     sc = Scenario(args)
-    res = calibrate(args.data, fit=args.fit_names or ("K1", "C1", "K2", "C2"), params=sc.params, burst=sc.burst,
-                    bounds=dict(args.bound or []) or None, threads=sc.threads, **sc.solve_kw)
+    data = sc["data"]
+    if not data:
+        raise UsageError("shoulderfire fit: give the measured data, DATA.csv (or `data` in the [fit] table)")
+    res = calibrate(data, fit=sc["fit"], params=sc.params, burst=sc.burst, bounds=sc["bounds"] or None,
+                    threads=sc.threads, **sc.solve_kw)
     rows = [{"parameter": n, "value": res.values[n], "stderr": res.stderr[n], "unit": UNITS[n]} for n in res.names]
 
     def text() -> str:
-        lines = [f"Calibration to {args.data}: {res.message} ({res.nfev} evaluations)", "",
+        lines = [f"Calibration to {data}: {res.message} ({res.nfev} evaluations)", "",
                  f"  {'param':<10}{'value':>14}{'std. error':>14}  unit"]
         lines += [f"  {r['parameter']:<10}{r['value']:>14.6g}{r['stderr']:>14.3g}  {r['unit']}" for r in rows]
         lines.append("  residual RMS: " + ", ".join(f"{c} {v:.4g}" for c, v in res.residual_rms.items()) + " (SI)")
@@ -497,17 +380,19 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     from .optimization import optimize
 
     sc = Scenario(args)
+    if not sc["vary"]:
+        raise UsageError("shoulderfire optimize: give at least one --vary NAME=LOW:HIGH (or an [optimize.vary] table)")
     robust = None
-    if args.robust:
-        robust = {"dists": dict(args.robust), "n": args.robust_n, "stat": args.robust_stat,
-                  "seed": 0 if args.seed is None else args.seed}
-    res = optimize(args.opt_objective, vary=dict(args.vary), params=sc.params, burst=sc.burst, robust=robust,
-                   range_m=args.range_m or 100.0, seed=args.seed, maxiter=args.maxiter, threads=sc.threads,
+    if sc["robust"]:
+        robust = {"dists": sc["robust"], "n": sc["robust_n"], "stat": sc["robust_stat"],
+                  "seed": 0 if sc["seed"] is None else sc["seed"]}
+    res = optimize(sc["objective"], vary=sc["vary"], params=sc.params, burst=sc.burst, robust=robust,
+                   range_m=sc["range_m"], seed=sc["seed"], maxiter=sc["maxiter"], threads=sc.threads,
                    **sc.solve_kw)
     rows = [{"parameter": n, "value": v, "unit": UNITS[n]} for n, v in res.values.items()]
 
     def text() -> str:
-        how = f" (robust: {args.robust_stat} over the population)" if robust else ""
+        how = f" (robust: {sc['robust_stat']} over the population)" if robust else ""
         lines = [f"Minimised {res.objective}{how}: "
                  f"{res.fun:.6g} {res.unit} after {res.nit} generations, {res.n_evaluations:,} solves", ""]
         lines += [f"  {r['parameter']:<10}{r['value']:>14.6g}  {r['unit']}" for r in rows]
@@ -523,7 +408,7 @@ def cmd_paper(args: argparse.Namespace) -> int:
     from .paper import reproduce
 
     sc = Scenario(args)
-    cmp = reproduce(None if args.no_figures else args.outdir, sc.params, sc.burst, threads=sc.threads,
+    cmp = reproduce(None if sc["no_figures"] else sc["outdir"], sc.params, sc.burst, threads=sc.threads,
                     **sc.solve_kw)
     data = {"range_m": cmp.oat.range_m, "ours": cmp.oat.spread, "paper": cmp.paper_spread,
             "ranking_ours": cmp.oat.ranking, "ranking_paper": cmp.paper_ranking, "figures": cmp.figures}
@@ -532,6 +417,12 @@ def cmd_paper(args: argparse.Namespace) -> int:
     for path in cmp.figures.values():
         print(f"wrote {path}", file=sys.stderr)
     return 0
+
+
+COMMAND_FUNCTIONS: Dict[str, Callable[[argparse.Namespace], int]] = {
+    "simulate": cmd_simulate, "sensitivity": cmd_sensitivity, "montecarlo": cmd_montecarlo, "sobol": cmd_sobol,
+    "morris": cmd_morris, "fit": cmd_fit, "optimize": cmd_optimize, "paper": cmd_paper,
+}
 
 
 def check_outputs(args: argparse.Namespace) -> None:

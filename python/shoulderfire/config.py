@@ -12,13 +12,20 @@ error naming it. Schema (all tables optional)::
     [solver]            # t_end, rtol, atol, gravity, max_steps, threads
     t_end = 0.3
 
-    [sensitivity]       # names, span, points, objective, range_m
-    [montecarlo]        # n, seed, chunk, range_m, keep, and a [montecarlo.dists] table:
+Each command reads the table of its own name, with the keys of its options
+(``shoulderfire COMMAND --help``; the table is :data:`shoulderfire.options.COMMANDS`)::
+
+    [simulate]          # range_m
+    [sensitivity]       # range_m, names, span, points, objective
+    [montecarlo]        # range_m, seed, n, chunk, keep, and a [montecarlo.dists] table:
     [montecarlo.dists]
     K1 = { dist = "normal", rel_sd = 0.1 }
     C2 = "lognormal:rel_sd=0.2"
-    [sobol]             # names, n, span, objective, second_order, seed, range_m, bounds = { K1 = [1000, 3000] }
-    [morris]            # names, trajectories, levels, span, objective, seed, range_m, bounds
+    [sobol]             # range_m, seed, names, span, objective, n, second_order, bounds = { K1 = [1000, 3000] }
+    [morris]            # range_m, seed, names, span, objective, trajectories, levels, bounds
+    [fit]               # data, fit, bounds
+    [optimize]          # range_m, seed, objective, robust_n, robust_stat, maxiter, vary = { K1 = [1000, 3000] }, robust
+    [paper]             # outdir, no_figures
 """
 from __future__ import annotations
 
@@ -27,6 +34,7 @@ from typing import Any, Dict, Mapping
 
 from .burst import Burst
 from .errors import InputError
+from .options import file_schema
 from .params import Params
 
 if sys.version_info >= (3, 11):
@@ -34,15 +42,8 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib  # type: ignore[import-not-found, no-redef, unused-ignore]
 
-SCHEMA: Dict[str, tuple] = {
-    "params": tuple(Params.FIELDS) + ("per_degree",),
-    "burst": ("rounds", "rate_rpm", "impulse", "duration", "shape", "barrel_time", "table"),
-    "solver": ("t_end", "rtol", "atol", "gravity", "max_steps", "threads"),
-    "sensitivity": ("names", "span", "points", "objective", "range_m"),
-    "montecarlo": ("n", "seed", "chunk", "range_m", "keep", "dists"),
-    "sobol": ("names", "n", "span", "objective", "second_order", "seed", "bounds", "range_m"),
-    "morris": ("names", "trajectories", "levels", "span", "objective", "seed", "bounds", "range_m"),
-}
+#: Tables and keys, built from the command-line option table (one source for both).
+SCHEMA: Dict[str, tuple] = file_schema()
 
 
 class ConfigError(InputError):

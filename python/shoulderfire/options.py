@@ -1,0 +1,177 @@
+"""The one table of the command line's options and the scenario file's keys.
+
+Every option is declared once here: its key (the scenario-file key and the parsed
+attribute), its flag, what it is with its unit, its type and default. The parser
+(:mod:`shoulderfire.cli`) and the scenario-file schema (:mod:`shoulderfire.config`)
+are both built from this table, so they cannot drift: each command reads the file's
+table of its own name (``[montecarlo]`` for ``shoulderfire montecarlo``), and the
+shared tables ``[params]``, ``[burst]`` and ``[solver]``.
+"""
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple
+
+from .burst import SHAPES
+from .outputs import ALIASES, OUTPUTS
+from .params import Params
+from .simulation import DEFAULT_MAX_STEPS, GRAVITY_MODES
+
+
+def names_arg(text: str):
+    return [n.strip() for n in text.split(",") if n.strip()]
+
+
+def bound_arg(text: str):
+    """NAME=LOW:HIGH -> (name, (low, high))."""
+    name, eq, rng = text.partition("=")
+    lo, colon, hi = rng.partition(":")
+    try:
+        if not (eq and colon):
+            raise ValueError
+        return name.strip(), (float(lo), float(hi))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected NAME=LOW:HIGH, got {text!r}") from None
+
+
+def dist_arg(text: str):
+    """NAME=KIND:key=value,... -> (name, spec)."""
+    name, eq, spec = text.partition("=")
+    if not eq or not spec:
+        raise argparse.ArgumentTypeError(f"expected NAME=KIND:key=value,..., got {text!r}")
+    return name.strip(), spec.strip()
+
+
+def range_arg(text: str) -> float:
+    """--range through the API's own range check (finite, > 0, <= 1e6 m)."""
+    from .validation import range_m
+
+    try:
+        return range_m(float(text))
+    except ValueError as exc:  # float() or InputError
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+@dataclass(frozen=True)
+class Opt:
+    """One option of a command, and the key of the same name in the scenario file.
+
+    ``kind``: ``value`` (one value), ``flag`` (on/off), ``pairs`` (a repeatable
+    NAME=... option; a table of the same name in the file, merged with the options
+    given), ``positional``.
+    """
+
+    key: str
+    help: str
+    type: Callable[[str], Any] = float
+    default: Any = None
+    kind: str = "value"
+    choices: Optional[Sequence[str]] = None
+    flag: Optional[str] = None
+    metavar: Optional[str] = None
+    in_file: bool = True
+
+    @property
+    def flags(self) -> Tuple[str, ...]:
+        return (self.flag or "--" + self.key.replace("_", "-"),)
+
+    def add_to(self, parser: argparse._ActionsContainer) -> None:
+        default_text = "" if self.default is None else f" (default {self.default})"
+        if self.kind == "positional":
+            parser.add_argument(self.key, nargs="?", metavar=self.metavar, help=self.help + default_text)
+        elif self.kind == "flag":
+            parser.add_argument(*self.flags, dest=self.key, action="store_true", default=None, help=self.help)
+        elif self.kind == "pairs":
+            parser.add_argument(*self.flags, dest=self.key, type=self.type, action="append", metavar=self.metavar,
+                                help=self.help + " (repeatable)")
+        else:
+            parser.add_argument(*self.flags, dest=self.key, type=self.type, choices=self.choices,
+                                metavar=self.metavar, help=self.help + default_text)
+
+
+# ------------------------------------------------------------------ shared tables
+
+#: [burst]: the shots (the file may also give `table = { t = [...], force = [...] }`).
+BURST = (
+    Opt("rounds", "number of shots", int, 3),
+    Opt("rate_rpm", "cyclic rate (rounds/min)", float, 600),
+    Opt("impulse", "recoil impulse per shot J (N s)", float, 6),
+    Opt("duration", "pulse duration tau (s)", float, 3e-3),
+    Opt("shape", "pulse shape (a tabulated curve through the scenario file's burst.table)", str, "half-sine",
+        choices=tuple(s for s in SHAPES if s != "tabulated")),
+    Opt("barrel_time", "time from shot start to muzzle exit (s)", float, 1e-3),
+)
+#: [solver]
+SOLVER = (
+    Opt("t_end", "end of the simulation (s)", float, 0.3),
+    Opt("rtol", "relative tolerance of the error control", float, 1e-6),
+    Opt("atol", "absolute tolerance of the error control", float, 1e-9),
+    Opt("gravity", "gravity mode", str, "compensated", choices=GRAVITY_MODES),
+    Opt("max_steps", "limit on solver steps per trajectory", int, DEFAULT_MAX_STEPS),
+    Opt("threads", "worker threads (default: all cores)", int),
+)
+
+# ------------------------------------------------------------------ command tables
+
+_RANGE = Opt("range_m", "target range (m)", range_arg, 100.0, flag="--range")
+_SEED = Opt("seed", "random seed (default: fresh entropy, printed)", int)
+_NAMES = Opt("names", "fields to vary, comma-separated", names_arg, "K1,K2,C1,C2")
+_OBJECTIVE = Opt("objective", "output to study", str, "theta_end", choices=sorted(OUTPUTS))
+_SPAN = Opt("span", "relative half-width of each range: base x (1 -+ span)", float, 0.5)
+_BOUNDS = Opt("bounds", "absolute range of a varied field", bound_arg, kind="pairs", flag="--bound",
+              metavar="NAME=LOW:HIGH")
+
+#: Each command: its help line and its own options (its table in the scenario file).
+COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
+    "simulate": ("simulate one burst and print a summary table", (_RANGE,)),
+    "sensitivity": ("one-at-a-time sensitivity (the paper's Figure 5)", (
+        _RANGE, _NAMES, _SPAN, Opt("points", "points per sweep", int, 21), _OBJECTIVE)),
+    "montecarlo": ("Monte Carlo dispersion over a shooter population", (
+        _RANGE, _SEED, Opt("n", "number of shooters", int, 10_000),
+        Opt("dists", "a varied field and its distribution, e.g. K1=normal:rel_sd=0.1, C2=lognormal:rel_sd=0.2, "
+                     "impulse=uniform:rel=0.05 (default K1, K2, C1, C2 normal with rel_sd 0.1)", dist_arg,
+            kind="pairs", flag="--dist", metavar="NAME=SPEC"),
+        Opt("chunk", "trajectories per batch", int, 65536),
+        Opt("keep", "keep every sample ('all') or only the summary", str, "summary", choices=("summary", "all")),
+        Opt("no_progress", "no progress bar", str, kind="flag", in_file=False))),
+    "sobol": ("Sobol' global sensitivity indices (SALib)", (
+        _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE,
+        Opt("n", "base sample size, a power of 2", int, 1024),
+        Opt("second_order", "also second-order indices", str, kind="flag"))),
+    "morris": ("Morris elementary-effects screening (SALib)", (
+        _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE,
+        Opt("trajectories", "Morris trajectories", int, 100),
+        Opt("levels", "grid levels, even", int, 4))),
+    "fit": ("calibrate parameters to measured recoil/velocity/pitch (CSV)", (
+        Opt("data", "measured series; the header names columns and units, e.g. 't (ms),recoil (mm)'", str,
+            kind="positional", metavar="DATA.csv"),
+        Opt("fit", "fields to fit, comma-separated", names_arg, "K1,C1,K2,C2"),
+        Opt("bounds", "bounds of a fitted field", bound_arg, kind="pairs", flag="--bound",
+            metavar="NAME=LOW:HIGH"))),
+    "optimize": ("minimise muzzle climb, spread or recoil over parameters", (
+        _RANGE, _SEED,
+        Opt("vary", "a design variable and its bounds", bound_arg, kind="pairs", metavar="NAME=LOW:HIGH"),
+        Opt("objective", "what to minimise (signed outputs in magnitude)", str, "theta_end",
+            choices=sorted([*OUTPUTS, *ALIASES])),
+        Opt("robust", "a shooter-population distribution: minimise over the population", dist_arg,
+            kind="pairs", metavar="NAME=SPEC"),
+        Opt("robust_n", "population size per candidate", int, 128),
+        Opt("robust_stat", "population statistic: mean or pNN, e.g. p95", str, "mean"),
+        Opt("maxiter", "generations of differential evolution", int, 100))),
+    "paper": ("rerun the paper's study and compare with its numbers", (
+        Opt("outdir", "where figure3.png and figure5.png go", str, "."),
+        Opt("no_figures", "only print the table", str, kind="flag"))),
+}
+
+
+def file_schema() -> Dict[str, Tuple[str, ...]]:
+    """The scenario file's tables and keys, from the tables above."""
+    schema: Dict[str, Tuple[str, ...]] = {
+        "params": tuple(Params.FIELDS) + ("per_degree",),
+        "burst": tuple(o.key for o in BURST) + ("table",),
+        "solver": tuple(o.key for o in SOLVER),
+    }
+    for command, (_, opts) in COMMANDS.items():
+        schema[command] = tuple(o.key for o in opts if o.in_file)
+    return schema
