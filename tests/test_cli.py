@@ -189,3 +189,14 @@ def test_fit_optimize_and_simulate_read_their_own_tables(tmp_path, capsys):
     assert out["objective"] == "peak_recoil" and 1000.0 <= out["values"]["K1"] <= 4000.0
     assert main(["simulate", "--config", str(cfg), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["range_m"] == 250.0
+
+
+def test_reports_live_on_the_results(capsys):
+    # The CLI prints exactly the result's own report.
+    res = sf.simulate()
+    assert main(["simulate"]) == 0
+    assert capsys.readouterr().out.strip() == res.report(100.0).strip()
+    oat = sf.sensitivity.oat(points=5)
+    assert main(["sensitivity", "--points", "5"]) == 0
+    assert capsys.readouterr().out.strip() == oat.report().strip()
+    assert "spread (m at 100 m)" in oat.report() and "mrad" in res.report() and "mm" in res.report()

@@ -11,7 +11,7 @@ import math
 import re
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -135,6 +135,21 @@ class CalibrationResult:
     burst: Burst
     data: Dict[str, np.ndarray] = field(repr=False)
     fitted: Dict[str, np.ndarray] = field(repr=False)
+
+    def rows(self) -> List[Dict[str, Any]]:
+        """One row per fitted parameter: value, standard error, unit (for CSV)."""
+        return [{"parameter": n, "value": self.values[n], "stderr": self.stderr[n], "unit": UNITS[n]}
+                for n in self.names]
+
+    def report(self, source: str = "the data") -> str:
+        """The fitted values with their standard errors and units, and the residuals."""
+        lines = [f"Calibration to {source}: {self.message} ({self.nfev} evaluations)", "",
+                 f"  {'param':<10}{'value':>14}{'std. error':>14}  unit"]
+        lines += [f"  {r['parameter']:<10}{r['value']:>14.6g}{r['stderr']:>14.3g}  {r['unit']}" for r in self.rows()]
+        lines.append("  residual RMS: " + ", ".join(f"{c} {v:.4g}" for c, v in self.residual_rms.items()) + " (SI)")
+        if not self.identifiable:
+            lines.append("  warning: some parameters are not identifiable from these data (std. error inf)")
+        return "\n".join(lines)
 
     def to_dict(self) -> Dict[str, Any]:
         return {"values": self.values, "stderr": self.stderr, "corr": self.corr.tolist(),

@@ -21,10 +21,8 @@ import numpy as np
 
 from . import _core, config, options
 from ._io import check_writable, write_text
-from .doe import UNITS
 from .errors import InputError, SolveError
 from .options import names_arg
-from .outputs import impact_offsets
 from .params import DEG, Params
 from .simulation import simulate
 from .validation import integer
@@ -194,38 +192,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     sc = Scenario(args)
     range_m = check_range(sc["range_m"])
     res = simulate(sc.params, sc.burst, **sc.solve_kw)
-    offsets = res.impact_offsets(range_m)
-    shots = [{"shot": k + 1, "muzzle_exit_ms": 1e3 * te, "angle_mrad": 1e3 * a, "offset_m": float(o)}
-             for k, (te, a, o) in enumerate(zip(res.burst.muzzle_exit_times, res.shot_angles, offsets))]
-    data = {
-        "status": res.status.name.lower(), "message": res.message,
-        "theta_end_mrad": 1e3 * res.theta_end, "offset_at_range_m": float(impact_offsets(res.theta_end, range_m)),
-        "burst_spread_at_range_m": float(offsets.max() - offsets.min()),
-        "peak_recoil_mm": 1e3 * res.peak_recoil, "peak_pitch_mrad": 1e3 * res.peak_pitch,
-        "range_m": range_m, "shots": shots, "nfev": res.nfev, "nsteps": res.nsteps, "nrejected": res.nrejected,
-        "params": sc.params.as_dict(),
-    }
-
-    def text() -> str:
-        b, r = sc.burst, range_m
-        lines = [
-            f"shoulderfire simulate: {b.rounds} rounds, {b.shape} {b.impulse:g} N s / {1e3 * b.duration:g} ms "
-            f"pulses at {b.rate_rpm:g} rpm; gravity {sc.solve_kw.get('gravity', 'compensated')}; "
-            f"t_end {sc.solve_kw.get('t_end', 0.3):g} s", "",
-            f"  {'theta_end':<34}{data['theta_end_mrad']:>10.4f} mrad",
-            f"  {f'offset at {r:g} m (R tan theta_end)':<34}{data['offset_at_range_m']:>10.4f} m",
-            f"  {f'burst vertical spread at {r:g} m':<34}{data['burst_spread_at_range_m']:>10.4f} m",
-            f"  {'peak recoil max(X0 - x)':<34}{data['peak_recoil_mm']:>10.3f} mm",
-            f"  {'peak pitch max(theta - theta0)':<34}{data['peak_pitch_mrad']:>10.4f} mrad",
-            f"  {'solver':<34}{res.nfev:>10d} evaluations, {res.nsteps} steps ({res.nrejected} rejected): "
-            f"{data['status']}", "",
-            f"  {'shot':>4}  {'muzzle exit (ms)':>16}  {'angle (mrad)':>12}  {f'offset at {r:g} m (m)':>20}",
-        ]
-        lines += [f"  {s['shot']:>4}  {s['muzzle_exit_ms']:>16.2f}  {s['angle_mrad']:>12.4f}  {s['offset_m']:>20.4f}"
-                  for s in shots]
-        return "\n".join(lines)
-
-    _emit(args, data, shots, text)
+    data = res.to_dict(range_m)
+    _emit(args, data, data["shots"], lambda: res.report(range_m))
     if not res.success:
         print(f"shoulderfire: solve failed: {res.message}", file=sys.stderr)
 
@@ -247,21 +215,7 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
     res = oat(sc.params, sc.burst, names=sc["names"], span=sc["span"], points=sc["points"],
               range_m=sc["range_m"], objective=sc["objective"], threads=sc.threads, executor=sc.executor,
               **sc.solve_kw)
-    rows = [{"parameter": n, "factor": f, "value": v, res.objective: y}
-            for n in res.names for f, v, y in zip(res.factors[n], res.values[n], res.curves[n])]
-
-    def text() -> str:
-        unit = "m at %g m" % res.range_m if res.objective != "peak_recoil" else "m"
-        lines = [f"One-at-a-time sensitivity of {res.objective}: each parameter over its sweep, others at base", "",
-                 f"  {'rank':>4}  {'param':<12}{'low':>12}{'high':>12}  spread ({unit})"]
-        for i, n in enumerate(res.ranking):
-            lo, hi = res.values[n][0], res.values[n][-1]
-            lines.append(f"  {i + 1:>4}  {n:<12}{lo:>12.5g}{hi:>12.5g}  {res.spread[n]:.4f}")
-        if res.n_failed:
-            lines.append(f"  warning: {res.n_failed} solves failed; their spreads are NaN")
-        return "\n".join(lines)
-
-    _emit(args, res.to_dict(), rows, text)
+    _emit(args, res.to_dict(), res.rows(), res.report)
 
     _save_plot(args, lambda: _two_panels(res, "plot_oat", "plot_tornado"))
     return 0 if res.n_failed == 0 else 1
@@ -276,27 +230,7 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
                          chunk=sc["chunk"], progress=not args.no_progress, keep=sc["keep"], threads=sc.threads,
                          executor=sc.executor, **sc.solve_kw)
     s = res.summary
-    rows = _flatten(res.to_dict())
-
-    def text() -> str:
-        th, imp, bs = s["theta_end"], s["impact"], s["burst_spread"]
-        r = imp["range_m"]
-        lines = [f"Monte Carlo: {res.n:,} shooters; seed entropy {res.seed_entropy}",
-                 "  varied: " + ", ".join(f"{k} ~ {v}" for k, v in res.dists.items()), "",
-                 f"  {'theta_end mean +- sd':<34}{1e3 * th['mean']:>10.4f} +- {1e3 * th['sd']:.4f} mrad",
-                 f"  {'theta_end P5 / P50 / P95':<34}{1e3 * th['percentiles'][5]:>10.4f} / "
-                 f"{1e3 * th['percentiles'][50]:.4f} / {1e3 * th['percentiles'][95]:.4f} mrad",
-                 f"  {f'mean point of impact at {r:g} m':<34}{imp['mpi']:>10.4f} m",
-                 f"  {'vertical sd of all impacts':<34}{imp['vertical_sd']:>10.4f} m",
-                 f"  {'R50 about the MPI':<34}{imp['r50']:>10.4f} m",
-                 f"  {'CEP50 about the aim point':<34}{imp['cep50']:>10.4f} m",
-                 f"  {'burst spread mean (P95)':<34}{bs['mean']:>10.4f} m ({bs['p95']:.4f} m)",
-                 f"  {'peak recoil mean +- sd':<34}{1e3 * s['peak_recoil']['mean']:>10.3f} +- "
-                 f"{1e3 * s['peak_recoil']['sd']:.3f} mm",
-                 f"  {'solved / failed':<34}{s['n_ok']:>10,} / {res.n - s['n_ok']:,} {s['failures']}"]
-        return "\n".join(lines)
-
-    _emit(args, res.to_dict(), rows, text)
+    _emit(args, res.to_dict(), _flatten(res.to_dict()), res.report)
 
     _save_plot(args, lambda: _two_panels(res, "plot_impacts", "plot_theta_histogram"))
     return 0 if s["n_ok"] == res.n else 1
@@ -313,28 +247,12 @@ def _flatten(d: Mapping[str, Any], prefix: str = "") -> List[Dict[str, Any]]:
     return rows
 
 
-def _global_text(res) -> str:
-    cols = list(res.indices)
-    lines = [f"{res.method.capitalize()} indices of {res.objective} ({res.n_evaluations:,} model runs)", "",
-             f"  {'param':<10}{'low':>11}{'high':>11}" + "".join(f"{c:>14}" for c in cols)]
-    for i, n in enumerate(res.names):
-        lo, hi = res.bounds[n]
-        lines.append(f"  {n:<10}{lo:>11.4g}{hi:>11.4g}" + "".join(f"{res.indices[c][i]:>14.4g}" for c in cols))
-    lines.append(f"  ranking: {' > '.join(res.ranking())}")
-    return "\n".join(lines)
-
-
-def _global_rows(res) -> List[Dict[str, Any]]:
-    return [{"parameter": n, "low": res.bounds[n][0], "high": res.bounds[n][1],
-             **{c: res.indices[c][i] for c in res.indices}} for i, n in enumerate(res.names)]
-
-
 def _cmd_global(args: argparse.Namespace, run: Callable[..., Any], *own: str) -> int:
     sc = Scenario(args)
     res = run(sc.params, sc.burst, names=sc["names"], span=sc["span"], bounds=sc["bounds"] or None,
               objective=sc["objective"], seed=sc["seed"], range_m=sc["range_m"], threads=sc.threads,
               executor=sc.executor, **{k: sc[k] for k in own}, **sc.solve_kw)
-    _emit(args, res.to_dict(), _global_rows(res), lambda: _global_text(res))
+    _emit(args, res.to_dict(), res.rows(), res.report)
     _save_plot(args, lambda: res.plot())
     return 0
 
@@ -360,18 +278,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
         raise UsageError("shoulderfire fit: give the measured data, DATA.csv (or `data` in the [fit] table)")
     res = calibrate(data, fit=sc["fit"], params=sc.params, burst=sc.burst, bounds=sc["bounds"] or None,
                     threads=sc.threads, **sc.solve_kw)
-    rows = [{"parameter": n, "value": res.values[n], "stderr": res.stderr[n], "unit": UNITS[n]} for n in res.names]
-
-    def text() -> str:
-        lines = [f"Calibration to {data}: {res.message} ({res.nfev} evaluations)", "",
-                 f"  {'param':<10}{'value':>14}{'std. error':>14}  unit"]
-        lines += [f"  {r['parameter']:<10}{r['value']:>14.6g}{r['stderr']:>14.3g}  {r['unit']}" for r in rows]
-        lines.append("  residual RMS: " + ", ".join(f"{c} {v:.4g}" for c, v in res.residual_rms.items()) + " (SI)")
-        if not res.identifiable:
-            lines.append("  warning: some parameters are not identifiable from these data (std. error inf)")
-        return "\n".join(lines)
-
-    _emit(args, res.to_dict(), rows, text)
+    _emit(args, res.to_dict(), res.rows(), lambda: res.report(data))
     _save_plot(args, lambda: res.plot())
     return 0 if res.success else 1
 
@@ -389,17 +296,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     res = optimize(sc["objective"], vary=sc["vary"], params=sc.params, burst=sc.burst, robust=robust,
                    range_m=sc["range_m"], seed=sc["seed"], maxiter=sc["maxiter"], threads=sc.threads,
                    **sc.solve_kw)
-    rows = [{"parameter": n, "value": v, "unit": UNITS[n]} for n, v in res.values.items()]
-
-    def text() -> str:
-        how = f" (robust: {sc['robust_stat']} over the population)" if robust else ""
-        lines = [f"Minimised {res.objective}{how}: "
-                 f"{res.fun:.6g} {res.unit} after {res.nit} generations, {res.n_evaluations:,} solves", ""]
-        lines += [f"  {r['parameter']:<10}{r['value']:>14.6g}  {r['unit']}" for r in rows]
-        lines.append(f"  {res.message}")
-        return "\n".join(lines)
-
-    _emit(args, res.to_dict(), rows, text)
+    _emit(args, res.to_dict(), res.rows(), res.report)
     _save_plot(args, lambda: res.plot())
     return 0
 

@@ -399,6 +399,26 @@ class MonteCarloResult:
     rounds: int = 3
     range_m: float = 100.0
 
+    def report(self) -> str:
+        """The headline statistics, each with its unit and what it is about."""
+        s = self.summary
+        th, imp, bs = s["theta_end"], s["impact"], s["burst_spread"]
+        r = imp["range_m"]
+        lines = [f"Monte Carlo: {self.n:,} shooters; seed entropy {self.seed_entropy}",
+                 "  varied: " + ", ".join(f"{k} ~ {v}" for k, v in self.dists.items()), "",
+                 f"  {'theta_end mean +- sd':<34}{1e3 * th['mean']:>10.4f} +- {1e3 * th['sd']:.4f} mrad",
+                 f"  {'theta_end P5 / P50 / P95':<34}{1e3 * th['percentiles'][5]:>10.4f} / "
+                 f"{1e3 * th['percentiles'][50]:.4f} / {1e3 * th['percentiles'][95]:.4f} mrad",
+                 f"  {f'mean point of impact at {r:g} m':<34}{imp['mpi']:>10.4f} m",
+                 f"  {'vertical sd of all impacts':<34}{imp['vertical_sd']:>10.4f} m",
+                 f"  {'R50 about the MPI':<34}{imp['r50']:>10.4f} m",
+                 f"  {'CEP50 about the aim point':<34}{imp['cep50']:>10.4f} m",
+                 f"  {'burst spread mean (P95)':<34}{bs['mean']:>10.4f} m ({bs['p95']:.4f} m)",
+                 f"  {'peak recoil mean +- sd':<34}{1e3 * s['peak_recoil']['mean']:>10.3f} +- "
+                 f"{1e3 * s['peak_recoil']['sd']:.3f} mm",
+                 f"  {'solved / failed':<34}{s['n_ok']:>10,} / {self.n - s['n_ok']:,} {s['failures']}"]
+        return "\n".join(lines)
+
     def to_dict(self) -> Dict[str, Any]:
         return {"n": self.n, "seed_entropy": self.seed_entropy,
                 "dists": {k: str(v) for k, v in self.dists.items()}, **self.summary}

@@ -59,6 +59,21 @@ class OptimizationResult:
     history: np.ndarray = field(repr=False)
     params: Params = field(repr=False)
     burst: Burst = field(repr=False)
+    #: The population statistic minimised with ``robust`` ("mean", "p95"), else None.
+    robust_stat: Optional[str] = None
+
+    def rows(self) -> List[Dict[str, Any]]:
+        """One row per design variable: its optimal value and unit (for CSV)."""
+        return [{"parameter": n, "value": v, "unit": UNITS[n]} for n, v in self.values.items()]
+
+    def report(self) -> str:
+        """The optimum, its objective value with unit, and the optimiser's message."""
+        how = f" (robust: {self.robust_stat} over the population)" if self.robust_stat else ""
+        lines = [f"Minimised {self.objective}{how}: "
+                 f"{self.fun:.6g} {self.unit} after {self.nit} generations, {self.n_evaluations:,} solves", ""]
+        lines += [f"  {r['parameter']:<10}{r['value']:>14.6g}  {r['unit']}" for r in self.rows()]
+        lines.append(f"  {self.message}")
+        return "\n".join(lines)
 
     def to_dict(self) -> Dict[str, Any]:
         return {"values": self.values, "fun": self.fun, "objective": self.objective, "unit": self.unit,
@@ -220,4 +235,5 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     return OptimizationResult(names=names, values=values, fun=f_best, objective=label, unit=unit,
                               success=bool(res.success), message=str(res.message), nit=int(res.nit),
                               n_evaluations=count[0], history=np.array(history),
-                              params=params.replace(**p_kw), burst=burst.replace(**b_kw))
+                              params=params.replace(**p_kw), burst=burst.replace(**b_kw),
+                              robust_stat=None if robust is None else str(robust.get("stat", "mean")))

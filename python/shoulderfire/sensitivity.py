@@ -64,6 +64,23 @@ class OATResult:
     base_objective: float
     n_failed: int
 
+    def report(self) -> str:
+        """The spreads, ranked, with each parameter's sweep."""
+        unit = "m at %g m" % self.range_m if get_output(self.objective).is_angle else get_output(self.objective).unit
+        lines = [f"One-at-a-time sensitivity of {self.objective}: each parameter over its sweep, others at base",
+                 "", f"  {'rank':>4}  {'param':<12}{'low':>12}{'high':>12}  spread ({unit})"]
+        for i, n in enumerate(self.ranking):
+            lo, hi = self.values[n][0], self.values[n][-1]
+            lines.append(f"  {i + 1:>4}  {n:<12}{lo:>12.5g}{hi:>12.5g}  {self.spread[n]:.4f}")
+        if self.n_failed:
+            lines.append(f"  warning: {self.n_failed} solves failed; their spreads are NaN")
+        return "\n".join(lines)
+
+    def rows(self) -> List[Dict[str, Any]]:
+        """One row per solve of the sweeps (for CSV)."""
+        return [{"parameter": n, "factor": f, "value": v, self.objective: y}
+                for n in self.names for f, v, y in zip(self.factors[n], self.values[n], self.curves[n])]
+
     def to_dict(self) -> Dict[str, Any]:
         """Plain-Python form (lists), e.g. for JSON."""
         return {
@@ -193,6 +210,22 @@ class GlobalResult:
     S2_conf: Optional[np.ndarray] = None
     samples: Optional[np.ndarray] = field(default=None, repr=False)
     outputs: Optional[np.ndarray] = field(default=None, repr=False)
+
+    def report(self) -> str:
+        """The indices as a table, with each parameter's range."""
+        cols = list(self.indices)
+        lines = [f"{self.method.capitalize()} indices of {self.objective} ({self.n_evaluations:,} model runs)", "",
+                 f"  {'param':<10}{'low':>11}{'high':>11}" + "".join(f"{c:>14}" for c in cols)]
+        for i, n in enumerate(self.names):
+            lo, hi = self.bounds[n]
+            lines.append(f"  {n:<10}{lo:>11.4g}{hi:>11.4g}" + "".join(f"{self.indices[c][i]:>14.4g}" for c in cols))
+        lines.append(f"  ranking: {' > '.join(self.ranking())}")
+        return "\n".join(lines)
+
+    def rows(self) -> List[Dict[str, Any]]:
+        """One row per parameter: its range and indices (for CSV)."""
+        return [{"parameter": n, "low": self.bounds[n][0], "high": self.bounds[n][1],
+                 **{c: self.indices[c][i] for c in self.indices}} for i, n in enumerate(self.names)]
 
     def to_dict(self) -> Dict[str, Any]:
         d = {"method": self.method, "objective": self.objective, "n_evaluations": self.n_evaluations,

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
-from typing import Any, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -83,10 +83,51 @@ class SimulationResult:
     message: str
     params: Params
     burst: Burst
+    #: The solve's gravity mode and end time (s).
+    gravity: str = "compensated"
+    t_end: float = 0.3
 
     @property
     def success(self) -> bool:
         return self.status == Status.SUCCESS
+
+    def shot_rows(self, range_m: float = 100.0) -> list:
+        """Each shot: its muzzle exit (ms), angle (mrad) and impact offset at ``range_m`` (m)."""
+        offsets = self.impact_offsets(range_m)
+        return [{"shot": k + 1, "muzzle_exit_ms": 1e3 * te, "angle_mrad": 1e3 * a, "offset_m": float(o)}
+                for k, (te, a, o) in enumerate(zip(self.burst.muzzle_exit_times, self.shot_angles, offsets))]
+
+    def to_dict(self, range_m: float = 100.0) -> Dict[str, Any]:
+        """The headline numbers in the units their names say, the shots and the parameters."""
+        offsets = self.impact_offsets(range_m)
+        return {
+            "status": self.status.name.lower(), "message": self.message,
+            "theta_end_mrad": 1e3 * self.theta_end,
+            "offset_at_range_m": float(impact_offsets(self.theta_end, range_m)),
+            "burst_spread_at_range_m": float(offsets.max() - offsets.min()),
+            "peak_recoil_mm": 1e3 * self.peak_recoil, "peak_pitch_mrad": 1e3 * self.peak_pitch,
+            "range_m": range_m, "shots": self.shot_rows(range_m), "nfev": self.nfev, "nsteps": self.nsteps,
+            "nrejected": self.nrejected, "params": self.params.as_dict(),
+        }
+
+    def report(self, range_m: float = 100.0) -> str:
+        """A summary table: the burst, the headline numbers with units, each shot."""
+        d, b, r = self.to_dict(range_m), self.burst, range_m
+        lines = [
+            f"shoulderfire simulate: {b.rounds} rounds, {b.shape} {b.impulse:g} N s / {1e3 * b.duration:g} ms "
+            f"pulses at {b.rate_rpm:g} rpm; gravity {self.gravity}; t_end {self.t_end:g} s", "",
+            f"  {'theta_end':<34}{d['theta_end_mrad']:>10.4f} mrad",
+            f"  {f'offset at {r:g} m (R tan theta_end)':<34}{d['offset_at_range_m']:>10.4f} m",
+            f"  {f'burst vertical spread at {r:g} m':<34}{d['burst_spread_at_range_m']:>10.4f} m",
+            f"  {'peak recoil max(X0 - x)':<34}{d['peak_recoil_mm']:>10.3f} mm",
+            f"  {'peak pitch max(theta - theta0)':<34}{d['peak_pitch_mrad']:>10.4f} mrad",
+            f"  {'solver':<34}{self.nfev:>10d} evaluations, {self.nsteps} steps ({self.nrejected} rejected): "
+            f"{d['status']}", "",
+            f"  {'shot':>4}  {'muzzle exit (ms)':>16}  {'angle (mrad)':>12}  {f'offset at {r:g} m (m)':>20}",
+        ]
+        lines += [f"  {s['shot']:>4}  {s['muzzle_exit_ms']:>16.2f}  {s['angle_mrad']:>12.4f}  {s['offset_m']:>20.4f}"
+                  for s in d["shots"]]
+        return "\n".join(lines)
 
     @property
     def x(self) -> np.ndarray:
@@ -177,7 +218,7 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
         shot_angles=out["shot_angles"], peak_recoil=float(out["peak_recoil"][0]),
         peak_pitch=float(out["peak_pitch"][0]), nfev=int(out["nfev"][0]),
         nsteps=int(out["nsteps"][0]), nrejected=int(out["nrejected"][0]), status=status,
-        message=out["message"], params=params, burst=burst)
+        message=out["message"], params=params, burst=burst, gravity=gravity, t_end=t_end)
 
 
 @dataclass(frozen=True)
