@@ -14,7 +14,7 @@ import numpy as np
 
 from .errors import InputError
 from .validation import bounds as check_bounds
-from .validation import real
+from .validation import real, relative_range
 
 
 def _num(name: str, value: Any, positive: bool = False) -> Optional[float]:
@@ -132,12 +132,7 @@ class Uniform(Distribution):
         if self.rel is not None:
             if self.low is not None or self.high is not None:
                 raise InputError("uniform: give either `rel` or `low` and `high`, not both")
-            r = real("rel", self.rel, positive=True)
-            lo, hi = sorted((base * (1 - r), base * (1 + r)))
-            if not (math.isfinite(lo) and math.isfinite(hi)):
-                raise InputError(f"uniform: base x (1 -+ rel) overflows for rel = {r}")
-            if lo == hi:
-                raise InputError("uniform: `rel` of a zero base value gives an empty range; use low/high")
+            lo, hi = relative_range("uniform rel", base, real("rel", self.rel, positive=True))
             return Uniform(low=lo, high=hi)
         if self.low is None or self.high is None:
             raise InputError("uniform: give `low` and `high`, or `rel`")

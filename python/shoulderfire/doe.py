@@ -14,7 +14,7 @@ from .parallel import map_ordered
 from .params import Params
 from .simulation import BatchResult, simulate_batch
 from .validation import bounds as check_bounds
-from .validation import real
+from .validation import real, relative_range
 
 #: Every field an analysis may vary: the Params fields and the per-row Burst fields.
 VARIABLE_FIELDS = tuple(Params.FIELDS) + tuple(ROW_FIELDS)
@@ -64,9 +64,7 @@ def relative_bounds(names: Sequence[str], params: Params, burst: Burst, span: fl
             if b == 0.0:
                 raise InputError(
                     f"cannot vary `{n}` by a fraction of its base value 0; give `bounds={{{n!r}: (low, high)}}`")
-            lo, hi = sorted((b * (1 - span), b * (1 + span)))
-            if not (np.isfinite(lo) and np.isfinite(hi) and np.isfinite(hi - lo)):
-                raise InputError(f"`span` = {span:g} takes `{n}` (base {b:g}) past the float range")
+            lo, hi = relative_range(f"span of {n}", b, span)
         out[n] = (lo, hi)
     return out
 

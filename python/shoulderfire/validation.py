@@ -106,3 +106,14 @@ def bounds(name: str, value: Any) -> Tuple[float, float]:
     if not math.isfinite(hi - lo):
         raise InputError(f"`{name}`: the width high - low overflows, got ({lo}, {hi})")
     return lo, hi
+
+
+def relative_range(name: str, base: float, rel: float) -> Tuple[float, float]:
+    """base x (1 -+ rel) as a sorted (low, high): a non-empty range inside the floats."""
+    lo, hi = sorted((base * (1 - rel), base * (1 + rel)))
+    if lo == hi:
+        raise InputError(f"`{name}`: a fraction {rel:g} of the base value {base:g} gives an empty range; "
+                         "give absolute bounds")
+    if not (math.isfinite(lo) and math.isfinite(hi) and math.isfinite(hi - lo)):
+        raise InputError(f"`{name}`: base {base:g} x (1 -+ {rel:g}) overflows the floating-point range")
+    return lo, hi
