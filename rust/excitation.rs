@@ -620,16 +620,21 @@ mod tests {
         total
     }
 
-    #[test]
-    fn every_shape_delivers_its_impulse_per_shot() {
-        let (table, _, _) = Table::new(&[0.0, 1e-3, 2e-3, 5e-3], &[0.0, 10.0, 4.0, 0.0]).unwrap();
-        for shape in [
+    /// Every shape, the tabulated one from `t` and `f`.
+    fn all_shapes(t: &[f64], f: &[f64]) -> [PulseShape; 5] {
+        let (table, _, _) = Table::new(t, f).unwrap();
+        [
             PulseShape::Rectangular,
             PulseShape::HalfSine,
             PulseShape::Triangular,
             PulseShape::BoreExp,
             PulseShape::Tabulated(Arc::new(table)),
-        ] {
+        ]
+    }
+
+    #[test]
+    fn every_shape_delivers_its_impulse_per_shot() {
+        for shape in all_shapes(&[0.0, 1e-3, 2e-3, 5e-3], &[0.0, 10.0, 4.0, 0.0]) {
             let burst = Burst { shape: shape.clone(), rounds: 4, impulse: 7.5, ..Burst::default() };
             let total = integral(&burst, 1.0);
             assert!((total - 4.0 * 7.5).abs() < 1e-9, "{shape:?}: {total}");
@@ -684,14 +689,7 @@ mod tests {
     #[test]
     fn force_at_equals_a_search_over_all_segments() {
         // The O(log) lookup against the definition: the last segment containing t.
-        let (table, _, _) = Table::new(&[1e-4, 1e-3, 2e-3, 5e-3], &[0.0, 10.0, 4.0, 0.0]).unwrap();
-        for shape in [
-            PulseShape::Rectangular,
-            PulseShape::HalfSine,
-            PulseShape::Triangular,
-            PulseShape::BoreExp,
-            PulseShape::Tabulated(Arc::new(table)),
-        ] {
+        for shape in all_shapes(&[1e-4, 1e-3, 2e-3, 5e-3], &[0.0, 10.0, 4.0, 0.0]) {
             let burst = Burst { shape: shape.clone(), rounds: 4, duration: 6e-3, ..Burst::default() };
             let t_end = 0.35;
             let mut segs = Vec::new();
