@@ -134,11 +134,11 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
             kind="pairs", flag="--dist", metavar="NAME=SPEC"),
         Opt("chunk", "trajectories per batch", int, 65536),
         Opt("keep", "keep every sample ('all') or only the summary", str, "summary", choices=("summary", "all")),
-        Opt("no_progress", "no progress bar", str, kind="flag", in_file=False))),
+        Opt("no_progress", "no progress bar", str, False, kind="flag", in_file=False))),
     "sobol": ("Sobol' global sensitivity indices (SALib)", (
         _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE,
         Opt("n", "base sample size, a power of 2", int, 1024),
-        Opt("second_order", "also second-order indices", str, kind="flag"))),
+        Opt("second_order", "also second-order indices", str, False, kind="flag"))),
     "morris": ("Morris elementary-effects screening (SALib)", (
         _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE,
         Opt("trajectories", "Morris trajectories", int, 100),
@@ -161,7 +161,7 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
         Opt("maxiter", "generations of differential evolution", int, 100))),
     "paper": ("rerun the paper's study and compare with its numbers", (
         Opt("outdir", "where figure3.png and figure5.png go", str, "."),
-        Opt("no_figures", "only print the table", str, kind="flag"))),
+        Opt("no_figures", "only print the table", str, False, kind="flag"))),
 }
 
 
