@@ -314,7 +314,7 @@ impl<
                 for j in 0..s {
                     let a = A[s][j];
                     if a != 0.0 {
-                        for c in 0..4 {
+                        for c in 0..N {
                             for l in 0..L {
                                 ys[c][l] += g.k[j][c][l] * (a * hv[l]);
                             }

@@ -20,6 +20,7 @@ pub mod pool;
 pub mod simd;
 pub mod simulate;
 pub mod solution;
+pub mod spatial;
 pub mod system;
 
 #[cfg(feature = "python")]

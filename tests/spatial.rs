@@ -1,0 +1,272 @@
+//! The spatial model against independent numbers: Lagrange's equations from
+//! MODEL.md's kinematics by finite differences, the planar model at e = 0, energy
+//! and angular momentum, and mirror symmetry.
+use nalgebra::{SVector, Vector3};
+use shoulderfire::dopri5::{Dopri5, Options, Status};
+use shoulderfire::excitation::Burst;
+use shoulderfire::lanes::{run_engine, LaneOut, RowSource, Run};
+use shoulderfire::spatial::{Spatial, SpatialParams, SpatialState, SpatialSummary, N_SPATIAL};
+use shoulderfire::system::Model;
+use shoulderfire::{solve, Gravity, Params, SolveConfig};
+
+type Q = Vector3<f64>;
+
+/// MODEL.md's kinematics: a point (u, v) of the pitch frame in the inertial frame.
+fn point(q: &Q, u: f64, v: f64, e: f64) -> Q {
+    let (x_, th, ps) = (q[0], q[1], q[2]);
+    let _ = x_;
+    let local = Q::new(u * th.cos() - v * th.sin(), -e, u * th.sin() + v * th.cos());
+    Q::new(ps.cos() * local[0] - ps.sin() * local[1], ps.sin() * local[0] + ps.cos() * local[1], local[2])
+}
+
+/// The derivative at 0 of g(s) by the 4th-order central difference with step h.
+fn d4<V: std::ops::Sub<Output = V> + std::ops::Mul<f64, Output = V> + Copy>(g: impl Fn(f64) -> V, h: f64) -> V {
+    ((g(h) - g(-h)) * 8.0 - (g(2.0 * h) - g(-2.0 * h))) * (1.0 / (12.0 * h))
+}
+
+/// T(q, q_dot) from the kinematics (velocities by differences along q_dot).
+fn kinetic(p: &SpatialParams, q: &Q, qd: &Q) -> f64 {
+    let vel = |u: &dyn Fn(&Q) -> f64, v: f64| {
+        d4(
+            |s| {
+                let z = q + qd * s;
+                point(&z, u(&z), v, p.e)
+            },
+            1e-4,
+        )
+    };
+    let pl = &p.planar;
+    let va = vel(&|z: &Q| z[0], pl.delta);
+    let vb = vel(&|_: &Q| pl.l0, pl.delta0);
+    0.5 * pl.ma * va.norm_squared()
+        + 0.5 * pl.mb * vb.norm_squared()
+        + 0.5 * (pl.ia + pl.ib) * (qd[1].powi(2) + (qd[2] * q[1].cos()).powi(2))
+        + 0.5 * p.it * qd[2].powi(2)
+}
+
+/// V(q) with gravity and no preload (gravity mode "raw").
+fn potential(p: &SpatialParams, q: &Q) -> f64 {
+    let pl = &p.planar;
+    let (x, th, ps) = (q[0], q[1], q[2]);
+    0.5 * pl.k1 * (x - pl.x0).powi(2)
+        + 0.5 * pl.k2 * (th - pl.theta0).powi(2)
+        + 0.5 * p.k3 * (ps - p.psi0).powi(2)
+        + pl.g * (pl.mb * (pl.l0 * th.sin() + pl.delta0 * th.cos()) + pl.ma * (x * th.sin() + pl.delta * th.cos()))
+}
+
+fn split(y: &SpatialState) -> (Q, Q) {
+    (Q::new(y[0], y[1], y[2]), Q::new(y[3], y[4], y[5]))
+}
+
+#[test]
+fn kernel_satisfies_lagranges_equations_of_the_kinematics() {
+    // Light springs and dampers and fast motion, so that the velocity (Coriolis,
+    // centrifugal) terms carry much of each equation: an error of 1 % in any of them
+    // is far above the finite differences' noise (a few 1e-7 of the scale below).
+    let planar = Params { theta0: 0.05, k1: 50.0, k2: 5.0, c1: 2.0, c2: 1.0, ..Params::default() };
+    let p = SpatialParams { e: 0.07, psi0: 0.02, k3: 3.0, c3: 1.0, planar, ..Default::default() };
+    let model = Spatial::new(&p, Gravity::Raw).unwrap();
+    for (i, (y, force)) in [
+        (SpatialState::from([0.19, 0.13, 0.04, -4.0, 3.0, -5.0]), 0.0),
+        (SpatialState::from([0.22, -0.2, -0.1, 2.0, -6.0, 4.0]), 20.0),
+        (SpatialState::from([0.205, 0.6, 0.3, -1.2, 2.5, 6.0]), 0.0),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let force = *force;
+        let ydot = model.rhs(force, y);
+        // Generalized momentum dT/dq_dot (T is quadratic in q_dot: a central difference
+        // of step 1 is exact), its rate along the motion, and dL/dq.
+        let momentum = |y: &SpatialState| {
+            let (q, qd) = split(y);
+            Q::from_fn(|j, _| {
+                let mut a = qd;
+                let mut b = qd;
+                a[j] += 1.0;
+                b[j] -= 1.0;
+                (kinetic(&p, &q, &a) - kinetic(&p, &q, &b)) / 2.0
+            })
+        };
+        let dp = d4(|s| momentum(&(y + ydot * s)), 1e-4);
+        let (q, qd) = split(y);
+        let lag = |z: &Q| kinetic(&p, z, &qd) - potential(&p, z);
+        let dl_dq = Q::from_fn(|j, _| d4(|s| lag(&(q + Q::from_fn(|i, _| if i == j { s } else { 0.0 }))), 1e-4));
+        let pl = &p.planar;
+        let damping = Q::new(pl.c1 * qd[0], pl.c2 * qd[1], p.c3 * qd[2]);
+        let gas = Q::new(-force, force * pl.delta_p, -force * p.e * q[1].cos());
+        let residual = dp - dl_dq + damping - gas;
+        let scale = dp.abs() + dl_dq.abs() + damping.abs() + gas.abs();
+        for j in 0..3 {
+            assert!(residual[j].abs() < 1e-5 * scale[j], "state {i}, equation {j}: residual {residual}, scale {scale}");
+        }
+    }
+}
+
+/// Rows of spatial models for the lane engine.
+struct Rows(Vec<Spatial>, Burst);
+
+impl RowSource<N_SPATIAL> for Rows {
+    type Model = Spatial;
+    fn row(&self, i: usize) -> (Spatial, Burst) {
+        (self.0[i], self.1.clone())
+    }
+}
+
+fn solve_spatial<const L: usize>(
+    models: Vec<Spatial>,
+    burst: &Burst,
+    cfg: &SolveConfig,
+) -> (Vec<SpatialSummary>, Vec<f64>) {
+    let n = models.len();
+    let mut sums = vec![SpatialSummary::default(); n];
+    let mut shots = vec![0.0; n * burst.rounds * 2];
+    let rows = Rows(models, burst.clone());
+    let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
+    let run = Run {
+        rows: &rows,
+        range: 0..n,
+        cfg,
+        t_eval: &[],
+        rounds: burst.rounds,
+        out,
+        on_step: |_, _, _: &_| {},
+        poll: || true,
+    };
+    assert!(run_engine::<L, N_SPATIAL, _, _, _>(run));
+    (sums, shots)
+}
+
+fn tight() -> SolveConfig {
+    SolveConfig { opts: Options { rtol: 1e-10, atol: 1e-13, ..Options::default() }, ..SolveConfig::default() }
+}
+
+#[test]
+fn without_offset_it_is_the_planar_model() {
+    // The two integrations take different steps (the error norm averages over 6
+    // components, not 4), so compare both converged: at rtol 1e-13 each is within
+    // ~1e-13 rad of the exact solution, and with e = 0 the exact solutions coincide.
+    let cfg = SolveConfig {
+        opts: Options { rtol: 1e-13, atol: 1e-16, max_steps: 10_000_000, ..Options::default() },
+        ..SolveConfig::default()
+    };
+    let burst = Burst::default();
+    for planar in [Params::default(), Params { k1: 3000.0, c2: 40.0, theta0: 0.1, ..Params::default() }] {
+        let p = SpatialParams { e: 0.0, planar, ..Default::default() };
+        let (sp, shots) = solve_spatial::<4>(vec![Spatial::new(&p, cfg.gravity).unwrap()], &burst, &cfg);
+        let (pl, pl_shots) = solve(&planar, &burst, &cfg).unwrap();
+        assert_eq!(sp[0].status, Status::Success);
+        assert!((sp[0].theta_end - pl.theta_end).abs() <= 1e-12, "{} vs {}", sp[0].theta_end, pl.theta_end);
+        assert_eq!(sp[0].psi_end, 0.0);
+        assert!((sp[0].peak_recoil - pl.peak_recoil).abs() < 1e-12);
+        for k in 0..burst.rounds {
+            assert_eq!(shots[2 * k], 0.0, "no drift without offset");
+            // The vertical angle is theta - theta0 (no yaw): the planar shot angle.
+            assert!((shots[2 * k + 1] - pl_shots[k]).abs() < 1e-12, "shot {k}");
+        }
+    }
+}
+
+#[test]
+fn energy_is_conserved_without_damping_forcing_and_gravity() {
+    let p = SpatialParams {
+        c3: 0.0,
+        planar: Params { c1: 0.0, c2: 0.0, g: 0.0, ..Params::default() },
+        ..Default::default()
+    };
+    let model = Spatial::new(&p, Gravity::Off).unwrap();
+    let mut y = model.initial_state() + SpatialState::from([0.01, 0.05, 0.03, 0.5, 0.3, -0.4]);
+    let e0 = model.kinetic_energy(&y) + model.potential_energy(&y);
+    let mut worst: f64 = 0.0;
+    let mut solver = Dopri5::new(Options { rtol: 1e-11, atol: 1e-13, ..Options::default() });
+    let (st, _) = solver.integrate_segment(
+        |_t, y| model.rhs(0.0, y),
+        0.0,
+        2.0,
+        &mut y,
+        None,
+        |step| {
+            worst = worst.max((model.kinetic_energy(step.y_new) + model.potential_energy(step.y_new) - e0).abs());
+        },
+    );
+    assert_eq!(st, Status::Success);
+    assert!(worst < 1e-8 * e0, "energy drift {worst} of {e0}");
+}
+
+#[test]
+fn a_shot_on_a_free_torso_turns_it_by_the_impulse_moment() {
+    // K3 = C3 = 0: nothing but the gas force has a moment about the vertical axis, and T
+    // does not depend on psi, so p_psi = dT/dpsi_dot ends at -e * integral F cos(theta) dt
+    // = -e J up to cos(theta) during the 3 ms pulse (theta stays below 1 mrad there).
+    let p = SpatialParams { k3: 0.0, c3: 0.0, ..Default::default() };
+    let model = Spatial::new(&p, Gravity::Compensated).unwrap();
+    let burst = Burst { rounds: 1, ..Burst::default() };
+    let cfg = SolveConfig { t_end: 0.05, ..tight() };
+    let (s, _) = solve_spatial::<1>(vec![model], &burst, &cfg);
+    let y = SpatialState::from(s[0].y_end);
+    let p_psi = (model.mass_matrix(&y) * Vector3::new(y[3], y[4], y[5]))[2];
+    let expect = -p.e * burst.impulse;
+    // |1 - cos(theta)| <= theta^2 / 2 with theta at most its value at the pulse's end
+    // (the muzzle still rising then).
+    let (at_end, _) = solve_spatial::<1>(vec![model], &burst, &SolveConfig { t_end: burst.duration, ..tight() });
+    let theta_max = at_end[0].peak_pitch + p.planar.theta0;
+    assert!(theta_max > 0.0 && theta_max < 0.01);
+    assert!((p_psi - expect).abs() <= expect.abs() * (0.5 * theta_max * theta_max + 1e-9), "p_psi {p_psi} vs {expect}");
+}
+
+#[test]
+fn mirroring_the_offset_mirrors_the_yaw() {
+    let cfg = SolveConfig::default();
+    let burst = Burst::default();
+    let right = Spatial::new(&SpatialParams::default(), cfg.gravity).unwrap();
+    let left = Spatial::new(&SpatialParams { e: -0.05, ..Default::default() }, cfg.gravity).unwrap();
+    let (s, shots) = solve_spatial::<4>(vec![right, left], &burst, &cfg);
+    assert_eq!(s[0].psi_end, -s[1].psi_end);
+    assert_eq!(s[0].theta_end, s[1].theta_end);
+    assert_eq!(s[0].peak_yaw, -s[1].peak_yaw);
+    assert!(s[0].psi_end != 0.0);
+    for k in 0..burst.rounds {
+        assert_eq!(shots[2 * k], -shots[2 * burst.rounds + 2 * k]);
+        assert_eq!(shots[2 * k + 1], shots[2 * burst.rounds + 2 * k + 1]);
+    }
+}
+
+#[test]
+fn the_lane_engine_is_the_scalar_integrator_bit_for_bit() {
+    // Dopri5 (the integrator the order tests check) driven over the same segments.
+    let cfg = SolveConfig { t_end: 0.35, ..SolveConfig::default() };
+    let burst = Burst { rounds: 3, ..Burst::default() };
+    let model = Spatial::new(&SpatialParams { psi0: 0.01, ..Default::default() }, cfg.gravity).unwrap();
+    let mut y = model.initial_state();
+    let mut solver = Dopri5::new(cfg.opts);
+    for seg in burst.segments(cfg.t_end) {
+        let piece = seg.piece;
+        let (st, _) =
+            solver.integrate_segment(|t, y| model.rhs(piece.force(t), y), seg.t0, seg.t1, &mut y, None, |_| {});
+        assert_eq!(st, Status::Success);
+    }
+    let (s, _) = solve_spatial::<1>(vec![model], &burst, &cfg);
+    assert_eq!(s[0].y_end.map(f64::to_bits), std::array::from_fn::<u64, 6, _>(|i| y[i].to_bits()));
+    assert_eq!(s[0].stats, solver.stats());
+}
+
+#[test]
+fn lanes_equal_the_scalar_integrator_bit_for_bit() {
+    let cfg = SolveConfig::default();
+    let burst = Burst::default();
+    let models: Vec<Spatial> = (0..7)
+        .map(|i| {
+            let f = 0.6 + 0.1 * i as f64;
+            Spatial::new(&SpatialParams { e: 0.05 * f, k3: 80.0 / f, ..Default::default() }, cfg.gravity).unwrap()
+        })
+        .collect();
+    let one = solve_spatial::<1>(models.clone(), &burst, &cfg);
+    for bits in [solve_spatial::<4>(models.clone(), &burst, &cfg), solve_spatial::<8>(models, &burst, &cfg)] {
+        assert_eq!(bits.0, one.0);
+        assert_eq!(
+            bits.1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            one.1.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+    }
+    let _ = SVector::<f64, 1>::zeros();
+}
