@@ -80,34 +80,40 @@ fn batch_spatial(c: &mut Criterion) {
     group.finish();
 }
 
-/// The lane engine against the scalar `Dopri5` on the same 10^4 rows, one thread each
-/// (issue 15's target is their ratio; `--example lanes_vs_scalar` prints it).
+/// The lane engine against the scalar integrator on the same 10^4 rows, one thread
+/// each, for both pairs (issue 15's target is their ratio; `--example lanes_vs_scalar`
+/// prints it). DOPRI5 keeps the bench names of earlier baselines.
 fn lanes_vs_scalar(c: &mut Criterion) {
+    use shoulderfire::rk::{Method, Options};
     use shoulderfire::simulate::solve_scalar;
-    let (burst, cfg, n) = (Burst::default(), SolveConfig::default(), 10_000usize);
+    let (burst, n) = (Burst::default(), 10_000usize);
     let params = random_params(n);
     let mut group = c.benchmark_group("lanes_vs_scalar");
     group.sample_size(10);
     group.throughput(Throughput::Elements(n as u64));
-    group.bench_function("scalar_dopri5", |b| {
-        b.iter(|| {
-            let mut sum = 0.0;
-            for row in params.chunks(N_PARAMS) {
-                let model = ManGun::new(&Params::from_slice(row).unwrap(), Gravity::Compensated).unwrap();
-                sum += solve_scalar(&model, &burst, &cfg).1[1];
-            }
-            black_box(sum)
-        })
-    });
-    let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg, t_eval: None };
-    let mut summaries = vec![Summary::default(); n];
-    let mut shots = vec![0.0; n * burst.rounds];
-    group.bench_function("lane_engine", |b| {
-        b.iter(|| {
-            let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };
-            run_batch_with_threads::<ManGun, 4>(&input, &mut out, Some(1)).unwrap()
-        })
-    });
+    for (method, suffix) in [(Method::Dopri5, ""), (Method::Dop853, "_dop853")] {
+        let cfg = SolveConfig { opts: Options { method, ..Options::default() }, ..SolveConfig::default() };
+        let scalar_name = if suffix.is_empty() { "scalar_dopri5".to_string() } else { format!("scalar{suffix}") };
+        group.bench_function(scalar_name, |b| {
+            b.iter(|| {
+                let mut sum = 0.0;
+                for row in params.chunks(N_PARAMS) {
+                    let model = ManGun::new(&Params::from_slice(row).unwrap(), Gravity::Compensated).unwrap();
+                    sum += solve_scalar(&model, &burst, &cfg).1[1];
+                }
+                black_box(sum)
+            })
+        });
+        let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg, t_eval: None };
+        let mut summaries = vec![Summary::default(); n];
+        let mut shots = vec![0.0; n * burst.rounds];
+        group.bench_function(format!("lane_engine{suffix}"), |b| {
+            b.iter(|| {
+                let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };
+                run_batch_with_threads::<ManGun, 4>(&input, &mut out, Some(1)).unwrap()
+            })
+        });
+    }
     group.finish();
 }
 

@@ -1,10 +1,11 @@
-//! The lane engine against the plain scalar DOPRI5 of `rust/dopri5.rs` on the same rows,
-//! one thread each, in one run (issue 15's first target is the ratio):
-//!   cargo run --release --example lanes_vs_scalar 20000
+//! The lane engine against the plain scalar integrator of `rust/rk.rs` on the same rows,
+//! one thread each, in one run, for each pair (issue 15's first target is the ratio):
+//!   cargo run --release --example lanes_vs_scalar [rows=20000] [rtol=1e-6]
 use std::time::Instant;
 
 use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
 use shoulderfire::params::N_PARAMS;
+use shoulderfire::rk::{Method, Options};
 use shoulderfire::simulate::solve_scalar;
 use shoulderfire::{Burst, Gravity, ManGun, Params, SolveConfig, Status, Summary};
 
@@ -42,16 +43,25 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    let n: usize = std::env::args().nth(1).map_or(20_000, |a| a.parse().expect("rows"));
-    let (params, burst, cfg) = (rows::random_params(n), Burst::default(), SolveConfig::default());
-    let (mut s, mut l) = (Vec::new(), Vec::new());
-    for _ in 0..5 {
-        let (rs, sum_s) = scalar(&params, &burst, &cfg);
-        let (rl, sum_l) = lanes(&params, &burst, &cfg);
-        assert_eq!(sum_s.to_bits(), sum_l.to_bits(), "the same bits");
-        s.push(rs);
-        l.push(rl);
+    let arg = |i: usize| std::env::args().nth(i);
+    let n: usize = arg(1).map_or(20_000, |a| a.parse().expect("rows"));
+    let rtol: f64 = arg(2).map_or(1e-6, |a| a.parse().expect("rtol"));
+    let (params, burst) = (rows::random_params(n), Burst::default());
+    for method in [Method::Dopri5, Method::Dop853] {
+        let opts = Options { rtol, atol: rtol * 1e-3, method, ..Options::default() };
+        let cfg = SolveConfig { opts, ..SolveConfig::default() };
+        let (mut s, mut l) = (Vec::new(), Vec::new());
+        for _ in 0..5 {
+            let (rs, sum_s) = scalar(&params, &burst, &cfg);
+            let (rl, sum_l) = lanes(&params, &burst, &cfg);
+            assert_eq!(sum_s.to_bits(), sum_l.to_bits(), "the same bits");
+            s.push(rs);
+            l.push(rl);
+        }
+        let (ms, ml) = (median(s), median(l));
+        println!(
+            "{method:?}, rtol {rtol:e}, 1 thread, {n} rows: scalar {ms:.0} traj/s, lane engine {ml:.0} traj/s, ratio {:.2}",
+            ml / ms
+        );
     }
-    let (ms, ml) = (median(s), median(l));
-    println!("1 thread, {n} rows: scalar Dopri5 {ms:.0} traj/s, lane engine {ml:.0} traj/s, ratio {:.2}", ml / ms);
 }

@@ -5,7 +5,7 @@
 //! arrays) so that it vectorizes; everything per lane is plain scalar code.
 //!
 //! The engine is generic over the model ([`crate::system::Model`], state size N).
-//! Each lane's arithmetic is exactly that of the scalar [`crate::dopri5::Dopri5`]
+//! Each lane's arithmetic is exactly that of the scalar [`crate::rk::Dopri5`]
 //! on the model's right-hand side, operation for operation and without fused multiply-adds, so
 //! a trajectory's bits do not depend on L, on its neighbours or on the CPU's vector
 //! width (checked by `tests/core.rs`).
@@ -14,12 +14,13 @@ use std::ops::Range;
 
 use nalgebra::SVector;
 
-use crate::dopri5::{control_factors, initial_step, Factors, Status, Step, StepControl, Verdict, A, B, C, E};
 use crate::excitation::{Burst, PieceCoeffs, Segment, SegmentCursor};
 use crate::loads::{StepEnds, StepLoads};
+use crate::rk::{control_factors, initial_step, Factors, Method, Status, Step, StepControl, Verdict};
 use crate::simd::F;
 use crate::solution::SolveConfig;
 use crate::system::Model;
+use crate::tableau::{Dop853, Dopri5, Tableau};
 
 /// Lanes per SIMD group in batches without AVX-512: four f64 fill an AVX2 register
 /// (AVX-512 CPUs run eight, see [`solve_rows`]).
@@ -85,33 +86,33 @@ impl<M: Model<N>, const N: usize> Lane<M, N> {
 
 type Cols<const L: usize, const N: usize> = [[f64; L]; N];
 
-/// The column data of L lanes.
-struct Group<M: Model<N>, const L: usize, const N: usize> {
+/// The column data of L lanes: coefficients, force pieces, states and the pair's stage slots.
+struct Group<M: Model<N>, T: Tableau, const L: usize, const N: usize> {
     coef: M::Lanes<L>,
     piece: PieceCoeffs<F<L>>,
     y: Cols<L, N>,
-    k: [Cols<L, N>; 7],
+    k: T::Stages<Cols<L, N>>,
 }
 
-impl<M: Model<N>, const L: usize, const N: usize> Group<M, L, N> {
-    #[inline(always)]
-    fn lane_state(c: &Cols<L, N>, l: usize) -> SVector<f64, N> {
-        let mut v = [0.0; N];
-        for i in 0..N {
-            v[i] = c[i][l];
-        }
-        SVector::from(v)
+/// One lane's state gathered from columns.
+#[inline(always)]
+fn lane_state<const L: usize, const N: usize>(c: &Cols<L, N>, l: usize) -> SVector<f64, N> {
+    let mut v = [0.0; N];
+    for i in 0..N {
+        v[i] = c[i][l];
     }
+    SVector::from(v)
+}
 
-    #[inline(always)]
-    fn set_lane(c: &mut Cols<L, N>, l: usize, v: &SVector<f64, N>) {
-        for i in 0..N {
-            c[i][l] = v[i];
-        }
+/// One lane's state scattered into columns.
+#[inline(always)]
+fn set_lane<const L: usize, const N: usize>(c: &mut Cols<L, N>, l: usize, v: &SVector<f64, N>) {
+    for i in 0..N {
+        c[i][l] = v[i];
     }
 }
 
-struct Engine<'r, 'o, const L: usize, const N: usize, R: RowSource<N> + ?Sized, O, P> {
+struct Engine<'r, 'o, const L: usize, const N: usize, T: Tableau, R: RowSource<N> + ?Sized, O, P> {
     rows: &'r R,
     cfg: SolveConfig,
     t_eval: &'r [f64],
@@ -121,16 +122,17 @@ struct Engine<'r, 'o, const L: usize, const N: usize, R: RowSource<N> + ?Sized, 
     on_step: O,
     poll: P,
     lanes: [Lane<R::Model, N>; L],
-    g: Group<R::Model, L, N>,
+    g: Group<R::Model, T, L, N>,
 }
 
 impl<
         const L: usize,
         const N: usize,
+        T: Tableau,
         R: RowSource<N> + ?Sized,
         O: FnMut(usize, f64, &SVector<f64, N>),
         P: FnMut() -> bool,
-    > Engine<'_, '_, L, N, R, O, P>
+    > Engine<'_, '_, L, N, T, R, O, P>
 {
     /// Values recorded per shot.
     const W: usize = <R::Model as Model<N>>::SHOT_VALUES;
@@ -147,7 +149,7 @@ impl<
         model.set_lane(&mut self.g.coef, l);
         let slot = row - self.first_row;
         let y0 = model.initial_state();
-        Group::<R::Model, L, N>::set_lane(&mut self.g.y, l, &y0);
+        set_lane(&mut self.g.y, l, &y0);
         let lane = &mut self.lanes[l];
         *lane = Lane {
             active: true,
@@ -187,12 +189,18 @@ impl<
     fn begin_segment(&mut self, l: usize) {
         let seg = self.lanes[l].seg;
         self.g.piece.set_lane(l, &seg.piece.coeffs());
-        let y = Group::<R::Model, L, N>::lane_state(&self.g.y, l);
+        let y = lane_state(&self.g.y, l);
         let f0 = self.rhs_one(l, seg.t0, &y);
-        Group::<R::Model, L, N>::set_lane(&mut self.g.k[0], l, &f0);
+        set_lane(&mut self.g.k.as_mut()[0], l, &f0);
         let opts = self.cfg.opts;
-        let h =
-            initial_step(&opts, &mut |t, y: &SVector<f64, N>| self.rhs_one(l, t, y), seg.t0, &y, &f0, seg.t1 - seg.t0);
+        let h = initial_step::<T, N, _>(
+            &opts,
+            &mut |t, y: &SVector<f64, N>| self.rhs_one(l, t, y),
+            seg.t0,
+            &y,
+            &f0,
+            seg.t1 - seg.t0,
+        );
         let lane = &mut self.lanes[l];
         lane.ctl.stats.nfev += 2;
         lane.ctl.begin_segment(seg.t0, seg.t1, h);
@@ -202,7 +210,7 @@ impl<
         let lane = &mut self.lanes[l];
         lane.active = false;
         let summary = if status == Status::Success {
-            let y_end = Group::<R::Model, L, N>::lane_state(&self.g.y, l);
+            let y_end = lane_state(&self.g.y, l);
             lane.model.summary(&lane.tracker, &y_end, lane.ctl.stats, self.cfg.t_end)
         } else {
             <R::Model as Model<N>>::failed(status, lane.ctl.t, lane.ctl.stats)
@@ -240,9 +248,15 @@ impl<
         y_new: &SVector<f64, N>,
         dense_tracking: bool,
     ) {
+        let mut k = T::stages(SVector::<f64, N>::zeros());
+        for (kj, col) in k.as_mut().iter_mut().zip(self.g.k.as_ref()) {
+            *kj = lane_state(col, l);
+        }
+        let (model, piece) = (self.lanes[l].model, self.g.piece.lane(l));
+        let step =
+            Step::new::<T>(self.lanes[l].ctl.t, t_new, y_old, y_new, k.as_ref(), |t, y| model.rhs(piece.force(t), y));
         let lane = &mut self.lanes[l];
-        let k: [SVector<f64, N>; 7] = std::array::from_fn(|j| Group::<R::Model, L, N>::lane_state(&self.g.k[j], l));
-        let step = Step::new(lane.ctl.t, t_new, y_old, y_new, &k);
+        lane.ctl.stats.nfev += T::DENSE_EXTRA;
         if dense_tracking {
             lane.model.track_dense(&mut lane.tracker, &step);
         }
@@ -309,54 +323,54 @@ impl<
                     tv[l] = self.lanes[l].ctl.t;
                 }
             }
-            // Vector part: the six new stages, the 5th-order solution and the error.
+            // Vector part: the new stages, the propagated solution and the error ratio.
             let g = &mut self.g;
-            for s in 1..7 {
+            let k = g.k.as_mut();
+            let last = T::S - 1;
+            for s in 1..T::S {
                 let mut ys = g.y;
                 for j in 0..s {
-                    let a = A[s][j];
+                    let a = T::A[s][j];
                     if a != 0.0 {
                         for c in 0..N {
                             for l in 0..L {
-                                ys[c][l] += g.k[j][c][l] * (a * hv[l]);
+                                ys[c][l] += k[j][c][l] * (a * hv[l]);
                             }
                         }
                     }
                 }
                 let mut ts = [0.0; L];
                 for l in 0..L {
-                    ts[l] = if s >= 5 { tv[l] + hv[l] } else { tv[l] + C[s] * hv[l] };
+                    ts[l] = if T::C[s] == 1.0 { tv[l] + hv[l] } else { tv[l] + T::C[s] * hv[l] };
                 }
                 let force = g.piece.force(F(ts)).0;
-                g.k[s] = <R::Model as Model<N>>::rhs_lanes(&g.coef, F(force), &ys);
+                k[s] = <R::Model as Model<N>>::rhs_lanes(&g.coef, F(force), &ys);
             }
             let mut y_new = g.y;
-            for j in 0..6 {
-                if B[j] != 0.0 {
+            for j in 0..last {
+                if T::B[j] != 0.0 {
                     for c in 0..N {
                         for l in 0..L {
-                            y_new[c][l] += g.k[j][c][l] * (B[j] * hv[l]);
+                            y_new[c][l] += k[j][c][l] * (T::B[j] * hv[l]);
                         }
                     }
                 }
             }
+            // The error ratio lane by lane, the arithmetic of `rk::error_ratio`.
             let mut err = [0.0; L];
             {
-                let mut sum = [0.0; L];
+                let mut sums = [[0.0; L]; 2];
                 for c in 0..N {
                     for l in 0..L {
-                        let mut e = g.k[0][c][l] * E[0];
-                        for j in 2..7 {
-                            e += g.k[j][c][l] * E[j];
-                        }
-                        e *= hv[l];
                         let sk = opts.atol + opts.rtol * g.y[c][l].abs().max(y_new[c][l].abs());
-                        let r = e / sk;
-                        sum[l] += r * r;
+                        let e = T::component_error(|j| k[j][c][l], hv[l]);
+                        let (r0, r1) = (e[0] / sk, e[1] / sk);
+                        sums[0][l] += r0 * r0;
+                        sums[1][l] += r1 * r1;
                     }
                 }
                 for l in 0..L {
-                    err[l] = (sum[l] / N as f64).sqrt();
+                    err[l] = T::error_ratio([sums[0][l], sums[1][l]], hv[l], N);
                 }
             }
             // The steps' load quantities, for every lane at once (an accepted step adds its share).
@@ -364,33 +378,34 @@ impl<
                 &self.g.coef,
                 &hv,
                 [&self.g.y, &y_new],
-                [&self.g.k[0], &self.g.k[6]],
+                [&self.g.k.as_ref()[0], &self.g.k.as_ref()[last]],
             );
             // The step controller's ln and exps for every lane at once.
             let mut ln_facold = [0.0; L];
             for l in 0..L {
                 ln_facold[l] = self.lanes[l].ctl.ln_facold();
             }
-            let [ln_err, fac_accept, fac_reject] = control_factors(&err, &ln_facold);
+            let [ln_err, fac_accept, fac_reject] = control_factors::<T, L>(&err, &ln_facold);
             // Scalar decisions per lane.
             for l in 0..L {
                 if !self.lanes[l].active {
                     continue;
                 }
                 let ctl = &mut self.lanes[l].ctl;
-                ctl.stats.nfev += 6;
+                ctl.stats.nfev += last as u64;
                 let fac = Factors { ln_err: ln_err[l], accept: fac_accept[l], reject: fac_reject[l] };
-                if let Verdict::Accepted { t_new, ends_segment } = ctl.judge_with(err[l], fac, &opts) {
-                    let yn = Group::<R::Model, L, N>::lane_state(&y_new, l);
+                if let Verdict::Accepted { t_new, ends_segment } = ctl.judge_with::<T>(err[l], fac, &opts) {
+                    let yn = lane_state(&y_new, l);
                     if !yn.iter().all(|v| v.is_finite()) {
                         self.finish(l, Status::NonFiniteState);
                         continue;
                     }
-                    let yo = Group::<R::Model, L, N>::lane_state(&self.g.y, l);
+                    let yo = lane_state(&self.g.y, l);
                     self.observe(l, t_new, &yo, &yn, &loads.lane(l));
-                    Group::<R::Model, L, N>::set_lane(&mut self.g.y, l, &yn);
+                    set_lane(&mut self.g.y, l, &yn);
+                    let k = self.g.k.as_mut();
                     for c in 0..N {
-                        self.g.k[0][c][l] = self.g.k[6][c][l];
+                        k[0][c][l] = k[last][c][l];
                     }
                     let lane = &mut self.lanes[l];
                     lane.ctl.advance(t_new);
@@ -424,8 +439,9 @@ pub struct Run<'a, const N: usize, R: RowSource<N> + ?Sized, O, P> {
     pub poll: P,
 }
 
-/// The engine with L lanes on the compile-time target's instructions (no dispatch).
-/// Returns false if the run's `poll` stopped it.
+/// The engine with L lanes on the compile-time target's instructions (no CPU
+/// dispatch), with the pair the run's options name. Returns false if the run's
+/// `poll` stopped it.
 #[inline(always)]
 pub fn run_engine<
     const L: usize,
@@ -436,7 +452,24 @@ pub fn run_engine<
 >(
     run: Run<'_, N, R, O, P>,
 ) -> bool {
-    let mut engine = Engine::<L, N, R, O, P> {
+    match run.cfg.opts.method {
+        Method::Dopri5 => run_pair::<L, N, Dopri5, R, O, P>(run),
+        Method::Dop853 => run_pair::<L, N, Dop853, R, O, P>(run),
+    }
+}
+
+#[inline(always)]
+fn run_pair<
+    const L: usize,
+    const N: usize,
+    T: Tableau,
+    R: RowSource<N> + ?Sized,
+    O: FnMut(usize, f64, &SVector<f64, N>),
+    P: FnMut() -> bool,
+>(
+    run: Run<'_, N, R, O, P>,
+) -> bool {
+    let mut engine = Engine::<L, N, T, R, O, P> {
         rows: run.rows,
         cfg: *run.cfg,
         t_eval: run.t_eval,
@@ -450,7 +483,7 @@ pub fn run_engine<
             coef: <R::Model as Model<N>>::zero_lanes(),
             piece: PieceCoeffs::zeros(),
             y: [[0.0; L]; N],
-            k: [[[0.0; L]; N]; 7],
+            k: T::stages([[0.0; L]; N]),
         },
     };
     engine.run(run.range)

@@ -9,7 +9,6 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod batch;
-pub mod dopri5;
 pub mod error;
 pub mod excitation;
 pub mod fastmath;
@@ -18,20 +17,22 @@ pub mod loads;
 pub mod model;
 pub mod params;
 pub mod pool;
+pub mod rk;
 pub mod simd;
 pub mod simulate;
 pub mod solution;
 pub mod spatial;
 pub mod system;
+pub mod tableau;
 
 #[cfg(feature = "python")]
 mod python;
 
-pub use dopri5::{Options, Stats, Status};
 pub use error::CoreError;
 pub use excitation::{Burst, PulseShape, Table};
 pub use model::Summary;
 pub use model::{Gravity, ManGun, State};
 pub use params::Params;
+pub use rk::{Options, Stats, Status};
 pub use simulate::solve;
 pub use solution::SolveConfig;

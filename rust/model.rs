@@ -2,11 +2,11 @@
 
 use nalgebra::{Matrix2, SVector, Vector2};
 
-use crate::dopri5::{Stats, Status, Step};
 use crate::error::CoreError;
 use crate::fastmath::Elementary;
 use crate::loads::{LaneLoads, Loads, StepEnds};
 use crate::params::Params;
+use crate::rk::{Stats, Status, Step};
 use crate::simd::F;
 use crate::system::Model;
 

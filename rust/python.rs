@@ -14,12 +14,12 @@ use pyo3::types::PyDict;
 use nalgebra::SVector;
 
 use crate::batch::{check_t_eval, run_batch_until, BatchInput, BatchOutput, RowModel, N_BURST_COLS};
-use crate::dopri5::{Options, Stats, Status};
 use crate::error::{checked_len, try_filled, CoreError};
 use crate::excitation::{Burst, PulseShape, Table};
 use crate::model::{Gravity, ManGun, Summary, N_STATE};
 use crate::params::{Params, PARAM_NAMES};
 use crate::pool;
+use crate::rk::{Method, Options, Stats, Status};
 use crate::simulate::{check_burst_fits, solve_into_polled};
 use crate::solution::SolveConfig;
 use crate::spatial::{Spatial, SpatialParams, SpatialSummary, N_SPATIAL, YAW_PARAM_NAMES};
@@ -201,14 +201,20 @@ impl CoreBurst {
     }
 }
 
-fn config(t_end: f64, rtol: f64, atol: f64, max_steps: i64, gravity: &str) -> PyResult<SolveConfig> {
+fn config(t_end: f64, rtol: f64, atol: f64, max_steps: i64, gravity: &str, method: &str) -> PyResult<SolveConfig> {
     if max_steps < 1 {
         return Err(CoreError::value("max_steps", max_steps as f64, ">= 1").into());
     }
     let cfg = SolveConfig {
         t_end,
         gravity: Gravity::from_name(gravity)?,
-        opts: Options { rtol, atol, max_steps: max_steps as u64, ..Options::default() },
+        opts: Options {
+            rtol,
+            atol,
+            max_steps: max_steps as u64,
+            method: Method::from_name(method)?,
+            ..Options::default()
+        },
     };
     cfg.validate()?;
     Ok(cfg)
@@ -405,7 +411,7 @@ where
 /// `params` has the model's columns (`param_names(model)`). Row indices in error
 /// messages start at `row_offset` (a chunk of a larger design).
 #[pyfunction]
-#[pyo3(signature = (params, burst, burst_rows, t_end, rtol, atol, max_steps, gravity, t_eval=None, threads=None, row_offset=0, model="planar"))]
+#[pyo3(signature = (params, burst, burst_rows, t_end, rtol, atol, max_steps, gravity, t_eval=None, threads=None, row_offset=0, model="planar", method="dopri5"))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_batch<'py>(
     py: Python<'py>,
@@ -421,9 +427,10 @@ fn simulate_batch<'py>(
     threads: Option<i64>,
     row_offset: usize,
     model: &str,
+    method: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let model = ModelName::parse(model)?;
-    let cfg = config(t_end, rtol, atol, max_steps, gravity)?;
+    let cfg = config(t_end, rtol, atol, max_steps, gravity, method)?;
     let threads = match threads {
         None => None,
         Some(k) if k >= 1 => Some(k as usize),
@@ -573,7 +580,7 @@ where
 
 /// Solve one trajectory and keep it (see `shoulderfire.simulate`).
 #[pyfunction]
-#[pyo3(signature = (params, burst, t_end, rtol, atol, max_steps, gravity, t_eval=None, model="planar"))]
+#[pyo3(signature = (params, burst, t_end, rtol, atol, max_steps, gravity, t_eval=None, model="planar", method="dopri5"))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_one<'py>(
     py: Python<'py>,
@@ -586,9 +593,10 @@ fn simulate_one<'py>(
     gravity: &str,
     t_eval: Option<PyReadonlyArray1<'py, f64>>,
     model: &str,
+    method: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let model = ModelName::parse(model)?;
-    let cfg = config(t_end, rtol, atol, max_steps, gravity)?;
+    let cfg = config(t_end, rtol, atol, max_steps, gravity, method)?;
     let row = params.as_array().to_vec();
     let t_eval = t_eval.map(|t| t.as_array().to_vec());
     match model {

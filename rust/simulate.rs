@@ -6,12 +6,13 @@ use crate::excitation::Burst;
 use crate::lanes::{solve_rows_single, LaneOut, RowSource, Run};
 use nalgebra::SVector;
 
-use crate::dopri5::{Dopri5, Stats, Status};
 use crate::excitation::SegmentCursor;
 use crate::model::{ManGun, Summary};
 use crate::params::Params;
+use crate::rk::{Method, Solver, Stats, Status};
 use crate::solution::SolveConfig;
 use crate::system::Model;
+use crate::tableau::{self, Tableau};
 
 /// Check the burst against the run length: every shot's muzzle exit must fall
 /// inside [0, t_end], otherwise its shot angle would be undefined.
@@ -92,21 +93,33 @@ pub fn solve_into_polled<M: Model<N>, const N: usize>(
     done.then_some(summary[0])
 }
 
-/// One trajectory by the plain scalar [`Dopri5`], segment by segment over the burst's
-/// breakpoints, without observers: the reference the lane engine equals bit for bit (the
-/// tests) and is measured against (the benches). Returns the status, y(t_end) and the counters.
+/// One trajectory by the plain scalar integrator ([`Solver`] with the pair the options
+/// name), segment by segment over the burst's breakpoints, without observers: the
+/// reference the lane engine equals bit for bit (the tests) and is measured against
+/// (the benches). Returns the status, y(t_end) and the counters.
 pub fn solve_scalar<M: Model<N>, const N: usize>(
     model: &M,
     burst: &Burst,
     cfg: &SolveConfig,
 ) -> (Status, SVector<f64, N>, Stats) {
-    let mut solver = Dopri5::new(cfg.opts);
+    match cfg.opts.method {
+        Method::Dopri5 => solve_scalar_with::<tableau::Dopri5, M, N>(model, burst, cfg),
+        Method::Dop853 => solve_scalar_with::<tableau::Dop853, M, N>(model, burst, cfg),
+    }
+}
+
+fn solve_scalar_with<T: Tableau, M: Model<N>, const N: usize>(
+    model: &M,
+    burst: &Burst,
+    cfg: &SolveConfig,
+) -> (Status, SVector<f64, N>, Stats) {
+    let mut solver = Solver::<T>::new(cfg.opts);
     let mut y = model.initial_state();
     let mut cursor = SegmentCursor::default();
     while let Some(seg) = cursor.next(burst, cfg.t_end) {
         let piece = seg.piece;
         let (status, _) =
-            solver.integrate_segment(|t, y| model.rhs(piece.force(t), y), seg.t0, seg.t1, &mut y, None, |_| {});
+            solver.integrate_segment(|t, y| model.rhs(piece.force(t), y), seg.t0, seg.t1, &mut y, None, None);
         if status != Status::Success {
             return (status, y, solver.stats());
         }

@@ -1,9 +1,9 @@
 //! What a solve is asked for, shared by the lane engine and its front ends (one
 //! trajectory, a batch) and imported by both from here.
 
-use crate::dopri5::Options;
 use crate::error::{positive, CoreError};
 use crate::model::Gravity;
+use crate::rk::Options;
 
 /// Settings shared by every trajectory of a solve or batch.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -7,12 +7,12 @@
 
 use nalgebra::{Matrix3, SVector, Vector3};
 
-use crate::dopri5::{Stats, Status, Step};
 use crate::error::{non_negative, positive, CoreError};
 use crate::fastmath::Elementary;
 use crate::loads::{LaneLoads, Loads, StepEnds};
 use crate::model::Gravity;
 use crate::params::{Params, MAX_LENGTH, N_PARAMS, PARAM_NAMES};
+use crate::rk::{Stats, Status, Step};
 use crate::simd::F;
 use crate::system::Model;
 

@@ -8,8 +8,8 @@
 
 use nalgebra::SVector;
 
-use crate::dopri5::{Stats, Status, Step};
 use crate::loads::{LaneLoads, StepEnds};
+use crate::rk::{Stats, Status, Step};
 use crate::simd::F;
 
 pub trait Model<const N: usize>: Copy + Default + Send + Sync {

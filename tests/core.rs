@@ -17,35 +17,43 @@ fn defaults_reproduce_model_md_reference() {
     assert!((s.peak_recoil - 30.58e-3).abs() < 0.01e-3, "peak recoil {}", s.peak_recoil);
 }
 
+/// The worst energy drift of a free (unforced) solve by the scalar integrator with pair T.
+fn energy_drift<T: shoulderfire::tableau::Tableau>(model: &ManGun, y0: shoulderfire::State) -> f64 {
+    let e0 = model.energy(&y0);
+    let mut y = y0;
+    let mut worst: f64 = 0.0;
+    let mut solver = shoulderfire::rk::Solver::<T>::new(Options { rtol: 1e-11, atol: 1e-13, ..Options::default() });
+    let mut obs = |step: &shoulderfire::rk::Step<'_, 4>| {
+        worst = worst.max((model.energy(step.y_new) - e0).abs());
+        // The dense output between the step's ends keeps the energy too.
+        let mid = step.eval(0.5 * (step.t_old + step.t_new));
+        worst = worst.max((model.energy(&mid) - e0).abs());
+    };
+    let (st, _) = solver.integrate_segment(|_t, y| model.rhs(0.0, y), 0.0, 2.0, &mut y, None, Some(&mut obs));
+    assert_eq!(st, Status::Success, "{}", T::NAME);
+    worst
+}
+
 #[test]
 fn energy_is_conserved_without_damping_or_shots() {
-    use shoulderfire::dopri5::Dopri5;
+    use shoulderfire::rk::Dopri5;
+    use shoulderfire::tableau::{Dop853, Dopri5 as P5, Tableau};
     for gravity in [Gravity::Compensated, Gravity::Raw, Gravity::Off] {
         let p = Params { c1: 0.0, c2: 0.0, theta0: 0.05, ..Params::default() };
         let model = ManGun::new(&p, gravity).unwrap();
         // Start away from rest, so there is motion whose energy must be kept.
-        let mut y = model.initial_state() + shoulderfire::State::new(0.01, 0.05, 0.5, 0.3);
-        let e0 = model.energy(&y);
-        let mut worst: f64 = 0.0;
-        let mut solver = Dopri5::new(Options { rtol: 1e-11, atol: 1e-13, ..Options::default() });
-        let (st, _) = solver.integrate_segment(
-            |_t, y| model.rhs(0.0, y),
-            0.0,
-            2.0,
-            &mut y,
-            None,
-            |step| {
-                worst = worst.max((model.energy(step.y_new) - e0).abs());
-            },
-        );
-        assert_eq!(st, Status::Success);
-        let ke0 = model.kinetic_energy(&(model.initial_state() + shoulderfire::State::new(0.01, 0.05, 0.5, 0.3)));
-        assert!(worst / ke0 < 1e-8, "{gravity:?}: energy drift {worst} of {ke0}");
+        let y0 = model.initial_state() + shoulderfire::State::new(0.01, 0.05, 0.5, 0.3);
+        let ke0 = model.kinetic_energy(&y0);
+        for (name, worst) in
+            [(P5::NAME, energy_drift::<P5>(&model, y0)), (Dop853::NAME, energy_drift::<Dop853>(&model, y0))]
+        {
+            assert!(worst / ke0 < 1e-8, "{name} {gravity:?}: energy drift {worst} of {ke0}");
+        }
         // And damping does dissipate: the check can fail.
         let damped = ManGun::new(&Params { theta0: 0.05, ..Params::default() }, gravity).unwrap();
         let mut yd = damped.initial_state() + shoulderfire::State::new(0.01, 0.05, 0.5, 0.3);
         let e0d = damped.energy(&yd);
-        Dopri5::new(Options::default()).integrate_segment(|_t, y| damped.rhs(0.0, y), 0.0, 0.5, &mut yd, None, |_| {});
+        Dopri5::new(Options::default()).integrate_segment(|_t, y| damped.rhs(0.0, y), 0.0, 0.5, &mut yd, None, None);
         assert!(damped.energy(&yd) < e0d - 0.1 * ke0);
     }
 }
@@ -157,16 +165,28 @@ fn lane_engine_is_the_scalar_integrator_bit_for_bit() {
     // The batch and single paths run the SIMD lane engine; the generic Dopri5 is the
     // integrator the order/error tests check. Driven segment by segment over the same
     // breakpoints (simulate::solve_scalar), both must give the same bits.
-    for shape in [PulseShape::HalfSine, PulseShape::BoreExp, PulseShape::Triangular] {
-        let p = Params { k1: 1500.0, theta0: 0.03, ..Params::default() };
-        let burst = Burst { shape: shape.clone(), rounds: 4, ..Burst::default() };
-        let cfg = SolveConfig { t_end: 0.4, gravity: Gravity::Raw, ..SolveConfig::default() };
-        let model = ManGun::new(&p, cfg.gravity).unwrap();
-        let (st, y, stats) = shoulderfire::simulate::solve_scalar(&model, &burst, &cfg);
-        assert_eq!(st, Status::Success);
-        let (s, _) = solve(&p, &burst, &cfg).unwrap();
-        assert_eq!(s.y_end.map(f64::to_bits), [y[0], y[1], y[2], y[3]].map(f64::to_bits), "{shape:?}");
-        assert_eq!(s.stats, stats);
+    use shoulderfire::rk::Method;
+    for method in [Method::Dopri5, Method::Dop853] {
+        for shape in [PulseShape::HalfSine, PulseShape::BoreExp, PulseShape::Triangular] {
+            let p = Params { k1: 1500.0, theta0: 0.03, ..Params::default() };
+            let burst = Burst { shape: shape.clone(), rounds: 4, ..Burst::default() };
+            let opts = Options { method, ..Options::default() };
+            let cfg = SolveConfig { t_end: 0.4, gravity: Gravity::Raw, opts };
+            let model = ManGun::new(&p, cfg.gravity).unwrap();
+            let (st, y, stats) = shoulderfire::simulate::solve_scalar(&model, &burst, &cfg);
+            assert_eq!(st, Status::Success);
+            let (s, _) = solve(&p, &burst, &cfg).unwrap();
+            assert_eq!(s.y_end.map(f64::to_bits), [y[0], y[1], y[2], y[3]].map(f64::to_bits), "{method:?} {shape:?}");
+            let steps = |s: shoulderfire::Stats| (s.nsteps, s.naccepted, s.nrejected);
+            assert_eq!(steps(s.stats), steps(stats), "{method:?} {shape:?}");
+            // The engine's extra work is the dense output at shots and peaks: DOP853 spends
+            // three more evaluations on each such step, DOPRI5 none.
+            let extra = s.stats.nfev - stats.nfev;
+            match method {
+                Method::Dopri5 => assert_eq!(extra, 0),
+                Method::Dop853 => assert!(extra >= 3 * 4 && extra % 3 == 0, "{extra}"),
+            }
+        }
     }
 }
 
@@ -181,33 +201,35 @@ fn any_lane_count_gives_the_same_bits() {
         params.extend_from_slice(&Params { k1: 2000.0 * f, c2: 20.0 + 90.0 * f * f, ..Params::default() }.to_array());
     }
     let burst = Burst::default();
-    let input =
-        BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
-    let valid = input.validate::<ManGun, 4>().unwrap();
-    let run = |lanes: usize| {
-        let mut sums = vec![Summary::default(); n];
-        let mut shots = vec![0.0; n * 3];
-        let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
-        let run = Run {
-            rows: &valid,
-            range: 0..n,
-            cfg: &input.cfg,
-            t_eval: &[],
-            rounds: 3,
-            out,
-            on_step: |_, _, _: &_| {},
-            poll: || true,
+    for method in [shoulderfire::rk::Method::Dopri5, shoulderfire::rk::Method::Dop853] {
+        let cfg = SolveConfig { opts: Options { method, ..Options::default() }, ..SolveConfig::default() };
+        let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg, t_eval: None };
+        let valid = input.validate::<ManGun, 4>().unwrap();
+        let run = |lanes: usize| {
+            let mut sums = vec![Summary::default(); n];
+            let mut shots = vec![0.0; n * 3];
+            let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
+            let run = Run {
+                rows: &valid,
+                range: 0..n,
+                cfg: &input.cfg,
+                t_eval: &[],
+                rounds: 3,
+                out,
+                on_step: |_, _, _: &_| {},
+                poll: || true,
+            };
+            match lanes {
+                1 => assert!(run_engine::<1, 4, _, _, _>(run)),
+                2 => assert!(run_engine::<2, 4, _, _, _>(run)),
+                4 => assert!(run_engine::<4, 4, _, _, _>(run)),
+                _ => assert!(run_engine::<8, 4, _, _, _>(run)),
+            }
+            (sums, shots.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
         };
-        match lanes {
-            1 => assert!(run_engine::<1, 4, _, _, _>(run)),
-            2 => assert!(run_engine::<2, 4, _, _, _>(run)),
-            4 => assert!(run_engine::<4, 4, _, _, _>(run)),
-            _ => assert!(run_engine::<8, 4, _, _, _>(run)),
+        let one = run(1);
+        for lanes in [2, 4, 8] {
+            assert_eq!(run(lanes), one, "{method:?}, {lanes} lanes");
         }
-        (sums, shots.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
-    };
-    let one = run(1);
-    for lanes in [2, 4, 8] {
-        assert_eq!(run(lanes), one, "{lanes} lanes");
     }
 }

@@ -2,9 +2,9 @@
 //! MODEL.md's kinematics by finite differences, the planar model at e = 0, energy
 //! and angular momentum, and mirror symmetry.
 use nalgebra::{SVector, Vector3};
-use shoulderfire::dopri5::{Dopri5, Options, Status};
 use shoulderfire::excitation::Burst;
 use shoulderfire::lanes::{run_engine, LaneOut, RowSource, Run};
+use shoulderfire::rk::{Dopri5, Options, Status};
 use shoulderfire::spatial::{Spatial, SpatialParams, SpatialState, SpatialSummary, N_SPATIAL};
 use shoulderfire::system::Model;
 use shoulderfire::{solve, Gravity, Params, SolveConfig};
@@ -185,9 +185,9 @@ fn energy_is_conserved_without_damping_forcing_and_gravity() {
         2.0,
         &mut y,
         None,
-        |step| {
+        Some(&mut |step: &shoulderfire::rk::Step<'_, 6>| {
             worst = worst.max((model.kinetic_energy(step.y_new) + model.potential_energy(step.y_new) - e0).abs());
-        },
+        }),
     );
     assert_eq!(st, Status::Success);
     assert!(worst < 1e-8 * e0, "energy drift {worst} of {e0}");
@@ -241,8 +241,7 @@ fn the_lane_engine_is_the_scalar_integrator_bit_for_bit() {
     let mut solver = Dopri5::new(cfg.opts);
     for seg in burst.segments(cfg.t_end) {
         let piece = seg.piece;
-        let (st, _) =
-            solver.integrate_segment(|t, y| model.rhs(piece.force(t), y), seg.t0, seg.t1, &mut y, None, |_| {});
+        let (st, _) = solver.integrate_segment(|t, y| model.rhs(piece.force(t), y), seg.t0, seg.t1, &mut y, None, None);
         assert_eq!(st, Status::Success);
     }
     let (s, _) = solve_spatial::<1>(vec![model], &burst, &cfg);

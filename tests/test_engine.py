@@ -24,8 +24,9 @@ def _burst(kw):
     return sf.Burst(**kw)
 
 
+@pytest.mark.parametrize("method", sf.METHODS)
 @pytest.mark.parametrize("overrides,burst_kw,gravity,t_end", SCENARIOS)
-def test_final_state_matches_scipy_dop853(overrides, burst_kw, gravity, t_end):
+def test_final_state_matches_scipy_dop853(overrides, burst_kw, gravity, t_end, method):
     burst = _burst(burst_kw)
     table = burst.table if burst.shape == "tabulated" else None
     ref, pieces = solve_reference(
@@ -33,8 +34,9 @@ def test_final_state_matches_scipy_dop853(overrides, burst_kw, gravity, t_end):
         impulse=burst.impulse, duration=burst.duration, barrel_time=burst.barrel_time,
         table=table, t_end=t_end, gravity=gravity, rtol=1e-12, atol=1e-15)
     res = sf.simulate(sf.Params(**{**PAPER, **overrides}), burst, t_end=t_end, gravity=gravity,
-                      rtol=1e-10, atol=1e-13)
+                      rtol=1e-10, atol=1e-13, method=method)
     assert res.success, res.message
+    assert res.method == method
     # Relative to each component's scale over the motion (a velocity can pass near 0).
     traj = np.concatenate([p.y for p in pieces], axis=1)
     scale = np.abs(traj).max(axis=1)
@@ -43,7 +45,8 @@ def test_final_state_matches_scipy_dop853(overrides, burst_kw, gravity, t_end):
     assert rel.max() < 1e-8, rel
 
 
-def test_dense_output_and_shot_angles_match_scipy():
+@pytest.mark.parametrize("method", sf.METHODS)
+def test_dense_output_and_shot_angles_match_scipy(method):
     burst = sf.Burst(shape="bore-exp")
     t_eval = np.linspace(0.0, 0.3, 301)
     _, pieces = solve_reference(shape="bore-exp", rtol=1e-12, atol=1e-15, dense=True)
@@ -51,7 +54,7 @@ def test_dense_output_and_shot_angles_match_scipy():
     for i, t in enumerate(t_eval):
         sol = next(p for p in pieces if p.t[0] <= t <= p.t[-1])
         ref[:, i] = sol.sol(t)
-    res = sf.simulate(burst=burst, t_eval=t_eval, rtol=1e-10, atol=1e-13)
+    res = sf.simulate(burst=burst, t_eval=t_eval, rtol=1e-10, atol=1e-13, method=method)
     np.testing.assert_array_equal(res.t, t_eval)
     scale = np.abs(ref).max(axis=1, keepdims=True)
     assert np.abs(res.y - ref).max(axis=1).max() < 1e-7 * scale.max()
@@ -122,17 +125,19 @@ def test_late_short_pulse_changes_the_result():
     assert abs(late.y[2, -1] - quiet.y[2, -1]) > 0.03
 
 
-def test_batch_equals_loop_of_singles_and_threads_do_not_matter():
+@pytest.mark.parametrize("method", sf.METHODS)
+def test_batch_equals_loop_of_singles_and_threads_do_not_matter(method):
     rng = np.random.default_rng(1)
     n = 40
     k1 = 2000 * rng.uniform(0.5, 1.5, n)
     c2 = sf.Params().C2 * rng.uniform(0.5, 1.5, n)
-    b1 = sf.simulate_batch({"K1": k1, "C2": c2}, threads=1)
-    b2 = sf.simulate_batch({"K1": k1, "C2": c2}, threads=2)
-    for name in ("theta_end", "y_end", "shot_angles", "peak_recoil", "peak_pitch", "nfev", "status"):
+    b1 = sf.simulate_batch({"K1": k1, "C2": c2}, threads=1, method=method)
+    b2 = sf.simulate_batch({"K1": k1, "C2": c2}, threads=2, method=method)
+    for name in ("theta_end", "y_end", "shot_angles", "peak_recoil", "peak_pitch", "nfev", "status",
+                 "peak_shoulder_force", "energy_absorbed"):
         np.testing.assert_array_equal(getattr(b1, name), getattr(b2, name))
     for i in range(n):
-        single = sf.simulate(sf.Params(K1=k1[i], C2=c2[i]))
+        single = sf.simulate(sf.Params(K1=k1[i], C2=c2[i]), method=method)
         assert single.theta_end == b1.theta_end[i]
         np.testing.assert_array_equal(single.shot_angles, b1.shot_angles[i])
         assert single.peak_recoil == b1.peak_recoil[i]
@@ -164,11 +169,12 @@ def test_per_row_bursts_equal_single_solves():
         assert sf.simulate(burst=b).theta_end == batch.theta_end[i]
 
 
-def test_batch_samples_equal_single_dense_output():
+@pytest.mark.parametrize("method", sf.METHODS)
+def test_batch_samples_equal_single_dense_output(method):
     t_eval = np.linspace(0, 0.3, 31)
-    batch = sf.simulate_batch({"C1": [200.0, 400.0]}, t_eval=t_eval)
+    batch = sf.simulate_batch({"C1": [200.0, 400.0]}, t_eval=t_eval, method=method)
     assert batch.samples.shape == (2, 31, 4)
-    single = sf.simulate(sf.Params(C1=400.0), t_eval=t_eval)
+    single = sf.simulate(sf.Params(C1=400.0), t_eval=t_eval, method=method)
     np.testing.assert_array_equal(batch.samples[1].T, single.y)
 
 
@@ -235,3 +241,20 @@ def test_burst_force_integrates_to_the_impulse(shape):
     assert np.trapezoid(b.force(t), t) == pytest.approx(2 * 5.5, rel=1e-4)
     assert b.force(0.2) == 0.0 and b.force(b.duration + 1e-6) == 0.0
     np.testing.assert_array_equal(b.breakpoints(0.2)[[0, -1]], [0.0, 0.2])
+
+
+def test_dop853_needs_fewer_evaluations_where_tolerances_are_tight():
+    # The reason to offer it: at rtol 1e-10 the 8th-order pair reaches the same answer
+    # (scipy's DOP853 at 1e-12 decides) with far fewer right-hand-side evaluations.
+    ref, _ = solve_reference(rtol=1e-12, atol=1e-15)
+    runs = {m: sf.simulate(rtol=1e-10, atol=1e-13, method=m) for m in sf.METHODS}
+    for m, r in runs.items():
+        assert abs(r.theta_end - ref[1]) < 1e-11, m
+    assert runs["dop853"].nfev < 0.5 * runs["dopri5"].nfev, {m: r.nfev for m, r in runs.items()}
+
+
+def test_unknown_method_is_named():
+    with pytest.raises(sf.InputError, match="method.*dop853"):
+        sf.simulate(method="rk45")
+    with pytest.raises(sf.InputError, match="method"):
+        sf.simulate_batch({"K1": [1000.0]}, method="DOP8")

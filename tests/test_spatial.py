@@ -44,10 +44,11 @@ def test_kernel_equals_the_sympy_equations_at_random_states(gravity):
         np.testing.assert_allclose(got[3:], want, rtol=1e-10, atol=1e-10 * np.abs(want).max())
 
 
+@pytest.mark.parametrize("method", sf.METHODS)
 @pytest.mark.parametrize("gravity", ["compensated", "raw"])
-def test_burst_matches_scipy_on_the_sympy_equations(gravity):
+def test_burst_matches_scipy_on_the_sympy_equations(gravity, method):
     p = sf.SpatialParams(theta0=0.1, psi0=-0.2, e=0.07)
-    res = sf.simulate(p, gravity=gravity, rtol=1e-11, atol=1e-13)
+    res = sf.simulate(p, gravity=gravity, rtol=1e-11, atol=1e-13, method=method)
     y, shots = ref.solve_spatial_reference(p.as_dict(), gravity)
     np.testing.assert_allclose(res.y[:, -1], y, rtol=1e-7, atol=1e-10)
     np.testing.assert_allclose(res.shot_angles_h, [h for h, _ in shots], rtol=1e-6, atol=1e-11)

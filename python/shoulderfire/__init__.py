@@ -16,7 +16,7 @@ from .burst import SHAPES, Burst
 from .errors import InputError, InputTooLargeError, InputTypeError, ParameterWarning, SolveError
 from .outputs import OUTPUTS
 from .params import DEG, MODELS, Params, SpatialParams
-from .simulation import GRAVITY_MODES, BatchResult, SimulationResult, Status, simulate, simulate_batch
+from .simulation import GRAVITY_MODES, METHODS, BatchResult, SimulationResult, Status, simulate, simulate_batch
 
 __version__: str = _core.__version__  # Cargo.toml's version, the one place it is written
 
@@ -43,6 +43,7 @@ def __getattr__(name):
 
 __all__ = [
     "BatchResult", "Burst", "CalibrationWarning", "DEG", "GRAVITY_MODES", "InputError", "InputTooLargeError",
-    "InputTypeError", "MODELS", "OUTPUTS", "ParameterWarning", "Params", "SolveError", "SpatialParams", "Target",
-    "SHAPES", "SimulationResult", "Status", "calibrate", "optimize", "simulate", "simulate_batch", "__version__",
+    "InputTypeError", "METHODS", "MODELS", "OUTPUTS", "ParameterWarning", "Params", "SolveError", "SpatialParams",
+    "Target", "SHAPES", "SimulationResult", "Status", "calibrate", "optimize", "simulate", "simulate_batch",
+    "__version__",
 ]

@@ -84,6 +84,7 @@ def simulate_batch(
     threads: Optional[int] = None,
     row_offset: int = 0,
     model: str = "planar",
+    method: str = "dopri5",
 ) -> _BatchOutputs: ...
 def simulate_one(
     params: npt.NDArray[np.float64],
@@ -95,6 +96,7 @@ def simulate_one(
     gravity: str,
     t_eval: Optional[npt.NDArray[np.float64]] = None,
     model: str = "planar",
+    method: str = "dopri5",
 ) -> _OneOutputs: ...
 def validate_params(row: npt.NDArray[np.float64], model: str = "planar") -> None: ...
 def param_names(model: str) -> List[str]: ...

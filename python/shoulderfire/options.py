@@ -17,7 +17,7 @@ from .ammunition import CARTRIDGES
 from .burst import SHAPES
 from .outputs import ALIASES, OUTPUTS
 from .params import MODELS, SpatialParams
-from .simulation import DEFAULT_MAX_STEPS, GRAVITY_MODES
+from .simulation import DEFAULT_MAX_STEPS, GRAVITY_MODES, METHODS
 
 
 def names_arg(text: str):
@@ -129,6 +129,8 @@ SOLVER = (
     Opt("atol", "absolute tolerance of the error control", float, 1e-9),
     Opt("gravity", "gravity mode", str, "compensated", choices=GRAVITY_MODES),
     Opt("max_steps", "limit on solver steps per trajectory", int, DEFAULT_MAX_STEPS),
+    Opt("method", "integrator: Dormand-Prince 5(4) or the 8th-order DOP853 (fewer steps at tight rtol)", str,
+        "dopri5", choices=METHODS),
 )
 #: [solver] too, for the commands that solve batches.
 THREADS = Opt("threads", "worker threads, 1 to 4 per CPU (default: all cores)", int)

@@ -21,6 +21,8 @@ from .validation import check_human, choice, float_array, integer, real
 from .validation import threads as check_threads
 
 GRAVITY_MODES = ("compensated", "raw", "off")
+#: The integrators: Dormand-Prince 5(4) (Hairer's DOPRI5) and 8(5,3) (DOP853).
+METHODS = ("dopri5", "dop853")
 #: The shooter's load outputs the engine computes (SimulationResult and BatchResult fields).
 LOAD_FIELDS = ("peak_shoulder_force", "shoulder_force_time", "shoulder_impulse", "dissipated_recoil",
                "dissipated_pitch", "dissipated_yaw", "energy_stored")
@@ -56,11 +58,11 @@ class Status(enum.IntEnum):
         return _MESSAGES[int(self)]
 
 
-def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any) -> tuple:
+def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any, method: Any) -> tuple:
     """Validate the solver options in Python, naming the argument (scipy's style)."""
     return (real("t_end", t_end, positive=True), real("rtol", rtol, positive=True),
             real("atol", atol, positive=True), choice("gravity", gravity, GRAVITY_MODES),
-            integer("max_steps", max_steps))
+            integer("max_steps", max_steps), choice("method", method, METHODS))
 
 
 def _t_eval_array(t_eval: Any) -> Optional[np.ndarray]:
@@ -121,9 +123,10 @@ class SimulationResult(ShortRepr):
     message: str
     params: Params
     burst: Burst
-    #: The solve's gravity mode and end time (s).
+    #: The solve's gravity mode, end time (s) and integrator.
     gravity: str = "compensated"
     t_end: float = 0.3
+    method: str = "dopri5"
     shot_angles_h: np.ndarray = None  # type: ignore[assignment]  # planar: zeros, set by __post_init__
     psi_end: float = 0.0
     peak_yaw: float = 0.0
@@ -245,7 +248,8 @@ class SimulationResult(ShortRepr):
         lines = [
             f"shoulderfire simulate: {self.model} model, {b.rounds} round{'s' if b.rounds > 1 else ''}, "
             f"{b.shape} {b.impulse:g} N s / {1e3 * b.duration:g} ms "
-            f"pulses at {b.rate_rpm:g} rpm; gravity {self.gravity}; t_end {self.t_end:g} s", "",
+            f"pulses at {b.rate_rpm:g} rpm; gravity {self.gravity}; t_end {self.t_end:g} s"
+            + ("" if self.method == "dopri5" else f"; {self.method}"), "",
             f"  {'theta_end':<34}{d['theta_end_mrad']:>10.4f} mrad",
             f"  {f'offset at {r:g} m (R tan theta_end)':<34}{d['offset_at_range_m']:>10.4f} m",
             f"  {f'burst vertical spread at {r:g} m':<34}{d['burst_spread_at_range_m']:>10.4f} m",
@@ -363,7 +367,7 @@ class SimulationResult(ShortRepr):
 def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, t_end: float = 0.3,
              t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
              gravity: str = "compensated", max_steps: int = DEFAULT_MAX_STEPS,
-             model: Optional[str] = None) -> SimulationResult:
+             model: Optional[str] = None, method: str = "dopri5") -> SimulationResult:
     """Simulate one burst fired from the shoulder.
 
     Parameters
@@ -382,12 +386,17 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
         Sorted times in [0, t_end] (s) at which to report the state (dense output;
         the steps are not shortened). By default every accepted step is reported.
     rtol, atol : float
-        Relative and absolute tolerances of the DOPRI5 error control (> 0).
+        Relative and absolute tolerances of the error control (> 0).
     gravity : {"compensated", "raw", "off"}
         ``compensated``: a muscle preload makes the aim a static equilibrium;
         ``raw``: the paper's potential as printed (the weapon sags); ``off``: g = 0.
     max_steps : int
         Limit on attempted steps over the whole solve.
+    method : {"dopri5", "dop853"}
+        The integrator: Dormand-Prince 5(4) (Hairer's DOPRI5, the default) or the
+        8th-order DOP853, which needs fewer right-hand-side evaluations from about
+        rtol 1e-7 down (docs/performance.md, work-precision). Both run in the same
+        engine, with the same stops, dense output and bit-reproducibility.
 
     Returns
     -------
@@ -402,9 +411,9 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     burst = default_burst() if burst is None else burst
     if not isinstance(burst, Burst):
         raise InputTypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
-    t_end, rtol, atol, gravity, max_steps = _check_options(t_end, rtol, atol, gravity, max_steps)
+    t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method)
     out = _core.simulate_one(params._row, burst._core, t_end, rtol, atol, max_steps, gravity,
-                             _t_eval_array(t_eval), params.MODEL)
+                             _t_eval_array(t_eval), params.MODEL, method)
     status = Status(int(out["status"][0]))
     spatial = "psi_end" in out
     loads = {k: float(out[k][0]) for k in LOAD_FIELDS if k in out}  # type: ignore[literal-required]
@@ -413,7 +422,7 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
         shot_angles=out["shot_angles"], peak_recoil=float(out["peak_recoil"][0]),
         peak_pitch=float(out["peak_pitch"][0]), nfev=int(out["nfev"][0]),
         nsteps=int(out["nsteps"][0]), nrejected=int(out["nrejected"][0]), status=status,
-        message=out["message"], params=params, burst=burst, gravity=gravity, t_end=t_end,
+        message=out["message"], params=params, burst=burst, gravity=gravity, t_end=t_end, method=method,
         shot_angles_h=out["shot_angles_h"] if spatial else None,  # type: ignore[arg-type]
         psi_end=float(out["psi_end"][0]) if spatial else 0.0, peak_yaw=float(out["peak_yaw"][0]) if spatial else 0.0,
         **loads)
@@ -703,7 +712,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
                    t_end: float = 0.3, t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
                    gravity: str = "compensated", max_steps: int = DEFAULT_MAX_STEPS,
                    threads: Optional[int] = None, row_offset: int = 0,
-                   model: Optional[str] = None) -> BatchResult:
+                   model: Optional[str] = None, method: str = "dopri5") -> BatchResult:
     """Simulate N trajectories in parallel in the Rust core (the GIL is released).
 
     Parameters
@@ -720,7 +729,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     burst_values : mapping, optional
         Per-row arrays for ``impulse`` (N s), ``duration`` (s), ``rate_rpm``
         (1/min) and ``barrel_time`` (s), overriding ``burst``'s values.
-    t_end, t_eval, rtol, atol, gravity, max_steps
+    t_end, t_eval, rtol, atol, gravity, max_steps, method
         As in :func:`simulate`; ``t_eval`` (s) returns ``samples``.
     threads : int, optional
         Worker threads, 1 to ``shoulderfire._core.MAX_THREADS`` (4 per CPU, at least
@@ -744,7 +753,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
         The outputs (rows x rounds, rows x len(t_eval) x 4) cannot be allocated.
     """
     burst = default_burst() if burst is None else burst
-    t_end, rtol, atol, gravity, max_steps = _check_options(t_end, rtol, atol, gravity, max_steps)
+    t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method)
     threads = check_threads(threads)
     row_offset = integer("row_offset", row_offset, low=0)
     model = _batch_model(params, base, model).MODEL
@@ -752,7 +761,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     template, rows = _burst_rows(burst, burst_values, mat.shape[0], row_offset)
     t_arr = _t_eval_array(t_eval)
     out = _core.simulate_batch(mat, template._core, rows, t_end, rtol, atol, max_steps, gravity,
-                               t_arr, threads, row_offset, model)
+                               t_arr, threads, row_offset, model, method)
     impulse = template.impulse if rows is None else rows[:, ROW_FIELDS.index("impulse")]
     v_free, e_free = free_recoil(impulse, mat[:, MODELS[model].FIELDS.index("MA")])
     return BatchResult(theta_end=out["theta_end"], y_end=out["y_end"], shot_angles=out["shot_angles"],

@@ -1,42 +1,19 @@
-//! Adaptive Dormand-Prince 5(4) after Hairer, Norsett & Wanner's DOPRI5:
-//! RMS error norm with atol + rtol max(|y0|, |y1|), the PI (Lund) step-size
-//! controller, automatic initial step, FSAL, and Shampine's dense output.
+//! Adaptive embedded Runge-Kutta integration after Hairer, Norsett & Wanner's DOPRI5
+//! and DOP853: the error norm with atol + rtol max(|y0|, |y1|), their step-size
+//! controllers, automatic initial step, FSAL and dense output. The pair is a type
+//! parameter ([`crate::tableau::Tableau`]); [`Dopri5`] and [`Dop853`] name the two.
 //!
 //! The integrator works one smooth segment at a time: it lands exactly on the
 //! segment end, and the caller restarts it on the next segment (re-evaluating the
 //! right-hand side there, since the force may jump at a pulse edge).
 
+use std::marker::PhantomData;
+
 use nalgebra::SVector;
 
+use crate::error::CoreError;
 use crate::fastmath::{exp_ctrl, ln_ctrl};
-
-/// Butcher tableau nodes c_i.
-pub const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
-/// Butcher tableau a_ij, row i holds the coefficients of stages 0..i.
-pub const A: [[f64; 6]; 7] = [
-    [0.0; 6],
-    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
-    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
-];
-/// 5th-order weights (= the last row of A: first same as last).
-pub const B: [f64; 7] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
-/// Error weights b - b_hat (5th minus embedded 4th order).
-pub const E: [f64; 7] =
-    [71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0];
-/// Shampine's dense-output coefficients (Hairer's d1..d7).
-pub const D: [f64; 7] = [
-    -12715105075.0 / 11282082432.0,
-    0.0,
-    87487479700.0 / 32700410799.0,
-    -10690763975.0 / 1880347072.0,
-    701980252875.0 / 199316789632.0,
-    -1453857185.0 / 822651844.0,
-    69997945.0 / 29380423.0,
-];
+use crate::tableau::{Dense, Tableau};
 
 /// Outcome of a solve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,6 +38,26 @@ impl Status {
     }
 }
 
+/// Which embedded pair a solve runs (the run-time choice; [`Tableau`] is the type).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Dormand-Prince 5(4), Hairer's DOPRI5.
+    #[default]
+    Dopri5,
+    /// Dormand-Prince 8(5,3), Hairer's DOP853: fewer steps at tight tolerances.
+    Dop853,
+}
+
+impl Method {
+    pub fn from_name(name: &str) -> Result<Method, CoreError> {
+        match name {
+            "dopri5" => Ok(Method::Dopri5),
+            "dop853" => Ok(Method::Dop853),
+            other => Err(CoreError::InvalidInput(format!("`method` must be one of 'dopri5', 'dop853', got {other:?}"))),
+        }
+    }
+}
+
 /// Tolerances and limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
@@ -70,11 +67,12 @@ pub struct Options {
     pub max_steps: u64,
     /// Largest step allowed (s).
     pub h_max: f64,
+    pub method: Method,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { rtol: 1e-6, atol: 1e-9, max_steps: 100_000, h_max: f64::INFINITY }
+        Options { rtol: 1e-6, atol: 1e-9, max_steps: 100_000, h_max: f64::INFINITY, method: Method::Dopri5 }
     }
 }
 
@@ -94,36 +92,30 @@ pub struct Step<'a, const N: usize> {
     pub t_new: f64,
     pub y_old: &'a SVector<f64, N>,
     pub y_new: &'a SVector<f64, N>,
-    k: &'a [SVector<f64, N>; 7],
+    dense: Dense<N>,
 }
 
 impl<'a, const N: usize> Step<'a, N> {
-    pub fn new(
+    /// The step from its ends and its slots `k` (f at the stages); `f` evaluates the
+    /// right-hand side for pairs whose dense output needs extra stages (DOP853).
+    pub fn new<T: Tableau>(
         t_old: f64,
         t_new: f64,
         y_old: &'a SVector<f64, N>,
         y_new: &'a SVector<f64, N>,
-        k: &'a [SVector<f64, N>; 7],
+        k: &[SVector<f64, N>],
+        f: impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
     ) -> Self {
-        Step { t_old, t_new, y_old, y_new, k }
+        let dense = T::dense(t_old, t_new - t_old, y_old, y_new, k, f);
+        Step { t_old, t_new, y_old, y_new, dense }
     }
 
-    /// Shampine's continuous extension at time t in [t_old, t_new]: 4th order, C1.
+    /// The pair's continuous extension at time t in [t_old, t_new] (DOPRI5: 4th order,
+    /// DOP853: 7th order).
     #[inline]
     pub fn eval(&self, t: f64) -> SVector<f64, N> {
-        let h = self.t_new - self.t_old;
-        let s = (t - self.t_old) / h;
-        let s1 = 1.0 - s;
-        let k = self.k;
-        let ydiff = self.y_new - self.y_old;
-        let bspl = k[0] * h - ydiff;
-        let r4 = ydiff - k[6] * h - bspl;
-        let mut r5 = k[0] * D[0];
-        for i in 2..7 {
-            r5 += k[i] * D[i];
-        }
-        r5 *= h;
-        self.y_old + (ydiff + (bspl + (r4 + r5 * s1) * s) * s1) * s
+        let s = (t - self.t_old) / (self.t_new - self.t_old);
+        self.dense.eval(self.y_old, s)
     }
 
     /// The extremum of component `i` inside the step, where component `di` (its
@@ -159,45 +151,39 @@ impl<'a, const N: usize> Step<'a, N> {
         }
         self.eval(0.5 * (a + b))[i]
     }
-
-    /// dy/dt at the step's start and end (FSAL stages, no extra evaluation).
-    pub fn f_old(&self) -> &SVector<f64, N> {
-        &self.k[0]
-    }
-    pub fn f_new(&self) -> &SVector<f64, N> {
-        &self.k[6]
-    }
 }
 
-/// RMS norm of `v` scaled by atol + rtol * max(|a|, |b|).
+/// The error ratio of one step (the norm the controller sees): per component the
+/// pair's error parts scaled by atol + rtol max(|y|, |y_new|), squared and summed,
+/// then combined by the pair. `k(j, c)` is slot j, component c. The lane engine runs
+/// the same per-component arithmetic lane by lane.
 #[inline(always)]
-pub fn scaled_rms<const N: usize>(
-    v: &SVector<f64, N>,
-    a: &SVector<f64, N>,
-    b: &SVector<f64, N>,
+pub fn error_ratio<T: Tableau, const N: usize>(
+    k: impl Fn(usize, usize) -> f64,
+    y: &SVector<f64, N>,
+    y_new: &SVector<f64, N>,
+    h: f64,
     opts: &Options,
 ) -> f64 {
-    let mut sum = 0.0;
-    for i in 0..N {
-        let sk = opts.atol + opts.rtol * a[i].abs().max(b[i].abs());
-        let r = v[i] / sk;
-        sum += r * r;
+    let mut sums = [0.0; 2];
+    for c in 0..N {
+        let sk = opts.atol + opts.rtol * y[c].abs().max(y_new[c].abs());
+        let e = T::component_error(|j| k(j, c), h);
+        let (r0, r1) = (e[0] / sk, e[1] / sk);
+        sums[0] += r0 * r0;
+        sums[1] += r1 * r1;
     }
-    (sum / N as f64).sqrt()
+    T::error_ratio(sums, h, N)
 }
 
-/// Step-size controller constants (Hairer's defaults).
-const SAFE: f64 = 0.9;
-const FAC_MIN: f64 = 0.2; // hnew >= 0.2 h
-const FAC_MAX: f64 = 10.0; // hnew <= 10 h
-const BETA: f64 = 0.04; // PI controller: the "I" exponent
-const EXPO1: f64 = 0.2 - BETA * 0.75;
+/// ln(1e-4): Hairer keeps facold >= 1e-4.
+const LN_FACOLD_MIN: f64 = -9.210340371976182;
 
-/// What the PI controller makes of an error ratio `err` (before the accept/reject
+/// What the controller makes of an error ratio `err` (before the accept/reject
 /// decision): `ln_err` (the new `ln_facold` on acceptance, before its floor), the step
-/// divisor after an acceptance (err^0.17 / facold^0.04 / SAFE, clamped) and after a
-/// rejection (err^0.17 / SAFE, capped). One `ln` and two `exp`s: computed for all lanes
-/// at once in the lane engine ([`control_factors`]), with the scalar [`Dopri5`] calling
+/// divisor after an acceptance (err^expo1 / facold^beta / safe, clamped) and after a
+/// rejection (err^expo1 / safe, capped). One `ln` and two `exp`s: computed for all lanes
+/// at once in the lane engine ([`control_factors`]), with the scalar [`Solver`] calling
 /// the same function for one lane, so both do the same arithmetic bit for bit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Factors {
@@ -209,24 +195,22 @@ pub struct Factors {
 /// [`Factors`] of L error ratios with the controllers' memories `ln_facold`, as three
 /// arrays (ln_err, accept, reject): plain per-lane loops the compiler vectorizes.
 #[inline(always)]
-pub fn control_factors<const L: usize>(err: &[f64; L], ln_facold: &[f64; L]) -> [[f64; L]; 3] {
+pub fn control_factors<T: Tableau, const L: usize>(err: &[f64; L], ln_facold: &[f64; L]) -> [[f64; L]; 3] {
     let mut out = [[0.0; L]; 3];
     for l in 0..L {
         // err is finite and positive here; an overflowed err takes the hard cut in `judge`.
         let ln_err = ln_ctrl(err[l].max(1e-300));
         out[0][l] = ln_err;
-        out[1][l] = (exp_ctrl(EXPO1 * ln_err - BETA * ln_facold[l]) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-        out[2][l] = (exp_ctrl(EXPO1 * ln_err) / SAFE).min(1.0 / FAC_MIN);
+        out[1][l] =
+            (exp_ctrl(T::EXPO1 * ln_err - T::BETA * ln_facold[l]) / T::SAFE).clamp(1.0 / T::FAC_MAX, 1.0 / T::FAC_MIN);
+        out[2][l] = (exp_ctrl(T::EXPO1 * ln_err) / T::SAFE).min(1.0 / T::FAC_MIN);
     }
     out
 }
 
-/// ln(1e-4): Hairer keeps facold >= 1e-4.
-const LN_FACOLD_MIN: f64 = -9.210340371976182;
-
 /// Hairer's `hinit`: a first step from the size of f and a finite-difference
 /// estimate of the second derivative. Calls `f` once; returns the step (s).
-pub fn initial_step<const N: usize, F>(
+pub fn initial_step<T: Tableau, const N: usize, F>(
     opts: &Options,
     f: &mut F,
     t0: f64,
@@ -255,7 +239,7 @@ where
     }
     let der2 = der2.sqrt() / h;
     let der12 = der2.max(dnf.sqrt());
-    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { exp_ctrl(0.2 * ln_ctrl(0.01 / der12)) };
+    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { exp_ctrl(T::INV_ORDER * ln_ctrl(0.01 / der12)) };
     (100.0 * h).min(h1).min(h_cap)
 }
 
@@ -268,9 +252,9 @@ pub enum Verdict {
     Rejected,
 }
 
-/// The step control of one trajectory, shared by the scalar [`Dopri5`] and every
+/// The step control of one trajectory, shared by the scalar [`Solver`] and every
 /// lane of the lane engine: where it stands (t, h, the segment's end), the
-/// accept/reject decision, landing exactly on a segment's end, the PI controller's
+/// accept/reject decision, landing exactly on a segment's end, the controller's
 /// memory and the work counters. One type, so the two cannot drift apart.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepControl {
@@ -339,20 +323,20 @@ impl StepControl {
         self.ln_facold
     }
 
-    /// The error test of the attempt with error ratio `err` (RMS of the scaled
-    /// error estimate). A rejection already shrinks `h` for the retry.
+    /// The error test of the attempt with error ratio `err` (the pair's scaled error
+    /// estimate). A rejection already shrinks `h` for the retry.
     #[inline(always)]
-    pub fn judge(&mut self, err: f64, opts: &Options) -> Verdict {
-        let [[ln_err], [accept], [reject]] = control_factors(&[err], &[self.ln_facold]);
-        self.judge_with(err, Factors { ln_err, accept, reject }, opts)
+    pub fn judge<T: Tableau>(&mut self, err: f64, opts: &Options) -> Verdict {
+        let [[ln_err], [accept], [reject]] = control_factors::<T, 1>(&[err], &[self.ln_facold]);
+        self.judge_with::<T>(err, Factors { ln_err, accept, reject }, opts)
     }
 
     /// [`StepControl::judge`] with the controller's factors of `err` computed already.
     #[inline(always)]
-    pub fn judge_with(&mut self, err: f64, fac: Factors, opts: &Options) -> Verdict {
+    pub fn judge_with<T: Tableau>(&mut self, err: f64, fac: Factors, opts: &Options) -> Verdict {
         if !err.is_finite() {
             // A step too large for the dynamics (overflow): shrink hard and retry.
-            self.h *= FAC_MIN;
+            self.h *= T::FAC_MIN;
             self.rejected_last = true;
             self.stats.nrejected += 1;
             return Verdict::Rejected;
@@ -389,17 +373,23 @@ impl StepControl {
     }
 }
 
-/// The integrator state that survives between segments: counters and the
-/// controller memory (its [`StepControl`]).
+/// The scalar integrator with pair T: the state that survives between segments
+/// (counters and the controller memory, its [`StepControl`]).
 #[derive(Debug, Clone)]
-pub struct Dopri5 {
+pub struct Solver<T: Tableau> {
     pub opts: Options,
     control: StepControl,
+    pair: PhantomData<T>,
 }
 
-impl Dopri5 {
+/// The scalar DOPRI5: the reference the lane engine equals bit for bit.
+pub type Dopri5 = Solver<crate::tableau::Dopri5>;
+/// The scalar DOP853.
+pub type Dop853 = Solver<crate::tableau::Dop853>;
+
+impl<T: Tableau> Solver<T> {
     pub fn new(opts: Options) -> Self {
-        Dopri5 { opts, control: StepControl::default() }
+        Solver { opts, control: StepControl::default(), pair: PhantomData }
     }
 
     /// Work counters over all segments so far.
@@ -411,33 +401,35 @@ impl Dopri5 {
     ///
     /// `y` holds the state at `t0` on entry and at the end reached on return. `h0`
     /// is the first step to try (s); `None` computes one with [`initial_step`].
-    /// `observer` sees every accepted step with its dense output.
-    pub fn integrate_segment<const N: usize, F, O>(
+    /// `observer`, if given, sees every accepted step with its dense output (for
+    /// DOP853 that costs three more evaluations of f per step, counted in nfev).
+    pub fn integrate_segment<const N: usize, F>(
         &mut self,
         mut f: F,
         t0: f64,
         t1: f64,
         y: &mut SVector<f64, N>,
         h0: Option<f64>,
-        mut observer: O,
+        mut observer: Option<&mut dyn FnMut(&Step<'_, N>)>,
     ) -> (Status, f64)
     where
         F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
-        O: FnMut(&Step<'_, N>),
     {
         let span = t1 - t0;
         if span <= 0.0 {
             return (Status::Success, t0);
         }
         let ctl = &mut self.control;
-        let mut k: [SVector<f64, N>; 7] = [SVector::zeros(); 7];
+        let mut k = T::stages(SVector::<f64, N>::zeros());
+        let k = k.as_mut();
+        let last = T::S - 1;
         k[0] = f(t0, y);
         ctl.stats.nfev += 1;
         let h = match h0 {
             Some(h) if h > 0.0 => h.min(span).min(self.opts.h_max),
             _ => {
                 ctl.stats.nfev += 1;
-                initial_step(&self.opts, &mut f, t0, y, &k[0].clone(), span)
+                initial_step::<T, N, F>(&self.opts, &mut f, t0, y, &k[0].clone(), span)
             }
         };
         ctl.begin_segment(t0, t1, h);
@@ -448,37 +440,35 @@ impl Dopri5 {
             };
             let t = ctl.t;
             let mut y_stage;
-            for s in 1..7 {
+            for s in 1..T::S {
                 y_stage = *y;
                 for j in 0..s {
-                    if A[s][j] != 0.0 {
-                        y_stage += k[j] * (A[s][j] * h);
+                    if T::A[s][j] != 0.0 {
+                        y_stage += k[j] * (T::A[s][j] * h);
                     }
                 }
-                let ts = if s >= 5 { t + h } else { t + C[s] * h };
+                let ts = if T::C[s] == 1.0 { t + h } else { t + T::C[s] * h };
                 k[s] = f(ts, &y_stage);
             }
-            ctl.stats.nfev += 6;
-            // y_new is the stage-6 input (the FSAL row of A); rebuild it once more.
+            ctl.stats.nfev += last as u64;
+            // y_new is the last slot's input (the FSAL row of A); rebuild it once more.
             let mut y_new = *y;
-            for j in 0..6 {
-                if B[j] != 0.0 {
-                    y_new += k[j] * (B[j] * h);
+            for j in 0..last {
+                if T::B[j] != 0.0 {
+                    y_new += k[j] * (T::B[j] * h);
                 }
             }
-            let mut err_v = k[0] * E[0];
-            for j in 2..7 {
-                err_v += k[j] * E[j];
-            }
-            err_v *= h;
-            let err = scaled_rms(&err_v, y, &y_new, &self.opts);
-            if let Verdict::Accepted { t_new, ends_segment } = ctl.judge(err, &self.opts) {
+            let err = error_ratio::<T, N>(|j, c| k[j][c], y, &y_new, h, &self.opts);
+            if let Verdict::Accepted { t_new, ends_segment } = ctl.judge::<T>(err, &self.opts) {
                 if !y_new.iter().all(|v| v.is_finite()) {
                     return (Status::NonFiniteState, t);
                 }
-                observer(&Step { t_old: t, t_new, y_old: y, y_new: &y_new, k: &k });
+                if let Some(obs) = observer.as_deref_mut() {
+                    obs(&Step::new::<T>(t, t_new, y, &y_new, k, &mut f));
+                    ctl.stats.nfev += T::DENSE_EXTRA;
+                }
                 *y = y_new;
-                k[0] = k[6];
+                k[0] = k[last];
                 ctl.advance(t_new);
                 if ends_segment {
                     return (Status::Success, t_new);
@@ -491,97 +481,116 @@ impl Dopri5 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tableau::{Dop853 as P853, Dopri5 as P5, DOPRI5_E};
     use nalgebra::{Vector1, Vector2};
 
     #[test]
-    fn tableau_identities() {
-        for i in 0..7 {
-            let row: f64 = A[i].iter().sum();
-            assert!((row - C[i]).abs() < 1e-15, "row {i}: sum a = {row}, c = {}", C[i]);
-        }
+    fn dopri5_tableau_identities() {
+        let (a, b, c, e) = (P5::A, P5::B, P5::C, DOPRI5_E);
         // Order conditions of the 5th-order weights up to order 5 (quadrature part).
         for q in 1..=5 {
-            let s: f64 = (0..7).map(|i| B[i] * C[i].powi(q - 1)).sum();
+            let s: f64 = (0..7).map(|i| b[i] * c[i].powi(q - 1)).sum();
             assert!((s - 1.0 / q as f64).abs() < 1e-14, "sum b c^{} = {s}", q - 1);
         }
         // b_hat = b - e is 4th order: quadrature to order 4, not 5.
         for q in 1..=4 {
-            let s: f64 = (0..7).map(|i| (B[i] - E[i]) * C[i].powi(q - 1)).sum();
+            let s: f64 = (0..7).map(|i| (b[i] - e[i]) * c[i].powi(q - 1)).sum();
             assert!((s - 1.0 / q as f64).abs() < 1e-14);
         }
-        let s5: f64 = (0..7).map(|i| (B[i] - E[i]) * C[i].powi(4)).sum();
+        let s5: f64 = (0..7).map(|i| (b[i] - e[i]) * c[i].powi(4)).sum();
         assert!((s5 - 0.2).abs() > 1e-6);
         // sum_ij b_i a_ij c_j = 1/6 (a tree condition of order 3).
-        let s: f64 = (0..7).map(|i| B[i] * (0..6).map(|j| A[i][j] * C[j]).sum::<f64>()).sum();
+        let s: f64 = (0..7).map(|i| b[i] * (0..6).map(|j| a[i][j] * c[j]).sum::<f64>()).sum();
         assert!((s - 1.0 / 6.0).abs() < 1e-14);
-        // FSAL: the last row of A is b.
-        for j in 0..6 {
-            assert_eq!(A[6][j], B[j]);
-        }
         // E sums to zero (both weight sets sum to 1).
-        assert!(E.iter().sum::<f64>().abs() < 1e-16);
+        assert!(e.iter().sum::<f64>().abs() < 1e-16);
     }
 
-    /// Fixed-step order: error on y' = -y y^2... use the smooth oscillator.
-    fn fixed_step_error(n: usize) -> f64 {
-        let mut solver = Dopri5::new(Options { rtol: 1e3, atol: 1e3, max_steps: 1_000_000, h_max: 1.0 / n as f64 });
+    fn oscillator(t: f64, y: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(y[1], -y[0] * (1.0 + 0.5 * t.sin()))
+    }
+
+    /// Fixed-step global error at t = 1 on a smooth time-varying oscillator.
+    fn fixed_step_error<T: Tableau>(n: usize) -> f64 {
+        let fixed = |h: f64| Options { rtol: 1e3, atol: 1e3, max_steps: 10_000_000, h_max: h, ..Options::default() };
+        let mut solver = Solver::<T>::new(fixed(1.0 / n as f64));
         let mut y = Vector2::new(1.0, 0.0);
-        let (st, _) = solver.integrate_segment(
-            |t: f64, y: &Vector2<f64>| Vector2::new(y[1], -y[0] * (1.0 + 0.5 * t.sin())),
-            0.0,
-            1.0,
-            &mut y,
-            Some(1.0 / n as f64),
-            |_| {},
-        );
+        let (st, _) = solver.integrate_segment(oscillator, 0.0, 1.0, &mut y, Some(1.0 / n as f64), None);
         assert_eq!(st, Status::Success);
-        // Reference with a much finer step.
-        let mut fine = Dopri5::new(Options { rtol: 1e3, atol: 1e3, max_steps: 10_000_000, h_max: 1e-4 });
+        assert_eq!(solver.stats().naccepted, n as u64, "fixed steps");
+        // Reference: the 8th-order pair with a much finer step.
+        let mut fine = Dop853::new(fixed(1.0 / 400.0));
         let mut yr = Vector2::new(1.0, 0.0);
-        fine.integrate_segment(
-            |t: f64, y: &Vector2<f64>| Vector2::new(y[1], -y[0] * (1.0 + 0.5 * t.sin())),
-            0.0,
-            1.0,
-            &mut yr,
-            Some(1e-4),
-            |_| {},
-        );
+        fine.integrate_segment(oscillator, 0.0, 1.0, &mut yr, Some(1.0 / 400.0), None);
         (y - yr).norm()
     }
 
     #[test]
-    fn observed_order_is_five() {
-        let e1 = fixed_step_error(10);
-        let e2 = fixed_step_error(20);
-        let order = (e1 / e2).log2();
-        assert!((order - 5.0).abs() < 0.3, "observed order {order} (errors {e1}, {e2})");
+    fn observed_orders_are_five_and_eight() {
+        let order = |e1: f64, e2: f64| (e1 / e2).log2();
+        let o5 = order(fixed_step_error::<P5>(10), fixed_step_error::<P5>(20));
+        assert!((o5 - 5.0).abs() < 0.3, "DOPRI5 observed order {o5}");
+        let o8 = order(fixed_step_error::<P853>(4), fixed_step_error::<P853>(8));
+        assert!((o8 - 8.0).abs() < 0.4, "DOP853 observed order {o8}");
     }
 
-    #[test]
-    fn exponential_to_tolerance_and_error_estimate_tracks_error() {
+    fn exponential_to_tolerance<T: Tableau>() {
         for rtol in [1e-4, 1e-7, 1e-10] {
-            let mut solver = Dopri5::new(Options { rtol, atol: 1e-14, ..Options::default() });
+            let mut solver = Solver::<T>::new(Options { rtol, atol: 1e-14, ..Options::default() });
             let mut y = Vector1::new(1.0);
             let mut worst_dense: f64 = 0.0;
-            let (st, t) = solver.integrate_segment(
-                |_t, y: &Vector1<f64>| -*y,
-                0.0,
-                5.0,
-                &mut y,
-                None,
-                |s: &Step<'_, 1>| {
-                    let tm = 0.5 * (s.t_old + s.t_new);
+            let mut ends: f64 = 0.0;
+            let mut obs = |s: &Step<'_, 1>| {
+                for q in [0.25, 0.5, 0.8] {
+                    let tm = s.t_old + q * (s.t_new - s.t_old);
                     let err = (s.eval(tm)[0] - (-tm).exp()).abs() / (-tm).exp();
                     worst_dense = worst_dense.max(err);
-                },
-            );
+                }
+                // The interpolant meets the step's ends.
+                ends = ends.max((s.eval(s.t_old) - s.y_old).norm()).max((s.eval(s.t_new) - s.y_new).norm());
+            };
+            let (st, t) = solver.integrate_segment(|_t, y: &Vector1<f64>| -*y, 0.0, 5.0, &mut y, None, Some(&mut obs));
             assert_eq!(st, Status::Success);
             assert_eq!(t, 5.0);
             let rel = (y[0] - (-5.0f64).exp()).abs() / (-5.0f64).exp();
             // Global error is a modest multiple of rtol, never orders of magnitude off.
-            assert!(rel < 20.0 * rtol && rel > 1e-3 * rtol, "rtol {rtol}: rel err {rel}");
-            assert!(worst_dense < 50.0 * rtol, "dense output error {worst_dense}");
+            assert!(rel < 20.0 * rtol && rel > 1e-4 * rtol, "{} rtol {rtol}: rel err {rel}", T::NAME);
+            assert!(worst_dense < 50.0 * rtol, "{} dense output error {worst_dense}", T::NAME);
+            assert!(ends < 1e-15, "{} interpolant at the ends off by {ends}", T::NAME);
         }
+    }
+
+    #[test]
+    fn exponential_to_tolerance_and_dense_output_tracks_it() {
+        exponential_to_tolerance::<P5>();
+        exponential_to_tolerance::<P853>();
+    }
+
+    #[test]
+    fn dop853_takes_fewer_steps_at_tight_tolerance() {
+        // The reason for the 8th-order pair: at rtol 1e-10 it needs far fewer steps (and
+        // evaluations) than DOPRI5 on a smooth problem, for the same accuracy.
+        let run = |m: Method| {
+            let opts = Options { rtol: 1e-10, atol: 1e-12, ..Options::default() };
+            let mut y = Vector2::new(1.0, 0.0);
+            let stats = match m {
+                Method::Dopri5 => {
+                    let mut s = Dopri5::new(opts);
+                    s.integrate_segment(oscillator, 0.0, 10.0, &mut y, None, None);
+                    s.stats()
+                }
+                Method::Dop853 => {
+                    let mut s = Dop853::new(opts);
+                    s.integrate_segment(oscillator, 0.0, 10.0, &mut y, None, None);
+                    s.stats()
+                }
+            };
+            (y, stats)
+        };
+        let (y5, s5) = run(Method::Dopri5);
+        let (y8, s8) = run(Method::Dop853);
+        assert!((y5 - y8).norm() < 1e-8, "the pairs disagree: {y5} vs {y8}");
+        assert!(s8.nfev * 2 < s5.nfev, "DOP853 nfev {} vs DOPRI5 {}", s8.nfev, s5.nfev);
     }
 
     #[test]
@@ -589,6 +598,7 @@ mod tests {
         // One step from a known state: the embedded estimate |h sum e_i k_i| must be of
         // the size of the true local error of the 4th-order solution (it *is* that error
         // up to O(h^6)), and bound the 5th-order solution's error.
+        let (a, b, c, e) = (P5::A, P5::B, P5::C, DOPRI5_E);
         let f = |_t: f64, y: &Vector1<f64>| Vector1::new(y[0] * y[0]);
         for h in [0.1, 0.05, 0.025] {
             let y0 = Vector1::new(1.0);
@@ -598,18 +608,44 @@ mod tests {
             for s in 1..7 {
                 let mut ys = y0;
                 for j in 0..s {
-                    ys += k[j] * (A[s][j] * h);
+                    ys += k[j] * (a[s][j] * h);
                 }
-                k[s] = f(C[s] * h, &ys);
+                k[s] = f(c[s] * h, &ys);
             }
-            let y5: f64 = y0[0] + h * (0..7).map(|i| B[i] * k[i][0]).sum::<f64>();
-            let y4: f64 = y0[0] + h * (0..7).map(|i| (B[i] - E[i]) * k[i][0]).sum::<f64>();
-            let est = (h * (0..7).map(|i| E[i] * k[i][0]).sum::<f64>()).abs();
+            let y5: f64 = y0[0] + h * (0..7).map(|i| b[i] * k[i][0]).sum::<f64>();
+            let y4: f64 = y0[0] + h * (0..7).map(|i| (b[i] - e[i]) * k[i][0]).sum::<f64>();
+            let est = (h * (0..7).map(|i| e[i] * k[i][0]).sum::<f64>()).abs();
             let err4 = (y4 - exact).abs();
             let err5 = (y5 - exact).abs();
             assert!(err5 < est, "h {h}: 5th-order error {err5} >= estimate {est}");
             assert!((est / err4 - 1.0).abs() < 0.5, "h {h}: estimate {est} vs 4th-order error {err4}");
         }
+    }
+
+    #[test]
+    fn dop853_error_ratio_shrinks_like_h_to_the_eighth() {
+        // Hairer's blended estimate |h| e5^2 / sqrt(e5^2 + 0.01 e3^2) behaves like the
+        // 5th-order part e5 ~ h^8 (e3 ~ h^4 only scales it) for small h.
+        let f = |_t: f64, y: &Vector1<f64>| Vector1::new(y[0] * y[0]);
+        let opts = Options { rtol: 0.0, atol: 1.0, ..Options::default() };
+        let ratio = |h: f64| {
+            let y0 = Vector1::new(1.0);
+            let mut k = [Vector1::zeros(); 13];
+            k[0] = f(0.0, &y0);
+            for s in 1..13 {
+                let mut ys = y0;
+                for j in 0..s {
+                    ys += k[j] * (P853::A[s][j] * h);
+                }
+                k[s] = f(P853::C[s] * h, &ys);
+            }
+            let y_new = Vector1::new(y0[0] + h * (0..12).map(|i| P853::B[i] * k[i][0]).sum::<f64>());
+            let exact = 1.0 / (1.0 - h);
+            assert!((y_new[0] - exact).abs() < 1e3 * h.powi(9), "h {h}: local error {}", (y_new[0] - exact).abs());
+            error_ratio::<P853, 1>(|j, c| k[j][c], &y0, &y_new, h, &opts)
+        };
+        let slope = (ratio(0.04) / ratio(0.02)).log2();
+        assert!((slope - 8.0).abs() < 0.6, "error ratio slope {slope}");
     }
 
     #[test]
@@ -622,15 +658,19 @@ mod tests {
             100.0,
             &mut y,
             None,
-            |_| {},
+            None,
         );
         assert_eq!(st, Status::MaxStepsReached);
-        // Finite-time blow-up y' = y^2 from y = 1 at t = 1.
-        let mut solver = Dopri5::new(Options { max_steps: 1_000_000, ..Options::default() });
+        // Finite-time blow-up y' = y^2 from y = 1 at t = 1, for both pairs.
+        let blow_up = |_t: f64, y: &Vector1<f64>| Vector1::new(y[0] * y[0]);
+        let opts = Options { max_steps: 1_000_000, ..Options::default() };
         let mut y = Vector1::new(1.0);
-        let (st, t) =
-            solver.integrate_segment(|_t, y: &Vector1<f64>| Vector1::new(y[0] * y[0]), 0.0, 2.0, &mut y, None, |_| {});
+        let (st, t) = Dopri5::new(opts).integrate_segment(blow_up, 0.0, 2.0, &mut y, None, None);
         assert_ne!(st, Status::Success);
-        assert!(t < 1.001 && t > 0.99, "stopped at {t}");
+        assert!(t < 1.001 && t > 0.99, "DOPRI5 stopped at {t}");
+        let mut y = Vector1::new(1.0);
+        let (st, t) = Dop853::new(opts).integrate_segment(blow_up, 0.0, 2.0, &mut y, None, None);
+        assert_ne!(st, Status::Success);
+        assert!(t < 1.001 && t > 0.99, "DOP853 stopped at {t}");
     }
 }
