@@ -4,9 +4,10 @@ rtol / 1000), the error of theta_end and of the shot angles against a reference 
 rtol 1e-13, against the cost (RHS evaluations per trajectory, and trajectories per
 second). diffrax is measured too where it is installed (never in CI).
 
-    python benches/work_precision.py [--rows 2000] [--scipy-rows 10] [--plot wp.png] [--json wp.json]
+    python benches/work_precision.py [--rows 20000] [--scipy-rows 10] [--plot wp.png] [--json wp.json]
 
-The reference and every method solve the same rows (K1, K2, C1, C2 uniform in +-50 %),
+The reference is this engine's DOP853 at rtol 1e-13 (its distance from DOPRI5 at 1e-13 is
+printed). The reference and every method solve the same rows (K1, K2, C1, C2 uniform in +-50 %),
 the default burst, gravity compensated; scipy stops at the same pulse edges (the
 independent model of tests/reference_model.py).
 """
@@ -40,18 +41,45 @@ def errors(batch, ref) -> tuple:
             float(np.max(np.abs(batch.shot_angles - ref.shot_angles))))
 
 
-def engine(cols: dict, ref) -> list:
+def same_rows_error(theta_end, ref, m: int) -> float:
+    """Max error of theta_end over the first m rows (those scipy solves too)."""
+    return float(np.max(np.abs(np.asarray(theta_end)[:m] - ref.theta_end[:m])))
+
+
+def engine(cols: dict, ref, m: int, repeats: int = 3) -> list:
     out = []
     n = len(next(iter(cols.values())))
-    for rtol in RTOLS:
-        sf.simulate_batch({k: v[:100] for k, v in cols.items()}, rtol=rtol, atol=rtol * 1e-3)  # warm
-        t = time.perf_counter()
-        b = sf.simulate_batch(cols, rtol=rtol, atol=rtol * 1e-3, max_steps=10**7)
-        dt = time.perf_counter() - t
-        e_th, e_sh = errors(b, ref)
-        out.append({"method": "shoulderfire DOPRI5 (lanes)", "rtol": rtol, "err_theta_end": e_th, "err_shots": e_sh,
-                    "nfev": float(b.nfev.mean()), "traj_per_s": n / dt})
+    for method in sf.METHODS:
+        for rtol in RTOLS:
+            kw = dict(rtol=rtol, atol=rtol * 1e-3, method=method)
+            sf.simulate_batch({k: v[:100] for k, v in cols.items()}, **kw)  # warm
+            times = []
+            for _ in range(repeats):  # the median of a few runs: the machine is shared
+                t = time.perf_counter()
+                b = sf.simulate_batch(cols, max_steps=10**7, **kw)
+                times.append(time.perf_counter() - t)
+            dt = float(np.median(times))
+            e_th, e_sh = errors(b, ref)
+            out.append({"method": f"shoulderfire {method.upper()} (lanes)", "rtol": rtol, "err_theta_end": e_th,
+                        "err_same_rows": same_rows_error(b.theta_end, ref, m), "err_shots": e_sh,
+                        "nfev": float(b.nfev.mean()), "traj_per_s": n / dt})
     return out
+
+
+def crossover(results: list) -> list:
+    """At each DOPRI5 point, DOP853's time per trajectory for the same error (log-log
+    interpolation between its points): (error, DOPRI5 s/traj, DOP853 s/traj)."""
+    def curve(name):
+        rs = sorted((r for r in results if r["method"].startswith(f"shoulderfire {name}")),
+                    key=lambda r: r["err_theta_end"])
+        return (np.log([max(r["err_theta_end"], 1e-17) for r in rs]), np.log([1 / r["traj_per_s"] for r in rs]))
+
+    e8, t8 = curve("DOP853")
+    rows = []
+    for e5, t5 in zip(*curve("DOPRI5")):
+        if e8[0] <= e5 <= e8[-1]:
+            rows.append((float(np.exp(e5)), float(np.exp(t5)), float(np.exp(np.interp(e5, e8, t8)))))
+    return rows
 
 
 def scipy_methods(cols: dict, ref, m: int) -> list:
@@ -66,26 +94,34 @@ def scipy_methods(cols: dict, ref, m: int) -> list:
                 th.append(y[1])
                 nfev += sum(s.nfev for s in pieces)
             dt = time.perf_counter() - t
-            err = float(np.max(np.abs(np.array(th) - ref.theta_end[:m])))
-            out.append({"method": f"scipy solve_ivp {method}", "rtol": rtol, "err_theta_end": err,
-                        "err_shots": float("nan"), "nfev": nfev / m, "traj_per_s": m / dt})
+            out.append({"method": f"scipy solve_ivp {method}", "rtol": rtol, "err_theta_end": float("nan"),
+                        "err_same_rows": same_rows_error(th, ref, m), "err_shots": float("nan"),
+                        "nfev": nfev / m, "traj_per_s": m / dt})
     return out
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--rows", type=int, default=2000)
+    ap.add_argument("--rows", type=int, default=20000)
     ap.add_argument("--scipy-rows", type=int, default=10)
     ap.add_argument("--plot", metavar="FILE.png")
     ap.add_argument("--json", metavar="FILE")
     args = ap.parse_args(argv)
     cols = rows(args.rows)
-    ref = sf.simulate_batch(cols, rtol=1e-13, atol=1e-16, max_steps=10**8)
-    results = engine(cols, ref) + scipy_methods(cols, ref, args.scipy_rows)
-    print(f"{'method':<30}{'rtol':>8}{'err theta_end':>15}{'err shots':>12}{'RHS/traj':>10}{'traj/s':>12}")
+    ref = sf.simulate_batch(cols, rtol=1e-13, atol=1e-16, max_steps=10**8, method="dop853")
+    other = sf.simulate_batch(cols, rtol=1e-13, atol=1e-16, max_steps=10**8, method="dopri5")
+    print(f"reference: DOP853 at rtol 1e-13; DOPRI5 at 1e-13 differs from it by at most "
+          f"{np.max(np.abs(other.theta_end - ref.theta_end)):.1e} rad (theta_end)")
+    m = args.scipy_rows
+    results = engine(cols, ref, m) + scipy_methods(cols, ref, m)
+    print(f"errors: max over all {args.rows} rows (theta_end, shots) and over the first {m} (scipy's rows)")
+    print(f"{'method':<32}{'rtol':>8}{'theta_end':>11}{f'{m} rows':>11}{'shots':>11}{'RHS/traj':>10}{'traj/s':>12}")
     for r in results:
-        print(f"{r['method']:<30}{r['rtol']:>8.0e}{r['err_theta_end']:>15.2e}{r['err_shots']:>12.2e}"
-              f"{r['nfev']:>10.0f}{r['traj_per_s']:>12,.0f}")
+        print(f"{r['method']:<32}{r['rtol']:>8.0e}{r['err_theta_end']:>11.2e}{r['err_same_rows']:>11.2e}"
+              f"{r['err_shots']:>11.2e}{r['nfev']:>10.0f}{r['traj_per_s']:>12,.0f}")
+    print("\nat the same error of theta_end, time per trajectory (DOP853 / DOPRI5 < 1: DOP853 wins):")
+    for err, t5, t8 in crossover(results):
+        print(f"  error {err:8.1e} rad: DOPRI5 {1e6 * t5:7.2f} us, DOP853 {1e6 * t8:7.2f} us, ratio {t8 / t5:5.2f}")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(results, fh, indent=1)
@@ -98,13 +134,13 @@ def main(argv=None) -> int:
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
         for method in dict.fromkeys(r["method"] for r in results):
             rs = [r for r in results if r["method"] == method]
-            err = [max(r["err_theta_end"], 1e-17) for r in rs]
+            err = [max(r["err_same_rows"], 1e-17) for r in rs]
             axes[0].loglog(err, [r["nfev"] for r in rs], "o-", label=method)
             axes[1].loglog(err, [1.0 / r["traj_per_s"] for r in rs], "o-", label=method)
         axes[0].set_ylabel("RHS evaluations per trajectory")
         axes[1].set_ylabel("Time per trajectory (s)")
         for ax in axes:
-            ax.set_xlabel("max error of theta_end vs rtol 1e-13 (rad)")
+            ax.set_xlabel(f"max error of theta_end over {m} rows vs rtol 1e-13 (rad)")
             ax.grid(True, which="both", alpha=0.3)
             ax.legend(fontsize="small")
         fig.suptitle("Work-precision: default burst, rtol 1e-3 .. 1e-10")

@@ -30,6 +30,24 @@ def test_simulate_options_reach_the_model(capsys):
     assert len(summary["shots"]) == 2
 
 
+def test_method_reaches_the_engine_from_the_line_and_the_file(tmp_path, capsys):
+    res = sf.simulate(rtol=1e-9, atol=1e-12, method="dop853")
+    assert main(["simulate", "--json", "--method", "dop853", "--rtol", "1e-9", "--atol", "1e-12"]) == 0
+    assert json.loads(capsys.readouterr().out)["theta_end_mrad"] == 1e3 * res.theta_end
+    assert main(["simulate", "--method", "dop853"]) == 0
+    assert "; dop853" in capsys.readouterr().out.splitlines()[0]
+    cfg = tmp_path / "scenario.toml"
+    cfg.write_text('[solver]\nmethod = "dop853"\nrtol = 1e-9\natol = 1e-12\n')
+    argv = ["montecarlo", "--config", str(cfg), "--n", "64", "--seed", "3", "--dist", "K1=normal:rel_sd=0.1",
+            "--csv", "--quiet"]
+    assert main(argv) == 0
+    rows = dict(line.split(",", 1) for line in capsys.readouterr().out.splitlines()[1:])
+    kw = dict(dists={"K1": "normal:rel_sd=0.1"}, n=64, seed=3, rtol=1e-9, atol=1e-12, progress=False)
+    mean = {m: sf.montecarlo.run(method=m, **kw).summary["theta_end"]["mean"] for m in sf.METHODS}
+    assert mean["dop853"] != mean["dopri5"]  # the pairs differ in the last bits: the check can fail
+    assert float(rows["theta_end.mean"]) == pytest.approx(mean["dop853"], rel=1e-15)
+
+
 def test_simulate_plot_writes_a_png(tmp_path, capsys):
     path = tmp_path / "fig3.png"
     assert main(["simulate", "--plot", str(path)]) == 0
@@ -43,6 +61,7 @@ def test_simulate_plot_writes_a_png(tmp_path, capsys):
     (["simulate", "--bogus"], "shoulderfire simulate: unrecognized option --bogus"),
     (["simulate", "--K1", "stiff"], "invalid float value"),
     (["simulate", "--shape", "square"], "invalid choice"),
+    (["simulate", "--method", "rk4"], "argument --method: invalid choice: 'rk4'"),
     (["simulate", "--duration", "0.5"], "longer than the shot period"),
     (["nonsense"], "unknown command 'nonsense'"),
 ])
