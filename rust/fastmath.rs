@@ -111,19 +111,24 @@ pub fn ln_ctrl(x: f64) -> f64 {
         e += 1;
     }
     let s = (m - 1.0) / (m + 1.0);
-    let s2 = s * s;
-    let ln_m =
-        2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (0.2 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0 + s2 * (1.0 / 11.0))))));
-    e as f64 * std::f64::consts::LN_2 + ln_m
+    // 2 atanh(s) = 2 s (1 + s^2/3 + s^4/5 + ... + s^10/11), by Estrin's scheme in t = s^2:
+    // a shallow tree of independent products instead of one long chain (the controller's
+    // latency is on the engine's critical path).
+    let t = s * s;
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    let poly = (1.0 + t * (1.0 / 3.0)) + t2 * (0.2 + t * (1.0 / 7.0)) + t4 * (1.0 / 9.0 + t * (1.0 / 11.0));
+    e as f64 * std::f64::consts::LN_2 + 2.0 * s * poly
 }
 
 /// e^y for -700 < y < 700, relative error < 1e-12 (see [`ln_ctrl`]).
 #[inline(always)]
 pub fn exp_ctrl(y: f64) -> f64 {
-    // Round to nearest without a libm call (0x1.8p52 trick), then Taylor to r^11.
+    // Round to nearest without a libm call (0x1.8p52 trick), then Taylor to r^11 by
+    // Estrin's scheme (pairs, then powers r^2, r^4, r^8: depth 8, not 22).
     let k = (y * std::f64::consts::LOG2_E + 6755399441055744.0) - 6755399441055744.0;
     let r = y - k * std::f64::consts::LN_2;
-    const INV_FACT: [f64; 12] = [
+    const C: [f64; 12] = [
         1.0,
         1.0,
         0.5,
@@ -137,10 +142,13 @@ pub fn exp_ctrl(y: f64) -> f64 {
         1.0 / 3628800.0,
         1.0 / 39916800.0,
     ];
-    let mut p = INV_FACT[11];
-    for c in INV_FACT[..11].iter().rev() {
-        p = p * r + c;
-    }
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let pair = |i: usize| C[i] + C[i + 1] * r;
+    let q0 = pair(0) + r2 * pair(2);
+    let q1 = pair(4) + r2 * pair(6);
+    let q2 = pair(8) + r2 * pair(10);
+    let p = q0 + r4 * (q1 + r4 * q2);
     p * f64::from_bits(((k as i64 + 1023) as u64) << 52)
 }
 

@@ -118,10 +118,17 @@ impl<'a, const N: usize> Step<'a, N> {
         self.dense.eval(self.y_old, s)
     }
 
+    /// Component `i` of [`Step::eval`] alone (bit for bit the same value).
+    #[inline]
+    pub fn eval_component(&self, t: f64, i: usize) -> f64 {
+        let s = (t - self.t_old) / (self.t_new - self.t_old);
+        self.dense.eval_component(self.y_old, s, i)
+    }
+
     /// The extremum of component `i` inside the step, where component `di` (its
     /// derivative) changes sign, located on the dense output by the Illinois method.
     pub fn extremum(&self, i: usize, di: usize) -> f64 {
-        let d = |t: f64| self.eval(t)[di];
+        let d = |t: f64| self.eval_component(t, di);
         let (mut a, mut b) = (self.t_old, self.t_new);
         let (mut fa, mut fb) = (self.y_old[di], self.y_new[di]);
         let mut side = 0;
@@ -149,7 +156,7 @@ impl<'a, const N: usize> Step<'a, N> {
                 side = -1;
             }
         }
-        self.eval(0.5 * (a + b))[i]
+        self.eval_component(0.5 * (a + b), i)
     }
 }
 

@@ -37,6 +37,17 @@ impl<const N: usize> Dense<N> {
         }
         y_old + acc * s
     }
+
+    /// Component `i` of [`Dense::eval`] alone (the same operations on that component).
+    #[inline]
+    pub fn eval_component(&self, y_old: &SVector<f64, N>, s: f64, i: usize) -> f64 {
+        let s1 = 1.0 - s;
+        let mut acc = self.r[self.n - 1][i];
+        for j in (0..self.n - 1).rev() {
+            acc = self.r[j][i] + acc * if j % 2 == 0 { s1 } else { s };
+        }
+        y_old[i] + acc * s
+    }
 }
 
 /// What the integrator needs of an embedded pair.
