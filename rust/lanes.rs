@@ -15,6 +15,7 @@ use std::ops::Range;
 use nalgebra::SVector;
 
 use crate::excitation::{Burst, PieceCoeffs, Segment, SegmentCursor};
+use crate::loads::{StepEnds, StepLoads};
 use crate::rk::{control_factors, initial_step, Factors, Method, Status, Step, StepControl, Verdict};
 use crate::simd::F;
 use crate::solution::SolveConfig;
@@ -62,9 +63,7 @@ struct Lane<M: Model<N>, const N: usize> {
     ctl: StepControl,
     next_shot: usize,
     next_sample: usize,
-    /// The earlier of the next muzzle exit and the next sample time (s): a step that
-    /// reaches it needs the dense output.
-    next_event: f64,
+    tracker: M::Tracker,
 }
 
 impl<M: Model<N>, const N: usize> Lane<M, N> {
@@ -73,6 +72,7 @@ impl<M: Model<N>, const N: usize> Lane<M, N> {
         Lane {
             active: false,
             slot: 0,
+            tracker: model.tracker(),
             model,
             burst: Burst::default(),
             cursor: SegmentCursor::default(),
@@ -80,30 +80,18 @@ impl<M: Model<N>, const N: usize> Lane<M, N> {
             ctl: StepControl::default(),
             next_shot: 0,
             next_sample: 0,
-            next_event: f64::INFINITY,
         }
-    }
-
-    /// Recompute [`Lane::next_event`] once shots or samples were consumed.
-    #[inline(always)]
-    fn update_next_event(&mut self, t_eval: &[f64]) {
-        let shot =
-            if self.next_shot < self.burst.rounds { self.burst.muzzle_exit(self.next_shot) } else { f64::INFINITY };
-        let sample = t_eval.get(self.next_sample).copied().unwrap_or(f64::INFINITY);
-        self.next_event = shot.min(sample);
     }
 }
 
 type Cols<const L: usize, const N: usize> = [[f64; L]; N];
 
-/// The column data of L lanes: coefficients, force pieces, states, the pair's stage
-/// slots and the model's trackers.
+/// The column data of L lanes: coefficients, force pieces, states and the pair's stage slots.
 struct Group<M: Model<N>, T: Tableau, const L: usize, const N: usize> {
     coef: M::Lanes<L>,
     piece: PieceCoeffs<F<L>>,
     y: Cols<L, N>,
     k: T::Stages<Cols<L, N>>,
-    trackers: M::LaneTrackers<L>,
 }
 
 /// One lane's state gathered from columns.
@@ -149,13 +137,19 @@ impl<
     /// Values recorded per shot.
     const W: usize = <R::Model as Model<N>>::SHOT_VALUES;
 
+    /// One lane's RHS alone (segment restarts): the model's scalar kernel, the same
+    /// arithmetic as the columns.
+    #[inline(always)]
+    fn rhs_one(&self, l: usize, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
+        self.lanes[l].model.rhs(self.g.piece.lane(l).force(t), y)
+    }
+
     fn start_row(&mut self, l: usize, row: usize) {
         let (model, burst) = self.rows.row(row);
         model.set_lane(&mut self.g.coef, l);
         let slot = row - self.first_row;
         let y0 = model.initial_state();
         set_lane(&mut self.g.y, l, &y0);
-        <R::Model as Model<N>>::put_tracker(&mut self.g.trackers, l, &model.tracker());
         let lane = &mut self.lanes[l];
         *lane = Lane {
             active: true,
@@ -167,7 +161,7 @@ impl<
             ctl: StepControl::default(),
             next_shot: 0,
             next_sample: 0,
-            next_event: f64::INFINITY,
+            tracker: model.tracker(),
         };
         let w = Self::W;
         let shots = &mut self.out.shot_angles[slot * self.rounds * w..(slot + 1) * self.rounds * w];
@@ -185,7 +179,6 @@ impl<
                 lane.next_sample += 1;
             }
         }
-        lane.update_next_event(self.t_eval);
         let first = lane.cursor.next(&lane.burst, self.cfg.t_end).expect("t_end > 0: at least one segment");
         lane.seg = first;
         self.begin_segment(l);
@@ -197,11 +190,17 @@ impl<
         let seg = self.lanes[l].seg;
         self.g.piece.set_lane(l, &seg.piece.coeffs());
         let y = lane_state(&self.g.y, l);
-        let (model, piece) = (self.lanes[l].model, self.g.piece.lane(l));
-        let mut f = |t: f64, y: &SVector<f64, N>| model.rhs(piece.force(t), y);
-        let f0 = f(seg.t0, &y);
+        let f0 = self.rhs_one(l, seg.t0, &y);
         set_lane(&mut self.g.k.as_mut()[0], l, &f0);
-        let h = initial_step::<T, N, _>(&self.cfg.opts, &mut f, seg.t0, &y, &f0, seg.t1 - seg.t0);
+        let opts = self.cfg.opts;
+        let h = initial_step::<T, N, _>(
+            &opts,
+            &mut |t, y: &SVector<f64, N>| self.rhs_one(l, t, y),
+            seg.t0,
+            &y,
+            &f0,
+            seg.t1 - seg.t0,
+        );
         let lane = &mut self.lanes[l];
         lane.ctl.stats.nfev += 2;
         lane.ctl.begin_segment(seg.t0, seg.t1, h);
@@ -212,8 +211,7 @@ impl<
         lane.active = false;
         let summary = if status == Status::Success {
             let y_end = lane_state(&self.g.y, l);
-            let tracker = <R::Model as Model<N>>::get_tracker(&self.g.trackers, l);
-            lane.model.summary(&tracker, &y_end, lane.ctl.stats, self.cfg.t_end)
+            lane.model.summary(&lane.tracker, &y_end, lane.ctl.stats, self.cfg.t_end)
         } else {
             <R::Model as Model<N>>::failed(status, lane.ctl.t, lane.ctl.stats)
         };
@@ -226,34 +224,41 @@ impl<
         self.lanes[l].ctl.before_attempt(&self.cfg.opts).map(|_| ())
     }
 
-    /// The dense output of lane l's accepted step from `t_old` to `t_new`, for the model's
-    /// tracker (`dense_tracking`), the shots and the samples it reaches. `y_old`, `k0`:
-    /// the lane's state and slot 0 at the step's start (the columns already moved on).
+    /// Outputs gathered on an accepted step of lane l (the model's tracker, shots,
+    /// samples). The dense output (lane l's stages) is gathered only when needed.
+    #[inline(always)]
+    fn observe(&mut self, l: usize, t_new: f64, y_old: &SVector<f64, N>, y_new: &SVector<f64, N>, loads: &StepLoads) {
+        let lane = &mut self.lanes[l];
+        let shot = lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= t_new;
+        let sample = lane.next_sample < self.t_eval.len() && self.t_eval[lane.next_sample] <= t_new;
+        let ends = StepEnds { t_old: lane.ctl.t, t_new, y_old, y_new, loads };
+        let dense_tracking = lane.model.track(&mut lane.tracker, &ends);
+        if dense_tracking || shot || sample {
+            self.observe_dense(l, t_new, y_old, y_new, dense_tracking);
+        }
+        (self.on_step)(self.lanes[l].slot + self.first_row, t_new, y_new);
+    }
+
     #[inline(never)]
-    #[allow(clippy::too_many_arguments)]
     fn observe_dense(
         &mut self,
         l: usize,
-        t_old: f64,
         t_new: f64,
-        y_old: &Cols<L, N>,
-        k0: &Cols<L, N>,
-        y_new: &Cols<L, N>,
+        y_old: &SVector<f64, N>,
+        y_new: &SVector<f64, N>,
         dense_tracking: bool,
     ) {
         let mut k = T::stages(SVector::<f64, N>::zeros());
-        for (j, (kj, col)) in k.as_mut().iter_mut().zip(self.g.k.as_ref()).enumerate() {
-            *kj = lane_state(if j == 0 { k0 } else { col }, l);
+        for (kj, col) in k.as_mut().iter_mut().zip(self.g.k.as_ref()) {
+            *kj = lane_state(col, l);
         }
-        let (yo, yn) = (lane_state(y_old, l), lane_state(y_new, l));
         let (model, piece) = (self.lanes[l].model, self.g.piece.lane(l));
-        let step = Step::new::<T>(t_old, t_new, &yo, &yn, k.as_ref(), |t, y| model.rhs(piece.force(t), y));
+        let step =
+            Step::new::<T>(self.lanes[l].ctl.t, t_new, y_old, y_new, k.as_ref(), |t, y| model.rhs(piece.force(t), y));
         let lane = &mut self.lanes[l];
         lane.ctl.stats.nfev += T::DENSE_EXTRA;
         if dense_tracking {
-            let mut tracker = <R::Model as Model<N>>::get_tracker(&self.g.trackers, l);
-            lane.model.track_dense(&mut tracker, &step);
-            <R::Model as Model<N>>::put_tracker(&mut self.g.trackers, l, &tracker);
+            lane.model.track_dense(&mut lane.tracker, &step);
         }
         let (slot, w) = (lane.slot, Self::W);
         while lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= t_new {
@@ -271,7 +276,6 @@ impl<
                 lane.next_sample += 1;
             }
         }
-        lane.update_next_event(self.t_eval);
     }
 
     /// Solve rows `range`; false if `poll` asked to stop first (outputs incomplete).
@@ -382,8 +386,7 @@ impl<
                 ln_facold[l] = self.lanes[l].ctl.ln_facold();
             }
             let [ln_err, fac_accept, fac_reject] = control_factors::<T, L>(&err, &ln_facold);
-            // Scalar decisions per lane; `on`: the lanes whose step is accepted (and finite).
-            let (mut on, mut t_old, mut t_new, mut ends_segment) = ([false; L], [0.0; L], [0.0; L], [false; L]);
+            // Scalar decisions per lane.
             for l in 0..L {
                 if !self.lanes[l].active {
                     continue;
@@ -391,54 +394,29 @@ impl<
                 let ctl = &mut self.lanes[l].ctl;
                 ctl.stats.nfev += last as u64;
                 let fac = Factors { ln_err: ln_err[l], accept: fac_accept[l], reject: fac_reject[l] };
-                if let Verdict::Accepted { t_new: t, ends_segment: ends } = ctl.judge_with::<T>(err[l], fac, &opts) {
-                    if !(0..N).all(|c| y_new[c][l].is_finite()) {
+                if let Verdict::Accepted { t_new, ends_segment } = ctl.judge_with::<T>(err[l], fac, &opts) {
+                    let yn = lane_state(&y_new, l);
+                    if !yn.iter().all(|v| v.is_finite()) {
                         self.finish(l, Status::NonFiniteState);
                         continue;
                     }
-                    (on[l], t_old[l], t_new[l], ends_segment[l]) = (true, ctl.t, t, ends);
-                }
-            }
-            // Vector part again: the trackers, then the accepted lanes move on (state and
-            // FSAL slot), keeping the steps' starts for the dense output.
-            let dense = <R::Model as Model<N>>::track_lanes(
-                &self.g.coef,
-                &mut self.g.trackers,
-                &on,
-                &t_old,
-                &t_new,
-                [&self.g.y, &y_new],
-                &loads,
-            );
-            let y_old = self.g.y;
-            let k0_old = self.g.k.as_ref()[0];
-            {
-                let (y, k) = (&mut self.g.y, self.g.k.as_mut());
-                for c in 0..N {
-                    for l in 0..L {
-                        y[c][l] = if on[l] { y_new[c][l] } else { y[c][l] };
-                        k[0][c][l] = if on[l] { k[last][c][l] } else { k[0][c][l] };
+                    let yo = lane_state(&self.g.y, l);
+                    self.observe(l, t_new, &yo, &yn, &loads.lane(l));
+                    set_lane(&mut self.g.y, l, &yn);
+                    let k = self.g.k.as_mut();
+                    for c in 0..N {
+                        k[0][c][l] = k[last][c][l];
                     }
-                }
-            }
-            // Scalar events per accepted lane: dense output, segment ends.
-            for l in 0..L {
-                if !on[l] {
-                    continue;
-                }
-                if dense[l] || self.lanes[l].next_event <= t_new[l] {
-                    self.observe_dense(l, t_old[l], t_new[l], &y_old, &k0_old, &y_new, dense[l]);
-                }
-                (self.on_step)(self.lanes[l].slot + self.first_row, t_new[l], &lane_state(&y_new, l));
-                let lane = &mut self.lanes[l];
-                lane.ctl.advance(t_new[l]);
-                if ends_segment[l] {
-                    match lane.cursor.next(&lane.burst, self.cfg.t_end) {
-                        Some(seg) => {
-                            lane.seg = seg;
-                            self.begin_segment(l);
+                    let lane = &mut self.lanes[l];
+                    lane.ctl.advance(t_new);
+                    if ends_segment {
+                        match lane.cursor.next(&lane.burst, self.cfg.t_end) {
+                            Some(seg) => {
+                                lane.seg = seg;
+                                self.begin_segment(l);
+                            }
+                            None => self.finish(l, Status::Success),
                         }
-                        None => self.finish(l, Status::Success),
                     }
                 }
             }
@@ -506,7 +484,6 @@ fn run_pair<
             piece: PieceCoeffs::zeros(),
             y: [[0.0; L]; N],
             k: T::stages([[0.0; L]; N]),
-            trackers: <R::Model as Model<N>>::zero_trackers(),
         },
     };
     engine.run(run.range)

@@ -4,8 +4,9 @@
 //! and rates at the two ends (the FSAL derivatives, so no extra evaluation): exact
 //! integrals of the force and of the dissipated power C v^2 (the squared cubic), and
 //! the cubic's maximum for the peak. The integrals are computed for all lanes at once
-//! in the engine's vector part ([`LaneLoads`]) and added to the running totals of the
-//! accepted lanes at once ([`LaneTotals`]).
+//! in the engine's vector part ([`LaneLoads`]); an accepted step adds its lane's share.
+
+use nalgebra::SVector;
 
 /// The force the weapon puts on the shoulder (N, positive pushing it back):
 /// K1 (X0 - x) - C1 x_dot, at recoil coordinate x (m) and velocity x_dot (m/s).
@@ -17,10 +18,30 @@ pub fn shoulder_force(k1: f64, c1: f64, x0: f64, x: f64, xd: f64) -> f64 {
 /// Dampers a model may have (C1, C2, C3).
 pub const MAX_DAMPERS: usize = 3;
 
+/// An accepted step: its times (s), the states at its ends and its load quantities.
+#[derive(Debug, Clone, Copy)]
+pub struct StepEnds<'a, const N: usize> {
+    pub t_old: f64,
+    pub t_new: f64,
+    pub y_old: &'a SVector<f64, N>,
+    pub y_new: &'a SVector<f64, N>,
+    pub loads: &'a StepLoads,
+}
+
+/// One lane's load quantities over one step.
+#[derive(Debug, Clone, Copy)]
+pub struct StepLoads {
+    /// The shoulder force (N) and its rate (N/s) at the step's ends.
+    pub force: Ends,
+    /// Its integral over the step (N s).
+    pub impulse: f64,
+    /// Energy dissipated by each damper over the step (J).
+    pub dissipated: [f64; MAX_DAMPERS],
+}
+
 /// The load quantities of one step for L lanes side by side.
 #[derive(Debug, Clone, Copy)]
 pub struct LaneLoads<const L: usize> {
-    /// The shoulder force's (value, rate) at the start and (value, rate) at the end.
     force: [[f64; L]; 4],
     impulse: [f64; L],
     dissipated: [[f64; L]; MAX_DAMPERS],
@@ -65,6 +86,16 @@ impl<const L: usize> LaneLoads<L> {
         for l in 0..L {
             let e = Ends { v0: v[0][l], d0: a[0][l], v1: v[1][l], d1: a[1][l] };
             self.dissipated[i][l] = c[l] * e.integral_of_square(h[l]);
+        }
+    }
+
+    /// Lane `l`'s share.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> StepLoads {
+        StepLoads {
+            force: Ends { v0: self.force[0][l], d0: self.force[1][l], v1: self.force[2][l], d1: self.force[3][l] },
+            impulse: self.impulse[l],
+            dissipated: std::array::from_fn(|i| self.dissipated[i][l]),
         }
     }
 }
@@ -156,74 +187,26 @@ impl<const D: usize> Loads<D> {
     pub fn nan() -> Self {
         Loads { peak_force: f64::NAN, t_peak: f64::NAN, impulse: f64::NAN, dissipated: [f64::NAN; D] }
     }
-}
 
-/// The running loads of L lanes side by side ([`Loads`] per lane).
-#[derive(Debug, Clone, Copy)]
-pub struct LaneTotals<const D: usize, const L: usize> {
-    peak_force: [f64; L],
-    t_peak: [f64; L],
-    impulse: [f64; L],
-    dissipated: [[f64; L]; D],
-}
-
-impl<const D: usize, const L: usize> LaneTotals<D, L> {
-    pub fn zeros() -> Self {
-        LaneTotals { peak_force: [0.0; L], t_peak: [0.0; L], impulse: [0.0; L], dissipated: [[0.0; L]; D] }
-    }
-
-    /// Lane `l`'s loads.
-    pub fn get(&self, l: usize) -> Loads<D> {
-        Loads {
-            peak_force: self.peak_force[l],
-            t_peak: self.t_peak[l],
-            impulse: self.impulse[l],
-            dissipated: std::array::from_fn(|i| self.dissipated[i][l]),
-        }
-    }
-
-    /// Set lane `l`'s loads.
-    pub fn put(&mut self, l: usize, v: &Loads<D>) {
-        self.peak_force[l] = v.peak_force;
-        self.t_peak[l] = v.t_peak;
-        self.impulse[l] = v.impulse;
-        for i in 0..D {
-            self.dissipated[i][l] = v.dissipated[i];
-        }
-    }
-
-    /// Add the steps from `t_old` to `t_new` (s) of the lanes in `on` (the accepted
-    /// ones): per lane the same arithmetic whatever L, as selects that vectorize; the
-    /// rare interior maximum (the force turning inside a step) lane by lane.
+    /// Add one accepted step from `t_old` to `t_new` (s).
     #[inline(always)]
-    pub fn add(&mut self, on: &[bool; L], t_old: &[f64; L], t_new: &[f64; L], step: &LaneLoads<L>) {
-        let mut turning = false;
-        for l in 0..L {
-            let sel = |a: f64, b: f64| if on[l] { a } else { b };
-            self.impulse[l] = sel(self.impulse[l] + step.impulse[l], self.impulse[l]);
-            for i in 0..D {
-                self.dissipated[i][l] = sel(self.dissipated[i][l] + step.dissipated[i][l], self.dissipated[i][l]);
-            }
-            let up = on[l] && step.force[2][l] > self.peak_force[l];
-            self.peak_force[l] = if up { step.force[2][l] } else { self.peak_force[l] };
-            self.t_peak[l] = if up { t_new[l] } else { self.t_peak[l] };
-            turning |= on[l] && step.force[1][l] > 0.0 && step.force[3][l] <= 0.0;
+    pub fn add(&mut self, t_old: f64, t_new: f64, step: &StepLoads) {
+        let (h, force) = (t_new - t_old, &step.force);
+        self.impulse += step.impulse;
+        for i in 0..D {
+            self.dissipated[i] += step.dissipated[i];
         }
-        if !turning {
-            return;
+        if force.v1 > self.peak_force {
+            self.peak_force = force.v1;
+            self.t_peak = t_new;
         }
         // A maximum inside the step where the force turns from rising to falling (the
         // step controller resolves the motion, so the force does not turn twice in a step).
-        for l in 0..L {
-            let f = step.force;
-            if on[l] && f[1][l] > 0.0 && f[3][l] <= 0.0 {
-                let h = t_new[l] - t_old[l];
-                let e = Ends { v0: f[0][l], d0: f[1][l], v1: f[2][l], d1: f[3][l] };
-                if let Some((p, s)) = e.interior_max(h) {
-                    if p > self.peak_force[l] {
-                        self.peak_force[l] = p;
-                        self.t_peak[l] = t_old[l] + s * h;
-                    }
+        if force.d0 > 0.0 && force.d1 <= 0.0 {
+            if let Some((p, s)) = force.interior_max(h) {
+                if p > self.peak_force {
+                    self.peak_force = p;
+                    self.t_peak = t_old + s * h;
                 }
             }
         }

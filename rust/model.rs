@@ -4,7 +4,7 @@ use nalgebra::{Matrix2, SVector, Vector2};
 
 use crate::error::CoreError;
 use crate::fastmath::Elementary;
-use crate::loads::{LaneLoads, LaneTotals, Loads};
+use crate::loads::{LaneLoads, Loads, StepEnds};
 use crate::params::Params;
 use crate::rk::{Stats, Status, Step};
 use crate::simd::F;
@@ -359,18 +359,9 @@ pub struct Peaks {
     pub loads: Loads<2>,
 }
 
-/// [`Peaks`] of L lanes side by side.
-#[derive(Debug, Clone, Copy)]
-pub struct LanePeaks<const L: usize> {
-    recoil: [f64; L],
-    pitch: [f64; L],
-    loads: LaneTotals<2, L>,
-}
-
 impl Model<N_STATE> for ManGun {
     type Lanes<const L: usize> = Coeffs<F<L>>;
     type Tracker = Peaks;
-    type LaneTrackers<const L: usize> = LanePeaks<L>;
     type Summary = Summary;
     const SHOT_VALUES: usize = 1;
 
@@ -434,51 +425,23 @@ impl Model<N_STATE> for ManGun {
         Peaks { recoil: 0.0, pitch: 0.0, loads: Loads::new(self.p.shoulder_force(y0[0], y0[2])) }
     }
 
-    fn zero_trackers<const L: usize>() -> LanePeaks<L> {
-        LanePeaks { recoil: [0.0; L], pitch: [0.0; L], loads: LaneTotals::zeros() }
-    }
-
-    fn get_tracker<const L: usize>(t: &LanePeaks<L>, l: usize) -> Peaks {
-        Peaks { recoil: t.recoil[l], pitch: t.pitch[l], loads: t.loads.get(l) }
-    }
-
-    fn put_tracker<const L: usize>(t: &mut LanePeaks<L>, l: usize, p: &Peaks) {
-        t.recoil[l] = p.recoil;
-        t.pitch[l] = p.pitch;
-        t.loads.put(l, &p.loads);
-    }
-
     /// Peaks from the step's end; the dense output where the recoil velocity turns
     /// (largest rearward recoil) or the pitch rate does (largest rise) inside the step.
     /// The loads from the step's ends (see [`crate::loads`]).
     #[inline(always)]
-    fn track_lanes<const L: usize>(
-        c: &Coeffs<F<L>>,
-        t: &mut LanePeaks<L>,
-        on: &[bool; L],
-        t_old: &[f64; L],
-        t_new: &[f64; L],
-        y: [&[[f64; L]; N_STATE]; 2],
-        loads: &LaneLoads<L>,
-    ) -> [bool; L] {
-        let [yo, yn] = y;
-        let mut dense = [false; L];
-        for l in 0..L {
-            let recoil = t.recoil[l].max(c.x0.0[l] - yn[0][l]);
-            let pitch = t.pitch[l].max(yn[1][l] - c.theta0.0[l]);
-            t.recoil[l] = if on[l] { recoil } else { t.recoil[l] };
-            t.pitch[l] = if on[l] { pitch } else { t.pitch[l] };
-            dense[l] = on[l] && (recoil_turns(yo[2][l], yn[2][l]) || pitch_turns(yo[3][l], yn[3][l]));
-        }
-        t.loads.add(on, t_old, t_new, loads);
-        dense
+    fn track(&self, peaks: &mut Peaks, ends: &StepEnds<'_, N_STATE>) -> bool {
+        let (y_old, y_new) = (ends.y_old, ends.y_new);
+        peaks.recoil = peaks.recoil.max(self.p.x0 - y_new[0]);
+        peaks.pitch = peaks.pitch.max(y_new[1] - self.p.theta0);
+        peaks.loads.add(ends.t_old, ends.t_new, ends.loads);
+        recoil_turns(y_old, y_new) || pitch_turns(y_old, y_new)
     }
 
     fn track_dense(&self, peaks: &mut Peaks, step: &Step<'_, N_STATE>) {
-        if recoil_turns(step.y_old[2], step.y_new[2]) {
+        if recoil_turns(step.y_old, step.y_new) {
             peaks.recoil = peaks.recoil.max(self.p.x0 - step.extremum(0, 2));
         }
-        if pitch_turns(step.y_old[3], step.y_new[3]) {
+        if pitch_turns(step.y_old, step.y_new) {
             peaks.pitch = peaks.pitch.max(step.extremum(1, 3) - self.p.theta0);
         }
     }
@@ -505,14 +468,14 @@ impl Model<N_STATE> for ManGun {
 
 /// The recoil velocity turns from rearward to forward within the step.
 #[inline(always)]
-fn recoil_turns(xd_old: f64, xd_new: f64) -> bool {
-    xd_old < 0.0 && xd_new >= 0.0
+fn recoil_turns(y_old: &State, y_new: &State) -> bool {
+    y_old[2] < 0.0 && y_new[2] >= 0.0
 }
 
 /// The pitch rate turns from rising to falling within the step.
 #[inline(always)]
-fn pitch_turns(thd_old: f64, thd_new: f64) -> bool {
-    thd_old > 0.0 && thd_new <= 0.0
+fn pitch_turns(y_old: &State, y_new: &State) -> bool {
+    y_old[3] > 0.0 && y_new[3] <= 0.0
 }
 
 /// Scalar outputs of one trajectory. On failure every physical output is NaN.

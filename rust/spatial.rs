@@ -9,7 +9,7 @@ use nalgebra::{Matrix3, SVector, Vector3};
 
 use crate::error::{non_negative, positive, CoreError};
 use crate::fastmath::Elementary;
-use crate::loads::{LaneLoads, LaneTotals, Loads};
+use crate::loads::{LaneLoads, Loads, StepEnds};
 use crate::model::Gravity;
 use crate::params::{Params, MAX_LENGTH, N_PARAMS, PARAM_NAMES};
 use crate::rk::{Stats, Status, Step};
@@ -322,15 +322,6 @@ pub struct SpatialPeaks {
     pub loads: Loads<3>,
 }
 
-/// [`SpatialPeaks`] of L lanes side by side.
-#[derive(Debug, Clone, Copy)]
-pub struct LaneSpatialPeaks<const L: usize> {
-    recoil: [f64; L],
-    pitch: [f64; L],
-    yaw: [f64; L],
-    loads: LaneTotals<3, L>,
-}
-
 /// What one spatial solve reports; on failure every physical output is NaN.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpatialSummary {
@@ -365,7 +356,6 @@ fn turns(v_old: f64, v_new: f64) -> bool {
 impl Model<N_SPATIAL> for Spatial {
     type Lanes<const L: usize> = SpatialCoeffs<F<L>>;
     type Tracker = SpatialPeaks;
-    type LaneTrackers<const L: usize> = LaneSpatialPeaks<L>;
     type Summary = SpatialSummary;
     const SHOT_VALUES: usize = 2;
 
@@ -435,47 +425,17 @@ impl Model<N_SPATIAL> for Spatial {
         SpatialPeaks { recoil: 0.0, pitch: 0.0, yaw: 0.0, loads: Loads::new(q.shoulder_force(q.x0, 0.0)) }
     }
 
-    fn zero_trackers<const L: usize>() -> LaneSpatialPeaks<L> {
-        LaneSpatialPeaks { recoil: [0.0; L], pitch: [0.0; L], yaw: [0.0; L], loads: LaneTotals::zeros() }
-    }
-
-    fn get_tracker<const L: usize>(t: &LaneSpatialPeaks<L>, l: usize) -> SpatialPeaks {
-        SpatialPeaks { recoil: t.recoil[l], pitch: t.pitch[l], yaw: t.yaw[l], loads: t.loads.get(l) }
-    }
-
-    fn put_tracker<const L: usize>(t: &mut LaneSpatialPeaks<L>, l: usize, p: &SpatialPeaks) {
-        t.recoil[l] = p.recoil;
-        t.pitch[l] = p.pitch;
-        t.yaw[l] = p.yaw;
-        t.loads.put(l, &p.loads);
-    }
-
-    #[inline(always)]
-    fn track_lanes<const L: usize>(
-        c: &SpatialCoeffs<F<L>>,
-        t: &mut LaneSpatialPeaks<L>,
-        on: &[bool; L],
-        t_old: &[f64; L],
-        t_new: &[f64; L],
-        y: [&[[f64; L]; N_SPATIAL]; 2],
-        loads: &LaneLoads<L>,
-    ) -> [bool; L] {
-        let [yo, yn] = y;
-        t.loads.add(on, t_old, t_new, loads);
-        let mut dense = [false; L];
-        for l in 0..L {
-            let recoil = t.recoil[l].max(c.c[k::X0].0[l] - yn[0][l]);
-            let pitch = t.pitch[l].max(yn[1][l] - c.c[k::THETA0].0[l]);
-            let yaw = yn[2][l] - c.c[k::PSI0].0[l];
-            t.recoil[l] = if on[l] { recoil } else { t.recoil[l] };
-            t.pitch[l] = if on[l] { pitch } else { t.pitch[l] };
-            t.yaw[l] = if on[l] && yaw.abs() > t.yaw[l].abs() { yaw } else { t.yaw[l] };
-            dense[l] = on[l]
-                && ((yo[3][l] < 0.0 && yn[3][l] >= 0.0)
-                    || (yo[4][l] > 0.0 && yn[4][l] <= 0.0)
-                    || turns(yo[5][l], yn[5][l]));
+    fn track(&self, peaks: &mut SpatialPeaks, ends: &StepEnds<'_, N_SPATIAL>) -> bool {
+        let (y_old, y_new) = (ends.y_old, ends.y_new);
+        let q = &self.p.planar;
+        peaks.loads.add(ends.t_old, ends.t_new, ends.loads);
+        peaks.recoil = peaks.recoil.max(q.x0 - y_new[0]);
+        peaks.pitch = peaks.pitch.max(y_new[1] - q.theta0);
+        let yaw = y_new[2] - self.p.psi0;
+        if yaw.abs() > peaks.yaw.abs() {
+            peaks.yaw = yaw;
         }
-        dense
+        (y_old[3] < 0.0 && y_new[3] >= 0.0) || (y_old[4] > 0.0 && y_new[4] <= 0.0) || turns(y_old[5], y_new[5])
     }
 
     fn track_dense(&self, peaks: &mut SpatialPeaks, step: &Step<'_, N_SPATIAL>) {

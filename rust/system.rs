@@ -8,7 +8,7 @@
 
 use nalgebra::SVector;
 
-use crate::loads::LaneLoads;
+use crate::loads::{LaneLoads, StepEnds};
 use crate::rk::{Stats, Status, Step};
 use crate::simd::F;
 
@@ -17,8 +17,6 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync {
     type Lanes<const L: usize>: Copy;
     /// What the model tracks along one trajectory (running peaks, say).
     type Tracker: Copy;
-    /// The trackers of L lanes side by side.
-    type LaneTrackers<const L: usize>: Copy;
     /// What one solve reports.
     type Summary: Copy + Send;
     /// Values recorded per shot at its muzzle exit (the shot angle: 1).
@@ -47,27 +45,10 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync {
     fn record_shot(&self, y: &SVector<f64, N>, out: &mut [f64]);
     /// A fresh tracker at y(0).
     fn tracker(&self) -> Self::Tracker;
-    /// L lanes of trackers (idle lanes' values are never read).
-    fn zero_trackers<const L: usize>() -> Self::LaneTrackers<L>;
-    /// Lane `l`'s tracker.
-    fn get_tracker<const L: usize>(lanes: &Self::LaneTrackers<L>, l: usize) -> Self::Tracker;
-    /// Set lane `l`'s tracker.
-    fn put_tracker<const L: usize>(lanes: &mut Self::LaneTrackers<L>, l: usize, t: &Self::Tracker);
-    /// Update the trackers of the lanes in `on` (their accepted steps from `t_old` to
-    /// `t_new`, with states `y` and load quantities `loads` at the ends) for every lane
-    /// at once; per lane, whether it also needs the step's dense output
-    /// ([`Model::track_dense`]), which costs a gather of the stages. Lane l's result must
-    /// not depend on L (the same arithmetic per lane).
-    #[allow(clippy::too_many_arguments)]
-    fn track_lanes<const L: usize>(
-        lanes: &Self::Lanes<L>,
-        trackers: &mut Self::LaneTrackers<L>,
-        on: &[bool; L],
-        t_old: &[f64; L],
-        t_new: &[f64; L],
-        y: [&[[f64; L]; N]; 2],
-        loads: &LaneLoads<L>,
-    ) -> [bool; L];
+    /// Update the tracker from an accepted step's ends (states and derivatives); true if
+    /// it also needs the step's dense output ([`Model::track_dense`]), which costs a
+    /// gather of the stages.
+    fn track(&self, tracker: &mut Self::Tracker, ends: &StepEnds<'_, N>) -> bool;
     /// Refine the tracker on the dense output of a step for which `track` asked it.
     fn track_dense(&self, tracker: &mut Self::Tracker, step: &Step<'_, N>);
     /// The report of a solve that reached `t_end` with state `y_end`.
