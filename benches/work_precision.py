@@ -2,7 +2,7 @@
 differential-equations community compares solvers: for rtol 1e-3 .. 1e-10 (atol =
 rtol / 1000), the error of theta_end and of the shot angles against a reference at
 rtol 1e-13, against the cost (RHS evaluations per trajectory, and trajectories per
-second). diffrax is measured too where it is installed (never in CI).
+second). diffrax (JAX, vmap, CPU) is measured too where it is installed (never in CI).
 
     python benches/work_precision.py [--rows 20000] [--scipy-rows 10] [--plot wp.png] [--json wp.json]
 
@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import time
@@ -100,10 +101,85 @@ def scipy_methods(cols: dict, ref, m: int) -> list:
     return out
 
 
+def diffrax_methods(cols: dict, ref, m: int, repeats: int = 3) -> list:
+    """diffrax (JAX, vmap over the rows, CPU, float64) on the same equations (those of
+    tests/reference_model.py, written in jax.numpy), stopping at the same pulse edges
+    (`jump_ts`); [] where diffrax is not installed. Work is counted as 6 (Dopri5) or 12
+    (Dopri8) evaluations per attempted step plus one per restart: diffrax reports steps,
+    not evaluations. Compilation is excluded from the time."""
+    try:
+        import jax
+
+        jax.config.update("jax_enable_x64", True)
+        import diffrax
+        import jax.numpy as jnp
+    except ImportError:
+        return []
+    b, p = sf.Burst(), sf.Params()
+    P = {k: getattr(p, k) for k in ("MA", "MB", "IA", "IB", "K1", "K2", "C1", "C2", "L0", "delta0", "X0",
+                                     "delta", "delta_p", "theta0", "g")}
+    shots = jnp.asarray(b.shot_times)
+    edges = sorted({float(e) for t0 in b.shot_times for e in (t0, t0 + b.duration)} - {0.0})
+    amp = math.pi * b.impulse / (2 * b.duration)
+
+    def force(t):
+        u = t - shots
+        return jnp.sum(jnp.where((u >= 0) & (u < b.duration), amp * jnp.sin(math.pi * u / b.duration), 0.0))
+
+    g, th0 = P["g"], P["theta0"]
+    Px = P["MA"] * g * math.sin(th0)
+    Pt = (P["MB"] * g * (P["L0"] * math.cos(th0) - P["delta0"] * math.sin(th0))
+          + P["MA"] * g * (P["X0"] * math.cos(th0) - P["delta"] * math.sin(th0)))
+
+    def rhs(t, y, k):
+        K1, K2, C1, C2 = k
+        x, th, xd, thd = y
+        MA, MB, d, L0, d0 = P["MA"], P["MB"], P["delta"], P["L0"], P["delta0"]
+        F = force(t)
+        a11, a12 = MA, -MA * d
+        a22 = P["IA"] + P["IB"] + MA * (x * x + d * d) + MB * (L0 * L0 + d0 * d0)
+        f1 = -F - C1 * xd + MA * x * thd ** 2 - K1 * (x - P["X0"]) - MA * g * jnp.sin(th) + Px
+        f2 = (F * P["delta_p"] - C2 * thd - 2 * MA * x * xd * thd - K2 * (th - th0)
+              - MB * g * (L0 * jnp.cos(th) - d0 * jnp.sin(th)) - MA * g * (x * jnp.cos(th) - d * jnp.sin(th)) + Pt)
+        det = a11 * a22 - a12 * a12
+        return jnp.stack([xd, thd, (a22 * f1 - a12 * f2) / det, (a11 * f2 - a12 * f1) / det])
+
+    ks = jnp.stack([jnp.asarray(cols[k]) for k in ("K1", "K2", "C1", "C2")], axis=1)
+    y0 = jnp.array([P["X0"], th0, 0.0, 0.0])
+    out = []
+    for name, solver, stages in (("Dopri5", diffrax.Dopri5(), 6), ("Dopri8", diffrax.Dopri8(), 12)):
+        for rtol in RTOLS:
+            ctrl = diffrax.ClipStepSizeController(diffrax.PIDController(rtol=rtol, atol=rtol * 1e-3),
+                                                  jump_ts=jnp.asarray(edges))
+
+            def one(k, solver=solver, ctrl=ctrl):
+                sol = diffrax.diffeqsolve(diffrax.ODETerm(rhs), solver, 0.0, 0.3, None, y0, args=k,
+                                          stepsize_controller=ctrl, max_steps=200_000)
+                return sol.ys[-1, 1] - th0, sol.stats["num_steps"]
+
+            run = jax.jit(jax.vmap(one))
+            th, steps = run(ks[:8])  # compile
+            times = []
+            for _ in range(repeats):
+                t = time.perf_counter()
+                th, steps = jax.block_until_ready(run(ks))
+                times.append(time.perf_counter() - t)
+            n = ks.shape[0]
+            th = np.asarray(th)
+            out.append({"method": f"diffrax {name} (vmap)", "rtol": rtol,
+                        "err_theta_end": float(np.max(np.abs(th - ref.theta_end[:n]))),
+                        "err_same_rows": same_rows_error(th, ref, m), "err_shots": float("nan"),
+                        "nfev": float(stages * np.mean(np.asarray(steps)) + len(edges) + 1),
+                        "traj_per_s": n / float(np.median(times))})
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rows", type=int, default=20000)
     ap.add_argument("--scipy-rows", type=int, default=10)
+    ap.add_argument("--diffrax-rows", type=int, default=2000, help="rows for diffrax, where installed")
+    ap.add_argument("--no-diffrax", action="store_true", help="skip diffrax even where installed")
     ap.add_argument("--plot", metavar="FILE.png")
     ap.add_argument("--json", metavar="FILE")
     args = ap.parse_args(argv)
@@ -114,6 +190,8 @@ def main(argv=None) -> int:
           f"{np.max(np.abs(other.theta_end - ref.theta_end)):.1e} rad (theta_end)")
     m = args.scipy_rows
     results = engine(cols, ref, m) + scipy_methods(cols, ref, m)
+    if not args.no_diffrax:
+        results += diffrax_methods({k: v[:args.diffrax_rows] for k, v in cols.items()}, ref, m)
     print(f"errors: max over all {args.rows} rows (theta_end, shots) and over the first {m} (scipy's rows)")
     print(f"{'method':<32}{'rtol':>8}{'theta_end':>11}{f'{m} rows':>11}{'shots':>11}{'RHS/traj':>10}{'traj/s':>12}")
     for r in results:
