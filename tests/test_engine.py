@@ -133,6 +133,7 @@ def test_batch_equals_loop_of_singles_and_threads_do_not_matter(method):
     c2 = sf.Params().C2 * rng.uniform(0.5, 1.5, n)
     b1 = sf.simulate_batch({"K1": k1, "C2": c2}, threads=1, method=method)
     b2 = sf.simulate_batch({"K1": k1, "C2": c2}, threads=2, method=method)
+    assert b1.method == method and f"method={method}" in repr(b1)
     for name in ("theta_end", "y_end", "shot_angles", "peak_recoil", "peak_pitch", "nfev", "status",
                  "peak_shoulder_force", "energy_absorbed"):
         np.testing.assert_array_equal(getattr(b1, name), getattr(b2, name))

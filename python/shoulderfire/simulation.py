@@ -456,6 +456,8 @@ class BatchResult(ShortRepr):
     t_eval : ndarray or None
     model : str
         "planar" or "spatial".
+    method : str
+        The integrator that solved the rows, "dopri5" or "dop853".
     shot_angles_h : ndarray (N, rounds)
         Horizontal angle of each shot, positive to the shooter's right (rad); zeros
         for the planar model.
@@ -487,6 +489,7 @@ class BatchResult(ShortRepr):
     samples: Optional[np.ndarray] = None
     t_eval: Optional[np.ndarray] = None
     model: str = "planar"
+    method: str = "dopri5"
     # Planar: read-only zeros, set by __post_init__.
     shot_angles_h: np.ndarray = None  # type: ignore[assignment]
     psi_end: np.ndarray = None  # type: ignore[assignment]
@@ -515,7 +518,8 @@ class BatchResult(ShortRepr):
         ok = self.success
         n_ok = int(ok.sum())
         mean = f"{1e3 * float(self.theta_end[ok].mean()):.4g} mrad" if n_ok else "nan"
-        items = [("rows", f"{len(self):,}"), ("model", self.model), ("solved", f"{n_ok:,} of {len(self):,}"),
+        items = [("rows", f"{len(self):,}"), ("model", self.model), ("method", self.method),
+                 ("solved", f"{n_ok:,} of {len(self):,}"),
                  ("theta_end mean", mean), ("shot_angles", repr_shape(self.shot_angles)),
                  ("y_end", repr_shape(self.y_end))]
         if self.samples is not None:
@@ -767,7 +771,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     return BatchResult(theta_end=out["theta_end"], y_end=out["y_end"], shot_angles=out["shot_angles"],
                        peak_recoil=out["peak_recoil"], peak_pitch=out["peak_pitch"], nfev=out["nfev"],
                        nsteps=out["nsteps"], nrejected=out["nrejected"], status=out["status"],
-                       t_reached=out["t_reached"], samples=out.get("samples"), t_eval=t_arr, model=model,
+                       t_reached=out["t_reached"], samples=out.get("samples"), t_eval=t_arr, model=model, method=method,
                        free_recoil_velocity=v_free, free_recoil_energy=e_free, params=mat,
                        **{k: out[k] for k in ("shot_angles_h", "psi_end", "peak_yaw", *LOAD_FIELDS)  # type: ignore[literal-required]
                           if k in out})
