@@ -196,11 +196,12 @@ def test_gravity_modes_differ_as_physics_says():
     assert raw.theta.min() > 2.2 * sag  # bounded by twice the static deflection (+ margin)
 
 
-def test_max_steps_is_reported_not_raised():
-    res = sf.simulate(max_steps=10)
+@pytest.mark.parametrize("method", sf.METHODS)
+def test_max_steps_is_reported_not_raised(method):
+    res = sf.simulate(max_steps=10, method=method)
     assert res.status == sf.Status.MAX_STEPS_REACHED and not res.success
     assert math.isnan(res.theta_end) and "maximum number of steps" in res.message
-    batch = sf.simulate_batch({"K1": [2000.0, 2000.0]}, max_steps=10)
+    batch = sf.simulate_batch({"K1": [2000.0, 2000.0]}, max_steps=10, method=method)
     assert (batch.status == sf.Status.MAX_STEPS_REACHED).all()
     assert np.isnan(batch.theta_end).all()
 

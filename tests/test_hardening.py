@@ -34,6 +34,7 @@ burst_st = st.builds(
     shape=st.sampled_from(["rectangular", "half-sine", "triangular", "bore-exp"]),
 )
 gravity_st = st.sampled_from(["compensated", "raw", "off"])
+method_st = st.sampled_from(sf.METHODS)
 # CI sees the same examples every run (derandomized). A wider random search by hand:
 #   SHOULDERFIRE_HYPOTHESIS_RANDOM=1 SHOULDERFIRE_HYPOTHESIS_EXAMPLES=500 pytest tests/test_hardening.py
 SETTINGS = settings(max_examples=int(os.environ.get("SHOULDERFIRE_HYPOTHESIS_EXAMPLES", "60")), deadline=None,
@@ -42,10 +43,10 @@ SETTINGS = settings(max_examples=int(os.environ.get("SHOULDERFIRE_HYPOTHESIS_EXA
 
 
 @SETTINGS
-@given(params_st, burst_st, gravity_st)
-def test_every_solve_is_finite_or_reports_failure(p, b, gravity):
+@given(params_st, burst_st, gravity_st, method_st)
+def test_every_solve_is_finite_or_reports_failure(p, b, gravity, method):
     t_end = b.shot_times[-1] + b.barrel_time + 0.05
-    res = sf.simulate(p, b, t_end=t_end, gravity=gravity, max_steps=20_000)
+    res = sf.simulate(p, b, t_end=t_end, gravity=gravity, max_steps=20_000, method=method)
     if res.success:
         assert np.isfinite(res.y).all() and math.isfinite(res.theta_end)
         assert np.isfinite(res.shot_angles).all() and res.t[-1] == t_end
@@ -56,12 +57,12 @@ def test_every_solve_is_finite_or_reports_failure(p, b, gravity):
 
 
 @SETTINGS
-@given(st.lists(params_st, min_size=1, max_size=6), burst_st)
-def test_batch_equals_single(ps, b):
+@given(st.lists(params_st, min_size=1, max_size=6), burst_st, method_st)
+def test_batch_equals_single(ps, b, method):
     t_end = b.shot_times[-1] + b.barrel_time + 0.05
-    batch = sf.simulate_batch(ps, b, t_end=t_end, max_steps=20_000)
+    batch = sf.simulate_batch(ps, b, t_end=t_end, max_steps=20_000, method=method)
     for i, p in enumerate(ps):
-        single = sf.simulate(p, b, t_end=t_end, max_steps=20_000)
+        single = sf.simulate(p, b, t_end=t_end, max_steps=20_000, method=method)
         assert int(single.status) == int(batch.status[i])
         np.testing.assert_array_equal(single.shot_angles, batch.shot_angles[i])
         if single.success:
