@@ -126,37 +126,35 @@ impl<'a, const N: usize> Step<'a, N> {
     }
 
     /// The extremum of component `i` inside the step, where component `di` (its
-    /// derivative) changes sign, located on the dense output by the Illinois method.
+    /// derivative) changes sign: the root of the dense output's component `di` by Newton's
+    /// method on the step fraction, kept inside the shrinking sign bracket (bisection
+    /// where a Newton step would leave it); 4-6 evaluations where regula falsi took ~20.
     pub fn extremum(&self, i: usize, di: usize) -> f64 {
-        let d = |t: f64| self.eval_component(t, di);
-        let (mut a, mut b) = (self.t_old, self.t_new);
-        let (mut fa, mut fb) = (self.y_old[di], self.y_new[di]);
-        let mut side = 0;
+        let (f0, f1) = (self.y_old[di], self.y_new[di]);
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut s = f0 / (f0 - f1);
+        if !(s > 0.0 && s < 1.0) {
+            s = 0.5;
+        }
         for _ in 0..60 {
-            let c = (a * fb - b * fa) / (fb - fa);
-            let fc = d(c);
-            if fc == 0.0 || (b - a).abs() <= 4.0 * f64::EPSILON * b.abs() {
-                a = c;
-                b = c;
+            let (f, df) = self.dense.eval_component_slope(self.y_old, s, di);
+            if f == 0.0 {
                 break;
             }
-            if (fc > 0.0) == (fb > 0.0) {
-                b = c;
-                fb = fc;
-                if side == 1 {
-                    fa *= 0.5;
-                }
-                side = 1;
+            if (f > 0.0) == (f0 > 0.0) {
+                lo = s;
             } else {
-                a = c;
-                fa = fc;
-                if side == -1 {
-                    fb *= 0.5;
-                }
-                side = -1;
+                hi = s;
+            }
+            let newton = s - f / df;
+            let next = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+            let converged = (next - s).abs() <= 4.0 * f64::EPSILON || hi - lo <= 4.0 * f64::EPSILON;
+            s = next;
+            if converged {
+                break;
             }
         }
-        self.eval_component(0.5 * (a + b), i)
+        self.dense.eval_component(self.y_old, s, i)
     }
 }
 
@@ -571,6 +569,34 @@ mod tests {
     fn exponential_to_tolerance_and_dense_output_tracks_it() {
         exponential_to_tolerance::<P5>();
         exponential_to_tolerance::<P853>();
+    }
+
+    fn peak_of_a_sine<T: Tableau>(rtol: f64) -> (f64, usize) {
+        // x = sin t: its maximum 1 where v = cos t turns from + to -, at t = pi/2.
+        let mut solver = Solver::<T>::new(Options { rtol, atol: rtol * 1e-3, ..Options::default() });
+        let mut y = Vector2::new(0.0, 1.0);
+        let (mut peak, mut found) = (f64::NAN, 0);
+        let mut obs = |s: &Step<'_, 2>| {
+            if s.y_old[1] > 0.0 && s.y_new[1] <= 0.0 {
+                peak = s.extremum(0, 1);
+                found += 1;
+            }
+        };
+        let f = |_t: f64, y: &Vector2<f64>| Vector2::new(y[1], -y[0]);
+        solver.integrate_segment(f, 0.0, 3.0, &mut y, None, Some(&mut obs));
+        (peak, found)
+    }
+
+    #[test]
+    fn the_peak_search_finds_the_extremum_on_the_dense_output() {
+        for rtol in [1e-5, 1e-9] {
+            for (name, (peak, found)) in
+                [("DOPRI5", peak_of_a_sine::<P5>(rtol)), ("DOP853", peak_of_a_sine::<P853>(rtol))]
+            {
+                assert_eq!(found, 1, "{name}");
+                assert!((peak - 1.0).abs() < 10.0 * rtol, "{name} rtol {rtol}: peak {peak}");
+            }
+        }
     }
 
     #[test]

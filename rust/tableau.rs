@@ -38,6 +38,21 @@ impl<const N: usize> Dense<N> {
         y_old + acc * s
     }
 
+    /// Component `i` of the interpolant and its slope d/ds at step fraction s (forward
+    /// differentiation of the nested form).
+    #[inline]
+    pub fn eval_component_slope(&self, y_old: &SVector<f64, N>, s: f64, i: usize) -> (f64, f64) {
+        let s1 = 1.0 - s;
+        let (mut acc, mut dacc) = (self.r[self.n - 1][i], 0.0);
+        for j in (0..self.n - 1).rev() {
+            // acc <- r_j + acc f with f = 1 - s (j even) or s (j odd), df/ds = -1 or +1.
+            let (f, df) = if j % 2 == 0 { (s1, -1.0) } else { (s, 1.0) };
+            dacc = dacc * f + acc * df;
+            acc = self.r[j][i] + acc * f;
+        }
+        (y_old[i] + acc * s, dacc * s + acc)
+    }
+
     /// Component `i` of [`Dense::eval`] alone (the same operations on that component).
     #[inline]
     pub fn eval_component(&self, y_old: &SVector<f64, N>, s: f64, i: usize) -> f64 {
@@ -518,6 +533,27 @@ mod tests {
         assert_eq!(T::C[T::S - 1], 1.0);
         for j in 0..MAX_STAGES {
             assert_eq!(T::A[T::S - 1][j], T::B[j], "{} FSAL row", T::NAME);
+        }
+    }
+
+    #[test]
+    fn dense_slope_is_the_derivative_of_the_dense_value() {
+        // Any coefficients: the slope from forward differentiation against a centred
+        // difference of the value, for both layouts (4 and 7 coefficients).
+        for n in [4, 7] {
+            let r = std::array::from_fn(|j| SVector::<f64, 2>::new(0.3 * j as f64 - 1.0, (j as f64).sin()));
+            let d = Dense { r, n };
+            let y0 = SVector::<f64, 2>::new(0.5, -0.25);
+            for s in [0.0, 0.13, 0.5, 0.91, 1.0] {
+                for i in 0..2 {
+                    let (v, slope) = d.eval_component_slope(&y0, s, i);
+                    assert_eq!(v, d.eval_component(&y0, s, i));
+                    assert_eq!(v, d.eval(&y0, s)[i]);
+                    let e = 1e-6;
+                    let fd = (d.eval_component(&y0, s + e, i) - d.eval_component(&y0, s - e, i)) / (2.0 * e);
+                    assert!((slope - fd).abs() < 1e-7, "n {n} s {s}: {slope} vs {fd}");
+                }
+            }
         }
     }
 
