@@ -16,7 +16,7 @@ use nalgebra::SVector;
 
 use crate::excitation::{Burst, PieceCoeffs, Segment, SegmentCursor};
 use crate::loads::{StepEnds, StepLoads};
-use crate::rk::{control_factors, initial_step, Factors, Method, Status, Step, StepControl, Verdict};
+use crate::rk::{control_factors, error_terms, initial_step, Factors, Method, Status, Step, StepControl, Verdict};
 use crate::simd::F;
 use crate::solution::SolveConfig;
 use crate::system::Model;
@@ -356,17 +356,15 @@ impl<
                     }
                 }
             }
-            // The error ratio lane by lane, the arithmetic of `rk::error_ratio`.
+            // The error ratio lane by lane: `rk::error_ratio`'s terms, summed per lane.
             let mut err = [0.0; L];
             {
                 let mut sums = [[0.0; L]; 2];
                 for c in 0..N {
                     for l in 0..L {
-                        let sk = opts.atol + opts.rtol * g.y[c][l].abs().max(y_new[c][l].abs());
-                        let e = T::component_error(|j| k[j][c][l], hv[l]);
-                        let (r0, r1) = (e[0] / sk, e[1] / sk);
-                        sums[0][l] += r0 * r0;
-                        sums[1][l] += r1 * r1;
+                        let [e0, e1] = error_terms::<T>(|j| k[j][c][l], g.y[c][l], y_new[c][l], hv[l], &opts);
+                        sums[0][l] += e0;
+                        sums[1][l] += e1;
                     }
                 }
                 for l in 0..L {

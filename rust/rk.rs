@@ -118,13 +118,6 @@ impl<'a, const N: usize> Step<'a, N> {
         self.dense.eval(self.y_old, s)
     }
 
-    /// Component `i` of [`Step::eval`] alone (bit for bit the same value).
-    #[inline]
-    pub fn eval_component(&self, t: f64, i: usize) -> f64 {
-        let s = (t - self.t_old) / (self.t_new - self.t_old);
-        self.dense.eval_component(self.y_old, s, i)
-    }
-
     /// The extremum of component `i` inside the step, where component `di` (its
     /// derivative) changes sign: the root of the dense output's component `di` by Newton's
     /// method on the step fraction, kept inside the shrinking sign bracket (bisection
@@ -154,14 +147,23 @@ impl<'a, const N: usize> Step<'a, N> {
                 break;
             }
         }
-        self.dense.eval_component(self.y_old, s, i)
+        self.dense.eval_component_slope(self.y_old, s, i).0
     }
 }
 
-/// The error ratio of one step (the norm the controller sees): per component the
-/// pair's error parts scaled by atol + rtol max(|y|, |y_new|), squared and summed,
-/// then combined by the pair. `k(j, c)` is slot j, component c. The lane engine runs
-/// the same per-component arithmetic lane by lane.
+/// One component's share of the error ratio: the pair's error parts from its stage
+/// values `k(j)`, scaled by atol + rtol max(|y|, |y_new|) and squared. The scalar
+/// [`error_ratio`] and the lane engine both sum these, so their arithmetic is one.
+#[inline(always)]
+pub fn error_terms<T: Tableau>(k: impl Fn(usize) -> f64, y: f64, y_new: f64, h: f64, opts: &Options) -> [f64; 2] {
+    let sk = opts.atol + opts.rtol * y.abs().max(y_new.abs());
+    let e = T::component_error(k, h);
+    let (r0, r1) = (e[0] / sk, e[1] / sk);
+    [r0 * r0, r1 * r1]
+}
+
+/// The error ratio of one step (the norm the controller sees): the [`error_terms`] of
+/// every component summed, then combined by the pair. `k(j, c)` is slot j, component c.
 #[inline(always)]
 pub fn error_ratio<T: Tableau, const N: usize>(
     k: impl Fn(usize, usize) -> f64,
@@ -172,11 +174,9 @@ pub fn error_ratio<T: Tableau, const N: usize>(
 ) -> f64 {
     let mut sums = [0.0; 2];
     for c in 0..N {
-        let sk = opts.atol + opts.rtol * y[c].abs().max(y_new[c].abs());
-        let e = T::component_error(|j| k(j, c), h);
-        let (r0, r1) = (e[0] / sk, e[1] / sk);
-        sums[0] += r0 * r0;
-        sums[1] += r1 * r1;
+        let [e0, e1] = error_terms::<T>(|j| k(j, c), y[c], y_new[c], h, opts);
+        sums[0] += e0;
+        sums[1] += e1;
     }
     T::error_ratio(sums, h, N)
 }

@@ -38,8 +38,8 @@ impl<const N: usize> Dense<N> {
         y_old + acc * s
     }
 
-    /// Component `i` of the interpolant and its slope d/ds at step fraction s (forward
-    /// differentiation of the nested form).
+    /// Component `i` of the interpolant (bit for bit that of [`Dense::eval`]) and its
+    /// slope d/ds at step fraction s (forward differentiation of the nested form).
     #[inline]
     pub fn eval_component_slope(&self, y_old: &SVector<f64, N>, s: f64, i: usize) -> (f64, f64) {
         let s1 = 1.0 - s;
@@ -51,17 +51,6 @@ impl<const N: usize> Dense<N> {
             acc = self.r[j][i] + acc * f;
         }
         (y_old[i] + acc * s, dacc * s + acc)
-    }
-
-    /// Component `i` of [`Dense::eval`] alone (the same operations on that component).
-    #[inline]
-    pub fn eval_component(&self, y_old: &SVector<f64, N>, s: f64, i: usize) -> f64 {
-        let s1 = 1.0 - s;
-        let mut acc = self.r[self.n - 1][i];
-        for j in (0..self.n - 1).rev() {
-            acc = self.r[j][i] + acc * if j % 2 == 0 { s1 } else { s };
-        }
-        y_old[i] + acc * s
     }
 }
 
@@ -547,10 +536,9 @@ mod tests {
             for s in [0.0, 0.13, 0.5, 0.91, 1.0] {
                 for i in 0..2 {
                     let (v, slope) = d.eval_component_slope(&y0, s, i);
-                    assert_eq!(v, d.eval_component(&y0, s, i));
                     assert_eq!(v, d.eval(&y0, s)[i]);
                     let e = 1e-6;
-                    let fd = (d.eval_component(&y0, s + e, i) - d.eval_component(&y0, s - e, i)) / (2.0 * e);
+                    let fd = (d.eval(&y0, s + e)[i] - d.eval(&y0, s - e)[i]) / (2.0 * e);
                     assert!((slope - fd).abs() < 1e-7, "n {n} s {s}: {slope} vs {fd}");
                 }
             }
