@@ -38,7 +38,7 @@ impl fmt::Display for CoreError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             CoreError::InvalidValue { name, value, reason } => {
-                write!(f, "`{name}` must be {reason}, got {value:?}")
+                write!(f, "`{name}` must be {reason}, got {}", short(*value))
             }
             CoreError::InvalidInput(msg) => f.write_str(msg),
             CoreError::InRow { row, source } => write!(f, "row {row}: {source}"),
@@ -48,6 +48,16 @@ impl fmt::Display for CoreError {
 }
 
 impl std::error::Error for CoreError {}
+
+/// A value for a message: six significant digits, so that a message shows `0.3`, not
+/// `0.30000000000000004` (the value is the user's; its last bits say nothing).
+pub fn short(value: f64) -> String {
+    if !value.is_finite() {
+        return format!("{value:?}");
+    }
+    let rounded: f64 = format!("{value:.5e}").parse().unwrap_or(value);
+    format!("{rounded:?}")
+}
 
 /// Check that `value` is finite; the common first test of every input.
 pub fn finite(name: &'static str, value: f64) -> Result<f64, CoreError> {
@@ -104,4 +114,18 @@ pub fn try_filled<T: Clone>(what: &str, n: usize, value: T) -> Result<Vec<T>, Co
     let mut v = try_vec_with_capacity(what, n)?;
     v.resize(n, value);
     Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short;
+
+    #[test]
+    fn short_keeps_six_significant_digits() {
+        assert_eq!(short(0.1 + 0.2), "0.3");
+        assert_eq!(short(-1234567.0), "-1234570.0");
+        assert_eq!(short(2.5e-12), "2.5e-12");
+        assert_eq!(short(f64::NAN), "NaN");
+        assert_eq!(short(f64::NEG_INFINITY), "-inf");
+    }
 }

@@ -57,7 +57,7 @@ def test_optimize_errors_and_cli(capsys):
         sf.optimize(vary={})
     with pytest.raises(sf.InputError, match="low < high"):
         sf.optimize(vary={"K1": (3, 1)})
-    with pytest.raises(sf.InputError, match="`objective` must be one of"):
+    with pytest.raises(sf.InputError, match="`objective`: unknown output"):
         sf.optimize("accuracy", vary={"K1": (1, 2)})
     with pytest.raises(sf.InputError, match="both design variables and population"):
         sf.optimize(vary={"K1": (1000, 3000)}, robust={"dists": {"K1": "normal:rel_sd=0.1"}})

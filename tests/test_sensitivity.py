@@ -54,7 +54,7 @@ def test_oat_bounds_and_errors():
         oat(span=0)
     with pytest.raises(sf.InputError, match="`points` must be an integer >= 2"):
         oat(points=1)
-    with pytest.raises(sf.InputError, match="`objective` must be one of"):
+    with pytest.raises(sf.InputError, match="`objective`: unknown output"):
         oat(objective="accuracy")
     with pytest.raises(sf.InputError, match=r"row \d+: `MA` must be finite and > 0"):
         oat(names=("MA",), span=1.0, points=3)

@@ -17,7 +17,7 @@ import glob
 import os
 import stat
 import sys
-from typing import IO, Iterator
+from typing import IO, Iterator, Optional, Sequence, Tuple
 
 from .errors import InputError
 
@@ -48,6 +48,8 @@ def writes_directly(path: str) -> bool:
 def check_writable(path: str, what: str = "output") -> None:
     """Fail before any work if ``path`` cannot be written: its folder must exist and
     be writable (or the target is stdout, a device or a pipe). Never shows temp names."""
+    if path != "-" and os.path.isdir(path):
+        raise InputError(f"{what} {path!r} is a directory; give a file name")
     if writes_directly(path):
         return
     target = resolve(path)
@@ -60,6 +62,45 @@ def check_writable(path: str, what: str = "output") -> None:
         raise InputError(f"{what} {path!r}: the folder {folder!r} is not writable")
     if os.path.exists(target) and not os.access(target, os.W_OK):
         raise InputError(f"{what} {path!r} is not writable")
+
+
+def same_file(a: str, b: str) -> bool:
+    """True when paths ``a`` and ``b`` name one file (through links, ``..`` and hard
+    links), existing or not."""
+    if a == "-" or b == "-":
+        return a == b
+    ra, rb = os.path.realpath(a), os.path.realpath(b)
+    if ra == rb:
+        return True
+    try:
+        return os.path.samefile(ra, rb)
+    except OSError:
+        return False
+
+
+def check_outputs(outputs: Sequence[Tuple[str, Optional[str]]],
+                  inputs: Sequence[Tuple[str, Optional[str]]] = ()) -> None:
+    """The one rule for every output of a run, checked before any work: each path
+    ``(what, path)`` given (``None``: not asked for) is not empty, not a directory, not
+    one of the run's ``inputs`` (a scenario file, measured data, a pressure curve) and
+    not another output of the same run (standard output, ``-``, counts once too)."""
+    given = [(what, p) for what, p in outputs if p is not None]
+    for what, p in given:
+        if not isinstance(p, str) or not p.strip():
+            raise InputError(f"{what}: an empty path; give a file name (or '-' for standard output)")
+        if p != "-":
+            check_writable(p, what)
+    for what, p in given:
+        for in_what, q in inputs:
+            if q is not None and isinstance(q, str) and q.strip() and same_file(p, q):
+                raise InputError(f"{what} {p!r} is the input {in_what} {q!r}: writing it would destroy the input; "
+                                 "choose another output path")
+    for i, (what, p) in enumerate(given):
+        for other, q in given[:i]:
+            if same_file(p, q) and not writes_directly(p) or (p == q == "-"):
+                where = "standard output" if p == "-" else repr(p)
+                raise InputError(f"{other} and {what} both write to {where}: the first would be lost; give each "
+                                 "output its own path")
 
 
 def _pid_alive(pid: int) -> bool:

@@ -22,7 +22,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 import numpy as np
 
 from .errors import InputError
-from .validation import choice, float_array, real
+from .validation import checked_keywords, choice, float_array, real
 
 #: Unit factors to SI.
 GRAM, GRAIN = 1e-3, 64.79891e-6  # kg (the grain is exactly 64.79891 mg)
@@ -43,6 +43,7 @@ def _one_of(what: str, values: Mapping[str, Tuple[Any, float]]) -> float:
     return real(key, value, positive=True) * factor
 
 
+@checked_keywords
 @dataclass(frozen=True)
 class Cartridge:
     """A cartridge fired from a barrel, in SI units.

@@ -10,7 +10,7 @@ import numpy as np
 from . import _core
 from .errors import InputError
 from .params import _as_float
-from .validation import choice, float_array, integer, real
+from .validation import checked_keywords, choice, float_array, integer, real
 
 #: Pulse shapes (docs/model.md, "Excitation F(t)").
 SHAPES = ("rectangular", "half-sine", "triangular", "bore-exp", "tabulated")
@@ -18,6 +18,7 @@ SHAPES = ("rectangular", "half-sine", "triangular", "bore-exp", "tabulated")
 ROW_FIELDS = ("impulse", "duration", "rate_rpm", "barrel_time")
 
 
+@checked_keywords
 @dataclass(frozen=True)
 class Burst:
     """A burst of identical shots.
@@ -121,7 +122,7 @@ class Burst:
     @classmethod
     def from_cartridge(cls, bullet_mass: Optional[float] = None, muzzle_velocity: Optional[float] = None,
                        charge_mass: Optional[float] = None, barrel_length: Optional[float] = None,
-                       gas_velocity_factor: float = 1.75, *, bullet_mass_gr: Optional[float] = None,
+                       gas_velocity_factor: Optional[float] = None, *, bullet_mass_gr: Optional[float] = None,
                        charge_mass_gr: Optional[float] = None, muzzle_velocity_fps: Optional[float] = None,
                        barrel_length_in: Optional[float] = None, cartridge: Any = None, shape: str = "bore-exp",
                        duration: Optional[float] = None, rounds: int = 3, rate_rpm: float = 600.0) -> "Burst":
@@ -129,16 +130,20 @@ class Burst:
 
         Parameters
         ----------
-        bullet_mass : float
-            Bullet mass (g); or ``bullet_mass_gr`` in grains.
+        bullet_mass : float, or str / Cartridge
+            Bullet mass (g); or ``bullet_mass_gr`` in grains. A cartridge's name (or a
+            :class:`~shoulderfire.ammunition.Cartridge`) here is taken as ``cartridge``:
+            ``Burst.from_cartridge("5.56x45-M855")``.
         muzzle_velocity : float
             Muzzle velocity (m/s); or ``muzzle_velocity_fps`` in ft/s.
         charge_mass : float
             Propellant charge mass (g); or ``charge_mass_gr`` in grains.
         barrel_length : float
             Barrel length (m); or ``barrel_length_in`` in inches.
-        gas_velocity_factor : float
-            Powder gas velocity at the muzzle / muzzle velocity (1.75 for rifles).
+        gas_velocity_factor : float, optional
+            Powder gas velocity at the muzzle / muzzle velocity (dimensionless); default
+            1.75 (rifles), or the named cartridge's own. Given with a named cartridge, it
+            replaces the cartridge's.
         cartridge : str or Cartridge, optional
             A named cartridge of :data:`shoulderfire.ammunition.CARTRIDGES` (or a
             :class:`~shoulderfire.ammunition.Cartridge`) instead of the numbers.
@@ -159,6 +164,10 @@ class Burst:
         from .ammunition import Cartridge
         from .ammunition import cartridge as named
 
+        if isinstance(bullet_mass, (str, Cartridge)):  # from_cartridge("5.56x45-M855")
+            if cartridge is not None:
+                raise InputError("give the cartridge once: by name first or as `cartridge=`, not both")
+            bullet_mass, cartridge = None, bullet_mass
         numbers = dict(bullet_mass=bullet_mass, bullet_mass_gr=bullet_mass_gr, muzzle_velocity=muzzle_velocity,
                        muzzle_velocity_fps=muzzle_velocity_fps, charge_mass=charge_mass,
                        charge_mass_gr=charge_mass_gr, barrel_length=barrel_length, barrel_length_in=barrel_length_in)
@@ -166,8 +175,11 @@ class Burst:
             if any(v is not None for v in numbers.values()):
                 raise InputError("give a named `cartridge` or its numbers, not both")
             c = cartridge if isinstance(cartridge, Cartridge) else named(cartridge)
+            if gas_velocity_factor is not None:  # the user's factor for this cartridge's gas
+                c = dataclasses.replace(c, gas_velocity_factor=gas_velocity_factor)
         else:
-            c = Cartridge.of(gas_velocity_factor=gas_velocity_factor, **numbers)
+            c = Cartridge.of(gas_velocity_factor=1.75 if gas_velocity_factor is None else gas_velocity_factor,
+                             **numbers)
         tau = 3.0 * c.barrel_time if duration is None else duration
         return cls(rounds=rounds, rate_rpm=rate_rpm, impulse=c.impulse, duration=tau, shape=shape,
                    barrel_time=c.barrel_time)

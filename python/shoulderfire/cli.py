@@ -20,7 +20,8 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from . import _core, config, options
-from ._io import check_writable, write_text
+from ._io import check_outputs as check_io
+from ._io import write_text
 from .errors import InputError, SolveError
 from .options import names_arg
 from .params import DEG, Params, SpatialParams
@@ -35,6 +36,11 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args: Any, **kw: Any):
+        # No abbreviations: `--round 5` taken as `--rounds` hides a typo (and breaks when an option is added).
+        kw.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kw)
+
     def error(self, message: str):  # one line, no usage dump, no SystemExit
         raise UsageError(f"{self.prog}: {_suggest(self, message)}")
 
@@ -170,6 +176,31 @@ class Scenario:
 
             self.executor = dask_executor(scheduler, workers)
         self.progress = not (args.quiet or getattr(args, "no_progress", False))
+        self._check_given_once()
+        self._check_requires()
+
+    def _check_given_once(self) -> None:
+        """A repeatable NAME=... option names each field once: a second --vary K1=...
+        would silently replace the first."""
+        for opt in options.COMMANDS[self.command][1]:
+            pairs = getattr(self.args, opt.attr, None) if opt.kind == "pairs" else None
+            names = [name for name, _ in pairs or []]
+            twice = sorted({n for n in names if names.count(n) > 1})
+            if twice:
+                raise UsageError(f"shoulderfire {self.command}: {opt.flags[0]} names {', '.join(twice)} more than "
+                                 "once; give each field once")
+
+    def _check_requires(self) -> None:
+        """An option that only acts with another (``requires``) is refused without it,
+        rather than accepted and ignored."""
+        for opt in options.COMMANDS[self.command][1]:
+            if opt.requires is None:
+                continue
+            given = getattr(self.args, opt.attr, None) is not None or opt.key in self.cfg.get(self.command, {})
+            other = next(o for o in options.COMMANDS[self.command][1] if o.key == opt.requires)
+            if given and not self[other.key]:
+                raise UsageError(f"shoulderfire {self.command}: {opt.flags[0]} only acts with {other.flags[0]}; "
+                                 f"give {other.flags[0]} too, or drop {opt.flags[0]}")
 
     def range_for(self, objective: str, spread_of_angles: bool = False) -> float:
         """The target range (m), refusing a --range that would not change the result:
@@ -202,7 +233,7 @@ class Scenario:
         from_file = self.cfg.get(self.command, {}).get(key)
         if opt.kind == "pairs":
             merged = dict(from_file or {})
-            merged.update(dict(given or []))
+            merged.update(dict(given or []))  # the command line's value replaces the file's
             return merged
         if given is not None:
             return given
@@ -233,10 +264,10 @@ def _emit(args, data: Dict[str, Any], rows: List[Dict[str, Any]], text: Callable
     to_stdout = "-" in (args.json, args.csv)
     if not to_stdout:
         print(text())
-    if args.json:
+    if args.json is not None:
         payload = json.dumps(_jsonable(data), indent=2)
         print(payload) if args.json == "-" else write_text(args.json, payload + "\n")
-    if args.csv:
+    if args.csv is not None:
         buf = io.StringIO()
         writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
         writer.writeheader()
@@ -402,7 +433,7 @@ def cmd_paper(args: argparse.Namespace) -> int:
     _emit(args, data, rows, cmp.table)
     for path in cmp.figures.values():
         print(f"wrote {path}", file=sys.stderr)
-    return 0
+    return 0 if cmp.oat.n_failed == 0 else 1
 
 
 COMMAND_FUNCTIONS: Dict[str, Callable[[argparse.Namespace], int]] = {
@@ -411,19 +442,30 @@ COMMAND_FUNCTIONS: Dict[str, Callable[[argparse.Namespace], int]] = {
 }
 
 
-def check_outputs(args: argparse.Namespace) -> None:
-    """Every output path is checked before any work, by one rule (see ``_io``)."""
-    figures = (("--plot", getattr(args, "plot", None)), ("--track", getattr(args, "track", None)))
-    for option, path in (("--json", args.json), ("--csv", args.csv), *figures):
-        if path and path != "-":
-            check_writable(path, option)
-    for _, path in figures:
-        if path:
-            from .plotting import check_format
+def _inputs(args: argparse.Namespace) -> List[Any]:
+    """The files a run reads: the scenario file, and the data and pressure curve given
+    on the command line or in it."""
+    inputs = [("--config", args.config), ("DATA.csv", getattr(args, "data", None)),
+              ("--pressure", getattr(args, "pressure", None))]
+    if args.config:
+        cfg = config.load(args.config)
+        inputs += [("the scenario's fit.data", cfg.get("fit", {}).get("data")),
+                   ("the scenario's ammunition.pressure", cfg.get("ammunition", {}).get("pressure"))]
+    return inputs
 
-            check_format(path)
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Every output path is checked before any work, by one rule (``_io.check_outputs``):
+    not empty, not a directory, not an input, not another output of the run."""
+    figures = [("--plot", getattr(args, "plot", None)), ("--track", getattr(args, "track", None))]
+    outputs = [("--json", args.json), ("--csv", args.csv), *figures]
+    for option in ("history", "parquet"):
+        if hasattr(args, option):
+            outputs.append((f"--{option}", getattr(args, option)))
     outdir = getattr(args, "outdir", None)
-    if outdir and not getattr(args, "no_figures", False):
+    if outdir is not None and not getattr(args, "no_figures", False):
+        if not outdir.strip():
+            raise InputError("--outdir: an empty path; give a folder")
         # The same rule as for files: the output (here a folder) is made, the folder it goes in must exist.
         if os.path.exists(outdir) and not os.path.isdir(outdir):
             raise InputError(f"--outdir {outdir!r} exists and is not a directory")
@@ -431,7 +473,13 @@ def check_outputs(args: argparse.Namespace) -> None:
         if not os.path.isdir(parent):
             raise InputError(f"--outdir {outdir!r}: the folder {parent!r} does not exist")
         os.makedirs(outdir, exist_ok=True)
-        check_writable(os.path.join(outdir, "figure3.png"), "--outdir")
+        outputs += [("--outdir", os.path.join(outdir, name)) for name in ("figure3.png", "figure5.png")]
+    check_io(outputs, _inputs(args))
+    for _, path in figures:
+        if path:
+            from .plotting import check_format
+
+            check_format(path)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:

@@ -35,8 +35,8 @@ from typing import Any, Dict, Mapping, Optional
 
 from .burst import Burst
 from .errors import InputError
-from .options import file_schema
-from .params import DEG, MODELS, Params
+from .options import Opt, file_schema
+from .params import DEG, MODELS, Params, SpatialParams
 from .validation import real
 
 if sys.version_info >= (3, 11):
@@ -95,7 +95,108 @@ def check(data: Mapping[str, Any], source: str = "config") -> Dict[str, Dict[str
         tab = out["burst"]["table"]
         if not isinstance(tab, Mapping) or set(tab) != {"t", "force"}:
             raise ConfigError(f"{source}: `burst.table` must be {{ t = [...], force = [...] }}")
+        for key in ("t", "force"):
+            if not isinstance(tab[key], list) or not all(_is_real(v) for v in tab[key]):
+                raise ConfigError(f"{source}: `burst.table.{key}` must be a list of numbers, got {tab[key]!r}")
+    for table, body in out.items():
+        for key, value in body.items():
+            if (table, key) != ("burst", "table"):
+                _check_value(source, table, key, value)
     return out
+
+
+def _is_real(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _kinds() -> Dict[tuple, Any]:
+    """(table, key) -> the Opt, or a kind name, that says what the value must be."""
+    from .options import AMMUNITION, BURST, COMMANDS, SOLVER, TARGET, THREADS
+
+    kinds: Dict[tuple, Any] = {("params", f): "real" for f in SpatialParams.FIELDS}
+    kinds[("params", "per_degree")] = "bool"
+    kinds[("params", "model")] = Opt("model", "", str, choices=tuple(MODELS))
+    for table, opts in (("burst", BURST), ("solver", (*SOLVER, THREADS)), ("target", TARGET),
+                        ("ammunition", AMMUNITION)):
+        kinds.update({(table, o.key): o for o in opts})
+    for command, (_, opts) in COMMANDS.items():
+        kinds.update({(command, o.key): o for o in opts if o.in_file})
+    return kinds
+
+
+def _check_value(source: str, table: str, key: str, value: Any) -> None:
+    """The value of ``table.key`` has the type and lies in the choices of its option;
+    the names of a NAME = ... table name variable fields."""
+    from .options import bound_arg, dist_arg, names_arg, objective_arg, range_arg
+
+    where = f"{source}: `{table}.{key}`"
+    spec = _KINDS.get((table, key))
+    kind = spec if isinstance(spec, str) else None
+    if isinstance(spec, Opt):
+        kind = {float: "real", int: "int", range_arg: "real", names_arg: "names", objective_arg: "output",
+                bound_arg: "bounds", dist_arg: "dists"}.get(spec.type, "str")
+        if spec.kind == "flag":
+            kind = "bool"
+    got = f"got {value!r} ({_toml_type(value)})"
+    if kind == "real" and not _is_real(value):
+        raise ConfigError(f"{where} must be a number, {got}")
+    if kind == "int" and not (isinstance(value, int) and not isinstance(value, bool)):
+        raise ConfigError(f"{where} must be an integer, {got}")
+    if kind == "bool" and not isinstance(value, bool):
+        raise ConfigError(f"{where} must be true or false (unquoted), {got}")
+    if kind in ("str", "output") and not isinstance(value, str):
+        raise ConfigError(f"{where} must be a string, {got}")
+    if kind == "output":
+        try:
+            objective_arg(value)
+        except Exception as exc:  # argparse's ArgumentTypeError, with the did-you-mean
+            raise ConfigError(f"{where}: {exc}") from None
+    if kind == "names":
+        if isinstance(value, str):
+            value = names_arg(value)
+        if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+            raise ConfigError(f"{where} must be a list of names, e.g. [\"K1\", \"C2\"], or \"K1,C2\", {got}")
+        if key in ("names", "fit"):
+            _check_fields(where, value)
+    if kind in ("bounds", "dists"):
+        example = "{ K1 = [1000, 3000] }" if kind == "bounds" else "{ K1 = { dist = \"normal\", rel_sd = 0.1 } }"
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"{where} must be a table of field = {'[low, high]' if kind == 'bounds' else 'spec'}, "
+                              f"e.g. {key} = {example}, {got}")
+        _check_fields(where, list(value))
+        for name, v in value.items():
+            if kind == "bounds" and not (isinstance(v, list) and len(v) == 2 and all(_is_real(x) for x in v)):
+                raise ConfigError(f"{where}.{name} must be [low, high], two numbers, {f'got {v!r}'}")
+            if kind == "dists" and not isinstance(v, (str, Mapping)):
+                raise ConfigError(f"{where}.{name} must be a spec string such as \"normal:rel_sd=0.1\" or a table "
+                                  f"{{ dist = \"normal\", rel_sd = 0.1 }}, got {v!r}")
+    choices = spec.choices if isinstance(spec, Opt) else None
+    if choices and value not in choices:
+        import difflib
+
+        close = difflib.get_close_matches(str(value), list(choices), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ConfigError(f"{where} must be one of {', '.join(map(repr, choices))}, got {value!r}{hint}")
+
+
+def _check_fields(where: str, names: list) -> None:
+    """Every name of a field table is a variable field of some model (which model is
+    checked where the table is used)."""
+    from .burst import ROW_FIELDS
+
+    fields = (*SpatialParams.FIELDS, *ROW_FIELDS)
+    for name in names:
+        if name not in fields:
+            import difflib
+
+            close = difflib.get_close_matches(name, fields, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ConfigError(f"{where}: {name!r} is not a field{hint} (fields: {', '.join(fields)})")
+
+
+def _toml_type(value: Any) -> str:
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string", list: "a list",
+            dict: "a table"}.get(type(value), type(value).__name__)
 
 
 def params_from(cfg: Mapping[str, Any], overrides: Mapping[str, float], model: Optional[str] = None) -> Params:
@@ -172,5 +273,8 @@ def _ammunition_burst(ammo: Dict[str, Any], values: Dict[str, Any]) -> Burst:
         return Burst.from_pressure_csv(pressure, diameter, **values)
     if diameter is not None:
         raise ConfigError("--bore-diameter is only used with a pressure curve (--pressure)")
-    kw = {k: v for k, v in ammo.items() if k != "gas_velocity_factor"}
-    return Burst.from_cartridge(gas_velocity_factor=ammo.get("gas_velocity_factor", 1.75), **kw, **values)
+    return Burst.from_cartridge(**ammo, **values)
+
+
+#: What each key's value must be (built once, from the same option table).
+_KINDS = _kinds()

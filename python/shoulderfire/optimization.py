@@ -5,6 +5,7 @@ one vectorised objective call, i.e. one `simulate_batch` for the whole populatio
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -14,7 +15,7 @@ from ._repr import ShortRepr
 from .burst import Burst
 from .distributions import from_spec
 from .doe import UNITS, base_value, check_names, evaluate
-from .errors import InputError
+from .errors import InputError, SolveError
 from .montecarlo import normalize_seed
 from .outputs import At
 from .outputs import get as get_output
@@ -132,6 +133,42 @@ class _Abort(Exception):
         self.error = error
 
 
+def _custom_objective(objective: Callable[[BatchResult], Any]) -> Callable[[BatchResult, At], np.ndarray]:
+    """A user's objective, checked on every call to return one real number per row."""
+    def fn(batch: BatchResult, at: At) -> np.ndarray:
+        try:
+            out = np.asarray(objective(batch), dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise _Abort(InputError(f"the objective callable must return one real number per row, and "
+                                    f"returned something else: {exc}")) from None
+        if out.shape != (len(batch),):
+            raise _Abort(InputError(f"the objective callable must return an array of shape ({len(batch)},), "
+                                    f"one value per row of the batch, got shape {out.shape}"))
+        return out
+    return fn
+
+
+def _polish(evaluate_candidates: Callable[[np.ndarray], np.ndarray], x_best: np.ndarray, f_best: float,
+            lims: Sequence[Tuple[float, float]]) -> Tuple[np.ndarray, float]:
+    """A bounded local polish (L-BFGS-B on the same vectorised objective), kept only
+    where it improves; a step that leaves the box or reaches a failed solve is ignored."""
+    from scipy.optimize import minimize
+
+    lo, hi = np.array([b[0] for b in lims]), np.array([b[1] for b in lims])
+
+    def one(z: np.ndarray) -> float:
+        z = np.asarray(z, dtype=np.float64)
+        if not np.isfinite(z).all():  # L-BFGS-B's difference step across an infinite value
+            return math.inf
+        return float(evaluate_candidates(np.clip(z, lo, hi)[:, None])[0])
+
+    with np.errstate(invalid="ignore", over="ignore"):
+        loc = minimize(one, x_best, method="L-BFGS-B", bounds=lims)
+    if np.isfinite(loc.fun) and loc.fun < f_best and np.isfinite(loc.x).all():
+        return np.clip(loc.x, lo, hi), float(loc.fun)
+    return x_best, f_best
+
+
 def _check_corners(names: Sequence[str], lims: Sequence[Tuple[float, float]], params: Params,
                    burst: Burst) -> None:
     """Every corner of the design box must be a valid model (all of them for up to 10
@@ -208,7 +245,7 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     popsize = integer("popsize", popsize, low=1, high=10**5)
     maximize = False
     if callable(objective):
-        fn, unit = (lambda b, at: np.asarray(objective(b), dtype=float)), ""
+        fn, unit = _custom_objective(objective), ""
         label = getattr(objective, "__name__", "custom")
     else:
         (fn, unit), label = objective_function(objective, params.MODEL, at), objective
@@ -245,6 +282,7 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     n_per = 1 if population is None else len(next(iter(population.values())))
     history: List[float] = []
     count = [0]
+    failures: List[str] = []  # the first failed solve's message, for the error when none succeeds
 
     def evaluate_candidates(x: np.ndarray) -> np.ndarray:
         # x: (k, S), one column per candidate (differential_evolution's vectorised form).
@@ -259,7 +297,10 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
             raise _Abort(exc) from exc
         count[0] += len(batch)
         vals = np.asarray(fn(batch, at), dtype=float).reshape(n_cand, n_per)
-        vals[~batch.success.reshape(n_cand, n_per)] = sign * np.inf  # a failed solve is never optimal
+        failed = ~batch.success.reshape(n_cand, n_per)
+        if failed.any() and not failures:
+            failures.append(batch.messages[int(np.flatnonzero(failed.ravel())[0])])
+        vals[failed] = sign * np.inf  # a failed solve is never optimal
         return sign * stat(vals)
 
     bar = progress_bar(progress, maxiter, "optimize", unit="generation")
@@ -268,24 +309,24 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
         history.append(sign * float(intermediate_result.fun))
         bar.update(1)
 
+    # Both the search and the polish call the objective through scipy: the _Abort that
+    # carries an InputError through it is unwrapped for both, never shown to the user.
     try:
-        res = differential_evolution(
-            evaluate_candidates, lims, seed=None if seed is None else normalize_seed(seed).generate_state(1)[0],
-            maxiter=maxiter, popsize=popsize, tol=tol, polish=False, vectorized=True, updating="deferred",
-            callback=callback)
+        try:
+            res = differential_evolution(
+                evaluate_candidates, lims, seed=None if seed is None else normalize_seed(seed).generate_state(1)[0],
+                maxiter=maxiter, popsize=popsize, tol=tol, polish=False, vectorized=True, updating="deferred",
+                callback=callback)
+        finally:
+            bar.close()
+        x_best, f_best = res.x, float(res.fun)
+        if not np.isfinite(f_best):
+            raise SolveError(f"no candidate design could be solved: {failures[0] if failures else 'no solution'}"
+                             " (raise `max_steps`, or check the bounds)")
+        if polish:
+            x_best, f_best = _polish(evaluate_candidates, x_best, f_best, lims)
     except _Abort as abort:
         raise abort.error from None
-    finally:
-        bar.close()
-    x_best, f_best = res.x, float(res.fun)
-    if polish:
-        # A bounded local polish (L-BFGS-B on the same vectorised objective).
-        from scipy.optimize import minimize
-
-        loc = minimize(lambda z: float(evaluate_candidates(np.asarray(z)[:, None])[0]), x_best,
-                       method="L-BFGS-B", bounds=lims)
-        if loc.fun < f_best:
-            x_best, f_best = loc.x, float(loc.fun)
     values = dict(zip(names, (float(v) for v in x_best)))
     p_kw = {n: v for n, v in values.items() if n in type(params).FIELDS}
     b_kw = {n: v for n, v in values.items() if n not in type(params).FIELDS}

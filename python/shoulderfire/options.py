@@ -48,11 +48,9 @@ def objective_arg(text: str) -> str:
     """A registry output's name (its other spellings, e.g. ``spread``, accepted quietly)."""
     name = ALIASES.get(text, text)
     if name not in OUTPUTS:
-        import difflib
+        from .outputs import unknown_message
 
-        close = difflib.get_close_matches(text, [*OUTPUTS, *ALIASES], n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise argparse.ArgumentTypeError(f"unknown output {text!r}{hint} Outputs: {', '.join(sorted(OUTPUTS))}")
+        raise argparse.ArgumentTypeError(unknown_message(text))
     return name
 
 
@@ -86,6 +84,8 @@ class Opt:
     in_file: bool = True
     #: The parsed attribute, where the file key alone would clash (the target's `shape`).
     dest: Optional[str] = None
+    #: The key of another option of the command without which this one does nothing.
+    requires: Optional[str] = None
 
     @property
     def flags(self) -> Tuple[str, ...]:
@@ -211,8 +211,9 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
             "probabilities maximised", objective_arg, "theta_end", metavar="OUTPUT"),
         Opt("robust", "a shooter-population distribution: minimise over the population", dist_arg,
             kind="pairs", metavar="NAME=SPEC"),
-        Opt("robust_n", "population size per candidate", int, 128),
-        Opt("robust_stat", "population statistic: mean or pNN, e.g. p95", str, "mean"),
+        Opt("robust_n", "population size per candidate (with --robust)", int, 128, requires="robust"),
+        Opt("robust_stat", "population statistic: mean or pNN, e.g. p95 (with --robust)", str, "mean",
+            requires="robust"),
         Opt("maxiter", "generations of differential evolution", int, 100))),
     "paper": ("rerun the paper's study and compare with its numbers", (
         Opt("outdir", "where figure3.png and figure5.png go", str, "."),

@@ -228,11 +228,40 @@ def _any(prob: np.ndarray) -> np.ndarray:
 #: Other spellings accepted for registry outputs.
 ALIASES = {"spread": "burst_spread"}
 
+#: Words people use for an output that the registry names otherwise: suggested, never
+#: taken silently (a "group size" is either of two measures, which one is the user's choice).
+SYNONYMS = {
+    "group_size": ("extreme_spread", "mean_radius"), "group": ("extreme_spread", "mean_radius"),
+    "es": ("extreme_spread",), "cep": ("group_r50",), "cep50": ("group_r50",), "r50": ("group_r50",),
+    "r90": ("group_r90",), "climb": ("climb_last",), "muzzle_climb": ("climb_last",),
+    "muzzle_rise": ("climb_last",), "recoil": ("peak_recoil",), "shoulder_force": ("peak_shoulder_force",),
+    "force": ("peak_shoulder_force",), "hits": ("hit_expected",), "p_hit": ("hit_any", "hit_mean"),
+    "yaw": ("psi_end", "peak_yaw"), "drift": ("mpi_h",), "mpi": ("mpi_h", "mpi_v"),
+}
+
+
+def suggest(name: str) -> str:
+    """A did-you-mean for an unknown output name: its synonyms, else the closest names."""
+    import difflib
+
+    key = name.strip().lower().replace("-", "_").replace(" ", "_")
+    close = list(SYNONYMS.get(key, ()))
+    close += [c for c in difflib.get_close_matches(name, [*OUTPUTS, *ALIASES], n=2) if c not in close]
+    return f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+
+
+def unknown_message(name: Any, what: str = "output") -> str:
+    """The message for an unknown output: the did-you-mean, and where the list is."""
+    return (f"unknown {what} {name!r}{suggest(str(name))} (`shoulderfire outputs` lists every output with its unit "
+            "and meaning)")
+
 
 def get(name: object, what: str = "objective", model: Optional[str] = None, at: Optional[At] = None) -> Output:
     """The registered output called ``name`` (or an alias), or an InputError listing
     them; with ``model`` (and ``at``), also checked to be computable there."""
     if isinstance(name, str):
         name = ALIASES.get(name, name)
+    if isinstance(name, str) and name not in OUTPUTS:
+        raise InputError(f"`{what}`: {unknown_message(name)}")
     out = OUTPUTS[choice(what, name, sorted(OUTPUTS))]
     return out if model is None else out.check(model, at or At())

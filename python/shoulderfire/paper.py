@@ -38,13 +38,18 @@ class PaperComparison:
                  f"  {'param':<6}{'shoulderfire (m)':>18}{'rank':>6}{'paper (m)':>12}{'rank':>6}{'ratio':>8}",
                  ]
         for n in self.oat.names:
-            lines.append(f"  {n:<6}{self.oat.spread[n]:>18.4f}{ours[n]:>6}{self.paper_spread[n]:>12.4f}"
-                         f"{theirs[n]:>6}{self.oat.spread[n] / self.paper_spread[n]:>8.2f}")
+            # A sweep with a failed solve has no spread and no rank (OATResult.failed).
+            spread, rank = (f"{self.oat.spread[n]:.4f}", str(ours[n])) if n in ours else ("failed", "-")
+            ratio = f"{self.oat.spread[n] / self.paper_spread[n]:.2f}" if n in ours else "-"
+            lines.append(f"  {n:<6}{spread:>18}{rank:>6}{self.paper_spread[n]:>12.4f}{theirs[n]:>6}{ratio:>8}")
         lines += ["",
                   f"  ranking: shoulderfire {' > '.join(self.oat.ranking)}; paper {' > '.join(self.paper_ranking)}"
                   f" ({'same' if self.ranking_agrees else 'DIFFERENT'})",
                   "  The paper does not give its F(t), so magnitudes are not expected to match; "
                   "the ranking and the method are."]
+        if self.oat.failed():
+            lines.append(f"  {', '.join(self.oat.failed())}: a solve of the sweep failed ({self.oat.n_failed} in all; "
+                         "raise max_steps or loosen rtol), so it is not ranked")
         return "\n".join(lines)
 
 

@@ -10,7 +10,7 @@ import numpy as np
 
 from . import _core
 from .errors import InputError, InputTypeError
-from .validation import check_human, real
+from .validation import check_human, checked_keywords, did_you_mean, real
 
 #: Radians per degree; the paper prints K2 and C2 per degree.
 DEG = math.pi / 180.0
@@ -22,6 +22,7 @@ def _as_float(name: str, value: Any) -> float:
     return real(name, value, allow_inf=True)
 
 
+@checked_keywords
 @dataclass(frozen=True)
 class Params:
     """Parameters of the two-body man-gun model (docs/model.md, Table 1 defaults).
@@ -142,7 +143,8 @@ class Params:
         if unknown:
             hint = ("; the yaw fields belong to SpatialParams (model='spatial')"
                     if cls.MODEL == "planar" and set(unknown) & set(SpatialParams.FIELDS) else "")
-            raise InputTypeError(f"unknown {cls.__name__} field(s) {unknown}; fields are {list(cls.FIELDS)}{hint}")
+            hint = hint or did_you_mean(str(unknown[0]), cls.FIELDS)
+            raise InputTypeError(f"unknown {cls.__name__} field(s) {unknown}{hint}; fields are {list(cls.FIELDS)}")
 
     def replace(self, **kw: float) -> "Params":
         """A copy with the given fields replaced (SI units)."""
@@ -173,6 +175,7 @@ class Params:
         return cls(**dict(zip(cls.FIELDS, row.tolist())))
 
 
+@checked_keywords
 @dataclass(frozen=True)
 class SpatialParams(Params):
     """Parameters of the spatial model (docs/model.md, "The spatial model"): every

@@ -17,7 +17,7 @@ import numpy as np
 from scipy.special import ndtr
 
 from .errors import InputTypeError
-from .validation import choice, real
+from .validation import checked_keywords, choice, real
 
 SHAPES = ("rectangle", "ellipse")
 #: Gauss-Legendre nodes of the ellipse integral, over at most +-8 sd of the dispersion.
@@ -26,6 +26,7 @@ _NODES = 96
 _CHUNK = 32768
 
 
+@checked_keywords
 @dataclass(frozen=True)
 class Target:
     """A rectangle or an ellipse on the target face, square to the aim line.

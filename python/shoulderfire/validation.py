@@ -31,11 +31,11 @@ def real(name: str, value: Any, *, low: Optional[float] = None, positive: bool =
     except OverflowError:
         raise InputError(f"`{name}` = {value!r} is too large for a double-precision float") from None
     if positive and not (out > 0 and (allow_inf or math.isfinite(out))):
-        raise InputError(f"`{name}` must be finite and > 0, got {out}")
+        raise InputError(f"`{name}` must be finite and > 0, got {out:.6g}")
     if low is not None and not (out >= low and (allow_inf or math.isfinite(out))):
-        raise InputError(f"`{name}` must be finite and >= {low:g}, got {out}")
+        raise InputError(f"`{name}` must be finite and >= {low:g}, got {out:.6g}")
     if math.isnan(out) or (math.isinf(out) and not allow_inf):
-        raise InputError(f"`{name}` must be finite, got {out}")
+        raise InputError(f"`{name}` must be finite, got {out:.6g}")
     return out
 
 
@@ -68,7 +68,7 @@ def range_m(value: Any) -> float:
     """A target range (m): finite, > 0 and at most 1e6 m."""
     out = real("range_m", value, positive=True)
     if out > MAX_RANGE_M:
-        raise InputError(f"`range_m` must be <= {MAX_RANGE_M:g} m, got {out}")
+        raise InputError(f"`range_m` must be <= {MAX_RANGE_M:g} m, got {out:.6g}")
     return out
 
 
@@ -79,7 +79,13 @@ def choice(name: str, value: Any, options: Sequence[str]) -> str:
 
 
 def float_array(name: str, value: Any, ndim: int) -> np.ndarray:
-    """A C-contiguous float64 array of rank ``ndim`` holding real numbers."""
+    """A C-contiguous float64 array of rank ``ndim`` holding real numbers. A masked
+    array with masked entries is refused (its mask would be lost silently)."""
+    if isinstance(value, np.ma.MaskedArray):
+        if np.ma.getmaskarray(value).any():
+            raise InputError(f"`{name}` is a masked array with {int(np.ma.count_masked(value))} masked value(s); "
+                             "the solver has no use for a mask: drop those rows, or fill them (.filled(...))")
+        value = np.ma.getdata(value)
     if isinstance(value, np.ndarray):
         arr = value
     else:
@@ -94,6 +100,31 @@ def float_array(name: str, value: Any, ndim: int) -> np.ndarray:
     return np.ascontiguousarray(arr, dtype=np.float64)
 
 
+def path(name: str, value: Any) -> str:
+    """A file path as str: a str or an ``os.PathLike`` (``pathlib.Path``), not empty.
+    An integer is refused: ``open(0)`` would read a file descriptor (standard input)."""
+    import os
+
+    if isinstance(value, os.PathLike):
+        value = os.fspath(value)
+    if isinstance(value, bytes):
+        value = os.fsdecode(value)
+    if not isinstance(value, str):
+        raise InputTypeError(f"`{name}` must be a file path (str or pathlib.Path), got {value!r} "
+                             f"({type(value).__name__})")
+    if not value.strip():
+        raise InputError(f"`{name}` is an empty path; give a file name")
+    return value
+
+
+def flag(name: str, value: Any) -> bool:
+    """A boolean: True or False (numpy's too). Strings such as "false" or "no", which
+    Python counts as true, are refused rather than guessed."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise InputTypeError(f"`{name}` must be true or false, got {value!r} ({type(value).__name__})")
+
+
 def bounds(name: str, value: Any) -> Tuple[float, float]:
     """A (low, high) pair of finite reals with low < high."""
     try:
@@ -102,9 +133,9 @@ def bounds(name: str, value: Any) -> Tuple[float, float]:
         raise InputError(f"`{name}` must be a (low, high) pair, got {value!r}") from None
     lo, hi = real(f"{name}[0]", lo), real(f"{name}[1]", hi)
     if not lo < hi:
-        raise InputError(f"`{name}` needs low < high, got ({lo}, {hi})")
+        raise InputError(f"`{name}` needs low < high, got ({lo:.6g}, {hi:.6g})")
     if not math.isfinite(hi - lo):
-        raise InputError(f"`{name}`: the width high - low overflows, got ({lo}, {hi})")
+        raise InputError(f"`{name}`: the width high - low overflows, got ({lo:.6g}, {hi:.6g})")
     return lo, hi
 
 
@@ -146,3 +177,41 @@ def check_human(values: Dict[str, Any], stacklevel: int = 3) -> None:
                           f"{10 * low:.0f}). The paper prints {name} per degree: give Params.from_paper({name}=...) "
                           f"or --per-degree for {small.flat[0]:g} {unit.replace('rad', 'deg')} "
                           f"(= {small.flat[0] * 180 / math.pi:.4g} {unit})", ParameterWarning, stacklevel=stacklevel)
+
+
+def did_you_mean(word: str, choices: Sequence[str]) -> str:
+    """"; did you mean 'X'?" for the choice closest to ``word`` (case-insensitive
+    first: ``k1`` finds ``K1``), or "" when none is close."""
+    import difflib
+
+    folded = {c.lower(): c for c in choices}
+    if word.lower() in folded:
+        return f"; did you mean {folded[word.lower()]!r}?"
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def checked_keywords(cls: Any) -> Any:
+    """Class decorator for a dataclass: an unknown keyword in its constructor raises
+    :class:`InputTypeError` (a TypeError) naming it with a did-you-mean and the fields,
+    instead of Python's bare "unexpected keyword argument"."""
+    import dataclasses
+    import functools
+
+    init = cls.__init__
+
+    @functools.wraps(init)
+    def __init__(self: Any, *args: Any, **kw: Any) -> None:
+        fields = [f.name for f in dataclasses.fields(type(self)) if f.init]
+        unknown = [k for k in kw if k not in fields]
+        if unknown:
+            hints = "".join(did_you_mean(k, fields) for k in unknown[:1])
+            raise InputTypeError(f"{type(self).__name__}: unknown field(s) {unknown}{hints} (fields: "
+                                 f"{', '.join(fields)})")
+        if len(args) > len(fields):
+            raise InputTypeError(f"{type(self).__name__} takes at most {len(fields)} positional values "
+                                 f"({', '.join(fields)}), got {len(args)}")
+        init(self, *args, **kw)
+
+    cls.__init__ = __init__
+    return cls
