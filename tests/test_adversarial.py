@@ -47,7 +47,8 @@ def run_cli(*args, timeout=120, cwd=HERE):
 def assert_one_line_error(proc, code=2):
     assert proc.returncode == code, (proc.returncode, proc.stderr)
     assert "Traceback" not in proc.stderr, proc.stderr
-    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    # Plausibility warnings may come before it (one line each); the error itself is one line.
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip() and not ln.startswith("shoulderfire: warning:")]
     assert len(lines) == 1, proc.stderr
     assert ".shoulderfire-tmp" not in proc.stderr
     return lines[0]
@@ -91,8 +92,9 @@ def test_impossible_sizes_raise_instead_of_aborting(code, error):
 
 
 def test_cli_with_a_billion_rounds_is_one_line():
+    # t_end follows the burst, so the outputs' size is what stops it, before any work.
     line = assert_one_line_error(run_cli("sensitivity", "--rounds", "1000000000"))
-    assert "t_end" in line
+    assert "out of memory" in line and "shot_angles" in line
 
 
 def test_threads_are_bounded_and_pools_reused():
@@ -198,6 +200,7 @@ def test_simulate_rejects_a_bad_range(value):
 
 
 @pytest.mark.parametrize("rel_sd", [1e-6, 1e-4, 1e-2, 1.0])
+@pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")  # implausible on purpose
 def test_dispersion_statistics_are_accurate_relative_to_themselves(rel_sd):
     # One round and three: R50, CEP50 and percentile widths against exact values from
     # the kept samples, for spreads from 1e-6 to 1 of the MPI, over several blocks.
@@ -450,6 +453,7 @@ def _interrupt_after(seconds):
     # A long single solve (used to be 2.5 s late).
     lambda: sf.simulate(burst=sf.Burst(rounds=200_000), t_end=20_000.0, t_eval=[0.0], max_steps=10**9),
 ])
+@pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")  # implausible on purpose
 def test_ctrl_c_is_seen_within_a_fraction_of_a_second(call):
     timer = _interrupt_after(0.3)
     t0 = time.perf_counter()

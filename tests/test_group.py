@@ -30,6 +30,7 @@ def test_hit_probability_matches_sampling_the_dispersion(shape):
         assert abs(pk - est) < 5 * math.sqrt(max(est * (1 - est), 1e-6) / n) + 1e-5, (h, v, pk, est)
 
 
+@pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")  # implausible on purpose
 @pytest.mark.parametrize("sd_mrad", [0.05, 1.0, 20.0])
 def test_circle_hit_probability_is_the_noncentral_chi_square(sd_mrad):
     # A circle of radius a under N(p, s^2 I): P = ncx2.cdf((a/s)^2, 2, (|p|/s)^2).

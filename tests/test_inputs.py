@@ -143,6 +143,7 @@ def test_bad_batch_mappings_and_bursts():
         sf.simulate_batch(sf.Params(), threads=0)
 
 
+@pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")  # implausible on purpose
 def test_integer_arrays_are_converted():
     # A parameter matrix of int64 (every field a whole number in SI) gives the same bits
     # as the same values as float64.

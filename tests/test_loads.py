@@ -45,7 +45,7 @@ OTHER_BURST = {"shape": "triangular", "rounds": 4, "impulse": 5.0, "rate_rpm": 9
 @pytest.mark.parametrize("params,burst", [({}, {}), ({"K1": 3500.0, "C1": 150.0, "C2": 30.0}, OTHER_BURST)])
 def test_loads_match_scipy_on_the_reference_model(params, burst):
     peak, t_peak, impulse, d1, d2 = _reference_loads(params, **burst)
-    res = sf.simulate(sf.Params(**params), sf.Burst(**burst), **TIGHT)
+    res = sf.simulate(sf.Params(**params), sf.Burst(**burst), t_end=0.3, **TIGHT)  # the reference's t_end
     assert res.peak_shoulder_force == pytest.approx(peak, rel=1e-8)
     assert res.shoulder_force_time == pytest.approx(t_peak, abs=1e-6)
     assert res.shoulder_impulse == pytest.approx(impulse, rel=1e-8)

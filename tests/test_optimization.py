@@ -52,6 +52,7 @@ def test_robust_optimum_matches_a_population_grid():
     assert abs(res.values["delta_p"] - grid[mean_abs.argmin()]) <= 0.0006
 
 
+@pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")  # implausible on purpose
 def test_optimize_errors_and_cli(capsys):
     with pytest.raises(sf.InputError, match="`vary` must map"):
         sf.optimize(vary={})

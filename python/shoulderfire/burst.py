@@ -7,7 +7,7 @@ from typing import Any, Optional, Tuple
 
 import numpy as np
 
-from . import _core
+from . import _core, plausible
 from .errors import InputError
 from .params import _as_float
 from .validation import checked_keywords, choice, float_array, integer, real
@@ -84,6 +84,7 @@ class Burst:
         core = _core.CoreBurst(self.shape, self.rounds, self.impulse, self.duration,
                                self.rate_rpm, self.barrel_time, table_t, table_f)
         object.__setattr__(self, "_core", core)
+        plausible.check({"rounds": self.rounds, **{n: getattr(self, n) for n in ROW_FIELDS}}, stacklevel=5)
 
     def __reduce__(self):
         # The validated core object is rebuilt on unpickling (it does not pickle).

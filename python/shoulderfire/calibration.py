@@ -7,6 +7,7 @@ Jacobian from forward differences solved in the same batch as the point itself.
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
@@ -16,12 +17,13 @@ import numpy as np
 from ._repr import ShortRepr
 from .burst import Burst
 from .doe import UNITS, base_value, check_names, evaluate
-from .errors import InputError, SolveError
+from .errors import InputError, InputTypeError, SolveError
 from .params import Params, model_params
 from .progress import bar as progress_bar
 from .tables import read_unit_csv
 from .validation import bounds as check_bounds
-from .validation import real
+from .validation import float_array, real
+from .validation import path as check_path
 
 #: Measured channels: state component, SI unit, and the rest value measured from (a Params
 #: field). ``yaw`` needs the spatial model.
@@ -63,21 +65,24 @@ def read_csv(path: str) -> Dict[str, np.ndarray]:
     return read_unit_csv(path, UNIT_FACTORS)
 
 
-def _check_data(data: Union[str, Mapping[str, Any]]) -> Dict[str, np.ndarray]:
-    if isinstance(data, str):
-        data = read_csv(data)
-    if not isinstance(data, Mapping) or "t" not in data:
+def _check_data(data: Union[str, "os.PathLike[str]", Mapping[str, Any]]) -> Dict[str, np.ndarray]:
+    if not isinstance(data, Mapping):
+        if not isinstance(data, (str, os.PathLike)):
+            raise InputTypeError(f"`data` must be a CSV path (str or pathlib.Path) or a mapping with 't' and "
+                                 f"measured channels, got {type(data).__name__}")
+        data = read_csv(check_path("data", data))
+    if "t" not in data:
         raise InputError("`data` must be a CSV path or a mapping with 't' and measured channels")
     unknown = sorted(set(data) - {"t", *CHANNELS})
     if unknown:
         raise InputError(f"`data`: unknown channel(s) {unknown}; use {list(CHANNELS)}")
-    t = np.asarray(data["t"], dtype=np.float64)
+    t = float_array("data['t']", data["t"], 1)
     if t.ndim != 1 or t.size < 2 or not np.isfinite(t).all() or (np.diff(t) <= 0).any() or t[0] < 0:
         raise InputError("`data['t']` must be 1-D, finite, >= 0 and strictly increasing (s)")
     out = {"t": t}
     for ch in CHANNELS:
         if ch in data:
-            v = np.asarray(data[ch], dtype=np.float64)
+            v = float_array(f"data[{ch!r}]", data[ch], 1)
             if v.shape != t.shape or not np.isfinite(v).all():
                 raise InputError(f"`data[{ch!r}]` must be finite with the shape of `t` {t.shape}")
             out[ch] = v
@@ -158,6 +163,21 @@ class CalibrationResult(ShortRepr):
         return plot_calibration(self, axes=axes)
 
 
+def _check_keys(what: str, given: Optional[Mapping[str, Any]], allowed: Sequence[str], kind: str) -> None:
+    """Every key of ``given`` names one of ``allowed``: a bound or weight for something
+    that is not fitted or measured would be ignored silently."""
+    if given is None:
+        return
+    if not isinstance(given, Mapping):
+        raise InputTypeError(f"`{what}` must be a mapping, got {type(given).__name__}")
+    extra = [k for k in given if k not in allowed]
+    if extra:
+        from .validation import did_you_mean
+
+        raise InputError(f"`{what}` names {extra}, which are not among the {kind} {list(allowed)}"
+                         f"{did_you_mean(str(extra[0]), allowed)}")
+
+
 def _split(names: Sequence[str], x: np.ndarray, params: Params, burst: Burst):
     p_kw = {n: float(v) for n, v in zip(names, x) if n in type(params).FIELDS}
     b_kw = {n: float(v) for n, v in zip(names, x) if n not in type(params).FIELDS}
@@ -223,6 +243,11 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
     burst = Burst() if burst is None else burst
     names = check_names(fit, "fit", params=params)
     channels = [c for c in CHANNELS if c in d]
+    rel_step = real("rel_step", rel_step, positive=True)
+    if rel_step > 0.1:
+        raise InputError(f"`rel_step` is a relative difference step, > 0 and <= 0.1, got {rel_step:.6g}")
+    _check_keys("bounds", bounds, names, "fitted fields")
+    _check_keys("weights", weights, channels, "measured channels")
     t = d["t"]
     solve_kw = {"rtol": 1e-8, "atol": 1e-11, **solve_kw}
     solve_kw.setdefault("t_end", float(t[-1]))

@@ -308,8 +308,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     def draw():
         from . import plotting
 
-        t_end = sc.solve_kw.get("t_end", 0.3)
-        fine = simulate(sc.params, sc.burst, t_eval=np.linspace(0.0, t_end, 1501), **sc.solve_kw)
+        kw = {k: v for k, v in sc.solve_kw.items() if k != "t_end"}
+        fine = simulate(sc.params, sc.burst, t_end=res.t_end, t_eval=np.linspace(0.0, res.t_end, 1501), **kw)
         what = "recoil, pitch, shoulder force and yaw" if sc.model == "spatial" else \
             "recoil and pitch (Figure 3) and the shoulder force"
         return plotting.plot_trajectory(fine, title=f"Simulated {what}")

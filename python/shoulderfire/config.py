@@ -57,7 +57,11 @@ MAX_BYTES = 1 << 20
 
 
 def load(path: str) -> Dict[str, Dict[str, Any]]:
-    """Read and check a scenario file (UTF-8 TOML, at most 1 MiB); returns ``{table: {key: value}}``."""
+    """Read and check a scenario file (UTF-8 TOML, at most 1 MiB; a str or
+    ``pathlib.Path``); returns ``{table: {key: value}}``."""
+    from .validation import path as check_path
+
+    path = check_path("config", path)
     try:
         with open(path, "rb") as fh:
             raw = fh.read(MAX_BYTES + 1)
@@ -70,7 +74,7 @@ def load(path: str) -> Dict[str, Dict[str, Any]]:
     if len(raw) > MAX_BYTES:
         raise ConfigError(f"{path}: larger than {MAX_BYTES // 1024} KiB; not a scenario file")
     try:
-        data = tomllib.loads(raw.decode("utf-8"))
+        data = tomllib.loads(raw.decode("utf-8-sig"))  # a byte-order mark is no error
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:

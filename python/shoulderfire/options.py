@@ -124,7 +124,8 @@ BURST = (
 )
 #: [solver]
 SOLVER = (
-    Opt("t_end", "end of the simulation (s)", float, 0.3),
+    Opt("t_end", "end of the simulation (s); default rounds x 60 / rate_rpm, one shot period past the last "
+        "shot's start (0.3 s for the paper's burst)", float),
     Opt("rtol", "relative tolerance of the error control", float, 1e-6),
     Opt("atol", "absolute tolerance of the error control", float, 1e-9),
     Opt("gravity", "gravity mode", str, "compensated", choices=GRAVITY_MODES),
@@ -188,7 +189,7 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
         Opt("chunk", "trajectories per batch", int, 65536),
         Opt("keep", "keep every sample ('all') or only the summary", str, "summary", choices=("summary", "all")),
         Opt("outputs", "registry outputs to summarise (mean, sd, percentiles), comma-separated", names_arg,
-            "peak_shoulder_force,shoulder_impulse,energy_absorbed"),
+            "climb_last,peak_shoulder_force,shoulder_impulse,energy_absorbed"),
         Opt("no_progress", "no progress bar (the same as --quiet)", str, False, kind="flag", in_file=False))),
     "sobol": ("Sobol' global sensitivity indices (SALib)", (
         _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE,

@@ -149,8 +149,14 @@ def _group(fn: Callable[[np.ndarray], np.ndarray]) -> Callable[["BatchResult", A
 
 
 OUTPUTS: Dict[str, Output] = {o.name: o for o in (
-    Output("theta_end", lambda b, at: b.theta_end, "rad", "Pitch at end of firing theta_end", "mrad", 1e3,
-           is_angle=True, signed=True),
+    Output("theta_end", lambda b, at: b.theta_end, "rad", "Pitch at t_end, theta(t_end) - theta0 (not a shot)",
+           "mrad", 1e3, is_angle=True, signed=True),
+    # The climb people mean: where the last shot's bore points as it leaves the muzzle.
+    Output("climb_last", lambda b, at: b.shot_angles[:, -1], "rad",
+           "Climb at the last shot's muzzle exit (vertical shot angle)", "mrad", 1e3, is_angle=True, signed=True),
+    Output("impact_last", lambda b, at: impact_offsets(b.shot_angles[:, -1], at.range_m), "m",
+           "Last shot's vertical impact offset at the target", "m", 1.0, is_angle=False, signed=True,
+           at_target=True),
     Output("peak_pitch", lambda b, at: b.peak_pitch, "rad", "Peak pitch", "mrad", 1e3, is_angle=True),
     Output("peak_recoil", lambda b, at: b.peak_recoil, "m", "Peak recoil", "mm", 1e3, is_angle=False),
     Output("shot_mean", lambda b, at: b.shot_angles.mean(axis=1), "rad", "Mean shot angle (vertical)", "mrad",

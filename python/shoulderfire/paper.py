@@ -66,8 +66,9 @@ def reproduce(outdir: Optional[str] = ".", params: Optional[Params] = None, burs
         from . import plotting
 
         os.makedirs(outdir, exist_ok=True)
-        t_end = solve_kw.get("t_end", 0.3)
-        fine = simulate(params, burst, t_eval=np.linspace(0, t_end, 1501), **solve_kw)
+        t_end = simulate(params, burst, **solve_kw).t_end  # the given t_end, or the one that follows the burst
+        kw = {k: v for k, v in solve_kw.items() if k != "t_end"}
+        fine = simulate(params, burst, t_end=t_end, t_eval=np.linspace(0, t_end, 1501), **kw)
         figures["figure3"] = plotting.save(plotting.plot_trajectory(fine, ("recoil", "velocity", "pitch"),
                                                                    title="Figure 3: simulated recoil and pitch"),
                                            os.path.join(outdir, "figure3.png"))

@@ -8,7 +8,7 @@ from typing import Any, ClassVar, Dict, Mapping, Optional, Tuple, Type
 
 import numpy as np
 
-from . import _core
+from . import _core, plausible
 from .errors import InputError, InputTypeError
 from .validation import check_human, checked_keywords, did_you_mean, real
 
@@ -124,6 +124,7 @@ class Params:
         _core.validate_params(row, self.MODEL)
         object.__setattr__(self, "_row", row)
         check_human({"K2": self.K2, "C2": self.C2}, stacklevel=5)
+        plausible.check({n: getattr(self, n) for n in self.FIELDS}, stacklevel=5)
 
     @classmethod
     def from_paper(cls, **kw: float) -> "Params":

@@ -8,7 +8,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
-from . import _core
+from . import _core, plausible
 from ._repr import ShortRepr
 from ._repr import shape as repr_shape
 from .burst import ROW_FIELDS, Burst, default_burst
@@ -58,11 +58,25 @@ class Status(enum.IntEnum):
         return _MESSAGES[int(self)]
 
 
-def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any, method: Any) -> tuple:
-    """Validate the solver options in Python, naming the argument (scipy's style)."""
-    return (real("t_end", t_end, positive=True), real("rtol", rtol, positive=True),
-            real("atol", atol, positive=True), choice("gravity", gravity, GRAVITY_MODES),
-            integer("max_steps", max_steps), choice("method", method, METHODS))
+def default_t_end(burst: Burst, rate_rpm: Any = None) -> float:
+    """The end time that follows the burst (s): rounds x the shot period 60 / rate_rpm,
+    one period past the last shot's start (for per-row rates, the slowest row's). The
+    paper's 3 rounds at 600 rpm give its 0.3 s."""
+    rate = burst.rate_rpm if rate_rpm is None else float(np.min(rate_rpm))
+    return burst.rounds * 60.0 / rate
+
+
+def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any, method: Any,
+                   burst: Optional[Burst] = None, rate_rpm: Any = None) -> tuple:
+    """Validate the solver options in Python, naming the argument (scipy's style);
+    ``t_end`` None follows ``burst``."""
+    if t_end is None and burst is not None:
+        t_end = default_t_end(burst, rate_rpm)
+    out = (real("t_end", t_end, positive=True), real("rtol", rtol, positive=True),
+           real("atol", atol, positive=True), choice("gravity", gravity, GRAVITY_MODES),
+           integer("max_steps", max_steps), choice("method", method, METHODS))
+    plausible.check({"t_end": out[0]}, stacklevel=4)
+    return out
 
 
 def _t_eval_array(t_eval: Any) -> Optional[np.ndarray]:
@@ -81,7 +95,10 @@ class SimulationResult(ShortRepr):
         State rows x (m), theta (rad), x_dot (m/s), theta_dot (rad/s); for the
         spatial model x, theta, psi (rad), x_dot, theta_dot, psi_dot (rad/s).
     theta_end : float
-        theta(t_end) - theta0 (rad), the paper's objective; NaN if the solve failed.
+        theta(t_end) - theta0 (rad): the pitch at the end of the *simulation*, the
+        paper's objective. It is no shot's direction and depends on ``t_end``; the
+        climb a shot sees is :attr:`climb_last` (and :attr:`shot_angles`). NaN if the
+        solve failed.
     shot_angles : ndarray, shape (rounds,)
         Vertical angle of each shot above the aim line at its muzzle exit (rad): the
         planar model's theta - theta0.
@@ -146,6 +163,12 @@ class SimulationResult(ShortRepr):
     def model(self) -> str:
         """The model solved: "planar" or "spatial"."""
         return self.params.MODEL
+
+    @property
+    def climb_last(self) -> float:
+        """The climb at the last shot's muzzle exit (rad): its vertical shot angle, where
+        that bullet leaves the aim line (see :attr:`shot_angles` for every shot)."""
+        return float(self.shot_angles[-1])
 
     def _repr_items(self) -> list:
         items = [("status", self.status.name.lower()), ("model", self.model),
@@ -221,7 +244,9 @@ class SimulationResult(ShortRepr):
         offsets = self.impact_offsets(range_m)
         return {
             "status": self.status.name.lower(), "message": self.message,
-            "theta_end_mrad": 1e3 * self.theta_end,
+            "theta_end_mrad": 1e3 * self.theta_end, "t_end_s": self.t_end,
+            "climb_last_mrad": 1e3 * self.climb_last,
+            "impact_last_m": float(impact_offsets(self.climb_last, range_m)),
             "offset_at_range_m": float(impact_offsets(self.theta_end, range_m)),
             "burst_spread_at_range_m": float(offsets.max() - offsets.min()),
             "peak_recoil_mm": 1e3 * self.peak_recoil, "peak_pitch_mrad": 1e3 * self.peak_pitch,
@@ -250,8 +275,11 @@ class SimulationResult(ShortRepr):
             f"{b.shape} {b.impulse:g} N s / {1e3 * b.duration:g} ms "
             f"pulses at {b.rate_rpm:g} rpm; gravity {self.gravity}; t_end {self.t_end:g} s"
             + ("" if self.method == "dopri5" else f"; {self.method}"), "",
-            f"  {'theta_end':<34}{d['theta_end_mrad']:>10.4f} mrad",
-            f"  {f'offset at {r:g} m (R tan theta_end)':<34}{d['offset_at_range_m']:>10.4f} m",
+            f"  {f'climb at the last shot (shot {b.rounds})':<34}{d['climb_last_mrad']:>10.4f} mrad "
+            f"at its muzzle exit, {1e3 * b.muzzle_exit_times[-1]:.2f} ms",
+            f"  {f'last shot impact at {r:g} m':<34}{d['impact_last_m']:>10.4f} m above the aim point",
+            f"  {f'pitch at t_end = {self.t_end:g} s':<34}{d['theta_end_mrad']:>10.4f} mrad "
+            "(theta_end: the bore after firing, no shot's direction)",
             f"  {f'burst vertical spread at {r:g} m':<34}{d['burst_spread_at_range_m']:>10.4f} m",
             f"  {'peak recoil max(X0 - x)':<34}{d['peak_recoil_mm']:>10.3f} mm",
             f"  {'peak pitch max(theta - theta0)':<34}{d['peak_pitch_mrad']:>10.4f} mrad",
@@ -364,7 +392,7 @@ class SimulationResult(ShortRepr):
         return plot_track(self, range_m, ax=ax, **kw)
 
 
-def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, t_end: float = 0.3,
+def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, t_end: Optional[float] = None,
              t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
              gravity: str = "compensated", max_steps: int = DEFAULT_MAX_STEPS,
              model: Optional[str] = None, method: str = "dopri5") -> SimulationResult:
@@ -380,8 +408,10 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
         The model to solve; by default the model of ``params`` (planar for a
         :class:`Params`). ``"spatial"`` adds the torso yaw (docs/model.md); a planar
         ``params`` then takes the yaw fields' defaults.
-    t_end : float
-        End of the simulation (s); must reach the last shot's muzzle exit.
+    t_end : float, optional
+        End of the simulation (s); must reach the last shot's muzzle exit. By default
+        it follows the burst: rounds x 60 / rate_rpm (0.3 s for the paper's 3 rounds
+        at 600 rpm), one shot period past the last shot's start.
     t_eval : array_like, optional
         Sorted times in [0, t_end] (s) at which to report the state (dense output;
         the steps are not shortened). By default every accepted step is reported.
@@ -411,7 +441,9 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     burst = default_burst() if burst is None else burst
     if not isinstance(burst, Burst):
         raise InputTypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
-    t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method)
+    t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method,
+                                                                   burst)
+    plausible.check_free_recoil(burst.impulse, params.MA)
     out = _core.simulate_one(params._row, burst._core, t_end, rtol, atol, max_steps, gravity,
                              _t_eval_array(t_eval), params.MODEL, method)
     status = Status(int(out["status"][0]))
@@ -713,7 +745,7 @@ def _burst_rows(burst: Union[Burst, Sequence[Burst]], burst_values: Optional[Map
 
 def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], None] = None, *,
                    base: Optional[Params] = None, burst_values: Optional[Mapping[str, Any]] = None,
-                   t_end: float = 0.3, t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
+                   t_end: Optional[float] = None, t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
                    gravity: str = "compensated", max_steps: int = DEFAULT_MAX_STEPS,
                    threads: Optional[int] = None, row_offset: int = 0,
                    model: Optional[str] = None, method: str = "dopri5") -> BatchResult:
@@ -734,7 +766,8 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
         Per-row arrays for ``impulse`` (N s), ``duration`` (s), ``rate_rpm``
         (1/min) and ``barrel_time`` (s), overriding ``burst``'s values.
     t_end, t_eval, rtol, atol, gravity, max_steps, method
-        As in :func:`simulate`; ``t_eval`` (s) returns ``samples``.
+        As in :func:`simulate`; ``t_eval`` (s) returns ``samples``. ``t_end`` by
+        default follows the burst (rounds x 60 / rate_rpm, the slowest row's rate).
     threads : int, optional
         Worker threads, 1 to ``shoulderfire._core.MAX_THREADS`` (4 per CPU, at least
         64); all cores (or ``RAYON_NUM_THREADS``) by default. Results do not depend on it.
@@ -757,17 +790,26 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
         The outputs (rows x rounds, rows x len(t_eval) x 4) cannot be allocated.
     """
     burst = default_burst() if burst is None else burst
-    t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method)
     threads = check_threads(threads)
     row_offset = integer("row_offset", row_offset, low=0)
     model = _batch_model(params, base, model).MODEL
     mat = params_matrix(params, base, model)
     template, rows = _burst_rows(burst, burst_values, mat.shape[0], row_offset)
+    rates = None if rows is None else rows[:, ROW_FIELDS.index("rate_rpm")]
+    t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method,
+                                                                   template, rates if rates is None or
+                                                                   np.isfinite(rates).all() and (rates > 0).all()
+                                                                   else None)
     t_arr = _t_eval_array(t_eval)
     out = _core.simulate_batch(mat, template._core, rows, t_end, rtol, atol, max_steps, gravity,
                                t_arr, threads, row_offset, model, method)
     impulse = template.impulse if rows is None else rows[:, ROW_FIELDS.index("impulse")]
     v_free, e_free = free_recoil(impulse, mat[:, MODELS[model].FIELDS.index("MA")])
+    # After the core has validated every row: a bad row is an error first, never a warning.
+    plausible.check({n: mat[:, j] for j, n in enumerate(MODELS[model].FIELDS)}, stacklevel=3)
+    if rows is not None:
+        plausible.check({n: rows[:, j] for j, n in enumerate(ROW_FIELDS)}, stacklevel=3)
+    plausible.check({"free_recoil_velocity": v_free}, stacklevel=3)
     return BatchResult(theta_end=out["theta_end"], y_end=out["y_end"], shot_angles=out["shot_angles"],
                        peak_recoil=out["peak_recoil"], peak_pitch=out["peak_pitch"], nfev=out["nfev"],
                        nsteps=out["nsteps"], nrejected=out["nrejected"], status=out["status"],

@@ -17,8 +17,12 @@ def read_unit_csv(path: str, units: Mapping[str, Mapping[str, float]],
     to its units and their factors to SI; a column without a unit is in the first unit
     listed, or an error with ``unit_required``. An unknown column or unit, a column
     given twice, a ragged row or a non-number is an InputError naming the file."""
+    from .validation import path as check_path
+
+    path = check_path("path", path)
     try:
-        with open(path, newline="", encoding="utf-8") as fh:
+        # utf-8-sig: a byte-order mark (spreadsheets write one) is read as no mark.
+        with open(path, newline="", encoding="utf-8-sig") as fh:
             rows = list(csv.reader(fh))
     except OSError as exc:
         raise InputError(f"{path}: cannot read: {exc.strerror}") from None
@@ -44,12 +48,26 @@ def read_unit_csv(path: str, units: Mapping[str, Mapping[str, float]],
         if any(name == seen for seen, _ in cols):
             raise InputError(f"{path}: column {head!r}: a second column for {name!r}; give each channel once")
         cols.append((name, units[name][unit]))
-    try:
-        values = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=np.float64)
-    except ValueError as exc:
-        raise InputError(f"{path}: {exc}") from None
+    values_rows = []
+    for i, r in enumerate(rows[1:], start=2):
+        if not r:
+            continue
+        try:
+            values_rows.append([float(v) for v in r])
+        except ValueError:
+            bad = next(v for v in r if not _is_number(v))
+            raise InputError(f"{path}: line {i}: {bad!r} is not a number") from None
+    values = np.array(values_rows, dtype=np.float64)
     if values.ndim != 2 or values.shape[1] != len(cols):
         raise InputError(f"{path}: every row needs {len(cols)} values")
     for j, (name, factor) in enumerate(cols):
         out[name] = values[:, j] * factor
     return out
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

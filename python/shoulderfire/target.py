@@ -17,7 +17,7 @@ import numpy as np
 from scipy.special import ndtr
 
 from .errors import InputTypeError
-from .validation import checked_keywords, choice, real
+from .validation import checked_keywords, choice, float_array, real
 
 SHAPES = ("rectangle", "ellipse")
 #: Gauss-Legendre nodes of the ellipse integral, over at most +-8 sd of the dispersion.
@@ -59,6 +59,10 @@ class Target:
         object.__setattr__(self, "center_h", real("center_h", self.center_h))
         object.__setattr__(self, "center_v", real("center_v", self.center_v))
         object.__setattr__(self, "dispersion_mrad", real("dispersion_mrad", self.dispersion_mrad, low=0.0))
+        from . import plausible
+
+        plausible.check({"width": self.width, "height": self.height, "dispersion_mrad": self.dispersion_mrad},
+                        "Target", stacklevel=5)
 
     def describe(self) -> str:
         """One line: shape, size, centre and dispersion with units."""
@@ -78,7 +82,10 @@ class Target:
     def hit_probability(self, points: Any, range_m: float) -> np.ndarray:
         """Probability that each shot hits: ``points`` (..., 2) impact points (h, v) in m
         at ``range_m`` (m) -> probabilities of shape (...,)."""
-        p = np.asarray(points, dtype=np.float64)
+        from .validation import range_m as check_range
+
+        range_m = check_range(range_m)
+        p = float_array("points", points, np.ndim(points)) if np.ndim(points) else np.asarray(points, np.float64)
         if p.shape[-1:] != (2,):
             raise InputTypeError(f"impact points need a last axis of 2 (h, v), got shape {p.shape}")
         # Extreme sizes overflow or underflow harmlessly here (inf > 1 is a miss); non-finite

@@ -153,7 +153,13 @@ def relative_range(name: str, base: float, rel: float) -> Tuple[float, float]:
 #: Pitch stiffness and damping below which no human shoulder is (a tenth of the paper's
 #: 55 N m/rad and 64.7 N m s/rad): what typing the paper's per-degree 0.96 and 1.13 as
 #: radians gives.
-HUMAN_MINIMUM = {"K2": (5.5, "N m/rad"), "C2": (6.5, "N m s/rad")}
+def _human_minimum() -> Dict[str, Tuple[float, str]]:
+    from .plausible import PLAUSIBLE
+
+    return {n: (PLAUSIBLE[n].low, PLAUSIBLE[n].unit) for n in ("K2", "C2")}
+
+
+HUMAN_MINIMUM = _human_minimum()
 
 
 def check_human(values: Dict[str, Any], stacklevel: int = 3) -> None:

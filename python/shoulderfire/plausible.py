@@ -1,0 +1,149 @@
+"""What a shoulder-fired weapon, its shooter, its shots and its target plausibly are.
+
+One table, one home: each input field has a range that covers every shoulder-fired
+small arm and every adult shooter with a wide margin, and the reasoning or source
+behind it. A value outside is not an error (the model is solved as asked), but a
+:class:`~shoulderfire.errors.ParameterWarning` says so, because a value far outside is
+almost always a unit slip: an impulse in N ms, a time in ms where seconds are meant,
+K2 per degree. The per-degree warning (``validation.check_human``) is this table's K2
+and C2 lower limits with its own remedy.
+
+The ranges are deliberately wide (an order of magnitude or more past the paper's
+Table 1 for the body's springs and dampers, whose published values scatter widely);
+they catch slips, they do not judge a design.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Any, Dict, Mapping, Optional, Tuple
+
+import numpy as np
+
+from .errors import ParameterWarning
+
+
+@dataclass(frozen=True)
+class Range:
+    """A plausible closed range [low, high] in ``unit``, and where it comes from."""
+
+    low: float
+    high: float
+    unit: str
+    basis: str
+
+    def holds(self, value: float) -> bool:
+        return self.low <= value <= self.high
+
+
+#: field -> plausible range. Keys are Params / SpatialParams / Burst / solver / Target
+#: field names; "free_recoil_velocity" is derived (impulse / MA).
+PLAUSIBLE: Dict[str, Range] = {
+    # The weapon and the shooter (Params; Table 1 of the paper is MA 4.5 kg, MB 7.5 kg, ...).
+    "MA": Range(0.5, 25.0, "kg", "a pistol-calibre carbine (~2 kg) to a machine gun fired from the shoulder "
+                "(M249 ~7.5 kg, M60 ~10.5 kg), with margin"),
+    "MB": Range(0.5, 30.0, "kg", "two adult arms are ~10 % of body mass (Dempster's segment tables, ~5 % each), "
+                "5-12 kg; Table 1 7.5 kg"),
+    "IA": Range(1e-3, 5.0, "kg m^2", "a 1 m, 10 kg rod about its centre is 0.83 kg m^2; Table 1 0.2056"),
+    "IB": Range(1e-3, 10.0, "kg m^2", "an adult's arms about their centroid; Table 1 0.6349"),
+    "K1": Range(100.0, 1e5, "N/m", "shoulder stiffness, Table 1 2000 N/m; published values scatter over about "
+                "a decade either side"),
+    "K2": Range(5.5, 5500.0, "N m/rad", "Table 1 0.96 N m/deg = 55 N m/rad, a decade below and two above; "
+                "below 5.5 is what typing the per-degree value as radians gives"),
+    "C1": Range(10.0, 1e4, "N s/m", "Table 1 300 N s/m, a decade and more either side"),
+    "C2": Range(6.5, 6500.0, "N m s/rad", "Table 1 1.13 N m s/deg = 64.7 N m s/rad, a decade below and two above"),
+    "L0": Range(0.0, 2.0, "m", "arm centroid from the shoulder: under an arm's length; Table 1 0.4 m"),
+    "delta0": Range(-0.5, 0.5, "m", "across the bore: within a forearm's reach of it; Table 1 0.02 m"),
+    "X0": Range(0.0, 2.0, "m", "weapon centroid from the shoulder: under a rifle's length; Table 1 0.205 m"),
+    "delta": Range(-0.5, 0.5, "m", "weapon centroid across the bore: within the weapon; Table 1 0.02 m"),
+    "delta_p": Range(-0.5, 0.5, "m", "the gas force's lever arm about the shoulder; Table 1 0.02 m"),
+    "theta0": Range(-1.2, 1.2, "rad", "aim within about 70 degrees of the horizontal"),
+    "g": Range(9.76, 9.84, "m/s^2", "Earth's surface gravity, equator to pole (0 switches gravity off)"),
+    # The spatial model's yaw (MODEL.md's assumed defaults e 0.05 m, IT 1, K3 80, C3 95).
+    "e": Range(-0.5, 0.5, "m", "the bore's lateral offset from the torso axis: within a shoulder's width"),
+    "IT": Range(0.05, 20.0, "kg m^2", "an adult torso's yaw inertia is ~1-2 kg m^2 (whole body ~1.5-3)"),
+    "K3": Range(1.0, 1e4, "N m/rad", "two decades either side of MODEL.md's assumed 80 N m/rad"),
+    "C3": Range(1.0, 1e4, "N m s/rad", "two decades either side of MODEL.md's assumed 95 N m s/rad"),
+    "psi0": Range(-1.2, 1.2, "rad", "aim within about 70 degrees of straight ahead"),
+    # The shots (Burst).
+    "impulse": Range(0.5, 60.0, "N s", "recoil impulse per shot: 9x19 mm ~2.5 N s, 5.56x45 ~6.4, 7.62x51 ~13, "
+                     ".50 BMG ~45"),
+    "free_recoil_velocity": Range(0.1, 10.0, "m/s", "J / M_A: 1-3 m/s for service rifles, 5-6 m/s for the "
+                                  "hardest-kicking shoulder arms"),
+    "duration": Range(2e-5, 0.05, "s", "a shot's force pulse lasts a few milliseconds"),
+    "barrel_time": Range(2e-5, 0.01, "s", "in-bore time: ~0.3 ms for a pistol, ~1 ms for a rifle (2 L / v0)"),
+    "rate_rpm": Range(30.0, 2000.0, "1/min", "cyclic rates of automatic small arms: 400-1200 rpm"),
+    "rounds": Range(1, 200, "rounds", "a burst is at most a belt's worth"),
+    # The solve and the target.
+    "t_end": Range(1e-3, 60.0, "s", "a burst lasts seconds; 300 here is most often milliseconds meant"),
+    "width": Range(0.05, 5.0, "m", "a head (0.2 m) to a vehicle (a few m)"),
+    "height": Range(0.05, 5.0, "m", "a head (0.25 m) to a vehicle (a few m)"),
+    "range_m": Range(1.0, 2000.0, "m", "shoulder-fired small arms engage out to ~800 m, with margin"),
+    "dispersion_mrad": Range(0.0, 10.0, "mrad", "a rifle and its ammunition: 0.3-1 mrad sd"),
+}
+
+#: Fields whose exact 0 means "off", an idealisation rather than a slip (g = 0: no
+#: gravity; K1 = 0: no shoulder spring; impulse = 0: no shot).
+_OFF = {n: 0.0 for n in ("g", "K1", "K2", "C1", "C2", "K3", "C3", "impulse", "free_recoil_velocity")}
+#: Fields that must be > 0: a value <= 0 is the validators' error, not a warning here.
+_POSITIVE = ("MA", "MB", "IA", "IB", "IT", "duration", "barrel_time", "rate_rpm", "rounds", "t_end", "width",
+             "height", "range_m")
+#: Fields whose low limit ``validation.check_human`` reports, with the per-degree remedy.
+_OWN_LOW = ("K2", "C2")
+
+
+def _fmt(value: float) -> str:
+    return f"{value:.4g}"
+
+
+def check(values: Mapping[str, Any], what: str = "", stacklevel: int = 3,
+          skip: Tuple[str, ...] = ()) -> None:
+    """Warn (ParameterWarning) for each field of ``values`` (scalars or columns) outside
+    its plausible range; ``skip`` names fields another check already warned about."""
+    for name, value in values.items():
+        rng = PLAUSIBLE.get(name)
+        if rng is None or name in skip:
+            continue
+        low = -math.inf if name in _OWN_LOW else rng.low
+        if type(value) is float or type(value) is int:  # the common case, fast
+            if low <= value <= rng.high or value == _OFF.get(name) or (value <= 0 and name in _POSITIVE):
+                continue
+            bad, count = float(value), 1
+        else:
+            v = np.asarray(value, dtype=np.float64)
+            outside = np.isfinite(v) & ((v < low) | (v > rng.high))
+            if name in _OFF:
+                outside &= v != _OFF[name]
+            if name in _POSITIVE:
+                outside &= v > 0
+            if not outside.any():
+                continue
+            bad, count = float(v[outside].flat[0]), int(outside.sum())
+        if not math.isfinite(bad):
+            continue
+        more = f" (and {count - 1} more rows)" if count > 1 else ""
+        where = f"{what}: " if what else ""
+        warnings.warn(f"{where}{name} = {_fmt(bad)} {rng.unit}{more} is outside the plausible range "
+                      f"{_fmt(rng.low)} to {_fmt(rng.high)} {rng.unit} ({rng.basis}); check its unit",
+                      ParameterWarning, stacklevel=stacklevel)
+
+
+def check_free_recoil(impulse: Any, ma: Any, stacklevel: int = 3) -> None:
+    """Warn when the free-recoil velocity J / M_A (m/s) is implausible for a weapon fired
+    from the shoulder (an impulse or a mass in the wrong unit)."""
+    with np.errstate(all="ignore"):
+        v = np.asarray(impulse, dtype=np.float64) / np.asarray(ma, dtype=np.float64)
+    check({"free_recoil_velocity": float(v) if v.ndim == 0 else v}, stacklevel=stacklevel + 1)
+
+
+def table_rows() -> list:
+    """The table as rows (field, low, high, unit, basis), for the docs and ``shoulderfire outputs``."""
+    return [{"field": n, "low": r.low, "high": r.high, "unit": r.unit, "basis": r.basis}
+            for n, r in PLAUSIBLE.items()]
+
+
+def describe(name: str) -> Optional[str]:
+    """"low to high unit" for a field, or None."""
+    r = PLAUSIBLE.get(name)
+    return None if r is None else f"{_fmt(r.low)} to {_fmt(r.high)} {r.unit}"
