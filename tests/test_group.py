@@ -2,6 +2,7 @@
 Monte Carlo estimate of the hit probability, and closed forms."""
 import json
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -151,3 +152,72 @@ def test_which_stance_parameter_most_raises_the_hit_probability():
     base = sf.simulate_batch(sf.SpatialParams()).output("hit_expected", 100.0, target)[0]
     assert res.base_objective == pytest.approx(base, rel=1e-14)
     assert all(0.0 <= v <= 3.0 for c in res.curves.values() for v in c)
+
+
+def _ellipse_reference(h, v, a, b, s):
+    """P(shot in the ellipse) by adaptive quadrature (scipy.integrate.quad) along the
+    ellipse's long axis, the inner integral over the short axis in closed form: an
+    independent order of integration from the package's."""
+    import math
+    import warnings
+
+    from scipy import integrate
+    from scipy.special import ndtr
+
+    if b < a:  # integrate along the long axis: swap the roles of h and v
+        h, v, a, b = v, h, b, a
+
+    def inner(y):
+        x = a * math.sqrt(max(0.0, 1 - (y / b) ** 2))
+        return math.exp(-0.5 * ((y - v) / s) ** 2) / (s * math.sqrt(2 * math.pi)) * (ndtr((x - h) / s) - ndtr((-x - h) / s))
+
+    lo, hi = max(-b, v - 9 * s), min(b, v + 9 * s)
+    if lo >= hi:
+        return 0.0
+    pts = [p for p in (v - 3 * s, v, v + 3 * s) if lo < p < hi]
+    for c in (abs(h), abs(h) - 3 * s, abs(h) + 3 * s, abs(h) - s, abs(h) + s):
+        if 0 <= c < a:
+            yy = b * math.sqrt(1 - (c / a) ** 2)
+            pts += [p for p in (yy, -yy) if lo < p < hi]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a reference that did not converge is no reference
+        r, _ = integrate.quad(inner, lo, hi, points=sorted(set(pts)) or None, epsabs=1e-15, epsrel=1e-13, limit=2000)
+    return r
+
+
+def test_ellipse_hit_probability_is_accurate_for_any_aspect_ratio_and_dispersion():
+    # The stated bound (target.py): absolute error below 1e-9, here on random targets with
+    # aspect ratios 1e-4..1e4, dispersions 1e-5..10 of an axis and shots inside and outside.
+    from scipy.integrate import IntegrationWarning
+
+    rng = np.random.default_rng(20)
+    worst, checked = 0.0, 0
+    for _ in range(400):
+        a = 10 ** rng.uniform(-3, 1)
+        b = a * 10 ** rng.uniform(-4, 4)
+        s = 10 ** rng.uniform(-5, 1)
+        if rng.random() < 0.5:
+            a, b = b, a
+        h, v = rng.uniform(-1.5, 1.5) * a, rng.uniform(-1.5, 1.5) * b
+        try:
+            ref = _ellipse_reference(h, v, a, b, s)
+        except IntegrationWarning:
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", sf.ParameterWarning)  # targets of 1e-4 m to 10 km, on purpose
+            target = sf.Target(width=2 * a, height=2 * b, shape="ellipse", dispersion_mrad=s * 10.0)  # R = 100 m
+            got = float(target.hit_probability(np.array([h, v]), 100.0))
+        worst = max(worst, abs(got - ref))
+        checked += 1
+    assert checked > 300 and worst < 1e-9, (checked, worst)
+    # The case of the adversarial pass: far taller than wide (the old 96 nodes were 0.4 % off).
+    tall = sf.Target(width=0.06, height=4.0, shape="ellipse", dispersion_mrad=0.05)
+    assert float(tall.hit_probability(np.array([0.0, 0.9]), 100.0)) == pytest.approx(
+        _ellipse_reference(0.0, 1.9, 0.03, 2.0, 0.005), abs=1e-9)
+
+
+def test_hit_probability_refuses_a_bad_range():
+    target = sf.Target()
+    for bad in (-100.0, 0.0, float("nan")):
+        with pytest.raises(sf.InputError, match="range_m"):
+            target.hit_probability(np.zeros((3, 2)), bad)

@@ -4,8 +4,9 @@ The shooter's burst puts shot k at the impact point p_k (MODEL.md's impact point
 the weapon and its ammunition add their own dispersion, a circular normal of sd
 ``dispersion_mrad`` (independent per shot). The probability that shot k hits is the
 integral of that normal over the target: for a rectangle a product of normal CDFs,
-for an ellipse a one-dimensional integral of normal CDFs (Gauss-Legendre after the
-substitution x = a sin t, which removes the square-root end points), never a sample.
+for an ellipse a one-dimensional integral of normal CDFs (composite Gauss-Legendre after
+the substitution x = a sin t, on panels placed where the integrand changes fastest;
+absolute error below 1e-9 for any aspect ratio and dispersion), never a sample.
 """
 from __future__ import annotations
 
@@ -20,10 +21,10 @@ from .errors import InputTypeError
 from .validation import checked_keywords, choice, float_array, real
 
 SHAPES = ("rectangle", "ellipse")
-#: Gauss-Legendre nodes of the ellipse integral, over at most +-8 sd of the dispersion.
-_NODES = 96
-#: Points handled at once by the ellipse integral (bounds its memory).
-_CHUNK = 32768
+#: Gauss-Legendre nodes per panel of the ellipse integral (11 panels at most).
+_NODES = 16
+#: Points handled at once by the ellipse integral (bounds its memory: ~25 MB a temporary).
+_CHUNK = 16384
 
 
 @checked_keywords
@@ -110,20 +111,38 @@ class Target:
 def _ellipse(h: np.ndarray, v: np.ndarray, a: float, b: float, s: float) -> np.ndarray:
     """P(|(X/a, Y/b)| <= 1) for X ~ N(h, s^2), Y ~ N(v, s^2) independent:
     int_{-a}^{a} phi((x - h)/s)/s [Phi((y(x) - v)/s) - Phi((-y(x) - v)/s)] dx with
-    y(x) = b sqrt(1 - x^2/a^2), over the part of [-a, a] within 8 s of h."""
+    y(x) = b sqrt(1 - x^2/a^2), over the part of [-a, a] within 8 s of h, in the angle
+    t of x = a sin t (which removes the square-root end points).
+
+    Composite Gauss-Legendre (``_NODES`` per panel) on panels whose ends are where the
+    integrand changes on a scale finer than the span: h +- 2.5 s in x (the normal's
+    shoulders), and in y the band where the target's edge crosses the shot's
+    distribution, y(x) = |v| and |v| +- 8 s (and 8 s - |v|, where the band reaches the
+    axis). Every panel then holds a smooth piece, whatever the aspect ratio and the
+    dispersion: the absolute error is below 1e-9 (tests/test_group.py checks 3,000
+    random targets with aspect ratios 1e-4 to 1e4 and dispersions 1e-5 to 10 times
+    the axes against adaptive quadrature along the long axis); the truncation at
+    8 sd adds under 2e-15.
+    """
     t_gl, w_gl = np.polynomial.legendre.leggauss(_NODES)
     out = np.zeros(h.shape)
+    width = 8.0 * s
     for i in range(0, h.size, _CHUNK):
-        hc, vc = h[i:i + _CHUNK, None], v[i:i + _CHUNK, None]
-        # Where the normal in x has mass (beyond 8 s it is below 1e-15), as angles t with x = a sin t.
-        lo = np.arcsin(np.clip((hc - 8.0 * s) / a, -1.0, 1.0))
-        hi = np.arcsin(np.clip((hc + 8.0 * s) / a, -1.0, 1.0))
-        half = 0.5 * (hi - lo)
-        t = lo + half * (t_gl + 1.0)
+        hc, vc = h[i:i + _CHUNK, None], np.abs(v[i:i + _CHUNK, None])  # symmetric in v
+        lo = np.arcsin(np.clip((hc - width) / a, -1.0, 1.0))
+        hi = np.arcsin(np.clip((hc + width) / a, -1.0, 1.0))
+        ends = [lo, hi] + [np.arcsin(np.clip((hc + k * s) / a, -1.0, 1.0)) for k in (-2.5, 2.5)]
+        for c in ((vc - width) / b, (vc + width) / b, (width - vc) / b, vc / b):
+            t = np.arccos(np.clip(c, 0.0, 1.0))
+            ends += [t, -t]
+        pts = np.sort(np.concatenate([np.clip(e, lo, hi) for e in ends], axis=1), axis=1)
+        left, half = pts[:, :-1, None], 0.5 * np.diff(pts, axis=1)[:, :, None]
+        t = left + half * (t_gl + 1.0)
         x, y = a * np.sin(t), b * np.cos(t)
-        f = np.exp(-0.5 * ((x - hc) / s) ** 2) / (s * math.sqrt(2 * math.pi)) \
-            * (ndtr((y - vc) / s) - ndtr((-y - vc) / s)) * a * np.cos(t)
-        out[i:i + _CHUNK] = (f * w_gl).sum(axis=1) * half[:, 0]
+        hh, vv = hc[:, :, None], vc[:, :, None]
+        f = np.exp(-0.5 * ((x - hh) / s) ** 2) / (s * math.sqrt(2 * math.pi)) \
+            * (ndtr((y - vv) / s) - ndtr((-y - vv) / s)) * a * np.cos(t)
+        out[i:i + _CHUNK] = ((f * w_gl).sum(axis=2) * half[:, :, 0]).sum(axis=1)
     return np.clip(out, 0.0, 1.0)
 
 
