@@ -212,7 +212,7 @@ def test_ellipse_hit_probability_is_accurate_for_any_aspect_ratio_and_dispersion
     assert checked > 300 and worst < 1e-9, (checked, worst)
     # The case of the adversarial pass: far taller than wide (the old 96 nodes were 0.4 % off).
     tall = sf.Target(width=0.06, height=4.0, shape="ellipse", dispersion_mrad=0.05)
-    assert float(tall.hit_probability(np.array([0.0, 0.9]), 100.0)) == pytest.approx(
+    assert float(tall.hit_probability(np.array([0.0, 1.9]), 100.0)) == pytest.approx(
         _ellipse_reference(0.0, 1.9, 0.03, 2.0, 0.005), abs=1e-9)
 
 
