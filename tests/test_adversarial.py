@@ -330,6 +330,7 @@ def _seed_clean_in_block0():
     raise AssertionError("no such seed")
 
 
+@pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")  # implausible on purpose
 def test_an_input_error_crosses_a_spawn_process_pool_with_the_sample_index():
     import concurrent.futures
     import multiprocessing

@@ -14,6 +14,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from . import plausible
 from ._repr import ShortRepr
 from .burst import Burst
 from .doe import UNITS, base_value, check_names, evaluate
@@ -54,23 +55,28 @@ class CalibrationWarning(UserWarning):
     """Some fitted parameters are not identifiable from the data."""
 
 
-def read_csv(path: str) -> Dict[str, np.ndarray]:
+def read_csv(path: str, units: Optional[Mapping[str, str]] = None) -> Dict[str, np.ndarray]:
     """Read measured series from a CSV file whose header names each column and its
     unit, e.g. ``t (ms), recoil (mm), velocity (m/s)``; returns SI arrays.
 
     Columns: ``t`` (s, ms), ``recoil`` = x - X0 (m, mm), ``velocity`` = x_dot (m/s,
     mm/s), ``pitch`` = theta - theta0 (rad, mrad, deg), ``yaw`` = psi - psi0 (rad,
-    mrad, deg; positive muzzle to the left; spatial model). A column without a unit is SI.
+    mrad, deg; positive muzzle to the left; spatial model). Every column states its
+    unit, in the header or in ``units`` (``{"t": "ms", "recoil": "mm"}``): measured
+    data in an unstated unit are refused, never taken as SI.
     """
-    return read_unit_csv(path, UNIT_FACTORS)
+    return read_unit_csv(path, UNIT_FACTORS, unit_required=True, given=units)
 
 
-def _check_data(data: Union[str, "os.PathLike[str]", Mapping[str, Any]]) -> Dict[str, np.ndarray]:
+def _check_data(data: Union[str, "os.PathLike[str]", Mapping[str, Any]],
+                units: Optional[Mapping[str, str]] = None) -> Dict[str, np.ndarray]:
+    if units is not None and isinstance(data, Mapping):
+        raise InputError("`units` is for a CSV file's columns; a mapping `data` is in SI units (s, m, m/s, rad)")
     if not isinstance(data, Mapping):
         if not isinstance(data, (str, os.PathLike)):
             raise InputTypeError(f"`data` must be a CSV path (str or pathlib.Path) or a mapping with 't' and "
                                  f"measured channels, got {type(data).__name__}")
-        data = read_csv(check_path("data", data))
+        data = read_csv(check_path("data", data), units)
     if "t" not in data:
         raise InputError("`data` must be a CSV path or a mapping with 't' and measured channels")
     unknown = sorted(set(data) - {"t", *CHANNELS})
@@ -105,6 +111,9 @@ class CalibrationResult(ShortRepr):
         Correlation matrix of the estimates (NaN for unidentifiable ones).
     residual_rms : dict channel -> float
         RMS of (model - data) per channel (SI units).
+    misfit : str
+        Empty, or why the fit does not explain the data (a residual RMS above half
+        the channel's RMS); :attr:`plausible` is then False.
     identifiable : bool
         False when the Jacobian is rank deficient (a CalibrationWarning was issued).
     params, burst : the fitted model.
@@ -124,6 +133,13 @@ class CalibrationResult(ShortRepr):
     burst: Burst
     data: Dict[str, np.ndarray] = field(repr=False)
     fitted: Dict[str, np.ndarray] = field(repr=False)
+    #: Why the fit does not explain the data ("" when it does; see MISFIT_FRACTION).
+    misfit: str = ""
+
+    @property
+    def plausible(self) -> bool:
+        """False when the residual is absurd (:attr:`misfit` says why)."""
+        return not self.misfit
 
     def rows(self) -> List[Dict[str, Any]]:
         """One row per fitted parameter: value, standard error, unit (for CSV)."""
@@ -144,6 +160,8 @@ class CalibrationResult(ShortRepr):
                                                   for c, v in self.residual_rms.items()))
         if not self.identifiable:
             lines.append("  warning: some parameters are not identifiable from these data (std. error inf)")
+        if self.misfit:
+            lines.append(f"  warning: {self.misfit}")
         loose = [n for n in self.names if math.isfinite(self.stderr[n]) and self.stderr[n] > abs(self.values[n])]
         if loose:
             lines.append(f"  note: {', '.join(loose)} poorly determined by these data (std. error above the value); "
@@ -153,7 +171,7 @@ class CalibrationResult(ShortRepr):
     def to_dict(self) -> Dict[str, Any]:
         return {"values": self.values, "stderr": self.stderr, "corr": self.corr.tolist(),
                 "residual_rms": self.residual_rms, "identifiable": self.identifiable,
-                "success": self.success, "message": self.message, "nfev": self.nfev,
+                "success": self.success, "message": self.message, "nfev": self.nfev, "misfit": self.misfit,
                 "units": {n: UNITS[n] for n in self.names}}
 
     def plot(self, axes: Any = None):
@@ -178,6 +196,23 @@ def _check_keys(what: str, given: Optional[Mapping[str, Any]], allowed: Sequence
                          f"{did_you_mean(str(extra[0]), allowed)}")
 
 
+#: A fit whose residual RMS exceeds this fraction of a channel's RMS explains under 94 %
+#: of it: not a fit of these data by this model (most often a unit slip).
+MISFIT_FRACTION = 0.25
+
+
+def _misfit(residual_rms: Mapping[str, float], d: Mapping[str, np.ndarray]) -> str:
+    """"" for a fit that explains the data, else what is wrong in a sentence."""
+    bad = {c: r / float(np.sqrt(np.mean(d[c] ** 2))) for c, r in residual_rms.items()
+           if np.any(d[c] != 0) and r > MISFIT_FRACTION * float(np.sqrt(np.mean(d[c] ** 2)))}
+    if not bad:
+        return ""
+    what = ", ".join(f"{c} {100 * f:.0f} %" for c, f in bad.items())
+    return (f"the fit does not explain the data: the residual RMS is {what} of the channel's RMS (above "
+            f"{100 * MISFIT_FRACTION:.0f} %). Check the units (t in ms read as s?), the burst (rounds, rate, "
+            "impulse) and the model; these fitted values mean nothing")
+
+
 def _split(names: Sequence[str], x: np.ndarray, params: Params, burst: Burst):
     p_kw = {n: float(v) for n, v in zip(names, x) if n in type(params).FIELDS}
     b_kw = {n: float(v) for n, v in zip(names, x) if n not in type(params).FIELDS}
@@ -189,7 +224,8 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
               bounds: Optional[Mapping[str, Sequence[float]]] = None,
               weights: Optional[Mapping[str, float]] = None, *, x0: Optional[Mapping[str, float]] = None,
               rel_step: float = 1e-5, threads: Optional[int] = None, model: Optional[str] = None,
-              progress: bool = True, **solve_kw: Any) -> CalibrationResult:
+              progress: bool = True, units: Optional[Mapping[str, str]] = None,
+              **solve_kw: Any) -> CalibrationResult:
     """Fit parameters to measured recoil displacement, velocity, pitch and/or yaw.
 
     Parameters
@@ -207,6 +243,9 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
         The model; by default that of ``params``, or spatial when ``data`` has yaw.
     progress : bool
         A progress bar of the Jacobian evaluations on stderr when it is a terminal.
+    units : mapping column -> unit, optional
+        For a CSV ``data``: the units of the columns whose header gives none, e.g.
+        ``{"t": "ms", "recoil": "mm"}``. A column with no unit anywhere is an error.
     params, burst : optional
         The model for every field not fitted, and the starting point.
     bounds : mapping name -> (low, high), optional
@@ -234,7 +273,7 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
     """
     from scipy.optimize import least_squares
 
-    d = _check_data(data)
+    d = _check_data(data, units)
     if "yaw" in d and model is None and (params is None or params.MODEL == "planar"):
         model = "spatial"
     params = model_params(params, model)
@@ -251,6 +290,7 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
     t = d["t"]
     solve_kw = {"rtol": 1e-8, "atol": 1e-11, **solve_kw}
     solve_kw.setdefault("t_end", float(t[-1]))
+    plausible.check({"t_end": solve_kw["t_end"]}, "the fit's end time (the last measured time, unless given)")
     if t[-1] > solve_kw["t_end"]:
         raise InputError(f"measured times reach {t[-1]} s, beyond t_end = {solve_kw['t_end']} s")
     base = np.array([base_value(n, params, burst) for n in names])
@@ -350,10 +390,14 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
                       CalibrationWarning, stacklevel=2)
     fitted_model = model_rows(x_fit[None, :])[0]
     p_fit, b_fit = _split(names, x_fit, params, burst)
+    residual_rms = {c: float(np.sqrt(np.mean((fitted_model[j] - d[c]) ** 2))) for j, c in enumerate(channels)}
+    misfit = _misfit(residual_rms, d)
+    if misfit:
+        warnings.warn(misfit, CalibrationWarning, stacklevel=2)
     return CalibrationResult(
         names=names, values=dict(zip(names, x_fit.tolist())), stderr=dict(zip(names, se.tolist())),
         corr=corr, cov=cov,
-        residual_rms={c: float(np.sqrt(np.mean((fitted_model[j] - d[c]) ** 2))) for j, c in enumerate(channels)},
+        residual_rms=residual_rms, misfit=misfit,
         identifiable=identifiable, success=bool(sol.success),
         message=_FIT_STATUS.get(int(sol.status), str(sol.message)), nfev=int(sol.nfev),
         params=p_fit, burst=b_fit, data=d, fitted={c: fitted_model[j] for j, c in enumerate(channels)})

@@ -151,10 +151,16 @@ class Scenario:
         args.scenarios.append(self)  # main() closes what this opens, whatever happens
         self.cfg = config.load(args.config) if args.config else {}
         given = {k: getattr(args, k) for k in SpatialParams.FIELDS if getattr(args, k, None) is not None}
+        if args.per_degree and not {"K2", "C2"} & set(given):
+            raise UsageError(f"shoulderfire {self.command}: --per-degree reads --K2 and --C2 in the paper's per-degree "
+                             "units; give one of them, or drop --per-degree")
         if args.per_degree:
             given = {k: (v / DEG if k in ("K2", "C2") else v) for k, v in given.items()}
         self.params = config.params_from(self.cfg, given, getattr(args, "model", None))
         self.model = self.params.MODEL
+        #: The model the user named (--model or the file's params.model), else None: the
+        #: analyses that choose a model by themselves (fit, from yaw data) respect it.
+        self.model_given = getattr(args, "model", None) or self.cfg.get("params", {}).get("model")
         self.target = config.target_from(self.cfg, {o.key: getattr(args, o.attr) for o in options.TARGET
                                                     if getattr(args, o.attr, None) is not None})
         self.burst = config.burst_from(self.cfg, {o.key: getattr(args, o.attr) for o in options.BURST
@@ -395,10 +401,11 @@ def cmd_fit(args: argparse.Namespace) -> int:
     if not data:
         raise UsageError("shoulderfire fit: give the measured data, DATA.csv (or `data` in the [fit] table)")
     res = calibrate(data, fit=sc["fit"], params=sc.params, burst=sc.burst, bounds=sc["bounds"] or None,
-                    threads=sc.threads, progress=sc.progress, **sc.solve_kw)
+                    threads=sc.threads, progress=sc.progress, model=sc.model_given, units=sc["units"] or None,
+                    **sc.solve_kw)
     _emit(args, res.to_dict(), res.rows(), lambda: res.report(data))
     _save_plot(args, lambda: res.plot())
-    return 0 if res.success else 1
+    return 0 if res.success and res.plausible else 1
 
 
 def cmd_optimize(args: argparse.Namespace) -> int:
@@ -528,6 +535,12 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     except (InputError, TypeError, OSError, ImportError) as exc:
         print(f"shoulderfire: error: {exc}", file=sys.stderr)
         return 2
+    except Exception as exc:  # a bug of ours: still one line, and how to see more
+        if os.environ.get("SHOULDERFIRE_DEBUG"):
+            raise
+        print(f"shoulderfire: internal error: {type(exc).__name__}: {exc} (a bug: please report it with the "
+              "command; SHOULDERFIRE_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return 3
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -131,14 +131,14 @@ def _kinds() -> Dict[tuple, Any]:
 def _check_value(source: str, table: str, key: str, value: Any) -> None:
     """The value of ``table.key`` has the type and lies in the choices of its option;
     the names of a NAME = ... table name variable fields."""
-    from .options import bound_arg, dist_arg, names_arg, objective_arg, range_arg
+    from .options import bound_arg, dist_arg, names_arg, objective_arg, range_arg, units_arg
 
     where = f"{source}: `{table}.{key}`"
     spec = _KINDS.get((table, key))
     kind = spec if isinstance(spec, str) else None
     if isinstance(spec, Opt):
         kind = {float: "real", int: "int", range_arg: "real", names_arg: "names", objective_arg: "output",
-                bound_arg: "bounds", dist_arg: "dists"}.get(spec.type, "str")
+                bound_arg: "bounds", dist_arg: "dists", units_arg: "units"}.get(spec.type, "str")
         if spec.kind == "flag":
             kind = "bool"
     got = f"got {value!r} ({_toml_type(value)})"
@@ -162,6 +162,8 @@ def _check_value(source: str, table: str, key: str, value: Any) -> None:
             raise ConfigError(f"{where} must be a list of names, e.g. [\"K1\", \"C2\"], or \"K1,C2\", {got}")
         if key in ("names", "fit"):
             _check_fields(where, value)
+    if kind == "units" and not (isinstance(value, Mapping) and all(isinstance(u, str) for u in value.values())):
+        raise ConfigError(f"{where} must be a table of column = \"unit\", e.g. units = {{ t = \"ms\" }}, {got}")
     if kind in ("bounds", "dists"):
         example = "{ K1 = [1000, 3000] }" if kind == "bounds" else "{ K1 = { dist = \"normal\", rel_sd = 0.1 } }"
         if not isinstance(value, Mapping):

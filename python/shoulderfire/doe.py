@@ -6,6 +6,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import plausible
 from .burst import ROW_FIELDS, Burst
 from .errors import InputError, InputTypeError
 from .outputs import At, impact_offsets
@@ -79,6 +80,7 @@ def relative_bounds(names: Sequence[str], params: Params, burst: Burst, span: fl
                     f"cannot vary `{n}` by a fraction of its base value 0; give `bounds={{{n!r}: (low, high)}}`")
             lo, hi = relative_range(f"span of {n}", b, span)
         out[n] = (lo, hi)
+    plausible.check_box(out, "the design's range", stacklevel=4)
     return out
 
 
@@ -91,8 +93,9 @@ def evaluate(columns: Mapping[str, np.ndarray], params: Params, burst: Burst,
     n = len(next(iter(columns.values()))) if columns else 1
     if not p_cols:  # all rows share the base parameters
         p_cols = {"MA": np.full(n, params.MA)}
+    # No plausibility warning per batch: an analysis checks its design box once (check_box).
     return simulate_batch(p_cols, burst, base=params, burst_values=b_cols or None, threads=threads,
-                          row_offset=row_offset, **solve_kw)
+                          row_offset=row_offset, check_plausible=False, **solve_kw)
 
 
 def _objective_chunk(columns: Mapping[str, np.ndarray], params: Params, burst: Burst, objective: str,

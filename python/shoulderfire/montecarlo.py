@@ -16,7 +16,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import group
+from . import group, plausible
 from ._repr import ShortRepr
 from .burst import Burst
 from .distributions import Distribution, from_spec
@@ -28,7 +28,7 @@ from .params import Params, model_params
 from .progress import bar as progress_bar
 from .simulation import Status
 from .sketch import PointSketch, QuantileSketch
-from .validation import choice, integer
+from .validation import check_memory, choice, integer
 from .validation import threads as check_threads
 
 #: Rows per seeding/reduction block; `chunk` is rounded up to a multiple of it.
@@ -500,6 +500,9 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         raise InputError("`dists` must be a non-empty mapping of field name -> distribution")
     names = check_names(tuple(dists), "dists", params=params)
     resolved = tuple(from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)) for nm in names)
+    # Each distribution's central 99.8 % against the plausible ranges, once (the batches do not warn).
+    plausible.check_box({nm: tuple(np.asarray(d.ppf(np.array([1e-3, 1 - 1e-3])), dtype=np.float64))
+                         for nm, d in zip(names, resolved)}, "the population (0.1 to 99.9 %)")
     n = integer("n", n)
     chunk = integer("chunk", chunk)
     choice("keep", keep, ("summary", "all"))
@@ -507,6 +510,11 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     range_m = at.range_m
     threads = check_threads(threads)
     summarised = _check_outputs(outputs, params.MODEL, at)
+    if keep == "all":  # every draw and output stays in memory: size it before the first solve
+        per_row = 8 * (len(names) + len(_kept(params.MODEL)) + len(summarised)
+                       + burst.rounds * (2 if params.MODEL == "spatial" else 1))
+        check_memory("keep='all'", n, per_row, "use keep='summary' (the statistics, in memory bounded by `chunk`), "
+                     "or stream the rows to a file (parquet=...)")
     ss = normalize_seed(seed)
     plan = _Plan(params=params, burst=burst, names=names, dists=resolved, entropy=ss.entropy,
                  spawn_key=tuple(ss.spawn_key), n=int(n), solve_kw=tuple(sorted(solve_kw.items())),

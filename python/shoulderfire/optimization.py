@@ -11,6 +11,7 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 
 import numpy as np
 
+from . import plausible
 from ._repr import ShortRepr
 from .burst import Burst
 from .distributions import from_spec
@@ -23,7 +24,7 @@ from .params import Params, model_params
 from .progress import bar as progress_bar
 from .simulation import BatchResult
 from .validation import bounds as check_bounds
-from .validation import integer
+from .validation import check_memory, integer
 
 
 def objective_function(name: str, model: Optional[str] = None,
@@ -240,6 +241,7 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     names = check_names(tuple(vary), "vary", params=params)
     lims = [check_bounds(f"vary[{n!r}]", vary[n]) for n in names]
     _check_corners(names, lims, params, burst)
+    plausible.check_box(dict(zip(names, lims)), "`vary`")
     at = At.of(range_m, target)
     maxiter = integer("maxiter", maxiter, low=1, high=10**6)
     popsize = integer("popsize", popsize, low=1, high=10**5)
@@ -280,6 +282,9 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
         else:
             raise InputError(f"`robust['stat']` must be 'mean' or 'pNN' (a percentile), got {which!r}")
     n_per = 1 if population is None else len(next(iter(population.values())))
+    # One generation is one batch: popsize x variables candidates x the population each.
+    check_memory("one generation of differential evolution", popsize * len(names) * n_per,
+                 8 * (40 + burst.rounds * 2), "lower `popsize` or the robust population `n`")
     history: List[float] = []
     count = [0]
     failures: List[str] = []  # the first failed solve's message, for the error when none succeeds

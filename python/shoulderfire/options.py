@@ -36,6 +36,19 @@ def bound_arg(text: str):
         raise argparse.ArgumentTypeError(f"expected NAME=LOW:HIGH, got {text!r}") from None
 
 
+def pair_arg(text: str):
+    """NAME=VALUE -> (name, value)."""
+    name, eq, value = text.partition("=")
+    if not eq or not name.strip() or not value.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    return name.strip(), value.strip()
+
+
+def units_arg(text: str):
+    """COL=UNIT,... -> {col: unit}."""
+    return dict(pair_arg(p) for p in names_arg(text))
+
+
 def dist_arg(text: str):
     """NAME=KIND:key=value,... -> (name, spec)."""
     name, eq, spec = text.partition("=")
@@ -203,6 +216,8 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
         Opt("data", "measured series; the header names columns and units, e.g. 't (ms),recoil (mm)'", str,
             kind="positional", metavar="DATA.csv"),
         Opt("fit", "fields to fit, comma-separated", names_arg, "K1,C1,K2,C2"),
+        Opt("units", "units of the data columns whose header gives none, e.g. t=ms,recoil=mm (a header without "
+            "units is refused otherwise)", units_arg, metavar="COL=UNIT,..."),
         Opt("bounds", "bounds of a fitted field", bound_arg, kind="pairs", flag="--bound",
             metavar="NAME=LOW:HIGH"))),
     "optimize": ("minimise muzzle climb, spread or recoil (or maximise hits) over parameters", (

@@ -129,6 +129,12 @@ def check(values: Mapping[str, Any], what: str = "", stacklevel: int = 3,
                       ParameterWarning, stacklevel=stacklevel)
 
 
+def check_box(bounds: Mapping[str, Tuple[float, float]], what: str, stacklevel: int = 3) -> None:
+    """Warn once for each field whose range ``(low, high)`` (an analysis' design box)
+    reaches outside the plausible one; the batches inside the analysis do not warn."""
+    check({n: np.array(lims, dtype=np.float64) for n, lims in bounds.items()}, what, stacklevel=stacklevel + 1)
+
+
 def check_free_recoil(impulse: Any, ma: Any, stacklevel: int = 3) -> None:
     """Warn when the free-recoil velocity J / M_A (m/s) is implausible for a weapon fired
     from the shoulder (an impulse or a mass in the wrong unit)."""

@@ -23,7 +23,7 @@ from .outputs import At
 from .outputs import get as get_output
 from .params import Params, model_params
 from .simulation import Status
-from .validation import integer
+from .validation import check_memory, integer
 
 
 def _check_objective(objective: str, params: Params, at: At) -> str:
@@ -297,6 +297,12 @@ class GlobalResult(ShortRepr):
         return plot_indices(self, ax=ax, **kw)
 
 
+def _design_row_bytes(d: int) -> int:
+    """Bytes one design row holds at once: its d values, the output, and its row of the
+    batch's outputs (about 40 scalars)."""
+    return 8 * (d + 1 + 40)
+
+
 def _problem(names: Sequence[str], lims: Mapping[str, Tuple[float, float]]) -> Dict[str, Any]:
     return {"num_vars": len(names), "names": list(names), "bounds": [list(lims[n]) for n in names]}
 
@@ -344,6 +350,9 @@ def sobol_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray]
     n = integer("n", n, low=2, high=2**30)
     if n & (n - 1):
         raise InputError(f"`n` must be a power of 2 >= 2 (Sobol' sequence balance), got {n!r}")
+    d = int(problem["num_vars"])
+    check_memory(f"Sobol' with n = {n}", n * ((2 * d + 2) if second_order else (d + 2)), _design_row_bytes(d),
+                 "lower `n`")
     x = sobol_sample.sample(dict(problem), int(n), calc_second_order=second_order, seed=seed)
     y = np.asarray(evaluate_fn(x), dtype=np.float64)
     res = sobol_analyze.analyze(dict(problem), y, calc_second_order=second_order,
@@ -413,6 +422,9 @@ def morris_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray
     levels = integer("levels", levels, low=2, high=10**6)
     if levels % 2:
         raise InputError(f"`levels` must be an even integer >= 2, got {levels!r}")
+    d = int(problem["num_vars"])
+    check_memory(f"Morris with {trajectories} trajectories", trajectories * (d + 1), _design_row_bytes(d),
+                 "lower `trajectories`")
     x = morris_sample.sample(dict(problem), int(trajectories), num_levels=int(levels), seed=seed)
     y = np.asarray(evaluate_fn(x), dtype=np.float64)
     res = morris_analyze.analyze(dict(problem), x, y, num_resamples=num_resamples, conf_level=conf_level,

@@ -75,7 +75,6 @@ def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: An
     out = (real("t_end", t_end, positive=True), real("rtol", rtol, positive=True),
            real("atol", atol, positive=True), choice("gravity", gravity, GRAVITY_MODES),
            integer("max_steps", max_steps), choice("method", method, METHODS))
-    plausible.check({"t_end": out[0]}, stacklevel=4)
     return out
 
 
@@ -443,6 +442,7 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
         raise InputTypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
     t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method,
                                                                    burst)
+    plausible.check({"t_end": t_end}, stacklevel=3)
     plausible.check_free_recoil(burst.impulse, params.MA)
     out = _core.simulate_one(params._row, burst._core, t_end, rtol, atol, max_steps, gravity,
                              _t_eval_array(t_eval), params.MODEL, method)
@@ -748,7 +748,8 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
                    t_end: Optional[float] = None, t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
                    gravity: str = "compensated", max_steps: int = DEFAULT_MAX_STEPS,
                    threads: Optional[int] = None, row_offset: int = 0,
-                   model: Optional[str] = None, method: str = "dopri5") -> BatchResult:
+                   model: Optional[str] = None, method: str = "dopri5",
+                   check_plausible: bool = True) -> BatchResult:
     """Simulate N trajectories in parallel in the Rust core (the GIL is released).
 
     Parameters
@@ -777,6 +778,10 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     model : {"planar", "spatial"}, optional
         The model; by default that of ``base``, else of ``params`` (SpatialParams:
         spatial), else planar.
+    check_plausible : bool
+        Warn (ParameterWarning) about rows outside the plausible ranges
+        (:mod:`shoulderfire.plausible`). The analyses pass False for their internal
+        batches and check their design box once instead.
 
     Returns
     -------
@@ -805,11 +810,12 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
                                t_arr, threads, row_offset, model, method)
     impulse = template.impulse if rows is None else rows[:, ROW_FIELDS.index("impulse")]
     v_free, e_free = free_recoil(impulse, mat[:, MODELS[model].FIELDS.index("MA")])
-    # After the core has validated every row: a bad row is an error first, never a warning.
-    plausible.check({n: mat[:, j] for j, n in enumerate(MODELS[model].FIELDS)}, stacklevel=3)
-    if rows is not None:
-        plausible.check({n: rows[:, j] for j, n in enumerate(ROW_FIELDS)}, stacklevel=3)
-    plausible.check({"free_recoil_velocity": v_free}, stacklevel=3)
+    if check_plausible:  # after the core has validated every row: a bad row is an error first
+        plausible.check({"t_end": t_end}, stacklevel=3)
+        plausible.check({n: mat[:, j] for j, n in enumerate(MODELS[model].FIELDS)}, stacklevel=3)
+        if rows is not None:
+            plausible.check({n: rows[:, j] for j, n in enumerate(ROW_FIELDS)}, stacklevel=3)
+        plausible.check({"free_recoil_velocity": v_free}, stacklevel=3)
     return BatchResult(theta_end=out["theta_end"], y_end=out["y_end"], shot_angles=out["shot_angles"],
                        peak_recoil=out["peak_recoil"], peak_pitch=out["peak_pitch"], nfev=out["nfev"],
                        nsteps=out["nsteps"], nrejected=out["nrejected"], status=out["status"],

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import csv
 import re
-from typing import Dict, Mapping
+from typing import Dict, Mapping, Optional
 
 import numpy as np
 
@@ -11,12 +11,14 @@ from .errors import InputError
 
 
 def read_unit_csv(path: str, units: Mapping[str, Mapping[str, float]],
-                  unit_required: bool = False) -> Dict[str, np.ndarray]:
+                  unit_required: bool = False, given: Optional[Mapping[str, str]] = None) -> Dict[str, np.ndarray]:
     """Read the columns of a CSV file whose header names each column and its unit,
     e.g. ``t (ms), recoil (mm)``, as SI arrays. ``units`` maps each allowed column name
     to its units and their factors to SI; a column without a unit is in the first unit
-    listed, or an error with ``unit_required``. An unknown column or unit, a column
-    given twice, a ragged row or a non-number is an InputError naming the file."""
+    listed, or an error with ``unit_required`` unless ``given`` names it: ``{"t": "ms"}``.
+    An unknown column or unit, a column given twice, a unit given both ways, a ragged
+    row or a non-number is an InputError naming the file."""
+    given = dict(given or {})
     from .validation import path as check_path
 
     path = check_path("path", path)
@@ -39,10 +41,14 @@ def read_unit_csv(path: str, units: Mapping[str, Mapping[str, float]],
         if not m or m.group(1) not in units:
             raise InputError(
                 f"{path}: column {head!r}: expected one of {list(units)} with an optional unit, e.g. 't (ms)'")
-        if unit_required and not m.group(2):
-            raise InputError(f"{path}: column {head!r} needs its unit, one of {list(units[m.group(1)])}, "
-                             f"e.g. '{m.group(1)} ({next(iter(units[m.group(1)]))})'")
-        name, unit = m.group(1), m.group(2) or next(iter(units[m.group(1)]))
+        name = m.group(1)
+        if m.group(2) and name in given:
+            raise InputError(f"{path}: column {head!r} states its unit in the header; do not give it in `units` too")
+        if unit_required and not m.group(2) and name not in given:
+            raise InputError(f"{path}: column {head!r} needs its unit, one of {list(units[name])}: in the header, "
+                             f"e.g. '{name} ({next(iter(units[name]))})', or given (API units={{{name!r}: ...}}, "
+                             f"CLI --units {name}=...)")
+        unit = m.group(2) or given.get(name) or next(iter(units[name]))
         if unit not in units[name]:
             raise InputError(f"{path}: column {head!r}: unit must be one of {list(units[name])}")
         if any(name == seen for seen, _ in cols):
@@ -58,6 +64,9 @@ def read_unit_csv(path: str, units: Mapping[str, Mapping[str, float]],
             bad = next(v for v in r if not _is_number(v))
             raise InputError(f"{path}: line {i}: {bad!r} is not a number") from None
     values = np.array(values_rows, dtype=np.float64)
+    extra = sorted(set(given) - {n for n, _ in cols})
+    if extra:
+        raise InputError(f"{path}: `units` names {extra}, which are not columns of the file")
     if values.ndim != 2 or values.shape[1] != len(cols):
         raise InputError(f"{path}: every row needs {len(cols)} values")
     for j, (name, factor) in enumerate(cols):

@@ -221,3 +221,38 @@ def checked_keywords(cls: Any) -> Any:
 
     cls.__init__ = __init__
     return cls
+
+
+def memory_limit() -> int:
+    """The bytes an analysis may hold at once: the machine's physical memory (or
+    ``SHOULDERFIRE_MEMORY_LIMIT`` bytes, where set)."""
+    import os
+
+    env = os.environ.get("SHOULDERFIRE_MEMORY_LIMIT")
+    if env:
+        return int(float(env))
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):  # no sysconf (Windows): assume 16 GiB
+        return 16 << 30
+
+
+def check_memory(what: str, rows: int, bytes_per_row: int, hint: str) -> None:
+    """Refuse, before any work, a request whose worst case (``rows`` x ``bytes_per_row``)
+    exceeds :func:`memory_limit`: an :class:`InputTooLargeError` with the sizes and
+    ``hint`` (what to do instead)."""
+    from .errors import InputTooLargeError
+
+    need = int(rows) * int(bytes_per_row)
+    limit = memory_limit()
+    if need > limit:
+        raise InputTooLargeError(f"{what} would hold {int(rows):,} rows x {int(bytes_per_row)} bytes = "
+                                 f"{_bytes(need)}, more than this machine's {_bytes(limit)} of memory; {hint}")
+
+
+def _bytes(n: float) -> str:
+    for unit in ("bytes", "KB", "MB", "GB", "TB", "PB"):
+        if n < 1000 or unit == "PB":
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return f"{n:.3g} PB"  # pragma: no cover
