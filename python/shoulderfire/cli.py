@@ -82,6 +82,11 @@ def _field_flag(name: str) -> str:
 
 def _add_common(p: argparse.ArgumentParser, command: str) -> None:
     features = options.FEATURES[command]
+    if "bare" in features:  # a command that solves nothing: only the output options
+        o = p.add_argument_group("output")
+        o.add_argument("--json", nargs="?", const="-", metavar="FILE", help="write JSON (to stdout without FILE)")
+        o.add_argument("--csv", nargs="?", const="-", metavar="FILE", help="write CSV (to stdout without FILE)")
+        return
     p.add_argument("--config", metavar="FILE.toml", help="scenario file (see shoulderfire.config for the schema)")
     g = p.add_argument_group("shooter and weapon (SI, K2 and C2 per radian unless --per-degree)")
     fields = SpatialParams.FIELDS if "model" in features else Params.FIELDS
@@ -148,6 +153,7 @@ class Scenario:
         self.args = args
         self.command = args.command
         self.executor = None
+        self._seed: Optional[int] = None
         args.scenarios.append(self)  # main() closes what this opens, whatever happens
         self.cfg = config.load(args.config) if args.config else {}
         given = {k: getattr(args, k) for k in SpatialParams.FIELDS if getattr(args, k, None) is not None}
@@ -208,6 +214,38 @@ class Scenario:
                 raise UsageError(f"shoulderfire {self.command}: {opt.flags[0]} only acts with {other.flags[0]}; "
                                  f"give {other.flags[0]} too, or drop {opt.flags[0]}")
 
+    def inputs(self) -> Dict[str, Any]:
+        """Everything this run solved, as scenario-file tables: the parameters, the burst
+        (as solved: a cartridge or a pressure curve resolved to its pulses), the solver
+        options (t_end as used), the target and the command's own options (the seed as
+        drawn). ``--config RESULT.json`` reads them back, so a result file reproduces itself."""
+        from .simulation import default_t_end
+
+        b = self.burst
+        burst = {"rounds": b.rounds, "rate_rpm": b.rate_rpm, "impulse": b.impulse, "duration": b.duration,
+                 "shape": b.shape, "barrel_time": b.barrel_time}
+        if b.table is not None:
+            burst["table"] = {"t": list(b.table[0]), "force": list(b.table[1])}
+        solver = {o.key: self.solve_kw.get(o.key, o.default) for o in options.SOLVER}
+        if solver["t_end"] is None:
+            solver["t_end"] = default_t_end(b)
+        if self.threads is not None:
+            solver["threads"] = self.threads
+        tables: Dict[str, Any] = {"params": {"model": self.model, **self.params.as_dict()}, "burst": burst,
+                                  "solver": solver}
+        if self.target is not None:
+            tables["target"] = self.target.as_dict()
+        own = {}
+        for opt in options.COMMANDS[self.command][1]:
+            if opt.in_file:
+                value = self[opt.key]
+                if value is not None and value != {} and not (opt.kind == "flag" and value is False):
+                    own[opt.key] = {k: list(v) if isinstance(v, tuple) else v for k, v in value.items()} \
+                        if isinstance(value, Mapping) else value
+        if own:
+            tables[self.command] = own
+        return tables
+
     def range_for(self, objective: str, spread_of_angles: bool = False) -> float:
         """The target range (m), refusing a --range that would not change the result:
         ``objective`` is not measured at the target (and is no angle whose spread at the
@@ -245,6 +283,12 @@ class Scenario:
             return given
         if from_file is not None:
             return from_file
+        if key == "seed":  # drawn once and recorded, so that the run can be repeated from its result file
+            if self._seed is None:
+                self._seed = int(np.random.SeedSequence().entropy % 2**63)
+                print(f"shoulderfire: seed {self._seed} (give --seed {self._seed} to repeat this run)",
+                      file=sys.stderr)
+            return self._seed
         return names_arg(opt.default) if opt.type is names_arg and isinstance(opt.default, str) else opt.default
 
 
@@ -266,12 +310,18 @@ def _jsonable(obj: Any) -> Any:
 
 
 def _emit(args, data: Dict[str, Any], rows: List[Dict[str, Any]], text: Callable[[], str]) -> None:
-    """Print the table, and JSON / CSV where asked (stdout or an atomically written file)."""
+    """Print the table, and JSON / CSV where asked (stdout or an atomically written file).
+    The JSON records the run: the version, the command and every input (``inputs``, the
+    scenario-file tables), so that ``--config RESULT.json`` repeats it."""
     to_stdout = "-" in (args.json, args.csv)
     if not to_stdout:
         print(text())
     if args.json is not None:
-        payload = json.dumps(_jsonable(data), indent=2)
+        scs = getattr(args, "scenarios", [])
+        inputs = ({"inputs": scs[0].inputs()} if len(scs) == 1 else
+                  {"inputs_of_cases": [sc.inputs() for sc in scs]} if scs else {})
+        record = {"shoulderfire": {"version": _core.__version__, "command": args.command}, **inputs, **data}
+        payload = json.dumps(_jsonable(record), indent=2)
         print(payload) if args.json == "-" else write_text(args.json, payload + "\n")
     if args.csv is not None:
         buf = io.StringIO()
@@ -426,6 +476,56 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import Case, compare
+
+    files = list(args.scenarios_files)
+    if len(files) < 2:
+        raise UsageError("shoulderfire compare: give two or more scenario files (or result files); the first is "
+                         "the baseline")
+    if args.config:
+        raise UsageError("shoulderfire compare: the scenarios are the files given; drop --config")
+    stems = [os.path.splitext(os.path.basename(f))[0] for f in files]
+    names = [s if stems.count(s) == 1 else f"{s} ({i + 1})" for i, s in enumerate(stems)]
+    cases, scenarios = [], []
+    for name, path in zip(names, files):
+        case_args = argparse.Namespace(**vars(args))
+        case_args.config = path
+        sc = Scenario(case_args)
+        scenarios.append(sc)
+        cases.append(Case(name, sc.params, sc.burst, sc.target, dict(sc.solve_kw)))
+    first = scenarios[0]
+    if first["dists"] and first["n"] <= 1:
+        raise UsageError("shoulderfire compare: --dist draws a population: give --n (shooters per case) too")
+    res = compare(cases, outputs=first["outputs"], n=first["n"], dists=first["dists"] or None,
+                  seed=first["seed"] if first["n"] > 1 else 0, range_m=first["range_m"],
+                  confidence=first["confidence"], threads=first.threads)
+    _emit(args, res.to_dict(), res.rows(), res.report)
+    _save_plot(args, lambda: res.plot())
+    return 0 if not res.n_failed.any() else 1
+
+
+def cmd_outputs(args: argparse.Namespace) -> int:
+    from .outputs import OUTPUTS, SYNONYMS
+
+    rows = [{"name": o.name, "unit": o.unit, "display": o.display_unit, "meaning": o.label,
+             "needs": ", ".join(w for w, f in (("spatial model", o.spatial), ("target", o.needs_target),
+                                                ("range", o.at_target)) if f)} for o in OUTPUTS.values()]
+    width = max(len(r["name"]) for r in rows)
+    lines = [f"  {'output':<{width}}  {'unit':<6}  meaning (needs)", ""]
+    lines += [f"  {r['name']:<{width}}  {r['unit']:<6}  {r['meaning']}" + (f" ({r['needs']})" if r["needs"] else "")
+              for r in rows]
+    lines += ["", "  Group size: extreme_spread is the largest distance between two impacts of a burst (what a range "
+              "measures on paper; it grows with the rounds and is ruled by the two wildest shots); mean_radius is the "
+              "mean distance of the impacts from their MPI (stable, uses every shot; the better statistic to compare "
+              "designs). group_r50 / group_r90 are the radii about the MPI holding half / 90 % of the impacts.",
+              "  theta_end is the pitch at t_end, not any shot's direction; the climb a shot sees is climb_last (and "
+              "each shot's shot angle).",
+              "  Also understood as a hint: " + ", ".join(f"{k} -> {'/'.join(v)}" for k, v in SYNONYMS.items())]
+    _emit(args, {"outputs": rows}, rows, lambda: "\n".join(lines))
+    return 0
+
+
 def cmd_paper(args: argparse.Namespace) -> int:
     from .paper import reproduce
 
@@ -446,15 +546,16 @@ def cmd_paper(args: argparse.Namespace) -> int:
 COMMAND_FUNCTIONS: Dict[str, Callable[[argparse.Namespace], int]] = {
     "simulate": cmd_simulate, "sensitivity": cmd_sensitivity, "montecarlo": cmd_montecarlo, "sobol": cmd_sobol,
     "morris": cmd_morris, "fit": cmd_fit, "optimize": cmd_optimize, "paper": cmd_paper,
+    "compare": cmd_compare, "outputs": cmd_outputs,
 }
 
 
 def _inputs(args: argparse.Namespace) -> List[Any]:
     """The files a run reads: the scenario file, and the data and pressure curve given
     on the command line or in it."""
-    inputs = [("--config", args.config), ("DATA.csv", getattr(args, "data", None)),
+    inputs = [("--config", getattr(args, "config", None)), ("DATA.csv", getattr(args, "data", None)),
               ("--pressure", getattr(args, "pressure", None))]
-    if args.config:
+    if getattr(args, "config", None):
         cfg = config.load(args.config)
         inputs += [("the scenario's fit.data", cfg.get("fit", {}).get("data")),
                    ("the scenario's ammunition.pressure", cfg.get("ammunition", {}).get("pressure"))]

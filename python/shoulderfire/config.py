@@ -73,6 +73,8 @@ def load(path: str) -> Dict[str, Dict[str, Any]]:
         raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
     if len(raw) > MAX_BYTES:
         raise ConfigError(f"{path}: larger than {MAX_BYTES // 1024} KiB; not a scenario file")
+    if raw.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"{"):  # a JSON result file: its recorded inputs
+        return _from_result(raw, path)
     try:
         data = tomllib.loads(raw.decode("utf-8-sig"))  # a byte-order mark is no error
     except UnicodeDecodeError as exc:
@@ -82,6 +84,19 @@ def load(path: str) -> Dict[str, Dict[str, Any]]:
     except RecursionError:
         raise ConfigError(f"{path}: nested too deeply to be a scenario file") from None
     return check(data, path)
+
+
+def _from_result(raw: bytes, path: str) -> Dict[str, Dict[str, Any]]:
+    """The ``inputs`` a JSON result file records (``shoulderfire ... --json``)."""
+    import json
+
+    try:
+        data = json.loads(raw.decode("utf-8-sig"))
+    except (UnicodeDecodeError, ValueError) as exc:
+        raise ConfigError(f"{path}: not a TOML scenario file nor a JSON result file: {exc}") from None
+    if not isinstance(data, Mapping) or not isinstance(data.get("inputs"), Mapping):
+        raise ConfigError(f"{path}: a JSON file here must be a shoulderfire result (--json) with its `inputs`")
+    return check(data["inputs"], path)
 
 
 def check(data: Mapping[str, Any], source: str = "config") -> Dict[str, Dict[str, Any]]:

@@ -72,6 +72,9 @@ class OptimizationResult(ShortRepr):
     maximized: bool = False
     #: The design box: name -> (low, high).
     bounds: Dict[str, Tuple[float, float]] = field(default_factory=dict)
+    #: The objective at the given design (the base values of the varied fields), for
+    #: comparison; NaN where that design is outside the box or fails to solve.
+    baseline: float = math.nan
 
     def rows(self) -> List[Dict[str, Any]]:
         """One row per design variable: its optimal value and unit (for CSV)."""
@@ -110,6 +113,8 @@ class OptimizationResult(ShortRepr):
             note = (f"  at its {edge[n]} bound {self.bounds[n][0 if edge[n] == 'lower' else 1]:g}: the optimum may "
                     "lie beyond it" if n in edge else "")
             lines.append(f"  {n:<10}{r['value']:>14.6g}  {r['unit']:<10}{note}")
+        if math.isfinite(self.baseline):
+            lines.append(f"  the given design (base values): {self.baseline:.6g} {self.unit}".rstrip())
         lines.append(f"  differential evolution: {self.message}")
         return "\n".join(lines)
 
@@ -117,7 +122,8 @@ class OptimizationResult(ShortRepr):
         return {"values": self.values, "fun": self.fun, "objective": self.objective, "unit": self.unit,
                 "on_bounds": self.on_bounds(), "bounds": {n: list(b) for n, b in self.bounds.items()},
                 "success": self.success, "message": self.message, "nit": self.nit,
-                "n_evaluations": self.n_evaluations, "units": {n: UNITS[n] for n in self.names}}
+                "n_evaluations": self.n_evaluations, "units": {n: UNITS[n] for n in self.names},
+                "baseline": self.baseline if math.isfinite(self.baseline) else None}
 
     def plot(self, ax: Any = None):
         """Convergence: the best objective per generation."""
@@ -333,6 +339,9 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     except _Abort as abort:
         raise abort.error from None
     values = dict(zip(names, (float(v) for v in x_best)))
+    base_x = np.array([base_value(n, params, burst) for n in names])
+    inside = all(lo <= v <= hi for v, (lo, hi) in zip(base_x, lims))
+    baseline = sign * float(evaluate_candidates(base_x[:, None])[0]) if inside else math.nan
     p_kw = {n: v for n, v in values.items() if n in type(params).FIELDS}
     b_kw = {n: v for n, v in values.items() if n not in type(params).FIELDS}
     return OptimizationResult(names=names, values=values, fun=sign * f_best, objective=label, unit=unit,
@@ -340,4 +349,5 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
                               n_evaluations=count[0], history=np.array(history),
                               params=params.replace(**p_kw), burst=burst.replace(**b_kw),
                               robust_stat=None if robust is None else str(robust.get("stat", "mean")),
-                              maximized=maximize, bounds=dict(zip(names, lims)))
+                              maximized=maximize, bounds=dict(zip(names, lims)),
+                              baseline=baseline if math.isfinite(baseline) else math.nan)

@@ -113,6 +113,8 @@ class Opt:
         default_text = "" if self.default is None else f" (default {self.default})"
         if self.kind == "positional":
             parser.add_argument(self.attr, nargs="?", metavar=self.metavar, help=self.help + default_text)
+        elif self.kind == "positionals":
+            parser.add_argument(self.attr, nargs="*", metavar=self.metavar, help=self.help)
         elif self.kind == "flag":
             parser.add_argument(*self.flags, dest=self.attr, action="store_true", default=None, help=self.help)
         elif self.kind == "pairs":
@@ -234,6 +236,19 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
     "paper": ("rerun the paper's study and compare with its numbers", (
         Opt("outdir", "where figure3.png and figure5.png go", str, "."),
         Opt("no_figures", "only print the table", str, False, kind="flag"))),
+    "compare": ("compare two or more scenario files (or result files) output by output, against the first", (
+        Opt("scenarios", "scenario files (TOML) or result files (--json); the first is the baseline; the options "
+            "given here apply to every one", str, kind="positionals", metavar="SCENARIO", in_file=False,
+            dest="scenarios_files"),
+        _RANGE, _SEED,
+        Opt("outputs", "registry outputs to compare, comma-separated (default: climb_last, theta_end, "
+            "burst_spread, the loads, and the group and hit outputs that apply)", names_arg),
+        Opt("n", "shooters per case: more than 1 compares populations on common random numbers, with "
+            "confidence intervals of the difference", int, 1),
+        Opt("dists", "a varied field of the population and its distribution, as in montecarlo (default K1, K2, "
+            "C1, C2 normal with rel_sd 0.1)", dist_arg, kind="pairs", flag="--dist", metavar="NAME=SPEC"),
+        Opt("confidence", "confidence level of the intervals", float, 0.95))),
+    "outputs": ("list every output: its name, unit and meaning (for --objective, --outputs)", ()),
 }
 
 
@@ -248,6 +263,8 @@ FEATURES: Dict[str, Tuple[str, ...]] = {
     "fit": ("threads", "model"),
     "optimize": ("target", "threads", "model"),
     "paper": ("threads",),
+    "compare": ("target", "threads", "model"),
+    "outputs": ("bare",),
 }
 
 #: The models the command line offers (``--model``, ``params.model`` in a file).

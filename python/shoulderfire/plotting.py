@@ -197,6 +197,9 @@ def plot_impacts(result: Any, ax: Any = None, title: Optional[str] = None, max_p
     ax = _new_ax(ax)
     imp = result.summary["impact"]
     shots = np.arange(1, result.rounds + 1)
+    if result.outputs is None:  # keep="summary": no single impact to draw; say so on the plot
+        ax.text(0.98, 0.02, "summary run: shot means +- sd only (keep='all' draws every impact)",
+                transform=ax.transAxes, fontsize="x-small", color="0.3", ha="right", va="bottom")
     if result.outputs is not None:
         offsets = impact_offsets(result.outputs["shot_angles"][:max_points], result.range_m)
         for k in range(result.rounds):
@@ -296,8 +299,14 @@ def plot_convergence(result: Any, ax: Any = None, title: Optional[str] = None):
     """Best objective per generation of a design optimisation."""
     ax = _new_ax(ax)
     h = np.asarray(result.history)
-    ax.plot(np.arange(1, h.size + 1), h, marker="o", ms=3)
-    if h.size and (h > 0).all() and h.max() > 20 * h.min():
+    ax.plot(np.arange(1, h.size + 1), h, marker="o", ms=3, label="best of the generation")
+    base = getattr(result, "baseline", None)
+    if base is not None and np.isfinite(base):  # the starting design: what the optimisation gained
+        ax.axhline(base, color="0.4", ls="--", lw=1.2, label=f"baseline (the given design): {base:.4g}")
+        gain = (base - result.fun) if not result.maximized else (result.fun - base)
+        ax.plot([], [], " ", label=f"optimum {result.fun:.4g} ({'+' if gain >= 0 else ''}{gain:.3g} better)")
+        ax.legend(fontsize="small", loc="best")
+    if h.size and (h > 0).all() and h.max() > 20 * h.min() and (base is None or base > 0):
         ax.set_yscale("log")
     ax.set_xlabel("Generation")
     ax.set_ylabel(f"Best {result.objective}" + (f" ({result.unit})" if result.unit else ""))
@@ -357,6 +366,9 @@ def plot_pattern(result: Any, ax: Any = None, target: Any = None, title: Optiona
         for k in range(result.rounds):
             ax.plot(pts[:, k, 0], pts[:, k, 1], "o", ms=2, alpha=0.25, color=f"C{k % 10}",
                     label=f"shot {k + 1}", rasterized=True)
+    if result.outputs is None:  # keep="summary" holds no single impact: say so instead of drawing none
+        ax.text(0.02, 0.02, "summary run: each shot's mean and the MPI's circles only\n(keep='all' draws every "
+                "impact)", transform=ax.transAxes, fontsize="x-small", color="0.3", va="bottom")
     ax.plot(g["track_h"], g["track_v"], "-s", color="k", ms=4, lw=1, label="mean of each shot")
     mpi = (g["mpi_h"], g["mpi_v"])
     ax.plot(*mpi, "P", color="C3", ms=10, label=f"MPI ({mpi[0]:.3f}, {mpi[1]:.3f}) m", zorder=5)
@@ -364,6 +376,13 @@ def plot_pattern(result: Any, ax: Any = None, target: Any = None, title: Optiona
     _circle(ax, mpi, g["r90"], ec="C3", lw=1.0, ls=":", label=f"R90 {g['r90']:.3f} m")
     return _target_face(ax, result.range_m, target, title or f"Impact pattern of {result.n:,} shooters",
                         "x-small")
+
+
+def _shot_colors(rounds: int) -> list:
+    """One distinct colour per shot number (tab10, then tab20 for longer bursts, cycled)."""
+    plt = _pyplot()
+    cmap = plt.get_cmap("tab10" if rounds <= 10 else "tab20")
+    return [cmap(k % cmap.N) for k in range(rounds)]
 
 
 def plot_track(result: Any, range_m: float = 100.0, ax: Any = None, target: Any = None,
@@ -374,12 +393,45 @@ def plot_track(result: Any, range_m: float = 100.0, ax: Any = None, target: Any 
     ax = _new_ax(ax)
     pts = result.impact_points(range_m)
     ax.plot(pts[:, 0], pts[:, 1], "-", color="0.6", lw=1, zorder=1)
-    sc = ax.scatter(pts[:, 0], pts[:, 1], c=np.arange(1, len(pts) + 1), cmap="viridis", s=40, zorder=2,
-                    label="impacts")
+    # Shots are discrete: one colour each from a qualitative map, numbered beside the
+    # point, not a continuous colour bar.
+    colors = _shot_colors(len(pts))
+    ax.scatter(pts[:, 0], pts[:, 1], c=colors, s=44, zorder=3, edgecolors="k", linewidths=0.5,
+               label=f"impacts, shots 1-{len(pts)} in firing order")
     for k, (h, v) in enumerate(pts):
-        ax.annotate(str(k + 1), (h, v), textcoords="offset points", xytext=(5, 5), fontsize="small")
+        ax.annotate(str(k + 1), (h, v), textcoords="offset points", xytext=(6, 4), fontsize="small",
+                    color=colors[k], fontweight="bold")
     mpi = pts.mean(axis=0)
-    ax.plot(*mpi, "P", color="C3", ms=10, label=f"MPI ({mpi[0]:.3f}, {mpi[1]:.3f}) m")
-    ax.get_figure().colorbar(sc, ax=ax, label="shot number")
+    # A hollow marker under the shots: the MPI can sit on a shot (one round, or symmetry) without hiding it.
+    ax.plot(*mpi, "o", mfc="none", mec="C3", mew=2, ms=14, zorder=2, label=f"MPI ({mpi[0]:.3f}, {mpi[1]:.3f}) m")
     return _target_face(ax, range_m, target,
                         title or f"Climb and drift of one {len(pts)}-round burst ({result.model} model)", "small")
+
+
+def plot_comparison(result: Any, ax: Any = None, output: Optional[str] = None, title: Optional[str] = None):
+    """Each case's difference from the baseline in ``output`` (the first compared by
+    default), in the output's display unit, with the confidence interval of the
+    difference for a population."""
+    from .outputs import OUTPUTS
+
+    ax = _new_ax(ax)
+    name = output or result.outputs[0]
+    if name not in result.outputs:
+        raise ValueError(f"`output` must be one of the compared outputs {list(result.outputs)}, got {name!r}")
+    out = OUTPUTS[name]
+    scale = out.display_scale
+    y = np.arange(len(result.cases))
+    d = scale * np.asarray(result.diff[name])
+    ax.barh(y, d, color=["0.7"] + ["C0"] * (len(y) - 1))
+    if result.ci is not None:
+        lo, hi = scale * result.ci[name][:, 0], scale * result.ci[name][:, 1]
+        ax.errorbar(d[1:], y[1:], xerr=[d[1:] - lo[1:], hi[1:] - d[1:]], fmt="none", ecolor="k", capsize=4,
+                    label=f"{100 * result.confidence:g} % CI ({result.n:,} shooters, common random numbers)")
+        ax.legend(fontsize="small", loc="best")
+    ax.axvline(0.0, color="k", lw=0.8)
+    ax.set_yticks(y, [f"{c}\n(baseline)" if i == 0 else c for i, c in enumerate(result.cases)])
+    ax.invert_yaxis()
+    ax.set_xlabel(f"{name}: difference from the baseline ({out.display_unit or '1'})")
+    ax.set_title(title or f"{name} against {result.cases[0]!r}", fontsize="small")
+    ax.grid(True, axis="x", alpha=0.3)
+    return ax
