@@ -371,6 +371,15 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         return plotting.plot_trajectory(fine, title=f"Simulated {what}")
 
     _save_plot(args, draw)
+    if args.history is not None:
+        from .export import history_columns, write_csv_columns
+
+        points = integer("--history-points", sc["history_points"], low=2, high=10**7)
+        kw = {k: v for k, v in sc.solve_kw.items() if k != "t_end"}
+        dense = simulate(sc.params, sc.burst, t_end=res.t_end, t_eval=np.linspace(0.0, res.t_end, points), **kw)
+        write_csv_columns(args.history, history_columns(dense))
+        if args.history != "-":
+            print(f"wrote {args.history}", file=sys.stderr)
     if args.track:
         from . import plotting
 
@@ -400,6 +409,7 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     dists = sc["dists"] or {n: {"dist": "normal", "rel_sd": 0.1} for n in ("K1", "K2", "C1", "C2")}
     res = montecarlo.run(sc.params, sc.burst, dists=dists, n=sc["n"], seed=sc["seed"], range_m=sc["range_m"],
                          chunk=sc["chunk"], progress=sc.progress, keep=sc["keep"], threads=sc.threads,
+                         parquet=args.parquet,
                          executor=sc.executor, target=sc.target, outputs=sc["outputs"], **sc.solve_kw)
     s = res.summary
     _emit(args, res.to_dict(), _flatten(res.to_dict()), res.report)

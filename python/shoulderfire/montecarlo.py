@@ -451,7 +451,8 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         dists: Mapping[str, Any], n: int, seed: Any = None, range_m: float = 100.0,
         chunk: int = 65536, progress: bool = True, keep: str = "summary",
         threads: Optional[int] = None, executor: Any = None, model: Optional[str] = None,
-        target: Any = None, outputs: Sequence[str] = DEFAULT_OUTPUTS, **solve_kw: Any) -> "MonteCarloResult":
+        target: Any = None, outputs: Sequence[str] = DEFAULT_OUTPUTS, parquet: Optional[str] = None,
+        **solve_kw: Any) -> "MonteCarloResult":
     """Monte Carlo over shooter (and shot) variability.
 
     Parameters
@@ -489,6 +490,12 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         Registry outputs (:data:`shoulderfire.OUTPUTS`) summarised in
         ``summary["outputs"]`` (mean, sd, percentiles, in the output's unit): by default
         the shoulder's peak force, its impulse and the energy the body absorbs.
+    parquet : str or pathlib.Path, optional
+        Stream every shooter's draws and outputs to this Parquet file (needs pyarrow),
+        one row group per chunk: memory stays bounded by ``chunk`` however large ``n``
+        (unlike ``keep="all"``). Columns: the drawn fields, ``status``, ``theta_end_rad``,
+        ``peak_recoil_m``, ``peak_pitch_rad``, ``shotK_angle_rad`` (and the spatial
+        model's yaw and ``shotK_h_angle_rad``), and each summarised output with its unit.
 
     Returns
     -------
@@ -510,6 +517,12 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     range_m = at.range_m
     threads = check_threads(threads)
     summarised = _check_outputs(outputs, params.MODEL, at)
+    writer = None
+    if parquet is not None:
+        from .export import PopulationWriter
+        from .validation import path as check_path
+
+        writer = PopulationWriter(check_path("parquet", parquet), names, burst.rounds, params.MODEL, summarised)
     if keep == "all":  # every draw and output stays in memory: size it before the first solve
         per_row = 8 * (len(names) + len(_kept(params.MODEL)) + len(summarised)
                        + burst.rounds * (2 if params.MODEL == "spatial" else 1))
@@ -525,13 +538,15 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     kept: List[Tuple[np.ndarray, Dict[str, np.ndarray]]] = []
     bar = progress_bar(progress, int(n), "Monte Carlo", unit="traj")
     local = None
+    rows = keep == "all" or writer is not None  # the chunks bring their rows back
+    finished = False
     try:
         # Block 0 first: it fixes the sketches' centers for every later block.
         x0, out0 = next(map_ordered(_solve_blocks, [(plan, 0, 1)], executor))
         centers = _Centers.of_block(out0, range_m)
         acc = _Accumulator(rounds=burst.rounds, range_m=range_m, centers=centers, target=at.target)
-        first_part = [_reduce_blocks(0, 1, x0, out0, at, centers, keep == "all")]
-        tasks = ((plan, first, min(first + blocks_per_chunk, n_blocks), at, keep == "all", centers)
+        first_part = [_reduce_blocks(0, 1, x0, out0, at, centers, rows)]
+        tasks = ((plan, first, min(first + blocks_per_chunk, n_blocks), at, rows, centers)
                  for first in range(1, n_blocks, blocks_per_chunk))
         # Locally, two chunks are in flight on threads: while one is reduced (numpy, with
         # the GIL), the other solves (without it), so the cores stay busy. The numbers do
@@ -542,11 +557,16 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         for stats, part in itertools.chain(first_part, chunks):
             for b in stats:
                 acc.merge(b)
-            if part is not None:
+            if part is not None and writer is not None:
+                writer.write(*part)
+            if part is not None and keep == "all":
                 kept.append(part)
             bar.update(int(sum(b.status_counts.sum() for b in stats)))
+        finished = True
     finally:
         bar.close()
+        if writer is not None:
+            writer.close(ok=finished)
         if local is not None:  # on an error or Ctrl-C, do not wait for the chunk in flight
             local.shutdown(wait=sys.exc_info()[0] is None, cancel_futures=True)
     samples: Optional[Dict[str, np.ndarray]] = None

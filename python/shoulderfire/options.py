@@ -193,7 +193,11 @@ _BOUNDS = Opt("bounds", "absolute range of a varied field", bound_arg, kind="pai
 COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
     "simulate": ("simulate one burst and print a summary table", (
         _RANGE, Opt("track", "draw the burst's climb and drift on the target face", str, metavar="FILE.png",
-                    in_file=False))),
+                    in_file=False),
+        Opt("history", "write the time history as CSV: t, the states, recoil, pitch (yaw) and the shoulder "
+            "force at --history-points times over [0, t_end] (SI, units in the column names)", str,
+            metavar="FILE.csv", in_file=False),
+        Opt("history_points", "points of the time history", int, 2001, requires="history"))),
     "sensitivity": ("one-at-a-time sensitivity (the paper's Figure 5)", (
         _RANGE, _NAMES, _SPAN, Opt("points", "points per sweep", int, 21), _OBJECTIVE)),
     "montecarlo": ("Monte Carlo dispersion over a shooter population", (
@@ -205,6 +209,8 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
         Opt("keep", "keep every sample ('all') or only the summary", str, "summary", choices=("summary", "all")),
         Opt("outputs", "registry outputs to summarise (mean, sd, percentiles), comma-separated", names_arg,
             "climb_last,peak_shoulder_force,shoulder_impulse,energy_absorbed"),
+        Opt("parquet", "stream every shooter's draws and outputs to a Parquet file (needs pyarrow), memory "
+            "bounded by --chunk however large --n", str, metavar="FILE.parquet", in_file=False),
         Opt("no_progress", "no progress bar (the same as --quiet)", str, False, kind="flag", in_file=False))),
     "sobol": ("Sobol' global sensitivity indices (SALib)", (
         _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE,
