@@ -189,7 +189,7 @@ def test_options_and_scenario_keys_come_from_one_table():
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     for command, (_, opts) in options.COMMANDS.items():
         dests = {a.dest for a in sub.choices[command]._actions}
-        assert {o.key for o in opts} <= dests
+        assert {o.attr for o in opts} <= dests
         assert set(config.SCHEMA[command]) == {o.key for o in opts if o.in_file}
 
 

@@ -174,9 +174,9 @@ def test_per_row_bursts_equal_single_solves():
 def test_batch_samples_equal_single_dense_output(method):
     t_eval = np.linspace(0, 0.3, 31)
     batch = sf.simulate_batch({"C1": [200.0, 400.0]}, t_eval=t_eval, method=method)
-    assert batch.samples.shape == (2, 31, 4)
+    assert batch.samples.shape == (2, 4, 31)  # the layout of SimulationResult.y: (state, time)
     single = sf.simulate(sf.Params(C1=400.0), t_eval=t_eval, method=method)
-    np.testing.assert_array_equal(batch.samples[1].T, single.y)
+    np.testing.assert_array_equal(batch.samples[1], single.y)
 
 
 def test_empty_batch():
@@ -215,7 +215,7 @@ def test_long_batches_are_solved_in_slices_without_seams():
     batch = sf.simulate_batch({"K1": k1}, t_eval=t_eval, burst_values={"impulse": np.linspace(5, 7, n)})
     for i in (0, 16_383, 16_384, n - 1):
         single = sf.simulate(sf.Params(K1=k1[i]), sf.Burst(impulse=np.linspace(5, 7, n)[i]), t_eval=t_eval)
-        np.testing.assert_array_equal(batch.samples[i].T, single.y)
+        np.testing.assert_array_equal(batch.samples[i], single.y)
         assert batch.theta_end[i] == single.theta_end
 
 

@@ -334,7 +334,7 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
             ref = 0.0 if rest is None else (xs[:, names.index(rest)][:, None] if rest in names
                                             else getattr(params, rest))
             assert batch.samples is not None  # t_eval was given
-            out[:, j, :] = batch.samples[:, :, col] - ref
+            out[:, j, :] = batch.samples[:, col, :] - ref
         return out
 
     def weighted(models: np.ndarray) -> np.ndarray:

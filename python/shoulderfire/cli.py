@@ -284,10 +284,8 @@ class Scenario:
         if from_file is not None:
             return from_file
         if key == "seed":  # drawn once and recorded, so that the run can be repeated from its result file
-            if self._seed is None:
+            if self._seed is None:  # (the JSON result records it: `inputs.COMMAND.seed`)
                 self._seed = int(np.random.SeedSequence().entropy % 2**63)
-                print(f"shoulderfire: seed {self._seed} (give --seed {self._seed} to repeat this run)",
-                      file=sys.stderr)
             return self._seed
         return names_arg(opt.default) if opt.type is names_arg and isinstance(opt.default, str) else opt.default
 

@@ -483,8 +483,10 @@ class BatchResult(ShortRepr):
         :class:`Status` codes.
     t_reached : ndarray (N,)
         Time reached (s): t_end on success.
-    samples : ndarray (N, len(t_eval), 4 or 6) or None
-        States at ``t_eval`` when it was given.
+    samples : ndarray (N, 4 or 6, len(t_eval)) or None
+        States at ``t_eval`` when it was given: state first, then time, as
+        :attr:`SimulationResult.y` (scipy's ``solve_ivp`` layout), so that
+        ``batch.samples[i]`` is row i's ``y``. (A view of the core's time-major buffer.)
     t_eval : ndarray or None
     model : str
         "planar" or "spatial".
@@ -595,8 +597,8 @@ class BatchResult(ShortRepr):
         fields = MODELS[self.model].FIELDS
         col = {n: self.params[:, fields.index(n), None] for n in ("K1", "C1", "X0")}
         state = MODELS[self.model].STATE
-        return shoulder_force(col["K1"], col["C1"], col["X0"], self.samples[:, :, state.index("x")],
-                              self.samples[:, :, state.index("xdot")])
+        return shoulder_force(col["K1"], col["C1"], col["X0"], self.samples[:, state.index("x")],
+                              self.samples[:, state.index("xdot")])
 
     def to_frame(self, range_m: float = 100.0):
         """One row per trajectory as a pandas DataFrame: the scalar outputs, the final
@@ -819,7 +821,9 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     return BatchResult(theta_end=out["theta_end"], y_end=out["y_end"], shot_angles=out["shot_angles"],
                        peak_recoil=out["peak_recoil"], peak_pitch=out["peak_pitch"], nfev=out["nfev"],
                        nsteps=out["nsteps"], nrejected=out["nrejected"], status=out["status"],
-                       t_reached=out["t_reached"], samples=out.get("samples"), t_eval=t_arr, model=model, method=method,
+                       t_reached=out["t_reached"],
+                       samples=None if out.get("samples") is None else np.swapaxes(out["samples"], 1, 2),
+                       t_eval=t_arr, model=model, method=method,
                        free_recoil_velocity=v_free, free_recoil_energy=e_free, params=mat,
                        **{k: out[k] for k in ("shot_angles_h", "psi_end", "peak_yaw", *LOAD_FIELDS)  # type: ignore[literal-required]
                           if k in out})
