@@ -12,3 +12,21 @@ if os.environ.get("SHOULDERFIRE_EXPECT_WHEEL"):
     where = os.path.realpath(shoulderfire.__file__)
     if not where.startswith(os.path.realpath(os.environ["SHOULDERFIRE_EXPECT_WHEEL"])):
         raise RuntimeError(f"expected shoulderfire from {os.environ['SHOULDERFIRE_EXPECT_WHEEL']}, got {where}")
+
+
+def shoulderfire_cli(*argv, timeout=180, cwd=None, stdin=None):
+    """`shoulderfire ARGV` as a user runs it (a subprocess): (exit code, stdout, stderr)."""
+    import subprocess
+
+    env = {**os.environ, "PYTHONWARNINGS": ""}
+    env.pop("SHOULDERFIRE_DEBUG", None)
+    proc = subprocess.run([sys.executable, "-m", "shoulderfire", *map(str, argv)], capture_output=True, text=True,
+                          timeout=timeout, env=env, cwd=cwd, stdin=subprocess.DEVNULL if stdin is None else stdin)
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def error_line(stderr):
+    """The one error line of a failed command (plausibility warnings may precede it)."""
+    lines = [ln for ln in stderr.splitlines() if ln.strip() and not ln.startswith("shoulderfire: warning:")]
+    assert len(lines) == 1 and "Traceback" not in stderr, stderr
+    return lines[0]

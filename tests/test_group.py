@@ -169,7 +169,8 @@ def _ellipse_reference(h, v, a, b, s):
 
     def inner(y):
         x = a * math.sqrt(max(0.0, 1 - (y / b) ** 2))
-        return math.exp(-0.5 * ((y - v) / s) ** 2) / (s * math.sqrt(2 * math.pi)) * (ndtr((x - h) / s) - ndtr((-x - h) / s))
+        density = math.exp(-0.5 * ((y - v) / s) ** 2) / (s * math.sqrt(2 * math.pi))
+        return density * (ndtr((x - h) / s) - ndtr((-x - h) / s))
 
     lo, hi = max(-b, v - 9 * s), min(b, v + 9 * s)
     if lo >= hi:

@@ -49,7 +49,8 @@ def _independent(name, b, r):
         hits = [_hit(x, y, r) for x, y in zip(h, v)]
         miss_all = math.prod(1 - p for p in hits)
         rows.append({
-            "theta_end": b.theta_end[i], "climb_last": a[i][-1], "impact_last": v[-1], "peak_pitch": b.peak_pitch[i], "peak_recoil": b.peak_recoil[i],
+            "theta_end": b.theta_end[i], "climb_last": a[i][-1], "impact_last": v[-1],
+            "peak_pitch": b.peak_pitch[i], "peak_recoil": b.peak_recoil[i],
             "shot_mean": a[i].mean(), "shot_spread": a[i].max() - a[i].min(), "shot_sd": a[i].std(ddof=1),
             "burst_spread": max(v) - min(v), "impact": sum(abs(y) for y in v) / len(v),
             "psi_end": b.psi_end[i], "peak_yaw": b.peak_yaw[i], "shot_h_mean": ah[i].mean(),

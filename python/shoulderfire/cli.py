@@ -285,7 +285,7 @@ class Scenario:
             return from_file
         if key == "seed":  # drawn once and recorded, so that the run can be repeated from its result file
             if self._seed is None:  # (the JSON result records it: `inputs.COMMAND.seed`)
-                self._seed = int(np.random.SeedSequence().entropy % 2**63)
+                self._seed = int(np.random.SeedSequence().generate_state(2, np.uint64)[0] >> np.uint64(1))
             return self._seed
         return names_arg(opt.default) if opt.type is names_arg and isinstance(opt.default, str) else opt.default
 

@@ -115,9 +115,9 @@ class ComparisonResult(ShortRepr):
     def report(self) -> str:
         """A table: each output's value per case and its difference from the baseline."""
         pop = self.n > 1
-        head = (f"Comparison of {len(self.cases)} cases against {self.cases[0]!r}"
-                + (f": {self.n:,} shooters each on common random numbers, means with "
-                   f"{100 * self.confidence:g} % confidence intervals of the difference" if pop else ": one burst each"))
+        how = (f": {self.n:,} shooters each on common random numbers, means with {100 * self.confidence:g} % "
+               "confidence intervals of the difference") if pop else ": one burst each"
+        head = f"Comparison of {len(self.cases)} cases against {self.cases[0]!r}{how}"
         lines = [head, ""]
         width = max(12, *(len(c) for c in self.cases))
         for o in self.outputs:

@@ -31,7 +31,7 @@ Each command reads the table of its own name, with the keys of its options
 from __future__ import annotations
 
 import sys
-from typing import Any, Dict, Mapping, Optional
+from typing import Any, Dict, Mapping, Optional, Tuple
 
 from .burst import Burst
 from .errors import InputError
@@ -135,8 +135,9 @@ def _kinds() -> Dict[tuple, Any]:
     kinds: Dict[tuple, Any] = {("params", f): "real" for f in SpatialParams.FIELDS}
     kinds[("params", "per_degree")] = "bool"
     kinds[("params", "model")] = Opt("model", "", str, choices=tuple(MODELS))
-    for table, opts in (("burst", BURST), ("solver", (*SOLVER, THREADS)), ("target", TARGET),
-                        ("ammunition", AMMUNITION)):
+    tables: Tuple[Tuple[str, Tuple[Opt, ...]], ...] = (("burst", BURST), ("solver", (*SOLVER, THREADS)),
+                                                       ("target", TARGET), ("ammunition", AMMUNITION))
+    for table, opts in tables:
         kinds.update({(table, o.key): o for o in opts})
     for command, (_, opts) in COMMANDS.items():
         kinds.update({(command, o.key): o for o in opts if o.in_file})
@@ -208,10 +209,9 @@ def _check_fields(where: str, names: list) -> None:
     fields = (*SpatialParams.FIELDS, *ROW_FIELDS)
     for name in names:
         if name not in fields:
-            import difflib
+            from .validation import did_you_mean
 
-            close = difflib.get_close_matches(name, fields, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
+            hint = did_you_mean(str(name), fields)
             raise ConfigError(f"{where}: {name!r} is not a field{hint} (fields: {', '.join(fields)})")
 
 

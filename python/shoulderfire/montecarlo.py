@@ -437,8 +437,8 @@ def _run_chunk(plan: _Plan, first: int, last: int, at: At, keep: bool, centers: 
 KEPT_OUTPUTS = ("theta_end", "shot_angles", "peak_recoil", "peak_pitch", "status")
 #: Prefix of a summarised registry output among a chunk's outputs.
 OUTPUT_KEY = "output:"
-#: The registry outputs a run summarises by default: what the shooter's body takes.
-DEFAULT_OUTPUTS = ("peak_shoulder_force", "shoulder_impulse", "energy_absorbed")
+#: The registry outputs a run summarises by default: the climb and what the shooter's body takes.
+DEFAULT_OUTPUTS = ("climb_last", "peak_shoulder_force", "shoulder_impulse", "energy_absorbed")
 #: What a spatial run keeps besides.
 KEPT_SPATIAL = ("shot_angles_h", "psi_end", "peak_yaw")
 
@@ -489,7 +489,8 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     outputs : sequence of str
         Registry outputs (:data:`shoulderfire.OUTPUTS`) summarised in
         ``summary["outputs"]`` (mean, sd, percentiles, in the output's unit): by default
-        the shoulder's peak force, its impulse and the energy the body absorbs.
+        the climb at the last shot, the shoulder's peak force, its impulse and the energy
+        the body absorbs.
     parquet : str or pathlib.Path, optional
         Stream every shooter's draws and outputs to this Parquet file (needs pyarrow),
         one row group per chunk: memory stays bounded by ``chunk`` however large ``n``

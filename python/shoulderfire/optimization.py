@@ -24,7 +24,7 @@ from .params import Params, model_params
 from .progress import bar as progress_bar
 from .simulation import BatchResult
 from .validation import bounds as check_bounds
-from .validation import check_memory, integer
+from .validation import check_memory, flag, integer
 
 
 def objective_function(name: str, model: Optional[str] = None,
@@ -250,6 +250,7 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     plausible.check_box(dict(zip(names, lims)), "`vary`")
     at = At.of(range_m, target)
     maxiter = integer("maxiter", maxiter, low=1, high=10**6)
+    polish = flag("polish", polish)
     popsize = integer("popsize", popsize, low=1, high=10**5)
     maximize = False
     if callable(objective):

@@ -15,6 +15,7 @@ from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 from .ammunition import CARTRIDGES
 from .burst import SHAPES
+from .montecarlo import DEFAULT_OUTPUTS as MC_DEFAULT_OUTPUTS
 from .outputs import ALIASES, OUTPUTS
 from .params import MODELS, SpatialParams
 from .simulation import DEFAULT_MAX_STEPS, GRAVITY_MODES, METHODS
@@ -208,7 +209,7 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
         Opt("chunk", "trajectories per batch", int, 65536),
         Opt("keep", "keep every sample ('all') or only the summary", str, "summary", choices=("summary", "all")),
         Opt("outputs", "registry outputs to summarise (mean, sd, percentiles), comma-separated", names_arg,
-            "climb_last,peak_shoulder_force,shoulder_impulse,energy_absorbed"),
+            ",".join(MC_DEFAULT_OUTPUTS)),
         Opt("parquet", "stream every shooter's draws and outputs to a Parquet file (needs pyarrow), memory "
             "bounded by --chunk however large --n", str, metavar="FILE.parquet", in_file=False),
         Opt("no_progress", "no progress bar (the same as --quiet)", str, False, kind="flag", in_file=False))),

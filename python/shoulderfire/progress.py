@@ -23,8 +23,11 @@ class _Silent:
 
 
 def bar(enabled: bool, total: Optional[int], desc: str, unit: str = "solve") -> Any:
-    """A progress bar of ``total`` units (None: a counter), or a silent stand-in."""
-    if not enabled or not sys.stderr.isatty():
+    """A progress bar of ``total`` units (None: a counter), or a silent stand-in.
+    ``enabled`` is the caller's ``progress`` argument: True or False, never "no"."""
+    from .validation import flag
+
+    if not flag("progress", enabled) or not sys.stderr.isatty():
         return _Silent()
     from tqdm.auto import tqdm
 

@@ -23,7 +23,7 @@ from .outputs import At
 from .outputs import get as get_output
 from .params import Params, model_params
 from .simulation import Status
-from .validation import check_memory, integer
+from .validation import check_memory, flag, integer
 
 
 def _check_objective(objective: str, params: Params, at: At) -> str:
@@ -348,6 +348,7 @@ def sobol_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray]
     from SALib.sample import sobol as sobol_sample
 
     n = integer("n", n, low=2, high=2**30)
+    second_order = flag("second_order", second_order)
     if n & (n - 1):
         raise InputError(f"`n` must be a power of 2 >= 2 (Sobol' sequence balance), got {n!r}")
     d = int(problem["num_vars"])
@@ -398,6 +399,7 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
         Evaluate the design in chunks on a ``concurrent.futures`` executor or a
         ``dask.distributed.Client`` (identical numbers).
     """
+    keep = flag("keep", keep)
     names, lims, problem, evaluator = _global_setup(params, burst, names, objective, At.of(range_m, target), span,
                                                     bounds, threads, executor, solve_kw, model, progress, "Sobol")
     out = sobol_indices(problem, evaluator, n,
@@ -445,6 +447,7 @@ def morris(params: Optional[Params] = None, burst: Optional[Burst] = None,
     objective's units (rad for angles) per unit of the normalised range; ``range_m``
     (m), ``model``, ``target`` and ``progress`` as in :func:`sobol`.
     """
+    keep = flag("keep", keep)
     names, lims, problem, evaluator = _global_setup(params, burst, names, objective, At.of(range_m, target), span,
                                                     bounds, threads, executor, solve_kw, model, progress, "Morris")
     out = morris_indices(problem, evaluator, trajectories, levels=levels, seed=seed, num_resamples=num_resamples,

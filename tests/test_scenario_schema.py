@@ -1,0 +1,64 @@
+"""Scenario files are checked for types and values, not only key names; the command
+line refuses what it would otherwise ignore or guess."""
+import pytest
+
+from conftest import error_line, shoulderfire_cli
+
+
+@pytest.mark.parametrize("body,match", [
+    ('[params]\nmodel = ["spatial"]', "`params.model` must be a string, got ['spatial'] (a list)"),
+    ('[params]\nmodel = "spacial"', "did you mean 'spatial'"),
+    ("[sobol]\nbounds = [1000, 3000]", "must be a table of field = [low, high]"),
+    ("[sobol]\nbounds = { K1 = [1000] }", "must be [low, high]"),
+    ("[sobol]\nbounds = { k1 = [1000, 3000] }", "did you mean 'K1'"),
+    ('[sobol]\nsecond_order = "false"', "true or false (unquoted)"),
+    ('[params]\nper_degree = "no"', "true or false"),
+    ('[params]\nK1 = "2000"', "must be a number"),
+    ("[burst]\nrounds = 3.5", "must be an integer"),
+    ('[solver]\nmethod = "rk45"', "must be one of 'dopri5', 'dop853'"),
+    ('[sensitivity]\nobjective = "group_size"', "did you mean 'extreme_spread' or 'mean_radius'"),
+    ("[montecarlo.dists]\nK9 = \"normal:rel_sd=0.1\"", "'K9' is not a field"),
+    ('[montecarlo]\nnames = "K1"', "unknown key"),
+    ("[burst]\ntable = { t = [0, 1], force = [\"a\", 2] }", "list of numbers"),
+    ("[target]\nshape = \"circle\"", "must be one of 'rectangle', 'ellipse'"),
+])
+def test_bad_values_are_named_with_what_they_must_be(tmp_path, body, match):
+    cfg = tmp_path / "s.toml"
+    cfg.write_text(body + "\n")
+    code, _, err = shoulderfire_cli("sobol", "--config", cfg, "-q")
+    assert code == 2 and match in error_line(err), err
+
+
+def test_abbreviated_options_are_refused():
+    code, _, err = shoulderfire_cli("simulate", "--round", "5")
+    assert code == 2 and "did you mean --rounds" in error_line(err)
+    code, _, err = shoulderfire_cli("simulate", "--rou", "5")
+    assert code == 2 and "unrecognized option --rou" in error_line(err)
+
+
+@pytest.mark.parametrize("argv", [
+    ("optimize", "--vary", "K1=1000:3000", "--vary", "K1=2000:4000"),
+    ("montecarlo", "--dist", "K1=normal:rel_sd=0.1", "--dist", "K1=normal:rel_sd=0.2"),
+    ("sobol", "--bound", "K1=1:2", "--bound", "K1=3:4"),
+])
+def test_a_repeated_field_is_refused(argv):
+    code, _, err = shoulderfire_cli(*argv)
+    assert code == 2 and "more than once" in error_line(err)
+
+
+@pytest.mark.parametrize("argv,needs", [
+    (("optimize", "--vary", "K1=1000:3000", "--robust-n", "10"), "--robust"),
+    (("optimize", "--vary", "K1=1000:3000", "--robust-stat", "p95"), "--robust"),
+    (("simulate", "--history-points", "10"), "--history"),
+    (("simulate", "--per-degree"), "--K2 and --C2"),
+])
+def test_an_option_without_the_one_it_needs_is_refused(argv, needs):
+    code, _, err = shoulderfire_cli(*argv)
+    assert code == 2 and needs in error_line(err)
+
+
+def test_fit_keeps_the_model_it_is_told(tmp_path):
+    data = tmp_path / "yaw.csv"
+    data.write_text("t (ms),pitch (mrad),yaw (mrad)\n0,0,0\n50,2,0.1\n100,3,0.2\n150,4,0.2\n200,5,0.3\n250,6,0.3\n")
+    code, _, err = shoulderfire_cli("fit", data, "--model", "planar", "--fit", "K2", "--rounds", "2")
+    assert code == 2 and "needs the spatial model" in error_line(err)
