@@ -20,3 +20,22 @@ autodoc_member_order = "bysource"
 html_theme = "pydata_sphinx_theme"
 html_title = f"shoulderfire {release}"
 html_theme_options = {"navigation_depth": 2, "show_toc_level": 2}
+# The site is flat (one level of pages, in the top bar): a left sidebar would stay empty
+# and take a quarter of the width. Each page's own sections are in the right-hand bar.
+html_sidebars = {"**": []}
+html_static_path = ["_static"]
+html_css_files = ["shoulderfire.css"]
+myst_enable_extensions = ["colon_fence"]
+
+
+def _link_docs(app, what, name, obj, options, lines):
+    """Docstrings name the spec as docs/model.md (readable in a terminal); on the site
+    that becomes a link to the page."""
+    import re
+
+    for i, line in enumerate(lines):
+        lines[i] = re.sub(r"(?<![`<])docs/([a-z][a-z_-]*)\.md", r":doc:`docs/\1.md </\1>`", line)
+
+
+def setup(app):
+    app.connect("autodoc-process-docstring", _link_docs)

@@ -11,7 +11,7 @@ def _readme_commands():
 
 
 def test_ci_runs_the_readme_test_command():
-    test_cmd = 'pip install ".[test]" && cargo test --release && python -m pytest'
+    test_cmd = 'pip install ".[test]" && cargo test --profile test-release && python -m pytest'
     assert test_cmd in _readme_commands()
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     assert test_cmd in ci
@@ -33,3 +33,11 @@ def test_quick_start_runs_and_says_true_things():
     sf = ns["sf"]
     default = sf.simulate()
     assert f"{default.theta_end:.2e}".replace("e-03", "e-3") in block and f"{default.peak_recoil:.4f}" in block
+
+
+def test_the_inputs_page_holds_the_plausible_table():
+    from shoulderfire import plausible
+
+    text = (ROOT / "docs" / "inputs.md").read_text()
+    for name, r in plausible.PLAUSIBLE.items():
+        assert f"| `{name}` | {r.low:g} | {r.high:g} | {r.unit} | {r.basis} |" in text, name
