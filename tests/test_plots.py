@@ -89,3 +89,40 @@ def test_spatial_plots_draw_their_data(tmp_path):
     assert circle.center == pytest.approx((g["mpi_h"], g["mpi_v"])) and circle.radius == pytest.approx(g["r50"])
     plotting.save(ax, str(tmp_path / "pattern.png"))
     _png_ok(tmp_path / "pattern.png")
+
+
+def test_burst_track_colours_each_shot_and_keeps_every_shot_visible():
+    import matplotlib
+
+    res = sf.simulate(model="spatial", burst=sf.Burst(rounds=1))  # one round: the MPI is on the shot
+    ax = res.plot_track()
+    assert len(ax.get_figure().axes) == 1  # no continuous colour bar for discrete shots
+    mpi = next(line for line in ax.lines if line.get_label().startswith("MPI"))
+    assert mpi.get_markerfacecolor() == "none" and mpi.get_zorder() < ax.collections[0].get_zorder()
+    five = sf.simulate(model="spatial", burst=sf.Burst(rounds=5)).plot_track()
+    colors = five.collections[0].get_facecolors()
+    assert len({tuple(c) for c in colors}) == 5
+    matplotlib.pyplot.close("all")
+
+
+def test_convergence_plot_shows_the_baseline():
+    import matplotlib
+
+    res = sf.optimize(vary={"C2": (30.0, 90.0)}, maxiter=3, popsize=4, seed=1, progress=False)
+    base = sf.simulate().theta_end
+    assert res.baseline == pytest.approx(abs(base), rel=1e-12)
+    ax = res.plot()
+    assert any(np.allclose(line.get_ydata(), res.baseline) for line in ax.lines)
+    matplotlib.pyplot.close("all")
+
+
+def test_summary_pattern_says_it_draws_no_impacts():
+    import matplotlib
+
+    from shoulderfire import montecarlo, plotting
+
+    res = montecarlo.run(dists={"K1": "normal:rel_sd=0.1"}, n=5000, seed=1, model="spatial", progress=False)
+    for draw in (plotting.plot_pattern, plotting.plot_impacts):
+        ax = draw(res)
+        assert any("keep='all'" in t.get_text() for t in ax.texts)
+    matplotlib.pyplot.close("all")
