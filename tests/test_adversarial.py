@@ -407,9 +407,13 @@ def test_cli_bad_inputs_end_in_one_line(tmp_path):
         ("optimize", "--vary", "K1=-100:10", "--maxiter", "2"),
         ("simulate", "--rounds", "1000000000", "--t-end", "1e8", "--rate-rpm", "600"),
     ]
-    for args in cases:
-        proc = run_cli(*args)
-        assert_one_line_error(proc)
+    # Independent processes: run them a few at a time (the suite's slowest test otherwise).
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(4) as pool:
+        for args, proc in zip(cases, pool.map(lambda a: run_cli(*a), cases)):
+            assert proc.returncode == 2, (args, proc.stderr)
+            assert_one_line_error(proc)
     # A fit whose solves fail is reported as a failed solve (exit 1), not a traceback.
     data = _write(tmp_path, "ok.csv", csv_ok)
     proc = run_cli("fit", data, "--fit", "K1", "--rounds", "1", "--max-steps", "5")

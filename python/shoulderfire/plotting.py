@@ -126,9 +126,11 @@ def check_format(path: str) -> str:
 
 def save(fig_or_ax: Any, path: str, dpi: int = 120) -> str:
     """Save the figure holding ``fig_or_ax`` (a figure, an axes or an array of axes)
-    to ``path`` atomically, and close it. Returns ``path``."""
+    to ``path`` (str or pathlib.Path) atomically, and close it. Returns the path as str."""
     from ._io import atomic_path
+    from .validation import path as check_path
 
+    path = check_path("path", path)
     obj = fig_or_ax.flat[0] if isinstance(fig_or_ax, np.ndarray) else fig_or_ax
     fig = obj if hasattr(obj, "savefig") else obj.get_figure()
     fmt = check_format(path)
