@@ -9,13 +9,15 @@ import numpy as np
 
 from . import _core, plausible
 from .errors import InputError
-from .params import _as_float
+from .params import SpatialParams, _as_float
 from .validation import checked_keywords, choice, float_array, integer, real
 
 #: Pulse shapes (docs/model.md, "Excitation F(t)").
 SHAPES = ("rectangular", "half-sine", "triangular", "bore-exp", "tabulated")
 #: Burst fields that may vary per row of a batch, in the core's column order.
 ROW_FIELDS = ("impulse", "duration", "rate_rpm", "barrel_time")
+#: Units of the per-row burst fields.
+ROW_UNITS = {"impulse": "N s", "duration": "s", "rate_rpm": "1/min", "barrel_time": "s"}
 
 
 @checked_keywords
@@ -271,3 +273,8 @@ def default_burst() -> Burst:
     if not _DEFAULT:
         _DEFAULT.append(Burst())
     return _DEFAULT[0]
+
+
+#: Units of every field an analysis may vary: the parameters of either model and the
+#: per-row burst fields (tables, plots and reports read it; one home, in the inputs layer).
+FIELD_UNITS = {**SpatialParams.UNITS, **ROW_UNITS}

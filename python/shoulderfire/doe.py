@@ -7,7 +7,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from . import plausible
-from .burst import ROW_FIELDS, Burst
+from .burst import FIELD_UNITS, ROW_FIELDS, Burst
 from .errors import InputError, InputTypeError
 from .outputs import At, impact_offsets
 from .outputs import get as get_output
@@ -22,8 +22,8 @@ from .validation import real, relative_range
 #: Every field an analysis of the planar model may vary: the Params fields and the per-row Burst fields.
 VARIABLE_FIELDS = tuple(Params.FIELDS) + tuple(ROW_FIELDS)
 
-#: Units of every variable field (of either model).
-UNITS = {**SpatialParams.UNITS, "impulse": "N s", "duration": "s", "rate_rpm": "1/min", "barrel_time": "s"}
+#: Units of every variable field (of either model): the inputs layer's table.
+UNITS = FIELD_UNITS
 
 
 #: Outputs at 100 m, no target.

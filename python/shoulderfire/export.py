@@ -54,12 +54,14 @@ class PopulationWriter:
     output (units in the names). Written through a temporary file that replaces the
     target when the run ends (an interrupted run leaves no half file)."""
 
-    def __init__(self, path: str, names: Sequence[str], rounds: int, model: str, outputs: Sequence[str]):
+    def __init__(self, path: str, names: Sequence[str], rounds: int, model: str, outputs: Sequence[str],
+                 output_key: str = "output:"):
         check_outputs([("parquet", path)])
         if path == "-":
             raise InputError("`parquet` needs a file path, not standard output")
         self._pa, self._pq = _pyarrow()
         self.path, self.names, self.rounds, self.model, self.outputs = path, tuple(names), rounds, model, outputs
+        self.output_key = output_key  # the prefix of a summarised output among a chunk's arrays
         self._ctx = atomic_path(path)
         self._tmp = self._ctx.__enter__()
         self._writer: Optional[Any] = None
@@ -67,7 +69,6 @@ class PopulationWriter:
 
     def write(self, x: np.ndarray, out: Mapping[str, np.ndarray]) -> None:
         """One chunk: ``x`` (rows, fields) drawn values and the chunk's outputs."""
-        from .montecarlo import OUTPUT_KEY
         from .outputs import OUTPUTS
 
         cols: Dict[str, np.ndarray] = {nm: x[:, j] for j, nm in enumerate(self.names)}
@@ -81,7 +82,7 @@ class PopulationWriter:
                 cols[f"shot{k + 1}_h_angle_rad"] = out["shot_angles_h"][:, k]
         for name in self.outputs:
             unit = OUTPUTS[name].unit.replace(" ", "_").replace("/", "_")
-            cols[f"{name}_{unit}"] = out[OUTPUT_KEY + name]
+            cols[f"{name}_{unit}"] = out[self.output_key + name]
         table = self._pa.table({k: np.ascontiguousarray(v) for k, v in cols.items()})
         if self._writer is None:
             self._writer = self._pq.ParquetWriter(self._tmp, table.schema, compression="zstd")

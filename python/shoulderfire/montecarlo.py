@@ -523,7 +523,8 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         from .export import PopulationWriter
         from .validation import path as check_path
 
-        writer = PopulationWriter(check_path("parquet", parquet), names, burst.rounds, params.MODEL, summarised)
+        writer = PopulationWriter(check_path("parquet", parquet), names, burst.rounds, params.MODEL, summarised,
+                                  OUTPUT_KEY)
     if keep == "all":  # every draw and output stays in memory: size it before the first solve
         per_row = 8 * (len(names) + len(_kept(params.MODEL)) + len(summarised)
                        + burst.rounds * (2 if params.MODEL == "spatial" else 1))

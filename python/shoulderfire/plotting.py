@@ -272,7 +272,7 @@ def plot_indices(result: Any, ax: Any = None, title: Optional[str] = None):
 
 def plot_calibration(result: Any, axes: Any = None, title: Optional[str] = None):
     """Measured (points) against fitted (line) for each calibrated channel."""
-    from .doe import UNITS
+    from .burst import FIELD_UNITS as UNITS
 
     labels = {"recoil": ("Recoil x - X0", "mm", 1e3), "velocity": ("Recoil velocity", "m/s", 1.0),
               "pitch": ("Pitch theta - theta0", "mrad", 1e3), "yaw": ("Yaw psi - psi0", "mrad", 1e3)}
