@@ -49,6 +49,17 @@ impl fmt::Display for CoreError {
 
 impl std::error::Error for CoreError {}
 
+/// The value called `name` among `choices`, or an error that lists them.
+pub fn choose<T: Copy>(what: &str, name: &str, choices: &[(T, &str)]) -> Result<T, CoreError> {
+    match choices.iter().find(|(_, n)| *n == name) {
+        Some((value, _)) => Ok(*value),
+        None => {
+            let list: Vec<String> = choices.iter().map(|(_, n)| format!("'{n}'")).collect();
+            Err(CoreError::InvalidInput(format!("`{what}` must be one of {}, got {name:?}", list.join(", "))))
+        }
+    }
+}
+
 /// A value for a message: six significant digits, so that a message shows `0.3`, not
 /// `0.30000000000000004` (the value is the user's; its last bits say nothing).
 pub fn short(value: f64) -> String {

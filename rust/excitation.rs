@@ -21,6 +21,12 @@ pub enum PulseShape {
     Tabulated(Arc<Table>),
 }
 
+impl PulseShape {
+    /// The shapes' names, the one list (the Python layer reads it from here); the last,
+    /// "tabulated", carries its table.
+    pub const NAMES: [&'static str; 5] = ["rectangular", "half-sine", "triangular", "bore-exp", "tabulated"];
+}
+
 /// A force-time table normalised to unit duration and unit impulse:
 /// knots u in [0, 1] (u = 1 at the last knot) and values f with integral f du = 1.
 #[derive(Debug, Clone, PartialEq)]

@@ -28,15 +28,16 @@ pub enum Gravity {
 }
 
 impl Gravity {
+    /// Every mode and its name, the one list (the Python layer reads it from here).
+    pub const ALL: [(Gravity, &'static str); 3] =
+        [(Gravity::Compensated, "compensated"), (Gravity::Raw, "raw"), (Gravity::Off, "off")];
+
     pub fn from_name(name: &str) -> Result<Self, CoreError> {
-        match name {
-            "compensated" => Ok(Gravity::Compensated),
-            "raw" => Ok(Gravity::Raw),
-            "off" => Ok(Gravity::Off),
-            other => Err(CoreError::InvalidInput(format!(
-                "`gravity` must be one of 'compensated', 'raw', 'off', got {other:?}"
-            ))),
-        }
+        crate::error::choose("gravity", name, &Self::ALL)
+    }
+
+    pub fn name(self) -> &'static str {
+        Self::ALL.iter().find(|(g, _)| *g == self).map(|(_, n)| *n).unwrap_or("compensated")
     }
 }
 

@@ -143,9 +143,8 @@ fn shape_from_name(
             PulseShape::Tabulated(std::sync::Arc::new(Table::new(&t, &f)?.0))
         }
         other => {
-            return Err(InputError::new_err(format!(
-            "`shape` must be one of 'rectangular', 'half-sine', 'triangular', 'bore-exp', 'tabulated', got {other:?}"
-        )))
+            let list: Vec<String> = PulseShape::NAMES.iter().map(|n| format!("'{n}'")).collect();
+            return Err(InputError::new_err(format!("`shape` must be one of {}, got {other:?}", list.join(", "))));
         }
     })
 }
@@ -347,12 +346,11 @@ enum ModelName {
 }
 
 impl ModelName {
+    /// Every model and its name, the one list (exported as `MODELS`).
+    const ALL: [(ModelName, &'static str); 2] = [(ModelName::Planar, "planar"), (ModelName::Spatial, "spatial")];
+
     fn parse(name: &str) -> PyResult<Self> {
-        match name {
-            "planar" => Ok(ModelName::Planar),
-            "spatial" => Ok(ModelName::Spatial),
-            other => Err(InputError::new_err(format!("`model` must be 'planar' or 'spatial', got {other:?}"))),
-        }
+        Ok(crate::error::choose("model", name, &Self::ALL)?)
     }
 
     fn param_names(self) -> Vec<&'static str> {
@@ -679,6 +677,31 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_THREADS", pool::max_threads())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("N_BURST_COLS", N_BURST_COLS)?;
+    // The name lists and defaults, written once here for both sides of the boundary.
+    m.add("GRAVITY_MODES", Gravity::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>())?;
+    m.add("METHODS", Method::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>())?;
+    m.add("SHAPES", PulseShape::NAMES.to_vec())?;
+    m.add("MODELS", ModelName::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>())?;
+    let solve = SolveConfig::default();
+    let defaults = PyDict::new(m.py());
+    defaults.set_item("t_end", solve.t_end)?;
+    defaults.set_item("rtol", solve.opts.rtol)?;
+    defaults.set_item("atol", solve.opts.atol)?;
+    defaults.set_item("max_steps", solve.opts.max_steps)?;
+    defaults.set_item("gravity", solve.gravity.name())?;
+    defaults.set_item("method", solve.opts.method.name())?;
+    m.add("SOLVER_DEFAULTS", defaults)?;
+    // Table 1 and MODEL.md's yaw defaults, by field name: the Python classes' defaults.
+    let params = PyDict::new(m.py());
+    let planar = Params::default().to_array();
+    for (name, value) in PARAM_NAMES.iter().zip(planar) {
+        params.set_item(*name, value)?;
+    }
+    let yaw = SpatialParams::default();
+    for (name, value) in YAW_PARAM_NAMES.iter().zip([yaw.e, yaw.it, yaw.k3, yaw.c3, yaw.psi0]) {
+        params.set_item(*name, value)?;
+    }
+    m.add("PARAM_DEFAULTS", params)?;
     m.add_class::<CoreBurst>()?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_one, m)?)?;

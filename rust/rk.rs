@@ -49,12 +49,15 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every pair and its name, the one list (the Python layer reads it from here).
+    pub const ALL: [(Method, &'static str); 2] = [(Method::Dopri5, "dopri5"), (Method::Dop853, "dop853")];
+
     pub fn from_name(name: &str) -> Result<Method, CoreError> {
-        match name {
-            "dopri5" => Ok(Method::Dopri5),
-            "dop853" => Ok(Method::Dop853),
-            other => Err(CoreError::InvalidInput(format!("`method` must be one of 'dopri5', 'dop853', got {other:?}"))),
-        }
+        crate::error::choose("method", name, &Self::ALL)
+    }
+
+    pub fn name(self) -> &'static str {
+        Self::ALL.iter().find(|(m, _)| *m == self).map(|(_, n)| *n).unwrap_or("dopri5")
     }
 }
 

@@ -1,5 +1,5 @@
 """Type stub of the Rust extension (hand-written; checked with mypy.stubtest)."""
-from typing import List, Optional, Tuple, TypedDict, final
+from typing import Any, Dict, List, Optional, Tuple, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -7,13 +7,21 @@ import numpy.typing as npt
 from .errors import InputError as InputError
 
 __all__ = [
-    "CoreBurst", "InputError", "MAX_THREADS", "__version__", "N_BURST_COLS", "PARAM_NAMES", "simulate_batch",
+    "CoreBurst", "InputError", "MAX_THREADS", "__version__", "N_BURST_COLS", "PARAM_NAMES", "GRAVITY_MODES",
+    "METHODS", "SHAPES", "MODELS", "SOLVER_DEFAULTS", "PARAM_DEFAULTS", "simulate_batch",
     "simulate_one", "param_names", "rhs", "status_messages", "validate_params", "_panic_for_tests",
 ]
 
 PARAM_NAMES: List[str]
 N_BURST_COLS: int
 MAX_THREADS: int
+#: The one list of each choice, and the defaults, written in Rust.
+GRAVITY_MODES: List[str]
+METHODS: List[str]
+SHAPES: List[str]
+MODELS: List[str]
+SOLVER_DEFAULTS: Dict[str, Any]
+PARAM_DEFAULTS: Dict[str, float]
 __version__: str
 
 _F64 = npt.NDArray[np.float64]

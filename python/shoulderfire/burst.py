@@ -13,7 +13,7 @@ from .params import SpatialParams, _as_float
 from .validation import checked_keywords, choice, float_array, integer, real
 
 #: Pulse shapes (docs/model.md, "Excitation F(t)").
-SHAPES = ("rectangular", "half-sine", "triangular", "bore-exp", "tabulated")
+SHAPES = tuple(_core.SHAPES)
 #: Burst fields that may vary per row of a batch, in the core's column order.
 ROW_FIELDS = ("impulse", "duration", "rate_rpm", "barrel_time")
 #: Units of the per-row burst fields.

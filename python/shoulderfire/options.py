@@ -18,7 +18,7 @@ from .burst import SHAPES
 from .montecarlo import DEFAULT_OUTPUTS as MC_DEFAULT_OUTPUTS
 from .outputs import ALIASES, OUTPUTS
 from .params import MODELS, SpatialParams
-from .simulation import DEFAULT_MAX_STEPS, GRAVITY_MODES, METHODS
+from .simulation import DEFAULT_MAX_STEPS, GRAVITY_MODES, METHODS, SOLVER_DEFAULTS
 
 
 def names_arg(text: str):
@@ -142,12 +142,12 @@ BURST = (
 SOLVER = (
     Opt("t_end", "end of the simulation (s); default rounds x 60 / rate_rpm, one shot period past the last "
         "shot's start (0.3 s for the paper's burst)", float),
-    Opt("rtol", "relative tolerance of the error control", float, 1e-6),
-    Opt("atol", "absolute tolerance of the error control", float, 1e-9),
-    Opt("gravity", "gravity mode", str, "compensated", choices=GRAVITY_MODES),
+    Opt("rtol", "relative tolerance of the error control", float, SOLVER_DEFAULTS["rtol"]),
+    Opt("atol", "absolute tolerance of the error control", float, SOLVER_DEFAULTS["atol"]),
+    Opt("gravity", "gravity mode", str, SOLVER_DEFAULTS["gravity"], choices=GRAVITY_MODES),
     Opt("max_steps", "limit on solver steps per trajectory", int, DEFAULT_MAX_STEPS),
     Opt("method", "integrator: Dormand-Prince 5(4) or the 8th-order DOP853 (fewer steps at tight rtol)", str,
-        "dopri5", choices=METHODS),
+        SOLVER_DEFAULTS["method"], choices=METHODS),
 )
 #: [solver] too, for the commands that solve batches.
 THREADS = Opt("threads", "worker threads, 1 to 4 per CPU (default: all cores)", int)

@@ -14,6 +14,9 @@ from .validation import check_human, checked_keywords, did_you_mean, real
 
 #: Radians per degree; the paper prints K2 and C2 per degree.
 DEG = math.pi / 180.0
+#: Every field's default (SI, per radian), from the core: Table 1 (K2 = 0.96 N m/deg, C2 =
+#: 1.13 N m s/deg, converted) and MODEL.md's yaw assumptions. Written once, in Rust.
+_DEFAULTS_SI: Dict[str, float] = dict(_core.PARAM_DEFAULTS)
 
 
 def _as_float(name: str, value: Any) -> float:
@@ -74,21 +77,21 @@ class Params:
         lost in floating-point rounding); a mass matrix that is not positive definite.
     """
 
-    MA: float = 4.5
-    MB: float = 7.5
-    IA: float = 0.2056
-    IB: float = 0.6349
-    K1: float = 2000.0
-    K2: float = 0.96 / DEG
-    C1: float = 300.0
-    C2: float = 1.13 / DEG
-    L0: float = 0.4
-    delta0: float = 0.02
-    X0: float = 0.205
-    delta: float = 0.02
-    delta_p: float = 0.02
-    theta0: float = 0.0
-    g: float = 9.81
+    MA: float = _DEFAULTS_SI["MA"]
+    MB: float = _DEFAULTS_SI["MB"]
+    IA: float = _DEFAULTS_SI["IA"]
+    IB: float = _DEFAULTS_SI["IB"]
+    K1: float = _DEFAULTS_SI["K1"]
+    K2: float = _DEFAULTS_SI["K2"]
+    C1: float = _DEFAULTS_SI["C1"]
+    C2: float = _DEFAULTS_SI["C2"]
+    L0: float = _DEFAULTS_SI["L0"]
+    delta0: float = _DEFAULTS_SI["delta0"]
+    X0: float = _DEFAULTS_SI["X0"]
+    delta: float = _DEFAULTS_SI["delta"]
+    delta_p: float = _DEFAULTS_SI["delta_p"]
+    theta0: float = _DEFAULTS_SI["theta0"]
+    g: float = _DEFAULTS_SI["g"]
     #: The validated row in FIELDS order (read-only), set by __post_init__.
     _row: np.ndarray = dataclasses.field(init=False, repr=False, compare=False)
 
@@ -201,11 +204,11 @@ class SpatialParams(Params):
         The :class:`Params` fields (SI).
     """
 
-    e: float = 0.05
-    IT: float = 1.0
-    K3: float = 80.0
-    C3: float = 95.0
-    psi0: float = 0.0
+    e: float = _DEFAULTS_SI["e"]
+    IT: float = _DEFAULTS_SI["IT"]
+    K3: float = _DEFAULTS_SI["K3"]
+    C3: float = _DEFAULTS_SI["C3"]
+    psi0: float = _DEFAULTS_SI["psi0"]
 
     MODEL: ClassVar[str] = "spatial"
     STATE: ClassVar[Tuple[str, ...]] = ("x", "theta", "psi", "xdot", "thetadot", "psidot")

@@ -20,9 +20,13 @@ from .params import MODELS, Params, SpatialParams, model_params
 from .validation import check_human, choice, float_array, integer, real
 from .validation import threads as check_threads
 
-GRAVITY_MODES = ("compensated", "raw", "off")
-#: The integrators: Dormand-Prince 5(4) (Hairer's DOPRI5) and 8(5,3) (DOP853).
-METHODS = ("dopri5", "dop853")
+#: The gravity modes (docs/model.md, "Gravity modes"), from the core's one list.
+GRAVITY_MODES = tuple(_core.GRAVITY_MODES)
+#: The integrators: Dormand-Prince 5(4) (Hairer's DOPRI5) and 8(5,3) (DOP853), from the core.
+METHODS = tuple(_core.METHODS)
+#: The solver's defaults (rtol, atol, max_steps, gravity, method; t_end follows the burst),
+#: from the core.
+SOLVER_DEFAULTS: Dict[str, Any] = dict(_core.SOLVER_DEFAULTS)
 #: The shooter's load outputs the engine computes (SimulationResult and BatchResult fields).
 LOAD_FIELDS = ("peak_shoulder_force", "shoulder_force_time", "shoulder_impulse", "dissipated_recoil",
                "dissipated_pitch", "dissipated_yaw", "energy_stored")
@@ -40,7 +44,7 @@ def free_recoil(impulse: Any, ma: Any) -> tuple:
     impulse, ma = np.asarray(impulse, dtype=np.float64), np.asarray(ma, dtype=np.float64)
     v = impulse / ma
     return (float(v) if v.ndim == 0 else v), (float(0.5 * impulse * v) if v.ndim == 0 else 0.5 * impulse * v)
-DEFAULT_MAX_STEPS = 100_000
+DEFAULT_MAX_STEPS: int = SOLVER_DEFAULTS["max_steps"]
 
 _MESSAGES = dict(_core.status_messages())
 
@@ -392,9 +396,9 @@ class SimulationResult(ShortRepr):
 
 
 def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, t_end: Optional[float] = None,
-             t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
-             gravity: str = "compensated", max_steps: int = DEFAULT_MAX_STEPS,
-             model: Optional[str] = None, method: str = "dopri5") -> SimulationResult:
+             t_eval: Any = None, rtol: float = SOLVER_DEFAULTS["rtol"], atol: float = SOLVER_DEFAULTS["atol"],
+             gravity: str = SOLVER_DEFAULTS["gravity"], max_steps: int = DEFAULT_MAX_STEPS,
+             model: Optional[str] = None, method: str = SOLVER_DEFAULTS["method"]) -> SimulationResult:
     """Simulate one burst fired from the shoulder.
 
     Parameters
@@ -747,10 +751,11 @@ def _burst_rows(burst: Union[Burst, Sequence[Burst]], burst_values: Optional[Map
 
 def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], None] = None, *,
                    base: Optional[Params] = None, burst_values: Optional[Mapping[str, Any]] = None,
-                   t_end: Optional[float] = None, t_eval: Any = None, rtol: float = 1e-6, atol: float = 1e-9,
-                   gravity: str = "compensated", max_steps: int = DEFAULT_MAX_STEPS,
+                   t_end: Optional[float] = None, t_eval: Any = None, rtol: float = SOLVER_DEFAULTS["rtol"],
+                   atol: float = SOLVER_DEFAULTS["atol"],
+                   gravity: str = SOLVER_DEFAULTS["gravity"], max_steps: int = DEFAULT_MAX_STEPS,
                    threads: Optional[int] = None, row_offset: int = 0,
-                   model: Optional[str] = None, method: str = "dopri5",
+                   model: Optional[str] = None, method: str = SOLVER_DEFAULTS["method"],
                    check_plausible: bool = True) -> BatchResult:
     """Simulate N trajectories in parallel in the Rust core (the GIL is released).
 
