@@ -1,0 +1,39 @@
+"""Helpers of the robustness tests: run Python or the CLI in a subprocess under an
+address-space limit, so that an abort (a failed allocation, a Rust abort) shows as a
+failure rather than a crash of the test run, and check one-line errors."""
+import os
+import subprocess
+import sys
+import textwrap
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ENV = {**os.environ, "PYTHONUNBUFFERED": "1"}
+# An address-space limit: an allocation that cannot succeed fails at once instead
+# of swapping, so an abort on allocation failure would show (exit -6 / 134).
+LIMIT = 8 * 2**30
+
+
+def _limited():
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (LIMIT, LIMIT))
+
+
+def run_python(code, timeout=120, limit=True):
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
+                          timeout=timeout, env=ENV, cwd=HERE, preexec_fn=_limited if limit else None)
+
+
+def run_cli(*args, timeout=120, cwd=HERE):
+    return subprocess.run([sys.executable, "-m", "shoulderfire", *args], capture_output=True, text=True,
+                          timeout=timeout, env=ENV, cwd=cwd, preexec_fn=_limited)
+
+
+def assert_one_line_error(proc, code=2):
+    assert proc.returncode == code, (proc.returncode, proc.stderr)
+    assert "Traceback" not in proc.stderr, proc.stderr
+    # Plausibility warnings may come before it (one line each); the error itself is one line.
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip() and not ln.startswith("shoulderfire: warning:")]
+    assert len(lines) == 1, proc.stderr
+    assert ".shoulderfire-tmp" not in proc.stderr
+    return lines[0]
