@@ -1,4 +1,4 @@
-//! The lane engine against the plain scalar integrator of `rust/rk.rs` on the same rows,
+//! The lane engine against the plain scalar integrator of `rust/method/rk.rs` on the same rows,
 //! one thread each, in one run, for each pair (issue 15's first target is the ratio):
 //!   cargo run --release --example lanes_vs_scalar [rows=20000] [rtol=1e-6]
 use std::time::Instant;

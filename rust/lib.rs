@@ -1,32 +1,28 @@
 //! shoulderfire: the man-gun model of shoulder-supported automatic fire.
 //!
-//! A pure Rust core (model, excitation, integrator, batch); the Python binding
-//! lives in [`python`] behind the `python` cargo feature.
+//! A pure Rust core in three layers, each a folder, each using only those below it:
+//! [`method`] (the integrator, no physics), [`models`] (the physics) and [`solve`] (the
+//! front ends: one trajectory, lanes, batches). The Python binding (`binding/`) sits on
+//! top, behind the `python` cargo feature. `error` is shared by all. The modules are
+//! re-exported at the crate root (`crate::rk`, `crate::model`, ...), so paths stay short;
+//! tests/test_layers.py checks that no module uses a layer above its own.
 
 // Lane loops index several arrays by the same lane: an index reads clearer than zips.
 #![allow(clippy::needless_range_loop)]
 // `!(x <= limit)` is meant: it is true for NaN too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod batch;
 pub mod error;
-pub mod excitation;
-pub mod fastmath;
-pub mod lanes;
-pub mod loads;
-pub mod model;
-pub mod params;
-pub mod pool;
-pub mod rk;
-pub mod simd;
-pub mod simulate;
-pub mod solution;
-pub mod spatial;
-pub mod system;
-pub mod tableau;
+pub mod method;
+pub mod models;
+pub mod solve;
 
 #[cfg(feature = "python")]
-mod python;
+mod binding;
+
+pub use method::{fastmath, rk, simd, tableau};
+pub use models::{excitation, loads, model, params, spatial, system};
+pub use solve::{batch, lanes, pool, simulate, solution};
 
 pub use error::CoreError;
 pub use excitation::{Burst, PulseShape, Table};

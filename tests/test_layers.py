@@ -80,3 +80,57 @@ def test_there_is_no_import_cycle():
     for m in graph:
         if m not in state:
             visit(m, [m])
+
+
+# ------------------------------------------------------------------ Rust
+
+RUST = PACKAGE.parent.parent / "rust"
+#: The Rust layers, lowest first: each a folder (error.rs is shared by all).
+RUST_LAYERS = ("error", "method", "models", "solve", "binding")
+
+
+def _rust_modules():
+    """module name -> (layer, path) for every module file under rust/."""
+    mods = {"error": ("error", RUST / "error.rs")}
+    for layer in RUST_LAYERS[1:]:
+        for path in (RUST / layer).glob("*.rs"):
+            if path.stem != "mod":
+                mods[path.stem] = (layer, path)
+    return mods
+
+
+def _rust_uses(path):
+    """The crate modules a Rust file uses in code (``crate::name``; comments left out)."""
+    import re
+
+    code = "\n".join(line.split("//")[0] for line in path.read_text().splitlines())
+    return set(re.findall(r"crate::([a-z_]+)", code))
+
+
+def test_every_rust_module_is_in_a_layer_folder():
+    flat = sorted(p.name for p in RUST.glob("*.rs") if p.name not in ("lib.rs", "error.rs"))
+    assert not flat, f"modules outside a layer folder: {flat}"
+
+
+def test_no_rust_module_uses_a_layer_above_its_own():
+    mods = _rust_modules()
+    rank = {layer: i for i, layer in enumerate(RUST_LAYERS)}
+    upward = [(m, dep) for m, (layer, path) in mods.items() for dep in _rust_uses(path)
+              if dep in mods and rank[mods[dep][0]] > rank[layer]]
+    assert not upward, upward
+    # Within a layer, no cycle either.
+    graph = {m: {d for d in _rust_uses(p) if d in mods and d != m} for m, (_, p) in mods.items()}
+    state = {}
+
+    def visit(m, path):
+        state[m] = "open"
+        for d in graph[m]:
+            if state.get(d) == "open":
+                raise AssertionError(f"cycle: {' -> '.join(path[path.index(d):] + [d])}")
+            if d not in state:
+                visit(d, path + [d])
+        state[m] = "done"
+
+    for m in graph:
+        if m not in state:
+            visit(m, [m])

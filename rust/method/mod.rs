@@ -1,0 +1,8 @@
+//! The numerical method, with no physics in it: SIMD lanes and fast elementary
+//! functions, the embedded Runge-Kutta pairs as data, and the integrator with its step
+//! control. Nothing here knows a model; the models implement the seam it integrates.
+
+pub mod fastmath;
+pub mod rk;
+pub mod simd;
+pub mod tableau;
