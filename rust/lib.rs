@@ -21,13 +21,14 @@ pub mod solve;
 mod binding;
 
 pub use method::{fastmath, rk, simd, tableau};
-pub use models::{excitation, loads, model, params, spatial, system};
+pub use models::{excitation, gravity, loads, model, params, spatial, system};
 pub use solve::{batch, lanes, pool, simulate, solution};
 
 pub use error::CoreError;
 pub use excitation::{Burst, PulseShape, Table};
+pub use gravity::Gravity;
 pub use model::Summary;
-pub use model::{Gravity, ManGun, State};
+pub use model::{ManGun, State};
 pub use params::Params;
 pub use rk::{Options, Stats, Status};
 pub use simulate::solve;

@@ -3,6 +3,7 @@
 //! Models use the method's number types; they never drive an integration.
 
 pub mod excitation;
+pub mod gravity;
 pub mod loads;
 pub mod model;
 pub mod params;

@@ -16,30 +16,8 @@ pub type State = SVector<f64, N_STATE>;
 /// The planar model's state size: (x, theta, x_dot, theta_dot).
 pub const N_STATE: usize = 4;
 
-/// How gravity enters the model (docs/model.md, "Gravity modes").
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Gravity {
-    /// Gravity acts, and a constant muscle preload makes rest at (X0, theta0) an equilibrium.
-    Compensated,
-    /// The paper's potential as printed: the weapon sags under gravity.
-    Raw,
-    /// g = 0 and no preload.
-    Off,
-}
-
-impl Gravity {
-    /// Every mode and its name, the one list (the Python layer reads it from here).
-    pub const ALL: [(Gravity, &'static str); 3] =
-        [(Gravity::Compensated, "compensated"), (Gravity::Raw, "raw"), (Gravity::Off, "off")];
-
-    pub fn from_name(name: &str) -> Result<Self, CoreError> {
-        crate::error::choose("gravity", name, &Self::ALL)
-    }
-
-    pub fn name(self) -> &'static str {
-        Self::ALL.iter().find(|(g, _)| *g == self).map(|(_, n)| *n).unwrap_or("compensated")
-    }
-}
+/// How gravity enters: a choice of every model (its own module), named here too.
+pub use crate::gravity::Gravity;
 
 /// The parameter combinations the right-hand side needs, precomputed once.
 /// Generic over the number type: `Coeffs<f64>` for one trajectory and

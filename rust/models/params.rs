@@ -42,7 +42,9 @@ pub struct Params {
     pub g: f64,
 }
 
-const DEG: f64 = 180.0 / std::f64::consts::PI;
+/// Degrees per radian: a per-degree value times this is per radian (Python's `DEG` is
+/// its inverse, radians per degree, as `math.radians` is).
+const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
 
 /// Largest |length| accepted (m): its rounding (1e-13 m) still resolves a recoil of a
 /// micrometre to seven digits.
@@ -68,9 +70,9 @@ impl Default for Params {
             ia: 0.2056,
             ib: 0.6349,
             k1: 2000.0,
-            k2: 0.96 * DEG,
+            k2: 0.96 * DEG_PER_RAD,
             c1: 300.0,
-            c2: 1.13 * DEG,
+            c2: 1.13 * DEG_PER_RAD,
             l0: 0.4,
             delta0: 0.02,
             x0: 0.205,

@@ -9,8 +9,8 @@ use nalgebra::{Matrix3, SVector, Vector3};
 
 use crate::error::{non_negative, positive, CoreError};
 use crate::fastmath::Elementary;
+use crate::gravity::Gravity;
 use crate::loads::{LaneLoads, Loads, StepEnds};
-use crate::model::Gravity;
 use crate::params::{Params, MAX_LENGTH, N_PARAMS, PARAM_NAMES};
 use crate::rk::{Stats, Status, Step};
 use crate::simd::F;

@@ -9,8 +9,9 @@ use rayon::prelude::*;
 
 use crate::error::CoreError;
 use crate::excitation::Burst;
+use crate::gravity::Gravity;
 use crate::lanes::{solve_rows, LaneOut, RowSource, Run};
-use crate::model::{Gravity, ManGun, N_STATE};
+use crate::model::{ManGun, N_STATE};
 use crate::params::{Params, N_PARAMS};
 use crate::simulate::check_burst_fits;
 use crate::solution::SolveConfig;

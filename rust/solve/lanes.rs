@@ -1,12 +1,13 @@
-//! The lane engine: L trajectories advance in lockstep, one DOPRI5 attempt each
-//! per iteration. Every lane keeps its own step size, segment, controller memory
+//! The lane engine: L trajectories advance in lockstep, one attempted step each per
+//! iteration, of either embedded pair (generic over the [`crate::tableau::Tableau`]:
+//! DOPRI5 or DOP853). Every lane keeps its own step size, segment, controller memory
 //! and accept/reject decision; a lane whose trajectory ends is refilled with the
 //! next row. The stage arithmetic runs over `[f64; L]` columns (structure of
 //! arrays) so that it vectorizes; everything per lane is plain scalar code.
 //!
 //! The engine is generic over the model ([`crate::system::Model`], state size N).
-//! Each lane's arithmetic is exactly that of the scalar [`crate::rk::Dopri5`]
-//! on the model's right-hand side, operation for operation and without fused multiply-adds, so
+//! Each lane's arithmetic is exactly that of the scalar [`crate::rk::Solver`] of the
+//! same pair on the model's right-hand side, operation for operation and without fused multiply-adds, so
 //! a trajectory's bits do not depend on L, on its neighbours or on the CPU's vector
 //! width (checked by `tests/core.rs`).
 

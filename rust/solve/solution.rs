@@ -2,7 +2,7 @@
 //! trajectory, a batch) and imported by both from here.
 
 use crate::error::{positive, CoreError};
-use crate::model::Gravity;
+use crate::gravity::Gravity;
 use crate::rk::Options;
 
 /// Settings shared by every trajectory of a solve or batch.
