@@ -7,7 +7,8 @@ import numpy.typing as npt
 from .errors import InputError as InputError
 
 __all__ = [
-    "CoreBurst", "InputError", "MAX_THREADS", "__version__", "N_BURST_COLS", "PARAM_NAMES", "GRAVITY_MODES",
+    "CoreBurst", "SolverOptions", "InputError", "MAX_THREADS", "__version__", "N_BURST_COLS", "PARAM_NAMES",
+    "GRAVITY_MODES",
     "METHODS", "SHAPES", "MODELS", "SOLVER_DEFAULTS", "PARAM_DEFAULTS", "simulate_batch",
     "simulate_one", "param_names", "rhs", "status_messages", "validate_params", "_panic_for_tests",
 ]
@@ -79,32 +80,30 @@ class CoreBurst:
     def breakpoints(self, t_end: float) -> npt.NDArray[np.float64]: ...
     def force(self, t: npt.NDArray[np.float64], t_end: float) -> npt.NDArray[np.float64]: ...
 
+@final
+class SolverOptions:
+    def __new__(
+        cls, *, t_end: float, rtol: float, atol: float, max_steps: int, gravity: str, method: str
+    ) -> "SolverOptions": ...
+    @property
+    def t_end(self) -> float: ...
+
 def simulate_batch(
     params: npt.NDArray[np.float64],
     burst: CoreBurst,
     burst_rows: Optional[npt.NDArray[np.float64]],
-    t_end: float,
-    rtol: float,
-    atol: float,
-    max_steps: int,
-    gravity: str,
+    options: SolverOptions,
     t_eval: Optional[npt.NDArray[np.float64]] = None,
     threads: Optional[int] = None,
     row_offset: int = 0,
     model: str = "planar",
-    method: str = "dopri5",
 ) -> _BatchOutputs: ...
 def simulate_one(
     params: npt.NDArray[np.float64],
     burst: CoreBurst,
-    t_end: float,
-    rtol: float,
-    atol: float,
-    max_steps: int,
-    gravity: str,
+    options: SolverOptions,
     t_eval: Optional[npt.NDArray[np.float64]] = None,
     model: str = "planar",
-    method: str = "dopri5",
 ) -> _OneOutputs: ...
 def validate_params(row: npt.NDArray[np.float64], model: str = "planar") -> None: ...
 def param_names(model: str) -> List[str]: ...

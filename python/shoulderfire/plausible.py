@@ -138,6 +138,11 @@ def check_box(bounds: Mapping[str, Tuple[float, float]], what: str, stacklevel: 
 def check_free_recoil(impulse: Any, ma: Any, stacklevel: int = 3) -> None:
     """Warn when the free-recoil velocity J / M_A (m/s) is implausible for a weapon fired
     from the shoulder (an impulse or a mass in the wrong unit)."""
+    if type(impulse) is float and type(ma) is float and ma > 0:  # one shot of one weapon: fast
+        v_free = impulse / ma
+        rng = PLAUSIBLE["free_recoil_velocity"]
+        if rng.low <= v_free <= rng.high or v_free == 0.0:
+            return
     with np.errstate(all="ignore"):
         v = np.asarray(impulse, dtype=np.float64) / np.asarray(ma, dtype=np.float64)
     check({"free_recoil_velocity": float(v) if v.ndim == 0 else v}, stacklevel=stacklevel + 1)

@@ -448,8 +448,9 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
                                                                    burst)
     plausible.check({"t_end": t_end}, stacklevel=3)
     plausible.check_free_recoil(burst.impulse, params.MA)
-    out = _core.simulate_one(params._row, burst._core, t_end, rtol, atol, max_steps, gravity,
-                             _t_eval_array(t_eval), params.MODEL, method)
+    options = _core.SolverOptions(t_end=t_end, rtol=rtol, atol=atol, max_steps=max_steps, gravity=gravity,
+                                  method=method)
+    out = _core.simulate_one(params._row, burst._core, options, _t_eval_array(t_eval), params.MODEL)
     status = Status(int(out["status"][0]))
     spatial = "psi_end" in out
     loads = {k: float(out[k][0]) for k in LOAD_FIELDS if k in out}  # type: ignore[literal-required]
@@ -813,8 +814,9 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
                                                                    np.isfinite(rates).all() and (rates > 0).all()
                                                                    else None)
     t_arr = _t_eval_array(t_eval)
-    out = _core.simulate_batch(mat, template._core, rows, t_end, rtol, atol, max_steps, gravity,
-                               t_arr, threads, row_offset, model, method)
+    options = _core.SolverOptions(t_end=t_end, rtol=rtol, atol=atol, max_steps=max_steps, gravity=gravity,
+                                  method=method)
+    out = _core.simulate_batch(mat, template._core, rows, options, t_arr, threads, row_offset, model)
     impulse = template.impulse if rows is None else rows[:, ROW_FIELDS.index("impulse")]
     v_free, e_free = free_recoil(impulse, mat[:, MODELS[model].FIELDS.index("MA")])
     if check_plausible:  # after the core has validated every row: a bad row is an error first

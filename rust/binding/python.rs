@@ -201,9 +201,31 @@ impl CoreBurst {
     }
 }
 
+/// The options of a solve, given once by keyword and validated (`shoulderfire.simulation`
+/// builds one per call): both solve functions take this object, not six positional values.
+#[pyclass(frozen, module = "shoulderfire._core")]
+pub struct SolverOptions {
+    cfg: SolveConfig,
+}
+
+#[pymethods]
+impl SolverOptions {
+    #[new]
+    #[pyo3(signature = (*, t_end, rtol, atol, max_steps, gravity, method))]
+    fn new(t_end: f64, rtol: f64, atol: f64, max_steps: i64, gravity: &str, method: &str) -> PyResult<Self> {
+        Ok(SolverOptions { cfg: config(t_end, rtol, atol, max_steps, gravity, method)? })
+    }
+
+    /// End of the simulation (s).
+    #[getter]
+    fn t_end(&self) -> f64 {
+        self.cfg.t_end
+    }
+}
+
 fn config(t_end: f64, rtol: f64, atol: f64, max_steps: i64, gravity: &str, method: &str) -> PyResult<SolveConfig> {
     if max_steps < 1 {
-        return Err(CoreError::value("max_steps", max_steps as f64, ">= 1").into());
+        return Err(CoreError::InvalidInput(format!("`max_steps` must be >= 1, got {max_steps}")).into());
     }
     let cfg = SolveConfig {
         t_end,
@@ -410,26 +432,21 @@ where
 /// `params` has the model's columns (`param_names(model)`). Row indices in error
 /// messages start at `row_offset` (a chunk of a larger design).
 #[pyfunction]
-#[pyo3(signature = (params, burst, burst_rows, t_end, rtol, atol, max_steps, gravity, t_eval=None, threads=None, row_offset=0, model="planar", method="dopri5"))]
+#[pyo3(signature = (params, burst, burst_rows, options, t_eval=None, threads=None, row_offset=0, model="planar"))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_batch<'py>(
     py: Python<'py>,
     params: PyReadonlyArray2<'py, f64>,
     burst: &CoreBurst,
     burst_rows: Option<PyReadonlyArray2<'py, f64>>,
-    t_end: f64,
-    rtol: f64,
-    atol: f64,
-    max_steps: i64,
-    gravity: &str,
+    options: &SolverOptions,
     t_eval: Option<PyReadonlyArray1<'py, f64>>,
     threads: Option<i64>,
     row_offset: usize,
     model: &str,
-    method: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let model = ModelName::parse(model)?;
-    let cfg = config(t_end, rtol, atol, max_steps, gravity, method)?;
+    let cfg = options.cfg;
     let threads = match threads {
         None => None,
         Some(k) if k >= 1 => Some(k as usize),
@@ -579,23 +596,17 @@ where
 
 /// Solve one trajectory and keep it (see `shoulderfire.simulate`).
 #[pyfunction]
-#[pyo3(signature = (params, burst, t_end, rtol, atol, max_steps, gravity, t_eval=None, model="planar", method="dopri5"))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (params, burst, options, t_eval=None, model="planar"))]
 fn simulate_one<'py>(
     py: Python<'py>,
     params: PyReadonlyArray1<'py, f64>,
     burst: &CoreBurst,
-    t_end: f64,
-    rtol: f64,
-    atol: f64,
-    max_steps: i64,
-    gravity: &str,
+    options: &SolverOptions,
     t_eval: Option<PyReadonlyArray1<'py, f64>>,
     model: &str,
-    method: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let model = ModelName::parse(model)?;
-    let cfg = config(t_end, rtol, atol, max_steps, gravity, method)?;
+    let cfg = options.cfg;
     let row = params.as_array().to_vec();
     let t_eval = t_eval.map(|t| t.as_array().to_vec());
     match model {
@@ -704,6 +715,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     }
     m.add("PARAM_DEFAULTS", params)?;
     m.add_class::<CoreBurst>()?;
+    m.add_class::<SolverOptions>()?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_one, m)?)?;
     m.add_function(wrap_pyfunction!(validate_params, m)?)?;
