@@ -1,3 +1,91 @@
-//! The Python binding (the `python` feature): the only code that knows Python.
+//! The only module that knows Python: thin PyO3 wrappers over the pure core, split by
+//! direction: `convert` (inputs in), `export` (results out), `interrupt` (panics,
+//! Ctrl-C and the GIL), `burst` (the burst class), `solve` (the entry points). This
+//! file registers them, and holds the imports every part shares.
+//! Inputs are borrowed numpy views; the GIL is released around every solve.
 
-mod python;
+use std::panic::AssertUnwindSafe;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{channel, RecvTimeoutError};
+use std::time::{Duration, Instant};
+
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use nalgebra::SVector;
+
+use crate::batch::{check_t_eval, run_batch_until, BatchInput, BatchOutput, RowModel, N_BURST_COLS};
+use crate::error::{checked_len, try_filled, CoreError};
+use crate::excitation::{Burst, PulseShape, Table};
+use crate::gravity::Gravity;
+use crate::model::{ManGun, Summary, N_STATE};
+use crate::params::{Params, PARAM_NAMES};
+use crate::pool;
+use crate::rk::{Method, Options, Stats, Status};
+use crate::simulate::{check_burst_fits, solve_into_polled};
+use crate::solution::SolveConfig;
+use crate::spatial::{Spatial, SpatialParams, SpatialSummary, N_SPATIAL, YAW_PARAM_NAMES};
+use crate::system::Model;
+
+// The exceptions are Python classes (shoulderfire/errors.py), so that they pickle
+// and can subclass TypeError and MemoryError too.
+pyo3::import_exception!(shoulderfire.errors, InputError);
+pyo3::import_exception!(shoulderfire.errors, InputTooLargeError);
+
+mod burst;
+mod convert;
+mod export;
+mod interrupt;
+mod solve;
+
+use burst::*;
+use convert::*;
+use export::*;
+use interrupt::*;
+use solve::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("InputError", m.py().get_type::<InputError>())?;
+    m.add("PARAM_NAMES", PARAM_NAMES.to_vec())?;
+    m.add("MAX_THREADS", pool::max_threads())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("N_BURST_COLS", N_BURST_COLS)?;
+    // The name lists and defaults, written once here for both sides of the boundary.
+    m.add("GRAVITY_MODES", Gravity::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>())?;
+    m.add("METHODS", Method::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>())?;
+    m.add("SHAPES", PulseShape::NAMES.to_vec())?;
+    m.add("MODELS", ModelName::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>())?;
+    let solve = SolveConfig::default();
+    let defaults = PyDict::new(m.py());
+    defaults.set_item("t_end", solve.t_end)?;
+    defaults.set_item("rtol", solve.opts.rtol)?;
+    defaults.set_item("atol", solve.opts.atol)?;
+    defaults.set_item("max_steps", solve.opts.max_steps)?;
+    defaults.set_item("gravity", solve.gravity.name())?;
+    defaults.set_item("method", solve.opts.method.name())?;
+    m.add("SOLVER_DEFAULTS", defaults)?;
+    // Table 1 and MODEL.md's yaw defaults, by field name: the Python classes' defaults.
+    let params = PyDict::new(m.py());
+    let planar = Params::default().to_array();
+    for (name, value) in PARAM_NAMES.iter().zip(planar) {
+        params.set_item(*name, value)?;
+    }
+    let yaw = SpatialParams::default();
+    for (name, value) in YAW_PARAM_NAMES.iter().zip([yaw.e, yaw.it, yaw.k3, yaw.c3, yaw.psi0]) {
+        params.set_item(*name, value)?;
+    }
+    m.add("PARAM_DEFAULTS", params)?;
+    m.add_class::<CoreBurst>()?;
+    m.add_class::<SolverOptions>()?;
+    m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_one, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_params, m)?)?;
+    m.add_function(wrap_pyfunction!(param_names, m)?)?;
+    m.add_function(wrap_pyfunction!(rhs, m)?)?;
+    m.add_function(wrap_pyfunction!(status_messages, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    Ok(())
+}

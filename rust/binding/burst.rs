@@ -1,0 +1,85 @@
+//! The burst class: a validated `Burst`, built once per Python `Burst`.
+
+use super::*;
+
+/// A validated burst, built once per Python `Burst` and shared by every call.
+#[pyclass(frozen, module = "shoulderfire._core")]
+#[derive(Clone)]
+pub struct CoreBurst {
+    pub(super) inner: Burst,
+}
+
+pub(super) fn shape_from_name(
+    shape: &str,
+    table_t: Option<PyReadonlyArray1<'_, f64>>,
+    table_f: Option<PyReadonlyArray1<'_, f64>>,
+) -> PyResult<PulseShape> {
+    Ok(match shape {
+        "rectangular" => PulseShape::Rectangular,
+        "half-sine" => PulseShape::HalfSine,
+        "triangular" => PulseShape::Triangular,
+        "bore-exp" => PulseShape::BoreExp,
+        "tabulated" => {
+            let (Some(t), Some(f)) = (table_t, table_f) else {
+                return Err(InputError::new_err("shape 'tabulated' needs `table_t` and `table_f`"));
+            };
+            let (t, f) = (t.as_array().to_vec(), f.as_array().to_vec());
+            PulseShape::Tabulated(std::sync::Arc::new(Table::new(&t, &f)?.0))
+        }
+        other => {
+            let list: Vec<String> = PulseShape::NAMES.iter().map(|n| format!("'{n}'")).collect();
+            return Err(InputError::new_err(format!("`shape` must be one of {}, got {other:?}", list.join(", "))));
+        }
+    })
+}
+
+#[pymethods]
+impl CoreBurst {
+    #[new]
+    #[pyo3(signature = (shape, rounds, impulse, duration, rate_rpm, barrel_time, table_t=None, table_f=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        shape: &str,
+        rounds: i64,
+        impulse: f64,
+        duration: f64,
+        rate_rpm: f64,
+        barrel_time: f64,
+        table_t: Option<PyReadonlyArray1<'_, f64>>,
+        table_f: Option<PyReadonlyArray1<'_, f64>>,
+    ) -> PyResult<Self> {
+        if rounds < 1 {
+            return Err(CoreError::value("rounds", rounds as f64, ">= 1").into());
+        }
+        let inner = Burst {
+            rounds: rounds as usize,
+            rate_rpm,
+            impulse,
+            duration,
+            barrel_time,
+            shape: shape_from_name(shape, table_t, table_f)?,
+        };
+        inner.validate()?;
+        Ok(CoreBurst { inner })
+    }
+
+    /// Every breakpoint in [0, t_end] (s): pulse starts, ends, kinks, table knots.
+    fn breakpoints<'py>(&self, py: Python<'py>, t_end: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::error::positive("t_end", t_end)?;
+        Ok(self.inner.breakpoints(t_end)?.into_pyarray(py))
+    }
+
+    /// F(t) (N) at the times `t` (s), right-continuous at pulse edges.
+    fn force<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'_, f64>,
+        t_end: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::error::positive("t_end", t_end)?;
+        let t = t.as_array().to_vec();
+        let burst = &self.inner;
+        let f = py.detach(|| burst.force_many(&t, t_end))?;
+        Ok(f.into_pyarray(py))
+    }
+}

@@ -1,0 +1,80 @@
+//! Conversion in: the solver options, the model names, numpy inputs.
+
+use super::*;
+
+/// The options of a solve, given once by keyword and validated (`shoulderfire.simulation`
+/// builds one per call): both solve functions take this object, not six positional values.
+#[pyclass(frozen, module = "shoulderfire._core")]
+pub struct SolverOptions {
+    pub(super) cfg: SolveConfig,
+}
+
+#[pymethods]
+impl SolverOptions {
+    #[new]
+    #[pyo3(signature = (*, t_end, rtol, atol, max_steps, gravity, method))]
+    fn new(t_end: f64, rtol: f64, atol: f64, max_steps: i64, gravity: &str, method: &str) -> PyResult<Self> {
+        Ok(SolverOptions { cfg: config(t_end, rtol, atol, max_steps, gravity, method)? })
+    }
+
+    /// End of the simulation (s).
+    #[getter]
+    fn t_end(&self) -> f64 {
+        self.cfg.t_end
+    }
+}
+
+pub(super) fn config(
+    t_end: f64,
+    rtol: f64,
+    atol: f64,
+    max_steps: i64,
+    gravity: &str,
+    method: &str,
+) -> PyResult<SolveConfig> {
+    if max_steps < 1 {
+        return Err(CoreError::InvalidInput(format!("`max_steps` must be >= 1, got {max_steps}")).into());
+    }
+    let cfg = SolveConfig {
+        t_end,
+        gravity: Gravity::from_name(gravity)?,
+        opts: Options {
+            rtol,
+            atol,
+            max_steps: max_steps as u64,
+            method: Method::from_name(method)?,
+            ..Options::default()
+        },
+    };
+    cfg.validate()?;
+    Ok(cfg)
+}
+
+/// A contiguous copy only when numpy hands a strided view.
+pub(super) fn contiguous(a: &PyReadonlyArray2<'_, f64>) -> Vec<f64> {
+    a.as_array().iter().copied().collect()
+}
+
+/// The models the binding solves, by their Python names.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum ModelName {
+    Planar,
+    Spatial,
+}
+
+impl ModelName {
+    /// Every model and its name, the one list (exported as `MODELS`).
+    pub(super) const ALL: [(ModelName, &'static str); 2] =
+        [(ModelName::Planar, "planar"), (ModelName::Spatial, "spatial")];
+
+    pub(super) fn parse(name: &str) -> PyResult<Self> {
+        Ok(crate::error::choose("model", name, &Self::ALL)?)
+    }
+
+    pub(super) fn param_names(self) -> Vec<&'static str> {
+        match self {
+            ModelName::Planar => PARAM_NAMES.to_vec(),
+            ModelName::Spatial => PARAM_NAMES.iter().chain(YAW_PARAM_NAMES.iter()).copied().collect(),
+        }
+    }
+}
