@@ -64,15 +64,15 @@ def test_no_module_imports_a_layer_above_its_own():
     assert not upward, upward
 
 
-def test_there_is_no_import_cycle():
-    graph = {m: {d for d, _ in deps} for m, deps in _graph().items()}
+def _assert_acyclic(graph):
+    """No cycle in ``graph`` (module -> the modules it uses); the first one found is named."""
     state = {}
 
     def visit(m, path):
         state[m] = "open"
         for d in graph.get(m, ()):
             if state.get(d) == "open":
-                raise AssertionError(f"import cycle: {' -> '.join(path[path.index(d):] + [d])}")
+                raise AssertionError(f"cycle: {' -> '.join(path[path.index(d):] + [d])}")
             if d not in state:
                 visit(d, path + [d])
         state[m] = "done"
@@ -80,6 +80,10 @@ def test_there_is_no_import_cycle():
     for m in graph:
         if m not in state:
             visit(m, [m])
+
+
+def test_there_is_no_import_cycle():
+    _assert_acyclic({m: {d for d, _ in deps} for m, deps in _graph().items()})
 
 
 # ------------------------------------------------------------------ Rust
@@ -119,18 +123,4 @@ def test_no_rust_module_uses_a_layer_above_its_own():
               if dep in mods and rank[mods[dep][0]] > rank[layer]]
     assert not upward, upward
     # Within a layer, no cycle either.
-    graph = {m: {d for d in _rust_uses(p) if d in mods and d != m} for m, (_, p) in mods.items()}
-    state = {}
-
-    def visit(m, path):
-        state[m] = "open"
-        for d in graph[m]:
-            if state.get(d) == "open":
-                raise AssertionError(f"cycle: {' -> '.join(path[path.index(d):] + [d])}")
-            if d not in state:
-                visit(d, path + [d])
-        state[m] = "done"
-
-    for m in graph:
-        if m not in state:
-            visit(m, [m])
+    _assert_acyclic({m: {d for d in _rust_uses(p) if d in mods and d != m} for m, (_, p) in mods.items()})
