@@ -25,6 +25,11 @@ def test_an_output_may_not_replace_an_input(tmp_path):
     cfg.write_text(f'[fit]\ndata = "{data}"\nfit = ["K1"]\n')
     code, _, err = shoulderfire_cli("fit", "--config", cfg, "--json", tmp_path / "." / "measured.csv")
     assert code == 2 and "destroy the input" in error_line(err) and data.read_text() == DATA
+    # The scenario files compare reads are inputs too.
+    other = tmp_path / "other.toml"
+    other.write_text("[params]\nC2 = 32.0\n")
+    code, _, err = shoulderfire_cli("compare", cfg, other, "--csv", other)
+    assert code == 2 and "input SCENARIO" in error_line(err) and other.read_text() == "[params]\nC2 = 32.0\n"
 
 
 def test_two_outputs_may_not_share_a_path(tmp_path):

@@ -112,8 +112,8 @@ class CalibrationResult(ShortRepr):
     residual_rms : dict channel -> float
         RMS of (model - data) per channel (SI units).
     misfit : str
-        Empty, or why the fit does not explain the data (a residual RMS above half
-        the channel's RMS); :attr:`plausible` is then False.
+        Empty, or why the fit does not explain the data (a residual RMS above
+        ``MISFIT_FRACTION``, a quarter, of the channel's RMS); :attr:`plausible` is then False.
     identifiable : bool
         False when the Jacobian is rank deficient (a CalibrationWarning was issued).
     params, burst : the fitted model.
@@ -203,8 +203,8 @@ MISFIT_FRACTION = 0.25
 
 def _misfit(residual_rms: Mapping[str, float], d: Mapping[str, np.ndarray]) -> str:
     """"" for a fit that explains the data, else what is wrong in a sentence."""
-    bad = {c: r / float(np.sqrt(np.mean(d[c] ** 2))) for c, r in residual_rms.items()
-           if np.any(d[c] != 0) and r > MISFIT_FRACTION * float(np.sqrt(np.mean(d[c] ** 2)))}
+    data_rms = {c: float(np.sqrt(np.mean(d[c] ** 2))) for c in residual_rms}
+    bad = {c: r / data_rms[c] for c, r in residual_rms.items() if data_rms[c] > 0 and r > MISFIT_FRACTION * data_rms[c]}
     if not bad:
         return ""
     what = ", ".join(f"{c} {100 * f:.0f} %" for c, f in bad.items())

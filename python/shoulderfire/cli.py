@@ -359,11 +359,15 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if not res.success:
         print(f"shoulderfire: solve failed: {res.message}", file=sys.stderr)
 
+    def dense(points: int):
+        """The same solve, sampled at ``points`` times over [0, t_end] (dense output)."""
+        kw = {k: v for k, v in sc.solve_kw.items() if k != "t_end"}
+        return simulate(sc.params, sc.burst, t_end=res.t_end, t_eval=np.linspace(0.0, res.t_end, points), **kw)
+
     def draw():
         from . import plotting
 
-        kw = {k: v for k, v in sc.solve_kw.items() if k != "t_end"}
-        fine = simulate(sc.params, sc.burst, t_end=res.t_end, t_eval=np.linspace(0.0, res.t_end, 1501), **kw)
+        fine = dense(1501)
         what = "recoil, pitch, shoulder force and yaw" if sc.model == "spatial" else \
             "recoil and pitch (Figure 3) and the shoulder force"
         return plotting.plot_trajectory(fine, title=f"Simulated {what}")
@@ -373,9 +377,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from .export import history_columns, write_csv_columns
 
         points = integer("--history-points", sc["history_points"], low=2, high=10**7)
-        kw = {k: v for k, v in sc.solve_kw.items() if k != "t_end"}
-        dense = simulate(sc.params, sc.burst, t_end=res.t_end, t_eval=np.linspace(0.0, res.t_end, points), **kw)
-        write_csv_columns(args.history, history_columns(dense))
+        write_csv_columns(args.history, history_columns(dense(points)))
         if args.history != "-":
             print(f"wrote {args.history}", file=sys.stderr)
     if args.track:
@@ -503,8 +505,6 @@ def cmd_compare(args: argparse.Namespace) -> int:
         scenarios.append(sc)
         cases.append(Case(name, sc.params, sc.burst, sc.target, dict(sc.solve_kw)))
     first = scenarios[0]
-    if first["dists"] and first["n"] <= 1:
-        raise UsageError("shoulderfire compare: --dist draws a population: give --n (shooters per case) too")
     res = compare(cases, outputs=first["outputs"], n=first["n"], dists=first["dists"] or None,
                   seed=first["seed"] if first["n"] > 1 else 0, range_m=first["range_m"],
                   confidence=first["confidence"], threads=first.threads)
@@ -563,6 +563,7 @@ def _inputs(args: argparse.Namespace) -> List[Any]:
     on the command line or in it."""
     inputs = [("--config", getattr(args, "config", None)), ("DATA.csv", getattr(args, "data", None)),
               ("--pressure", getattr(args, "pressure", None))]
+    inputs += [("SCENARIO", path) for path in getattr(args, "scenarios_files", None) or []]
     if getattr(args, "config", None):
         cfg = config.load(args.config)
         inputs += [("the scenario's fit.data", cfg.get("fit", {}).get("data")),

@@ -245,7 +245,7 @@ def compare(cases: Any, *, outputs: Optional[Sequence[str]] = None, n: int = 1,
     if n > 1:
         dists = dict(dists or {nm: {"dist": "normal", "rel_sd": 0.1} for nm in ("K1", "K2", "C1", "C2")})
     elif dists:
-        raise InputError("`dists` draws a population: give `n` > 1 shooters too")
+        raise InputError("`dists` draws a population: give `n` > 1 shooters too (CLI: --n)")
     u = None
     if n > 1:
         assert dists is not None

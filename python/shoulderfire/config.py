@@ -30,6 +30,7 @@ Each command reads the table of its own name, with the keys of its options
 """
 from __future__ import annotations
 
+import argparse
 import sys
 from typing import Any, Dict, Mapping, Optional, Tuple
 
@@ -169,7 +170,7 @@ def _check_value(source: str, table: str, key: str, value: Any) -> None:
     if kind == "output":
         try:
             objective_arg(value)
-        except Exception as exc:  # argparse's ArgumentTypeError, with the did-you-mean
+        except argparse.ArgumentTypeError as exc:  # the message has the did-you-mean
             raise ConfigError(f"{where}: {exc}") from None
     if kind == "names":
         if isinstance(value, str):
@@ -194,11 +195,10 @@ def _check_value(source: str, table: str, key: str, value: Any) -> None:
                                   f"{{ dist = \"normal\", rel_sd = 0.1 }}, got {v!r}")
     choices = spec.choices if isinstance(spec, Opt) else None
     if choices and value not in choices:
-        import difflib
+        from .validation import did_you_mean
 
-        close = difflib.get_close_matches(str(value), list(choices), n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise ConfigError(f"{where} must be one of {', '.join(map(repr, choices))}, got {value!r}{hint}")
+        raise ConfigError(f"{where} must be one of {', '.join(map(repr, choices))}, got {value!r}"
+                          f"{did_you_mean(str(value), choices)}")
 
 
 def _check_fields(where: str, names: list) -> None:

@@ -30,6 +30,13 @@ UNITS = FIELD_UNITS
 DEFAULT_AT = At()
 
 
+def design_row_bytes(values: int, rounds: int = 0) -> int:
+    """Bytes one row of a design holds at once, for sizing before any work: its
+    ``values`` floats and its row of the batch's outputs (about 40 scalars, and a
+    vertical and a horizontal angle for each of ``rounds`` shots)."""
+    return 8 * (values + 40 + 2 * rounds)
+
+
 def variable_fields(params: Optional[Params] = None) -> Tuple[str, ...]:
     """The fields an analysis at ``params`` may vary: its model's fields and the burst's."""
     return tuple(type(params).FIELDS if params is not None else Params.FIELDS) + tuple(ROW_FIELDS)

@@ -15,7 +15,7 @@ from . import plausible
 from ._repr import ShortRepr
 from .burst import Burst
 from .distributions import from_spec
-from .doe import UNITS, base_value, check_names, evaluate
+from .doe import UNITS, base_value, check_names, design_row_bytes, evaluate
 from .errors import InputError, SolveError
 from .montecarlo import normalize_seed
 from .outputs import At
@@ -291,7 +291,7 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     n_per = 1 if population is None else len(next(iter(population.values())))
     # One generation is one batch: popsize x variables candidates x the population each.
     check_memory("one generation of differential evolution", popsize * len(names) * n_per,
-                 8 * (40 + burst.rounds * 2), "lower `popsize` or the robust population `n`")
+                 design_row_bytes(0, burst.rounds), "lower `popsize` or the robust population `n`")
     history: List[float] = []
     count = [0]
     failures: List[str] = []  # the first failed solve's message, for the error when none succeeds

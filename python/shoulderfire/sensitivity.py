@@ -17,7 +17,7 @@ import numpy as np
 
 from ._repr import ShortRepr
 from .burst import Burst
-from .doe import UNITS, check_names, evaluate_objective, relative_bounds, spread_at_range
+from .doe import UNITS, check_names, design_row_bytes, evaluate_objective, relative_bounds, spread_at_range
 from .errors import InputError, SolveError
 from .outputs import At
 from .outputs import get as get_output
@@ -297,12 +297,6 @@ class GlobalResult(ShortRepr):
         return plot_indices(self, ax=ax, **kw)
 
 
-def _design_row_bytes(d: int) -> int:
-    """Bytes one design row holds at once: its d values, the output, and its row of the
-    batch's outputs (about 40 scalars)."""
-    return 8 * (d + 1 + 40)
-
-
 def _problem(names: Sequence[str], lims: Mapping[str, Tuple[float, float]]) -> Dict[str, Any]:
     return {"num_vars": len(names), "names": list(names), "bounds": [list(lims[n]) for n in names]}
 
@@ -352,7 +346,7 @@ def sobol_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray]
     if n & (n - 1):
         raise InputError(f"`n` must be a power of 2 >= 2 (Sobol' sequence balance), got {n!r}")
     d = int(problem["num_vars"])
-    check_memory(f"Sobol' with n = {n}", n * ((2 * d + 2) if second_order else (d + 2)), _design_row_bytes(d),
+    check_memory(f"Sobol' with n = {n}", n * ((2 * d + 2) if second_order else (d + 2)), design_row_bytes(d + 1),
                  "lower `n`")
     x = sobol_sample.sample(dict(problem), int(n), calc_second_order=second_order, seed=seed)
     y = np.asarray(evaluate_fn(x), dtype=np.float64)
@@ -425,7 +419,7 @@ def morris_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray
     if levels % 2:
         raise InputError(f"`levels` must be an even integer >= 2, got {levels!r}")
     d = int(problem["num_vars"])
-    check_memory(f"Morris with {trajectories} trajectories", trajectories * (d + 1), _design_row_bytes(d),
+    check_memory(f"Morris with {trajectories} trajectories", trajectories * (d + 1), design_row_bytes(d + 1),
                  "lower `trajectories`")
     x = morris_sample.sample(dict(problem), int(trajectories), num_levels=int(levels), seed=seed)
     y = np.asarray(evaluate_fn(x), dtype=np.float64)

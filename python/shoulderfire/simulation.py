@@ -65,9 +65,11 @@ class Status(enum.IntEnum):
 def default_t_end(burst: Burst, rate_rpm: Any = None) -> float:
     """The end time that follows the burst (s): rounds x the shot period 60 / rate_rpm,
     one period past the last shot's start (for per-row rates, the slowest row's). The
-    paper's 3 rounds at 600 rpm give its 0.3 s."""
-    rate = burst.rate_rpm if rate_rpm is None else float(np.min(rate_rpm))
-    return burst.rounds * 60.0 / rate
+    paper's 3 rounds at 600 rpm give its 0.3 s. Rates that are not finite and > 0 are
+    left out (the core refuses those rows, naming them)."""
+    rates = np.asarray(burst.rate_rpm if rate_rpm is None else rate_rpm, dtype=np.float64)
+    valid = rates[np.isfinite(rates) & (rates > 0)]
+    return burst.rounds * 60.0 / float(valid.min() if valid.size else burst.rate_rpm)
 
 
 def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any, method: Any,
@@ -76,10 +78,9 @@ def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: An
     ``t_end`` None follows ``burst``."""
     if t_end is None and burst is not None:
         t_end = default_t_end(burst, rate_rpm)
-    out = (real("t_end", t_end, positive=True), real("rtol", rtol, positive=True),
-           real("atol", atol, positive=True), choice("gravity", gravity, GRAVITY_MODES),
-           integer("max_steps", max_steps), choice("method", method, METHODS))
-    return out
+    return (real("t_end", t_end, positive=True), real("rtol", rtol, positive=True),
+            real("atol", atol, positive=True), choice("gravity", gravity, GRAVITY_MODES),
+            integer("max_steps", max_steps), choice("method", method, METHODS))
 
 
 def _t_eval_array(t_eval: Any) -> Optional[np.ndarray]:
@@ -810,9 +811,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     template, rows = _burst_rows(burst, burst_values, mat.shape[0], row_offset)
     rates = None if rows is None else rows[:, ROW_FIELDS.index("rate_rpm")]
     t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method,
-                                                                   template, rates if rates is None or
-                                                                   np.isfinite(rates).all() and (rates > 0).all()
-                                                                   else None)
+                                                                   template, rates)
     t_arr = _t_eval_array(t_eval)
     options = _core.SolverOptions(t_end=t_end, rtol=rtol, atol=atol, max_steps=max_steps, gravity=gravity,
                                   method=method)

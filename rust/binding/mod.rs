@@ -60,7 +60,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MODELS", ModelName::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>())?;
     let solve = SolveConfig::default();
     let defaults = PyDict::new(m.py());
-    defaults.set_item("t_end", solve.t_end)?;
+    // No t_end: the Python layer's default follows the burst (simulation.default_t_end).
     defaults.set_item("rtol", solve.opts.rtol)?;
     defaults.set_item("atol", solve.opts.atol)?;
     defaults.set_item("max_steps", solve.opts.max_steps)?;

@@ -57,7 +57,7 @@ impl Method {
     }
 
     pub fn name(self) -> &'static str {
-        Self::ALL.iter().find(|(m, _)| *m == self).map(|(_, n)| *n).unwrap_or("dopri5")
+        Self::ALL.iter().find(|(m, _)| *m == self).map(|(_, n)| *n).expect("every pair is in ALL")
     }
 }
 

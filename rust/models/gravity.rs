@@ -24,6 +24,6 @@ impl Gravity {
     }
 
     pub fn name(self) -> &'static str {
-        Self::ALL.iter().find(|(g, _)| *g == self).map(|(_, n)| *n).unwrap_or("compensated")
+        Self::ALL.iter().find(|(g, _)| *g == self).map(|(_, n)| *n).expect("every mode is in ALL")
     }
 }
