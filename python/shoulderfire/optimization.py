@@ -213,7 +213,7 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     Parameters
     ----------
     objective : str or callable
-        ``"theta_end"`` (abs(pitch at the end of firing), rad), ``"spread"`` (the burst's
+        ``"theta_end"`` (abs(pitch at t_end), rad; ``"climb_last"`` is the last shot's climb), ``"spread"`` (the burst's
         vertical spread at ``range_m``, m), ``"peak_recoil"`` (m), ``"peak_pitch"``
         (rad), ``"impact"`` (mean abs(impact offset) at ``range_m``, m), any other
         registered output (:data:`shoulderfire.OUTPUTS`; ``"hit_expected"``,

@@ -169,7 +169,7 @@ OUTPUTS: Dict[str, Output] = {o.name: o for o in (
     Output("impact", lambda b, at: np.abs(impact_offsets(b.shot_angles, at.range_m)).mean(axis=1), "m",
            "Mean |vertical impact offset| at the target", "m", 1.0, is_angle=False, at_target=True),
     # The spatial model's own outputs.
-    Output("psi_end", lambda b, at: b.psi_end, "rad", "Yaw at end of firing psi_end (+ left)", "mrad", 1e3,
+    Output("psi_end", lambda b, at: b.psi_end, "rad", "Yaw at t_end psi_end (+ left)", "mrad", 1e3,
            is_angle=True, signed=True, spatial=True),
     Output("peak_yaw", lambda b, at: b.peak_yaw, "rad", "Peak yaw (signed, + left)", "mrad", 1e3, is_angle=True,
            signed=True, spatial=True),

@@ -200,8 +200,8 @@ def plot_impacts(result: Any, ax: Any = None, title: Optional[str] = None, max_p
     imp = result.summary["impact"]
     shots = np.arange(1, result.rounds + 1)
     if result.outputs is None:  # keep="summary": no single impact to draw; say so on the plot
-        ax.text(0.98, 0.02, "summary run: shot means +- sd only (keep='all' draws every impact)",
-                transform=ax.transAxes, fontsize="x-small", color="0.3", ha="right", va="bottom")
+        ax.text(0.98, 0.98, "summary run: shot means +- sd only\n(keep='all' draws every impact)",
+                transform=ax.transAxes, fontsize="x-small", color="0.3", ha="right", va="top")
     if result.outputs is not None:
         offsets = impact_offsets(result.outputs["shot_angles"][:max_points], result.range_m)
         for k in range(result.rounds):
@@ -238,7 +238,7 @@ def plot_theta_histogram(result: Any, ax: Any = None, bins: int = 60, title: Opt
         ax.axvline(v, color=color, ls=ls, lw=1.4, label=f"P{p} {v:.3f} mrad")
     ax.set_xlabel("theta_end (mrad)")
     ax.set_ylabel("Probability density (1/mrad)")
-    ax.set_title(title or "Pitch at the end of firing")
+    ax.set_title(title or "Pitch at t_end (theta_end)")
     ax.legend(fontsize="small")
     ax.grid(True, alpha=0.3)
     return ax
@@ -373,7 +373,8 @@ def plot_pattern(result: Any, ax: Any = None, target: Any = None, title: Optiona
                 "impact)", transform=ax.transAxes, fontsize="x-small", color="0.3", va="bottom")
     ax.plot(g["track_h"], g["track_v"], "-s", color="k", ms=4, lw=1, label="mean of each shot")
     mpi = (g["mpi_h"], g["mpi_v"])
-    ax.plot(*mpi, "P", color="C3", ms=10, label=f"MPI ({mpi[0]:.3f}, {mpi[1]:.3f}) m", zorder=5)
+    # Hollow, as on the burst track: the MPI often sits on a shot's mean and must not hide it.
+    ax.plot(*mpi, "o", mfc="none", mec="C3", mew=2, ms=14, label=f"MPI ({mpi[0]:.3f}, {mpi[1]:.3f}) m", zorder=1)
     _circle(ax, mpi, g["r50"], ec="C3", lw=1.5, label=f"R50 {g['r50']:.3f} m")
     _circle(ax, mpi, g["r90"], ec="C3", lw=1.0, ls=":", label=f"R90 {g['r90']:.3f} m")
     return _target_face(ax, result.range_m, target, title or f"Impact pattern of {result.n:,} shooters",
