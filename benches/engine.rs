@@ -6,12 +6,12 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
 use shoulderfire::params::N_PARAMS;
-use shoulderfire::spatial::{Spatial, SpatialParams, SpatialSummary, N_SPATIAL};
-use shoulderfire::{solve, Burst, Gravity, ManGun, Params, SolveConfig, State, Summary};
+use shoulderfire::spatial::{Spatial, SpatialParams, N_SPATIAL};
+use shoulderfire::{solve, Burst, Gravity, Params, Planar, PlanarState, SolveConfig, Summary};
 
 fn rhs(c: &mut Criterion) {
-    let model = ManGun::new(&Params::default(), Gravity::Compensated).unwrap();
-    let y = State::new(0.19, 0.01, -0.8, 0.2);
+    let model = Planar::new(&Params::default(), Gravity::Compensated).unwrap();
+    let y = PlanarState::new(0.19, 0.01, -0.8, 0.2);
     c.bench_function("rhs", |b| b.iter(|| model.rhs(black_box(1000.0), black_box(&y))));
 }
 
@@ -46,7 +46,7 @@ fn batch(c: &mut Criterion) {
             group.bench_with_input(BenchmarkId::new(format!("{threads}_threads"), n), &n, |b, _| {
                 b.iter(|| {
                     let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };
-                    run_batch_with_threads::<ManGun, 4>(&input, &mut out, Some(threads)).unwrap()
+                    run_batch_with_threads::<Planar, 4>(&input, &mut out, Some(threads)).unwrap()
                 })
             });
         }
@@ -66,7 +66,7 @@ fn batch_spatial(c: &mut Criterion) {
         .collect();
     let input =
         BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
-    let mut summaries = vec![SpatialSummary::default(); n];
+    let mut summaries = vec![Summary::default(); n];
     let mut shots = vec![0.0; n * burst.rounds * 2];
     let mut group = c.benchmark_group("batch_spatial");
     group.sample_size(10);
@@ -98,7 +98,7 @@ fn lanes_vs_scalar(c: &mut Criterion) {
             b.iter(|| {
                 let mut sum = 0.0;
                 for row in params.chunks(N_PARAMS) {
-                    let model = ManGun::new(&Params::from_slice(row).unwrap(), Gravity::Compensated).unwrap();
+                    let model = Planar::new(&Params::from_slice(row).unwrap(), Gravity::Compensated).unwrap();
                     sum += solve_scalar(&model, &burst, &cfg).1[1];
                 }
                 black_box(sum)
@@ -110,7 +110,7 @@ fn lanes_vs_scalar(c: &mut Criterion) {
         group.bench_function(format!("lane_engine{suffix}"), |b| {
             b.iter(|| {
                 let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };
-                run_batch_with_threads::<ManGun, 4>(&input, &mut out, Some(1)).unwrap()
+                run_batch_with_threads::<Planar, 4>(&input, &mut out, Some(1)).unwrap()
             })
         });
     }

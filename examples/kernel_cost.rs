@@ -5,18 +5,18 @@
 use std::hint::black_box;
 use std::time::Instant;
 
+use shoulderfire::dynamics::Dynamics;
 use shoulderfire::simd::F;
-use shoulderfire::system::Model;
-use shoulderfire::{Gravity, ManGun, State};
+use shoulderfire::{Gravity, Planar, PlanarState};
 
-type Lanes<const L: usize> = <ManGun as Model<4>>::Lanes<L>;
+type Lanes<const L: usize> = <Planar as Dynamics<4>>::Lanes<L>;
 
 /// n dependent evaluations of L lanes; returns a value so nothing is optimized away.
 #[inline(always)]
 fn lanes<const L: usize>(c: &Lanes<L>, n: usize) -> f64 {
     let mut y = [[0.19; L], [0.01; L], [-0.8; L], [0.2; L]];
     for _ in 0..n {
-        let k = <ManGun as Model<4>>::rhs_lanes::<L>(black_box(c), F([1000.0; L]), &y);
+        let k = <Planar as Dynamics<4>>::rhs_lanes::<L>(black_box(c), F([1000.0; L]), &y);
         for i in 0..4 {
             for l in 0..L {
                 y[i][l] += 1e-9 * k[i][l];
@@ -27,20 +27,20 @@ fn lanes<const L: usize>(c: &Lanes<L>, n: usize) -> f64 {
 }
 
 #[inline(always)]
-fn scalar(m: &ManGun, n: usize) -> f64 {
-    let mut y = State::new(0.19, 0.01, -0.8, 0.2);
+fn scalar(m: &Planar, n: usize) -> f64 {
+    let mut y = PlanarState::new(0.19, 0.01, -0.8, 0.2);
     for _ in 0..n {
-        y += Model::<4>::rhs(black_box(m), 1000.0, &y) * 1e-9;
+        y += Dynamics::<4>::rhs(black_box(m), 1000.0, &y) * 1e-9;
     }
     y[1]
 }
 
 /// (scalar ns per evaluation, lane-group ns per evaluation, lanes) with the widest
 /// vectors the CPU has, as the engine picks them.
-fn measure(m: &ManGun, n: usize) -> (f64, f64, usize) {
+fn measure(m: &Planar, n: usize) -> (f64, f64, usize) {
     #[inline(always)]
-    fn run<const L: usize>(m: &ManGun, n: usize) -> (f64, f64, usize) {
-        let mut c = <ManGun as Model<4>>::zero_lanes::<L>();
+    fn run<const L: usize>(m: &Planar, n: usize) -> (f64, f64, usize) {
+        let mut c = <Planar as Dynamics<4>>::zero_lanes::<L>();
         for l in 0..L {
             m.set_lane(&mut c, l);
         }
@@ -54,11 +54,11 @@ fn measure(m: &ManGun, n: usize) -> (f64, f64, usize) {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx512f")]
-        unsafe fn avx512(m: &ManGun, n: usize) -> (f64, f64, usize) {
+        unsafe fn avx512(m: &Planar, n: usize) -> (f64, f64, usize) {
             run::<8>(m, n)
         }
         #[target_feature(enable = "avx2")]
-        unsafe fn avx2(m: &ManGun, n: usize) -> (f64, f64, usize) {
+        unsafe fn avx2(m: &Planar, n: usize) -> (f64, f64, usize) {
             run::<4>(m, n)
         }
         if std::arch::is_x86_feature_detected!("avx512f") {
@@ -74,7 +74,7 @@ fn measure(m: &ManGun, n: usize) -> (f64, f64, usize) {
 }
 
 fn main() {
-    let m = ManGun::new(&Default::default(), Gravity::Compensated).unwrap();
+    let m = Planar::new(&Default::default(), Gravity::Compensated).unwrap();
     for _ in 0..3 {
         let (ts, tl, l) = measure(&m, 20_000_000);
         println!(

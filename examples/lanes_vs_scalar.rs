@@ -7,7 +7,7 @@ use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
 use shoulderfire::params::N_PARAMS;
 use shoulderfire::rk::{Method, Options};
 use shoulderfire::simulate::solve_scalar;
-use shoulderfire::{Burst, Gravity, ManGun, Params, SolveConfig, Status, Summary};
+use shoulderfire::{Burst, Gravity, Params, Planar, SolveConfig, Status, Summary};
 
 #[path = "common/rows.rs"]
 mod rows;
@@ -18,7 +18,7 @@ fn scalar(params: &[f64], burst: &Burst, cfg: &SolveConfig) -> (f64, f64) {
     let t = Instant::now();
     let mut sum = 0.0;
     for row in params.chunks(N_PARAMS) {
-        let model = ManGun::new(&Params::from_slice(row).unwrap(), Gravity::Compensated).unwrap();
+        let model = Planar::new(&Params::from_slice(row).unwrap(), Gravity::Compensated).unwrap();
         let (st, y, _) = solve_scalar(&model, burst, cfg);
         assert_eq!(st, Status::Success);
         sum += y[1];
@@ -33,7 +33,7 @@ fn lanes(params: &[f64], burst: &Burst, cfg: &SolveConfig) -> (f64, f64) {
     let mut shots = vec![0.0; n * burst.rounds];
     let t = Instant::now();
     let mut out = BatchOutput { summaries: &mut sums, shot_angles: &mut shots, samples: None };
-    run_batch_with_threads::<ManGun, 4>(&input, &mut out, Some(1)).unwrap();
+    run_batch_with_threads::<Planar, 4>(&input, &mut out, Some(1)).unwrap();
     (n as f64 / t.elapsed().as_secs_f64(), sums.iter().map(|s| s.y_end[1]).sum())
 }
 

@@ -17,7 +17,7 @@ fn main() {
     let mut summaries = vec![Summary::default(); n];
     let mut shots = vec![0.0; n * burst.rounds];
     let t = std::time::Instant::now();
-    run_batch::<shoulderfire::ManGun, 4>(
+    run_batch::<shoulderfire::Planar, 4>(
         &input,
         &mut BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None },
     )

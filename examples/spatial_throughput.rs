@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput, RowModel};
 use shoulderfire::spatial::{Spatial, SpatialParams, N_SPATIAL};
-use shoulderfire::{Burst, ManGun, Params, SolveConfig, Status};
+use shoulderfire::{Burst, Params, Planar, SolveConfig, Summary};
 
 fn planar(i: usize, n: usize) -> Params {
     let f = 0.5 + i as f64 / n as f64;
@@ -16,8 +16,8 @@ fn planar(i: usize, n: usize) -> Params {
 /// Trajectories per second of one batch of model `M` over the row-major `params`.
 fn rate<M: RowModel<N>, const N: usize>(params: &[f64], n: usize, burst: &Burst) -> f64 {
     let input = BatchInput { params, burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
-    let mut sums = vec![M::failed(Status::Success, 0.0, Default::default()); n];
-    let mut shots = vec![0.0; n * burst.rounds * M::SHOT_VALUES];
+    let mut sums = vec![Summary::default(); n];
+    let mut shots = vec![0.0; n * burst.rounds * shoulderfire::shots::shot_values(M::DOF)];
     let t = Instant::now();
     let mut out = BatchOutput { summaries: &mut sums, shot_angles: &mut shots, samples: None };
     run_batch_with_threads::<M, N>(&input, &mut out, None).expect("valid batch");
@@ -43,7 +43,7 @@ fn main() {
         .collect();
     let (mut p, mut s) = (Vec::new(), Vec::new());
     for round in 0..5 {
-        p.push(rate::<ManGun, 4>(&planar_rows, n, &burst));
+        p.push(rate::<Planar, 4>(&planar_rows, n, &burst));
         s.push(rate::<Spatial, N_SPATIAL>(&spatial_rows, n, &burst));
         println!("round {round}: planar {:.0} traj/s, spatial {:.0} traj/s", p[round], s[round]);
     }

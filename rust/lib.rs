@@ -1,10 +1,11 @@
 //! shoulderfire: the man-gun model of shoulder-supported automatic fire.
 //!
-//! A pure Rust core in three layers, each a folder, each using only those below it:
-//! [`method`] (the integrator, no physics), [`models`] (the physics) and [`solve`] (the
-//! front ends: one trajectory, lanes, batches). The Python binding (`binding/`) sits on
+//! A pure Rust core in four layers, each a folder, each using only those below it:
+//! [`method`] (the integrator, no physics), [`models`] (the physics: pure dynamics),
+//! [`observe`] (what a solve records, written once for every model, and the result
+//! schema) and [`solve`] (the front ends: one trajectory, lanes, batches). The Python binding (`binding/`) sits on
 //! top, behind the `python` cargo feature. `error` is shared by all. The modules are
-//! re-exported at the crate root (`crate::rk`, `crate::model`, ...), so paths stay short;
+//! re-exported at the crate root (`crate::rk`, `crate::planar`, ...), so paths stay short;
 //! tests/test_layers.py checks that no module uses a layer above its own.
 
 // Lane loops index several arrays by the same lane: an index reads clearer than zips.
@@ -15,21 +16,23 @@
 pub mod error;
 pub mod method;
 pub mod models;
+pub mod observe;
 pub mod solve;
 
 #[cfg(feature = "python")]
 mod binding;
 
 pub use method::{fastmath, rk, simd, tableau};
-pub use models::{excitation, gravity, loads, model, params, spatial, system};
-pub use solve::{batch, lanes, pool, simulate, solution};
+pub use models::{coeffs, dynamics, excitation, gravity, params, planar, spatial};
+pub use observe::{loads, shots, summary, track};
+pub use solve::{batch, config, lanes, pool, simulate};
 
+pub use config::SolveConfig;
 pub use error::CoreError;
 pub use excitation::{Burst, PulseShape, Table};
 pub use gravity::Gravity;
-pub use model::Summary;
-pub use model::{ManGun, State};
 pub use params::Params;
+pub use planar::{Planar, PlanarState};
 pub use rk::{Options, Stats, Status};
 pub use simulate::solve;
-pub use solution::SolveConfig;
+pub use summary::Summary;

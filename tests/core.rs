@@ -2,7 +2,7 @@
 //! reference solution, conservation laws and closed forms.
 use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
 use shoulderfire::simulate::solve_into;
-use shoulderfire::{solve, Burst, Gravity, ManGun, Options, Params, PulseShape, SolveConfig, Status, Summary};
+use shoulderfire::{solve, Burst, Gravity, Options, Params, Planar, PulseShape, SolveConfig, Status, Summary};
 
 fn tight() -> SolveConfig {
     SolveConfig { opts: Options { rtol: 1e-10, atol: 1e-13, ..Options::default() }, ..SolveConfig::default() }
@@ -18,7 +18,7 @@ fn defaults_reproduce_model_md_reference() {
 }
 
 /// The worst energy drift of a free (unforced) solve by the scalar integrator with pair T.
-fn energy_drift<T: shoulderfire::tableau::Tableau>(model: &ManGun, y0: shoulderfire::State) -> f64 {
+fn energy_drift<T: shoulderfire::tableau::Tableau>(model: &Planar, y0: shoulderfire::PlanarState) -> f64 {
     let e0 = model.energy(&y0);
     let mut y = y0;
     let mut worst: f64 = 0.0;
@@ -40,9 +40,9 @@ fn energy_is_conserved_without_damping_or_shots() {
     use shoulderfire::tableau::{Dop853, Dopri5 as P5, Tableau};
     for gravity in [Gravity::Compensated, Gravity::Raw, Gravity::Off] {
         let p = Params { c1: 0.0, c2: 0.0, theta0: 0.05, ..Params::default() };
-        let model = ManGun::new(&p, gravity).unwrap();
+        let model = Planar::new(&p, gravity).unwrap();
         // Start away from rest, so there is motion whose energy must be kept.
-        let y0 = model.initial_state() + shoulderfire::State::new(0.01, 0.05, 0.5, 0.3);
+        let y0 = model.initial_state() + shoulderfire::PlanarState::new(0.01, 0.05, 0.5, 0.3);
         let ke0 = model.kinetic_energy(&y0);
         for (name, worst) in
             [(P5::NAME, energy_drift::<P5>(&model, y0)), (Dop853::NAME, energy_drift::<Dop853>(&model, y0))]
@@ -50,8 +50,8 @@ fn energy_is_conserved_without_damping_or_shots() {
             assert!(worst / ke0 < 1e-8, "{name} {gravity:?}: energy drift {worst} of {ke0}");
         }
         // And damping does dissipate: the check can fail.
-        let damped = ManGun::new(&Params { theta0: 0.05, ..Params::default() }, gravity).unwrap();
-        let mut yd = damped.initial_state() + shoulderfire::State::new(0.01, 0.05, 0.5, 0.3);
+        let damped = Planar::new(&Params { theta0: 0.05, ..Params::default() }, gravity).unwrap();
+        let mut yd = damped.initial_state() + shoulderfire::PlanarState::new(0.01, 0.05, 0.5, 0.3);
         let e0d = damped.energy(&yd);
         Dopri5::new(Options::default()).integrate_segment(|_t, y| damped.rhs(0.0, y), 0.0, 0.5, &mut yd, None, None);
         assert!(damped.energy(&yd) < e0d - 0.1 * ke0);
@@ -74,7 +74,7 @@ fn one_pulse_changes_momentum_by_its_impulse() {
         assert!((px + 6.0).abs() < 1e-4, "{shape:?}: p_x = {px}");
         // Angular momentum about O: dp_theta/dt = F delta' exactly (no x-coupling in it),
         // so p_theta = J delta' after the pulse.
-        let model = ManGun::new(&p, Gravity::Off).unwrap();
+        let model = Planar::new(&p, Gravity::Off).unwrap();
         let m = model.mass_matrix(s.y_end[0]);
         let ptheta = m[(1, 0)] * s.y_end[2] + m[(1, 1)] * s.y_end[3];
         assert!((ptheta - 6.0 * p.delta_p).abs() < 1e-9, "{shape:?}: p_theta = {ptheta}");
@@ -91,7 +91,7 @@ fn late_short_pulse_is_not_stepped_over() {
         Burst { rounds: 2, duration: 1e-4, barrel_time: 5e-5, impulse: 6.0, rate_rpm: 240.0, ..Burst::default() };
     let cfg = SolveConfig::default();
     let p = Params::default();
-    let model = ManGun::new(&p, cfg.gravity).unwrap();
+    let model = Planar::new(&p, cfg.gravity).unwrap();
     let t_eval = [0.25, 0.2501];
     let mut out = [0.0; 8];
     let mut shots = [0.0; 2];
@@ -131,7 +131,7 @@ fn batch_equals_singles_and_is_thread_independent() {
         let mut sums = vec![Summary::default(); n];
         let mut shots = vec![0.0; n * 3];
         let mut out = BatchOutput { summaries: &mut sums, shot_angles: &mut shots, samples: None };
-        run_batch_with_threads::<ManGun, 4>(&input, &mut out, Some(threads)).unwrap();
+        run_batch_with_threads::<Planar, 4>(&input, &mut out, Some(threads)).unwrap();
         (sums, shots)
     };
     let (s1, sh1) = run(1);
@@ -156,7 +156,7 @@ fn bad_rows_report_their_index() {
     let burst = Burst::default();
     let input =
         BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
-    let err = input.validate::<ManGun, 4>().unwrap_err().to_string();
+    let err = input.validate::<Planar, 4>().unwrap_err().to_string();
     assert!(err.contains("row 3") && err.contains("MA"), "{err}");
 }
 
@@ -172,11 +172,15 @@ fn lane_engine_is_the_scalar_integrator_bit_for_bit() {
             let burst = Burst { shape: shape.clone(), rounds: 4, ..Burst::default() };
             let opts = Options { method, ..Options::default() };
             let cfg = SolveConfig { t_end: 0.4, gravity: Gravity::Raw, opts };
-            let model = ManGun::new(&p, cfg.gravity).unwrap();
+            let model = Planar::new(&p, cfg.gravity).unwrap();
             let (st, y, stats) = shoulderfire::simulate::solve_scalar(&model, &burst, &cfg);
             assert_eq!(st, Status::Success);
             let (s, _) = solve(&p, &burst, &cfg).unwrap();
-            assert_eq!(s.y_end.map(f64::to_bits), [y[0], y[1], y[2], y[3]].map(f64::to_bits), "{method:?} {shape:?}");
+            assert_eq!(
+                s.y_end[..4].iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                y.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                "{method:?} {shape:?}"
+            );
             let steps = |s: shoulderfire::Stats| (s.nsteps, s.naccepted, s.nrejected);
             assert_eq!(steps(s.stats), steps(stats), "{method:?} {shape:?}");
             // The engine's extra work is the dense output at shots and peaks: DOP853 spends
@@ -204,7 +208,7 @@ fn any_lane_count_gives_the_same_bits() {
     for method in [shoulderfire::rk::Method::Dopri5, shoulderfire::rk::Method::Dop853] {
         let cfg = SolveConfig { opts: Options { method, ..Options::default() }, ..SolveConfig::default() };
         let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg, t_eval: None };
-        let valid = input.validate::<ManGun, 4>().unwrap();
+        let valid = input.validate::<Planar, 4>().unwrap();
         let run = |lanes: usize| {
             let mut sums = vec![Summary::default(); n];
             let mut shots = vec![0.0; n * 3];

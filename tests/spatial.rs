@@ -2,12 +2,12 @@
 //! MODEL.md's kinematics by finite differences, the planar model at e = 0, energy
 //! and angular momentum, and mirror symmetry.
 use nalgebra::{SVector, Vector3};
+use shoulderfire::dynamics::Dynamics;
 use shoulderfire::excitation::Burst;
 use shoulderfire::lanes::{run_engine, LaneOut, RowSource, Run};
 use shoulderfire::rk::{Dopri5, Options, Status};
-use shoulderfire::spatial::{Spatial, SpatialParams, SpatialState, SpatialSummary, N_SPATIAL};
-use shoulderfire::system::Model;
-use shoulderfire::{solve, Gravity, Params, SolveConfig};
+use shoulderfire::spatial::{Spatial, SpatialParams, SpatialState, N_SPATIAL};
+use shoulderfire::{solve, Gravity, Params, SolveConfig, Summary};
 
 type Q = Vector3<f64>;
 
@@ -113,13 +113,9 @@ impl RowSource<N_SPATIAL> for Rows {
     }
 }
 
-fn solve_spatial<const L: usize>(
-    models: Vec<Spatial>,
-    burst: &Burst,
-    cfg: &SolveConfig,
-) -> (Vec<SpatialSummary>, Vec<f64>) {
+fn solve_spatial<const L: usize>(models: Vec<Spatial>, burst: &Burst, cfg: &SolveConfig) -> (Vec<Summary>, Vec<f64>) {
     let n = models.len();
-    let mut sums = vec![SpatialSummary::default(); n];
+    let mut sums = vec![Summary::default(); n];
     let mut shots = vec![0.0; n * burst.rounds * 2];
     let rows = Rows(models, burst.clone());
     let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
@@ -301,7 +297,7 @@ fn spatial_batches_match_single_solves_for_every_thread_count() {
         reference.push((s, shots));
     }
     for threads in [1, 3] {
-        let mut sums = vec![SpatialSummary::default(); n];
+        let mut sums = vec![Summary::default(); n];
         let mut shots = vec![0.0; n * burst.rounds * 2];
         let mut out = BatchOutput { summaries: &mut sums, shot_angles: &mut shots, samples: None };
         run_batch_with_threads::<Spatial, N_SPATIAL>(&input, &mut out, Some(threads)).unwrap();

@@ -1,31 +1,42 @@
-"""The Python layer contract: no module imports a layer above its own, and no import
-cycle, counting imports inside functions too (only ``if TYPE_CHECKING:`` blocks are
-left out). The one declared exception: a result object draws itself through the plots
-layer (``result.plot()``), importing ``plotting`` inside the method."""
+"""The layer contract, in Python and in Rust: each layer is a folder, no module uses a
+layer above its own, and no import cycle. Python imports inside functions count too
+(only ``if TYPE_CHECKING:`` blocks are left out). The one declared exception: a result
+object draws itself through the plots layer (``result.plot()``), importing ``plotting``
+inside the method."""
 import ast
 import pathlib
 
 PACKAGE = pathlib.Path(__file__).resolve().parent.parent / "python" / "shoulderfire"
 
-#: The layers, lowest first; a module may import its own layer and those below.
-LAYERS = {
-    "shared utilities": ("_core", "errors", "_repr", "plausible", "validation", "_io", "progress", "parallel",
-                         "sketch", "tables"),
-    "model inputs": ("params", "ammunition", "burst", "distributions", "target"),
-    "outputs and statistics": ("group", "outputs"),
-    "solve": ("simulation",),
-    "analyses": ("doe", "sensitivity", "montecarlo", "calibration", "optimization", "paper", "compare", "export"),
-    "plots": ("plotting",),
-    "command line and package": ("options", "config", "cli", "__main__", "__init__"),
-}
-RANK = {m: i for i, mods in enumerate(LAYERS.values()) for m in mods}
+#: The Python layers, lowest first: each a subpackage (its folder), a module may import
+#: its own layer and those below. The package's own files sit at both ends.
+LAYERS = ("util", "inputs", "metrics", "solve", "analyses", "plots", "command")
+#: Top-level files: the extension and the layout table below every layer, the package
+#: entry points above them all.
+BELOW, ABOVE = ("_core", "_layout"), ("__init__", "__main__")
 #: Imported inside a function from any layer: a result's plot() method.
-DRAWN_ON_CALL = {"plotting"}
+DRAWN_ON_CALL = {"plots.plotting"}
+
+
+def _name(path):
+    """``layer.module`` of a file in a layer folder, ``module`` of a top-level file."""
+    rel = path.relative_to(PACKAGE).with_suffix("")
+    return ".".join(rel.parts)
+
+
+def _rank(name):
+    if name in BELOW:
+        return -1
+    if name in ABOVE or name == "":
+        return len(LAYERS)
+    return LAYERS.index(name.split(".")[0])
 
 
 def _imports(path):
-    """(module imported, inside a function?) for every relative import of ``path``."""
+    """(module imported as ``layer.module``, inside a function?) for every relative
+    import of ``path``."""
     found = []
+    here = _name(path).split(".")[:-1]  # the file's package, as parts
 
     class Visitor(ast.NodeVisitor):
         depth = 0
@@ -42,26 +53,48 @@ def _imports(path):
         visit_AsyncFunctionDef = visit_FunctionDef
 
         def visit_ImportFrom(self, node):
-            if node.level == 1:
-                names = [node.module.split(".")[0]] if node.module else [a.name for a in node.names]
-                found.extend((n, self.depth > 0) for n in names)
+            if node.level == 0:
+                return
+            base = here[: len(here) - (node.level - 1)]
+            mod = base + (node.module.split(".") if node.module else [])
+            for alias in node.names:
+                target = mod if node.module and ".".join(mod) not in LAYERS else mod + [alias.name]
+                if not node.module and alias.name in LAYERS:  # `from .. import analyses`? a package
+                    target = mod + [alias.name]
+                found.append((".".join(target), self.depth > 0))
 
     Visitor().visit(ast.parse(path.read_text()))
     return found
 
 
 def _graph():
-    return {p.stem: _imports(p) for p in PACKAGE.glob("*.py")}
+    return {_name(p): _imports(p) for p in PACKAGE.rglob("*.py") if p.name != "__init__.py" or p.parent == PACKAGE}
 
 
-def test_every_module_has_a_layer():
-    assert set(_graph()) | {"_core"} == set(RANK), "a new module needs its layer in LAYERS"
+def test_every_module_is_in_a_layer_folder():
+    folders = sorted(p.name for p in PACKAGE.iterdir() if p.is_dir() and not p.name.startswith((".", "__")))
+    assert folders == sorted(LAYERS), "a layer folder is missing from LAYERS (or LAYERS names no folder)"
+    flat = {_name(p) for p in PACKAGE.glob("*.py")}
+    stray = sorted(flat - set(BELOW + ABOVE))
+    assert not stray, f"modules outside a layer folder: {stray}"
+
+
+def test_the_layout_table_names_every_module():
+    """shoulderfire._layout.HOME (the flat names it keeps working) is the tree's."""
+    from shoulderfire import _layout
+
+    tree = {n for n in _graph() if "." in n}
+    assert {f"{pkg}.{m}" for m, pkg in _layout.HOME.items()} == tree
+    assert tuple(_layout.LAYERS) == LAYERS
 
 
 def test_no_module_imports_a_layer_above_its_own():
-    upward = [(m, dep, "in a function" if lazy else "at the top") for m, deps in _graph().items()
-              for dep, lazy in deps if RANK[dep] > RANK[m] and not (lazy and dep in DRAWN_ON_CALL)]
+    graph = _graph()
+    upward = [(m, dep, "in a function" if lazy else "at the top") for m, deps in graph.items()
+              for dep, lazy in deps if _rank(dep) > _rank(m) and not (lazy and dep in DRAWN_ON_CALL)]
     assert not upward, upward
+    unknown = [(m, dep) for m, deps in graph.items() for dep, _ in deps if dep not in graph and dep != "_core"]
+    assert not unknown, f"imports this test cannot place: {unknown}"
 
 
 def _assert_acyclic(graph):
@@ -86,11 +119,21 @@ def test_there_is_no_import_cycle():
     _assert_acyclic({m: {d for d, _ in deps} for m, deps in _graph().items()})
 
 
+def test_the_flat_module_paths_still_work():
+    """Every module keeps its flat path of earlier releases, as the same module object."""
+    import importlib
+
+    from shoulderfire import _layout
+
+    for m, pkg in _layout.HOME.items():
+        assert importlib.import_module(f"shoulderfire.{m}") is importlib.import_module(f"shoulderfire.{pkg}.{m}")
+
+
 # ------------------------------------------------------------------ Rust
 
 RUST = PACKAGE.parent.parent / "rust"
 #: The Rust layers, lowest first: each a folder (error.rs is shared by all).
-RUST_LAYERS = ("error", "method", "models", "solve", "binding")
+RUST_LAYERS = ("error", "method", "models", "observe", "solve", "binding")
 
 
 def _rust_modules():

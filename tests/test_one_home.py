@@ -28,3 +28,40 @@ def test_the_defaults_come_from_the_core_and_are_table_1():
     assert simulation.DEFAULT_MAX_STEPS == solver["max_steps"] == 100_000
     res = sf.simulate()
     assert (res.gravity, res.method) == (solver["gravity"], solver["method"])
+
+
+def test_the_results_are_built_from_the_core_schema():
+    """Every engine output is one schema entry: the core's dict carries exactly the
+    schema's columns for each model, and both result objects have each as a documented
+    field; the planar results give the yaw outputs as zeros."""
+    import dataclasses
+
+    import numpy as np
+
+    from shoulderfire.metrics import schema
+
+    names = {m: {c.name for c in schema.columns(m)} for m in sf.MODELS}
+    assert names["spatial"] - names["planar"] == {c.name for c in schema.yaw_only()} == \
+        {"psi_end", "peak_yaw", "dissipated_yaw", "shot_angles_h"}
+    for model in sf.MODELS:
+        b = sf.simulate_batch({"C2": [40.0, 70.0]}, model=model)
+        r = sf.simulate(model=model)
+        for cls, res in ((sf.BatchResult, b), (sf.SimulationResult, r)):
+            fields = {f.name for f in dataclasses.fields(cls)}
+            assert set(schema.RESULTS) <= fields, cls
+            missing = [c for c in schema.RESULTS if c not in cls.__doc__]
+            assert not missing, f"{cls.__name__} does not document {missing}"
+            for c in schema.yaw_only():
+                if model == "planar":
+                    assert not np.any(getattr(res, c.name)), c.name
+        opts = _core.SolverOptions(t_end=0.3, rtol=1e-6, atol=1e-9, max_steps=1000, gravity="compensated",
+                                   method="dopri5")
+        out = _core.simulate_batch(b.params, sf.Burst()._core, None, opts, None, None, 0, model)
+        assert set(out) == names[model]
+        # Units: the registry's engine outputs take the schema's.
+        for name, col in schema.RESULTS.items():
+            if name in sf.OUTPUTS:
+                assert sf.OUTPUTS[name].unit == col.unit, name
+    units = {c.name: c.unit for c in schema.RESULTS.values()}
+    assert units["peak_shoulder_force"] == "N" and units["shoulder_impulse"] == "N s"
+    assert units["theta_end"] == units["shot_angles"] == "rad" and units["peak_recoil"] == "m"

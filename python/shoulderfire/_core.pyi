@@ -1,15 +1,15 @@
 """Type stub of the Rust extension (hand-written; checked with mypy.stubtest)."""
-from typing import Any, Dict, List, Optional, Tuple, TypedDict, final
+from typing import Any, Dict, List, Optional, Tuple, final
 
 import numpy as np
 import numpy.typing as npt
 
-from .errors import InputError as InputError
+from .util.errors import InputError as InputError
 
 __all__ = [
     "CoreBurst", "SolverOptions", "InputError", "MAX_THREADS", "__version__", "N_BURST_COLS", "PARAM_NAMES",
     "GRAVITY_MODES",
-    "METHODS", "SHAPES", "MODELS", "SOLVER_DEFAULTS", "PARAM_DEFAULTS", "simulate_batch",
+    "METHODS", "SHAPES", "MODELS", "SOLVER_DEFAULTS", "PARAM_DEFAULTS", "RESULTS", "simulate_batch",
     "simulate_one", "param_names", "rhs", "status_messages", "validate_params", "_panic_for_tests",
 ]
 
@@ -23,46 +23,16 @@ SHAPES: List[str]
 MODELS: List[str]
 SOLVER_DEFAULTS: Dict[str, Any]
 PARAM_DEFAULTS: Dict[str, float]
+#: The result schema: (name, SI unit, meaning, yaw-only, kind) per output column.
+RESULTS: List[Tuple[str, str, str, bool, str]]
 __version__: str
 
 _F64 = npt.NDArray[np.float64]
 _U64 = npt.NDArray[np.uint64]
 
-class _Summaries(TypedDict):
-    """Per-row summary columns (length N, or 1 for a single solve)."""
-
-    theta_end: _F64  # rad
-    peak_recoil: _F64  # m
-    peak_pitch: _F64  # rad
-    peak_shoulder_force: _F64  # N
-    shoulder_force_time: _F64  # s
-    shoulder_impulse: _F64  # N s
-    dissipated_recoil: _F64  # J
-    dissipated_pitch: _F64  # J
-    energy_stored: _F64  # J
-    t_reached: _F64  # s
-    y_end: _F64  # (N, n_state): planar m, rad, m/s, rad/s; spatial m, rad, rad, m/s, rad/s, rad/s
-    nfev: _U64
-    nsteps: _U64
-    nrejected: _U64
-    status: npt.NDArray[np.int8]
-    shot_angles: _F64  # (N, rounds) rad, vertical; (rounds,) for a single solve
-
-class _Spatial(TypedDict, total=False):
-    """Outputs of the spatial model only."""
-
-    psi_end: _F64  # rad
-    peak_yaw: _F64  # rad, signed
-    shot_angles_h: _F64  # like shot_angles, horizontal (rad, positive to the right)
-    dissipated_yaw: _F64  # J
-
-class _BatchOutputs(_Summaries, _Spatial, total=False):
-    samples: _F64  # (N, len(t_eval), n_state), only with t_eval
-
-class _OneOutputs(_Summaries, _Spatial, total=False):
-    t: _F64  # (n,) s
-    y: _F64  # (n, n_state)
-    message: str
+#: A solve's result dict: the columns the schema (RESULTS) names for the model, keyed by
+#: name, plus ``samples`` (batch, with t_eval) or ``t``, ``y`` and ``message`` (one solve).
+_Outputs = Dict[str, Any]
 
 @final
 class CoreBurst:
@@ -97,14 +67,14 @@ def simulate_batch(
     threads: Optional[int] = None,
     row_offset: int = 0,
     model: str = "planar",
-) -> _BatchOutputs: ...
+) -> _Outputs: ...
 def simulate_one(
     params: npt.NDArray[np.float64],
     burst: CoreBurst,
     options: SolverOptions,
     t_eval: Optional[npt.NDArray[np.float64]] = None,
     model: str = "planar",
-) -> _OneOutputs: ...
+) -> _Outputs: ...
 def validate_params(row: npt.NDArray[np.float64], model: str = "planar") -> None: ...
 def param_names(model: str) -> List[str]: ...
 def rhs(

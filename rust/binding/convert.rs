@@ -62,6 +62,30 @@ pub(super) enum ModelName {
     Spatial,
 }
 
+/// `$body` with `$M` the model's type and `$N` its state size: the one `match` on the
+/// model, which every entry point goes through.
+macro_rules! with_model {
+    ($name:expr, |$M:ident, $N:ident| $body:expr) => {
+        match $name {
+            ModelName::Planar => {
+                #[allow(dead_code)]
+                type $M = Planar;
+                #[allow(dead_code)]
+                const $N: usize = N_PLANAR;
+                $body
+            }
+            ModelName::Spatial => {
+                #[allow(dead_code)]
+                type $M = Spatial;
+                #[allow(dead_code)]
+                const $N: usize = N_SPATIAL;
+                $body
+            }
+        }
+    };
+}
+pub(super) use with_model;
+
 impl ModelName {
     /// Every model and its name, the one list (exported as `MODELS`).
     pub(super) const ALL: [(ModelName, &'static str); 2] =
@@ -72,9 +96,6 @@ impl ModelName {
     }
 
     pub(super) fn param_names(self) -> Vec<&'static str> {
-        match self {
-            ModelName::Planar => PARAM_NAMES.to_vec(),
-            ModelName::Spatial => PARAM_NAMES.iter().chain(YAW_PARAM_NAMES.iter()).copied().collect(),
-        }
+        with_model!(self, |M, N| <M as RowModel<N>>::param_names())
     }
 }

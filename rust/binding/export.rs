@@ -2,70 +2,6 @@
 
 use super::*;
 
-/// A named scalar output of a report and how to read it.
-type Scalar<S> = (&'static str, fn(&S) -> f64);
-
-/// What the binding reads of a model's per-solve report.
-pub(super) trait Report: Copy + Send + 'static {
-    /// The scalar outputs, by their Python names.
-    const SCALARS: &'static [Scalar<Self>];
-    fn y_end(&self) -> &[f64];
-    fn stats(&self) -> Stats;
-    fn status(&self) -> Status;
-    fn t_reached(&self) -> f64;
-    /// (peak shoulder force N, its time s, impulse N s), the energy each damper
-    /// dissipated (J) and the stored energy (J).
-    fn load_values(&self) -> ([f64; 3], &[f64], f64);
-    /// Its dampers (C1, C2, and C3 for the spatial model).
-    const DAMPERS: usize;
-}
-
-/// The accessors of [`Report`] for a summary with the fields of the same names.
-macro_rules! report_fields {
-    () => {
-        fn y_end(&self) -> &[f64] {
-            &self.y_end
-        }
-        fn stats(&self) -> Stats {
-            self.stats
-        }
-        fn status(&self) -> Status {
-            self.status
-        }
-        fn t_reached(&self) -> f64 {
-            self.t_reached
-        }
-        fn load_values(&self) -> ([f64; 3], &[f64], f64) {
-            let l = &self.loads;
-            ([l.peak_force, l.t_peak, l.impulse], &l.dissipated, self.energy_stored)
-        }
-    };
-}
-
-/// The load columns every model reports (see [`crate::loads`]), after its own scalars.
-pub(super) const LOAD_NAMES: [&str; 3] = ["peak_shoulder_force", "shoulder_force_time", "shoulder_impulse"];
-/// The dissipated energy of damper C1, C2, C3.
-pub(super) const DAMPER_NAMES: [&str; 3] = ["dissipated_recoil", "dissipated_pitch", "dissipated_yaw"];
-
-impl Report for Summary {
-    const DAMPERS: usize = 2;
-    const SCALARS: &'static [Scalar<Self>] =
-        &[("theta_end", |s| s.theta_end), ("peak_recoil", |s| s.peak_recoil), ("peak_pitch", |s| s.peak_pitch)];
-    report_fields!();
-}
-
-impl Report for SpatialSummary {
-    const DAMPERS: usize = 3;
-    const SCALARS: &'static [Scalar<Self>] = &[
-        ("theta_end", |s| s.theta_end),
-        ("psi_end", |s| s.psi_end),
-        ("peak_recoil", |s| s.peak_recoil),
-        ("peak_pitch", |s| s.peak_pitch),
-        ("peak_yaw", |s| s.peak_yaw),
-    ];
-    report_fields!();
-}
-
 /// The status text of a solve, with the time it stopped at if it failed.
 pub(super) fn status_message(status: Status, t_reached: f64) -> String {
     match status {
@@ -74,51 +10,62 @@ pub(super) fn status_message(status: Status, t_reached: f64) -> String {
     }
 }
 
-pub(super) fn summary_dict<'py, S: Report>(
+/// Put the result columns of `s` (solves of a model with `dof` coordinates and `n_state`
+/// state values) into the dict, as the schema ([`RESULTS`]) names them; the shot
+/// columns come from `shots` (rows x `shape` x [`shot_values`], h before v).
+pub(super) fn result_dict<'py>(
     py: Python<'py>,
     d: &Bound<'py, PyDict>,
-    s: &[S],
-    n_state: usize,
+    s: &[Summary],
+    (n_state, dof): (usize, usize),
+    shots: Vec<f64>,
+    shape: &[usize],
 ) -> PyResult<()> {
-    for (name, get) in S::SCALARS {
-        d.set_item(*name, s.iter().map(get).collect::<Vec<f64>>().into_pyarray(py))?;
+    let w = shot_values(dof);
+    let mut shots = Some(shots);
+    for c in columns(dof) {
+        match c.source {
+            Source::Real(get) => d.set_item(c.name, s.iter().map(get).collect::<Vec<f64>>().into_pyarray(py))?,
+            Source::Count(get) => {
+                d.set_item(c.name, s.iter().map(|r| get(&r.stats)).collect::<Vec<u64>>().into_pyarray(py))?
+            }
+            Source::Status => {
+                d.set_item(c.name, s.iter().map(|r| r.status as i8).collect::<Vec<i8>>().into_pyarray(py))?
+            }
+            Source::State => {
+                let y: Vec<f64> = s.iter().flat_map(|r| r.y_end[..n_state].iter().copied()).collect();
+                d.set_item(c.name, y.into_pyarray(py).reshape([s.len(), n_state])?)?
+            }
+            Source::Shot(k) => {
+                // The vertical angle is the last of a shot's values, the horizontal one the first.
+                let values = match w {
+                    1 => shots.take().unwrap_or_default(),
+                    _ => shots.as_ref().map_or_else(Vec::new, |v| {
+                        v.iter().skip(if k == 0 { w - 1 } else { 0 }).step_by(w).copied().collect()
+                    }),
+                };
+                d.set_item(c.name, values.into_pyarray(py).reshape(shape)?)?
+            }
+        }
     }
-    for (i, name) in LOAD_NAMES.iter().enumerate() {
-        d.set_item(*name, s.iter().map(|r| r.load_values().0[i]).collect::<Vec<f64>>().into_pyarray(py))?;
-    }
-    for (i, name) in DAMPER_NAMES.iter().enumerate().take(S::DAMPERS) {
-        d.set_item(*name, s.iter().map(|r| r.load_values().1[i]).collect::<Vec<f64>>().into_pyarray(py))?;
-    }
-    d.set_item("energy_stored", s.iter().map(|r| r.load_values().2).collect::<Vec<f64>>().into_pyarray(py))?;
-    d.set_item("t_reached", s.iter().map(S::t_reached).collect::<Vec<f64>>().into_pyarray(py))?;
-    let y: Vec<f64> = s.iter().flat_map(|s| s.y_end().iter().copied()).collect();
-    d.set_item("y_end", y.into_pyarray(py).reshape([s.len(), n_state])?)?;
-    let icol = |f: fn(&Stats) -> u64| s.iter().map(|s| f(&s.stats())).collect::<Vec<u64>>().into_pyarray(py);
-    d.set_item("nfev", icol(|s| s.nfev))?;
-    d.set_item("nsteps", icol(|s| s.nsteps))?;
-    d.set_item("nrejected", icol(|s| s.nrejected))?;
-    d.set_item("status", s.iter().map(|s| s.status() as i8).collect::<Vec<i8>>().into_pyarray(py))?;
     Ok(())
 }
 
-/// Put the shot values (rows x rounds x W, W = 1 or 2) into the dict: `shot_angles`
-/// the vertical angle (the planar shot angle), `shot_angles_h` the horizontal one.
-pub(super) fn shots_dict<'py>(
-    py: Python<'py>,
-    d: &Bound<'py, PyDict>,
-    shots: Vec<f64>,
-    shape: &[usize],
-    w: usize,
-) -> PyResult<()> {
-    if w == 1 {
-        d.set_item("shot_angles", shots.into_pyarray(py).reshape(shape)?)?;
-    } else {
-        let h: Vec<f64> = shots.iter().step_by(w).copied().collect();
-        let v: Vec<f64> = shots.iter().skip(1).step_by(w).copied().collect();
-        d.set_item("shot_angles", v.into_pyarray(py).reshape(shape)?)?;
-        d.set_item("shot_angles_h", h.into_pyarray(py).reshape(shape)?)?;
-    }
-    Ok(())
+/// The result schema for Python: (name, SI unit, meaning, yaw only, kind) per column.
+pub(super) fn schema() -> Vec<(&'static str, &'static str, &'static str, bool, &'static str)> {
+    RESULTS
+        .iter()
+        .map(|c| {
+            let kind = match c.source {
+                Source::Real(_) => "real",
+                Source::Count(_) => "count",
+                Source::Status => "status",
+                Source::State => "state",
+                Source::Shot(_) => "shot",
+            };
+            (c.name, c.unit, c.doc, c.yaw_only, kind)
+        })
+        .collect()
 }
 
 /// Append to `v` without the abort of a failed allocation; false if it failed.

@@ -17,22 +17,24 @@ use pyo3::types::PyDict;
 use nalgebra::SVector;
 
 use crate::batch::{check_t_eval, run_batch_until, BatchInput, BatchOutput, RowModel, N_BURST_COLS};
+use crate::config::SolveConfig;
+use crate::dynamics::Dynamics;
 use crate::error::{checked_len, try_filled, CoreError};
 use crate::excitation::{Burst, PulseShape, Table};
 use crate::gravity::Gravity;
-use crate::model::{ManGun, Summary, N_STATE};
 use crate::params::{Params, PARAM_NAMES};
+use crate::planar::{Planar, N_PLANAR};
 use crate::pool;
-use crate::rk::{Method, Options, Stats, Status};
+use crate::rk::{Method, Options, Status};
+use crate::shots::shot_values;
 use crate::simulate::{check_burst_fits, solve_into_polled};
-use crate::solution::SolveConfig;
-use crate::spatial::{Spatial, SpatialParams, SpatialSummary, N_SPATIAL, YAW_PARAM_NAMES};
-use crate::system::Model;
+use crate::spatial::{Spatial, SpatialParams, N_SPATIAL, YAW_PARAM_NAMES};
+use crate::summary::{columns, Source, Summary, RESULTS};
 
-// The exceptions are Python classes (shoulderfire/errors.py), so that they pickle
+// The exceptions are Python classes (shoulderfire/util/errors.py), so that they pickle
 // and can subclass TypeError and MemoryError too.
-pyo3::import_exception!(shoulderfire.errors, InputError);
-pyo3::import_exception!(shoulderfire.errors, InputTooLargeError);
+pyo3::import_exception!(shoulderfire.util.errors, InputError);
+pyo3::import_exception!(shoulderfire.util.errors, InputTooLargeError);
 
 mod burst;
 mod convert;
@@ -78,6 +80,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         params.set_item(*name, value)?;
     }
     m.add("PARAM_DEFAULTS", params)?;
+    // The result schema: every output's name, unit and meaning.
+    m.add("RESULTS", schema())?;
     m.add_class::<CoreBurst>()?;
     m.add_class::<SolverOptions>()?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;

@@ -8,17 +8,14 @@ pub(super) fn batch_dict<'py, M: RowModel<N>, const N: usize>(
     input: &BatchInput<'_>,
     threads: Option<usize>,
     row_offset: usize,
-) -> PyResult<Bound<'py, PyDict>>
-where
-    M::Summary: Report,
-{
+) -> PyResult<Bound<'py, PyDict>> {
     // Validate everything, then size the outputs (an impossible size is an error, not
     // an abort), then solve with the GIL released, checking for Ctrl-C meanwhile.
     let valid = input.validate::<M, N>().map_err(|e| e.offset_row(row_offset))?;
-    let (n, rounds, w) = (valid.rows(), input.burst.rounds, M::SHOT_VALUES);
+    let (n, rounds, w) = (valid.rows(), input.burst.rounds, shot_values(M::DOF));
     let n_t = input.t_eval.map_or(0, <[f64]>::len);
     let pool = pool::pool(threads)?;
-    let mut summaries = try_filled("the batch summaries", n, M::failed(Status::Success, 0.0, Stats::default()))?;
+    let mut summaries = try_filled("the batch summaries", n, Summary::default())?;
     let mut shots = try_filled("`shot_angles` (rows x rounds)", checked_len("`shot_angles`", &[n, rounds, w])?, 0.0)?;
     let mut samples = if n_t > 0 {
         try_filled("`samples` (rows x len(t_eval) x state size)", checked_len("`samples`", &[n, n_t, N])?, 0.0)?
@@ -38,8 +35,7 @@ where
         return Err(PyRuntimeError::new_err("internal error: the batch stopped without a signal"));
     }
     let d = PyDict::new(py);
-    summary_dict(py, &d, &summaries, N)?;
-    shots_dict(py, &d, shots, &[n, rounds], w)?;
+    result_dict(py, &d, &summaries, (N, M::DOF), shots, &[n, rounds])?;
     if input.t_eval.is_some() {
         d.set_item("samples", samples.into_pyarray(py).reshape([n, n_t, N])?)?;
     }
@@ -107,29 +103,23 @@ pub(super) fn simulate_batch<'py>(
     let t_owned = t_eval.as_ref().map(|t| t.as_array().to_vec());
     let input =
         BatchInput { params: p_slice, burst: &burst.inner, burst_rows: b_slice, cfg, t_eval: t_owned.as_deref() };
-    match model {
-        ModelName::Planar => batch_dict::<ManGun, N_STATE>(py, &input, threads, row_offset),
-        ModelName::Spatial => batch_dict::<Spatial, N_SPATIAL>(py, &input, threads, row_offset),
-    }
+    with_model!(model, |M, N| batch_dict::<M, N>(py, &input, threads, row_offset))
 }
 
 /// Solve one trajectory of a validated model and keep it: the state at every accepted
 /// step (or at `t_eval`), plus the summary outputs.
-pub(super) fn one_dict<'py, M: Model<N>, const N: usize>(
+pub(super) fn one_dict<'py, M: Dynamics<N>, const N: usize>(
     py: Python<'py>,
     model: M,
     burst: &Burst,
     cfg: SolveConfig,
     t_eval: Option<Vec<f64>>,
-) -> PyResult<Bound<'py, PyDict>>
-where
-    M::Summary: Report,
-{
+) -> PyResult<Bound<'py, PyDict>> {
     check_burst_fits(burst, cfg.t_end)?;
     if let Some(t) = &t_eval {
         check_t_eval(t, cfg.t_end)?;
     }
-    let (rounds, w) = (burst.rounds, M::SHOT_VALUES);
+    let (rounds, w) = (burst.rounds, shot_values(M::DOF));
     let mut shots = try_filled("`shot_angles`", checked_len("`shot_angles`", &[rounds, w])?, 0.0)?;
     let mut samples = match &t_eval {
         Some(te) => try_filled("the samples at `t_eval`", checked_len("the samples", &[te.len(), N])?, 0.0)?,
@@ -194,13 +184,12 @@ where
         None => (t, y),
     };
     let d = PyDict::new(py);
-    summary_dict(py, &d, std::slice::from_ref(&summary), N)?;
+    result_dict(py, &d, std::slice::from_ref(&summary), (N, M::DOF), shots, &[rounds])?;
     let n_t = t.len();
     d.set_item("t", t.into_pyarray(py))?;
     // (n, N) row-major; Python transposes to scipy's (N, n) view.
     d.set_item("y", y.into_pyarray(py).reshape([n_t, N])?)?;
-    shots_dict(py, &d, shots, &[rounds], w)?;
-    d.set_item("message", status_message(summary.status(), summary.t_reached()))?;
+    d.set_item("message", status_message(summary.status, summary.t_reached))?;
     Ok(d)
 }
 
@@ -219,16 +208,7 @@ pub(super) fn simulate_one<'py>(
     let cfg = options.cfg;
     let row = params.as_array().to_vec();
     let t_eval = t_eval.map(|t| t.as_array().to_vec());
-    match model {
-        ModelName::Planar => {
-            let m = ManGun::from_valid(&Params::from_slice(&row)?, cfg.gravity);
-            one_dict(py, m, &burst.inner, cfg, t_eval)
-        }
-        ModelName::Spatial => {
-            let m = Spatial::from_valid(&SpatialParams::from_slice(&row)?, cfg.gravity);
-            one_dict(py, m, &burst.inner, cfg, t_eval)
-        }
-    }
+    with_model!(model, |M, N| one_dict::<M, N>(py, M::from_row(&row, cfg.gravity)?, &burst.inner, cfg, t_eval))
 }
 
 /// Raise InputError if a parameter row of `model` (`param_names(model)` order, SI) is invalid.
@@ -236,10 +216,7 @@ pub(super) fn simulate_one<'py>(
 #[pyo3(signature = (row, model="planar"))]
 pub(super) fn validate_params(row: PyReadonlyArray1<'_, f64>, model: &str) -> PyResult<()> {
     let row = row.as_array().to_vec();
-    match ModelName::parse(model)? {
-        ModelName::Planar => Params::from_slice(&row).map(|_| ()),
-        ModelName::Spatial => SpatialParams::from_slice(&row).map(|_| ()),
-    }?;
+    with_model!(ModelName::parse(model)?, |M, N| <M as RowModel<N>>::check_row(&row))?;
     Ok(())
 }
 
@@ -262,18 +239,11 @@ pub(super) fn rhs<'py>(
         true => Ok(()),
         false => Err(InputError::new_err(format!("`y` needs {n} values, got {}", y.len()))),
     };
-    let dy: Vec<f64> = match ModelName::parse(model)? {
-        ModelName::Planar => {
-            let m = ManGun::from_valid(&Params::from_slice(&row)?, gravity);
-            size_check(N_STATE)?;
-            Model::rhs(&m, force, &SVector::<f64, N_STATE>::from_column_slice(&y)).iter().copied().collect()
-        }
-        ModelName::Spatial => {
-            let m = Spatial::from_valid(&SpatialParams::from_slice(&row)?, gravity);
-            size_check(N_SPATIAL)?;
-            Model::rhs(&m, force, &SVector::<f64, N_SPATIAL>::from_column_slice(&y)).iter().copied().collect()
-        }
-    };
+    let dy: Vec<f64> = with_model!(ModelName::parse(model)?, |M, N| {
+        let m = M::from_row(&row, gravity)?;
+        size_check(N)?;
+        Dynamics::rhs(&m, force, &SVector::<f64, N>::from_column_slice(&y)).iter().copied().collect()
+    });
     Ok(dy.into_pyarray(py))
 }
 

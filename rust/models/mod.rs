@@ -1,11 +1,12 @@
-//! The physics: parameters, the shots (excitation), the shoulder loads, the model seam
-//! (`system::Model`) and its two models, planar (`model`) and spatial (`spatial`).
-//! Models use the method's number types; they never drive an integration.
+//! The physics: parameters, the shots (excitation), the model seam
+//! (`dynamics::Dynamics`, with the rules for adding a model) and its two models, planar
+//! (`planar`) and spatial (`spatial`), their coefficients stored one way (`coeffs`).
+//! Models use the method's number types; they never drive an integration or record.
 
+pub mod coeffs;
+pub mod dynamics;
 pub mod excitation;
 pub mod gravity;
-pub mod loads;
-pub mod model;
 pub mod params;
+pub mod planar;
 pub mod spatial;
-pub mod system;

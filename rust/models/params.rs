@@ -89,7 +89,7 @@ impl Params {
     /// coordinate x (m) and velocity x_dot (m/s): K1 (X0 - x) - C1 x_dot.
     #[inline(always)]
     pub fn shoulder_force(&self, x: f64, xd: f64) -> f64 {
-        crate::loads::shoulder_force(self.k1, self.c1, self.x0, x, xd)
+        shoulder_force(self.k1, self.c1, self.x0, x, xd)
     }
 
     /// Build from a row in [`PARAM_NAMES`] order, validating every field.
@@ -196,4 +196,11 @@ impl Params {
         }
         Ok(())
     }
+}
+
+/// The force the weapon puts on the shoulder (N, positive pushing it back):
+/// K1 (X0 - x) - C1 x_dot, at recoil coordinate x (m) and velocity x_dot (m/s).
+#[inline(always)]
+pub fn shoulder_force(k1: f64, c1: f64, x0: f64, x: f64, xd: f64) -> f64 {
+    k1 * (x0 - x) - c1 * xd
 }

@@ -7,14 +7,12 @@
 
 use nalgebra::{Matrix3, SVector, Vector3};
 
+use crate::dynamics::{Dynamics, MAX_DOF};
 use crate::error::{non_negative, positive, CoreError};
 use crate::fastmath::Elementary;
 use crate::gravity::Gravity;
-use crate::loads::{LaneLoads, Loads, StepEnds};
 use crate::params::{Params, MAX_LENGTH, N_PARAMS, PARAM_NAMES};
-use crate::rk::{Stats, Status, Step};
 use crate::simd::F;
-use crate::system::Model;
 
 /// State size of the spatial model.
 pub const N_SPATIAL: usize = 6;
@@ -99,37 +97,13 @@ impl SpatialParams {
     }
 }
 
-/// Indices into the coefficient array.
-mod k {
-    pub const MA: usize = 0;
-    pub const MB: usize = 1;
-    pub const IAB: usize = 2;
-    pub const IT: usize = 3;
-    pub const L0: usize = 4;
-    pub const D0: usize = 5;
-    pub const DELTA: usize = 6;
-    pub const DELTA_P: usize = 7;
-    pub const E: usize = 8;
-    pub const K1: usize = 9;
-    pub const K2: usize = 10;
-    pub const K3: usize = 11;
-    pub const C1: usize = 12;
-    pub const C2: usize = 13;
-    pub const C3: usize = 14;
-    pub const X0: usize = 15;
-    pub const THETA0: usize = 16;
-    pub const PSI0: usize = 17;
-    pub const G: usize = 18;
-    pub const PX: usize = 19;
-    pub const PTHETA: usize = 20;
-    pub const COUNT: usize = 21;
-}
-
-/// The coefficients the right-hand side needs, generic over the number type like
-/// the planar `Coeffs` (f64 for one trajectory, `F<L>` for L lanes).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpatialCoeffs<T = f64> {
-    c: [T; k::COUNT],
+crate::lane_coeffs! {
+    /// The coefficients the right-hand side needs, like the planar `Coeffs`: masses (kg),
+    /// inertias (kg m^2), lengths (m), springs and dampers, rest pose, g (m/s^2) and the
+    /// gravity preloads P_x (N) and P_theta (N m).
+    pub struct SpatialCoeffs {
+        ma, mb, iab, it, l0, d0, delta, delta_p, e, k1, k2, k3, c1, c2, c3, x0, theta0, psi0, g, px, ptheta,
+    }
 }
 
 impl SpatialCoeffs<f64> {
@@ -144,52 +118,52 @@ impl SpatialCoeffs<f64> {
             }
             Gravity::Raw | Gravity::Off => (0.0, 0.0),
         };
-        let mut c = [0.0; k::COUNT];
-        c[k::MA] = q.ma;
-        c[k::MB] = q.mb;
-        c[k::IAB] = q.ia + q.ib;
-        c[k::IT] = p.it;
-        c[k::L0] = q.l0;
-        c[k::D0] = q.delta0;
-        c[k::DELTA] = q.delta;
-        c[k::DELTA_P] = q.delta_p;
-        c[k::E] = p.e;
-        c[k::K1] = q.k1;
-        c[k::K2] = q.k2;
-        c[k::K3] = p.k3;
-        c[k::C1] = q.c1;
-        c[k::C2] = q.c2;
-        c[k::C3] = p.c3;
-        c[k::X0] = q.x0;
-        c[k::THETA0] = q.theta0;
-        c[k::PSI0] = p.psi0;
-        c[k::G] = g;
-        c[k::PX] = px;
-        c[k::PTHETA] = ptheta;
-        SpatialCoeffs { c }
+        SpatialCoeffs {
+            ma: q.ma,
+            mb: q.mb,
+            iab: q.ia + q.ib,
+            it: p.it,
+            l0: q.l0,
+            d0: q.delta0,
+            delta: q.delta,
+            delta_p: q.delta_p,
+            e: p.e,
+            k1: q.k1,
+            k2: q.k2,
+            k3: p.k3,
+            c1: q.c1,
+            c2: q.c2,
+            c3: p.c3,
+            x0: q.x0,
+            theta0: q.theta0,
+            psi0: p.psi0,
+            g,
+            px,
+            ptheta,
+        }
     }
 
     /// M(q) at recoil x (m) and pitch theta (rad) (it does not depend on psi).
     pub fn mass_matrix(&self, x: f64, th: f64) -> Matrix3<f64> {
-        let m = mass_terms(&self.c, x, th.sin(), th.cos());
+        let m = mass_terms(self, x, th.sin(), th.cos());
         Matrix3::new(m[0], m[1], m[2], m[1], m[3], m[4], m[2], m[4], m[5])
     }
 }
 
 /// (m11, m12, m13, m22, m23, m33) of the symmetric mass matrix.
 #[inline(always)]
-fn mass_terms<T: Elementary>(c: &[T; k::COUNT], x: T, s: T, co: T) -> [T; 6] {
-    let (ma, mb, e) = (c[k::MA], c[k::MB], c[k::E]);
-    let (delta, l0, d0) = (c[k::DELTA], c[k::L0], c[k::D0]);
+fn mass_terms<T: Elementary>(c: &SpatialCoeffs<T>, x: T, s: T, co: T) -> [T; 6] {
+    let (ma, mb, e) = (c.ma, c.mb, c.e);
+    let (delta, l0, d0) = (c.delta, c.l0, c.d0);
     // Reach (horizontal, along the aim) and height of A's and B's centroids in the pitch plane.
     let (rh_a, rz_a) = (x * co - delta * s, x * s + delta * co);
     let (rh_b, rz_b) = (l0 * co - d0 * s, l0 * s + d0 * co);
     let m11 = ma;
     let m12 = -(ma * delta);
     let m13 = ma * e * co;
-    let m22 = c[k::IAB] + ma * (x * x + delta * delta) + mb * (l0 * l0 + d0 * d0);
+    let m22 = c.iab + ma * (x * x + delta * delta) + mb * (l0 * l0 + d0 * d0);
     let m23 = -(e * (ma * rz_a + mb * rz_b));
-    let m33 = c[k::IT] + c[k::IAB] * co * co + ma * (rh_a * rh_a + e * e) + mb * (rh_b * rh_b + e * e);
+    let m33 = c.it + c.iab * co * co + ma * (rh_a * rh_a + e * e) + mb * (rh_b * rh_b + e * e);
     [m11, m12, m13, m22, m23, m33]
 }
 
@@ -200,26 +174,24 @@ impl<T: Elementary> SpatialCoeffs<T> {
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn accel(&self, force: T, x: T, th: T, ps: T, xd: T, thd: T, psd: T) -> (T, T, T) {
-        let c = &self.c;
+        let c = self;
         let (s, co) = th.sin_cos();
         let two = T::splat(2.0);
-        let (ma, mb, e) = (c[k::MA], c[k::MB], c[k::E]);
-        let (delta, l0, d0) = (c[k::DELTA], c[k::L0], c[k::D0]);
+        let (ma, mb, e) = (c.ma, c.mb, c.e);
+        let (delta, l0, d0) = (c.delta, c.l0, c.d0);
         let (rh_a, rz_a) = (x * co - delta * s, x * s + delta * co);
         let (rh_b, rz_b) = (l0 * co - d0 * s, l0 * s + d0 * co);
         let [m11, m12, m13, m22, m23, m33] = mass_terms(c, x, s, co);
         // Velocity terms dT/dq - (dM/dt) q_dot: centrifugal and Coriolis.
-        let cross = c[k::IAB] * s * co + ma * rh_a * rz_a + mb * rh_b * rz_b;
+        let cross = c.iab * s * co + ma * rh_a * rz_a + mb * rh_b * rz_b;
         let h0 = ma * (thd * thd * x + psd * psd * co * rh_a);
         let h1 = -(two * ma * x * xd * thd) - psd * psd * cross;
         let h2 = two * ma * e * s * xd * thd + e * thd * thd * (ma * rh_a + mb * rh_b) + two * psd * thd * cross
             - two * ma * psd * xd * co * rh_a;
-        let g = c[k::G];
-        let f0 = -force - c[k::C1] * xd - c[k::K1] * (x - c[k::X0]) - ma * g * s + c[k::PX] + h0;
-        let f1 = force * c[k::DELTA_P] - c[k::C2] * thd - c[k::K2] * (th - c[k::THETA0]) - g * (mb * rh_b + ma * rh_a)
-            + c[k::PTHETA]
-            + h1;
-        let f2 = -(force * e * co) - c[k::C3] * psd - c[k::K3] * (ps - c[k::PSI0]) + h2;
+        let g = c.g;
+        let f0 = -force - c.c1 * xd - c.k1 * (x - c.x0) - ma * g * s + c.px + h0;
+        let f1 = force * c.delta_p - c.c2 * thd - c.k2 * (th - c.theta0) - g * (mb * rh_b + ma * rh_a) + c.ptheta + h1;
+        let f2 = -(force * e * co) - c.c3 * psd - c.k3 * (ps - c.psi0) + h2;
         let a = m22 * m33 - m23 * m23;
         let b = m13 * m23 - m12 * m33;
         let cc = m12 * m23 - m13 * m22;
@@ -232,18 +204,6 @@ impl<T: Elementary> SpatialCoeffs<T> {
             (b * f0 + d * f1 + ee * f2) * inv_det,
             (cc * f0 + ee * f1 + ff * f2) * inv_det,
         )
-    }
-}
-
-impl<const L: usize> SpatialCoeffs<F<L>> {
-    fn zeros() -> Self {
-        SpatialCoeffs { c: [F([0.0; L]); k::COUNT] }
-    }
-
-    fn set_lane(&mut self, l: usize, v: &SpatialCoeffs<f64>) {
-        for i in 0..k::COUNT {
-            self.c[i].0[l] = v.c[i];
-        }
     }
 }
 
@@ -286,15 +246,15 @@ impl Spatial {
 
     /// Potential (J): the planar potential with its preload, plus the yaw spring.
     pub fn potential_energy(&self, y: &SpatialState) -> f64 {
-        let c = &self.coeffs.c;
+        let c = &self.coeffs;
         let (x, th, ps) = (y[0], y[1], y[2]);
         let (s, co) = th.sin_cos();
-        0.5 * c[k::K2] * (th - c[k::THETA0]).powi(2)
-            + 0.5 * c[k::K1] * (x - c[k::X0]).powi(2)
-            + 0.5 * c[k::K3] * (ps - c[k::PSI0]).powi(2)
-            + c[k::G] * (c[k::MB] * (c[k::L0] * s + c[k::D0] * co) + c[k::MA] * (x * s + c[k::DELTA] * co))
-            - c[k::PX] * x
-            - c[k::PTHETA] * th
+        0.5 * c.k2 * (th - c.theta0).powi(2)
+            + 0.5 * c.k1 * (x - c.x0).powi(2)
+            + 0.5 * c.k3 * (ps - c.psi0).powi(2)
+            + c.g * (c.mb * (c.l0 * s + c.d0 * co) + c.ma * (x * s + c.delta * co))
+            - c.px * x
+            - c.ptheta * th
     }
 
     /// Horizontal and vertical angles (rad) of a bullet leaving along the bore at
@@ -311,58 +271,16 @@ impl Spatial {
     }
 }
 
-/// Running peaks of the spatial model: rearward recoil, muzzle rise, and the yaw
-/// farthest from the aim (signed).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpatialPeaks {
-    pub recoil: f64,
-    pub pitch: f64,
-    pub yaw: f64,
-    /// The shoulder's loads (dampers C1, C2, C3).
-    pub loads: Loads<3>,
-}
-
-/// What one spatial solve reports; on failure every physical output is NaN.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpatialSummary {
-    /// theta(t_end) - theta0 (rad).
-    pub theta_end: f64,
-    /// psi(t_end) - psi0 (rad).
-    pub psi_end: f64,
-    pub y_end: [f64; N_SPATIAL],
-    pub peak_recoil: f64,
-    pub peak_pitch: f64,
-    pub peak_yaw: f64,
-    /// The shoulder's loads: peak force (N) and its time (s), impulse (N s), energy
-    /// dissipated in C1, C2 and C3 (J).
-    pub loads: Loads<3>,
-    /// Elastic energy in K1, K2 and K3 at t_end (J).
-    pub energy_stored: f64,
-    pub stats: Stats,
-    pub status: Status,
-    pub t_reached: f64,
-}
-
-impl Default for SpatialSummary {
-    fn default() -> Self {
-        <Spatial as Model<N_SPATIAL>>::failed(Status::Success, 0.0, Stats::default())
-    }
-}
-
-fn turns(v_old: f64, v_new: f64) -> bool {
-    (v_old < 0.0 && v_new >= 0.0) || (v_old > 0.0 && v_new <= 0.0)
-}
-
-impl Model<N_SPATIAL> for Spatial {
+impl Dynamics<N_SPATIAL> for Spatial {
     type Lanes<const L: usize> = SpatialCoeffs<F<L>>;
-    type Tracker = SpatialPeaks;
-    type Summary = SpatialSummary;
-    const SHOT_VALUES: usize = 2;
+    const DOF: usize = 3;
 
+    #[inline(always)]
     fn zero_lanes<const L: usize>() -> SpatialCoeffs<F<L>> {
         SpatialCoeffs::zeros()
     }
 
+    #[inline(always)]
     fn set_lane<const L: usize>(&self, lanes: &mut SpatialCoeffs<F<L>>, l: usize) {
         lanes.set_lane(l, &self.coeffs);
     }
@@ -383,111 +301,35 @@ impl Model<N_SPATIAL> for Spatial {
         [y[3], y[4], y[5], a.0, b.0, c.0]
     }
 
-    /// The shoulder force from (x, x_dot, x_ddot) = (y0, y3, f3); dampers C1, C2, C3 on
-    /// the three rates.
-    #[inline(always)]
-    fn loads_lanes<const L: usize>(
-        lanes: &SpatialCoeffs<F<L>>,
-        h: &[f64; L],
-        y: [&[[f64; L]; N_SPATIAL]; 2],
-        f: [&[[f64; L]; N_SPATIAL]; 2],
-    ) -> LaneLoads<L> {
-        let c = &lanes.c;
-        let mut out = LaneLoads::new(
-            h,
-            &c[k::K1].0,
-            &c[k::C1].0,
-            &c[k::X0].0,
-            [&y[0][0], &y[1][0]],
-            [&y[0][3], &y[1][3]],
-            [&f[0][3], &f[1][3]],
-        );
-        for (i, damper) in [k::C1, k::C2, k::C3].into_iter().enumerate() {
-            out.damper(i, h, &c[damper].0, [&y[0][3 + i], &y[1][3 + i]], [&f[0][3 + i], &f[1][3 + i]]);
-        }
-        out
-    }
-
     fn initial_state(&self) -> SpatialState {
         let q = &self.p.planar;
         SpatialState::from([q.x0, q.theta0, self.p.psi0, 0.0, 0.0, 0.0])
     }
 
-    /// (horizontal, vertical) angle of the bullet (rad).
-    fn record_shot(&self, y: &SpatialState, out: &mut [f64]) {
-        let (h, v) = self.shot_direction(y);
-        out[0] = h;
-        out[1] = v;
+    fn stiffness(&self) -> [f64; MAX_DOF] {
+        [self.p.planar.k1, self.p.planar.k2, self.p.k3]
     }
 
-    fn tracker(&self) -> SpatialPeaks {
-        let q = &self.p.planar;
-        SpatialPeaks { recoil: 0.0, pitch: 0.0, yaw: 0.0, loads: Loads::new(q.shoulder_force(q.x0, 0.0)) }
+    fn damping(&self) -> [f64; MAX_DOF] {
+        [self.p.planar.c1, self.p.planar.c2, self.p.c3]
     }
 
-    fn track(&self, peaks: &mut SpatialPeaks, ends: &StepEnds<'_, N_SPATIAL>) -> bool {
-        let (y_old, y_new) = (ends.y_old, ends.y_new);
-        let q = &self.p.planar;
-        peaks.loads.add(ends.t_old, ends.t_new, ends.loads);
-        peaks.recoil = peaks.recoil.max(q.x0 - y_new[0]);
-        peaks.pitch = peaks.pitch.max(y_new[1] - q.theta0);
-        let yaw = y_new[2] - self.p.psi0;
-        if yaw.abs() > peaks.yaw.abs() {
-            peaks.yaw = yaw;
-        }
-        (y_old[3] < 0.0 && y_new[3] >= 0.0) || (y_old[4] > 0.0 && y_new[4] <= 0.0) || turns(y_old[5], y_new[5])
+    #[inline(always)]
+    fn shoulder_lanes<const L: usize>(c: &SpatialCoeffs<F<L>>) -> [&[f64; L]; 3] {
+        [&c.k1.0, &c.c1.0, &c.x0.0]
     }
 
-    fn track_dense(&self, peaks: &mut SpatialPeaks, step: &Step<'_, N_SPATIAL>) {
-        let q = &self.p.planar;
-        let (yo, yn) = (step.y_old, step.y_new);
-        if yo[3] < 0.0 && yn[3] >= 0.0 {
-            peaks.recoil = peaks.recoil.max(q.x0 - step.extremum(0, 3));
-        }
-        if yo[4] > 0.0 && yn[4] <= 0.0 {
-            peaks.pitch = peaks.pitch.max(step.extremum(1, 4) - q.theta0);
-        }
-        if turns(yo[5], yn[5]) {
-            let yaw = step.extremum(2, 5) - self.p.psi0;
-            if yaw.abs() > peaks.yaw.abs() {
-                peaks.yaw = yaw;
-            }
+    #[inline(always)]
+    fn damping_lanes<const L: usize>(c: &SpatialCoeffs<F<L>>, i: usize) -> &[f64; L] {
+        match i {
+            0 => &c.c1.0,
+            1 => &c.c2.0,
+            _ => &c.c3.0,
         }
     }
 
-    fn summary(&self, peaks: &SpatialPeaks, y_end: &SpatialState, stats: Stats, t_end: f64) -> SpatialSummary {
-        let q = &self.p.planar;
-        let stored = 0.5 * q.k1 * (y_end[0] - q.x0).powi(2)
-            + 0.5 * q.k2 * (y_end[1] - q.theta0).powi(2)
-            + 0.5 * self.p.k3 * (y_end[2] - self.p.psi0).powi(2);
-        SpatialSummary {
-            theta_end: y_end[1] - self.p.planar.theta0,
-            psi_end: y_end[2] - self.p.psi0,
-            y_end: std::array::from_fn(|i| y_end[i]),
-            peak_recoil: peaks.recoil,
-            peak_pitch: peaks.pitch,
-            peak_yaw: peaks.yaw,
-            loads: peaks.loads,
-            energy_stored: stored,
-            stats,
-            status: Status::Success,
-            t_reached: t_end,
-        }
-    }
-
-    fn failed(status: Status, t: f64, stats: Stats) -> SpatialSummary {
-        SpatialSummary {
-            theta_end: f64::NAN,
-            psi_end: f64::NAN,
-            y_end: [f64::NAN; N_SPATIAL],
-            peak_recoil: f64::NAN,
-            peak_pitch: f64::NAN,
-            peak_yaw: f64::NAN,
-            loads: Loads::nan(),
-            energy_stored: f64::NAN,
-            stats,
-            status,
-            t_reached: t,
-        }
+    #[inline(always)]
+    fn bore_angles(&self, y: &SpatialState) -> (f64, f64) {
+        self.shot_direction(y)
     }
 }

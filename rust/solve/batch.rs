@@ -7,16 +7,18 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
+use crate::config::SolveConfig;
+use crate::dynamics::Dynamics;
 use crate::error::CoreError;
 use crate::excitation::Burst;
 use crate::gravity::Gravity;
 use crate::lanes::{solve_rows, LaneOut, RowSource, Run};
-use crate::model::{ManGun, N_STATE};
-use crate::params::{Params, N_PARAMS};
+use crate::params::{Params, N_PARAMS, PARAM_NAMES};
+use crate::planar::{Planar, N_PLANAR};
+use crate::shots::shot_values;
 use crate::simulate::check_burst_fits;
-use crate::solution::SolveConfig;
-use crate::spatial::{Spatial, SpatialParams, N_SPATIAL, N_SPATIAL_PARAMS};
-use crate::system::Model;
+use crate::spatial::{Spatial, SpatialParams, N_SPATIAL, N_SPATIAL_PARAMS, YAW_PARAM_NAMES};
+use crate::summary::Summary;
 
 /// Per-row burst columns, in this order: impulse (N s), duration (s),
 /// rate_rpm (1/min), barrel_time (s).
@@ -40,29 +42,44 @@ pub fn check_t_eval(t: &[f64], t_end: f64) -> Result<(), CoreError> {
 }
 
 /// A model a batch can solve: built from one row of the parameter matrix.
-pub trait RowModel<const N: usize>: Model<N> {
+pub trait RowModel<const N: usize>: Dynamics<N> {
     /// Values per parameter row.
     const N_PARAMS: usize;
+    /// The names of a row's values, in order (SI units, see docs/model.md).
+    fn param_names() -> Vec<&'static str>;
     /// Check one row's values (length and domain).
     fn check_row(row: &[f64]) -> Result<(), CoreError>;
     /// The model of a row that passed [`RowModel::check_row`].
     fn from_valid_row(row: &[f64], gravity: Gravity) -> Self;
+    /// The model of a row, checked first.
+    fn from_row(row: &[f64], gravity: Gravity) -> Result<Self, CoreError> {
+        Self::check_row(row)?;
+        Ok(Self::from_valid_row(row, gravity))
+    }
 }
 
-impl RowModel<N_STATE> for ManGun {
+impl RowModel<N_PLANAR> for Planar {
     const N_PARAMS: usize = N_PARAMS;
+
+    fn param_names() -> Vec<&'static str> {
+        PARAM_NAMES.to_vec()
+    }
 
     fn check_row(row: &[f64]) -> Result<(), CoreError> {
         Params::from_slice(row).map(|_| ())
     }
 
     fn from_valid_row(row: &[f64], gravity: Gravity) -> Self {
-        ManGun::from_valid(&Params::from_slice_unchecked(row).expect("row length checked"), gravity)
+        Planar::from_valid(&Params::from_slice_unchecked(row).expect("row length checked"), gravity)
     }
 }
 
 impl RowModel<N_SPATIAL> for Spatial {
     const N_PARAMS: usize = N_SPATIAL_PARAMS;
+
+    fn param_names() -> Vec<&'static str> {
+        PARAM_NAMES.iter().chain(YAW_PARAM_NAMES.iter()).copied().collect()
+    }
 
     fn check_row(row: &[f64]) -> Result<(), CoreError> {
         SpatialParams::from_slice(row).map(|_| ())
@@ -87,10 +104,10 @@ pub struct BatchInput<'a> {
     pub t_eval: Option<&'a [f64]>,
 }
 
-/// Where a batch of model `M` writes: N summaries, N x rounds x `M::SHOT_VALUES`
+/// Where a batch writes: N summaries, N x rounds x [`shot_values`]
 /// shot values and N x len(t_eval) x state-size samples.
-pub struct BatchOutput<'a, S> {
-    pub summaries: &'a mut [S],
+pub struct BatchOutput<'a> {
+    pub summaries: &'a mut [Summary],
     pub shot_angles: &'a mut [f64],
     pub samples: Option<&'a mut [f64]>,
 }
@@ -192,7 +209,7 @@ const TASK_ROWS: usize = 256;
 /// cheap); nothing is written for invalid input.
 pub fn run_batch<M: RowModel<N>, const N: usize>(
     input: &BatchInput<'_>,
-    output: &mut BatchOutput<'_, M::Summary>,
+    output: &mut BatchOutput<'_>,
 ) -> Result<(), CoreError> {
     let never = AtomicBool::new(false);
     run_batch_until(&input.validate::<M, N>()?, output, &never).map(|_| ())
@@ -202,13 +219,13 @@ pub fn run_batch<M: RowModel<N>, const N: usize>(
 /// microseconds of work); Ok(false) then, with the outputs incomplete.
 pub fn run_batch_until<M: RowModel<N>, const N: usize>(
     valid: &ValidBatch<'_, M>,
-    output: &mut BatchOutput<'_, M::Summary>,
+    output: &mut BatchOutput<'_>,
     stop: &AtomicBool,
 ) -> Result<bool, CoreError> {
     let input = valid.input();
     let n = valid.rows();
     let rounds = input.burst.rounds;
-    let w = M::SHOT_VALUES;
+    let w = shot_values(M::DOF);
     let n_t = input.t_eval.map_or(0, <[f64]>::len);
     if output.summaries.len() != n || output.shot_angles.len() != n * rounds * w {
         return Err(CoreError::InvalidInput("batch output buffers have the wrong length".into()));
@@ -216,7 +233,7 @@ pub fn run_batch_until<M: RowModel<N>, const N: usize>(
     let t_eval = input.t_eval.unwrap_or(&[]);
     let summaries = &mut *output.summaries;
     let shots = &mut *output.shot_angles;
-    let run = |task: usize, summaries: &mut [M::Summary], shots: &mut [f64], samples: Option<&mut [f64]>| {
+    let run = |task: usize, summaries: &mut [Summary], shots: &mut [f64], samples: Option<&mut [f64]>| {
         let start = task * TASK_ROWS;
         let range = start..start + summaries.len();
         let out = LaneOut { summaries, shot_angles: shots, samples };
@@ -260,7 +277,7 @@ pub fn run_batch_until<M: RowModel<N>, const N: usize>(
 /// Run a batch on the shared pool of `threads` threads (None: the default count).
 pub fn run_batch_with_threads<M: RowModel<N>, const N: usize>(
     input: &BatchInput<'_>,
-    output: &mut BatchOutput<'_, M::Summary>,
+    output: &mut BatchOutput<'_>,
     threads: Option<usize>,
 ) -> Result<(), CoreError> {
     let pool = crate::pool::pool(threads)?;

@@ -5,7 +5,8 @@
 //! next row. The stage arithmetic runs over `[f64; L]` columns (structure of
 //! arrays) so that it vectorizes; everything per lane is plain scalar code.
 //!
-//! The engine is generic over the model ([`crate::system::Model`], state size N).
+//! The engine is generic over the model ([`crate::dynamics::Dynamics`], state size N);
+//! what it records on an accepted step is the observers' ([`crate::observe`]).
 //! Each lane's arithmetic is exactly that of the scalar [`crate::rk::Solver`] of the
 //! same pair on the model's right-hand side, operation for operation and without fused multiply-adds, so
 //! a trajectory's bits do not depend on L, on its neighbours or on the CPU's vector
@@ -15,13 +16,16 @@ use std::ops::Range;
 
 use nalgebra::SVector;
 
+use crate::config::SolveConfig;
+use crate::dynamics::Dynamics;
 use crate::excitation::{Burst, PieceCoeffs, Segment, SegmentCursor};
-use crate::loads::{StepEnds, StepLoads};
+use crate::loads::{LaneLoads, StepEnds, StepLoads};
 use crate::rk::{control_factors, error_terms, initial_step, Factors, Method, Status, Step, StepControl, Verdict};
+use crate::shots::{record_shot, shot_values};
 use crate::simd::F;
-use crate::solution::SolveConfig;
-use crate::system::Model;
+use crate::summary::Summary;
 use crate::tableau::{Dop853, Dopri5, Tableau};
+use crate::track::Tracker;
 
 /// Lanes per SIMD group in batches without AVX-512: four f64 fill an AVX2 register
 /// (AVX-512 CPUs run eight, see [`solve_rows`]).
@@ -31,26 +35,23 @@ pub const LANES: usize = 4;
 /// state size N and a burst per row. A burst is cheap to clone (a tabulated curve is
 /// shared), so each lane owns its row's.
 pub trait RowSource<const N: usize>: Sync {
-    type Model: Model<N>;
+    type Model: Dynamics<N>;
     fn row(&self, i: usize) -> (Self::Model, Burst);
 }
-
-/// The report type of a row source's model.
-pub type SummaryOf<R, const N: usize> = <<R as RowSource<N>>::Model as Model<N>>::Summary;
 
 /// Engine iterations between two calls of a run's `poll` (a few microseconds of work).
 const POLL_EVERY: u32 = 64;
 
 /// Where a run writes, indexed by row - range.start: one summary per row, the
 /// model's SHOT_VALUES per shot per row, and N values per sample time per row.
-pub struct LaneOut<'a, S> {
-    pub summaries: &'a mut [S],
+pub struct LaneOut<'a> {
+    pub summaries: &'a mut [Summary],
     pub shot_angles: &'a mut [f64],
     pub samples: Option<&'a mut [f64]>,
 }
 
 /// The scalar state of one lane.
-struct Lane<M: Model<N>, const N: usize> {
+struct Lane<M: Dynamics<N>, const N: usize> {
     active: bool,
     /// Index into the output slices.
     slot: usize,
@@ -64,16 +65,16 @@ struct Lane<M: Model<N>, const N: usize> {
     ctl: StepControl,
     next_shot: usize,
     next_sample: usize,
-    tracker: M::Tracker,
+    tracker: Tracker,
 }
 
-impl<M: Model<N>, const N: usize> Lane<M, N> {
+impl<M: Dynamics<N>, const N: usize> Lane<M, N> {
     fn idle() -> Self {
         let model = M::default();
         Lane {
             active: false,
             slot: 0,
-            tracker: model.tracker(),
+            tracker: Tracker::new(&model),
             model,
             burst: Burst::default(),
             cursor: SegmentCursor::default(),
@@ -88,7 +89,7 @@ impl<M: Model<N>, const N: usize> Lane<M, N> {
 type Cols<const L: usize, const N: usize> = [[f64; L]; N];
 
 /// The column data of L lanes: coefficients, force pieces, states and the pair's stage slots.
-struct Group<M: Model<N>, T: Tableau, const L: usize, const N: usize> {
+struct Group<M: Dynamics<N>, T: Tableau, const L: usize, const N: usize> {
     coef: M::Lanes<L>,
     piece: PieceCoeffs<F<L>>,
     y: Cols<L, N>,
@@ -117,7 +118,7 @@ struct Engine<'r, 'o, const L: usize, const N: usize, T: Tableau, R: RowSource<N
     rows: &'r R,
     cfg: SolveConfig,
     t_eval: &'r [f64],
-    out: LaneOut<'o, SummaryOf<R, N>>,
+    out: LaneOut<'o>,
     first_row: usize,
     rounds: usize,
     on_step: O,
@@ -136,7 +137,7 @@ impl<
     > Engine<'_, '_, L, N, T, R, O, P>
 {
     /// Values recorded per shot.
-    const W: usize = <R::Model as Model<N>>::SHOT_VALUES;
+    const W: usize = shot_values(<R::Model as Dynamics<N>>::DOF);
 
     /// One lane's RHS alone (segment restarts): the model's scalar kernel, the same
     /// arithmetic as the columns.
@@ -162,13 +163,13 @@ impl<
             ctl: StepControl::default(),
             next_shot: 0,
             next_sample: 0,
-            tracker: model.tracker(),
+            tracker: Tracker::new(&model),
         };
         let w = Self::W;
         let shots = &mut self.out.shot_angles[slot * self.rounds * w..(slot + 1) * self.rounds * w];
         shots.fill(f64::NAN);
         while lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= 0.0 {
-            model.record_shot(&y0, &mut shots[lane.next_shot * w..(lane.next_shot + 1) * w]);
+            record_shot(&model, &y0, &mut shots[lane.next_shot * w..(lane.next_shot + 1) * w]);
             lane.next_shot += 1;
         }
         let n_t = self.t_eval.len();
@@ -212,9 +213,9 @@ impl<
         lane.active = false;
         let summary = if status == Status::Success {
             let y_end = lane_state(&self.g.y, l);
-            lane.model.summary(&lane.tracker, &y_end, lane.ctl.stats, self.cfg.t_end)
+            lane.tracker.summary(&lane.model, &y_end, lane.ctl.stats, self.cfg.t_end)
         } else {
-            <R::Model as Model<N>>::failed(status, lane.ctl.t, lane.ctl.stats)
+            Summary::failed(status, lane.ctl.t, lane.ctl.stats)
         };
         self.out.summaries[lane.slot] = summary;
     }
@@ -225,7 +226,7 @@ impl<
         self.lanes[l].ctl.before_attempt(&self.cfg.opts).map(|_| ())
     }
 
-    /// Outputs gathered on an accepted step of lane l (the model's tracker, shots,
+    /// Outputs gathered on an accepted step of lane l (the tracker, shots,
     /// samples). The dense output (lane l's stages) is gathered only when needed.
     #[inline(always)]
     fn observe(&mut self, l: usize, t_new: f64, y_old: &SVector<f64, N>, y_new: &SVector<f64, N>, loads: &StepLoads) {
@@ -233,7 +234,7 @@ impl<
         let shot = lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= t_new;
         let sample = lane.next_sample < self.t_eval.len() && self.t_eval[lane.next_sample] <= t_new;
         let ends = StepEnds { t_old: lane.ctl.t, t_new, y_old, y_new, loads };
-        let dense_tracking = lane.model.track(&mut lane.tracker, &ends);
+        let dense_tracking = lane.tracker.track::<R::Model, N>(&ends);
         if dense_tracking || shot || sample {
             self.observe_dense(l, t_new, y_old, y_new, dense_tracking);
         }
@@ -259,13 +260,13 @@ impl<
         let lane = &mut self.lanes[l];
         lane.ctl.stats.nfev += T::DENSE_EXTRA;
         if dense_tracking {
-            lane.model.track_dense(&mut lane.tracker, &step);
+            lane.tracker.track_dense::<R::Model, N>(&step);
         }
         let (slot, w) = (lane.slot, Self::W);
         while lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= t_new {
             let at = (slot * self.rounds + lane.next_shot) * w;
-            lane.model
-                .record_shot(&step.eval(lane.burst.muzzle_exit(lane.next_shot)), &mut self.out.shot_angles[at..at + w]);
+            let y = step.eval(lane.burst.muzzle_exit(lane.next_shot));
+            record_shot(&lane.model, &y, &mut self.out.shot_angles[at..at + w]);
             lane.next_shot += 1;
         }
         let n_t = self.t_eval.len();
@@ -345,7 +346,7 @@ impl<
                     ts[l] = if T::C[s] == 1.0 { tv[l] + hv[l] } else { tv[l] + T::C[s] * hv[l] };
                 }
                 let force = g.piece.force(F(ts)).0;
-                k[s] = <R::Model as Model<N>>::rhs_lanes(&g.coef, F(force), &ys);
+                k[s] = <R::Model as Dynamics<N>>::rhs_lanes(&g.coef, F(force), &ys);
             }
             let mut y_new = g.y;
             for j in 0..last {
@@ -373,7 +374,7 @@ impl<
                 }
             }
             // The steps' load quantities, for every lane at once (an accepted step adds its share).
-            let loads = <R::Model as Model<N>>::loads_lanes(
+            let loads = LaneLoads::of::<R::Model, N>(
                 &self.g.coef,
                 &hv,
                 [&self.g.y, &y_new],
@@ -433,7 +434,7 @@ pub struct Run<'a, const N: usize, R: RowSource<N> + ?Sized, O, P> {
     /// Sorted sample times (s), empty for none.
     pub t_eval: &'a [f64],
     pub rounds: usize,
-    pub out: LaneOut<'a, SummaryOf<R, N>>,
+    pub out: LaneOut<'a>,
     pub on_step: O,
     pub poll: P,
 }
@@ -479,7 +480,7 @@ fn run_pair<
         poll: run.poll,
         lanes: std::array::from_fn(|_| Lane::idle()),
         g: Group {
-            coef: <R::Model as Model<N>>::zero_lanes(),
+            coef: <R::Model as Dynamics<N>>::zero_lanes(),
             piece: PieceCoeffs::zeros(),
             y: [[0.0; L]; N],
             k: T::stages([[0.0; L]; N]),

@@ -1,9 +1,9 @@
-//! The solve front ends: what a solve is asked for (`solution`), the SIMD lane engine
+//! The solve front ends: what a solve is asked for (`config`), the SIMD lane engine
 //! (`lanes`), one trajectory (`simulate`), a batch on a thread pool (`batch`, `pool`).
 //! They combine a model with the method; they know neither Python nor a model's equations.
 
 pub mod batch;
+pub mod config;
 pub mod lanes;
 pub mod pool;
 pub mod simulate;
-pub mod solution;

@@ -6,12 +6,13 @@ use crate::excitation::Burst;
 use crate::lanes::{solve_rows_single, LaneOut, RowSource, Run};
 use nalgebra::SVector;
 
+use crate::config::SolveConfig;
+use crate::dynamics::Dynamics;
 use crate::excitation::SegmentCursor;
-use crate::model::{ManGun, Summary};
 use crate::params::Params;
+use crate::planar::Planar;
 use crate::rk::{Method, Solver, Stats, Status};
-use crate::solution::SolveConfig;
-use crate::system::Model;
+use crate::summary::Summary;
 use crate::tableau::{self, Tableau};
 
 /// Check the burst against the run length: every shot's muzzle exit must fall
@@ -37,7 +38,7 @@ struct OneRow<'a, M> {
     burst: &'a Burst,
 }
 
-impl<M: Model<N>, const N: usize> RowSource<N> for OneRow<'_, M> {
+impl<M: Dynamics<N>, const N: usize> RowSource<N> for OneRow<'_, M> {
     type Model = M;
 
     fn row(&self, _i: usize) -> (M, Burst) {
@@ -47,26 +48,26 @@ impl<M: Model<N>, const N: usize> RowSource<N> for OneRow<'_, M> {
 
 /// Solve one trajectory (the lane engine with a single lane).
 ///
-/// `shot_angles` (len = rounds x `M::SHOT_VALUES`) receives each shot's values at its
+/// `shot_angles` (len = rounds x [`crate::shots::shot_values`] of the model) receives each shot's values at its
 /// muzzle exit (planar: theta(t_k + barrel_time) - theta0, rad).
 /// With `samples = Some((t_eval, out))`, `out` (len N * t_eval.len(), row-major by time)
 /// receives the state at each sorted time in `t_eval` (s). `on_step` sees every
 /// accepted step (t_new, y_new), for callers that keep the whole trajectory.
-/// Inputs are assumed validated ([`ManGun::new`], [`check_burst_fits`], [`SolveConfig::validate`]).
-pub fn solve_into<M: Model<N>, const N: usize>(
+/// Inputs are assumed validated ([`Planar::new`], [`check_burst_fits`], [`SolveConfig::validate`]).
+pub fn solve_into<M: Dynamics<N>, const N: usize>(
     model: &M,
     burst: &Burst,
     cfg: &SolveConfig,
     shot_angles: &mut [f64],
     samples: Option<(&[f64], &mut [f64])>,
     on_step: impl FnMut(f64, &SVector<f64, N>),
-) -> M::Summary {
+) -> Summary {
     solve_into_polled(model, burst, cfg, shot_angles, samples, on_step, || true).expect("never asked to stop")
 }
 
 /// [`solve_into`] that asks `poll()` every few microseconds of work whether to go
 /// on; None if it said stop (for interrupts from the caller).
-pub fn solve_into_polled<M: Model<N>, const N: usize>(
+pub fn solve_into_polled<M: Dynamics<N>, const N: usize>(
     model: &M,
     burst: &Burst,
     cfg: &SolveConfig,
@@ -74,8 +75,8 @@ pub fn solve_into_polled<M: Model<N>, const N: usize>(
     samples: Option<(&[f64], &mut [f64])>,
     mut on_step: impl FnMut(f64, &SVector<f64, N>),
     poll: impl FnMut() -> bool,
-) -> Option<M::Summary> {
-    let mut summary = [M::failed(Status::Success, 0.0, Stats::default())];
+) -> Option<Summary> {
+    let mut summary = [Summary::default()];
     let (t_eval, samples): (&[f64], Option<&mut [f64]>) = match samples {
         Some((t, s)) => (t, Some(s)),
         None => (&[], None),
@@ -97,7 +98,7 @@ pub fn solve_into_polled<M: Model<N>, const N: usize>(
 /// name), segment by segment over the burst's breakpoints, without observers: the
 /// reference the lane engine equals bit for bit (the tests) and is measured against
 /// (the benches). Returns the status, y(t_end) and the counters.
-pub fn solve_scalar<M: Model<N>, const N: usize>(
+pub fn solve_scalar<M: Dynamics<N>, const N: usize>(
     model: &M,
     burst: &Burst,
     cfg: &SolveConfig,
@@ -108,7 +109,7 @@ pub fn solve_scalar<M: Model<N>, const N: usize>(
     }
 }
 
-fn solve_scalar_with<T: Tableau, M: Model<N>, const N: usize>(
+fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
     model: &M,
     burst: &Burst,
     cfg: &SolveConfig,
@@ -131,7 +132,7 @@ fn solve_scalar_with<T: Tableau, M: Model<N>, const N: usize>(
 pub fn solve(params: &Params, burst: &Burst, cfg: &SolveConfig) -> Result<(Summary, Vec<f64>), CoreError> {
     cfg.validate()?;
     check_burst_fits(burst, cfg.t_end)?;
-    let model = ManGun::new(params, cfg.gravity)?;
+    let model = Planar::new(params, cfg.gravity)?;
     let mut shots = crate::error::try_filled("shot angles", burst.rounds, 0.0)?;
     let summary = solve_into(&model, burst, cfg, &mut shots, None, |_, _| {});
     Ok((summary, shots))

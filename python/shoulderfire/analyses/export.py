@@ -1,0 +1,100 @@
+"""Exports: a trajectory's time history, and a Monte Carlo population streamed to a
+columnar file (Parquet, through pyarrow) chunk by chunk, so that 10^7 shooters never
+sit in memory at once. Column names carry their units (``climb_last_rad``, ``t_s``).
+"""
+from __future__ import annotations
+
+import csv
+import io
+from typing import Any, Dict, Mapping, Optional, Sequence
+
+import numpy as np
+
+from ..util._io import atomic_path, check_outputs, write_text
+from ..util.errors import InputError
+
+
+def history_columns(result: Any) -> Dict[str, np.ndarray]:
+    """A :class:`~shoulderfire.SimulationResult`'s time history as named columns, SI
+    units in the names: time, every state component, the recoil, pitch (and yaw)
+    relative to the aim and the shoulder force."""
+    units = {"x": "m", "theta": "rad", "psi": "rad", "xdot": "m_s", "thetadot": "rad_s", "psidot": "rad_s"}
+    cols: Dict[str, np.ndarray] = {"t_s": np.asarray(result.t)}
+    for j, name in enumerate(result.params.STATE):
+        cols[f"{name}_{units[name]}"] = np.asarray(result.y[j])
+    cols.update(recoil_m=result.recoil, pitch_rad=result.pitch)
+    if result.model == "spatial":
+        cols["yaw_rad"] = result.yaw
+    cols["shoulder_force_N"] = result.shoulder_force
+    return cols
+
+
+def write_csv_columns(path: str, columns: Mapping[str, np.ndarray]) -> None:
+    """Equal-length columns as a CSV file (``-``: standard output), full precision."""
+    names = list(columns)
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(names)
+    writer.writerows(np.column_stack([np.asarray(columns[n], dtype=np.float64) for n in names]).tolist())
+    write_text(path, buf.getvalue())
+
+
+def _pyarrow():
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise InputError("writing Parquet needs pyarrow: pip install 'shoulderfire[parquet]'") from None
+    return pa, pq
+
+
+class PopulationWriter:
+    """Streams a Monte Carlo population to a Parquet file, one row group per chunk:
+    the drawn values (in their field's unit), each shot's angles (rad) and every kept
+    output (units in the names). Written through a temporary file that replaces the
+    target when the run ends (an interrupted run leaves no half file)."""
+
+    def __init__(self, path: str, names: Sequence[str], rounds: int, model: str, outputs: Sequence[str],
+                 output_key: str = "output:"):
+        check_outputs([("parquet", path)])
+        if path == "-":
+            raise InputError("`parquet` needs a file path, not standard output")
+        self._pa, self._pq = _pyarrow()
+        self.path, self.names, self.rounds, self.model, self.outputs = path, tuple(names), rounds, model, outputs
+        self.output_key = output_key  # the prefix of a summarised output among a chunk's arrays
+        self._ctx = atomic_path(path)
+        self._tmp = self._ctx.__enter__()
+        self._writer: Optional[Any] = None
+        self.rows = 0
+
+    def write(self, x: np.ndarray, out: Mapping[str, np.ndarray]) -> None:
+        """One chunk: ``x`` (rows, fields) drawn values and the chunk's outputs."""
+        from ..metrics.outputs import OUTPUTS
+
+        cols: Dict[str, np.ndarray] = {nm: x[:, j] for j, nm in enumerate(self.names)}
+        cols["status"] = np.asarray(out["status"], dtype=np.int8)
+        for key in ("theta_end", "peak_recoil", "peak_pitch", "psi_end", "peak_yaw"):
+            if key in out:
+                cols[f"{key}_{OUTPUTS[key].unit}"] = out[key]
+        for k in range(self.rounds):
+            cols[f"shot{k + 1}_angle_rad"] = out["shot_angles"][:, k]
+            if "shot_angles_h" in out:
+                cols[f"shot{k + 1}_h_angle_rad"] = out["shot_angles_h"][:, k]
+        for name in self.outputs:
+            unit = OUTPUTS[name].unit.replace(" ", "_").replace("/", "_")
+            cols[f"{name}_{unit}"] = out[self.output_key + name]
+        table = self._pa.table({k: np.ascontiguousarray(v) for k, v in cols.items()})
+        if self._writer is None:
+            self._writer = self._pq.ParquetWriter(self._tmp, table.schema, compression="zstd")
+        self._writer.write_table(table)
+        self.rows += table.num_rows
+
+    def close(self, ok: bool = True) -> None:
+        """Finish the file (``ok``) or drop it (an error or an interrupt)."""
+        if self._writer is not None:
+            self._writer.close()
+        if ok:
+            self._ctx.__exit__(None, None, None)
+        else:  # the temporary file is removed, the target left as it was
+            exc = InputError("the run did not finish")
+            self._ctx.__exit__(InputError, exc, None)

@@ -1,0 +1,716 @@
+"""Monte Carlo dispersion over a population of shooters.
+
+Samples are drawn in fixed blocks of :data:`BLOCK` rows, block ``b`` from its own
+``SeedSequence(entropy, spawn_key=(b,))``, and every statistic is reduced per block
+and merged in block order. A result therefore depends only on the seed and ``n``:
+not on ``chunk``, the thread count or (issue 5) the executor.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from ..inputs.burst import Burst
+from ..inputs.distributions import Distribution, from_spec
+from ..inputs.params import Params, model_params
+from ..metrics import group
+from ..metrics.outputs import At, impact_offsets, impact_points
+from ..solve.simulation import Status
+from ..util import plausible
+from ..util._repr import ShortRepr
+from ..util.errors import InputError
+from ..util.parallel import check_executor, map_ordered
+from ..util.progress import bar as progress_bar
+from ..util.sketch import PointSketch, QuantileSketch
+from ..util.validation import check_memory, choice, integer
+from ..util.validation import threads as check_threads
+from .doe import base_value, check_names, evaluate
+
+#: Rows per seeding/reduction block; `chunk` is rounded up to a multiple of it.
+BLOCK = 4096
+PERCENTILES = (1, 5, 25, 50, 75, 95, 99)
+
+
+def normalize_seed(seed: Union[None, int, np.random.SeedSequence, np.random.Generator]) -> np.random.SeedSequence:
+    """One place that turns ``seed`` (None, int, SeedSequence or Generator) into a SeedSequence."""
+    if seed is None or isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        if seed is not None and seed < 0:
+            raise InputError(f"`seed` must be >= 0, got {seed}")
+        return np.random.SeedSequence(None if seed is None else int(seed))
+    if isinstance(seed, np.random.SeedSequence):
+        return seed
+    if isinstance(seed, np.random.Generator):
+        return np.random.SeedSequence(seed.integers(0, 2**63, size=4).tolist())
+    raise InputError(f"`seed` must be None, an int, a SeedSequence or a Generator, got {seed!r}")
+
+
+class _Moments:
+    """Count, mean and M2 per column, merged block by block in a fixed order (Chan et al.)."""
+
+    def __init__(self, width: int):
+        self.width = width
+        self.n = np.zeros(width)
+        self._mean = np.zeros(width)
+        self.m2 = np.zeros(width)
+
+    @staticmethod
+    def block(x: np.ndarray, width: int) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(count, mean, M2) per column of a block of rows (NaN ignored per column)."""
+        x = np.asarray(x, dtype=np.float64).reshape(len(x), width)
+        ok = np.isfinite(x)
+        nb = ok.sum(axis=0).astype(np.float64)
+        mb = np.where(nb > 0, np.where(ok, x, 0.0).sum(axis=0) / np.maximum(nb, 1), 0.0)
+        m2b = np.where(ok, (x - mb) ** 2, 0.0).sum(axis=0)
+        return nb, mb, m2b
+
+    def merge(self, stats: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
+        nb, mb, m2b = stats
+        n = self.n + nb
+        delta = mb - self._mean
+        frac = np.where(n > 0, nb / np.maximum(n, 1), 0.0)
+        self._mean = self._mean + delta * frac
+        self.m2 = self.m2 + m2b + delta ** 2 * self.n * frac
+        self.n = n
+
+    @property
+    def mean(self) -> np.ndarray:
+        """Column means, NaN where no value was seen."""
+        return np.where(self.n > 0, self._mean, np.nan)
+
+    @property
+    def sd(self) -> np.ndarray:
+        return np.where(self.n > 1, np.sqrt(self.m2 / np.maximum(self.n - 1, 1)), np.nan)
+
+
+@dataclass
+class _BlockStats:
+    """Everything one block of rows contributes to a summary: small, picklable,
+    computed where the block was solved (a worker) and merged on the client."""
+
+    theta: tuple
+    peaks: tuple
+    shots: tuple
+    impacts_all: tuple
+    burst_spread: tuple
+    theta_sketch: QuantileSketch
+    impact_sketch: QuantileSketch
+    spread_sketch: QuantileSketch
+    status_counts: np.ndarray
+    impact_min: float
+    impact_max: float
+    # The two-dimensional group: all impacts (h, v), each shot number's track, the
+    # distances about the MPI, the distance from the aim, each burst's extreme spread.
+    points: tuple
+    track: tuple
+    point_sketch: PointSketch
+    aim_sketch: QuantileSketch
+    extreme: tuple
+    extreme_sketch: QuantileSketch
+    # Hit probabilities per shot, and each burst's expected hits and P(>= 1 hit), with a target.
+    hits: Optional[tuple] = None
+    hit_burst: Optional[tuple] = None
+    # Each summarised registry output: its moments and its sketch.
+    outputs: Dict[str, Tuple[tuple, QuantileSketch]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class _Centers:
+    """Where the sketches of theta_end (rad) and of the impacts (m) are centred: the
+    means over block 0, which is the same whoever solves it and however the run is
+    chunked. Centred sketches make percentiles and R50 accurate relative to the
+    spread, not to the values (see :class:`~shoulderfire.sketch.QuantileSketch`)."""
+
+    theta: float = 0.0
+    impact: float = 0.0
+    #: Block 0's mean horizontal impact (m), the point sketch's center with ``impact``.
+    impact_h: float = 0.0
+    #: Block 0's mean of each summarised registry output, by name.
+    outputs: Tuple[Tuple[str, float], ...] = ()
+
+    @classmethod
+    def of_block(cls, out: Mapping[str, np.ndarray], range_m: float) -> "_Centers":
+        ok = out["status"] == Status.SUCCESS
+        th, offsets = out["theta_end"][ok], impact_offsets(out["shot_angles"][ok], range_m)
+        h = impact_offsets(out["shot_angles_h"][ok], range_m) if "shot_angles_h" in out else np.zeros(0)
+        means = tuple((k[len(OUTPUT_KEY):], float(v[ok].mean()) if ok.any() else 0.0)
+                      for k, v in out.items() if k.startswith(OUTPUT_KEY))
+        return cls(theta=float(th.mean()) if th.size else 0.0,
+                   impact=float(offsets.mean()) if offsets.size else 0.0,
+                   impact_h=float(h.mean()) if h.size else 0.0, outputs=means)
+
+
+@dataclass
+class _Derived:
+    """What the statistics read of a block's (or a chunk's) outputs: the solved rows'
+    theta_end, vertical offsets, impact points, spreads and summarised outputs."""
+
+    ok: np.ndarray
+    th: np.ndarray
+    offsets: np.ndarray
+    points: np.ndarray
+    spread: np.ndarray
+    extreme: np.ndarray
+    outputs: Dict[str, np.ndarray]
+
+    @classmethod
+    def of(cls, out: Mapping[str, np.ndarray], at: At, centers: _Centers) -> "_Derived":
+        ok = out["status"] == Status.SUCCESS
+        shots = out["shot_angles"][ok]
+        offsets = impact_offsets(shots, at.range_m)
+        h_angles = out["shot_angles_h"][ok] if "shot_angles_h" in out else np.zeros_like(shots)
+        points = impact_points(h_angles, shots, at.range_m)
+        has = len(shots) > 0
+        return cls(ok=ok, th=out["theta_end"][ok], offsets=offsets, points=points,
+                   spread=offsets.max(axis=1) - offsets.min(axis=1) if has else np.empty(0),
+                   extreme=group.extreme_spread(points) if has else np.empty(0),
+                   outputs={name: out[OUTPUT_KEY + name][ok] for name, _ in centers.outputs})
+
+    @classmethod
+    def concat(cls, parts: List["_Derived"]) -> "_Derived":
+        """The blocks of a chunk as one (for its sketches)."""
+        def cat(get):
+            return np.concatenate([get(p) for p in parts])
+
+        return cls(ok=cat(lambda p: p.ok), th=cat(lambda p: p.th), offsets=cat(lambda p: p.offsets),
+                   points=cat(lambda p: p.points), spread=cat(lambda p: p.spread), extreme=cat(lambda p: p.extreme),
+                   outputs={name: cat(lambda p, name=name: p.outputs[name]) for name in parts[0].outputs})
+
+
+def _sketches(d: _Derived, centers: _Centers) -> Dict[str, Any]:
+    """The sketches of some solved rows: integer counts, so the sketches of a chunk are
+    those of its blocks merged (one pass per chunk instead of one per block)."""
+    out: Dict[str, Any] = {}
+    for name, values, center in (("theta_sketch", d.th, centers.theta), ("impact_sketch", d.offsets, centers.impact),
+                                 ("spread_sketch", d.spread, 0.0),
+                                 ("aim_sketch", np.hypot(d.points[..., 0], d.points[..., 1]), 0.0),
+                                 ("extreme_sketch", d.extreme, 0.0)):
+        sk = QuantileSketch(center=center)
+        sk.add(values)
+        out[name] = sk
+    out["point_sketch"] = PointSketch(center=(centers.impact_h, centers.impact))
+    out["point_sketch"].add(d.points)
+    out["output_sketches"] = {}
+    for name, center in centers.outputs:
+        sk = QuantileSketch(center=center)
+        sk.add(d.outputs[name])
+        out["output_sketches"][name] = sk
+    return out
+
+
+def _block_stats(out: Mapping[str, np.ndarray], d: _Derived, at: At, centers: _Centers,
+                 sketches: Optional[Dict[str, Any]] = None) -> _BlockStats:
+    """A block's statistics from its outputs and their derived arrays ``d``: moments
+    (merged in block order, for exact sums), and the sketches of the block or, given
+    ``sketches``, of its whole chunk (empty ones then go with the chunk's other blocks)."""
+    rounds = out["shot_angles"].shape[1]
+    sk = sketches if sketches is not None else _empty_sketches(centers)
+    hits = hit_burst = None
+    if at.target is not None:
+        prob = at.target.hit_probability(d.points, at.range_m)
+        from ..inputs.target import any_hit, expected_hits
+
+        hits = _Moments.block(prob, rounds)
+        hit_burst = _Moments.block(np.column_stack([expected_hits(prob), any_hit(prob)]), 2)
+    ok = d.ok
+    offsets, points = d.offsets, d.points
+    return _BlockStats(
+        outputs={name: (_Moments.block(d.outputs[name], 1), sk["output_sketches"][name])
+                 for name, _ in centers.outputs},
+        points=_Moments.block(points.reshape(-1, 2), 2),
+        track=_Moments.block(points.reshape(len(points), 2 * rounds), 2 * rounds),
+        point_sketch=sk["point_sketch"], aim_sketch=sk["aim_sketch"], extreme=_Moments.block(d.extreme, 1),
+        extreme_sketch=sk["extreme_sketch"], hits=hits, hit_burst=hit_burst,
+        theta=_Moments.block(d.th, 1),
+        peaks=_Moments.block(np.column_stack([out["peak_recoil"][ok], out["peak_pitch"][ok]]), 2),
+        shots=_Moments.block(offsets, rounds),
+        impacts_all=_Moments.block(offsets.reshape(-1, 1), 1),
+        burst_spread=_Moments.block(d.spread, 1),
+        theta_sketch=sk["theta_sketch"], impact_sketch=sk["impact_sketch"], spread_sketch=sk["spread_sketch"],
+        status_counts=np.bincount(out["status"].astype(np.int64), minlength=len(Status)),
+        impact_min=float(offsets.min()) if offsets.size else math.inf,
+        impact_max=float(offsets.max()) if offsets.size else -math.inf,
+    )
+
+
+def _empty_sketches(centers: _Centers) -> Dict[str, Any]:
+    """Sketches with no counts, for the blocks whose chunk's sketches went with another."""
+    return {"theta_sketch": QuantileSketch(center=centers.theta),
+            "impact_sketch": QuantileSketch(center=centers.impact), "spread_sketch": QuantileSketch(),
+            "aim_sketch": QuantileSketch(), "extreme_sketch": QuantileSketch(),
+            "point_sketch": PointSketch(center=(centers.impact_h, centers.impact)),
+            "output_sketches": {name: QuantileSketch(center=c) for name, c in centers.outputs}}
+
+
+@dataclass
+class _Accumulator:
+    """The running summary, merged from block statistics in block order."""
+
+    rounds: int
+    range_m: float
+    centers: _Centers = field(default_factory=_Centers)
+    target: Any = None
+    theta: _Moments = field(init=False)
+    peaks: _Moments = field(init=False)
+    shots: _Moments = field(init=False)
+    impacts_all: _Moments = field(init=False)
+    burst_spread: _Moments = field(init=False)
+    theta_sketch: QuantileSketch = field(init=False)
+    impact_sketch: QuantileSketch = field(init=False)
+    spread_sketch: QuantileSketch = field(default_factory=QuantileSketch)
+    status_counts: np.ndarray = field(init=False)
+    impact_min: float = math.inf
+    impact_max: float = -math.inf
+    points: _Moments = field(init=False)
+    track: _Moments = field(init=False)
+    point_sketch: PointSketch = field(init=False)
+    aim_sketch: QuantileSketch = field(default_factory=QuantileSketch)
+    extreme: _Moments = field(init=False)
+    extreme_sketch: QuantileSketch = field(default_factory=QuantileSketch)
+    hits: _Moments = field(init=False)
+    hit_burst: _Moments = field(init=False)
+    outputs: Dict[str, Tuple[_Moments, QuantileSketch]] = field(init=False)
+
+    _MOMENTS = ("theta", "peaks", "shots", "impacts_all", "burst_spread", "points", "track", "extreme")
+    _SKETCHES = ("theta_sketch", "impact_sketch", "spread_sketch", "point_sketch", "aim_sketch", "extreme_sketch")
+
+    def __post_init__(self):
+        self.theta, self.peaks = _Moments(1), _Moments(2)
+        self.shots, self.impacts_all, self.burst_spread = _Moments(self.rounds), _Moments(1), _Moments(1)
+        self.points, self.track, self.extreme = _Moments(2), _Moments(2 * self.rounds), _Moments(1)
+        self.hits, self.hit_burst = _Moments(self.rounds), _Moments(2)
+        self.status_counts = np.zeros(len(Status), dtype=np.int64)
+        self.theta_sketch = QuantileSketch(center=self.centers.theta)
+        self.impact_sketch = QuantileSketch(center=self.centers.impact)
+        self.point_sketch = PointSketch(center=(self.centers.impact_h, self.centers.impact))
+        self.outputs = {name: (_Moments(1), QuantileSketch(center=c)) for name, c in self.centers.outputs}
+
+    def merge(self, b: _BlockStats) -> None:
+        for name in self._MOMENTS:
+            getattr(self, name).merge(getattr(b, name))
+        for name in self._SKETCHES:
+            getattr(self, name).merge(getattr(b, name))
+        if b.hits is not None and b.hit_burst is not None:
+            self.hits.merge(b.hits)
+            self.hit_burst.merge(b.hit_burst)
+        for name, (moments, sketch) in b.outputs.items():
+            self.outputs[name][0].merge(moments)
+            self.outputs[name][1].merge(sketch)
+        self.status_counts += b.status_counts
+        self.impact_min = min(self.impact_min, b.impact_min)
+        self.impact_max = max(self.impact_max, b.impact_max)
+
+    def summary(self) -> Dict[str, Any]:
+        q = np.array(PERCENTILES) / 100.0
+        mpi = float(self.impacts_all.mean[0]) if self.impacts_all.n[0] else math.nan
+        r50 = self.impact_sketch.median_abs_deviation_from(mpi)
+        cep50 = self.impact_sketch.median_abs_deviation_from(0.0)
+        acc, c = self.impact_sketch.rel_acc, self.centers.impact
+        return {
+            "n_ok": int(self.status_counts[Status.SUCCESS]),
+            "failures": {Status(i).name.lower(): int(c) for i, c in enumerate(self.status_counts)
+                         if i != Status.SUCCESS},
+            "theta_end": {"mean": float(self.theta.mean[0]), "sd": float(self.theta.sd[0]),
+                          "percentiles": dict(zip(PERCENTILES, self.theta_sketch.quantile(q).tolist()))},
+            "peak_recoil": {"mean": float(self.peaks.mean[0]), "sd": float(self.peaks.sd[0])},
+            "peak_pitch": {"mean": float(self.peaks.mean[1]), "sd": float(self.peaks.sd[1])},
+            "impact": {
+                "range_m": self.range_m,
+                "mpi": mpi,
+                "vertical_sd": float(self.impacts_all.sd[0]),
+                "r50": r50,
+                "cep50": cep50,
+                # The sketch's guarantee for these two (m): rel_acc (R + |point - center|).
+                "r50_error_bound": acc * (r50 + abs(mpi - c)),
+                "cep50_error_bound": acc * (cep50 + abs(c)),
+                "min": self.impact_min, "max": self.impact_max,
+                "per_shot_mean": self.shots.mean.tolist(), "per_shot_sd": self.shots.sd.tolist(),
+            },
+            "burst_spread": {"mean": float(self.burst_spread.mean[0]), "sd": float(self.burst_spread.sd[0]),
+                             "p50": float(self.spread_sketch.quantile(0.5)[0]),
+                             "p95": float(self.spread_sketch.quantile(0.95)[0])},
+            "group": self._group(),
+            "outputs": self._outputs(),
+            **({"hits": self._hits()} if self.target is not None else {}),
+        }
+
+    def _group(self) -> Dict[str, Any]:
+        """The two-dimensional group of every impact of the population (m)."""
+        mpi = (float(self.points.mean[0]), float(self.points.mean[1]))
+        ps, es = self.point_sketch, self.extreme_sketch
+        r50, r90 = ps.radius_quantile(mpi, 0.5), ps.radius_quantile(mpi, 0.9)
+        mean_r = ps.mean_radius(mpi)
+        cep = self.aim_sketch.quantile(0.5)[0]
+        track = self.track.mean.reshape(self.rounds, 2)
+        track_sd = self.track.sd.reshape(self.rounds, 2)
+        return {
+            "range_m": self.range_m, "mpi_h": mpi[0], "mpi_v": mpi[1],
+            "sd_h": float(self.points.sd[0]), "sd_v": float(self.points.sd[1]),
+            "mean_radius": mean_r, "r50": r50, "r90": r90, "cep50": float(cep),
+            # The point sketch's guarantee (see PointSketch), and the 1-D sketch's for CEP50 (m).
+            "mean_radius_error_bound": ps.error_bound(mean_r, mpi), "r50_error_bound": ps.error_bound(r50, mpi),
+            "r90_error_bound": ps.error_bound(r90, mpi), "cep50_error_bound": self.aim_sketch.rel_acc * cep,
+            "extreme_spread": {"mean": float(self.extreme.mean[0]), "sd": float(self.extreme.sd[0]),
+                               **{f"p{p}": float(es.quantile(p / 100)[0]) for p in (5, 50, 95)}},
+            "track_h": track[:, 0].tolist(), "track_v": track[:, 1].tolist(),
+            "track_sd_h": track_sd[:, 0].tolist(), "track_sd_v": track_sd[:, 1].tolist(),
+        }
+
+    def _outputs(self) -> Dict[str, Any]:
+        """Each summarised registry output: mean, sd (exact) and percentiles (sketch), in its unit."""
+        from ..metrics.outputs import OUTPUTS
+
+        q = np.array(PERCENTILES) / 100.0
+        return {name: {"unit": OUTPUTS[name].unit, "mean": float(m.mean[0]), "sd": float(m.sd[0]),
+                       "percentiles": dict(zip(PERCENTILES, sk.quantile(q).tolist()))}
+                for name, (m, sk) in self.outputs.items()}
+
+    def _hits(self) -> Dict[str, Any]:
+        """Hit probabilities averaged over the population (exact means)."""
+        return {"target": self.target.as_dict(), "per_shot": self.hits.mean.tolist(),
+                "expected": float(self.hit_burst.mean[0]), "any": float(self.hit_burst.mean[1])}
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """Everything a chunk needs, picklable (executors send it to workers)."""
+
+    params: Params
+    burst: Burst
+    names: Tuple[str, ...]
+    dists: Tuple[Distribution, ...]
+    entropy: Any
+    spawn_key: Tuple[int, ...]
+    n: int
+    solve_kw: Tuple[Tuple[str, Any], ...]
+    threads: Optional[int]
+    #: Registry outputs summarised besides the fixed statistics, and where they are measured.
+    outputs: Tuple[str, ...] = ()
+    at: At = At()
+
+    def block_samples(self, b: int) -> np.ndarray:
+        """The (rows, d) samples of block b, the same whoever draws them."""
+        rows = min(BLOCK, self.n - b * BLOCK)
+        ss = np.random.SeedSequence(self.entropy, spawn_key=self.spawn_key + (b,))
+        u = np.random.Generator(np.random.PCG64(ss)).random((BLOCK, len(self.names)))[:rows]
+        return np.column_stack([d.ppf(u[:, j]) for j, d in enumerate(self.dists)]) if self.names else u
+
+
+def _solve_blocks(plan: _Plan, first: int, last: int) -> Tuple[np.ndarray, Dict[str, np.ndarray]]:
+    """The samples of blocks [first, last) and their outputs, in one batch (error
+    messages give the sample's index in the whole run)."""
+    x = np.concatenate([plan.block_samples(b) for b in range(first, last)])
+    batch = evaluate({n: x[:, j] for j, n in enumerate(plan.names)}, plan.params, plan.burst,
+                     threads=plan.threads, row_offset=first * BLOCK, **dict(plan.solve_kw))
+    out = {key: getattr(batch, key) for key in _kept(batch.model)}
+    out.update({OUTPUT_KEY + name: batch.output(name, plan.at) for name in plan.outputs})
+    return x, out
+
+
+def _reduce_blocks(first: int, last: int, x: np.ndarray, out: Dict[str, np.ndarray], at: At,
+                   centers: _Centers, keep: bool):
+    # Moments block by block; the chunk's sketches in one pass (counts add up the same).
+    blocks = []
+    for b in range(first, last):
+        lo = (b - first) * BLOCK
+        block = {k: v[lo:lo + BLOCK] for k, v in out.items()}
+        blocks.append((block, _Derived.of(block, at, centers)))
+    chunk_sketches = _sketches(_Derived.concat([d for _, d in blocks]), centers)
+    stats = [_block_stats(block, d, at, centers, chunk_sketches if i == 0 else None)
+             for i, (block, d) in enumerate(blocks)]
+    return stats, ((x, out) if keep else None)
+
+
+def _run_chunk(plan: _Plan, first: int, last: int, at: At, keep: bool, centers: _Centers):
+    """Solve blocks [first, last) in one batch: the unit of work sent to an executor.
+
+    Returns the per-block statistics (small) and, with ``keep``, the samples and outputs.
+    """
+    x, out = _solve_blocks(plan, first, last)
+    return _reduce_blocks(first, last, x, out, at, centers, keep)
+
+
+KEPT_OUTPUTS = ("theta_end", "shot_angles", "peak_recoil", "peak_pitch", "status")
+#: Prefix of a summarised registry output among a chunk's outputs.
+OUTPUT_KEY = "output:"
+#: The registry outputs a run summarises by default: the climb and what the shooter's body takes.
+DEFAULT_OUTPUTS = ("climb_last", "peak_shoulder_force", "shoulder_impulse", "energy_absorbed")
+#: What a spatial run keeps besides.
+KEPT_SPATIAL = ("shot_angles_h", "psi_end", "peak_yaw")
+
+
+def _kept(model: str) -> Tuple[str, ...]:
+    return KEPT_OUTPUTS + (KEPT_SPATIAL if model == "spatial" else ())
+
+
+def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
+        dists: Mapping[str, Any], n: int, seed: Any = None, range_m: float = 100.0,
+        chunk: int = 65536, progress: bool = True, keep: str = "summary",
+        threads: Optional[int] = None, executor: Any = None, model: Optional[str] = None,
+        target: Any = None, outputs: Sequence[str] = DEFAULT_OUTPUTS, parquet: Optional[str] = None,
+        **solve_kw: Any) -> "MonteCarloResult":
+    """Monte Carlo over shooter (and shot) variability.
+
+    Parameters
+    ----------
+    params, burst : optional
+        The nominal shooter and burst; distributions default to their values.
+    dists : mapping name -> distribution
+        Any field of the model's parameters (the yaw fields with the spatial model)
+        or ``impulse``, ``duration``, ``rate_rpm``, ``barrel_time``,
+        each a :class:`~shoulderfire.distributions.Normal`, ``LogNormal``,
+        ``Uniform``, a mapping ``{"dist": "normal", "rel_sd": 0.1}`` or a string
+        ``"normal:rel_sd=0.1"``. Units are those of the field.
+    n : int
+        Number of shooters (trajectories).
+    seed : None, int, SeedSequence or Generator
+        Reproducibility; the result does not depend on ``chunk`` or ``threads``.
+    range_m : float
+        Target range for the impact pattern (m).
+    chunk : int
+        Trajectories per batch (rounded up to a multiple of 4096). Memory with
+        ``keep="summary"`` is bounded by it, whatever ``n``.
+    progress : bool
+        A tqdm progress bar on stderr when it is a terminal and the run is long.
+    keep : {"summary", "all"}
+        ``"all"`` also returns every sample and output (memory grows with n).
+    executor : optional
+        Run the chunks on a ``concurrent.futures`` executor or a
+        ``dask.distributed.Client``; only per-block summaries travel back (and the
+        samples with ``keep="all"``). The numbers are identical to a local run.
+    model : {"planar", "spatial"}, optional
+        The model; by default that of ``params``.
+    target : shoulderfire.Target, optional
+        Adds the population's hit probabilities on it (``summary["hits"]``).
+    outputs : sequence of str
+        Registry outputs (:data:`shoulderfire.OUTPUTS`) summarised in
+        ``summary["outputs"]`` (mean, sd, percentiles, in the output's unit): by default
+        the climb at the last shot, the shoulder's peak force, its impulse and the energy
+        the body absorbs.
+    parquet : str or pathlib.Path, optional
+        Stream every shooter's draws and outputs to this Parquet file (needs pyarrow),
+        one row group per chunk: memory stays bounded by ``chunk`` however large ``n``
+        (unlike ``keep="all"``). Columns: the drawn fields, ``status``, ``theta_end_rad``,
+        ``peak_recoil_m``, ``peak_pitch_rad``, ``shotK_angle_rad`` (and the spatial
+        model's yaw and ``shotK_h_angle_rad``), and each summarised output with its unit.
+
+    Returns
+    -------
+    MonteCarloResult
+    """
+    params = model_params(params, model)
+    burst = Burst() if burst is None else burst
+    if not isinstance(dists, Mapping) or not dists:
+        raise InputError("`dists` must be a non-empty mapping of field name -> distribution")
+    names = check_names(tuple(dists), "dists", params=params)
+    resolved = tuple(from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)) for nm in names)
+    # Each distribution's central 99.8 % against the plausible ranges, once (the batches do not warn).
+    plausible.check_box({nm: tuple(np.asarray(d.ppf(np.array([1e-3, 1 - 1e-3])), dtype=np.float64))
+                         for nm, d in zip(names, resolved)}, "the population (0.1 to 99.9 %)")
+    n = integer("n", n)
+    chunk = integer("chunk", chunk)
+    choice("keep", keep, ("summary", "all"))
+    at = At.of(range_m, target)
+    range_m = at.range_m
+    threads = check_threads(threads)
+    summarised = _check_outputs(outputs, params.MODEL, at)
+    writer = None
+    if parquet is not None:
+        from ..util.validation import path as check_path
+        from .export import PopulationWriter
+
+        writer = PopulationWriter(check_path("parquet", parquet), names, burst.rounds, params.MODEL, summarised,
+                                  OUTPUT_KEY)
+    if keep == "all":  # every draw and output stays in memory: size it before the first solve
+        per_row = 8 * (len(names) + len(_kept(params.MODEL)) + len(summarised)
+                       + burst.rounds * (2 if params.MODEL == "spatial" else 1))
+        check_memory("keep='all'", n, per_row, "use keep='summary' (the statistics, in memory bounded by `chunk`), "
+                     "or stream the rows to a file (parquet=...)")
+    ss = normalize_seed(seed)
+    plan = _Plan(params=params, burst=burst, names=names, dists=resolved, entropy=ss.entropy,
+                 spawn_key=tuple(ss.spawn_key), n=int(n), solve_kw=tuple(sorted(solve_kw.items())),
+                 threads=threads, outputs=summarised, at=at)
+    check_executor(executor)
+    blocks_per_chunk = max(1, -(-int(chunk) // BLOCK))
+    n_blocks = -(-int(n) // BLOCK)
+    kept: List[Tuple[np.ndarray, Dict[str, np.ndarray]]] = []
+    bar = progress_bar(progress, int(n), "Monte Carlo", unit="traj")
+    local = None
+    rows = keep == "all" or writer is not None  # the chunks bring their rows back
+    finished = False
+    try:
+        # Block 0 first: it fixes the sketches' centers for every later block.
+        x0, out0 = next(map_ordered(_solve_blocks, [(plan, 0, 1)], executor))
+        centers = _Centers.of_block(out0, range_m)
+        acc = _Accumulator(rounds=burst.rounds, range_m=range_m, centers=centers, target=at.target)
+        first_part = [_reduce_blocks(0, 1, x0, out0, at, centers, rows)]
+        tasks = ((plan, first, min(first + blocks_per_chunk, n_blocks), at, rows, centers)
+                 for first in range(1, n_blocks, blocks_per_chunk))
+        # Locally, two chunks are in flight on threads: while one is reduced (numpy, with
+        # the GIL), the other solves (without it), so the cores stay busy. The numbers do
+        # not depend on it (blocks are merged in order whoever computed them).
+        if executor is None:
+            local = ThreadPoolExecutor(2)
+        chunks = map_ordered(_run_chunk, tasks, executor or local, max_in_flight=2 if local else 64)
+        for stats, part in itertools.chain(first_part, chunks):
+            for b in stats:
+                acc.merge(b)
+            if part is not None and writer is not None:
+                writer.write(*part)
+            if part is not None and keep == "all":
+                kept.append(part)
+            bar.update(int(sum(b.status_counts.sum() for b in stats)))
+        finished = True
+    finally:
+        bar.close()
+        if writer is not None:
+            writer.close(ok=finished)
+        if local is not None:  # on an error or Ctrl-C, do not wait for the chunk in flight
+            local.shutdown(wait=sys.exc_info()[0] is None, cancel_futures=True)
+    samples: Optional[Dict[str, np.ndarray]] = None
+    kept_out: Optional[Dict[str, np.ndarray]] = None
+    if keep == "all":
+        xs = np.concatenate([k[0] for k in kept])
+        samples = {nm: xs[:, j] for j, nm in enumerate(names)}
+        kept_out = {key: np.concatenate([k[1][key] for k in kept]) for key in _kept(params.MODEL)}
+        kept_out.update({name: np.concatenate([k[1][OUTPUT_KEY + name] for k in kept]) for name in summarised})
+    return MonteCarloResult(n=n, names=names, dists=dict(zip(names, resolved)), seed_entropy=ss.entropy,
+                            summary=acc.summary(), samples=samples, outputs=kept_out,
+                            theta_sketch=acc.theta_sketch, impact_sketch=acc.impact_sketch,
+                            rounds=burst.rounds, range_m=range_m, model=params.MODEL, target=at.target)
+
+
+def _check_outputs(outputs: Any, model: str, at: At) -> Tuple[str, ...]:
+    """The registry outputs to summarise, checked before any work."""
+    from ..metrics.outputs import get as get_output
+
+    if isinstance(outputs, str):
+        outputs = (outputs,)
+    try:
+        names = tuple(get_output(o, "outputs", model=model, at=at).name for o in outputs)
+    except TypeError:
+        raise InputError(f"`outputs` must be a sequence of output names, got {outputs!r}") from None
+    if len(set(names)) != len(names):
+        raise InputError(f"`outputs` names an output twice: {list(names)}")
+    return names
+
+
+@dataclass(frozen=True, repr=False)
+class MonteCarloResult(ShortRepr):
+    """Dispersion of a population of shooters.
+
+    Attributes
+    ----------
+    summary : dict
+        ``theta_end`` (rad: mean, sd, percentiles 1..99), ``peak_recoil`` (m),
+        ``peak_pitch`` (rad), ``impact`` at ``range_m`` (m: mean point of impact
+        ``mpi``, ``vertical_sd``, ``r50`` = median distance of the shots from the
+        MPI, ``cep50`` = the same about the aim point, per-shot mean and sd),
+        ``burst_spread`` (m: each shooter's max - min impact offset), ``failures``
+        (count per failure status) and ``n_ok``. Percentiles, R50 and CEP50 come
+        from quantile sketches centred on block 0's means: a percentile is within
+        1e-4 x its distance from that center, R50 within 1e-4 x (R50 + abs(MPI - center))
+        (``r50_error_bound``, likewise ``cep50_error_bound``), so they are accurate
+        relative to the spread however small it is. Means and sds are exact.
+    samples : dict name -> ndarray (n,) or None
+        The drawn values (``keep="all"``).
+    outputs : dict or None
+        ``theta_end``, ``shot_angles``, ``peak_recoil``, ``peak_pitch``, ``status`` (and
+        for the spatial model ``shot_angles_h``, ``psi_end``, ``peak_yaw``) and each
+        summarised registry output, per shooter (``keep="all"``).
+    seed_entropy : int
+        Pass as ``seed`` to reproduce the run.
+    """
+
+    n: int
+    names: Tuple[str, ...]
+    dists: Dict[str, Distribution]
+    seed_entropy: Any
+    summary: Dict[str, Any]
+    samples: Optional[Dict[str, np.ndarray]]
+    outputs: Optional[Dict[str, np.ndarray]]
+    theta_sketch: QuantileSketch = field(repr=False)
+    impact_sketch: QuantileSketch = field(repr=False)
+    rounds: int = 3
+    range_m: float = 100.0
+    model: str = "planar"
+    target: Any = None
+
+    def _repr_items(self) -> list:
+        th, imp = self.summary["theta_end"], self.summary["impact"]
+        return [("n", f"{self.n:,}"), ("model", self.model), ("solved", f"{self.summary['n_ok']:,}"),
+                ("theta_end", f"{1e3 * th['mean']:.4g} +- {1e3 * th['sd']:.3g} mrad"),
+                (f"vertical MPI at {self.range_m:g} m", f"{imp['mpi']:.4g} m"), ("varied", ", ".join(self.names)),
+                ("seed_entropy", str(self.seed_entropy))]
+
+    def report(self) -> str:
+        """The headline statistics, each with its unit and what it is about."""
+        s = self.summary
+        th, imp, bs = s["theta_end"], s["impact"], s["burst_spread"]
+        r = imp["range_m"]
+        lines = [f"Monte Carlo: {self.n:,} shooters; seed entropy {self.seed_entropy}",
+                 "  varied: " + ", ".join(f"{k} ~ {v}" for k, v in self.dists.items()), "",
+                 f"  {'theta_end mean +- sd':<34}{1e3 * th['mean']:>10.4f} +- {1e3 * th['sd']:.4f} mrad",
+                 f"  {'theta_end P5 / P50 / P95':<34}{1e3 * th['percentiles'][5]:>10.4f} / "
+                 f"{1e3 * th['percentiles'][50]:.4f} / {1e3 * th['percentiles'][95]:.4f} mrad",
+                 f"  Vertical impacts at {r:g} m (v, + up), all shots of all shooters:",
+                 f"  {'MPI (mean vertical offset)':<34}{imp['mpi']:>10.4f} m",
+                 f"  {'sd of the vertical offsets':<34}{imp['vertical_sd']:>10.4f} m",
+                 f"  {'R50: median |v - MPI|':<34}{imp['r50']:>10.4f} m (half the shots within it of the MPI)",
+                 f"  {'CEP50: median |v|':<34}{imp['cep50']:>10.4f} m (half within it of the aim point)",
+                 f"  {'burst spread max - min v, mean':<34}{bs['mean']:>10.4f} m (P95 {bs['p95']:.4f} m)",
+                 f"  {'peak recoil mean +- sd':<34}{1e3 * s['peak_recoil']['mean']:>10.3f} +- "
+                 f"{1e3 * s['peak_recoil']['sd']:.3f} mm",
+                 f"  {'solved / failed':<34}{s['n_ok']:>10,} / {self.n - s['n_ok']:,}"
+                 + "".join(f"; {k.replace('_', ' ')}: {v:,}" for k, v in s["failures"].items() if v)]
+        if s.get("outputs"):
+            from ..metrics.outputs import OUTPUTS
+
+            lines += ["", "  Outputs (mean +- sd; P5 / P95):"]
+            for name, o in s["outputs"].items():
+                out = OUTPUTS[name]
+                sc, u = out.display_scale, out.display_unit
+                lines.append(f"  {name:<34}{sc * o['mean']:>10.4g} +- {sc * o['sd']:.4g} {u}; "
+                             f"{sc * o['percentiles'][5]:.4g} / {sc * o['percentiles'][95]:.4g} {u}")
+        if self.model == "spatial":
+            g = s["group"]
+            es = g["extreme_spread"]
+            lines += ["", f"  Group of all impacts at {r:g} m ({self.model} model; h + right, v + up):",
+                      f"  {'MPI (h, v)':<34}{g['mpi_h']:>10.4f} m, {g['mpi_v']:.4f} m",
+                      f"  {'sd (h, v)':<34}{g['sd_h']:>10.4f} m, {g['sd_v']:.4f} m",
+                      f"  {'mean radius about the MPI':<34}{g['mean_radius']:>10.4f} m",
+                      f"  {'R50 / R90 about the MPI':<34}{g['r50']:>10.4f} m / {g['r90']:.4f} m "
+                      "(radii holding 50 % / 90 % of the shots)",
+                      f"  {'CEP50 about the aim point':<34}{g['cep50']:>10.4f} m (radius holding half the shots)",
+                      f"  {'extreme spread per burst':<34}{es['mean']:>10.4f} m mean, P95 {es['p95']:.4f} m",
+                      f"  {'mean track, shot by shot (h, v)':<34}" + "; ".join(
+                          f"{h:.3f}, {v:.3f}" for h, v in zip(g["track_h"], g["track_v"])) + " m"]
+        if "hits" in s:
+            hs = s["hits"]
+            lines += ["", f"  Hits on the target ({self.target.describe()}), population mean:",
+                      f"  {'per shot':<34}" + ", ".join(f"{p:.3f}" for p in hs["per_shot"]),
+                      f"  {'expected hits per burst':<34}{hs['expected']:>10.4f} of {self.rounds}",
+                      f"  {'P(at least one hit)':<34}{hs['any']:>10.4f}"]
+        return "\n".join(lines)
+
+    def to_dict(self) -> Dict[str, Any]:
+        return {"n": self.n, "seed_entropy": self.seed_entropy,
+                "dists": {k: str(v) for k, v in self.dists.items()}, **self.summary}
+
+    def plot_impacts(self, ax: Any = None, **kw: Any):
+        """The burst's impact pattern at the target with its MPI and R50 band (the
+        two-dimensional group with R50/R90 circles for the spatial model)."""
+        from ..plots.plotting import plot_impacts, plot_pattern
+
+        return (plot_pattern if self.model == "spatial" else plot_impacts)(self, ax=ax, **kw)
+
+    def plot_histogram(self, ax: Any = None, **kw: Any):
+        """Histogram of theta_end over the population."""
+        from ..plots.plotting import plot_theta_histogram
+
+        return plot_theta_histogram(self, ax=ax, **kw)

@@ -1,0 +1,658 @@
+"""The command line::
+
+    shoulderfire simulate | sensitivity | montecarlo | sobol | morris | fit | optimize | paper
+
+``main(argv) -> int`` never raises for a user error: it prints one line on
+stderr and returns 2. Values come from the defaults, then ``--config FILE.toml``,
+then the options given.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import math
+import os
+import sys
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
+
+import numpy as np
+
+from .. import _core
+from ..inputs.params import DEG, Params, SpatialParams
+from ..solve.simulation import simulate
+from ..util._io import check_outputs as check_io
+from ..util._io import write_text
+from ..util.errors import InputError, SolveError
+from ..util.validation import integer
+from ..util.validation import range_m as check_range
+from ..util.validation import threads as check_threads
+from . import config, options
+from .options import names_arg
+
+
+class UsageError(Exception):
+    """A bad command line or scenario: reported on one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args: Any, **kw: Any):
+        # No abbreviations: `--round 5` taken as `--rounds` hides a typo (and breaks when an option is added).
+        kw.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kw)
+
+    def error(self, message: str):  # one line, no usage dump, no SystemExit
+        raise UsageError(f"{self.prog}: {_suggest(self, message)}")
+
+    def parse_args(self, args=None, namespace=None):
+        ns, extras = self.parse_known_args(args, namespace)
+        if extras:  # name the command, and the option closest to a mistyped one
+            sub = getattr(self, "commands", {}).get(getattr(ns, "command", None), self)
+            sub.error(f"unrecognized arguments: {' '.join(extras)}")
+        return ns
+
+
+def _suggest(parser: argparse.ArgumentParser, message: str) -> str:
+    """argparse's message, with the closest valid option or command to a mistyped one."""
+    import difflib
+    import re
+
+    m = re.match(r"unrecognized arguments: (\S+)", message)
+    if m and m.group(1).startswith("-"):
+        word = m.group(1).split("=")[0]
+        valid = [o for o in parser._option_string_actions if o.startswith("--")]
+        close = difflib.get_close_matches(word, valid, n=1, cutoff=0.6)
+        return f"unrecognized option {word}" + (f"; did you mean {close[0]}?" if close else "") + \
+            " (--help lists the options)"
+    m = re.match(r"argument COMMAND: invalid choice: '([^']*)'", message)
+    if m:
+        close = difflib.get_close_matches(m.group(1), list(options.COMMANDS), n=1)
+        return f"unknown command {m.group(1)!r}" + (f"; did you mean {close[0]!r}?" if close else "") + \
+            f" (commands: {', '.join(options.COMMANDS)})"
+    return message
+
+
+# ------------------------------------------------------------------ parser
+
+
+def _field_flag(name: str) -> str:
+    """A field's option, with hyphens like every other option (--delta-p)."""
+    return "--" + name.replace("_", "-")
+
+
+def _add_common(p: argparse.ArgumentParser, command: str) -> None:
+    features = options.FEATURES[command]
+    if "bare" in features:  # a command that solves nothing: only the output options
+        o = p.add_argument_group("output")
+        o.add_argument("--json", nargs="?", const="-", metavar="FILE", help="write JSON (to stdout without FILE)")
+        o.add_argument("--csv", nargs="?", const="-", metavar="FILE", help="write CSV (to stdout without FILE)")
+        return
+    p.add_argument("--config", metavar="FILE.toml", help="scenario file (see shoulderfire.config for the schema)")
+    g = p.add_argument_group("shooter and weapon (SI, K2 and C2 per radian unless --per-degree)")
+    fields = SpatialParams.FIELDS if "model" in features else Params.FIELDS
+    if "model" in features:
+        g.add_argument("--model", choices=options.MODEL_NAMES, default=None,
+                       help="the planar model of the paper, or the spatial one with torso yaw (default planar, "
+                            "or the scenario file's params.model)")
+    defaults = SpatialParams()
+    for name in fields:
+        spatial = ", spatial model" if name in SpatialParams.YAW_FIELDS else ""
+        g.add_argument(_field_flag(name), dest=name, type=float, default=None, metavar="X",
+                       help=f"{SpatialParams.DESCRIPTIONS[name]} ({SpatialParams.UNITS[name]}{spatial}); "
+                            f"default {getattr(defaults, name):.6g}")
+        if _field_flag(name) != f"--{name}":  # the field's own spelling, accepted quietly
+            g.add_argument(f"--{name}", dest=name, type=float, default=None, help=argparse.SUPPRESS)
+    g.add_argument("--per-degree", action="store_true",
+                   help="read --K2 in N m/deg and --C2 in N m s/deg, as the paper prints them")
+    solver = options.SOLVER + ((options.THREADS,) if "threads" in features else ())
+    tables = [("burst", options.BURST),
+              ("ammunition (shots from a cartridge or a pressure curve)", options.AMMUNITION),
+              ("solver", solver)]
+    if "target" in features:
+        tables.append(("target (hit probabilities; any of these sets one)", options.TARGET))
+    for title, table in tables:
+        group = p.add_argument_group(title)
+        for opt in table:
+            opt.add_to(group)
+    if "distributed" in features:
+        d = p.add_argument_group("distributed (dask)")
+        d.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run the analysis on a running Dask scheduler, e.g. tcp://host:8786")
+        d.add_argument("--workers", type=int, metavar="N", help="start a local Dask cluster of N worker processes")
+    o = p.add_argument_group("output")
+    o.add_argument("--json", nargs="?", const="-", metavar="FILE", help="write JSON (to stdout without FILE)")
+    o.add_argument("--csv", nargs="?", const="-", metavar="FILE", help="write CSV (to stdout without FILE)")
+    o.add_argument("--plot", metavar="FILE.png", help="draw the analysis' figure")
+    o.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser, built from :data:`shoulderfire.options.COMMANDS` (one table for the
+    options and the scenario file's keys)."""
+    parser = _Parser(prog="shoulderfire", description="Man-gun model of shoulder-supported automatic fire.")
+    parser.add_argument("--version", action="version", version=f"shoulderfire {_core.__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    parser.commands = {}  # type: ignore[attr-defined]
+    for command, (helptext, opts) in options.COMMANDS.items():
+        p = sub.add_parser(command, help=helptext, description=helptext)
+        _add_common(p, command)
+        for opt in opts:
+            opt.add_to(p)
+        p.set_defaults(func=COMMAND_FUNCTIONS[command])
+        parser.commands[command] = p  # type: ignore[attr-defined]
+    return parser
+
+
+# ------------------------------------------------------------------ scenario
+
+
+class Scenario:
+    """The defaults, the config file and the command line merged."""
+
+    def __init__(self, args: argparse.Namespace):
+        self.args = args
+        self.command = args.command
+        self.executor = None
+        self._seed: Optional[int] = None
+        args.scenarios.append(self)  # main() closes what this opens, whatever happens
+        self.cfg = config.load(args.config) if args.config else {}
+        given = {k: getattr(args, k) for k in SpatialParams.FIELDS if getattr(args, k, None) is not None}
+        if args.per_degree and not {"K2", "C2"} & set(given):
+            raise UsageError(f"shoulderfire {self.command}: --per-degree reads --K2 and --C2 in the paper's per-degree "
+                             "units; give one of them, or drop --per-degree")
+        if args.per_degree:
+            given = {k: (v / DEG if k in ("K2", "C2") else v) for k, v in given.items()}
+        self.params = config.params_from(self.cfg, given, getattr(args, "model", None))
+        self.model = self.params.MODEL
+        #: The model the user named (--model or the file's params.model), else None: the
+        #: analyses that choose a model by themselves (fit, from yaw data) respect it.
+        self.model_given = getattr(args, "model", None) or self.cfg.get("params", {}).get("model")
+        self.target = config.target_from(self.cfg, {o.key: getattr(args, o.attr) for o in options.TARGET
+                                                    if getattr(args, o.attr, None) is not None})
+        self.burst = config.burst_from(self.cfg, {o.key: getattr(args, o.attr) for o in options.BURST
+                                                  if getattr(args, o.attr) is not None},
+                                       {o.key: getattr(args, o.attr) for o in options.AMMUNITION
+                                        if getattr(args, o.attr) is not None})
+        solver = dict(self.cfg.get("solver", {}))
+        solver.update({o.key: getattr(args, o.attr) for o in (*options.SOLVER, options.THREADS)
+                       if getattr(args, o.attr, None) is not None})
+        self.threads = check_threads(solver.pop("threads", None))
+        self.solve_kw = solver
+        scheduler, workers = getattr(args, "scheduler", None), getattr(args, "workers", None)
+        if scheduler and workers:
+            raise UsageError("shoulderfire: give --scheduler or --workers, not both")
+        if workers is not None:
+            integer("--workers", workers, low=1, high=_core.MAX_THREADS)
+        if scheduler or workers:
+            from ..util.parallel import dask_executor
+
+            self.executor = dask_executor(scheduler, workers)
+        self.progress = not (args.quiet or getattr(args, "no_progress", False))
+        self._check_given_once()
+        self._check_requires()
+
+    def _check_given_once(self) -> None:
+        """A repeatable NAME=... option names each field once: a second --vary K1=...
+        would silently replace the first."""
+        for opt in options.COMMANDS[self.command][1]:
+            pairs = getattr(self.args, opt.attr, None) if opt.kind == "pairs" else None
+            names = [name for name, _ in pairs or []]
+            twice = sorted({n for n in names if names.count(n) > 1})
+            if twice:
+                raise UsageError(f"shoulderfire {self.command}: {opt.flags[0]} names {', '.join(twice)} more than "
+                                 "once; give each field once")
+
+    def _check_requires(self) -> None:
+        """An option that only acts with another (``requires``) is refused without it,
+        rather than accepted and ignored."""
+        for opt in options.COMMANDS[self.command][1]:
+            if opt.requires is None:
+                continue
+            given = getattr(self.args, opt.attr, None) is not None or opt.key in self.cfg.get(self.command, {})
+            other = next(o for o in options.COMMANDS[self.command][1] if o.key == opt.requires)
+            if given and not self[other.key]:
+                raise UsageError(f"shoulderfire {self.command}: {opt.flags[0]} only acts with {other.flags[0]}; "
+                                 f"give {other.flags[0]} too, or drop {opt.flags[0]}")
+
+    def inputs(self) -> Dict[str, Any]:
+        """Everything this run solved, as scenario-file tables: the parameters, the burst
+        (as solved: a cartridge or a pressure curve resolved to its pulses), the solver
+        options (t_end as used), the target and the command's own options (the seed as
+        drawn). ``--config RESULT.json`` reads them back, so a result file reproduces itself."""
+        from ..solve.simulation import default_t_end
+
+        b = self.burst
+        burst = {"rounds": b.rounds, "rate_rpm": b.rate_rpm, "impulse": b.impulse, "duration": b.duration,
+                 "shape": b.shape, "barrel_time": b.barrel_time}
+        if b.table is not None:
+            burst["table"] = {"t": list(b.table[0]), "force": list(b.table[1])}
+        solver = {o.key: self.solve_kw.get(o.key, o.default) for o in options.SOLVER}
+        if solver["t_end"] is None:
+            solver["t_end"] = default_t_end(b)
+        if self.threads is not None:
+            solver["threads"] = self.threads
+        tables: Dict[str, Any] = {"params": {"model": self.model, **self.params.as_dict()}, "burst": burst,
+                                  "solver": solver}
+        if self.target is not None:
+            tables["target"] = self.target.as_dict()
+        own = {}
+        for opt in options.COMMANDS[self.command][1]:
+            if opt.in_file:
+                value = self[opt.key]
+                if value is not None and value != {} and not (opt.kind == "flag" and value is False):
+                    own[opt.key] = {k: list(v) if isinstance(v, tuple) else v for k, v in value.items()} \
+                        if isinstance(value, Mapping) else value
+        if own:
+            tables[self.command] = own
+        return tables
+
+    def range_for(self, objective: str, spread_of_angles: bool = False) -> float:
+        """The target range (m), refusing a --range that would not change the result:
+        ``objective`` is not measured at the target (and is no angle whose spread at the
+        range OAT reports, with ``spread_of_angles``)."""
+        from ..metrics.outputs import get as get_output
+
+        out = get_output(objective)
+        matters = out.at_target or (spread_of_angles and out.is_angle)
+        if self.args.range_m is not None and not matters:
+            raise UsageError(f"shoulderfire {self.command}: --range has no effect on {objective!r}, which is not "
+                             "measured at the target; it applies to burst_spread, impact, the group statistics "
+                             "and the hit probabilities")
+        return self["range_m"]
+
+    def close(self) -> None:
+        if self.executor is not None:
+            cluster = getattr(self.executor, "_shoulderfire_cluster", None)
+            self.executor.close()
+            if cluster is not None:
+                cluster.close()
+            self.executor = None
+
+    def __getitem__(self, key: str) -> Any:
+        """Option `key` of this command: the command line's value, else the scenario
+        file's (its table of the command's name), else the table's default. A
+        repeatable NAME=... option is the file's table updated by the options given."""
+        opt = next(o for o in options.COMMANDS[self.command][1] if o.key == key)
+        given = getattr(self.args, key, None)
+        from_file = self.cfg.get(self.command, {}).get(key)
+        if opt.kind == "pairs":
+            merged = dict(from_file or {})
+            merged.update(dict(given or []))  # the command line's value replaces the file's
+            return merged
+        if given is not None:
+            return given
+        if from_file is not None:
+            return from_file
+        if key == "seed":  # drawn once and recorded, so that the run can be repeated from its result file
+            if self._seed is None:  # (the JSON result records it: `inputs.COMMAND.seed`)
+                self._seed = int(np.random.SeedSequence().generate_state(2, np.uint64)[0] >> np.uint64(1))
+            return self._seed
+        return names_arg(opt.default) if opt.type is names_arg and isinstance(opt.default, str) else opt.default
+
+
+# ------------------------------------------------------------------ output
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        return None if not math.isfinite(obj) else float(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
+
+
+def _emit(args, data: Dict[str, Any], rows: List[Dict[str, Any]], text: Callable[[], str]) -> None:
+    """Print the table, and JSON / CSV where asked (stdout or an atomically written file).
+    The JSON records the run: the version, the command and every input (``inputs``, the
+    scenario-file tables), so that ``--config RESULT.json`` repeats it."""
+    to_stdout = "-" in (args.json, args.csv)
+    if not to_stdout:
+        print(text())
+    if args.json is not None:
+        scs = getattr(args, "scenarios", [])
+        inputs = ({"inputs": scs[0].inputs()} if len(scs) == 1 else
+                  {"inputs_of_cases": [sc.inputs() for sc in scs]} if scs else {})
+        record = {"shoulderfire": {"version": _core.__version__, "command": args.command}, **inputs, **data}
+        payload = json.dumps(_jsonable(record), indent=2)
+        print(payload) if args.json == "-" else write_text(args.json, payload + "\n")
+    if args.csv is not None:
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(_jsonable(rows))
+        sys.stdout.write(buf.getvalue()) if args.csv == "-" else write_text(args.csv, buf.getvalue())
+
+
+def _two_panels(res: Any, left: str, right: str):
+    """A figure of two plotting functions (by name) side by side."""
+    from ..plots import plotting
+
+    fig, axes = plotting._pyplot().subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    getattr(plotting, left)(res, ax=axes[0])
+    getattr(plotting, right)(res, ax=axes[1])
+    return fig
+
+
+def _save_plot(args, draw: Callable[[], Any]) -> None:
+    if args.plot:
+        from ..plots import plotting
+
+        plotting.save(draw(), args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+
+
+# ------------------------------------------------------------------ commands
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    sc = Scenario(args)
+    range_m = check_range(sc["range_m"])
+    res = simulate(sc.params, sc.burst, **sc.solve_kw)
+    data = res.to_dict(range_m, sc.target)
+    _emit(args, data, data["shots"], lambda: res.report(range_m, sc.target))
+    if not res.success:
+        print(f"shoulderfire: solve failed: {res.message}", file=sys.stderr)
+
+    def dense(points: int):
+        """The same solve, sampled at ``points`` times over [0, t_end] (dense output)."""
+        kw = {k: v for k, v in sc.solve_kw.items() if k != "t_end"}
+        return simulate(sc.params, sc.burst, t_end=res.t_end, t_eval=np.linspace(0.0, res.t_end, points), **kw)
+
+    def draw():
+        from ..plots import plotting
+
+        fine = dense(1501)
+        what = "recoil, pitch, shoulder force and yaw" if sc.model == "spatial" else \
+            "recoil and pitch (Figure 3) and the shoulder force"
+        return plotting.plot_trajectory(fine, title=f"Simulated {what}")
+
+    _save_plot(args, draw)
+    if args.history is not None:
+        from ..analyses.export import history_columns, write_csv_columns
+
+        points = integer("--history-points", sc["history_points"], low=2, high=10**7)
+        write_csv_columns(args.history, history_columns(dense(points)))
+        if args.history != "-":
+            print(f"wrote {args.history}", file=sys.stderr)
+    if args.track:
+        from ..plots import plotting
+
+        plotting.save(res.plot_track(range_m, target=sc.target), args.track)
+        print(f"wrote {args.track}", file=sys.stderr)
+    return 0 if res.success else 1
+
+
+def cmd_sensitivity(args: argparse.Namespace) -> int:
+    from ..analyses.sensitivity import oat
+
+    sc = Scenario(args)
+    res = oat(sc.params, sc.burst, names=sc["names"], span=sc["span"], points=sc["points"],
+              range_m=sc.range_for(sc["objective"], spread_of_angles=True), objective=sc["objective"],
+              threads=sc.threads, executor=sc.executor,
+              target=sc.target, progress=sc.progress, **sc.solve_kw)
+    _emit(args, res.to_dict(), res.rows(), res.report)
+
+    _save_plot(args, lambda: _two_panels(res, "plot_oat", "plot_tornado"))
+    return 0 if res.n_failed == 0 else 1
+
+
+def cmd_montecarlo(args: argparse.Namespace) -> int:
+    from ..analyses import montecarlo
+
+    sc = Scenario(args)
+    dists = sc["dists"] or {n: {"dist": "normal", "rel_sd": 0.1} for n in ("K1", "K2", "C1", "C2")}
+    res = montecarlo.run(sc.params, sc.burst, dists=dists, n=sc["n"], seed=sc["seed"], range_m=sc["range_m"],
+                         chunk=sc["chunk"], progress=sc.progress, keep=sc["keep"], threads=sc.threads,
+                         parquet=args.parquet,
+                         executor=sc.executor, target=sc.target, outputs=sc["outputs"], **sc.solve_kw)
+    s = res.summary
+    _emit(args, res.to_dict(), _flatten(res.to_dict()), res.report)
+
+    impacts = "plot_pattern" if sc.model == "spatial" else "plot_impacts"
+    _save_plot(args, lambda: _two_panels(res, impacts, "plot_theta_histogram"))
+    return 0 if s["n_ok"] == res.n else 1
+
+
+def _flatten(d: Mapping[str, Any], prefix: str = "") -> List[Dict[str, Any]]:
+    rows: List[Dict[str, Any]] = []
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, Mapping):
+            rows += _flatten(v, key + ".")
+        else:
+            rows.append({"key": key, "value": v if not isinstance(v, (list, tuple)) else json.dumps(_jsonable(v))})
+    return rows
+
+
+def _cmd_global(args: argparse.Namespace, run: Callable[..., Any], *own: str) -> int:
+    sc = Scenario(args)
+    res = run(sc.params, sc.burst, names=sc["names"], span=sc["span"], bounds=sc["bounds"] or None,
+              objective=sc["objective"], seed=sc["seed"], range_m=sc.range_for(sc["objective"]),
+              threads=sc.threads, executor=sc.executor, target=sc.target, progress=sc.progress,
+              **{k: sc[k] for k in own}, **sc.solve_kw)
+    _emit(args, res.to_dict(), res.rows(), res.report)
+    _save_plot(args, lambda: res.plot())
+    return 0
+
+
+def cmd_sobol(args: argparse.Namespace) -> int:
+    from ..analyses.sensitivity import sobol
+
+    return _cmd_global(args, sobol, "n", "second_order")
+
+
+def cmd_morris(args: argparse.Namespace) -> int:
+    from ..analyses.sensitivity import morris
+
+    return _cmd_global(args, morris, "trajectories", "levels")
+
+
+def cmd_fit(args: argparse.Namespace) -> int:
+    from ..analyses.calibration import calibrate
+
+    sc = Scenario(args)
+    data = sc["data"]
+    if not data:
+        raise UsageError("shoulderfire fit: give the measured data, DATA.csv (or `data` in the [fit] table)")
+    res = calibrate(data, fit=sc["fit"], params=sc.params, burst=sc.burst, bounds=sc["bounds"] or None,
+                    threads=sc.threads, progress=sc.progress, model=sc.model_given, units=sc["units"] or None,
+                    **sc.solve_kw)
+    _emit(args, res.to_dict(), res.rows(), lambda: res.report(data))
+    _save_plot(args, lambda: res.plot())
+    return 0 if res.success and res.plausible else 1
+
+
+def cmd_optimize(args: argparse.Namespace) -> int:
+    from ..analyses.optimization import optimize
+
+    sc = Scenario(args)
+    if not sc["vary"]:
+        raise UsageError("shoulderfire optimize: give at least one --vary NAME=LOW:HIGH (or an [optimize.vary] table)")
+    robust = None
+    if sc["robust"]:
+        robust = {"dists": sc["robust"], "n": sc["robust_n"], "stat": sc["robust_stat"],
+                  "seed": 0 if sc["seed"] is None else sc["seed"]}
+    res = optimize(sc["objective"], vary=sc["vary"], params=sc.params, burst=sc.burst, robust=robust,
+                   range_m=sc.range_for(sc["objective"]), seed=sc["seed"], maxiter=sc["maxiter"],
+                   threads=sc.threads, target=sc.target, progress=sc.progress, **sc.solve_kw)
+    _emit(args, res.to_dict(), res.rows(), res.report)
+    _save_plot(args, lambda: res.plot())
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from ..analyses.compare import Case, compare
+
+    files = list(args.scenarios_files)
+    if len(files) < 2:
+        raise UsageError("shoulderfire compare: give two or more scenario files (or result files); the first is "
+                         "the baseline")
+    if args.config:
+        raise UsageError("shoulderfire compare: the scenarios are the files given; drop --config")
+    stems = [os.path.splitext(os.path.basename(f))[0] for f in files]
+    names = [s if stems.count(s) == 1 else f"{s} ({i + 1})" for i, s in enumerate(stems)]
+    cases, scenarios = [], []
+    for name, path in zip(names, files):
+        case_args = argparse.Namespace(**vars(args))
+        case_args.config = path
+        sc = Scenario(case_args)
+        scenarios.append(sc)
+        cases.append(Case(name, sc.params, sc.burst, sc.target, dict(sc.solve_kw)))
+    first = scenarios[0]
+    res = compare(cases, outputs=first["outputs"], n=first["n"], dists=first["dists"] or None,
+                  seed=first["seed"] if first["n"] > 1 else 0, range_m=first["range_m"],
+                  confidence=first["confidence"], threads=first.threads)
+    _emit(args, res.to_dict(), res.rows(), res.report)
+    _save_plot(args, lambda: res.plot())
+    return 0 if not res.n_failed.any() else 1
+
+
+def cmd_outputs(args: argparse.Namespace) -> int:
+    from ..metrics.outputs import OUTPUTS, SYNONYMS
+
+    rows = [{"name": o.name, "unit": o.unit, "display": o.display_unit, "meaning": o.label,
+             "needs": ", ".join(w for w, f in (("spatial model", o.spatial), ("target", o.needs_target),
+                                                ("range", o.at_target)) if f)} for o in OUTPUTS.values()]
+    width = max(len(r["name"]) for r in rows)
+    lines = [f"  {'output':<{width}}  {'unit':<6}  meaning (needs)", ""]
+    lines += [f"  {r['name']:<{width}}  {r['unit']:<6}  {r['meaning']}" + (f" ({r['needs']})" if r["needs"] else "")
+              for r in rows]
+    lines += ["", "  Group size: extreme_spread is the largest distance between two impacts of a burst (what a range "
+              "measures on paper; it grows with the rounds and is ruled by the two wildest shots); mean_radius is the "
+              "mean distance of the impacts from their MPI (stable, uses every shot; the better statistic to compare "
+              "designs). group_r50 / group_r90 are the radii about the MPI holding half / 90 % of the impacts.",
+              "  theta_end is the pitch at t_end, not any shot's direction; the climb a shot sees is climb_last (and "
+              "each shot's shot angle).",
+              "  Also understood as a hint: " + ", ".join(f"{k} -> {'/'.join(v)}" for k, v in SYNONYMS.items())]
+    _emit(args, {"outputs": rows}, rows, lambda: "\n".join(lines))
+    return 0
+
+
+def cmd_paper(args: argparse.Namespace) -> int:
+    from ..analyses.paper import reproduce
+
+    sc = Scenario(args)
+    if sc.model != "planar":
+        raise UsageError("shoulderfire paper: the paper's study is of the planar model; drop --model spatial")
+    cmp = reproduce(None if sc["no_figures"] else sc["outdir"], sc.params, sc.burst, threads=sc.threads,
+                    **sc.solve_kw)
+    data = {"range_m": cmp.oat.range_m, "ours": cmp.oat.spread, "paper": cmp.paper_spread,
+            "ranking_ours": cmp.oat.ranking, "ranking_paper": cmp.paper_ranking, "figures": cmp.figures}
+    rows = [{"parameter": n, "ours_m": cmp.oat.spread[n], "paper_m": cmp.paper_spread[n]} for n in cmp.oat.names]
+    _emit(args, data, rows, cmp.table)
+    for path in cmp.figures.values():
+        print(f"wrote {path}", file=sys.stderr)
+    return 0 if cmp.oat.n_failed == 0 else 1
+
+
+COMMAND_FUNCTIONS: Dict[str, Callable[[argparse.Namespace], int]] = {
+    "simulate": cmd_simulate, "sensitivity": cmd_sensitivity, "montecarlo": cmd_montecarlo, "sobol": cmd_sobol,
+    "morris": cmd_morris, "fit": cmd_fit, "optimize": cmd_optimize, "paper": cmd_paper,
+    "compare": cmd_compare, "outputs": cmd_outputs,
+}
+
+
+def _inputs(args: argparse.Namespace) -> List[Any]:
+    """The files a run reads: the scenario file, and the data and pressure curve given
+    on the command line or in it."""
+    inputs = [("--config", getattr(args, "config", None)), ("DATA.csv", getattr(args, "data", None)),
+              ("--pressure", getattr(args, "pressure", None))]
+    inputs += [("SCENARIO", path) for path in getattr(args, "scenarios_files", None) or []]
+    if getattr(args, "config", None):
+        cfg = config.load(args.config)
+        inputs += [("the scenario's fit.data", cfg.get("fit", {}).get("data")),
+                   ("the scenario's ammunition.pressure", cfg.get("ammunition", {}).get("pressure"))]
+    return inputs
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Every output path is checked before any work, by one rule (``_io.check_outputs``):
+    not empty, not a directory, not an input, not another output of the run."""
+    figures = [("--plot", getattr(args, "plot", None)), ("--track", getattr(args, "track", None))]
+    outputs = [("--json", args.json), ("--csv", args.csv), *figures]
+    for option in ("history", "parquet"):
+        if hasattr(args, option):
+            outputs.append((f"--{option}", getattr(args, option)))
+    outdir = getattr(args, "outdir", None)
+    if outdir is not None and not getattr(args, "no_figures", False):
+        if not outdir.strip():
+            raise InputError("--outdir: an empty path; give a folder")
+        # The same rule as for files: the output (here a folder) is made, the folder it goes in must exist.
+        if os.path.exists(outdir) and not os.path.isdir(outdir):
+            raise InputError(f"--outdir {outdir!r} exists and is not a directory")
+        parent = os.path.dirname(os.path.abspath(outdir))
+        if not os.path.isdir(parent):
+            raise InputError(f"--outdir {outdir!r}: the folder {parent!r} does not exist")
+        os.makedirs(outdir, exist_ok=True)
+        outputs += [("--outdir", os.path.join(outdir, name)) for name in ("figure3.png", "figure5.png")]
+    check_io(outputs, _inputs(args))
+    for _, path in figures:
+        if path:
+            from ..plots.plotting import check_format
+
+            check_format(path)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings as one line on stderr, like the errors (no file names of the package)."""
+    print(f"shoulderfire: warning: {message}", file=sys.stderr)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Run the command line; returns the exit code (0 ok, 1 a solve failed, 2 usage error)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        return _main(argv)
+
+
+def _main(argv: Optional[Sequence[str]]) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
+        if args.command is None:
+            parser.print_help()
+            return 2
+        args.scenarios = []
+        check_outputs(args)
+        try:
+            return int(args.func(args))
+        finally:
+            for sc in args.scenarios:
+                sc.close()
+    except KeyboardInterrupt:
+        print("shoulderfire: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # the reader left (`| head`): stop quietly, as Unix tools do
+        sys.stdout = open(os.devnull, "w")
+        return 0
+    except UsageError as exc:
+        print(f"{exc}", file=sys.stderr)
+        return 2
+    except SolveError as exc:
+        print(f"shoulderfire: solve failed: {exc}", file=sys.stderr)
+        return 1
+    except MemoryError as exc:  # InputTooLargeError, or numpy's own
+        print(f"shoulderfire: error: out of memory: {exc or 'the request is too large'}", file=sys.stderr)
+        return 2
+    except (InputError, TypeError, OSError, ImportError) as exc:
+        print(f"shoulderfire: error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # a bug of ours: still one line, and how to see more
+        if os.environ.get("SHOULDERFIRE_DEBUG"):
+            raise
+        print(f"shoulderfire: internal error: {type(exc).__name__}: {exc} (a bug: please report it with the "
+              "command; SHOULDERFIRE_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,301 @@
+"""Scenario files (TOML). Every table and key is checked: an unknown one is an
+error naming it. Schema (all tables optional)::
+
+    [params]            # any Params field, SI (K2, C2 per radian); model = "spatial" and its
+                        # yaw fields e, IT, K3, C3, psi0 ...
+    K1 = 2500.0
+    per_degree = false  # ... or true: K2 in N m/deg, C2 in N m s/deg as in the paper
+
+    [burst]             # rounds, rate_rpm, impulse, duration, shape, barrel_time
+    shape = "tabulated"
+    table = { t = [0.0, 0.001, 0.003], force = [0.0, 4000.0, 0.0] }
+
+    [solver]            # t_end, rtol, atol, gravity, max_steps, threads
+    t_end = 0.3
+
+Each command reads the table of its own name, with the keys of its options
+(``shoulderfire COMMAND --help``; the table is :data:`shoulderfire.options.COMMANDS`)::
+
+    [simulate]          # range_m
+    [sensitivity]       # range_m, names, span, points, objective
+    [montecarlo]        # range_m, seed, n, chunk, keep, and a [montecarlo.dists] table:
+    [montecarlo.dists]
+    K1 = { dist = "normal", rel_sd = 0.1 }
+    C2 = "lognormal:rel_sd=0.2"
+    [sobol]             # range_m, seed, names, span, objective, n, second_order, bounds = { K1 = [1000, 3000] }
+    [morris]            # range_m, seed, names, span, objective, trajectories, levels, bounds
+    [fit]               # data, fit, bounds
+    [optimize]          # range_m, seed, objective, robust_n, robust_stat, maxiter, vary = { K1 = [1000, 3000] }, robust
+    [paper]             # outdir, no_figures
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any, Dict, Mapping, Optional, Tuple
+
+from ..inputs.burst import Burst
+from ..inputs.params import DEG, MODELS, Params, SpatialParams
+from ..util.errors import InputError
+from ..util.validation import real
+from .options import Opt, file_schema
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python < 3.11 only
+    import tomli as tomllib  # type: ignore[import-not-found, no-redef, unused-ignore]
+
+#: Tables and keys, built from the command-line option table (one source for both).
+SCHEMA: Dict[str, tuple] = file_schema()
+
+
+class ConfigError(InputError):
+    """A scenario file that cannot be read or does not follow the schema."""
+
+
+#: A scenario file is a few hundred bytes; anything past this is not one (e.g. /dev/zero).
+MAX_BYTES = 1 << 20
+
+
+def load(path: str) -> Dict[str, Dict[str, Any]]:
+    """Read and check a scenario file (UTF-8 TOML, at most 1 MiB; a str or
+    ``pathlib.Path``); returns ``{table: {key: value}}``."""
+    from ..util.validation import path as check_path
+
+    path = check_path("config", path)
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_BYTES + 1)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{path}: is a directory, not a scenario file") from None
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if len(raw) > MAX_BYTES:
+        raise ConfigError(f"{path}: larger than {MAX_BYTES // 1024} KiB; not a scenario file")
+    if raw.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"{"):  # a JSON result file: its recorded inputs
+        return _from_result(raw, path)
+    try:
+        data = tomllib.loads(raw.decode("utf-8-sig"))  # a byte-order mark is no error
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: nested too deeply to be a scenario file") from None
+    return check(data, path)
+
+
+def _from_result(raw: bytes, path: str) -> Dict[str, Dict[str, Any]]:
+    """The ``inputs`` a JSON result file records (``shoulderfire ... --json``)."""
+    import json
+
+    try:
+        data = json.loads(raw.decode("utf-8-sig"))
+    except (UnicodeDecodeError, ValueError) as exc:
+        raise ConfigError(f"{path}: not a TOML scenario file nor a JSON result file: {exc}") from None
+    if not isinstance(data, Mapping) or not isinstance(data.get("inputs"), Mapping):
+        raise ConfigError(f"{path}: a JSON file here must be a shoulderfire result (--json) with its `inputs`")
+    return check(data["inputs"], path)
+
+
+def check(data: Mapping[str, Any], source: str = "config") -> Dict[str, Dict[str, Any]]:
+    out: Dict[str, Dict[str, Any]] = {}
+    for table, body in data.items():
+        if table not in SCHEMA:
+            raise ConfigError(f"{source}: unknown table [{table}]; allowed: {', '.join(SCHEMA)}")
+        if not isinstance(body, Mapping):
+            raise ConfigError(f"{source}: `{table}` must be a table")
+        for key in body:
+            if key not in SCHEMA[table]:
+                raise ConfigError(f"{source}: unknown key `{table}.{key}`; allowed: {', '.join(SCHEMA[table])}")
+        out[table] = dict(body)
+    if "table" in out.get("burst", {}):
+        tab = out["burst"]["table"]
+        if not isinstance(tab, Mapping) or set(tab) != {"t", "force"}:
+            raise ConfigError(f"{source}: `burst.table` must be {{ t = [...], force = [...] }}")
+        for key in ("t", "force"):
+            if not isinstance(tab[key], list) or not all(_is_real(v) for v in tab[key]):
+                raise ConfigError(f"{source}: `burst.table.{key}` must be a list of numbers, got {tab[key]!r}")
+    for table, body in out.items():
+        for key, value in body.items():
+            if (table, key) != ("burst", "table"):
+                _check_value(source, table, key, value)
+    return out
+
+
+def _is_real(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _kinds() -> Dict[tuple, Any]:
+    """(table, key) -> the Opt, or a kind name, that says what the value must be."""
+    from .options import AMMUNITION, BURST, COMMANDS, SOLVER, TARGET, THREADS
+
+    kinds: Dict[tuple, Any] = {("params", f): "real" for f in SpatialParams.FIELDS}
+    kinds[("params", "per_degree")] = "bool"
+    kinds[("params", "model")] = Opt("model", "", str, choices=tuple(MODELS))
+    tables: Tuple[Tuple[str, Tuple[Opt, ...]], ...] = (("burst", BURST), ("solver", (*SOLVER, THREADS)),
+                                                       ("target", TARGET), ("ammunition", AMMUNITION))
+    for table, opts in tables:
+        kinds.update({(table, o.key): o for o in opts})
+    for command, (_, opts) in COMMANDS.items():
+        kinds.update({(command, o.key): o for o in opts if o.in_file})
+    return kinds
+
+
+def _check_value(source: str, table: str, key: str, value: Any) -> None:
+    """The value of ``table.key`` has the type and lies in the choices of its option;
+    the names of a NAME = ... table name variable fields."""
+    from .options import bound_arg, dist_arg, names_arg, objective_arg, range_arg, units_arg
+
+    where = f"{source}: `{table}.{key}`"
+    spec = _KINDS.get((table, key))
+    kind = spec if isinstance(spec, str) else None
+    if isinstance(spec, Opt):
+        kind = {float: "real", int: "int", range_arg: "real", names_arg: "names", objective_arg: "output",
+                bound_arg: "bounds", dist_arg: "dists", units_arg: "units"}.get(spec.type, "str")
+        if spec.kind == "flag":
+            kind = "bool"
+    got = f"got {value!r} ({_toml_type(value)})"
+    if kind == "real" and not _is_real(value):
+        raise ConfigError(f"{where} must be a number, {got}")
+    if kind == "int" and not (isinstance(value, int) and not isinstance(value, bool)):
+        raise ConfigError(f"{where} must be an integer, {got}")
+    if kind == "bool" and not isinstance(value, bool):
+        raise ConfigError(f"{where} must be true or false (unquoted), {got}")
+    if kind in ("str", "output") and not isinstance(value, str):
+        raise ConfigError(f"{where} must be a string, {got}")
+    if kind == "output":
+        try:
+            objective_arg(value)
+        except argparse.ArgumentTypeError as exc:  # the message has the did-you-mean
+            raise ConfigError(f"{where}: {exc}") from None
+    if kind == "names":
+        if isinstance(value, str):
+            value = names_arg(value)
+        if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+            raise ConfigError(f"{where} must be a list of names, e.g. [\"K1\", \"C2\"], or \"K1,C2\", {got}")
+        if key in ("names", "fit"):
+            _check_fields(where, value)
+    if kind == "units" and not (isinstance(value, Mapping) and all(isinstance(u, str) for u in value.values())):
+        raise ConfigError(f"{where} must be a table of column = \"unit\", e.g. units = {{ t = \"ms\" }}, {got}")
+    if kind in ("bounds", "dists"):
+        example = "{ K1 = [1000, 3000] }" if kind == "bounds" else "{ K1 = { dist = \"normal\", rel_sd = 0.1 } }"
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"{where} must be a table of field = {'[low, high]' if kind == 'bounds' else 'spec'}, "
+                              f"e.g. {key} = {example}, {got}")
+        _check_fields(where, list(value))
+        for name, v in value.items():
+            if kind == "bounds" and not (isinstance(v, list) and len(v) == 2 and all(_is_real(x) for x in v)):
+                raise ConfigError(f"{where}.{name} must be [low, high], two numbers, {f'got {v!r}'}")
+            if kind == "dists" and not isinstance(v, (str, Mapping)):
+                raise ConfigError(f"{where}.{name} must be a spec string such as \"normal:rel_sd=0.1\" or a table "
+                                  f"{{ dist = \"normal\", rel_sd = 0.1 }}, got {v!r}")
+    choices = spec.choices if isinstance(spec, Opt) else None
+    if choices and value not in choices:
+        from ..util.validation import did_you_mean
+
+        raise ConfigError(f"{where} must be one of {', '.join(map(repr, choices))}, got {value!r}"
+                          f"{did_you_mean(str(value), choices)}")
+
+
+def _check_fields(where: str, names: list) -> None:
+    """Every name of a field table is a variable field of some model (which model is
+    checked where the table is used)."""
+    from ..inputs.burst import ROW_FIELDS
+
+    fields = (*SpatialParams.FIELDS, *ROW_FIELDS)
+    for name in names:
+        if name not in fields:
+            from ..util.validation import did_you_mean
+
+            hint = did_you_mean(str(name), fields)
+            raise ConfigError(f"{where}: {name!r} is not a field{hint} (fields: {', '.join(fields)})")
+
+
+def _toml_type(value: Any) -> str:
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string", list: "a list",
+            dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def params_from(cfg: Mapping[str, Any], overrides: Mapping[str, float], model: Optional[str] = None) -> Params:
+    """The file's [params] (converted to SI if per_degree), then ``overrides`` (SI), for
+    ``model`` (else the file's ``params.model``, else planar)."""
+    section = cfg.get("params", {})
+    per_degree = section.get("per_degree", False)
+    if not isinstance(per_degree, bool):
+        raise ConfigError(f"`params.per_degree` must be true or false, got {per_degree!r}")
+    model = model or section.get("model", "planar")
+    if model not in MODELS:
+        raise ConfigError(f"`params.model` must be one of {list(MODELS)}, got {model!r}")
+    cls = MODELS[model]
+    values = {k: v for k, v in section.items() if k not in ("per_degree", "model")}
+    if per_degree:  # the file's K2 and C2 in the paper's per-degree units
+        values.update({k: real(k, values[k]) / DEG for k in ("K2", "C2") if k in values})
+    values.update(overrides)
+    yaw = sorted(set(values) - set(cls.FIELDS))
+    if yaw:
+        raise ConfigError(f"{yaw} are fields of the spatial model: give --model spatial "
+                          "(or `model = \"spatial\"` in [params])")
+    return cls(**values)
+
+
+def target_from(cfg: Mapping[str, Any], overrides: Mapping[str, Any]) -> Optional[Any]:
+    """The target of the file's [target] and the options given, or None if neither names one."""
+    values = dict(cfg.get("target", {}))
+    values.update(overrides)
+    if not values:
+        return None
+    from ..inputs.target import Target
+
+    return Target(**values)
+
+
+#: The burst fields a cartridge or a pressure curve sets.
+_AMMUNITION_SETS = {"cartridge": ("impulse", "barrel_time"), "pressure": ("impulse", "shape", "duration")}
+
+
+def burst_from(cfg: Mapping[str, Any], overrides: Mapping[str, Any],
+               ammunition: Optional[Mapping[str, Any]] = None) -> Burst:
+    """The file's [burst] and the options given; shots from the file's [ammunition] and
+    the ammunition options when they name a cartridge or a pressure curve."""
+    values = dict(cfg.get("burst", {}))
+    values.update(overrides)
+    ammo = dict(cfg.get("ammunition", {}))
+    ammo.update(ammunition or {})
+    if ammo:
+        return _ammunition_burst(ammo, values)
+    table = values.pop("table", None)
+    if table is not None:
+        values.setdefault("shape", "tabulated")
+        if values["shape"] != "tabulated":
+            raise ConfigError("`burst.table` needs shape = \"tabulated\"")
+        rest = {k: v for k, v in values.items() if k != "shape"}
+        return Burst.tabulated(table["t"], table["force"], **rest)
+    return Burst(**values)
+
+
+def _ammunition_burst(ammo: Dict[str, Any], values: Dict[str, Any]) -> Burst:
+    """A burst from a cartridge (named, or its numbers) or a pressure curve, with the
+    other burst fields (rounds, rate, and what the ammunition does not set)."""
+    pressure = ammo.pop("pressure", None)
+    diameter = ammo.pop("bore_diameter", None)
+    kind = "pressure" if pressure is not None else "cartridge"
+    clash = sorted(set(values) & set(_AMMUNITION_SETS[kind]))
+    if pressure is not None and ammo:
+        raise ConfigError(f"give a pressure curve or a cartridge ({sorted(ammo)}), not both")
+    if clash:
+        raise ConfigError(f"the {kind} sets {clash}: do not give them too")
+    if pressure is not None:
+        if diameter is None:
+            raise ConfigError("a pressure curve needs the bore diameter (--bore-diameter, mm)")
+        return Burst.from_pressure_csv(pressure, diameter, **values)
+    if diameter is not None:
+        raise ConfigError("--bore-diameter is only used with a pressure curve (--pressure)")
+    return Burst.from_cartridge(**ammo, **values)
+
+
+#: What each key's value must be (built once, from the same option table).
+_KINDS = _kinds()

@@ -1,0 +1,292 @@
+"""The one table of the command line's options and the scenario file's keys.
+
+Every option is declared once here: its key (the scenario-file key and the parsed
+attribute), its flag, what it is with its unit, its type and default. The parser
+(:mod:`shoulderfire.cli`) and the scenario-file schema (:mod:`shoulderfire.config`)
+are both built from this table, so they cannot drift: each command reads the file's
+table of its own name (``[montecarlo]`` for ``shoulderfire montecarlo``), and the
+shared tables ``[params]``, ``[burst]`` and ``[solver]``.
+"""
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple
+
+from ..analyses.montecarlo import DEFAULT_OUTPUTS as MC_DEFAULT_OUTPUTS
+from ..inputs.ammunition import CARTRIDGES
+from ..inputs.burst import SHAPES
+from ..inputs.params import MODELS, SpatialParams
+from ..metrics.outputs import ALIASES, OUTPUTS
+from ..solve.simulation import DEFAULT_MAX_STEPS, GRAVITY_MODES, METHODS, SOLVER_DEFAULTS
+
+
+def names_arg(text: str):
+    return [n.strip() for n in text.split(",") if n.strip()]
+
+
+def bound_arg(text: str):
+    """NAME=LOW:HIGH -> (name, (low, high))."""
+    name, eq, rng = text.partition("=")
+    lo, colon, hi = rng.partition(":")
+    try:
+        if not (eq and colon):
+            raise ValueError
+        return name.strip(), (float(lo), float(hi))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected NAME=LOW:HIGH, got {text!r}") from None
+
+
+def pair_arg(text: str):
+    """NAME=VALUE -> (name, value)."""
+    name, eq, value = text.partition("=")
+    if not eq or not name.strip() or not value.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    return name.strip(), value.strip()
+
+
+def units_arg(text: str):
+    """COL=UNIT,... -> {col: unit}."""
+    return dict(pair_arg(p) for p in names_arg(text))
+
+
+def dist_arg(text: str):
+    """NAME=KIND:key=value,... -> (name, spec)."""
+    name, eq, spec = text.partition("=")
+    if not eq or not spec:
+        raise argparse.ArgumentTypeError(f"expected NAME=KIND:key=value,..., got {text!r}")
+    return name.strip(), spec.strip()
+
+
+def objective_arg(text: str) -> str:
+    """A registry output's name (its other spellings, e.g. ``spread``, accepted quietly)."""
+    name = ALIASES.get(text, text)
+    if name not in OUTPUTS:
+        from ..metrics.outputs import unknown_message
+
+        raise argparse.ArgumentTypeError(unknown_message(text))
+    return name
+
+
+def range_arg(text: str) -> float:
+    """--range through the API's own range check (finite, > 0, <= 1e6 m)."""
+    from ..util.validation import range_m
+
+    try:
+        return range_m(float(text))
+    except ValueError as exc:  # float() or InputError
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+@dataclass(frozen=True)
+class Opt:
+    """One option of a command, and the key of the same name in the scenario file.
+
+    ``kind``: ``value`` (one value), ``flag`` (on/off), ``pairs`` (a repeatable
+    NAME=... option; a table of the same name in the file, merged with the options
+    given), ``positional``.
+    """
+
+    key: str
+    help: str
+    type: Callable[[str], Any] = float
+    default: Any = None
+    kind: str = "value"
+    choices: Optional[Sequence[str]] = None
+    flag: Optional[str] = None
+    metavar: Optional[str] = None
+    in_file: bool = True
+    #: The parsed attribute, where the file key alone would clash (the target's `shape`).
+    dest: Optional[str] = None
+    #: The key of another option of the command without which this one does nothing.
+    requires: Optional[str] = None
+
+    @property
+    def flags(self) -> Tuple[str, ...]:
+        return (self.flag or "--" + self.key.replace("_", "-"),)
+
+    @property
+    def attr(self) -> str:
+        """The attribute of the parsed arguments that holds this option."""
+        return self.dest or self.key
+
+    def add_to(self, parser: argparse._ActionsContainer) -> None:
+        default_text = "" if self.default is None else f" (default {self.default})"
+        if self.kind == "positional":
+            parser.add_argument(self.attr, nargs="?", metavar=self.metavar, help=self.help + default_text)
+        elif self.kind == "positionals":
+            parser.add_argument(self.attr, nargs="*", metavar=self.metavar, help=self.help)
+        elif self.kind == "flag":
+            parser.add_argument(*self.flags, dest=self.attr, action="store_true", default=None, help=self.help)
+        elif self.kind == "pairs":
+            parser.add_argument(*self.flags, dest=self.attr, type=self.type, action="append", metavar=self.metavar,
+                                help=self.help + " (repeatable)")
+        else:
+            parser.add_argument(*self.flags, dest=self.attr, type=self.type, choices=self.choices,
+                                metavar=self.metavar, help=self.help + default_text)
+
+
+# ------------------------------------------------------------------ shared tables
+
+#: [burst]: the shots (the file may also give `table = { t = [...], force = [...] }`).
+BURST = (
+    Opt("rounds", "number of shots", int, 3),
+    Opt("rate_rpm", "cyclic rate (rounds/min)", float, 600),
+    Opt("impulse", "recoil impulse per shot J (N s)", float, 6),
+    Opt("duration", "pulse duration tau (s)", float, 3e-3),
+    Opt("shape", "pulse shape (a tabulated curve through the scenario file's burst.table)", str, "half-sine",
+        choices=tuple(s for s in SHAPES if s != "tabulated")),
+    Opt("barrel_time", "time from shot start to muzzle exit (s)", float, 1e-3),
+)
+#: [solver]
+SOLVER = (
+    Opt("t_end", "end of the simulation (s); default rounds x 60 / rate_rpm, one shot period past the last "
+        "shot's start (0.3 s for the paper's burst)", float),
+    Opt("rtol", "relative tolerance of the error control", float, SOLVER_DEFAULTS["rtol"]),
+    Opt("atol", "absolute tolerance of the error control", float, SOLVER_DEFAULTS["atol"]),
+    Opt("gravity", "gravity mode", str, SOLVER_DEFAULTS["gravity"], choices=GRAVITY_MODES),
+    Opt("max_steps", "limit on solver steps per trajectory", int, DEFAULT_MAX_STEPS),
+    Opt("method", "integrator: Dormand-Prince 5(4) or the 8th-order DOP853 (fewer steps at tight rtol)", str,
+        SOLVER_DEFAULTS["method"], choices=METHODS),
+)
+#: [solver] too, for the commands that solve batches.
+THREADS = Opt("threads", "worker threads, 1 to 4 per CPU (default: all cores)", int)
+
+#: [ammunition]: shots from a cartridge or a pressure curve instead of impulse and barrel time.
+AMMUNITION = (
+    Opt("cartridge", "a named cartridge (its sources in shoulderfire.ammunition)", str,
+        choices=tuple(CARTRIDGES)),
+    Opt("bullet_mass", "bullet mass (g)", float),
+    Opt("muzzle_velocity", "muzzle velocity (m/s)", float),
+    Opt("charge_mass", "propellant charge mass (g)", float),
+    Opt("barrel_length", "barrel length (m)", float),
+    Opt("gas_velocity_factor", "powder gas velocity / muzzle velocity (default 1.75)", float),
+    Opt("pressure", "breech-pressure curve, CSV with 't (ms), pressure (MPa)' columns", str, metavar="FILE.csv"),
+    Opt("bore_diameter", "bore diameter for --pressure (mm)", float),
+)
+
+#: [target]: a target at the range, for the hit probabilities (any of these makes one).
+TARGET = (
+    Opt("width", "target width (m); default 0.5", float, flag="--target-width", dest="target_width"),
+    Opt("height", "target height (m); default 1.0", float, flag="--target-height", dest="target_height"),
+    Opt("shape", "target shape; default rectangle", str, flag="--target-shape", choices=("rectangle", "ellipse"),
+        dest="target_shape"),
+    Opt("center_h", "target centre right of the aim point (m); default 0", float, flag="--target-h",
+        dest="target_h"),
+    Opt("center_v", "target centre above the aim point (m); default 0", float, flag="--target-v",
+        dest="target_v"),
+    Opt("dispersion_mrad", "weapon and ammunition dispersion, sd of a circular normal per shot (mrad); "
+        "default 0", float, flag="--dispersion", dest="dispersion"),
+)
+
+# ------------------------------------------------------------------ command tables
+
+_RANGE = Opt("range_m", "target range (m)", range_arg, 100.0, flag="--range")
+_SEED = Opt("seed", "random seed (default: fresh entropy, printed)", int)
+_NAMES = Opt("names", "fields to vary, comma-separated", names_arg, "K1,K2,C1,C2")
+_OBJECTIVE = Opt("objective", "the registry output to study (shoulderfire.OUTPUTS), e.g. theta_end, burst_spread, "
+                 "peak_shoulder_force, hit_expected", objective_arg, "theta_end", metavar="OUTPUT")
+_SPAN = Opt("span", "relative half-width of each range: base x (1 -+ span)", float, 0.5)
+_BOUNDS = Opt("bounds", "absolute range of a varied field", bound_arg, kind="pairs", flag="--bound",
+              metavar="NAME=LOW:HIGH")
+
+#: Each command: its help line and its own options (its table in the scenario file).
+COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
+    "simulate": ("simulate one burst and print a summary table", (
+        _RANGE, Opt("track", "draw the burst's climb and drift on the target face", str, metavar="FILE.png",
+                    in_file=False),
+        Opt("history", "write the time history as CSV: t, the states, recoil, pitch (yaw) and the shoulder "
+            "force at --history-points times over [0, t_end] (SI, units in the column names)", str,
+            metavar="FILE.csv", in_file=False),
+        Opt("history_points", "points of the time history", int, 2001, requires="history"))),
+    "sensitivity": ("one-at-a-time sensitivity (the paper's Figure 5)", (
+        _RANGE, _NAMES, _SPAN, Opt("points", "points per sweep", int, 21), _OBJECTIVE)),
+    "montecarlo": ("Monte Carlo dispersion over a shooter population", (
+        _RANGE, _SEED, Opt("n", "number of shooters", int, 10_000),
+        Opt("dists", "a varied field and its distribution, e.g. K1=normal:rel_sd=0.1, C2=lognormal:rel_sd=0.2, "
+                     "impulse=uniform:rel=0.05 (default K1, K2, C1, C2 normal with rel_sd 0.1)", dist_arg,
+            kind="pairs", flag="--dist", metavar="NAME=SPEC"),
+        Opt("chunk", "trajectories per batch", int, 65536),
+        Opt("keep", "keep every sample ('all') or only the summary", str, "summary", choices=("summary", "all")),
+        Opt("outputs", "registry outputs to summarise (mean, sd, percentiles), comma-separated", names_arg,
+            ",".join(MC_DEFAULT_OUTPUTS)),
+        Opt("parquet", "stream every shooter's draws and outputs to a Parquet file (needs pyarrow), memory "
+            "bounded by --chunk however large --n", str, metavar="FILE.parquet", in_file=False),
+        Opt("no_progress", "no progress bar (the same as --quiet)", str, False, kind="flag", in_file=False))),
+    "sobol": ("Sobol' global sensitivity indices (SALib)", (
+        _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE,
+        Opt("n", "base sample size, a power of 2", int, 1024),
+        Opt("second_order", "also second-order indices", str, False, kind="flag"))),
+    "morris": ("Morris elementary-effects screening (SALib)", (
+        _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE,
+        Opt("trajectories", "Morris trajectories", int, 100),
+        Opt("levels", "grid levels, even", int, 4))),
+    "fit": ("calibrate parameters to measured recoil/velocity/pitch/yaw (CSV)", (
+        Opt("data", "measured series; the header names columns and units, e.g. 't (ms),recoil (mm)'", str,
+            kind="positional", metavar="DATA.csv"),
+        Opt("fit", "fields to fit, comma-separated", names_arg, "K1,C1,K2,C2"),
+        Opt("units", "units of the data columns whose header gives none, e.g. t=ms,recoil=mm (a header without "
+            "units is refused otherwise)", units_arg, metavar="COL=UNIT,..."),
+        Opt("bounds", "bounds of a fitted field", bound_arg, kind="pairs", flag="--bound",
+            metavar="NAME=LOW:HIGH"))),
+    "optimize": ("minimise muzzle climb, spread or recoil (or maximise hits) over parameters", (
+        _RANGE, _SEED,
+        Opt("vary", "a design variable and its bounds", bound_arg, kind="pairs", metavar="NAME=LOW:HIGH"),
+        Opt("objective", "the registry output to optimise: minimised (signed ones in magnitude), hit "
+            "probabilities maximised", objective_arg, "theta_end", metavar="OUTPUT"),
+        Opt("robust", "a shooter-population distribution: minimise over the population", dist_arg,
+            kind="pairs", metavar="NAME=SPEC"),
+        Opt("robust_n", "population size per candidate (with --robust)", int, 128, requires="robust"),
+        Opt("robust_stat", "population statistic: mean or pNN, e.g. p95 (with --robust)", str, "mean",
+            requires="robust"),
+        Opt("maxiter", "generations of differential evolution", int, 100))),
+    "paper": ("rerun the paper's study and compare with its numbers", (
+        Opt("outdir", "where figure3.png and figure5.png go", str, "."),
+        Opt("no_figures", "only print the table", str, False, kind="flag"))),
+    "compare": ("compare two or more scenario files (or result files) output by output, against the first", (
+        Opt("scenarios", "scenario files (TOML) or result files (--json); the first is the baseline; the options "
+            "given here apply to every one", str, kind="positionals", metavar="SCENARIO", in_file=False,
+            dest="scenarios_files"),
+        _RANGE, _SEED,
+        Opt("outputs", "registry outputs to compare, comma-separated (default: climb_last, theta_end, "
+            "burst_spread, the loads, and the group and hit outputs that apply)", names_arg),
+        Opt("n", "shooters per case: more than 1 compares populations on common random numbers, with "
+            "confidence intervals of the difference", int, 1),
+        Opt("dists", "a varied field of the population and its distribution, as in montecarlo (default K1, K2, "
+            "C1, C2 normal with rel_sd 0.1)", dist_arg, kind="pairs", flag="--dist", metavar="NAME=SPEC"),
+        Opt("confidence", "confidence level of the intervals", float, 0.95))),
+    "outputs": ("list every output: its name, unit and meaning (for --objective, --outputs)", ()),
+}
+
+
+#: What each command offers besides its own options: a target for the hit probabilities,
+#: --threads (it solves batches), --scheduler/--workers (it runs on an executor), --model.
+FEATURES: Dict[str, Tuple[str, ...]] = {
+    "simulate": ("target", "model"),
+    "sensitivity": ("target", "threads", "distributed", "model"),
+    "montecarlo": ("target", "threads", "distributed", "model"),
+    "sobol": ("target", "threads", "distributed", "model"),
+    "morris": ("target", "threads", "distributed", "model"),
+    "fit": ("threads", "model"),
+    "optimize": ("target", "threads", "model"),
+    "paper": ("threads",),
+    "compare": ("target", "threads", "model"),
+    "outputs": ("bare",),
+}
+
+#: The models the command line offers (``--model``, ``params.model`` in a file).
+MODEL_NAMES = tuple(MODELS)
+
+
+def file_schema() -> Dict[str, Tuple[str, ...]]:
+    """The scenario file's tables and keys, from the tables above."""
+    schema: Dict[str, Tuple[str, ...]] = {
+        "params": tuple(SpatialParams.FIELDS) + ("per_degree", "model"),
+        "burst": tuple(o.key for o in BURST) + ("table",),
+        "solver": tuple(o.key for o in SOLVER) + (THREADS.key,),
+        "target": tuple(o.key for o in TARGET),
+        "ammunition": tuple(o.key for o in AMMUNITION),
+    }
+    for command, (_, opts) in COMMANDS.items():
+        schema[command] = tuple(o.key for o in opts if o.in_file)
+    return schema

@@ -1,0 +1,274 @@
+"""The output registry: every per-row output an analysis can study, defined once.
+
+Each :class:`Output` says how it is computed from a batch (at the target range, and
+for hit probabilities the :class:`~shoulderfire.Target`, where it depends on them), its
+SI unit, its label, how plots and tables display it, whether it is an angle (its spread
+at a range R is then R (max tan - min tan), the paper's impact spread), whether more is
+better, and whether it needs the spatial model. Sensitivity, Monte Carlo, optimisation,
+plots and the command line all read this one table; adding an output is one entry here.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Callable, Dict, Optional
+
+import numpy as np
+
+from ..util.errors import InputError, InputTypeError
+from ..util.validation import choice
+from ..util.validation import range_m as check_range
+from . import group, schema
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..inputs.target import Target
+    from ..solve.simulation import BatchResult
+
+
+def impact_offsets(angles: Any, range_m: float) -> np.ndarray:
+    """Impact offsets (m) at ``range_m`` (m) of bullets leaving at ``angles`` (rad)
+    from the aim line: R tan(angle), no drop, no jump."""
+    return check_range(range_m) * np.tan(angles)
+
+
+def impact_points(h_angles: Any, v_angles: Any, range_m: float) -> np.ndarray:
+    """Impact points (..., 2) on the target face at ``range_m`` (m): (h, v) =
+    R (tan h_angle, tan v_angle), h positive to the shooter's right, v up (m)."""
+    return np.stack([impact_offsets(h_angles, range_m), impact_offsets(v_angles, range_m)], axis=-1)
+
+
+@dataclass(frozen=True)
+class At:
+    """Where outputs at the target are measured: the range (m) and, for hit
+    probabilities, the target."""
+
+    range_m: float = 100.0
+    target: Optional["Target"] = None
+
+    @classmethod
+    def of(cls, range_m: Any = 100.0, target: Any = None) -> "At":
+        """A checked At (``range_m`` may itself be an At)."""
+        if isinstance(range_m, At):
+            return range_m if target is None else cls(range_m.range_m, _check_target(target))
+        return cls(check_range(range_m), _check_target(target))
+
+    def points(self, b: "BatchResult") -> np.ndarray:
+        """The batch's impact points (N, rounds, 2) at this range (m)."""
+        return b.impact_points(self.range_m)
+
+    def require_target(self, what: str) -> "Target":
+        """The target, or an InputError saying that ``what`` needs one."""
+        if self.target is None:
+            raise InputError(f"{what} needs a target: give `target=shoulderfire.Target(...)` "
+                             "(CLI: --target-width/--target-height)")
+        return self.target
+
+    def hits(self, b: "BatchResult") -> np.ndarray:
+        """Per-shot hit probabilities (N, rounds) on the target."""
+        return self.require_target("the hit probability").hit_probability(self.points(b), self.range_m)
+
+
+def _check_target(target: Any) -> Optional["Target"]:
+    from ..inputs.target import Target
+
+    if target is not None and not isinstance(target, Target):
+        raise InputTypeError(f"`target` must be a shoulderfire.Target, got {type(target).__name__}")
+    return target
+
+
+def _burst_spread(b: "BatchResult", at: At) -> np.ndarray:
+    off = impact_offsets(b.shot_angles, at.range_m)
+    return off.max(axis=1) - off.min(axis=1)
+
+
+def _shot_sd(b: "BatchResult", at: At) -> np.ndarray:
+    return b.shot_angles.std(axis=1, ddof=1) if b.shot_angles.shape[1] > 1 else np.zeros(len(b))
+
+
+@dataclass(frozen=True)
+class Output:
+    """One per-row output of a batch.
+
+    Attributes
+    ----------
+    name : str
+    compute : callable (BatchResult, At) -> ndarray (N,)
+        The values, in ``unit``, at the range (and target) of the :class:`At`.
+    unit : str
+        SI unit of the values.
+    label : str
+        What it is, for axes and tables.
+    display_unit, display_scale : str, float
+        Plots and tables show ``display_scale * value`` in ``display_unit``.
+    is_angle : bool
+        An angle (rad): its spread at range R is R (max tan - min tan).
+    signed : bool
+        Its sign is a direction: minimising means minimising ``|value|``.
+    maximize : bool
+        More is better (hit probabilities): optimisation maximises it.
+    spatial : bool
+        Defined by the spatial model only (yaw, horizontal angles).
+    needs_target : bool
+        Measured on a :class:`~shoulderfire.Target` (hit probabilities).
+    at_target : bool
+        Measured on the target face, so it depends on the range (offsets, group
+        statistics, hits); angles and loads do not.
+    """
+
+    name: str
+    compute: Callable[["BatchResult", At], np.ndarray]
+    unit: str
+    label: str
+    display_unit: str
+    display_scale: float
+    is_angle: bool
+    signed: bool = False
+    maximize: bool = False
+    spatial: bool = False
+    needs_target: bool = False
+    at_target: bool = False
+
+    def check(self, model: str, at: At) -> "Output":
+        """Self, or an InputError if it cannot be computed for ``model`` at ``at``
+        (called before any work, so that a bad choice fails fast)."""
+        if self.spatial and model != "spatial":
+            raise InputError(f"output {self.name!r} needs the spatial model (model='spatial')")
+        if self.needs_target:
+            at.require_target(f"output {self.name!r}")
+        return self
+
+    def __call__(self, batch: "BatchResult", range_m: Any = 100.0, target: Any = None) -> np.ndarray:
+        at = At.of(range_m, target)
+        return np.asarray(self.check(batch.model, at).compute(batch, at), dtype=np.float64)
+
+    def display(self, value: float) -> str:
+        return f"{self.display_scale * value:.4g} {self.display_unit}"
+
+
+def _engine(name: str, label: str, display_unit: str, display_scale: float, **kw: Any) -> Output:
+    """An engine output as the registry shows it: its values, unit and model from the
+    result schema (:mod:`shoulderfire.metrics.schema`), an angle if its unit is rad."""
+    col = schema.RESULTS[name]
+    return Output(name, lambda b, at: getattr(b, name), col.unit, label, display_unit, display_scale,
+                  is_angle=col.unit == "rad", spatial=col.yaw_only, **kw)
+
+
+def _group(fn: Callable[[np.ndarray], np.ndarray]) -> Callable[["BatchResult", At], np.ndarray]:
+    return lambda b, at: fn(at.points(b))
+
+
+OUTPUTS: Dict[str, Output] = {o.name: o for o in (
+    _engine("theta_end", "Pitch at t_end, theta(t_end) - theta0 (not a shot)", "mrad", 1e3, signed=True),
+    # The climb people mean: where the last shot's bore points as it leaves the muzzle.
+    Output("climb_last", lambda b, at: b.shot_angles[:, -1], "rad",
+           "Climb at the last shot's muzzle exit (vertical shot angle)", "mrad", 1e3, is_angle=True, signed=True),
+    Output("impact_last", lambda b, at: impact_offsets(b.shot_angles[:, -1], at.range_m), "m",
+           "Last shot's vertical impact offset at the target", "m", 1.0, is_angle=False, signed=True,
+           at_target=True),
+    _engine("peak_pitch", "Peak pitch", "mrad", 1e3),
+    _engine("peak_recoil", "Peak recoil", "mm", 1e3),
+    Output("shot_mean", lambda b, at: b.shot_angles.mean(axis=1), "rad", "Mean shot angle (vertical)", "mrad",
+           1e3, is_angle=True, signed=True),
+    Output("shot_spread", lambda b, at: b.shot_angles.max(axis=1) - b.shot_angles.min(axis=1), "rad",
+           "Shot angle spread (vertical)", "mrad", 1e3, is_angle=True),
+    Output("shot_sd", _shot_sd, "rad", "Shot angle sd (vertical)", "mrad", 1e3, is_angle=True),
+    Output("burst_spread", _burst_spread, "m", "Burst vertical spread at the target (max - min impact)", "m",
+           1.0, is_angle=False, at_target=True),
+    Output("impact", lambda b, at: np.abs(impact_offsets(b.shot_angles, at.range_m)).mean(axis=1), "m",
+           "Mean |vertical impact offset| at the target", "m", 1.0, is_angle=False, at_target=True),
+    # The spatial model's own outputs.
+    _engine("psi_end", "Yaw at t_end psi_end (+ left)", "mrad", 1e3, signed=True),
+    _engine("peak_yaw", "Peak yaw (signed, + left)", "mrad", 1e3, signed=True),
+    Output("shot_h_mean", lambda b, at: b.shot_angles_h.mean(axis=1), "rad",
+           "Mean horizontal shot angle (+ right)", "mrad", 1e3, is_angle=True, signed=True, spatial=True),
+    # Group statistics of each burst at the target (m); planar bursts have h = 0.
+    Output("mpi_h", _group(lambda p: group.mpi(p)[:, 0]), "m", "Group MPI, horizontal (+ right)", "m", 1.0,
+           is_angle=False, signed=True, at_target=True),
+    Output("mpi_v", _group(lambda p: group.mpi(p)[:, 1]), "m", "Group MPI, vertical (+ up)", "m", 1.0,
+           is_angle=False, signed=True, at_target=True),
+    Output("group_sd_h", _group(lambda p: group.sd(p)[:, 0]), "m", "Group sd, horizontal", "m", 1.0,
+           is_angle=False, at_target=True),
+    Output("group_sd_v", _group(lambda p: group.sd(p)[:, 1]), "m", "Group sd, vertical", "m", 1.0,
+           is_angle=False, at_target=True),
+    Output("mean_radius", _group(group.mean_radius), "m", "Group mean radius about the MPI", "m", 1.0,
+           is_angle=False, at_target=True),
+    Output("group_r50", _group(lambda p: group.radius_quantile(p, 0.5)), "m", "Group R50 about the MPI", "m",
+           1.0, is_angle=False, at_target=True),
+    Output("group_r90", _group(lambda p: group.radius_quantile(p, 0.9)), "m", "Group R90 about the MPI", "m",
+           1.0, is_angle=False, at_target=True),
+    Output("extreme_spread", _group(group.extreme_spread), "m", "Group extreme spread (largest impact distance)",
+           "m", 1.0, is_angle=False, at_target=True),
+    # What the shooter's body takes (computed in the engine; docs/model.md "Shooter loads").
+    _engine("peak_shoulder_force", "Peak shoulder force F_s = K1 (X0 - x) - C1 x_dot", "N", 1.0),
+    _engine("shoulder_force_time", "Time of the peak shoulder force", "ms", 1e3),
+    _engine("shoulder_impulse", "Shoulder impulse over [0, t_end]", "N s", 1.0),
+    Output("energy_dissipated", lambda b, at: b.energy_dissipated, "J", "Energy dissipated in the body", "J", 1.0,
+           is_angle=False),
+    _engine("energy_stored", "Elastic energy stored at t_end", "J", 1.0),
+    Output("energy_absorbed", lambda b, at: b.energy_absorbed, "J",
+           "Energy absorbed by the body (dissipated + stored)", "J", 1.0, is_angle=False),
+    Output("free_recoil_velocity", lambda b, at: b.free_recoil_velocity, "m/s", "Free-recoil velocity J / M_A",
+           "m/s", 1.0, is_angle=False),
+    Output("free_recoil_energy", lambda b, at: b.free_recoil_energy, "J", "Free-recoil energy J^2 / (2 M_A)", "J",
+           1.0, is_angle=False),
+    # Hit probabilities on the target (need a Target).
+    Output("hit_expected", lambda b, at: _expected(at.hits(b)), "hits", "Expected hits per burst", "hits",
+           1.0, is_angle=False, maximize=True, needs_target=True, at_target=True),
+    Output("hit_any", lambda b, at: _any(at.hits(b)), "1", "P(at least one hit)", "", 1.0, is_angle=False,
+           maximize=True, needs_target=True, at_target=True),
+    Output("hit_mean", lambda b, at: at.hits(b).mean(axis=1), "1", "Mean hit probability per shot", "", 1.0,
+           is_angle=False, maximize=True, needs_target=True, at_target=True),
+)}
+
+
+def _expected(prob: np.ndarray) -> np.ndarray:
+    from ..inputs.target import expected_hits
+
+    return expected_hits(prob)
+
+
+def _any(prob: np.ndarray) -> np.ndarray:
+    from ..inputs.target import any_hit
+
+    return any_hit(prob)
+
+
+#: Other spellings accepted for registry outputs.
+ALIASES = {"spread": "burst_spread"}
+
+#: Words people use for an output that the registry names otherwise: suggested, never
+#: taken silently (a "group size" is either of two measures, which one is the user's choice).
+SYNONYMS = {
+    "group_size": ("extreme_spread", "mean_radius"), "group": ("extreme_spread", "mean_radius"),
+    "es": ("extreme_spread",), "cep": ("group_r50",), "cep50": ("group_r50",), "r50": ("group_r50",),
+    "r90": ("group_r90",), "climb": ("climb_last",), "muzzle_climb": ("climb_last",),
+    "muzzle_rise": ("climb_last",), "recoil": ("peak_recoil",), "shoulder_force": ("peak_shoulder_force",),
+    "force": ("peak_shoulder_force",), "hits": ("hit_expected",), "p_hit": ("hit_any", "hit_mean"),
+    "yaw": ("psi_end", "peak_yaw"), "drift": ("mpi_h",), "mpi": ("mpi_h", "mpi_v"),
+}
+
+
+def suggest(name: str) -> str:
+    """A did-you-mean for an unknown output name: its synonyms, else the closest names."""
+    import difflib
+
+    key = name.strip().lower().replace("-", "_").replace(" ", "_")
+    close = list(SYNONYMS.get(key, ()))
+    close += [c for c in difflib.get_close_matches(name, [*OUTPUTS, *ALIASES], n=2) if c not in close]
+    return f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+
+
+def unknown_message(name: Any, what: str = "output") -> str:
+    """The message for an unknown output: the did-you-mean, and where the list is."""
+    return (f"unknown {what} {name!r}{suggest(str(name))} (`shoulderfire outputs` lists every output with its unit "
+            "and meaning)")
+
+
+def get(name: object, what: str = "objective", model: Optional[str] = None, at: Optional[At] = None) -> Output:
+    """The registered output called ``name`` (or an alias), or an InputError listing
+    them; with ``model`` (and ``at``), also checked to be computable there."""
+    if isinstance(name, str):
+        name = ALIASES.get(name, name)
+    if isinstance(name, str) and name not in OUTPUTS:
+        raise InputError(f"`{what}`: {unknown_message(name)}")
+    out = OUTPUTS[choice(what, name, sorted(OUTPUTS))]
+    return out if model is None else out.check(model, at or At())

@@ -1,0 +1,58 @@
+"""The result schema: every engine output's name, SI unit and meaning, as the Rust core
+exports it (``_core.RESULTS``), so that a new output is named once. The result objects
+(:class:`~shoulderfire.SimulationResult`, :class:`~shoulderfire.BatchResult`) take their
+engine fields from here, tables and frames their columns, and the docs their units."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable, Dict, Iterator, Mapping
+
+import numpy as np
+
+from .. import _core
+
+
+@dataclass(frozen=True)
+class Column:
+    """One engine output: its name, SI unit, meaning, whether only the spatial model
+    (yaw) has it, and its kind: ``real`` (one float per solve), ``count`` (an integer
+    counter), ``status`` (the outcome code), ``state`` (the state at t_end) or ``shot``
+    (one value per shot)."""
+
+    name: str
+    unit: str
+    doc: str
+    yaw_only: bool
+    kind: str
+
+
+#: Every engine output by name, in the core's order.
+RESULTS: Dict[str, Column] = {row[0]: Column(*row) for row in _core.RESULTS}
+
+
+def columns(model: str) -> Iterator[Column]:
+    """The engine outputs of ``model`` ("planar" or "spatial")."""
+    return (c for c in RESULTS.values() if model == "spatial" or not c.yaw_only)
+
+
+def yaw_only() -> Iterator[Column]:
+    """The outputs only a model with yaw computes (zeros for the planar model)."""
+    return (c for c in RESULTS.values() if c.yaw_only)
+
+
+def scalars(model: str) -> Iterator[Column]:
+    """The one-value-per-solve outputs of ``model`` (kinds real, count and status)."""
+    return (c for c in columns(model) if c.kind in ("real", "count", "status"))
+
+
+def one_solve(out: Mapping[str, Any], model: str) -> Dict[str, Any]:
+    """The engine fields of one solve from the core's dict: Python floats and ints for
+    its scalars, arrays for the rest."""
+    convert: Dict[str, Callable[[Any], Any]] = {"real": float, "count": int, "status": int, "state": np.asarray}
+    return {c.name: out[c.name] if c.kind == "shot" else convert[c.kind](out[c.name][0]) for c in columns(model)}
+
+
+def batch(out: Mapping[str, Any], model: str) -> Dict[str, np.ndarray]:
+    """The engine fields of a batch from the core's dict (one array per output)."""
+    return {c.name: out[c.name] for c in columns(model)}
+

@@ -1,0 +1,1 @@
+"""Plots (matplotlib): every figure takes ``ax=`` and returns it."""

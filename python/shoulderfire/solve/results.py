@@ -1,0 +1,540 @@
+"""The result objects of a solve: one trajectory (:class:`SimulationResult`) and a batch
+(:class:`BatchResult`). Their engine fields are the result schema's
+(:mod:`shoulderfire.results.schema`); what they derive (loads, impacts, reports) is here."""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import Any, Dict, Optional
+
+import numpy as np
+
+from .. import _core
+from ..inputs.burst import Burst
+from ..inputs.params import MODELS, Params
+from ..metrics import schema
+from ..metrics.group import burst_group
+from ..metrics.outputs import get as get_output
+from ..metrics.outputs import impact_offsets, impact_points
+from ..util._repr import ShortRepr
+from ..util._repr import shape as repr_shape
+from ..util.errors import InputError
+
+#: The shooter's load outputs the engine computes (SimulationResult and BatchResult fields).
+LOAD_FIELDS = tuple(c.name for c in schema.RESULTS.values()
+                    if c.name.startswith(("peak_shoulder", "shoulder_", "dissipated_", "energy_")))
+
+def shoulder_force(k1: Any, c1: Any, x0: Any, x: Any, xdot: Any) -> np.ndarray:
+    """The force of the weapon on the shoulder, K1 (X0 - x) - C1 x_dot (N; positive
+    pushing the shoulder back), from the recoil coordinate x (m) and velocity (m/s)."""
+    return np.asarray(k1 * (x0 - x) - c1 * xdot, dtype=np.float64)
+
+
+def free_recoil(impulse: Any, ma: Any) -> tuple:
+    """The weapon's free-recoil velocity J / M_A (m/s) and energy J^2 / (2 M_A) (J) of a
+    shot of impulse J (N s) on a weapon of mass M_A (kg), for comparison."""
+    impulse, ma = np.asarray(impulse, dtype=np.float64), np.asarray(ma, dtype=np.float64)
+    v = impulse / ma
+    return (float(v) if v.ndim == 0 else v), (float(0.5 * impulse * v) if v.ndim == 0 else 0.5 * impulse * v)
+
+_MESSAGES = dict(_core.status_messages())
+
+
+class Status(enum.IntEnum):
+    """Outcome of one solve (the ``status`` arrays hold these codes)."""
+
+    SUCCESS = 0
+    MAX_STEPS_REACHED = 1
+    STEP_SIZE_UNDERFLOW = 2
+    NON_FINITE_STATE = 3
+
+    @property
+    def message(self) -> str:
+        return _MESSAGES[int(self)]
+
+
+@dataclass(frozen=True, repr=False)
+class SimulationResult(ShortRepr):
+    """One trajectory, in scipy's ``OdeResult`` spirit.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Times (s): every accepted step, or ``t_eval``.
+    y : ndarray, shape (4, n) or (6, n)
+        State rows x (m), theta (rad), x_dot (m/s), theta_dot (rad/s); for the
+        spatial model x, theta, psi (rad), x_dot, theta_dot, psi_dot (rad/s).
+    theta_end : float
+        theta(t_end) - theta0 (rad): the pitch at the end of the *simulation*, the
+        paper's objective. It is no shot's direction and depends on ``t_end``; the
+        climb a shot sees is :attr:`climb_last` (and :attr:`shot_angles`). NaN if the
+        solve failed.
+    shot_angles : ndarray, shape (rounds,)
+        Vertical angle of each shot above the aim line at its muzzle exit (rad): the
+        planar model's theta - theta0.
+    shot_angles_h : ndarray, shape (rounds,)
+        Horizontal angle of each shot, positive to the shooter's right (rad); zeros
+        for the planar model.
+    psi_end, peak_yaw : float
+        Spatial model: psi(t_end) - psi0 and the yaw farthest from the aim (signed,
+        rad); 0 for the planar model.
+    peak_recoil : float
+        Largest rearward displacement max(X0 - x) (m).
+    peak_pitch : float
+        Largest muzzle rise max(theta - theta0) (rad).
+    nfev, nsteps, nrejected : int
+        Right-hand-side evaluations, attempted steps, rejected steps.
+    status : Status
+    message : str
+    peak_shoulder_force, shoulder_force_time : float
+        Largest force of the weapon on the shoulder, F_s = K1 (X0 - x) - C1 x_dot
+        (N, positive pushing the shoulder back), and its time (s). See :attr:`shoulder_force`.
+    shoulder_impulse : float
+        Integral of F_s over [0, t_end] (N s).
+    dissipated_recoil, dissipated_pitch, dissipated_yaw : float
+        Energy dissipated in C1, C2 and (spatial) C3 over [0, t_end] (J).
+    energy_stored : float
+        Elastic energy in K1, K2 (and K3) at t_end (J).
+    y_end : ndarray, shape (4,) or (6,)
+        The state at t_end (units as ``y``).
+    t_reached : float
+        Time reached (s): t_end on success, where the solver stopped otherwise.
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    theta_end: float
+    shot_angles: np.ndarray
+    peak_recoil: float
+    peak_pitch: float
+    nfev: int
+    nsteps: int
+    nrejected: int
+    status: Status
+    message: str
+    params: Params
+    burst: Burst
+    #: The solve's gravity mode, end time (s) and integrator.
+    gravity: str = "compensated"
+    t_end: float = 0.3
+    method: str = "dopri5"
+    shot_angles_h: np.ndarray = None  # type: ignore[assignment]  # planar: zeros, set by __post_init__
+    psi_end: float = 0.0
+    peak_yaw: float = 0.0
+    peak_shoulder_force: float = math.nan
+    shoulder_force_time: float = math.nan
+    shoulder_impulse: float = math.nan
+    dissipated_recoil: float = math.nan
+    dissipated_pitch: float = math.nan
+    dissipated_yaw: float = 0.0
+    energy_stored: float = math.nan
+    y_end: np.ndarray = None  # type: ignore[assignment]  # set by the solve
+    t_reached: float = math.nan
+
+    def __post_init__(self) -> None:
+        if self.shot_angles_h is None:  # planar: zeros (rounds values; broadcast_to costs more)
+            object.__setattr__(self, "shot_angles_h", np.zeros(self.shot_angles.shape))
+
+    @property
+    def model(self) -> str:
+        """The model solved: "planar" or "spatial"."""
+        return self.params.MODEL
+
+    @property
+    def climb_last(self) -> float:
+        """The climb at the last shot's muzzle exit (rad): its vertical shot angle, where
+        that bullet leaves the aim line (see :attr:`shot_angles` for every shot)."""
+        return float(self.shot_angles[-1])
+
+    def _repr_items(self) -> list:
+        items = [("status", self.status.name.lower()), ("model", self.model),
+                 ("theta_end", f"{1e3 * self.theta_end:.4g} mrad"), ("peak_recoil", f"{1e3 * self.peak_recoil:.4g} mm"),
+                 ("peak_shoulder_force", f"{self.peak_shoulder_force:.4g} N")]
+        if self.model == "spatial":
+            items.append(("psi_end", f"{1e3 * self.psi_end:.4g} mrad"))
+        return items + [("rounds", str(self.burst.rounds)), ("t", repr_shape(self.t)), ("y", repr_shape(self.y))]
+
+    @property
+    def success(self) -> bool:
+        return self.status == Status.SUCCESS
+
+    @property
+    def shoulder_force(self) -> np.ndarray:
+        """The force of the weapon on the shoulder at each time ``t`` (N):
+        F_s = K1 (X0 - x) - C1 x_dot, positive pushing the shoulder back."""
+        return shoulder_force(self.params.K1, self.params.C1, self.params.X0, self.x, self.xdot)
+
+    @property
+    def energy_dissipated(self) -> float:
+        """Energy dissipated in the shooter's body over [0, t_end] (J): C1, C2 (and C3)."""
+        return self.dissipated_recoil + self.dissipated_pitch + self.dissipated_yaw
+
+    @property
+    def energy_absorbed(self) -> float:
+        """Energy the shooter's body absorbs (J): dissipated, plus stored elastically at t_end."""
+        return self.energy_dissipated + self.energy_stored
+
+    @property
+    def free_recoil_velocity(self) -> float:
+        """The weapon's free-recoil velocity per shot, J / M_A (m/s): for comparison."""
+        return free_recoil(self.burst.impulse, self.params.MA)[0]
+
+    @property
+    def free_recoil_energy(self) -> float:
+        """The weapon's free-recoil energy per shot, J^2 / (2 M_A) (J): for comparison."""
+        return free_recoil(self.burst.impulse, self.params.MA)[1]
+
+    def loads(self) -> Dict[str, float]:
+        """The shooter's load outputs, in the units their names say."""
+        return {
+            "peak_shoulder_force_N": self.peak_shoulder_force, "peak_time_ms": 1e3 * self.shoulder_force_time,
+            "shoulder_impulse_Ns": self.shoulder_impulse, "dissipated_recoil_J": self.dissipated_recoil,
+            "dissipated_pitch_J": self.dissipated_pitch, "dissipated_yaw_J": self.dissipated_yaw,
+            "stored_J": self.energy_stored, "absorbed_J": self.energy_absorbed,
+            "free_recoil_velocity_m_s": self.free_recoil_velocity, "free_recoil_energy_J": self.free_recoil_energy,
+        }
+
+    def shot_rows(self, range_m: float = 100.0) -> list:
+        """Each shot: its muzzle exit (ms), vertical angle (mrad) and impact offset at
+        ``range_m`` (m); for the spatial model also the horizontal angle and offset."""
+        offsets = self.impact_offsets(range_m)
+        rows = [{"shot": k + 1, "muzzle_exit_ms": 1e3 * te, "angle_mrad": 1e3 * a, "offset_m": float(o)}
+                for k, (te, a, o) in enumerate(zip(self.burst.muzzle_exit_times, self.shot_angles, offsets))]
+        if self.model == "spatial":
+            h = impact_offsets(self.shot_angles_h, range_m)
+            for row, a, o in zip(rows, self.shot_angles_h, h):
+                row.update(h_angle_mrad=1e3 * a, h_offset_m=float(o))
+        return rows
+
+    def hit_probability(self, target: Any, range_m: float = 100.0) -> np.ndarray:
+        """Probability (rounds,) that each shot hits ``target`` (a :class:`~shoulderfire.Target`)
+        at ``range_m`` (m), the weapon's dispersion integrated analytically."""
+        from ..metrics.outputs import At
+
+        at = At.of(range_m, target)
+        return at.require_target("hit_probability").hit_probability(self.impact_points(at.range_m), at.range_m)
+
+    def to_dict(self, range_m: float = 100.0, target: Any = None) -> Dict[str, Any]:
+        """The headline numbers in the units their names say, the shots and the
+        parameters; with ``target``, the hit probabilities."""
+        offsets = self.impact_offsets(range_m)
+        return {
+            "status": self.status.name.lower(), "message": self.message,
+            "theta_end_mrad": 1e3 * self.theta_end, "t_end_s": self.t_end,
+            "climb_last_mrad": 1e3 * self.climb_last,
+            "impact_last_m": float(impact_offsets(self.climb_last, range_m)),
+            "offset_at_range_m": float(impact_offsets(self.theta_end, range_m)),
+            "burst_spread_at_range_m": float(offsets.max() - offsets.min()),
+            "peak_recoil_mm": 1e3 * self.peak_recoil, "peak_pitch_mrad": 1e3 * self.peak_pitch,
+            "range_m": range_m, "shots": self.shot_rows(range_m), "nfev": self.nfev, "nsteps": self.nsteps,
+            "nrejected": self.nrejected, "params": self.params.as_dict(), "model": self.model,
+            "shoulder": self.loads(),
+            **({"psi_end_mrad": 1e3 * self.psi_end, "peak_yaw_mrad": 1e3 * self.peak_yaw,
+                "group": burst_group(self.impact_points(range_m)[None])}
+               if self.model == "spatial" else {}),
+            **({"hits": self._hits(target, range_m)} if target is not None else {}),
+        }
+
+    def _hits(self, target: Any, range_m: float) -> Dict[str, Any]:
+        from ..inputs.target import any_hit
+
+        p = self.hit_probability(target, range_m)
+        return {"target": target.as_dict(), "per_shot": p.tolist(), "expected": float(p.sum()),
+                "any": float(any_hit(p))}
+
+    def report(self, range_m: float = 100.0, target: Any = None) -> str:
+        """A summary table: the burst, the headline numbers with units, each shot (and
+        its hit probability on ``target``)."""
+        d, b, r = self.to_dict(range_m, target), self.burst, range_m
+        lines = [
+            f"shoulderfire simulate: {self.model} model, {b.rounds} round{'s' if b.rounds > 1 else ''}, "
+            f"{b.shape} {b.impulse:g} N s / {1e3 * b.duration:g} ms "
+            f"pulses at {b.rate_rpm:g} rpm; gravity {self.gravity}; t_end {self.t_end:g} s"
+            + ("" if self.method == "dopri5" else f"; {self.method}"), "",
+            f"  {f'climb at the last shot (shot {b.rounds})':<34}{d['climb_last_mrad']:>10.4f} mrad "
+            f"at its muzzle exit, {1e3 * b.muzzle_exit_times[-1]:.2f} ms",
+            f"  {f'last shot impact at {r:g} m':<34}{d['impact_last_m']:>10.4f} m above the aim point",
+            f"  {f'pitch at t_end = {self.t_end:g} s':<34}{d['theta_end_mrad']:>10.4f} mrad "
+            "(theta_end: the bore after firing, no shot's direction)",
+            f"  {f'burst vertical spread at {r:g} m':<34}{d['burst_spread_at_range_m']:>10.4f} m",
+            f"  {'peak recoil max(X0 - x)':<34}{d['peak_recoil_mm']:>10.3f} mm",
+            f"  {'peak pitch max(theta - theta0)':<34}{d['peak_pitch_mrad']:>10.4f} mrad",
+        ]
+        if self.model == "spatial":
+            g = d["group"]
+            lines += [
+                f"  {'yaw at end psi_end':<34}{d['psi_end_mrad']:>10.4f} mrad (positive: muzzle to the left)",
+                f"  {'peak yaw (signed)':<34}{d['peak_yaw_mrad']:>10.4f} mrad",
+                f"  {f'group MPI at {r:g} m (h, v)':<34}{g['mpi_h']:>10.4f} m right, {g['mpi_v']:.4f} m up",
+                f"  {'group extreme spread':<34}{g['extreme_spread']:>10.4f} m (largest distance of two impacts)",
+                f"  {'group mean radius about MPI':<34}{g['mean_radius']:>10.4f} m",
+            ]
+        ld = d["shoulder"]
+        lines += [
+            f"  {'peak shoulder force F_s':<34}{ld['peak_shoulder_force_N']:>10.1f} N at {ld['peak_time_ms']:.2f} ms "
+            "(F_s = K1 (X0 - x) - C1 x_dot, + pushing back)",
+            f"  {'shoulder impulse (0 to t_end)':<34}{ld['shoulder_impulse_Ns']:>10.3f} N s "
+            f"(the shots deliver {b.rounds * b.impulse:g} N s)",
+            f"  {'energy absorbed by the body':<34}{ld['absorbed_J']:>10.3f} J = {self.energy_dissipated:.3f} J "
+            f"dissipated + {ld['stored_J']:.3f} J stored at t_end",
+            f"  {'free recoil per shot J/M_A':<34}{ld['free_recoil_velocity_m_s']:>10.3f} m/s, "
+            f"J^2/(2 M_A) = {ld['free_recoil_energy_J']:.3f} J",
+        ]
+        if "hits" in d:
+            lines += [f"  {'hits on the target':<34}{d['hits']['expected']:>10.4f} expected of {b.rounds}; "
+                      f"P(at least one) {d['hits']['any']:.4f}",
+                      f"  {'':<34}({target.describe()})"]
+        lines += [
+            f"  {'solver':<34}{self.nfev:>10d} evaluations, {self.nsteps} steps ({self.nrejected} rejected): "
+            f"{d['status']}", "",
+        ]
+        if self.model == "spatial":
+            lines.append(f"  {'shot':>4}  {'muzzle exit (ms)':>16}  {'up (mrad)':>10}  {'right (mrad)':>12}  "
+                         f"{f'v at {r:g} m (m)':>14}  {f'h at {r:g} m (m)':>14}")
+            lines += [f"  {s['shot']:>4}  {s['muzzle_exit_ms']:>16.2f}  {s['angle_mrad']:>10.4f}  "
+                      f"{s['h_angle_mrad']:>12.4f}  {s['offset_m']:>14.4f}  {s['h_offset_m']:>14.4f}"
+                      for s in d["shots"]]
+        if "hits" in d:
+            lines.append("  P(hit) per shot: " + ", ".join(f"{p:.4f}" for p in d["hits"]["per_shot"]))
+        else:
+            lines.append(f"  {'shot':>4}  {'muzzle exit (ms)':>16}  {'angle (mrad)':>12}  "
+                         f"{f'offset at {r:g} m (m)':>20}")
+            lines += [f"  {s['shot']:>4}  {s['muzzle_exit_ms']:>16.2f}  {s['angle_mrad']:>12.4f}  "
+                      f"{s['offset_m']:>20.4f}" for s in d["shots"]]
+        return "\n".join(lines)
+
+    @property
+    def x(self) -> np.ndarray:
+        """Recoil coordinate x (m)."""
+        return self.y[0]
+
+    @property
+    def theta(self) -> np.ndarray:
+        """Pitch angle theta (rad)."""
+        return self.y[1]
+
+    @property
+    def xdot(self) -> np.ndarray:
+        """Recoil velocity x_dot (m/s); negative = rearward."""
+        return self._state("xdot")
+
+    @property
+    def thetadot(self) -> np.ndarray:
+        """Pitch rate theta_dot (rad/s)."""
+        return self._state("thetadot")
+
+    def _state(self, name: str) -> np.ndarray:
+        """The state component ``name`` (see ``params.STATE``) over time."""
+        return self.y[self.params.STATE.index(name)]
+
+    @property
+    def recoil(self) -> np.ndarray:
+        """Recoil displacement x - X0 (m); negative = rearward."""
+        return self.y[0] - self.params.X0
+
+    @property
+    def yaw(self) -> np.ndarray:
+        """Torso yaw relative to the aim, psi - psi0 (rad; positive muzzle to the left);
+        zeros for the planar model."""
+        if self.model != "spatial":
+            return np.zeros_like(self.t)
+        return self._state("psi") - self.params.as_dict()["psi0"]
+
+    @property
+    def pitch(self) -> np.ndarray:
+        """Pitch relative to the aim, theta - theta0 (rad)."""
+        return self.y[1] - self.params.theta0
+
+    def impact_offsets(self, range_m: float = 100.0) -> np.ndarray:
+        """Vertical impact offset of each shot at ``range_m`` (m, finite and > 0): R tan(shot angle)."""
+        return impact_offsets(self.shot_angles, range_m)
+
+    def impact_points(self, range_m: float = 100.0) -> np.ndarray:
+        """Impact points (rounds, 2) on the target face at ``range_m``: (h, v) in m, h
+        positive to the shooter's right, v up (h = 0 for the planar model)."""
+        return impact_points(self.shot_angles_h, self.shot_angles, range_m)
+
+    def plot(self, axes: Any = None, **kw: Any):
+        """Recoil displacement, recoil velocity and pitch against time (Figure 3), and
+        the yaw for the spatial model."""
+        from ..plots.plotting import plot_trajectory
+
+        return plot_trajectory(self, axes=axes, **kw)
+
+    def plot_track(self, range_m: float = 100.0, ax: Any = None, **kw: Any):
+        """The burst's climb and drift on the target face at ``range_m`` (m)."""
+        from ..plots.plotting import plot_track
+
+        return plot_track(self, range_m, ax=ax, **kw)
+
+
+@dataclass(frozen=True, repr=False)
+class BatchResult(ShortRepr):
+    """Outputs of N trajectories; every array has N rows.
+
+    Attributes
+    ----------
+    theta_end : ndarray (N,)
+        theta(t_end) - theta0 (rad); NaN where the solve failed.
+    y_end : ndarray (N, 4) or (N, 6)
+        Final state x (m), theta (rad), x_dot (m/s), theta_dot (rad/s); spatial:
+        x, theta, psi (rad), x_dot, theta_dot, psi_dot (rad/s).
+    shot_angles : ndarray (N, rounds)
+        Vertical angle of each shot above the aim at its muzzle exit (rad; planar:
+        theta - theta0).
+    peak_recoil : ndarray (N,)
+        max(X0 - x) (m).
+    peak_pitch : ndarray (N,)
+        max(theta - theta0) (rad).
+    nfev, nsteps, nrejected : ndarray (N,) of uint64
+    status : ndarray (N,) of int8
+        :class:`Status` codes.
+    t_reached : ndarray (N,)
+        Time reached (s): t_end on success.
+    samples : ndarray (N, 4 or 6, len(t_eval)) or None
+        States at ``t_eval`` when it was given: state first, then time, as
+        :attr:`SimulationResult.y` (scipy's ``solve_ivp`` layout), so that
+        ``batch.samples[i]`` is row i's ``y``. (A view of the core's time-major buffer.)
+    t_eval : ndarray or None
+    model : str
+        "planar" or "spatial".
+    method : str
+        The integrator that solved the rows, "dopri5" or "dop853".
+    shot_angles_h : ndarray (N, rounds)
+        Horizontal angle of each shot, positive to the shooter's right (rad); zeros
+        for the planar model.
+    psi_end, peak_yaw : ndarray (N,)
+        Spatial model: psi(t_end) - psi0 and the signed peak yaw (rad); zeros for
+        the planar model.
+    peak_shoulder_force, shoulder_force_time, shoulder_impulse : ndarray (N,)
+        The shoulder's peak force F_s = K1 (X0 - x) - C1 x_dot (N, + pushing back), its
+        time (s), and its integral over [0, t_end] (N s), computed in the engine.
+    dissipated_recoil, dissipated_pitch, dissipated_yaw, energy_stored : ndarray (N,)
+        Energy dissipated in C1, C2, C3 over [0, t_end] and stored in K1, K2 (K3) at
+        t_end (J); ``dissipated_yaw`` is 0 for the planar model.
+    free_recoil_velocity, free_recoil_energy : ndarray (N,)
+        J / M_A (m/s) and J^2 / (2 M_A) (J) per shot, for comparison.
+    params : ndarray (N, P)
+        The parameter rows solved (``MODELS[model].FIELDS`` order, SI).
+    """
+
+    theta_end: np.ndarray
+    y_end: np.ndarray
+    shot_angles: np.ndarray
+    peak_recoil: np.ndarray
+    peak_pitch: np.ndarray
+    nfev: np.ndarray
+    nsteps: np.ndarray
+    nrejected: np.ndarray
+    status: np.ndarray
+    t_reached: np.ndarray
+    samples: Optional[np.ndarray] = None
+    t_eval: Optional[np.ndarray] = None
+    model: str = "planar"
+    method: str = "dopri5"
+    # Planar: read-only zeros, set by __post_init__.
+    shot_angles_h: np.ndarray = None  # type: ignore[assignment]
+    psi_end: np.ndarray = None  # type: ignore[assignment]
+    peak_yaw: np.ndarray = None  # type: ignore[assignment]
+    dissipated_yaw: np.ndarray = None  # type: ignore[assignment]
+    peak_shoulder_force: np.ndarray = None  # type: ignore[assignment]
+    shoulder_force_time: np.ndarray = None  # type: ignore[assignment]
+    shoulder_impulse: np.ndarray = None  # type: ignore[assignment]
+    dissipated_recoil: np.ndarray = None  # type: ignore[assignment]
+    dissipated_pitch: np.ndarray = None  # type: ignore[assignment]
+    energy_stored: np.ndarray = None  # type: ignore[assignment]
+    free_recoil_velocity: np.ndarray = None  # type: ignore[assignment]
+    free_recoil_energy: np.ndarray = None  # type: ignore[assignment]
+    params: Optional[np.ndarray] = None
+
+    def __post_init__(self) -> None:
+        for c in schema.yaw_only():
+            if getattr(self, c.name) is None:  # planar: read-only zeros that take no memory
+                like = self.shot_angles if c.kind == "shot" else self.theta_end
+                object.__setattr__(self, c.name, np.broadcast_to(np.float64(0.0), like.shape))
+
+    def __len__(self) -> int:
+        return int(self.theta_end.shape[0])
+
+    def _repr_items(self) -> list:
+        ok = self.success
+        n_ok = int(ok.sum())
+        mean = f"{1e3 * float(self.theta_end[ok].mean()):.4g} mrad" if n_ok else "nan"
+        items = [("rows", f"{len(self):,}"), ("model", self.model), ("method", self.method),
+                 ("solved", f"{n_ok:,} of {len(self):,}"),
+                 ("theta_end mean", mean), ("shot_angles", repr_shape(self.shot_angles)),
+                 ("y_end", repr_shape(self.y_end))]
+        if self.samples is not None:
+            items.append(("samples", repr_shape(self.samples)))
+        return items
+
+    @property
+    def success(self) -> np.ndarray:
+        """Boolean mask of rows solved successfully."""
+        return self.status == Status.SUCCESS
+
+    @property
+    def messages(self) -> list:
+        """The status message of each row (the batch's ``message``, row by row)."""
+        return [Status(int(s)).message for s in self.status]
+
+    def impact_offsets(self, range_m: float = 100.0) -> np.ndarray:
+        """Vertical impact offsets (N, rounds) at ``range_m`` (m, finite and > 0): R tan(shot angle)."""
+        return impact_offsets(self.shot_angles, range_m)
+
+    def impact_points(self, range_m: float = 100.0) -> np.ndarray:
+        """Impact points (N, rounds, 2) on the target face at ``range_m``: (h, v) in m,
+        h positive to the shooter's right, v up (h = 0 for the planar model)."""
+        return impact_points(self.shot_angles_h, self.shot_angles, range_m)
+
+    @property
+    def energy_dissipated(self) -> np.ndarray:
+        """Energy dissipated in the shooter's body over [0, t_end] (J): C1, C2 (and C3)."""
+        return self.dissipated_recoil + self.dissipated_pitch + self.dissipated_yaw
+
+    @property
+    def energy_absorbed(self) -> np.ndarray:
+        """Energy the shooter's body absorbs (J): dissipated, plus stored at t_end."""
+        return self.energy_dissipated + self.energy_stored
+
+    def shoulder_force(self) -> np.ndarray:
+        """The shoulder force F_s = K1 (X0 - x) - C1 x_dot (N) at each time of ``t_eval``:
+        shape (N, len(t_eval)); needs ``t_eval``."""
+        if self.samples is None or self.params is None:
+            raise InputError("the shoulder force curve needs the samples: give `t_eval`")
+        fields = MODELS[self.model].FIELDS
+        col = {n: self.params[:, fields.index(n), None] for n in ("K1", "C1", "X0")}
+        state = MODELS[self.model].STATE
+        return shoulder_force(col["K1"], col["C1"], col["X0"], self.samples[:, state.index("x")],
+                              self.samples[:, state.index("xdot")])
+
+    def to_frame(self, range_m: float = 100.0):
+        """One row per trajectory as a pandas DataFrame: the scalar outputs, the final
+        state, each shot's angle (rad) and impact offset at ``range_m`` (m), the status."""
+        import pandas as pd
+
+        spatial = self.model == "spatial"
+        cols = {c.name: getattr(self, c.name) for c in schema.columns(self.model) if c.kind == "real"
+                and c.name != "t_reached"}
+        cols.update(energy_absorbed=self.energy_absorbed, free_recoil_velocity=self.free_recoil_velocity,
+                    free_recoil_energy=self.free_recoil_energy)
+        for j, name in enumerate(MODELS[self.model].STATE):  # y(t_end)
+            cols[f"{name}_final"] = self.y_end[:, j]
+        offsets = self.impact_offsets(range_m)
+        h = impact_offsets(self.shot_angles_h, range_m)
+        for k in range(self.shot_angles.shape[1]):
+            cols[f"shot{k + 1}_angle"] = self.shot_angles[:, k]
+            cols[f"shot{k + 1}_offset"] = offsets[:, k]
+            if spatial:
+                cols[f"shot{k + 1}_h_angle"] = self.shot_angles_h[:, k]
+                cols[f"shot{k + 1}_h_offset"] = h[:, k]
+        cols.update(nfev=self.nfev, status=self.status, t_reached=self.t_reached)
+        return pd.DataFrame(cols)
+
+    def output(self, name: str, range_m: Any = 100.0, target: Any = None) -> np.ndarray:
+        """A named per-row output (see :data:`shoulderfire.OUTPUTS`; units there), at
+        target range ``range_m`` (m, or a :class:`~shoulderfire.outputs.At`) for the
+        outputs measured at the target; the hit probabilities need ``target`` (a
+        :class:`~shoulderfire.Target`)."""
+        return get_output(name, "output")(self, range_m, target)

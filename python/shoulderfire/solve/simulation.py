@@ -1,0 +1,306 @@
+"""Solving the model: one trajectory (`simulate`) or many in parallel (`simulate_batch`)."""
+from __future__ import annotations
+
+from typing import Any, Dict, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from .. import _core
+from ..inputs.burst import ROW_FIELDS, Burst, default_burst
+from ..inputs.params import MODELS, Params, SpatialParams, model_params
+from ..metrics import schema
+from ..util import plausible
+from ..util.errors import InputError, InputTypeError
+from ..util.validation import check_human, choice, float_array, integer, real
+from ..util.validation import threads as check_threads
+from .results import LOAD_FIELDS, BatchResult, SimulationResult, Status, free_recoil, shoulder_force
+
+__all__ = ["GRAVITY_MODES", "LOAD_FIELDS", "METHODS", "SOLVER_DEFAULTS", "BatchResult", "SimulationResult", "Status",
+           "default_t_end", "free_recoil", "params_matrix", "shoulder_force", "simulate", "simulate_batch"]
+
+#: The gravity modes (docs/model.md, "Gravity modes"), from the core's one list.
+GRAVITY_MODES = tuple(_core.GRAVITY_MODES)
+#: The integrators: Dormand-Prince 5(4) (Hairer's DOPRI5) and 8(5,3) (DOP853), from the core.
+METHODS = tuple(_core.METHODS)
+#: The solver's defaults (rtol, atol, max_steps, gravity, method; t_end follows the burst),
+#: from the core.
+SOLVER_DEFAULTS: Dict[str, Any] = dict(_core.SOLVER_DEFAULTS)
+DEFAULT_MAX_STEPS: int = SOLVER_DEFAULTS["max_steps"]
+
+
+def default_t_end(burst: Burst, rate_rpm: Any = None) -> float:
+    """The end time that follows the burst (s): rounds x the shot period 60 / rate_rpm,
+    one period past the last shot's start (for per-row rates, the slowest row's). The
+    paper's 3 rounds at 600 rpm give its 0.3 s. Rates that are not finite and > 0 are
+    left out (the core refuses those rows, naming them)."""
+    rates = np.asarray(burst.rate_rpm if rate_rpm is None else rate_rpm, dtype=np.float64)
+    valid = rates[np.isfinite(rates) & (rates > 0)]
+    return burst.rounds * 60.0 / float(valid.min() if valid.size else burst.rate_rpm)
+
+
+def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any, method: Any,
+                   burst: Optional[Burst] = None, rate_rpm: Any = None) -> tuple:
+    """Validate the solver options in Python, naming the argument (scipy's style);
+    ``t_end`` None follows ``burst``."""
+    if t_end is None and burst is not None:
+        t_end = default_t_end(burst, rate_rpm)
+    return (real("t_end", t_end, positive=True), real("rtol", rtol, positive=True),
+            real("atol", atol, positive=True), choice("gravity", gravity, GRAVITY_MODES),
+            integer("max_steps", max_steps), choice("method", method, METHODS))
+
+
+def _t_eval_array(t_eval: Any) -> Optional[np.ndarray]:
+    return None if t_eval is None else float_array("t_eval", t_eval, 1)
+
+
+def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, t_end: Optional[float] = None,
+             t_eval: Any = None, rtol: float = SOLVER_DEFAULTS["rtol"], atol: float = SOLVER_DEFAULTS["atol"],
+             gravity: str = SOLVER_DEFAULTS["gravity"], max_steps: int = DEFAULT_MAX_STEPS,
+             model: Optional[str] = None, method: str = SOLVER_DEFAULTS["method"]) -> SimulationResult:
+    """Simulate one burst fired from the shoulder.
+
+    Parameters
+    ----------
+    params : Params or SpatialParams, optional
+        Shooter and weapon parameters (SI); the model's defaults (Table 1) by default.
+    burst : Burst, optional
+        The shots; 3 rounds of 6 N s half-sine pulses at 600 rpm by default.
+    model : {"planar", "spatial"}, optional
+        The model to solve; by default the model of ``params`` (planar for a
+        :class:`Params`). ``"spatial"`` adds the torso yaw (docs/model.md); a planar
+        ``params`` then takes the yaw fields' defaults.
+    t_end : float, optional
+        End of the simulation (s); must reach the last shot's muzzle exit. By default
+        it follows the burst: rounds x 60 / rate_rpm (0.3 s for the paper's 3 rounds
+        at 600 rpm), one shot period past the last shot's start.
+    t_eval : array_like, optional
+        Sorted times in [0, t_end] (s) at which to report the state (dense output;
+        the steps are not shortened). By default every accepted step is reported.
+    rtol, atol : float
+        Relative and absolute tolerances of the error control (> 0).
+    gravity : {"compensated", "raw", "off"}
+        ``compensated``: a muscle preload makes the aim a static equilibrium;
+        ``raw``: the paper's potential as printed (the weapon sags); ``off``: g = 0.
+    max_steps : int
+        Limit on attempted steps over the whole solve.
+    method : {"dopri5", "dop853"}
+        The integrator: Dormand-Prince 5(4) (Hairer's DOPRI5, the default) or the
+        8th-order DOP853, which needs fewer right-hand-side evaluations from about
+        rtol 1e-7 down (docs/performance.md, work-precision). Both run in the same
+        engine, with the same stops, dense output and bit-reproducibility.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    shoulderfire.InputError
+        A bad option, or ``t_end`` before the last shot's muzzle exit.
+    """
+    params = model_params(params, model)
+    burst = default_burst() if burst is None else burst
+    if not isinstance(burst, Burst):
+        raise InputTypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
+    t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method,
+                                                                   burst)
+    plausible.check({"t_end": t_end}, stacklevel=3)
+    plausible.check_free_recoil(burst.impulse, params.MA)
+    options = _core.SolverOptions(t_end=t_end, rtol=rtol, atol=atol, max_steps=max_steps, gravity=gravity,
+                                  method=method)
+    out = _core.simulate_one(params._row, burst._core, options, _t_eval_array(t_eval), params.MODEL)
+    fields = schema.one_solve(out, params.MODEL)
+    fields["status"] = Status(fields["status"])
+    return SimulationResult(t=out["t"], y=out["y"].T, message=out["message"], params=params, burst=burst,
+                            gravity=gravity, t_end=t_end, method=method, **fields)
+
+
+ParamsInput = Union[Params, Sequence[Params], Mapping[str, Any], np.ndarray]
+
+
+def _batch_model(params: ParamsInput, base: Optional[Params], model: Optional[str]) -> Params:
+    """The base parameters of a batch, of the class of the model solved: ``model`` if
+    given, else the model of ``base``, of ``params`` (a Params or a sequence of them),
+    else planar."""
+    if base is not None and not isinstance(base, Params):
+        raise InputTypeError(f"`base` must be a Params, got {type(base).__name__}")
+    if model is None and base is None:
+        first = params[0] if isinstance(params, Sequence) and not isinstance(params, (str, bytes)) \
+            and len(params) > 0 else params
+        if isinstance(first, SpatialParams):
+            model = "spatial"
+    return model_params(base, model)
+
+
+def params_matrix(params: ParamsInput, base: Optional[Params] = None, model: Optional[str] = None) -> np.ndarray:
+    """Normalise any accepted batch parameter input to an (N, P) float64 matrix of
+    the model's fields (``type(base).FIELDS``: 15 planar, 20 spatial).
+
+    Accepted: a ``Params`` (N = 1); a sequence of ``Params``; a mapping from field
+    names to equal-length 1-D arrays (other fields from ``base``, the model's defaults
+    by default); a table with named columns (a pandas DataFrame or a numpy structured
+    array), read by name and holding every field; an (N, P) array with columns in
+    ``FIELDS`` order. Planar ``Params`` for the spatial model take the yaw defaults.
+    """
+    base = _batch_model(params, base, model)
+    cls = type(base)
+    fields = cls.FIELDS
+    if isinstance(params, Params):
+        return model_params(params, cls.MODEL).to_array()[None, :]
+    names = _column_names(params)
+    if names is not None:
+        # A named table is read by name, never by position; it must name every field
+        # (a mapping is the way to vary a few and take the rest from `base`).
+        cls._check_names(dict.fromkeys(names))
+        missing = [f for f in fields if f not in names]
+        if missing:
+            raise InputError(f"`params` has named columns but lacks {missing}; give every field, or pass a "
+                             "mapping such as {name: column} to take the others from `base`")
+        params = {k: params[k] for k in names}
+    if isinstance(params, Mapping):
+        cls._check_names(params)
+        cols = {k: float_array(f"params[{k!r}]", v, 1) for k, v in params.items()}
+        check_human(cols, stacklevel=4)
+        lengths = {k: v.shape[0] for k, v in cols.items()}
+        if len(set(lengths.values())) > 1:
+            raise InputError(f"the arrays in `params` need equal lengths, got {lengths}")
+        n = next(iter(lengths.values()), 1)
+        mat = np.tile(base.to_array(), (n, 1))
+        for k, v in cols.items():
+            mat[:, fields.index(k)] = v
+        return mat
+    if isinstance(params, Sequence) and not isinstance(params, (str, bytes)) and len(params) > 0 \
+            and all(isinstance(p, Params) for p in params):
+        return np.array([model_params(p, cls.MODEL).to_array() for p in params], dtype=np.float64)
+    mat = float_array("params", params, 2)
+    if mat.shape[1] == len(fields):
+        check_human({n: mat[:, fields.index(n)] for n in ("K2", "C2")}, stacklevel=4)
+    if mat.shape[1] != len(fields):
+        other = [m for m, c in MODELS.items() if len(c.FIELDS) == mat.shape[1] and m != cls.MODEL]
+        hint = f" (that is the {other[0]} model's column count: pass model={other[0]!r})" if other else ""
+        raise InputError(f"`params` needs {len(fields)} columns for the {cls.MODEL} model, in the order "
+                         f"{list(fields)}, got shape {mat.shape}{hint}")
+    return mat
+
+
+def _column_names(obj: Any) -> Optional[list]:
+    """The column names of a named table (DataFrame, structured array), else None."""
+    if isinstance(obj, np.ndarray):
+        return list(obj.dtype.names) if obj.dtype.names else None
+    columns = getattr(obj, "columns", None)
+    if columns is not None and not isinstance(obj, Mapping) and hasattr(obj, "__getitem__"):
+        return [str(c) for c in columns]
+    return None
+
+
+def _burst_rows(burst: Union[Burst, Sequence[Burst]], burst_values: Optional[Mapping[str, Any]],
+                n: int, row_offset: int = 0) -> tuple:
+    """Return (template burst, per-row (N, 4) matrix or None)."""
+    if isinstance(burst, Burst):
+        template, rows = burst, None
+    else:
+        if isinstance(burst, (str, bytes)) or not isinstance(burst, Sequence):
+            raise InputTypeError(f"`burst` must be a Burst or a sequence of {n} Bursts, got {type(burst).__name__}")
+        bursts = list(burst)
+        if len(bursts) != n or not all(isinstance(b, Burst) for b in bursts):
+            raise InputError(f"`burst` must be a Burst or a sequence of {n} Bursts (one per row)")
+        template = bursts[0]
+        for i, b in enumerate(bursts):
+            if (b.shape, b.rounds, b.table) != (template.shape, template.rounds, template.table):
+                raise InputError(
+                    f"burst row {i + row_offset}: every Burst of a batch needs the same shape, rounds and table")
+        rows = np.array([b.row_values() for b in bursts], dtype=np.float64).reshape(n, len(ROW_FIELDS))
+    if burst_values is not None and not isinstance(burst_values, Mapping) and _column_names(burst_values) is None:
+        raise InputTypeError(f"`burst_values` must be a mapping of field -> per-row values, got "
+                             f"{type(burst_values).__name__}")
+    if burst_values is not None and len(burst_values):
+        unknown = sorted(set(map(str, burst_values)) - set(ROW_FIELDS))
+        if unknown:
+            raise InputError(f"`burst_values` keys {unknown} cannot vary per row; use {ROW_FIELDS}")
+        if rows is None:
+            rows = np.tile(template.row_values(), (n, 1))
+        for k in burst_values:
+            col = float_array(f"burst_values[{k!r}]", burst_values[k], 1)
+            if col.shape[0] != n:
+                raise InputError(f"`burst_values[{k!r}]` needs length {n}, got {col.shape[0]}")
+            rows[:, ROW_FIELDS.index(k)] = col
+    return template, rows
+
+
+def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], None] = None, *,
+                   base: Optional[Params] = None, burst_values: Optional[Mapping[str, Any]] = None,
+                   t_end: Optional[float] = None, t_eval: Any = None, rtol: float = SOLVER_DEFAULTS["rtol"],
+                   atol: float = SOLVER_DEFAULTS["atol"],
+                   gravity: str = SOLVER_DEFAULTS["gravity"], max_steps: int = DEFAULT_MAX_STEPS,
+                   threads: Optional[int] = None, row_offset: int = 0,
+                   model: Optional[str] = None, method: str = SOLVER_DEFAULTS["method"],
+                   check_plausible: bool = True) -> BatchResult:
+    """Simulate N trajectories in parallel in the Rust core (the GIL is released).
+
+    Parameters
+    ----------
+    params : Params, sequence of Params, mapping or (N, P) array
+        The N parameter sets. A mapping gives equal-length arrays for the varied
+        fields, e.g. ``{"K1": k1s, "C2": c2s}``, the rest taken from ``base``. An
+        array has ``len(FIELDS)`` columns in the model's ``FIELDS`` order (SI, K2
+        and C2 per radian): ``Params.FIELDS`` (15), ``SpatialParams.FIELDS`` (20).
+    burst : Burst or sequence of N Bursts, optional
+        One burst for every row, or one per row (same shape, rounds and table).
+    base : Params, optional
+        Fields not given in a mapping ``params`` (Table 1 by default).
+    burst_values : mapping, optional
+        Per-row arrays for ``impulse`` (N s), ``duration`` (s), ``rate_rpm``
+        (1/min) and ``barrel_time`` (s), overriding ``burst``'s values.
+    t_end, t_eval, rtol, atol, gravity, max_steps, method
+        As in :func:`simulate`; ``t_eval`` (s) returns ``samples``. ``t_end`` by
+        default follows the burst (rounds x 60 / rate_rpm, the slowest row's rate).
+    threads : int, optional
+        Worker threads, 1 to ``shoulderfire._core.MAX_THREADS`` (4 per CPU, at least
+        64); all cores (or ``RAYON_NUM_THREADS``) by default. Results do not depend on it.
+    row_offset : int
+        Index of the first row in error messages, for callers that solve one chunk
+        of a larger design (Monte Carlo samples, say).
+    model : {"planar", "spatial"}, optional
+        The model; by default that of ``base``, else of ``params`` (SpatialParams:
+        spatial), else planar.
+    check_plausible : bool
+        Warn (ParameterWarning) about rows outside the plausible ranges
+        (:mod:`shoulderfire.plausible`). The analyses pass False for their internal
+        batches and check their design box once instead.
+
+    Returns
+    -------
+    BatchResult
+
+    Raises
+    ------
+    shoulderfire.InputError
+        A malformed array or a bad row; the message gives the row index and field.
+    shoulderfire.InputTooLargeError
+        The outputs (rows x rounds, rows x len(t_eval) x 4) cannot be allocated.
+    """
+    burst = default_burst() if burst is None else burst
+    threads = check_threads(threads)
+    row_offset = integer("row_offset", row_offset, low=0)
+    model = _batch_model(params, base, model).MODEL
+    mat = params_matrix(params, base, model)
+    template, rows = _burst_rows(burst, burst_values, mat.shape[0], row_offset)
+    rates = None if rows is None else rows[:, ROW_FIELDS.index("rate_rpm")]
+    t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method,
+                                                                   template, rates)
+    t_arr = _t_eval_array(t_eval)
+    options = _core.SolverOptions(t_end=t_end, rtol=rtol, atol=atol, max_steps=max_steps, gravity=gravity,
+                                  method=method)
+    out = _core.simulate_batch(mat, template._core, rows, options, t_arr, threads, row_offset, model)
+    impulse = template.impulse if rows is None else rows[:, ROW_FIELDS.index("impulse")]
+    v_free, e_free = free_recoil(impulse, mat[:, MODELS[model].FIELDS.index("MA")])
+    if check_plausible:  # after the core has validated every row: a bad row is an error first
+        plausible.check({"t_end": t_end}, stacklevel=3)
+        plausible.check({n: mat[:, j] for j, n in enumerate(MODELS[model].FIELDS)}, stacklevel=3)
+        if rows is not None:
+            plausible.check({n: rows[:, j] for j, n in enumerate(ROW_FIELDS)}, stacklevel=3)
+        plausible.check({"free_recoil_velocity": v_free}, stacklevel=3)
+    samples = out.get("samples")
+    return BatchResult(samples=None if samples is None else np.swapaxes(samples, 1, 2), t_eval=t_arr, model=model,
+                       method=method, free_recoil_velocity=v_free, free_recoil_energy=e_free, params=mat,
+                       **schema.batch(out, model))
