@@ -22,7 +22,7 @@ LAYERS: Dict[str, Tuple[str, Tuple[str, ...]]] = {
                 ("schema", "group", "outputs")),
     "solve": ("solving: simulate, simulate_batch and their results", ("results", "simulation")),
     "analyses": ("analyses: designs, sensitivity, Monte Carlo, calibration, optimisation, comparisons, exports",
-                 ("doe", "sensitivity", "montecarlo", "calibration", "optimization", "paper", "compare",
+                 ("doe", "sensitivity", "streaming", "montecarlo", "calibration", "optimization", "paper", "compare",
                   "export")),
     "plots": ("plots (matplotlib)", ("plotting",)),
     "command": ("the command line: its options table, scenario files and commands", ("options", "config", "cli")),

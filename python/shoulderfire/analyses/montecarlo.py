@@ -19,18 +19,18 @@ import numpy as np
 from ..inputs.burst import Burst
 from ..inputs.distributions import Distribution, from_spec
 from ..inputs.params import Params, model_params
-from ..metrics import group
-from ..metrics.outputs import At, impact_offsets, impact_points
+from ..metrics.outputs import At
 from ..solve.simulation import Status
 from ..util import plausible
 from ..util._repr import ShortRepr
 from ..util.errors import InputError
 from ..util.parallel import check_executor, map_ordered
 from ..util.progress import bar as progress_bar
-from ..util.sketch import PointSketch, QuantileSketch
+from ..util.sketch import QuantileSketch
 from ..util.validation import check_memory, choice, integer
 from ..util.validation import threads as check_threads
 from .doe import base_value, check_names, evaluate
+from .streaming import OUTPUT_KEY, Accumulator, Centers, Context, Rows, block_stats
 
 #: Rows per seeding/reduction block; `chunk` is rounded up to a multiple of it.
 BLOCK = 4096
@@ -50,330 +50,85 @@ def normalize_seed(seed: Union[None, int, np.random.SeedSequence, np.random.Gene
     raise InputError(f"`seed` must be None, an int, a SeedSequence or a Generator, got {seed!r}")
 
 
-class _Moments:
-    """Count, mean and M2 per column, merged block by block in a fixed order (Chan et al.)."""
-
-    def __init__(self, width: int):
-        self.width = width
-        self.n = np.zeros(width)
-        self._mean = np.zeros(width)
-        self.m2 = np.zeros(width)
-
-    @staticmethod
-    def block(x: np.ndarray, width: int) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(count, mean, M2) per column of a block of rows (NaN ignored per column)."""
-        x = np.asarray(x, dtype=np.float64).reshape(len(x), width)
-        ok = np.isfinite(x)
-        nb = ok.sum(axis=0).astype(np.float64)
-        mb = np.where(nb > 0, np.where(ok, x, 0.0).sum(axis=0) / np.maximum(nb, 1), 0.0)
-        m2b = np.where(ok, (x - mb) ** 2, 0.0).sum(axis=0)
-        return nb, mb, m2b
-
-    def merge(self, stats: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
-        nb, mb, m2b = stats
-        n = self.n + nb
-        delta = mb - self._mean
-        frac = np.where(n > 0, nb / np.maximum(n, 1), 0.0)
-        self._mean = self._mean + delta * frac
-        self.m2 = self.m2 + m2b + delta ** 2 * self.n * frac
-        self.n = n
-
-    @property
-    def mean(self) -> np.ndarray:
-        """Column means, NaN where no value was seen."""
-        return np.where(self.n > 0, self._mean, np.nan)
-
-    @property
-    def sd(self) -> np.ndarray:
-        return np.where(self.n > 1, np.sqrt(self.m2 / np.maximum(self.n - 1, 1)), np.nan)
-
-
-@dataclass
-class _BlockStats:
-    """Everything one block of rows contributes to a summary: small, picklable,
-    computed where the block was solved (a worker) and merged on the client."""
-
-    theta: tuple
-    peaks: tuple
-    shots: tuple
-    impacts_all: tuple
-    burst_spread: tuple
-    theta_sketch: QuantileSketch
-    impact_sketch: QuantileSketch
-    spread_sketch: QuantileSketch
-    status_counts: np.ndarray
-    impact_min: float
-    impact_max: float
-    # The two-dimensional group: all impacts (h, v), each shot number's track, the
-    # distances about the MPI, the distance from the aim, each burst's extreme spread.
-    points: tuple
-    track: tuple
-    point_sketch: PointSketch
-    aim_sketch: QuantileSketch
-    extreme: tuple
-    extreme_sketch: QuantileSketch
-    # Hit probabilities per shot, and each burst's expected hits and P(>= 1 hit), with a target.
-    hits: Optional[tuple] = None
-    hit_burst: Optional[tuple] = None
-    # Each summarised registry output: its moments and its sketch.
-    outputs: Dict[str, Tuple[tuple, QuantileSketch]] = field(default_factory=dict)
+def _summary(acc: Accumulator, range_m: float, target: Any) -> Dict[str, Any]:
+    """The run's summary from its merged statistics (see :mod:`.streaming`)."""
+    q = np.array(PERCENTILES) / 100.0
+    theta, peaks, impacts, spread = acc["theta"], acc["peaks"], acc["impacts_all"], acc["burst_spread"]
+    impact_sketch, counts = acc["impact_sketch"], acc["status_counts"].counts
+    mpi = float(impacts.mean[0]) if impacts.n[0] else math.nan
+    r50 = impact_sketch.median_abs_deviation_from(mpi)
+    cep50 = impact_sketch.median_abs_deviation_from(0.0)
+    rel, c = impact_sketch.rel_acc, acc.ctx.centers.impact
+    return {
+        "n_ok": int(counts[Status.SUCCESS]),
+        "failures": {Status(i).name.lower(): int(k) for i, k in enumerate(counts) if i != Status.SUCCESS},
+        "theta_end": {"mean": float(theta.mean[0]), "sd": float(theta.sd[0]),
+                      "percentiles": dict(zip(PERCENTILES, acc["theta_sketch"].quantile(q).tolist()))},
+        "peak_recoil": {"mean": float(peaks.mean[0]), "sd": float(peaks.sd[0])},
+        "peak_pitch": {"mean": float(peaks.mean[1]), "sd": float(peaks.sd[1])},
+        "impact": {
+            "range_m": range_m,
+            "mpi": mpi,
+            "vertical_sd": float(impacts.sd[0]),
+            "r50": r50,
+            "cep50": cep50,
+            # The sketch's guarantee for these two (m): rel_acc (R + |point - center|).
+            "r50_error_bound": rel * (r50 + abs(mpi - c)),
+            "cep50_error_bound": rel * (cep50 + abs(c)),
+            "min": acc["impact_range"].low, "max": acc["impact_range"].high,
+            "per_shot_mean": acc["shots"].mean.tolist(), "per_shot_sd": acc["shots"].sd.tolist(),
+        },
+        "burst_spread": {"mean": float(spread.mean[0]), "sd": float(spread.sd[0]),
+                         "p50": float(acc["spread_sketch"].quantile(0.5)[0]),
+                         "p95": float(acc["spread_sketch"].quantile(0.95)[0])},
+        "group": _group(acc, range_m),
+        "outputs": _outputs(acc),
+        **({"hits": _hits(acc, target)} if target is not None else {}),
+    }
 
 
-@dataclass(frozen=True)
-class _Centers:
-    """Where the sketches of theta_end (rad) and of the impacts (m) are centred: the
-    means over block 0, which is the same whoever solves it and however the run is
-    chunked. Centred sketches make percentiles and R50 accurate relative to the
-    spread, not to the values (see :class:`~shoulderfire.sketch.QuantileSketch`)."""
-
-    theta: float = 0.0
-    impact: float = 0.0
-    #: Block 0's mean horizontal impact (m), the point sketch's center with ``impact``.
-    impact_h: float = 0.0
-    #: Block 0's mean of each summarised registry output, by name.
-    outputs: Tuple[Tuple[str, float], ...] = ()
-
-    @classmethod
-    def of_block(cls, out: Mapping[str, np.ndarray], range_m: float) -> "_Centers":
-        ok = out["status"] == Status.SUCCESS
-        th, offsets = out["theta_end"][ok], impact_offsets(out["shot_angles"][ok], range_m)
-        h = impact_offsets(out["shot_angles_h"][ok], range_m) if "shot_angles_h" in out else np.zeros(0)
-        means = tuple((k[len(OUTPUT_KEY):], float(v[ok].mean()) if ok.any() else 0.0)
-                      for k, v in out.items() if k.startswith(OUTPUT_KEY))
-        return cls(theta=float(th.mean()) if th.size else 0.0,
-                   impact=float(offsets.mean()) if offsets.size else 0.0,
-                   impact_h=float(h.mean()) if h.size else 0.0, outputs=means)
+def _group(acc: Accumulator, range_m: float) -> Dict[str, Any]:
+    """The two-dimensional group of every impact of the population (m)."""
+    points, extreme, rounds = acc["points"], acc["extreme"], acc.ctx.rounds
+    mpi = (float(points.mean[0]), float(points.mean[1]))
+    ps, es, aim = acc["point_sketch"], acc["extreme_sketch"], acc["aim_sketch"]
+    r50, r90 = ps.radius_quantile(mpi, 0.5), ps.radius_quantile(mpi, 0.9)
+    mean_r = ps.mean_radius(mpi)
+    cep = aim.quantile(0.5)[0]
+    track = acc["track"].mean.reshape(rounds, 2)
+    track_sd = acc["track"].sd.reshape(rounds, 2)
+    return {
+        "range_m": range_m, "mpi_h": mpi[0], "mpi_v": mpi[1],
+        "sd_h": float(points.sd[0]), "sd_v": float(points.sd[1]),
+        "mean_radius": mean_r, "r50": r50, "r90": r90, "cep50": float(cep),
+        # The point sketch's guarantee (see PointSketch), and the 1-D sketch's for CEP50 (m).
+        "mean_radius_error_bound": ps.error_bound(mean_r, mpi), "r50_error_bound": ps.error_bound(r50, mpi),
+        "r90_error_bound": ps.error_bound(r90, mpi), "cep50_error_bound": aim.rel_acc * cep,
+        "extreme_spread": {"mean": float(extreme.mean[0]), "sd": float(extreme.sd[0]),
+                           **{f"p{p}": float(es.quantile(p / 100)[0]) for p in (5, 50, 95)}},
+        "track_h": track[:, 0].tolist(), "track_v": track[:, 1].tolist(),
+        "track_sd_h": track_sd[:, 0].tolist(), "track_sd_v": track_sd[:, 1].tolist(),
+    }
 
 
-@dataclass
-class _Derived:
-    """What the statistics read of a block's (or a chunk's) outputs: the solved rows'
-    theta_end, vertical offsets, impact points, spreads and summarised outputs."""
+def _outputs(acc: Accumulator) -> Dict[str, Any]:
+    """Each summarised registry output: mean, sd (exact) and percentiles (sketch), in its unit."""
+    from ..metrics.outputs import OUTPUTS
 
-    ok: np.ndarray
-    th: np.ndarray
-    offsets: np.ndarray
-    points: np.ndarray
-    spread: np.ndarray
-    extreme: np.ndarray
-    outputs: Dict[str, np.ndarray]
-
-    @classmethod
-    def of(cls, out: Mapping[str, np.ndarray], at: At, centers: _Centers) -> "_Derived":
-        ok = out["status"] == Status.SUCCESS
-        shots = out["shot_angles"][ok]
-        offsets = impact_offsets(shots, at.range_m)
-        h_angles = out["shot_angles_h"][ok] if "shot_angles_h" in out else np.zeros_like(shots)
-        points = impact_points(h_angles, shots, at.range_m)
-        has = len(shots) > 0
-        return cls(ok=ok, th=out["theta_end"][ok], offsets=offsets, points=points,
-                   spread=offsets.max(axis=1) - offsets.min(axis=1) if has else np.empty(0),
-                   extreme=group.extreme_spread(points) if has else np.empty(0),
-                   outputs={name: out[OUTPUT_KEY + name][ok] for name, _ in centers.outputs})
-
-    @classmethod
-    def concat(cls, parts: List["_Derived"]) -> "_Derived":
-        """The blocks of a chunk as one (for its sketches)."""
-        def cat(get):
-            return np.concatenate([get(p) for p in parts])
-
-        return cls(ok=cat(lambda p: p.ok), th=cat(lambda p: p.th), offsets=cat(lambda p: p.offsets),
-                   points=cat(lambda p: p.points), spread=cat(lambda p: p.spread), extreme=cat(lambda p: p.extreme),
-                   outputs={name: cat(lambda p, name=name: p.outputs[name]) for name in parts[0].outputs})
-
-
-def _sketches(d: _Derived, centers: _Centers) -> Dict[str, Any]:
-    """The sketches of some solved rows: integer counts, so the sketches of a chunk are
-    those of its blocks merged (one pass per chunk instead of one per block)."""
-    out: Dict[str, Any] = {}
-    for name, values, center in (("theta_sketch", d.th, centers.theta), ("impact_sketch", d.offsets, centers.impact),
-                                 ("spread_sketch", d.spread, 0.0),
-                                 ("aim_sketch", np.hypot(d.points[..., 0], d.points[..., 1]), 0.0),
-                                 ("extreme_sketch", d.extreme, 0.0)):
-        sk = QuantileSketch(center=center)
-        sk.add(values)
-        out[name] = sk
-    out["point_sketch"] = PointSketch(center=(centers.impact_h, centers.impact))
-    out["point_sketch"].add(d.points)
-    out["output_sketches"] = {}
-    for name, center in centers.outputs:
-        sk = QuantileSketch(center=center)
-        sk.add(d.outputs[name])
-        out["output_sketches"][name] = sk
+    q = np.array(PERCENTILES) / 100.0
+    out = {}
+    for name, _ in acc.ctx.centers.outputs:
+        m, sk = acc[OUTPUT_KEY + name], acc[f"{OUTPUT_KEY}{name}:sketch"]
+        out[name] = {"unit": OUTPUTS[name].unit, "mean": float(m.mean[0]), "sd": float(m.sd[0]),
+                     "percentiles": dict(zip(PERCENTILES, sk.quantile(q).tolist()))}
     return out
 
 
-def _block_stats(out: Mapping[str, np.ndarray], d: _Derived, at: At, centers: _Centers,
-                 sketches: Optional[Dict[str, Any]] = None) -> _BlockStats:
-    """A block's statistics from its outputs and their derived arrays ``d``: moments
-    (merged in block order, for exact sums), and the sketches of the block or, given
-    ``sketches``, of its whole chunk (empty ones then go with the chunk's other blocks)."""
-    rounds = out["shot_angles"].shape[1]
-    sk = sketches if sketches is not None else _empty_sketches(centers)
-    hits = hit_burst = None
-    if at.target is not None:
-        prob = at.target.hit_probability(d.points, at.range_m)
-        from ..inputs.target import any_hit, expected_hits
-
-        hits = _Moments.block(prob, rounds)
-        hit_burst = _Moments.block(np.column_stack([expected_hits(prob), any_hit(prob)]), 2)
-    ok = d.ok
-    offsets, points = d.offsets, d.points
-    return _BlockStats(
-        outputs={name: (_Moments.block(d.outputs[name], 1), sk["output_sketches"][name])
-                 for name, _ in centers.outputs},
-        points=_Moments.block(points.reshape(-1, 2), 2),
-        track=_Moments.block(points.reshape(len(points), 2 * rounds), 2 * rounds),
-        point_sketch=sk["point_sketch"], aim_sketch=sk["aim_sketch"], extreme=_Moments.block(d.extreme, 1),
-        extreme_sketch=sk["extreme_sketch"], hits=hits, hit_burst=hit_burst,
-        theta=_Moments.block(d.th, 1),
-        peaks=_Moments.block(np.column_stack([out["peak_recoil"][ok], out["peak_pitch"][ok]]), 2),
-        shots=_Moments.block(offsets, rounds),
-        impacts_all=_Moments.block(offsets.reshape(-1, 1), 1),
-        burst_spread=_Moments.block(d.spread, 1),
-        theta_sketch=sk["theta_sketch"], impact_sketch=sk["impact_sketch"], spread_sketch=sk["spread_sketch"],
-        status_counts=np.bincount(out["status"].astype(np.int64), minlength=len(Status)),
-        impact_min=float(offsets.min()) if offsets.size else math.inf,
-        impact_max=float(offsets.max()) if offsets.size else -math.inf,
-    )
-
-
-def _empty_sketches(centers: _Centers) -> Dict[str, Any]:
-    """Sketches with no counts, for the blocks whose chunk's sketches went with another."""
-    return {"theta_sketch": QuantileSketch(center=centers.theta),
-            "impact_sketch": QuantileSketch(center=centers.impact), "spread_sketch": QuantileSketch(),
-            "aim_sketch": QuantileSketch(), "extreme_sketch": QuantileSketch(),
-            "point_sketch": PointSketch(center=(centers.impact_h, centers.impact)),
-            "output_sketches": {name: QuantileSketch(center=c) for name, c in centers.outputs}}
-
-
-@dataclass
-class _Accumulator:
-    """The running summary, merged from block statistics in block order."""
-
-    rounds: int
-    range_m: float
-    centers: _Centers = field(default_factory=_Centers)
-    target: Any = None
-    theta: _Moments = field(init=False)
-    peaks: _Moments = field(init=False)
-    shots: _Moments = field(init=False)
-    impacts_all: _Moments = field(init=False)
-    burst_spread: _Moments = field(init=False)
-    theta_sketch: QuantileSketch = field(init=False)
-    impact_sketch: QuantileSketch = field(init=False)
-    spread_sketch: QuantileSketch = field(default_factory=QuantileSketch)
-    status_counts: np.ndarray = field(init=False)
-    impact_min: float = math.inf
-    impact_max: float = -math.inf
-    points: _Moments = field(init=False)
-    track: _Moments = field(init=False)
-    point_sketch: PointSketch = field(init=False)
-    aim_sketch: QuantileSketch = field(default_factory=QuantileSketch)
-    extreme: _Moments = field(init=False)
-    extreme_sketch: QuantileSketch = field(default_factory=QuantileSketch)
-    hits: _Moments = field(init=False)
-    hit_burst: _Moments = field(init=False)
-    outputs: Dict[str, Tuple[_Moments, QuantileSketch]] = field(init=False)
-
-    _MOMENTS = ("theta", "peaks", "shots", "impacts_all", "burst_spread", "points", "track", "extreme")
-    _SKETCHES = ("theta_sketch", "impact_sketch", "spread_sketch", "point_sketch", "aim_sketch", "extreme_sketch")
-
-    def __post_init__(self):
-        self.theta, self.peaks = _Moments(1), _Moments(2)
-        self.shots, self.impacts_all, self.burst_spread = _Moments(self.rounds), _Moments(1), _Moments(1)
-        self.points, self.track, self.extreme = _Moments(2), _Moments(2 * self.rounds), _Moments(1)
-        self.hits, self.hit_burst = _Moments(self.rounds), _Moments(2)
-        self.status_counts = np.zeros(len(Status), dtype=np.int64)
-        self.theta_sketch = QuantileSketch(center=self.centers.theta)
-        self.impact_sketch = QuantileSketch(center=self.centers.impact)
-        self.point_sketch = PointSketch(center=(self.centers.impact_h, self.centers.impact))
-        self.outputs = {name: (_Moments(1), QuantileSketch(center=c)) for name, c in self.centers.outputs}
-
-    def merge(self, b: _BlockStats) -> None:
-        for name in self._MOMENTS:
-            getattr(self, name).merge(getattr(b, name))
-        for name in self._SKETCHES:
-            getattr(self, name).merge(getattr(b, name))
-        if b.hits is not None and b.hit_burst is not None:
-            self.hits.merge(b.hits)
-            self.hit_burst.merge(b.hit_burst)
-        for name, (moments, sketch) in b.outputs.items():
-            self.outputs[name][0].merge(moments)
-            self.outputs[name][1].merge(sketch)
-        self.status_counts += b.status_counts
-        self.impact_min = min(self.impact_min, b.impact_min)
-        self.impact_max = max(self.impact_max, b.impact_max)
-
-    def summary(self) -> Dict[str, Any]:
-        q = np.array(PERCENTILES) / 100.0
-        mpi = float(self.impacts_all.mean[0]) if self.impacts_all.n[0] else math.nan
-        r50 = self.impact_sketch.median_abs_deviation_from(mpi)
-        cep50 = self.impact_sketch.median_abs_deviation_from(0.0)
-        acc, c = self.impact_sketch.rel_acc, self.centers.impact
-        return {
-            "n_ok": int(self.status_counts[Status.SUCCESS]),
-            "failures": {Status(i).name.lower(): int(c) for i, c in enumerate(self.status_counts)
-                         if i != Status.SUCCESS},
-            "theta_end": {"mean": float(self.theta.mean[0]), "sd": float(self.theta.sd[0]),
-                          "percentiles": dict(zip(PERCENTILES, self.theta_sketch.quantile(q).tolist()))},
-            "peak_recoil": {"mean": float(self.peaks.mean[0]), "sd": float(self.peaks.sd[0])},
-            "peak_pitch": {"mean": float(self.peaks.mean[1]), "sd": float(self.peaks.sd[1])},
-            "impact": {
-                "range_m": self.range_m,
-                "mpi": mpi,
-                "vertical_sd": float(self.impacts_all.sd[0]),
-                "r50": r50,
-                "cep50": cep50,
-                # The sketch's guarantee for these two (m): rel_acc (R + |point - center|).
-                "r50_error_bound": acc * (r50 + abs(mpi - c)),
-                "cep50_error_bound": acc * (cep50 + abs(c)),
-                "min": self.impact_min, "max": self.impact_max,
-                "per_shot_mean": self.shots.mean.tolist(), "per_shot_sd": self.shots.sd.tolist(),
-            },
-            "burst_spread": {"mean": float(self.burst_spread.mean[0]), "sd": float(self.burst_spread.sd[0]),
-                             "p50": float(self.spread_sketch.quantile(0.5)[0]),
-                             "p95": float(self.spread_sketch.quantile(0.95)[0])},
-            "group": self._group(),
-            "outputs": self._outputs(),
-            **({"hits": self._hits()} if self.target is not None else {}),
-        }
-
-    def _group(self) -> Dict[str, Any]:
-        """The two-dimensional group of every impact of the population (m)."""
-        mpi = (float(self.points.mean[0]), float(self.points.mean[1]))
-        ps, es = self.point_sketch, self.extreme_sketch
-        r50, r90 = ps.radius_quantile(mpi, 0.5), ps.radius_quantile(mpi, 0.9)
-        mean_r = ps.mean_radius(mpi)
-        cep = self.aim_sketch.quantile(0.5)[0]
-        track = self.track.mean.reshape(self.rounds, 2)
-        track_sd = self.track.sd.reshape(self.rounds, 2)
-        return {
-            "range_m": self.range_m, "mpi_h": mpi[0], "mpi_v": mpi[1],
-            "sd_h": float(self.points.sd[0]), "sd_v": float(self.points.sd[1]),
-            "mean_radius": mean_r, "r50": r50, "r90": r90, "cep50": float(cep),
-            # The point sketch's guarantee (see PointSketch), and the 1-D sketch's for CEP50 (m).
-            "mean_radius_error_bound": ps.error_bound(mean_r, mpi), "r50_error_bound": ps.error_bound(r50, mpi),
-            "r90_error_bound": ps.error_bound(r90, mpi), "cep50_error_bound": self.aim_sketch.rel_acc * cep,
-            "extreme_spread": {"mean": float(self.extreme.mean[0]), "sd": float(self.extreme.sd[0]),
-                               **{f"p{p}": float(es.quantile(p / 100)[0]) for p in (5, 50, 95)}},
-            "track_h": track[:, 0].tolist(), "track_v": track[:, 1].tolist(),
-            "track_sd_h": track_sd[:, 0].tolist(), "track_sd_v": track_sd[:, 1].tolist(),
-        }
-
-    def _outputs(self) -> Dict[str, Any]:
-        """Each summarised registry output: mean, sd (exact) and percentiles (sketch), in its unit."""
-        from ..metrics.outputs import OUTPUTS
-
-        q = np.array(PERCENTILES) / 100.0
-        return {name: {"unit": OUTPUTS[name].unit, "mean": float(m.mean[0]), "sd": float(m.sd[0]),
-                       "percentiles": dict(zip(PERCENTILES, sk.quantile(q).tolist()))}
-                for name, (m, sk) in self.outputs.items()}
-
-    def _hits(self) -> Dict[str, Any]:
-        """Hit probabilities averaged over the population (exact means)."""
-        return {"target": self.target.as_dict(), "per_shot": self.hits.mean.tolist(),
-                "expected": float(self.hit_burst.mean[0]), "any": float(self.hit_burst.mean[1])}
+def _hits(acc: Accumulator, target: Any) -> Dict[str, Any]:
+    """Hit probabilities averaged over the population (exact means)."""
+    burst = acc["hit_burst"].mean
+    return {"target": target.as_dict(), "per_shot": acc["hits"].mean.tolist(), "expected": float(burst[0]),
+            "any": float(burst[1])}
 
 
 @dataclass(frozen=True)
@@ -413,31 +168,25 @@ def _solve_blocks(plan: _Plan, first: int, last: int) -> Tuple[np.ndarray, Dict[
 
 
 def _reduce_blocks(first: int, last: int, x: np.ndarray, out: Dict[str, np.ndarray], at: At,
-                   centers: _Centers, keep: bool):
+                   ctx: Context, keep: bool):
     # Moments block by block; the chunk's sketches in one pass (counts add up the same).
-    blocks = []
-    for b in range(first, last):
-        lo = (b - first) * BLOCK
-        block = {k: v[lo:lo + BLOCK] for k, v in out.items()}
-        blocks.append((block, _Derived.of(block, at, centers)))
-    chunk_sketches = _sketches(_Derived.concat([d for _, d in blocks]), centers)
-    stats = [_block_stats(block, d, at, centers, chunk_sketches if i == 0 else None)
-             for i, (block, d) in enumerate(blocks)]
+    blocks = [Rows.of({k: v[lo:lo + BLOCK] for k, v in out.items()}, at, ctx.centers)
+              for lo in range(0, (last - first) * BLOCK, BLOCK)]
+    chunk = Rows.concat(blocks)
+    stats = [block_stats(rows, ctx, chunk if i == 0 else None) for i, rows in enumerate(blocks)]
     return stats, ((x, out) if keep else None)
 
 
-def _run_chunk(plan: _Plan, first: int, last: int, at: At, keep: bool, centers: _Centers):
+def _run_chunk(plan: _Plan, first: int, last: int, at: At, keep: bool, ctx: Context):
     """Solve blocks [first, last) in one batch: the unit of work sent to an executor.
 
     Returns the per-block statistics (small) and, with ``keep``, the samples and outputs.
     """
     x, out = _solve_blocks(plan, first, last)
-    return _reduce_blocks(first, last, x, out, at, centers, keep)
+    return _reduce_blocks(first, last, x, out, at, ctx, keep)
 
 
 KEPT_OUTPUTS = ("theta_end", "shot_angles", "peak_recoil", "peak_pitch", "status")
-#: Prefix of a summarised registry output among a chunk's outputs.
-OUTPUT_KEY = "output:"
 #: The registry outputs a run summarises by default: the climb and what the shooter's body takes.
 DEFAULT_OUTPUTS = ("climb_last", "peak_shoulder_force", "shoulder_impulse", "energy_absorbed")
 #: What a spatial run keeps besides.
@@ -546,10 +295,10 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     try:
         # Block 0 first: it fixes the sketches' centers for every later block.
         x0, out0 = next(map_ordered(_solve_blocks, [(plan, 0, 1)], executor))
-        centers = _Centers.of_block(out0, range_m)
-        acc = _Accumulator(rounds=burst.rounds, range_m=range_m, centers=centers, target=at.target)
-        first_part = [_reduce_blocks(0, 1, x0, out0, at, centers, rows)]
-        tasks = ((plan, first, min(first + blocks_per_chunk, n_blocks), at, rows, centers)
+        ctx = Context(rounds=burst.rounds, centers=Centers.of_block(out0, range_m))
+        acc = Accumulator(ctx)
+        first_part = [_reduce_blocks(0, 1, x0, out0, at, ctx, rows)]
+        tasks = ((plan, first, min(first + blocks_per_chunk, n_blocks), at, rows, ctx)
                  for first in range(1, n_blocks, blocks_per_chunk))
         # Locally, two chunks are in flight on threads: while one is reduced (numpy, with
         # the GIL), the other solves (without it), so the cores stay busy. The numbers do
@@ -564,7 +313,7 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
                 writer.write(*part)
             if part is not None and keep == "all":
                 kept.append(part)
-            bar.update(int(sum(b.status_counts.sum() for b in stats)))
+            bar.update(int(sum(b["status_counts"].counts.sum() for b in stats)))
         finished = True
     finally:
         bar.close()
@@ -580,8 +329,8 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         kept_out = {key: np.concatenate([k[1][key] for k in kept]) for key in _kept(params.MODEL)}
         kept_out.update({name: np.concatenate([k[1][OUTPUT_KEY + name] for k in kept]) for name in summarised})
     return MonteCarloResult(n=n, names=names, dists=dict(zip(names, resolved)), seed_entropy=ss.entropy,
-                            summary=acc.summary(), samples=samples, outputs=kept_out,
-                            theta_sketch=acc.theta_sketch, impact_sketch=acc.impact_sketch,
+                            summary=_summary(acc, range_m, at.target), samples=samples, outputs=kept_out,
+                            theta_sketch=acc["theta_sketch"], impact_sketch=acc["impact_sketch"],
                             rounds=burst.rounds, range_m=range_m, model=params.MODEL, target=at.target)
 
 
