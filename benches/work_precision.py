@@ -9,7 +9,7 @@ second). diffrax (JAX, vmap, CPU) is measured too where it is installed (never i
 The reference is this engine's DOP853 at rtol 1e-13 (its distance from DOPRI5 at 1e-13 is
 printed). The reference and every method solve the same rows (K1, K2, C1, C2 uniform in +-50 %),
 the default burst, gravity compensated; scipy stops at the same pulse edges (the
-independent model of tests/reference_model.py).
+independent model of tests/support/reference_model.py).
 """
 from __future__ import annotations
 
@@ -103,7 +103,7 @@ def scipy_methods(cols: dict, ref, m: int) -> list:
 
 def diffrax_methods(cols: dict, ref, m: int, repeats: int = 3) -> list:
     """diffrax (JAX, vmap over the rows, CPU, float64) on the same equations (those of
-    tests/reference_model.py, written in jax.numpy), stopping at the same pulse edges
+    tests/support/reference_model.py, written in jax.numpy), stopping at the same pulse edges
     (`jump_ts`); [] where diffrax is not installed. Work is counted as 6 (Dopri5) or 12
     (Dopri8) evaluations per attempted step plus one per restart: diffrax reports steps,
     not evaluations. Compilation is excluded from the time."""

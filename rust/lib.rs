@@ -6,7 +6,7 @@
 //! schema) and [`solve`] (the front ends: one trajectory, lanes, batches). The Python binding (`binding/`) sits on
 //! top, behind the `python` cargo feature. `error` is shared by all. The modules are
 //! re-exported at the crate root (`crate::rk`, `crate::planar`, ...), so paths stay short;
-//! tests/test_layers.py checks that no module uses a layer above its own.
+//! tests/project/test_layers.py checks that no module uses a layer above its own.
 
 // Lane loops index several arrays by the same lane: an index reads clearer than zips.
 #![allow(clippy::needless_range_loop)]

@@ -1,8 +1,11 @@
 import os
 import sys
 
-# The independent reference model lives beside the tests.
+# The tests mirror the package: tests/<layer>/ holds the tests of python/shoulderfire/<layer>/
+# (tests/project/ those of the whole project, tests/rust/ cargo's). The independent
+# reference models and the subprocess helpers live in tests/support/.
 sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "support"))
 
 # CI's wheel job runs this suite against the installed wheel: make sure it is that one,
 # not a source tree or an editable build.

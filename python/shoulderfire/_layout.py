@@ -1,5 +1,5 @@
 """The package's layers, one subpackage each, lowest first: a module imports only its
-own layer and those below (``tests/test_layers.py`` checks it). The table also keeps
+own layer and those below (``tests/project/test_layers.py`` checks it). The table also keeps
 the flat module paths of earlier releases working (``shoulderfire.montecarlo`` is
 ``shoulderfire.analyses.montecarlo``, the same module object), so scripts, pickles and
 the docs' paths written before the layout do not break."""

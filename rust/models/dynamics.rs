@@ -15,7 +15,7 @@
 //! 2. Write the coefficients the right-hand side needs with [`crate::lane_coeffs!`]: one
 //!    struct generic over the number type, `f64` for one trajectory and `F<L>` for L
 //!    lanes, so that [`Dynamics::rhs`] and [`Dynamics::rhs_lanes`] run one kernel and
-//!    agree bit for bit (`tests/core.rs` checks lanes against the scalar solver).
+//!    agree bit for bit (`tests/rust/core.rs` checks lanes against the scalar solver).
 //! 3. [`Dynamics::initial_state`] is the rest (aim) state: q(0) are the coordinates the
 //!    peaks and the shot angles are measured from, with q_dot(0) = 0.
 //! 4. Give the shoulder spring and the dampers of every rate

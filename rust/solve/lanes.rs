@@ -10,7 +10,7 @@
 //! Each lane's arithmetic is exactly that of the scalar [`crate::rk::Solver`] of the
 //! same pair on the model's right-hand side, operation for operation and without fused multiply-adds, so
 //! a trajectory's bits do not depend on L, on its neighbours or on the CPU's vector
-//! width (checked by `tests/core.rs`).
+//! width (checked by `tests/rust/core.rs`).
 
 use std::ops::Range;
 

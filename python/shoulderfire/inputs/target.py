@@ -119,7 +119,7 @@ def _ellipse(h: np.ndarray, v: np.ndarray, a: float, b: float, s: float) -> np.n
     shoulders), and in y the band where the target's edge crosses the shot's
     distribution, y(x) = |v| and |v| +- 8 s (and 8 s - |v|, where the band reaches the
     axis). Every panel then holds a smooth piece, whatever the aspect ratio and the
-    dispersion: the absolute error is below 1e-9 (tests/test_group.py checks 3,000
+    dispersion: the absolute error is below 1e-9 (tests/metrics/test_group.py checks 3,000
     random targets with aspect ratios 1e-4 to 1e4 and dispersions 1e-5 to 10 times
     the axes against adaptive quadrature along the long axis); the truncation at
     8 sd adds under 2e-15.

@@ -38,15 +38,17 @@ def default_t_end(burst: Burst, rate_rpm: Any = None) -> float:
     return burst.rounds * 60.0 / float(valid.min() if valid.size else burst.rate_rpm)
 
 
-def _check_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any, method: Any,
-                   burst: Optional[Burst] = None, rate_rpm: Any = None) -> tuple:
-    """Validate the solver options in Python, naming the argument (scipy's style);
-    ``t_end`` None follows ``burst``."""
-    if t_end is None and burst is not None:
+def _solver_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any, method: Any,
+                    burst: Burst, rate_rpm: Any = None) -> _core.SolverOptions:
+    """The core's options object, each option validated in Python first, naming the
+    argument (scipy's style); ``t_end`` None follows ``burst``. The one place the solver
+    options are put together: a new option is a keyword here and in the two signatures."""
+    if t_end is None:
         t_end = default_t_end(burst, rate_rpm)
-    return (real("t_end", t_end, positive=True), real("rtol", rtol, positive=True),
-            real("atol", atol, positive=True), choice("gravity", gravity, GRAVITY_MODES),
-            integer("max_steps", max_steps), choice("method", method, METHODS))
+    return _core.SolverOptions(t_end=real("t_end", t_end, positive=True), rtol=real("rtol", rtol, positive=True),
+                               atol=real("atol", atol, positive=True), max_steps=integer("max_steps", max_steps),
+                               gravity=choice("gravity", gravity, GRAVITY_MODES),
+                               method=choice("method", method, METHODS))
 
 
 def _t_eval_array(t_eval: Any) -> Optional[np.ndarray]:
@@ -102,17 +104,14 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     burst = default_burst() if burst is None else burst
     if not isinstance(burst, Burst):
         raise InputTypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
-    t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method,
-                                                                   burst)
-    plausible.check({"t_end": t_end}, stacklevel=3)
+    options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, burst)
+    plausible.check({"t_end": options.t_end}, stacklevel=3)
     plausible.check_free_recoil(burst.impulse, params.MA)
-    options = _core.SolverOptions(t_end=t_end, rtol=rtol, atol=atol, max_steps=max_steps, gravity=gravity,
-                                  method=method)
     out = _core.simulate_one(params._row, burst._core, options, _t_eval_array(t_eval), params.MODEL)
     fields = schema.one_solve(out, params.MODEL)
     fields["status"] = Status(fields["status"])
     return SimulationResult(t=out["t"], y=out["y"].T, message=out["message"], params=params, burst=burst,
-                            gravity=gravity, t_end=t_end, method=method, **fields)
+                            gravity=gravity, t_end=options.t_end, method=method, **fields)
 
 
 ParamsInput = Union[Params, Sequence[Params], Mapping[str, Any], np.ndarray]
@@ -286,16 +285,13 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     mat = params_matrix(params, base, model)
     template, rows = _burst_rows(burst, burst_values, mat.shape[0], row_offset)
     rates = None if rows is None else rows[:, ROW_FIELDS.index("rate_rpm")]
-    t_end, rtol, atol, gravity, max_steps, method = _check_options(t_end, rtol, atol, gravity, max_steps, method,
-                                                                   template, rates)
+    options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, template, rates)
     t_arr = _t_eval_array(t_eval)
-    options = _core.SolverOptions(t_end=t_end, rtol=rtol, atol=atol, max_steps=max_steps, gravity=gravity,
-                                  method=method)
     out = _core.simulate_batch(mat, template._core, rows, options, t_arr, threads, row_offset, model)
     impulse = template.impulse if rows is None else rows[:, ROW_FIELDS.index("impulse")]
     v_free, e_free = free_recoil(impulse, mat[:, MODELS[model].FIELDS.index("MA")])
     if check_plausible:  # after the core has validated every row: a bad row is an error first
-        plausible.check({"t_end": t_end}, stacklevel=3)
+        plausible.check({"t_end": options.t_end}, stacklevel=3)
         plausible.check({n: mat[:, j] for j, n in enumerate(MODELS[model].FIELDS)}, stacklevel=3)
         if rows is not None:
             plausible.check({n: rows[:, j] for j, n in enumerate(ROW_FIELDS)}, stacklevel=3)

@@ -169,7 +169,7 @@ def test_reports_say_what_each_number_is():
 def test_fit_reports_units_and_poorly_determined_parameters():
     import pathlib
 
-    csv = pathlib.Path(__file__).resolve().parent.parent / "docs" / "example_recoil.csv"
+    csv = pathlib.Path(__file__).resolve().parents[2] / "docs" / "example_recoil.csv"
     code, out, err = run("fit", str(csv))
     assert code == 0 and "recoil" in out and " m/s" in out and "poorly determined" in out and "K2" in out
     # A yaw channel plots with its unit (the calibration plot knew only the planar channels).

@@ -1,4 +1,4 @@
-"""The spatial model against its sympy derivation (tests/spatial_reference.py), and
+"""The spatial model against its sympy derivation (tests/support/spatial_reference.py), and
 its Python API."""
 import math
 

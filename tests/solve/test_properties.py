@@ -36,7 +36,7 @@ burst_st = st.builds(
 gravity_st = st.sampled_from(["compensated", "raw", "off"])
 method_st = st.sampled_from(sf.METHODS)
 # CI sees the same examples every run (derandomized). A wider random search by hand:
-#   SHOULDERFIRE_HYPOTHESIS_RANDOM=1 SHOULDERFIRE_HYPOTHESIS_EXAMPLES=500 pytest tests/test_hardening.py
+#   SHOULDERFIRE_HYPOTHESIS_RANDOM=1 SHOULDERFIRE_HYPOTHESIS_EXAMPLES=500 pytest tests/solve/test_properties.py
 SETTINGS = settings(max_examples=int(os.environ.get("SHOULDERFIRE_HYPOTHESIS_EXAMPLES", "60")), deadline=None,
                     derandomize=os.environ.get("SHOULDERFIRE_HYPOTHESIS_RANDOM") != "1",
                     suppress_health_check=[HealthCheck.too_slow])

@@ -11,7 +11,7 @@ from limits import ENV, HERE, _limited, assert_one_line_error, run_cli, run_pyth
 
 
 def test_api_properties_in_a_subprocess():
-    # Hypothesis over the public API (tests/api_properties.py): every input returns a
+    # Hypothesis over the public API (tests/support/api_properties.py): every input returns a
     # finite, consistent result or raises InputError; an abort would fail this test.
     proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "api_properties.py"],
                           capture_output=True, text=True, timeout=600, env=ENV, cwd=HERE, preexec_fn=_limited)

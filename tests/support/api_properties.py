@@ -1,6 +1,6 @@
 """Adversarial property tests over the public API: any input either returns a
 finite, consistent result or raises InputError. Run in a subprocess with an
-address-space limit by tests/test_memory_limits.py, so that an abort of the
+address-space limit by tests/util/test_memory_limits.py, so that an abort of the
 interpreter (a failed allocation, a Rust abort) is seen as a failure, not a crash
 of the test run. (Not collected on its own: the file name has no test_ prefix.)"""
 import math

@@ -6,7 +6,7 @@ inside the method."""
 import ast
 import pathlib
 
-PACKAGE = pathlib.Path(__file__).resolve().parent.parent / "python" / "shoulderfire"
+PACKAGE = pathlib.Path(__file__).resolve().parents[2] / "python" / "shoulderfire"
 
 #: The Python layers, lowest first: each a subpackage (its folder), a module may import
 #: its own layer and those below. The package's own files sit at both ends.
@@ -167,3 +167,19 @@ def test_no_rust_module_uses_a_layer_above_its_own():
     assert not upward, upward
     # Within a layer, no cycle either.
     _assert_acyclic({m: {d for d in _rust_uses(p) if d in mods and d != m} for m, (_, p) in mods.items()})
+
+
+def test_the_tests_mirror_the_source_tree():
+    """tests/<layer>/ holds the tests of python/shoulderfire/<layer>/, so whoever changes a
+    module sees which tests cover it; besides them only project/ (the whole project),
+    support/ (reference models and helpers, no tests) and rust/ (cargo's)."""
+    tests = PACKAGE.parents[1] / "tests"
+    folders = {p.name for p in tests.iterdir() if p.is_dir() and not p.name.startswith((".", "__"))}
+    assert folders == set(LAYERS) | {"project", "support", "rust"}
+    for layer in LAYERS:
+        assert list((tests / layer).glob("test_*.py")), f"no tests for the {layer} layer"
+    assert not list(tests.glob("test_*.py")), "a test outside the mirrored folders"
+    assert not list((tests / "support").glob("test_*.py"))
+    rust_tests = {p.name for p in (tests / "rust").glob("*.rs")}
+    cargo = (PACKAGE.parents[1] / "Cargo.toml").read_text()
+    assert all(f'path = "tests/rust/{name}"' in cargo for name in rust_tests), "a Rust test cargo does not run"
