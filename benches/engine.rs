@@ -5,6 +5,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
+use shoulderfire::excitation::Gas;
 use shoulderfire::params::N_PARAMS;
 use shoulderfire::spatial::{Spatial, SpatialParams, N_SPATIAL};
 use shoulderfire::{solve, Burst, Gravity, Params, Planar, PlanarState, SolveConfig, Summary};
@@ -12,7 +13,7 @@ use shoulderfire::{solve, Burst, Gravity, Params, Planar, PlanarState, SolveConf
 fn rhs(c: &mut Criterion) {
     let model = Planar::new(&Params::default(), Gravity::Compensated).unwrap();
     let y = PlanarState::new(0.19, 0.01, -0.8, 0.2);
-    c.bench_function("rhs", |b| b.iter(|| model.rhs(black_box(1000.0), black_box(&y))));
+    c.bench_function("rhs", |b| b.iter(|| model.rhs(Gas::axial(black_box(1000.0)), black_box(&y))));
 }
 
 fn trajectory(c: &mut Criterion) {
@@ -42,7 +43,7 @@ fn batch(c: &mut Criterion) {
                 t_eval: None,
             };
             let mut summaries = vec![Summary::default(); n];
-            let mut shots = vec![0.0; n * burst.rounds];
+            let mut shots = vec![0.0; n * burst.rounds * 2];
             group.bench_with_input(BenchmarkId::new(format!("{threads}_threads"), n), &n, |b, _| {
                 b.iter(|| {
                     let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };
@@ -67,7 +68,7 @@ fn batch_spatial(c: &mut Criterion) {
     let input =
         BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
     let mut summaries = vec![Summary::default(); n];
-    let mut shots = vec![0.0; n * burst.rounds * 2];
+    let mut shots = vec![0.0; n * burst.rounds * 4];
     let mut group = c.benchmark_group("batch_spatial");
     group.sample_size(10);
     group.throughput(Throughput::Elements(n as u64));
@@ -106,7 +107,7 @@ fn lanes_vs_scalar(c: &mut Criterion) {
         });
         let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg, t_eval: None };
         let mut summaries = vec![Summary::default(); n];
-        let mut shots = vec![0.0; n * burst.rounds];
+        let mut shots = vec![0.0; n * burst.rounds * 2];
         group.bench_function(format!("lane_engine{suffix}"), |b| {
             b.iter(|| {
                 let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };

@@ -30,7 +30,7 @@ fn lanes(params: &[f64], burst: &Burst, cfg: &SolveConfig) -> (f64, f64) {
     let n = params.len() / N_PARAMS;
     let input = BatchInput { params, burst, burst_rows: None, cfg: *cfg, t_eval: None };
     let mut sums = vec![Summary::default(); n];
-    let mut shots = vec![0.0; n * burst.rounds];
+    let mut shots = vec![0.0; n * burst.rounds * 2];
     let t = Instant::now();
     let mut out = BatchOutput { summaries: &mut sums, shot_angles: &mut shots, samples: None };
     run_batch_with_threads::<Planar, 4>(&input, &mut out, Some(1)).unwrap();

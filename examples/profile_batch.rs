@@ -15,7 +15,7 @@ fn main() {
     let input =
         BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
     let mut summaries = vec![Summary::default(); n];
-    let mut shots = vec![0.0; n * burst.rounds];
+    let mut shots = vec![0.0; n * burst.rounds * 2];
     let t = std::time::Instant::now();
     run_batch::<shoulderfire::Planar, 4>(
         &input,

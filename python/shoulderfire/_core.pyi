@@ -9,7 +9,7 @@ from .util.errors import InputError as InputError
 __all__ = [
     "CoreBurst", "SolverOptions", "InputError", "MAX_THREADS", "__version__", "N_BURST_COLS", "PARAM_NAMES",
     "GRAVITY_MODES",
-    "METHODS", "SHAPES", "MODELS", "SOLVER_DEFAULTS", "PARAM_DEFAULTS", "RESULTS", "simulate_batch",
+    "METHODS", "SHAPES", "MODELS", "SOLVER_DEFAULTS", "PARAM_DEFAULTS", "BURST_DEFAULTS", "RESULTS", "simulate_batch",
     "simulate_one", "param_names", "rhs", "status_messages", "validate_params", "_panic_for_tests",
 ]
 
@@ -23,6 +23,7 @@ SHAPES: List[str]
 MODELS: List[str]
 SOLVER_DEFAULTS: Dict[str, Any]
 PARAM_DEFAULTS: Dict[str, float]
+BURST_DEFAULTS: Dict[str, Any]
 #: The result schema: (name, SI unit, meaning, yaw-only, kind) per output column.
 RESULTS: List[Tuple[str, str, str, bool, str]]
 __version__: str
@@ -46,6 +47,12 @@ class CoreBurst:
         barrel_time: float,
         table_t: Optional[npt.NDArray[np.float64]] = None,
         table_f: Optional[npt.NDArray[np.float64]] = None,
+        *,
+        muzzle_velocity: Optional[float] = None,
+        eta: float = 0.0,
+        kappa_v: float = 0.0,
+        kappa_h: float = 0.0,
+        bore_impulse: Optional[float] = None,
     ) -> "CoreBurst": ...
     def breakpoints(self, t_end: float) -> npt.NDArray[np.float64]: ...
     def force(self, t: npt.NDArray[np.float64], t_end: float) -> npt.NDArray[np.float64]: ...
@@ -83,6 +90,8 @@ def rhs(
     y: npt.NDArray[np.float64],
     gravity: str = "compensated",
     model: str = "planar",
+    normal_v: float = 0.0,
+    normal_h: float = 0.0,
 ) -> npt.NDArray[np.float64]: ...
 def status_messages() -> List[Tuple[int, str]]: ...
 def _panic_for_tests(in_parallel: bool) -> None: ...

@@ -36,7 +36,8 @@ pub(super) fn shape_from_name(
 #[pymethods]
 impl CoreBurst {
     #[new]
-    #[pyo3(signature = (shape, rounds, impulse, duration, rate_rpm, barrel_time, table_t=None, table_f=None))]
+    #[pyo3(signature = (shape, rounds, impulse, duration, rate_rpm, barrel_time, table_t=None, table_f=None, *,
+                        muzzle_velocity=None, eta=0.0, kappa_v=0.0, kappa_h=0.0, bore_impulse=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         shape: &str,
@@ -47,6 +48,11 @@ impl CoreBurst {
         barrel_time: f64,
         table_t: Option<PyReadonlyArray1<'_, f64>>,
         table_f: Option<PyReadonlyArray1<'_, f64>>,
+        muzzle_velocity: Option<f64>,
+        eta: f64,
+        kappa_v: f64,
+        kappa_h: f64,
+        bore_impulse: Option<f64>,
     ) -> PyResult<Self> {
         if rounds < 1 {
             return Err(CoreError::value("rounds", rounds as f64, ">= 1").into());
@@ -58,6 +64,9 @@ impl CoreBurst {
             duration,
             barrel_time,
             shape: shape_from_name(shape, table_t, table_f)?,
+            muzzle_velocity: muzzle_velocity.unwrap_or(DEFAULT_MUZZLE_VELOCITY),
+            device: Device { eta, kappa_v, kappa_h },
+            bore_impulse,
         };
         inner.validate()?;
         Ok(CoreBurst { inner })

@@ -18,11 +18,10 @@ pub(super) fn result_dict<'py>(
     d: &Bound<'py, PyDict>,
     s: &[Summary],
     (n_state, dof): (usize, usize),
-    shots: Vec<f64>,
+    shots: &[f64],
     shape: &[usize],
 ) -> PyResult<()> {
     let w = shot_values(dof);
-    let mut shots = Some(shots);
     for c in columns(dof) {
         match c.source {
             Source::Real(get) => d.set_item(c.name, s.iter().map(get).collect::<Vec<f64>>().into_pyarray(py))?,
@@ -37,13 +36,8 @@ pub(super) fn result_dict<'py>(
                 d.set_item(c.name, y.into_pyarray(py).reshape([s.len(), n_state])?)?
             }
             Source::Shot(k) => {
-                // The vertical angle is the last of a shot's values, the horizontal one the first.
-                let values = match w {
-                    1 => shots.take().unwrap_or_default(),
-                    _ => shots.as_ref().map_or_else(Vec::new, |v| {
-                        v.iter().skip(if k == 0 { w - 1 } else { 0 }).step_by(w).copied().collect()
-                    }),
-                };
+                let at = shot_value_index(dof, k);
+                let values: Vec<f64> = shots.iter().skip(at).step_by(w).copied().collect();
                 d.set_item(c.name, values.into_pyarray(py).reshape(shape)?)?
             }
         }

@@ -20,13 +20,13 @@ use crate::batch::{check_t_eval, run_batch_until, BatchInput, BatchOutput, RowMo
 use crate::config::SolveConfig;
 use crate::dynamics::Dynamics;
 use crate::error::{checked_len, try_filled, CoreError};
-use crate::excitation::{Burst, PulseShape, Table};
+use crate::excitation::{Burst, Device, Gas, PulseShape, Table, DEFAULT_MUZZLE_VELOCITY};
 use crate::gravity::Gravity;
 use crate::params::{Params, PARAM_NAMES};
 use crate::planar::{Planar, N_PLANAR};
 use crate::pool;
 use crate::rk::{Method, Options, Status};
-use crate::shots::shot_values;
+use crate::shots::{shot_value_index, shot_values};
 use crate::simulate::{check_burst_fits, solve_into_polled};
 use crate::spatial::{Spatial, SpatialParams, N_SPATIAL, YAW_PARAM_NAMES};
 use crate::summary::{columns, Source, Summary, RESULTS};
@@ -80,6 +80,24 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         params.set_item(*name, value)?;
     }
     m.add("PARAM_DEFAULTS", params)?;
+    // The default burst (MODEL.md's shots, a bare muzzle), by field name.
+    let b = Burst::default();
+    let burst = PyDict::new(m.py());
+    burst.set_item("rounds", b.rounds)?;
+    for (name, value) in [
+        ("rate_rpm", b.rate_rpm),
+        ("impulse", b.impulse),
+        ("duration", b.duration),
+        ("barrel_time", b.barrel_time),
+        ("muzzle_velocity", b.muzzle_velocity),
+        ("eta", b.device.eta),
+        ("kappa_v", b.device.kappa_v),
+        ("kappa_h", b.device.kappa_h),
+    ] {
+        burst.set_item(name, value)?;
+    }
+    burst.set_item("shape", b.shape.name())?;
+    m.add("BURST_DEFAULTS", burst)?;
     // The result schema: every output's name, unit and meaning.
     m.add("RESULTS", schema())?;
     m.add_class::<CoreBurst>()?;

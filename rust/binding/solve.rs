@@ -35,7 +35,7 @@ pub(super) fn batch_dict<'py, M: RowModel<N>, const N: usize>(
         return Err(PyRuntimeError::new_err("internal error: the batch stopped without a signal"));
     }
     let d = PyDict::new(py);
-    result_dict(py, &d, &summaries, (N, M::DOF), shots, &[n, rounds])?;
+    result_dict(py, &d, &summaries, (N, M::DOF), &shots, &[n, rounds])?;
     if input.t_eval.is_some() {
         d.set_item("samples", samples.into_pyarray(py).reshape([n, n_t, N])?)?;
     }
@@ -184,7 +184,7 @@ pub(super) fn one_dict<'py, M: Dynamics<N>, const N: usize>(
         None => (t, y),
     };
     let d = PyDict::new(py);
-    result_dict(py, &d, std::slice::from_ref(&summary), (N, M::DOF), shots, &[rounds])?;
+    result_dict(py, &d, std::slice::from_ref(&summary), (N, M::DOF), &shots, &[rounds])?;
     let n_t = t.len();
     d.set_item("t", t.into_pyarray(py))?;
     // (n, N) row-major; Python transposes to scipy's (N, n) view.
@@ -220,10 +220,12 @@ pub(super) fn validate_params(row: PyReadonlyArray1<'_, f64>, model: &str) -> Py
     Ok(())
 }
 
-/// dy/dt of `model` with parameter row `row` under gas force `force` (N) at state `y`:
-/// the kernel's right-hand side, for checks against independent derivations.
+/// dy/dt of `model` with parameter row `row` under the axial gas force `force` (N) and a
+/// device's normal forces `normal_v`, `normal_h` (N) at state `y`: the kernel's
+/// right-hand side, for checks against independent derivations.
 #[pyfunction]
-#[pyo3(signature = (row, force, y, gravity="compensated", model="planar"))]
+#[pyo3(signature = (row, force, y, gravity="compensated", model="planar", normal_v=0.0, normal_h=0.0))]
+#[allow(clippy::too_many_arguments)]
 pub(super) fn rhs<'py>(
     py: Python<'py>,
     row: PyReadonlyArray1<'_, f64>,
@@ -231,10 +233,15 @@ pub(super) fn rhs<'py>(
     y: PyReadonlyArray1<'_, f64>,
     gravity: &str,
     model: &str,
+    normal_v: f64,
+    normal_h: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let (row, y) = (row.as_array().to_vec(), y.as_array().to_vec());
     let gravity = Gravity::from_name(gravity)?;
     crate::error::finite("force", force)?;
+    crate::error::finite("normal_v", normal_v)?;
+    crate::error::finite("normal_h", normal_h)?;
+    let gas = Gas { axial: force, normal_v, normal_h };
     let size_check = |n: usize| match y.len() == n {
         true => Ok(()),
         false => Err(InputError::new_err(format!("`y` needs {n} values, got {}", y.len()))),
@@ -242,7 +249,7 @@ pub(super) fn rhs<'py>(
     let dy: Vec<f64> = with_model!(ModelName::parse(model)?, |M, N| {
         let m = M::from_row(&row, gravity)?;
         size_check(N)?;
-        Dynamics::rhs(&m, force, &SVector::<f64, N>::from_column_slice(&y)).iter().copied().collect()
+        Dynamics::rhs(&m, gas, &SVector::<f64, N>::from_column_slice(&y)).iter().copied().collect()
     });
     Ok(dy.into_pyarray(py))
 }

@@ -19,8 +19,10 @@
 //! 3. [`Dynamics::initial_state`] is the rest (aim) state: q(0) are the coordinates the
 //!    peaks and the shot angles are measured from, with q_dot(0) = 0.
 //! 4. Give the shoulder spring and the dampers of every rate
-//!    ([`Dynamics::stiffness`], [`Dynamics::damping`] and their lane forms) and the
-//!    bore's direction ([`Dynamics::bore_angles`]).
+//!    ([`Dynamics::stiffness`], [`Dynamics::damping`] and their lane forms), the bore's
+//!    direction ([`Dynamics::bore_angles`]) and the bullet's launch direction
+//!    ([`Dynamics::launch_angles`]). The right-hand side takes the gas as a [`Gas`]: the
+//!    axial force and a muzzle device's normal forces, applied at the muzzle.
 //! 5. A batch builds the model from a parameter row: implement
 //!    [`crate::batch::RowModel`] (its parameter names and validator live with the model).
 //! 6. Name it once in the binding's model registry (`binding/convert.rs`, `ModelName` and
@@ -29,6 +31,7 @@
 
 use nalgebra::SVector;
 
+use crate::excitation::Gas;
 use crate::simd::F;
 
 /// The most generalized coordinates a model has (recoil, pitch, yaw).
@@ -44,11 +47,12 @@ pub trait Dynamics<const N: usize>: Copy + Default + Send + Sync {
     fn zero_lanes<const L: usize>() -> Self::Lanes<L>;
     /// Put this model's coefficients into lane `l`.
     fn set_lane<const L: usize>(&self, lanes: &mut Self::Lanes<L>, l: usize);
-    /// dy/dt under gas force `force` (N). Must do exactly the arithmetic of
+    /// dy/dt under the gas forces `gas` (N): the axial force along the bore and a muzzle
+    /// device's normal forces at the muzzle. Must do exactly the arithmetic of
     /// [`Dynamics::rhs_lanes`] on one lane, so that lanes and the scalar integrator agree bit for bit.
-    fn rhs(&self, force: f64, y: &SVector<f64, N>) -> SVector<f64, N>;
+    fn rhs(&self, gas: Gas, y: &SVector<f64, N>) -> SVector<f64, N>;
     /// dy/dt for every lane: `y[i][l]` is component i of lane l.
-    fn rhs_lanes<const L: usize>(lanes: &Self::Lanes<L>, force: F<L>, y: &[[f64; L]; N]) -> [[f64; L]; N];
+    fn rhs_lanes<const L: usize>(lanes: &Self::Lanes<L>, gas: Gas<F<L>>, y: &[[f64; L]; N]) -> [[f64; L]; N];
     /// y(0): the rest (aim) state (rule 3).
     fn initial_state(&self) -> SVector<f64, N>;
     /// The spring on each coordinate: K1 (N/m), K2 (N m/rad), K3 (N m/rad); 0 past `DOF`.
@@ -62,4 +66,8 @@ pub trait Dynamics<const N: usize>: Copy + Default + Send + Sync {
     /// The bore's direction at state `y` in the aim frame: (horizontal, vertical) angles
     /// (rad), h positive to the shooter's right, v up. A model without yaw gives h = 0.
     fn bore_angles(&self, y: &SVector<f64, N>) -> (f64, f64);
+    /// The bullet's launch direction at state `y` (angles as [`Dynamics::bore_angles`]):
+    /// v_b = v0 d + dp_M/dt, the bore's direction at muzzle velocity `v0` (m/s) plus the
+    /// muzzle point's velocity (MODEL.md "Launch: where the bullet really goes").
+    fn launch_angles(&self, y: &SVector<f64, N>, v0: f64) -> (f64, f64);
 }

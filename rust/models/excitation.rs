@@ -1,6 +1,9 @@
 //! The propellant-gas force F(t): a burst of identical shots, each a pulse scaled to
 //! its impulse. The burst is cut into segments on which F is smooth, so the
 //! integrator can stop exactly at every pulse start, end, kink and table knot.
+//! A muzzle device ([`Device`]) acts on the part of each pulse after muzzle exit, the
+//! gas jet: the force a model receives is the [`Gas`] of a segment, its axial part and
+//! the normal forces of the device's ports.
 
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -25,6 +28,18 @@ impl PulseShape {
     /// The shapes' names, the one list (the Python layer reads it from here); the last,
     /// "tabulated", carries its table.
     pub const NAMES: [&'static str; 5] = ["rectangular", "half-sine", "triangular", "bore-exp", "tabulated"];
+
+    /// The shape's name (one of [`PulseShape::NAMES`]).
+    pub fn name(&self) -> &'static str {
+        let i = match self {
+            PulseShape::Rectangular => 0,
+            PulseShape::HalfSine => 1,
+            PulseShape::Triangular => 2,
+            PulseShape::BoreExp => 3,
+            PulseShape::Tabulated(_) => 4,
+        };
+        Self::NAMES[i]
+    }
 }
 
 /// A force-time table normalised to unit duration and unit impulse:
@@ -102,6 +117,68 @@ impl Table {
     }
 }
 
+/// A muzzle device on the gas jet (MODEL.md "Muzzle devices"): the weapon receives
+/// (1 - eta) of the jet's force along the bore, and the ports' normal forces
+/// kappa_v F_jet (gas thrown up pushes the muzzle down) and kappa_h F_jet (gas thrown to
+/// the shooter's right pushes the muzzle left). All zero: a bare muzzle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Device {
+    /// Axial efficiency eta (1): 0 bare, 0.2-0.5 brakes, > 1 a brake that throws gas back.
+    pub eta: f64,
+    /// Vertical port fraction kappa_v (1), in [-1, 1].
+    pub kappa_v: f64,
+    /// Lateral port fraction kappa_h (1), in [-1, 1].
+    pub kappa_h: f64,
+}
+
+/// Largest axial efficiency accepted: a brake that throws all the jet back at the
+/// jet's own speed gives eta = 2.
+pub const MAX_ETA: f64 = 2.0;
+
+impl Device {
+    /// A bare muzzle: the jet acts on the weapon as the in-bore gas does.
+    pub fn is_bare(&self) -> bool {
+        self.eta == 0.0 && self.kappa_v == 0.0 && self.kappa_h == 0.0
+    }
+
+    pub fn validate(&self) -> Result<(), CoreError> {
+        if !(self.eta >= 0.0 && self.eta <= MAX_ETA) {
+            return Err(CoreError::value("eta", self.eta, "in [0, 2] (1 = all the jet's axial force cancelled)"));
+        }
+        for (name, v) in [("kappa_v", self.kappa_v), ("kappa_h", self.kappa_h)] {
+            if !(v.abs() <= 1.0) {
+                return Err(CoreError::value(name, v, "in [-1, 1] (a fraction of the jet's force)"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The multipliers of F on a segment: (axial, normal_v, normal_h); in the bore (1, 0, 0).
+    fn multipliers(&self, jet: bool) -> (f64, f64, f64) {
+        if jet && !self.is_bare() {
+            (1.0 - self.eta, self.kappa_v, self.kappa_h)
+        } else {
+            (1.0, 0.0, 0.0)
+        }
+    }
+}
+
+/// The gas forces on the weapon at one time (N): along the bore (pushing it back) and the
+/// device's normal forces, vertical (pushing the muzzle down) and lateral (pushing it left).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gas<T = f64> {
+    pub axial: T,
+    pub normal_v: T,
+    pub normal_h: T,
+}
+
+impl<T: Elementary> Gas<T> {
+    /// A plain axial force F (no device).
+    pub fn axial(force: T) -> Self {
+        Gas { axial: force, normal_v: T::splat(0.0), normal_h: T::splat(0.0) }
+    }
+}
+
 /// F(t) on one smooth segment, in absolute time t (s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Piece {
@@ -147,7 +224,18 @@ impl Piece {
 
     /// The piece as coefficients of the one formula every piece shares.
     pub fn coeffs(&self) -> PieceCoeffs<f64> {
-        let zero = PieceCoeffs { t0: 0.0, c0: 0.0, c1: 0.0, amp_s: 0.0, omega: 0.0, amp_e: 0.0, rate: 0.0 };
+        let zero = PieceCoeffs {
+            t0: 0.0,
+            c0: 0.0,
+            c1: 0.0,
+            amp_s: 0.0,
+            omega: 0.0,
+            amp_e: 0.0,
+            rate: 0.0,
+            axial: 1.0,
+            normal_v: 0.0,
+            normal_h: 0.0,
+        };
         match *self {
             Piece::Zero => zero,
             Piece::Constant(f) => PieceCoeffs { c0: f, ..zero },
@@ -160,7 +248,8 @@ impl Piece {
 
 /// Every piece as F = c0 + c1 u + amp_s sin(omega u) + amp_e exp(-rate u), u = t - t0:
 /// one branch-free formula (the exp only where amp_e != 0), so lanes on different
-/// pieces still share their vector instructions.
+/// pieces still share their vector instructions. `axial`, `normal_v` and `normal_h`
+/// scale F into the segment's [`Gas`] (1, 0, 0 without a device or in the bore).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PieceCoeffs<T = f64> {
     pub t0: T,
@@ -170,6 +259,9 @@ pub struct PieceCoeffs<T = f64> {
     pub omega: T,
     pub amp_e: T,
     pub rate: T,
+    pub axial: T,
+    pub normal_v: T,
+    pub normal_h: T,
 }
 
 impl<T: Elementary> PieceCoeffs<T> {
@@ -181,12 +273,31 @@ impl<T: Elementary> PieceCoeffs<T> {
         let sine = if self.amp_s.any_nonzero() { self.amp_s * (self.omega * u).sin_cos().0 } else { T::splat(0.0) };
         self.c0 + self.c1 * u + sine + T::exp_decay(self.amp_e, u, self.rate)
     }
+
+    /// The gas forces at t: F scaled by the segment's multipliers (exactly F and zeros
+    /// without a device: x 1 and x 0 are exact).
+    #[inline(always)]
+    pub fn gas(&self, t: T) -> Gas<T> {
+        let f = self.force(t);
+        Gas { axial: f * self.axial, normal_v: f * self.normal_v, normal_h: f * self.normal_h }
+    }
 }
 
 impl<const L: usize> PieceCoeffs<F<L>> {
     pub fn zeros() -> Self {
         let z = F([0.0; L]);
-        PieceCoeffs { t0: z, c0: z, c1: z, amp_s: z, omega: z, amp_e: z, rate: z }
+        PieceCoeffs {
+            t0: z,
+            c0: z,
+            c1: z,
+            amp_s: z,
+            omega: z,
+            amp_e: z,
+            rate: z,
+            axial: F([1.0; L]),
+            normal_v: z,
+            normal_h: z,
+        }
     }
 
     pub fn set_lane(&mut self, l: usize, p: &PieceCoeffs<f64>) {
@@ -197,6 +308,9 @@ impl<const L: usize> PieceCoeffs<F<L>> {
         self.omega.0[l] = p.omega;
         self.amp_e.0[l] = p.amp_e;
         self.rate.0[l] = p.rate;
+        self.axial.0[l] = p.axial;
+        self.normal_v.0[l] = p.normal_v;
+        self.normal_h.0[l] = p.normal_h;
     }
 
     pub fn lane(&self, l: usize) -> PieceCoeffs<f64> {
@@ -208,16 +322,29 @@ impl<const L: usize> PieceCoeffs<F<L>> {
             omega: self.omega.0[l],
             amp_e: self.amp_e.0[l],
             rate: self.rate.0[l],
+            axial: self.axial.0[l],
+            normal_v: self.normal_v.0[l],
+            normal_h: self.normal_h.0[l],
         }
     }
 }
 
-/// A time interval [t0, t1] (s) on which F(t) is the smooth `piece`.
+/// A time interval [t0, t1] (s) on which F(t) is the smooth `piece`; `jet` if it lies
+/// after its shot's muzzle exit (the gas jet a device acts on).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
     pub t0: f64,
     pub t1: f64,
     pub piece: Piece,
+    pub jet: bool,
+}
+
+impl Segment {
+    /// The coefficients of the segment's gas forces under `device`.
+    pub fn coeffs(&self, device: &Device) -> PieceCoeffs<f64> {
+        let (axial, normal_v, normal_h) = device.multipliers(self.jet);
+        PieceCoeffs { axial, normal_v, normal_h, ..self.piece.coeffs() }
+    }
 }
 
 /// A burst of `rounds` identical shots at a cyclic rate.
@@ -233,7 +360,20 @@ pub struct Burst {
     /// Time from shot start to muzzle exit t_b (s); also the bore-exp kink.
     pub barrel_time: f64,
     pub shape: PulseShape,
+    /// Muzzle velocity v0 of the bullets relative to the weapon (m/s): their launch.
+    pub muzzle_velocity: f64,
+    /// The muzzle device on the gas jet (bare by default).
+    pub device: Device,
+    /// Bore-exp only: the impulse of the in-bore part (N s), the rest being the jet's;
+    /// None: one continuous pulse (the in-bore and jet parts meet at the same force).
+    pub bore_impulse: Option<f64>,
 }
+
+/// The default muzzle velocity (m/s): MODEL.md's 5.56 mm bullet.
+pub const DEFAULT_MUZZLE_VELOCITY: f64 = 915.0;
+/// Largest muzzle velocity accepted (m/s): far above any firearm, below where the launch's
+/// small-angle arithmetic would matter.
+pub const MAX_MUZZLE_VELOCITY: f64 = 1e4;
 
 impl Default for Burst {
     /// docs/model.md defaults: 3 rounds at 600 rpm, 6 N s half-sine pulses of 3 ms.
@@ -245,6 +385,9 @@ impl Default for Burst {
             duration: 3e-3,
             barrel_time: 1e-3,
             shape: PulseShape::HalfSine,
+            muzzle_velocity: DEFAULT_MUZZLE_VELOCITY,
+            device: Device::default(),
+            bore_impulse: None,
         }
     }
 }
@@ -301,6 +444,20 @@ impl Burst {
                 self.barrel_time, self.duration
             )));
         }
+        if !(self.muzzle_velocity > 0.0 && self.muzzle_velocity <= MAX_MUZZLE_VELOCITY) {
+            return Err(CoreError::value("muzzle_velocity", self.muzzle_velocity, "in (0, 1e4] m/s"));
+        }
+        self.device.validate()?;
+        if let Some(jb) = self.bore_impulse {
+            if self.shape != PulseShape::BoreExp {
+                return Err(CoreError::InvalidInput(
+                    "`bore_impulse` (the in-bore part of the impulse) needs the bore-exp shape".into(),
+                ));
+            }
+            if !(jb >= 0.0 && jb <= self.impulse) {
+                return Err(CoreError::value("bore_impulse", jb, "in [0, impulse]"));
+            }
+        }
         self.check_resolvable()
     }
 
@@ -338,11 +495,18 @@ impl Burst {
             PulseShape::BoreExp => {
                 let tb = self.barrel_time;
                 let b = (tau - tb) / 5.0;
-                let unit = 2.0 * tb / PI + b * (1.0 - (-(tau - tb) / b).exp());
-                let fg = j / unit;
+                let (rise, decay) = (2.0 * tb / PI, b * (1.0 - (-(tau - tb) / b).exp()));
+                // One continuous pulse of integral J, or each part scaled to its own impulse.
+                let (fg_bore, fg_jet) = match self.bore_impulse {
+                    None => {
+                        let fg = j / (rise + decay);
+                        (fg, fg)
+                    }
+                    Some(jb) => (jb / rise, (j - jb) / decay),
+                };
                 match i {
-                    0 => Some((0.0, tb, Piece::Sine { amp: fg, omega: PI / (2.0 * tb), t0: start })),
-                    1 => Some((tb, tau, Piece::Exp { amp: fg, rate: 1.0 / b, t0: start + tb })),
+                    0 => Some((0.0, tb, Piece::Sine { amp: fg_bore, omega: PI / (2.0 * tb), t0: start })),
+                    1 => Some((tb, tau, Piece::Exp { amp: fg_jet, rate: 1.0 / b, t0: start + tb })),
                     _ => None,
                 }
             }
@@ -380,7 +544,7 @@ impl Burst {
     fn segment_count_bound(&self, t_end: f64) -> usize {
         let shots =
             ((t_end / self.period()).max(0.0).min(usize::MAX as f64) as usize).saturating_add(1).min(self.rounds);
-        shots.saturating_mul(self.pieces_per_shot() + 1).saturating_add(1)
+        shots.saturating_mul(self.pieces_per_shot() + 2).saturating_add(1)
     }
 
     /// Every breakpoint in [0, t_end]: pulse starts, ends, kinks and table knots (s).
@@ -519,22 +683,27 @@ pub struct SegmentCursor {
     cursor: f64,
     /// End of the current shot's latest piece (s).
     last_end: f64,
+    /// The jet half of a piece split at muzzle exit, returned next.
+    pending: Option<Segment>,
 }
 
 impl Default for SegmentCursor {
     fn default() -> Self {
-        SegmentCursor { k: 0, phase: Phase::StartShot, cursor: 0.0, last_end: 0.0 }
+        SegmentCursor { k: 0, phase: Phase::StartShot, cursor: 0.0, last_end: 0.0, pending: None }
     }
 }
 
-fn clip(a: f64, b: f64, t_end: f64, piece: Piece) -> Option<Segment> {
+fn clip(a: f64, b: f64, t_end: f64, piece: Piece, jet: bool) -> Option<Segment> {
     let b = b.min(t_end);
-    (b > a).then_some(Segment { t0: a, t1: b, piece })
+    (b > a).then_some(Segment { t0: a, t1: b, piece, jet })
 }
 
 impl SegmentCursor {
     /// The next segment of `burst` in [0, t_end], or None after the last.
     pub fn next(&mut self, burst: &Burst, t_end: f64) -> Option<Segment> {
+        if let Some(s) = self.pending.take() {
+            return Some(s);
+        }
         loop {
             match self.phase {
                 Phase::StartShot => {
@@ -546,7 +715,7 @@ impl SegmentCursor {
                     self.phase = Phase::Piece(0);
                     self.last_end = start;
                     if start > self.cursor {
-                        if let Some(s) = clip(self.cursor, start, t_end, Piece::Zero) {
+                        if let Some(s) = clip(self.cursor, start, t_end, Piece::Zero, false) {
                             return Some(s);
                         }
                     }
@@ -566,7 +735,21 @@ impl SegmentCursor {
                     let end = (start + u1).min(next_start);
                     self.last_end = end;
                     if start + u0 < t_end {
-                        if let Some(s) = clip(start + u0, end, t_end, piece) {
+                        // With a device, muzzle exit splits the piece that spans it: the
+                        // device acts from there on (its forces start there).
+                        let exit = start + burst.barrel_time;
+                        if !burst.device.is_bare() && start + u0 < exit && exit < end {
+                            let first = clip(start + u0, exit, t_end, piece, false);
+                            self.pending = if exit < t_end { clip(exit, end, t_end, piece, true) } else { None };
+                            if first.is_some() {
+                                return first;
+                            }
+                            if let Some(s) = self.pending.take() {
+                                return Some(s);
+                            }
+                            continue;
+                        }
+                        if let Some(s) = clip(start + u0, end, t_end, piece, u0 >= burst.barrel_time) {
                             return Some(s);
                         }
                     }
@@ -574,7 +757,7 @@ impl SegmentCursor {
                 Phase::Tail => {
                     self.phase = Phase::Done;
                     if self.cursor < t_end {
-                        if let Some(s) = clip(self.cursor, t_end, t_end, Piece::Zero) {
+                        if let Some(s) = clip(self.cursor, t_end, t_end, Piece::Zero, false) {
                             return Some(s);
                         }
                     }

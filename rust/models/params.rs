@@ -3,9 +3,9 @@
 use crate::error::{non_negative, positive, CoreError};
 
 /// Number of parameters and the column order of a batch parameter matrix.
-pub const N_PARAMS: usize = 15;
+pub const N_PARAMS: usize = 16;
 pub const PARAM_NAMES: [&str; N_PARAMS] =
-    ["MA", "MB", "IA", "IB", "K1", "K2", "C1", "C2", "L0", "delta0", "X0", "delta", "delta_p", "theta0", "g"];
+    ["MA", "MB", "IA", "IB", "K1", "K2", "C1", "C2", "L0", "delta0", "X0", "delta", "delta_p", "theta0", "g", "Lm"];
 
 /// The man-gun parameters. All SI: kg, kg m^2, N/m, N m/rad, N s/m, N m s/rad, m, rad, m/s^2.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,6 +40,8 @@ pub struct Params {
     pub theta0: f64,
     /// Gravitational acceleration g (m/s^2).
     pub g: f64,
+    /// Weapon centroid to muzzle along the bore, Lm (m): the muzzle point's lever arm.
+    pub lm: f64,
 }
 
 /// Degrees per radian: a per-degree value times this is per radian (Python's `DEG` is
@@ -80,6 +82,7 @@ impl Default for Params {
             delta_p: 0.02,
             theta0: 0.0,
             g: 9.81,
+            lm: 0.5,
         }
     }
 }
@@ -125,6 +128,7 @@ impl Params {
             delta_p: row[12],
             theta0: row[13],
             g: row[14],
+            lm: row[15],
         };
         Ok(p)
     }
@@ -146,6 +150,7 @@ impl Params {
             self.delta_p,
             self.theta0,
             self.g,
+            self.lm,
         ]
     }
 
@@ -177,6 +182,8 @@ impl Params {
             std::f64::consts::FRAC_PI_2,
             "finite with |theta0| <= pi/2 rad (aim between straight down and straight up)",
         )?;
+        positive("Lm", self.lm)?;
+        within("Lm", self.lm, MAX_LENGTH, "finite, > 0 and <= 1000 m")?;
         non_negative("g", self.g)?;
         within("g", self.g, MAX_G, "finite and <= 1e4 m/s^2 (1000 g)")?;
         // det M / (MA a22) = 1 - MA delta^2 / a22; with positive masses and inertias it is

@@ -4,6 +4,7 @@ use nalgebra::{Matrix2, SVector, Vector2};
 
 use crate::dynamics::{Dynamics, MAX_DOF};
 use crate::error::CoreError;
+use crate::excitation::Gas;
 use crate::fastmath::Elementary;
 use crate::gravity::Gravity;
 use crate::params::Params;
@@ -38,6 +39,8 @@ crate::lane_coeffs! {
         /// Constant preload forces P_x (N) and P_theta (N m).
         px,
         ptheta,
+        /// Centroid to muzzle Lm (m): the lever arm of the device's normal force is x + Lm.
+        lm,
     }
 }
 
@@ -47,8 +50,9 @@ impl<T: Elementary> Coeffs<T> {
     /// The one kernel behind every right-hand side, single or SIMD lanes.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub fn accel_sc(&self, force: T, x: T, th: T, xd: T, thd: T, s: T, c: T) -> (T, T) {
+    pub fn accel_sc(&self, gas: Gas<T>, x: T, th: T, xd: T, thd: T, s: T, c: T) -> (T, T) {
         let two = T::splat(2.0);
+        let force = gas.axial;
         let a22 = self.a22_const + self.ma * x * x;
         let f1 = -force - self.c1 * xd + self.ma * x * thd * thd - self.k1 * (x - self.x0) - self.mag * s + self.px;
         let f2 = force * self.delta_p
@@ -60,6 +64,9 @@ impl<T: Elementary> Coeffs<T> {
             - self.mag * x * c
             + self.mag_delta * s
             + self.ptheta;
+        // A compensator's vertical ports: -kappa_v F_jet about the muzzle (x + Lm). Lanes
+        // without one skip it (the planar model has no yaw, so lateral ports do nothing).
+        let f2 = if gas.normal_v.any_nonzero() { f2 - gas.normal_v * (x + self.lm) } else { f2 };
         let inv_det = T::splat(1.0) / (self.ma * a22 - self.ma_delta * self.ma_delta);
         ((a22 * f1 + self.ma_delta * f2) * inv_det, (self.ma_delta * f1 + self.ma * f2) * inv_det)
     }
@@ -68,9 +75,9 @@ impl<T: Elementary> Coeffs<T> {
 impl<T: Elementary> Coeffs<T> {
     /// [`Coeffs::accel_sc`] with its own sin/cos: the right-hand side kernel.
     #[inline(always)]
-    pub fn accel(&self, force: T, x: T, th: T, xd: T, thd: T) -> (T, T) {
+    pub fn accel(&self, gas: Gas<T>, x: T, th: T, xd: T, thd: T) -> (T, T) {
         let (s, c) = th.sin_cos();
-        self.accel_sc(force, x, th, xd, thd, s, c)
+        self.accel_sc(gas, x, th, xd, thd, s, c)
     }
 }
 
@@ -116,6 +123,7 @@ impl Planar {
             mag_delta: p.ma * g * p.delta,
             px,
             ptheta,
+            lm: p.lm,
         };
         Planar { p: *p, g, coeffs }
     }
@@ -141,10 +149,10 @@ impl Planar {
         Matrix2::new(c.ma, -c.ma_delta, -c.ma_delta, a22)
     }
 
-    /// dy/dt for gas force `force` (N).
+    /// dy/dt under the gas forces `gas` (N).
     #[inline(always)]
-    pub fn rhs(&self, force: f64, y: &PlanarState) -> PlanarState {
-        let (xdd, thdd) = self.coeffs.accel(force, y[0], y[1], y[2], y[3]);
+    pub fn rhs(&self, gas: Gas, y: &PlanarState) -> PlanarState {
+        let (xdd, thdd) = self.coeffs.accel(gas, y[0], y[1], y[2], y[3]);
         PlanarState::new(y[2], y[3], xdd, thdd)
     }
 
@@ -195,14 +203,18 @@ impl Dynamics<N_PLANAR> for Planar {
     }
 
     #[inline(always)]
-    fn rhs(&self, force: f64, y: &PlanarState) -> PlanarState {
-        Planar::rhs(self, force, y)
+    fn rhs(&self, gas: Gas, y: &PlanarState) -> PlanarState {
+        Planar::rhs(self, gas, y)
     }
 
     /// sin/cos in one branch-free pass over the lanes, then the kernel.
     #[inline(always)]
-    fn rhs_lanes<const L: usize>(lanes: &Coeffs<F<L>>, force: F<L>, y: &[[f64; L]; N_PLANAR]) -> [[f64; L]; N_PLANAR] {
-        let (xdd, thdd) = lanes.accel(force, F(y[0]), F(y[1]), F(y[2]), F(y[3]));
+    fn rhs_lanes<const L: usize>(
+        lanes: &Coeffs<F<L>>,
+        gas: Gas<F<L>>,
+        y: &[[f64; L]; N_PLANAR],
+    ) -> [[f64; L]; N_PLANAR] {
+        let (xdd, thdd) = lanes.accel(gas, F(y[0]), F(y[1]), F(y[2]), F(y[3]));
         [y[2], y[3], xdd.0, thdd.0]
     }
 
@@ -238,6 +250,15 @@ impl Dynamics<N_PLANAR> for Planar {
     fn bore_angles(&self, y: &PlanarState) -> (f64, f64) {
         (0.0, y[1] - self.p.theta0)
     }
+
+    /// (0, theta - theta0 + jump): in the bore's frame the muzzle point moves at
+    /// x_dot - delta' theta_dot along the bore and (x + Lm) theta_dot across it, so the
+    /// bullet leaves at atan2((x + Lm) theta_dot, v0 + x_dot - delta' theta_dot) above it.
+    fn launch_angles(&self, y: &PlanarState, v0: f64) -> (f64, f64) {
+        let p = &self.p;
+        let jump = ((y[0] + p.lm) * y[3]).atan2(v0 + y[2] - p.delta_p * y[3]);
+        (0.0, y[1] - p.theta0 + jump)
+    }
 }
 
 #[cfg(test)]
@@ -253,7 +274,7 @@ mod tests {
             let m = Planar::new(&p, gravity).unwrap();
             let y = PlanarState::new(0.19, 0.13, -0.7, 0.4);
             let force = 0.0;
-            let acc = m.rhs(force, &y);
+            let acc = m.rhs(Gas::axial(force), &y);
             // Generalized momentum p = dT/dq'; its time derivative along the motion via
             // finite differences of p(y + dt*ydot).
             let momentum = |y: &PlanarState| m.mass_matrix(y[0]) * Vector2::new(y[2], y[3]);
@@ -301,7 +322,7 @@ mod tests {
                     + pt,
             );
             let qdd = m.mass_matrix(x).lu().solve(&f).unwrap();
-            let d = m.rhs(*force, &y);
+            let d = m.rhs(Gas::axial(*force), &y);
             assert!((d[2] - qdd[0]).abs() <= 1e-12 * qdd[0].abs().max(1.0), "{} vs {}", d[2], qdd[0]);
             assert!((d[3] - qdd[1]).abs() <= 1e-12 * qdd[1].abs().max(1.0), "{} vs {}", d[3], qdd[1]);
         }
@@ -311,9 +332,9 @@ mod tests {
     fn compensated_rest_is_equilibrium() {
         let p = Params { theta0: 0.2, ..Params::default() };
         let m = Planar::new(&p, Gravity::Compensated).unwrap();
-        let d = m.rhs(0.0, &m.initial_state());
+        let d = m.rhs(Gas::axial(0.0), &m.initial_state());
         assert!(d.norm() < 1e-12, "{d}");
         let raw = Planar::new(&p, Gravity::Raw).unwrap();
-        assert!(raw.rhs(0.0, &raw.initial_state())[3] < -1.0);
+        assert!(raw.rhs(Gas::axial(0.0), &raw.initial_state())[3] < -1.0);
     }
 }

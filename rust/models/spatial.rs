@@ -9,6 +9,7 @@ use nalgebra::{Matrix3, SVector, Vector3};
 
 use crate::dynamics::{Dynamics, MAX_DOF};
 use crate::error::{non_negative, positive, CoreError};
+use crate::excitation::Gas;
 use crate::fastmath::Elementary;
 use crate::gravity::Gravity;
 use crate::params::{Params, MAX_LENGTH, N_PARAMS, PARAM_NAMES};
@@ -102,7 +103,7 @@ crate::lane_coeffs! {
     /// inertias (kg m^2), lengths (m), springs and dampers, rest pose, g (m/s^2) and the
     /// gravity preloads P_x (N) and P_theta (N m).
     pub struct SpatialCoeffs {
-        ma, mb, iab, it, l0, d0, delta, delta_p, e, k1, k2, k3, c1, c2, c3, x0, theta0, psi0, g, px, ptheta,
+        ma, mb, iab, it, l0, d0, delta, delta_p, e, k1, k2, k3, c1, c2, c3, x0, theta0, psi0, g, px, ptheta, lm,
     }
 }
 
@@ -140,6 +141,7 @@ impl SpatialCoeffs<f64> {
             g,
             px,
             ptheta,
+            lm: q.lm,
         }
     }
 
@@ -169,11 +171,13 @@ fn mass_terms<T: Elementary>(c: &SpatialCoeffs<T>, x: T, s: T, co: T) -> [T; 6] 
 
 impl<T: Elementary> SpatialCoeffs<T> {
     /// (x'', theta'', psi'') from M(q) q'' = f: Lagrange's equations of MODEL.md's T, V
-    /// and P with the generalized gas forces (-F, F delta', -F e cos theta), the 3x3
-    /// symmetric system solved by its adjugate (exact, branch-free).
+    /// and P with the generalized gas forces (-F, F delta', -F e cos theta) of the axial
+    /// force and those of a device's normal forces at the muzzle, the 3x3 symmetric
+    /// system solved by its adjugate (exact, branch-free).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub fn accel(&self, force: T, x: T, th: T, ps: T, xd: T, thd: T, psd: T) -> (T, T, T) {
+    pub fn accel(&self, gas: Gas<T>, x: T, th: T, ps: T, xd: T, thd: T, psd: T) -> (T, T, T) {
+        let force = gas.axial;
         let c = self;
         let (s, co) = th.sin_cos();
         let two = T::splat(2.0);
@@ -192,6 +196,15 @@ impl<T: Elementary> SpatialCoeffs<T> {
         let f0 = -force - c.c1 * xd - c.k1 * (x - c.x0) - ma * g * s + c.px + h0;
         let f1 = force * c.delta_p - c.c2 * thd - c.k2 * (th - c.theta0) - g * (mb * rh_b + ma * rh_a) + c.ptheta + h1;
         let f2 = -(force * e * co) - c.c3 * psd - c.k3 * (ps - c.psi0) + h2;
+        // A device's ports at the muzzle p_M = p(x + Lm, delta'): vertical (Q_theta =
+        // -kappa_v F u_M, Q_psi = kappa_v F e sin theta) and lateral (Q_psi = kappa_h F
+        // (u_M cos theta - delta' sin theta)); lanes without a device skip them.
+        let (f1, f2) = if gas.normal_v.any_nonzero() || gas.normal_h.any_nonzero() {
+            let um = x + c.lm;
+            (f1 - gas.normal_v * um, f2 + gas.normal_v * e * s + gas.normal_h * (um * co - c.delta_p * s))
+        } else {
+            (f1, f2)
+        };
         let a = m22 * m33 - m23 * m23;
         let b = m13 * m23 - m12 * m33;
         let cc = m12 * m23 - m13 * m22;
@@ -261,10 +274,34 @@ impl Spatial {
     /// state `y`, in the aim frame: tan gives the offsets per metre of range (h
     /// positive to the shooter's right, v positive up; MODEL.md "Impact point").
     pub fn shot_direction(&self, y: &SpatialState) -> (f64, f64) {
-        let (th0, ps0) = (self.p.planar.theta0, self.p.psi0);
-        let (sp, cp) = (y[2] - ps0).sin_cos();
         let (st, ct) = y[1].sin_cos();
-        let d = [cp * ct, sp * ct, st];
+        self.aim_angles(y[2], [ct, 0.0, st])
+    }
+
+    /// The launch direction's angles (rad) at state `y` for muzzle velocity `v0` (m/s):
+    /// v_b = v0 d + dp_M/dt, with p_M = p(x + Lm, delta') (MODEL.md "Launch").
+    pub fn launch_direction(&self, y: &SpatialState, v0: f64) -> (f64, f64) {
+        let q = &self.p.planar;
+        let (st, ct) = y[1].sin_cos();
+        let (xd, thd, psd) = (y[3], y[4], y[5]);
+        let (u, dp) = (y[0] + q.lm, q.delta_p);
+        // In the torso's frame (before the yaw Rz(psi)): v0 d + x_dot d + theta_dot
+        // dp_M/dtheta + psi_dot (e_Z x p_M), p_M's lateral coordinate being -e.
+        let along = v0 + xd;
+        let v = [
+            along * ct + thd * (-u * st - dp * ct) + psd * self.p.e,
+            psd * (u * ct - dp * st),
+            along * st + thd * (u * ct - dp * st),
+        ];
+        self.aim_angles(y[2], v)
+    }
+
+    /// The (horizontal, vertical) angles (rad) in the aim frame of a direction `v` given
+    /// in the torso's frame at yaw `psi` (rad): tan gives the offsets per metre of range.
+    fn aim_angles(&self, psi: f64, v: [f64; 3]) -> (f64, f64) {
+        let (th0, ps0) = (self.p.planar.theta0, self.p.psi0);
+        let (sp, cp) = (psi - ps0).sin_cos();
+        let d = [cp * v[0] - sp * v[1], sp * v[0] + cp * v[1], v[2]];
         let (s0, c0) = th0.sin_cos();
         let (ax, ay, az) = (c0 * d[0] + s0 * d[2], d[1], -s0 * d[0] + c0 * d[2]);
         ((-ay / ax).atan(), (az / ax).atan())
@@ -286,18 +323,18 @@ impl Dynamics<N_SPATIAL> for Spatial {
     }
 
     #[inline(always)]
-    fn rhs(&self, force: f64, y: &SpatialState) -> SpatialState {
-        let (a, b, c) = self.coeffs.accel(force, y[0], y[1], y[2], y[3], y[4], y[5]);
+    fn rhs(&self, gas: Gas, y: &SpatialState) -> SpatialState {
+        let (a, b, c) = self.coeffs.accel(gas, y[0], y[1], y[2], y[3], y[4], y[5]);
         SpatialState::from([y[3], y[4], y[5], a, b, c])
     }
 
     #[inline(always)]
     fn rhs_lanes<const L: usize>(
         lanes: &SpatialCoeffs<F<L>>,
-        force: F<L>,
+        gas: Gas<F<L>>,
         y: &[[f64; L]; N_SPATIAL],
     ) -> [[f64; L]; N_SPATIAL] {
-        let (a, b, c) = lanes.accel(force, F(y[0]), F(y[1]), F(y[2]), F(y[3]), F(y[4]), F(y[5]));
+        let (a, b, c) = lanes.accel(gas, F(y[0]), F(y[1]), F(y[2]), F(y[3]), F(y[4]), F(y[5]));
         [y[3], y[4], y[5], a.0, b.0, c.0]
     }
 
@@ -331,5 +368,9 @@ impl Dynamics<N_SPATIAL> for Spatial {
     #[inline(always)]
     fn bore_angles(&self, y: &SpatialState) -> (f64, f64) {
         self.shot_direction(y)
+    }
+
+    fn launch_angles(&self, y: &SpatialState, v0: f64) -> (f64, f64) {
+        self.launch_direction(y, v0)
     }
 }

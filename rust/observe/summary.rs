@@ -69,7 +69,8 @@ pub enum Source {
     Status,
     /// The state at t_end (the model's N values per row).
     State,
-    /// The shot values: 0 the vertical angle, 1 the horizontal one.
+    /// A shot value ([`crate::shots::shot_value_index`]): 0 and 1 the bore's vertical and
+    /// horizontal angles, 2 and 3 the launch's.
     Shot(usize),
 }
 
@@ -137,6 +138,18 @@ pub const RESULTS: &[Column] = &[
         "rad",
         "horizontal angle of each shot's bore, positive to the shooter's right",
         Source::Shot(1),
+    ),
+    col(
+        "launch_angles",
+        "rad",
+        "vertical angle of each bullet's launch direction (bore plus jump) above the aim line",
+        Source::Shot(2),
+    ),
+    yaw(
+        "launch_angles_h",
+        "rad",
+        "horizontal angle of each bullet's launch direction, positive to the shooter's right",
+        Source::Shot(3),
     ),
 ];
 

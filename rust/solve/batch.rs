@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use crate::config::SolveConfig;
 use crate::dynamics::Dynamics;
 use crate::error::CoreError;
-use crate::excitation::Burst;
+use crate::excitation::{Burst, Device};
 use crate::gravity::Gravity;
 use crate::lanes::{solve_rows, LaneOut, RowSource, Run};
 use crate::params::{Params, N_PARAMS, PARAM_NAMES};
@@ -20,9 +20,9 @@ use crate::simulate::check_burst_fits;
 use crate::spatial::{Spatial, SpatialParams, N_SPATIAL, N_SPATIAL_PARAMS, YAW_PARAM_NAMES};
 use crate::summary::Summary;
 
-/// Per-row burst columns, in this order: impulse (N s), duration (s),
-/// rate_rpm (1/min), barrel_time (s).
-pub const N_BURST_COLS: usize = 4;
+/// Per-row burst columns, in this order: impulse (N s), duration (s), rate_rpm (1/min),
+/// barrel_time (s), muzzle_velocity (m/s), and the device's eta, kappa_v, kappa_h (1).
+pub const N_BURST_COLS: usize = 8;
 
 /// Sample times must be finite, sorted and inside [0, t_end] (s).
 pub fn check_t_eval(t: &[f64], t_end: f64) -> Result<(), CoreError> {
@@ -118,7 +118,15 @@ impl BatchInput<'_> {
             None => self.burst.clone(),
             Some(b) => {
                 let r = &b[row * N_BURST_COLS..(row + 1) * N_BURST_COLS];
-                Burst { impulse: r[0], duration: r[1], rate_rpm: r[2], barrel_time: r[3], ..self.burst.clone() }
+                Burst {
+                    impulse: r[0],
+                    duration: r[1],
+                    rate_rpm: r[2],
+                    barrel_time: r[3],
+                    muzzle_velocity: r[4],
+                    device: Device { eta: r[5], kappa_v: r[6], kappa_h: r[7] },
+                    ..self.burst.clone()
+                }
             }
         }
     }

@@ -78,7 +78,7 @@ impl<M: Dynamics<N>, const N: usize> Lane<M, N> {
             model,
             burst: Burst::default(),
             cursor: SegmentCursor::default(),
-            seg: Segment { t0: 0.0, t1: 0.0, piece: crate::excitation::Piece::Zero },
+            seg: Segment { t0: 0.0, t1: 0.0, piece: crate::excitation::Piece::Zero, jet: false },
             ctl: StepControl::default(),
             next_shot: 0,
             next_sample: 0,
@@ -143,7 +143,7 @@ impl<
     /// arithmetic as the columns.
     #[inline(always)]
     fn rhs_one(&self, l: usize, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
-        self.lanes[l].model.rhs(self.g.piece.lane(l).force(t), y)
+        self.lanes[l].model.rhs(self.g.piece.lane(l).gas(t), y)
     }
 
     fn start_row(&mut self, l: usize, row: usize) {
@@ -169,7 +169,8 @@ impl<
         let shots = &mut self.out.shot_angles[slot * self.rounds * w..(slot + 1) * self.rounds * w];
         shots.fill(f64::NAN);
         while lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= 0.0 {
-            record_shot(&model, &y0, &mut shots[lane.next_shot * w..(lane.next_shot + 1) * w]);
+            let v0 = lane.burst.muzzle_velocity;
+            record_shot(&model, &y0, v0, &mut shots[lane.next_shot * w..(lane.next_shot + 1) * w]);
             lane.next_shot += 1;
         }
         let n_t = self.t_eval.len();
@@ -190,7 +191,7 @@ impl<
     /// force piece, then Hairer's initial step (as the scalar integrator does).
     fn begin_segment(&mut self, l: usize) {
         let seg = self.lanes[l].seg;
-        self.g.piece.set_lane(l, &seg.piece.coeffs());
+        self.g.piece.set_lane(l, &seg.coeffs(&self.lanes[l].burst.device));
         let y = lane_state(&self.g.y, l);
         let f0 = self.rhs_one(l, seg.t0, &y);
         set_lane(&mut self.g.k.as_mut()[0], l, &f0);
@@ -256,7 +257,7 @@ impl<
         }
         let (model, piece) = (self.lanes[l].model, self.g.piece.lane(l));
         let step =
-            Step::new::<T>(self.lanes[l].ctl.t, t_new, y_old, y_new, k.as_ref(), |t, y| model.rhs(piece.force(t), y));
+            Step::new::<T>(self.lanes[l].ctl.t, t_new, y_old, y_new, k.as_ref(), |t, y| model.rhs(piece.gas(t), y));
         let lane = &mut self.lanes[l];
         lane.ctl.stats.nfev += T::DENSE_EXTRA;
         if dense_tracking {
@@ -266,7 +267,7 @@ impl<
         while lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= t_new {
             let at = (slot * self.rounds + lane.next_shot) * w;
             let y = step.eval(lane.burst.muzzle_exit(lane.next_shot));
-            record_shot(&lane.model, &y, &mut self.out.shot_angles[at..at + w]);
+            record_shot(&lane.model, &y, lane.burst.muzzle_velocity, &mut self.out.shot_angles[at..at + w]);
             lane.next_shot += 1;
         }
         let n_t = self.t_eval.len();
@@ -345,8 +346,8 @@ impl<
                 for l in 0..L {
                     ts[l] = if T::C[s] == 1.0 { tv[l] + hv[l] } else { tv[l] + T::C[s] * hv[l] };
                 }
-                let force = g.piece.force(F(ts)).0;
-                k[s] = <R::Model as Dynamics<N>>::rhs_lanes(&g.coef, F(force), &ys);
+                let gas = g.piece.gas(F(ts));
+                k[s] = <R::Model as Dynamics<N>>::rhs_lanes(&g.coef, gas, &ys);
             }
             let mut y_new = g.y;
             for j in 0..last {

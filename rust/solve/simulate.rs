@@ -118,9 +118,9 @@ fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
     let mut y = model.initial_state();
     let mut cursor = SegmentCursor::default();
     while let Some(seg) = cursor.next(burst, cfg.t_end) {
-        let piece = seg.piece;
+        let piece = seg.coeffs(&burst.device);
         let (status, _) =
-            solver.integrate_segment(|t, y| model.rhs(piece.force(t), y), seg.t0, seg.t1, &mut y, None, None);
+            solver.integrate_segment(|t, y| model.rhs(piece.gas(t), y), seg.t0, seg.t1, &mut y, None, None);
         if status != Status::Success {
             return (status, y, solver.stats());
         }
@@ -128,12 +128,15 @@ fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
     (Status::Success, y, solver.stats())
 }
 
-/// Validate inputs and solve one trajectory; the convenience entry of the core.
+/// Validate inputs and solve one planar trajectory; the convenience entry of the core:
+/// the summary and each shot's bore angle theta - theta0 (rad).
 pub fn solve(params: &Params, burst: &Burst, cfg: &SolveConfig) -> Result<(Summary, Vec<f64>), CoreError> {
     cfg.validate()?;
     check_burst_fits(burst, cfg.t_end)?;
     let model = Planar::new(params, cfg.gravity)?;
-    let mut shots = crate::error::try_filled("shot angles", burst.rounds, 0.0)?;
+    let w = crate::shots::shot_values(2);
+    let mut shots = crate::error::try_filled("shot angles", burst.rounds * w, 0.0)?;
     let summary = solve_into(&model, burst, cfg, &mut shots, None, |_, _| {});
-    Ok((summary, shots))
+    // The bore's angle of each shot (the launch's follows it in each shot's values).
+    Ok((summary, shots.iter().step_by(w).copied().collect()))
 }

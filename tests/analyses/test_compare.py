@@ -19,7 +19,7 @@ def test_single_bursts_differ_as_their_own_solves():
     assert res.cases == ("paper", "soft C2", "5 rounds") and res.n == 1 and res.ci is None
     assert res.diff["climb_last"][1] == pytest.approx(b.shot_angles[-1] - a.shot_angles[-1], rel=1e-12)
     assert res.diff["theta_end"][2] == pytest.approx(c.theta_end - a.theta_end, rel=1e-12)
-    spread = lambda r: 200.0 * (np.tan(r.shot_angles).max() - np.tan(r.shot_angles).min())
+    spread = lambda r: 200.0 * (np.tan(r.launch_angles).max() - np.tan(r.launch_angles).min())
     assert res.values["burst_spread"][2] == pytest.approx(spread(c), rel=1e-12)
     assert res.diff["peak_shoulder_force"][0] == 0.0
     rows = res.rows()

@@ -21,7 +21,7 @@ def test_mean_matches_a_direct_loop():
         p = sf.Params(K1=res.samples["K1"][i], C2=res.samples["C2"][i])
         single = sf.simulate(p, sf.Burst(impulse=res.samples["impulse"][i]))
         thetas.append(single.theta_end)
-        shots.append(single.shot_angles)
+        shots.append(single.launch_angles)  # where the bullets go
     thetas, shots = np.array(thetas), np.array(shots)
     np.testing.assert_array_equal(res.outputs["theta_end"], thetas)
     s = res.summary

@@ -30,7 +30,7 @@ def test_optimize_at_a_bound_and_spread():
     res2 = sf.optimize("spread", vary={"C2": (30, 130), "K2": (20, 100)}, seed=3, maxiter=60)
     c2, k2 = np.meshgrid(np.linspace(30, 130, 21), np.linspace(20, 100, 17))
     b = sf.simulate_batch({"C2": c2.ravel(), "K2": k2.ravel()})
-    off = 100 * np.tan(b.shot_angles)
+    off = 100 * np.tan(b.launch_angles)
     assert res2.fun <= (off.max(axis=1) - off.min(axis=1)).min() + 1e-9
 
 

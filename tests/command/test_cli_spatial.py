@@ -20,7 +20,7 @@ def test_simulate_spatial_with_a_target(capsys):
     res = sf.simulate(sf.SpatialParams(e=0.07, K3=60.0))
     target = sf.Target(width=0.4, height=0.8, shape="ellipse", dispersion_mrad=1.5)
     assert d["model"] == "spatial" and d["psi_end_mrad"] == pytest.approx(1e3 * res.psi_end, rel=1e-12)
-    np.testing.assert_allclose([s["h_offset_m"] for s in d["shots"]], 150 * np.tan(res.shot_angles_h))
+    np.testing.assert_allclose([s["h_offset_m"] for s in d["shots"]], 150 * np.tan(res.launch_angles_h))
     np.testing.assert_allclose(d["hits"]["per_shot"], res.hit_probability(target, 150.0), rtol=1e-12)
     assert d["group"]["extreme_spread"] > 0
 

@@ -98,7 +98,7 @@ def test_population_group_statistics_equal_brute_force(population):
     res, target = population
     g = res.summary["group"]
     out = res.outputs
-    pts = np.stack([100 * np.tan(out["shot_angles_h"]), 100 * np.tan(out["shot_angles"])], axis=-1)
+    pts = np.stack([100 * np.tan(out["launch_angles_h"]), 100 * np.tan(out["launch_angles"])], axis=-1)
     flat = pts.reshape(-1, 2)
     mpi = flat.mean(axis=0)
     assert (g["mpi_h"], g["mpi_v"]) == pytest.approx(tuple(mpi), rel=1e-12)

@@ -39,11 +39,13 @@ def _hit(h, v, r):
 
 
 def _independent(name, b, r):
-    """Each output written out again from the batch's arrays, burst by burst."""
+    """Each output written out again from the batch's arrays, burst by burst: the shot
+    statistics from the bore's angles, the impacts from the launch directions."""
     a, ah = b.shot_angles, b.shot_angles_h
+    la, lah = b.launch_angles, b.launch_angles_h
     rows = []
     for i in range(len(b)):
-        h, v = [r * math.tan(x) for x in ah[i]], [r * math.tan(x) for x in a[i]]
+        h, v = [r * math.tan(x) for x in lah[i]], [r * math.tan(x) for x in la[i]]
         mh, mv = sum(h) / len(h), sum(v) / len(v)
         radii = [math.hypot(x - mh, y - mv) for x, y in zip(h, v)]
         hits = [_hit(x, y, r) for x, y in zip(h, v)]

@@ -42,7 +42,7 @@ def test_the_results_are_built_from_the_core_schema():
 
     names = {m: {c.name for c in schema.columns(m)} for m in sf.MODELS}
     assert names["spatial"] - names["planar"] == {c.name for c in schema.yaw_only()} == \
-        {"psi_end", "peak_yaw", "dissipated_yaw", "shot_angles_h"}
+        {"psi_end", "peak_yaw", "dissipated_yaw", "shot_angles_h", "launch_angles_h"}
     for model in sf.MODELS:
         b = sf.simulate_batch({"C2": [40.0, 70.0]}, model=model)
         r = sf.simulate(model=model)

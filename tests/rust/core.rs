@@ -1,6 +1,8 @@
 //! Integration tests of the pure core against independent numbers: MODEL.md's
 //! reference solution, conservation laws and closed forms.
 use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
+use shoulderfire::excitation::Gas;
+use shoulderfire::params::N_PARAMS;
 use shoulderfire::simulate::solve_into;
 use shoulderfire::{solve, Burst, Gravity, Options, Params, Planar, PulseShape, SolveConfig, Status, Summary};
 
@@ -29,7 +31,8 @@ fn energy_drift<T: shoulderfire::tableau::Tableau>(model: &Planar, y0: shoulderf
         let mid = step.eval(0.5 * (step.t_old + step.t_new));
         worst = worst.max((model.energy(&mid) - e0).abs());
     };
-    let (st, _) = solver.integrate_segment(|_t, y| model.rhs(0.0, y), 0.0, 2.0, &mut y, None, Some(&mut obs));
+    let (st, _) =
+        solver.integrate_segment(|_t, y| model.rhs(Gas::axial(0.0), y), 0.0, 2.0, &mut y, None, Some(&mut obs));
     assert_eq!(st, Status::Success, "{}", T::NAME);
     worst
 }
@@ -53,7 +56,14 @@ fn energy_is_conserved_without_damping_or_shots() {
         let damped = Planar::new(&Params { theta0: 0.05, ..Params::default() }, gravity).unwrap();
         let mut yd = damped.initial_state() + shoulderfire::PlanarState::new(0.01, 0.05, 0.5, 0.3);
         let e0d = damped.energy(&yd);
-        Dopri5::new(Options::default()).integrate_segment(|_t, y| damped.rhs(0.0, y), 0.0, 0.5, &mut yd, None, None);
+        Dopri5::new(Options::default()).integrate_segment(
+            |_t, y| damped.rhs(Gas::axial(0.0), y),
+            0.0,
+            0.5,
+            &mut yd,
+            None,
+            None,
+        );
         assert!(damped.energy(&yd) < e0d - 0.1 * ke0);
     }
 }
@@ -94,7 +104,7 @@ fn late_short_pulse_is_not_stepped_over() {
     let model = Planar::new(&p, cfg.gravity).unwrap();
     let t_eval = [0.25, 0.2501];
     let mut out = [0.0; 8];
-    let mut shots = [0.0; 2];
+    let mut shots = [0.0; 4];
     let mut max_step: f64 = 0.0;
     let mut t_prev = 0.0;
     let s = solve_into(&model, &burst, &cfg, &mut shots, Some((&t_eval, &mut out)), |t, _| {
@@ -129,7 +139,7 @@ fn batch_equals_singles_and_is_thread_independent() {
         BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
     let run = |threads| {
         let mut sums = vec![Summary::default(); n];
-        let mut shots = vec![0.0; n * 3];
+        let mut shots = vec![0.0; n * 3 * 2];
         let mut out = BatchOutput { summaries: &mut sums, shot_angles: &mut shots, samples: None };
         run_batch_with_threads::<Planar, 4>(&input, &mut out, Some(threads)).unwrap();
         (sums, shots)
@@ -142,17 +152,18 @@ fn batch_equals_singles_and_is_thread_independent() {
         sh2.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
     );
     for row in 0..n {
-        let p = Params::from_slice(&params[row * 15..row * 15 + 15]).unwrap();
+        let p = Params::from_slice(&params[row * N_PARAMS..(row + 1) * N_PARAMS]).unwrap();
         let (single, shots) = solve(&p, &burst, &SolveConfig::default()).unwrap();
         assert_eq!(single, s1[row]);
-        assert_eq!(shots[..], sh1[row * 3..row * 3 + 3]);
+        let bore: Vec<f64> = sh1[row * 6..row * 6 + 6].iter().step_by(2).copied().collect();
+        assert_eq!(shots[..], bore[..]);
     }
 }
 
 #[test]
 fn bad_rows_report_their_index() {
     let mut params = batch_params(5);
-    params[3 * 15] = -1.0; // MA of row 3
+    params[3 * N_PARAMS] = -1.0; // MA of row 3
     let burst = Burst::default();
     let input =
         BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
@@ -211,7 +222,7 @@ fn any_lane_count_gives_the_same_bits() {
         let valid = input.validate::<Planar, 4>().unwrap();
         let run = |lanes: usize| {
             let mut sums = vec![Summary::default(); n];
-            let mut shots = vec![0.0; n * 3];
+            let mut shots = vec![0.0; n * 3 * 2];
             let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
             let run = Run {
                 rows: &valid,

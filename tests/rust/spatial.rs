@@ -4,6 +4,7 @@
 use nalgebra::{SVector, Vector3};
 use shoulderfire::dynamics::Dynamics;
 use shoulderfire::excitation::Burst;
+use shoulderfire::excitation::Gas;
 use shoulderfire::lanes::{run_engine, LaneOut, RowSource, Run};
 use shoulderfire::rk::{Dopri5, Options, Status};
 use shoulderfire::spatial::{Spatial, SpatialParams, SpatialState, N_SPATIAL};
@@ -75,7 +76,7 @@ fn kernel_satisfies_lagranges_equations_of_the_kinematics() {
     .enumerate()
     {
         let force = *force;
-        let ydot = model.rhs(force, y);
+        let ydot = model.rhs(Gas::axial(force), y);
         // Generalized momentum dT/dq_dot (T is quadratic in q_dot: a central difference
         // of step 1 is exact), its rate along the motion, and dL/dq.
         let momentum = |y: &SpatialState| {
@@ -116,7 +117,7 @@ impl RowSource<N_SPATIAL> for Rows {
 fn solve_spatial<const L: usize>(models: Vec<Spatial>, burst: &Burst, cfg: &SolveConfig) -> (Vec<Summary>, Vec<f64>) {
     let n = models.len();
     let mut sums = vec![Summary::default(); n];
-    let mut shots = vec![0.0; n * burst.rounds * 2];
+    let mut shots = vec![0.0; n * burst.rounds * 4];
     let rows = Rows(models, burst.clone());
     let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
     let run = Run {
@@ -156,9 +157,9 @@ fn without_offset_it_is_the_planar_model() {
         assert_eq!(sp[0].psi_end, 0.0);
         assert!((sp[0].peak_recoil - pl.peak_recoil).abs() < 1e-12);
         for k in 0..burst.rounds {
-            assert_eq!(shots[2 * k], 0.0, "no drift without offset");
+            assert_eq!(shots[4 * k], 0.0, "no drift without offset");
             // The vertical angle is theta - theta0 (no yaw): the planar shot angle.
-            assert!((shots[2 * k + 1] - pl_shots[k]).abs() < 1e-12, "shot {k}");
+            assert!((shots[4 * k + 1] - pl_shots[k]).abs() < 1e-12, "shot {k}");
         }
     }
 }
@@ -176,7 +177,7 @@ fn energy_is_conserved_without_damping_forcing_and_gravity() {
     let mut worst: f64 = 0.0;
     let mut solver = Dopri5::new(Options { rtol: 1e-11, atol: 1e-13, ..Options::default() });
     let (st, _) = solver.integrate_segment(
-        |_t, y| model.rhs(0.0, y),
+        |_t, y| model.rhs(Gas::axial(0.0), y),
         0.0,
         2.0,
         &mut y,
@@ -222,8 +223,8 @@ fn mirroring_the_offset_mirrors_the_yaw() {
     assert_eq!(s[0].peak_yaw, -s[1].peak_yaw);
     assert!(s[0].psi_end != 0.0);
     for k in 0..burst.rounds {
-        assert_eq!(shots[2 * k], -shots[2 * burst.rounds + 2 * k]);
-        assert_eq!(shots[2 * k + 1], shots[2 * burst.rounds + 2 * k + 1]);
+        assert_eq!(shots[4 * k], -shots[4 * burst.rounds + 4 * k]);
+        assert_eq!(shots[4 * k + 1], shots[4 * burst.rounds + 4 * k + 1]);
     }
 }
 
@@ -237,7 +238,14 @@ fn the_lane_engine_is_the_scalar_integrator_bit_for_bit() {
     let mut solver = Dopri5::new(cfg.opts);
     for seg in burst.segments(cfg.t_end) {
         let piece = seg.piece;
-        let (st, _) = solver.integrate_segment(|t, y| model.rhs(piece.force(t), y), seg.t0, seg.t1, &mut y, None, None);
+        let (st, _) = solver.integrate_segment(
+            |t, y| model.rhs(Gas::axial(piece.force(t)), y),
+            seg.t0,
+            seg.t1,
+            &mut y,
+            None,
+            None,
+        );
         assert_eq!(st, Status::Success);
     }
     let (s, _) = solve_spatial::<1>(vec![model], &burst, &cfg);
@@ -292,24 +300,24 @@ fn spatial_batches_match_single_solves_for_every_thread_count() {
     let mut reference = Vec::new();
     for p in &rows {
         let m = Spatial::new(p, cfg.gravity).unwrap();
-        let mut shots = vec![0.0; burst.rounds * 2];
+        let mut shots = vec![0.0; burst.rounds * 4];
         let s = solve_into(&m, &burst, &cfg, &mut shots, None, |_, _| {});
         reference.push((s, shots));
     }
     for threads in [1, 3] {
         let mut sums = vec![Summary::default(); n];
-        let mut shots = vec![0.0; n * burst.rounds * 2];
+        let mut shots = vec![0.0; n * burst.rounds * 4];
         let mut out = BatchOutput { summaries: &mut sums, shot_angles: &mut shots, samples: None };
         run_batch_with_threads::<Spatial, N_SPATIAL>(&input, &mut out, Some(threads)).unwrap();
         for (i, (s, sh)) in reference.iter().enumerate() {
             assert_eq!(sums[i], *s, "row {i}, {threads} threads");
-            assert_eq!(&shots[i * 6..(i + 1) * 6], &sh[..], "row {i}");
+            assert_eq!(&shots[i * 12..(i + 1) * 12], &sh[..], "row {i}");
             assert!(s.psi_end.is_finite() && s.psi_end != 0.0);
         }
     }
     // A bad yaw field is reported with its row.
     let mut bad = flat.clone();
-    bad[10 * 20 + 16] = -1.0; // row 10: IT is the 17th of 20 values
+    bad[10 * 21 + 17] = -1.0; // row 10: IT is the 18th of 21 values
     let input = BatchInput { params: &bad, burst: &burst, burst_rows: None, cfg, t_eval: None };
     let err = input.validate::<Spatial, N_SPATIAL>().unwrap_err().to_string();
     assert!(err.starts_with("row 10:") && err.contains("IT"), "{err}");

@@ -37,7 +37,7 @@ def test_climb_last_is_the_last_shots_angle_at_its_muzzle_exit_and_does_not_depe
 def test_climb_last_is_an_output_of_every_analysis_and_the_report():
     batch = sf.simulate_batch({"C2": [30.0, 60.0]})
     np.testing.assert_array_equal(batch.output("climb_last"), batch.shot_angles[:, -1])
-    np.testing.assert_allclose(batch.output("impact_last", 200.0), 200.0 * np.tan(batch.shot_angles[:, -1]))
+    np.testing.assert_allclose(batch.output("impact_last", 200.0), 200.0 * np.tan(batch.launch_angles[:, -1]))
     code, out, _ = shoulderfire_cli("simulate", "--rounds", "5", "--json")
     d = json.loads(out)
     assert code == 0 and d["climb_last_mrad"] == pytest.approx(1e3 * sf.simulate(burst=sf.Burst(rounds=5)).climb_last)

@@ -224,7 +224,7 @@ def test_batch_to_frame_and_result_plot(tmp_path):
     b = sf.simulate_batch({"K1": [1500.0, 2500.0]})
     df = b.to_frame()
     assert list(df["theta_end"]) == list(b.theta_end) and df.shape[0] == 2
-    np.testing.assert_array_equal(df["shot3_offset"], 100.0 * np.tan(b.shot_angles[:, 2]))
+    np.testing.assert_array_equal(df["shot3_offset"], 100.0 * np.tan(b.launch_angles[:, 2]))
     import matplotlib
 
     matplotlib.use("Agg")

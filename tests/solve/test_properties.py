@@ -20,6 +20,7 @@ from shoulderfire import montecarlo
 pytestmark = pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")
 
 NP = len(sf.Params.FIELDS)
+LM = sf.Params.FIELDS.index("Lm")  # rounds to 0 m, which is no muzzle
 
 params_st = st.builds(
     sf.Params,
@@ -113,7 +114,7 @@ def _fuzz_cases():
         "3-d": (base[None], sf.InputError),
         "too few columns": (base[:, :-1], sf.InputError),
         "too many columns": (np.hstack([base, base[:, :1]]), sf.InputError),
-        "int dtype": (np.round(base).astype(int) + (np.arange(NP) < 4), None),
+        "int dtype": (np.round(base).astype(int) + ((np.arange(NP) < 4) | (np.arange(NP) == LM)), None),
         "object dtype": (base.astype(object), sf.InputError),
         "bool dtype": (base > 0, sf.InputError),
         "fortran order": (np.asfortranarray(base), None),

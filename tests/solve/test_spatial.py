@@ -73,7 +73,7 @@ def test_default_burst_climbs_and_drifts_right():
     assert np.all(np.diff(pts[:, 0]) > 0) and np.all(np.diff(pts[:, 1]) > 0)
     assert res.psi_end < 0  # muzzle to the right = negative yaw
     # The offsets are R tan(angle) of the recorded angles.
-    np.testing.assert_allclose(pts[:, 0], 100 * np.tan(res.shot_angles_h))
+    np.testing.assert_allclose(pts[:, 0], 100 * np.tan(res.launch_angles_h))
 
 
 def test_batch_matches_single_solves_and_names_the_model():

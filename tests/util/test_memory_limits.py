@@ -86,4 +86,6 @@ def test_memory_scales_with_the_work_not_the_burst_length():
     """)
     assert proc.returncode == 0, proc.stderr
     grown = float(proc.stdout)
-    assert grown < 64 + 40, f"{grown:.0f} MB for 64 MB of outputs"  # outputs 8 x 10^6 doubles
+    # The outputs: the core's 8 x 10^6 x 2 doubles (bore and launch angles, 128 MB) and,
+    # while they are exported, their two columns (2 x 64 MB).
+    assert grown < 256 + 40, f"{grown:.0f} MB for 128 MB of outputs"

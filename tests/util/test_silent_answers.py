@@ -81,7 +81,7 @@ def test_dispersion_statistics_are_accurate_relative_to_themselves(rel_sd):
         res = montecarlo.run(burst=sf.Burst(rounds=rounds), dists={"K1": {"dist": "lognormal", "rel_sd": rel_sd}},
                              n=3 * montecarlo.BLOCK + 123, seed=7, keep="all", progress=False, chunk=4096)
         imp = res.summary["impact"]
-        offsets = (imp["range_m"] * np.tan(res.outputs["shot_angles"])).ravel()
+        offsets = (imp["range_m"] * np.tan(res.outputs["launch_angles"])).ravel()
         mpi = offsets.mean()
         assert imp["mpi"] == pytest.approx(mpi, rel=1e-12)
         exact_r50 = np.quantile(np.abs(offsets - mpi), 0.5, method="lower")

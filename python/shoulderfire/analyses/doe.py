@@ -32,9 +32,9 @@ DEFAULT_AT = At()
 
 def design_row_bytes(values: int, rounds: int = 0) -> int:
     """Bytes one row of a design holds at once, for sizing before any work: its
-    ``values`` floats and its row of the batch's outputs (about 40 scalars, and a
-    vertical and a horizontal angle for each of ``rounds`` shots)."""
-    return 8 * (values + 40 + 2 * rounds)
+    ``values`` floats and its row of the batch's outputs (about 40 scalars, and the
+    bore's and the launch's vertical and horizontal angles for each of ``rounds`` shots)."""
+    return 8 * (values + 40 + 4 * rounds)
 
 
 def variable_fields(params: Optional[Params] = None) -> Tuple[str, ...]:

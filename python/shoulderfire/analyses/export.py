@@ -78,8 +78,10 @@ class PopulationWriter:
                 cols[f"{key}_{OUTPUTS[key].unit}"] = out[key]
         for k in range(self.rounds):
             cols[f"shot{k + 1}_angle_rad"] = out["shot_angles"][:, k]
+            cols[f"shot{k + 1}_launch_angle_rad"] = out["launch_angles"][:, k]
             if "shot_angles_h" in out:
                 cols[f"shot{k + 1}_h_angle_rad"] = out["shot_angles_h"][:, k]
+                cols[f"shot{k + 1}_h_launch_angle_rad"] = out["launch_angles_h"][:, k]
         for name in self.outputs:
             unit = OUTPUTS[name].unit.replace(" ", "_").replace("/", "_")
             cols[f"{name}_{unit}"] = out[self.output_key + name]

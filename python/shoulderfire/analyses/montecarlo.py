@@ -186,11 +186,11 @@ def _run_chunk(plan: _Plan, first: int, last: int, at: At, keep: bool, ctx: Cont
     return _reduce_blocks(first, last, x, out, at, ctx, keep)
 
 
-KEPT_OUTPUTS = ("theta_end", "shot_angles", "peak_recoil", "peak_pitch", "status")
+KEPT_OUTPUTS = ("theta_end", "shot_angles", "launch_angles", "peak_recoil", "peak_pitch", "status")
 #: The registry outputs a run summarises by default: the climb and what the shooter's body takes.
 DEFAULT_OUTPUTS = ("climb_last", "peak_shoulder_force", "shoulder_impulse", "energy_absorbed")
 #: What a spatial run keeps besides.
-KEPT_SPATIAL = ("shot_angles_h", "psi_end", "peak_yaw")
+KEPT_SPATIAL = ("shot_angles_h", "launch_angles_h", "psi_end", "peak_yaw")
 
 
 def _kept(model: str) -> Tuple[str, ...]:
@@ -277,7 +277,7 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
                                   OUTPUT_KEY)
     if keep == "all":  # every draw and output stays in memory: size it before the first solve
         per_row = 8 * (len(names) + len(_kept(params.MODEL)) + len(summarised)
-                       + burst.rounds * (2 if params.MODEL == "spatial" else 1))
+                       + burst.rounds * (4 if params.MODEL == "spatial" else 2))  # bore and launch angles
         check_memory("keep='all'", n, per_row, "use keep='summary' (the statistics, in memory bounded by `chunk`), "
                      "or stream the rows to a file (parquet=...)")
     ss = normalize_seed(seed)
@@ -369,8 +369,9 @@ class MonteCarloResult(ShortRepr):
     samples : dict name -> ndarray (n,) or None
         The drawn values (``keep="all"``).
     outputs : dict or None
-        ``theta_end``, ``shot_angles``, ``peak_recoil``, ``peak_pitch``, ``status`` (and
-        for the spatial model ``shot_angles_h``, ``psi_end``, ``peak_yaw``) and each
+        ``theta_end``, ``shot_angles``, ``launch_angles``, ``peak_recoil``, ``peak_pitch``,
+        ``status`` (and for the spatial model ``shot_angles_h``, ``launch_angles_h``,
+        ``psi_end``, ``peak_yaw``) and each
         summarised registry output, per shooter (``keep="all"``).
     seed_entropy : int
         Pass as ``seed`` to reproduce the run.

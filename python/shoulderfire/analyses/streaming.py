@@ -108,8 +108,8 @@ class Centers:
     @classmethod
     def of_block(cls, out: Mapping[str, np.ndarray], range_m: float) -> "Centers":
         ok = out["status"] == Status.SUCCESS
-        th, offsets = out["theta_end"][ok], impact_offsets(out["shot_angles"][ok], range_m)
-        h = impact_offsets(out["shot_angles_h"][ok], range_m) if "shot_angles_h" in out else np.zeros(0)
+        th, offsets = out["theta_end"][ok], impact_offsets(out["launch_angles"][ok], range_m)
+        h = impact_offsets(out["launch_angles_h"][ok], range_m) if "launch_angles_h" in out else np.zeros(0)
         means = tuple((k[len(OUTPUT_KEY):], float(v[ok].mean()) if ok.any() else 0.0)
                       for k, v in out.items() if k.startswith(OUTPUT_KEY))
         return cls(theta=float(th.mean()) if th.size else 0.0,
@@ -137,9 +137,9 @@ class Rows:
     @classmethod
     def of(cls, out: Mapping[str, np.ndarray], at: At, centers: Centers) -> "Rows":
         ok = out["status"] == Status.SUCCESS
-        shots = out["shot_angles"][ok]
+        shots = out["launch_angles"][ok]  # where the bullets go: the launch direction
         offsets = impact_offsets(shots, at.range_m)
-        h_angles = out["shot_angles_h"][ok] if "shot_angles_h" in out else np.zeros_like(shots)
+        h_angles = out["launch_angles_h"][ok] if "launch_angles_h" in out else np.zeros_like(shots)
         points = impact_points(h_angles, shots, at.range_m)
         has = len(shots) > 0
         hits = None if at.target is None else at.target.hit_probability(points, at.range_m)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any, Optional, Tuple
+from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 
@@ -15,10 +15,16 @@ from .params import SpatialParams, _as_float
 
 #: Pulse shapes (docs/model.md, "Excitation F(t)").
 SHAPES = tuple(_core.SHAPES)
-#: Burst fields that may vary per row of a batch, in the core's column order.
-ROW_FIELDS = ("impulse", "duration", "rate_rpm", "barrel_time")
+#: Burst fields that may vary per row of a batch, in the core's column order: the shots,
+#: the bullets' muzzle velocity, and the muzzle device's fractions (design variables).
+ROW_FIELDS = ("impulse", "duration", "rate_rpm", "barrel_time", "muzzle_velocity", "eta", "kappa_v", "kappa_h")
 #: Units of the per-row burst fields.
-ROW_UNITS = {"impulse": "N s", "duration": "s", "rate_rpm": "1/min", "barrel_time": "s"}
+ROW_UNITS = {"impulse": "N s", "duration": "s", "rate_rpm": "1/min", "barrel_time": "s", "muzzle_velocity": "m/s",
+             "eta": "1", "kappa_v": "1", "kappa_h": "1"}
+#: The muzzle device's fields.
+DEVICE_FIELDS = ("eta", "kappa_v", "kappa_h")
+#: The default burst's fields (MODEL.md's shots, a bare muzzle), from the core.
+_DEFAULTS: Dict[str, Any] = dict(_core.BURST_DEFAULTS)
 
 
 @checked_keywords
@@ -46,7 +52,22 @@ class Burst:
         time constant (tau - barrel_time)/5) or ``"tabulated"`` (see :meth:`tabulated`).
     barrel_time : float
         Time from the shot's start to muzzle exit (s): where the bullet's angle is
-        taken, and the kink of the bore-exp shape.
+        taken, and the kink of the bore-exp shape. The part of a pulse after it is the
+        gas jet a muzzle device acts on.
+    muzzle_velocity : float
+        The bullets' velocity relative to the weapon at muzzle exit, v0 (m/s; default
+        915). With the muzzle's own velocity it gives each bullet's launch direction
+        (:attr:`~shoulderfire.SimulationResult.launch_angles`, docs/model.md "Launch").
+    eta, kappa_v, kappa_h : float
+        A muzzle device on the gas jet (all 0: a bare muzzle; see :meth:`with_device`
+        for named presets and docs/devices.md): the weapon receives (1 - eta) of the
+        jet's force along the bore (0 <= eta <= 2), and its ports throw the fractions
+        kappa_v up and kappa_h to the shooter's right (each in [-1, 1]), which push
+        the muzzle down and to the left.
+    bore_impulse : float, optional
+        Bore-exp shape only: the impulse of the in-bore part (N s), the rest of
+        ``impulse`` being the jet's; by default one continuous pulse. Bursts from
+        cartridge data set it (:meth:`from_cartridge`).
     table : tuple of (t, force), optional
         For ``shape="tabulated"``: one shot's force-time curve, times (s) strictly
         increasing from >= 0, forces (N) >= 0, interpolated linearly. The curve is
@@ -58,13 +79,18 @@ class Burst:
         On a value outside its domain or pulses longer than the shot period.
     """
 
-    rounds: int = 3
-    rate_rpm: float = 600.0
-    impulse: float = 6.0
-    duration: float = 3e-3
-    shape: str = "half-sine"
-    barrel_time: float = 1e-3
+    rounds: int = _DEFAULTS["rounds"]
+    rate_rpm: float = _DEFAULTS["rate_rpm"]
+    impulse: float = _DEFAULTS["impulse"]
+    duration: float = _DEFAULTS["duration"]
+    shape: str = _DEFAULTS["shape"]
+    barrel_time: float = _DEFAULTS["barrel_time"]
     table: Optional[Tuple[Tuple[float, ...], Tuple[float, ...]]] = None
+    muzzle_velocity: float = _DEFAULTS["muzzle_velocity"]
+    eta: float = _DEFAULTS["eta"]
+    kappa_v: float = _DEFAULTS["kappa_v"]
+    kappa_h: float = _DEFAULTS["kappa_h"]
+    bore_impulse: Optional[float] = None
     _core: Any = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -84,15 +110,33 @@ class Burst:
             object.__setattr__(self, "table", (tuple(table_t.tolist()), tuple(table_f.tolist())))
         elif self.table is not None:
             raise InputError(f"`table` is only used with shape='tabulated', not {self.shape!r}")
+        if self.bore_impulse is not None:
+            object.__setattr__(self, "bore_impulse", _as_float("bore_impulse", self.bore_impulse))
         core = _core.CoreBurst(self.shape, self.rounds, self.impulse, self.duration,
-                               self.rate_rpm, self.barrel_time, table_t, table_f)
+                               self.rate_rpm, self.barrel_time, table_t, table_f,
+                               muzzle_velocity=self.muzzle_velocity, eta=self.eta, kappa_v=self.kappa_v,
+                               kappa_h=self.kappa_h, bore_impulse=self.bore_impulse)
         object.__setattr__(self, "_core", core)
         plausible.check({"rounds": self.rounds, **{n: getattr(self, n) for n in ROW_FIELDS}}, stacklevel=5)
 
     def __reduce__(self):
         # The validated core object is rebuilt on unpickling (it does not pickle).
         return (self.__class__, (self.rounds, self.rate_rpm, self.impulse, self.duration, self.shape,
-                                 self.barrel_time, self.table))
+                                 self.barrel_time, self.table, self.muzzle_velocity, self.eta, self.kappa_v,
+                                 self.kappa_h, self.bore_impulse))
+
+    @property
+    def has_device(self) -> bool:
+        """Whether a muzzle device acts on the jet (any of eta, kappa_v, kappa_h nonzero)."""
+        return any(getattr(self, n) != 0.0 for n in DEVICE_FIELDS)
+
+    def with_device(self, name: str) -> "Burst":
+        """A copy with the muzzle device preset ``name`` (see
+        :data:`shoulderfire.inputs.devices.DEVICES`: bare, flash-hider, a2-birdcage,
+        two-port-brake, three-port-brake) setting eta, kappa_v and kappa_h."""
+        from .devices import device
+
+        return self.replace(**device(name).fields())
 
     @classmethod
     def tabulated(cls, t: Any, force: Any, *, rounds: int = 3,
@@ -163,7 +207,10 @@ class Burst:
         Returns
         -------
         Burst
-            impulse = m_b v0 + m_c k v0 (N s), barrel_time = 2 L / v0 (s).
+            impulse = m_b v0 + m_c k v0 (N s), barrel_time = 2 L / v0 (s), the
+            cartridge's muzzle velocity, and (bore-exp) the textbook split of the
+            impulse: m_b v0 + m_c v0 / 2 in the bore (the gas moving at half the
+            bullet's speed), m_c (k - 1/2) v0 in the jet a muzzle device acts on.
         """
         from .ammunition import Cartridge
         from .ammunition import cartridge as named
@@ -185,8 +232,12 @@ class Burst:
             c = Cartridge.of(gas_velocity_factor=1.75 if gas_velocity_factor is None else gas_velocity_factor,
                              **numbers)
         tau = 3.0 * c.barrel_time if duration is None else duration
+        # The textbook split (MODEL.md): in the bore the bullet's momentum and the gas's at
+        # half the bullet's speed; the jet carries the rest of the gas's momentum.
+        bore = c.bullet_mass * c.muzzle_velocity + 0.5 * c.charge_mass * c.muzzle_velocity
         return cls(rounds=rounds, rate_rpm=rate_rpm, impulse=c.impulse, duration=tau, shape=shape,
-                   barrel_time=c.barrel_time)
+                   barrel_time=c.barrel_time, muzzle_velocity=c.muzzle_velocity,
+                   bore_impulse=min(bore, c.impulse) if shape == "bore-exp" else None)
 
     @classmethod
     def from_pressure(cls, t: Any, pressure: Any, bore_diameter: float, *,
@@ -262,7 +313,7 @@ class Burst:
         return self._core.force(flat, real("t_end", t_end, positive=True)).reshape(t_arr.shape)
 
     def row_values(self) -> np.ndarray:
-        """The per-row batch columns (impulse, duration, rate_rpm, barrel_time)."""
+        """The per-row batch columns (:data:`ROW_FIELDS` order)."""
         return np.array([getattr(self, k) for k in ROW_FIELDS], dtype=np.float64)
 
 

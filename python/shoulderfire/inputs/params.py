@@ -66,6 +66,10 @@ class Params:
         Aim (rest) pitch angle, positive muzzle up (rad).
     g : float
         Gravitational acceleration (m/s^2).
+    Lm : float
+        Weapon centroid to muzzle along the bore (m): the lever arm of a muzzle device's
+        normal forces and of the muzzle's own velocity in the bullet's launch (default
+        0.5 m, MODEL.md's assumption for a 4.5 kg rifle with a 20-inch barrel).
 
     Raises
     ------
@@ -73,7 +77,7 @@ class Params:
         A field is not a real number (also a TypeError).
     shoulderfire.InputError
         A value is outside its domain: non-finite; a non-positive mass or inertia; a
-        negative stiffness or damping; a length beyond +-1000 m, abs(theta0) > pi/2 or
+        negative stiffness or damping; a length beyond +-1000 m (Lm must be > 0), abs(theta0) > pi/2 or
         g > 1e4 m/s^2 (where the model's millimetre and milliradian motions would be
         lost in floating-point rounding); a mass matrix that is not positive definite.
     """
@@ -93,6 +97,7 @@ class Params:
     delta_p: float = _DEFAULTS_SI["delta_p"]
     theta0: float = _DEFAULTS_SI["theta0"]
     g: float = _DEFAULTS_SI["g"]
+    Lm: float = _DEFAULTS_SI["Lm"]
     #: The validated row in FIELDS order (read-only), set by __post_init__.
     _row: np.ndarray = dataclasses.field(init=False, repr=False, compare=False)
 
@@ -106,7 +111,7 @@ class Params:
     UNITS: ClassVar[Dict[str, str]] = {
         "MA": "kg", "MB": "kg", "IA": "kg m^2", "IB": "kg m^2", "K1": "N/m", "K2": "N m/rad",
         "C1": "N s/m", "C2": "N m s/rad", "L0": "m", "delta0": "m", "X0": "m", "delta": "m",
-        "delta_p": "m", "theta0": "rad", "g": "m/s^2",
+        "delta_p": "m", "theta0": "rad", "g": "m/s^2", "Lm": "m",
     }
 
     #: What each field is, for option help and tables (its unit is in UNITS).
@@ -118,6 +123,7 @@ class Params:
         "centre O", "delta0": "arm centroid across the bore", "X0": "rest position of the weapon centroid along the "
         "bore", "delta": "weapon centroid across the bore", "delta_p": "lever arm of the gas force about O (delta')",
         "theta0": "aim pitch angle, + muzzle up", "g": "gravitational acceleration",
+        "Lm": "weapon centroid to muzzle along the bore",
     }
 
     def __post_init__(self) -> None:

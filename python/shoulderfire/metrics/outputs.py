@@ -26,7 +26,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
 def impact_offsets(angles: Any, range_m: float) -> np.ndarray:
     """Impact offsets (m) at ``range_m`` (m) of bullets leaving at ``angles`` (rad)
-    from the aim line: R tan(angle), no drop, no jump."""
+    from the aim line: R tan(angle), no drop. The results' impacts take the launch
+    angles (the bore's with the muzzle's own velocity, jump)."""
     return check_range(range_m) * np.tan(angles)
 
 
@@ -76,7 +77,7 @@ def _check_target(target: Any) -> Optional["Target"]:
 
 
 def _burst_spread(b: "BatchResult", at: At) -> np.ndarray:
-    off = impact_offsets(b.shot_angles, at.range_m)
+    off = impact_offsets(b.launch_angles, at.range_m)
     return off.max(axis=1) - off.min(axis=1)
 
 
@@ -161,7 +162,7 @@ OUTPUTS: Dict[str, Output] = {o.name: o for o in (
     # The climb people mean: where the last shot's bore points as it leaves the muzzle.
     Output("climb_last", lambda b, at: b.shot_angles[:, -1], "rad",
            "Climb at the last shot's muzzle exit (vertical shot angle)", "mrad", 1e3, is_angle=True, signed=True),
-    Output("impact_last", lambda b, at: impact_offsets(b.shot_angles[:, -1], at.range_m), "m",
+    Output("impact_last", lambda b, at: impact_offsets(b.launch_angles[:, -1], at.range_m), "m",
            "Last shot's vertical impact offset at the target", "m", 1.0, is_angle=False, signed=True,
            at_target=True),
     _engine("peak_pitch", "Peak pitch", "mrad", 1e3),
@@ -173,7 +174,7 @@ OUTPUTS: Dict[str, Output] = {o.name: o for o in (
     Output("shot_sd", _shot_sd, "rad", "Shot angle sd (vertical)", "mrad", 1e3, is_angle=True),
     Output("burst_spread", _burst_spread, "m", "Burst vertical spread at the target (max - min impact)", "m",
            1.0, is_angle=False, at_target=True),
-    Output("impact", lambda b, at: np.abs(impact_offsets(b.shot_angles, at.range_m)).mean(axis=1), "m",
+    Output("impact", lambda b, at: np.abs(impact_offsets(b.launch_angles, at.range_m)).mean(axis=1), "m",
            "Mean |vertical impact offset| at the target", "m", 1.0, is_angle=False, at_target=True),
     # The spatial model's own outputs.
     _engine("psi_end", "Yaw at t_end psi_end (+ left)", "mrad", 1e3, signed=True),

@@ -203,7 +203,7 @@ def plot_impacts(result: Any, ax: Any = None, title: Optional[str] = None, max_p
         ax.text(0.98, 0.98, "summary run: shot means +- sd only\n(keep='all' draws every impact)",
                 transform=ax.transAxes, fontsize="x-small", color="0.3", ha="right", va="top")
     if result.outputs is not None:
-        offsets = impact_offsets(result.outputs["shot_angles"][:max_points], result.range_m)
+        offsets = impact_offsets(result.outputs["launch_angles"][:max_points], result.range_m)
         for k in range(result.rounds):
             ax.plot(np.full(offsets.shape[0], shots[k]), offsets[:, k], "o", ms=2, alpha=0.15, color="C0",
                     label="impacts" if k == 0 else None, rasterized=True)
@@ -363,8 +363,9 @@ def plot_pattern(result: Any, ax: Any = None, target: Any = None, title: Optiona
     if result.outputs is not None:
         from ..metrics.outputs import impact_points
 
-        h = result.outputs.get("shot_angles_h", np.zeros_like(result.outputs["shot_angles"]))
-        pts = impact_points(h[:max_points], result.outputs["shot_angles"][:max_points], result.range_m)
+        v = result.outputs["launch_angles"]
+        h = result.outputs.get("launch_angles_h", np.zeros_like(v))
+        pts = impact_points(h[:max_points], v[:max_points], result.range_m)
         for k in range(result.rounds):
             ax.plot(pts[:, k, 0], pts[:, k, 1], "o", ms=2, alpha=0.25, color=f"C{k % 10}",
                     label=f"shot {k + 1}", rasterized=True)

@@ -76,6 +76,11 @@ class SimulationResult(ShortRepr):
     shot_angles_h : ndarray, shape (rounds,)
         Horizontal angle of each shot, positive to the shooter's right (rad); zeros
         for the planar model.
+    launch_angles, launch_angles_h : ndarray, shape (rounds,)
+        Vertical and horizontal angles of each bullet's launch direction (rad): the
+        bore's, turned by the muzzle's own velocity (jump; docs/model.md "Launch").
+        The impacts (:meth:`impact_offsets`, :meth:`impact_points`), groups and hit
+        probabilities use these; ``launch_angles_h`` is zeros for the planar model.
     psi_end, peak_yaw : float
         Spatial model: psi(t_end) - psi0 and the yaw farthest from the aim (signed,
         rad); 0 for the planar model.
@@ -120,6 +125,8 @@ class SimulationResult(ShortRepr):
     t_end: float = 0.3
     method: str = "dopri5"
     shot_angles_h: np.ndarray = None  # type: ignore[assignment]  # planar: zeros, set by __post_init__
+    launch_angles: np.ndarray = None  # type: ignore[assignment]  # set by the solve
+    launch_angles_h: np.ndarray = None  # type: ignore[assignment]  # planar: zeros, set by __post_init__
     psi_end: float = 0.0
     peak_yaw: float = 0.0
     peak_shoulder_force: float = math.nan
@@ -133,8 +140,9 @@ class SimulationResult(ShortRepr):
     t_reached: float = math.nan
 
     def __post_init__(self) -> None:
-        if self.shot_angles_h is None:  # planar: zeros (rounds values; broadcast_to costs more)
-            object.__setattr__(self, "shot_angles_h", np.zeros(self.shot_angles.shape))
+        for c in schema.yaw_only():
+            if c.kind == "shot" and getattr(self, c.name) is None:  # planar: zeros (rounds values)
+                object.__setattr__(self, c.name, np.zeros(self.shot_angles.shape))
 
     @property
     def model(self) -> str:
@@ -196,15 +204,18 @@ class SimulationResult(ShortRepr):
         }
 
     def shot_rows(self, range_m: float = 100.0) -> list:
-        """Each shot: its muzzle exit (ms), vertical angle (mrad) and impact offset at
-        ``range_m`` (m); for the spatial model also the horizontal angle and offset."""
+        """Each shot: its muzzle exit (ms), the bore's vertical angle and the bullet's
+        launch angle (mrad), and its impact offset at ``range_m`` (m, from the launch);
+        for the spatial model also the horizontal angles and offset."""
         offsets = self.impact_offsets(range_m)
-        rows = [{"shot": k + 1, "muzzle_exit_ms": 1e3 * te, "angle_mrad": 1e3 * a, "offset_m": float(o)}
-                for k, (te, a, o) in enumerate(zip(self.burst.muzzle_exit_times, self.shot_angles, offsets))]
+        rows = [{"shot": k + 1, "muzzle_exit_ms": 1e3 * te, "angle_mrad": 1e3 * a, "launch_mrad": 1e3 * la,
+                 "offset_m": float(o)}
+                for k, (te, a, la, o) in enumerate(zip(self.burst.muzzle_exit_times, self.shot_angles,
+                                                       self.launch_angles, offsets))]
         if self.model == "spatial":
-            h = impact_offsets(self.shot_angles_h, range_m)
-            for row, a, o in zip(rows, self.shot_angles_h, h):
-                row.update(h_angle_mrad=1e3 * a, h_offset_m=float(o))
+            h = impact_offsets(self.launch_angles_h, range_m)
+            for row, a, la, o in zip(rows, self.shot_angles_h, self.launch_angles_h, h):
+                row.update(h_angle_mrad=1e3 * a, h_launch_mrad=1e3 * la, h_offset_m=float(o))
         return rows
 
     def hit_probability(self, target: Any, range_m: float = 100.0) -> np.ndarray:
@@ -348,12 +359,12 @@ class SimulationResult(ShortRepr):
 
     def impact_offsets(self, range_m: float = 100.0) -> np.ndarray:
         """Vertical impact offset of each shot at ``range_m`` (m, finite and > 0): R tan(shot angle)."""
-        return impact_offsets(self.shot_angles, range_m)
+        return impact_offsets(self.launch_angles, range_m)
 
     def impact_points(self, range_m: float = 100.0) -> np.ndarray:
         """Impact points (rounds, 2) on the target face at ``range_m``: (h, v) in m, h
         positive to the shooter's right, v up (h = 0 for the planar model)."""
-        return impact_points(self.shot_angles_h, self.shot_angles, range_m)
+        return impact_points(self.launch_angles_h, self.launch_angles, range_m)
 
     def plot(self, axes: Any = None, **kw: Any):
         """Recoil displacement, recoil velocity and pitch against time (Figure 3), and
@@ -404,6 +415,10 @@ class BatchResult(ShortRepr):
     shot_angles_h : ndarray (N, rounds)
         Horizontal angle of each shot, positive to the shooter's right (rad); zeros
         for the planar model.
+    launch_angles, launch_angles_h : ndarray (N, rounds)
+        Vertical and horizontal angles of each bullet's launch direction (rad): the
+        bore's with the muzzle's own velocity (jump). Impacts, groups and hit
+        probabilities use these; ``launch_angles_h`` is zeros for the planar model.
     psi_end, peak_yaw : ndarray (N,)
         Spatial model: psi(t_end) - psi0 and the signed peak yaw (rad); zeros for
         the planar model.
@@ -435,6 +450,8 @@ class BatchResult(ShortRepr):
     method: str = "dopri5"
     # Planar: read-only zeros, set by __post_init__.
     shot_angles_h: np.ndarray = None  # type: ignore[assignment]
+    launch_angles: np.ndarray = None  # type: ignore[assignment]
+    launch_angles_h: np.ndarray = None  # type: ignore[assignment]
     psi_end: np.ndarray = None  # type: ignore[assignment]
     peak_yaw: np.ndarray = None  # type: ignore[assignment]
     dissipated_yaw: np.ndarray = None  # type: ignore[assignment]
@@ -481,12 +498,12 @@ class BatchResult(ShortRepr):
 
     def impact_offsets(self, range_m: float = 100.0) -> np.ndarray:
         """Vertical impact offsets (N, rounds) at ``range_m`` (m, finite and > 0): R tan(shot angle)."""
-        return impact_offsets(self.shot_angles, range_m)
+        return impact_offsets(self.launch_angles, range_m)
 
     def impact_points(self, range_m: float = 100.0) -> np.ndarray:
         """Impact points (N, rounds, 2) on the target face at ``range_m``: (h, v) in m,
         h positive to the shooter's right, v up (h = 0 for the planar model)."""
-        return impact_points(self.shot_angles_h, self.shot_angles, range_m)
+        return impact_points(self.launch_angles_h, self.launch_angles, range_m)
 
     @property
     def energy_dissipated(self) -> np.ndarray:
@@ -522,12 +539,14 @@ class BatchResult(ShortRepr):
         for j, name in enumerate(MODELS[self.model].STATE):  # y(t_end)
             cols[f"{name}_final"] = self.y_end[:, j]
         offsets = self.impact_offsets(range_m)
-        h = impact_offsets(self.shot_angles_h, range_m)
+        h = impact_offsets(self.launch_angles_h, range_m)
         for k in range(self.shot_angles.shape[1]):
             cols[f"shot{k + 1}_angle"] = self.shot_angles[:, k]
+            cols[f"shot{k + 1}_launch_angle"] = self.launch_angles[:, k]
             cols[f"shot{k + 1}_offset"] = offsets[:, k]
             if spatial:
                 cols[f"shot{k + 1}_h_angle"] = self.shot_angles_h[:, k]
+                cols[f"shot{k + 1}_h_launch_angle"] = self.launch_angles_h[:, k]
                 cols[f"shot{k + 1}_h_offset"] = h[:, k]
         cols.update(nfev=self.nfev, status=self.status, t_reached=self.t_reached)
         return pd.DataFrame(cols)

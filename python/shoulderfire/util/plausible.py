@@ -60,6 +60,8 @@ PLAUSIBLE: Dict[str, Range] = {
     "delta_p": Range(-0.5, 0.5, "m", "the gas force's lever arm about the shoulder; Table 1 0.02 m"),
     "theta0": Range(-1.2, 1.2, "rad", "aim within about 70 degrees of the horizontal"),
     "g": Range(9.76, 9.84, "m/s^2", "Earth's surface gravity, equator to pole (0 switches gravity off)"),
+    "Lm": Range(0.1, 1.5, "m", "weapon centroid to muzzle: ~0.3 m for a carbine to ~1 m for a long rifle; "
+                "MODEL.md's assumed 0.5 m"),
     # The spatial model's yaw (MODEL.md's assumed defaults e 0.05 m, IT 1, K3 80, C3 95).
     "e": Range(-0.5, 0.5, "m", "the bore's lateral offset from the torso axis: within a shoulder's width"),
     "IT": Range(0.05, 20.0, "kg m^2", "an adult torso's yaw inertia is ~1-2 kg m^2 (whole body ~1.5-3)"),
@@ -67,6 +69,12 @@ PLAUSIBLE: Dict[str, Range] = {
     "C3": Range(1.0, 1e4, "N m s/rad", "two decades either side of MODEL.md's assumed 95 N m s/rad"),
     "psi0": Range(-1.2, 1.2, "rad", "aim within about 70 degrees of straight ahead"),
     # The shots (Burst).
+    "muzzle_velocity": Range(150.0, 1500.0, "m/s", "a subsonic pistol round (~250 m/s) to the fastest rifle "
+                             "rounds (~1200 m/s); 5.56x45 ~915-990"),
+    "eta": Range(0.0, 1.0, "1", "a brake's axial efficiency on the jet: 0 bare, 0.2-0.5 slotted brakes and "
+                 "compensators; above 1 a brake that throws gas back (net forward push)"),
+    "kappa_v": Range(-0.5, 0.5, "1", "a port fraction: a few percent for a compensator's top slots, ~0.3 at most"),
+    "kappa_h": Range(-0.5, 0.5, "1", "a port fraction: a few percent for a compensator's side bias, ~0.3 at most"),
     "impulse": Range(0.5, 60.0, "N s", "recoil impulse per shot: 9x19 mm ~2.5 N s, 5.56x45 ~6.4, 7.62x51 ~13, "
                      ".50 BMG ~45"),
     "free_recoil_velocity": Range(0.1, 10.0, "m/s", "J / M_A: 1-3 m/s for service rifles, 5-6 m/s for the "
