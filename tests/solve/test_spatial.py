@@ -13,7 +13,7 @@ ref = pytest.importorskip("spatial_reference")
 
 
 def test_derived_mass_matrix_has_model_md_facts():
-    M, f, P, F, qs, qds = ref.derivation()
+    M, f, P, _, qs, qds, _, _ = ref.derivation()
     x, th = qs[0], qs[1]
     c, s = sp.cos(th), sp.sin(th)
     m33 = (P["IT"] + (P["IA"] + P["IB"]) * c ** 2
@@ -113,9 +113,9 @@ def test_free_torso_angular_momentum_from_the_impulse_moment():
     # after the pulses equals -e sum(J cos theta) to the accuracy of theta's change.
     p = sf.SpatialParams(K3=0.0, C3=0.0, e=0.08)
     res = sf.simulate(p, sf.Burst(rounds=1), gravity="off", t_end=0.004, rtol=1e-11, atol=1e-13)
-    m_fn, _ = ref._compiled()
+    m_fn = ref._compiled()[0]
     y = res.y[:, -1]
-    args = [*y, 0.0, *(ref.full_params(p.as_dict(), "off")[n] for n in ref.NAMES)]
+    args = [*y, 0.0, 0.0, 0.0, *(ref.full_params(p.as_dict(), "off")[n] for n in ref.NAMES)]
     p_psi = (np.array(m_fn(*args), dtype=float) @ y[3:])[2]
     # theta moves by < 1e-3 rad during the 3 ms pulse: cos theta = 1 to 1e-6.
     assert p_psi == pytest.approx(-p.e * 6.0, rel=1e-5)

@@ -13,16 +13,20 @@ from scipy.integrate import solve_ivp
 from reference_model import PAPER, pulse_pieces
 
 YAW_DEFAULTS = dict(e=0.05, IT=1.0, K3=80.0, C3=95.0, psi0=0.0)
+#: The muzzle (MODEL.md "The muzzle point") and a bare device.
+DEVICE_DEFAULTS = dict(Lm=0.5, eta=0.0, kappa_v=0.0, kappa_h=0.0, v0=915.0)
 NAMES = ("MA", "MB", "IA", "IB", "K1", "K2", "C1", "C2", "L0", "delta0", "X0", "delta", "delta_p", "theta0",
-         "g", "e", "IT", "K3", "C3", "psi0", "Px", "Ptheta")
+         "g", "e", "IT", "K3", "C3", "psi0", "Px", "Ptheta", "Lm")
 
 
 @functools.lru_cache(maxsize=None)
 def derivation():
-    """(M, f, symbols) with M(q) q_ddot = f(t, q, q_dot), derived symbolically."""
+    """(M, f, symbols) with M(q) q_ddot = f(t, q, q_dot), derived symbolically, under the
+    axial gas force F and a device's normal forces Fv (its up ports' reaction, along -n_v)
+    and Fh (its right ports' reaction, along +n_h) applied at the muzzle p_M."""
     t = sp.Symbol("t")
     P = {n: sp.Symbol(n, real=True) for n in NAMES}
-    F = sp.Symbol("F", real=True)
+    F, Fv, Fh = sp.symbols("F Fv Fh", real=True)
     x, th, ps = (sp.Function(n)(t) for n in ("x", "theta", "psi"))
     q = [x, th, ps]
     qd = [sp.diff(c, t) for c in q]
@@ -40,6 +44,13 @@ def derivation():
          + P["K3"] * (ps - P["psi0"]) ** 2 / 2)
     R = (P["C1"] * qd[0] ** 2 + P["C2"] * qd[1] ** 2 + P["C3"] * qd[2] ** 2) / 2
     Q = [-F, F * P["delta_p"], -F * P["e"] * sp.cos(th)]
+    # The device's forces at the muzzle, Q_q = G . dp_M/dq, with n_v = Rz Ry e_Z and n_h = Rz e_Y.
+    rz = sp.Matrix([[sp.cos(ps), -sp.sin(ps), 0], [sp.sin(ps), sp.cos(ps), 0], [0, 0, 1]])
+    ry = sp.Matrix([[sp.cos(th), 0, -sp.sin(th)], [0, 1, 0], [sp.sin(th), 0, sp.cos(th)]])
+    n_v, n_h = rz * ry * sp.Matrix([0, 0, 1]), rz * sp.Matrix([0, 1, 0])
+    pm = point(x + P["Lm"], P["delta_p"])
+    G = -Fv * n_v + Fh * n_h
+    Q = [Q[i] + G.dot(pm.diff(q[i])) for i in range(3)]
     # Plain symbols for the coordinates and rates.
     qs = sp.symbols("x_ theta_ psi_", real=True)
     qds = sp.symbols("xd_ thetad_ psid_", real=True)
@@ -52,19 +63,23 @@ def derivation():
         eqs.append(sp.expand(lhs.subs(subs)))
     M = sp.Matrix(3, 3, lambda i, j: sp.diff(eqs[i], qdds[j]))
     f = sp.Matrix([-(eqs[i].subs({a: 0 for a in qdds})) for i in range(3)])
-    return M, f, P, F, qs, qds
+    # The muzzle point's velocity, for the launch (MODEL.md "Launch").
+    vm = pm.diff(t).subs(subs)
+    d = (rz * ry * sp.Matrix([1, 0, 0])).subs(subs)
+    return M, f, P, (F, Fv, Fh), qs, qds, vm, d
 
 
 @functools.lru_cache(maxsize=None)
 def _compiled():
-    M, f, P, F, qs, qds = derivation()
-    args = [*qs, *qds, F, *(P[n] for n in NAMES)]
-    return sp.lambdify(args, M, "numpy"), sp.lambdify(args, f, "numpy")
+    M, f, P, forces, qs, qds, vm, d = derivation()
+    args = [*qs, *qds, *forces, *(P[n] for n in NAMES)]
+    return (sp.lambdify(args, M, "numpy"), sp.lambdify(args, f, "numpy"), sp.lambdify(args, vm, "numpy"),
+            sp.lambdify(args, d, "numpy"))
 
 
 def full_params(p, gravity="compensated"):
     """MODEL.md's parameters with the gravity mode applied (g and the preload)."""
-    p = {**PAPER, **YAW_DEFAULTS, **(p or {})}
+    p = {**PAPER, **YAW_DEFAULTS, **DEVICE_DEFAULTS, **(p or {})}
     g = 0.0 if gravity == "off" else p["g"]
     th0 = p["theta0"]
     if gravity == "compensated":
@@ -76,11 +91,31 @@ def full_params(p, gravity="compensated"):
     return {**p, "g": g, "Px": px, "Ptheta": pt}
 
 
-def accel(p, y, force):
-    """q_ddot (3,) of the sympy-derived equations at state y (6,) under force (N)."""
-    m_fn, f_fn = _compiled()
-    args = [*y, force, *(p[n] for n in NAMES)]
+def accel(p, y, force, fv=0.0, fh=0.0):
+    """q_ddot (3,) of the sympy-derived equations at state y (6,) under the axial force
+    ``force`` and the device's normal forces ``fv``, ``fh`` (N)."""
+    m_fn, f_fn = _compiled()[:2]
+    args = [*y, force, fv, fh, *(p[n] for n in NAMES)]
     return np.linalg.solve(np.array(m_fn(*args), dtype=float), np.array(f_fn(*args), dtype=float).ravel())
+
+
+def launch_direction(p, y):
+    """(horizontal, vertical) angle of the bullet's launch v0 d + dp_M/dt at state y."""
+    _, _, vm_fn, d_fn = _compiled()
+    args = [*y, 0.0, 0.0, 0.0, *(p[n] for n in NAMES)]
+    v = p["v0"] * np.array(d_fn(*args), dtype=float).ravel() + np.array(vm_fn(*args), dtype=float).ravel()
+    return _aim_angles(p, v)
+
+
+def _aim_angles(p, d):
+    def rz(a):
+        return np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+
+    def ry(a):  # turns e_X up toward e_Z
+        return np.array([[math.cos(a), 0, -math.sin(a)], [0, 1, 0], [math.sin(a), 0, math.cos(a)]])
+
+    a = np.linalg.inv(ry(p["theta0"])) @ np.linalg.inv(rz(p["psi0"])) @ d
+    return math.atan(-a[1] / a[0]), math.atan(a[2] / a[0])
 
 
 def shot_direction(p, y):
@@ -97,8 +132,12 @@ def shot_direction(p, y):
 
 
 def solve_spatial_reference(p=None, gravity="compensated", shape="half-sine", rounds=3, rate_rpm=600.0,
-                            impulse=6.0, duration=3e-3, barrel_time=1e-3, t_end=0.3, rtol=1e-11, atol=1e-13):
-    """Integrate piece by piece between pulse edges; returns (y(t_end), [(h, v) per shot])."""
+                            impulse=6.0, duration=3e-3, barrel_time=1e-3, t_end=0.3, rtol=1e-11, atol=1e-13,
+                            launches=None):
+    """Integrate piece by piece between pulse edges and muzzle exits; returns (y(t_end),
+    [(h, v) of the bore per shot]); with a list ``launches``, each shot's launch (h, v) is
+    appended to it. A device (``eta``, ``kappa_v``, ``kappa_h`` in ``p``) acts on the jet,
+    the part of each pulse after its muzzle exit."""
     p = full_params(p, gravity)
     edges, force = pulse_pieces(shape, impulse, duration, barrel_time)
     period = 60.0 / rate_rpm
@@ -110,13 +149,18 @@ def solve_spatial_reference(p=None, gravity="compensated", shape="half-sine", ro
     for a, b in zip(cuts[:-1], cuts[1:]):
         k = int((0.5 * (a + b)) // period)
         on = k < rounds and 0.5 * (a + b) - k * period < edges[-1]
+        jet = on and 0.5 * (a + b) - k * period > barrel_time
+        axial, kv, kh = (1.0 - p["eta"], p["kappa_v"], p["kappa_h"]) if jet else (1.0, 0.0, 0.0)
 
-        def rhs(t, yy, k=k, on=on):
-            return np.concatenate([yy[3:], accel(p, yy, force(t - k * period) if on else 0.0)])
+        def rhs(t, yy, k=k, on=on, axial=axial, kv=kv, kh=kh):
+            f = force(t - k * period) if on else 0.0
+            return np.concatenate([yy[3:], accel(p, yy, axial * f, kv * f, kh * f)])
 
         sol = solve_ivp(rhs, (a, b), y, method="DOP853", rtol=rtol, atol=atol)
         assert sol.success, sol.message
         y = sol.y[:, -1]
         if any(abs(b - e) < 1e-15 for e in exits):
             shots.append(shot_direction(p, y))
+            if launches is not None:
+                launches.append(launch_direction(p, y))
     return y, shots
