@@ -178,9 +178,17 @@ fn lane_engine_is_the_scalar_integrator_bit_for_bit() {
     // breakpoints (simulate::solve_scalar), both must give the same bits.
     use shoulderfire::rk::Method;
     for method in [Method::Dopri5, Method::Dop853] {
-        for shape in [PulseShape::HalfSine, PulseShape::BoreExp, PulseShape::Triangular] {
+        // A muzzle device too: its segments split at muzzle exit, its forces in the jet.
+        let device = shoulderfire::excitation::Device { eta: 0.3, kappa_v: 0.04, kappa_h: 0.02 };
+        for (shape, device) in [
+            (PulseShape::HalfSine, Default::default()),
+            (PulseShape::BoreExp, Default::default()),
+            (PulseShape::Triangular, Default::default()),
+            (PulseShape::HalfSine, device),
+            (PulseShape::BoreExp, device),
+        ] {
             let p = Params { k1: 1500.0, theta0: 0.03, ..Params::default() };
-            let burst = Burst { shape: shape.clone(), rounds: 4, ..Burst::default() };
+            let burst = Burst { shape: shape.clone(), rounds: 4, device, ..Burst::default() };
             let opts = Options { method, ..Options::default() };
             let cfg = SolveConfig { t_end: 0.4, gravity: Gravity::Raw, opts };
             let model = Planar::new(&p, cfg.gravity).unwrap();

@@ -91,7 +91,7 @@ def test_energy_balance_spatial():
     res = sf.simulate(p, **TIGHT)
     work = _gas_work(res, lambda d: -d.xdot + p.delta_p * d.thetadot - p.e * np.cos(d.theta) * d.y[5])
     # T + V from MODEL.md's kinematics (the sympy derivation's mass matrix and potential).
-    M, f, P, F, qs, qds = ref.derivation()
+    M, f, P, _, qs, qds, _, _ = ref.derivation()
     full = ref.full_params(p.as_dict(), "compensated")
     subs = {P[n]: full[n] for n in ref.NAMES}
     x, th, ps = qs

@@ -224,7 +224,10 @@ class Scenario:
 
         b = self.burst
         burst = {"rounds": b.rounds, "rate_rpm": b.rate_rpm, "impulse": b.impulse, "duration": b.duration,
-                 "shape": b.shape, "barrel_time": b.barrel_time}
+                 "shape": b.shape, "barrel_time": b.barrel_time, "muzzle_velocity": b.muzzle_velocity,
+                 "eta": b.eta, "kappa_v": b.kappa_v, "kappa_h": b.kappa_h}
+        if b.bore_impulse is not None:
+            burst["bore_impulse"] = b.bore_impulse
         if b.table is not None:
             burst["table"] = {"t": list(b.table[0]), "force": list(b.table[1])}
         solver = {o.key: self.solve_kw.get(o.key, o.default) for o in options.SOLVER}
@@ -238,7 +241,7 @@ class Scenario:
             tables["target"] = self.target.as_dict()
         own = {}
         for opt in options.COMMANDS[self.command][1]:
-            if opt.in_file:
+            if opt.in_file and not (opt.requires and not self[opt.requires]):  # what acts only with another
                 value = self[opt.key]
                 if value is not None and value != {} and not (opt.kind == "flag" and value is False):
                     own[opt.key] = {k: list(v) if isinstance(v, tuple) else v for k, v in value.items()} \

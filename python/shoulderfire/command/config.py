@@ -34,7 +34,8 @@ import argparse
 import sys
 from typing import Any, Dict, Mapping, Optional, Tuple
 
-from ..inputs.burst import Burst
+from ..inputs import devices
+from ..inputs.burst import DEVICE_FIELDS, Burst
 from ..inputs.params import DEG, MODELS, Params, SpatialParams
 from ..util.errors import InputError
 from ..util.validation import real
@@ -265,6 +266,20 @@ def burst_from(cfg: Mapping[str, Any], overrides: Mapping[str, Any],
     values.update(overrides)
     ammo = dict(cfg.get("ammunition", {}))
     ammo.update(ammunition or {})
+    # The muzzle device: a preset, then the fractions given one by one; applied to the
+    # shots whatever made them (a cartridge, a pressure curve, a table or the numbers).
+    preset = values.pop("device", None)
+    device = {} if preset is None else devices.device(preset).fields()
+    device.update({k: values.pop(k) for k in DEVICE_FIELDS if k in values})
+    if set(ammo) == {"muzzle_velocity"}:  # no cartridge: the bullets' launch speed alone
+        values["muzzle_velocity"] = ammo.pop("muzzle_velocity")
+    if not ammo and "table" not in values:
+        return Burst(**values, **device)  # built once: its warnings once
+    shots = _shots(ammo, values)
+    return shots.replace(**device) if device else shots
+
+
+def _shots(ammo: Dict[str, Any], values: Dict[str, Any]) -> Burst:
     if ammo:
         return _ammunition_burst(ammo, values)
     table = values.pop("table", None)

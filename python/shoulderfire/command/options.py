@@ -15,7 +15,8 @@ from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 from ..analyses.montecarlo import DEFAULT_OUTPUTS as MC_DEFAULT_OUTPUTS
 from ..inputs.ammunition import CARTRIDGES
-from ..inputs.burst import SHAPES
+from ..inputs.burst import BURST_DEFAULTS, SHAPES
+from ..inputs.devices import DEVICES
 from ..inputs.params import MODELS, SpatialParams
 from ..metrics.outputs import ALIASES, OUTPUTS
 from ..solve.simulation import DEFAULT_MAX_STEPS, GRAVITY_MODES, METHODS, SOLVER_DEFAULTS
@@ -130,13 +131,24 @@ class Opt:
 
 #: [burst]: the shots (the file may also give `table = { t = [...], force = [...] }`).
 BURST = (
-    Opt("rounds", "number of shots", int, 3),
-    Opt("rate_rpm", "cyclic rate (rounds/min)", float, 600),
-    Opt("impulse", "recoil impulse per shot J (N s)", float, 6),
-    Opt("duration", "pulse duration tau (s)", float, 3e-3),
-    Opt("shape", "pulse shape (a tabulated curve through the scenario file's burst.table)", str, "half-sine",
-        choices=tuple(s for s in SHAPES if s != "tabulated")),
-    Opt("barrel_time", "time from shot start to muzzle exit (s)", float, 1e-3),
+    Opt("rounds", "number of shots", int, BURST_DEFAULTS["rounds"]),
+    Opt("rate_rpm", "cyclic rate (rounds/min)", float, BURST_DEFAULTS["rate_rpm"]),
+    Opt("impulse", "recoil impulse per shot J (N s)", float, BURST_DEFAULTS["impulse"]),
+    Opt("duration", "pulse duration tau (s)", float, BURST_DEFAULTS["duration"]),
+    Opt("shape", "pulse shape (a tabulated curve through the scenario file's burst.table)", str,
+        BURST_DEFAULTS["shape"], choices=tuple(s for s in SHAPES if s != "tabulated")),
+    Opt("barrel_time", "time from shot start to muzzle exit (s)", float, BURST_DEFAULTS["barrel_time"]),
+    Opt("muzzle_velocity", "the bullets' muzzle velocity v0 relative to the weapon (m/s), for their launch "
+        "direction", float, BURST_DEFAULTS["muzzle_velocity"], flag="--v0", dest="v0"),
+    Opt("bore_impulse", "bore-exp only: the in-bore part of the impulse (N s), the rest the jet's (a cartridge "
+        "burst sets it)", float),
+    Opt("device", "a muzzle device preset on the gas jet (its values and sources in docs/devices.md); "
+        "--eta, --kappa-v, --kappa-h override it", str, "bare", choices=tuple(DEVICES)),
+    Opt("eta", "muzzle device: axial efficiency on the jet, 0 bare to 2", float, BURST_DEFAULTS["eta"]),
+    Opt("kappa_v", "muzzle device: fraction of the jet thrown up (pushes the muzzle down), -1 to 1", float,
+        BURST_DEFAULTS["kappa_v"]),
+    Opt("kappa_h", "muzzle device: fraction of the jet thrown to the shooter's right (pushes the muzzle left), "
+        "-1 to 1", float, BURST_DEFAULTS["kappa_h"]),
 )
 #: [solver]
 SOLVER = (
@@ -157,7 +169,8 @@ AMMUNITION = (
     Opt("cartridge", "a named cartridge (its sources in shoulderfire.ammunition)", str,
         choices=tuple(CARTRIDGES)),
     Opt("bullet_mass", "bullet mass (g)", float),
-    Opt("muzzle_velocity", "muzzle velocity (m/s)", float),
+    Opt("muzzle_velocity", "muzzle velocity (m/s): a cartridge's, or alone the bullets' launch speed "
+        f"(default {BURST_DEFAULTS['muzzle_velocity']:g})", float),
     Opt("charge_mass", "propellant charge mass (g)", float),
     Opt("barrel_length", "barrel length (m)", float),
     Opt("gas_velocity_factor", "powder gas velocity / muzzle velocity (default 1.75)", float),

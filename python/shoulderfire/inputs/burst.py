@@ -24,7 +24,8 @@ ROW_UNITS = {"impulse": "N s", "duration": "s", "rate_rpm": "1/min", "barrel_tim
 #: The muzzle device's fields.
 DEVICE_FIELDS = ("eta", "kappa_v", "kappa_h")
 #: The default burst's fields (MODEL.md's shots, a bare muzzle), from the core.
-_DEFAULTS: Dict[str, Any] = dict(_core.BURST_DEFAULTS)
+BURST_DEFAULTS: Dict[str, Any] = dict(_core.BURST_DEFAULTS)
+_DEFAULTS = BURST_DEFAULTS
 
 
 @checked_keywords

@@ -261,7 +261,9 @@ class SimulationResult(ShortRepr):
         lines = [
             f"shoulderfire simulate: {self.model} model, {b.rounds} round{'s' if b.rounds > 1 else ''}, "
             f"{b.shape} {b.impulse:g} N s / {1e3 * b.duration:g} ms "
-            f"pulses at {b.rate_rpm:g} rpm; gravity {self.gravity}; t_end {self.t_end:g} s"
+            f"pulses at {b.rate_rpm:g} rpm"
+            + (f"; muzzle device eta {b.eta:g}, kappa_v {b.kappa_v:g}, kappa_h {b.kappa_h:g}" if b.has_device else "")
+            + f"; gravity {self.gravity}; t_end {self.t_end:g} s"
             + ("" if self.method == "dopri5" else f"; {self.method}"), "",
             f"  {f'climb at the last shot (shot {b.rounds})':<34}{d['climb_last_mrad']:>10.4f} mrad "
             f"at its muzzle exit, {1e3 * b.muzzle_exit_times[-1]:.2f} ms",
