@@ -19,6 +19,19 @@ def test_optimize_finds_the_zero_climb_lever_arm():
     assert res.history.size == res.nit and (np.diff(res.history) <= 0).all()
 
 
+def test_optimize_finds_the_compensator_that_zeroes_the_last_shots_climb():
+    # A muzzle device's vertical ports as the design variable: the kappa_v at which the
+    # last shot leaves on the aim line, against brentq on single solves.
+    burst = sf.Burst(rounds=5)
+    res = sf.optimize("climb_last", vary={"kappa_v": (0.0, 0.1)}, burst=burst, seed=1, maxiter=40, rtol=1e-10,
+                      atol=1e-13, progress=False)
+    root = brentq(lambda kv: sf.simulate(burst=burst.replace(kappa_v=kv), rtol=1e-10, atol=1e-13).climb_last,
+                  0.0, 0.1, xtol=1e-12)
+    assert res.values["kappa_v"] == pytest.approx(root, abs=1e-6)
+    assert 0.0 < root < 0.1  # inside the bounds: the optimiser has a root to find
+    assert res.fun < 1e-7
+
+
 def test_optimize_at_a_bound_and_spread():
     # Peak recoil falls monotonically with shoulder stiffness: the optimum is the upper bound.
     grid = np.linspace(1000, 4000, 7)
