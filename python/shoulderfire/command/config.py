@@ -269,7 +269,7 @@ def burst_from(cfg: Mapping[str, Any], overrides: Mapping[str, Any],
     # The muzzle device: a preset, then the fractions given one by one; applied to the
     # shots whatever made them (a cartridge, a pressure curve, a table or the numbers).
     preset = values.pop("device", None)
-    device = {} if preset is None else devices.device(preset).fields()
+    device: Dict[str, Any] = {} if preset is None else dict(devices.device(preset).fields())
     device.update({k: values.pop(k) for k in DEVICE_FIELDS if k in values})
     if set(ammo) == {"muzzle_velocity"}:  # no cartridge: the bullets' launch speed alone
         values["muzzle_velocity"] = ammo.pop("muzzle_velocity")
