@@ -1,5 +1,6 @@
 //! A fixed workload for profilers (perf, callgrind): N default trajectories with
-//! K1, K2, C1, C2 uniform in +-50 %, on the current rayon pool.
+//! K1, K2, C1, C2 uniform in +-50 %, on the current rayon pool; a second argument
+//! `device` fires them through a muzzle device (eta 0.3, kappa_v 0.04, kappa_h 0.03).
 //!   cargo build --profile profiling --example profile_batch
 //!   valgrind --tool=callgrind target/profiling/examples/profile_batch 2000
 use shoulderfire::batch::{run_batch, BatchInput, BatchOutput};
@@ -11,7 +12,15 @@ mod rows;
 fn main() {
     let n: usize = std::env::args().nth(1).map_or(20_000, |a| a.parse().expect("N"));
     let params = rows::random_params(n);
-    let burst = Burst::default();
+    let device = std::env::args().nth(2).is_some_and(|a| a == "device");
+    let burst = Burst {
+        device: if device {
+            shoulderfire::excitation::Device { eta: 0.3, kappa_v: 0.04, kappa_h: 0.03 }
+        } else {
+            Default::default()
+        },
+        ..Burst::default()
+    };
     let input =
         BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
     let mut summaries = vec![Summary::default(); n];

@@ -372,6 +372,13 @@ impl StepControl {
     /// Move to the end of an accepted step (once its new state passed the caller's
     /// checks); within a segment, take the controller's next step.
     #[inline(always)]
+    /// The step the controller proposed after the last accepted one (s): where a
+    /// segment that continues the motion (no jump in the state's smoothness to speak
+    /// of) starts, instead of a fresh initial-step estimate.
+    pub fn proposed(&self) -> f64 {
+        self.h_next
+    }
+
     pub fn advance(&mut self, t_new: f64) {
         self.t = t_new;
         if !self.last {
@@ -401,6 +408,11 @@ impl<T: Tableau> Solver<T> {
     }
 
     /// Work counters over all segments so far.
+    /// The controller's proposed next step (s), see [`StepControl::proposed`].
+    pub fn proposed_step(&self) -> f64 {
+        self.control.proposed()
+    }
+
     pub fn stats(&self) -> Stats {
         self.control.stats
     }

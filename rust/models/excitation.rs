@@ -330,13 +330,16 @@ impl<const L: usize> PieceCoeffs<F<L>> {
 }
 
 /// A time interval [t0, t1] (s) on which F(t) is the smooth `piece`; `jet` if it lies
-/// after its shot's muzzle exit (the gas jet a device acts on).
+/// after its shot's muzzle exit (the gas jet a device acts on); `continues` if it carries
+/// on the previous segment's piece, split at muzzle exit only because a device's forces
+/// start there: the integrator then keeps its step size instead of estimating a new one.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
     pub t0: f64,
     pub t1: f64,
     pub piece: Piece,
     pub jet: bool,
+    pub continues: bool,
 }
 
 impl Segment {
@@ -695,7 +698,7 @@ impl Default for SegmentCursor {
 
 fn clip(a: f64, b: f64, t_end: f64, piece: Piece, jet: bool) -> Option<Segment> {
     let b = b.min(t_end);
-    (b > a).then_some(Segment { t0: a, t1: b, piece, jet })
+    (b > a).then_some(Segment { t0: a, t1: b, piece, jet, continues: false })
 }
 
 impl SegmentCursor {
@@ -741,6 +744,9 @@ impl SegmentCursor {
                         if !burst.device.is_bare() && start + u0 < exit && exit < end {
                             let first = clip(start + u0, exit, t_end, piece, false);
                             self.pending = if exit < t_end { clip(exit, end, t_end, piece, true) } else { None };
+                            if let Some(jet) = self.pending.as_mut() {
+                                jet.continues = true;
+                            }
                             if first.is_some() {
                                 return first;
                             }

@@ -78,7 +78,7 @@ impl<M: Dynamics<N>, const N: usize> Lane<M, N> {
             model,
             burst: Burst::default(),
             cursor: SegmentCursor::default(),
-            seg: Segment { t0: 0.0, t1: 0.0, piece: crate::excitation::Piece::Zero, jet: false },
+            seg: Segment { t0: 0.0, t1: 0.0, piece: crate::excitation::Piece::Zero, jet: false, continues: false },
             ctl: StepControl::default(),
             next_shot: 0,
             next_sample: 0,
@@ -196,16 +196,24 @@ impl<
         let f0 = self.rhs_one(l, seg.t0, &y);
         set_lane(&mut self.g.k.as_mut()[0], l, &f0);
         let opts = self.cfg.opts;
-        let h = initial_step::<T, N, _>(
-            &opts,
-            &mut |t, y: &SVector<f64, N>| self.rhs_one(l, t, y),
-            seg.t0,
-            &y,
-            &f0,
-            seg.t1 - seg.t0,
-        );
+        let span = seg.t1 - seg.t0;
+        // As the scalar integrator: a continuing segment keeps the proposed step, clamped.
+        let proposed = self.lanes[l].ctl.proposed();
+        let (h, nfev) = if seg.continues && proposed > 0.0 {
+            (proposed.min(span).min(opts.h_max), 1)
+        } else {
+            let h = initial_step::<T, N, _>(
+                &opts,
+                &mut |t, y: &SVector<f64, N>| self.rhs_one(l, t, y),
+                seg.t0,
+                &y,
+                &f0,
+                span,
+            );
+            (h, 2)
+        };
         let lane = &mut self.lanes[l];
-        lane.ctl.stats.nfev += 2;
+        lane.ctl.stats.nfev += nfev;
         lane.ctl.begin_segment(seg.t0, seg.t1, h);
     }
 

@@ -119,8 +119,8 @@ fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
     let mut cursor = SegmentCursor::default();
     while let Some(seg) = cursor.next(burst, cfg.t_end) {
         let piece = seg.coeffs(&burst.device);
-        let (status, _) =
-            solver.integrate_segment(|t, y| model.rhs(piece.gas(t), y), seg.t0, seg.t1, &mut y, None, None);
+        let h0 = seg.continues.then(|| solver.proposed_step());
+        let (status, _) = solver.integrate_segment(|t, y| model.rhs(piece.gas(t), y), seg.t0, seg.t1, &mut y, h0, None);
         if status != Status::Success {
             return (status, y, solver.stats());
         }
