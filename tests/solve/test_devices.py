@@ -81,6 +81,34 @@ def test_bursts_with_devices_match_scipy_on_the_sympy_equations(model, shape, de
                                                          method=method).shot_angles, rtol=1e-3)
 
 
+@pytest.mark.parametrize("model,gravity", [("planar", "raw"), ("spatial", "raw"), ("spatial", "off")])
+def test_raised_aims_and_other_gravity_modes_with_a_device_match_scipy(model, gravity):
+    fields = dict(theta0=0.3, K2=80.0, C1=250.0, Lm=0.45, delta_p=0.03)
+    params = sf.SpatialParams(e=-0.04, psi0=-0.1, **fields) if model == "spatial" else sf.Params(**fields)
+    device = dict(eta=0.6, kappa_v=0.08, kappa_h=-0.05 if model == "spatial" else 0.0)
+    burst = sf.Burst(rounds=3, shape="bore-exp", barrel_time=1.2e-3, duration=4e-3, **device)
+    res = sf.simulate(params, burst, gravity=gravity, rtol=1e-11, atol=1e-13)
+    p = {**params.as_dict(), **device, **({} if model == "spatial" else {"e": 0.0})}
+    launches = []
+    y_ref, bores = ref.solve_spatial_reference(p, gravity=gravity, shape="bore-exp", rounds=3, duration=4e-3,
+                                               barrel_time=1.2e-3, t_end=res.t_end, launches=launches)
+    np.testing.assert_allclose(res.y[:, -1], y_ref if model == "spatial" else _planar_state(y_ref), rtol=1e-6,
+                               atol=1e-9)
+    np.testing.assert_allclose(res.launch_angles, [v for _, v in launches], rtol=1e-6, atol=1e-9)
+
+
+def test_per_row_devices_in_a_batch_equal_single_solves():
+    eta, kv, kh = [0.0, 0.2, 0.5, 0.3], [0.0, 0.05, -0.02, 0.1], [0.0, 0.0, 0.04, -0.03]
+    v0 = [915.0, 800.0, 700.0, 950.0]
+    b = sf.simulate_batch({"K1": [1500.0, 2000.0, 2500.0, 3000.0]}, sf.Burst(rounds=4), model="spatial",
+                          burst_values={"eta": eta, "kappa_v": kv, "kappa_h": kh, "muzzle_velocity": v0})
+    for i in range(4):
+        one = sf.simulate(sf.SpatialParams(K1=b.params[i, 4]),
+                          sf.Burst(rounds=4, eta=eta[i], kappa_v=kv[i], kappa_h=kh[i], muzzle_velocity=v0[i]))
+        for name in ("y_end", "shot_angles", "launch_angles", "launch_angles_h", "nfev"):
+            np.testing.assert_array_equal(getattr(b, name)[i], getattr(one, name))
+
+
 def test_a_bare_muzzle_is_todays_model_bit_for_bit():
     for model in ("planar", "spatial"):
         a = sf.simulate_batch({"K1": [1500.0, 2500.0]}, sf.Burst(rounds=5), model=model)
