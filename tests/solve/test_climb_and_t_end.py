@@ -40,7 +40,10 @@ def test_climb_last_is_an_output_of_every_analysis_and_the_report():
     np.testing.assert_allclose(batch.output("impact_last", 200.0), 200.0 * np.tan(batch.launch_angles[:, -1]))
     code, out, _ = shoulderfire_cli("simulate", "--rounds", "5", "--json")
     d = json.loads(out)
-    assert code == 0 and d["climb_last_mrad"] == pytest.approx(1e3 * sf.simulate(burst=sf.Burst(rounds=5)).climb_last)
+    five = sf.simulate(burst=sf.Burst(rounds=5))
+    assert code == 0 and d["climb_last_mrad"] == pytest.approx(1e3 * five.climb_last)
+    # The last bullet's impact follows its launch direction, as the registry's impact_last does.
+    assert d["impact_last_m"] == pytest.approx(100.0 * np.tan(five.launch_angles[-1]), rel=1e-12)
     code, out, _ = shoulderfire_cli("sensitivity", "--objective", "climb_last", "--points", "3", "-q")
     assert code == 0 and "climb_last" in out
     code, out, _ = shoulderfire_cli("montecarlo", "--n", "5000", "--seed", "1", "-q", "--json")

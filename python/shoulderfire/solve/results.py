@@ -234,7 +234,7 @@ class SimulationResult(ShortRepr):
             "status": self.status.name.lower(), "message": self.message,
             "theta_end_mrad": 1e3 * self.theta_end, "t_end_s": self.t_end,
             "climb_last_mrad": 1e3 * self.climb_last,
-            "impact_last_m": float(impact_offsets(self.climb_last, range_m)),
+            "impact_last_m": float(impact_offsets(self.launch_angles[-1], range_m)),  # where that bullet goes
             "offset_at_range_m": float(impact_offsets(self.theta_end, range_m)),
             "burst_spread_at_range_m": float(offsets.max() - offsets.min()),
             "peak_recoil_mm": 1e3 * self.peak_recoil, "peak_pitch_mrad": 1e3 * self.peak_pitch,
