@@ -14,7 +14,7 @@ def test_simulate_prints_the_summary(capsys):
     res = sf.simulate()
     assert f"{1e3 * res.theta_end:.4f} mrad" in out
     assert f"{1e3 * res.shot_angles[-1]:.4f} mrad at its muzzle exit" in out  # the climb at the last shot
-    assert f"{100 * np.tan(res.shot_angles[-1]):.4f} m above the aim point" in out
+    assert f"{100 * np.tan(res.launch_angles[-1]):.4f} m above the aim point" in out  # where that bullet goes
     assert f"{1e3 * res.peak_recoil:.3f} mm" in out
     for a in res.shot_angles:
         assert f"{1e3 * a:.4f}" in out
