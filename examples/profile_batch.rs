@@ -1,6 +1,7 @@
 //! A fixed workload for profilers (perf, callgrind): N default trajectories with
-//! K1, K2, C1, C2 uniform in +-50 %, on the current rayon pool; a second argument
-//! `device` fires them through a muzzle device (eta 0.3, kappa_v 0.04, kappa_h 0.03).
+//! K1, K2, C1, C2 uniform in +-50 %, on the current rayon pool. Further arguments:
+//! `device` fires them through a muzzle device (eta 0.3, kappa_v 0.04, kappa_h 0.03),
+//! `spatial` solves the spatial model (yaw fields at their defaults).
 //!   cargo build --profile profiling --example profile_batch
 //!   valgrind --tool=callgrind target/profiling/examples/profile_batch 2000
 use shoulderfire::batch::{run_batch, BatchInput, BatchOutput};
@@ -12,7 +13,9 @@ mod rows;
 fn main() {
     let n: usize = std::env::args().nth(1).map_or(20_000, |a| a.parse().expect("N"));
     let params = rows::random_params(n);
-    let device = std::env::args().nth(2).is_some_and(|a| a == "device");
+    let flags: Vec<String> = std::env::args().skip(2).collect();
+    let device = flags.iter().any(|a| a == "device");
+    let spatial = flags.iter().any(|a| a == "spatial");
     let burst = Burst {
         device: if device {
             shoulderfire::excitation::Device { eta: 0.3, kappa_v: 0.04, kappa_h: 0.03 }
@@ -21,16 +24,26 @@ fn main() {
         },
         ..Burst::default()
     };
+    let yaw = shoulderfire::spatial::SpatialParams::default();
+    let rows: Vec<f64> = if spatial {
+        params
+            .chunks(shoulderfire::params::N_PARAMS)
+            .flat_map(|r| r.iter().copied().chain([yaw.e, yaw.it, yaw.k3, yaw.c3, yaw.psi0]))
+            .collect()
+    } else {
+        params
+    };
     let input =
-        BatchInput { params: &params, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
+        BatchInput { params: &rows, burst: &burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
     let mut summaries = vec![Summary::default(); n];
-    let mut shots = vec![0.0; n * burst.rounds * 2];
+    let mut shots = vec![0.0; n * burst.rounds * shoulderfire::shots::shot_values(if spatial { 3 } else { 2 })];
     let t = std::time::Instant::now();
-    run_batch::<shoulderfire::Planar, 4>(
-        &input,
-        &mut BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None },
-    )
-    .unwrap();
+    let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };
+    if spatial {
+        run_batch::<shoulderfire::spatial::Spatial, 6>(&input, &mut out).unwrap();
+    } else {
+        run_batch::<shoulderfire::Planar, 4>(&input, &mut out).unwrap();
+    }
     let dt = t.elapsed().as_secs_f64();
     let mean: f64 = summaries.iter().map(|s| s.theta_end).sum::<f64>() / n as f64;
     println!("{n} trajectories in {dt:.3} s: {:.0}/s; mean theta_end {mean:.9e}", n as f64 / dt);
