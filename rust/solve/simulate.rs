@@ -10,7 +10,7 @@ use crate::config::SolveConfig;
 use crate::dynamics::Dynamics;
 use crate::excitation::SegmentCursor;
 use crate::params::Params;
-use crate::planar::Planar;
+use crate::planar::{Planar, N_PLANAR};
 use crate::rk::{Method, Solver, Stats, Status};
 use crate::summary::Summary;
 use crate::tableau::{self, Tableau};
@@ -134,7 +134,7 @@ pub fn solve(params: &Params, burst: &Burst, cfg: &SolveConfig) -> Result<(Summa
     cfg.validate()?;
     check_burst_fits(burst, cfg.t_end)?;
     let model = Planar::new(params, cfg.gravity)?;
-    let w = crate::shots::shot_values(2);
+    let w = crate::shots::shot_values(<Planar as Dynamics<N_PLANAR>>::DOF);
     let mut shots = crate::error::try_filled("shot angles", burst.rounds * w, 0.0)?;
     let summary = solve_into(&model, burst, cfg, &mut shots, None, |_, _| {});
     // The bore's angle of each shot (the launch's follows it in each shot's values).

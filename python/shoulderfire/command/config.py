@@ -273,23 +273,24 @@ def burst_from(cfg: Mapping[str, Any], overrides: Mapping[str, Any],
     device.update({k: values.pop(k) for k in DEVICE_FIELDS if k in values})
     if set(ammo) == {"muzzle_velocity"}:  # no cartridge: the bullets' launch speed alone
         values["muzzle_velocity"] = ammo.pop("muzzle_velocity")
-    if not ammo and "table" not in values:
-        return Burst(**values, **device)  # built once: its warnings once
-    shots = _shots(ammo, values)
-    return shots.replace(**device) if device else shots
+    return _shots(ammo, values, device)
 
 
-def _shots(ammo: Dict[str, Any], values: Dict[str, Any]) -> Burst:
+def _shots(ammo: Dict[str, Any], values: Dict[str, Any], device: Dict[str, Any]) -> Burst:
+    """The shots from the ammunition, a table or the numbers, with the device: given to
+    the constructor where it takes it (one burst built, its warnings once)."""
+    table = None if ammo else values.pop("table", None)  # with ammunition, a table is the clash it reports
     if ammo:
-        return _ammunition_burst(ammo, values)
-    table = values.pop("table", None)
-    if table is not None:
+        shots = _ammunition_burst(ammo, values)
+    elif table is not None:
         values.setdefault("shape", "tabulated")
         if values["shape"] != "tabulated":
             raise ConfigError("`burst.table` needs shape = \"tabulated\"")
         rest = {k: v for k, v in values.items() if k != "shape"}
-        return Burst.tabulated(table["t"], table["force"], **rest)
-    return Burst(**values)
+        shots = Burst.tabulated(table["t"], table["force"], **rest)
+    else:
+        return Burst(**values, **device)
+    return shots.replace(**device) if device else shots
 
 
 def _ammunition_burst(ammo: Dict[str, Any], values: Dict[str, Any]) -> Burst:

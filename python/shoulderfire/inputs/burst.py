@@ -25,7 +25,6 @@ ROW_UNITS = {"impulse": "N s", "duration": "s", "rate_rpm": "1/min", "barrel_tim
 DEVICE_FIELDS = ("eta", "kappa_v", "kappa_h")
 #: The default burst's fields (MODEL.md's shots, a bare muzzle), from the core.
 BURST_DEFAULTS: Dict[str, Any] = dict(_core.BURST_DEFAULTS)
-_DEFAULTS = BURST_DEFAULTS
 
 
 @checked_keywords
@@ -80,17 +79,17 @@ class Burst:
         On a value outside its domain or pulses longer than the shot period.
     """
 
-    rounds: int = _DEFAULTS["rounds"]
-    rate_rpm: float = _DEFAULTS["rate_rpm"]
-    impulse: float = _DEFAULTS["impulse"]
-    duration: float = _DEFAULTS["duration"]
-    shape: str = _DEFAULTS["shape"]
-    barrel_time: float = _DEFAULTS["barrel_time"]
+    rounds: int = BURST_DEFAULTS["rounds"]
+    rate_rpm: float = BURST_DEFAULTS["rate_rpm"]
+    impulse: float = BURST_DEFAULTS["impulse"]
+    duration: float = BURST_DEFAULTS["duration"]
+    shape: str = BURST_DEFAULTS["shape"]
+    barrel_time: float = BURST_DEFAULTS["barrel_time"]
     table: Optional[Tuple[Tuple[float, ...], Tuple[float, ...]]] = None
-    muzzle_velocity: float = _DEFAULTS["muzzle_velocity"]
-    eta: float = _DEFAULTS["eta"]
-    kappa_v: float = _DEFAULTS["kappa_v"]
-    kappa_h: float = _DEFAULTS["kappa_h"]
+    muzzle_velocity: float = BURST_DEFAULTS["muzzle_velocity"]
+    eta: float = BURST_DEFAULTS["eta"]
+    kappa_v: float = BURST_DEFAULTS["kappa_v"]
+    kappa_h: float = BURST_DEFAULTS["kappa_h"]
     bore_impulse: Optional[float] = None
     _core: Any = field(init=False, repr=False, compare=False)
 
