@@ -13,7 +13,7 @@ use shoulderfire::{solve, Burst, Gravity, Params, Planar, PlanarState, SolveConf
 fn rhs(c: &mut Criterion) {
     let model = Planar::new(&Params::default(), Gravity::Compensated).unwrap();
     let y = PlanarState::new(0.19, 0.01, -0.8, 0.2);
-    c.bench_function("rhs", |b| b.iter(|| model.rhs(Gas::axial(black_box(1000.0)), black_box(&y))));
+    c.bench_function("rhs", |b| b.iter(|| model.rhs(Gas::axial(black_box(1000.0)).into(), black_box(&y))));
 }
 
 fn trajectory(c: &mut Criterion) {

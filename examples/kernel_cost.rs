@@ -17,7 +17,7 @@ type Lanes<const L: usize> = <Planar as Dynamics<4>>::Lanes<L>;
 fn lanes<const L: usize>(c: &Lanes<L>, n: usize) -> f64 {
     let mut y = [[0.19; L], [0.01; L], [-0.8; L], [0.2; L]];
     for _ in 0..n {
-        let k = <Planar as Dynamics<4>>::rhs_lanes::<L>(black_box(c), Gas::axial(F([1000.0; L])), &y);
+        let k = <Planar as Dynamics<4>>::rhs_lanes::<L>(black_box(c), Gas::axial(F([1000.0; L])).into(), &y);
         for i in 0..4 {
             for l in 0..L {
                 y[i][l] += 1e-9 * k[i][l];
@@ -31,7 +31,7 @@ fn lanes<const L: usize>(c: &Lanes<L>, n: usize) -> f64 {
 fn scalar(m: &Planar, n: usize) -> f64 {
     let mut y = PlanarState::new(0.19, 0.01, -0.8, 0.2);
     for _ in 0..n {
-        y += Dynamics::<4>::rhs(black_box(m), Gas::axial(1000.0), &y) * 1e-9;
+        y += Dynamics::<4>::rhs(black_box(m), Gas::axial(1000.0).into(), &y) * 1e-9;
     }
     y[1]
 }

@@ -28,7 +28,10 @@ fn main() {
     let rows: Vec<f64> = if spatial {
         params
             .chunks(shoulderfire::params::N_PARAMS)
-            .flat_map(|r| r.iter().copied().chain([yaw.e, yaw.it, yaw.k3, yaw.c3, yaw.psi0]))
+            .flat_map(|r| {
+                let planar = shoulderfire::Params::from_slice(r).expect("a valid row");
+                shoulderfire::spatial::SpatialParams { planar, ..yaw }.to_row()
+            })
             .collect()
     } else {
         params

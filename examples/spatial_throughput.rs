@@ -35,11 +35,7 @@ fn main() {
     let yaw = SpatialParams::default();
     let planar_rows: Vec<f64> = (0..n).flat_map(|i| planar(i, n).to_array()).collect();
     let spatial_rows: Vec<f64> = (0..n)
-        .flat_map(|i| {
-            let mut row = planar(i, n).to_array().to_vec();
-            row.extend([yaw.e, yaw.it, yaw.k3, yaw.c3, yaw.psi0]);
-            row
-        })
+        .flat_map(|i| SpatialParams { planar: planar(i, n), ..yaw }.to_row())
         .collect();
     let (mut p, mut s) = (Vec::new(), Vec::new());
     for round in 0..5 {

@@ -22,10 +22,10 @@ pub mod solve;
 #[cfg(feature = "python")]
 mod binding;
 
-pub use method::{fastmath, rk, simd, tableau};
-pub use models::{coeffs, dynamics, excitation, gravity, params, planar, spatial};
+pub use method::{fastmath, history, rk, simd, tableau};
+pub use models::{coeffs, control, dynamics, excitation, gravity, params, planar, spatial};
 pub use observe::{loads, shots, summary, track};
-pub use solve::{batch, config, lanes, pool, simulate};
+pub use solve::{batch, config, delay, lanes, pool, simulate, walk};
 
 pub use config::SolveConfig;
 pub use error::CoreError;

@@ -18,7 +18,8 @@ use nalgebra::SVector;
 
 use crate::batch::{check_t_eval, run_batch_until, BatchInput, BatchOutput, RowModel, N_BURST_COLS};
 use crate::config::SolveConfig;
-use crate::dynamics::Dynamics;
+use crate::control::Aim;
+use crate::dynamics::{Drive, Dynamics};
 use crate::error::{checked_len, try_filled, CoreError};
 use crate::excitation::{Burst, Device, Gas, PulseShape, Table, DEFAULT_MUZZLE_VELOCITY};
 use crate::gravity::Gravity;
@@ -71,12 +72,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SOLVER_DEFAULTS", defaults)?;
     // Table 1 and MODEL.md's yaw defaults, by field name: the Python classes' defaults.
     let params = PyDict::new(m.py());
-    let planar = Params::default().to_array();
-    for (name, value) in PARAM_NAMES.iter().zip(planar) {
-        params.set_item(*name, value)?;
-    }
-    let yaw = SpatialParams::default();
-    for (name, value) in YAW_PARAM_NAMES.iter().zip([yaw.e, yaw.it, yaw.k3, yaw.c3, yaw.psi0]) {
+    let spatial = SpatialParams::default().to_row();
+    for (name, value) in PARAM_NAMES.iter().chain(YAW_PARAM_NAMES.iter()).zip(spatial) {
         params.set_item(*name, value)?;
     }
     m.add("PARAM_DEFAULTS", params)?;

@@ -221,10 +221,10 @@ pub(super) fn validate_params(row: PyReadonlyArray1<'_, f64>, model: &str) -> Py
 }
 
 /// dy/dt of `model` with parameter row `row` under the axial gas force `force` (N) and a
-/// device's normal forces `normal_v`, `normal_h` (N) at state `y`: the kernel's
-/// right-hand side, for checks against independent derivations.
+/// device's normal forces `normal_v`, `normal_h` (N) and the aim torques `aim_pitch`,
+/// `aim_yaw` (N m) at state `y`: the kernel's right-hand side, for checks against independent derivations.
 #[pyfunction]
-#[pyo3(signature = (row, force, y, gravity="compensated", model="planar", normal_v=0.0, normal_h=0.0))]
+#[pyo3(signature = (row, force, y, gravity="compensated", model="planar", normal_v=0.0, normal_h=0.0, aim_pitch=0.0, aim_yaw=0.0))]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn rhs<'py>(
     py: Python<'py>,
@@ -235,13 +235,17 @@ pub(super) fn rhs<'py>(
     model: &str,
     normal_v: f64,
     normal_h: f64,
+    aim_pitch: f64,
+    aim_yaw: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let (row, y) = (row.as_array().to_vec(), y.as_array().to_vec());
     let gravity = Gravity::from_name(gravity)?;
     crate::error::finite("force", force)?;
     crate::error::finite("normal_v", normal_v)?;
     crate::error::finite("normal_h", normal_h)?;
-    let gas = Gas { axial: force, normal_v, normal_h };
+    crate::error::finite("aim_pitch", aim_pitch)?;
+    crate::error::finite("aim_yaw", aim_yaw)?;
+    let drive = Drive { gas: Gas { axial: force, normal_v, normal_h }, aim: Aim { pitch: aim_pitch, yaw: aim_yaw } };
     let size_check = |n: usize| match y.len() == n {
         true => Ok(()),
         false => Err(InputError::new_err(format!("`y` needs {n} values, got {}", y.len()))),
@@ -249,7 +253,7 @@ pub(super) fn rhs<'py>(
     let dy: Vec<f64> = with_model!(ModelName::parse(model)?, |M, N| {
         let m = M::from_row(&row, gravity)?;
         size_check(N)?;
-        Dynamics::rhs(&m, gas, &SVector::<f64, N>::from_column_slice(&y)).iter().copied().collect()
+        Dynamics::rhs(&m, drive, &SVector::<f64, N>::from_column_slice(&y)).iter().copied().collect()
     });
     Ok(dy.into_pyarray(py))
 }
@@ -263,7 +267,13 @@ pub(super) fn param_names(model: &str) -> PyResult<Vec<&'static str>> {
 /// The status messages by code, for the Python Status enum.
 #[pyfunction]
 pub(super) fn status_messages() -> Vec<(u8, &'static str)> {
-    [Status::Success, Status::MaxStepsReached, Status::StepSizeUnderflow, Status::NonFiniteState]
+    [
+        Status::Success,
+        Status::MaxStepsReached,
+        Status::StepSizeUnderflow,
+        Status::NonFiniteState,
+        Status::ClosedLoopUnstable,
+    ]
         .iter()
         .map(|s| (*s as u8, s.message()))
         .collect()

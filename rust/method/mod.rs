@@ -1,8 +1,9 @@
 //! The numerical method, with no physics in it: SIMD lanes and fast elementary
 //! functions, the embedded Runge-Kutta pairs as data, and the integrator with its step
-//! control. Nothing here knows a model; the models implement the seam it integrates.
+//! control, and the dense-output history a delay equation reads. Nothing here knows a model; the models implement the seam it integrates.
 
 pub mod fastmath;
+pub mod history;
 pub mod rk;
 pub mod simd;
 pub mod tableau;

@@ -8,6 +8,7 @@
 //! right-hand side there, since the force may jump at a pulse edge).
 
 use std::marker::PhantomData;
+use std::ops::ControlFlow;
 
 use nalgebra::SVector;
 
@@ -23,6 +24,8 @@ pub enum Status {
     MaxStepsReached = 1,
     StepSizeUnderflow = 2,
     NonFiniteState = 3,
+    /// Under the shooter's active control the aim error grew past a radian.
+    ClosedLoopUnstable = 4,
 }
 
 impl Status {
@@ -34,6 +37,10 @@ impl Status {
                 "The step size fell below the floating-point resolution of t (the problem may be too stiff or singular)."
             }
             Status::NonFiniteState => "The state became non-finite (NaN or infinity).",
+            Status::ClosedLoopUnstable => {
+                "The shooter's closed loop is unstable: under the active aim control the aim error grew past 1 rad \
+                 (the gains are too high for the reaction delay tau_c, or the burst overwhelms the shooter)."
+            }
         }
     }
 }
@@ -87,6 +94,9 @@ pub struct Stats {
     pub nsteps: u64,
     pub naccepted: u64,
     pub nrejected: u64,
+    /// The most accepted steps a delay equation's history held at once (0 without a
+    /// delay): the bound of its memory.
+    pub nhistory: u64,
 }
 
 /// One accepted step, handed to the observer: its ends and its dense output.
@@ -111,6 +121,11 @@ impl<'a, const N: usize> Step<'a, N> {
     ) -> Self {
         let dense = T::dense(t_old, t_new - t_old, y_old, y_new, k, f);
         Step { t_old, t_new, y_old, y_new, dense }
+    }
+
+    /// The step's dense output (what a delay equation's history keeps).
+    pub fn dense(&self) -> &Dense<N> {
+        &self.dense
     }
 
     /// The pair's continuous extension at time t in [t_old, t_new] (DOPRI5: 4th order,
@@ -422,7 +437,9 @@ impl<T: Tableau> Solver<T> {
     /// `y` holds the state at `t0` on entry and at the end reached on return. `h0`
     /// is the first step to try (s); `None` computes one with [`initial_step`].
     /// `observer`, if given, sees every accepted step with its dense output (for
-    /// DOP853 that costs three more evaluations of f per step, counted in nfev).
+    /// DOP853 that costs three more evaluations of f per step, counted in nfev), and
+    /// may end the solve there with a status of its own (`Break(status)`, the state left
+    /// at the step's start).
     pub fn integrate_segment<const N: usize, F>(
         &mut self,
         mut f: F,
@@ -430,7 +447,7 @@ impl<T: Tableau> Solver<T> {
         t1: f64,
         y: &mut SVector<f64, N>,
         h0: Option<f64>,
-        mut observer: Option<&mut dyn FnMut(&Step<'_, N>)>,
+        mut observer: Option<&mut dyn FnMut(&Step<'_, N>) -> ControlFlow<Status>>,
     ) -> (Status, f64)
     where
         F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
@@ -484,7 +501,9 @@ impl<T: Tableau> Solver<T> {
                     return (Status::NonFiniteState, t);
                 }
                 if let Some(obs) = observer.as_deref_mut() {
-                    obs(&Step::new::<T>(t, t_new, y, &y_new, k, &mut f));
+                    if let ControlFlow::Break(status) = obs(&Step::new::<T>(t, t_new, y, &y_new, k, &mut f)) {
+                        return (status, t);
+                    }
                     ctl.stats.nfev += T::DENSE_EXTRA;
                 }
                 *y = y_new;
@@ -568,6 +587,7 @@ mod tests {
                 }
                 // The interpolant meets the step's ends.
                 ends = ends.max((s.eval(s.t_old) - s.y_old).norm()).max((s.eval(s.t_new) - s.y_new).norm());
+                ControlFlow::Continue(())
             };
             let (st, t) = solver.integrate_segment(|_t, y: &Vector1<f64>| -*y, 0.0, 5.0, &mut y, None, Some(&mut obs));
             assert_eq!(st, Status::Success);
@@ -596,6 +616,7 @@ mod tests {
                 peak = s.extremum(0, 1);
                 found += 1;
             }
+            ControlFlow::Continue(())
         };
         let f = |_t: f64, y: &Vector2<f64>| Vector2::new(y[1], -y[0]);
         solver.integrate_segment(f, 0.0, 3.0, &mut y, None, Some(&mut obs));

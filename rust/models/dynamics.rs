@@ -21,8 +21,10 @@
 //! 4. Give the shoulder spring and the dampers of every rate
 //!    ([`Dynamics::stiffness`], [`Dynamics::damping`] and their lane forms), the bore's
 //!    direction ([`Dynamics::bore_angles`]) and the bullet's launch direction
-//!    ([`Dynamics::launch_angles`]). The right-hand side takes the gas as a [`Gas`]: the
-//!    axial force and a muzzle device's normal forces, applied at the muzzle.
+//!    ([`Dynamics::launch_angles`]). The right-hand side takes what drives it as a
+//!    [`Drive`]: the gas (the axial force and a muzzle device's normal forces, applied at
+//!    the muzzle) and the shooter's aim torques on pitch (q[1]) and yaw (q[2]), whose
+//!    delayed law the model names with [`Dynamics::control`].
 //! 5. A batch builds the model from a parameter row: implement
 //!    [`crate::batch::RowModel`] (its parameter names and validator live with the model).
 //! 6. Name it once in the binding's model registry (`binding/convert.rs`, `ModelName` and
@@ -31,8 +33,26 @@
 
 use nalgebra::SVector;
 
+use crate::control::{Aim, AimControl};
 use crate::excitation::Gas;
+use crate::fastmath::Elementary;
 use crate::simd::F;
+
+/// What drives a model at one time: the gas forces (N) and the shooter's aim torques
+/// (N m, added to Q_theta and Q_psi).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drive<T = f64> {
+    pub gas: Gas<T>,
+    pub aim: Aim<T>,
+}
+
+impl<T: Elementary> From<Gas<T>> for Drive<T> {
+    /// The gas alone: a passive shooter (torques -0.0, which add exactly).
+    #[inline(always)]
+    fn from(gas: Gas<T>) -> Self {
+        Drive { gas, aim: Aim { pitch: T::splat(-0.0), yaw: T::splat(-0.0) } }
+    }
+}
 
 /// The most generalized coordinates a model has (recoil, pitch, yaw).
 pub const MAX_DOF: usize = 3;
@@ -47,12 +67,16 @@ pub trait Dynamics<const N: usize>: Copy + Default + Send + Sync {
     fn zero_lanes<const L: usize>() -> Self::Lanes<L>;
     /// Put this model's coefficients into lane `l`.
     fn set_lane<const L: usize>(&self, lanes: &mut Self::Lanes<L>, l: usize);
-    /// dy/dt under the gas forces `gas` (N): the axial force along the bore and a muzzle
-    /// device's normal forces at the muzzle. Must do exactly the arithmetic of
-    /// [`Dynamics::rhs_lanes`] on one lane, so that lanes and the scalar integrator agree bit for bit.
-    fn rhs(&self, gas: Gas, y: &SVector<f64, N>) -> SVector<f64, N>;
+    /// dy/dt under `drive`: the gas forces (N), the axial force along the bore and a
+    /// muzzle device's normal forces at the muzzle, and the aim torques (N m). Must do
+    /// exactly the arithmetic of [`Dynamics::rhs_lanes`] on one lane, so that lanes and
+    /// the scalar integrator agree bit for bit.
+    fn rhs(&self, drive: Drive, y: &SVector<f64, N>) -> SVector<f64, N>;
     /// dy/dt for every lane: `y[i][l]` is component i of lane l.
-    fn rhs_lanes<const L: usize>(lanes: &Self::Lanes<L>, gas: Gas<F<L>>, y: &[[f64; L]; N]) -> [[f64; L]; N];
+    fn rhs_lanes<const L: usize>(lanes: &Self::Lanes<L>, drive: Drive<F<L>>, y: &[[f64; L]; N]) -> [[f64; L]; N];
+    /// The shooter's delayed aim control (passive unless a gain is set); a model without
+    /// yaw leaves its yaw axis passive.
+    fn control(&self) -> AimControl;
     /// y(0): the rest (aim) state (rule 3).
     fn initial_state(&self) -> SVector<f64, N>;
     /// The spring on each coordinate: K1 (N/m), K2 (N m/rad), K3 (N m/rad); 0 past `DOF`.

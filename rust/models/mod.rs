@@ -1,9 +1,11 @@
 //! The physics: parameters, the shots (excitation), the model seam
 //! (`dynamics::Dynamics`, with the rules for adding a model) and its two models, planar
-//! (`planar`) and spatial (`spatial`), their coefficients stored one way (`coeffs`).
+//! (`planar`) and spatial (`spatial`), their coefficients stored one way (`coeffs`), and
+//! the shooter's delayed aim control law (`control`).
 //! Models use the method's number types; they never drive an integration or record.
 
 pub mod coeffs;
+pub mod control;
 pub mod dynamics;
 pub mod excitation;
 pub mod gravity;

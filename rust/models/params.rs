@@ -1,11 +1,32 @@
 //! Model parameters (Table 1 of the paper, SI units, angles in radians).
 
+use crate::control::{AimControl, Axis};
 use crate::error::{non_negative, positive, CoreError};
 
 /// Number of parameters and the column order of a batch parameter matrix.
-pub const N_PARAMS: usize = 16;
-pub const PARAM_NAMES: [&str; N_PARAMS] =
-    ["MA", "MB", "IA", "IB", "K1", "K2", "C1", "C2", "L0", "delta0", "X0", "delta", "delta_p", "theta0", "g", "Lm"];
+pub const N_PARAMS: usize = 20;
+pub const PARAM_NAMES: [&str; N_PARAMS] = [
+    "MA",
+    "MB",
+    "IA",
+    "IB",
+    "K1",
+    "K2",
+    "C1",
+    "C2",
+    "L0",
+    "delta0",
+    "X0",
+    "delta",
+    "delta_p",
+    "theta0",
+    "g",
+    "Lm",
+    "tau_c",
+    "Kp_theta",
+    "Kd_theta",
+    "Tmax_theta",
+];
 
 /// The man-gun parameters. All SI: kg, kg m^2, N/m, N m/rad, N s/m, N m s/rad, m, rad, m/s^2.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,6 +63,11 @@ pub struct Params {
     pub g: f64,
     /// Weapon centroid to muzzle along the bore, Lm (m): the muzzle point's lever arm.
     pub lm: f64,
+    /// The shooter's reaction delay tau_c (s).
+    pub tau_c: f64,
+    /// The pitch axis of the delayed aim control: Kp_theta (N m/rad), Kd_theta
+    /// (N m s/rad), Tmax_theta (N m); gains 0 are the passive shooter.
+    pub pitch_control: Axis,
 }
 
 /// Degrees per radian: a per-degree value times this is per radian (Python's `DEG` is
@@ -83,6 +109,8 @@ impl Default for Params {
             theta0: 0.0,
             g: 9.81,
             lm: 0.5,
+            tau_c: AimControl::default().tau_c,
+            pitch_control: Axis::default(),
         }
     }
 }
@@ -129,6 +157,8 @@ impl Params {
             theta0: row[13],
             g: row[14],
             lm: row[15],
+            tau_c: row[16],
+            pitch_control: Axis { kp: row[17], kd: row[18], tmax: row[19] },
         };
         Ok(p)
     }
@@ -151,6 +181,10 @@ impl Params {
             self.theta0,
             self.g,
             self.lm,
+            self.tau_c,
+            self.pitch_control.kp,
+            self.pitch_control.kd,
+            self.pitch_control.tmax,
         ]
     }
 
@@ -186,6 +220,8 @@ impl Params {
         within("Lm", self.lm, MAX_LENGTH, "finite, > 0 and <= 1000 m")?;
         non_negative("g", self.g)?;
         within("g", self.g, MAX_G, "finite and <= 1e4 m/s^2 (1000 g)")?;
+        AimControl::validate_tau(self.tau_c)?;
+        self.pitch_control.validate(["Kp_theta", "Kd_theta", "Tmax_theta"])?;
         // det M / (MA a22) = 1 - MA delta^2 / a22; with positive masses and inertias it is
         // > 0 analytically, but overflow or cancellation in extreme inputs can break that.
         let a22 = self.ia

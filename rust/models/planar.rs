@@ -2,9 +2,9 @@
 
 use nalgebra::{Matrix2, SVector, Vector2};
 
-use crate::dynamics::{Dynamics, MAX_DOF};
+use crate::control::AimControl;
+use crate::dynamics::{Drive, Dynamics, MAX_DOF};
 use crate::error::CoreError;
-use crate::excitation::Gas;
 use crate::fastmath::Elementary;
 use crate::gravity::Gravity;
 use crate::params::Params;
@@ -50,7 +50,8 @@ impl<T: Elementary> Coeffs<T> {
     /// The one kernel behind every right-hand side, single or SIMD lanes.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub fn accel_sc(&self, gas: Gas<T>, x: T, th: T, xd: T, thd: T, s: T, c: T) -> (T, T) {
+    pub fn accel_sc(&self, drive: Drive<T>, x: T, th: T, xd: T, thd: T, s: T, c: T) -> (T, T) {
+        let Drive { gas, aim } = drive;
         let two = T::splat(2.0);
         let force = gas.axial;
         let a22 = self.a22_const + self.ma * x * x;
@@ -67,6 +68,8 @@ impl<T: Elementary> Coeffs<T> {
         // A compensator's vertical ports: -kappa_v F_jet about the muzzle (x + Lm). Lanes
         // without one skip it (the planar model has no yaw, so lateral ports do nothing).
         let f2 = if gas.normal_v.any_nonzero() { f2 - gas.normal_v * (x + self.lm) } else { f2 };
+        // The shooter's pitch torque (an exact zero -0.0 when passive; lanes skip it).
+        let f2 = if aim.pitch.any_nonzero() { f2 + aim.pitch } else { f2 };
         let inv_det = T::splat(1.0) / (self.ma * a22 - self.ma_delta * self.ma_delta);
         ((a22 * f1 + self.ma_delta * f2) * inv_det, (self.ma_delta * f1 + self.ma * f2) * inv_det)
     }
@@ -75,9 +78,9 @@ impl<T: Elementary> Coeffs<T> {
 impl<T: Elementary> Coeffs<T> {
     /// [`Coeffs::accel_sc`] with its own sin/cos: the right-hand side kernel.
     #[inline(always)]
-    pub fn accel(&self, gas: Gas<T>, x: T, th: T, xd: T, thd: T) -> (T, T) {
+    pub fn accel(&self, drive: Drive<T>, x: T, th: T, xd: T, thd: T) -> (T, T) {
         let (s, c) = th.sin_cos();
-        self.accel_sc(gas, x, th, xd, thd, s, c)
+        self.accel_sc(drive, x, th, xd, thd, s, c)
     }
 }
 
@@ -149,10 +152,10 @@ impl Planar {
         Matrix2::new(c.ma, -c.ma_delta, -c.ma_delta, a22)
     }
 
-    /// dy/dt under the gas forces `gas` (N).
+    /// dy/dt under `drive`: the gas forces (N) and the aim torques (N m).
     #[inline(always)]
-    pub fn rhs(&self, gas: Gas, y: &PlanarState) -> PlanarState {
-        let (xdd, thdd) = self.coeffs.accel(gas, y[0], y[1], y[2], y[3]);
+    pub fn rhs(&self, drive: Drive, y: &PlanarState) -> PlanarState {
+        let (xdd, thdd) = self.coeffs.accel(drive, y[0], y[1], y[2], y[3]);
         PlanarState::new(y[2], y[3], xdd, thdd)
     }
 
@@ -203,24 +206,28 @@ impl Dynamics<N_PLANAR> for Planar {
     }
 
     #[inline(always)]
-    fn rhs(&self, gas: Gas, y: &PlanarState) -> PlanarState {
-        Planar::rhs(self, gas, y)
+    fn rhs(&self, drive: Drive, y: &PlanarState) -> PlanarState {
+        Planar::rhs(self, drive, y)
     }
 
     /// sin/cos in one branch-free pass over the lanes, then the kernel.
     #[inline(always)]
     fn rhs_lanes<const L: usize>(
         lanes: &Coeffs<F<L>>,
-        gas: Gas<F<L>>,
+        drive: Drive<F<L>>,
         y: &[[f64; L]; N_PLANAR],
     ) -> [[f64; L]; N_PLANAR] {
-        let (xdd, thdd) = lanes.accel(gas, F(y[0]), F(y[1]), F(y[2]), F(y[3]));
+        let (xdd, thdd) = lanes.accel(drive, F(y[0]), F(y[1]), F(y[2]), F(y[3]));
         [y[2], y[3], xdd.0, thdd.0]
     }
 
     #[inline(always)]
     fn initial_state(&self) -> PlanarState {
         Planar::initial_state(self)
+    }
+
+    fn control(&self) -> AimControl {
+        AimControl { tau_c: self.p.tau_c, pitch: self.p.pitch_control, ..AimControl::default() }
     }
 
     fn stiffness(&self) -> [f64; MAX_DOF] {
@@ -264,6 +271,7 @@ impl Dynamics<N_PLANAR> for Planar {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::excitation::Gas;
 
     /// Central-difference Lagrangian check: M q'' = f must equal
     /// d/dt dL/dq' - dL/dq + dP/dq' residual zero, computed from T and V numerically.
@@ -274,7 +282,7 @@ mod tests {
             let m = Planar::new(&p, gravity).unwrap();
             let y = PlanarState::new(0.19, 0.13, -0.7, 0.4);
             let force = 0.0;
-            let acc = m.rhs(Gas::axial(force), &y);
+            let acc = m.rhs(Gas::axial(force).into(), &y);
             // Generalized momentum p = dT/dq'; its time derivative along the motion via
             // finite differences of p(y + dt*ydot).
             let momentum = |y: &PlanarState| m.mass_matrix(y[0]) * Vector2::new(y[2], y[3]);
@@ -322,7 +330,7 @@ mod tests {
                     + pt,
             );
             let qdd = m.mass_matrix(x).lu().solve(&f).unwrap();
-            let d = m.rhs(Gas::axial(*force), &y);
+            let d = m.rhs(Gas::axial(*force).into(), &y);
             assert!((d[2] - qdd[0]).abs() <= 1e-12 * qdd[0].abs().max(1.0), "{} vs {}", d[2], qdd[0]);
             assert!((d[3] - qdd[1]).abs() <= 1e-12 * qdd[1].abs().max(1.0), "{} vs {}", d[3], qdd[1]);
         }
@@ -332,9 +340,9 @@ mod tests {
     fn compensated_rest_is_equilibrium() {
         let p = Params { theta0: 0.2, ..Params::default() };
         let m = Planar::new(&p, Gravity::Compensated).unwrap();
-        let d = m.rhs(Gas::axial(0.0), &m.initial_state());
+        let d = m.rhs(Gas::axial(0.0).into(), &m.initial_state());
         assert!(d.norm() < 1e-12, "{d}");
         let raw = Planar::new(&p, Gravity::Raw).unwrap();
-        assert!(raw.rhs(Gas::axial(0.0), &raw.initial_state())[3] < -1.0);
+        assert!(raw.rhs(Gas::axial(0.0).into(), &raw.initial_state())[3] < -1.0);
     }
 }

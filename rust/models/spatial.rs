@@ -7,9 +7,9 @@
 
 use nalgebra::{Matrix3, SVector, Vector3};
 
-use crate::dynamics::{Dynamics, MAX_DOF};
+use crate::control::{AimControl, Axis};
+use crate::dynamics::{Drive, Dynamics, MAX_DOF};
 use crate::error::{non_negative, positive, CoreError};
-use crate::excitation::Gas;
 use crate::fastmath::Elementary;
 use crate::gravity::Gravity;
 use crate::params::{Params, MAX_LENGTH, N_PARAMS, PARAM_NAMES};
@@ -21,7 +21,7 @@ pub const N_SPATIAL: usize = 6;
 pub type SpatialState = SVector<f64, N_SPATIAL>;
 
 /// The yaw fields added to the planar parameters, in this order.
-pub const YAW_PARAM_NAMES: [&str; 5] = ["e", "IT", "K3", "C3", "psi0"];
+pub const YAW_PARAM_NAMES: [&str; 8] = ["e", "IT", "K3", "C3", "psi0", "Kp_psi", "Kd_psi", "Tmax_psi"];
 /// Values in a spatial parameter row: the planar fields, then [`YAW_PARAM_NAMES`].
 pub const N_SPATIAL_PARAMS: usize = N_PARAMS + YAW_PARAM_NAMES.len();
 
@@ -39,12 +39,23 @@ pub struct SpatialParams {
     pub c3: f64,
     /// Aim yaw psi0 (rad).
     pub psi0: f64,
+    /// The yaw axis of the delayed aim control: Kp_psi (N m/rad), Kd_psi (N m s/rad),
+    /// Tmax_psi (N m).
+    pub yaw_control: Axis,
 }
 
 impl Default for SpatialParams {
     /// MODEL.md's defaults (assumptions, to be replaced by calibration).
     fn default() -> Self {
-        SpatialParams { planar: Params::default(), e: 0.05, it: 1.0, k3: 80.0, c3: 95.0, psi0: 0.0 }
+        SpatialParams {
+            planar: Params::default(),
+            e: 0.05,
+            it: 1.0,
+            k3: 80.0,
+            c3: 95.0,
+            psi0: 0.0,
+            yaw_control: Axis::default(),
+        }
     }
 }
 
@@ -69,7 +80,23 @@ impl SpatialParams {
         }
         let planar = Params::from_slice_unchecked(&row[..N_PARAMS])?;
         let y = &row[N_PARAMS..];
-        Ok(SpatialParams { planar, e: y[0], it: y[1], k3: y[2], c3: y[3], psi0: y[4] })
+        Ok(SpatialParams {
+            planar,
+            e: y[0],
+            it: y[1],
+            k3: y[2],
+            c3: y[3],
+            psi0: y[4],
+            yaw_control: Axis { kp: y[5], kd: y[6], tmax: y[7] },
+        })
+    }
+
+    /// The row of [`SpatialParams::from_slice`]: the planar fields, then the yaw ones.
+    pub fn to_row(&self) -> Vec<f64> {
+        let mut row = self.planar.to_array().to_vec();
+        let y = &self.yaw_control;
+        row.extend([self.e, self.it, self.k3, self.c3, self.psi0, y.kp, y.kd, y.tmax]);
+        row
     }
 
     /// Domain checks: the planar ones, then the yaw fields and a positive definite
@@ -85,6 +112,7 @@ impl SpatialParams {
         if !(self.psi0.abs() <= std::f64::consts::FRAC_PI_2) {
             return Err(CoreError::value("psi0", self.psi0, "finite with |psi0| <= pi/2 rad"));
         }
+        self.yaw_control.validate(["Kp_psi", "Kd_psi", "Tmax_psi"])?;
         let c = SpatialCoeffs::new(self, Gravity::Off);
         let m = c.mass_matrix(self.planar.x0, self.planar.theta0);
         let scale = m[(0, 0)] * m[(1, 1)] * m[(2, 2)];
@@ -176,7 +204,8 @@ impl<T: Elementary> SpatialCoeffs<T> {
     /// system solved by its adjugate (exact, branch-free).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub fn accel(&self, gas: Gas<T>, x: T, th: T, ps: T, xd: T, thd: T, psd: T) -> (T, T, T) {
+    pub fn accel(&self, drive: Drive<T>, x: T, th: T, ps: T, xd: T, thd: T, psd: T) -> (T, T, T) {
+        let Drive { gas, aim } = drive;
         let force = gas.axial;
         let c = self;
         let (s, co) = th.sin_cos();
@@ -205,6 +234,8 @@ impl<T: Elementary> SpatialCoeffs<T> {
         } else {
             (f1, f2)
         };
+        // The shooter's aim torques (exact zeros -0.0 when passive; lanes skip them).
+        let (f1, f2) = if aim.pitch.any_nonzero() || aim.yaw.any_nonzero() { (f1 + aim.pitch, f2 + aim.yaw) } else { (f1, f2) };
         let a = m22 * m33 - m23 * m23;
         let b = m13 * m23 - m12 * m33;
         let cc = m12 * m23 - m13 * m22;
@@ -323,19 +354,23 @@ impl Dynamics<N_SPATIAL> for Spatial {
     }
 
     #[inline(always)]
-    fn rhs(&self, gas: Gas, y: &SpatialState) -> SpatialState {
-        let (a, b, c) = self.coeffs.accel(gas, y[0], y[1], y[2], y[3], y[4], y[5]);
+    fn rhs(&self, drive: Drive, y: &SpatialState) -> SpatialState {
+        let (a, b, c) = self.coeffs.accel(drive, y[0], y[1], y[2], y[3], y[4], y[5]);
         SpatialState::from([y[3], y[4], y[5], a, b, c])
     }
 
     #[inline(always)]
     fn rhs_lanes<const L: usize>(
         lanes: &SpatialCoeffs<F<L>>,
-        gas: Gas<F<L>>,
+        drive: Drive<F<L>>,
         y: &[[f64; L]; N_SPATIAL],
     ) -> [[f64; L]; N_SPATIAL] {
-        let (a, b, c) = lanes.accel(gas, F(y[0]), F(y[1]), F(y[2]), F(y[3]), F(y[4]), F(y[5]));
+        let (a, b, c) = lanes.accel(drive, F(y[0]), F(y[1]), F(y[2]), F(y[3]), F(y[4]), F(y[5]));
         [y[3], y[4], y[5], a.0, b.0, c.0]
+    }
+
+    fn control(&self) -> AimControl {
+        AimControl { tau_c: self.p.planar.tau_c, pitch: self.p.planar.pitch_control, yaw: self.p.yaw_control }
     }
 
     fn initial_state(&self) -> SpatialState {

@@ -125,6 +125,12 @@ pub const RESULTS: &[Column] = &[
     col("nfev", "1", "right-hand-side evaluations", Source::Count(|s| s.nfev)),
     col("nsteps", "1", "attempted steps", Source::Count(|s| s.nsteps)),
     col("nrejected", "1", "rejected steps", Source::Count(|s| s.nrejected)),
+    col(
+        "nhistory",
+        "1",
+        "the most accepted steps the delayed aim control's history held at once (0 for a passive shooter)",
+        Source::Count(|s| s.nhistory),
+    ),
     col("status", "1", "outcome code (0 success)", Source::Status),
     col("y_end", "m, rad, m/s, rad/s", "state at t_end", Source::State),
     col(

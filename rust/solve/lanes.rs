@@ -17,10 +17,15 @@ use std::ops::Range;
 use nalgebra::SVector;
 
 use crate::config::SolveConfig;
-use crate::dynamics::Dynamics;
-use crate::excitation::{Burst, PieceCoeffs, Segment, SegmentCursor};
+use crate::control::Aim;
+use crate::delay::Delayed;
+use crate::dynamics::{Drive, Dynamics};
+use crate::excitation::{Burst, PieceCoeffs, Segment};
 use crate::loads::{LaneLoads, StepEnds, StepLoads};
-use crate::rk::{control_factors, error_terms, initial_step, Factors, Method, Status, Step, StepControl, Verdict};
+use crate::rk::{
+    control_factors, error_terms, initial_step, Factors, Method, Options, Status, Step, StepControl, Verdict,
+};
+use crate::walk::SegmentWalk;
 use crate::shots::{record_shot, shot_values};
 use crate::simd::F;
 use crate::summary::Summary;
@@ -59,10 +64,14 @@ struct Lane<M: Dynamics<N>, const N: usize> {
     /// The row's burst and where its segment walk stands: memory per lane does not
     /// grow with the burst's length.
     burst: Burst,
-    cursor: SegmentCursor,
+    walk: SegmentWalk,
     seg: Segment,
     /// t, h, the accept/reject decision and the counters: the scalar integrator's own type.
     ctl: StepControl,
+    /// The run's options, with the step capped at the delay under active control.
+    opts: Options,
+    /// The delayed aim control and its history (passive: nothing kept).
+    delayed: Delayed,
     next_shot: usize,
     next_sample: usize,
     tracker: Tracker,
@@ -77,9 +86,11 @@ impl<M: Dynamics<N>, const N: usize> Lane<M, N> {
             tracker: Tracker::new(&model),
             model,
             burst: Burst::default(),
-            cursor: SegmentCursor::default(),
+            walk: SegmentWalk::default(),
             seg: Segment { t0: 0.0, t1: 0.0, piece: crate::excitation::Piece::Zero, jet: false, continues: false },
             ctl: StepControl::default(),
+            opts: Options::default(),
+            delayed: Delayed::default(),
             next_shot: 0,
             next_sample: 0,
         }
@@ -94,6 +105,21 @@ struct Group<M: Dynamics<N>, T: Tableau, const L: usize, const N: usize> {
     piece: PieceCoeffs<F<L>>,
     y: Cols<L, N>,
     k: T::Stages<Cols<L, N>>,
+}
+
+/// The aim torques of every lane at its stage time `ts` (s): the delayed lanes' from
+/// their histories (scalar work per lane), -0.0 for the passive ones.
+#[inline(always)]
+fn aims<M: Dynamics<N>, const L: usize, const N: usize>(lanes: &[Lane<M, N>; L], ts: &[f64; L]) -> Aim<F<L>> {
+    let (mut pitch, mut yaw) = ([-0.0; L], [-0.0; L]);
+    for l in 0..L {
+        if lanes[l].delayed.is_active() {
+            let a = lanes[l].delayed.aim(ts[l]);
+            pitch[l] = a.pitch;
+            yaw[l] = a.yaw;
+        }
+    }
+    Aim { pitch: F(pitch), yaw: F(yaw) }
 }
 
 /// One lane's state gathered from columns.
@@ -143,7 +169,8 @@ impl<
     /// arithmetic as the columns.
     #[inline(always)]
     fn rhs_one(&self, l: usize, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
-        self.lanes[l].model.rhs(self.g.piece.lane(l).gas(t), y)
+        let lane = &self.lanes[l];
+        lane.model.rhs(Drive { gas: self.g.piece.lane(l).gas(t), aim: lane.delayed.aim(t) }, y)
     }
 
     fn start_row(&mut self, l: usize, row: usize) {
@@ -153,14 +180,19 @@ impl<
         let y0 = model.initial_state();
         set_lane(&mut self.g.y, l, &y0);
         let lane = &mut self.lanes[l];
+        // The history's allocation is kept from the lane's earlier rows.
+        let mut delayed = std::mem::take(&mut lane.delayed);
+        delayed.start(&model);
         *lane = Lane {
             active: true,
             slot,
             model,
             burst,
-            cursor: SegmentCursor::default(),
+            walk: SegmentWalk::new(delayed.is_active().then(|| model.control().tau_c)),
             seg: lane.seg,
             ctl: StepControl::default(),
+            opts: delayed.options(&self.cfg.opts),
+            delayed,
             next_shot: 0,
             next_sample: 0,
             tracker: Tracker::new(&model),
@@ -182,7 +214,7 @@ impl<
                 lane.next_sample += 1;
             }
         }
-        let first = lane.cursor.next(&lane.burst, self.cfg.t_end).expect("t_end > 0: at least one segment");
+        let first = lane.walk.next(&lane.burst, self.cfg.t_end).expect("t_end > 0: at least one segment");
         lane.seg = first;
         self.begin_segment(l);
     }
@@ -195,7 +227,7 @@ impl<
         let y = lane_state(&self.g.y, l);
         let f0 = self.rhs_one(l, seg.t0, &y);
         set_lane(&mut self.g.k.as_mut()[0], l, &f0);
-        let opts = self.cfg.opts;
+        let opts = self.lanes[l].opts;
         let span = seg.t1 - seg.t0;
         // As the scalar integrator: a continuing segment keeps the proposed step, clamped.
         let proposed = self.lanes[l].ctl.proposed();
@@ -220,6 +252,8 @@ impl<
     fn finish(&mut self, l: usize, status: Status) {
         let lane = &mut self.lanes[l];
         lane.active = false;
+        lane.ctl.stats.nhistory = lane.delayed.peak();
+        lane.delayed.stop();
         let summary = if status == Status::Success {
             let y_end = lane_state(&self.g.y, l);
             lane.tracker.summary(&lane.model, &y_end, lane.ctl.stats, self.cfg.t_end)
@@ -232,7 +266,8 @@ impl<
     /// The scalar checks before an attempt; Err(status) ends the lane's solve.
     #[inline(always)]
     fn pre_step(&mut self, l: usize) -> Result<(), Status> {
-        self.lanes[l].ctl.before_attempt(&self.cfg.opts).map(|_| ())
+        let lane = &mut self.lanes[l];
+        lane.ctl.before_attempt(&lane.opts).map(|_| ())
     }
 
     /// Outputs gathered on an accepted step of lane l (the tracker, shots,
@@ -244,7 +279,7 @@ impl<
         let sample = lane.next_sample < self.t_eval.len() && self.t_eval[lane.next_sample] <= t_new;
         let ends = StepEnds { t_old: lane.ctl.t, t_new, y_old, y_new, loads };
         let dense_tracking = lane.tracker.track::<R::Model, N>(&ends);
-        if dense_tracking || shot || sample {
+        if dense_tracking || shot || sample || lane.delayed.is_active() {
             self.observe_dense(l, t_new, y_old, y_new, dense_tracking);
         }
         (self.on_step)(self.lanes[l].slot + self.first_row, t_new, y_new);
@@ -263,11 +298,13 @@ impl<
         for (kj, col) in k.as_mut().iter_mut().zip(self.g.k.as_ref()) {
             *kj = lane_state(col, l);
         }
-        let (model, piece) = (self.lanes[l].model, self.g.piece.lane(l));
-        let step =
-            Step::new::<T>(self.lanes[l].ctl.t, t_new, y_old, y_new, k.as_ref(), |t, y| model.rhs(piece.gas(t), y));
+        let (lane, piece) = (&self.lanes[l], self.g.piece.lane(l));
+        let step = Step::new::<T>(lane.ctl.t, t_new, y_old, y_new, k.as_ref(), |t, y| {
+            lane.model.rhs(Drive { gas: piece.gas(t), aim: lane.delayed.aim(t) }, y)
+        });
         let lane = &mut self.lanes[l];
         lane.ctl.stats.nfev += T::DENSE_EXTRA;
+        lane.delayed.record(&step);
         if dense_tracking {
             lane.tracker.track_dense::<R::Model, N>(&step);
         }
@@ -326,6 +363,8 @@ impl<
             if !any {
                 return true;
             }
+            // Any lane under delayed control: its stages read their history.
+            let delayed = self.lanes.iter().any(|lane| lane.delayed.is_active());
             let mut hv = [0.0; L];
             let mut tv = [0.0; L];
             for l in 0..L {
@@ -354,8 +393,9 @@ impl<
                 for l in 0..L {
                     ts[l] = if T::C[s] == 1.0 { tv[l] + hv[l] } else { tv[l] + T::C[s] * hv[l] };
                 }
-                let gas = g.piece.gas(F(ts));
-                k[s] = <R::Model as Dynamics<N>>::rhs_lanes(&g.coef, gas, &ys);
+                let aim = if delayed { aims(&self.lanes, &ts) } else { Aim { pitch: F([-0.0; L]), yaw: F([-0.0; L]) } };
+                let drive = Drive { gas: g.piece.gas(F(ts)), aim };
+                k[s] = <R::Model as Dynamics<N>>::rhs_lanes(&g.coef, drive, &ys);
             }
             let mut y_new = g.y;
             for j in 0..last {
@@ -400,13 +440,17 @@ impl<
                 if !self.lanes[l].active {
                     continue;
                 }
-                let ctl = &mut self.lanes[l].ctl;
-                ctl.stats.nfev += last as u64;
+                let lane = &mut self.lanes[l];
+                lane.ctl.stats.nfev += last as u64;
                 let fac = Factors { ln_err: ln_err[l], accept: fac_accept[l], reject: fac_reject[l] };
-                if let Verdict::Accepted { t_new, ends_segment } = ctl.judge_with::<T>(err[l], fac, &opts) {
+                if let Verdict::Accepted { t_new, ends_segment } = lane.ctl.judge_with::<T>(err[l], fac, &lane.opts) {
                     let yn = lane_state(&y_new, l);
                     if !yn.iter().all(|v| v.is_finite()) {
                         self.finish(l, Status::NonFiniteState);
+                        continue;
+                    }
+                    if self.lanes[l].delayed.lost(&yn) {
+                        self.finish(l, Status::ClosedLoopUnstable);
                         continue;
                     }
                     let yo = lane_state(&self.g.y, l);
@@ -419,7 +463,7 @@ impl<
                     let lane = &mut self.lanes[l];
                     lane.ctl.advance(t_new);
                     if ends_segment {
-                        match lane.cursor.next(&lane.burst, self.cfg.t_end) {
+                        match lane.walk.next(&lane.burst, self.cfg.t_end) {
                             Some(seg) => {
                                 lane.seg = seg;
                                 self.begin_segment(l);

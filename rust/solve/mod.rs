@@ -1,9 +1,12 @@
 //! The solve front ends: what a solve is asked for (`config`), the SIMD lane engine
-//! (`lanes`), one trajectory (`simulate`), a batch on a thread pool (`batch`, `pool`).
+//! (`lanes`), one trajectory (`simulate`), a batch on a thread pool (`batch`, `pool`), and
+//! what a delayed aim control adds to a trajectory (`delay`, and its breakpoints, `walk`).
 //! They combine a model with the method; they know neither Python nor a model's equations.
 
 pub mod batch;
 pub mod config;
+pub mod delay;
 pub mod lanes;
 pub mod pool;
 pub mod simulate;
+pub mod walk;

@@ -6,12 +6,16 @@ use crate::excitation::Burst;
 use crate::lanes::{solve_rows_single, LaneOut, RowSource, Run};
 use nalgebra::SVector;
 
+use std::cell::RefCell;
+use std::ops::ControlFlow;
+
 use crate::config::SolveConfig;
-use crate::dynamics::Dynamics;
-use crate::excitation::SegmentCursor;
+use crate::delay::Delayed;
+use crate::dynamics::{Drive, Dynamics};
 use crate::params::Params;
 use crate::planar::{Planar, N_PLANAR};
-use crate::rk::{Method, Solver, Stats, Status};
+use crate::rk::{Method, Solver, Stats, Status, Step};
+use crate::walk::SegmentWalk;
 use crate::summary::Summary;
 use crate::tableau::{self, Tableau};
 
@@ -95,7 +99,9 @@ pub fn solve_into_polled<M: Dynamics<N>, const N: usize>(
 }
 
 /// One trajectory by the plain scalar integrator ([`Solver`] with the pair the options
-/// name), segment by segment over the burst's breakpoints, without observers: the
+/// name), segment by segment over the burst's breakpoints (and, under active control,
+/// those shifted by the delay, with the history the delayed torques read), without
+/// observers: the
 /// reference the lane engine equals bit for bit (the tests) and is measured against
 /// (the benches). Returns the status, y(t_end) and the counters.
 pub fn solve_scalar<M: Dynamics<N>, const N: usize>(
@@ -114,18 +120,36 @@ fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
     burst: &Burst,
     cfg: &SolveConfig,
 ) -> (Status, SVector<f64, N>, Stats) {
-    let mut solver = Solver::<T>::new(cfg.opts);
+    // The delayed control's history, read by the right-hand side and written by the
+    // observer of accepted steps (never both at once).
+    let delayed = RefCell::new(Delayed::default());
+    delayed.borrow_mut().start(model);
+    let active = delayed.borrow().is_active();
+    let mut solver = Solver::<T>::new(delayed.borrow().options(&cfg.opts));
     let mut y = model.initial_state();
-    let mut cursor = SegmentCursor::default();
-    while let Some(seg) = cursor.next(burst, cfg.t_end) {
+    let mut walk = SegmentWalk::new(active.then(|| model.control().tau_c));
+    let mut record = |step: &Step<'_, N>| {
+        let mut d = delayed.borrow_mut();
+        if d.lost(step.y_new) {
+            return ControlFlow::Break(Status::ClosedLoopUnstable);
+        }
+        d.record(step);
+        ControlFlow::Continue(())
+    };
+    while let Some(seg) = walk.next(burst, cfg.t_end) {
         let piece = seg.coeffs(&burst.device);
         let h0 = seg.continues.then(|| solver.proposed_step());
-        let (status, _) = solver.integrate_segment(|t, y| model.rhs(piece.gas(t), y), seg.t0, seg.t1, &mut y, h0, None);
+        let f = |t, y: &SVector<f64, N>| model.rhs(Drive { gas: piece.gas(t), aim: delayed.borrow().aim(t) }, y);
+        let observer: Option<&mut dyn FnMut(&Step<'_, N>) -> ControlFlow<Status>> =
+            if active { Some(&mut record) } else { None };
+        let (status, _) = solver.integrate_segment(f, seg.t0, seg.t1, &mut y, h0, observer);
         if status != Status::Success {
-            return (status, y, solver.stats());
+            let nhistory = delayed.borrow().peak();
+            return (status, y, Stats { nhistory, ..solver.stats() });
         }
     }
-    (Status::Success, y, solver.stats())
+    let nhistory = delayed.borrow().peak();
+    (Status::Success, y, Stats { nhistory, ..solver.stats() })
 }
 
 /// Validate inputs and solve one planar trajectory; the convenience entry of the core:

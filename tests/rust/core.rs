@@ -30,9 +30,10 @@ fn energy_drift<T: shoulderfire::tableau::Tableau>(model: &Planar, y0: shoulderf
         // The dense output between the step's ends keeps the energy too.
         let mid = step.eval(0.5 * (step.t_old + step.t_new));
         worst = worst.max((model.energy(&mid) - e0).abs());
+        std::ops::ControlFlow::Continue(())
     };
     let (st, _) =
-        solver.integrate_segment(|_t, y| model.rhs(Gas::axial(0.0), y), 0.0, 2.0, &mut y, None, Some(&mut obs));
+        solver.integrate_segment(|_t, y| model.rhs(Gas::axial(0.0).into(), y), 0.0, 2.0, &mut y, None, Some(&mut obs));
     assert_eq!(st, Status::Success, "{}", T::NAME);
     worst
 }
@@ -57,7 +58,7 @@ fn energy_is_conserved_without_damping_or_shots() {
         let mut yd = damped.initial_state() + shoulderfire::PlanarState::new(0.01, 0.05, 0.5, 0.3);
         let e0d = damped.energy(&yd);
         Dopri5::new(Options::default()).integrate_segment(
-            |_t, y| damped.rhs(Gas::axial(0.0), y),
+            |_t, y| damped.rhs(Gas::axial(0.0).into(), y),
             0.0,
             0.5,
             &mut yd,

@@ -76,7 +76,7 @@ fn kernel_satisfies_lagranges_equations_of_the_kinematics() {
     .enumerate()
     {
         let force = *force;
-        let ydot = model.rhs(Gas::axial(force), y);
+        let ydot = model.rhs(Gas::axial(force).into(), y);
         // Generalized momentum dT/dq_dot (T is quadratic in q_dot: a central difference
         // of step 1 is exact), its rate along the motion, and dL/dq.
         let momentum = |y: &SpatialState| {
@@ -177,13 +177,14 @@ fn energy_is_conserved_without_damping_forcing_and_gravity() {
     let mut worst: f64 = 0.0;
     let mut solver = Dopri5::new(Options { rtol: 1e-11, atol: 1e-13, ..Options::default() });
     let (st, _) = solver.integrate_segment(
-        |_t, y| model.rhs(Gas::axial(0.0), y),
+        |_t, y| model.rhs(Gas::axial(0.0).into(), y),
         0.0,
         2.0,
         &mut y,
         None,
         Some(&mut |step: &shoulderfire::rk::Step<'_, 6>| {
             worst = worst.max((model.kinetic_energy(step.y_new) + model.potential_energy(step.y_new) - e0).abs());
+            std::ops::ControlFlow::Continue(())
         }),
     );
     assert_eq!(st, Status::Success);
@@ -239,7 +240,7 @@ fn the_lane_engine_is_the_scalar_integrator_bit_for_bit() {
     for seg in burst.segments(cfg.t_end) {
         let piece = seg.piece;
         let (st, _) = solver.integrate_segment(
-            |t, y| model.rhs(Gas::axial(piece.force(t)), y),
+            |t, y| model.rhs(Gas::axial(piece.force(t)).into(), y),
             seg.t0,
             seg.t1,
             &mut y,
@@ -286,14 +287,7 @@ fn spatial_batches_match_single_solves_for_every_thread_count() {
             SpatialParams { planar: Params { k1: 2000.0 * f, ..Params::default() }, e: d.e * (2.0 - f), ..d }
         })
         .collect();
-    let flat: Vec<f64> = rows
-        .iter()
-        .flat_map(|p| {
-            let mut r = p.planar.to_array().to_vec();
-            r.extend([p.e, p.it, p.k3, p.c3, p.psi0]);
-            r
-        })
-        .collect();
+    let flat: Vec<f64> = rows.iter().flat_map(|p| p.to_row()).collect();
     let burst = Burst::default();
     let cfg = SolveConfig::default();
     let input = BatchInput { params: &flat, burst: &burst, burst_rows: None, cfg, t_eval: None };
@@ -317,7 +311,8 @@ fn spatial_batches_match_single_solves_for_every_thread_count() {
     }
     // A bad yaw field is reported with its row.
     let mut bad = flat.clone();
-    bad[10 * 21 + 17] = -1.0; // row 10: IT is the 18th of 21 values
+    let (w, it) = (shoulderfire::spatial::N_SPATIAL_PARAMS, shoulderfire::params::N_PARAMS + 1);
+    bad[10 * w + it] = -1.0; // row 10: IT is the second yaw field
     let input = BatchInput { params: &bad, burst: &burst, burst_rows: None, cfg, t_eval: None };
     let err = input.validate::<Spatial, N_SPATIAL>().unwrap_err().to_string();
     assert!(err.starts_with("row 10:") && err.contains("IT"), "{err}");

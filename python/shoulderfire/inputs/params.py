@@ -70,6 +70,16 @@ class Params:
         Weapon centroid to muzzle along the bore (m): the lever arm of a muzzle device's
         normal forces and of the muzzle's own velocity in the bullet's launch (default
         0.5 m, MODEL.md's assumption for a 4.5 kg rifle with a 20-inch barrel).
+    tau_c : float
+        The shooter's reaction delay (s), in (0, 10]: the active aim control acts on the
+        state this long ago (default 0.2 s; it matters only with a gain).
+    Kp_theta, Kd_theta : float
+        Gains of the delayed pitch correction T_theta = -clip(Kp_theta (theta(t - tau_c)
+        - theta0) + Kd_theta theta_dot(t - tau_c), +-Tmax_theta): N m/rad and N m s/rad,
+        >= 0. Both 0 (the default) is the paper's passive shooter. See
+        :mod:`shoulderfire.inputs.control` for presets.
+    Tmax_theta : float
+        Saturation of the pitch correction (N m, > 0; inf for none, the default).
 
     Raises
     ------
@@ -98,6 +108,10 @@ class Params:
     theta0: float = _DEFAULTS_SI["theta0"]
     g: float = _DEFAULTS_SI["g"]
     Lm: float = _DEFAULTS_SI["Lm"]
+    tau_c: float = _DEFAULTS_SI["tau_c"]
+    Kp_theta: float = _DEFAULTS_SI["Kp_theta"]
+    Kd_theta: float = _DEFAULTS_SI["Kd_theta"]
+    Tmax_theta: float = _DEFAULTS_SI["Tmax_theta"]
     #: The validated row in FIELDS order (read-only), set by __post_init__.
     _row: np.ndarray = dataclasses.field(init=False, repr=False, compare=False)
 
@@ -111,7 +125,8 @@ class Params:
     UNITS: ClassVar[Dict[str, str]] = {
         "MA": "kg", "MB": "kg", "IA": "kg m^2", "IB": "kg m^2", "K1": "N/m", "K2": "N m/rad",
         "C1": "N s/m", "C2": "N m s/rad", "L0": "m", "delta0": "m", "X0": "m", "delta": "m",
-        "delta_p": "m", "theta0": "rad", "g": "m/s^2", "Lm": "m",
+        "delta_p": "m", "theta0": "rad", "g": "m/s^2", "Lm": "m", "tau_c": "s", "Kp_theta": "N m/rad",
+        "Kd_theta": "N m s/rad", "Tmax_theta": "N m",
     }
 
     #: What each field is, for option help and tables (its unit is in UNITS).
@@ -123,7 +138,10 @@ class Params:
         "centre O", "delta0": "arm centroid across the bore", "X0": "rest position of the weapon centroid along the "
         "bore", "delta": "weapon centroid across the bore", "delta_p": "lever arm of the gas force about O (delta')",
         "theta0": "aim pitch angle, + muzzle up", "g": "gravitational acceleration",
-        "Lm": "weapon centroid to muzzle along the bore",
+        "Lm": "weapon centroid to muzzle along the bore", "tau_c": "the shooter's reaction delay",
+        "Kp_theta": "proportional gain of the delayed pitch correction",
+        "Kd_theta": "derivative gain of the delayed pitch correction",
+        "Tmax_theta": "saturation of the pitch correction torque",
     }
 
     def __post_init__(self) -> None:
@@ -207,6 +225,10 @@ class SpatialParams(Params):
         Torso yaw damping (N m s/rad).
     psi0 : float
         Aim yaw (rad), positive muzzle to the left; abs(psi0) <= pi/2.
+    Kp_psi, Kd_psi, Tmax_psi : float
+        The delayed yaw correction, as the pitch one: T_psi = -clip(Kp_psi (psi(t -
+        tau_c) - psi0) + Kd_psi psi_dot(t - tau_c), +-Tmax_psi), in N m/rad, N m s/rad
+        and N m (defaults 0, 0, inf: passive).
     **planar
         The :class:`Params` fields (SI).
     """
@@ -216,6 +238,9 @@ class SpatialParams(Params):
     K3: float = _DEFAULTS_SI["K3"]
     C3: float = _DEFAULTS_SI["C3"]
     psi0: float = _DEFAULTS_SI["psi0"]
+    Kp_psi: float = _DEFAULTS_SI["Kp_psi"]
+    Kd_psi: float = _DEFAULTS_SI["Kd_psi"]
+    Tmax_psi: float = _DEFAULTS_SI["Tmax_psi"]
 
     MODEL: ClassVar[str] = "spatial"
     STATE: ClassVar[Tuple[str, ...]] = ("x", "theta", "psi", "xdot", "thetadot", "psidot")
@@ -223,11 +248,14 @@ class SpatialParams(Params):
     #: The fields the spatial model adds to the planar ones.
     YAW_FIELDS: ClassVar[Tuple[str, ...]] = tuple(_core.param_names("spatial")[len(_core.PARAM_NAMES):])
     UNITS: ClassVar[Dict[str, str]] = {**Params.UNITS, "e": "m", "IT": "kg m^2", "K3": "N m/rad",
-                                       "C3": "N m s/rad", "psi0": "rad"}
+                                       "C3": "N m s/rad", "psi0": "rad", "Kp_psi": "N m/rad",
+                                       "Kd_psi": "N m s/rad", "Tmax_psi": "N m"}
     DESCRIPTIONS: ClassVar[Dict[str, str]] = {
         **Params.DESCRIPTIONS, "e": "lateral offset of the bore right of the torso's yaw axis",
         "IT": "torso yaw inertia", "K3": "torso yaw stiffness", "C3": "torso yaw damping",
-        "psi0": "aim yaw, + muzzle left"}
+        "psi0": "aim yaw, + muzzle left", "Kp_psi": "proportional gain of the delayed yaw correction",
+        "Kd_psi": "derivative gain of the delayed yaw correction",
+        "Tmax_psi": "saturation of the yaw correction torque"}
 
     @classmethod
     def from_planar(cls, planar: Params, **yaw: float) -> "SpatialParams":

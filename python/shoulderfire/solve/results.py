@@ -48,6 +48,9 @@ class Status(enum.IntEnum):
     MAX_STEPS_REACHED = 1
     STEP_SIZE_UNDERFLOW = 2
     NON_FINITE_STATE = 3
+    #: Under the shooter's active aim control the aim error grew past 1 rad: the
+    #: closed loop is unstable (gains too high for the reaction delay tau_c).
+    CLOSED_LOOP_UNSTABLE = 4
 
     @property
     def message(self) -> str:
@@ -90,6 +93,9 @@ class SimulationResult(ShortRepr):
         Largest muzzle rise max(theta - theta0) (rad).
     nfev, nsteps, nrejected : int
         Right-hand-side evaluations, attempted steps, rejected steps.
+    nhistory : int
+        The most accepted steps the delayed aim control's history held at once (0 for
+        a passive shooter): its memory, bounded by the steps inside one delay tau_c.
     status : Status
     message : str
     peak_shoulder_force, shoulder_force_time : float
@@ -138,6 +144,7 @@ class SimulationResult(ShortRepr):
     energy_stored: float = math.nan
     y_end: np.ndarray = None  # type: ignore[assignment]  # set by the solve
     t_reached: float = math.nan
+    nhistory: int = 0
 
     def __post_init__(self) -> None:
         for c in schema.yaw_only():
@@ -401,6 +408,8 @@ class BatchResult(ShortRepr):
     peak_pitch : ndarray (N,)
         max(theta - theta0) (rad).
     nfev, nsteps, nrejected : ndarray (N,) of uint64
+    nhistory : ndarray (N,) of uint64
+        The most steps each row's delayed-control history held (0 passive).
     status : ndarray (N,) of int8
         :class:`Status` codes.
     t_reached : ndarray (N,)
@@ -465,6 +474,7 @@ class BatchResult(ShortRepr):
     energy_stored: np.ndarray = None  # type: ignore[assignment]
     free_recoil_velocity: np.ndarray = None  # type: ignore[assignment]
     free_recoil_energy: np.ndarray = None  # type: ignore[assignment]
+    nhistory: np.ndarray = None  # type: ignore[assignment]
     params: Optional[np.ndarray] = None
 
     def __post_init__(self) -> None:
