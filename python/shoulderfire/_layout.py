@@ -16,8 +16,8 @@ from typing import Any, Dict, Optional, Sequence, Tuple
 LAYERS: Dict[str, Tuple[str, Tuple[str, ...]]] = {
     "util": ("shared utilities: errors, input checks, files, progress, sketches",
              ("errors", "validation", "_repr", "plausible", "_io", "progress", "parallel", "sketch", "tables")),
-    "inputs": ("model inputs: parameters, bursts, ammunition, distributions, targets",
-               ("params", "ammunition", "devices", "burst", "distributions", "target")),
+    "inputs": ("model inputs: parameters, the shooter's aim control, bursts, ammunition, distributions, targets",
+               ("params", "control", "ammunition", "devices", "burst", "distributions", "target")),
     "metrics": ("outputs and statistics: the result schema, the output registry, group statistics",
                 ("schema", "group", "outputs")),
     "solve": ("solving: simulate, simulate_batch and their results", ("results", "simulation")),

@@ -148,7 +148,7 @@ def test_integer_arrays_are_converted():
     # A parameter matrix of int64 (every field a whole number in SI) gives the same bits
     # as the same values as float64.
     ints = sf.Params(MA=4, MB=7, IA=1, IB=1, K1=2000, K2=55, C1=300, C2=65, L0=1, delta0=0, X0=1, delta=0,
-                     delta_p=1, theta0=0, g=10, Lm=1).to_array().astype(np.int64)
+                     delta_p=1, theta0=0, g=10, Lm=1, tau_c=1, Tmax_theta=1000).to_array().astype(np.int64)
     mat = np.tile(ints, (2, 1))
     assert mat.dtype == np.int64
     out = sf.simulate_batch(mat)

@@ -21,6 +21,7 @@ pytestmark = pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")
 
 NP = len(sf.Params.FIELDS)
 LM = sf.Params.FIELDS.index("Lm")  # rounds to 0 m, which is no muzzle
+TAU = sf.Params.FIELDS.index("tau_c")  # rounds to 0 s, which is no delay
 
 params_st = st.builds(
     sf.Params,
@@ -114,7 +115,8 @@ def _fuzz_cases():
         "3-d": (base[None], sf.InputError),
         "too few columns": (base[:, :-1], sf.InputError),
         "too many columns": (np.hstack([base, base[:, :1]]), sf.InputError),
-        "int dtype": (np.round(base).astype(int) + ((np.arange(NP) < 4) | (np.arange(NP) == LM)), None),
+        "int dtype": (np.round(np.where(np.isinf(base), 1e6, base)).astype(int)
+                      + ((np.arange(NP) < 4) | (np.arange(NP) == LM) | (np.arange(NP) == TAU)), None),
         "object dtype": (base.astype(object), sf.InputError),
         "bool dtype": (base > 0, sf.InputError),
         "fortran order": (np.asfortranarray(base), None),

@@ -20,6 +20,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from .. import _core
+from ..inputs.control import CONTROLS
 from ..inputs.params import DEG, Params, SpatialParams
 from ..solve.simulation import simulate
 from ..util._io import check_outputs as check_io
@@ -105,6 +106,10 @@ def _add_common(p: argparse.ArgumentParser, command: str) -> None:
             g.add_argument(f"--{name}", dest=name, type=float, default=None, help=argparse.SUPPRESS)
     g.add_argument("--per-degree", action="store_true",
                    help="read --K2 in N m/deg and --C2 in N m s/deg, as the paper prints them")
+    g.add_argument("--control", choices=tuple(CONTROLS), default=None,
+                   help="the shooter's delayed aim control: a preset from the human-operator crossover model, its "
+                        "gains derived for this shooter (docs/model.md); --tau-c, --Kp-theta, ... override it "
+                        "(default passive)")
     solver = options.SOLVER + ((options.THREADS,) if "threads" in features else ())
     tables = [("burst", options.BURST),
               ("ammunition (shots from a cartridge or a pressure curve)", options.AMMUNITION),
@@ -163,6 +168,8 @@ class Scenario:
                              "units; give one of them, or drop --per-degree")
         if args.per_degree:
             given = {k: (v / DEG if k in ("K2", "C2") else v) for k, v in given.items()}
+        if getattr(args, "control", None) is not None:
+            given["control"] = args.control
         self.params = config.params_from(self.cfg, given, getattr(args, "model", None))
         self.model = self.params.MODEL
         #: The model the user named (--model or the file's params.model), else None: the
@@ -305,7 +312,11 @@ def _jsonable(obj: Any) -> Any:
     if isinstance(obj, np.ndarray):
         return _jsonable(obj.tolist())
     if isinstance(obj, (np.floating, float)):
-        return None if not math.isfinite(obj) else float(obj)
+        # Strict JSON has no infinities: "inf" (a saturation that is off, say) reads back
+        # through the config loader; NaN (no value) is null.
+        if math.isinf(obj):
+            return "inf" if obj > 0 else "-inf"
+        return None if math.isnan(obj) else float(obj)
     if isinstance(obj, np.integer):
         return int(obj)
     return obj

@@ -35,6 +35,7 @@ import sys
 from typing import Any, Dict, Mapping, Optional, Tuple
 
 from ..inputs import devices
+from ..inputs.control import CONTROLS
 from ..inputs.burst import DEVICE_FIELDS, Burst
 from ..inputs.params import DEG, MODELS, Params, SpatialParams
 from ..util.errors import InputError
@@ -98,7 +99,16 @@ def _from_result(raw: bytes, path: str) -> Dict[str, Dict[str, Any]]:
         raise ConfigError(f"{path}: not a TOML scenario file nor a JSON result file: {exc}") from None
     if not isinstance(data, Mapping) or not isinstance(data.get("inputs"), Mapping):
         raise ConfigError(f"{path}: a JSON file here must be a shoulderfire result (--json) with its `inputs`")
-    return check(data["inputs"], path)
+    return check(_infinities(data["inputs"]), path)
+
+
+def _infinities(obj: Any) -> Any:
+    """The result file's "inf" and "-inf" strings (strict JSON has no infinities) as floats."""
+    if isinstance(obj, Mapping):
+        return {k: _infinities(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_infinities(v) for v in obj]
+    return float(obj) if obj in ("inf", "-inf") else obj
 
 
 def check(data: Mapping[str, Any], source: str = "config") -> Dict[str, Dict[str, Any]]:
@@ -137,6 +147,7 @@ def _kinds() -> Dict[tuple, Any]:
     kinds: Dict[tuple, Any] = {("params", f): "real" for f in SpatialParams.FIELDS}
     kinds[("params", "per_degree")] = "bool"
     kinds[("params", "model")] = Opt("model", "", str, choices=tuple(MODELS))
+    kinds[("params", "control")] = Opt("control", "", str, choices=tuple(CONTROLS))
     tables: Tuple[Tuple[str, Tuple[Opt, ...]], ...] = (("burst", BURST), ("solver", (*SOLVER, THREADS)),
                                                        ("target", TARGET), ("ammunition", AMMUNITION))
     for table, opts in tables:
@@ -232,15 +243,24 @@ def params_from(cfg: Mapping[str, Any], overrides: Mapping[str, float], model: O
     if model not in MODELS:
         raise ConfigError(f"`params.model` must be one of {list(MODELS)}, got {model!r}")
     cls = MODELS[model]
-    values = {k: v for k, v in section.items() if k not in ("per_degree", "model")}
+    values = {k: v for k, v in section.items() if k not in ("per_degree", "model", "control")}
     if per_degree:  # the file's K2 and C2 in the paper's per-degree units
         values.update({k: real(k, values[k]) / DEG for k in ("K2", "C2") if k in values})
-    values.update(overrides)
+    values.update({k: v for k, v in overrides.items() if k != "control"})
     yaw = sorted(set(values) - set(cls.FIELDS))
     if yaw:
         raise ConfigError(f"{yaw} are fields of the spatial model: give --model spatial "
                           "(or `model = \"spatial\"` in [params])")
-    return cls(**values)
+    # An aim-control preset (the option's, else the file's) is derived for this shooter's
+    # plant; control fields given one by one override it.
+    preset = overrides.get("control", section.get("control"))
+    if preset is None:
+        return cls(**values)
+    from ..inputs.control import control_fields
+
+    shooter = cls(**values)
+    return shooter.replace(**{**control_fields(preset, shooter), **{k: v for k, v in values.items()
+                                                                     if k in control_fields(preset, shooter)}})
 
 
 def target_from(cfg: Mapping[str, Any], overrides: Mapping[str, Any]) -> Optional[Any]:

@@ -294,7 +294,7 @@ MODEL_NAMES = tuple(MODELS)
 def file_schema() -> Dict[str, Tuple[str, ...]]:
     """The scenario file's tables and keys, from the tables above."""
     schema: Dict[str, Tuple[str, ...]] = {
-        "params": tuple(SpatialParams.FIELDS) + ("per_degree", "model"),
+        "params": tuple(SpatialParams.FIELDS) + ("per_degree", "model", "control"),
         "burst": tuple(o.key for o in BURST) + ("table",),
         "solver": tuple(o.key for o in SOLVER) + (THREADS.key,),
         "target": tuple(o.key for o in TARGET),

@@ -185,6 +185,14 @@ class Params:
         self._check_names(factors)
         return self.replace(**{k: getattr(self, k) * _as_float(k, f) for k, f in factors.items()})
 
+    def with_control(self, preset: str, **overrides: float) -> "Params":
+        """A copy with the aim-control preset ``preset`` ("passive", "trained", "novice")
+        derived for this shooter's plant, then any control field in ``overrides`` (SI);
+        see :mod:`shoulderfire.inputs.control`."""
+        from .control import with_control
+
+        return with_control(self, preset, **overrides)
+
     def as_dict(self) -> Dict[str, float]:
         """The fields as a ``{name: value}`` dict (SI units)."""
         return {name: getattr(self, name) for name in self.FIELDS}

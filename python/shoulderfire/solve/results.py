@@ -261,6 +261,19 @@ class SimulationResult(ShortRepr):
         return {"target": target.as_dict(), "per_shot": p.tolist(), "expected": float(p.sum()),
                 "any": float(any_hit(p))}
 
+    def _control_lines(self) -> list:
+        """The report's line on the shooter's delayed aim control (none when passive)."""
+        p = self.params
+        axes = [("pitch", "theta")] + ([("yaw", "psi")] if self.model == "spatial" else [])
+        active = [(name, sym) for name, sym in axes
+                  if getattr(p, f"Kp_{sym}") != 0 or getattr(p, f"Kd_{sym}") != 0]
+        if not active:
+            return []
+        parts = [f"{name} Kp {getattr(p, f'Kp_{sym}'):.4g} N m/rad, Kd {getattr(p, f'Kd_{sym}'):.4g} N m s/rad, "
+                 f"|T| <= {getattr(p, f'Tmax_{sym}'):g} N m" for name, sym in active]
+        return [f"  {'delayed aim control':<34}tau_c {1e3 * p.tau_c:.0f} ms; " + "; ".join(parts)
+                + f" (history: at most {self.nhistory} steps)", ""]
+
     def report(self, range_m: float = 100.0, target: Any = None) -> str:
         """A summary table: the burst, the headline numbers with units, each shot (and
         its hit probability on ``target``)."""
@@ -272,6 +285,7 @@ class SimulationResult(ShortRepr):
             + (f"; muzzle device eta {b.eta:g}, kappa_v {b.kappa_v:g}, kappa_h {b.kappa_h:g}" if b.has_device else "")
             + f"; gravity {self.gravity}; t_end {self.t_end:g} s"
             + ("" if self.method == "dopri5" else f"; {self.method}"), "",
+            *self._control_lines(),
             f"  {f'climb at the last shot (shot {b.rounds})':<34}{d['climb_last_mrad']:>10.4f} mrad "
             f"at its muzzle exit, {1e3 * b.muzzle_exit_times[-1]:.2f} ms",
             f"  {f'last shot impact at {r:g} m':<34}{d['impact_last_m']:>10.4f} m above the aim point",

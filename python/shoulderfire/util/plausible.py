@@ -62,6 +62,16 @@ PLAUSIBLE: Dict[str, Range] = {
     "g": Range(9.76, 9.84, "m/s^2", "Earth's surface gravity, equator to pole (0 switches gravity off)"),
     "Lm": Range(0.1, 1.5, "m", "weapon centroid to muzzle: ~0.3 m for a carbine to ~1 m for a long rifle; "
                 "MODEL.md's assumed 0.5 m"),
+    # The shooter's delayed aim control (MODEL.md "The shooter's active control"; 0 gains: passive).
+    "tau_c": Range(0.05, 1.0, "s", "human reaction delays: 0.1-0.25 s (McRuer's effective delays 0.1-0.3 s); "
+                   "200 here is most often milliseconds meant"),
+    "Kp_theta": Range(1.0, 1e4, "N m/rad", "the crossover-model presets give 100-400 N m/rad (docs/model.md)"),
+    "Kd_theta": Range(0.1, 1e3, "N m s/rad", "a lead of up to ~1 s on the proportional gain"),
+    "Tmax_theta": Range(0.1, math.inf, "N m", "the torque the trunk and shoulder give to aim corrections: tens "
+                        "of N m at most (inf: no saturation)"),
+    "Kp_psi": Range(1.0, 1e4, "N m/rad", "the crossover-model presets give 100-600 N m/rad (docs/model.md)"),
+    "Kd_psi": Range(0.1, 1e3, "N m s/rad", "a lead of up to ~1 s on the proportional gain"),
+    "Tmax_psi": Range(0.1, math.inf, "N m", "as Tmax_theta, about the torso's vertical axis"),
     # The spatial model's yaw (MODEL.md's assumed defaults e 0.05 m, IT 1, K3 80, C3 95).
     "e": Range(-0.5, 0.5, "m", "the bore's lateral offset from the torso axis: within a shoulder's width"),
     "IT": Range(0.05, 20.0, "kg m^2", "an adult torso's yaw inertia is ~1-2 kg m^2 (whole body ~1.5-3)"),
@@ -93,7 +103,8 @@ PLAUSIBLE: Dict[str, Range] = {
 
 #: Fields whose exact 0 means "off", an idealisation rather than a slip (g = 0: no
 #: gravity; K1 = 0: no shoulder spring; impulse = 0: no shot).
-_OFF = {n: 0.0 for n in ("g", "K1", "K2", "C1", "C2", "K3", "C3", "impulse", "free_recoil_velocity")}
+_OFF = {n: 0.0 for n in ("g", "K1", "K2", "C1", "C2", "K3", "C3", "impulse", "free_recoil_velocity",
+                         "Kp_theta", "Kd_theta", "Kp_psi", "Kd_psi")}
 #: Fields that must be > 0: a value <= 0 is the validators' error, not a warning here.
 _POSITIVE = ("MA", "MB", "IA", "IB", "IT", "duration", "barrel_time", "rate_rpm", "rounds", "t_end", "width",
              "height", "range_m")

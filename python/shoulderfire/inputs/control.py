@@ -1,0 +1,151 @@
+"""The shooter's active aim control: presets derived from the human-operator crossover model.
+
+The control law is MODEL.md's (docs/model.md, "The shooter's active control"): delayed,
+saturated PD torques about pitch and yaw, fields of :class:`~shoulderfire.Params`
+(``tau_c``, ``Kp_theta``, ``Kd_theta``, ``Tmax_theta``) and
+:class:`~shoulderfire.SpatialParams` (``Kp_psi``, ``Kd_psi``, ``Tmax_psi``).
+
+A preset is not a list of gains but a human operator: a reaction delay, the crossover
+frequency at which McRuer's crossover model says a practised operator closes the loop,
+and a torque limit. Its gains follow from the shooter's own passive plant
+(:func:`crossover_gains`): the operator adapts to the body it steers. The presets are
+**assumptions** from human-operator theory, not measurements of shooters; calibrate them
+(:func:`shoulderfire.calibrate` with the control fields free) to a measured pitch record
+of a long burst before trusting their numbers.
+"""
+from __future__ import annotations
+
+import cmath
+import math
+from dataclasses import dataclass
+from typing import Dict, Optional, Tuple
+
+from ..util.errors import InputError, InputTypeError
+from ..util.validation import did_you_mean, real
+from .params import Params, SpatialParams
+
+__all__ = ["ControlPreset", "CONTROLS", "PITCH_FIELDS", "YAW_FIELDS", "FIELDS", "crossover_gains",
+           "control_fields", "with_control", "control"]
+
+#: The control fields of the planar model (Params) and those the spatial model adds.
+PITCH_FIELDS: Tuple[str, ...] = ("tau_c", "Kp_theta", "Kd_theta", "Tmax_theta")
+YAW_FIELDS: Tuple[str, ...] = ("Kp_psi", "Kd_psi", "Tmax_psi")
+FIELDS: Tuple[str, ...] = PITCH_FIELDS + YAW_FIELDS
+
+
+@dataclass(frozen=True)
+class ControlPreset:
+    """A human operator: reaction delay ``tau_c`` (s), crossover frequency ``omega_c``
+    (rad/s; None for the passive shooter) and torque limit ``tmax`` (N m)."""
+
+    name: str
+    tau_c: float
+    omega_c: Optional[float]
+    tmax: float
+    description: str
+
+
+#: The presets by name. ``passive`` is the paper's shooter (no gains).
+CONTROLS: Dict[str, ControlPreset] = {p.name: p for p in (
+    ControlPreset("passive", 0.2, None, math.inf, "the paper's passive shooter: springs and dampers only"),
+    ControlPreset("trained", 0.15, 4.0, 20.0,
+                  "a practised shooter: 0.15 s reaction delay, loop closed at 4 rad/s (phase margin about 60 deg "
+                  "with the paper's shooter), at most 20 N m of correction"),
+    ControlPreset("novice", 0.25, 2.0, 10.0,
+                  "an untrained shooter: 0.25 s reaction delay, loop closed at 2 rad/s (phase margin about 80 deg), "
+                  "at most 10 N m of correction"),
+)}
+
+
+def _plants(params: Params) -> Dict[str, Tuple[float, float, float]]:
+    """Each axis's linearised passive plant at the aim pose, J s^2 + C s + K: inertia
+    (kg m^2), damping (N m s/rad), stiffness (N m/rad), with the recoil held at X0 (the
+    recoil mode, sqrt(K1/MA) ~ 21 rad/s, lies far above any human crossover)."""
+    p = params
+    th0 = p.theta0
+    s0, c0 = math.sin(th0), math.cos(th0)
+    j_pitch = p.IA + p.IB + p.MA * (p.X0 ** 2 + p.delta ** 2) + p.MB * (p.L0 ** 2 + p.delta0 ** 2)
+    out = {"theta": (j_pitch, p.C2, p.K2)}
+    if isinstance(p, SpatialParams):
+        j_yaw = (p.IT + (p.IA + p.IB) * c0 ** 2 + p.MA * ((p.X0 * c0 - p.delta * s0) ** 2 + p.e ** 2)
+                 + p.MB * ((p.L0 * c0 - p.delta0 * s0) ** 2 + p.e ** 2))
+        out["psi"] = (j_yaw, p.C3, p.K3)
+    return out
+
+
+def crossover_gains(params: Params, tau_c: float, omega_c: float) -> Dict[str, Dict[str, float]]:
+    """The gains with which the delayed loop of each axis crosses over at ``omega_c``.
+
+    McRuer's crossover model: near crossover a practised operator makes the open loop
+    L(jw) = Y_p(jw) Y_c(jw) look like omega_c e^{-jw tau} / (jw). The passive plant of
+    each axis, Y_c = 1 / (J s^2 + C s + K), is damping-dominated at the human's
+    crossover (C w >> |K - J w^2| for the paper's shooter), i.e. Y_c ~ 1/(C s), for
+    which the model's operator is a pure gain (no lead): Kp = |K - J w_c^2 + j C w_c|,
+    Kd = 0.
+
+    Parameters
+    ----------
+    params : Params or SpatialParams
+        The shooter whose passive plant is closed (a spatial set gives the yaw axis too).
+    tau_c : float
+        Reaction delay (s, > 0).
+    omega_c : float
+        Crossover frequency (rad/s, > 0).
+
+    Returns
+    -------
+    dict
+        Per axis ("theta", and "psi" for the spatial model): ``Kp`` (N m/rad), ``Kd``
+        (N m s/rad) and ``phase_margin`` (rad): pi - arg(J (jw)^2 + C jw + K) - w tau at
+        w = omega_c, the margin the delayed loop keeps.
+    """
+    if not isinstance(params, Params):
+        raise InputTypeError(f"`params` must be a Params or SpatialParams, got {type(params).__name__}")
+    tau_c = real("tau_c", tau_c, positive=True)
+    omega_c = real("omega_c", omega_c, positive=True)
+    out = {}
+    for axis, (j, c, k) in _plants(params).items():
+        plant = complex(k - j * omega_c ** 2, c * omega_c)
+        out[axis] = {"Kp": abs(plant), "Kd": 0.0, "phase_margin": math.pi - cmath.phase(plant) - omega_c * tau_c}
+    return out
+
+
+def control(name: str) -> ControlPreset:
+    """The preset called ``name`` (see :data:`CONTROLS`)."""
+    if not isinstance(name, str):
+        raise InputTypeError(f"`control` must be a preset name (str), got {type(name).__name__}")
+    if name not in CONTROLS:
+        raise InputError(f"unknown control preset {name!r}{did_you_mean(name, tuple(CONTROLS))}; "
+                         f"presets are {list(CONTROLS)}")
+    return CONTROLS[name]
+
+
+def control_fields(name: str, params: Optional[Params] = None) -> Dict[str, float]:
+    """The control fields of preset ``name`` for the shooter ``params`` (default: the
+    paper's), SI: the gains from :func:`crossover_gains` on that shooter's plant; the yaw
+    fields only for a :class:`SpatialParams`."""
+    preset = control(name)
+    params = Params() if params is None else params
+    spatial = isinstance(params, SpatialParams)
+    if preset.omega_c is None:
+        fields = {"tau_c": preset.tau_c, "Kp_theta": 0.0, "Kd_theta": 0.0, "Tmax_theta": math.inf}
+        if spatial:
+            fields.update(Kp_psi=0.0, Kd_psi=0.0, Tmax_psi=math.inf)
+        return fields
+    gains = crossover_gains(params, preset.tau_c, preset.omega_c)
+    fields = {"tau_c": preset.tau_c, "Kp_theta": gains["theta"]["Kp"], "Kd_theta": gains["theta"]["Kd"],
+              "Tmax_theta": preset.tmax}
+    if spatial:
+        fields.update(Kp_psi=gains["psi"]["Kp"], Kd_psi=gains["psi"]["Kd"], Tmax_psi=preset.tmax)
+    return fields
+
+
+def with_control(params: Params, name: str, **overrides: float) -> Params:
+    """``params`` with preset ``name``'s control (for that shooter's plant), then any
+    control field in ``overrides`` (SI), e.g. ``with_control(p, "trained", tau_c=0.2)``."""
+    if not isinstance(params, Params):
+        raise InputTypeError(f"`params` must be a Params or SpatialParams, got {type(params).__name__}")
+    unknown = sorted(set(overrides) - set(FIELDS))
+    if unknown:
+        raise InputTypeError(f"{unknown} are not control fields; they are {list(FIELDS)}")
+    return params.replace(**{**control_fields(name, params), **overrides})
