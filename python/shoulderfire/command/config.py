@@ -35,8 +35,8 @@ import sys
 from typing import Any, Dict, Mapping, Optional, Tuple
 
 from ..inputs import devices
-from ..inputs.control import CONTROLS
 from ..inputs.burst import DEVICE_FIELDS, Burst
+from ..inputs.control import CONTROLS
 from ..inputs.params import DEG, MODELS, Params, SpatialParams
 from ..util.errors import InputError
 from ..util.validation import real

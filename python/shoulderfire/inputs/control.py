@@ -18,11 +18,13 @@ from __future__ import annotations
 import cmath
 import math
 from dataclasses import dataclass
-from typing import Dict, Optional, Tuple
+from typing import TYPE_CHECKING, Any, Dict, Optional, Tuple
 
 from ..util.errors import InputError, InputTypeError
 from ..util.validation import did_you_mean, real
-from .params import Params, SpatialParams
+
+if TYPE_CHECKING:  # the parameter classes call this module (Params.with_control), not it them
+    from .params import Params
 
 __all__ = ["ControlPreset", "CONTROLS", "PITCH_FIELDS", "YAW_FIELDS", "FIELDS", "crossover_gains",
            "control_fields", "with_control", "control"]
@@ -57,7 +59,12 @@ CONTROLS: Dict[str, ControlPreset] = {p.name: p for p in (
 )}
 
 
-def _plants(params: Params) -> Dict[str, Tuple[float, float, float]]:
+def _check_params(params: Any) -> None:
+    if not (hasattr(params, "FIELDS") and "K2" in params.FIELDS):
+        raise InputTypeError(f"`params` must be a Params or SpatialParams, got {type(params).__name__}")
+
+
+def _plants(params: "Params") -> Dict[str, Tuple[float, float, float]]:
     """Each axis's linearised passive plant at the aim pose, J s^2 + C s + K: inertia
     (kg m^2), damping (N m s/rad), stiffness (N m/rad), with the recoil held at X0 (the
     recoil mode, sqrt(K1/MA) ~ 21 rad/s, lies far above any human crossover)."""
@@ -66,14 +73,15 @@ def _plants(params: Params) -> Dict[str, Tuple[float, float, float]]:
     s0, c0 = math.sin(th0), math.cos(th0)
     j_pitch = p.IA + p.IB + p.MA * (p.X0 ** 2 + p.delta ** 2) + p.MB * (p.L0 ** 2 + p.delta0 ** 2)
     out = {"theta": (j_pitch, p.C2, p.K2)}
-    if isinstance(p, SpatialParams):
-        j_yaw = (p.IT + (p.IA + p.IB) * c0 ** 2 + p.MA * ((p.X0 * c0 - p.delta * s0) ** 2 + p.e ** 2)
-                 + p.MB * ((p.L0 * c0 - p.delta0 * s0) ** 2 + p.e ** 2))
-        out["psi"] = (j_yaw, p.C3, p.K3)
+    if p.MODEL == "spatial":  # MODEL.md's M_psi,psi at rest
+        q: Any = p
+        j_yaw = (q.IT + (q.IA + q.IB) * c0 ** 2 + q.MA * ((q.X0 * c0 - q.delta * s0) ** 2 + q.e ** 2)
+                 + q.MB * ((q.L0 * c0 - q.delta0 * s0) ** 2 + q.e ** 2))
+        out["psi"] = (j_yaw, q.C3, q.K3)
     return out
 
 
-def crossover_gains(params: Params, tau_c: float, omega_c: float) -> Dict[str, Dict[str, float]]:
+def crossover_gains(params: "Params", tau_c: float, omega_c: float) -> Dict[str, Dict[str, float]]:
     """The gains with which the delayed loop of each axis crosses over at ``omega_c``.
 
     McRuer's crossover model: near crossover a practised operator makes the open loop
@@ -99,8 +107,7 @@ def crossover_gains(params: Params, tau_c: float, omega_c: float) -> Dict[str, D
         (N m s/rad) and ``phase_margin`` (rad): pi - arg(J (jw)^2 + C jw + K) - w tau at
         w = omega_c, the margin the delayed loop keeps.
     """
-    if not isinstance(params, Params):
-        raise InputTypeError(f"`params` must be a Params or SpatialParams, got {type(params).__name__}")
+    _check_params(params)
     tau_c = real("tau_c", tau_c, positive=True)
     omega_c = real("omega_c", omega_c, positive=True)
     out = {}
@@ -120,13 +127,13 @@ def control(name: str) -> ControlPreset:
     return CONTROLS[name]
 
 
-def control_fields(name: str, params: Optional[Params] = None) -> Dict[str, float]:
-    """The control fields of preset ``name`` for the shooter ``params`` (default: the
-    paper's), SI: the gains from :func:`crossover_gains` on that shooter's plant; the yaw
-    fields only for a :class:`SpatialParams`."""
+def control_fields(name: str, params: "Params") -> Dict[str, float]:
+    """The control fields of preset ``name`` for the shooter ``params``, SI: the gains
+    from :func:`crossover_gains` on that shooter's plant; the yaw fields only for a
+    :class:`~shoulderfire.SpatialParams`."""
     preset = control(name)
-    params = Params() if params is None else params
-    spatial = isinstance(params, SpatialParams)
+    _check_params(params)
+    spatial = params.MODEL == "spatial"
     if preset.omega_c is None:
         fields = {"tau_c": preset.tau_c, "Kp_theta": 0.0, "Kd_theta": 0.0, "Tmax_theta": math.inf}
         if spatial:
@@ -140,11 +147,11 @@ def control_fields(name: str, params: Optional[Params] = None) -> Dict[str, floa
     return fields
 
 
-def with_control(params: Params, name: str, **overrides: float) -> Params:
+def with_control(params: "Params", name: str, **overrides: float) -> "Params":
     """``params`` with preset ``name``'s control (for that shooter's plant), then any
-    control field in ``overrides`` (SI), e.g. ``with_control(p, "trained", tau_c=0.2)``."""
-    if not isinstance(params, Params):
-        raise InputTypeError(f"`params` must be a Params or SpatialParams, got {type(params).__name__}")
+    control field in ``overrides`` (SI), e.g. ``with_control(p, "trained", tau_c=0.2)``
+    (the same as ``p.with_control("trained", tau_c=0.2)``)."""
+    _check_params(params)
     unknown = sorted(set(overrides) - set(FIELDS))
     if unknown:
         raise InputTypeError(f"{unknown} are not control fields; they are {list(FIELDS)}")
