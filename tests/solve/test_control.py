@@ -227,3 +227,38 @@ def test_bad_control_inputs_name_the_field():
         sf.Params(Kp_psi=10.0)
     with pytest.raises(sf.InputTypeError, match="not control fields"):
         sf.Params().with_control("trained", K1=3.0)
+
+
+def test_the_control_fields_vary_in_every_analysis():
+    trained = sf.Params().with_control("trained")
+    burst = sf.Burst(rounds=10)
+    # OAT: "what matters more in a 10-round burst, the shoulder's damping or the reaction time?"
+    res = sf.sensitivity.oat(trained, burst, names=("C2", "tau_c", "Kp_theta"), objective="climb_last", points=5,
+                             progress=False)
+    for name in ("C2", "tau_c", "Kp_theta"):
+        direct = [sf.simulate(trained.replace(**{name: v}), burst=burst).climb_last for v in res.values[name]]
+        np.testing.assert_allclose(res.curves[name], direct, rtol=1e-12)
+    assert set(res.ranking) == {"C2", "tau_c", "Kp_theta"}
+    # Monte Carlo: a population with a spread of reaction times and gains.
+    mc = sf.montecarlo.run(trained, burst, dists={"tau_c": "normal:rel_sd=0.2", "Kp_theta": "normal:rel_sd=0.2"},
+                           n=64, seed=3, progress=False, keep="all")
+    assert mc.summary["n_ok"] == 64
+    drawn = mc.samples
+    one = sf.simulate(trained.replace(tau_c=float(drawn["tau_c"][5]), Kp_theta=float(drawn["Kp_theta"][5])),
+                      burst=burst)
+    assert mc.outputs["theta_end"][5] == one.theta_end
+    assert np.ptp(drawn["tau_c"]) > 0.05 and np.ptp(mc.outputs["theta_end"]) > 1e-4
+
+
+def test_calibration_recovers_the_delay_and_gain_from_a_pitch_record():
+    truth = sf.Params().with_control("trained")
+    burst = sf.Burst(rounds=10)
+    t = np.linspace(0.0, 1.2, 241)
+    rec = sf.simulate(truth, burst=burst, t_end=1.2, t_eval=t, rtol=1e-10, atol=1e-12)
+    data = {"t": t, "pitch": rec.theta - truth.theta0}
+    start = truth.replace(tau_c=0.2, Kp_theta=150.0)
+    fit = sf.calibrate(data, fit=("tau_c", "Kp_theta"), params=start, burst=burst, t_end=1.2,
+                       bounds={"tau_c": (0.05, 0.4), "Kp_theta": (10.0, 1000.0)}, progress=False,
+                       rtol=1e-10, atol=1e-12)
+    assert fit.params.tau_c == pytest.approx(truth.tau_c, rel=1e-4)
+    assert fit.params.Kp_theta == pytest.approx(truth.Kp_theta, rel=1e-4)
