@@ -34,9 +34,7 @@ fn main() {
     let burst = Burst::default();
     let yaw = SpatialParams::default();
     let planar_rows: Vec<f64> = (0..n).flat_map(|i| planar(i, n).to_array()).collect();
-    let spatial_rows: Vec<f64> = (0..n)
-        .flat_map(|i| SpatialParams { planar: planar(i, n), ..yaw }.to_row())
-        .collect();
+    let spatial_rows: Vec<f64> = (0..n).flat_map(|i| SpatialParams { planar: planar(i, n), ..yaw }.to_row()).collect();
     let (mut p, mut s) = (Vec::new(), Vec::new());
     for round in 0..5 {
         p.push(rate::<Planar, 4>(&planar_rows, n, &burst));

@@ -274,7 +274,7 @@ pub(super) fn status_messages() -> Vec<(u8, &'static str)> {
         Status::NonFiniteState,
         Status::ClosedLoopUnstable,
     ]
-        .iter()
-        .map(|s| (*s as u8, s.message()))
-        .collect()
+    .iter()
+    .map(|s| (*s as u8, s.message()))
+    .collect()
 }

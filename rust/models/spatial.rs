@@ -235,7 +235,8 @@ impl<T: Elementary> SpatialCoeffs<T> {
             (f1, f2)
         };
         // The shooter's aim torques (exact zeros -0.0 when passive; lanes skip them).
-        let (f1, f2) = if aim.pitch.any_nonzero() || aim.yaw.any_nonzero() { (f1 + aim.pitch, f2 + aim.yaw) } else { (f1, f2) };
+        let (f1, f2) =
+            if aim.pitch.any_nonzero() || aim.yaw.any_nonzero() { (f1 + aim.pitch, f2 + aim.yaw) } else { (f1, f2) };
         let a = m22 * m33 - m23 * m23;
         let b = m13 * m23 - m12 * m33;
         let cc = m12 * m23 - m13 * m22;

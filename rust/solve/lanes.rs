@@ -25,12 +25,12 @@ use crate::loads::{LaneLoads, StepEnds, StepLoads};
 use crate::rk::{
     control_factors, error_terms, initial_step, Factors, Method, Options, Status, Step, StepControl, Verdict,
 };
-use crate::walk::SegmentWalk;
 use crate::shots::{record_shot, shot_values};
 use crate::simd::F;
 use crate::summary::Summary;
 use crate::tableau::{Dop853, Dopri5, Tableau};
 use crate::track::Tracker;
+use crate::walk::SegmentWalk;
 
 /// Lanes per SIMD group in batches without AVX-512: four f64 fill an AVX2 register
 /// (AVX-512 CPUs run eight, see [`solve_rows`]).

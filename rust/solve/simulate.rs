@@ -15,9 +15,9 @@ use crate::dynamics::{Drive, Dynamics};
 use crate::params::Params;
 use crate::planar::{Planar, N_PLANAR};
 use crate::rk::{Method, Solver, Stats, Status, Step};
-use crate::walk::SegmentWalk;
 use crate::summary::Summary;
 use crate::tableau::{self, Tableau};
+use crate::walk::SegmentWalk;
 
 /// Check the burst against the run length: every shot's muzzle exit must fall
 /// inside [0, t_end], otherwise its shot angle would be undefined.

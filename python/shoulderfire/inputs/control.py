@@ -85,11 +85,11 @@ def crossover_gains(params: "Params", tau_c: float, omega_c: float) -> Dict[str,
     """The gains with which the delayed loop of each axis crosses over at ``omega_c``.
 
     McRuer's crossover model: near crossover a practised operator makes the open loop
-    L(jw) = Y_p(jw) Y_c(jw) look like omega_c e^{-jw tau} / (jw). The passive plant of
-    each axis, Y_c = 1 / (J s^2 + C s + K), is damping-dominated at the human's
-    crossover (C w >> |K - J w^2| for the paper's shooter), i.e. Y_c ~ 1/(C s), for
-    which the model's operator is a pure gain (no lead): Kp = |K - J w_c^2 + j C w_c|,
-    Kd = 0.
+    ``L(jw) = Y_p(jw) Y_c(jw)`` look like ``omega_c exp(-jw tau) / (jw)``. The passive
+    plant of each axis, ``Y_c = 1 / (J s^2 + C s + K)``, is damping-dominated at the
+    human's crossover (``C w`` far above ``abs(K - J w^2)`` for the paper's shooter), i.e.
+    ``Y_c ~ 1/(C s)``, for which the model's operator is a pure gain (no lead):
+    ``Kp = abs(K - J omega_c^2 + j C omega_c)``, ``Kd = 0``.
 
     Parameters
     ----------
@@ -104,8 +104,8 @@ def crossover_gains(params: "Params", tau_c: float, omega_c: float) -> Dict[str,
     -------
     dict
         Per axis ("theta", and "psi" for the spatial model): ``Kp`` (N m/rad), ``Kd``
-        (N m s/rad) and ``phase_margin`` (rad): pi - arg(J (jw)^2 + C jw + K) - w tau at
-        w = omega_c, the margin the delayed loop keeps.
+        (N m s/rad) and ``phase_margin`` (rad): ``pi - arg(K - J w^2 + j C w) - w tau``
+        at ``w = omega_c``, the margin the delayed loop keeps.
     """
     _check_params(params)
     tau_c = real("tau_c", tau_c, positive=True)
