@@ -23,7 +23,7 @@ use crate::dynamics::{Drive, Dynamics};
 use crate::error::{checked_len, try_filled, CoreError};
 use crate::excitation::{Burst, Device, Gas, PulseShape, Table, DEFAULT_MUZZLE_VELOCITY};
 use crate::gravity::Gravity;
-use crate::params::{Params, PARAM_NAMES};
+use crate::params::PARAM_NAMES;
 use crate::planar::{Planar, N_PLANAR};
 use crate::pool;
 use crate::rk::{Method, Options, Status};

@@ -403,6 +403,10 @@ impl StepControl {
     }
 }
 
+/// What sees each accepted step of [`Solver::integrate_segment`]: `Break(status)` ends
+/// the solve there with that status.
+pub type Observer<'a, const N: usize> = dyn FnMut(&Step<'_, N>) -> ControlFlow<Status> + 'a;
+
 /// The scalar integrator with pair T: the state that survives between segments
 /// (counters and the controller memory, its [`StepControl`]).
 #[derive(Debug, Clone)]
@@ -447,7 +451,7 @@ impl<T: Tableau> Solver<T> {
         t1: f64,
         y: &mut SVector<f64, N>,
         h0: Option<f64>,
-        mut observer: Option<&mut dyn FnMut(&Step<'_, N>) -> ControlFlow<Status>>,
+        mut observer: Option<&mut Observer<'_, N>>,
     ) -> (Status, f64)
     where
         F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,

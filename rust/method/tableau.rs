@@ -82,6 +82,8 @@ pub trait Tableau: Copy + Default + Send + Sync + 'static {
     const INV_ORDER: f64;
     /// The number of dense-output stages beyond the step's own (3 for DOP853).
     const DENSE_EXTRA: u64;
+    /// Coefficients per component of the dense output ([`Dense::n`]: 4 DOPRI5, 7 DOP853).
+    const DENSE_COEFFS: usize;
 
     /// The error estimate's parts of one component from its stage values `k(j)`
     /// (unscaled): DOPRI5 returns [h sum e_j k_j, 0], DOP853 the 5th- and 3rd-order
@@ -89,6 +91,12 @@ pub trait Tableau: Copy + Default + Send + Sync + 'static {
     fn component_error(k: impl Fn(usize) -> f64, h: f64) -> [f64; 2];
     /// The error ratio from the sums over components of the squared scaled parts.
     fn error_ratio(sums: [f64; 2], h: f64, n: usize) -> f64;
+
+    /// One component of the dense output (its coefficients, zeros past [`Dense::n`]) from
+    /// the step's size h, the component's ends and its slot values `k(j)` alone: the
+    /// arithmetic of [`Tableau::dense`] on that component, bit for bit. None for pairs
+    /// whose dense output needs extra stages (DOP853).
+    fn dense_component(h: f64, y_old: f64, y_new: f64, k: impl Fn(usize) -> f64) -> Option<[f64; 7]>;
 
     /// The dense output of an accepted step from its slots `k` (len S); `f` evaluates
     /// the right-hand side for the extra stages of pairs that need them.
@@ -175,6 +183,7 @@ impl Tableau for Dopri5 {
     const EXPO1: f64 = 0.2 - 0.04 * 0.75;
     const INV_ORDER: f64 = 0.2;
     const DENSE_EXTRA: u64 = 0;
+    const DENSE_COEFFS: usize = 4;
 
     #[inline(always)]
     fn component_error(k: impl Fn(usize) -> f64, h: f64) -> [f64; 2] {
@@ -199,16 +208,29 @@ impl Tableau for Dopri5 {
         k: &[SVector<f64, N>],
         _f: impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
     ) -> Dense<N> {
+        let mut r = [SVector::zeros(); 7];
+        for c in 0..N {
+            let rc = Self::dense_component(h, y_old[c], y_new[c], |j| k[j][c]).expect("DOPRI5 needs no extra stage");
+            for (rj, v) in r.iter_mut().zip(rc) {
+                rj[c] = v;
+            }
+        }
+        Dense { r, n: 4 }
+    }
+
+    /// Shampine's coefficients of one component: ydiff, bspl, ydiff - h k7 - bspl and
+    /// h sum d_j k_j (Hairer's contd5).
+    #[inline(always)]
+    fn dense_component(h: f64, y_old: f64, y_new: f64, k: impl Fn(usize) -> f64) -> Option<[f64; 7]> {
         let ydiff = y_new - y_old;
-        let bspl = k[0] * h - ydiff;
-        let r4 = ydiff - k[6] * h - bspl;
-        let mut r5 = k[0] * DOPRI5_D[0];
+        let bspl = k(0) * h - ydiff;
+        let r4 = ydiff - k(6) * h - bspl;
+        let mut r5 = k(0) * DOPRI5_D[0];
         for i in 2..7 {
-            r5 += k[i] * DOPRI5_D[i];
+            r5 += k(i) * DOPRI5_D[i];
         }
         r5 *= h;
-        let z = SVector::zeros();
-        Dense { r: [ydiff, bspl, r4, r5, z, z, z], n: 4 }
+        Some([ydiff, bspl, r4, r5, 0.0, 0.0, 0.0])
     }
 }
 
@@ -450,6 +472,7 @@ impl Tableau for Dop853 {
     const EXPO1: f64 = 1.0 / 8.0;
     const INV_ORDER: f64 = 1.0 / 8.0;
     const DENSE_EXTRA: u64 = 3;
+    const DENSE_COEFFS: usize = 7;
 
     #[inline(always)]
     fn component_error(k: impl Fn(usize) -> f64, _h: f64) -> [f64; 2] {
@@ -471,6 +494,10 @@ impl Tableau for Dop853 {
         let deno = sums[0] + 0.01 * sums[1];
         let deno = if deno > 0.0 { deno } else { 1.0 };
         h.abs() * sums[0] * (1.0 / (n as f64 * deno)).sqrt()
+    }
+
+    fn dense_component(_h: f64, _y_old: f64, _y_new: f64, _k: impl Fn(usize) -> f64) -> Option<[f64; 7]> {
+        None
     }
 
     fn dense<const N: usize>(

@@ -23,8 +23,9 @@ pub struct Delayed {
 }
 
 impl Delayed {
-    /// Start a trajectory of `model`: active if its control has any gain.
-    pub fn start<M: Dynamics<N>, const N: usize>(&mut self, model: &M) {
+    /// Start a trajectory of `model`, integrated by a pair whose dense output has
+    /// `n_coef` coefficients per component: active if its control has any gain.
+    pub fn start<M: Dynamics<N>, const N: usize>(&mut self, model: &M, n_coef: usize) {
         let control = model.control();
         let y0 = model.initial_state();
         let dof = M::DOF;
@@ -38,9 +39,10 @@ impl Delayed {
         self.control = Some(control);
         // Kept: theta and its rate, and psi and its rate when the yaw axis acts.
         if yaw.is_some() && control.yaw.is_active() {
-            self.history.reset(control.tau_c, &[1, dof + 1, 2, dof + 2], &[self.aim[0], 0.0, self.aim[1], 0.0]);
+            let rest = [self.aim[0], 0.0, self.aim[1], 0.0];
+            self.history.reset(control.tau_c, &[1, dof + 1, 2, dof + 2], &rest, n_coef);
         } else {
-            self.history.reset(control.tau_c, &[1, dof + 1], &[self.aim[0], 0.0]);
+            self.history.reset(control.tau_c, &[1, dof + 1], &[self.aim[0], 0.0], n_coef);
         }
     }
 
@@ -77,6 +79,17 @@ impl Delayed {
     pub fn record<const N: usize>(&mut self, step: &Step<'_, N>) {
         if self.control.is_some() {
             self.history.push(step.t_old, step.t_new, step.y_old, step.dense());
+        }
+    }
+
+    /// Keep the accepted step [t_old, t_new] given component by component
+    /// (`component(i, out)` writes y_old and the dense-output coefficients of state
+    /// component i), for callers that form only the components the history keeps
+    /// (active control only).
+    #[inline(always)]
+    pub fn record_with(&mut self, t_old: f64, t_new: f64, component: impl FnMut(usize, &mut [f64])) {
+        if self.control.is_some() {
+            self.history.push_with(t_old, t_new, component);
         }
     }
 

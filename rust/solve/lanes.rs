@@ -28,7 +28,7 @@ use crate::rk::{
 use crate::shots::{record_shot, shot_values};
 use crate::simd::F;
 use crate::summary::Summary;
-use crate::tableau::{Dop853, Dopri5, Tableau};
+use crate::tableau::{Dop853, Dopri5, Tableau, MAX_STAGES};
 use crate::track::Tracker;
 use crate::walk::SegmentWalk;
 
@@ -107,21 +107,6 @@ struct Group<M: Dynamics<N>, T: Tableau, const L: usize, const N: usize> {
     k: T::Stages<Cols<L, N>>,
 }
 
-/// The aim torques of every lane at its stage time `ts` (s): the delayed lanes' from
-/// their histories (scalar work per lane), -0.0 for the passive ones.
-#[inline(always)]
-fn aims<M: Dynamics<N>, const L: usize, const N: usize>(lanes: &[Lane<M, N>; L], ts: &[f64; L]) -> Aim<F<L>> {
-    let (mut pitch, mut yaw) = ([-0.0; L], [-0.0; L]);
-    for l in 0..L {
-        if lanes[l].delayed.is_active() {
-            let a = lanes[l].delayed.aim(ts[l]);
-            pitch[l] = a.pitch;
-            yaw[l] = a.yaw;
-        }
-    }
-    Aim { pitch: F(pitch), yaw: F(yaw) }
-}
-
 /// One lane's state gathered from columns.
 #[inline(always)]
 fn lane_state<const L: usize, const N: usize>(c: &Cols<L, N>, l: usize) -> SVector<f64, N> {
@@ -182,7 +167,7 @@ impl<
         let lane = &mut self.lanes[l];
         // The history's allocation is kept from the lane's earlier rows.
         let mut delayed = std::mem::take(&mut lane.delayed);
-        delayed.start(&model);
+        delayed.start(&model, T::DENSE_COEFFS);
         *lane = Lane {
             active: true,
             slot,
@@ -279,8 +264,18 @@ impl<
         let sample = lane.next_sample < self.t_eval.len() && self.t_eval[lane.next_sample] <= t_new;
         let ends = StepEnds { t_old: lane.ctl.t, t_new, y_old, y_new, loads };
         let dense_tracking = lane.tracker.track::<R::Model, N>(&ends);
-        if dense_tracking || shot || sample || lane.delayed.is_active() {
+        if dense_tracking || shot || sample || (lane.delayed.is_active() && T::DENSE_EXTRA > 0) {
             self.observe_dense(l, t_new, y_old, y_new, dense_tracking);
+        } else if lane.delayed.is_active() {
+            // Only the history needs this step's dense output: its few components from the
+            // stage columns, the arithmetic of the whole dense output on them.
+            let (t_old, h, k) = (lane.ctl.t, t_new - lane.ctl.t, self.g.k.as_ref());
+            lane.delayed.record_with(t_old, t_new, |i, out| {
+                let r = T::dense_component(h, y_old[i], y_new[i], |j| k[j][i][l]).expect("a pair without extra stages");
+                out[0] = y_old[i];
+                let n = out.len() - 1;
+                out[1..].copy_from_slice(&r[..n]);
+            });
         }
         (self.on_step)(self.lanes[l].slot + self.first_row, t_new, y_new);
     }
@@ -373,6 +368,27 @@ impl<
                     tv[l] = self.lanes[l].ctl.t;
                 }
             }
+            // The delayed lanes' aim torques at every stage of this attempt, lane by lane
+            // (scalar lookups in each lane's history); -0.0 for the passive lanes.
+            let mut aim_cols = [[[-0.0; L]; 2]; MAX_STAGES];
+            if delayed {
+                for l in 0..L {
+                    let lane = &self.lanes[l];
+                    if lane.active && lane.delayed.is_active() {
+                        for s in 1..T::S {
+                            // Stages at the same node (c = 1 twice) share their torque.
+                            let a = if T::C[s] == T::C[s - 1] {
+                                Aim { pitch: aim_cols[s - 1][0][l], yaw: aim_cols[s - 1][1][l] }
+                            } else {
+                                let ts = if T::C[s] == 1.0 { tv[l] + hv[l] } else { tv[l] + T::C[s] * hv[l] };
+                                lane.delayed.aim(ts)
+                            };
+                            aim_cols[s][0][l] = a.pitch;
+                            aim_cols[s][1][l] = a.yaw;
+                        }
+                    }
+                }
+            }
             // Vector part: the new stages, the propagated solution and the error ratio.
             let g = &mut self.g;
             let k = g.k.as_mut();
@@ -393,8 +409,8 @@ impl<
                 for l in 0..L {
                     ts[l] = if T::C[s] == 1.0 { tv[l] + hv[l] } else { tv[l] + T::C[s] * hv[l] };
                 }
-                let aim = if delayed { aims(&self.lanes, &ts) } else { Aim { pitch: F([-0.0; L]), yaw: F([-0.0; L]) } };
-                let drive = Drive { gas: g.piece.gas(F(ts)), aim };
+                let drive =
+                    Drive { gas: g.piece.gas(F(ts)), aim: Aim { pitch: F(aim_cols[s][0]), yaw: F(aim_cols[s][1]) } };
                 k[s] = <R::Model as Dynamics<N>>::rhs_lanes(&g.coef, drive, &ys);
             }
             let mut y_new = g.y;

@@ -14,7 +14,7 @@ use crate::delay::Delayed;
 use crate::dynamics::{Drive, Dynamics};
 use crate::params::Params;
 use crate::planar::{Planar, N_PLANAR};
-use crate::rk::{Method, Solver, Stats, Status, Step};
+use crate::rk::{Method, Observer, Solver, Stats, Status, Step};
 use crate::summary::Summary;
 use crate::tableau::{self, Tableau};
 use crate::walk::SegmentWalk;
@@ -123,7 +123,7 @@ fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
     // The delayed control's history, read by the right-hand side and written by the
     // observer of accepted steps (never both at once).
     let delayed = RefCell::new(Delayed::default());
-    delayed.borrow_mut().start(model);
+    delayed.borrow_mut().start(model, T::DENSE_COEFFS);
     let active = delayed.borrow().is_active();
     let mut solver = Solver::<T>::new(delayed.borrow().options(&cfg.opts));
     let mut y = model.initial_state();
@@ -140,8 +140,7 @@ fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
         let piece = seg.coeffs(&burst.device);
         let h0 = seg.continues.then(|| solver.proposed_step());
         let f = |t, y: &SVector<f64, N>| model.rhs(Drive { gas: piece.gas(t), aim: delayed.borrow().aim(t) }, y);
-        let observer: Option<&mut dyn FnMut(&Step<'_, N>) -> ControlFlow<Status>> =
-            if active { Some(&mut record) } else { None };
+        let observer: Option<&mut Observer<'_, N>> = if active { Some(&mut record) } else { None };
         let (status, _) = solver.integrate_segment(f, seg.t0, seg.t1, &mut y, h0, observer);
         if status != Status::Success {
             let nhistory = delayed.borrow().peak();
