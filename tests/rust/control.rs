@@ -4,45 +4,21 @@
 use shoulderfire::control::Axis;
 use shoulderfire::dynamics::Dynamics;
 use shoulderfire::excitation::Device;
-use shoulderfire::lanes::{run_engine, LaneOut, RowSource, Run};
 use shoulderfire::rk::Method;
 use shoulderfire::simulate::solve_scalar;
 use shoulderfire::spatial::{Spatial, SpatialParams, N_SPATIAL};
 use shoulderfire::{Burst, Gravity, Options, Params, Planar, PulseShape, SolveConfig, Status, Summary};
 
-/// Rows of any model for the lane engine.
-struct Rows<M>(Vec<M>, Burst);
+#[path = "common/lanes.rs"]
+mod common;
 
-impl<M: Dynamics<N>, const N: usize> RowSource<N> for Rows<M> {
-    type Model = M;
-    fn row(&self, i: usize) -> (M, Burst) {
-        (self.0[i], self.1.clone())
-    }
-}
-
+/// The summaries, their values as bits (NaN equal to itself) and the shot values' bits.
 fn lanes<M: Dynamics<N>, const L: usize, const N: usize>(
     models: &[M],
     burst: &Burst,
     cfg: &SolveConfig,
 ) -> (Vec<Summary>, Vec<u64>, Vec<u64>) {
-    let n = models.len();
-    let w = shoulderfire::shots::shot_values(M::DOF);
-    let mut sums = vec![Summary::default(); n];
-    let mut shots = vec![0.0; n * burst.rounds * w];
-    let rows = Rows(models.to_vec(), burst.clone());
-    let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
-    let run = Run {
-        rows: &rows,
-        range: 0..n,
-        cfg,
-        t_eval: &[],
-        rounds: burst.rounds,
-        out,
-        on_step: |_, _, _: &_| {},
-        poll: || true,
-    };
-    assert!(run_engine::<L, N, _, _, _>(run));
-    // Every summary's values as bits (NaN compares equal to itself there).
+    let (sums, shots) = common::solve_lanes::<M, L, N>(models, burst, cfg);
     let bits = sums.iter().flat_map(|s| format!("{s:?}").into_bytes().into_iter().map(u64::from)).collect();
     (sums, bits, shots.iter().map(|v| v.to_bits()).collect())
 }

@@ -5,7 +5,6 @@ use nalgebra::{SVector, Vector3};
 use shoulderfire::dynamics::Dynamics;
 use shoulderfire::excitation::Burst;
 use shoulderfire::excitation::Gas;
-use shoulderfire::lanes::{run_engine, LaneOut, RowSource, Run};
 use shoulderfire::rk::{Dopri5, Options, Status};
 use shoulderfire::spatial::{Spatial, SpatialParams, SpatialState, N_SPATIAL};
 use shoulderfire::{solve, Gravity, Params, SolveConfig, Summary};
@@ -104,34 +103,11 @@ fn kernel_satisfies_lagranges_equations_of_the_kinematics() {
     }
 }
 
-/// Rows of spatial models for the lane engine.
-struct Rows(Vec<Spatial>, Burst);
-
-impl RowSource<N_SPATIAL> for Rows {
-    type Model = Spatial;
-    fn row(&self, i: usize) -> (Spatial, Burst) {
-        (self.0[i], self.1.clone())
-    }
-}
+#[path = "common/lanes.rs"]
+mod lanes;
 
 fn solve_spatial<const L: usize>(models: Vec<Spatial>, burst: &Burst, cfg: &SolveConfig) -> (Vec<Summary>, Vec<f64>) {
-    let n = models.len();
-    let mut sums = vec![Summary::default(); n];
-    let mut shots = vec![0.0; n * burst.rounds * 4];
-    let rows = Rows(models, burst.clone());
-    let out = LaneOut { summaries: &mut sums, shot_angles: &mut shots, samples: None };
-    let run = Run {
-        rows: &rows,
-        range: 0..n,
-        cfg,
-        t_eval: &[],
-        rounds: burst.rounds,
-        out,
-        on_step: |_, _, _: &_| {},
-        poll: || true,
-    };
-    assert!(run_engine::<L, N_SPATIAL, _, _, _>(run));
-    (sums, shots)
+    lanes::solve_lanes::<Spatial, L, N_SPATIAL>(&models, burst, cfg)
 }
 
 fn tight() -> SolveConfig {
