@@ -64,11 +64,6 @@ impl History {
         self.peak
     }
 
-    /// The state components kept, in order.
-    pub fn components(&self) -> &[usize] {
-        &self.index[..self.n_comp]
-    }
-
     fn stride(&self) -> usize {
         self.n_comp * (1 + self.n_coef)
     }
@@ -181,4 +176,50 @@ fn eval<const R: usize, const C: usize>(c: &[f64], s: f64) -> [f64; MAX_COMPONEN
         out[j] = c[0] + acc * s;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A history of y = (t^2, 2t) in steps of uneven size (the dense output of a quadratic,
+    /// exact in the nested form: y_old + s (ydiff + (1 - s) bspl)).
+    fn quadratic(tau: f64) -> (History, Vec<f64>) {
+        let mut h = History::default();
+        h.reset(tau, &[0, 1], &[0.0, 0.0], 4);
+        let mut knots = vec![0.0];
+        let mut t: f64 = 0.0;
+        for i in 0..400 {
+            let step = 1e-3 * (1.0 + (i % 7) as f64);
+            let (a, b) = (t, t + step);
+            h.push_with(a, b, |i, out| {
+                let (y0, y1, d0) = if i == 0 { (a * a, b * b, 2.0 * a) } else { (2.0 * a, 2.0 * b, 2.0) };
+                let ydiff = y1 - y0;
+                out.copy_from_slice(&[y0, ydiff, d0 * step - ydiff, 0.0, 0.0]);
+            });
+            t = b;
+            knots.push(t);
+        }
+        (h, knots)
+    }
+
+    #[test]
+    fn lookups_read_the_dense_output_one_delay_back_whatever_the_hint() {
+        let tau = 0.05;
+        let (h, knots) = quadratic(tau);
+        let t_end = *knots.last().unwrap();
+        // Times in the kept window, knots included, in two different orders.
+        let mut times: Vec<f64> = knots.iter().copied().filter(|&k| k >= t_end - tau).map(|k| k + tau).collect();
+        times.extend((0..200).map(|i| t_end - tau * i as f64 / 199.0 + tau * 0.999));
+        let forward: Vec<_> = times.iter().map(|&t| h.delayed(t)).collect();
+        let backward: Vec<_> = times.iter().rev().map(|&t| h.delayed(t)).collect();
+        for (i, (f, b)) in forward.iter().zip(backward.iter().rev()).enumerate() {
+            assert_eq!(f[0].to_bits(), b[0].to_bits(), "time {}", times[i]);
+            let td = times[i] - tau;
+            assert!((f[0] - td * td).abs() < 1e-15 && (f[1] - 2.0 * td).abs() < 1e-13, "{td}: {f:?}");
+        }
+        // The rest state before t = 0; one delay of steps kept, not the whole run.
+        assert_eq!(h.delayed(0.5 * tau), [0.0; MAX_COMPONENTS]);
+        assert!(h.peak() <= (tau / 1e-3) as usize + 2 && h.peak() < knots.len() / 4, "{}", h.peak());
+    }
 }
