@@ -488,8 +488,7 @@ impl<T: Tableau> Solver<T> {
                         y_stage += k[j] * (T::A[s][j] * h);
                     }
                 }
-                let ts = if T::C[s] == 1.0 { t + h } else { t + T::C[s] * h };
-                k[s] = f(ts, &y_stage);
+                k[s] = f(T::stage_time(s, t, h), &y_stage);
             }
             ctl.stats.nfev += last as u64;
             // y_new is the last slot's input (the FSAL row of A); rebuild it once more.

@@ -70,6 +70,17 @@ pub trait Tableau: Copy + Default + Send + Sync + 'static {
     /// The propagated solution's weights (slots 0..S-1).
     const B: [f64; MAX_STAGES];
 
+    /// The time slot `s` is evaluated at in a step of size `h` from `t` (s): t + c_s h,
+    /// with c = 1 taken as t + h exactly, so that the last slots land on the step's end.
+    #[inline(always)]
+    fn stage_time(s: usize, t: f64, h: f64) -> f64 {
+        if Self::C[s] == 1.0 {
+            t + h
+        } else {
+            t + Self::C[s] * h
+        }
+    }
+
     /// Step controller (Hairer's defaults for the pair): safety factor, bounds of the
     /// step ratio h_new / h, the PI controller's exponent beta and the error exponent
     /// 1 / (q + 1) - 0.75 beta (DOPRI5) or 1 / (q + 1) - 0.2 beta (DOP853).

@@ -9,6 +9,7 @@ use crate::control::{Aim, AimControl, UNSTABLE_AIM_ERROR};
 use crate::dynamics::Dynamics;
 use crate::history::History;
 use crate::rk::{Options, Step};
+use crate::walk::SegmentWalk;
 
 /// One trajectory's controller and its past (the allocation is kept across rows).
 #[derive(Debug, Clone, Default)]
@@ -53,6 +54,12 @@ impl Delayed {
 
     pub fn is_active(&self) -> bool {
         self.control.is_some()
+    }
+
+    /// The segment walk of this trajectory: the burst's breakpoints, and under active
+    /// control those shifted by tau_c too.
+    pub fn walk(&self) -> SegmentWalk {
+        SegmentWalk::new(self.control.map(|c| c.tau_c))
     }
 
     /// The options of this trajectory: the steps capped at tau_c when the control acts,

@@ -173,7 +173,7 @@ impl<
             slot,
             model,
             burst,
-            walk: SegmentWalk::new(delayed.is_active().then(|| model.control().tau_c)),
+            walk: delayed.walk(),
             seg: lane.seg,
             ctl: StepControl::default(),
             opts: delayed.options(&self.cfg.opts),
@@ -368,6 +368,13 @@ impl<
                     tv[l] = self.lanes[l].ctl.t;
                 }
             }
+            // Every slot's time in every lane.
+            let mut stage_t = [[0.0; L]; MAX_STAGES];
+            for s in 1..T::S {
+                for l in 0..L {
+                    stage_t[s][l] = T::stage_time(s, tv[l], hv[l]);
+                }
+            }
             // The delayed lanes' aim torques at every stage of this attempt, lane by lane
             // (scalar lookups in each lane's history); -0.0 for the passive lanes.
             let mut aim_cols = [[[-0.0; L]; 2]; MAX_STAGES];
@@ -380,8 +387,7 @@ impl<
                             let a = if T::C[s] == T::C[s - 1] {
                                 Aim { pitch: aim_cols[s - 1][0][l], yaw: aim_cols[s - 1][1][l] }
                             } else {
-                                let ts = if T::C[s] == 1.0 { tv[l] + hv[l] } else { tv[l] + T::C[s] * hv[l] };
-                                lane.delayed.aim(ts)
+                                lane.delayed.aim(stage_t[s][l])
                             };
                             aim_cols[s][0][l] = a.pitch;
                             aim_cols[s][1][l] = a.yaw;
@@ -405,12 +411,8 @@ impl<
                         }
                     }
                 }
-                let mut ts = [0.0; L];
-                for l in 0..L {
-                    ts[l] = if T::C[s] == 1.0 { tv[l] + hv[l] } else { tv[l] + T::C[s] * hv[l] };
-                }
-                let drive =
-                    Drive { gas: g.piece.gas(F(ts)), aim: Aim { pitch: F(aim_cols[s][0]), yaw: F(aim_cols[s][1]) } };
+                let aim = Aim { pitch: F(aim_cols[s][0]), yaw: F(aim_cols[s][1]) };
+                let drive = Drive { gas: g.piece.gas(F(stage_t[s])), aim };
                 k[s] = <R::Model as Dynamics<N>>::rhs_lanes(&g.coef, drive, &ys);
             }
             let mut y_new = g.y;

@@ -17,7 +17,6 @@ use crate::planar::{Planar, N_PLANAR};
 use crate::rk::{Method, Observer, Solver, Stats, Status, Step};
 use crate::summary::Summary;
 use crate::tableau::{self, Tableau};
-use crate::walk::SegmentWalk;
 
 /// Check the burst against the run length: every shot's muzzle exit must fall
 /// inside [0, t_end], otherwise its shot angle would be undefined.
@@ -127,7 +126,7 @@ fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
     let active = delayed.borrow().is_active();
     let mut solver = Solver::<T>::new(delayed.borrow().options(&cfg.opts));
     let mut y = model.initial_state();
-    let mut walk = SegmentWalk::new(active.then(|| model.control().tau_c));
+    let mut walk = delayed.borrow().walk();
     let mut record = |step: &Step<'_, N>| {
         let mut d = delayed.borrow_mut();
         if d.lost(step.y_new) {

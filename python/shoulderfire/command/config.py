@@ -259,8 +259,8 @@ def params_from(cfg: Mapping[str, Any], overrides: Mapping[str, float], model: O
     from ..inputs.control import control_fields
 
     shooter = cls(**values)
-    return shooter.replace(**{**control_fields(preset, shooter), **{k: v for k, v in values.items()
-                                                                     if k in control_fields(preset, shooter)}})
+    derived = control_fields(preset, shooter)
+    return shooter.replace(**{**derived, **{k: v for k, v in values.items() if k in derived}})
 
 
 def target_from(cfg: Mapping[str, Any], overrides: Mapping[str, Any]) -> Optional[Any]:
