@@ -66,6 +66,13 @@ fn measure(m: &Planar, n: usize) -> (f64, f64, usize) {
             // SAFETY: the CPU supports AVX-512F, checked just above.
             return unsafe { avx512(m, n) };
         }
+        #[target_feature(enable = "avx2")]
+        unsafe fn avx2_8(m: &Planar, n: usize) -> (f64, f64, usize) {
+            run::<8>(m, n)
+        }
+        if std::env::var("L8").is_ok() {
+            return unsafe { avx2_8(m, n) };
+        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
             return unsafe { avx2(m, n) };

@@ -21,6 +21,7 @@ fn main() {
     let spatial = flags.iter().any(|a| a == "spatial");
     let control = flags.iter().any(|a| a == "control");
     let long = flags.iter().any(|a| a == "long");
+    let scalar = flags.iter().any(|a| a == "scalar");
     let burst = Burst {
         device: if device {
             shoulderfire::excitation::Device { eta: 0.3, kappa_v: 0.04, kappa_h: 0.03 }
@@ -59,17 +60,29 @@ fn main() {
     let mut shots = vec![0.0; n * burst.rounds * shoulderfire::shots::shot_values(if spatial { 3 } else { 2 })];
     let t = std::time::Instant::now();
     let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };
-    if spatial {
+    if scalar {
+        for (row, s) in rows.chunks(shoulderfire::params::N_PARAMS).zip(out.summaries.iter_mut()) {
+            let p = shoulderfire::Params::from_slice(row).expect("a valid row");
+            let model = shoulderfire::Planar::new(&p, cfg.gravity).expect("a valid model");
+            let (status, y, stats) = shoulderfire::simulate::solve_scalar(&model, &burst, &cfg);
+            assert_eq!(status, shoulderfire::Status::Success);
+            s.theta_end = y[1] - p.theta0;
+            s.stats = stats;
+        }
+    } else if spatial {
         run_batch::<shoulderfire::spatial::Spatial, 6>(&input, &mut out).unwrap();
     } else {
         run_batch::<shoulderfire::Planar, 4>(&input, &mut out).unwrap();
     }
     let dt = t.elapsed().as_secs_f64();
-    let mean: f64 = summaries.iter().map(|s| s.theta_end).sum::<f64>() / n as f64;
+    let sum: f64 = summaries.iter().map(|s| s.theta_end).sum::<f64>();
+    let mean = sum / n as f64;
     let steps: f64 = summaries.iter().map(|s| s.stats.nsteps as f64).sum::<f64>() / n as f64;
     let nfev: f64 = summaries.iter().map(|s| s.stats.nfev as f64).sum::<f64>() / n as f64;
     println!(
-        "{n} trajectories in {dt:.3} s: {:.0}/s; mean theta_end {mean:.9e}; {steps:.1} steps, {nfev:.1} evaluations",
-        n as f64 / dt
+        "{n} trajectories in {dt:.3} s: {:.0}/s; mean theta_end {mean:.9e} (sum bits {:016x}); {steps:.1} steps, \
+         {nfev:.1} evaluations",
+        n as f64 / dt,
+        sum.to_bits()
     );
 }

@@ -25,7 +25,7 @@ pub mod solve;
 mod binding;
 
 pub use impact::hits;
-pub use method::{fastmath, history, rk, simd, tableau};
+pub use method::{fastmath, history, rk, simd, stepcontrol, tableau};
 pub use models::{coeffs, control, dynamics, excitation, gravity, params, planar, spatial};
 pub use observe::{loads, shots, summary, track};
 pub use solve::{batch, config, delay, lanes, pool, simulate, walk};

@@ -104,11 +104,13 @@ fn patch_outside<const L: usize>(x: &[f64; L], s: &mut [f64; L], c: &mut [f64; L
 #[inline(always)]
 pub fn ln_ctrl(x: f64) -> f64 {
     let bits = x.to_bits();
-    let mut e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    // The biased exponent as an f64 through the 2^52 trick (exact for these small
+    // integers): an integer-to-float conversion AVX2 has no vector instruction for.
+    let mut e = (f64::from_bits(0x4330_0000_0000_0000 | ((bits >> 52) & 0x7ff)) - 4503599627370496.0) - 1023.0;
     let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
     if m > std::f64::consts::SQRT_2 {
         m *= 0.5;
-        e += 1;
+        e += 1.0;
     }
     let s = (m - 1.0) / (m + 1.0);
     // 2 atanh(s) = 2 s (1 + s^2/3 + s^4/5 + ... + s^10/11), by Estrin's scheme in t = s^2:
@@ -118,7 +120,7 @@ pub fn ln_ctrl(x: f64) -> f64 {
     let t2 = t * t;
     let t4 = t2 * t2;
     let poly = (1.0 + t * (1.0 / 3.0)) + t2 * (0.2 + t * (1.0 / 7.0)) + t4 * (1.0 / 9.0 + t * (1.0 / 11.0));
-    e as f64 * std::f64::consts::LN_2 + 2.0 * s * poly
+    e * std::f64::consts::LN_2 + 2.0 * s * poly
 }
 
 /// e^y for -700 < y < 700, relative error < 1e-12 (see [`ln_ctrl`]).
@@ -126,7 +128,10 @@ pub fn ln_ctrl(x: f64) -> f64 {
 pub fn exp_ctrl(y: f64) -> f64 {
     // Round to nearest without a libm call (0x1.8p52 trick), then Taylor to r^11 by
     // Estrin's scheme (pairs, then powers r^2, r^4, r^8: depth 8, not 22).
-    let k = (y * std::f64::consts::LOG2_E + 6755399441055744.0) - 6755399441055744.0;
+    // Round to the nearest integer k by adding 1.5 * 2^52: the sum's low mantissa bits
+    // are k itself, so 2^k is built from them without a float-to-integer conversion.
+    let shifted = y * std::f64::consts::LOG2_E + 6755399441055744.0;
+    let k = shifted - 6755399441055744.0;
     let r = y - k * std::f64::consts::LN_2;
     const C: [f64; 12] = [
         1.0,
@@ -149,7 +154,7 @@ pub fn exp_ctrl(y: f64) -> f64 {
     let q1 = pair(4) + r2 * pair(6);
     let q2 = pair(8) + r2 * pair(10);
     let p = q0 + r4 * (q1 + r4 * q2);
-    p * f64::from_bits(((k as i64 + 1023) as u64) << 52)
+    p * f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52)
 }
 
 /// The elementary functions the kernels need, on top of [`Real`]'s arithmetic:

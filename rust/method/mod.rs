@@ -6,4 +6,5 @@ pub mod fastmath;
 pub mod history;
 pub mod rk;
 pub mod simd;
+pub mod stepcontrol;
 pub mod tableau;

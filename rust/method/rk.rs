@@ -14,6 +14,7 @@ use nalgebra::SVector;
 
 use crate::error::CoreError;
 use crate::fastmath::{exp_ctrl, ln_ctrl};
+use crate::stepcontrol::{Factors, LaneControl};
 use crate::tableau::{Dense, Tableau};
 
 /// Outcome of a solve.
@@ -199,38 +200,6 @@ pub fn error_ratio<T: Tableau, const N: usize>(
     T::error_ratio(sums, h, N)
 }
 
-/// ln(1e-4): Hairer keeps facold >= 1e-4.
-const LN_FACOLD_MIN: f64 = -9.210340371976182;
-
-/// What the controller makes of an error ratio `err` (before the accept/reject
-/// decision): `ln_err` (the new `ln_facold` on acceptance, before its floor), the step
-/// divisor after an acceptance (err^expo1 / facold^beta / safe, clamped) and after a
-/// rejection (err^expo1 / safe, capped). One `ln` and two `exp`s: computed for all lanes
-/// at once in the lane engine ([`control_factors`]), with the scalar [`Solver`] calling
-/// the same function for one lane, so both do the same arithmetic bit for bit.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Factors {
-    pub ln_err: f64,
-    pub accept: f64,
-    pub reject: f64,
-}
-
-/// [`Factors`] of L error ratios with the controllers' memories `ln_facold`, as three
-/// arrays (ln_err, accept, reject): plain per-lane loops the compiler vectorizes.
-#[inline(always)]
-pub fn control_factors<T: Tableau, const L: usize>(err: &[f64; L], ln_facold: &[f64; L]) -> [[f64; L]; 3] {
-    let mut out = [[0.0; L]; 3];
-    for l in 0..L {
-        // err is finite and positive here; an overflowed err takes the hard cut in `judge`.
-        let ln_err = ln_ctrl(err[l].max(1e-300));
-        out[0][l] = ln_err;
-        out[1][l] =
-            (exp_ctrl(T::EXPO1 * ln_err - T::BETA * ln_facold[l]) / T::SAFE).clamp(1.0 / T::FAC_MAX, 1.0 / T::FAC_MIN);
-        out[2][l] = (exp_ctrl(T::EXPO1 * ln_err) / T::SAFE).min(1.0 / T::FAC_MIN);
-    }
-    out
-}
-
 /// Hairer's `hinit`: a first step from the size of f and a finite-difference
 /// estimate of the second derivative. Calls `f` once; returns the step (s).
 pub fn initial_step<T: Tableau, const N: usize, F>(
@@ -266,153 +235,16 @@ where
     (100.0 * h).min(h1).min(h_cap)
 }
 
-/// What the error test decided for one attempted step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Verdict {
-    /// Accept the step: the solution moves to `t_new` (the segment's end if `ends_segment`).
-    Accepted { t_new: f64, ends_segment: bool },
-    /// Retry from the same t with the smaller step the controller chose.
-    Rejected,
-}
-
-/// The step control of one trajectory, shared by the scalar [`Solver`] and every
-/// lane of the lane engine: where it stands (t, h, the segment's end), the
-/// accept/reject decision, landing exactly on a segment's end, the controller's
-/// memory and the work counters. One type, so the two cannot drift apart.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepControl {
-    /// Time reached (s).
-    pub t: f64,
-    /// Step to attempt next (s).
-    pub h: f64,
-    t_seg_end: f64,
-    /// The attempt in flight lands on the segment's end.
-    last: bool,
-    rejected_last: bool,
-    /// ln of the last accepted error ratio (the PI controller's memory).
-    ln_facold: f64,
-    /// Step after the accepted attempt in flight.
-    h_next: f64,
-    pub stats: Stats,
-}
-
-impl Default for StepControl {
-    fn default() -> Self {
-        StepControl {
-            t: 0.0,
-            h: 0.0,
-            t_seg_end: 0.0,
-            last: false,
-            rejected_last: false,
-            ln_facold: LN_FACOLD_MIN,
-            h_next: 0.0,
-            stats: Stats::default(),
-        }
-    }
-}
-
-impl StepControl {
-    /// Start the smooth segment [t0, t1] with first step `h` (the counters and the
-    /// controller memory carry over from earlier segments).
-    #[inline(always)]
-    pub fn begin_segment(&mut self, t0: f64, t1: f64, h: f64) {
-        self.t = t0;
-        self.t_seg_end = t1;
-        self.h = h;
-        self.rejected_last = false;
-    }
-
-    /// The checks before an attempt: the step limit, step-size underflow, and
-    /// stretching the step to land on the segment's end. Returns the step to attempt.
-    #[inline(always)]
-    pub fn before_attempt(&mut self, opts: &Options) -> Result<f64, Status> {
-        if self.stats.nsteps >= opts.max_steps {
-            return Err(Status::MaxStepsReached);
-        }
-        if 0.1 * self.h.abs() <= self.t.abs() * f64::EPSILON || self.h <= f64::MIN_POSITIVE {
-            return Err(Status::StepSizeUnderflow);
-        }
-        self.last = self.t + 1.01 * self.h >= self.t_seg_end;
-        if self.last {
-            self.h = self.t_seg_end - self.t;
-        }
-        self.stats.nsteps += 1;
-        Ok(self.h)
-    }
-
-    /// The controller's memory, for [`control_factors`].
-    #[inline(always)]
-    pub fn ln_facold(&self) -> f64 {
-        self.ln_facold
-    }
-
-    /// The error test of the attempt with error ratio `err` (the pair's scaled error
-    /// estimate). A rejection already shrinks `h` for the retry.
-    #[inline(always)]
-    pub fn judge<T: Tableau>(&mut self, err: f64, opts: &Options) -> Verdict {
-        let [[ln_err], [accept], [reject]] = control_factors::<T, 1>(&[err], &[self.ln_facold]);
-        self.judge_with::<T>(err, Factors { ln_err, accept, reject }, opts)
-    }
-
-    /// [`StepControl::judge`] with the controller's factors of `err` computed already.
-    #[inline(always)]
-    pub fn judge_with<T: Tableau>(&mut self, err: f64, fac: Factors, opts: &Options) -> Verdict {
-        if !err.is_finite() {
-            // A step too large for the dynamics (overflow): shrink hard and retry.
-            self.h *= T::FAC_MIN;
-            self.rejected_last = true;
-            self.stats.nrejected += 1;
-            return Verdict::Rejected;
-        }
-        if err <= 1.0 {
-            // PI (Lund) stabilisation with the previous error ratio.
-            let mut h_new = (self.h / fac.accept).min(opts.h_max);
-            if self.rejected_last {
-                h_new = h_new.min(self.h);
-            }
-            self.ln_facold = fac.ln_err.max(LN_FACOLD_MIN);
-            self.h_next = h_new;
-            self.stats.naccepted += 1;
-            let t_new = if self.last { self.t_seg_end } else { self.t + self.h };
-            return Verdict::Accepted { t_new, ends_segment: self.last };
-        }
-        self.h /= fac.reject;
-        self.rejected_last = true;
-        if self.stats.naccepted >= 1 {
-            self.stats.nrejected += 1;
-        }
-        Verdict::Rejected
-    }
-
-    /// Move to the end of an accepted step (once its new state passed the caller's
-    /// checks); within a segment, take the controller's next step.
-    #[inline(always)]
-    /// The step the controller proposed after the last accepted one (s): where a
-    /// segment that continues the motion (no jump in the state's smoothness to speak
-    /// of) starts, instead of a fresh initial-step estimate.
-    pub fn proposed(&self) -> f64 {
-        self.h_next
-    }
-
-    pub fn advance(&mut self, t_new: f64) {
-        self.t = t_new;
-        if !self.last {
-            self.h = self.h_next;
-            self.rejected_last = false;
-        }
-    }
-}
-
 /// What sees each accepted step of [`Solver::integrate_segment`]: `Break(status)` ends
 /// the solve there with that status.
 pub type Observer<'a, const N: usize> = dyn FnMut(&Step<'_, N>) -> ControlFlow<Status> + 'a;
 
 /// The scalar integrator with pair T: the state that survives between segments
-/// (counters and the controller memory, its [`StepControl`]).
+/// (counters and the controller memory: the lane engine's step control with one lane).
 #[derive(Debug, Clone)]
 pub struct Solver<T: Tableau> {
     pub opts: Options,
-    control: StepControl,
+    control: LaneControl<1>,
     pair: PhantomData<T>,
 }
 
@@ -423,17 +255,19 @@ pub type Dop853 = Solver<crate::tableau::Dop853>;
 
 impl<T: Tableau> Solver<T> {
     pub fn new(opts: Options) -> Self {
-        Solver { opts, control: StepControl::default(), pair: PhantomData }
+        let mut control = LaneControl::default();
+        control.reset(0, opts.h_max);
+        Solver { opts, control, pair: PhantomData }
+    }
+
+    /// The controller's proposed next step (s), see [`LaneControl::proposed`].
+    pub fn proposed_step(&self) -> f64 {
+        self.control.proposed(0)
     }
 
     /// Work counters over all segments so far.
-    /// The controller's proposed next step (s), see [`StepControl::proposed`].
-    pub fn proposed_step(&self) -> f64 {
-        self.control.proposed()
-    }
-
     pub fn stats(&self) -> Stats {
-        self.control.stats
+        self.control.stats(0)
     }
 
     /// Integrate dy/dt = f(t, y) from `t0` to exactly `t1` on a smooth segment.
@@ -465,21 +299,21 @@ impl<T: Tableau> Solver<T> {
         let k = k.as_mut();
         let last = T::S - 1;
         k[0] = f(t0, y);
-        ctl.stats.nfev += 1;
+        ctl.add_lane_evaluations(0, 1);
         let h = match h0 {
             Some(h) if h > 0.0 => h.min(span).min(self.opts.h_max),
             _ => {
-                ctl.stats.nfev += 1;
+                ctl.add_lane_evaluations(0, 1);
                 initial_step::<T, N, F>(&self.opts, &mut f, t0, y, &k[0].clone(), span)
             }
         };
-        ctl.begin_segment(t0, t1, h);
+        ctl.begin_segment(0, t0, t1, h);
         loop {
-            let h = match ctl.before_attempt(&self.opts) {
-                Ok(h) => h,
-                Err(status) => return (status, ctl.t),
-            };
-            let t = ctl.t;
+            let attempt = ctl.before_attempt(&[true], self.opts.max_steps);
+            if let Some((_, status)) = attempt.failures().next() {
+                return (status, ctl.t[0]);
+            }
+            let (t, h) = (ctl.t[0], ctl.h[0]);
             let mut y_stage;
             for s in 1..T::S {
                 y_stage = *y;
@@ -490,7 +324,7 @@ impl<T: Tableau> Solver<T> {
                 }
                 k[s] = f(T::stage_time(s, t, h), &y_stage);
             }
-            ctl.stats.nfev += last as u64;
+            ctl.add_lane_evaluations(0, last as u64);
             // y_new is the last slot's input (the FSAL row of A); rebuild it once more.
             let mut y_new = *y;
             for j in 0..last {
@@ -498,8 +332,11 @@ impl<T: Tableau> Solver<T> {
                     y_new += k[j] * (T::B[j] * h);
                 }
             }
-            let err = error_ratio::<T, N>(|j, c| k[j][c], y, &y_new, h, &self.opts);
-            if let Verdict::Accepted { t_new, ends_segment } = ctl.judge::<T>(err, &self.opts) {
+            let err = [error_ratio::<T, N>(|j, c| k[j][c], y, &y_new, h, &self.opts)];
+            let fac = Factors::of::<T>(&err, ctl.ln_facold());
+            let ends_segment = ctl.ends_segment() != 0;
+            let ([accepted], [t_new]) = ctl.judge::<T>(&err, &fac, &attempt.go);
+            if accepted {
                 if !y_new.iter().all(|v| v.is_finite()) {
                     return (Status::NonFiniteState, t);
                 }
@@ -507,11 +344,11 @@ impl<T: Tableau> Solver<T> {
                     if let ControlFlow::Break(status) = obs(&Step::new::<T>(t, t_new, y, &y_new, k, &mut f)) {
                         return (status, t);
                     }
-                    ctl.stats.nfev += T::DENSE_EXTRA;
+                    ctl.add_lane_evaluations(0, T::DENSE_EXTRA);
                 }
                 *y = y_new;
                 k[0] = k[last];
-                ctl.advance(t_new);
+                ctl.advance(&[true], &[t_new]);
                 if ends_segment {
                     return (Status::Success, t_new);
                 }

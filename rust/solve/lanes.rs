@@ -22,11 +22,10 @@ use crate::delay::Delayed;
 use crate::dynamics::{Drive, Dynamics};
 use crate::excitation::{Burst, PieceCoeffs, Segment};
 use crate::loads::{LaneLoads, StepEnds, StepLoads};
-use crate::rk::{
-    control_factors, error_terms, initial_step, Factors, Method, Options, Status, Step, StepControl, Verdict,
-};
+use crate::rk::{error_terms, initial_step, Method, Options, Stats, Status, Step};
 use crate::shots::{record_shot, shot_values};
 use crate::simd::F;
+use crate::stepcontrol::{bits_of, lanes_of, Factors, LaneControl};
 use crate::summary::Summary;
 use crate::tableau::{Dop853, Dopri5, Tableau, MAX_STAGES};
 use crate::track::Tracker;
@@ -55,9 +54,8 @@ pub struct LaneOut<'a> {
     pub samples: Option<&'a mut [f64]>,
 }
 
-/// The scalar state of one lane.
+/// The scalar state of one lane (its step control is a column of the group's).
 struct Lane<M: Dynamics<N>, const N: usize> {
-    active: bool,
     /// Index into the output slices.
     slot: usize,
     model: M,
@@ -66,13 +64,14 @@ struct Lane<M: Dynamics<N>, const N: usize> {
     burst: Burst,
     walk: SegmentWalk,
     seg: Segment,
-    /// t, h, the accept/reject decision and the counters: the scalar integrator's own type.
-    ctl: StepControl,
     /// The run's options, with the step capped at the delay under active control.
     opts: Options,
     /// The delayed aim control and its history (passive: nothing kept).
     delayed: Delayed,
     next_shot: usize,
+    /// The muzzle exit of shot `next_shot` (s), +inf after the last: read on every
+    /// accepted step, so kept rather than recomputed.
+    next_exit: f64,
     next_sample: usize,
     tracker: Tracker,
 }
@@ -81,26 +80,45 @@ impl<M: Dynamics<N>, const N: usize> Lane<M, N> {
     fn idle() -> Self {
         let model = M::default();
         Lane {
-            active: false,
             slot: 0,
             tracker: Tracker::new(&model),
             model,
             burst: Burst::default(),
             walk: SegmentWalk::default(),
             seg: Segment { t0: 0.0, t1: 0.0, piece: crate::excitation::Piece::Zero, jet: false, continues: false },
-            ctl: StepControl::default(),
             opts: Options::default(),
             delayed: Delayed::default(),
             next_shot: 0,
+            next_exit: f64::INFINITY,
             next_sample: 0,
         }
+    }
+
+    /// Move on to the next shot's muzzle exit.
+    #[inline(always)]
+    fn next_shot_done(&mut self) {
+        self.next_shot += 1;
+        self.next_exit = exit_of(&self.burst, self.next_shot);
+    }
+}
+
+/// The muzzle exit of shot `k` of `burst` (s), +inf past the last.
+#[inline(always)]
+fn exit_of(burst: &Burst, k: usize) -> f64 {
+    if k < burst.rounds {
+        burst.muzzle_exit(k)
+    } else {
+        f64::INFINITY
     }
 }
 
 type Cols<const L: usize, const N: usize> = [[f64; L]; N];
 
-/// The column data of L lanes: coefficients, force pieces, states and the pair's stage slots.
+/// The column data of L lanes: which lanes hold a trajectory, their step control,
+/// coefficients, force pieces, states and the pair's stage slots.
 struct Group<M: Dynamics<N>, T: Tableau, const L: usize, const N: usize> {
+    active: [bool; L],
+    ctl: LaneControl<L>,
     coef: M::Lanes<L>,
     piece: PieceCoeffs<F<L>>,
     y: Cols<L, N>,
@@ -168,27 +186,30 @@ impl<
         // The history's allocation is kept from the lane's earlier rows.
         let mut delayed = std::mem::take(&mut lane.delayed);
         delayed.start(&model, T::DENSE_COEFFS);
+        let opts = delayed.options(&self.cfg.opts);
+        self.g.active[l] = true;
+        self.g.ctl.reset(l, opts.h_max);
         *lane = Lane {
-            active: true,
             slot,
             model,
             burst,
             walk: delayed.walk(),
             seg: lane.seg,
-            ctl: StepControl::default(),
-            opts: delayed.options(&self.cfg.opts),
+            opts,
             delayed,
             next_shot: 0,
+            next_exit: f64::INFINITY,
             next_sample: 0,
             tracker: Tracker::new(&model),
         };
+        lane.next_exit = exit_of(&lane.burst, 0);
         let w = Self::W;
         let shots = &mut self.out.shot_angles[slot * self.rounds * w..(slot + 1) * self.rounds * w];
         shots.fill(f64::NAN);
-        while lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= 0.0 {
+        while lane.next_exit <= 0.0 {
             let v0 = lane.burst.muzzle_velocity;
             record_shot(&model, &y0, v0, &mut shots[lane.next_shot * w..(lane.next_shot + 1) * w]);
-            lane.next_shot += 1;
+            lane.next_shot_done();
         }
         let n_t = self.t_eval.len();
         if let Some(samples) = self.out.samples.as_deref_mut() {
@@ -215,7 +236,7 @@ impl<
         let opts = self.lanes[l].opts;
         let span = seg.t1 - seg.t0;
         // As the scalar integrator: a continuing segment keeps the proposed step, clamped.
-        let proposed = self.lanes[l].ctl.proposed();
+        let proposed = self.g.ctl.proposed(l);
         let (h, nfev) = if seg.continues && proposed > 0.0 {
             (proposed.min(span).min(opts.h_max), 1)
         } else {
@@ -229,47 +250,40 @@ impl<
             );
             (h, 2)
         };
-        let lane = &mut self.lanes[l];
-        lane.ctl.stats.nfev += nfev;
-        lane.ctl.begin_segment(seg.t0, seg.t1, h);
+        self.g.ctl.add_lane_evaluations(l, nfev);
+        self.g.ctl.begin_segment(l, seg.t0, seg.t1, h);
     }
 
     fn finish(&mut self, l: usize, status: Status) {
         let lane = &mut self.lanes[l];
-        lane.active = false;
-        lane.ctl.stats.nhistory = lane.delayed.peak();
+        self.g.active[l] = false;
+        let stats = Stats { nhistory: lane.delayed.peak(), ..self.g.ctl.stats(l) };
         lane.delayed.stop();
         let summary = if status == Status::Success {
             let y_end = lane_state(&self.g.y, l);
-            lane.tracker.summary(&lane.model, &y_end, lane.ctl.stats, self.cfg.t_end)
+            lane.tracker.summary(&lane.model, &y_end, stats, self.cfg.t_end)
         } else {
-            Summary::failed(status, lane.ctl.t, lane.ctl.stats)
+            Summary::failed(status, self.g.ctl.t[l], stats)
         };
         self.out.summaries[lane.slot] = summary;
-    }
-
-    /// The scalar checks before an attempt; Err(status) ends the lane's solve.
-    #[inline(always)]
-    fn pre_step(&mut self, l: usize) -> Result<(), Status> {
-        let lane = &mut self.lanes[l];
-        lane.ctl.before_attempt(&lane.opts).map(|_| ())
     }
 
     /// Outputs gathered on an accepted step of lane l (the tracker, shots,
     /// samples). The dense output (lane l's stages) is gathered only when needed.
     #[inline(always)]
     fn observe(&mut self, l: usize, t_new: f64, y_old: &SVector<f64, N>, y_new: &SVector<f64, N>, loads: &StepLoads) {
+        let t_old = self.g.ctl.t[l];
         let lane = &mut self.lanes[l];
-        let shot = lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= t_new;
+        let shot = lane.next_exit <= t_new;
         let sample = lane.next_sample < self.t_eval.len() && self.t_eval[lane.next_sample] <= t_new;
-        let ends = StepEnds { t_old: lane.ctl.t, t_new, y_old, y_new, loads };
+        let ends = StepEnds { t_old, t_new, y_old, y_new, loads };
         let dense_tracking = lane.tracker.track::<R::Model, N>(&ends);
         if dense_tracking || shot || sample || (lane.delayed.is_active() && T::DENSE_EXTRA > 0) {
             self.observe_dense(l, t_new, y_old, y_new, dense_tracking);
         } else if lane.delayed.is_active() {
             // Only the history needs this step's dense output: its few components from the
             // stage columns, the arithmetic of the whole dense output on them.
-            let (t_old, h, k) = (lane.ctl.t, t_new - lane.ctl.t, self.g.k.as_ref());
+            let (h, k) = (t_new - t_old, self.g.k.as_ref());
             lane.delayed.record_with(t_old, t_new, |i, out| {
                 let r = T::dense_component(h, y_old[i], y_new[i], |j| k[j][i][l]).expect("a pair without extra stages");
                 out[0] = y_old[i];
@@ -294,21 +308,21 @@ impl<
             *kj = lane_state(col, l);
         }
         let (lane, piece) = (&self.lanes[l], self.g.piece.lane(l));
-        let step = Step::new::<T>(lane.ctl.t, t_new, y_old, y_new, k.as_ref(), |t, y| {
+        let step = Step::new::<T>(self.g.ctl.t[l], t_new, y_old, y_new, k.as_ref(), |t, y| {
             lane.model.rhs(Drive { gas: piece.gas(t), aim: lane.delayed.aim(t) }, y)
         });
         let lane = &mut self.lanes[l];
-        lane.ctl.stats.nfev += T::DENSE_EXTRA;
+        self.g.ctl.add_lane_evaluations(l, T::DENSE_EXTRA);
         lane.delayed.record(&step);
         if dense_tracking {
             lane.tracker.track_dense::<R::Model, N>(&step);
         }
         let (slot, w) = (lane.slot, Self::W);
-        while lane.next_shot < lane.burst.rounds && lane.burst.muzzle_exit(lane.next_shot) <= t_new {
+        while lane.next_exit <= t_new {
             let at = (slot * self.rounds + lane.next_shot) * w;
-            let y = step.eval(lane.burst.muzzle_exit(lane.next_shot));
+            let y = step.eval(lane.next_exit);
             record_shot(&lane.model, &y, lane.burst.muzzle_velocity, &mut self.out.shot_angles[at..at + w]);
-            lane.next_shot += 1;
+            lane.next_shot_done();
         }
         let n_t = self.t_eval.len();
         if let Some(samples) = self.out.samples.as_deref_mut() {
@@ -335,39 +349,28 @@ impl<
                     return false;
                 }
             }
-            // Scalar preparation: refill idle lanes, end those that cannot step.
-            let mut any = false;
-            for l in 0..L {
-                loop {
-                    if !self.lanes[l].active {
-                        if next_row >= range.end {
-                            break;
-                        }
+            // Refill idle lanes; end those that cannot step (rare: scalar), then refill again.
+            let go = loop {
+                for l in 0..L {
+                    if !self.g.active[l] && next_row < range.end {
                         self.start_row(l, next_row);
                         next_row += 1;
                     }
-                    match self.pre_step(l) {
-                        Ok(()) => {
-                            any = true;
-                            break;
-                        }
-                        Err(status) => self.finish(l, status),
-                    }
                 }
-            }
-            if !any {
+                let attempt = self.g.ctl.before_attempt(&self.g.active, opts.max_steps);
+                if attempt.max_steps | attempt.underflow == 0 {
+                    break attempt.go;
+                }
+                for (l, status) in attempt.failures() {
+                    self.finish(l, status);
+                }
+            };
+            if bits_of(&go) == 0 {
                 return true;
             }
             // Any lane under delayed control: its stages read their history.
-            let delayed = self.lanes.iter().any(|lane| lane.delayed.is_active());
-            let mut hv = [0.0; L];
-            let mut tv = [0.0; L];
-            for l in 0..L {
-                if self.lanes[l].active {
-                    hv[l] = self.lanes[l].ctl.h;
-                    tv[l] = self.lanes[l].ctl.t;
-                }
-            }
+            let delayed = (0..L).any(|l| go[l] && self.lanes[l].delayed.is_active());
+            let (tv, hv) = (self.g.ctl.t, self.g.ctl.h);
             // Every slot's time in every lane.
             let mut stage_t = [[0.0; L]; MAX_STAGES];
             for s in 1..T::S {
@@ -381,7 +384,7 @@ impl<
             if delayed {
                 for l in 0..L {
                     let lane = &self.lanes[l];
-                    if lane.active && lane.delayed.is_active() {
+                    if go[l] && lane.delayed.is_active() {
                         for s in 1..T::S {
                             // Stages at the same node (c = 1 twice) share their torque.
                             let a = if T::C[s] == T::C[s - 1] {
@@ -447,48 +450,48 @@ impl<
                 [&self.g.y, &y_new],
                 [&self.g.k.as_ref()[0], &self.g.k.as_ref()[last]],
             );
-            // The step controller's ln and exps for every lane at once.
-            let mut ln_facold = [0.0; L];
-            for l in 0..L {
-                ln_facold[l] = self.lanes[l].ctl.ln_facold();
-            }
-            let [ln_err, fac_accept, fac_reject] = control_factors::<T, L>(&err, &ln_facold);
-            // Scalar decisions per lane.
-            for l in 0..L {
-                if !self.lanes[l].active {
-                    continue;
-                }
-                let lane = &mut self.lanes[l];
-                lane.ctl.stats.nfev += last as u64;
-                let fac = Factors { ln_err: ln_err[l], accept: fac_accept[l], reject: fac_reject[l] };
-                if let Verdict::Accepted { t_new, ends_segment } = lane.ctl.judge_with::<T>(err[l], fac, &lane.opts) {
-                    let yn = lane_state(&y_new, l);
-                    if !yn.iter().all(|v| v.is_finite()) {
-                        self.finish(l, Status::NonFiniteState);
-                        continue;
-                    }
-                    if self.lanes[l].delayed.lost(&yn) {
-                        self.finish(l, Status::ClosedLoopUnstable);
-                        continue;
-                    }
+            // The step control of every lane at once: the controller's ln and exps, the
+            // accept/reject decision and the next step, as selects over the lanes.
+            let ctl = &mut self.g.ctl;
+            ctl.add_evaluations(&go, last as u64);
+            let fac = Factors::of::<T>(&err, ctl.ln_facold());
+            let ends = ctl.ends_segment();
+            let (accepted, t_new) = ctl.judge::<T>(&err, &fac, &go);
+            // The accepted lanes' checks and observers, lane by lane.
+            let mut moved = accepted;
+            for l in lanes_of(bits_of(&accepted)) {
+                let yn = lane_state(&y_new, l);
+                let status = if !yn.iter().all(|v| v.is_finite()) {
+                    Status::NonFiniteState
+                } else if self.lanes[l].delayed.lost(&yn) {
+                    Status::ClosedLoopUnstable
+                } else {
                     let yo = lane_state(&self.g.y, l);
-                    self.observe(l, t_new, &yo, &yn, &loads.lane(l));
-                    set_lane(&mut self.g.y, l, &yn);
-                    let k = self.g.k.as_mut();
-                    for c in 0..N {
-                        k[0][c][l] = k[last][c][l];
+                    self.observe(l, t_new[l], &yo, &yn, &loads.lane(l));
+                    continue;
+                };
+                moved[l] = false;
+                self.finish(l, status);
+            }
+            // The moved lanes take their new state and FSAL slot (a blend over the columns).
+            let g = &mut self.g;
+            let k = g.k.as_mut();
+            for c in 0..N {
+                for l in 0..L {
+                    g.y[c][l] = if moved[l] { y_new[c][l] } else { g.y[c][l] };
+                    k[0][c][l] = if moved[l] { k[last][c][l] } else { k[0][c][l] };
+                }
+            }
+            g.ctl.advance(&moved, &t_new);
+            // Lanes at their segment's end go on to the next segment, or finish.
+            for l in lanes_of(bits_of(&moved) & ends) {
+                let lane = &mut self.lanes[l];
+                match lane.walk.next(&lane.burst, self.cfg.t_end) {
+                    Some(seg) => {
+                        lane.seg = seg;
+                        self.begin_segment(l);
                     }
-                    let lane = &mut self.lanes[l];
-                    lane.ctl.advance(t_new);
-                    if ends_segment {
-                        match lane.walk.next(&lane.burst, self.cfg.t_end) {
-                            Some(seg) => {
-                                lane.seg = seg;
-                                self.begin_segment(l);
-                            }
-                            None => self.finish(l, Status::Success),
-                        }
-                    }
+                    None => self.finish(l, Status::Success),
                 }
             }
         }
@@ -553,6 +556,8 @@ fn run_pair<
         g: Group {
             coef: <R::Model as Dynamics<N>>::zero_lanes(),
             piece: PieceCoeffs::zeros(),
+            active: [false; L],
+            ctl: LaneControl::default(),
             y: [[0.0; L]; N],
             k: T::stages([[0.0; L]; N]),
         },
