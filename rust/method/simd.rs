@@ -146,10 +146,12 @@ impl<const L: usize> Real for F<L> {
     }
     #[inline(always)]
     fn any_nonzero(self) -> bool {
-        let mut any = false;
+        // x != 0 is a non-zero magnitude (NaN included): OR the lanes' bits, drop the sign
+        // (one vector OR and test instead of L compares).
+        let mut bits = 0u64;
         for l in 0..L {
-            any |= self.0[l] != 0.0;
+            bits |= self.0[l].to_bits();
         }
-        any
+        bits & !(1u64 << 63) != 0
     }
 }

@@ -27,7 +27,7 @@ use crate::shots::{record_shot, shot_values};
 use crate::simd::F;
 use crate::stepcontrol::{bits_of, lanes_of, Factors, LaneControl};
 use crate::summary::Summary;
-use crate::tableau::{Dop853, Dopri5, Tableau, MAX_STAGES};
+use crate::tableau::{Dop853, Dopri5, Tableau};
 use crate::track::Tracker;
 use crate::walk::SegmentWalk;
 
@@ -372,7 +372,8 @@ impl<
             let delayed = (0..L).any(|l| go[l] && self.lanes[l].delayed.is_active());
             let (tv, hv) = (self.g.ctl.t, self.g.ctl.h);
             // Every slot's time in every lane.
-            let mut stage_t = [[0.0; L]; MAX_STAGES];
+            let mut stage_t = T::stages([0.0; L]);
+            let stage_t = stage_t.as_mut();
             for s in 1..T::S {
                 for l in 0..L {
                     stage_t[s][l] = T::stage_time(s, tv[l], hv[l]);
@@ -380,7 +381,8 @@ impl<
             }
             // The delayed lanes' aim torques at every stage of this attempt, lane by lane
             // (scalar lookups in each lane's history); -0.0 for the passive lanes.
-            let mut aim_cols = [[[-0.0; L]; 2]; MAX_STAGES];
+            let mut aim_cols = T::stages([[-0.0; L]; 2]);
+            let aim_cols = aim_cols.as_mut();
             if delayed {
                 for l in 0..L {
                     let lane = &self.lanes[l];
