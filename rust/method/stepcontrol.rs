@@ -201,6 +201,9 @@ impl<const L: usize> LaneControl<L> {
     /// there); a rejection already shrinks `h` for the retry.
     #[inline(always)]
     pub fn judge<T: Tableau>(&mut self, err: &[f64; L], fac: &Factors<L>, go: &[bool; L]) -> ([bool; L], [f64; L]) {
+        if L == 1 {
+            return self.judge_one::<T>(err, fac, go);
+        }
         let mut accepted = [false; L];
         let mut t_new = [0.0; L];
         for l in 0..L {
@@ -226,6 +229,39 @@ impl<const L: usize> LaneControl<L> {
             self.naccepted[l] += accept as u64;
             t_new[l] = if self.last[l] { self.t_seg_end[l] } else { self.t[l] + h };
             accepted[l] = accept;
+        }
+        (accepted, t_new)
+    }
+
+    /// [`LaneControl::judge`] for one lane (the scalar integrator), as branches: one
+    /// division on either outcome where the select form computes both, which costs a
+    /// single trajectory 2-3 % (the lanes' form divides all lanes at once). The same
+    /// decisions bit for bit (`lanes_decide_as_each_lane_alone`).
+    #[inline(always)]
+    fn judge_one<T: Tableau>(&mut self, err: &[f64; L], fac: &Factors<L>, go: &[bool; L]) -> ([bool; L], [f64; L]) {
+        let (mut accepted, mut t_new) = ([false; L], [0.0; L]);
+        let (e, h) = (err[0], self.h[0]);
+        t_new[0] = if self.last[0] { self.t_seg_end[0] } else { self.t[0] + h };
+        if !go[0] {
+        } else if !e.is_finite() {
+            // A step too large for the dynamics (overflow): shrink hard and retry.
+            self.h[0] = h * T::FAC_MIN;
+            self.rejected_last[0] = true;
+            self.nrejected[0] += 1;
+        } else if e <= 1.0 {
+            // PI (Lund) stabilisation with the previous error ratio.
+            let mut h_new = (h / fac.accept[0]).min(self.h_max[0]);
+            if self.rejected_last[0] {
+                h_new = h_new.min(h);
+            }
+            self.ln_facold[0] = fac.ln_err[0].max(LN_FACOLD_MIN);
+            self.h_next[0] = h_new;
+            self.naccepted[0] += 1;
+            accepted[0] = true;
+        } else {
+            self.h[0] = h / fac.reject[0];
+            self.rejected_last[0] = true;
+            self.nrejected[0] += (self.naccepted[0] >= 1) as u64;
         }
         (accepted, t_new)
     }

@@ -1,3 +1,9 @@
+//! The scalar integrator's work and error on the default rows (K1..C2 uniform in +-50 %),
+//! for both pairs at four tolerances: the largest |theta(t_end)| error against DOP853
+//! at rtol 1e-13, evaluations, attempted steps and rejections per trajectory. A quick
+//! work-precision check for changes to the step control or the segment restarts (the
+//! lane engine does the same arithmetic, so its numbers are these):
+//!   cargo run --release --example scalar_work_precision
 use shoulderfire::params::N_PARAMS;
 use shoulderfire::rk::{Method, Options};
 use shoulderfire::simulate::solve_scalar;
