@@ -2,6 +2,7 @@
 //! lane group, each as a dependent chain (as the stages of a step are): the ceiling
 //! of the lane engine's speed-up over the scalar integrator.
 //!   cargo run --release --example kernel_cost
+//! (`L8=1` measures 8 lanes with AVX2 instead: two registers per value.)
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -70,7 +71,8 @@ fn measure(m: &Planar, n: usize) -> (f64, f64, usize) {
         unsafe fn avx2_8(m: &Planar, n: usize) -> (f64, f64, usize) {
             run::<8>(m, n)
         }
-        if std::env::var("L8").is_ok() {
+        if std::env::var_os("L8").is_some() && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
             return unsafe { avx2_8(m, n) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {

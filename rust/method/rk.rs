@@ -15,36 +15,8 @@ use nalgebra::SVector;
 use crate::error::CoreError;
 use crate::fastmath::{exp_ctrl, ln_ctrl};
 use crate::stepcontrol::{Factors, LaneControl};
+pub use crate::stepcontrol::{Stats, Status};
 use crate::tableau::{Dense, Tableau};
-
-/// Outcome of a solve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-pub enum Status {
-    Success = 0,
-    MaxStepsReached = 1,
-    StepSizeUnderflow = 2,
-    NonFiniteState = 3,
-    /// Under the shooter's active control the aim error grew past a radian.
-    ClosedLoopUnstable = 4,
-}
-
-impl Status {
-    pub fn message(self) -> &'static str {
-        match self {
-            Status::Success => "The solver successfully reached the end of the integration interval.",
-            Status::MaxStepsReached => "The maximum number of steps was reached before t_end.",
-            Status::StepSizeUnderflow => {
-                "The step size fell below the floating-point resolution of t (the problem may be too stiff or singular)."
-            }
-            Status::NonFiniteState => "The state became non-finite (NaN or infinity).",
-            Status::ClosedLoopUnstable => {
-                "The shooter's closed loop is unstable: under the active aim control the aim error grew past 1 rad \
-                 (the gains are too high for the reaction delay tau_c, or the burst overwhelms the shooter)."
-            }
-        }
-    }
-}
 
 /// Which embedded pair a solve runs (the run-time choice; [`Tableau`] is the type).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -85,19 +57,6 @@ impl Default for Options {
     fn default() -> Self {
         Options { rtol: 1e-6, atol: 1e-9, max_steps: 100_000, h_max: f64::INFINITY, method: Method::Dopri5 }
     }
-}
-
-/// Work counters, accumulated over all segments of a solve.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Stats {
-    pub nfev: u64,
-    /// Attempted steps (accepted + rejected).
-    pub nsteps: u64,
-    pub naccepted: u64,
-    pub nrejected: u64,
-    /// The most accepted steps a delay equation's history held at once (0 without a
-    /// delay): the bound of its memory.
-    pub nhistory: u64,
 }
 
 /// One accepted step, handed to the observer: its ends and its dense output.

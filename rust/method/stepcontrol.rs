@@ -2,15 +2,58 @@
 //! lane's time, step, segment end, controller memory, flags and counters are columns,
 //! and the checks before an attempt, the accept/reject decision and the move to the
 //! step's end are per-lane selects over those columns, with no branch on a lane's
-//! outcome. The scalar [`crate::rk::Solver`] runs the same code with one lane, so a
-//! trajectory's step sizes are the same bits in both.
+//! outcome. The scalar [`crate::rk::Solver`] runs the same type with one lane (its
+//! decision as branches, checked to decide alike), so a trajectory's step sizes are the
+//! same bits in both. A solve's outcome ([`Status`]) and work counters ([`Stats`]) live
+//! here too, as the step control is what ends a solve and counts its work.
 
 use crate::fastmath::{exp_ctrl, ln_ctrl};
-use crate::rk::{Stats, Status};
 use crate::tableau::Tableau;
 
 /// ln(1e-4): Hairer keeps facold >= 1e-4.
 const LN_FACOLD_MIN: f64 = -9.210340371976182;
+
+/// Outcome of a solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Status {
+    Success = 0,
+    MaxStepsReached = 1,
+    StepSizeUnderflow = 2,
+    NonFiniteState = 3,
+    /// Under the shooter's active control the aim error grew past a radian.
+    ClosedLoopUnstable = 4,
+}
+
+impl Status {
+    pub fn message(self) -> &'static str {
+        match self {
+            Status::Success => "The solver successfully reached the end of the integration interval.",
+            Status::MaxStepsReached => "The maximum number of steps was reached before t_end.",
+            Status::StepSizeUnderflow => {
+                "The step size fell below the floating-point resolution of t (the problem may be too stiff or singular)."
+            }
+            Status::NonFiniteState => "The state became non-finite (NaN or infinity).",
+            Status::ClosedLoopUnstable => {
+                "The shooter's closed loop is unstable: under the active aim control the aim error grew past 1 rad \
+                 (the gains are too high for the reaction delay tau_c, or the burst overwhelms the shooter)."
+            }
+        }
+    }
+}
+
+/// Work counters, accumulated over all segments of a solve.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    pub nfev: u64,
+    /// Attempted steps (accepted + rejected).
+    pub nsteps: u64,
+    pub naccepted: u64,
+    pub nrejected: u64,
+    /// The most accepted steps a delay equation's history held at once (0 without a
+    /// delay): the bound of its memory.
+    pub nhistory: u64,
+}
 
 /// Lanes as a bit set (lane l is bit l): what the scalar follow-up walks over.
 pub type LaneBits = u32;
