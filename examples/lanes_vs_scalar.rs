@@ -37,11 +37,6 @@ fn lanes(params: &[f64], burst: &Burst, cfg: &SolveConfig) -> (f64, f64) {
     (n as f64 / t.elapsed().as_secs_f64(), sums.iter().map(|s| s.y_end[1]).sum())
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn main() {
     let arg = |i: usize| std::env::args().nth(i);
     let n: usize = arg(1).map_or(20_000, |a| a.parse().expect("rows"));
@@ -58,7 +53,7 @@ fn main() {
             s.push(rs);
             l.push(rl);
         }
-        let (ms, ml) = (median(s), median(l));
+        let (ms, ml) = (rows::median(s), rows::median(l));
         println!(
             "{method:?}, rtol {rtol:e}, 1 thread, {n} rows: scalar {ms:.0} traj/s, lane engine {ml:.0} traj/s, ratio {:.2}",
             ml / ms

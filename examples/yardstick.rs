@@ -102,11 +102,6 @@ fn yardstick(model: &Planar, burst: &Burst, t_end: f64, rtol: f64, atol: f64) ->
     y[1]
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn main() {
     let arg = |i: usize| std::env::args().nth(i);
     let n: usize = arg(1).map_or(20_000, |a| a.parse().expect("rows"));
@@ -159,7 +154,7 @@ fn main() {
             v.push(x);
         }
     }
-    let [l1, ln, s1, p1, pn] = r.map(median);
+    let [l1, ln, s1, p1, pn] = r.map(rows::median);
     println!("DOPRI5, rtol {rtol:e}, {n} rows, medians of {rounds} interleaved rounds (traj/s):");
     println!("  lane engine      1 thread {l1:9.0}   {threads} threads {ln:9.0}");
     println!("  scalar (crate)   1 thread {s1:9.0}");

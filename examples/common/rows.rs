@@ -21,3 +21,10 @@ pub fn random_params(n: usize) -> Vec<f64> {
     }
     out
 }
+
+/// The median of timings (the middle one; the upper middle for an even count).
+#[allow(dead_code)] // the profiling examples include these inputs but time nothing
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
