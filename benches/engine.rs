@@ -118,5 +118,43 @@ fn lanes_vs_scalar(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, rhs, trajectory, batch, batch_spatial, lanes_vs_scalar);
+#[path = "../examples/common/yardstick.rs"]
+mod plain;
+
+/// The lane engine against the independent plain scalar DOPRI5 (`examples/common/yardstick.rs`)
+/// on the same 10^4 rows, default scenario and rtol 1e-6, on 1 and 2 threads
+/// (`--example yardstick` prints the ratios with the scalar integrator's too).
+fn yardstick(c: &mut Criterion) {
+    use rayon::prelude::*;
+    let (burst, n, cfg) = (Burst::default(), 10_000usize, SolveConfig::default());
+    let params = random_params(n);
+    let models: Vec<Planar> = params
+        .chunks(N_PARAMS)
+        .map(|r| Planar::new(&Params::from_slice(r).unwrap(), Gravity::Compensated).unwrap())
+        .collect();
+    let mut group = c.benchmark_group("yardstick");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(n as u64));
+    let (rtol, atol, t_end) = (cfg.opts.rtol, cfg.opts.atol, cfg.t_end);
+    let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg, t_eval: None };
+    let mut summaries = vec![Summary::default(); n];
+    let mut shots = vec![0.0; n * burst.rounds * 2];
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        group.bench_function(format!("plain_dopri5_{threads}_threads"), |b| {
+            b.iter(|| {
+                pool.install(|| models.par_iter().map(|m| plain::yardstick(m, &burst, t_end, rtol, atol)).sum::<f64>())
+            })
+        });
+        group.bench_function(format!("lane_engine_{threads}_threads"), |b| {
+            b.iter(|| {
+                let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };
+                run_batch_with_threads::<Planar, 4>(&input, &mut out, Some(threads)).unwrap()
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, rhs, trajectory, batch, batch_spatial, lanes_vs_scalar, yardstick);
 criterion_main!(benches);
