@@ -224,6 +224,12 @@ impl<T: Tableau> Solver<T> {
         self.control.proposed(0)
     }
 
+    /// The last segment's first accepted step (s) and whether attempts before it were
+    /// rejected, see [`crate::walk::SegmentWalk::learn`].
+    pub fn first_step(&self) -> (f64, bool) {
+        self.control.first_step(0)
+    }
+
     /// Work counters over all segments so far.
     pub fn stats(&self) -> Stats {
         self.control.stats(0)

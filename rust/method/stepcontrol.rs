@@ -143,6 +143,10 @@ pub struct LaneControl<const L: usize> {
     /// The attempt in flight lands on the segment's end.
     last: [bool; L],
     rejected_last: [bool; L],
+    /// The segment's first accepted step (s), 0 before it, and whether attempts before it
+    /// were rejected: what a segment teaches the next one like it.
+    first_h: [f64; L],
+    first_rejected: [bool; L],
     nfev: [u64; L],
     nsteps: [u64; L],
     naccepted: [u64; L],
@@ -160,6 +164,8 @@ impl<const L: usize> Default for LaneControl<L> {
             h_next: [0.0; L],
             last: [false; L],
             rejected_last: [false; L],
+            first_h: [0.0; L],
+            first_rejected: [false; L],
             nfev: [0; L],
             nsteps: [0; L],
             naccepted: [0; L],
@@ -194,6 +200,8 @@ impl<const L: usize> LaneControl<L> {
         self.t_seg_end[l] = t1;
         self.h[l] = h;
         self.rejected_last[l] = false;
+        self.first_h[l] = 0.0;
+        self.first_rejected[l] = false;
     }
 
     /// The checks before an attempt of the `active` lanes: the step limit, step-size
@@ -268,6 +276,9 @@ impl<const L: usize> LaneControl<L> {
                 h
             };
             self.rejected_last[l] |= overflow | reject;
+            let first = self.first_h[l] == 0.0;
+            self.first_rejected[l] |= (overflow | reject) & first;
+            self.first_h[l] = if accept & first { h } else { self.first_h[l] };
             self.nrejected[l] += (overflow | (reject & (self.naccepted[l] >= 1))) as u64;
             self.naccepted[l] += accept as u64;
             t_new[l] = if self.last[l] { self.t_seg_end[l] } else { self.t[l] + h };
@@ -290,6 +301,7 @@ impl<const L: usize> LaneControl<L> {
             // A step too large for the dynamics (overflow): shrink hard and retry.
             self.h[0] = h * T::FAC_MIN;
             self.rejected_last[0] = true;
+            self.first_rejected[0] |= self.first_h[0] == 0.0;
             self.nrejected[0] += 1;
         } else if e <= 1.0 {
             // PI (Lund) stabilisation with the previous error ratio.
@@ -301,9 +313,13 @@ impl<const L: usize> LaneControl<L> {
             self.h_next[0] = h_new;
             self.naccepted[0] += 1;
             accepted[0] = true;
+            if self.first_h[0] == 0.0 {
+                self.first_h[0] = h;
+            }
         } else {
             self.h[0] = h / fac.reject[0];
             self.rejected_last[0] = true;
+            self.first_rejected[0] |= self.first_h[0] == 0.0;
             self.nrejected[0] += (self.naccepted[0] >= 1) as u64;
         }
         (accepted, t_new)
@@ -333,6 +349,13 @@ impl<const L: usize> LaneControl<L> {
     #[inline(always)]
     pub fn proposed(&self, l: usize) -> f64 {
         self.h_next[l]
+    }
+
+    /// Lane `l`'s first accepted step in its segment (s, 0 before it) and whether attempts
+    /// before it were rejected.
+    #[inline(always)]
+    pub fn first_step(&self, l: usize) -> (f64, bool) {
+        (self.first_h[l], self.first_rejected[l])
     }
 
     /// Lane `l`'s work counters (`nhistory` left 0).
@@ -400,6 +423,7 @@ mod tests {
                 assert_eq!(one[l].t[0].to_bits(), four.t[l].to_bits());
                 assert_eq!(one[l].h[0].to_bits(), four.h[l].to_bits());
                 assert_eq!(one[l].stats(0), four.stats(l));
+                assert_eq!(one[l].first_step(0), four.first_step(l));
                 // A lane at its segment's end starts the next one; one that cannot step restarts.
                 if (a4.max_steps | a4.underflow) >> l & 1 == 1 {
                     let t0 = four.t[l];

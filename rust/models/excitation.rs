@@ -333,6 +333,8 @@ impl<const L: usize> PieceCoeffs<F<L>> {
 /// after its shot's muzzle exit (the gas jet a device acts on); `continues` if it carries
 /// on the previous segment's piece, split at muzzle exit only because a device's forces
 /// start there: the integrator then keeps its step size instead of estimating a new one.
+/// `slot` says which part of its shot it is (0: the force-free gap before a shot, or the
+/// tail; i + 1: the shot's piece i), so that a burst's like segments can be told apart.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
     pub t0: f64,
@@ -340,6 +342,7 @@ pub struct Segment {
     pub piece: Piece,
     pub jet: bool,
     pub continues: bool,
+    pub slot: usize,
 }
 
 impl Segment {
@@ -696,9 +699,9 @@ impl Default for SegmentCursor {
     }
 }
 
-fn clip(a: f64, b: f64, t_end: f64, piece: Piece, jet: bool) -> Option<Segment> {
+fn clip(a: f64, b: f64, t_end: f64, piece: Piece, jet: bool, slot: usize) -> Option<Segment> {
     let b = b.min(t_end);
-    (b > a).then_some(Segment { t0: a, t1: b, piece, jet, continues: false })
+    (b > a).then_some(Segment { t0: a, t1: b, piece, jet, continues: false, slot })
 }
 
 impl SegmentCursor {
@@ -718,7 +721,7 @@ impl SegmentCursor {
                     self.phase = Phase::Piece(0);
                     self.last_end = start;
                     if start > self.cursor {
-                        if let Some(s) = clip(self.cursor, start, t_end, Piece::Zero, false) {
+                        if let Some(s) = clip(self.cursor, start, t_end, Piece::Zero, false, 0) {
                             return Some(s);
                         }
                     }
@@ -742,8 +745,8 @@ impl SegmentCursor {
                         // device acts from there on (its forces start there).
                         let exit = start + burst.barrel_time;
                         if !burst.device.is_bare() && start + u0 < exit && exit < end {
-                            let first = clip(start + u0, exit, t_end, piece, false);
-                            self.pending = if exit < t_end { clip(exit, end, t_end, piece, true) } else { None };
+                            let first = clip(start + u0, exit, t_end, piece, false, i + 1);
+                            self.pending = if exit < t_end { clip(exit, end, t_end, piece, true, i + 1) } else { None };
                             if let Some(jet) = self.pending.as_mut() {
                                 jet.continues = true;
                             }
@@ -755,7 +758,7 @@ impl SegmentCursor {
                             }
                             continue;
                         }
-                        if let Some(s) = clip(start + u0, end, t_end, piece, u0 >= burst.barrel_time) {
+                        if let Some(s) = clip(start + u0, end, t_end, piece, u0 >= burst.barrel_time, i + 1) {
                             return Some(s);
                         }
                     }
@@ -763,7 +766,7 @@ impl SegmentCursor {
                 Phase::Tail => {
                     self.phase = Phase::Done;
                     if self.cursor < t_end {
-                        if let Some(s) = clip(self.cursor, t_end, t_end, Piece::Zero, false) {
+                        if let Some(s) = clip(self.cursor, t_end, t_end, Piece::Zero, false, 0) {
                             return Some(s);
                         }
                     }

@@ -85,7 +85,14 @@ impl<M: Dynamics<N>, const N: usize> Lane<M, N> {
             model,
             burst: Burst::default(),
             walk: SegmentWalk::default(),
-            seg: Segment { t0: 0.0, t1: 0.0, piece: crate::excitation::Piece::Zero, jet: false, continues: false },
+            seg: Segment {
+                t0: 0.0,
+                t1: 0.0,
+                piece: crate::excitation::Piece::Zero,
+                jet: false,
+                continues: false,
+                slot: 0,
+            },
             opts: Options::default(),
             delayed: Delayed::default(),
             next_shot: 0,
@@ -239,6 +246,9 @@ impl<
         let proposed = self.g.ctl.proposed(l);
         let (h, nfev) = if seg.continues && proposed > 0.0 {
             (proposed.min(span).min(opts.h_max), 1)
+        } else if let Some(h) = self.lanes[l].walk.first_step(&seg) {
+            // A segment like an earlier one that taught its first step (the scalar's rule).
+            (h.min(span).min(opts.h_max), 1)
         } else {
             let h = initial_step::<T, N, _>(
                 &opts,
@@ -488,6 +498,8 @@ impl<
             // Lanes at their segment's end go on to the next segment, or finish.
             for l in lanes_of(bits_of(&moved) & ends) {
                 let lane = &mut self.lanes[l];
+                let (h_first, rejected) = self.g.ctl.first_step(l);
+                lane.walk.learn(&lane.seg, h_first, rejected);
                 match lane.walk.next(&lane.burst, self.cfg.t_end) {
                     Some(seg) => {
                         lane.seg = seg;

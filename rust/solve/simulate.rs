@@ -137,10 +137,14 @@ fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
     };
     while let Some(seg) = walk.next(burst, cfg.t_end) {
         let piece = seg.coeffs(&burst.device);
-        let h0 = seg.continues.then(|| solver.proposed_step());
+        // A continuing segment keeps the proposed step; one like an earlier segment that
+        // taught a first step starts from it; the others estimate one.
+        let h0 = if seg.continues { Some(solver.proposed_step()) } else { walk.first_step(&seg) };
         let f = |t, y: &SVector<f64, N>| model.rhs(Drive { gas: piece.gas(t), aim: delayed.borrow().aim(t) }, y);
         let observer: Option<&mut Observer<'_, N>> = if active { Some(&mut record) } else { None };
         let (status, _) = solver.integrate_segment(f, seg.t0, seg.t1, &mut y, h0, observer);
+        let (h_first, rejected) = solver.first_step();
+        walk.learn(&seg, h_first, rejected);
         if status != Status::Success {
             let nhistory = delayed.borrow().peak();
             return (status, y, Stats { nhistory, ..solver.stats() });

@@ -1,7 +1,9 @@
 //! The segments a trajectory is integrated over: the burst's own (every pulse edge,
 //! kink and muzzle exit, [`SegmentCursor`]) and, under a delayed control, each of those
 //! breakpoints shifted by the delay tau_c, where the delayed terms kink (RETARD's
-//! breakpoints of the first order). Shared by the lane engine and the scalar reference.
+//! breakpoints of the first order), and the first step each segment starts with when an
+//! earlier one like it taught one ([`FirstSteps`]). Shared by the lane engine and the
+//! scalar reference.
 
 use crate::excitation::{Burst, Segment, SegmentCursor};
 
@@ -17,6 +19,29 @@ pub struct SegmentWalk {
     kink: f64,
     /// The rest of a segment split at a shifted breakpoint, returned next.
     rest: Option<Segment>,
+    first: FirstSteps,
+}
+
+/// Parts of a shot told apart by [`FirstSteps`] (a pulse of more pieces shares the last).
+const SLOTS: usize = 8;
+
+/// The first steps a burst's like segments (the same part of every shot, [`Segment::slot`])
+/// hand on. A segment whose first attempt failed the error test hands the step that was
+/// then accepted to the next segment like it, which starts from that step instead of
+/// Hairer's initial-step estimate: the estimate's extra evaluation is saved and its
+/// rejections are not repeated shot after shot. A segment whose first attempt passed leaves
+/// the estimate to the next one. (At rtol 1e-6 Hairer's estimate overshoots each later
+/// pulse of the default burst twice over; docs/performance.md has the work-precision table.)
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct FirstSteps {
+    /// The step to start each slot with (s), 0 for none.
+    h: [f64; SLOTS],
+}
+
+impl FirstSteps {
+    fn index(seg: &Segment) -> usize {
+        seg.slot.min(SLOTS - 1)
+    }
 }
 
 impl SegmentWalk {
@@ -29,6 +54,24 @@ impl SegmentWalk {
             tau: tau.unwrap_or(0.0),
             kink: f64::NEG_INFINITY,
             rest: None,
+            first: FirstSteps::default(),
+        }
+    }
+
+    /// The step (s) to start `seg` with, if a segment like it taught one (None: estimate
+    /// it). A segment that continues the motion keeps the integrator's proposed step instead.
+    #[inline]
+    pub fn first_step(&self, seg: &Segment) -> Option<f64> {
+        let h = self.first.h[FirstSteps::index(seg)];
+        (h > 0.0 && !seg.continues).then_some(h)
+    }
+
+    /// What `seg` taught: its first accepted step `h` (s), and whether attempts before it
+    /// failed the error test (`rejected`).
+    #[inline]
+    pub fn learn(&mut self, seg: &Segment, h: f64, rejected: bool) {
+        if !seg.continues {
+            self.first.h[FirstSteps::index(seg)] = if rejected { h } else { 0.0 };
         }
     }
 
@@ -64,5 +107,38 @@ impl SegmentWalk {
 impl Default for SegmentWalk {
     fn default() -> Self {
         SegmentWalk::new(None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::excitation::Piece;
+
+    fn seg(slot: usize, continues: bool) -> Segment {
+        Segment { t0: 0.0, t1: 1.0, piece: Piece::Zero, jet: false, continues, slot }
+    }
+
+    #[test]
+    fn a_rejected_first_attempt_teaches_the_next_like_segment() {
+        let mut w = SegmentWalk::new(None);
+        assert_eq!(w.first_step(&seg(1, false)), None);
+        // Accepted at the first try: nothing to teach.
+        w.learn(&seg(1, false), 1e-3, false);
+        assert_eq!(w.first_step(&seg(1, false)), None);
+        // Rejected first: the next segment of the same slot starts from what was accepted,
+        // another slot does not, nor does a segment that continues the motion.
+        w.learn(&seg(1, false), 4e-4, true);
+        assert_eq!(w.first_step(&seg(1, false)), Some(4e-4));
+        assert_eq!(w.first_step(&seg(2, false)), None);
+        assert_eq!(w.first_step(&seg(1, true)), None);
+        // A continuing segment teaches nothing; a later first-try success forgets.
+        w.learn(&seg(1, true), 9e-4, true);
+        assert_eq!(w.first_step(&seg(1, false)), Some(4e-4));
+        w.learn(&seg(1, false), 4e-4, false);
+        assert_eq!(w.first_step(&seg(1, false)), None);
+        // Pulses of many pieces share the last slot.
+        w.learn(&seg(40, false), 2e-5, true);
+        assert_eq!(w.first_step(&seg(SLOTS - 1, false)), Some(2e-5));
     }
 }

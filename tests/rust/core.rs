@@ -257,3 +257,47 @@ fn any_lane_count_gives_the_same_bits() {
         }
     }
 }
+
+/// theta(t_end), the evaluations and rejections of a planar trajectory driven segment by
+/// segment by the scalar DOPRI5 with Hairer's initial-step estimate at every segment start
+/// (the rule before segments taught their first steps).
+fn always_estimated(model: &Planar, burst: &Burst, cfg: &SolveConfig) -> (f64, u64, u64) {
+    let mut y = model.initial_state();
+    let mut solver = shoulderfire::rk::Dopri5::new(cfg.opts);
+    for seg in burst.segments(cfg.t_end) {
+        let piece = seg.coeffs(&burst.device);
+        let f = |t, y: &shoulderfire::PlanarState| model.rhs(piece.gas(t).into(), y);
+        assert_eq!(solver.integrate_segment(f, seg.t0, seg.t1, &mut y, None, None).0, Status::Success);
+    }
+    (y[1], solver.stats().nfev, solver.stats().nrejected)
+}
+
+#[test]
+fn taught_first_steps_keep_the_accuracy_with_less_work() {
+    // Long bursts over the +-50 % rows: each later pulse starting from the step an earlier
+    // one settled on (after Hairer's estimate overshot it) takes fewer evaluations and
+    // fewer rejections, for an error against a tight reference no larger than the
+    // estimate's everywhere (to a margin for the different step sequence).
+    let burst = Burst { rounds: 10, ..Burst::default() };
+    let cfg = SolveConfig { t_end: 1.0, ..SolveConfig::default() };
+    let reference = SolveConfig { t_end: 1.0, ..tight() };
+    let params = batch_params(40);
+    let (mut work, mut work_before, mut rejected, mut rejected_before) = (0, 0, 0, 0);
+    let (mut worst, mut worst_before): (f64, f64) = (0.0, 0.0);
+    for row in params.chunks(N_PARAMS) {
+        let p = Params::from_slice(row).unwrap();
+        let model = Planar::new(&p, Gravity::Compensated).unwrap();
+        let (exact, _) = solve(&p, &burst, &reference).unwrap();
+        let (now, _) = solve(&p, &burst, &cfg).unwrap();
+        let (before, nfev, nrej) = always_estimated(&model, &burst, &cfg);
+        worst = worst.max((now.theta_end - exact.theta_end).abs());
+        worst_before = worst_before.max((before - p.theta0 - exact.theta_end).abs());
+        work += now.stats.nfev;
+        work_before += nfev;
+        rejected += now.stats.nrejected;
+        rejected_before += nrej;
+    }
+    assert!(work < work_before, "evaluations {work} against {work_before}");
+    assert!(4 * rejected < 3 * rejected_before, "rejections {rejected} against {rejected_before}");
+    assert!(worst < 1.5 * worst_before, "worst error {worst:e} against {worst_before:e}");
+}

@@ -7,6 +7,7 @@ use shoulderfire::excitation::Burst;
 use shoulderfire::excitation::Gas;
 use shoulderfire::rk::{Dopri5, Options, Status};
 use shoulderfire::spatial::{Spatial, SpatialParams, SpatialState, N_SPATIAL};
+use shoulderfire::walk::SegmentWalk;
 use shoulderfire::{solve, Gravity, Params, SolveConfig, Summary};
 
 type Q = Vector3<f64>;
@@ -207,23 +208,27 @@ fn mirroring_the_offset_mirrors_the_yaw() {
 
 #[test]
 fn the_lane_engine_is_the_scalar_integrator_bit_for_bit() {
-    // Dopri5 (the integrator the order tests check) driven over the same segments.
+    // Dopri5 (the integrator the order tests check) driven over the same segments, each
+    // starting from the first step an earlier like segment taught, else estimating one.
     let cfg = SolveConfig { t_end: 0.35, ..SolveConfig::default() };
     let burst = Burst { rounds: 3, ..Burst::default() };
     let model = Spatial::new(&SpatialParams { psi0: 0.01, ..Default::default() }, cfg.gravity).unwrap();
     let mut y = model.initial_state();
     let mut solver = Dopri5::new(cfg.opts);
-    for seg in burst.segments(cfg.t_end) {
+    let mut walk = SegmentWalk::new(None);
+    while let Some(seg) = walk.next(&burst, cfg.t_end) {
         let piece = seg.piece;
         let (st, _) = solver.integrate_segment(
             |t, y| model.rhs(Gas::axial(piece.force(t)).into(), y),
             seg.t0,
             seg.t1,
             &mut y,
-            None,
+            walk.first_step(&seg),
             None,
         );
         assert_eq!(st, Status::Success);
+        let (h, rejected) = solver.first_step();
+        walk.learn(&seg, h, rejected);
     }
     let (s, _) = solve_spatial::<1>(vec![model], &burst, &cfg);
     assert_eq!(s[0].y_end.map(f64::to_bits), std::array::from_fn::<u64, 6, _>(|i| y[i].to_bits()));
