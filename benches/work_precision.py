@@ -24,7 +24,7 @@ import numpy as np
 
 import shoulderfire as sf
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "support"))
 from reference_model import solve_reference
 
 RTOLS = [10.0 ** -k for k in range(3, 11)]
