@@ -143,10 +143,12 @@ pub struct LaneControl<const L: usize> {
     /// The attempt in flight lands on the segment's end.
     last: [bool; L],
     rejected_last: [bool; L],
-    /// The segment's first accepted step (s), 0 before it, and whether attempts before it
-    /// were rejected: what a segment teaches the next one like it.
+    /// The segment's first accepted step (s), the lanes still before it (`first_open`) and
+    /// those whose attempts before it were rejected: what a segment teaches the next one
+    /// like it. Bit sets, touched only while a lane has just restarted.
     first_h: [f64; L],
-    first_rejected: [bool; L],
+    first_open: LaneBits,
+    first_rejected: LaneBits,
     nfev: [u64; L],
     nsteps: [u64; L],
     naccepted: [u64; L],
@@ -165,7 +167,8 @@ impl<const L: usize> Default for LaneControl<L> {
             last: [false; L],
             rejected_last: [false; L],
             first_h: [0.0; L],
-            first_rejected: [false; L],
+            first_open: 0,
+            first_rejected: 0,
             nfev: [0; L],
             nsteps: [0; L],
             naccepted: [0; L],
@@ -201,7 +204,8 @@ impl<const L: usize> LaneControl<L> {
         self.h[l] = h;
         self.rejected_last[l] = false;
         self.first_h[l] = 0.0;
-        self.first_rejected[l] = false;
+        self.first_open |= 1 << l;
+        self.first_rejected &= !(1 << l);
     }
 
     /// The checks before an attempt of the `active` lanes: the step limit, step-size
@@ -276,15 +280,28 @@ impl<const L: usize> LaneControl<L> {
                 h
             };
             self.rejected_last[l] |= overflow | reject;
-            let first = self.first_h[l] == 0.0;
-            self.first_rejected[l] |= (overflow | reject) & first;
-            self.first_h[l] = if accept & first { h } else { self.first_h[l] };
             self.nrejected[l] += (overflow | (reject & (self.naccepted[l] >= 1))) as u64;
             self.naccepted[l] += accept as u64;
             t_new[l] = if self.last[l] { self.t_seg_end[l] } else { self.t[l] + h };
             accepted[l] = accept;
         }
+        self.note_first(&accepted, go);
         (accepted, t_new)
+    }
+
+    /// The first accepted step of the lanes that just restarted, and whether attempts
+    /// before it were rejected (after the decision: an accepted lane's `h` is the step it
+    /// took). Most attempts have no such lane and cost one test.
+    #[inline(always)]
+    fn note_first(&mut self, accepted: &[bool; L], go: &[bool; L]) {
+        for l in lanes_of(self.first_open) {
+            if accepted[l] {
+                self.first_h[l] = self.h[l];
+                self.first_open &= !(1 << l);
+            } else if go[l] {
+                self.first_rejected |= 1 << l;
+            }
+        }
     }
 
     /// [`LaneControl::judge`] for one lane (the scalar integrator), as branches: one
@@ -301,7 +318,6 @@ impl<const L: usize> LaneControl<L> {
             // A step too large for the dynamics (overflow): shrink hard and retry.
             self.h[0] = h * T::FAC_MIN;
             self.rejected_last[0] = true;
-            self.first_rejected[0] |= self.first_h[0] == 0.0;
             self.nrejected[0] += 1;
         } else if e <= 1.0 {
             // PI (Lund) stabilisation with the previous error ratio.
@@ -313,15 +329,12 @@ impl<const L: usize> LaneControl<L> {
             self.h_next[0] = h_new;
             self.naccepted[0] += 1;
             accepted[0] = true;
-            if self.first_h[0] == 0.0 {
-                self.first_h[0] = h;
-            }
         } else {
             self.h[0] = h / fac.reject[0];
             self.rejected_last[0] = true;
-            self.first_rejected[0] |= self.first_h[0] == 0.0;
             self.nrejected[0] += (self.naccepted[0] >= 1) as u64;
         }
+        self.note_first(&accepted, go);
         (accepted, t_new)
     }
 
@@ -355,7 +368,7 @@ impl<const L: usize> LaneControl<L> {
     /// before it were rejected.
     #[inline(always)]
     pub fn first_step(&self, l: usize) -> (f64, bool) {
-        (self.first_h[l], self.first_rejected[l])
+        (self.first_h[l], self.first_rejected >> l & 1 == 1)
     }
 
     /// Lane `l`'s work counters (`nhistory` left 0).
