@@ -189,6 +189,9 @@ impl<const L: usize> LaneControl<L> {
         self.h_next[l] = 0.0;
         self.last[l] = false;
         self.rejected_last[l] = false;
+        self.first_h[l] = 0.0;
+        self.first_open &= !(1 << l);
+        self.first_rejected &= !(1 << l);
         self.nfev[l] = 0;
         self.nsteps[l] = 0;
         self.naccepted[l] = 0;
