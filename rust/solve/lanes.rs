@@ -242,23 +242,20 @@ impl<
         set_lane(&mut self.g.k.as_mut()[0], l, &f0);
         let opts = self.lanes[l].opts;
         let span = seg.t1 - seg.t0;
-        // As the scalar integrator: a continuing segment keeps the proposed step, clamped.
-        let proposed = self.g.ctl.proposed(l);
-        let (h, nfev) = if seg.continues && proposed > 0.0 {
-            (proposed.min(span).min(opts.h_max), 1)
-        } else if let Some(h) = self.lanes[l].walk.first_step(&seg) {
-            // A segment like an earlier one that taught its first step (the scalar's rule).
-            (h.min(span).min(opts.h_max), 1)
-        } else {
-            let h = initial_step::<T, N, _>(
-                &opts,
-                &mut |t, y: &SVector<f64, N>| self.rhs_one(l, t, y),
-                seg.t0,
-                &y,
-                &f0,
-                span,
-            );
-            (h, 2)
+        // As the scalar integrator: the walk's start step, clamped, or else an estimate.
+        let (h, nfev) = match self.lanes[l].walk.start_step(&seg, self.g.ctl.proposed(l)) {
+            Some(h) => (h.min(span).min(opts.h_max), 1),
+            None => {
+                let h = initial_step::<T, N, _>(
+                    &opts,
+                    &mut |t, y: &SVector<f64, N>| self.rhs_one(l, t, y),
+                    seg.t0,
+                    &y,
+                    &f0,
+                    span,
+                );
+                (h, 2)
+            }
         };
         self.g.ctl.add_lane_evaluations(l, nfev);
         self.g.ctl.begin_segment(l, seg.t0, seg.t1, h);

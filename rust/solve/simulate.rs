@@ -137,9 +137,7 @@ fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
     };
     while let Some(seg) = walk.next(burst, cfg.t_end) {
         let piece = seg.coeffs(&burst.device);
-        // A continuing segment keeps the proposed step; one like an earlier segment that
-        // taught a first step starts from it; the others estimate one.
-        let h0 = if seg.continues { Some(solver.proposed_step()) } else { walk.first_step(&seg) };
+        let h0 = walk.start_step(&seg, solver.proposed_step());
         let f = |t, y: &SVector<f64, N>| model.rhs(Drive { gas: piece.gas(t), aim: delayed.borrow().aim(t) }, y);
         let observer: Option<&mut Observer<'_, N>> = if active { Some(&mut record) } else { None };
         let (status, _) = solver.integrate_segment(f, seg.t0, seg.t1, &mut y, h0, observer);

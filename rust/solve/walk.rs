@@ -58,12 +58,14 @@ impl SegmentWalk {
         }
     }
 
-    /// The step (s) to start `seg` with, if a segment like it taught one (None: estimate
-    /// it). A segment that continues the motion keeps the integrator's proposed step instead.
+    /// The step (s) to start `seg` with, None to estimate one (Hairer's initial step): a
+    /// segment that continues the motion keeps `proposed`, the integrator's proposed step
+    /// (s, if it has one); another starts from the first step a segment like it taught.
+    /// The one rule of the lane engine and the scalar integrator.
     #[inline]
-    pub fn first_step(&self, seg: &Segment) -> Option<f64> {
-        let h = self.first.h[FirstSteps::index(seg)];
-        (h > 0.0 && !seg.continues).then_some(h)
+    pub fn start_step(&self, seg: &Segment, proposed: f64) -> Option<f64> {
+        let h = if seg.continues { proposed } else { self.first.h[FirstSteps::index(seg)] };
+        (h > 0.0).then_some(h)
     }
 
     /// What `seg` taught: its first accepted step `h` (s), and whether attempts before it
@@ -122,23 +124,24 @@ mod tests {
     #[test]
     fn a_rejected_first_attempt_teaches_the_next_like_segment() {
         let mut w = SegmentWalk::new(None);
-        assert_eq!(w.first_step(&seg(1, false)), None);
+        assert_eq!(w.start_step(&seg(1, false), 0.0), None);
         // Accepted at the first try: nothing to teach.
         w.learn(&seg(1, false), 1e-3, false);
-        assert_eq!(w.first_step(&seg(1, false)), None);
+        assert_eq!(w.start_step(&seg(1, false), 0.0), None);
         // Rejected first: the next segment of the same slot starts from what was accepted,
         // another slot does not, nor does a segment that continues the motion.
         w.learn(&seg(1, false), 4e-4, true);
-        assert_eq!(w.first_step(&seg(1, false)), Some(4e-4));
-        assert_eq!(w.first_step(&seg(2, false)), None);
-        assert_eq!(w.first_step(&seg(1, true)), None);
+        assert_eq!(w.start_step(&seg(1, false), 0.0), Some(4e-4));
+        assert_eq!(w.start_step(&seg(2, false), 0.0), None);
+        assert_eq!(w.start_step(&seg(1, true), 0.0), None);
+        assert_eq!(w.start_step(&seg(1, true), 7e-4), Some(7e-4));
         // A continuing segment teaches nothing; a later first-try success forgets.
         w.learn(&seg(1, true), 9e-4, true);
-        assert_eq!(w.first_step(&seg(1, false)), Some(4e-4));
+        assert_eq!(w.start_step(&seg(1, false), 0.0), Some(4e-4));
         w.learn(&seg(1, false), 4e-4, false);
-        assert_eq!(w.first_step(&seg(1, false)), None);
+        assert_eq!(w.start_step(&seg(1, false), 0.0), None);
         // Pulses of many pieces share the last slot.
         w.learn(&seg(40, false), 2e-5, true);
-        assert_eq!(w.first_step(&seg(SLOTS - 1, false)), Some(2e-5));
+        assert_eq!(w.start_step(&seg(SLOTS - 1, false), 0.0), Some(2e-5));
     }
 }

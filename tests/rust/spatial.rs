@@ -223,7 +223,7 @@ fn the_lane_engine_is_the_scalar_integrator_bit_for_bit() {
             seg.t0,
             seg.t1,
             &mut y,
-            walk.first_step(&seg),
+            walk.start_step(&seg, solver.proposed_step()),
             None,
         );
         assert_eq!(st, Status::Success);
