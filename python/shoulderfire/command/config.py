@@ -232,7 +232,7 @@ def _toml_type(value: Any) -> str:
             dict: "a table"}.get(type(value), type(value).__name__)
 
 
-def params_from(cfg: Mapping[str, Any], overrides: Mapping[str, float], model: Optional[str] = None) -> Params:
+def params_from(cfg: Mapping[str, Any], overrides: Mapping[str, Any], model: Optional[str] = None) -> Params:
     """The file's [params] (converted to SI if per_degree), then ``overrides`` (SI), for
     ``model`` (else the file's ``params.model``, else planar)."""
     section = cfg.get("params", {})
