@@ -25,6 +25,23 @@ impl CoreError {
         CoreError::InRow { row, source: Box::new(self) }
     }
 
+    /// The input this error is about (a field, option or column name), where there is one.
+    pub fn field(&self) -> Option<&'static str> {
+        match self {
+            CoreError::InvalidValue { name, .. } => Some(name),
+            CoreError::InRow { source, .. } => source.field(),
+            _ => None,
+        }
+    }
+
+    /// The batch row this error is about, where there is one.
+    pub fn row(&self) -> Option<usize> {
+        match self {
+            CoreError::InRow { row, .. } => Some(*row),
+            _ => None,
+        }
+    }
+
     /// The same error with its row index shifted by `offset` (a chunk of a larger design).
     pub fn offset_row(self, offset: usize) -> Self {
         match self {

@@ -83,11 +83,22 @@ pub(super) fn _panic_for_tests(py: Python<'_>, in_parallel: bool) -> PyResult<()
     })
 }
 
+/// A core error as the package's exception, with its `field` and `row` as attributes
+/// (structured, so that no caller has to find them again in the message).
 impl From<CoreError> for PyErr {
     fn from(e: CoreError) -> PyErr {
-        match e {
-            CoreError::TooLarge(_) => InputTooLargeError::new_err(e.to_string()),
-            _ => InputError::new_err(e.to_string()),
-        }
+        let message = e.to_string();
+        let err = match &e {
+            CoreError::TooLarge(_) => InputTooLargeError::new_err(message),
+            _ => InputError::new_err(message),
+        };
+        Python::attach(|py| {
+            let value = err.value(py);
+            // Setting an attribute on a fresh exception instance cannot fail short of
+            // memory exhaustion; the message alone is still right then.
+            let _ = value.setattr("field", e.field());
+            let _ = value.setattr("row", e.row());
+        });
+        err
     }
 }

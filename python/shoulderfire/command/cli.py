@@ -211,6 +211,25 @@ class Scenario:
         self.progress = not (args.quiet or getattr(args, "no_progress", False))
         self._check_given_once()
         self._check_requires()
+        self._check_tables()
+
+    def _check_tables(self) -> None:
+        """A shared table of the file that this command does not read is refused, not
+        ignored: [target] needs a command that scores hits, [flight] and [budget] one that
+        follows the bullet to the range. (Other commands' own tables may share a file.)"""
+        features = options.FEATURES[self.command]
+        reads = {"params", "burst", "solver", "ammunition", *options.COMMANDS}
+        if "target" in features:
+            reads.add("target")
+        if "range" in features:
+            reads.update(("flight", "budget"))
+        unread = sorted(set(self.cfg) - reads)
+        if unread:
+            hint = " (the aim error of simulate's hit probabilities is [simulate] aim_sd_mrad; range-card follows " \
+                   "the bullet's flight)" if self.command == "simulate" and "budget" in unread else ""
+            raise UsageError(f"shoulderfire {self.command}: the scenario file's {', '.join(f'[{t}]' for t in unread)} "
+                             f"table{'s' if len(unread) > 1 else ''} would be ignored by this command{hint}; "
+                             "remove it, or run a command that reads it")
 
     def _check_given_once(self) -> None:
         """A repeatable NAME=... option names each field once: a second --vary K1=...
@@ -382,9 +401,13 @@ def _save_plot(args, draw: Callable[[], Any]) -> None:
 def cmd_simulate(args: argparse.Namespace) -> int:
     sc = Scenario(args)
     range_m = check_range(sc["range_m"])
+    aim = sc["aim_sd_mrad"]
+    if aim and sc.target is None:
+        raise UsageError("shoulderfire simulate: --aim-sd (simulate.aim_sd_mrad) acts on the hit probabilities: "
+                         "give a target too (--target, --width/--height or a [target] table)")
     res = simulate(sc.params, sc.burst, **sc.solve_kw)
-    data = res.to_dict(range_m, sc.target)
-    _emit(args, data, data["shots"], lambda: res.report(range_m, sc.target))
+    data = res.to_dict(range_m, sc.target, aim)
+    _emit(args, data, data["shots"], lambda: res.report(range_m, sc.target, aim))
     if not res.success:
         print(f"shoulderfire: solve failed: {res.message}", file=sys.stderr)
 

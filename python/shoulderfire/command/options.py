@@ -229,8 +229,11 @@ _BOUNDS = Opt("bounds", "absolute range of a varied field", bound_arg, kind="pai
 #: Each command: its help line and its own options (its table in the scenario file).
 COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
     "simulate": ("simulate one burst and print a summary table", (
-        _RANGE, Opt("track", "draw the burst's climb and drift on the target face", str, metavar="FILE.png",
-                    in_file=False),
+        _RANGE, Opt("aim_sd_mrad", "aim error shared by the burst's shots, sd per axis (mrad), for the hit "
+                    "probabilities on the target: it lowers P(at least one hit) (needs a target)", float, 0.0,
+                    flag="--aim-sd"),
+        Opt("track", "draw the burst's climb and drift on the target face", str, metavar="FILE.png",
+            in_file=False),
         Opt("history", "write the time history as CSV: t, the states, recoil, pitch (yaw) and the shoulder "
             "force at --history-points times over [0, t_end] (SI, units in the column names)", str,
             metavar="FILE.csv", in_file=False),

@@ -1,40 +1,73 @@
 """The explorer's controls and what it computes for them, with no web framework: one
-state (a dict of the controls' SI values, sent by the page) in, the views' data out.
+state (the page's controls) in, the views' data out.
 
-A state is turned into the same scenario tables a scenario file holds (``[params]``,
-``[burst]``, ``[ammunition]``, ``[target]``, ``[solver]``) and built by the same functions
-as ``shoulderfire simulate --config`` (:mod:`shoulderfire.command.config`), so the page's
-inputs are checked by the API's own rules and its TOML export reproduces it exactly.
+A state is *sparse*: it holds the presets chosen (``control``, ``device``,
+``cartridge``, ``target``, ``model``, ``method``) and the fields the user set. A field it
+does not hold takes the value its preset gives it (the ``trained`` control's gains for
+this shooter's plant, a muzzle device's fractions, a cartridge's impulse), else its
+default. A field it holds overrides its preset. Every view answers with ``shown``: the
+value of every control as solved, so the page shows exactly what was solved, and
+``overridden``: the fields given that a preset would otherwise have set.
+
+The state is built by the same functions as ``shoulderfire simulate --config``
+(:mod:`shoulderfire.command.config`), so the page's inputs are checked by the API's own
+rules, a bad value comes back with its field (:attr:`InputError.field`), and its TOML
+export (:func:`scenario_toml`) reproduces the page's numbers through the CLI and the API.
 """
 from __future__ import annotations
 
 import math
-import re
+import threading
+import warnings
 from dataclasses import dataclass
-from typing import Any, Dict, List, Mapping, Optional, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..inputs.ammunition import CARTRIDGES
+from ..inputs.burst import BURST_DEFAULTS
 from ..inputs.control import CONTROLS
 from ..inputs.devices import DEVICES
-from ..inputs.params import SpatialParams
+from ..inputs.params import MODELS, SpatialParams
 from ..inputs.target import TARGETS
 from ..util.errors import InputError
 
-#: Caps that keep one request from pinning the server.
+#: Caps that keep one request from pinning the server (the page reads them from the schema).
 MAX_ROUNDS = 60
 MAX_POPULATION = 5000
 MAX_OAT_POINTS = 11
 #: Samples of the curves.
 CURVE_POINTS = 400
+#: The most integrator steps one request may take: about 1-3 s of this engine on one core.
+#: A request is sized before it starts (rows x rounds x STEPS_PER_ROUND must fit) and every
+#: row's step limit is its share of the budget, so even a stiff shooter whose every row
+#: runs to its limit stops within the budget.
+STEP_BUDGET = 40_000_000
+#: A burst's steps per round at the default tolerance (the default shooter takes about 35).
+STEPS_PER_ROUND = 40
+#: Rows of a population solved between two checks for cancellation.
+CANCEL_CHUNK = 500
+
+
+class StateError(InputError):
+    """A bad control or request value: ``field`` is the control's key (or None for the whole request)."""
+
+
+class RequestError(StateError):
+    """A request refused as a whole (an unknown key, a state that is no object): HTTP 400."""
+
+
+class Cancelled(Exception):
+    """The request was cancelled: its client went away, or a newer request of the same page replaced it."""
 
 
 @dataclass(frozen=True)
 class Control:
     """One control of the page: its key in the state, its group and label, the SI value's
     display unit and scale (display = scale x SI), a slider range in display units (none:
-    typed entry only) or a list of choices, and the default (SI)."""
+    typed entry only) or a list of choices, the default (SI), the preset control that
+    fills it (``filled_by``), whether the slider is logarithmic, and whether the value
+    may be infinite (a saturation that is off)."""
 
     key: str
     group: str
@@ -46,134 +79,235 @@ class Control:
     default: Any = None
     choices: Optional[Tuple[str, ...]] = None
     spatial: bool = False
+    filled_by: Optional[str] = None
+    log: bool = False
+    integer: bool = False
+    infinite: bool = False
 
     def as_dict(self) -> Dict[str, Any]:
         d = dict(self.__dict__)
         d["choices"] = list(self.choices) if self.choices else None
-        if isinstance(self.default, float) and math.isinf(self.default):
-            d["default"] = "inf"
+        d["default"] = _json_number(self.default)
         return d
 
 
-def _field(key: str, group: str, unit: str, scale: float, low: float, high: float, spatial: bool = False) -> Control:
-    defaults = SpatialParams()
-    return Control(key, group, SpatialParams.DESCRIPTIONS[key], unit, scale, low, high, float(getattr(defaults, key)),
-                   spatial=spatial)
+def _json_number(v: Any) -> Any:
+    """Strict JSON has no infinities: an infinite value travels as the string "inf"."""
+    if isinstance(v, float) and math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    return v
 
 
-#: The page's controls, grouped as a person thinks about them.
+def _field(key: str, group: str, unit: str, scale: float, low: float, high: float, *, spatial: bool = False,
+           filled_by: Optional[str] = None, log: bool = False, infinite: bool = False) -> Control:
+    return Control(key, group, SpatialParams.DESCRIPTIONS[key], unit, scale, low, high,
+                   float(getattr(SpatialParams(), key)), spatial=spatial, filled_by=filled_by, log=log,
+                   infinite=infinite)
+
+
+def _burst(key: str, label: str, unit: str, scale: float, low: float, high: float, **kw: Any) -> Control:
+    return Control(key, kw.pop("group", "ammunition"), label, unit, scale, low, high, BURST_DEFAULTS[key], **kw)
+
+
+#: The page's controls, grouped as a person thinks about them. A range spanning a decade
+#: or more has a logarithmic slider.
 CONTROLS_TABLE: Tuple[Control, ...] = (
-    _field("K1", "shooter", "N/m", 1.0, 500.0, 6000.0),
-    _field("K2", "shooter", "N m/rad", 1.0, 10.0, 150.0),
-    _field("C1", "shooter", "N s/m", 1.0, 50.0, 800.0),
-    _field("C2", "shooter", "N m s/rad", 1.0, 10.0, 150.0),
-    _field("K3", "shooter", "N m/rad", 1.0, 10.0, 300.0, spatial=True),
-    _field("C3", "shooter", "N m s/rad", 1.0, 5.0, 150.0, spatial=True),
+    _field("K1", "shooter", "N/m", 1.0, 500.0, 6000.0, log=True),
+    _field("K2", "shooter", "N m/rad", 1.0, 10.0, 150.0, log=True),
+    _field("C1", "shooter", "N s/m", 1.0, 50.0, 800.0, log=True),
+    _field("C2", "shooter", "N m s/rad", 1.0, 10.0, 150.0, log=True),
+    _field("K3", "shooter", "N m/rad", 1.0, 10.0, 300.0, spatial=True, log=True),
+    _field("C3", "shooter", "N m s/rad", 1.0, 5.0, 150.0, spatial=True, log=True),
     _field("e", "shooter", "mm", 1e3, -100.0, 150.0, spatial=True),
-    Control("control", "shooter", "the shooter's delayed aim control (a preset; the gains below override it)",
+    Control("control", "aim control", "the shooter's delayed aim control: a preset fills the fields below",
             default="passive", choices=tuple(CONTROLS)),
-    _field("tau_c", "shooter", "ms", 1e3, 50.0, 400.0),
-    _field("Kp_theta", "shooter", "N m/rad", 1.0, 0.0, 600.0),
-    _field("Kd_theta", "shooter", "N m s/rad", 1.0, 0.0, 50.0),
+    _field("tau_c", "aim control", "ms", 1e3, 50.0, 400.0, filled_by="control"),
+    _field("Kp_theta", "aim control", "N m/rad", 1.0, 0.0, 600.0, filled_by="control"),
+    _field("Kd_theta", "aim control", "N m s/rad", 1.0, 0.0, 50.0, filled_by="control"),
+    _field("Tmax_theta", "aim control", "N m", 1.0, 1.0, 100.0, filled_by="control", log=True, infinite=True),
+    _field("Kp_psi", "aim control", "N m/rad", 1.0, 0.0, 600.0, spatial=True, filled_by="control"),
+    _field("Kd_psi", "aim control", "N m s/rad", 1.0, 0.0, 50.0, spatial=True, filled_by="control"),
+    _field("Tmax_psi", "aim control", "N m", 1.0, 1.0, 100.0, spatial=True, filled_by="control", log=True,
+           infinite=True),
     _field("MA", "weapon", "kg", 1.0, 2.0, 10.0),
     _field("Lm", "weapon", "m", 1.0, 0.2, 1.0),
-    Control("device", "weapon", "muzzle device preset (the fractions below override it)", default="bare",
+    Control("device", "weapon", "muzzle device: a preset fills the fractions below", default="bare",
             choices=tuple(DEVICES)),
-    Control("eta", "weapon", "device: axial efficiency on the jet", "", 1.0, 0.0, 1.0, 0.0),
-    Control("kappa_v", "weapon", "device: fraction of the jet thrown up", "", 1.0, -0.3, 0.3, 0.0),
-    Control("kappa_h", "weapon", "device: fraction of the jet thrown right", "", 1.0, -0.3, 0.3, 0.0),
-    Control("cartridge", "ammunition", "cartridge (custom: the impulse and barrel time below)", default="custom",
-            choices=("custom",) + tuple(CARTRIDGES)),
-    Control("impulse", "ammunition", "recoil impulse per shot", "N s", 1.0, 2.0, 20.0, 6.0),
-    Control("barrel_time", "ammunition", "time from shot start to muzzle exit", "ms", 1e3, 0.2, 3.0, 1e-3),
-    Control("muzzle_velocity", "ammunition", "muzzle velocity", "m/s", 1.0, 300.0, 1200.0, 915.0),
-    Control("rounds", "burst", "rounds", "", 1.0, 1.0, float(MAX_ROUNDS), 3),
-    Control("rate_rpm", "burst", "cyclic rate", "1/min", 1.0, 300.0, 1200.0, 600.0),
+    _burst("eta", "device: axial efficiency on the jet", "", 1.0, 0.0, 1.0, group="weapon", filled_by="device"),
+    _burst("kappa_v", "device: fraction of the jet thrown up", "", 1.0, -0.3, 0.3, group="weapon",
+           filled_by="device"),
+    _burst("kappa_h", "device: fraction of the jet thrown right", "", 1.0, -0.3, 0.3, group="weapon",
+           filled_by="device"),
+    Control("cartridge", "ammunition", "cartridge: a preset fills the fields below (custom: the half-sine "
+            "pulse of these numbers)", default="custom", choices=("custom",) + tuple(CARTRIDGES)),
+    _burst("impulse", "recoil impulse per shot", "N s", 1.0, 2.0, 20.0, filled_by="cartridge", log=True),
+    _burst("barrel_time", "time from shot start to muzzle exit", "ms", 1e3, 0.2, 3.0, filled_by="cartridge",
+           log=True),
+    _burst("muzzle_velocity", "muzzle velocity", "m/s", 1.0, 300.0, 1200.0, filled_by="cartridge"),
+    Control("rounds", "burst", "rounds", "", 1.0, 1.0, float(MAX_ROUNDS), BURST_DEFAULTS["rounds"], integer=True),
+    _burst("rate_rpm", "cyclic rate", "1/min", 1.0, 300.0, 1200.0, group="burst"),
     Control("target", "target", "target", default="standing", choices=tuple(TARGETS) + ("rectangle", "ellipse")),
-    Control("width", "target", "width (rectangle, ellipse)", "m", 1.0, 0.1, 2.0, 0.5),
-    Control("height", "target", "height (rectangle, ellipse)", "m", 1.0, 0.1, 2.0, 1.0),
-    Control("range_m", "target", "range", "m", 1.0, 10.0, 600.0, 100.0),
+    Control("width", "target", "width (rectangle, ellipse)", "m", 1.0, 0.1, 2.0, 0.5, log=True),
+    Control("height", "target", "height (rectangle, ellipse)", "m", 1.0, 0.1, 2.0, 1.0, log=True),
+    Control("range_m", "target", "range", "m", 1.0, 10.0, 600.0, 100.0, log=True),
     Control("aim_sd_mrad", "target", "aim error per burst, sd per axis", "mrad", 1.0, 0.0, 5.0, 0.0),
     Control("dispersion_mrad", "target", "weapon dispersion per shot, sd", "mrad", 1.0, 0.0, 5.0, 1.0),
-    Control("model", "model", "model", default="planar", choices=("planar", "spatial")),
+    Control("model", "model", "model", default="planar", choices=tuple(MODELS)),
     Control("method", "model", "integrator", default="dopri5", choices=("dopri5", "dop853")),
 )
-CONTROL_KEYS = tuple(c.key for c in CONTROLS_TABLE)
-_PARAM_KEYS = tuple(c.key for c in CONTROLS_TABLE if c.key in SpatialParams.FIELDS)
+CONTROL_BY_KEY: Dict[str, Control] = {c.key: c for c in CONTROLS_TABLE}
+CONTROL_KEYS = tuple(CONTROL_BY_KEY)
+PRESETS = ("control", "device", "cartridge")
 DEFAULTS: Dict[str, Any] = {c.key: c.default for c in CONTROLS_TABLE}
+_PARAM_KEYS = tuple(k for k in CONTROL_KEYS if k in SpatialParams.FIELDS)
+_CARTRIDGE_KEYS = tuple(c.key for c in CONTROLS_TABLE if c.filled_by == "cartridge")
+_DEVICE_KEYS = tuple(c.key for c in CONTROLS_TABLE if c.filled_by == "device")
+_TARGET_SIZE_KEYS = ("width", "height")
 
 
-class StateError(InputError):
-    """A bad control value: ``field`` is the control's key (or None for the whole state)."""
+@dataclass(frozen=True)
+class Knob:
+    """One value of a request besides the state (the population's size, the tornado's
+    output): its default and range, or its choices. The page builds its inputs from these."""
 
-    def __init__(self, message: str, field: Optional[str] = None):
-        super().__init__(message)
-        self.field = field
+    key: str
+    label: str
+    default: Any
+    low: Optional[float] = None
+    high: Optional[float] = None
+    integer: bool = False
+    choices: Optional[Tuple[str, ...]] = None
+
+    def check(self, raw: Any) -> Any:
+        if self.choices is not None:
+            if raw not in self.choices:
+                raise StateError(f"{self.label} must be one of the outputs listed, got {raw!r}", field=self.key)
+            return raw
+        if isinstance(raw, bool) or not isinstance(raw, (int, float)) or not math.isfinite(raw):
+            raise StateError(f"{self.label} must be a finite number, got {raw!r}", field=self.key)
+        if self.integer and raw != int(raw):
+            raise StateError(f"{self.label} must be a whole number, got {raw!r}", field=self.key)
+        assert self.low is not None and self.high is not None
+        if not self.low <= raw <= self.high:
+            raise StateError(f"{self.label} must be from {self.low:g} to {self.high:g}, got {raw:g}", field=self.key)
+        return int(raw) if self.integer else float(raw)
+
+    def as_dict(self) -> Dict[str, Any]:
+        d = dict(self.__dict__)
+        d["choices"] = list(self.choices) if self.choices else None
+        return d
+
+
+def _tornado_outputs() -> Tuple[str, ...]:
+    from ..metrics.outputs import OUTPUTS
+
+    return tuple(k for k, o in OUTPUTS.items() if not o.needs_engagement and not o.needs_target)
+
+
+#: Each view's request keys besides ``state`` and ``page`` (one home: the server checks
+#: them, the page builds its inputs from them).
+REQUESTS: Dict[str, Tuple[Knob, ...]] = {
+    "burst": (),
+    "population": (Knob("population_n", "the population's shooters", 1000, 1, MAX_POPULATION, integer=True),
+                   Knob("population_sd", "K1, K2, C1, C2 relative sd", 0.1, 0.0, 1.0)),
+    "tornado": (Knob("tornado_output", "output", "climb_last", choices=_tornado_outputs()),
+                Knob("tornado_points", "points per parameter", 5, 3, MAX_OAT_POINTS, integer=True)),
+    "rangecard": (),
+    "scenario": (),
+}
+
+
+def request_values(view: str, payload: Mapping[str, Any]) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+    """The state and the view's own values of a request, each checked; an unknown key is
+    refused (StateError with no field), not ignored."""
+    knobs = {k.key: k for k in REQUESTS[view]}
+    unknown = sorted(set(payload) - {"state", "page"} - set(knobs))
+    if unknown:
+        raise RequestError(f"unknown request keys {unknown}; this view takes {sorted({'state', 'page', *knobs})}")
+    state = payload.get("state", {})
+    if not isinstance(state, dict):
+        raise RequestError("`state` must be an object of the controls' values")
+    return state, {k: knob.check(payload.get(k, knob.default)) for k, knob in knobs.items()}
 
 
 def _value(key: str, raw: Any) -> Any:
-    c = next(c for c in CONTROLS_TABLE if c.key == key)
+    """A control's value from the page, checked by type (its domain is the API's to check)."""
+    c = CONTROL_BY_KEY[key]
     if c.choices is not None:
-        if raw not in c.choices:
-            raise StateError(f"must be one of {', '.join(c.choices)}", key)
+        if not isinstance(raw, str) or raw not in c.choices:
+            raise StateError(f"must be one of {', '.join(c.choices)}, got {raw!r}", field=key)
         return raw
     if isinstance(raw, str):
-        if raw.strip().lower() in ("inf", "infinity"):
+        text = raw.strip().lower()
+        if c.infinite and text in ("inf", "infinity"):
             return math.inf
         try:
-            raw = float(raw)
+            raw = float(text)
         except ValueError:
-            raise StateError(f"{raw!r} is not a number", key) from None
+            raise StateError(f"{raw!r} is not a number", field=key) from None
     if isinstance(raw, bool) or not isinstance(raw, (int, float)):
-        raise StateError("must be a number", key)
-    if key == "rounds":
-        if raw != int(raw) or not 1 <= raw <= MAX_ROUNDS:
-            raise StateError(f"must be a whole number from 1 to {MAX_ROUNDS}", key)
+        raise StateError(f"must be a number, got {raw!r}", field=key)
+    if not (math.isfinite(raw) or (c.infinite and raw == math.inf)):
+        raise StateError(f"must be a finite number{' (or inf: no limit)' if c.infinite else ''}, got {raw!r}",
+                         field=key)
+    if c.integer:
+        if raw != int(raw) or not c.low <= raw <= c.high:  # type: ignore[operator]
+            raise StateError(f"must be a whole number from {c.low:g} to {c.high:g}, got {raw:g}", field=key)
         return int(raw)
     return float(raw)
 
 
-def _field_of(message: str) -> Optional[str]:
-    """The control a message of the API names (its backticked field)."""
-    return next((name for name in re.findall(r"`([A-Za-z_][A-Za-z0-9_]*)", message) if name in CONTROL_KEYS), None)
-
-
-def tables(state: Mapping[str, Any]) -> Dict[str, Dict[str, Any]]:
-    """The scenario-file tables of a state (SI values), every value checked by type."""
+def parse(state: Mapping[str, Any]) -> Dict[str, Any]:
+    """A page state checked by type: the presets (default where not given) and the fields
+    given. Unknown controls, and yaw fields in the planar model, are refused."""
+    if not isinstance(state, Mapping):
+        raise StateError("the state must be an object of the controls' values")
     unknown = sorted(set(state) - set(CONTROL_KEYS))
     if unknown:
         raise StateError(f"unknown controls {unknown}")
-    s = {k: _value(k, state.get(k, DEFAULTS[k])) for k in CONTROL_KEYS}
-    spatial = s["model"] == "spatial"
-    params = {k: s[k] for k in _PARAM_KEYS
-              if spatial or k not in SpatialParams.YAW_FIELDS}
-    if s["control"] != "passive":
-        params["control"] = s["control"]
-    burst: Dict[str, Any] = {"rounds": s["rounds"], "rate_rpm": s["rate_rpm"], "muzzle_velocity": s["muzzle_velocity"],
-                             "eta": s["eta"], "kappa_v": s["kappa_v"], "kappa_h": s["kappa_h"]}
-    if s["device"] != "bare":
-        burst["device"] = s["device"]
-    ammunition: Dict[str, Any] = {}
+    s = {k: _value(k, v) for k, v in state.items()}
+    for k, c in CONTROL_BY_KEY.items():
+        if c.choices is not None:
+            s.setdefault(k, c.default)
+    if s["model"] != "spatial":
+        yaw = sorted(k for k in s if CONTROL_BY_KEY[k].spatial)
+        if yaw:
+            raise StateError(f"{yaw[0]} is a field of the spatial model; choose the spatial model to set it",
+                             field=yaw[0])
+    return s
+
+
+def tables(state: Mapping[str, Any]) -> Dict[str, Dict[str, Any]]:
+    """The scenario-file tables a state stands for (SI), before the presets' fields are
+    resolved: [params] with the control preset, [burst] with the device, [ammunition]
+    with the cartridge, [target], [solver] and the explorer's range and aim error."""
+    s = parse(state)
+    params: Dict[str, Any] = {"model": s["model"], "control": s["control"]}
+    params.update({k: s[k] for k in _PARAM_KEYS if k in s})
+    burst: Dict[str, Any] = {k: s.get(k, DEFAULTS[k]) for k in ("rounds", "rate_rpm")}
+    burst["device"] = s["device"]
+    burst.update({k: s[k] for k in _DEVICE_KEYS if k in s})
+    out: Dict[str, Dict[str, Any]] = {"params": params, "burst": burst}
+    given_shots = {k: s[k] for k in _CARTRIDGE_KEYS if k in s}
     if s["cartridge"] == "custom":
-        burst.update(impulse=s["impulse"], barrel_time=s["barrel_time"])
+        burst.update(given_shots)
     else:
-        ammunition["cartridge"] = s["cartridge"]
-        burst.pop("muzzle_velocity")  # the cartridge's own
+        out["ammunition"] = {"cartridge": s["cartridge"]}
+        out["cartridge_overrides"] = given_shots
+    dispersion = s.get("dispersion_mrad", DEFAULTS["dispersion_mrad"])
     if s["target"] in TARGETS:
-        target: Dict[str, Any] = {"name": s["target"], "dispersion_mrad": s["dispersion_mrad"]}
+        out["target"] = {"name": s["target"], "dispersion_mrad": dispersion}
     else:
-        target = {"shape": s["target"], "width": s["width"], "height": s["height"],
-                  "dispersion_mrad": s["dispersion_mrad"]}
-    out = {"params": {"model": s["model"], **params}, "burst": burst, "target": target,
-           "solver": {"method": s["method"]}, "explore": {"range_m": s["range_m"], "aim_sd_mrad": s["aim_sd_mrad"]}}
-    if ammunition:
-        out["ammunition"] = ammunition
+        out["target"] = {"shape": s["target"], "dispersion_mrad": dispersion,
+                         **{k: s.get(k, DEFAULTS[k]) for k in _TARGET_SIZE_KEYS}}
+    out["solver"] = {"method": s["method"]}
+    out["explore"] = {k: s.get(k, DEFAULTS[k]) for k in ("range_m", "aim_sd_mrad")}
     return out
 
 
 @dataclass(frozen=True)
 class Built:
-    """A state built into the API's objects."""
+    """A state built into the API's objects, with what the page shows of it."""
 
     params: Any
     burst: Any
@@ -181,33 +315,98 @@ class Built:
     method: str
     range_m: float
     aim_sd_mrad: float
-    tables: Dict[str, Dict[str, Any]]
+    #: Every control's value as solved (SI; presets by name; "inf" for an infinite one).
+    shown: Dict[str, Any]
+    #: The fields the state gives that its preset would otherwise have set.
+    overridden: Tuple[str, ...]
 
 
 def build(state: Mapping[str, Any]) -> Built:
     """The shooter, burst and target of a state, built by the scenario file's own
-    functions; a bad value raises StateError naming its control."""
-    import warnings
-
+    functions; a bad value raises StateError naming its control (the API error's field)."""
     from ..command import config
+    from ..inputs.flight import ErrorBudget
     from ..util.validation import range_m as check_range
 
     t = tables(state)
+    s = parse(state)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # implausible values are the user's to explore
-            cfg = {k: v for k, v in t.items() if k in ("params", "burst", "ammunition", "target")}
-            params = config.params_from(cfg, {}, None)
-            burst = config.burst_from(cfg, {}, {})
-            target = config.target_from(cfg, {})
+            params = config.params_from({"params": t["params"]}, {}, None)
+            burst = config.burst_from({k: t[k] for k in ("burst", "ammunition") if k in t}, {}, {})
+            if t.get("cartridge_overrides"):
+                burst = burst.replace(**t["cartridge_overrides"])
+            target = config.target_from({"target": t["target"]}, {})
+            assert target is not None  # a state always has a target (its default: standing)
             rng = check_range(t["explore"]["range_m"])
+            aim = ErrorBudget(aim_sd_mrad=t["explore"]["aim_sd_mrad"]).aim_sd_mrad
+    except StateError:
+        raise
     except InputError as e:
-        if isinstance(e, StateError):
-            raise
-        raise StateError(str(e), _field_of(str(e))) from None
-    if burst.rounds > MAX_ROUNDS:
-        raise StateError(f"at most {MAX_ROUNDS} rounds", "rounds")
-    return Built(params, burst, target, t["solver"]["method"], rng, t["explore"]["aim_sd_mrad"], t)
+        field = e.field if e.field in CONTROL_BY_KEY else None
+        raise StateError(str(e), field=field) from None
+    shown: Dict[str, Any] = {k: s[k] for k in CONTROL_KEYS if CONTROL_BY_KEY[k].choices is not None}
+    for k in CONTROL_KEYS:
+        c = CONTROL_BY_KEY[k]
+        if c.choices is not None or (c.spatial and params.MODEL != "spatial"):
+            continue
+        if k in SpatialParams.FIELDS:
+            v = getattr(params, k)
+        elif k in ("rounds", "rate_rpm") + _DEVICE_KEYS + _CARTRIDGE_KEYS:
+            v = getattr(burst, k)
+        elif k in _TARGET_SIZE_KEYS:
+            v = getattr(target, k) if s["target"] not in TARGETS else s.get(k, DEFAULTS[k])
+        elif k == "dispersion_mrad":
+            v = target.dispersion_mrad
+        else:
+            v = {"range_m": rng, "aim_sd_mrad": aim}[k]
+        shown[k] = _json_number(int(v) if c.integer else float(v))
+    overridden = tuple(k for k in CONTROL_KEYS if k in state and CONTROL_BY_KEY[k].filled_by is not None)
+    return Built(params, burst, target, t["solver"]["method"], rng, aim, shown, overridden)
+
+
+# ------------------------------------------------------------------ the work budget
+
+
+@dataclass
+class Work:
+    """One request's work: its share of the step budget and its cancellation flag."""
+
+    cancel: threading.Event
+
+    def check(self) -> None:
+        if self.cancel.is_set():
+            raise Cancelled()
+
+    @staticmethod
+    def max_steps(rows: int, rounds: int, field: str) -> int:
+        """Each row's step limit for a request of ``rows`` bursts of ``rounds``: refused
+        up front where the request cannot fit the budget at a normal burst's cost."""
+        need = rows * rounds * STEPS_PER_ROUND
+        if need > STEP_BUDGET:
+            raise StateError(f"this request would take about {need:,} integrator steps ({rows:,} bursts of {rounds} "
+                             f"rounds); the explorer takes at most {STEP_BUDGET:,} in one request: fewer rounds or "
+                             "shooters (the command line has no such limit)", field=field)
+        from ..solve.simulation import DEFAULT_MAX_STEPS
+
+        return int(min(DEFAULT_MAX_STEPS, STEP_BUDGET // rows))
+
+
+def _over_budget(status: Any, max_steps: int) -> str:
+    """What a request says of rows that stopped at its step limit."""
+    from ..solve.results import Status
+
+    n = int(np.count_nonzero(np.asarray(status) == int(Status.MAX_STEPS_REACHED)))
+    return (f"; {n} burst(s) stopped at this request's step limit ({max_steps:,} steps each): the shooter is very "
+            "stiff or the aim control very fast for its delay") if n else ""
+
+
+def _no_work() -> Work:
+    return Work(threading.Event())
+
+
+# ------------------------------------------------------------------ the views
 
 
 def _group(points: np.ndarray) -> Dict[str, float]:
@@ -216,22 +415,19 @@ def _group(points: np.ndarray) -> Dict[str, float]:
     return burst_group(points[None])
 
 
-def burst_view(state: Mapping[str, Any]) -> Dict[str, Any]:
-    """One burst: the curves, the track on the target, the group and the headline numbers."""
-    from ..metrics.hits import burst_hits
+def burst_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Dict[str, Any]:
+    """One burst: the curves, the track on the target, the group, the headline numbers
+    and the controls as solved."""
     from ..solve.simulation import default_t_end, simulate
 
     b = build(state)
+    max_steps = Work.max_steps(1, b.burst.rounds, "rounds")
     t = np.linspace(0.0, default_t_end(b.burst), CURVE_POINTS)
-    res = simulate(b.params, b.burst, method=b.method, t_eval=t)
+    res = simulate(b.params, b.burst, method=b.method, t_eval=t, max_steps=max_steps)
     if not res.success:
-        raise StateError(f"the burst did not solve: {res.message}")
+        raise StateError(f"the burst did not solve: {res.message}{_over_budget([int(res.status)], max_steps)}")
     pts = res.impact_points(b.range_m)
-    group = _group(pts)
-    s_shot = b.range_m * 1e-3 * b.target.dispersion_mrad
-    s_shared = b.range_m * 1e-3 * b.aim_sd_mrad
-    hits = burst_hits(pts[None], [s_shot, s_shot], [s_shared, s_shared], b.target)
-    v_free, e_free = res.free_recoil_velocity, res.free_recoil_energy
+    hits = res.hit_statistics(b.target, b.range_m, b.aim_sd_mrad)
     return {
         "curves": {"t_ms": (1e3 * res.t).tolist(), "recoil_mm": (1e3 * res.recoil).tolist(),
                    "pitch_mrad": (1e3 * res.pitch).tolist(),
@@ -240,13 +436,14 @@ def burst_view(state: Mapping[str, Any]) -> Dict[str, Any]:
                    "shots_ms": (1e3 * b.burst.muzzle_exit_times).tolist()},
         "track": {"h": pts[:, 0].tolist(), "v": pts[:, 1].tolist(), "range_m": b.range_m,
                   "outline": _outline(b.target)},
-        "group": group,
+        "group": _group(pts),
         "headline": {"climb_last_mrad": 1e3 * float(res.shot_angles[-1]),
                      "peak_shoulder_force_N": float(res.peak_shoulder_force),
-                     "free_recoil_velocity_m_s": float(v_free), "free_recoil_energy_J": float(e_free),
-                     "p_first": float(hits.first[0]), "p_any": float(hits.any[0]),
-                     "expected_hits": float(hits.expected[0]), "rounds": b.burst.rounds},
-        "model": res.model,
+                     "free_recoil_velocity_m_s": float(res.free_recoil_velocity),
+                     "free_recoil_energy_J": float(res.free_recoil_energy),
+                     "p_first": hits["first"], "p_any": hits["any"], "expected_hits": hits["expected"],
+                     "rounds": b.burst.rounds},
+        "model": res.model, "shown": b.shown, "overridden": list(b.overridden),
     }
 
 
@@ -256,47 +453,90 @@ def _outline(target: Any) -> Dict[str, Any]:
     return {"rects": target.rectangles().tolist()}
 
 
-def population_view(state: Mapping[str, Any], n: int, rel_sd: float, seed: int = 1) -> Dict[str, Any]:
-    """A population cloud: ``n`` shooters (at most MAX_POPULATION) with K1, K2, C1, C2
-    lognormal of relative sd ``rel_sd``; every shot's impact at the range."""
+def population_view(state: Mapping[str, Any], n: int, rel_sd: float, seed: int = 1,
+                    work: Optional[Work] = None) -> Dict[str, Any]:
+    """A population cloud: ``n`` shooters with K1, K2, C1, C2 lognormal of relative sd
+    ``rel_sd`` about the state's; every shot's impact at the range. Solved in chunks,
+    cancelled between them when ``work`` is."""
     from ..solve.simulation import simulate_batch
 
-    if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= MAX_POPULATION:
-        raise StateError(f"the population must be 1 to {MAX_POPULATION} shooters", "population_n")
-    if not isinstance(rel_sd, (int, float)) or not 0.0 <= rel_sd <= 1.0:
-        raise StateError("the spread must be a relative sd from 0 to 1", "population_sd")
+    work = work or _no_work()
+    n = REQUESTS["population"][0].check(n)
+    rel_sd = REQUESTS["population"][1].check(rel_sd)
     b = build(state)
+    max_steps = Work.max_steps(n, b.burst.rounds, "population_n")
     rng = np.random.default_rng(seed)
     sigma = math.sqrt(math.log1p(rel_sd ** 2))
     draws = {k: getattr(b.params, k) * rng.lognormal(-0.5 * sigma ** 2, sigma, n) for k in ("K1", "K2", "C1", "C2")}
-    batch = simulate_batch(draws, b.burst, base=b.params, method=b.method, check_plausible=False)
-    ok = batch.success
-    pts = batch.impact_points(b.range_m)[ok]
-    return {"h": pts[..., 0].ravel().tolist(), "v": pts[..., 1].ravel().tolist(), "n": int(n), "solved": int(ok.sum()),
-            "mpi": pts.reshape(-1, 2).mean(axis=0).tolist() if len(pts) else [0.0, 0.0]}
+    pts, status = [], []
+    for lo in range(0, n, CANCEL_CHUNK):
+        work.check()
+        part = {k: v[lo:lo + CANCEL_CHUNK] for k, v in draws.items()}
+        batch = simulate_batch(part, b.burst, base=b.params, method=b.method, check_plausible=False,
+                               max_steps=max_steps)
+        pts.append(batch.impact_points(b.range_m)[batch.success])
+        status.append(batch.status)
+    work.check()
+    ok = np.concatenate(pts)
+    return {"h": ok[..., 0].ravel().tolist(), "v": ok[..., 1].ravel().tolist(), "n": int(n), "solved": len(ok),
+            "note": _over_budget(np.concatenate(status), max_steps).lstrip("; "),
+            "mpi": ok.reshape(-1, 2).mean(axis=0).tolist() if len(ok) else [0.0, 0.0], "model": b.params.MODEL}
 
 
-def tornado_view(state: Mapping[str, Any], output: str, points: int = 5) -> Dict[str, Any]:
+def tornado_view(state: Mapping[str, Any], output: str, points: int = 5,
+                 work: Optional[Work] = None) -> Dict[str, Any]:
     """The OAT tornado of ``output`` over K1, K2, C1, C2 at +-50 %."""
     from ..analyses.sensitivity import oat
     from ..metrics.outputs import OUTPUTS
 
-    if output not in OUTPUTS or OUTPUTS[output].needs_engagement:
-        raise StateError(f"unknown output {output!r}", "tornado_output")
-    if not isinstance(points, int) or not 3 <= points <= MAX_OAT_POINTS:
-        raise StateError(f"3 to {MAX_OAT_POINTS} points", "tornado_points")
+    work = work or _no_work()
+    output = REQUESTS["tornado"][0].check(output)
+    points = REQUESTS["tornado"][1].check(points)
     b = build(state)
     if OUTPUTS[output].spatial and b.params.MODEL != "spatial":
-        raise StateError(f"{output} needs the spatial model", "tornado_output")
-    res = oat(b.params, b.burst, names=("K1", "K2", "C1", "C2"), points=points, objective=output,
-              range_m=b.range_m, target=b.target, progress=False, method=b.method)
+        raise StateError(f"{output} needs the spatial model", field="tornado_output")
+    names = ("K1", "K2", "C1", "C2")
+    max_steps = Work.max_steps(len(names) * points, b.burst.rounds, "rounds")
     o = OUTPUTS[output]
-    rows = []
-    for nm in res.ranking:
-        lo, hi = (float(o.display_scale * f(res.curves[nm])) for f in (np.nanmin, np.nanmax))
-        rows.append({"name": nm, "low": lo, "high": hi, "spread": hi - lo})
-    return {"output": output, "label": o.label, "unit": o.display_unit,
-            "base": float(o.display_scale * res.base_objective), "rows": rows}
+    rows: List[Dict[str, Any]] = []
+    base = math.nan
+    for name in names:  # one parameter a solve, so that a cancelled request stops between them
+        work.check()
+        res = oat(b.params, b.burst, names=(name,), points=points, objective=output, range_m=b.range_m,
+                  target=b.target, progress=False, method=b.method, max_steps=max_steps)
+        curve = np.asarray(res.curves[name], dtype=float) * o.display_scale
+        base = float(o.display_scale * res.base_objective)
+        finite = curve[np.isfinite(curve)]
+        lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (None, None)
+        rows.append({"name": name, "low": lo, "high": hi, "failed": int(curve.size - finite.size),
+                     "spread": None if lo is None or hi is None else hi - lo})
+    rows.sort(key=lambda r: -1.0 if r["spread"] is None else -r["spread"])
+    return {"output": output, "label": o.label, "unit": o.display_unit, "base": base if math.isfinite(base) else None,
+            "rows": rows}
+
+
+def range_card_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Dict[str, Any]:
+    """The range card of the state's shooter (needs the ballistics extra): P(hit) from 25
+    to 600 m with the state's aim error and dispersion."""
+    try:
+        import py_ballisticcalc  # noqa: F401
+    except ImportError:
+        raise StateError('the range card needs the ballistics extra: pip install "shoulderfire[ballistics]"') \
+            from None
+    from ..analyses.rangecard import range_card
+    from ..inputs.flight import ErrorBudget
+
+    b = build(state)
+    max_steps = Work.max_steps(1, b.burst.rounds, "rounds")
+    card = range_card(b.params, b.burst, ranges="25:600:25", target=b.target,
+                      budget=ErrorBudget(aim_sd_mrad=b.aim_sd_mrad), method=b.method, max_steps=max_steps)
+    c = card.columns
+    return {"range_m": c["range_m"].tolist(), "first": c["first"].tolist(), "any": c["any"].tolist(),
+            "expected": c["expected"].tolist(), "rounds": card.rounds, "aim_sd_mrad": b.aim_sd_mrad,
+            "dispersion_mrad": b.target.dispersion_mrad}
+
+
+# ------------------------------------------------------------------ the export
 
 
 def _toml_value(v: Any) -> str:
@@ -315,51 +555,60 @@ def _toml_value(v: Any) -> str:
     raise TypeError(f"no TOML for {type(v).__name__}")
 
 
-def scenario_toml(state: Mapping[str, Any]) -> str:
-    """The state as a scenario file: ``shoulderfire simulate --config FILE`` solves the
-    same burst (the resolved parameters, shots and target, and the range)."""
+def scenario_tables(b: Built) -> Dict[str, Dict[str, Any]]:
+    """The scenario file of a built state: the resolved parameters, shots and target, and
+    [simulate] with the range and the aim error, so that ``simulate --config`` solves the
+    same burst and reports the same hit probabilities."""
     from ..command.config import burst_table
 
-    b = build(state)
-    tables_out: Dict[str, Dict[str, Any]] = {
+    return {
         "params": {"model": b.params.MODEL, **b.params.as_dict()},
         "burst": burst_table(b.burst),
         "solver": {"method": b.method},
         "target": b.target.as_dict(),
-        "simulate": {"range_m": b.range_m},
+        "simulate": {"range_m": b.range_m, "aim_sd_mrad": b.aim_sd_mrad},
     }
+
+
+def scenario_toml(state: Mapping[str, Any], work: Optional[Work] = None) -> str:
+    """The state as a scenario file: ``shoulderfire simulate --config FILE`` solves the
+    same burst (the resolved parameters, shots and target, the range and the aim error)."""
     lines: List[str] = ["# shoulderfire explore: the state of the page; `shoulderfire simulate --config THIS` "
                         "solves it again"]
-    for name, values in tables_out.items():
+    for name, values in scenario_tables(build(state)).items():
         lines.append(f"\n[{name}]")
         lines += [f"{k} = {_toml_value(v)}" for k, v in values.items() if v is not None]
     return "\n".join(lines) + "\n"
 
 
 def schema() -> Dict[str, Any]:
-    """What the page needs to draw its controls and menus."""
+    """What the page needs to draw its controls and its requests' inputs: the controls, the
+    presets, each view's request values with their defaults and ranges, and the caps."""
     from ..metrics.outputs import OUTPUTS
 
-    outputs = [{"name": k, "label": o.label, "spatial": o.spatial} for k, o in OUTPUTS.items()
-               if not o.needs_engagement and not o.needs_target]
+    outputs = [{"name": k, "label": OUTPUTS[k].label, "spatial": OUTPUTS[k].spatial} for k in _tornado_outputs()]
     return {"controls": [c.as_dict() for c in CONTROLS_TABLE], "outputs": outputs,
-            "caps": {"rounds": MAX_ROUNDS, "population": MAX_POPULATION, "oat_points": MAX_OAT_POINTS}}
+            "requests": {view: [k.as_dict() for k in knobs] for view, knobs in REQUESTS.items()},
+            "caps": {"rounds": MAX_ROUNDS, "population": MAX_POPULATION, "oat_points": MAX_OAT_POINTS,
+                     "step_budget": STEP_BUDGET}}
 
 
-def range_card_view(state: Mapping[str, Any]) -> Dict[str, Any]:
-    """The range card of the state's shooter (needs the ballistics extra): P(hit) from 25
-    to 600 m with the state's aim error and dispersion."""
-    try:
-        import py_ballisticcalc  # noqa: F401
-    except ImportError:
-        raise StateError('the range card needs the ballistics extra: pip install "shoulderfire[ballistics]"') \
-            from None
-    from ..analyses.rangecard import range_card
-    from ..inputs.flight import ErrorBudget
+#: The views by name: what the server routes, with the request values each takes.
+VIEWS: Dict[str, Callable[..., Any]] = {
+    "burst": lambda st, kv, work: burst_view(st, work),
+    "population": lambda st, kv, work: population_view(st, kv["population_n"], kv["population_sd"], work=work),
+    "tornado": lambda st, kv, work: tornado_view(st, kv["tornado_output"], kv["tornado_points"], work=work),
+    "rangecard": lambda st, kv, work: range_card_view(st, work),
+    "scenario": lambda st, kv, work: scenario_toml(st, work),
+}
 
-    b = build(state)
-    card = range_card(b.params, b.burst, ranges="25:600:25", target=b.target,
-                      budget=ErrorBudget(aim_sd_mrad=b.aim_sd_mrad), method=b.method)
-    c = card.columns
-    return {"range_m": c["range_m"].tolist(), "first": c["first"].tolist(), "any": c["any"].tolist(),
-            "expected": c["expected"].tolist(), "rounds": card.rounds}
+
+def answer(view: str, payload: Mapping[str, Any], work: Optional[Work] = None) -> Any:
+    """A view's answer to a request body (already parsed JSON)."""
+    st, kv = request_values(view, payload)
+    return VIEWS[view](st, kv, work or _no_work())
+
+
+__all__: Sequence[str] = ("CONTROLS_TABLE", "REQUESTS", "StateError", "RequestError", "Cancelled", "build",
+                          "burst_view", "population_view", "tornado_view", "range_card_view", "scenario_toml",
+                          "schema", "answer")

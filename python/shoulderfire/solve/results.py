@@ -233,9 +233,28 @@ class SimulationResult(ShortRepr):
         at = At.of(range_m, target)
         return at.require_target("hit_probability").hit_probability(self.impact_points(at.range_m), at.range_m)
 
-    def to_dict(self, range_m: float = 100.0, target: Any = None) -> Dict[str, Any]:
+    def hit_statistics(self, target: Any, range_m: float = 100.0, aim_sd_mrad: float = 0.0) -> Dict[str, Any]:
+        """The burst's hit statistics on ``target`` at ``range_m`` (m): each shot's hit
+        probability (``per_shot``), the first round's (``first``), the expected hits and
+        P(at least one hit) (``any``). The target's ``dispersion_mrad`` scatters each shot
+        on its own; ``aim_sd_mrad`` (mrad, sd per axis) is an aim error shared by the
+        whole burst, which lowers P(at least one hit) below the independent shots' value."""
+        from ..inputs.flight import ErrorBudget
+        from ..metrics.hits import burst_hits
+        from ..metrics.outputs import At
+
+        at = At.of(range_m, target)
+        tgt = at.require_target("hit_statistics")
+        aim = ErrorBudget(aim_sd_mrad=aim_sd_mrad).aim_sd_mrad
+        s_shot, s_shared = 1e-3 * at.range_m * tgt.dispersion_mrad, 1e-3 * at.range_m * aim
+        h = burst_hits(self.impact_points(at.range_m)[None], [s_shot, s_shot], [s_shared, s_shared], tgt)
+        return {"target": tgt.as_dict(), "aim_sd_mrad": aim, "per_shot": h.per_shot[0].tolist(),
+                "first": float(h.first[0]), "expected": float(h.expected[0]), "any": float(h.any[0])}
+
+    def to_dict(self, range_m: float = 100.0, target: Any = None, aim_sd_mrad: float = 0.0) -> Dict[str, Any]:
         """The headline numbers in the units their names say, the shots and the
-        parameters; with ``target``, the hit probabilities."""
+        parameters; with ``target``, the hit statistics (:meth:`hit_statistics`, with the
+        burst's shared aim error ``aim_sd_mrad``, mrad)."""
         offsets = self.impact_offsets(range_m)
         return {
             "status": self.status.name.lower(), "message": self.message,
@@ -251,15 +270,8 @@ class SimulationResult(ShortRepr):
             **({"psi_end_mrad": 1e3 * self.psi_end, "peak_yaw_mrad": 1e3 * self.peak_yaw,
                 "group": burst_group(self.impact_points(range_m)[None])}
                if self.model == "spatial" else {}),
-            **({"hits": self._hits(target, range_m)} if target is not None else {}),
+            **({"hits": self.hit_statistics(target, range_m, aim_sd_mrad)} if target is not None else {}),
         }
-
-    def _hits(self, target: Any, range_m: float) -> Dict[str, Any]:
-        from ..inputs.target import any_hit
-
-        p = self.hit_probability(target, range_m)
-        return {"target": target.as_dict(), "per_shot": p.tolist(), "expected": float(p.sum()),
-                "any": float(any_hit(p))}
 
     def _control_lines(self) -> list:
         """The report's line on the shooter's delayed aim control (none when passive)."""
@@ -274,10 +286,10 @@ class SimulationResult(ShortRepr):
         return [f"  {'delayed aim control':<34}tau_c {1e3 * p.tau_c:.0f} ms; " + "; ".join(parts)
                 + f" (history: at most {self.nhistory} steps)", ""]
 
-    def report(self, range_m: float = 100.0, target: Any = None) -> str:
+    def report(self, range_m: float = 100.0, target: Any = None, aim_sd_mrad: float = 0.0) -> str:
         """A summary table: the burst, the headline numbers with units, each shot (and
-        its hit probability on ``target``)."""
-        d, b, r = self.to_dict(range_m, target), self.burst, range_m
+        its hit probability on ``target``, with the shared aim error ``aim_sd_mrad``)."""
+        d, b, r = self.to_dict(range_m, target, aim_sd_mrad), self.burst, range_m
         lines = [
             f"shoulderfire simulate: {self.model} model, {b.rounds} round{'s' if b.rounds > 1 else ''}, "
             f"{b.shape} {b.impulse:g} N s / {1e3 * b.duration:g} ms "
@@ -318,7 +330,9 @@ class SimulationResult(ShortRepr):
         if "hits" in d:
             lines += [f"  {'hits on the target':<34}{d['hits']['expected']:>10.4f} expected of {b.rounds}; "
                       f"P(at least one) {d['hits']['any']:.4f}",
-                      f"  {'':<34}({target.describe()})"]
+                      f"  {'':<34}({target.describe()}"
+                      + (f"; aim error {d['hits']['aim_sd_mrad']:g} mrad per axis, shared by the burst"
+                         if d["hits"]["aim_sd_mrad"] else "") + ")"]
         lines += [
             f"  {'solver':<34}{self.nfev:>10d} evaluations, {self.nsteps} steps ({self.nrejected} rejected): "
             f"{d['status']}", "",

@@ -16,9 +16,28 @@ __all__ = ["InputError", "InputTypeError", "InputTooLargeError", "SolveError"]
 
 
 class InputError(ValueError):
-    """An input outside its domain (a subclass of ValueError); the message names it."""
+    """An input outside its domain (a subclass of ValueError); the message names it.
+
+    Attributes
+    ----------
+    field : str or None
+        The input's name (a parameter, option or control: ``"K1"``, ``"aim_sd_mrad"``)
+        where the error is about one, else None. Set by the core and by every check of
+        :mod:`shoulderfire.util.validation`, so a caller (the explorer's page, a form)
+        can put the message beside its input without reading the message.
+    row : int or None
+        The 0-based row of a batch whose values are wrong, else None.
+    """
 
     __module__ = "shoulderfire"
+
+    def __init__(self, message: str = "", *, field: "str | None" = None, row: "int | None" = None):
+        super().__init__(message)
+        self.field = field
+        self.row = row
+
+    def __reduce__(self):  # the attributes cross process pools and Dask workers too
+        return (_rebuild, (type(self), str(self), self.field, self.row))
 
 
 class InputTypeError(InputError, TypeError):
@@ -31,6 +50,10 @@ class InputTooLargeError(InputError, MemoryError):
     """A request whose outputs or work buffers cannot be allocated (an InputError and a MemoryError)."""
 
     __module__ = "shoulderfire"
+
+
+def _rebuild(cls: type, message: str, field: "str | None", row: "int | None") -> "InputError":
+    return cls(message, field=field, row=row)
 
 
 class SolveError(RuntimeError):

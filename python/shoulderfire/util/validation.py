@@ -25,28 +25,28 @@ def real(name: str, value: Any, *, low: Optional[float] = None, positive: bool =
             and (low is None or value >= low):  # the common case, fast
         return value
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise InputTypeError(f"`{name}` must be a real number, got {value!r} ({type(value).__name__})")
+        raise InputTypeError(f"`{name}` must be a real number, got {value!r} ({type(value).__name__})", field=name)
     try:
         out = float(value)
     except OverflowError:
-        raise InputError(f"`{name}` = {value!r} is too large for a double-precision float") from None
+        raise InputError(f"`{name}` = {value!r} is too large for a double-precision float", field=name) from None
     if positive and not (out > 0 and (allow_inf or math.isfinite(out))):
-        raise InputError(f"`{name}` must be finite and > 0, got {out:.6g}")
+        raise InputError(f"`{name}` must be finite and > 0, got {out:.6g}", field=name)
     if low is not None and not (out >= low and (allow_inf or math.isfinite(out))):
-        raise InputError(f"`{name}` must be finite and >= {low:g}, got {out:.6g}")
+        raise InputError(f"`{name}` must be finite and >= {low:g}, got {out:.6g}", field=name)
     if math.isnan(out) or (math.isinf(out) and not allow_inf):
-        raise InputError(f"`{name}` must be finite, got {out:.6g}")
+        raise InputError(f"`{name}` must be finite, got {out:.6g}", field=name)
     return out
 
 
 def integer(name: str, value: Any, *, low: int = 1, high: int = INT64_MAX, what: str = "") -> int:
     """An integer in [low, high] as int (numpy integers accepted, floats and bools not)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-        raise InputTypeError(f"`{name}` must be an integer, got {value!r} ({type(value).__name__})")
+        raise InputTypeError(f"`{name}` must be an integer, got {value!r} ({type(value).__name__})", field=name)
     out = int(value)
     if not low <= out <= high:
         limit = f">= {low} and <= {high}" if high < INT64_MAX else f">= {low}"
-        raise InputError(f"`{name}` must be an integer {limit}{what}, got {out}")
+        raise InputError(f"`{name}` must be an integer {limit}{what}, got {out}", field=name)
     return out
 
 
@@ -68,7 +68,7 @@ def range_m(value: Any) -> float:
     """A target range (m): finite, > 0 and at most 1e6 m."""
     out = real("range_m", value, positive=True)
     if out > MAX_RANGE_M:
-        raise InputError(f"`range_m` must be <= {MAX_RANGE_M:g} m, got {out:.6g}")
+        raise InputError(f"`range_m` must be <= {MAX_RANGE_M:g} m, got {out:.6g}", field="range_m")
     return out
 
 
@@ -77,13 +77,13 @@ def bounded(name: str, value: Any, low: float, high: float, unit: str, *, open_l
     out = real(name, value)
     if not ((out > low) if open_low else (out >= low)) or out > high:
         left = "(" if open_low else "["
-        raise InputError(f"`{name}` must be in {left}{low:g}, {high:g}] {unit}, got {out:.6g}")
+        raise InputError(f"`{name}` must be in {left}{low:g}, {high:g}] {unit}, got {out:.6g}", field=name)
     return out
 
 
 def choice(name: str, value: Any, options: Sequence[str]) -> str:
     if not isinstance(value, str) or value not in options:
-        raise InputError(f"`{name}` must be one of {tuple(options)}, got {value!r}")
+        raise InputError(f"`{name}` must be one of {tuple(options)}, got {value!r}", field=name)
     return value
 
 
@@ -93,7 +93,8 @@ def float_array(name: str, value: Any, ndim: int) -> np.ndarray:
     if isinstance(value, np.ma.MaskedArray):
         if np.ma.getmaskarray(value).any():
             raise InputError(f"`{name}` is a masked array with {int(np.ma.count_masked(value))} masked value(s); "
-                             "the solver has no use for a mask: drop those rows, or fill them (.filled(...))")
+                             "the solver has no use for a mask: drop those rows, or fill them (.filled(...))",
+                             field=name)
         value = np.ma.getdata(value)
     if isinstance(value, np.ndarray):
         arr = value
@@ -101,11 +102,11 @@ def float_array(name: str, value: Any, ndim: int) -> np.ndarray:
         try:
             arr = np.asarray(value)
         except (ValueError, TypeError, OverflowError) as exc:  # ragged or mixed sequences
-            raise InputError(f"`{name}` cannot be read as a numeric array: {exc}") from None
+            raise InputError(f"`{name}` cannot be read as a numeric array: {exc}", field=name) from None
     if arr.dtype.kind not in "fiu":
-        raise InputError(f"`{name}` must hold real numbers, got dtype {arr.dtype}")
+        raise InputError(f"`{name}` must hold real numbers, got dtype {arr.dtype}", field=name)
     if arr.ndim != ndim:
-        raise InputError(f"`{name}` must be {ndim}-D, got shape {arr.shape}")
+        raise InputError(f"`{name}` must be {ndim}-D, got shape {arr.shape}", field=name)
     return np.ascontiguousarray(arr, dtype=np.float64)
 
 
@@ -120,9 +121,9 @@ def path(name: str, value: Any) -> str:
         value = os.fsdecode(value)
     if not isinstance(value, str):
         raise InputTypeError(f"`{name}` must be a file path (str or pathlib.Path), got {value!r} "
-                             f"({type(value).__name__})")
+                             f"({type(value).__name__})", field=name)
     if not value.strip():
-        raise InputError(f"`{name}` is an empty path; give a file name")
+        raise InputError(f"`{name}` is an empty path; give a file name", field=name)
     return value
 
 
@@ -131,7 +132,7 @@ def flag(name: str, value: Any) -> bool:
     Python counts as true, are refused rather than guessed."""
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
-    raise InputTypeError(f"`{name}` must be true or false, got {value!r} ({type(value).__name__})")
+    raise InputTypeError(f"`{name}` must be true or false, got {value!r} ({type(value).__name__})", field=name)
 
 
 def bounds(name: str, value: Any) -> Tuple[float, float]:
@@ -139,12 +140,12 @@ def bounds(name: str, value: Any) -> Tuple[float, float]:
     try:
         lo, hi = value
     except (TypeError, ValueError):
-        raise InputError(f"`{name}` must be a (low, high) pair, got {value!r}") from None
+        raise InputError(f"`{name}` must be a (low, high) pair, got {value!r}", field=name) from None
     lo, hi = real(f"{name}[0]", lo), real(f"{name}[1]", hi)
     if not lo < hi:
-        raise InputError(f"`{name}` needs low < high, got ({lo:.6g}, {hi:.6g})")
+        raise InputError(f"`{name}` needs low < high, got ({lo:.6g}, {hi:.6g})", field=name)
     if not math.isfinite(hi - lo):
-        raise InputError(f"`{name}`: the width high - low overflows, got ({lo:.6g}, {hi:.6g})")
+        raise InputError(f"`{name}`: the width high - low overflows, got ({lo:.6g}, {hi:.6g})", field=name)
     return lo, hi
 
 
@@ -153,9 +154,9 @@ def relative_range(name: str, base: float, rel: float) -> Tuple[float, float]:
     lo, hi = sorted((base * (1 - rel), base * (1 + rel)))
     if lo == hi:
         raise InputError(f"`{name}`: a fraction {rel:g} of the base value {base:g} gives an empty range; "
-                         "give absolute bounds")
+                         "give absolute bounds", field=name)
     if not (math.isfinite(lo) and math.isfinite(hi) and math.isfinite(hi - lo)):
-        raise InputError(f"`{name}`: base {base:g} x (1 -+ {rel:g}) overflows the floating-point range")
+        raise InputError(f"`{name}`: base {base:g} x (1 -+ {rel:g}) overflows the floating-point range", field=name)
     return lo, hi
 
 
