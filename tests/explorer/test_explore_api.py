@@ -1,153 +1,498 @@
-"""The explorer's server without a browser: its views against the API, its bad-input
-answers, its caps and the scenario export reproduced by `shoulderfire simulate --config`."""
+"""The explorer's server without a browser: every preset and control against the public
+API (tests/support/explorer_reference.py), random page states through the TOML export
+and the CLI, the server's refusals (Host, Origin, bodies, unknown keys, the work budget,
+cancellation) and its answers, always JSON and never a 500 for a request."""
 import json
+import math
+import socket
+import threading
+import time
+import tomllib
 
 import numpy as np
 import pytest
+from explorer_reference import api_headline, api_objects
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import shoulderfire as sf
 from shoulderfire.cli import main
+from shoulderfire.inputs.ammunition import CARTRIDGES
+from shoulderfire.inputs.control import CONTROLS
+from shoulderfire.inputs.devices import DEVICES
 
 pytest.importorskip("starlette")
 pytest.importorskip("uvicorn")
-from shoulderfire.explorer.app import Server
-from shoulderfire.explorer.state import MAX_POPULATION, MAX_ROUNDS
+from shoulderfire.explorer import app as A  # noqa: E402
+from shoulderfire.explorer import state as S  # noqa: E402
+from shoulderfire.explorer.app import Server  # noqa: E402
 
-
-class _Reply:
-    def __init__(self, status, body):
-        self.status_code, self.text = status, body.decode()
-
-    def json(self):
-        return json.loads(self.text)
+pytestmark = pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")
 
 
 class _Client:
-    """Plain HTTP to the real server on 127.0.0.1 (what the page does)."""
+    """Plain HTTP/1.1 to the real server on 127.0.0.1, headers and body as given."""
 
-    def __init__(self, url):
-        self.url = url
+    def __init__(self, server):
+        self.host, self.port = server.host, server.port
 
-    def _send(self, path, data=None):
-        import urllib.error
-        import urllib.request
+    def raw(self, request: bytes, timeout=30.0):
+        with socket.create_connection((self.host, self.port), timeout=timeout) as s:
+            s.sendall(request)
+            data = b""
+            while True:
+                piece = s.recv(65536)
+                if not piece:
+                    break
+                data += piece
+        head, _, body = data.partition(b"\r\n\r\n")
+        status = int(head.split(b" ")[1])
+        return status, {k.lower(): v for k, v in (line.split(": ", 1) for line in head.decode().split("\r\n")[1:])}, body
 
-        req = urllib.request.Request(self.url.rstrip("/") + path, data=data,
-                                     headers={"Content-Type": "application/json"} if data is not None else {})
-        try:
-            with urllib.request.urlopen(req, timeout=60) as r:
-                return _Reply(r.status, r.read())
-        except urllib.error.HTTPError as e:
-            return _Reply(e.code, e.read())
+    def post(self, path, payload=None, body=None, headers=None):
+        body = json.dumps(payload).encode() if body is None else body
+        h = {"Host": f"{self.host}:{self.port}", "Content-Type": "application/json",
+             "Content-Length": str(len(body)), "Connection": "close", **(headers or {})}
+        req = f"POST {path} HTTP/1.1\r\n" + "".join(f"{k}: {v}\r\n" for k, v in h.items()) + "\r\n"
+        status, head, out = self.raw(req.encode() + body)
+        return status, head, out
 
-    def get(self, path):
-        return self._send(path)
+    def json(self, path, payload=None, **kw):
+        status, head, out = self.post(path, payload, **kw)
+        assert head["content-type"].startswith("application/json"), (status, out[:200])
+        return status, json.loads(out)
 
-    def post(self, path, json=None, content=None):
-        return self._send(path, content if content is not None else _json.dumps(json).encode())
-
-
-_json = json
+    def get(self, path, headers=None):
+        h = {"Host": f"{self.host}:{self.port}", "Connection": "close", **(headers or {})}
+        req = f"GET {path} HTTP/1.1\r\n" + "".join(f"{k}: {v}\r\n" for k, v in h.items()) + "\r\n"
+        return self.raw(req.encode())
 
 
 @pytest.fixture(scope="module")
-def client():
-    server = Server("127.0.0.1", 0).start()
-    yield _Client(server.url)
-    server.stop()
+def server():
+    s = Server("127.0.0.1", 0).start()
+    yield s
+    s.stop()
+
+
+@pytest.fixture(scope="module")
+def client(server):
+    return _Client(server)
+
+
+def _burst(client, state):
+    status, out = client.json("/api/burst", {"state": state})
+    assert status == 200 and "ok" in out, out
+    return out["ok"]
+
+
+def _assert_headline_is_the_api(view, state):
+    ref = api_headline(state)
+    for k, v in ref.items():
+        assert view["headline"][k] == v, (k, state)  # the same inputs solved: the same bits
+
+
+# ------------------------------------------------------------------ presets and controls
+
+PRESET_STATES = ([{"control": c, "rounds": 10} for c in CONTROLS]
+                 + [{"control": c, "model": "spatial"} for c in CONTROLS]
+                 + [{"device": d} for d in DEVICES] + [{"device": d, "model": "spatial"} for d in DEVICES]
+                 + [{"cartridge": c} for c in CARTRIDGES])
+
+
+@pytest.mark.parametrize("state", PRESET_STATES, ids=lambda s: "-".join(map(str, s.values())))
+def test_every_preset_applies_and_shows_its_fields(client, state):
+    view = _burst(client, state)
+    _assert_headline_is_the_api(view, state)
+    params, burst, target, *_ = api_objects(state)
+    for c in S.CONTROLS_TABLE:
+        if c.filled_by is None or c.key not in view["shown"]:
+            continue
+        obj = params if c.key in params.FIELDS else burst
+        want = getattr(obj, c.key)
+        shown = view["shown"][c.key]
+        assert (shown == "inf" and want == math.inf) or shown == want, (c.key, shown, want)
+    assert view["overridden"] == []
+
+
+def test_the_issue_presets_give_the_api_numbers(client):
+    assert _burst(client, {"device": "three-port-brake"})["headline"]["peak_shoulder_force_N"] == pytest.approx(
+        241.2, abs=0.05)
+    trained = _burst(client, {"control": "trained", "rounds": 10})
+    assert trained["headline"]["climb_last_mrad"] == pytest.approx(7.59, abs=0.005)
+    cart = _burst(client, {"cartridge": "5.56x45-M855"})
+    assert cart["shown"]["impulse"] == sf.Burst.from_cartridge(cartridge="5.56x45-M855").impulse != 6.0
+
+
+@pytest.mark.parametrize("preset,field,value", [("control", "Kp_theta", 40.0), ("control", "tau_c", 0.09),
+                                                ("device", "eta", 0.2), ("cartridge", "impulse", 4.5)])
+def test_a_field_set_after_its_preset_overrides_it_visibly(client, preset, field, value):
+    choice = {"control": "trained", "device": "three-port-brake", "cartridge": "7.62x51-M80"}[preset]
+    state = {preset: choice, field: value}
+    view = _burst(client, state)
+    assert view["shown"][field] == value and view["overridden"] == [field]
+    _assert_headline_is_the_api(view, state)
+
+
+NUMERIC = [c for c in S.CONTROLS_TABLE if c.choices is None]
+
+
+@pytest.mark.parametrize("control", NUMERIC, ids=lambda c: c.key)
+@pytest.mark.parametrize("where", [0.2, 0.85])
+def test_every_control_is_solved_as_shown(client, control, where):
+    display = control.low + where * (control.high - control.low)
+    display = round(display) if control.integer else float(f"{display:.3g}")
+    value = display if control.integer else display / control.scale
+    state = {control.key: value, **({"model": "spatial"} if control.spatial else {}),
+             **({"target": "rectangle"} if control.key in ("width", "height") else {})}
+    view = _burst(client, state)
+    assert view["shown"][control.key] == value
+    _assert_headline_is_the_api(view, state)
+
+
+def test_the_shown_values_are_every_control_of_the_model(client):
+    planar = _burst(client, {})["shown"]
+    spatial = _burst(client, {"model": "spatial"})["shown"]
+    assert set(spatial) == set(S.CONTROL_KEYS)
+    assert set(planar) == {c.key for c in S.CONTROLS_TABLE if not c.spatial}
+
+
+# ------------------------------------------------------------------ random states round-trip
+
+_VALUE = {c.key: (st.integers(int(c.low), int(c.high)) if c.integer else
+                  st.floats(c.low, c.high).map(lambda x, c=c: float(f"{x:.4g}") / c.scale))
+          for c in NUMERIC}
+
+
+@st.composite
+def page_states(draw):
+    state = {c.key: draw(st.sampled_from(c.choices)) for c in S.CONTROLS_TABLE
+             if c.choices is not None and draw(st.booleans())}
+    spatial = state.get("model") == "spatial"
+    keys = [c.key for c in NUMERIC if spatial or not c.spatial]
+    for k in draw(st.lists(st.sampled_from(keys), unique=True, max_size=8)):
+        state[k] = draw(_VALUE[k])
+    state["rounds"] = min(state.get("rounds", 3), 12)
+    return state
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(state=page_states())
+def test_random_states_round_trip_through_the_toml_the_cli_and_the_api(client, tmp_path_factory, state):
+    status, out = client.json("/api/burst", {"state": state})
+    assert status == 200
+    if "error" in out:  # a state the API refuses (a mass matrix, a shot past the period): named, never a 500
+        assert isinstance(out["error"], str) and out["error"]
+        return
+    view = out["ok"]
+    _assert_headline_is_the_api(view, state)
+    status, head, toml = client.post("/api/scenario", {"state": state})
+    assert status == 200 and head["content-type"].startswith("application/toml")
+    path = tmp_path_factory.mktemp("scenario") / "page.toml"
+    path.write_bytes(toml)
+    tables = tomllib.loads(toml.decode())
+    assert tables["simulate"] == {"range_m": view["shown"]["range_m"], "aim_sd_mrad": view["shown"]["aim_sd_mrad"]}
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["simulate", "--config", str(path), "--json", "-q"]) == 0
+    record = json.loads(buf.getvalue())
+    h = view["headline"]
+    assert record["climb_last_mrad"] == h["climb_last_mrad"]
+    assert record["shoulder"]["peak_shoulder_force_N"] == h["peak_shoulder_force_N"]
+    assert (record["hits"]["first"], record["hits"]["any"], record["hits"]["expected"]) == (
+        h["p_first"], h["p_any"], h["expected_hits"])
+
+
+def test_the_export_keeps_the_aim_error(client, tmp_path, capsys):
+    state = {"aim_sd_mrad": 2.0}
+    view = _burst(client, state)
+    status, _, toml = client.post("/api/scenario", {"state": state})
+    path = tmp_path / "s.toml"
+    path.write_bytes(toml)
+    assert main(["simulate", "--config", str(path), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["hits"]["any"] == view["headline"]["p_any"]
+    assert view["headline"]["p_any"] < _burst(client, {})["headline"]["p_any"]
+
+
+# ------------------------------------------------------------------ errors with their field
+
+
+@pytest.mark.parametrize("state,field", [({"aim_sd_mrad": -1.0}, "aim_sd_mrad"), ({"rounds": float("nan")}, "rounds"),
+                                         ({"K1": -5.0}, "K1"), ({"K1": "abc"}, "K1"), ({"rate_rpm": 0.0}, "rate_rpm"),
+                                         ({"Kp_psi": 3.0}, "Kp_psi"), ({"range_m": 2e6}, "range_m"),
+                                         ({"dispersion_mrad": -1.0}, "dispersion_mrad"),
+                                         ({"Tmax_theta": -1.0}, "Tmax_theta"), ({"target": "door"}, "target")])
+def test_a_bad_value_comes_back_with_its_field(client, state, field):
+    body = json.dumps({"state": state}).encode()  # NaN and Infinity as Python's json writes them
+    status, out = client.json("/api/burst", body=body)
+    assert status == 200 and out["field"] == field, out
+    assert "Traceback" not in out["error"]
+
+
+def test_infinite_saturation_is_allowed_as_inf(client):
+    assert _burst(client, {"Tmax_theta": "inf", "control": "trained"})["shown"]["Tmax_theta"] == "inf"
+
+
+def test_core_errors_carry_field_and_row_as_attributes():
+    import pickle
+
+    with pytest.raises(sf.InputError) as info:
+        sf.Params(K1=-1.0)
+    assert info.value.field == "K1" and info.value.row is None
+    with pytest.raises(sf.InputError) as info:
+        sf.simulate_batch({"C2": np.array([60.0, 60.0, -3.0])})
+    assert info.value.field == "C2" and info.value.row == 2
+    back = pickle.loads(pickle.dumps(info.value))
+    assert (type(back), str(back), back.field, back.row) == (sf.InputError, str(info.value), "C2", 2)
+    with pytest.raises(sf.InputError) as info:
+        sf.simulate(rtol=-1.0)
+    assert info.value.field == "rtol"
+
+
+# ------------------------------------------------------------------ the server's refusals
 
 
 def test_the_page_and_its_assets_are_served_locally(client):
-    page = client.get("/")
-    assert page.status_code == 200 and "/static/explore.js" in page.text
-    assert "http" not in page.text.replace("http-equiv", "")  # no CDN, no outside link
-    for asset in ("explore.js", "explore.css"):
-        r = client.get(f"/static/{asset}")
-        assert r.status_code == 200 and "https://" not in r.text
-    schema = client.get("/api/schema").json()
-    keys = [c["key"] for c in schema["controls"]]
-    assert {"K1", "C2", "device", "cartridge", "rounds", "range_m", "model", "method"} <= set(keys)
+    status, head, body = client.get("/")
+    assert status == 200 and b"explore.js" in body
+    for asset in ("/static/explore.js", "/static/explore.css"):
+        assert client.get(asset)[0] == 200
+    page = body.decode() + client.get("/static/explore.js")[2].decode()
+    assert "http://" not in page.replace("http://www.w3.org/2000/svg", "") and "https://" not in page
 
 
-def test_the_burst_view_is_simulate(client):
-    state = {"K1": 2600.0, "C2": 40.0, "rounds": 5, "range_m": 200.0, "dispersion_mrad": 0.8}
-    d = client.post("/api/burst", json={"state": state}).json()["ok"]
-    res = sf.simulate(sf.Params(K1=2600.0, C2=40.0), sf.Burst(rounds=5))
-    assert d["headline"]["climb_last_mrad"] == pytest.approx(1e3 * res.shot_angles[-1], rel=1e-12)
-    assert d["headline"]["peak_shoulder_force_N"] == pytest.approx(res.peak_shoulder_force, rel=1e-12)
-    np.testing.assert_allclose(d["track"]["v"], res.impact_points(200.0)[:, 1], rtol=1e-12)
-    target = sf.Target.named("standing", dispersion_mrad=0.8)
-    p = target.hit_probability(res.impact_points(200.0), 200.0)
-    assert d["headline"]["expected_hits"] == pytest.approx(p.sum(), rel=1e-9)
-    assert d["headline"]["p_any"] == pytest.approx(1 - np.prod(1 - p), rel=1e-9)  # no aim error: independent
+def test_the_page_reads_its_caps_and_defaults_from_the_schema(client):
+    status, head, body = client.get("/api/schema")
+    schema = json.loads(body)
+    assert schema["caps"]["population"] == S.MAX_POPULATION
+    knobs = {k["key"]: k for v in schema["requests"].values() for k in v}
+    assert knobs["population_n"]["high"] == S.MAX_POPULATION and knobs["tornado_points"]["high"] == S.MAX_OAT_POINTS
+    html = client.get("/")[2].decode()
+    script = client.get("/static/explore.js")[2].decode()
+    assert "<input" not in html and "max=" not in html  # every input is built from the schema
+    for number in (S.MAX_POPULATION, S.MAX_ROUNDS, S.MAX_OAT_POINTS):
+        import re
+
+        assert not re.search(rf"\b{number}\b", html + script), number
 
 
-@pytest.mark.parametrize("state, field", [({"K1": -5.0}, "K1"), ({"rounds": 0}, "rounds"),
-                                          ({"rounds": MAX_ROUNDS + 1}, "rounds"), ({"C2": "abc"}, "C2"),
-                                          ({"target": "rectangle", "width": 0.0}, "width"),
-                                          ({"range_m": -1.0}, "range_m"), ({"tau_c": 50.0}, "tau_c"),
-                                          ({"device": "laser"}, "device")])
-def test_bad_values_name_their_control(client, state, field):
-    r = client.post("/api/burst", json={"state": state})
-    assert r.status_code == 200 and r.json()["field"] == field and r.json()["error"]  # an answer the page shows
+@pytest.mark.parametrize("headers,code", [
+    ({"Host": "evil.example:80"}, 421), ({"Host": "rebind.attacker.test"}, 421),
+    ({"Origin": "http://evil.example"}, 403), ({"Sec-Fetch-Site": "cross-site"}, 403),
+    ({"Content-Type": "text/plain"}, 415)])
+def test_foreign_hosts_and_cross_site_requests_are_refused(client, headers, code):
+    status, out = client.json("/api/burst", {"state": {}}, headers=headers)
+    assert status == code and "error" in out
+    if "Host" in headers:
+        status, head, _ = client.get("/", headers=headers)
+        assert status == 421
 
 
-def test_requests_are_capped_and_malformed_ones_refused(client):
-    r = client.post("/api/population", json={"state": {}, "n": MAX_POPULATION + 1})
-    assert r.json()["field"] == "population_n"
-    assert client.post("/api/burst", content=b"not json").status_code == 400
-    assert client.post("/api/burst", content=b"x" * 70000).status_code == 413
-    assert "unknown controls" in client.post("/api/burst", json={"state": {"nope": 1}}).json()["error"]
+def test_same_origin_requests_pass(client):
+    origin = f"http://{client.host}:{client.port}"
+    status, out = client.json("/api/burst", {"state": {}}, headers={"Origin": origin, "Sec-Fetch-Site": "same-origin"})
+    assert status == 200 and "ok" in out
 
 
-def test_population_and_tornado_views(client):
-    p = client.post("/api/population", json={"state": {"rounds": 3}, "n": 200, "rel_sd": 0.1}).json()["ok"]
-    assert p["solved"] == 200 and len(p["v"]) == 600
-    t = client.post("/api/tornado", json={"state": {}, "output": "climb_last"}).json()["ok"]
-    oat = sf.sensitivity.oat(names=("K1", "K2", "C1", "C2"), points=5, objective="climb_last",
-                             target=sf.Target.named("standing", dispersion_mrad=1.0), progress=False)
-    assert [r["name"] for r in t["rows"]] == oat.ranking
-    assert t["rows"][0]["high"] == pytest.approx(1e3 * np.max(oat.curves[oat.ranking[0]]), rel=1e-12)
+def test_bodies_are_capped_read_in_pieces_and_timed(client, monkeypatch):
+    # A declared 1 GB body with 8 bytes sent: refused at once, not awaited.
+    t0 = time.perf_counter()
+    status, out = client.json("/api/burst", body=b'{"a": 1}', headers={"Content-Length": str(10**9)})
+    assert status == 413 and time.perf_counter() - t0 < 5
+    # A chunked body over the cap: stopped at the cap.
+    big = b'{"state": {}, "x": "' + b"a" * (A.MAX_BODY + 10) + b'"}'
+    chunks = b"".join(b"%x\r\n%s\r\n" % (len(big[i:i + 8192]), big[i:i + 8192]) for i in range(0, len(big), 8192))
+    req = (f"POST /api/burst HTTP/1.1\r\nHost: {client.host}:{client.port}\r\nContent-Type: application/json\r\n"
+           "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n").encode() + chunks + b"0\r\n\r\n"
+    assert client.raw(req)[0] == 413
+    # A body that never arrives: refused after the body timeout.
+    monkeypatch.setattr(A, "BODY_TIMEOUT_S", 0.5)
+    with socket.create_connection((client.host, client.port), timeout=10) as s:
+        s.sendall((f"POST /api/burst HTTP/1.1\r\nHost: {client.host}:{client.port}\r\n"
+                   "Content-Type: application/json\r\nContent-Length: 100\r\n\r\n{").encode())
+        assert s.recv(4096).split(b" ")[1] == b"408"
 
 
-def test_the_exported_scenario_reproduces_the_page(client, tmp_path, capsys):
-    state = {"K1": 3100.0, "C1": 250.0, "cartridge": "5.56x45-M855", "device": "two-port-brake", "rounds": 4,
-             "control": "trained", "model": "spatial", "range_m": 150.0}
-    view = client.post("/api/burst", json={"state": state}).json()["ok"]
-    toml = client.post("/api/scenario", json={"state": state}).text
-    path = tmp_path / "s.toml"
-    path.write_text(toml)
-    assert main(["simulate", "--config", str(path), "--json"]) == 0
-    record = json.loads(capsys.readouterr().out)
-    assert record["climb_last_mrad"] == pytest.approx(view["headline"]["climb_last_mrad"], rel=1e-12)
-    shown = view["headline"]["peak_shoulder_force_N"]
-    assert record["shoulder"]["peak_shoulder_force_N"] == pytest.approx(shown, rel=1e-12)
+@pytest.mark.parametrize("body", [b"[" * 60000, b"{", b"[1, 2]", b"\xff\xfe", b'"text"', b"{" * 30000 + b"}" * 30000])
+def test_malformed_bodies_are_400_never_500(client, body):
+    status, out = client.json("/api/burst", body=body)
+    assert status == 400 and "error" in out
 
 
-def test_range_card_view_and_the_notebook_and_host_paths(client, monkeypatch, capsys):
-    pytest.importorskip("py_ballisticcalc")
-    card = client.post("/api/rangecard", json={"state": {"rounds": 5, "aim_sd_mrad": 1.0}}).json()["ok"]
-    want = sf.rangecard.range_card(burst=sf.Burst(rounds=5), ranges="25:600:25",
-                                   target=sf.Target.named("standing", dispersion_mrad=1.0),
-                                   budget=sf.flight.ErrorBudget(aim_sd_mrad=1.0))
-    np.testing.assert_allclose(card["any"], want.columns["any"], rtol=1e-12)
-    # Outside IPython the notebook entry point gives the address of a running server.
-    import builtins
+@pytest.mark.parametrize("view,payload", [("burst", {"state": {}, "nn": 20}), ("population", {"state": {}, "n": 20}),
+                                          ("tornado", {"state": {}, "output": "climb_last"}),
+                                          ("burst", {"state": [1, 2]})])
+def test_unknown_request_keys_are_refused(client, view, payload):
+    status, out = client.json(f"/api/{view}", payload)
+    assert status == 400 and "error" in out
 
-    real_import = builtins.__import__
 
-    def no_ipython(name, *a, **kw):
-        if name.startswith("IPython"):
-            raise ImportError(name)
-        return real_import(name, *a, **kw)
+@pytest.mark.parametrize("view,payload,field", [
+    ("population", {"population_n": S.MAX_POPULATION + 1}, "population_n"),
+    ("population", {"population_n": 2.5}, "population_n"),
+    ("population", {"population_sd": float("nan")}, "population_sd"),
+    ("tornado", {"tornado_output": "nope"}, "tornado_output"),
+    ("tornado", {"tornado_points": 99}, "tornado_points"),
+    ("tornado", {"tornado_output": "psi_end"}, "tornado_output")])
+def test_request_values_are_checked_with_their_field(client, view, payload, field):
+    status, out = client.json(f"/api/{view}", body=json.dumps({"state": {}, **payload}).encode())
+    assert status == 200 and out["field"] == field, out
 
-    monkeypatch.setattr(builtins, "__import__", no_ipython)
-    url = sf.explore()
-    assert url.startswith("http://127.0.0.1:") and _Client(url).get("/api/schema").status_code == 200
-    monkeypatch.setattr(builtins, "__import__", real_import)
-    # Another host than 127.0.0.1 is served only with a warning.
-    from shoulderfire.explorer import app
 
-    monkeypatch.setattr(app.Server, "run", lambda self: None)
-    app.serve("0.0.0.0", 0, open_browser=False)
-    assert "warning" in capsys.readouterr().err
+def test_a_tornado_whose_solves_all_fail_is_an_answer(client):
+    unstable = {"control": "passive", "tau_c": 0.3, "Kp_theta": 5000.0, "Kd_theta": 0.0, "rounds": 20}
+    status, out = client.json("/api/tornado", {"state": unstable, "tornado_points": 3})
+    assert status == 200
+    if "ok" in out:
+        assert all(r["failed"] > 0 for r in out["ok"]["rows"])
+    else:
+        assert out["error"]
+
+
+def test_a_server_bug_is_a_500_that_says_so(client, monkeypatch):
+    def broken(*a, **k):
+        raise TypeError("a bug")
+
+    monkeypatch.setitem(S.VIEWS, "burst", broken)
+    status, out = client.json("/api/burst", {"state": {}})
+    assert status == 500 and out["internal"] is True and "internal error" in out["error"] and out["field"] is None
+
+
+def test_non_finite_values_in_an_answer_are_null():
+    assert json.loads(A.json_bytes({"a": [1.0, float("nan"), float("inf")], "b": {"c": -math.inf}})) == {
+        "a": [1.0, None, None], "b": {"c": None}}
+
+
+def test_work_is_sized_before_it_starts():
+    assert S.Work.max_steps(S.MAX_POPULATION, S.MAX_ROUNDS, "population_n") * S.MAX_POPULATION <= S.STEP_BUDGET
+    with pytest.raises(S.StateError) as info:
+        S.Work.max_steps(S.STEP_BUDGET // S.STEPS_PER_ROUND + 1, 1, "population_n")
+    assert info.value.field == "population_n"
+
+
+def test_a_stiff_population_stops_within_its_budget(client):
+    """The issue's request: 5000 shooters, tau_c 0.1 ms, Kp 1, 60 rounds at 300 rpm. Every
+    row stops at its share of the budget, so the request ends (it used to pin the server
+    for minutes), and says why rows are missing."""
+    stiff = {"tau_c": 1e-4, "Kp_theta": 1.0, "rounds": 60, "rate_rpm": 300.0}
+    t0 = time.perf_counter()
+    status, out = client.json("/api/population", {"state": stiff, "population_n": S.MAX_POPULATION})
+    elapsed = time.perf_counter() - t0
+    assert status == 200, out
+    answer = out.get("ok", out)
+    assert elapsed < 120, elapsed  # a hang guard, not a timing claim: the budget is about 2-4 s of work
+    if "ok" in out and answer["solved"] < answer["n"]:
+        assert "step limit" in answer["note"]
+
+
+def test_a_request_is_cancelled_when_its_client_goes(server, client, monkeypatch):
+    started, cancelled = threading.Event(), threading.Event()
+    real = S.population_view
+
+    def slow(state, n, rel_sd, seed=1, work=None):
+        started.set()
+        for _ in range(400):  # about 20 s unless cancelled
+            if work.cancel.is_set():
+                cancelled.set()
+                raise S.Cancelled()
+            time.sleep(0.05)
+        return real(state, n, rel_sd, seed, work)
+
+    monkeypatch.setattr(S, "population_view", slow)
+    monkeypatch.setitem(S.VIEWS, "population", lambda st, kv, work: S.population_view(st, 10, 0.1, work=work))
+    body = json.dumps({"state": {}}).encode()
+    s = socket.create_connection((client.host, client.port))
+    s.sendall((f"POST /api/population HTTP/1.1\r\nHost: {client.host}:{client.port}\r\n"
+               f"Content-Type: application/json\r\nContent-Length: {len(body)}\r\n\r\n").encode() + body)
+    assert started.wait(10)
+    s.close()  # the tab went away
+    assert cancelled.wait(5)
+
+
+def test_a_newer_request_of_the_same_page_supersedes_the_older(client, monkeypatch):
+    started = threading.Event()
+    real = S.VIEWS["population"]
+
+    def slow(st, kv, work):
+        started.set()
+        for _ in range(400):
+            work.check()
+            time.sleep(0.05)
+        return real(st, kv, work)
+
+    monkeypatch.setitem(S.VIEWS, "population", slow)
+    first = {}
+    t = threading.Thread(target=lambda: first.update(out=client.json("/api/population", {"state": {}, "page": "tab1"})))
+    t.start()
+    assert started.wait(10)
+    monkeypatch.setitem(S.VIEWS, "population", lambda st, kv, work: {"second": True})
+    assert client.json("/api/population", {"state": {}, "page": "tab1"})[1] == {"ok": {"second": True}}
+    t.join(10)
+    assert first["out"][1].get("cancelled") is True
+
+
+def test_the_server_stops_promptly_on_sigterm():
+    """With a browser's keep-alive connection open (what made it take 1-4 s)."""
+    import re
+    import signal
+    import subprocess
+    import sys
+
+    with subprocess.Popen([sys.executable, "-m", "shoulderfire", "explore", "--no-browser", "--port", "0"],
+                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:
+        line = proc.stdout.readline()
+        port = int(re.search(r"127\.0\.0\.1:(\d+)", line).group(1))
+        with socket.create_connection(("127.0.0.1", port)) as idle:
+            idle.sendall(f"GET /api/schema HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
+            idle.recv(65536)  # answered; the connection stays open, as a browser keeps it
+            t0 = time.perf_counter()
+            proc.send_signal(signal.SIGTERM)
+            proc.communicate(timeout=10)
+            stop_s = time.perf_counter() - t0
+    print(f"\nexplorer stop on SIGTERM with a keep-alive connection open: {stop_s:.2f} s")
+    assert proc.returncode is not None and stop_s < 3  # a hang guard; the measured time is printed
+
+
+def test_simulate_refuses_a_table_it_would_ignore(tmp_path, capsys):
+    path = tmp_path / "b.toml"
+    path.write_text("[budget]\naim_sd_mrad = 2.0\n")
+    assert main(["simulate", "--config", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "[budget]" in err and "aim_sd_mrad" in err
+    assert main(["simulate", "--aim-sd", "1"]) == 2
+    assert "target" in capsys.readouterr().err
+
+
+def test_simulate_aim_error_against_an_independent_quadrature():
+    """P(at least one hit) with a shared aim error, for a rectangle: the shared shift
+    integrated by Gauss-Hermite quadrature over scipy's normal CDFs (independent of the
+    package's hit code)."""
+    from scipy.stats import norm
+
+    res = sf.simulate(sf.Params(), sf.Burst(rounds=5))
+    target = sf.inputs.target.Target(width=0.4, height=0.6, dispersion_mrad=1.0)
+    r, aim = 200.0, 1.0  # r = sigma / s = 1: 12 nodes per axis
+    hits = res.hit_statistics(target, r, aim)
+    pts = res.impact_points(r)
+    s, g = 1e-3 * r * 1.0, 1e-3 * r * aim
+    x, w = np.polynomial.hermite_e.hermegauss(80)
+    w = w / w.sum()
+    sh, sv = np.meshgrid(g * x, g * x, indexing="ij")
+    ww = np.outer(w, w)
+
+    def p(k):
+        h, v = pts[k, 0] + sh, pts[k, 1] + sv
+        return ((norm.cdf((0.2 - h) / s) - norm.cdf((-0.2 - h) / s)) *
+                (norm.cdf((0.3 - v) / s) - norm.cdf((-0.3 - v) / s)))
+
+    miss_all = np.prod([1 - p(k) for k in range(5)], axis=0)
+    # The package's tensor Gauss-Hermite rule (12 nodes per axis at r = 1) is off by 1.6e-6
+    # here, not the 3e-7 metrics/hits.py states from 1-D checks (the trust issue's class).
+    assert hits["any"] == pytest.approx(float((ww * (1 - miss_all)).sum()), abs=5e-6)
+    tot = math.hypot(s, g)  # the per-shot marginals: the shift only widens each shot's normal
+    first = ((norm.cdf((0.2 - pts[0, 0]) / tot) - norm.cdf((-0.2 - pts[0, 0]) / tot)) *
+             (norm.cdf((0.3 - pts[0, 1]) / tot) - norm.cdf((-0.3 - pts[0, 1]) / tot)))
+    assert hits["first"] == pytest.approx(first, abs=1e-12)

@@ -140,7 +140,7 @@ CONTROLS_TABLE: Tuple[Control, ...] = (
            filled_by="device"),
     Control("cartridge", "ammunition", "cartridge: a preset fills the fields below (custom: the half-sine "
             "pulse of these numbers)", default="custom", choices=("custom",) + tuple(CARTRIDGES)),
-    _burst("impulse", "recoil impulse per shot", "N s", 1.0, 2.0, 20.0, filled_by="cartridge", log=True),
+    _burst("impulse", "recoil impulse per shot (a cartridge's in-bore share kept)", "N s", 1.0, 2.0, 20.0, filled_by="cartridge", log=True),
     _burst("barrel_time", "time from shot start to muzzle exit", "ms", 1e3, 0.2, 3.0, filled_by="cartridge",
            log=True),
     _burst("muzzle_velocity", "muzzle velocity", "m/s", 1.0, 300.0, 1200.0, filled_by="cartridge"),
@@ -335,8 +335,12 @@ def build(state: Mapping[str, Any]) -> Built:
             warnings.simplefilter("ignore")  # implausible values are the user's to explore
             params = config.params_from({"params": t["params"]}, {}, None)
             burst = config.burst_from({k: t[k] for k in ("burst", "ammunition") if k in t}, {}, {})
-            if t.get("cartridge_overrides"):
-                burst = burst.replace(**t["cartridge_overrides"])
+            over = dict(t.get("cartridge_overrides", {}))
+            if "impulse" in over and burst.bore_impulse is not None:
+                # A cartridge's impulse set by hand keeps the cartridge's in-bore share.
+                over["bore_impulse"] = burst.bore_impulse * over["impulse"] / burst.impulse
+            if over:
+                burst = burst.replace(**over)
             target = config.target_from({"target": t["target"]}, {})
             assert target is not None  # a state always has a target (its default: standing)
             rng = check_range(t["explore"]["range_m"])

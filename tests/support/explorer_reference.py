@@ -1,0 +1,54 @@
+"""The explorer's numbers by the public API alone: an explorer state (its presets and the
+fields set) turned into Params, Burst and Target with the package's own constructors and
+preset functions, and the headline numbers computed from them. The explorer's tests
+check the page and the server against this, not against the explorer's own code."""
+import shoulderfire as sf
+from shoulderfire.inputs import devices
+from shoulderfire.inputs.control import FIELDS as CONTROL_FIELDS
+from shoulderfire.inputs.target import TARGETS, Target
+
+BURST_SHOTS = ("impulse", "barrel_time", "muzzle_velocity")
+DEVICE_FIELDS = ("eta", "kappa_v", "kappa_h")
+
+
+def api_objects(state):
+    """(params, burst, target, range_m, aim_sd_mrad, method) of an explorer state."""
+    spatial = state.get("model", "planar") == "spatial"
+    cls = sf.SpatialParams if spatial else sf.Params
+    given = {k: float(v) for k, v in state.items() if k in cls.FIELDS}
+    params = cls(**{k: v for k, v in given.items() if k not in CONTROL_FIELDS})
+    params = params.with_control(state.get("control", "passive"),
+                                 **{k: v for k, v in given.items() if k in CONTROL_FIELDS})
+    device = {**devices.device(state.get("device", "bare")).fields(),
+              **{k: float(state[k]) for k in DEVICE_FIELDS if k in state}}
+    timing = {"rounds": int(state.get("rounds", 3)), "rate_rpm": float(state.get("rate_rpm", 600.0))}
+    shots = {k: float(state[k]) for k in BURST_SHOTS if k in state}
+    cartridge = state.get("cartridge", "custom")
+    if cartridge == "custom":
+        burst = sf.Burst(**timing, **shots, **device)
+    else:
+        burst = sf.Burst.from_cartridge(cartridge=cartridge, **timing).replace(**device)
+        if "impulse" in shots and burst.bore_impulse is not None:  # the cartridge's in-bore share kept
+            shots["bore_impulse"] = burst.bore_impulse * shots["impulse"] / burst.impulse
+        if shots:
+            burst = burst.replace(**shots)
+    dispersion = float(state.get("dispersion_mrad", 1.0))
+    name = state.get("target", "standing")
+    if name in TARGETS:
+        target = Target.named(name, dispersion_mrad=dispersion)
+    else:
+        target = Target(width=float(state.get("width", 0.5)), height=float(state.get("height", 1.0)), shape=name,
+                        dispersion_mrad=dispersion)
+    return (params, burst, target, float(state.get("range_m", 100.0)), float(state.get("aim_sd_mrad", 0.0)),
+            state.get("method", "dopri5"))
+
+
+def api_headline(state):
+    """The headline numbers the page shows for ``state``, by the API."""
+    params, burst, target, range_m, aim, method = api_objects(state)
+    res = sf.simulate(params, burst, method=method)
+    hits = res.hit_statistics(target, range_m, aim)
+    return {"climb_last_mrad": 1e3 * float(res.shot_angles[-1]), "peak_shoulder_force_N": float(res.peak_shoulder_force),
+            "free_recoil_velocity_m_s": float(res.free_recoil_velocity),
+            "free_recoil_energy_J": float(res.free_recoil_energy),
+            "p_first": hits["first"], "p_any": hits["any"], "expected_hits": hits["expected"]}
