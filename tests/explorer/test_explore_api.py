@@ -195,8 +195,11 @@ def test_random_states_round_trip_through_the_toml_the_cli_and_the_api(client, t
     import contextlib
     import io
 
+    import warnings
+
     buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
+    with contextlib.redirect_stdout(buf), warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the CLI prints the API's warnings; the numbers are compared
         assert main(["simulate", "--config", str(path), "--json", "-q"]) == 0
     record = json.loads(buf.getvalue())
     h = view["headline"]

@@ -45,9 +45,13 @@ def api_objects(state):
 
 def api_headline(state):
     """The headline numbers the page shows for ``state``, by the API."""
-    params, burst, target, range_m, aim, method = api_objects(state)
-    res = sf.simulate(params, burst, method=method)
-    hits = res.hit_statistics(target, range_m, aim)
+    import warnings
+
+    with warnings.catch_warnings():  # the page shows the API's warnings; here only the numbers count
+        warnings.simplefilter("ignore")
+        params, burst, target, range_m, aim, method = api_objects(state)
+        res = sf.simulate(params, burst, method=method)
+        hits = res.hit_statistics(target, range_m, aim)
     return {"climb_last_mrad": 1e3 * float(res.shot_angles[-1]), "peak_shoulder_force_N": float(res.peak_shoulder_force),
             "free_recoil_velocity_m_s": float(res.free_recoil_velocity),
             "free_recoil_energy_J": float(res.free_recoil_energy),

@@ -331,20 +331,18 @@ def build(state: Mapping[str, Any]) -> Built:
     t = tables(state)
     s = parse(state)
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # implausible values are the user's to explore
-            params = config.params_from({"params": t["params"]}, {}, None)
-            burst = config.burst_from({k: t[k] for k in ("burst", "ammunition") if k in t}, {}, {})
-            over = dict(t.get("cartridge_overrides", {}))
-            if "impulse" in over and burst.bore_impulse is not None:
-                # A cartridge's impulse set by hand keeps the cartridge's in-bore share.
-                over["bore_impulse"] = burst.bore_impulse * over["impulse"] / burst.impulse
-            if over:
-                burst = burst.replace(**over)
-            target = config.target_from({"target": t["target"]}, {})
-            assert target is not None  # a state always has a target (its default: standing)
-            rng = check_range(t["explore"]["range_m"])
-            aim = ErrorBudget(aim_sd_mrad=t["explore"]["aim_sd_mrad"]).aim_sd_mrad
+        params = config.params_from({"params": t["params"]}, {}, None)
+        burst = config.burst_from({k: t[k] for k in ("burst", "ammunition") if k in t}, {}, {})
+        over = dict(t.get("cartridge_overrides", {}))
+        if "impulse" in over and burst.bore_impulse is not None:
+            # A cartridge's impulse set by hand keeps the cartridge's in-bore share.
+            over["bore_impulse"] = burst.bore_impulse * over["impulse"] / burst.impulse
+        if over:
+            burst = burst.replace(**over)
+        target = config.target_from({"target": t["target"]}, {})
+        assert target is not None  # a state always has a target (its default: standing)
+        rng = check_range(t["explore"]["range_m"])
+        aim = ErrorBudget(aim_sd_mrad=t["explore"]["aim_sd_mrad"]).aim_sd_mrad
     except StateError:
         raise
     except InputError as e:
@@ -607,10 +605,23 @@ VIEWS: Dict[str, Callable[..., Any]] = {
 }
 
 
+#: One computation at a time: the warnings are caught per request (the filters are
+#: process-wide), and two solves would only share the same cores.
+_COMPUTE = threading.Lock()
+
+
 def answer(view: str, payload: Mapping[str, Any], work: Optional[Work] = None) -> Any:
-    """A view's answer to a request body (already parsed JSON)."""
+    """A view's answer to a request body (already parsed JSON). The warnings the API gave
+    on the way (an implausible parameter, a quadrature's error bound) come with a dict
+    answer as ``warnings``, for the page to show: nothing is silenced."""
     st, kv = request_values(view, payload)
-    return VIEWS[view](st, kv, work or _no_work())
+    with _COMPUTE, warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = VIEWS[view](st, kv, work or _no_work())
+    notes = list(dict.fromkeys(str(w.message) for w in caught))
+    if isinstance(out, dict) and notes:
+        out["warnings"] = notes
+    return out
 
 
 __all__: Sequence[str] = ("CONTROLS_TABLE", "REQUESTS", "StateError", "RequestError", "Cancelled", "build",

@@ -292,7 +292,7 @@ async function refresh(t0 = performance.now()) {
   const data = await post("burst", {state});
   if (!data) return;
   clearMessages(controls.map(c => c.key));
-  status("");
+  status(data.warnings ? "warning: " + data.warnings.join("; ") : "");
   last = data;
   showValues(data.shown, data.overridden);
   drawBurst(data);
