@@ -1,19 +1,26 @@
-"""The explorer in a real browser: Debian's chromium driven by Playwright. The page's
-numbers and curves against `sf.simulate`, a dragged slider and a typed value, an inline
-message for a bad value, the scenario export reproduced, two tabs apart, no console error
-and no request beyond 127.0.0.1. Screenshots of every state, and the measured latencies,
-go to $SHOULDERFIRE_ARTIFACTS (default: the test's tmp folder)."""
+"""The explorer in a real browser: Debian's chromium driven by Playwright. Every preset
+and control chosen on the page gives the API's headline numbers exactly (the page keeps
+the full values in data-value); a dragged slider solves the value its box shows; bad
+values land beside their control; the export reproduces the page; a 300,000-point cloud
+does not freeze it; at 1400, 1000 and 800 px no two labelled elements overlap and no plot
+is under 320 px. The waits are on the page's own answer counter, never fixed sleeps.
+Screenshots and the measured latencies go to $SHOULDERFIRE_ARTIFACTS (default: the
+test's tmp folder)."""
 import json
 import os
 import shutil
 import statistics
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
+from explorer_reference import api_headline
 
-import shoulderfire as sf
 from shoulderfire.cli import main
+from shoulderfire.inputs.ammunition import CARTRIDGES
+from shoulderfire.inputs.control import CONTROLS
+from shoulderfire.inputs.devices import DEVICES
 
 CHROMIUM = os.environ.get("SHOULDERFIRE_CHROMIUM", shutil.which("chromium") or "/usr/bin/chromium")
 REQUIRED = os.environ.get("SHOULDERFIRE_BROWSER_TESTS") == "1"  # CI: a missing browser is a failure
@@ -23,7 +30,12 @@ if not REQUIRED:
         pytest.skip("no chromium", allow_module_level=True)
 from playwright.sync_api import sync_playwright  # noqa: E402
 
+from shoulderfire.explorer import state as S  # noqa: E402
 from shoulderfire.explorer.app import Server  # noqa: E402
+
+pytestmark = pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")
+HEADLINE = {"climb": "climb_last_mrad", "force": "peak_shoulder_force_N", "free-recoil": "free_recoil_velocity_m_s",
+            "p-first": "p_first", "p-any": "p_any", "expected": "expected_hits"}
 
 
 @pytest.fixture(scope="module")
@@ -51,149 +63,257 @@ def browser():
 class Page:
     """One tab, with its console errors and every URL it asked for."""
 
-    def __init__(self, browser, server):
-        self.ctx = browser.new_context(viewport={"width": 1280, "height": 800}, accept_downloads=True)
+    def __init__(self, browser, server, width=1400, height=900):
+        self.ctx = browser.new_context(viewport={"width": width, "height": height}, accept_downloads=True)
         self.page = self.ctx.new_page()
         self.errors, self.urls = [], []
         self.page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
         self.page.on("pageerror", lambda e: self.errors.append(str(e)))
         self.page.on("request", lambda r: self.urls.append(r.url))
         self.page.goto(server.url)
-        self.wait_drawn(1)
+        self.page.wait_for_function("window.__drawn >= 1 && window.__idle()", timeout=20000)
 
-    def wait_drawn(self, n):
-        self.page.wait_for_function(f"window.__drawn >= {n}", timeout=20000)
+    def act(self, action):
+        """Do ``action`` and wait until the page has answered it and nothing is pending."""
+        n = self.page.evaluate("window.__answers")
+        action()
+        self.page.wait_for_function(f"window.__answers > {n} && window.__idle()", timeout=30000)
 
-    def settle(self):
-        """Until no request of the burst view is in flight and the page shows the newest."""
-        self.page.wait_for_function("!pending && (!inflight.burst || inflight.burst.signal.aborted || true)")
-        self.page.wait_for_load_state("networkidle")
+    def choose(self, key, value):
+        self.act(lambda: self.page.select_option(f"#in-{key}", value))
+
+    def type(self, key, text):
+        def do():
+            self.page.fill(f"#in-{key}", text)
+            self.page.press(f"#in-{key}", "Enter")
+        self.act(do)
 
     def headline(self):
-        return {k: float(self.page.inner_text(f"#{k}")) for k in ("climb", "force", "p-first", "p-any", "expected")}
+        return {k: float(self.page.get_attribute(f"#{k}", "data-value")) for k in HEADLINE}
+
+    def state(self):
+        return self.page.evaluate("JSON.parse(JSON.stringify(state))")
 
     def shot(self, artifacts, name):
-        self.page.screenshot(path=str(artifacts / f"{name}.png"))
+        self.page.screenshot(path=str(artifacts / f"{name}.png"), full_page=True)
+
+    def close(self):
+        assert self.errors == []
+        assert all(u.startswith(self.page.url.split("/")[0] + "//" + self.page.url.split("/")[2])
+                   or u.startswith(("data:", "blob:")) for u in self.urls), self.urls
+        self.ctx.close()
 
 
-def _check_against_simulate(page, params, burst, range_m=100.0, dispersion=1.0):
-    res = sf.simulate(params, burst)
-    h = page.headline()
-    assert h["climb"] == pytest.approx(1e3 * res.shot_angles[-1], rel=1e-3)  # 4 digits on the page
-    assert h["force"] == pytest.approx(res.peak_shoulder_force, rel=1e-3)
-    p = sf.Target.named("standing", dispersion_mrad=dispersion).hit_probability(res.impact_points(range_m), range_m)
-    assert h["expected"] == pytest.approx(p.sum(), abs=1.5e-3)
-    # The curve itself: the page's pitch samples against simulate at the same times.
-    last = page.page.evaluate("last.curves")
-    t = np.array(last["t_ms"]) * 1e-3
-    ref = sf.simulate(params, burst, t_eval=t)
-    np.testing.assert_allclose(np.array(last["pitch_mrad"]) * 1e-3, ref.pitch, rtol=1e-9, atol=1e-12)
+def _assert_is_the_api(tab, state=None):
+    state = tab.state() if state is None else state
+    ref = api_headline(state)
+    shown = tab.headline()
+    for k, key in HEADLINE.items():
+        assert shown[k] == ref[key], (k, state)
 
 
-def test_the_page_loads_shows_simulate_and_follows_its_controls(browser, server, artifacts):
-    tab = Page(browser, server)
-    page = tab.page
-    _check_against_simulate(tab, sf.Params(), sf.Burst())
-    tab.shot(artifacts, "1-defaults")
-    # Drag the K1 slider with the keyboard, as a user does: 15 steps right, faster than
-    # the page can redraw; the newest value wins.
-    slider = page.locator("#sl-K1")
+@pytest.fixture(scope="module")
+def tab(browser, server):
+    t = Page(browser, server)
+    yield t
+    t.close()
+
+
+@pytest.mark.parametrize("key,value", [("control", c) for c in CONTROLS] + [("device", d) for d in DEVICES]
+                         + [("cartridge", c) for c in CARTRIDGES] + [("model", "spatial"), ("method", "dop853")])
+def test_every_preset_chosen_on_the_page_gives_the_api_numbers(tab, key, value):
+    tab.page.click("#reset")
+    tab.page.wait_for_function("window.__idle()")
+    if key == "control":
+        tab.type("rounds", "10")
+    tab.choose(key, value)
+    state = tab.state()
+    assert state[key] == value
+    _assert_is_the_api(tab, state)
+    # The preset's fields show its values, not the old ones: what is solved is shown.
+    view = S.answer("burst", {"state": state})
+    for c in S.CONTROLS_TABLE:
+        if c.filled_by == key and c.key in view["shown"]:
+            text = tab.page.input_value(f"#in-{c.key}")
+            want = view["shown"][c.key]
+            assert (text == "inf" and want == "inf") or float(text) == pytest.approx(want * c.scale, rel=1e-11), c.key
+
+
+def test_a_field_edited_after_its_preset_overrides_it_visibly(tab):
+    tab.page.click("#reset")
+    tab.choose("device", "three-port-brake")
+    tab.type("eta", "0.2")
+    assert tab.page.get_attribute('.ctl[data-key="eta"]', "class").split().count("overridden") == 1
+    assert tab.page.is_visible('.ctl[data-key="eta"] .override')
+    _assert_is_the_api(tab)
+    tab.choose("device", "two-port-brake")  # a new preset takes its fields back
+    assert "eta" not in tab.state() and "overridden" not in tab.page.get_attribute('.ctl[data-key="eta"]', "class")
+    _assert_is_the_api(tab)
+
+
+@pytest.mark.parametrize("control", [c for c in S.CONTROLS_TABLE if c.choices is None], ids=lambda c: c.key)
+def test_every_slider_solves_the_value_its_box_shows(tab, control):
+    tab.page.click("#reset")
+    tab.page.wait_for_function("window.__idle()")
+    if control.spatial:
+        tab.choose("model", "spatial")
+    if control.key in ("width", "height"):
+        tab.choose("target", "rectangle")
+    slider = tab.page.locator(f"#sl-{control.key}")
     slider.focus()
-    for _ in range(15):
-        page.keyboard.press("ArrowRight")
-    tab.settle()
-    page.wait_for_timeout(300)
-    tab.settle()
-    k1 = float(page.input_value("#in-K1"))
-    assert k1 > 2000.0
-    state_k1 = page.evaluate("state.K1")
-    assert state_k1 == pytest.approx(k1, rel=1e-3)
-    _check_against_simulate(tab, sf.Params(K1=state_k1), sf.Burst())
-    tab.shot(artifacts, "2-slider")
-    # Type a value and press Enter.
-    page.fill("#in-C2", "35")
-    page.press("#in-C2", "Enter")
-    tab.settle()
-    page.wait_for_function("Math.abs(state.C2 - 35) < 1e-9")
-    page.wait_for_timeout(300)
-    tab.settle()
-    _check_against_simulate(tab, sf.Params(K1=state_k1, C2=35.0), sf.Burst())
-    tab.shot(artifacts, "3-typed")
-    # A bad value: an inline message beside the control, the page stays up.
-    page.fill("#in-K1", "-5")
-    page.press("#in-K1", "Enter")
-    page.wait_for_function("document.querySelector('.msg[data-for=\"K1\"]').textContent.length > 0")
-    assert "K1" in page.inner_text('.msg[data-for="K1"]')
-    tab.shot(artifacts, "4-bad-value")
-    page.click("#reset")
-    page.wait_for_function("document.querySelector('.msg[data-for=\"K1\"]').textContent.length === 0")
-    # The population cloud and the tornado, on demand.
-    page.click("#run-population")
-    page.wait_for_function("window.__populationMs !== undefined", timeout=20000)
-    page.click("#run-tornado")
-    page.wait_for_function("document.querySelector('#plot-extra rect[fill=\"#5b8cc0\"]') !== null")
-    tab.shot(artifacts, "5-population-tornado")
-    assert tab.errors == []
-    assert all(u.startswith(server.url) or u.startswith(("data:", "blob:")) for u in tab.urls), tab.urls
-    tab.ctx.close()
+
+    at_top = control.default == float("inf") or control.default >= control.high
+    key = "ArrowLeft" if at_top else "ArrowRight"
+
+    def drag():
+        for _ in range(40 if control.integer else 120):
+            tab.page.keyboard.press(key)
+    tab.act(drag)
+    text = tab.page.input_value(f"#in-{control.key}")
+    state = tab.state()
+    # The box shows the solved value exactly (up to the unit's scale), and it is a round number.
+    assert float(text) == pytest.approx(state[control.key] * control.scale, rel=1e-12)
+    assert len(text.replace("-", "").replace(".", "").lstrip("0")) <= 4
+    _assert_is_the_api(tab, state)
+    # A typed value stays as typed: the thumb follows it, never the other way round.
+    typed = "0.123" if control.high <= 1 else "3" if control.integer else f"{0.4 * (control.low + control.high):.5g}"
+    tab.type(control.key, typed)
+    assert tab.page.input_value(f"#in-{control.key}") == typed
+    assert tab.state()[control.key] == pytest.approx(float(typed) / control.scale, rel=1e-15)
+
+
+@pytest.mark.parametrize("key,text,field", [("K1", "-5", "K1"), ("aim_sd_mrad", "-1", "aim_sd_mrad"),
+                                            ("rounds", "NaN", "rounds"), ("rate_rpm", "abc", "rate_rpm")])
+def test_a_bad_value_is_shown_beside_its_control_and_the_views_are_marked_stale(tab, key, text, field):
+    tab.page.click("#reset")
+    tab.page.wait_for_function("window.__idle()")
+    tab.type(key, text)
+    msg = tab.page.inner_text(f'.msg[data-for="{field}"]')
+    assert msg and "`" not in msg  # the names as code, not backticks
+    assert "stale" in tab.page.get_attribute("#plot-pitch", "class", strict=False) or \
+        tab.page.evaluate("document.getElementById('plot-pitch').closest('.view').classList.contains('stale')")
+    tab.page.click("#reset")
+    tab.page.wait_for_function(f"document.querySelector('.msg[data-for=\"{field}\"]').textContent === '' "
+                               "&& window.__idle()")
+    assert not tab.page.evaluate("document.getElementById('plot-pitch').closest('.view').classList.contains('stale')")
 
 
 def test_the_exported_scenario_reproduces_the_page(browser, server, tmp_path, capsys):
     tab = Page(browser, server)
-    page = tab.page
-    page.select_option("#in-cartridge", "5.56x45-M855")
-    page.select_option("#in-device", "two-port-brake")
-    page.fill("#in-rounds", "5")
-    page.press("#in-rounds", "Enter")
-    page.wait_for_timeout(400)
-    tab.settle()
-    with page.expect_download() as dl:
-        page.click("#export-scenario")
+    tab.choose("cartridge", "5.56x45-M855")
+    tab.choose("device", "two-port-brake")
+    tab.choose("control", "trained")
+    tab.type("rounds", "5")
+    tab.type("aim_sd_mrad", "2")
+    with tab.page.expect_download() as dl:
+        tab.page.click("#export-scenario")
     path = tmp_path / "scenario.toml"
     dl.value.save_as(str(path))
     shown = tab.headline()
-    assert main(["simulate", "--config", str(path), "--json"]) == 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert main(["simulate", "--config", str(path), "--json"]) == 0
     record = json.loads(capsys.readouterr().out)
-    assert record["climb_last_mrad"] == pytest.approx(shown["climb"], rel=1e-3)
-    assert record["shoulder"]["peak_shoulder_force_N"] == pytest.approx(shown["force"], rel=1e-3)
-    assert tab.errors == []
-    tab.ctx.close()
+    assert record["climb_last_mrad"] == shown["climb"]
+    assert record["shoulder"]["peak_shoulder_force_N"] == shown["force"]
+    assert (record["hits"]["first"], record["hits"]["any"], record["hits"]["expected"]) == (
+        shown["p-first"], shown["p-any"], shown["expected"])
+    tab.close()
 
 
 def test_tabs_keep_their_own_state(browser, server):
     a, b = Page(browser, server), Page(browser, server)
-    a.page.fill("#in-K1", "4000")
-    a.page.press("#in-K1", "Enter")
-    a.page.wait_for_function("Math.abs(state.K1 - 4000) < 1e-9")
-    a.settle()
-    a.page.wait_for_timeout(300)
-    assert b.page.evaluate("state.K1") == 2000.0
+    a.type("K1", "4000")
+    assert b.page.evaluate("state.K1") is None and b.page.input_value("#in-K1") == "2000"
     assert a.headline()["climb"] != b.headline()["climb"]
-    a.ctx.close()
-    b.ctx.close()
+    a.close()
+    b.close()
+
+
+def test_a_large_cloud_does_not_freeze_the_page(browser, server, artifacts):
+    tab = Page(browser, server)
+    tab.type("rounds", str(S.MAX_ROUNDS))
+    tab.choose("model", "spatial")
+    tab.page.fill("#population_n", str(S.MAX_POPULATION))
+    tab.act(lambda: tab.page.click("#run-population"))
+    n = tab.page.evaluate("cloud.h.length")
+    assert n == S.MAX_POPULATION * S.MAX_ROUNDS
+    tab.type("K1", "3000")  # the page still answers and redraws with the cloud on it
+    _assert_is_the_api(tab)
+    tab.shot(artifacts, "large-cloud")
+    tab.close()
+
+
+def _boxes(page):
+    """Every labelled element's box: labels, inputs, buttons, headline numbers, plots and
+    the texts inside the plots."""
+    return page.evaluate("""() => {
+      const sel = 'label, input, select, button, .num, svg text, #status';
+      return [...document.querySelectorAll(sel)].filter(e => e.offsetParent !== null || e instanceof SVGElement)
+        .map(e => { const r = e.getBoundingClientRect();
+          return {tag: e.tagName, id: e.id || e.textContent.slice(0, 24), x: r.x, y: r.y, w: r.width, h: r.height,
+                  svg: e instanceof SVGElement ? e.ownerSVGElement.id : null,
+                  inside: e.closest('label') ? 1 : 0}; })
+        .filter(b => b.w > 0 && b.h > 0);
+    }""")
+
+
+def _overlaps(boxes):
+    def hit(a, b):
+        return a["x"] + 1 < b["x"] + b["w"] and b["x"] + 1 < a["x"] + a["w"] and \
+            a["y"] + 1 < b["y"] + b["h"] and b["y"] + 1 < a["y"] + a["h"]
+    flat = [b for b in boxes if not b["inside"] and b["tag"] not in ("LABEL",)]
+    texts = [b for b in boxes if b["tag"] == "text"]
+    bad = [(a["id"], b["id"]) for i, a in enumerate(flat) for b in flat[i + 1:]
+           if a["tag"] != "text" and b["tag"] != "text" and hit(a, b)]
+    bad += [(a["id"], b["id"]) for i, a in enumerate(texts) for b in texts[i + 1:] if a["svg"] == b["svg"] and hit(a, b)]
+    return bad
+
+
+@pytest.mark.parametrize("width", [1400, 1000, 800])
+def test_the_layout_holds_at_every_width(browser, server, artifacts, width):
+    tab = Page(browser, server, width=width)
+    tab.type("rounds", "10")
+    tab.choose("control", "trained")
+    tab.act(lambda: tab.page.click("#run-population"))
+    tab.act(lambda: tab.page.click("#run-tornado"))
+    assert _overlaps(_boxes(tab.page)) == []
+    plots = tab.page.evaluate("""() => [...document.querySelectorAll('#views svg')]
+        .filter(s => s.closest('.view').hidden === false).map(s => [s.id, s.getBoundingClientRect().width])""")
+    assert {p[0] for p in plots} == {"plot-recoil", "plot-pitch", "plot-track", "plot-force", "plot-extra"}
+    assert all(w >= 320 for _, w in plots), plots  # the yaw panel is hidden in the planar model
+    tab.shot(artifacts, f"layout-{width}")
+    tab.close()
+
+
+def test_empty_panels_are_hidden_until_they_have_something_to_show(browser, server):
+    tab = Page(browser, server)
+    visible = lambda i: tab.page.evaluate(f"!document.getElementById('{i}').closest('.view').hidden")  # noqa: E731
+    assert not visible("plot-yaw") and not visible("plot-extra")
+    tab.choose("model", "spatial")
+    assert visible("plot-yaw")
+    tab.act(lambda: tab.page.click("#run-rangecard"))
+    assert visible("plot-extra")
+    status = tab.page.inner_text("#status")
+    assert "range card" in status or "ballistics" in status  # the status says what was drawn, not the old news
+    tab.close()
 
 
 def test_latency_is_measured(browser, server, artifacts):
     """The redraw latency of a control change and of a 1,000-shooter population, measured
     in the browser and written out (a number to report, not a timed assertion)."""
     tab = Page(browser, server)
-    page = tab.page
-    page.evaluate("window.__latencies = []")
-    for v in np.linspace(1500, 3500, 25):  # one change a frame, then let each draw
-        page.evaluate(f"changed('K1', {v})")
-        page.wait_for_timeout(60)
-    tab.settle()
-    page.wait_for_timeout(300)
-    burst_ms = page.evaluate("window.__latencies")
+    tab.page.evaluate("window.__latencies = []")
+    for v in np.linspace(1500, 3500, 25):
+        tab.act(lambda v=v: tab.page.evaluate(f"changed('K1', {v})"))
+    burst_ms = tab.page.evaluate("window.__latencies")
     pops = []
     for _ in range(5):
-        page.evaluate("window.__populationMs = undefined")
-        page.click("#run-population")
-        page.wait_for_function("window.__populationMs !== undefined", timeout=20000)
-        pops.append(page.evaluate("window.__populationMs"))
+        tab.act(lambda: tab.page.click("#run-population"))
+        pops.append(tab.page.evaluate("window.__populationMs"))
     report = {"burst_redraw_ms": {"median": statistics.median(burst_ms), "max": max(burst_ms), "n": len(burst_ms)},
               "population_1000_ms": {"median": statistics.median(pops), "max": max(pops), "n": len(pops)}}
     (artifacts / "latency.json").write_text(json.dumps(report, indent=2))
     print("\nexplorer latency:", json.dumps(report))
-    assert len(burst_ms) >= 5 and tab.errors == []
-    tab.ctx.close()
+    assert len(burst_ms) == 25
+    tab.close()
