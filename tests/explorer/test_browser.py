@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from explorer_reference import api_headline
 
+from explorer_reference import api_headline
 from shoulderfire.cli import main
 from shoulderfire.inputs.ammunition import CARTRIDGES
 from shoulderfire.inputs.control import CONTROLS
@@ -266,7 +266,8 @@ def _overlaps(boxes):
     texts = [b for b in boxes if b["tag"] == "text"]
     bad = [(a["id"], b["id"]) for i, a in enumerate(flat) for b in flat[i + 1:]
            if a["tag"] != "text" and b["tag"] != "text" and hit(a, b)]
-    bad += [(a["id"], b["id"]) for i, a in enumerate(texts) for b in texts[i + 1:] if a["svg"] == b["svg"] and hit(a, b)]
+    bad += [(a["id"], b["id"]) for i, a in enumerate(texts) for b in texts[i + 1:]
+            if a["svg"] == b["svg"] and hit(a, b)]
     return bad
 
 
@@ -288,7 +289,7 @@ def test_the_layout_holds_at_every_width(browser, server, artifacts, width):
 
 def test_empty_panels_are_hidden_until_they_have_something_to_show(browser, server):
     tab = Page(browser, server)
-    visible = lambda i: tab.page.evaluate(f"!document.getElementById('{i}').closest('.view').hidden")  # noqa: E731
+    visible = lambda i: tab.page.evaluate(f"!document.getElementById('{i}').closest('.view').hidden")
     assert not visible("plot-yaw") and not visible("plot-extra")
     tab.choose("model", "spatial")
     assert visible("plot-yaw")

@@ -7,15 +7,15 @@ import math
 import socket
 import threading
 import time
-import tomllib
 
 import numpy as np
 import pytest
-from explorer_reference import api_headline, api_objects
+import tomllib
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import shoulderfire as sf
+from explorer_reference import api_headline, api_objects
 from shoulderfire.cli import main
 from shoulderfire.inputs.ammunition import CARTRIDGES
 from shoulderfire.inputs.control import CONTROLS
@@ -23,9 +23,9 @@ from shoulderfire.inputs.devices import DEVICES
 
 pytest.importorskip("starlette")
 pytest.importorskip("uvicorn")
-from shoulderfire.explorer import app as A  # noqa: E402
-from shoulderfire.explorer import state as S  # noqa: E402
-from shoulderfire.explorer.app import Server  # noqa: E402
+from shoulderfire.explorer import app as A
+from shoulderfire.explorer import state as S
+from shoulderfire.explorer.app import Server
 
 pytestmark = pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")
 
@@ -47,7 +47,8 @@ class _Client:
                 data += piece
         head, _, body = data.partition(b"\r\n\r\n")
         status = int(head.split(b" ")[1])
-        return status, {k.lower(): v for k, v in (line.split(": ", 1) for line in head.decode().split("\r\n")[1:])}, body
+        lines = head.decode().split("\r\n")[1:]
+        return status, {k.lower(): v for k, v in (line.split(": ", 1) for line in lines)}, body
 
     def post(self, path, payload=None, body=None, headers=None):
         body = json.dumps(payload).encode() if body is None else body
@@ -194,7 +195,6 @@ def test_random_states_round_trip_through_the_toml_the_cli_and_the_api(client, t
     assert tables["simulate"] == {"range_m": view["shown"]["range_m"], "aim_sd_mrad": view["shown"]["aim_sd_mrad"]}
     import contextlib
     import io
-
     import warnings
 
     buf = io.StringIO()

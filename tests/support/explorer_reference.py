@@ -52,7 +52,8 @@ def api_headline(state):
         params, burst, target, range_m, aim, method = api_objects(state)
         res = sf.simulate(params, burst, method=method)
         hits = res.hit_statistics(target, range_m, aim)
-    return {"climb_last_mrad": 1e3 * float(res.shot_angles[-1]), "peak_shoulder_force_N": float(res.peak_shoulder_force),
+    return {"climb_last_mrad": 1e3 * float(res.shot_angles[-1]),
+            "peak_shoulder_force_N": float(res.peak_shoulder_force),
             "free_recoil_velocity_m_s": float(res.free_recoil_velocity),
             "free_recoil_energy_J": float(res.free_recoil_energy),
             "p_first": hits["first"], "p_any": hits["any"], "expected_hits": hits["expected"]}

@@ -140,7 +140,8 @@ CONTROLS_TABLE: Tuple[Control, ...] = (
            filled_by="device"),
     Control("cartridge", "ammunition", "cartridge: a preset fills the fields below (custom: the half-sine "
             "pulse of these numbers)", default="custom", choices=("custom",) + tuple(CARTRIDGES)),
-    _burst("impulse", "recoil impulse per shot (a cartridge's in-bore share kept)", "N s", 1.0, 2.0, 20.0, filled_by="cartridge", log=True),
+    _burst("impulse", "recoil impulse per shot (a cartridge's in-bore share kept)", "N s", 1.0, 2.0, 20.0,
+           filled_by="cartridge", log=True),
     _burst("barrel_time", "time from shot start to muzzle exit", "ms", 1e3, 0.2, 3.0, filled_by="cartridge",
            log=True),
     _burst("muzzle_velocity", "muzzle velocity", "m/s", 1.0, 300.0, 1200.0, filled_by="cartridge"),
