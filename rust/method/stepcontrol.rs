@@ -35,8 +35,9 @@ impl Status {
             }
             Status::NonFiniteState => "The state became non-finite (NaN or infinity).",
             Status::ClosedLoopUnstable => {
-                "The shooter's closed loop is unstable: under the active aim control the aim error grew past 1 rad \
-                 (the gains are too high for the reaction delay tau_c, or the burst overwhelms the shooter)."
+                "The shooter's closed loop is unstable: the linearised delayed aim loop has roots in the right \
+                 half-plane, or the aim error grew past 1 rad (the gains are too high for the reaction delay \
+                 tau_c, or the burst overwhelms the shooter)."
             }
         }
     }

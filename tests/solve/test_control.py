@@ -174,6 +174,7 @@ def test_saturation_bounds_the_torque_read_back_from_the_trajectory():
     assert torques.max() >= tmax * 0.99, "the case saturates"
 
 
+@pytest.mark.filterwarnings("ignore:the shooter's delayed aim loop is unstable")  # the warning: tested below
 def test_gains_too_high_for_the_delay_end_in_a_plain_status():
     res = sf.simulate(sf.Params(Kp_theta=3000.0), burst=sf.Burst(rounds=10), t_end=3.0)
     assert res.status == sf.Status.CLOSED_LOOP_UNSTABLE
@@ -262,3 +263,52 @@ def test_calibration_recovers_the_delay_and_gain_from_a_pitch_record():
                        rtol=1e-10, atol=1e-12)
     assert fit.params.tau_c == pytest.approx(truth.tau_c, rel=1e-4)
     assert fit.params.Kp_theta == pytest.approx(truth.Kp_theta, rel=1e-4)
+
+
+def _rhp_count_by_newton(j, c, k, kp, kd, tau):
+    """Right-half-plane roots of the linearised loop, found by Newton's method from a grid
+    (mpmath; independent of the package's crossing-delay count)."""
+    def f(s):
+        return j * s * s + c * s + k + (kp + kd * s) * mpmath.exp(-s * tau)
+    roots = []
+    for sigma in np.linspace(-20.0, 30.0, 11):
+        for omega in np.linspace(0.5, 150.0, 31):
+            try:
+                r = complex(mpmath.findroot(f, mpmath.mpc(sigma, omega)))
+            except (ZeroDivisionError, ValueError):
+                continue
+            if abs(complex(f(r))) < 1e-9 and r.imag > 0.01 and all(abs(r - q) > 1e-6 for q in roots):
+                roots.append(r)
+    return 2 * sum(r.real > 0 for r in roots)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_loop_stability_counts_the_right_half_plane_roots(seed):
+    from shoulderfire.inputs.control import loop_roots_in_rhp
+
+    rng = np.random.default_rng(seed)
+    for _ in range(4):
+        j, c, k = 2.2, rng.uniform(5, 100), rng.uniform(10, 150)
+        kp, kd, tau = rng.uniform(0, 800), rng.uniform(0, 30), rng.uniform(0.05, 0.4)
+        assert int(loop_roots_in_rhp(j, c, k, kp, kd, tau)) == _rhp_count_by_newton(j, c, k, kp, kd, tau)
+
+
+def test_an_unstable_aim_loop_never_reports_success():
+    """The issue's case: Kp_theta 3000 over 10 rounds climbs 275 mrad yet stayed under the
+    1 rad guard. The linearised loop decides it before the solve."""
+    p = sf.Params(Kp_theta=3000.0)
+    with pytest.warns(sf.ParameterWarning, match="unstable"):
+        res = sf.simulate(p, sf.Burst(rounds=10))
+    assert res.status == sf.Status.CLOSED_LOOP_UNSTABLE and not res.success
+    with pytest.warns(sf.ParameterWarning, match="unstable for 1 of 3"):
+        batch = sf.simulate_batch({"Kp_theta": [0.0, 100.0, 3000.0]}, sf.Burst(rounds=10))
+    assert list(batch.status) == [0, 0, int(sf.Status.CLOSED_LOOP_UNSTABLE)]
+    for name in ("trained", "novice"):  # the presets keep a phase margin: stable
+        assert sf.simulate(sf.Params().with_control(name), sf.Burst(rounds=10)).success
+        assert sf.simulate(sf.SpatialParams().with_control(name), sf.Burst(rounds=5)).success
+
+
+def test_an_unstable_yaw_loop_is_found_too():
+    p = sf.SpatialParams(Kp_psi=5000.0)
+    with pytest.warns(sf.ParameterWarning, match="unstable"):
+        assert sf.simulate(p).status == sf.Status.CLOSED_LOOP_UNSTABLE

@@ -107,11 +107,45 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, burst)
     plausible.check({"t_end": options.t_end}, stacklevel=3)
     plausible.check_free_recoil(burst.impulse, params.MA)
+    unstable = bool(_unstable_rows(params, 1)[0])
     out = _core.simulate_one(params._row, burst._core, options, _t_eval_array(t_eval), params.MODEL)
     fields = schema.one_solve(out, params.MODEL)
     fields["status"] = Status(fields["status"])
-    return SimulationResult(t=out["t"], y=out["y"].T, message=out["message"], params=params, burst=burst,
+    message = out["message"]
+    if unstable and fields["status"] == Status.SUCCESS:
+        fields["status"], message = Status.CLOSED_LOOP_UNSTABLE, Status.CLOSED_LOOP_UNSTABLE.message
+    return SimulationResult(t=out["t"], y=out["y"].T, message=message, params=params, burst=burst,
                             gravity=gravity, t_end=options.t_end, method=method, **fields)
+
+
+_STABLE = np.zeros(1, dtype=bool)
+
+
+def _unstable_rows(params: Any, n: int) -> np.ndarray:
+    """Rows whose delayed aim loop is unstable, linearised (``inputs.control.unstable_loop``),
+    with a warning before they are solved: their status will be CLOSED_LOOP_UNSTABLE
+    however the solve goes, since a growing oscillation may stay under the core's 1 rad
+    guard for the whole burst. ``params``: a Params or an (n, P) matrix of the model's rows."""
+    if isinstance(params, Params):
+        if not (params.Kp_theta or params.Kd_theta or getattr(params, "Kp_psi", 0.0) or getattr(params, "Kd_psi", 0.0)):
+            return _STABLE  # a passive shooter (the default): decided at no cost
+    import types
+    import warnings
+
+    from ..inputs.control import unstable_loop
+
+    if isinstance(params, Params):
+        cols = params
+    else:
+        model, mat = params
+        cols = types.SimpleNamespace(MODEL=model, **{f: mat[:, j] for j, f in enumerate(MODELS[model].FIELDS)})
+    bad = np.broadcast_to(unstable_loop(cols), (n,))
+    if bad.any():
+        warnings.warn(f"the shooter's delayed aim loop is unstable for {int(bad.sum())} of {n} row(s): its "
+                      "linearised characteristic equation has roots in the right half-plane (the gains are too "
+                      "high for the delay tau_c); those solves end with status CLOSED_LOOP_UNSTABLE "
+                      "(docs/control.md)", plausible.ParameterWarning, stacklevel=4)
+    return bad
 
 
 ParamsInput = Union[Params, Sequence[Params], Mapping[str, Any], np.ndarray]
@@ -288,6 +322,10 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, template, rates)
     t_arr = _t_eval_array(t_eval)
     out = _core.simulate_batch(mat, template._core, rows, options, t_arr, threads, row_offset, model)
+    unstable = _unstable_rows((model, mat), mat.shape[0])
+    if unstable.any():
+        out["status"] = np.where(unstable & (out["status"] == int(Status.SUCCESS)),
+                                 np.asarray(int(Status.CLOSED_LOOP_UNSTABLE), dtype=out["status"].dtype), out["status"])
     impulse = template.impulse if rows is None else rows[:, ROW_FIELDS.index("impulse")]
     v_free, e_free = free_recoil(impulse, mat[:, MODELS[model].FIELDS.index("MA")])
     if check_plausible:  # after the core has validated every row: a bad row is an error first
