@@ -134,6 +134,7 @@ def _unstable_rows(params: Any, n: int) -> np.ndarray:
 
     from ..inputs.control import unstable_loop
 
+    cols: Any
     if isinstance(params, Params):
         cols = params
     else:
