@@ -34,7 +34,8 @@ from shoulderfire.explorer import state as S  # noqa: E402
 from shoulderfire.explorer.app import Server  # noqa: E402
 
 pytestmark = pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")
-HEADLINE = {"climb": "climb_last_mrad", "force": "peak_shoulder_force_N", "free-recoil": "free_recoil_velocity_m_s",
+HEADLINE = {"climb": "climb_last_mrad", "climb-max": "climb_max_mrad", "shot-spread": "shot_spread_mrad",
+            "force": "peak_shoulder_force_N", "free-recoil": "free_recoil_velocity_m_s",
             "p-first": "p_first", "p-any": "p_any", "expected": "expected_hits"}
 
 

@@ -52,7 +52,8 @@ def api_headline(state):
         params, burst, target, range_m, aim, method = api_objects(state)
         res = sf.simulate(params, burst, method=method)
         hits = res.hit_statistics(target, range_m, aim)
-    return {"climb_last_mrad": 1e3 * float(res.shot_angles[-1]),
+    return {"climb_last_mrad": 1e3 * float(res.shot_angles[-1]), "climb_max_mrad": 1e3 * res.climb_max,
+            "shot_spread_mrad": 1e3 * res.shot_spread,
             "peak_shoulder_force_N": float(res.peak_shoulder_force),
             "free_recoil_velocity_m_s": float(res.free_recoil_velocity),
             "free_recoil_energy_J": float(res.free_recoil_energy),

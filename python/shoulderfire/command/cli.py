@@ -177,6 +177,7 @@ class Scenario:
             given["control"] = args.control
         self.params = config.params_from(self.cfg, given, getattr(args, "model", None))
         self.model = self.params.MODEL
+        self._check_control_acts(given)
         #: The model the user named (--model or the file's params.model), else None: the
         #: analyses that choose a model by themselves (fit, from yaw data) respect it.
         self.model_given = getattr(args, "model", None) or self.cfg.get("params", {}).get("model")
@@ -230,6 +231,20 @@ class Scenario:
             raise UsageError(f"shoulderfire {self.command}: the scenario file's {', '.join(f'[{t}]' for t in unread)} "
                              f"table{'s' if len(unread) > 1 else ''} would be ignored by this command{hint}; "
                              "remove it, or run a command that reads it")
+
+    def _check_control_acts(self, given: Mapping[str, Any]) -> None:
+        """The delay and the saturation of the aim control act only through its gains: one
+        given on the command line to a passive shooter (no gains, no preset) would change
+        nothing, so it is refused, naming what would make it act."""
+        p = self.params
+        axes = [("theta", "Tmax_theta")] + ([("psi", "Tmax_psi")] if self.model == "spatial" else [])
+        passive = all(getattr(p, f"Kp_{a}") == 0 and getattr(p, f"Kd_{a}") == 0 for a, _ in axes)
+        idle = [k for k in ("tau_c", *(t for _, t in axes)) if k in given]
+        if passive and idle:
+            flags = ", ".join(_field_flag(k) for k in idle)
+            raise UsageError(f"shoulderfire {self.command}: {flags} acts only through the aim control's gains, and "
+                             "this shooter has none (passive): add --control trained|novice, or --Kp-theta/--Kd-theta, "
+                             f"or drop {flags}")
 
     def _check_given_once(self) -> None:
         """A repeatable NAME=... option names each field once: a second --vary K1=...

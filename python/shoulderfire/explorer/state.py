@@ -137,7 +137,7 @@ CONTROLS_TABLE: Tuple[Control, ...] = (
     _burst("kappa_v", "device: fraction of the jet thrown up", "", 1.0, -0.3, 0.3, group="weapon",
            filled_by="device"),
     _burst("kappa_h", "device: fraction of the jet thrown right", "", 1.0, -0.3, 0.3, group="weapon",
-           filled_by="device"),
+           filled_by="device", spatial=True),
     Control("cartridge", "ammunition", "cartridge: a preset fills the fields below (custom: the half-sine "
             "pulse of these numbers)", default="custom", choices=("custom",) + tuple(CARTRIDGES)),
     _burst("impulse", "recoil impulse per shot (a cartridge's in-bore share kept)", "N s", 1.0, 2.0, 20.0,
@@ -427,7 +427,10 @@ def burst_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Dict[st
     max_steps = Work.max_steps(1, b.burst.rounds, "rounds")
     t = np.linspace(0.0, default_t_end(b.burst), CURVE_POINTS)
     res = simulate(b.params, b.burst, method=b.method, t_eval=t, max_steps=max_steps)
-    if not res.success:
+    # An unstable aim loop solved to the end is drawn (its growth is the point), with its
+    # warning in the status line; any other failure has no curves to show.
+    drawn = res.success or (res.status.name == "CLOSED_LOOP_UNSTABLE" and res.t[-1] >= t[-1])
+    if not drawn:
         raise StateError(f"the burst did not solve: {res.message}{_over_budget([int(res.status)], max_steps)}")
     pts = res.impact_points(b.range_m)
     hits = res.hit_statistics(b.target, b.range_m, b.aim_sd_mrad)
@@ -440,13 +443,14 @@ def burst_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Dict[st
         "track": {"h": pts[:, 0].tolist(), "v": pts[:, 1].tolist(), "range_m": b.range_m,
                   "outline": _outline(b.target)},
         "group": _group(pts),
-        "headline": {"climb_last_mrad": 1e3 * float(res.shot_angles[-1]),
+        "headline": {"climb_last_mrad": 1e3 * float(res.shot_angles[-1]), "climb_max_mrad": 1e3 * res.climb_max,
+                     "shot_spread_mrad": 1e3 * res.shot_spread,
                      "peak_shoulder_force_N": float(res.peak_shoulder_force),
                      "free_recoil_velocity_m_s": float(res.free_recoil_velocity),
                      "free_recoil_energy_J": float(res.free_recoil_energy),
                      "p_first": hits["first"], "p_any": hits["any"], "expected_hits": hits["expected"],
                      "rounds": b.burst.rounds},
-        "model": res.model, "shown": b.shown, "overridden": list(b.overridden),
+        "model": res.model, "status": res.status.name.lower(), "shown": b.shown, "overridden": list(b.overridden),
     }
 
 

@@ -293,6 +293,31 @@ class Burst:
         return np.arange(self.rounds) * self.period
 
     @property
+    def jet_impulse(self) -> float:
+        """The impulse of one shot's gas jet (N s): the part of its pulse after muzzle exit
+        (``barrel_time``), the part a muzzle device acts on (MODEL.md, "Muzzle devices").
+        Gauss-Legendre on each smooth piece of the pulse between its breakpoints: exact to
+        rounding for the shapes' pieces."""
+        one = dataclasses.replace(self, rounds=1)
+        end = self.duration
+        edges = one.breakpoints(end)
+        edges = np.unique(np.clip(np.append(edges, [self.barrel_time, end]), self.barrel_time, end))
+        x, w = np.polynomial.legendre.leggauss(24)
+        total = 0.0
+        for a, b in zip(edges[:-1], edges[1:]):
+            if b > a:
+                t = 0.5 * (b - a) * x + 0.5 * (a + b)
+                total += 0.5 * (b - a) * float(w @ one.force(t, end))
+        return total
+
+    @property
+    def axial_impulse(self) -> float:
+        """The impulse one shot gives the weapon along the bore (N s): the in-bore part in
+        full and ``1 - eta`` of the jet's, ``impulse - eta * jet_impulse`` (a brake's
+        effect on the free recoil; the bare muzzle's is ``impulse``)."""
+        return self.impulse if self.eta == 0.0 else self.impulse - self.eta * self.jet_impulse
+
+    @property
     def muzzle_exit_times(self) -> np.ndarray:
         """Muzzle exit time of each shot, shot start + barrel_time (s)."""
         return self.shot_times + self.barrel_time

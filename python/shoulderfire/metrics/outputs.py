@@ -106,6 +106,13 @@ def _check_target(target: Any) -> "tuple[Optional[Target], Optional[Engagement]]
     return target, None
 
 
+def largest_climb(shot_angles: Any) -> Any:
+    """The shot angle of largest size along the last axis (rad, signed): the largest climb
+    over a burst (a brake's burst may dip, and then its largest excursion is below)."""
+    a = np.asarray(shot_angles, dtype=np.float64)
+    return np.take_along_axis(a, np.abs(a).argmax(axis=-1)[..., None], axis=-1)[..., 0]
+
+
 def _burst_spread(b: "BatchResult", at: At) -> np.ndarray:
     off = impact_offsets(b.launch_angles, at.range_m)
     return off.max(axis=1) - off.min(axis=1)
@@ -198,6 +205,11 @@ OUTPUTS: Dict[str, Output] = {o.name: o for o in (
     # The climb people mean: where the last shot's bore points as it leaves the muzzle.
     Output("climb_last", lambda b, at: b.shot_angles[:, -1], "rad",
            "Climb at the last shot's muzzle exit (vertical shot angle)", "mrad", 1e3, is_angle=True, signed=True),
+    # The largest climb over the burst: a slow loop overshoots mid-burst and swings back, so
+    # the last shot can rank shooters the wrong way round (docs/control.md).
+    Output("climb_max", lambda b, at: largest_climb(b.shot_angles), "rad",
+           "Largest climb over the burst's shots (vertical shot angle of largest size)", "mrad", 1e3,
+           is_angle=True, signed=True),
     Output("impact_last", lambda b, at: impact_offsets(b.launch_angles[:, -1], at.range_m), "m",
            "Last shot's vertical impact offset at the target", "m", 1.0, is_angle=False, signed=True,
            at_target=True),

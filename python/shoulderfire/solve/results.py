@@ -162,6 +162,21 @@ class SimulationResult(ShortRepr):
         that bullet leaves the aim line (see :attr:`shot_angles` for every shot)."""
         return float(self.shot_angles[-1])
 
+    @property
+    def climb_max(self) -> float:
+        """The largest climb over the burst (rad): the shot angle of largest size. With a
+        slow aim loop the climb overshoots mid-burst and swings back, so the last shot's
+        alone can rank shooters the wrong way round; read it beside :attr:`climb_last`
+        and the shots' spread (docs/control.md)."""
+        from ..metrics.outputs import largest_climb
+
+        return float(largest_climb(self.shot_angles))
+
+    @property
+    def shot_spread(self) -> float:
+        """The spread of the burst's vertical shot angles, max - min (rad)."""
+        return float(np.max(self.shot_angles) - np.min(self.shot_angles))
+
     def _repr_items(self) -> list:
         items = [("status", self.status.name.lower()), ("model", self.model),
                  ("theta_end", f"{1e3 * self.theta_end:.4g} mrad"), ("peak_recoil", f"{1e3 * self.peak_recoil:.4g} mm"),
@@ -192,13 +207,14 @@ class SimulationResult(ShortRepr):
 
     @property
     def free_recoil_velocity(self) -> float:
-        """The weapon's free-recoil velocity per shot, J / M_A (m/s): for comparison."""
-        return free_recoil(self.burst.impulse, self.params.MA)[0]
+        """The weapon's free-recoil velocity per shot, J_a / M_A (m/s), J_a the impulse
+        along the bore (:attr:`Burst.axial_impulse`: a brake's share taken off): for comparison."""
+        return free_recoil(self.burst.axial_impulse, self.params.MA)[0]
 
     @property
     def free_recoil_energy(self) -> float:
-        """The weapon's free-recoil energy per shot, J^2 / (2 M_A) (J): for comparison."""
-        return free_recoil(self.burst.impulse, self.params.MA)[1]
+        """The weapon's free-recoil energy per shot, J_a^2 / (2 M_A) (J): for comparison."""
+        return free_recoil(self.burst.axial_impulse, self.params.MA)[1]
 
     def loads(self) -> Dict[str, float]:
         """The shooter's load outputs, in the units their names say."""
@@ -259,7 +275,8 @@ class SimulationResult(ShortRepr):
         return {
             "status": self.status.name.lower(), "message": self.message,
             "theta_end_mrad": 1e3 * self.theta_end, "t_end_s": self.t_end,
-            "climb_last_mrad": 1e3 * self.climb_last,
+            "climb_last_mrad": 1e3 * self.climb_last, "climb_max_mrad": 1e3 * self.climb_max,
+            "shot_spread_mrad": 1e3 * self.shot_spread,
             "impact_last_m": float(impact_offsets(self.launch_angles[-1], range_m)),  # where that bullet goes
             "offset_at_range_m": float(impact_offsets(self.theta_end, range_m)),
             "burst_spread_at_range_m": float(offsets.max() - offsets.min()),
@@ -300,6 +317,8 @@ class SimulationResult(ShortRepr):
             *self._control_lines(),
             f"  {f'climb at the last shot (shot {b.rounds})':<34}{d['climb_last_mrad']:>10.4f} mrad "
             f"at its muzzle exit, {1e3 * b.muzzle_exit_times[-1]:.2f} ms",
+            f"  {f'largest climb (shot {int(np.abs(self.shot_angles).argmax()) + 1})':<34}"
+            f"{d['climb_max_mrad']:>10.4f} mrad; the shots' vertical spread {d['shot_spread_mrad']:.4f} mrad",
             f"  {f'last shot impact at {r:g} m':<34}{d['impact_last_m']:>10.4f} m above the aim point",
             f"  {f'pitch at t_end = {self.t_end:g} s':<34}{d['theta_end_mrad']:>10.4f} mrad "
             "(theta_end: the bore after firing, no shot's direction)",
@@ -321,10 +340,11 @@ class SimulationResult(ShortRepr):
             f"  {'peak shoulder force F_s':<34}{ld['peak_shoulder_force_N']:>10.1f} N at {ld['peak_time_ms']:.2f} ms "
             "(F_s = K1 (X0 - x) - C1 x_dot, + pushing back)",
             f"  {'shoulder impulse (0 to t_end)':<34}{ld['shoulder_impulse_Ns']:>10.3f} N s "
-            f"(the shots deliver {b.rounds * b.impulse:g} N s)",
+            f"(the shots deliver {b.rounds * b.axial_impulse:.4g} N s along the bore"
+            + (f", {b.rounds * b.impulse:.4g} N s before the muzzle device" if b.eta else "") + ")",
             f"  {'energy absorbed by the body':<34}{ld['absorbed_J']:>10.3f} J = {self.energy_dissipated:.3f} J "
             f"dissipated + {ld['stored_J']:.3f} J stored at t_end",
-            f"  {'free recoil per shot J/M_A':<34}{ld['free_recoil_velocity_m_s']:>10.3f} m/s, "
+            f"  {'free recoil per shot J_a/M_A':<34}{ld['free_recoil_velocity_m_s']:>10.3f} m/s, "
             f"J^2/(2 M_A) = {ld['free_recoil_energy_J']:.3f} J",
         ]
         if "hits" in d:

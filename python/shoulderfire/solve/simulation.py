@@ -104,6 +104,7 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     burst = default_burst() if burst is None else burst
     if not isinstance(burst, Burst):
         raise InputTypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
+    _check_yaw_inputs(params.MODEL, burst.kappa_h)
     options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, burst)
     plausible.check({"t_end": options.t_end}, stacklevel=3)
     plausible.check_free_recoil(burst.impulse, params.MA)
@@ -116,6 +117,30 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
         fields["status"], message = Status.CLOSED_LOOP_UNSTABLE, Status.CLOSED_LOOP_UNSTABLE.message
     return SimulationResult(t=out["t"], y=out["y"].T, message=message, params=params, burst=burst,
                             gravity=gravity, t_end=options.t_end, method=method, **fields)
+
+
+def _axial_impulses(template: Burst, rows: Optional[np.ndarray]) -> Any:
+    """Each row's impulse along the bore per shot (N s; :attr:`Burst.axial_impulse`): a
+    brake takes ``eta`` of the jet's share. The jet's share of a pulse depends on its shape,
+    duration and barrel time only, so it is computed once per distinct pair of those."""
+    if rows is None:
+        return template.axial_impulse
+    col = {f: rows[:, ROW_FIELDS.index(f)] for f in ("impulse", "eta", "duration", "barrel_time")}
+    if not np.any(col["eta"] != 0.0):
+        return col["impulse"]
+    pairs, inverse = np.unique(np.stack([col["duration"], col["barrel_time"]], axis=1), axis=0, return_inverse=True)
+    share = np.array([template.replace(duration=d, barrel_time=b, eta=0.0).jet_impulse
+                      / template.replace(duration=d, barrel_time=b, eta=0.0).impulse for d, b in pairs])
+    return col["impulse"] * (1.0 - col["eta"] * share[inverse.ravel()])
+
+
+def _check_yaw_inputs(model: str, kappa_h: Any) -> None:
+    """An input that acts only on the yaw is refused in the planar model, which has no yaw
+    to act on (it would be ignored): today the device's sideways jet ``kappa_h``."""
+    if model != "spatial" and np.any(np.asarray(kappa_h) != 0.0):
+        raise InputError("`kappa_h` (the device's jet thrown right) acts on the yaw, which the planar model does "
+                         "not have: solve with model=\"spatial\" (--model spatial), or leave kappa_h at 0",
+                         field="kappa_h")
 
 
 _STABLE = np.zeros(1, dtype=bool)
@@ -320,6 +345,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     mat = params_matrix(params, base, model)
     template, rows = _burst_rows(burst, burst_values, mat.shape[0], row_offset)
     rates = None if rows is None else rows[:, ROW_FIELDS.index("rate_rpm")]
+    _check_yaw_inputs(model, template.kappa_h if rows is None else rows[:, ROW_FIELDS.index("kappa_h")])
     options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, template, rates)
     t_arr = _t_eval_array(t_eval)
     out = _core.simulate_batch(mat, template._core, rows, options, t_arr, threads, row_offset, model)
@@ -327,8 +353,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     if unstable.any():
         out["status"] = np.where(unstable & (out["status"] == int(Status.SUCCESS)),
                                  np.asarray(int(Status.CLOSED_LOOP_UNSTABLE), dtype=out["status"].dtype), out["status"])
-    impulse = template.impulse if rows is None else rows[:, ROW_FIELDS.index("impulse")]
-    v_free, e_free = free_recoil(impulse, mat[:, MODELS[model].FIELDS.index("MA")])
+    v_free, e_free = free_recoil(_axial_impulses(template, rows), mat[:, MODELS[model].FIELDS.index("MA")])
     if check_plausible:  # after the core has validated every row: a bad row is an error first
         plausible.check({"t_end": options.t_end}, stacklevel=3)
         plausible.check({n: mat[:, j] for j, n in enumerate(MODELS[model].FIELDS)}, stacklevel=3)

@@ -425,6 +425,8 @@ function drawBurst(d) {
   curve("plot-yaw", c.t_ms, c.yaw_mrad, "yaw (mrad, + left)", "Yaw psi - psi0", c.shots_ms);
   drawTrack(d);
   setNumber("climb", h.climb_last_mrad, fmt(h.climb_last_mrad));
+  setNumber("climb-max", h.climb_max_mrad, fmt(h.climb_max_mrad));
+  setNumber("shot-spread", h.shot_spread_mrad, fmt(h.shot_spread_mrad));
   setNumber("force", h.peak_shoulder_force_N, fmt(h.peak_shoulder_force_N));
   setNumber("free-recoil", h.free_recoil_velocity_m_s, fmt(h.free_recoil_velocity_m_s));
   setNumber("free-energy", h.free_recoil_energy_J, `${fmt(h.free_recoil_energy_J)} J`);
