@@ -380,6 +380,10 @@ pub const DEFAULT_MUZZLE_VELOCITY: f64 = 915.0;
 /// Largest muzzle velocity accepted (m/s): far above any firearm, below where the launch's
 /// small-angle arithmetic would matter.
 pub const MAX_MUZZLE_VELOCITY: f64 = 1e4;
+/// Smallest muzzle velocity accepted (m/s): the bullet leaves the muzzle at this speed plus
+/// the weapon's own (recoil about -1.3 m/s, the muzzle's pitch rate times its lever): well
+/// below 50 m/s that sum can point backwards (a launch angle near pi); no firearm is there.
+pub const MIN_MUZZLE_VELOCITY: f64 = 50.0;
 
 impl Default for Burst {
     /// docs/model.md defaults: 3 rounds at 600 rpm, 6 N s half-sine pulses of 3 ms.
@@ -450,8 +454,12 @@ impl Burst {
                 self.barrel_time, self.duration
             )));
         }
-        if !(self.muzzle_velocity > 0.0 && self.muzzle_velocity <= MAX_MUZZLE_VELOCITY) {
-            return Err(CoreError::value("muzzle_velocity", self.muzzle_velocity, "in (0, 1e4] m/s"));
+        if !(self.muzzle_velocity >= MIN_MUZZLE_VELOCITY && self.muzzle_velocity <= MAX_MUZZLE_VELOCITY) {
+            return Err(CoreError::value(
+                "muzzle_velocity",
+                self.muzzle_velocity,
+                "in [50, 1e4] m/s (slower, the weapon's own motion can turn the launch backwards)",
+            ));
         }
         self.device.validate()?;
         if let Some(jb) = self.bore_impulse {

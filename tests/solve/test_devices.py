@@ -210,9 +210,9 @@ def test_launch_moves_the_documented_impacts_by_about_a_hundredth_of_a_milliradi
 @given(st.sampled_from(["eta", "kappa_v", "kappa_h", "muzzle_velocity"]),
        st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.just(float("nan"))))
 def test_device_fields_are_checked(name, value):
-    limits = {"eta": (0.0, 2.0), "kappa_v": (-1.0, 1.0), "kappa_h": (-1.0, 1.0), "muzzle_velocity": (0.0, 1e4)}
+    limits = {"eta": (0.0, 2.0), "kappa_v": (-1.0, 1.0), "kappa_h": (-1.0, 1.0), "muzzle_velocity": (50.0, 1e4)}
     low, high = limits[name]
-    ok = math.isfinite(value) and low <= value <= high and not (name == "muzzle_velocity" and value <= 0)
+    ok = math.isfinite(value) and low <= value <= high
     if ok:
         import warnings
 

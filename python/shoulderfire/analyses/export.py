@@ -44,7 +44,9 @@ def _pyarrow():
         import pyarrow as pa
         import pyarrow.parquet as pq
     except ImportError:
-        raise InputError("writing Parquet needs pyarrow: pip install 'shoulderfire[parquet]'") from None
+        from ..util.extras import install_hint
+
+        raise InputError(f"writing Parquet needs pyarrow: {install_hint('parquet')}") from None
     return pa, pq
 
 

@@ -33,8 +33,9 @@ from . import config, options
 from .options import names_arg
 
 
-class UsageError(Exception):
-    """A bad command line or scenario: reported on one line, exit code 2."""
+class UsageError(InputError):
+    """A bad command line or scenario: reported on one line, exit code 2 (an InputError,
+    so a caller of :func:`main`'s pieces catches it with the package's other input errors)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -700,9 +701,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the command line; returns the exit code (0 ok, 1 a solve failed, 2 usage error)."""
     import warnings
 
-    with warnings.catch_warnings():
-        warnings.showwarning = _show_warning
-        return _main(argv)
+    closed = sys.stderr is None  # `2>&-`: print(file=None) would write the warnings into stdout's JSON
+    if closed:
+        sys.stderr = open(os.devnull, "w")
+    try:
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return _main(argv)
+    finally:
+        if closed:
+            sys.stderr.close()
+            sys.stderr = None  # type: ignore[assignment]
 
 
 def _main(argv: Optional[Sequence[str]]) -> int:
@@ -713,6 +722,10 @@ def _main(argv: Optional[Sequence[str]]) -> int:
             parser.print_help()
             return 2
         args.scenarios = []
+        if os.environ.get("SHOULDERFIRE_MEMORY_LIMIT"):  # a bad one is the user's to fix: exit 2, named
+            from ..util.validation import memory_limit
+
+            memory_limit()
         check_outputs(args)
         try:
             return int(args.func(args))
@@ -734,7 +747,7 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     except MemoryError as exc:  # InputTooLargeError, or numpy's own
         print(f"shoulderfire: error: out of memory: {exc or 'the request is too large'}", file=sys.stderr)
         return 2
-    except (InputError, TypeError, OSError, ImportError) as exc:
+    except (InputError, OSError, ImportError) as exc:  # InputTypeError included; a bare TypeError is a bug
         print(f"shoulderfire: error: {exc}", file=sys.stderr)
         return 2
     except Exception as exc:  # a bug of ours: still one line, and how to see more

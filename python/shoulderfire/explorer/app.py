@@ -32,7 +32,10 @@ from typing import Any, Callable, Dict, Optional, Tuple
 from . import state as S
 
 STATIC = Path(__file__).parent / "static"
-_EXTRA = 'the explorer needs its extra: pip install "shoulderfire[explore]"'
+def _extra() -> str:
+    from ..util.extras import install_hint
+
+    return f"the explorer needs its extra: {install_hint('explore')}"
 #: Largest request body (bytes): a state is a few hundred bytes.
 MAX_BODY = 65536
 #: How long a client may take to send its body (s).
@@ -159,7 +162,7 @@ def _app(host: str, port: int) -> Any:
         from starlette.routing import Mount, Route
         from starlette.staticfiles import StaticFiles
     except ImportError:  # pragma: no cover - the extra is installed where the explorer runs
-        raise ImportError(_EXTRA) from None
+        raise ImportError(_extra()) from None
 
     hosts = allowed_hosts(host, port)
     latest = Supersede()
@@ -246,7 +249,7 @@ class Server:
         try:
             import uvicorn
         except ImportError:  # pragma: no cover - the extra is installed where the explorer runs
-            raise ImportError(_EXTRA) from None
+            raise ImportError(_extra()) from None
 
         self.sock = _socket(host, port)
         self.host, self.port = host, self.sock.getsockname()[1]

@@ -528,8 +528,9 @@ def range_card_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Di
     try:
         import py_ballisticcalc  # noqa: F401
     except ImportError:
-        raise StateError('the range card needs the ballistics extra: pip install "shoulderfire[ballistics]"') \
-            from None
+        from ..util.extras import install_hint
+
+        raise StateError(f"the range card needs the ballistics extra: {install_hint('ballistics')}") from None
     from ..analyses.rangecard import range_card
     from ..inputs.flight import ErrorBudget
 

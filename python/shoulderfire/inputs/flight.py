@@ -4,7 +4,7 @@
 to the target": the bullet (a drag table and ballistic coefficient), the sight's height
 over the bore, the zero range, a constant crosswind and the atmosphere. The flight itself
 is solved by py-ballisticcalc (a point-mass model with the standard drag tables, an
-optional extra: ``pip install "shoulderfire[ballistics]"``), on its SciPy DOP853 engine.
+optional extra: ``pip install ".[ballistics]"`` from a checkout), on its SciPy DOP853 engine.
 
 The man-gun engine never calls that solver per shot. :meth:`Flight.table` solves a few
 full trajectories per muzzle velocity (the zeroed nominal shot and its central
@@ -48,6 +48,12 @@ ZERO_RANGE = 300.0
 SIGHTS = ("zero", "range")
 #: Farthest range a flight table is asked for (m).
 MAX_FLIGHT_RANGE = 3000.0
+#: The nearest zero range (m): below about 1 m the zero search of the flight solver fails
+#: (at 0.5 m the drop at the zero was -130 mm, not 0); from 2 m to 3000 m, every sight
+#: height to 0.3 m and muzzle velocity from 300 m/s, the drop at the zero is within 2e-6 mm
+#: (tests/inputs/test_flight.py). 5 m keeps a margin; real zeros are 25-300 m.
+MIN_ZERO_RANGE = 5.0
+
 #: Central-difference steps of the sensitivities: launch angle (rad), muzzle velocity
 #: (m/s), crosswind (m/s). The offsets are smooth on these scales (the residual of the
 #: linear form is second order, ~1e-4 of the offset at 600 m).
@@ -86,7 +92,7 @@ class Flight:
         default 0.065, an assumption).
     zero_range : float
         Range at which the nominal shot (aim pose, no motion, nominal muzzle velocity,
-        still air) crosses the point of aim (m; default 300).
+        still air) crosses the point of aim (m, MIN_ZERO_RANGE = 5 to 3000; default 300).
     crosswind : float
         Mean crosswind (m/s, within +-40), positive blowing from the shooter's left to
         right (it drifts the bullets right). The zero is taken in still air.
@@ -110,8 +116,8 @@ class Flight:
     def __post_init__(self) -> None:
         object.__setattr__(self, "bullet", _bullet(self.bullet))
         object.__setattr__(self, "sight_height", bounded("sight_height", self.sight_height, 0.0, 0.3, "m"))
-        object.__setattr__(self, "zero_range", bounded("zero_range", self.zero_range, 0.0, MAX_FLIGHT_RANGE, "m",
-                                                       open_low=True))
+        object.__setattr__(self, "zero_range", bounded("zero_range", self.zero_range, MIN_ZERO_RANGE,
+                                                       MAX_FLIGHT_RANGE, "m"))
         object.__setattr__(self, "crosswind", bounded("crosswind", self.crosswind, -40.0, 40.0, "m/s"))
         object.__setattr__(self, "temperature", bounded("temperature", self.temperature, -60.0, 60.0, "deg C"))
         object.__setattr__(self, "altitude", bounded("altitude", self.altitude, -500.0, 6000.0, "m"))
@@ -330,7 +336,9 @@ def _library() -> Any:
     try:
         import py_ballisticcalc as pbc
     except ImportError:  # pragma: no cover - the extra is installed wherever the tests run
-        raise ImportError("the bullet's flight needs py-ballisticcalc: pip install \"shoulderfire[ballistics]\"") \
+        from ..util.extras import install_hint
+
+        raise ImportError(f"the bullet's flight needs py-ballisticcalc: {install_hint('ballistics')}") \
             from None
     logging.getLogger("py_balcalc").setLevel(logging.WARNING)  # it logs every engine load at INFO
     return pbc
@@ -439,13 +447,21 @@ def _table(flight: Flight, ranges: Tuple[float, ...], v0: float) -> FlightTable:
                        energy=0.5 * b.mass * vel ** 2)
 
 
+#: The most ranges one table or card takes: each costs a flight solve per muzzle velocity
+#: and a hit integration per row, so a grid of a millimetre over kilometres (3 million
+#: ranges) would run for minutes without a word; sized up front instead.
+MAX_RANGES = 2000
+
+
 def check_ranges(spec: Union[str, float, Sequence[float]]) -> np.ndarray:
     """Ranges (m) as a 1-D array, from one range, a list or a ``"start:stop:step"``
-    string (stop included), each > 0 and at most MAX_FLIGHT_RANGE."""
+    string (stop included), each > 0 and at most MAX_FLIGHT_RANGE, at most MAX_RANGES."""
     r = ranges_from(spec) if isinstance(spec, str) else \
         float_array("ranges", spec, 1) if np.ndim(spec) else np.array([real("ranges", spec)])
     if r.size == 0 or not np.all((r > 0) & (r <= MAX_FLIGHT_RANGE)):
-        raise InputError(f"`ranges` must be > 0 and <= {MAX_FLIGHT_RANGE:g} m, got {r.tolist()}")
+        raise InputError(f"`ranges` must be > 0 and <= {MAX_FLIGHT_RANGE:g} m, got {r.tolist()}", field="ranges")
+    if r.size > MAX_RANGES:
+        raise InputError(f"`ranges` holds {r.size:,} ranges; at most {MAX_RANGES:,}", field="ranges")
     return r
 
 
@@ -460,6 +476,9 @@ def ranges_from(spec: Union[str, Sequence[float]]) -> np.ndarray:
             if len(parts) != 3 or parts[2] <= 0 or parts[1] < parts[0]:
                 raise InputError(f"`ranges` 'start:stop:step' needs step > 0 and stop >= start, got {spec!r}")
             n = int(math.floor((parts[1] - parts[0]) / parts[2] + 1e-9)) + 1
+            if n > MAX_RANGES:
+                raise InputError(f"`ranges` {spec!r} makes {n:,} ranges; at most {MAX_RANGES:,} (a coarser step)",
+                                 field="ranges")
             return parts[0] + parts[2] * np.arange(n)
         return np.array(parts)
     return float_array("ranges", spec, 1)

@@ -28,7 +28,9 @@ def _pyplot():
             matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError("plotting needs matplotlib: pip install 'shoulderfire[plot]'") from exc
+        from ..util.extras import install_hint
+
+        raise ImportError(f"plotting needs matplotlib: {install_hint('plot')}") from exc
     return plt
 
 

@@ -61,7 +61,9 @@ def dask_executor(scheduler: Optional[str] = None, workers: Optional[int] = None
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError as exc:
-        raise ImportError("distributed runs need dask: pip install 'shoulderfire[dask]'") from exc
+        from .extras import install_hint
+
+        raise ImportError(f"distributed runs need dask: {install_hint('dask')}") from exc
     if scheduler:
         import re
 

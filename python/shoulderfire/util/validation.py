@@ -240,7 +240,14 @@ def memory_limit() -> int:
 
     env = os.environ.get("SHOULDERFIRE_MEMORY_LIMIT")
     if env:
-        return int(float(env))
+        try:
+            limit = float(env)
+        except ValueError:
+            limit = math.nan
+        if not (math.isfinite(limit) and limit >= 1):
+            raise InputError(f"the environment variable SHOULDERFIRE_MEMORY_LIMIT must be a number of bytes >= 1, "
+                             f"got {env!r}", field="SHOULDERFIRE_MEMORY_LIMIT")
+        return int(limit)
     try:
         return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
     except (ValueError, OSError, AttributeError):  # no sysconf (Windows): assume 16 GiB
