@@ -711,7 +711,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     finally:
         if closed:
             sys.stderr.close()
-            sys.stderr = None  # type: ignore[assignment]
+            sys.stderr = None
 
 
 def _main(argv: Optional[Sequence[str]]) -> int:
