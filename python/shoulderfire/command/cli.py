@@ -14,6 +14,7 @@ import io
 import json
 import math
 import os
+import signal
 import sys
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
@@ -167,7 +168,8 @@ class Scenario:
         self.executor = None
         self._seed: Optional[int] = None
         args.scenarios.append(self)  # main() closes what this opens, whatever happens
-        self.cfg = config.load(args.config) if args.config else {}
+        tables = getattr(args, "config_tables", None)  # a case of a replayed comparison
+        self.cfg = tables if tables is not None else config.load(args.config) if args.config else {}
         given = {k: getattr(args, k) for k in SpatialParams.FIELDS if getattr(args, k, None) is not None}
         if args.per_degree and not {"K2", "C2"} & set(given):
             raise UsageError(f"shoulderfire {self.command}: --per-degree reads --K2 and --C2 in the paper's per-degree "
@@ -381,7 +383,8 @@ def _emit(args, data: Dict[str, Any], rows: List[Dict[str, Any]], text: Callable
     if args.json is not None:
         scs = getattr(args, "scenarios", [])
         inputs = ({"inputs": scs[0].inputs()} if len(scs) == 1 else
-                  {"inputs_of_cases": [sc.inputs() for sc in scs]} if scs else {})
+                  {"inputs_of_cases": [sc.inputs() for sc in scs], "case_names": getattr(args, "case_names", None)}
+                  if scs else {})
         record = {"shoulderfire": {"version": _core.__version__, "command": args.command}, **inputs, **data}
         payload = json.dumps(_jsonable(record), indent=2)
         print(payload) if args.json == "-" else write_text(args.json, payload + "\n")
@@ -558,20 +561,38 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from ..analyses.compare import Case, compare
 
     files = list(args.scenarios_files)
-    if len(files) < 2:
-        raise UsageError("shoulderfire compare: give two or more scenario files (or result files); the first is "
-                         "the baseline")
-    if args.config:
-        raise UsageError("shoulderfire compare: the scenarios are the files given; drop --config")
-    stems = [os.path.splitext(os.path.basename(f))[0] for f in files]
-    names = [s if stems.count(s) == 1 else f"{s} ({i + 1})" for i, s in enumerate(stems)]
+    if args.config and files:
+        raise UsageError("shoulderfire compare: give the scenario files, or --config with a compare result file "
+                         "(--json) to replay it, not both")
+    if args.config:  # a comparison's result file: its cases, their names and its own options replayed
+        names, case_tables = _compare_result(args.config)
+    else:
+        if len(files) < 2:
+            raise UsageError("shoulderfire compare: give two or more scenario files (or result files); the first "
+                             "is the baseline")
+        stems = [os.path.splitext(os.path.basename(f))[0] for f in files]
+        names = [s if stems.count(s) == 1 else f"{s} ({i + 1})" for i, s in enumerate(stems)]
+        case_tables = []
+        for path in files:
+            case_tables.append(config.load(path))
     cases, scenarios = [], []
-    for name, path in zip(names, files):
+    for i, (name, tables) in enumerate(zip(names, case_tables)):
+        source = files[i] if files else f"{args.config}, case {name!r}"
+        if i > 0 and "compare" in tables and tables["compare"] != case_tables[0].get("compare"):
+            raise UsageError(f"shoulderfire compare: {source}: a [compare] table in a case after the first would be "
+                             "ignored: the comparison's own options (n, seed, outputs, ...) come from the first file "
+                             "and the command line")
         case_args = argparse.Namespace(**vars(args))
-        case_args.config = path
-        sc = Scenario(case_args)
+        case_args.config, case_args.config_tables = source, tables
+        try:
+            sc = Scenario(case_args)
+        except InputError as exc:  # which of the files holds the bad value
+            raise UsageError(f"shoulderfire compare: {source}: {exc}") from None
+        if scenarios:
+            sc._seed = scenarios[0]["seed"]  # one seed, drawn once, recorded alike in every case
         scenarios.append(sc)
         cases.append(Case(name, sc.params, sc.burst, sc.target, dict(sc.solve_kw)))
+    args.case_names = names
     first = scenarios[0]
     res = compare(cases, outputs=first["outputs"], n=first["n"], dists=first["dists"] or None,
                   seed=first["seed"] if first["n"] > 1 else 0, range_m=first["range_m"],
@@ -579,6 +600,30 @@ def cmd_compare(args: argparse.Namespace) -> int:
     _emit(args, res.to_dict(), res.rows(), res.report)
     _save_plot(args, lambda: res.plot())
     return 0 if not res.n_failed.any() else 1
+
+
+def _compare_result(path: str) -> tuple:
+    """The case names and each case's tables of a ``compare --json`` result file."""
+    import json
+
+    from .config import ConfigError
+
+    raw = open(path, "rb").read(config.MAX_BYTES + 1) if os.path.isfile(path) else None
+    if raw is None:
+        raise ConfigError(f"{path}: no such file")
+    try:
+        data = json.loads(raw.decode("utf-8-sig"))
+    except (UnicodeDecodeError, ValueError):
+        data = None
+    if not isinstance(data, dict) or not isinstance(data.get("inputs_of_cases"), list):
+        raise UsageError(f"shoulderfire compare: --config takes a compare result file (--json), whose "
+                         f"`inputs_of_cases` it replays; {path} is not one: give scenario files instead")
+    tables = [config.check(config._infinities(t), f"{path}, case {i + 1}")
+              for i, t in enumerate(data["inputs_of_cases"])]
+    names = data.get("case_names") or data.get("cases") or [f"case {i + 1}" for i in range(len(tables))]
+    if len(names) != len(tables) or len(tables) < 2:
+        raise UsageError(f"shoulderfire compare: {path} records {len(tables)} cases and {len(names)} names")
+    return [str(n) for n in names], tables
 
 
 def cmd_outputs(args: argparse.Namespace) -> int:
@@ -657,7 +702,7 @@ def _inputs(args: argparse.Namespace) -> List[Any]:
     inputs = [("--config", getattr(args, "config", None)), ("DATA.csv", getattr(args, "data", None)),
               ("--pressure", getattr(args, "pressure", None))]
     inputs += [("SCENARIO", path) for path in getattr(args, "scenarios_files", None) or []]
-    if getattr(args, "config", None):
+    if getattr(args, "config", None) and args.command != "compare":  # compare's is a result file: its cases'
         cfg = config.load(args.config)
         inputs += [("the scenario's fit.data", cfg.get("fit", {}).get("data")),
                    ("the scenario's ammunition.pressure", cfg.get("ammunition", {}).get("pressure"))]
@@ -692,6 +737,34 @@ def check_outputs(args: argparse.Namespace) -> None:
             check_format(path)
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised where the run is, so that it winds down as after Ctrl-C:
+    partial output files removed, a cluster closed; the exit code is 128 + the signal."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _catch_termination() -> Dict[int, Any]:
+    """Turn SIGTERM and SIGHUP into :class:`Terminated` while the command runs (from the
+    main thread only, where Python delivers signals); returns the handlers replaced."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+
+    def raise_terminated(signum: int, frame: Any) -> None:
+        raise Terminated(signum)
+
+    replaced = {}
+    for name in ("SIGTERM", "SIGHUP"):
+        signum = getattr(signal, name, None)
+        if signum is not None:
+            replaced[signum] = signal.signal(signum, raise_terminated)
+    return replaced
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """Warnings as one line on stderr, like the errors (no file names of the package)."""
     print(f"shoulderfire: warning: {message}", file=sys.stderr)
@@ -704,11 +777,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     closed = sys.stderr is None  # `2>&-`: print(file=None) would write the warnings into stdout's JSON
     if closed:
         sys.stderr = open(os.devnull, "w")
+    handlers = _catch_termination()
     try:
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning
             return _main(argv)
     finally:
+        for signum, previous in handlers.items():
+            signal.signal(signum, previous)
         if closed:
             sys.stderr.close()
             sys.stderr = None
@@ -732,6 +808,9 @@ def _main(argv: Optional[Sequence[str]]) -> int:
         finally:
             for sc in args.scenarios:
                 sc.close()
+    except Terminated as exc:
+        print(f"shoulderfire: stopped by {signal.Signals(exc.signum).name}", file=sys.stderr)
+        return 128 + exc.signum
     except KeyboardInterrupt:
         print("shoulderfire: interrupted", file=sys.stderr)
         return 130

@@ -49,9 +49,10 @@ SIGHTS = ("zero", "range")
 #: Farthest range a flight table is asked for (m).
 MAX_FLIGHT_RANGE = 3000.0
 #: The nearest zero range (m): below about 1 m the zero search of the flight solver fails
-#: (at 0.5 m the drop at the zero was -130 mm, not 0); from 2 m to 3000 m, every sight
-#: height to 0.3 m and muzzle velocity from 300 m/s, the drop at the zero is within 2e-6 mm
-#: (tests/inputs/test_flight.py). 5 m keeps a margin; real zeros are 25-300 m.
+#: (at 0.5 m the drop at the zero was -130 mm, not 0); from 2 m on, with sight heights to
+#: 0.3 m and muzzle velocities from 300 m/s, the drop at the zero is within about a
+#: micrometre (tests/command/test_trust_round_four.py). 5 m keeps a margin; real zeros are
+#: 25-300 m.
 MIN_ZERO_RANGE = 5.0
 
 #: Central-difference steps of the sensitivities: launch angle (rad), muzzle velocity
