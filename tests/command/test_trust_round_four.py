@@ -11,10 +11,10 @@ import time
 
 import numpy as np
 import pytest
-from conftest import error_line, shoulderfire_cli
 from scipy.integrate import quad
 
 import shoulderfire as sf
+from conftest import error_line, shoulderfire_cli
 from shoulderfire.cli import main
 
 # ------------------------------------------------------------------ silent successes

@@ -575,7 +575,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
         case_tables = []
         for path in files:
             case_tables.append(config.load(path))
-    cases, scenarios = [], []
+    cases: List[Any] = []
+    scenarios: List[Scenario] = []
     for i, (name, tables) in enumerate(zip(names, case_tables)):
         source = files[i] if files else f"{args.config}, case {name!r}"
         if i > 0 and "compare" in tables and tables["compare"] != case_tables[0].get("compare"):
