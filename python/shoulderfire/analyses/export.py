@@ -39,6 +39,52 @@ def write_csv_columns(path: str, columns: Mapping[str, np.ndarray]) -> None:
     write_text(path, buf.getvalue())
 
 
+#: The Parquet metadata key of the record of what made a file (JSON: the version, the
+#: command and the scenario tables, as a JSON result's ``inputs``).
+RECORD_KEY = b"shoulderfire"
+
+
+def field_unit(name: str) -> str:
+    """The SI unit of a drawn field (a Params field or a per-row burst field)."""
+    from ..inputs.burst import ROW_UNITS
+    from ..inputs.params import SpatialParams
+
+    return SpatialParams.UNITS.get(name) or ROW_UNITS.get(name, "1")
+
+
+def drawn_column(name: str) -> str:
+    """A drawn field's column: its name and SI unit, as every column of the file
+    (``K2_N_m_rad``; the exact unit is in the column's metadata, ``unit``)."""
+    return f"{name}_{field_unit(name).replace('^', '').replace(' ', '_').replace('/', '_')}"
+
+
+def _strict(obj: Any) -> Any:
+    """``obj`` as strict JSON values: infinities as "inf" / "-inf" (what the scenario
+    reader takes back), NaN as null, numpy scalars and tuples as plain values."""
+    import math
+
+    if isinstance(obj, Mapping):
+        return {str(k): _strict(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple, np.ndarray)):
+        return [_strict(v) for v in (obj.tolist() if isinstance(obj, np.ndarray) else obj)]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None if math.isnan(obj) else ("inf" if obj > 0 else "-inf")
+    return obj
+
+
+def read_record(path: str) -> Dict[str, Any]:
+    """The record a Parquet population file holds (``{"shoulderfire": ..., "inputs": ...}``)."""
+    import json
+
+    _, pq = _pyarrow()
+    meta = pq.read_schema(path).metadata or {}
+    if RECORD_KEY not in meta:
+        raise InputError(f"{path}: a Parquet file without shoulderfire's record of its inputs")
+    return json.loads(meta[RECORD_KEY])
+
+
 def _pyarrow():
     try:
         import pyarrow as pa
@@ -57,13 +103,15 @@ class PopulationWriter:
     target when the run ends (an interrupted run leaves no half file)."""
 
     def __init__(self, path: str, names: Sequence[str], rounds: int, model: str, outputs: Sequence[str],
-                 output_key: str = "output:"):
+                 output_key: str = "output:", record: Optional[Mapping[str, Any]] = None):
         check_outputs([("parquet", path)])
         if path == "-":
             raise InputError("`parquet` needs a file path, not standard output")
         self._pa, self._pq = _pyarrow()
         self.path, self.names, self.rounds, self.model, self.outputs = path, tuple(names), rounds, model, outputs
         self.output_key = output_key  # the prefix of a summarised output among a chunk's arrays
+        # What made the file, in its metadata: `shoulderfire montecarlo --config FILE.parquet` replays it.
+        self.record = dict(record or {})
         self._ctx = atomic_path(path)
         self._tmp = self._ctx.__enter__()
         self._writer: Optional[Any] = None
@@ -73,7 +121,7 @@ class PopulationWriter:
         """One chunk: ``x`` (rows, fields) drawn values and the chunk's outputs."""
         from ..metrics.outputs import OUTPUTS
 
-        cols: Dict[str, np.ndarray] = {nm: x[:, j] for j, nm in enumerate(self.names)}
+        cols: Dict[str, np.ndarray] = {drawn_column(nm): x[:, j] for j, nm in enumerate(self.names)}
         cols["status"] = np.asarray(out["status"], dtype=np.int8)
         for key in ("theta_end", "peak_recoil", "peak_pitch", "psi_end", "peak_yaw"):
             if key in out:
@@ -89,7 +137,14 @@ class PopulationWriter:
             cols[f"{name}_{unit}"] = out[self.output_key + name]
         table = self._pa.table({k: np.ascontiguousarray(v) for k, v in cols.items()})
         if self._writer is None:
-            self._writer = self._pq.ParquetWriter(self._tmp, table.schema, compression="zstd")
+            import json
+
+            units = {drawn_column(nm): field_unit(nm) for nm in self.names}
+            fields = [f.with_metadata({"unit": units[f.name]}) if f.name in units else f for f in table.schema]
+            meta = {RECORD_KEY: json.dumps(_strict(self.record), allow_nan=False).encode()}
+            self._schema = self._pa.schema(fields, metadata=meta)
+            self._writer = self._pq.ParquetWriter(self._tmp, self._schema, compression="zstd")
+        table = table.cast(self._schema)
         self._writer.write_table(table)
         self.rows += table.num_rows
 

@@ -16,6 +16,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from .. import _core
 from ..inputs.burst import Burst
 from ..inputs.distributions import Distribution, from_spec
 from ..inputs.params import Params, model_params
@@ -197,12 +198,25 @@ def _kept(model: str) -> Tuple[str, ...]:
     return KEPT_OUTPUTS + (KEPT_SPATIAL if model == "spatial" else ())
 
 
+def _record(params: Params, burst: Burst, dists: Mapping[str, Any], names: Sequence[str], n: int, entropy: Any,
+            range_m: float, chunk: int, target: Any, outputs: Sequence[str], solve_kw: Mapping[str, Any]) -> Dict:
+    """The scenario tables of a run from the API's arguments: what ``--config`` reads back."""
+    tables: Dict[str, Any] = {"params": {"model": params.MODEL, **params.as_dict()}, "burst": burst.as_table(),
+                              "solver": dict(solve_kw),
+                              "montecarlo": {"n": int(n), "seed": int(entropy), "range_m": float(range_m),
+                                             "chunk": int(chunk), "outputs": list(outputs),
+                                             "dists": {nm: from_spec(dists[nm], nm).as_spec() for nm in names}}}
+    if target is not None and hasattr(target, "as_dict") and not hasattr(target, "flight"):
+        tables["target"] = target.as_dict()
+    return tables
+
+
 def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         dists: Mapping[str, Any], n: int, seed: Any = None, range_m: float = 100.0,
         chunk: int = 65536, progress: bool = True, keep: str = "summary",
         threads: Optional[int] = None, executor: Any = None, model: Optional[str] = None,
         target: Any = None, outputs: Sequence[str] = DEFAULT_OUTPUTS, parquet: Optional[str] = None,
-        **solve_kw: Any) -> "MonteCarloResult":
+        record: Optional[Mapping[str, Any]] = None, **solve_kw: Any) -> "MonteCarloResult":
     """Monte Carlo over shooter (and shot) variability.
 
     Parameters
@@ -244,9 +258,16 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     parquet : str or pathlib.Path, optional
         Stream every shooter's draws and outputs to this Parquet file (needs pyarrow),
         one row group per chunk: memory stays bounded by ``chunk`` however large ``n``
-        (unlike ``keep="all"``). Columns: the drawn fields, ``status``, ``theta_end_rad``,
-        ``peak_recoil_m``, ``peak_pitch_rad``, ``shotK_angle_rad`` (and the spatial
-        model's yaw and ``shotK_h_angle_rad``), and each summarised output with its unit.
+        (unlike ``keep="all"``). Columns, SI with the unit in the name: the drawn fields
+        (``K1_N_m``, ``impulse_N_s``, ...; each column's exact unit in its metadata),
+        ``status``, ``theta_end_rad``, ``peak_recoil_m``, ``peak_pitch_rad``,
+        ``shotK_angle_rad`` (and the spatial model's yaw and ``shotK_h_angle_rad``), and
+        each summarised output. The file's metadata records what made it (the version and
+        the scenario tables, the seed and the distributions among them):
+        ``shoulderfire montecarlo --config FILE.parquet`` replays it.
+    record : mapping, optional
+        The scenario tables to record in the Parquet file (the command line passes its
+        own); by default built from these arguments.
 
     Returns
     -------
@@ -273,8 +294,12 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         from ..util.validation import path as check_path
         from .export import PopulationWriter
 
+        if record is None:
+            record = _record(params, burst, dists, names, n, normalize_seed(seed).entropy, range_m, chunk, target,
+                             outputs, solve_kw)
         writer = PopulationWriter(check_path("parquet", parquet), names, burst.rounds, params.MODEL, summarised,
-                                  OUTPUT_KEY)
+                                  OUTPUT_KEY, {"shoulderfire": {"version": _core.__version__, "command": "montecarlo"},
+                                               "inputs": dict(record)})
     if keep == "all":  # every draw and output stays in memory: size it before the first solve
         per_row = 8 * (len(names) + len(_kept(params.MODEL)) + len(summarised)
                        + burst.rounds * (4 if params.MODEL == "spatial" else 2))  # bore and launch angles

@@ -120,16 +120,19 @@ class RangeCard(ShortRepr):
                 "sights": e.sights, "units": {k: u for k, (u, _) in COLUMNS.items()}, "rows": self.rows(),
                 "notes": list(self.notes)}
 
-    def to_csv(self, path: Optional[str] = None) -> str:
-        """The card as CSV (units in the header); written to ``path`` when given."""
+    def to_csv(self, path: Optional[str] = None, comment: str = "") -> str:
+        """The card as CSV (units in the header, every value to its last digit); written to
+        ``path`` when given. ``comment``: a first line (the command line's record of the
+        run's inputs, so that ``range-card --config CARD.csv`` replays it)."""
         rows = self.rows()
         units = {k: u for k, (u, _) in COLUMNS.items()}
         head = {k: (f"{k} ({units[k.split('_p')[0]]})" if k.split("_p")[0] in units and units[k.split("_p")[0]]
                     not in ("1",) else k) for k in rows[0]}
         buf = io.StringIO()
+        buf.write(comment)
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(list(head.values()))
-        w.writerows([[f"{r[k]:.6g}" for k in head] for r in rows])
+        w.writerows([[repr(r[k]) for k in head] for r in rows])
         if path is not None:
             from ..util._io import write_text
 

@@ -373,6 +373,22 @@ def _jsonable(obj: Any) -> Any:
     return obj
 
 
+def provenance(args: argparse.Namespace) -> Dict[str, Any]:
+    """What made a run's result: the version, the command and every input as scenario
+    tables (``inputs``; a comparison's ``inputs_of_cases`` and ``case_names``)."""
+    scs = getattr(args, "scenarios", [])
+    inputs = ({"inputs": scs[0].inputs()} if len(scs) == 1 else
+              {"inputs_of_cases": [sc.inputs() for sc in scs], "case_names": getattr(args, "case_names", None)}
+              if scs else {})
+    return {"shoulderfire": {"version": _core.__version__, "command": args.command}, **inputs}
+
+
+def csv_record_line(args: argparse.Namespace) -> str:
+    """A CSV result file's first line: a comment holding :func:`provenance` as JSON
+    (``pandas.read_csv(path, comment="#")`` skips it; ``--config FILE.csv`` reads it)."""
+    return config.CSV_RECORD + json.dumps(_jsonable(provenance(args)), separators=(",", ":")) + "\n"
+
+
 def _emit(args, data: Dict[str, Any], rows: List[Dict[str, Any]], text: Callable[[], str]) -> None:
     """Print the table, and JSON / CSV where asked (stdout or an atomically written file).
     The JSON records the run: the version, the command and every input (``inputs``, the
@@ -381,15 +397,13 @@ def _emit(args, data: Dict[str, Any], rows: List[Dict[str, Any]], text: Callable
     if not to_stdout:
         print(text())
     if args.json is not None:
-        scs = getattr(args, "scenarios", [])
-        inputs = ({"inputs": scs[0].inputs()} if len(scs) == 1 else
-                  {"inputs_of_cases": [sc.inputs() for sc in scs], "case_names": getattr(args, "case_names", None)}
-                  if scs else {})
-        record = {"shoulderfire": {"version": _core.__version__, "command": args.command}, **inputs, **data}
+        record = {**provenance(args), **data}
         payload = json.dumps(_jsonable(record), indent=2)
         print(payload) if args.json == "-" else write_text(args.json, payload + "\n")
     if args.csv is not None:
         buf = io.StringIO()
+        if args.csv != "-":  # a file carries what made it: `--config FILE.csv` replays it
+            buf.write(csv_record_line(args))
         writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
         writer.writeheader()
         writer.writerows(_jsonable(rows))
@@ -480,7 +494,7 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     dists = sc["dists"] or {n: {"dist": "normal", "rel_sd": 0.1} for n in ("K1", "K2", "C1", "C2")}
     res = montecarlo.run(sc.params, sc.burst, dists=dists, n=sc["n"], seed=sc["seed"], range_m=sc["range_m"],
                          chunk=sc["chunk"], progress=sc.progress, keep=sc["keep"], threads=sc.threads,
-                         parquet=args.parquet,
+                         parquet=args.parquet, record=sc.inputs() if args.parquet else None,
                          executor=sc.executor, target=sc.target, outputs=sc["outputs"], **sc.solve_kw)
     s = res.summary
     _emit(args, res.to_dict(), _flatten(res.to_dict()), res.report)
@@ -683,7 +697,7 @@ def cmd_range_card(args: argparse.Namespace) -> int:
                      **sc.solve_kw)
     record = res.to_dict()
     if args.csv is not None and args.csv != "-":
-        res.to_csv(args.csv)
+        res.to_csv(args.csv, comment=csv_record_line(args))
         args.csv = None  # written with its units in the header; _emit writes the rest
     _emit(args, record, res.rows(), res.report)
     _save_plot(args, lambda: res.plot())

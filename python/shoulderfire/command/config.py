@@ -55,6 +55,9 @@ class ConfigError(InputError):
     """A scenario file that cannot be read or does not follow the schema."""
 
 
+#: The first line of a CSV result file: this, then the JSON record of what made it.
+CSV_RECORD = "# shoulderfire: "
+
 #: A scenario file is a few hundred bytes; anything past this is not one (e.g. /dev/zero).
 MAX_BYTES = 1 << 20
 
@@ -74,6 +77,26 @@ def load(path: str) -> Dict[str, Dict[str, Any]]:
         raise ConfigError(f"{path}: is a directory, not a scenario file") from None
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if raw.startswith(CSV_RECORD.encode()):  # a CSV result file: the record on its first line
+        import json
+
+        try:
+            record = json.loads(raw.split(b"\n", 1)[0][len(CSV_RECORD):].decode("utf-8"))
+        except (UnicodeDecodeError, ValueError) as exc:
+            raise ConfigError(f"{path}: its first line's record is not JSON: {exc}") from None
+        if not isinstance(record, Mapping) or not isinstance(record.get("inputs"), Mapping):
+            raise ConfigError(f"{path}: its shoulderfire record holds no `inputs`")
+        return check(_infinities(record["inputs"]), path)
+    if raw.startswith(b"PAR1"):  # a Parquet population (montecarlo --parquet): the record in its metadata
+        from ..analyses.export import read_record
+
+        try:
+            record = read_record(path)
+        except (ImportError, OSError, ValueError) as exc:
+            raise ConfigError(f"{path}: a Parquet file whose record cannot be read: {exc}") from None
+        if not isinstance(record.get("inputs"), Mapping):
+            raise ConfigError(f"{path}: its shoulderfire record holds no `inputs`")
+        return check(_infinities(record["inputs"]), path)
     if len(raw) > MAX_BYTES:
         raise ConfigError(f"{path}: larger than {MAX_BYTES // 1024} KiB; not a scenario file")
     if raw.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"{"):  # a JSON result file: its recorded inputs
@@ -307,16 +330,8 @@ def engagement_from(cfg: Mapping[str, Any], target: Optional[Any], flight: Mappi
 
 def burst_table(b: Burst) -> Dict[str, Any]:
     """A burst as solved, as the file's [burst] table: its shots resolved (a cartridge or
-    a pressure curve to its pulses), so that the table reproduces it."""
-    burst: Dict[str, Any] = {"rounds": b.rounds, "rate_rpm": b.rate_rpm, "impulse": b.impulse,
-                             "duration": b.duration, "shape": b.shape, "barrel_time": b.barrel_time,
-                             "muzzle_velocity": b.muzzle_velocity, "eta": b.eta, "kappa_v": b.kappa_v,
-                             "kappa_h": b.kappa_h}
-    if b.bore_impulse is not None:
-        burst["bore_impulse"] = b.bore_impulse
-    if b.table is not None:
-        burst["table"] = {"t": list(b.table[0]), "force": list(b.table[1])}
-    return burst
+    a pressure curve to its pulses), so that the table reproduces it (:meth:`Burst.as_table`)."""
+    return b.as_table()
 
 
 #: The burst fields a cartridge or a pressure curve sets.

@@ -278,6 +278,19 @@ class Burst:
             raise InputError(f"{path}: needs the columns t and pressure, got {sorted(cols)}")
         return cls.from_pressure(1e3 * cols["t"], 1e-6 * cols["pressure"], bore_diameter, **kw)
 
+    def as_table(self) -> Dict[str, Any]:
+        """The burst as solved, as a scenario file's [burst] table (SI): its shots resolved
+        (a cartridge or a pressure curve to its pulses), so that the table rebuilds it."""
+        table: Dict[str, Any] = {"rounds": self.rounds, "rate_rpm": self.rate_rpm, "impulse": self.impulse,
+                                 "duration": self.duration, "shape": self.shape, "barrel_time": self.barrel_time,
+                                 "muzzle_velocity": self.muzzle_velocity, "eta": self.eta, "kappa_v": self.kappa_v,
+                                 "kappa_h": self.kappa_h}
+        if self.bore_impulse is not None:
+            table["bore_impulse"] = self.bore_impulse
+        if self.table is not None:
+            table["table"] = {"t": list(self.table[0]), "force": list(self.table[1])}
+        return table
+
     def replace(self, **kw: Any) -> "Burst":
         """A copy with the given fields replaced."""
         return dataclasses.replace(self, **kw)
