@@ -54,7 +54,8 @@ def test_population_streamed_to_parquet_equals_the_kept_rows(tmp_path):
     assert streamed.outputs is None  # nothing held in memory
     table = pq.read_table(path)
     assert table.num_rows == 10_000 and pq.ParquetFile(path).num_row_groups >= 2
-    np.testing.assert_array_equal(table["K1"].to_numpy(), kept.samples["K1"])
+    np.testing.assert_array_equal(table["K1_N_m"].to_numpy(), kept.samples["K1"])
+    assert table.schema.field("K1_N_m").metadata == {b"unit": b"N/m"}
     np.testing.assert_array_equal(table["shot3_angle_rad"].to_numpy(), kept.outputs["shot_angles"][:, 2])
     np.testing.assert_array_equal(table["climb_last_rad"].to_numpy(), kept.outputs["shot_angles"][:, -1])
     # Independent: row 17 solved alone.
@@ -78,3 +79,48 @@ def test_an_interrupted_stream_leaves_no_file(tmp_path, monkeypatch):
     with pytest.raises(sf.SolveError):
         montecarlo.run(parquet=str(path), dists={"K1": "normal:rel_sd=0.1"}, n=20_000, chunk=4096, progress=False)
     assert not path.exists() and not list(tmp_path.iterdir())
+
+
+def test_a_parquet_population_replays_from_its_own_record(tmp_path):
+    """The file's metadata holds the version, the command and the scenario tables (the seed
+    and the distributions among them): `--config FILE.parquet` draws the same population."""
+    pq = pytest.importorskip("pyarrow.parquet")
+    first, again = tmp_path / "p1.parquet", tmp_path / "p2.parquet"
+    code, _, err = shoulderfire_cli("montecarlo", "--n", "3000", "--rounds", "4", "--dist", "C2=lognormal:rel_sd=0.2",
+                                    "--dist", "impulse=normal:rel_sd=0.05", "--parquet", first, "-q")
+    assert code == 0, err
+    record = json.loads(pq.read_schema(first).metadata[b"shoulderfire"])
+    assert record["shoulderfire"]["command"] == "montecarlo"
+    assert record["inputs"]["burst"]["rounds"] == 4 and isinstance(record["inputs"]["montecarlo"]["seed"], int)
+    code, _, err = shoulderfire_cli("montecarlo", "--config", first, "--parquet", again, "-q")
+    assert code == 0, err
+    a, b = pq.read_table(first), pq.read_table(again)
+    assert a.equals(b) and {"C2_N_m_s_rad", "impulse_N_s"} <= set(a.column_names)
+    assert a.schema.field("impulse_N_s").metadata == {b"unit": b"N s"}
+
+
+def test_an_api_population_records_its_arguments(tmp_path):
+    pq = pytest.importorskip("pyarrow.parquet")
+    from shoulderfire import montecarlo
+
+    path, again = tmp_path / "api.parquet", tmp_path / "cli.parquet"
+    montecarlo.run(sf.Params(K1=2400.0), sf.Burst(rounds=2), dists={"K2": {"dist": "normal", "rel_sd": 0.1}}, n=500,
+                   seed=11, parquet=str(path), progress=False)
+    record = json.loads(pq.read_schema(path).metadata[b"shoulderfire"])
+    assert record["inputs"]["montecarlo"]["seed"] == 11 and record["inputs"]["params"]["K1"] == 2400.0
+    code, _, err = shoulderfire_cli("montecarlo", "--config", path, "--parquet", again, "-q")
+    assert code == 0, err
+    assert pq.read_table(path).equals(pq.read_table(again))
+
+
+def test_a_csv_result_replays_from_its_first_line(tmp_path):
+    shots, record = tmp_path / "shots.csv", tmp_path / "r.json"
+    code, _, err = shoulderfire_cli("simulate", "--K1", "2600", "--rounds", "4", "--csv", shots, "--json", record, "-q")
+    assert code == 0, err
+    line = shots.read_text().splitlines()[0]
+    assert line.startswith("# shoulderfire: ")
+    assert json.loads(line[16:])["inputs"] == json.loads(record.read_text())["inputs"]
+    again = tmp_path / "again.json"
+    code, _, err = shoulderfire_cli("simulate", "--config", shots, "--json", again, "-q")
+    assert code == 0, err
+    assert json.loads(again.read_text())["shots"] == json.loads(record.read_text())["shots"]

@@ -74,8 +74,12 @@ def test_the_cli_prints_writes_and_reproduces_the_card(tmp_path, capsys):
     record = json.loads(out.read_text())
     assert [r["range_m"] for r in record["rows"]] == [100.0, 300.0, 500.0]
     assert record["inputs"]["flight"]["zero_range"] == 200.0 and record["inputs"]["budget"]["aim_sd_mrad"] == 1.0
-    head = csv_path.read_text().splitlines()[0]
+    first, head, row = csv_path.read_text().splitlines()[:3]
+    assert first.startswith("# shoulderfire: ") and json.loads(first[16:])["inputs"] == record["inputs"]
     assert "range_m (m)" in head and "drift (m)" in head
+    # Every digit: the CSV's values are the JSON's, exactly.
+    cols = head.split(",")
+    assert float(row.split(",")[cols.index("any")]) == record["rows"][0]["any"]
     assert png.stat().st_size > 10_000
     # The result file is a scenario: it reproduces the card.
     again = tmp_path / "again.json"

@@ -146,6 +146,16 @@ def test_every_control_is_solved_as_shown(client, control, where):
     value = display if control.integer else display / control.scale
     state = {control.key: value, **({"model": "spatial"} if control.spatial else {}),
              **({"target": "rectangle"} if control.key in ("width", "height") else {})}
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        params, burst, *_ = api_objects(state)
+        solved = sf.simulate(params, burst).success
+    if not solved:  # an unstable aim loop (a high gain on the passive delay): refused with the API's reason
+        status, out = client.json("/api/burst", {"state": state})
+        assert status == 200 and "unstable" in out["error"]
+        return
     view = _burst(client, state)
     assert view["shown"][control.key] == value
     _assert_headline_is_the_api(view, state)

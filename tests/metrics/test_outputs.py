@@ -77,6 +77,7 @@ def _independent(name, b, r):
         miss_all = math.prod(1 - p for p in hits)
         rows.append({
             "theta_end": b.theta_end[i], "climb_last": a[i][-1], "impact_last": v[-1],
+            "climb_max": max(a[i], key=abs),
             "peak_pitch": b.peak_pitch[i], "peak_recoil": b.peak_recoil[i],
             "shot_mean": a[i].mean(), "shot_spread": a[i].max() - a[i].min(), "shot_sd": a[i].std(ddof=1),
             "burst_spread": max(v) - min(v), "impact": sum(abs(y) for y in v) / len(v),

@@ -427,10 +427,7 @@ def burst_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Dict[st
     max_steps = Work.max_steps(1, b.burst.rounds, "rounds")
     t = np.linspace(0.0, default_t_end(b.burst), CURVE_POINTS)
     res = simulate(b.params, b.burst, method=b.method, t_eval=t, max_steps=max_steps)
-    # An unstable aim loop solved to the end is drawn (its growth is the point), with its
-    # warning in the status line; any other failure has no curves to show.
-    drawn = res.success or (res.status.name == "CLOSED_LOOP_UNSTABLE" and res.t[-1] >= t[-1])
-    if not drawn:
+    if not res.success:
         raise StateError(f"the burst did not solve: {res.message}{_over_budget([int(res.status)], max_steps)}")
     pts = res.impact_points(b.range_m)
     hits = res.hit_statistics(b.target, b.range_m, b.aim_sd_mrad)

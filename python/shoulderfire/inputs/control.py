@@ -137,9 +137,11 @@ def loop_roots_in_rhp(j: Any, c: Any, k: Any, kp: Any, kd: Any, tau: Any) -> np.
     """
     j, c, k, kp, kd, tau = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in (j, c, k, kp, kd, tau)))
     count = np.zeros(j.shape, dtype=np.int64)
-    a, b, q = j * j, c * c - 2.0 * k * j - kd * kd, k * k - kp * kp
-    disc = b * b - 4.0 * a * q
-    with np.errstate(invalid="ignore", divide="ignore"):
+    # Gains past ~1e150 overflow the squares: those rows come out undecided (0) and are
+    # left to the solver's runtime guard.
+    with np.errstate(all="ignore"):
+        a, b, q = j * j, c * c - 2.0 * k * j - kd * kd, k * k - kp * kp
+        disc = b * b - 4.0 * a * q
         root = np.sqrt(np.where(disc >= 0.0, disc, np.nan))
         for sign in (1.0, -1.0):
             u = (-b + sign * root) / (2.0 * a)

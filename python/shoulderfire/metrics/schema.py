@@ -4,6 +4,8 @@ exports it (``_core.RESULTS``), so that a new output is named once. The result o
 engine fields from here, tables and frames their columns, and the docs their units."""
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, Iterator, Mapping
 
@@ -50,6 +52,21 @@ def one_solve(out: Mapping[str, Any], model: str) -> Dict[str, Any]:
     its scalars, arrays for the rest."""
     convert: Dict[str, Callable[[Any], Any]] = {"real": float, "count": int, "status": int, "state": np.asarray}
     return {c.name: out[c.name] if c.kind == "shot" else convert[c.kind](out[c.name][0]) for c in columns(model)}
+
+
+def mark_failed(fields: Dict[str, Any], rows: Any, model: str) -> None:
+    """Blank the outputs of ``rows`` (a mask, or True for a single solve) as the core
+    blanks a failed solve's: every real, state and shot value NaN (how far it got, the
+    counts and the status stay), so that a failed row can never pass for an answer."""
+    for c in columns(model):
+        if c.kind in ("real", "state", "shot") and c.name != "t_reached":
+            if rows is True:
+                fields[c.name] = np.full_like(np.asarray(fields[c.name], dtype=np.float64), np.nan) \
+                    if c.kind != "real" else math.nan
+            else:
+                arr = np.array(fields[c.name], dtype=np.float64, copy=True)
+                arr[rows] = np.nan
+                fields[c.name] = arr
 
 
 def batch(out: Mapping[str, Any], model: str) -> Dict[str, np.ndarray]:

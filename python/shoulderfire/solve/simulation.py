@@ -115,6 +115,7 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     message = out["message"]
     if unstable and fields["status"] == Status.SUCCESS:
         fields["status"], message = Status.CLOSED_LOOP_UNSTABLE, Status.CLOSED_LOOP_UNSTABLE.message
+        schema.mark_failed(fields, True, params.MODEL)
     return SimulationResult(t=out["t"], y=out["y"].T, message=message, params=params, burst=burst,
                             gravity=gravity, t_end=options.t_end, method=method, **fields)
 
@@ -350,9 +351,12 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     t_arr = _t_eval_array(t_eval)
     out = _core.simulate_batch(mat, template._core, rows, options, t_arr, threads, row_offset, model)
     unstable = _unstable_rows((model, mat), mat.shape[0])
+    fields = schema.batch(out, model)
     if unstable.any():
-        out["status"] = np.where(unstable & (out["status"] == int(Status.SUCCESS)),
-                                 np.asarray(int(Status.CLOSED_LOOP_UNSTABLE), dtype=out["status"].dtype), out["status"])
+        flagged = unstable & (fields["status"] == int(Status.SUCCESS))
+        fields["status"] = np.where(flagged, np.asarray(int(Status.CLOSED_LOOP_UNSTABLE),
+                                                        dtype=fields["status"].dtype), fields["status"])
+        schema.mark_failed(fields, flagged, model)
     v_free, e_free = free_recoil(_axial_impulses(template, rows), mat[:, MODELS[model].FIELDS.index("MA")])
     if check_plausible:  # after the core has validated every row: a bad row is an error first
         plausible.check({"t_end": options.t_end}, stacklevel=3)
@@ -365,4 +369,4 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
         else rows[:, ROW_FIELDS.index("muzzle_velocity")].copy()
     return BatchResult(samples=None if samples is None else np.swapaxes(samples, 1, 2), t_eval=t_arr, model=model,
                        method=method, free_recoil_velocity=v_free, free_recoil_energy=e_free, params=mat,
-                       muzzle_velocity=v0, **schema.batch(out, model))
+                       muzzle_velocity=v0, **fields)
