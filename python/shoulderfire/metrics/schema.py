@@ -5,7 +5,6 @@ engine fields from here, tables and frames their columns, and the docs their uni
 from __future__ import annotations
 
 import math
-
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, Iterator, Mapping
 
