@@ -15,7 +15,8 @@ from typing import Any, Dict, Optional, Sequence, Tuple
 #: Subpackage -> (what the layer is, its modules), lowest layer first.
 LAYERS: Dict[str, Tuple[str, Tuple[str, ...]]] = {
     "util": ("shared utilities: errors, input checks, files, progress, sketches",
-             ("errors", "validation", "_repr", "plausible", "_io", "progress", "parallel", "sketch", "tables", "extras")),
+             ("errors", "validation", "_repr", "plausible", "_io", "progress", "parallel", "sketch", "tables",
+              "extras")),
     "inputs": ("model inputs: parameters, the shooter's aim control, bursts, ammunition, distributions, targets, "
                "the bullet's flight and the errors at range",
                ("params", "control", "ammunition", "devices", "burst", "distributions", "target", "flight")),
