@@ -26,8 +26,9 @@ from ..util.errors import InputError, InputTypeError
 from ..util.validation import integer, real
 
 #: The outputs compared by default (those a model and target allow).
-DEFAULT_OUTPUTS = ("climb_last", "theta_end", "burst_spread", "peak_recoil", "peak_pitch", "peak_shoulder_force",
-                   "energy_absorbed", "mpi_h", "extreme_spread", "mean_radius", "hit_expected", "hit_any")
+DEFAULT_OUTPUTS = ("climb_last", "climb_max", "theta_end", "burst_spread", "peak_recoil", "peak_pitch",
+                   "peak_shoulder_force", "energy_absorbed", "mpi_h", "mpi_v", "extreme_spread", "mean_radius",
+                   "hit_expected", "hit_any")
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,10 @@ from .doe import UNITS, base_value, check_names, design_row_bytes, evaluate
 from .montecarlo import normalize_seed
 
 
+#: The robust population's size per candidate by default: the one home of it (the command
+#: line's --robust-n reads it), so that the API and the CLI give the same answer.
+ROBUST_N = 256
+
 def objective_function(name: str, model: Optional[str] = None,
                        at: Optional[At] = None) -> Tuple[Callable[[BatchResult, At], np.ndarray], str]:
     """What optimising the registry output ``name`` means: (function of a batch and the
@@ -273,7 +277,7 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
         clash = sorted(set(pop_names) & set(names))
         if clash:
             raise InputError(f"{clash} are both design variables and population variables")
-        n_pop = integer("robust['n']", robust.get("n", 256), low=2, high=10**7)
+        n_pop = integer("robust['n']", robust.get("n", ROBUST_N), low=2, high=10**7)
         rng = np.random.Generator(np.random.PCG64(normalize_seed(robust.get("seed", 0))))
         u = rng.random((n_pop, len(pop_names)))
         population = {nm: from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)).ppf(u[:, j])

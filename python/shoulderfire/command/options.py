@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 from ..analyses.montecarlo import DEFAULT_OUTPUTS as MC_DEFAULT_OUTPUTS
+from ..analyses.optimization import ROBUST_N
 from ..inputs.ammunition import CARTRIDGES
 from ..inputs.burst import BURST_DEFAULTS, SHAPES
 from ..inputs.devices import DEVICES
@@ -275,7 +276,7 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
             "probabilities maximised", objective_arg, "theta_end", metavar="OUTPUT"),
         Opt("robust", "a shooter-population distribution: minimise over the population", dist_arg,
             kind="pairs", metavar="NAME=SPEC"),
-        Opt("robust_n", "population size per candidate (with --robust)", int, 128, requires="robust"),
+        Opt("robust_n", "population size per candidate (with --robust)", int, ROBUST_N, requires="robust"),
         Opt("robust_stat", "population statistic: mean or pNN, e.g. p95 (with --robust)", str, "mean",
             requires="robust"),
         Opt("maxiter", "generations of differential evolution", int, 100))),

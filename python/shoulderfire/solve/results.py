@@ -270,7 +270,10 @@ class SimulationResult(ShortRepr):
     def to_dict(self, range_m: float = 100.0, target: Any = None, aim_sd_mrad: float = 0.0) -> Dict[str, Any]:
         """The headline numbers in the units their names say, the shots and the
         parameters; with ``target``, the hit statistics (:meth:`hit_statistics`, with the
-        burst's shared aim error ``aim_sd_mrad``, mrad)."""
+        burst's shared aim error ``aim_sd_mrad``, mrad). ``impact_last_m`` is where the last
+        bullet lands (its launch direction); ``offset_at_range_m`` is where the bore points
+        at t_end (``theta_end``) carried to the range: no bullet goes there, and it moves
+        with t_end."""
         offsets = self.impact_offsets(range_m)
         return {
             "status": self.status.name.lower(), "message": self.message,
@@ -363,13 +366,13 @@ class SimulationResult(ShortRepr):
             lines += [f"  {s['shot']:>4}  {s['muzzle_exit_ms']:>16.2f}  {s['angle_mrad']:>10.4f}  "
                       f"{s['h_angle_mrad']:>12.4f}  {s['offset_m']:>14.4f}  {s['h_offset_m']:>14.4f}"
                       for s in d["shots"]]
-        if "hits" in d:
-            lines.append("  P(hit) per shot: " + ", ".join(f"{p:.4f}" for p in d["hits"]["per_shot"]))
-        else:
+        else:  # one shot table a model (the spatial one printed both, the planar none with a target)
             lines.append(f"  {'shot':>4}  {'muzzle exit (ms)':>16}  {'angle (mrad)':>12}  "
                          f"{f'offset at {r:g} m (m)':>20}")
             lines += [f"  {s['shot']:>4}  {s['muzzle_exit_ms']:>16.2f}  {s['angle_mrad']:>12.4f}  "
                       f"{s['offset_m']:>20.4f}" for s in d["shots"]]
+        if "hits" in d:
+            lines.append("  P(hit) per shot: " + ", ".join(f"{p:.4f}" for p in d["hits"]["per_shot"]))
         return "\n".join(lines)
 
     @property
