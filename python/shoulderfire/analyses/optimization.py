@@ -26,7 +26,6 @@ from ..util.validation import check_memory, flag, integer
 from .doe import UNITS, base_value, check_names, design_row_bytes, evaluate
 from .montecarlo import normalize_seed
 
-
 #: The robust population's size per candidate by default: the one home of it (the command
 #: line's --robust-n reads it), so that the API and the CLI give the same answer.
 ROBUST_N = 256
