@@ -76,21 +76,28 @@ def test_batch_rows_equal_single_solves_and_passive_rows_keep_their_bits():
     assert passive.nhistory == 0 and (passive.y == sf.simulate(base, burst=burst).y).all()
 
 
-def _rightmost_root(j, c, k, kp, kd, tau):
-    """The rightmost root of J s^2 + C s + K + (Kp + Kd s) e^{-s tau} = 0 (the linearised
-    single-axis delayed loop), by Newton's method from a grid of starting points."""
+def _loop_roots(j, c, k, kp, kd, tau, sigmas, omegas):
+    """The distinct roots with Im s > 0 of J s^2 + C s + K + (Kp + Kd s) e^{-s tau} = 0 (the
+    linearised single-axis delayed loop), by Newton's method (mpmath) from a grid of
+    starting points."""
     def f(s):
         return j * s * s + c * s + k + (kp + kd * s) * mpmath.exp(-s * tau)
     roots = []
-    for sigma in np.linspace(-30.0, 10.0, 9):
-        for omega in np.linspace(0.5, 80.0, 17):
+    for sigma in sigmas:
+        for omega in omegas:
             try:
                 r = complex(mpmath.findroot(f, mpmath.mpc(sigma, omega)))
             except (ZeroDivisionError, ValueError):
                 continue
-            if abs(complex(f(r))) < 1e-9 and r.imag > 0.1:
+            if abs(complex(f(r))) < 1e-9 and r.imag > 0.01 and all(abs(r - q) > 1e-6 for q in roots):
                 roots.append(r)
-    return max(roots, key=lambda r: r.real)
+    return roots
+
+
+def _rightmost_root(j, c, k, kp, kd, tau):
+    """The rightmost root of the linearised loop."""
+    return max(_loop_roots(j, c, k, kp, kd, tau, np.linspace(-30.0, 10.0, 9), np.linspace(0.5, 80.0, 17)),
+               key=lambda r: r.real)
 
 
 @pytest.mark.parametrize("tau, kp, kd", [(0.1, 100.0, 5.0), (0.2, 60.0, 0.0), (0.05, 400.0, 20.0)])
@@ -266,19 +273,9 @@ def test_calibration_recovers_the_delay_and_gain_from_a_pitch_record():
 
 
 def _rhp_count_by_newton(j, c, k, kp, kd, tau):
-    """Right-half-plane roots of the linearised loop, found by Newton's method from a grid
-    (mpmath; independent of the package's crossing-delay count)."""
-    def f(s):
-        return j * s * s + c * s + k + (kp + kd * s) * mpmath.exp(-s * tau)
-    roots = []
-    for sigma in np.linspace(-20.0, 30.0, 11):
-        for omega in np.linspace(0.5, 150.0, 31):
-            try:
-                r = complex(mpmath.findroot(f, mpmath.mpc(sigma, omega)))
-            except (ZeroDivisionError, ValueError):
-                continue
-            if abs(complex(f(r))) < 1e-9 and r.imag > 0.01 and all(abs(r - q) > 1e-6 for q in roots):
-                roots.append(r)
+    """Right-half-plane roots of the linearised loop (each pair counted twice), found by
+    Newton's method from a grid: independent of the package's crossing-delay count."""
+    roots = _loop_roots(j, c, k, kp, kd, tau, np.linspace(-20.0, 30.0, 11), np.linspace(0.5, 150.0, 31))
     return 2 * sum(r.real > 0 for r in roots)
 
 
