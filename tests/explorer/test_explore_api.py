@@ -502,8 +502,8 @@ def test_simulate_aim_error_against_an_independent_quadrature():
                 (norm.cdf((0.3 - v) / s) - norm.cdf((-0.3 - v) / s)))
 
     miss_all = np.prod([1 - p(k) for k in range(5)], axis=0)
-    # The package's tensor Gauss-Hermite rule (12 nodes per axis at r = 1) is off by 1.6e-6
-    # here, not the 3e-7 metrics/hits.py states from 1-D checks (the trust issue's class).
+    # The tensor Gauss-Hermite rule (12 nodes per axis at r = 1): metrics/hits.py states
+    # 2.5e-6 for two shots (tests/metrics/test_hits.py); five shots give 1.6e-6 here.
     assert hits["any"] == pytest.approx(float((ww * (1 - miss_all)).sum()), abs=5e-6)
     tot = math.hypot(s, g)  # the per-shot marginals: the shift only widens each shot's normal
     first = ((norm.cdf((0.2 - pts[0, 0]) / tot) - norm.cdf((-0.2 - pts[0, 0]) / tot)) *

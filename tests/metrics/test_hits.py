@@ -49,7 +49,10 @@ def test_hit_distribution_matches_brute_force_monte_carlo(name, spread):
     if name == "ellipse" and spread in ("shared-dominated", "certain shots"):
         pytest.skip("ellipses keep Gauss-Hermite: their error past a ratio of 2 is documented and warned of")
     shot, shared = (np.array(v) for v in SPREADS[spread])
-    rng = np.random.default_rng(abs(hash((name, spread))) % 2**32)
+    # A stable seed (str hash() changes every run, so a failure could not be replayed).
+    import zlib
+
+    rng = np.random.default_rng(zlib.crc32(f"{name}|{spread}".encode()))
     pts = np.stack([np.linspace(-0.1, 0.35, 5), np.linspace(0.0, 0.9, 5)], axis=-1)  # a climbing, drifting burst
     got = burst_hits(pts[None], shot, shared, target)
     ref = _brute(pts, shot, shared, target, rng)
@@ -108,3 +111,42 @@ def test_bad_hit_inputs_are_named():
         burst_hits(np.zeros((1, 5, 2)), [-0.1, 0.1], [0.1, 0.1], t)
     with pytest.raises(sf.InputError, match="parts"):
         sf.Target(shape="silhouette", parts=((0, 1, 0, 1), (0.5, 1.5, 0.5, 1.5)))  # overlapping
+
+
+# The stated accuracy of P(>= 1 hit) (metrics/hits.py's docstring), per ratio r of the
+# shared to the per-shot sd: Gauss-Hermite up to r = 2, the composite rule past it.
+STATED = {0.5: 3e-8, 1.0: 2.5e-6, 1.5: 8e-6, 2.0: 2e-5, 3.0: 1e-10, 6.0: 1e-10}
+
+
+@pytest.mark.parametrize("ratio", sorted(STATED))
+def test_p_any_meets_its_stated_accuracy_against_an_exact_two_shot_reference(ratio):
+    """Two shots on a rectangle with a shared normal shift: P(both hit) = E_h[A1 A2] E_v[B1 B2]
+    (the shift's axes are independent and each shot's probability is a product over the
+    axes), so P(>= 1) = p1 + p2 - P(both) is exact from 1-D integrals (scipy's quad)."""
+    from scipy.integrate import quad
+    from scipy.stats import norm
+
+    from shoulderfire.inputs.target import Target
+
+    target = Target(width=0.5, height=1.0)
+    s = 0.1
+    g = ratio * s
+    worst = 0.0
+    for pts in (np.array([[0.0, 0.0], [0.1, 0.3]]), np.array([[0.2, 0.4], [0.3, 0.6]]),
+                np.array([[-0.1, -0.45], [0.05, 0.5]])):
+        got = burst_hits(pts[None], [s, s], [g, g], target)
+
+        def axis(k, x, j, half, pts=pts):
+            return norm.cdf((half - pts[k, j] - x) / s) - norm.cdf((-half - pts[k, j] - x) / s)
+
+        def mean(f):
+            return quad(lambda x: f(x) * norm.pdf(x, 0.0, g), -12 * g, 12 * g, epsabs=1e-14, epsrel=1e-13,
+                        limit=400)[0]
+
+        both = mean(lambda x: axis(0, x, 0, 0.25) * axis(1, x, 0, 0.25)) * \
+            mean(lambda y: axis(0, y, 1, 0.5) * axis(1, y, 1, 0.5))
+        single = [mean(lambda x, k=k: axis(k, x, 0, 0.25)) * mean(lambda y, k=k: axis(k, y, 1, 0.5)) for k in (0, 1)]
+        assert got.first[0] == pytest.approx(single[0], abs=1e-14)  # the marginal: closed form
+        assert got.expected[0] == pytest.approx(sum(single), abs=1e-14)
+        worst = max(worst, abs(got.any[0] - (single[0] + single[1] - both)))
+    assert worst <= STATED[ratio], worst

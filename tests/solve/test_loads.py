@@ -84,8 +84,9 @@ def test_energy_balance_planar(gravity):
 
 
 def test_energy_balance_spatial():
-    ref = pytest.importorskip("spatial_reference")
     import sympy as sp
+
+    import spatial_reference as ref  # in-repo: a broken reference fails here, never skips
 
     p = sf.SpatialParams(e=0.08, C3=40.0, theta0=0.05)
     res = sf.simulate(p, **TIGHT)

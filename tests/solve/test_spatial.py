@@ -7,9 +7,8 @@ import pytest
 import sympy as sp
 
 import shoulderfire as sf
+import spatial_reference as ref
 from shoulderfire import _core
-
-ref = pytest.importorskip("spatial_reference")
 
 
 def test_derived_mass_matrix_has_model_md_facts():

@@ -19,13 +19,17 @@ overstates P(>= 1 hit) (tests/metrics/test_hits.py shows by how much).
 The rule per axis depends on the ratio r = sigma / s of the shared to the per-shot sd:
 
 - r <= 2: Gauss-Hermite with n = max(8, ceil(4 + 4 r + 4 r^2)) nodes (the integrand is
-  smooth on the shift's scale): 8 at r = 0.5, 12 at r = 1, 19 at r = 1.5, 28 at r = 2,
-  where 1-D checks over target sizes and offsets give errors of at most 4e-9, 3e-7, 1e-6
-  and 1e-6;
+  smooth on the shift's scale): 8 at r = 0.5, 12 at r = 1, 19 at r = 1.5, 28 at r = 2.
+  Against the exact two-shot P(>= 1 hit) on a rectangle (the shift's axes factorise it
+  into 1-D integrals, tests/metrics/test_hits.py) the error is at most 3e-8, 2.5e-6, 8e-6
+  and 2e-5 there (an earlier 1-D check had claimed 4e-9 to 1e-6: the tensor product in two
+  axes is worse). Twice the nodes would bring all four under 2e-8 at four times this
+  part's cost;
 - r > 2 (and s = 0, shots certain given the shift): composite Gauss-Legendre, 6 nodes a
   panel, on panels that end where some shot's probability changes fastest (the target's
   edges minus the shot's mean, +-1, 3 and 6 s) and at most 0.5 sigma wide, over +-8 sigma.
-  Every panel holds a smooth piece, so the rule stays accurate however small s is.
+  Every panel holds a smooth piece, so the rule stays accurate however small s is (1e-11
+  on the same check).
 
 An ellipse's per-shot probability is itself a quadrature, too costly at the composite
 rule's node count: ellipses keep Gauss-Hermite, with at most 64 nodes per axis, whose
