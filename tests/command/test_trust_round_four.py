@@ -241,3 +241,20 @@ def test_a_compare_result_is_not_taken_for_a_scenario(cases):
     code, _, err = shoulderfire_cli("compare", "--config", cases / "a.toml")
     assert code == 2 and "compare result" in error_line(err)
     assert os.path.exists(cases / "a.toml")
+
+
+def test_an_implausible_value_warns_once_at_the_callers_line():
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        p = sf.Params(K1=2e5)
+        p.replace(C2=60.0)
+        p.with_control("trained")
+        p.replace(K1=2e5)  # the same value: already said
+    k1 = [w for w in caught if "K1" in str(w.message)]
+    assert len(k1) == 1 and k1[0].filename == __file__
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        p.replace(K1=3e5)  # a new implausible value: said, at this line
+    assert len(caught) == 1 and caught[0].filename == __file__

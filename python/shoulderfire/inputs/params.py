@@ -1,6 +1,7 @@
 """Model parameters: the paper's Table 1, in SI units with angles in radians."""
 from __future__ import annotations
 
+import contextvars
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -24,6 +25,12 @@ def _as_float(name: str, value: Any) -> float:
     """Convert a field value to float, with a message that names the field (the core
     checks its domain)."""
     return real(name, value, allow_inf=True)
+
+
+#: The fields a replace() changes, while it builds the copy (None: a new object, every field
+#: checked). A context variable, so that threads and tasks do not see each other's.
+_CHANGED: "contextvars.ContextVar[Optional[frozenset]]" = contextvars.ContextVar("shoulderfire_changed",
+                                                                               default=None)
 
 
 @checked_keywords
@@ -151,8 +158,11 @@ class Params:
         row.flags.writeable = False
         _core.validate_params(row, self.MODEL)
         object.__setattr__(self, "_row", row)
-        check_human({"K2": self.K2, "C2": self.C2}, stacklevel=5)
-        plausible.check({n: getattr(self, n) for n in self.FIELDS}, stacklevel=5)
+        changed = _CHANGED.get()  # a copy (replace): only the fields it changes are checked again
+        fields = self.FIELDS if changed is None else tuple(n for n in self.FIELDS if n in changed)
+        level = 5 if changed is None else 6  # the caller of the constructor, or of replace()
+        check_human({n: getattr(self, n) for n in ("K2", "C2") if n in fields}, stacklevel=level)
+        plausible.check({n: getattr(self, n) for n in fields}, stacklevel=level)
 
     @classmethod
     def from_paper(cls, **kw: float) -> "Params":
@@ -176,9 +186,15 @@ class Params:
             raise InputTypeError(f"unknown {cls.__name__} field(s) {unknown}{hint}; fields are {list(cls.FIELDS)}")
 
     def replace(self, **kw: float) -> "Params":
-        """A copy with the given fields replaced (SI units)."""
+        """A copy with the given fields replaced (SI units). Only the fields it changes are
+        checked for plausibility again: a value warned about once is not warned about at
+        every copy (the warning points at the caller's line)."""
         self._check_names(kw)
-        return type(self)(**{**self.as_dict(), **kw})
+        token = _CHANGED.set(frozenset(k for k, v in kw.items() if v != getattr(self, k)))
+        try:
+            return type(self)(**{**self.as_dict(), **kw})
+        finally:
+            _CHANGED.reset(token)
 
     def scaled(self, **factors: float) -> "Params":
         """A copy with fields multiplied by factors, e.g. ``p.scaled(K1=1.5, C2=0.5)``."""
