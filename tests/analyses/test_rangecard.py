@@ -76,7 +76,7 @@ def test_the_cli_prints_writes_and_reproduces_the_card(tmp_path, capsys):
     assert record["inputs"]["flight"]["zero_range"] == 200.0 and record["inputs"]["budget"]["aim_sd_mrad"] == 1.0
     first, head, row = csv_path.read_text().splitlines()[:3]
     assert first.startswith("# shoulderfire: ") and json.loads(first[16:])["inputs"] == record["inputs"]
-    assert "range_m (m)" in head and "drift (m)" in head
+    assert head.startswith("range (m),") and "drift (m)" in head
     # Every digit: the CSV's values are the JSON's, exactly.
     cols = head.split(",")
     assert float(row.split(",")[cols.index("any")]) == record["rows"][0]["any"]
@@ -112,3 +112,25 @@ def test_a_scenario_file_gives_the_flight_and_the_budget(tmp_path, capsys):
 def test_bad_range_card_options_are_named(args, message, capsys):
     assert main(["range-card", "-q"] + args) != 0
     assert message in capsys.readouterr().err
+
+
+def test_what_a_designer_reads_names_signs_units_and_the_wind():
+    """The card's offsets with their sign and both axes, the plot's title with the wind and
+    the zero's unit, its dashed line as the hit fraction it is."""
+    pytest.importorskip("matplotlib")
+    card = range_card(burst=sf.Burst(rounds=3), ranges=[50.0, 300.0, 500.0], target=STANDING, budget=BUDGET,
+                      flight=Flight(crosswind=3.0), progress=False)
+    text = card.report()
+    assert "POA v" in text and "POA h" in text and "+ up, + right" in text
+    line = next(ln for ln in text.splitlines() if ln.strip().startswith("500"))
+    assert f"{card.columns['drift'][-1]:.3f}" in line and card.columns["drift"][-1] > 0  # drifts right in +3 m/s
+    assert card.columns["drop"][-1] < 0  # below the point of aim past the 300 m zero: the sign is the offset's
+    ax = card.plot()
+    title = ax.get_title()
+    assert "wind +3 m/s" in title and "zeroed at 300 m" in title
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(lab.startswith("hit fraction") for lab in labels) and "hit fraction" in ax.get_ylabel()
+    np.testing.assert_allclose(ax.get_lines()[-1].get_ydata(), card.columns["expected"] / 3, rtol=1e-15)
+    import matplotlib.pyplot as plt
+
+    plt.close(ax.figure)

@@ -50,8 +50,9 @@ COLUMNS: Dict[str, tuple] = {
     "shot_sd_v": ("m", "each shot's own sd, vertical"),
     "shared_sd_h": ("m", "the burst's shared sd, horizontal (aim, wind)"),
     "shared_sd_v": ("m", "the burst's shared sd, vertical (aim)"),
-    "drop": ("m", "nominal shot's offset from the point of aim, vertical"),
-    "drift": ("m", "nominal shot's drift in the mean crosswind"),
+    "drop": ("m", "nominal shot's vertical offset from the point of aim (+ above it, - below: not a drop's "
+                  "magnitude)"),
+    "drift": ("m", "nominal shot's horizontal offset in the mean crosswind (+ right)"),
     "time": ("s", "time of flight"),
     "velocity": ("m/s", "remaining velocity"),
     "energy": ("J", "remaining energy"),
@@ -128,6 +129,7 @@ class RangeCard(ShortRepr):
         units = {k: u for k, (u, _) in COLUMNS.items()}
         head = {k: (f"{k} ({units[k.split('_p')[0]]})" if k.split("_p")[0] in units and units[k.split("_p")[0]]
                     not in ("1",) else k) for k in rows[0]}
+        head.update({"range_m": "range (m)"})  # the unit once, not twice
         buf = io.StringIO()
         buf.write(comment)
         w = csv.writer(buf, lineterminator="\n")
@@ -158,9 +160,9 @@ class RangeCard(ShortRepr):
         band = self.band is not None
         head = f"  {'range':>6} {'P(hit) 1st':>11} {'E[hits]':>8} {'P(>=1)':>7}"
         head += f" {'P(>=1) P5-P95':>14}" if band else ""
-        head += f" {'MPI h':>7} {'MPI v':>7} {'ES':>6} {'drop':>7} {'t':>6} {'v':>5}"
+        head += f" {'MPI h':>7} {'MPI v':>7} {'ES':>6} {'POA v':>7} {'POA h':>7} {'t':>6} {'v':>5}"
         lines += [head, f"  {'m':>6} {'':>11} {'':>8} {'':>7}" + (f" {'':>14}" if band else "")
-                  + f" {'m':>7} {'m':>7} {'m':>6} {'m':>7} {'s':>6} {'m/s':>5}"]
+                  + f" {'m':>7} {'m':>7} {'m':>6} {'m':>7} {'m':>7} {'s':>6} {'m/s':>5}"]
         c = self.columns
         for j in range(len(self.ranges)):
             line = f"  {c['range_m'][j]:>6g} {c['first'][j]:>11.3f} {c['expected'][j]:>8.3f} {c['any'][j]:>7.3f}"
@@ -168,10 +170,12 @@ class RangeCard(ShortRepr):
                 lo, hi = self.band["any"][j]  # type: ignore[index]
                 line += f" {lo:>6.3f}-{hi:<7.3f}"
             line += (f" {c['mpi_h'][j]:>7.3f} {c['mpi_v'][j]:>7.3f} {c['extreme_spread'][j]:>6.3f} "
-                     f"{c['drop'][j]:>7.3f} {c['time'][j]:>6.3f} {c['velocity'][j]:>5.0f}")
+                     f"{c['drop'][j]:>7.3f} {c['drift'][j]:>7.3f} {c['time'][j]:>6.3f} {c['velocity'][j]:>5.0f}")
             lines.append(line)
         lines += ["", "  P(>=1) integrates the burst's shared aim and wind errors (not the product of the "
-                      "per-shot probabilities); ES: extreme spread of the burst's mean impacts."]
+                      "per-shot probabilities); ES: extreme spread of the burst's mean impacts;",
+                  "  POA v, POA h: the nominal shot's offset from the point of aim at that range (+ up, + right; "
+                  "the columns drop and drift)."]
         lines += [f"  note: {n}" for n in self.notes]
         return "\n".join(lines)
 

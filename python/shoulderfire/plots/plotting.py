@@ -462,17 +462,20 @@ def plot_range_card(card: Any, ax: Any = None, title: Optional[str] = None):
         if card.band is not None:
             ax.fill_between(r, card.band[key][:, 0], card.band[key][:, 1], color=color, alpha=0.18, lw=0,
                             label=f"{label.split(':')[0]}: shooters' 5-95 %")
+    # The expected hits per round is a hit fraction (0 to 1), the mean of the rounds' P(hit):
+    # it shares the probability axis, and its label says what it is.
     ax.plot(r, c["expected"] / card.rounds, "--", color="0.35", lw=1.2,
-            label="expected hits per round of the burst")
+            label=f"hit fraction: expected hits / {card.rounds} rounds")
     ax.set_xlabel("Range (m)")
-    ax.set_ylabel("Probability")
+    ax.set_ylabel("Probability, or hit fraction")
     ax.set_ylim(0.0, 1.02)
     ax.set_xlim(0.0, float(r[-1]) * 1.02)
     e = card.engagement
     who = "one shooter" if card.n == 1 else f"{card.n:,} shooters"
     ax.set_title(title or f"Hits on the {e.target.name or e.target.shape} target, {who}; aim sd "
-                          f"{e.budget.aim_sd_mrad:g} mrad, dispersion {e.target.dispersion_mrad:g} mrad, "
-                          f"zero {e.flight.zero_range:g} m", fontsize="medium")
+                          f"{e.budget.aim_sd_mrad:g} mrad, dispersion {e.target.dispersion_mrad:g} mrad,\n"
+                          f"wind {e.flight.crosswind:+g} m/s (sd {e.budget.wind_sd:g} m/s), "
+                          f"zeroed at {e.flight.zero_range:g} m", fontsize="medium")
     ax.legend(fontsize="small", loc="upper right")
     ax.grid(True, alpha=0.3)
     return ax
