@@ -62,3 +62,34 @@ def test_fit_keeps_the_model_it_is_told(tmp_path):
     data.write_text("t (ms),pitch (mrad),yaw (mrad)\n0,0,0\n50,2,0.1\n100,3,0.2\n150,4,0.2\n200,5,0.3\n250,6,0.3\n")
     code, _, err = shoulderfire_cli("fit", data, "--model", "planar", "--fit", "K2", "--rounds", "2")
     assert code == 2 and "needs the spatial model" in error_line(err)
+
+
+def test_the_reference_scenario_file_is_generated_and_every_key_reads_back():
+    """docs/scenario.toml is example_scenario()'s output; every table and key of the
+    reader's schema is in it, and the file with every key's line uncommented passes the
+    reader's checks (names and kinds)."""
+    import re
+    from pathlib import Path
+
+    import tomllib
+
+    from shoulderfire.command import config
+
+    text = config.example_scenario()
+    page = Path(__file__).resolve().parents[2] / "docs" / "scenario.toml"
+    assert page.read_text() == text, "regenerate docs/scenario.toml from shoulderfire.config.example_scenario()"
+    assert config.check(tomllib.loads(text)) == {t: {} for t, keys in config.SCHEMA.items() if keys}
+    live, table, documented = [], None, {}
+    for line in text.splitlines():
+        head = re.fullmatch(r"\[([\w-]+)\]", line)
+        if head:
+            table = head.group(1)
+            documented[table] = set()
+        key = re.fullmatch(r"# ([\w-]+) =( .+)?", line)
+        if table and key and key.group(1) in config.SCHEMA[table]:
+            documented[table].add(key.group(1))
+            if key.group(2):  # a default to uncomment
+                line = line[2:]
+        live.append(line)
+    assert documented == {t: set(keys) for t, keys in config.SCHEMA.items() if keys}
+    config.check(tomllib.loads("\n".join(live)), "the uncommented example")

@@ -93,7 +93,8 @@ def _add_common(p: argparse.ArgumentParser, command: str) -> None:
         o.add_argument("--json", nargs="?", const="-", metavar="FILE", help="write JSON (to stdout without FILE)")
         o.add_argument("--csv", nargs="?", const="-", metavar="FILE", help="write CSV (to stdout without FILE)")
         return
-    p.add_argument("--config", metavar="FILE.toml", help="scenario file (see shoulderfire.config for the schema)")
+    p.add_argument("--config", metavar="FILE", help="a scenario file (TOML: every table and key in docs/scenario.md), "
+                   "or a result file (.json, .csv, .parquet) to repeat its run")
     g = p.add_argument_group("shooter and weapon (SI, K2 and C2 per radian unless --per-degree)")
     fields = SpatialParams.FIELDS if "model" in features else Params.FIELDS
     if "model" in features:

@@ -544,22 +544,6 @@ def range_card_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Di
 # ------------------------------------------------------------------ the export
 
 
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, float):
-        return "inf" if v == math.inf else "-inf" if v == -math.inf else repr(v)
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    if isinstance(v, Mapping):  # an inline table (a burst's force table)
-        return "{ " + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + " }"
-    raise TypeError(f"no TOML for {type(v).__name__}")
-
-
 def scenario_tables(b: Built) -> Dict[str, Dict[str, Any]]:
     """The scenario file of a built state: the resolved parameters, shots and target, and
     [simulate] with the range and the aim error, so that ``simulate --config`` solves the
@@ -578,11 +562,13 @@ def scenario_tables(b: Built) -> Dict[str, Dict[str, Any]]:
 def scenario_toml(state: Mapping[str, Any], work: Optional[Work] = None) -> str:
     """The state as a scenario file: ``shoulderfire simulate --config FILE`` solves the
     same burst (the resolved parameters, shots and target, the range and the aim error)."""
+    from ..command.config import toml_value
+
     lines: List[str] = ["# shoulderfire explore: the state of the page; `shoulderfire simulate --config THIS` "
                         "solves it again"]
     for name, values in scenario_tables(build(state)).items():
         lines.append(f"\n[{name}]")
-        lines += [f"{k} = {_toml_value(v)}" for k, v in values.items() if v is not None]
+        lines += [f"{k} = {toml_value(v)}" for k, v in values.items() if v is not None]
     return "\n".join(lines) + "\n"
 
 
