@@ -78,6 +78,11 @@ def test_optimize_maximises_hits_and_fit_reads_a_yaw_channel(tmp_path, capsys):
     assert main(argv) == 0
     d = _json(capsys)
     assert 0 < d["fun"] <= 3 and 20 <= d["values"]["K3"] <= 300
+    # It maximises: no K3 of a fine scan of the bounds hits more (a scan independent of the optimiser).
+    target = sf.Target(width=0.5, height=1.0, dispersion_mrad=1.0)
+    scan = sf.simulate_batch({"K3": np.linspace(20.0, 300.0, 281)}, base=sf.SpatialParams())
+    best = scan.output("hit_expected", 100.0, target).max()
+    assert d["fun"] >= best - 1e-6, (d["fun"], best)
     truth = sf.SpatialParams(K3=120.0)
     t = np.linspace(0.0, 0.25, 80)
     r = sf.simulate(truth, t_eval=t)

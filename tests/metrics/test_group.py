@@ -152,6 +152,16 @@ def test_which_stance_parameter_most_raises_the_hit_probability():
     base = sf.simulate_batch(sf.SpatialParams()).output("hit_expected", 100.0, target)[0]
     assert res.base_objective == pytest.approx(base, rel=1e-14)
     assert all(0.0 <= v <= 3.0 for c in res.curves.values() for v in c)
+    # Which one, found independently: each parameter swept over the same +-50 % grid by
+    # separate batches, ranked by the spread of the expected hits it causes.
+    p0 = sf.SpatialParams()
+    spread = {}
+    for name in ("K2", "C2", "e", "K3", "C3"):
+        grid = getattr(p0, name) * (1.0 + 0.5 * np.linspace(-1.0, 1.0, 5))
+        hits = sf.simulate_batch({name: grid}, base=p0).output("hit_expected", 100.0, target)
+        spread[name] = hits.max() - hits.min()
+    assert res.ranking[0] == max(spread, key=spread.get)
+    assert list(res.ranking) == sorted(spread, key=spread.get, reverse=True)
 
 
 def _ellipse_reference(h, v, a, b, s):

@@ -1,4 +1,5 @@
-"""Every plot renders to a non-empty PNG, on a given axes or a new one."""
+"""Every plot writes a PNG (plumbing), draws its result's own numbers (checked against the
+result's arrays), and takes a given axes or makes one."""
 import matplotlib
 
 matplotlib.use("Agg")
@@ -29,7 +30,7 @@ def results():
     }
 
 
-def test_each_plot_renders(results, tmp_path):
+def test_each_plot_writes_a_png(results, tmp_path):
     r = results
     draws = {
         "trajectory": lambda: plotting.plot_trajectory(r["sim"]),
@@ -48,6 +49,32 @@ def test_each_plot_renders(results, tmp_path):
         path = tmp_path / f"{name}.png"
         plotting.save(draw(), str(path))
         _png_ok(path)
+
+
+def test_the_plots_draw_their_results_numbers(results):
+    """What is drawn is the result: the trajectory's curves are its recoil, pitch and
+    shoulder force in the axes' units; the OAT lines are its curves against the factors;
+    the tornado's bars are each parameter's spread of the shot at the range."""
+    sim, oat = results["sim"], results["oat"]
+    axes = np.ravel(plotting.plot_trajectory(sim))
+    p = sim.params
+    np.testing.assert_allclose(axes[0].get_lines()[0].get_ydata(), 1e3 * (sim.y[0] - p.X0), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(axes[2].get_lines()[0].get_ydata(), 1e3 * sim.pitch, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(axes[3].get_lines()[0].get_ydata(), sim.shoulder_force, rtol=1e-12)
+    plt.close("all")
+    ax = oat.plot()
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    for name in oat.names:
+        np.testing.assert_allclose(lines[name].get_ydata(), 1e3 * np.asarray(oat.curves[name]), rtol=1e-12)
+    plt.close("all")
+    ax = oat.tornado()
+    labels = [t.get_text() for t in ax.get_yticklabels()]
+    widths = [bar.get_width() for bar in ax.patches]
+    for name, width in zip(labels, widths):
+        c = np.asarray(oat.curves[name])
+        assert width == pytest.approx(oat.range_m * (np.tan(c.max()) - np.tan(c.min())), rel=1e-3)
+    assert labels[-1] == oat.ranking[0]  # the widest bar on top
+    plt.close("all")
 
 
 def test_plots_use_the_given_axes(results):
