@@ -109,13 +109,18 @@ def test_per_row_devices_in_a_batch_equal_single_solves():
             np.testing.assert_array_equal(getattr(b, name)[i], getattr(one, name))
 
 
-def test_a_bare_muzzle_is_todays_model_bit_for_bit():
-    for model in ("planar", "spatial"):
-        a = sf.simulate_batch({"K1": [1500.0, 2500.0]}, sf.Burst(rounds=5), model=model)
-        b = sf.simulate_batch({"K1": [1500.0, 2500.0]}, sf.Burst(rounds=5, eta=0.0, kappa_v=0.0, kappa_h=0.0),
-                              model=model)
-        for name in ("theta_end", "y_end", "shot_angles", "launch_angles", "nfev"):
-            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+def test_a_bare_muzzle_is_the_paper_model():
+    """The bare muzzle's (device fields all 0) burst against the independent reference of
+    MODEL.md's planar equations (tests/support/reference_model.py, scipy at rtol 1e-12);
+    the explicit zeros and the defaults are the same object (plumbing, kept as such)."""
+    from reference_model import solve_reference
+
+    assert sf.Burst(rounds=5) == sf.Burst(rounds=5, eta=0.0, kappa_v=0.0, kappa_h=0.0)
+    for k1 in (1500.0, 2500.0):
+        res = sf.simulate(sf.Params(K1=k1), sf.Burst(rounds=5, eta=0.0, kappa_v=0.0, kappa_h=0.0),
+                          rtol=1e-11, atol=1e-13)
+        y_ref, _ = solve_reference({"K1": k1}, rounds=5, t_end=res.t_end)
+        np.testing.assert_allclose(res.y_end, y_ref, rtol=1e-7, atol=1e-10)
     # kappa_h = 0 and e = 0: the spatial model is the planar one, device and all.
     burst = sf.Burst(rounds=5, eta=0.3, kappa_v=0.04)
     sp = sf.simulate(sf.SpatialParams(e=0.0), burst, rtol=1e-11, atol=1e-13)
