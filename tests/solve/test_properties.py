@@ -225,3 +225,43 @@ def test_a_rust_panic_is_a_python_exception(in_parallel):
         sf._core._panic_for_tests(in_parallel)
     # The interpreter and the thread pool still work afterwards.
     assert sf.simulate_batch({"K1": [2000.0, 2100.0]}).success.all()
+
+
+# Every path at once: the spatial model's yaw fields, muzzle devices, the delayed aim
+# control with saturation, the tabulated shape and barrel times up to the pulse's length.
+spatial_st = st.builds(
+    sf.SpatialParams,
+    K1=st.floats(200, 2e4), K2=st.floats(5, 300), C1=st.floats(20, 2e3), C2=st.floats(5, 300),
+    delta=st.floats(-0.05, 0.05), delta_p=st.floats(-0.05, 0.05), theta0=st.floats(-0.3, 0.3),
+    e=st.floats(-0.15, 0.15), IT=st.floats(0.2, 3.0), K3=st.floats(5, 300), C3=st.floats(5, 200),
+    psi0=st.floats(-0.3, 0.3), tau_c=st.floats(0.02, 0.3), Kp_theta=st.floats(0, 150), Kd_theta=st.floats(0, 10),
+    Tmax_theta=st.one_of(st.just(math.inf), st.floats(1, 50)), Kp_psi=st.floats(0, 150), Kd_psi=st.floats(0, 10),
+    Tmax_psi=st.one_of(st.just(math.inf), st.floats(1, 50)),
+)
+
+
+@st.composite
+def any_burst_st(draw):
+    duration = draw(st.floats(5e-4, 0.01))
+    kw = dict(rounds=draw(st.integers(1, 4)), rate_rpm=draw(st.floats(200, 1000)), impulse=draw(st.floats(0, 15)),
+              duration=duration, barrel_time=draw(st.floats(1e-5, 1.0)) * duration,
+              eta=draw(st.floats(0, 1)), kappa_v=draw(st.floats(-0.2, 0.2)), kappa_h=draw(st.floats(-0.2, 0.2)))
+    if draw(st.booleans()):
+        force = draw(st.lists(st.floats(0, 5e3), min_size=3, max_size=6))
+        device = {k: kw.pop(k) for k in ("eta", "kappa_v", "kappa_h")}
+        return sf.Burst.tabulated(np.linspace(0.0, 1.0, len(force)), force, **kw).replace(**device)
+    return sf.Burst(shape=draw(st.sampled_from(["rectangular", "half-sine", "triangular", "bore-exp"])), **kw)
+
+
+@SETTINGS
+@given(st.lists(spatial_st, min_size=1, max_size=4), any_burst_st(), method_st)
+def test_batch_equals_single_on_every_path(ps, b, method):
+    t_end = b.shot_times[-1] + b.barrel_time + 0.05
+    batch = sf.simulate_batch(ps, b, t_end=t_end, max_steps=20_000, method=method)
+    for i, p in enumerate(ps):
+        single = sf.simulate(p, b, t_end=t_end, max_steps=20_000, method=method)
+        assert int(single.status) == int(batch.status[i])
+        np.testing.assert_array_equal(single.shot_angles, batch.shot_angles[i])
+        np.testing.assert_array_equal(single.shot_angles_h, batch.shot_angles_h[i])
+        if single.success:
+            np.testing.assert_array_equal(single.y[:, -1], batch.y_end[i])
