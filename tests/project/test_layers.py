@@ -34,9 +34,24 @@ def _rank(name):
     return LAYERS.index(name.split(".")[0])
 
 
+def _absolute(module):
+    """The parts below the package of an absolute import of it (``shoulderfire.x.y``), a
+    flat name (``shoulderfire.flight``) placed in its layer; None for other packages."""
+    parts = module.split(".")
+    if parts[0] != "shoulderfire":
+        return None
+    parts = parts[1:]
+    if parts and parts[0] not in LAYERS and parts[0] not in BELOW:
+        from shoulderfire import _layout
+
+        if parts[0] in _layout.HOME:
+            parts = [_layout.HOME[parts[0]]] + parts
+    return parts
+
+
 def _imports(path):
-    """(module imported as ``layer.module``, inside a function?) for every relative
-    import of ``path``."""
+    """(module imported as ``layer.module``, inside a function?) for every import of the
+    package's own modules by ``path``, relative or absolute."""
     found = []
     here = _name(path).split(".")[:-1]  # the file's package, as parts
 
@@ -54,11 +69,20 @@ def _imports(path):
 
         visit_AsyncFunctionDef = visit_FunctionDef
 
+        def visit_Import(self, node):  # `import shoulderfire.x.y`: absolute, the same contract
+            for alias in node.names:
+                parts = _absolute(alias.name)
+                if parts:
+                    found.append((".".join(parts), self.depth > 0))
+
         def visit_ImportFrom(self, node):
-            if node.level == 0:
-                return
-            base = here[: len(here) - (node.level - 1)]
-            mod = base + (node.module.split(".") if node.module else [])
+            if node.level == 0:  # absolute: only the package's own modules count
+                mod = _absolute(node.module or "")
+                if mod is None:
+                    return
+            else:
+                base = here[: len(here) - (node.level - 1)]
+                mod = base + (node.module.split(".") if node.module else [])
             for alias in node.names:
                 target = mod if node.module and ".".join(mod) not in LAYERS else mod + [alias.name]
                 if not node.module and alias.name in LAYERS:  # `from .. import analyses`? a package
