@@ -110,11 +110,23 @@ def test_sobol_and_morris_commands(capsys):
 
 
 def test_paper_command_prints_side_by_side(capsys, tmp_path):
+    """The model's side of the table, computed independently: each parameter swept over
+    +-50 % (21 points) by its own batch, the spread of the shot at 100 m that theta_end
+    points to; the paper's printed side is the constant it quotes (plumbing)."""
     assert main(["paper", "--outdir", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    for name, value in (("K1", 0.0237), ("K2", 0.0063), ("C1", 0.0698), ("C2", 0.3496)):
-        assert f"{value:.4f}" in out and name in out
-    assert "C2 > C1 > K1 > K2" in out and "(same)" in out
+    rows = {ln.split()[0]: ln.split() for ln in out.splitlines() if ln.strip()[:2] in ("K1", "K2", "C1", "C2")}
+    base = sf.Params()
+    spread = {}
+    for name in ("K1", "K2", "C1", "C2"):
+        theta = sf.simulate_batch({name: getattr(base, name) * np.linspace(0.5, 1.5, 21)}).theta_end
+        spread[name] = 100.0 * (np.tan(theta.max()) - np.tan(theta.min()))
+        assert float(rows[name][1]) == pytest.approx(spread[name], abs=5e-5)
+    assert float(rows["C2"][1]) > 5 * float(rows["K2"][1])
+    ranking = " > ".join(sorted(spread, key=spread.get, reverse=True))
+    assert f"shoulderfire {ranking};" in out
+    for name, value in (("K1", 0.0237), ("K2", 0.0063), ("C1", 0.0698), ("C2", 0.3496)):  # the paper's, quoted
+        assert float(rows[name][3]) == value
     assert (tmp_path / "figure3.png").exists() and (tmp_path / "figure5.png").exists()
 
 
