@@ -197,6 +197,17 @@ def test_the_history_does_not_grow_with_t_end_or_rounds():
     assert held[1] == held[2] and held[1] <= 1.25 * held[0] and held[0] < steps / 10, (held, steps)
 
 
+def _rest_inertias(p):
+    """M_theta,theta and M_psi,psi of the derived mass matrix at rest (x = X0, the aim)."""
+    import spatial_reference as sref
+
+    q = sref.full_params({k: v for k, v in p.as_dict().items() if k in sref.NAMES})
+    m_fn = sref._compiled()[0]
+    m = np.array(m_fn(q["X0"], q["theta0"], q["psi0"], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                      *(q[n] for n in sref.NAMES)), dtype=float)
+    return m[1, 1], m[2, 2]
+
+
 @pytest.mark.parametrize("model", ["planar", "spatial"])
 def test_presets_close_each_axis_at_their_crossover_frequency(model):
     params = sf.MODELS[model]()
@@ -205,11 +216,12 @@ def test_presets_close_each_axis_at_their_crossover_frequency(model):
         p = params.with_control(name)
         w, tau = preset.omega_c, preset.tau_c
         assert p.tau_c == tau and p.Tmax_theta == preset.tmax
-        axes = [("theta", p.IA + p.IB + p.MA * (p.X0 ** 2 + p.delta ** 2) + p.MB * (p.L0 ** 2 + p.delta0 ** 2),
-                 p.C2, p.K2)]
+        # Each axis's inertia at the aim pose from the sympy derivation of the mass matrix
+        # (tests/support/spatial_reference.py), not re-typed from the package's formula.
+        j_theta, j_psi = _rest_inertias(p)
+        axes = [("theta", j_theta, p.C2, p.K2)]
         if model == "spatial":
-            axes.append(("psi", p.IT + p.IA + p.IB + p.MA * (p.X0 ** 2 + p.e ** 2) + p.MB * (p.L0 ** 2 + p.e ** 2),
-                         p.C3, p.K3))
+            axes.append(("psi", j_psi, p.C3, p.K3))
         for axis, j, c, k in axes:
             # |L(j w_c)| = 1 for L = Kp e^{-s tau} / (J s^2 + C s + K): the crossover.
             gain = getattr(p, f"Kp_{axis}") / abs(j * (1j * w) ** 2 + c * 1j * w + k)
