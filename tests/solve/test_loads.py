@@ -84,28 +84,13 @@ def test_energy_balance_planar(gravity):
 
 
 def test_energy_balance_spatial():
-    import sympy as sp
-
     import spatial_reference as ref  # in-repo: a broken reference fails here, never skips
 
     p = sf.SpatialParams(e=0.08, C3=40.0, theta0=0.05)
     res = sf.simulate(p, **TIGHT)
     work = _gas_work(res, lambda d: -d.xdot + p.delta_p * d.thetadot - p.e * np.cos(d.theta) * d.y[5])
     # T + V from MODEL.md's kinematics (the sympy derivation's mass matrix and potential).
-    M, f, P, _, qs, qds, _, _ = ref.derivation()
-    full = ref.full_params(p.as_dict(), "compensated")
-    subs = {P[n]: full[n] for n in ref.NAMES}
-    x, th, ps = qs
-    V = (P["K2"] * (th - P["theta0"]) ** 2 / 2 + P["K1"] * (x - P["X0"]) ** 2 / 2 + P["K3"] * (ps - P["psi0"]) ** 2 / 2
-         + P["g"] * (P["MB"] * (P["L0"] * sp.sin(th) + P["delta0"] * sp.cos(th))
-                     + P["MA"] * (x * sp.sin(th) + P["delta"] * sp.cos(th))) - P["Px"] * x - P["Ptheta"] * th)
-    m_fn = sp.lambdify(qs, M.subs(subs), "numpy")
-    v_fn = sp.lambdify(qs, V.subs(subs), "numpy")
-
-    def energy(y):
-        qd = np.asarray(y[3:])
-        return 0.5 * qd @ np.array(m_fn(*y[:3]), dtype=float) @ qd + float(v_fn(*y[:3]))
-
+    energy = ref.energy_function({k: v for k, v in p.as_dict().items() if k in ref.NAMES}, "compensated")
     change = energy(res.y[:, -1]) - energy(res.y[:, 0])
     assert res.dissipated_yaw > 0
     assert work == pytest.approx(change + res.energy_dissipated, rel=1e-8)

@@ -265,3 +265,29 @@ def test_batch_equals_single_on_every_path(ps, b, method):
         np.testing.assert_array_equal(single.shot_angles_h, batch.shot_angles_h[i])
         if single.success:
             np.testing.assert_array_equal(single.y[:, -1], batch.y_end[i])
+
+
+passive_spatial_st = st.builds(
+    sf.SpatialParams,
+    K1=st.floats(200, 2e4), K2=st.floats(5, 300), C1=st.floats(0, 2e3), C2=st.floats(0, 300),
+    delta=st.floats(-0.05, 0.05), theta0=st.floats(-0.3, 0.3), e=st.floats(-0.15, 0.15), IT=st.floats(0.2, 3.0),
+    K3=st.floats(5, 300), C3=st.floats(0, 200), psi0=st.floats(-0.3, 0.3),
+)
+
+
+@SETTINGS
+@given(passive_spatial_st)
+def test_energy_never_grows_without_shots_in_the_spatial_model(p):
+    """The spatial model from rest under the raw potential (it sags and swings in yaw):
+    T + V of the sympy derivation (tests/support/spatial_reference.py) never grows, the
+    dampers only take energy out."""
+    import spatial_reference as ref
+
+    res = sf.simulate(p, sf.Burst(impulse=0.0), gravity="raw", t_end=0.5, rtol=1e-9, atol=1e-12, max_steps=50_000)
+    assume(res.success)
+    energy = ref.energy_function({k: v for k, v in p.as_dict().items() if k in ref.NAMES}, "raw")
+    e = np.array([energy(res.y[:, i]) for i in range(0, res.t.size, max(1, res.t.size // 200))])
+    # What moves (the energy the dampers take) sets the scale; the solver's own error
+    # (rtol 1e-9) allows a rise of a few 1e-10 of the energy held where nothing is damped.
+    allowed = 1e-6 * float(np.max(np.abs(e - e[0]))) + 1e-9 * abs(e[0])
+    assert (e - e[0]).max() <= allowed, ((e - e[0]).max(), allowed)

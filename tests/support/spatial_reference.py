@@ -77,6 +77,25 @@ def _compiled():
             sp.lambdify(args, d, "numpy"))
 
 
+def energy_function(p, gravity="compensated"):
+    """T + V (J) of state y (6,) for parameters ``p`` (a mapping): the derived mass matrix's
+    kinetic energy and MODEL.md's potential (springs, gravity and its preload)."""
+    M, _, P, _, qs, _, _, _ = derivation()
+    full = full_params(p, gravity)
+    subs = {P[n]: full[n] for n in NAMES}
+    x, th, ps = qs
+    V = (P["K2"] * (th - P["theta0"]) ** 2 / 2 + P["K1"] * (x - P["X0"]) ** 2 / 2 + P["K3"] * (ps - P["psi0"]) ** 2 / 2
+         + P["g"] * (P["MB"] * (P["L0"] * sp.sin(th) + P["delta0"] * sp.cos(th))
+                     + P["MA"] * (x * sp.sin(th) + P["delta"] * sp.cos(th))) - P["Px"] * x - P["Ptheta"] * th)
+    m_fn = sp.lambdify(qs, M.subs(subs), "numpy")
+    v_fn = sp.lambdify(qs, V.subs(subs), "numpy")
+
+    def energy(y):
+        qd = np.asarray(y[3:], dtype=float)
+        return 0.5 * qd @ np.array(m_fn(*y[:3]), dtype=float) @ qd + float(v_fn(*y[:3]))
+    return energy
+
+
 def full_params(p, gravity="compensated"):
     """MODEL.md's parameters with the gravity mode applied (g and the preload)."""
     p = {**PAPER, **YAW_DEFAULTS, **DEVICE_DEFAULTS, **(p or {})}
