@@ -12,7 +12,6 @@ import argparse
 import csv
 import io
 import json
-import math
 import os
 import signal
 import sys
@@ -32,6 +31,8 @@ from ..util.validation import range_m as check_range
 from ..util.validation import threads as check_threads
 from . import config, options
 from .options import names_arg
+from .records import compare_result, csv_record_line, jsonable, provenance
+from .termination import Terminated, catch_termination
 
 
 class UsageError(InputError):
@@ -356,40 +357,6 @@ class Scenario:
 # ------------------------------------------------------------------ output
 
 
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, (np.floating, float)):
-        # Strict JSON has no infinities: "inf" (a saturation that is off, say) reads back
-        # through the config loader; NaN (no value) is null.
-        if math.isinf(obj):
-            return "inf" if obj > 0 else "-inf"
-        return None if math.isnan(obj) else float(obj)
-    if isinstance(obj, np.integer):
-        return int(obj)
-    return obj
-
-
-def provenance(args: argparse.Namespace) -> Dict[str, Any]:
-    """What made a run's result: the version, the command and every input as scenario
-    tables (``inputs``; a comparison's ``inputs_of_cases`` and ``case_names``)."""
-    scs = getattr(args, "scenarios", [])
-    inputs = ({"inputs": scs[0].inputs()} if len(scs) == 1 else
-              {"inputs_of_cases": [sc.inputs() for sc in scs], "case_names": getattr(args, "case_names", None)}
-              if scs else {})
-    return {"shoulderfire": {"version": _core.__version__, "command": args.command}, **inputs}
-
-
-def csv_record_line(args: argparse.Namespace) -> str:
-    """A CSV result file's first line: a comment holding :func:`provenance` as JSON
-    (``pandas.read_csv(path, comment="#")`` skips it; ``--config FILE.csv`` reads it)."""
-    return config.CSV_RECORD + json.dumps(_jsonable(provenance(args)), separators=(",", ":")) + "\n"
-
-
 def _emit(args, data: Dict[str, Any], rows: List[Dict[str, Any]], text: Callable[[], str]) -> None:
     """Print the table, and JSON / CSV where asked (stdout or an atomically written file).
     The JSON records the run: the version, the command and every input (``inputs``, the
@@ -399,7 +366,7 @@ def _emit(args, data: Dict[str, Any], rows: List[Dict[str, Any]], text: Callable
         print(text())
     if args.json is not None:
         record = {**provenance(args), **data}
-        payload = json.dumps(_jsonable(record), indent=2)
+        payload = json.dumps(jsonable(record), indent=2)
         print(payload) if args.json == "-" else write_text(args.json, payload + "\n")
     if args.csv is not None:
         buf = io.StringIO()
@@ -407,7 +374,7 @@ def _emit(args, data: Dict[str, Any], rows: List[Dict[str, Any]], text: Callable
             buf.write(csv_record_line(args))
         writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
         writer.writeheader()
-        writer.writerows(_jsonable(rows))
+        writer.writerows(jsonable(rows))
         sys.stdout.write(buf.getvalue()) if args.csv == "-" else write_text(args.csv, buf.getvalue())
 
 
@@ -512,7 +479,7 @@ def _flatten(d: Mapping[str, Any], prefix: str = "") -> List[Dict[str, Any]]:
         if isinstance(v, Mapping):
             rows += _flatten(v, key + ".")
         else:
-            rows.append({"key": key, "value": v if not isinstance(v, (list, tuple)) else json.dumps(_jsonable(v))})
+            rows.append({"key": key, "value": v if not isinstance(v, (list, tuple)) else json.dumps(jsonable(v))})
     return rows
 
 
@@ -580,7 +547,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise UsageError("shoulderfire compare: give the scenario files, or --config with a compare result file "
                          "(--json) to replay it, not both")
     if args.config:  # a comparison's result file: its cases, their names and its own options replayed
-        names, case_tables = _compare_result(args.config)
+        names, case_tables = compare_result(args.config)
     else:
         if len(files) < 2:
             raise UsageError("shoulderfire compare: give two or more scenario files (or result files); the first "
@@ -616,30 +583,6 @@ def cmd_compare(args: argparse.Namespace) -> int:
     _emit(args, res.to_dict(), res.rows(), res.report)
     _save_plot(args, lambda: res.plot())
     return 0 if not res.n_failed.any() else 1
-
-
-def _compare_result(path: str) -> tuple:
-    """The case names and each case's tables of a ``compare --json`` result file."""
-    import json
-
-    from .config import ConfigError
-
-    raw = open(path, "rb").read(config.MAX_BYTES + 1) if os.path.isfile(path) else None
-    if raw is None:
-        raise ConfigError(f"{path}: no such file")
-    try:
-        data = json.loads(raw.decode("utf-8-sig"))
-    except (UnicodeDecodeError, ValueError):
-        data = None
-    if not isinstance(data, dict) or not isinstance(data.get("inputs_of_cases"), list):
-        raise UsageError(f"shoulderfire compare: --config takes a compare result file (--json), whose "
-                         f"`inputs_of_cases` it replays; {path} is not one: give scenario files instead")
-    tables = [config.check(config._infinities(t), f"{path}, case {i + 1}")
-              for i, t in enumerate(data["inputs_of_cases"])]
-    names = data.get("case_names") or data.get("cases") or [f"case {i + 1}" for i in range(len(tables))]
-    if len(names) != len(tables) or len(tables) < 2:
-        raise UsageError(f"shoulderfire compare: {path} records {len(tables)} cases and {len(names)} names")
-    return [str(n) for n in names], tables
 
 
 def cmd_outputs(args: argparse.Namespace) -> int:
@@ -753,34 +696,6 @@ def check_outputs(args: argparse.Namespace) -> None:
             check_format(path)
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM or SIGHUP, raised where the run is, so that it winds down as after Ctrl-C:
-    partial output files removed, a cluster closed; the exit code is 128 + the signal."""
-
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
-
-
-def _catch_termination() -> Dict[int, Any]:
-    """Turn SIGTERM and SIGHUP into :class:`Terminated` while the command runs (from the
-    main thread only, where Python delivers signals); returns the handlers replaced."""
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        return {}
-
-    def raise_terminated(signum: int, frame: Any) -> None:
-        raise Terminated(signum)
-
-    replaced = {}
-    for name in ("SIGTERM", "SIGHUP"):
-        signum = getattr(signal, name, None)
-        if signum is not None:
-            replaced[signum] = signal.signal(signum, raise_terminated)
-    return replaced
-
-
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """Warnings as one line on stderr, like the errors (no file names of the package)."""
     print(f"shoulderfire: warning: {message}", file=sys.stderr)
@@ -793,7 +708,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     closed = sys.stderr is None  # `2>&-`: print(file=None) would write the warnings into stdout's JSON
     if closed:
         sys.stderr = open(os.devnull, "w")
-    handlers = _catch_termination()
+    handlers = catch_termination()
     try:
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning

@@ -1,0 +1,73 @@
+"""What made a result, in its file: the record every result carries (JSON ``inputs``, a
+CSV file's first line, a Parquet file's metadata) and a comparison's record read back,
+so that ``shoulderfire COMMAND --config RESULT`` repeats the run."""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+from typing import Any, Dict
+
+import numpy as np
+
+from .. import _core
+from . import config
+
+
+def provenance(args: argparse.Namespace) -> Dict[str, Any]:
+    """What made a run's result: the version, the command and every input as scenario
+    tables (``inputs``; a comparison's ``inputs_of_cases`` and ``case_names``)."""
+    scs = getattr(args, "scenarios", [])
+    inputs = ({"inputs": scs[0].inputs()} if len(scs) == 1 else
+              {"inputs_of_cases": [sc.inputs() for sc in scs], "case_names": getattr(args, "case_names", None)}
+              if scs else {})
+    return {"shoulderfire": {"version": _core.__version__, "command": args.command}, **inputs}
+
+
+def csv_record_line(args: argparse.Namespace) -> str:
+    """A CSV result file's first line: a comment holding :func:`provenance` as JSON
+    (``pandas.read_csv(path, comment="#")`` skips it; ``--config FILE.csv`` reads it)."""
+    return config.CSV_RECORD + json.dumps(jsonable(provenance(args)), separators=(",", ":")) + "\n"
+
+
+def compare_result(path: str) -> tuple:
+    """The case names and each case's tables of a ``compare --json`` result file."""
+    import json
+
+    from .config import ConfigError
+
+    raw = open(path, "rb").read(config.MAX_BYTES + 1) if os.path.isfile(path) else None
+    if raw is None:
+        raise ConfigError(f"{path}: no such file")
+    try:
+        data = json.loads(raw.decode("utf-8-sig"))
+    except (UnicodeDecodeError, ValueError):
+        data = None
+    if not isinstance(data, dict) or not isinstance(data.get("inputs_of_cases"), list):
+        raise config.ConfigError(f"shoulderfire compare: --config takes a compare result file (--json), whose "
+                         f"`inputs_of_cases` it replays; {path} is not one: give scenario files instead")
+    tables = [config.check(config._infinities(t), f"{path}, case {i + 1}")
+              for i, t in enumerate(data["inputs_of_cases"])]
+    names = data.get("case_names") or data.get("cases") or [f"case {i + 1}" for i in range(len(tables))]
+    if len(names) != len(tables) or len(tables) < 2:
+        raise config.ConfigError(f"shoulderfire compare: {path} records {len(tables)} cases and {len(names)} names")
+    return [str(n) for n in names], tables
+
+
+def jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        # Strict JSON has no infinities: "inf" (a saturation that is off, say) reads back
+        # through the config loader; NaN (no value) is null.
+        if math.isinf(obj):
+            return "inf" if obj > 0 else "-inf"
+        return None if math.isnan(obj) else float(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
