@@ -4,6 +4,7 @@ and the CLI, the server's refusals (Host, Origin, bodies, unknown keys, the work
 cancellation) and its answers, always JSON and never a 500 for a request."""
 import json
 import math
+import os
 import socket
 import threading
 import time
@@ -187,7 +188,9 @@ def page_states(draw):
     return state
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=int(os.environ.get("SHOULDERFIRE_HYPOTHESIS_EXAMPLES", "25")), deadline=None,
+          derandomize=os.environ.get("SHOULDERFIRE_HYPOTHESIS_RANDOM") != "1",
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(state=page_states())
 def test_random_states_round_trip_through_the_toml_the_cli_and_the_api(client, tmp_path_factory, state):
     status, out = client.json("/api/burst", {"state": state})

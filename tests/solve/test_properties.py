@@ -247,7 +247,8 @@ def any_burst_st(draw):
               duration=duration, barrel_time=draw(st.floats(1e-5, 1.0)) * duration,
               eta=draw(st.floats(0, 1)), kappa_v=draw(st.floats(-0.2, 0.2)), kappa_h=draw(st.floats(-0.2, 0.2)))
     if draw(st.booleans()):
-        force = draw(st.lists(st.floats(0, 5e3), min_size=3, max_size=6))
+        # A curve with some force in it (an all-zero curve is an input error, tested elsewhere).
+        force = [0.0, draw(st.floats(1.0, 5e3)), *draw(st.lists(st.floats(0, 5e3), min_size=1, max_size=4))]
         device = {k: kw.pop(k) for k in ("eta", "kappa_v", "kappa_h")}
         return sf.Burst.tabulated(np.linspace(0.0, 1.0, len(force)), force, **kw).replace(**device)
     return sf.Burst(shape=draw(st.sampled_from(["rectangular", "half-sine", "triangular", "bore-exp"])), **kw)
