@@ -27,7 +27,8 @@ LAYERS: Dict[str, Tuple[str, Tuple[str, ...]]] = {
                  ("doe", "sensitivity", "streaming", "montecarlo", "calibration", "optimization", "paper", "compare",
                   "export", "rangecard")),
     "plots": ("plots (matplotlib)", ("plotting",)),
-    "command": ("the command line: its options table, scenario files and commands", ("options", "config", "records", "termination", "cli")),
+    "command": ("the command line: its options table, scenario files, result records and commands",
+                ("options", "config", "records", "termination", "cli")),
     "explorer": ("the interactive explorer: its controls and views, and the web app", ("state", "app")),
 }
 #: Module -> its subpackage.
