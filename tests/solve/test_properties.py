@@ -61,12 +61,19 @@ def test_every_solve_is_finite_or_reports_failure(p, b, gravity, method):
 @SETTINGS
 @given(st.lists(params_st, min_size=1, max_size=6), burst_st, method_st)
 def test_batch_equals_single(ps, b, method):
+    _assert_batch_equals_single(ps, b, method)
+
+
+def _assert_batch_equals_single(ps, b, method):
+    """Each row of one batch against its own single solve, bit for bit (the yaw too)."""
     t_end = b.shot_times[-1] + b.barrel_time + 0.05
     batch = sf.simulate_batch(ps, b, t_end=t_end, max_steps=20_000, method=method)
     for i, p in enumerate(ps):
         single = sf.simulate(p, b, t_end=t_end, max_steps=20_000, method=method)
         assert int(single.status) == int(batch.status[i])
         np.testing.assert_array_equal(single.shot_angles, batch.shot_angles[i])
+        if batch.model == "spatial":
+            np.testing.assert_array_equal(single.shot_angles_h, batch.shot_angles_h[i])
         if single.success:
             np.testing.assert_array_equal(single.y[:, -1], batch.y_end[i])
 
@@ -257,15 +264,7 @@ def any_burst_st(draw):
 @SETTINGS
 @given(st.lists(spatial_st, min_size=1, max_size=4), any_burst_st(), method_st)
 def test_batch_equals_single_on_every_path(ps, b, method):
-    t_end = b.shot_times[-1] + b.barrel_time + 0.05
-    batch = sf.simulate_batch(ps, b, t_end=t_end, max_steps=20_000, method=method)
-    for i, p in enumerate(ps):
-        single = sf.simulate(p, b, t_end=t_end, max_steps=20_000, method=method)
-        assert int(single.status) == int(batch.status[i])
-        np.testing.assert_array_equal(single.shot_angles, batch.shot_angles[i])
-        np.testing.assert_array_equal(single.shot_angles_h, batch.shot_angles_h[i])
-        if single.success:
-            np.testing.assert_array_equal(single.y[:, -1], batch.y_end[i])
+    _assert_batch_equals_single(ps, b, method)
 
 
 passive_spatial_st = st.builds(

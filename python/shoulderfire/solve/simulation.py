@@ -130,8 +130,8 @@ def _axial_impulses(template: Burst, rows: Optional[np.ndarray]) -> Any:
     if not np.any(col["eta"] != 0.0):
         return col["impulse"]
     pairs, inverse = np.unique(np.stack([col["duration"], col["barrel_time"]], axis=1), axis=0, return_inverse=True)
-    share = np.array([template.replace(duration=d, barrel_time=b, eta=0.0).jet_impulse
-                      / template.replace(duration=d, barrel_time=b, eta=0.0).impulse for d, b in pairs])
+    pulses = (template.replace(duration=d, barrel_time=b, eta=0.0) for d, b in pairs)
+    share = np.array([pulse.jet_impulse / pulse.impulse for pulse in pulses])
     return col["impulse"] * (1.0 - col["eta"] * share[inverse.ravel()])
 
 
