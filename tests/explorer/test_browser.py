@@ -31,6 +31,7 @@ if not REQUIRED:
 from playwright.sync_api import sync_playwright  # noqa: E402
 
 from shoulderfire.explorer import state as S  # noqa: E402
+from shoulderfire.explorer.app import Server  # noqa: E402
 
 pytestmark = pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")
 HEADLINE = {"climb": "climb_last_mrad", "climb-max": "climb_max_mrad", "shot-spread": "shot_spread_mrad",
@@ -43,6 +44,13 @@ def artifacts(tmp_path_factory):
     out = Path(os.environ.get("SHOULDERFIRE_ARTIFACTS") or tmp_path_factory.mktemp("explore"))
     out.mkdir(parents=True, exist_ok=True)
     return out
+
+
+@pytest.fixture(scope="module")
+def server():
+    s = Server("127.0.0.1", 0).start()
+    yield s
+    s.stop()
 
 
 @pytest.fixture(scope="module")

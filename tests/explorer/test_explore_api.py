@@ -26,6 +26,7 @@ pytest.importorskip("starlette")
 pytest.importorskip("uvicorn")
 from shoulderfire.explorer import app as A
 from shoulderfire.explorer import state as S
+from shoulderfire.explorer.app import Server
 
 pytestmark = pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")
 
@@ -67,6 +68,13 @@ class _Client:
         h = {"Host": f"{self.host}:{self.port}", "Connection": "close", **(headers or {})}
         req = f"GET {path} HTTP/1.1\r\n" + "".join(f"{k}: {v}\r\n" for k, v in h.items()) + "\r\n"
         return self.raw(req.encode())
+
+
+@pytest.fixture(scope="module")
+def server():
+    s = Server("127.0.0.1", 0).start()
+    yield s
+    s.stop()
 
 
 @pytest.fixture(scope="module")
