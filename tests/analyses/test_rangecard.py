@@ -134,3 +134,17 @@ def test_what_a_designer_reads_names_signs_units_and_the_wind():
     import matplotlib.pyplot as plt
 
     plt.close(ax.figure)
+
+
+def test_a_planar_card_says_its_group_is_vertical_only():
+    burst = sf.Burst(rounds=3)
+    planar = range_card(burst=burst, ranges=[100.0, 300.0], target=STANDING, budget=BUDGET, progress=False)
+    spatial = range_card(burst=burst, ranges=[100.0, 300.0], target=STANDING, budget=BUDGET, progress=False,
+                         model="spatial")
+    assert any("vertical spread only" in n for n in planar.notes) and "vertical spread only" in planar.report()
+    assert not any("vertical spread only" in n for n in spatial.notes)
+    # What the note claims: with no yaw the planar ES is the spread of the mean impacts' v.
+    res = sf.simulate(burst=burst)
+    pts = at_range(Engagement(target=STANDING, budget=BUDGET), res.launch_angles[None], res.launch_angles_h[None],
+                   [915.0], [100.0, 300.0])[1][:, 0]
+    np.testing.assert_allclose(planar.columns["extreme_spread"], np.ptp(pts[..., 1], axis=1), rtol=1e-6)

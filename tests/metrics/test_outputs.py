@@ -42,10 +42,13 @@ def _hit(h, v, r):
     return (_phi((a - dh) / s) - _phi((-a - dh) / s)) * (_phi((b - dv) / s) - _phi((-b - dv) / s))
 
 
-def _at_range(b, r, i):
-    """Row i's hits at range r through the flight, no shared error: each shot's mean point
-    from the table's coefficients, its sds (R d, sqrt((S_v d)^2 + (dv/dv0 v0_sd)^2)), the
-    rectangle's normal probability, the shots independent."""
+def _composed_from_the_table(b, r, i):
+    """Plumbing, not an independent value: row i's hits at range r composed from the flight
+    table's coefficients (each shot's mean point, its sds (R d, sqrt((S_v d)^2 + (dv/dv0
+    v0_sd)^2)), the rectangle's normal probability, the shots independent). It checks that
+    the output registry wires the table, the budget and the target together; the values
+    themselves are checked against full point-mass flights of every shot in
+    test_hits_at_range_match_full_point_mass_flights_of_each_shot below."""
     t = AT.flight.table([r], 915.0)
     d, sv0 = 1.5e-3, AT.budget.v0_sd
     sh = math.hypot(r * d, t.dh_dv0[0] * sv0)
@@ -68,7 +71,7 @@ def _independent(name, b, r):
     la, lah = b.launch_angles, b.launch_angles_h
     rows = []
     if sf.OUTPUTS[name].needs_engagement:
-        return np.array([_at_range(b, r, i)[name] for i in range(len(b))])
+        return np.array([_composed_from_the_table(b, r, i)[name] for i in range(len(b))])
     for i in range(len(b)):
         h, v = [r * math.tan(x) for x in lah[i]], [r * math.tan(x) for x in la[i]]
         mh, mv = sum(h) / len(h), sum(v) / len(v)
@@ -98,13 +101,49 @@ def _independent(name, b, r):
 
 
 @pytest.mark.parametrize("name", sorted(sf.OUTPUTS))
-def test_every_output_equals_its_definition(batch, name):
+def test_every_output_is_wired_to_its_definition(batch, name):
     for r in (50.0, 300.0):
         np.testing.assert_allclose(batch.output(name, r, AT), _independent(name, batch, r), rtol=1e-12,
                                    atol=1e-15)
     out = sf.OUTPUTS[name]
     assert out.unit in ("rad", "m", "hits", "1", "N", "s", "N s", "J", "m/s") and out.is_angle == (out.unit == "rad")
     assert plotting._objective_display(name) == (out.label, out.display_unit, out.display_scale)
+
+
+def test_hits_at_range_match_full_point_mass_flights_of_each_shot(batch):
+    """The hits-at-range outputs of one burst against scipy's point-mass flight of every
+    shot (tests/support/point_mass.py): each mean point from a full solve along the shot's
+    launch direction, the sds from central differences of full solves in the launch angle
+    and the muzzle velocity. Nothing comes from the package's flight table."""
+    pytest.importorskip("py_ballisticcalc")
+    from support.point_mass import PointMass
+
+    f, r, i, v0 = AT.flight, 300.0, 2, 915.0
+    pm = PointMass(f.bullet.drag_table, f.bullet.bc, f.sight_height, f.temperature)
+    zero = pm.zero(f.zero_range, v0)
+    d, sv0, du, dv = 1.5e-3, AT.budget.v0_sd, 1e-4, 2.0
+    p = []
+    for av, ah in zip(batch.launch_angles[i], batch.launch_angles_h[i]):
+        tv, th = math.tan(av), math.tan(ah)
+        (h, v), = pm.shot([r], v0, zero, tv, th, f.crosswind)
+        slope_v = (pm.shot([r], v0, zero, tv + du, th, f.crosswind) - pm.shot([r], v0, zero, tv - du, th,
+                                                                               f.crosswind))[0] / (2 * du)
+        slope_h = (pm.shot([r], v0, zero, tv, th + du, f.crosswind) - pm.shot([r], v0, zero, tv, th - du,
+                                                                               f.crosswind))[0] / (2 * du)
+        by_v0 = (pm.shot([r], v0 + dv, zero, tv, th, f.crosswind) - pm.shot([r], v0 - dv, zero, tv, th,
+                                                                             f.crosswind))[0] / (2 * dv)
+        sh, sv = math.hypot(slope_h[0] * d, by_v0[0] * sv0), math.hypot(slope_v[1] * d, by_v0[1] * sv0)
+        a, c = TARGET.width / 2, TARGET.height / 2
+        dh, dvv = h - TARGET.center_h, v - TARGET.center_v
+        p.append((_phi((a - dh) / sh) - _phi((-a - dh) / sh)) * (_phi((c - dvv) / sv) - _phi((-c - dvv) / sv)))
+    assert 0.05 < p[0] < 0.95  # a burst that is neither sure to hit nor sure to miss
+    # The table's small-deviation form is good to well under 1 mm at these small launch
+    # angles (measured: the probabilities agree to 1e-6); 1e-4 leaves room for the
+    # differences' truncation and still fails on any misplaced term (a 1 mm bias in the
+    # mean point moves p[0] by about 1e-3).
+    assert batch.output("range_hit_first", r, AT)[i] == pytest.approx(p[0], abs=1e-4)
+    assert batch.output("range_hits_expected", r, AT)[i] == pytest.approx(sum(p), abs=2e-4)
+    assert batch.output("range_hit_any", r, AT)[i] == pytest.approx(1 - math.prod(1 - x for x in p), abs=1e-4)
 
 
 @pytest.mark.parametrize("name", sorted(sf.OUTPUTS))

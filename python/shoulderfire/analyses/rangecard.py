@@ -272,6 +272,9 @@ def range_card(params: Optional[Params] = None, burst: Optional[Burst] = None, *
     else:
         va, ha, v0, failed = _population(params, burst, dists, n, seed, progress, threads, solve_kw)
         notes = [f"{failed:,} of {n:,} shooters' bursts failed to solve and are left out"] if failed else []
+    if params.MODEL == "planar":
+        notes.append("planar model: the shots have no yaw, so ES is the burst's vertical spread only and MPI h "
+                     "the flight's drift; --model spatial gives the horizontal group")
     cols, dist, band = _integrate(eng, va, ha, v0, r, progress and n > 1)
     return RangeCard(columns=cols, distribution=dist, band=band if n > 1 else None, n=n, rounds=burst.rounds,
                      engagement=eng, model=params.MODEL, failed=failed, notes=notes)
