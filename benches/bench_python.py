@@ -91,7 +91,7 @@ def mc_peak_memory(n: int) -> tuple:
 
     Read from /proc/self/status VmHWM: ru_maxrss would carry the parent's peak
     across fork+exec on Linux."""
-    code = ("import time; import shoulderfire.montecarlo as mc; t=time.perf_counter(); "
+    code = ("import time; import shoulderfire.analyses.montecarlo as mc; t=time.perf_counter(); "
             f"mc.run(dists={{'K1':'normal:rel_sd=0.1','C2':'lognormal:rel_sd=0.2'}}, n={n}, seed=1, progress=False); "
             "w=time.perf_counter()-t; "
             "hwm=[l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1]; print(w, hwm)")

@@ -4,10 +4,10 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
-use shoulderfire::excitation::Gas;
-use shoulderfire::params::N_PARAMS;
-use shoulderfire::spatial::{Spatial, SpatialParams, N_SPATIAL};
+use shoulderfire::models::device::Gas;
+use shoulderfire::models::params::N_PARAMS;
+use shoulderfire::models::spatial::{Spatial, SpatialParams, N_SPATIAL};
+use shoulderfire::solve::batch::{run_batch_with_threads, BatchInput, BatchOutput};
 use shoulderfire::{solve, Burst, Gravity, Params, Planar, PlanarState, SolveConfig, Summary};
 
 fn rhs(c: &mut Criterion) {
@@ -85,8 +85,8 @@ fn batch_spatial(c: &mut Criterion) {
 /// each, for both pairs (issue 15's target is their ratio; `--example lanes_vs_scalar`
 /// prints it). DOPRI5 keeps the bench names of earlier baselines.
 fn lanes_vs_scalar(c: &mut Criterion) {
-    use shoulderfire::rk::{Method, Options};
-    use shoulderfire::simulate::solve_scalar;
+    use shoulderfire::method::rk::{Method, Options};
+    use shoulderfire::solve::simulate::solve_scalar;
     let (burst, n) = (Burst::default(), 10_000usize);
     let params = random_params(n);
     let mut group = c.benchmark_group("lanes_vs_scalar");

@@ -16,8 +16,9 @@ import statistics
 import time
 
 import shoulderfire as sf
+from shoulderfire.analyses import montecarlo
 from shoulderfire.analyses.rangecard import range_card
-from shoulderfire.flight import ErrorBudget
+from shoulderfire.inputs.flight import ErrorBudget
 
 DISTS = {k: {"dist": "normal", "rel_sd": 0.1} for k in ("K1", "K2", "C1", "C2")}
 
@@ -34,7 +35,7 @@ def main() -> None:
     card = None
     for r in range(args.repeats):
         t0 = time.perf_counter()
-        sf.montecarlo.run(burst=burst, dists=DISTS, n=args.n, seed=r, keep="all", outputs=(), progress=False)
+        montecarlo.run(burst=burst, dists=DISTS, n=args.n, seed=r, keep="all", outputs=(), progress=False)
         mc_t.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         card = range_card(burst=burst, ranges="50:600:50", target=target, budget=budget, dists=DISTS, n=args.n,

@@ -16,6 +16,11 @@ myst_heading_anchors = 3
 numpydoc_show_class_members = False
 numpydoc_validation_checks = {"GL08"}
 autodoc_member_order = "bysource"
+# Every cross-reference must resolve (-W turns a dangling one into a failure). Only the
+# names of other projects are let through: the site has no intersphinx (it builds offline).
+nitpicky = True
+nitpick_ignore_regex = [(r"py:.*", r"(numpy|np|typing|collections\.abc|concurrent\.futures|pathlib|os|threading)\..*"),
+                        (r"py:class", r"(ndarray|optional|default|callable|array-like|sequence|mapping)")]
 
 html_theme = "pydata_sphinx_theme"
 html_title = f"shoulderfire {release}"

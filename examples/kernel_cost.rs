@@ -6,9 +6,9 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use shoulderfire::dynamics::Dynamics;
-use shoulderfire::excitation::Gas;
-use shoulderfire::simd::F;
+use shoulderfire::method::simd::F;
+use shoulderfire::models::device::Gas;
+use shoulderfire::models::dynamics::Dynamics;
 use shoulderfire::{Gravity, Planar, PlanarState};
 
 type Lanes<const L: usize> = <Planar as Dynamics<4>>::Lanes<L>;

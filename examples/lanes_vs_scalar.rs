@@ -3,10 +3,10 @@
 //!   cargo run --release --example lanes_vs_scalar [rows=20000] [rtol=1e-6]
 use std::time::Instant;
 
-use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
-use shoulderfire::params::N_PARAMS;
-use shoulderfire::rk::{Method, Options};
-use shoulderfire::simulate::solve_scalar;
+use shoulderfire::method::rk::{Method, Options};
+use shoulderfire::models::params::N_PARAMS;
+use shoulderfire::solve::batch::{run_batch_with_threads, BatchInput, BatchOutput};
+use shoulderfire::solve::simulate::solve_scalar;
 use shoulderfire::{Burst, Gravity, Params, Planar, SolveConfig, Status, Summary};
 
 #[path = "common/rows.rs"]

@@ -7,7 +7,7 @@
 //! over 1 s instead of 3 over 0.3 s.
 //!   cargo build --profile profiling --example profile_batch
 //!   valgrind --tool=callgrind target/profiling/examples/profile_batch 2000
-use shoulderfire::batch::{run_batch, BatchInput, BatchOutput};
+use shoulderfire::solve::batch::{run_batch, BatchInput, BatchOutput};
 use shoulderfire::{Burst, SolveConfig, Summary};
 
 #[path = "common/rows.rs"]
@@ -24,18 +24,18 @@ fn main() {
     let scalar = flags.iter().any(|a| a == "scalar");
     let burst = Burst {
         device: if device {
-            shoulderfire::excitation::Device { eta: 0.3, kappa_v: 0.04, kappa_h: 0.03 }
+            shoulderfire::models::device::Device { eta: 0.3, kappa_v: 0.04, kappa_h: 0.03 }
         } else {
             Default::default()
         },
         rounds: if long { 10 } else { 3 },
         ..Burst::default()
     };
-    let trained = |kp: f64| shoulderfire::control::Axis { kp, kd: 0.0, tmax: 20.0 };
-    let yaw = shoulderfire::spatial::SpatialParams::default();
+    let trained = |kp: f64| shoulderfire::models::control::Axis { kp, kd: 0.0, tmax: 20.0 };
+    let yaw = shoulderfire::models::spatial::SpatialParams::default();
     let mut params = params;
     if control {
-        for r in params.chunks_mut(shoulderfire::params::N_PARAMS) {
+        for r in params.chunks_mut(shoulderfire::models::params::N_PARAMS) {
             let mut p = shoulderfire::Params::from_slice(r).expect("a valid row");
             p.tau_c = 0.15;
             p.pitch_control = trained(259.7);
@@ -44,11 +44,11 @@ fn main() {
     }
     let rows: Vec<f64> = if spatial {
         params
-            .chunks(shoulderfire::params::N_PARAMS)
+            .chunks(shoulderfire::models::params::N_PARAMS)
             .flat_map(|r| {
                 let planar = shoulderfire::Params::from_slice(r).expect("a valid row");
                 let yaw_control = if control { trained(381.0) } else { yaw.yaw_control };
-                shoulderfire::spatial::SpatialParams { planar, yaw_control, ..yaw }.to_row()
+                shoulderfire::models::spatial::SpatialParams { planar, yaw_control, ..yaw }.to_row()
             })
             .collect()
     } else {
@@ -57,20 +57,21 @@ fn main() {
     let cfg = SolveConfig { t_end: if long { 1.0 } else { 0.3 }, ..SolveConfig::default() };
     let input = BatchInput { params: &rows, burst: &burst, burst_rows: None, cfg, t_eval: None };
     let mut summaries = vec![Summary::default(); n];
-    let mut shots = vec![0.0; n * burst.rounds * shoulderfire::shots::shot_values(if spatial { 3 } else { 2 })];
+    let mut shots =
+        vec![0.0; n * burst.rounds * shoulderfire::observe::shots::shot_values(if spatial { 3 } else { 2 })];
     let t = std::time::Instant::now();
     let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };
     if scalar {
-        for (row, s) in rows.chunks(shoulderfire::params::N_PARAMS).zip(out.summaries.iter_mut()) {
+        for (row, s) in rows.chunks(shoulderfire::models::params::N_PARAMS).zip(out.summaries.iter_mut()) {
             let p = shoulderfire::Params::from_slice(row).expect("a valid row");
             let model = shoulderfire::Planar::new(&p, cfg.gravity).expect("a valid model");
-            let (status, y, stats) = shoulderfire::simulate::solve_scalar(&model, &burst, &cfg);
+            let (status, y, stats) = shoulderfire::solve::simulate::solve_scalar(&model, &burst, &cfg);
             assert_eq!(status, shoulderfire::Status::Success);
             s.theta_end = y[1] - p.theta0;
             s.stats = stats;
         }
     } else if spatial {
-        run_batch::<shoulderfire::spatial::Spatial, 6>(&input, &mut out).unwrap();
+        run_batch::<shoulderfire::models::spatial::Spatial, 6>(&input, &mut out).unwrap();
     } else {
         run_batch::<shoulderfire::Planar, 4>(&input, &mut out).unwrap();
     }

@@ -4,9 +4,9 @@
 //! work-precision check for changes to the step control or the segment restarts (the
 //! lane engine does the same arithmetic, so its numbers are these):
 //!   cargo run --release --example scalar_work_precision
-use shoulderfire::params::N_PARAMS;
-use shoulderfire::rk::{Method, Options};
-use shoulderfire::simulate::solve_scalar;
+use shoulderfire::method::rk::{Method, Options};
+use shoulderfire::models::params::N_PARAMS;
+use shoulderfire::solve::simulate::solve_scalar;
 use shoulderfire::{Burst, Gravity, Params, Planar, SolveConfig};
 #[path = "common/rows.rs"]
 mod rows;

@@ -4,8 +4,8 @@
 //!   cargo run --release --example spatial_throughput 200000
 use std::time::Instant;
 
-use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput, RowModel};
-use shoulderfire::spatial::{Spatial, SpatialParams, N_SPATIAL};
+use shoulderfire::models::spatial::{Spatial, SpatialParams, N_SPATIAL};
+use shoulderfire::solve::batch::{run_batch_with_threads, BatchInput, BatchOutput, RowModel};
 use shoulderfire::{Burst, Params, Planar, SolveConfig, Summary};
 
 fn planar(i: usize, n: usize) -> Params {
@@ -17,7 +17,7 @@ fn planar(i: usize, n: usize) -> Params {
 fn rate<M: RowModel<N>, const N: usize>(params: &[f64], n: usize, burst: &Burst) -> f64 {
     let input = BatchInput { params, burst, burst_rows: None, cfg: SolveConfig::default(), t_eval: None };
     let mut sums = vec![Summary::default(); n];
-    let mut shots = vec![0.0; n * burst.rounds * shoulderfire::shots::shot_values(M::DOF)];
+    let mut shots = vec![0.0; n * burst.rounds * shoulderfire::observe::shots::shot_values(M::DOF)];
     let t = Instant::now();
     let mut out = BatchOutput { summaries: &mut sums, shot_angles: &mut shots, samples: None };
     run_batch_with_threads::<M, N>(&input, &mut out, None).expect("valid batch");

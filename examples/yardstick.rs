@@ -11,10 +11,10 @@
 use std::time::Instant;
 
 use rayon::prelude::*;
-use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
-use shoulderfire::params::N_PARAMS;
-use shoulderfire::rk::Options;
-use shoulderfire::simulate::solve_scalar;
+use shoulderfire::method::rk::Options;
+use shoulderfire::models::params::N_PARAMS;
+use shoulderfire::solve::batch::{run_batch_with_threads, BatchInput, BatchOutput};
+use shoulderfire::solve::simulate::solve_scalar;
 use shoulderfire::{Burst, Gravity, Params, Planar, SolveConfig, Status, Summary};
 
 #[path = "common/yardstick.rs"]

@@ -1,5 +1,5 @@
 //! The one error type of the core. Solver failures are *not* errors: they are
-//! reported per trajectory by [`crate::rk::Status`]. Errors are bad inputs.
+//! reported per trajectory by [`crate::method::rk::Status`]. Errors are bad inputs.
 
 use std::fmt;
 

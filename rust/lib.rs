@@ -5,9 +5,10 @@
 //! [`observe`] (what a solve records, written once for every model, and the result
 //! schema), [`impact`] (hit statistics at the target) and [`solve`] (the front ends:
 //! one trajectory, lanes, batches). The Python binding (`binding/`) sits on
-//! top, behind the `python` cargo feature. `error` is shared by all. The modules are
-//! re-exported at the crate root (`crate::rk`, `crate::planar`, ...), so paths stay short;
-//! tests/project/test_layers.py checks that no module uses a layer above its own.
+//! top, behind the `python` cargo feature. `error` is shared by all. A module has one
+//! path, through its layer (`crate::method::rk`, `crate::models::planar`); only the main
+//! types are re-exported at the root. tests/project/test_layers.py checks that no module
+//! uses a layer above its own.
 
 // Lane loops index several arrays by the same lane: an index reads clearer than zips.
 #![allow(clippy::needless_range_loop)]
@@ -24,18 +25,15 @@ pub mod solve;
 #[cfg(feature = "python")]
 mod binding;
 
-pub use impact::hits;
-pub use method::{fastmath, history, rk, simd, stepcontrol, tableau};
-pub use models::{coeffs, control, dynamics, excitation, gravity, params, planar, spatial};
-pub use observe::{loads, shots, summary, track};
-pub use solve::{batch, config, delay, lanes, pool, simulate, walk};
-
-pub use config::SolveConfig;
+// The types a caller of the core needs, at the root; the modules keep their one path,
+// `crate::layer::module` (`crate::method::rk`, `crate::models::planar`, ...).
 pub use error::CoreError;
-pub use excitation::{Burst, PulseShape, Table};
-pub use gravity::Gravity;
-pub use params::Params;
-pub use planar::{Planar, PlanarState};
-pub use rk::{Options, Stats, Status};
-pub use simulate::solve;
-pub use summary::Summary;
+pub use method::rk::{Options, Stats, Status};
+pub use models::burst::Burst;
+pub use models::gravity::Gravity;
+pub use models::params::Params;
+pub use models::planar::{Planar, PlanarState};
+pub use models::pulse::{PulseShape, Table};
+pub use observe::summary::Summary;
+pub use solve::config::SolveConfig;
+pub use solve::simulate::solve;

@@ -1,5 +1,5 @@
 //! The fixed inputs of the benches and profiling examples (included with `#[path]`).
-use shoulderfire::params::N_PARAMS;
+use shoulderfire::models::params::N_PARAMS;
 use shoulderfire::Params;
 
 /// `n` parameter rows with K1, K2, C1, C2 uniform in +-50 % of Table 1 (a fixed LCG, so

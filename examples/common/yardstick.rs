@@ -4,7 +4,7 @@
 //! planar physics (its right-hand side and the burst's force), restarted at every pulse
 //! edge. Included by `examples/yardstick.rs` and `benches/engine.rs`.
 use nalgebra::Vector4;
-use shoulderfire::dynamics::Dynamics;
+use shoulderfire::models::dynamics::Dynamics;
 use shoulderfire::{Burst, Planar};
 
 // Dormand & Prince (1980), as printed by Hairer (dopri5.f).

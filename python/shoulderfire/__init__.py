@@ -11,33 +11,27 @@ Quick start::
     print(res.theta_end, res.peak_recoil)    # rad, m
     batch = sf.simulate_batch({"C2": [30.0, 60.0, 90.0]})
 """
-from . import _core, _layout
+from . import _core
 from .inputs.burst import SHAPES, Burst
 from .inputs.params import DEG, MODELS, Params, SpatialParams
 from .metrics.outputs import OUTPUTS
 from .solve.simulation import GRAVITY_MODES, METHODS, BatchResult, SimulationResult, Status, simulate, simulate_batch
 from .util.errors import InputError, InputTooLargeError, InputTypeError, ParameterWarning, SolveError
 
-_layout.install()  # the flat module paths (shoulderfire.montecarlo, ...) name the layered modules
-
 __version__: str = _core.__version__  # Cargo.toml's version, the one place it is written
 
 # The analysis entry points import scipy; load them on first use (PEP 562) so that
 # `import shoulderfire` and the CLI start fast.
-_LAZY = {"calibrate": "calibration", "CalibrationWarning": "calibration", "optimize": "optimization",
-         "Target": "target", "explore": "app"}
+_LAZY = {"calibrate": "analyses.calibration", "CalibrationWarning": "analyses.calibration",
+         "optimize": "analyses.optimization", "Target": "inputs.target", "explore": "explorer.app"}
 
 
 def __getattr__(name):
     import importlib
 
-    if name in _LAZY:
-        module = _LAZY[name]
-        value = getattr(importlib.import_module(f".{_layout.HOME[module]}.{module}", __name__), name)
-    elif name in _layout.HOME:  # a module by its flat name: sf.montecarlo
-        value = importlib.import_module(f".{_layout.HOME[name]}.{name}", __name__)
-    else:
+    if name not in _LAZY:
         raise AttributeError(f"module 'shoulderfire' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     globals()[name] = value
     return value
 

@@ -10,7 +10,8 @@ __all__ = [
     "CoreBurst", "SolverOptions", "InputError", "MAX_THREADS", "__version__", "N_BURST_COLS", "PARAM_NAMES",
     "GRAVITY_MODES",
     "METHODS", "SHAPES", "MODELS", "SOLVER_DEFAULTS", "PARAM_DEFAULTS", "BURST_DEFAULTS", "RESULTS", "simulate_batch",
-    "simulate_one", "param_names", "rhs", "hit_distribution", "status_messages", "validate_params", "_panic_for_tests",
+    "simulate_one", "param_names", "rhs", "hit_distribution", "status_codes", "t_end_after", "validate_params",
+    "_panic_for_tests",
 ]
 
 PARAM_NAMES: List[str]
@@ -105,5 +106,6 @@ def hit_distribution(
     rects: npt.NDArray[np.float64],
     threads: Optional[int] = None,
 ) -> npt.NDArray[np.float64]: ...
-def status_messages() -> List[Tuple[int, str]]: ...
+def status_codes() -> List[Tuple[int, str, str]]: ...
+def t_end_after(rounds: int, rate_rpm: float) -> float: ...
 def _panic_for_tests(in_parallel: bool) -> None: ...

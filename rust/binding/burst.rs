@@ -14,23 +14,14 @@ pub(super) fn shape_from_name(
     table_t: Option<PyReadonlyArray1<'_, f64>>,
     table_f: Option<PyReadonlyArray1<'_, f64>>,
 ) -> PyResult<PulseShape> {
-    Ok(match shape {
-        "rectangular" => PulseShape::Rectangular,
-        "half-sine" => PulseShape::HalfSine,
-        "triangular" => PulseShape::Triangular,
-        "bore-exp" => PulseShape::BoreExp,
-        "tabulated" => {
-            let (Some(t), Some(f)) = (table_t, table_f) else {
-                return Err(InputError::new_err("shape 'tabulated' needs `table_t` and `table_f`"));
-            };
-            let (t, f) = (t.as_array().to_vec(), f.as_array().to_vec());
-            PulseShape::Tabulated(std::sync::Arc::new(Table::new(&t, &f)?.0))
+    // The table is read only for the tabulated shape (the one that carries it).
+    let table = match (table_t, table_f) {
+        (Some(t), Some(f)) if shape == PulseShape::NAMES[4] => {
+            Some(Table::new(&t.as_array().to_vec(), &f.as_array().to_vec())?.0)
         }
-        other => {
-            let list: Vec<String> = PulseShape::NAMES.iter().map(|n| format!("'{n}'")).collect();
-            return Err(InputError::new_err(format!("`shape` must be one of {}, got {other:?}", list.join(", "))));
-        }
-    })
+        _ => None,
+    };
+    Ok(PulseShape::from_name(shape, table)?)
 }
 
 #[pymethods]

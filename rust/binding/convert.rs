@@ -2,7 +2,7 @@
 
 use super::*;
 
-/// The options of a solve, given once by keyword and validated (`shoulderfire.simulation`
+/// The options of a solve, given once by keyword and validated (`shoulderfire.solve.simulation`
 /// builds one per call): both solve functions take this object, not six positional values.
 #[pyclass(frozen, module = "shoulderfire._core")]
 pub struct SolverOptions {

@@ -3,7 +3,7 @@
 use numpy::{PyArray2, PyReadonlyArray2, PyReadonlyArray3};
 
 use super::*;
-use crate::hits::HitProblem;
+use crate::impact::hits::HitProblem;
 
 fn contiguous<'a, D: numpy::ndarray::Dimension>(
     name: &str,

@@ -16,21 +16,23 @@ use pyo3::types::PyDict;
 
 use nalgebra::SVector;
 
-use crate::batch::{check_t_eval, run_batch_until, BatchInput, BatchOutput, RowModel, N_BURST_COLS};
-use crate::config::SolveConfig;
-use crate::control::Aim;
-use crate::dynamics::{Drive, Dynamics};
 use crate::error::{checked_len, try_filled, CoreError};
-use crate::excitation::{Burst, Device, Gas, PulseShape, Table, DEFAULT_MUZZLE_VELOCITY};
-use crate::gravity::Gravity;
-use crate::params::PARAM_NAMES;
-use crate::planar::{Planar, N_PLANAR};
-use crate::pool;
-use crate::rk::{Method, Options, Status};
-use crate::shots::{shot_value_index, shot_values};
-use crate::simulate::{check_burst_fits, solve_into_polled};
-use crate::spatial::{Spatial, SpatialParams, N_SPATIAL, YAW_PARAM_NAMES};
-use crate::summary::{columns, Source, Summary, RESULTS};
+use crate::method::rk::{Method, Options, Status};
+use crate::models::burst::{Burst, DEFAULT_MUZZLE_VELOCITY};
+use crate::models::control::Aim;
+use crate::models::device::{Device, Gas};
+use crate::models::dynamics::{Drive, Dynamics};
+use crate::models::gravity::Gravity;
+use crate::models::params::PARAM_NAMES;
+use crate::models::planar::{Planar, N_PLANAR};
+use crate::models::pulse::{PulseShape, Table};
+use crate::models::spatial::{Spatial, SpatialParams, N_SPATIAL, YAW_PARAM_NAMES};
+use crate::observe::shots::{shot_value_index, shot_values};
+use crate::observe::summary::{columns, Source, Summary, RESULTS};
+use crate::solve::batch::{check_t_eval, run_batch_until, BatchInput, BatchOutput, RowModel, N_BURST_COLS};
+use crate::solve::config::SolveConfig;
+use crate::solve::pool;
+use crate::solve::simulate::{check_burst_fits, solve_into_polled};
 
 // The exceptions are Python classes (shoulderfire/util/errors.py), so that they pickle
 // and can subclass TypeError and MemoryError too.
@@ -106,7 +108,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(param_names, m)?)?;
     m.add_function(wrap_pyfunction!(rhs, m)?)?;
     m.add_function(wrap_pyfunction!(hits::hit_distribution, m)?)?;
-    m.add_function(wrap_pyfunction!(status_messages, m)?)?;
+    m.add_function(wrap_pyfunction!(status_codes, m)?)?;
+    m.add_function(wrap_pyfunction!(t_end_after, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())
 }

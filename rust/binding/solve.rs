@@ -264,17 +264,14 @@ pub(super) fn param_names(model: &str) -> PyResult<Vec<&'static str>> {
     Ok(ModelName::parse(model)?.param_names())
 }
 
-/// The status messages by code, for the Python Status enum.
+/// Every status as (code, name, message), for the Python Status enum.
 #[pyfunction]
-pub(super) fn status_messages() -> Vec<(u8, &'static str)> {
-    [
-        Status::Success,
-        Status::MaxStepsReached,
-        Status::StepSizeUnderflow,
-        Status::NonFiniteState,
-        Status::ClosedLoopUnstable,
-    ]
-    .iter()
-    .map(|s| (*s as u8, s.message()))
-    .collect()
+pub(super) fn status_codes() -> Vec<(u8, &'static str, &'static str)> {
+    Status::ALL.iter().map(|(s, name)| (*s as u8, *name, s.message())).collect()
+}
+
+/// The end time that follows a burst of `rounds` at `rate_rpm` (s): the default `t_end`.
+#[pyfunction]
+pub(super) fn t_end_after(rounds: usize, rate_rpm: f64) -> f64 {
+    Burst::t_end_after(rounds, rate_rpm)
 }

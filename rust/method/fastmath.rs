@@ -8,7 +8,7 @@
 // The constants are fdlibm's, printed to the digits that define them.
 #![allow(clippy::excessive_precision)]
 
-use crate::simd::{Real, F};
+use crate::method::simd::{Real, F};
 
 const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 const PIO2_1: f64 = 1.57079632673412561417e+00;

@@ -12,7 +12,7 @@
 
 use std::cell::Cell;
 
-use crate::tableau::Dense;
+use crate::method::tableau::Dense;
 
 /// The most components a history keeps (pitch and yaw, each with its rate).
 pub const MAX_COMPONENTS: usize = 4;

@@ -1,7 +1,7 @@
 //! Adaptive embedded Runge-Kutta integration after Hairer, Norsett & Wanner's DOPRI5
 //! and DOP853: the error norm with atol + rtol max(|y0|, |y1|), their step-size
 //! controllers, automatic initial step, FSAL and dense output. The pair is a type
-//! parameter ([`crate::tableau::Tableau`]); [`Dopri5`] and [`Dop853`] name the two.
+//! parameter ([`crate::method::tableau::Tableau`]); [`Dopri5`] and [`Dop853`] name the two.
 //!
 //! The integrator works one smooth segment at a time: it lands exactly on the
 //! segment end, and the caller restarts it on the next segment (re-evaluating the
@@ -13,10 +13,10 @@ use std::ops::ControlFlow;
 use nalgebra::SVector;
 
 use crate::error::CoreError;
-use crate::fastmath::{exp_ctrl, ln_ctrl};
-use crate::stepcontrol::{Factors, LaneControl};
-pub use crate::stepcontrol::{Stats, Status};
-use crate::tableau::{Dense, Tableau};
+use crate::method::fastmath::{exp_ctrl, ln_ctrl};
+use crate::method::stepcontrol::{Factors, LaneControl};
+pub use crate::method::stepcontrol::{Stats, Status};
+use crate::method::tableau::{Dense, Tableau};
 
 /// Which embedded pair a solve runs (the run-time choice; [`Tableau`] is the type).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -208,9 +208,9 @@ pub struct Solver<T: Tableau> {
 }
 
 /// The scalar DOPRI5: the reference the lane engine equals bit for bit.
-pub type Dopri5 = Solver<crate::tableau::Dopri5>;
+pub type Dopri5 = Solver<crate::method::tableau::Dopri5>;
 /// The scalar DOP853.
-pub type Dop853 = Solver<crate::tableau::Dop853>;
+pub type Dop853 = Solver<crate::method::tableau::Dop853>;
 
 impl<T: Tableau> Solver<T> {
     pub fn new(opts: Options) -> Self {
@@ -225,7 +225,7 @@ impl<T: Tableau> Solver<T> {
     }
 
     /// The last segment's first accepted step (s) and whether attempts before it were
-    /// rejected, see [`crate::walk::SegmentWalk::learn`].
+    /// rejected, see [`crate::solve::walk::SegmentWalk::learn`].
     pub fn first_step(&self) -> (f64, bool) {
         self.control.first_step(0)
     }
@@ -325,7 +325,7 @@ impl<T: Tableau> Solver<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tableau::{Dop853 as P853, Dopri5 as P5, DOPRI5_E};
+    use crate::method::tableau::{Dop853 as P853, Dopri5 as P5, DOPRI5_E};
     use nalgebra::{Vector1, Vector2};
 
     #[test]

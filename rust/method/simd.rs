@@ -1,7 +1,7 @@
 //! A minimal lane-wise number type for the hot kernels. `F<L>` holds L f64 lanes;
 //! every operator is a loop over the lanes, which LLVM turns into packed vector
 //! instructions. The kernels are written once, generic over [`Real`] (and the
-//! elementary functions of [`crate::fastmath::Elementary`]), and run on
+//! elementary functions of [`crate::method::fastmath::Elementary`]), and run on
 //! `f64` (one trajectory) and on `F<L>` (L trajectories) with the same operations
 //! in the same order, so each lane's result is bit-identical to the scalar one.
 

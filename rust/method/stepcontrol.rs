@@ -2,13 +2,13 @@
 //! lane's time, step, segment end, controller memory, flags and counters are columns,
 //! and the checks before an attempt, the accept/reject decision and the move to the
 //! step's end are per-lane selects over those columns, with no branch on a lane's
-//! outcome. The scalar [`crate::rk::Solver`] runs the same type with one lane (its
+//! outcome. The scalar [`crate::method::rk::Solver`] runs the same type with one lane (its
 //! decision as branches, checked to decide alike), so a trajectory's step sizes are the
 //! same bits in both. A solve's outcome ([`Status`]) and work counters ([`Stats`]) live
 //! here too, as the step control is what ends a solve and counts its work.
 
-use crate::fastmath::{exp_ctrl, ln_ctrl};
-use crate::tableau::Tableau;
+use crate::method::fastmath::{exp_ctrl, ln_ctrl};
+use crate::method::tableau::Tableau;
 
 /// ln(1e-4): Hairer keeps facold >= 1e-4.
 const LN_FACOLD_MIN: f64 = -9.210340371976182;
@@ -26,6 +26,16 @@ pub enum Status {
 }
 
 impl Status {
+    /// Every status with its name, in code order: the one list (the Python `Status` enum
+    /// is checked against it when the package loads).
+    pub const ALL: [(Status, &'static str); 5] = [
+        (Status::Success, "SUCCESS"),
+        (Status::MaxStepsReached, "MAX_STEPS_REACHED"),
+        (Status::StepSizeUnderflow, "STEP_SIZE_UNDERFLOW"),
+        (Status::NonFiniteState, "NON_FINITE_STATE"),
+        (Status::ClosedLoopUnstable, "CLOSED_LOOP_UNSTABLE"),
+    ];
+
     pub fn message(self) -> &'static str {
         match self {
             Status::Success => "The solver successfully reached the end of the integration interval.",
@@ -390,7 +400,7 @@ impl<const L: usize> LaneControl<L> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tableau::Dopri5;
+    use crate::method::tableau::Dopri5;
 
     /// Four lanes step for step against four one-lane controls (the scalar integrator's)
     /// on the same error ratios, with overflows, rejections, segment ends and idle lanes:

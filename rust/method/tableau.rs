@@ -2,7 +2,7 @@
 //! 5(4) (Hairer's DOPRI5) and 8(5,3) (Hairer's DOP853). Both are explicit, FSAL and
 //! adaptive; a [`Tableau`] gives the coefficients, the error estimate, the step
 //! controller's constants and the dense output, so the scalar integrator
-//! ([`crate::rk::Solver`]) and the lane engine ([`crate::lanes`]) run either with
+//! ([`crate::method::rk::Solver`]) and the lane engine ([`crate::solve::lanes`]) run either with
 //! the same code (and so agree bit for bit).
 //!
 //! Stage slots: slot 0 holds f at the step's start (the previous step's last slot),

@@ -13,10 +13,10 @@ macro_rules! lane_coeffs {
             $($(#[$fmeta])* pub $field: T,)*
         }
 
-        impl<const L: usize> $name<$crate::simd::F<L>> {
+        impl<const L: usize> $name<$crate::method::simd::F<L>> {
             /// Every lane zero (idle lanes compute harmlessly on them).
             pub fn zeros() -> Self {
-                $name { $($field: $crate::simd::F([0.0; L]),)* }
+                $name { $($field: $crate::method::simd::F([0.0; L]),)* }
             }
 
             /// Put one trajectory's coefficients into lane `l`.

@@ -2,7 +2,7 @@
 //! saturated PD torques about pitch and yaw,
 //!     T(t) = -clip(Kp (q(t - tau_c) - q0) + Kd q_dot(t - tau_c), +-Tmax),
 //! added to Q_theta and Q_psi. This module is the control law only; where the delayed
-//! state comes from (the integrator's own dense output) is [`crate::history`]'s.
+//! state comes from (the integrator's own dense output) is [`crate::method::history`]'s.
 
 use crate::error::{non_negative, CoreError};
 

@@ -4,7 +4,7 @@
 //! and for L lanes side by side, the initial state, and the few constants the
 //! observers read (the shoulder's springs and dampers, the bore's direction). What a
 //! solve records (peaks, loads, the shot angles, the summary) is written once for every
-//! model in [`crate::observe`]; step control knows no model at all ([`crate::rk`]).
+//! model in [`crate::observe`]; step control knows no model at all ([`crate::method::rk`]).
 //!
 //! # Adding a model
 //!
@@ -26,17 +26,17 @@
 //!    the muzzle) and the shooter's aim torques on pitch (q[1]) and yaw (q[2]), whose
 //!    delayed law the model names with [`Dynamics::control`].
 //! 5. A batch builds the model from a parameter row: implement
-//!    [`crate::batch::RowModel`] (its parameter names and validator live with the model).
+//!    [`crate::solve::batch::RowModel`] (its parameter names and validator live with the model).
 //! 6. Name it once in the binding's model registry (`binding/convert.rs`, `ModelName` and
 //!    `with_model!`) and give it a Python parameter class in `params.py`'s `MODELS`.
 //!    Every output, analysis and plot then works for it.
 
 use nalgebra::SVector;
 
-use crate::control::{Aim, AimControl};
-use crate::excitation::Gas;
-use crate::fastmath::Elementary;
-use crate::simd::F;
+use crate::method::fastmath::Elementary;
+use crate::method::simd::F;
+use crate::models::control::{Aim, AimControl};
+use crate::models::device::Gas;
 
 /// What drives a model at one time: the gas forces (N) and the shooter's aim torques
 /// (N m, added to Q_theta and Q_psi).

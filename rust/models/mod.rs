@@ -1,14 +1,17 @@
-//! The physics: parameters, the shots (excitation), the model seam
+//! The physics: parameters, the shots (`pulse`, `device`, `burst`, `segments`), the model seam
 //! (`dynamics::Dynamics`, with the rules for adding a model) and its two models, planar
 //! (`planar`) and spatial (`spatial`), their coefficients stored one way (`coeffs`), and
 //! the shooter's delayed aim control law (`control`).
 //! Models use the method's number types; they never drive an integration or record.
 
+pub mod burst;
 pub mod coeffs;
 pub mod control;
+pub mod device;
 pub mod dynamics;
-pub mod excitation;
 pub mod gravity;
 pub mod params;
 pub mod planar;
+pub mod pulse;
+pub mod segments;
 pub mod spatial;

@@ -1,7 +1,7 @@
 //! Model parameters (Table 1 of the paper, SI units, angles in radians).
 
-use crate::control::{AimControl, Axis};
 use crate::error::{non_negative, positive, CoreError};
+use crate::models::control::{AimControl, Axis};
 
 /// Number of parameters and the column order of a batch parameter matrix.
 pub const N_PARAMS: usize = 20;

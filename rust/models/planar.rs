@@ -2,13 +2,13 @@
 
 use nalgebra::{Matrix2, SVector, Vector2};
 
-use crate::control::AimControl;
-use crate::dynamics::{Drive, Dynamics, MAX_DOF};
 use crate::error::CoreError;
-use crate::fastmath::Elementary;
-use crate::gravity::Gravity;
-use crate::params::Params;
-use crate::simd::F;
+use crate::method::fastmath::Elementary;
+use crate::method::simd::F;
+use crate::models::control::AimControl;
+use crate::models::dynamics::{Drive, Dynamics, MAX_DOF};
+use crate::models::gravity::Gravity;
+use crate::models::params::Params;
 
 /// PlanarState y = (x, theta, x_dot, theta_dot) in m, rad, m/s, rad/s.
 pub type PlanarState = SVector<f64, N_PLANAR>;
@@ -271,7 +271,7 @@ impl Dynamics<N_PLANAR> for Planar {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::excitation::Gas;
+    use crate::models::device::Gas;
 
     /// Central-difference Lagrangian check: M q'' = f must equal
     /// d/dt dL/dq' - dL/dq + dP/dq' residual zero, computed from T and V numerically.

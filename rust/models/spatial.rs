@@ -7,13 +7,13 @@
 
 use nalgebra::{Matrix3, SVector, Vector3};
 
-use crate::control::{AimControl, Axis};
-use crate::dynamics::{Drive, Dynamics, MAX_DOF};
 use crate::error::{non_negative, positive, CoreError};
-use crate::fastmath::Elementary;
-use crate::gravity::Gravity;
-use crate::params::{Params, MAX_LENGTH, N_PARAMS, PARAM_NAMES};
-use crate::simd::F;
+use crate::method::fastmath::Elementary;
+use crate::method::simd::F;
+use crate::models::control::{AimControl, Axis};
+use crate::models::dynamics::{Drive, Dynamics, MAX_DOF};
+use crate::models::gravity::Gravity;
+use crate::models::params::{Params, MAX_LENGTH, N_PARAMS, PARAM_NAMES};
 
 /// State size of the spatial model.
 pub const N_SPATIAL: usize = 6;

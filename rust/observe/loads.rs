@@ -8,8 +8,8 @@
 
 use nalgebra::SVector;
 
-use crate::dynamics::{Dynamics, MAX_DOF};
-use crate::params::shoulder_force;
+use crate::models::dynamics::{Dynamics, MAX_DOF};
+use crate::models::params::shoulder_force;
 
 /// Dampers a model may have (C1, C2, C3): one on each rate.
 pub const MAX_DAMPERS: usize = MAX_DOF;

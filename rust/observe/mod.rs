@@ -2,7 +2,7 @@
 //! shoulder's loads along a trajectory (`track`, `loads`), the shot angles at each
 //! muzzle exit (`shots`) and the per-solve summary with the result schema that the
 //! binding exports (`summary`). Observers read a model only through
-//! [`crate::dynamics::Dynamics`]; they never drive an integration.
+//! [`crate::models::dynamics::Dynamics`]; they never drive an integration.
 
 pub mod loads;
 pub mod shots;

@@ -3,7 +3,7 @@
 
 use nalgebra::SVector;
 
-use crate::dynamics::Dynamics;
+use crate::models::dynamics::Dynamics;
 
 /// Angles per direction for a model with `dof` coordinates: the vertical one, and before
 /// it the horizontal one where the model has yaw (`dof` > 2).

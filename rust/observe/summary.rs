@@ -2,9 +2,9 @@
 //! output's name, unit and meaning, written once here and exported to Python, which
 //! builds its result objects from it.
 
-use crate::dynamics::MAX_DOF;
+use crate::method::rk::{Stats, Status};
+use crate::models::dynamics::MAX_DOF;
 use crate::observe::loads::Loads;
-use crate::rk::{Stats, Status};
 
 /// Scalar outputs of one trajectory. On failure every physical output is NaN; the yaw
 /// outputs are 0 for a model without yaw (its psi never leaves psi0).
@@ -69,7 +69,7 @@ pub enum Source {
     Status,
     /// The state at t_end (the model's N values per row).
     State,
-    /// A shot value ([`crate::shots::shot_value_index`]): 0 and 1 the bore's vertical and
+    /// A shot value ([`crate::observe::shots::shot_value_index`]): 0 and 1 the bore's vertical and
     /// horizontal angles, 2 and 3 the launch's.
     Shot(usize),
 }

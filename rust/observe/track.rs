@@ -1,14 +1,14 @@
 //! The running peaks and loads of one trajectory, for every model: a peak is measured
 //! on a coordinate from its rest value, the loads on the shoulder spring and the
-//! dampers the model names ([`crate::dynamics::Dynamics`], rule 1).
+//! dampers the model names ([`crate::models::dynamics::Dynamics`], rule 1).
 
 use nalgebra::SVector;
 
-use crate::dynamics::{Dynamics, MAX_DOF};
+use crate::method::rk::{Stats, Status, Step};
+use crate::models::dynamics::{Dynamics, MAX_DOF};
+use crate::models::params::shoulder_force;
 use crate::observe::loads::{Loads, StepEnds};
 use crate::observe::summary::Summary;
-use crate::params::shoulder_force;
-use crate::rk::{Stats, Status, Step};
 
 /// How a coordinate's peak is measured from its rest value q0.
 #[derive(Debug, Clone, Copy)]

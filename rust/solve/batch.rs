@@ -7,18 +7,19 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
-use crate::config::SolveConfig;
-use crate::dynamics::Dynamics;
 use crate::error::CoreError;
-use crate::excitation::{Burst, Device};
-use crate::gravity::Gravity;
-use crate::lanes::{solve_rows, LaneOut, RowSource, Run};
-use crate::params::{Params, N_PARAMS, PARAM_NAMES};
-use crate::planar::{Planar, N_PLANAR};
-use crate::shots::shot_values;
-use crate::simulate::check_burst_fits;
-use crate::spatial::{Spatial, SpatialParams, N_SPATIAL, N_SPATIAL_PARAMS, YAW_PARAM_NAMES};
-use crate::summary::Summary;
+use crate::models::burst::Burst;
+use crate::models::device::Device;
+use crate::models::dynamics::Dynamics;
+use crate::models::gravity::Gravity;
+use crate::models::params::{Params, N_PARAMS, PARAM_NAMES};
+use crate::models::planar::{Planar, N_PLANAR};
+use crate::models::spatial::{Spatial, SpatialParams, N_SPATIAL, N_SPATIAL_PARAMS, YAW_PARAM_NAMES};
+use crate::observe::shots::shot_values;
+use crate::observe::summary::Summary;
+use crate::solve::config::SolveConfig;
+use crate::solve::lanes::{solve_rows, LaneOut, RowSource, Run};
+use crate::solve::simulate::check_burst_fits;
 
 /// Per-row burst columns, in this order: impulse (N s), duration (s), rate_rpm (1/min),
 /// barrel_time (s), muzzle_velocity (m/s), and the device's eta, kappa_v, kappa_h (1).
@@ -93,7 +94,7 @@ impl RowModel<N_SPATIAL> for Spatial {
 /// What a batch reads.
 pub struct BatchInput<'a> {
     /// Row-major (N, P) parameter matrix: P = [`RowModel::N_PARAMS`] of the model solved
-    /// ([`crate::params::PARAM_NAMES`] order, then the model's own fields).
+    /// ([`crate::models::params::PARAM_NAMES`] order, then the model's own fields).
     pub params: &'a [f64],
     /// The shared burst: shape, rounds, and the values used where `burst_rows` is None.
     pub burst: &'a Burst,
@@ -288,6 +289,6 @@ pub fn run_batch_with_threads<M: RowModel<N>, const N: usize>(
     output: &mut BatchOutput<'_>,
     threads: Option<usize>,
 ) -> Result<(), CoreError> {
-    let pool = crate::pool::pool(threads)?;
+    let pool = crate::solve::pool::pool(threads)?;
     pool.install(|| run_batch::<M, N>(input, output))
 }

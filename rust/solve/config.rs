@@ -2,8 +2,9 @@
 //! trajectory, a batch) and imported by both from here.
 
 use crate::error::{positive, CoreError};
-use crate::gravity::Gravity;
-use crate::rk::Options;
+use crate::method::rk::Options;
+use crate::models::burst::Burst;
+use crate::models::gravity::Gravity;
 
 /// Settings shared by every trajectory of a solve or batch.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,7 +17,13 @@ pub struct SolveConfig {
 
 impl Default for SolveConfig {
     fn default() -> Self {
-        SolveConfig { t_end: 0.3, gravity: Gravity::Compensated, opts: Options::default() }
+        // The default burst's own end (0.3 s), the Python layer's default for it too.
+        let b = Burst::default();
+        SolveConfig {
+            t_end: Burst::t_end_after(b.rounds, b.rate_rpm),
+            gravity: Gravity::Compensated,
+            opts: Options::default(),
+        }
     }
 }
 

@@ -1,15 +1,15 @@
 //! The delayed aim control of one trajectory, shared by the lane engine and the scalar
 //! reference so that both do the same arithmetic: the control law
-//! ([`crate::control`]) on the delayed state from the trajectory's own history
-//! ([`crate::history`]), the step cap h <= tau_c, and the instability test.
+//! ([`crate::models::control`]) on the delayed state from the trajectory's own history
+//! ([`crate::method::history`]), the step cap h <= tau_c, and the instability test.
 
 use nalgebra::SVector;
 
-use crate::control::{Aim, AimControl, UNSTABLE_AIM_ERROR};
-use crate::dynamics::Dynamics;
-use crate::history::History;
-use crate::rk::{Options, Step};
-use crate::walk::SegmentWalk;
+use crate::method::history::History;
+use crate::method::rk::{Options, Step};
+use crate::models::control::{Aim, AimControl, UNSTABLE_AIM_ERROR};
+use crate::models::dynamics::Dynamics;
+use crate::solve::walk::SegmentWalk;
 
 /// One trajectory's controller and its past (the allocation is kept across rows).
 #[derive(Debug, Clone, Default)]

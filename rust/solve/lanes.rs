@@ -1,13 +1,13 @@
 //! The lane engine: L trajectories advance in lockstep, one attempted step each per
-//! iteration, of either embedded pair (generic over the [`crate::tableau::Tableau`]:
+//! iteration, of either embedded pair (generic over the [`crate::method::tableau::Tableau`]:
 //! DOPRI5 or DOP853). Every lane keeps its own step size, segment, controller memory
 //! and accept/reject decision; a lane whose trajectory ends is refilled with the
 //! next row. The stage arithmetic runs over `[f64; L]` columns (structure of
 //! arrays) so that it vectorizes; everything per lane is plain scalar code.
 //!
-//! The engine is generic over the model ([`crate::dynamics::Dynamics`], state size N);
+//! The engine is generic over the model ([`crate::models::dynamics::Dynamics`], state size N);
 //! what it records on an accepted step is the observers' ([`crate::observe`]).
-//! Each lane's arithmetic is exactly that of the scalar [`crate::rk::Solver`] of the
+//! Each lane's arithmetic is exactly that of the scalar [`crate::method::rk::Solver`] of the
 //! same pair on the model's right-hand side, operation for operation and without fused multiply-adds, so
 //! a trajectory's bits do not depend on L, on its neighbours or on the CPU's vector
 //! width (checked by `tests/rust/core.rs`).
@@ -16,20 +16,22 @@ use std::ops::Range;
 
 use nalgebra::SVector;
 
-use crate::config::SolveConfig;
-use crate::control::Aim;
-use crate::delay::Delayed;
-use crate::dynamics::{Drive, Dynamics};
-use crate::excitation::{Burst, PieceCoeffs, Segment};
-use crate::loads::{LaneLoads, StepEnds, StepLoads};
-use crate::rk::{error_terms, initial_step, Method, Options, Stats, Status, Step};
-use crate::shots::{record_shot, shot_values};
-use crate::simd::F;
-use crate::stepcontrol::{bits_of, lanes_of, Factors, LaneControl};
-use crate::summary::Summary;
-use crate::tableau::{Dop853, Dopri5, Tableau};
-use crate::track::Tracker;
-use crate::walk::SegmentWalk;
+use crate::method::rk::{error_terms, initial_step, Method, Options, Stats, Status, Step};
+use crate::method::simd::F;
+use crate::method::stepcontrol::{bits_of, lanes_of, Factors, LaneControl};
+use crate::method::tableau::{Dop853, Dopri5, Tableau};
+use crate::models::burst::Burst;
+use crate::models::control::Aim;
+use crate::models::dynamics::{Drive, Dynamics};
+use crate::models::pulse::PieceCoeffs;
+use crate::models::segments::Segment;
+use crate::observe::loads::{LaneLoads, StepEnds, StepLoads};
+use crate::observe::shots::{record_shot, shot_values};
+use crate::observe::summary::Summary;
+use crate::observe::track::Tracker;
+use crate::solve::config::SolveConfig;
+use crate::solve::delay::Delayed;
+use crate::solve::walk::SegmentWalk;
 
 /// Lanes per SIMD group in batches without AVX-512: four f64 fill an AVX2 register
 /// (AVX-512 CPUs run eight, see [`solve_rows`]).
@@ -88,7 +90,7 @@ impl<M: Dynamics<N>, const N: usize> Lane<M, N> {
             seg: Segment {
                 t0: 0.0,
                 t1: 0.0,
-                piece: crate::excitation::Piece::Zero,
+                piece: crate::models::pulse::Piece::Zero,
                 jet: false,
                 continues: false,
                 slot: 0,

@@ -1,22 +1,22 @@
 //! One trajectory of the man-gun model under a burst: segment by segment over the
-//! excitation's breakpoints, with the outputs the analyses need gathered on the fly.
+//! burst's breakpoints, with the outputs the analyses need gathered on the fly.
 
 use crate::error::CoreError;
-use crate::excitation::Burst;
-use crate::lanes::{solve_rows_single, LaneOut, RowSource, Run};
+use crate::models::burst::Burst;
+use crate::solve::lanes::{solve_rows_single, LaneOut, RowSource, Run};
 use nalgebra::SVector;
 
 use std::cell::RefCell;
 use std::ops::ControlFlow;
 
-use crate::config::SolveConfig;
-use crate::delay::Delayed;
-use crate::dynamics::{Drive, Dynamics};
-use crate::params::Params;
-use crate::planar::{Planar, N_PLANAR};
-use crate::rk::{Method, Observer, Solver, Stats, Status, Step};
-use crate::summary::Summary;
-use crate::tableau::{self, Tableau};
+use crate::method::rk::{Method, Observer, Solver, Stats, Status, Step};
+use crate::method::tableau::{self, Tableau};
+use crate::models::dynamics::{Drive, Dynamics};
+use crate::models::params::Params;
+use crate::models::planar::{Planar, N_PLANAR};
+use crate::observe::summary::Summary;
+use crate::solve::config::SolveConfig;
+use crate::solve::delay::Delayed;
 
 /// Check the burst against the run length: every shot's muzzle exit must fall
 /// inside [0, t_end], otherwise its shot angle would be undefined.
@@ -51,7 +51,7 @@ impl<M: Dynamics<N>, const N: usize> RowSource<N> for OneRow<'_, M> {
 
 /// Solve one trajectory (the lane engine with a single lane).
 ///
-/// `shot_angles` (len = rounds x [`crate::shots::shot_values`] of the model) receives each shot's values at its
+/// `shot_angles` (len = rounds x [`crate::observe::shots::shot_values`] of the model) receives each shot's values at its
 /// muzzle exit (planar: theta(t_k + barrel_time) - theta0, rad).
 /// With `samples = Some((t_eval, out))`, `out` (len N * t_eval.len(), row-major by time)
 /// receives the state at each sorted time in `t_eval` (s). `on_step` sees every
@@ -158,7 +158,7 @@ pub fn solve(params: &Params, burst: &Burst, cfg: &SolveConfig) -> Result<(Summa
     cfg.validate()?;
     check_burst_fits(burst, cfg.t_end)?;
     let model = Planar::new(params, cfg.gravity)?;
-    let w = crate::shots::shot_values(<Planar as Dynamics<N_PLANAR>>::DOF);
+    let w = crate::observe::shots::shot_values(<Planar as Dynamics<N_PLANAR>>::DOF);
     let mut shots = crate::error::try_filled("shot angles", burst.rounds * w, 0.0)?;
     let summary = solve_into(&model, burst, cfg, &mut shots, None, |_, _| {});
     // The bore's angle of each shot (the launch's follows it in each shot's values).

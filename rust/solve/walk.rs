@@ -5,7 +5,8 @@
 //! earlier one like it taught one ([`FirstSteps`]). Shared by the lane engine and the
 //! scalar reference.
 
-use crate::excitation::{Burst, Segment, SegmentCursor};
+use crate::models::burst::Burst;
+use crate::models::segments::{Segment, SegmentCursor};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SegmentWalk {
@@ -115,7 +116,7 @@ impl Default for SegmentWalk {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::excitation::Piece;
+    use crate::models::pulse::Piece;
 
     fn seg(slot: usize, continues: bool) -> Segment {
         Segment { t0: 0.0, t1: 1.0, piece: Piece::Zero, jet: false, continues, slot }

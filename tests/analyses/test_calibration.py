@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import shoulderfire as sf
-from shoulderfire.cli import main
+from shoulderfire.command.cli import main
 
 T = np.linspace(0.0, 0.3, 151)
 SIGMA = {"recoil": 0.2e-3, "velocity": 0.02, "pitch": 0.05e-3}

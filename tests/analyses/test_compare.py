@@ -8,7 +8,7 @@ from scipy import stats
 
 import shoulderfire as sf
 from conftest import error_line, shoulderfire_cli
-from shoulderfire.compare import Case, compare
+from shoulderfire.analyses.compare import Case, compare
 
 
 def test_single_bursts_differ_as_their_own_solves():

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import shoulderfire as sf
-from shoulderfire import montecarlo as mc
-from shoulderfire import sensitivity
+from shoulderfire.analyses import montecarlo as mc
+from shoulderfire.analyses import sensitivity
 
 # Dask's own sockets and servers are closed lazily at interpreter shutdown.
 pytestmark = [pytest.mark.filterwarnings("ignore::ResourceWarning"),
@@ -88,7 +88,7 @@ def test_killed_worker_is_retried_and_result_identical(client):
 
 
 def test_cli_runs_on_a_local_dask_cluster(capsys):
-    from shoulderfire.cli import main
+    from shoulderfire.command.cli import main
 
     pytest.importorskip("dask.distributed")
     argv = ["montecarlo", "--n", "6000", "--seed", "2", "--dist", "K1=normal:rel_sd=0.1", "--json", "--no-progress"]

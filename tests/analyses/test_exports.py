@@ -45,7 +45,7 @@ def test_a_result_file_records_its_inputs_and_repeats_itself(tmp_path):
 
 def test_population_streamed_to_parquet_equals_the_kept_rows(tmp_path):
     pq = pytest.importorskip("pyarrow.parquet")
-    from shoulderfire import montecarlo
+    from shoulderfire.analyses import montecarlo
 
     path = tmp_path / "pop.parquet"
     kw = dict(dists={"K1": "normal:rel_sd=0.1"}, n=10_000, seed=5, chunk=4096, progress=False)
@@ -65,7 +65,7 @@ def test_population_streamed_to_parquet_equals_the_kept_rows(tmp_path):
 
 def test_an_interrupted_stream_leaves_no_file(tmp_path, monkeypatch):
     pytest.importorskip("pyarrow")
-    from shoulderfire import montecarlo
+    from shoulderfire.analyses import montecarlo
 
     real = montecarlo._run_chunk
 
@@ -101,7 +101,7 @@ def test_a_parquet_population_replays_from_its_own_record(tmp_path):
 
 def test_an_api_population_records_its_arguments(tmp_path):
     pq = pytest.importorskip("pyarrow.parquet")
-    from shoulderfire import montecarlo
+    from shoulderfire.analyses import montecarlo
 
     path, again = tmp_path / "api.parquet", tmp_path / "cli.parquet"
     montecarlo.run(sf.Params(K1=2400.0), sf.Burst(rounds=2), dists={"K2": {"dist": "normal", "rel_sd": 0.1}}, n=500,

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import shoulderfire as sf
-from shoulderfire import montecarlo as mc
-from shoulderfire.distributions import LogNormal, Normal, Uniform, from_spec
-from shoulderfire.sketch import QuantileSketch
+from shoulderfire.analyses import montecarlo as mc
+from shoulderfire.inputs.distributions import LogNormal, Normal, Uniform, from_spec
+from shoulderfire.util.sketch import QuantileSketch
 
 DISTS = {"K1": "normal:rel_sd=0.15", "C2": {"dist": "lognormal", "rel_sd": 0.25},
          "impulse": Uniform(rel=0.1)}

@@ -7,7 +7,7 @@ import pytest
 from scipy.optimize import brentq
 
 import shoulderfire as sf
-from shoulderfire.cli import main
+from shoulderfire.command.cli import main
 
 
 def test_optimize_finds_the_zero_climb_lever_arm():
@@ -51,8 +51,8 @@ def test_robust_optimum_matches_a_population_grid():
     robust = {"dists": {"C2": "lognormal:rel_sd=0.3", "K1": "normal:rel_sd=0.2"}, "n": 48, "seed": 4}
     res = sf.optimize("theta_end", vary={"delta_p": (-0.05, 0.05)}, robust=robust, seed=1, maxiter=40)
     # Independent: the same population drawn the same way, the mean |theta_end| on a grid.
-    from shoulderfire.distributions import from_spec
-    from shoulderfire.montecarlo import normalize_seed
+    from shoulderfire.analyses.montecarlo import normalize_seed
+    from shoulderfire.inputs.distributions import from_spec
 
     u = np.random.Generator(np.random.PCG64(normalize_seed(4))).random((48, 2))
     base = sf.Params()

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 import shoulderfire as sf
+from shoulderfire.analyses import montecarlo, sensitivity
 from shoulderfire.analyses.rangecard import range_card
-from shoulderfire.cli import main
-from shoulderfire.flight import Engagement, ErrorBudget, Flight
+from shoulderfire.command.cli import main
+from shoulderfire.inputs.flight import Engagement, ErrorBudget, Flight
 from shoulderfire.metrics.hits import at_range
 
 pytest.importorskip("py_ballisticcalc")
@@ -38,7 +39,7 @@ def test_a_populations_card_averages_its_shooters():
     dists = {"C2": {"dist": "normal", "rel_sd": 0.2}, "K1": {"dist": "normal", "rel_sd": 0.2}}
     pop = range_card(burst=sf.Burst(rounds=3), ranges=[200.0, 400.0], target=STANDING, budget=BUDGET, dists=dists,
                      n=6, seed=5, progress=False)
-    mc = sf.montecarlo.run(burst=sf.Burst(rounds=3), dists=dists, n=6, seed=5, keep="all", outputs=(),
+    mc = montecarlo.run(burst=sf.Burst(rounds=3), dists=dists, n=6, seed=5, keep="all", outputs=(),
                            progress=False)
     singles = [range_card(sf.Params(**{k: mc.samples[k][i] for k in dists}), sf.Burst(rounds=3),
                           ranges=[200.0, 400.0], target=STANDING, budget=BUDGET) for i in range(6)]
@@ -51,17 +52,17 @@ def test_a_populations_card_averages_its_shooters():
 def test_hits_at_range_are_objectives_of_oat_monte_carlo_and_optimisation():
     eng = Engagement(target=STANDING, budget=BUDGET, ranges=(200.0, 300.0))
     burst = sf.Burst(rounds=5)
-    oat = sf.sensitivity.oat(burst=burst, names=["C2"], points=3, objective="range_hit_any", target=eng,
+    oat = sensitivity.oat(burst=burst, names=["C2"], points=3, objective="range_hit_any", target=eng,
                              progress=False)
     for c2, value in zip(oat.values["C2"], oat.curves["C2"]):
         res = sf.simulate(sf.Params(C2=c2), burst)
         hits = at_range(eng, res.launch_angles[None], res.launch_angles_h[None], [915.0], [200.0, 300.0]).hits
         assert value == pytest.approx(np.mean([h.any[0] for h in hits]), rel=1e-9)
-    mc = sf.montecarlo.run(burst=burst, dists={"C2": "normal:rel_sd=0.1"}, n=64, seed=1, target=eng,
+    mc = montecarlo.run(burst=burst, dists={"C2": "normal:rel_sd=0.1"}, n=64, seed=1, target=eng,
                            outputs=("range_hit_any", "range_hit_first"), progress=False)
     assert 0.0 < mc.summary["outputs"]["range_hit_any"]["mean"] < 1.0
     with pytest.raises(sf.InputError, match="flight"):
-        sf.sensitivity.oat(names=["C2"], points=3, objective="range_hit_any", target=STANDING, progress=False)
+        sensitivity.oat(names=["C2"], points=3, objective="range_hit_any", target=STANDING, progress=False)
 
 
 def test_the_cli_prints_writes_and_reproduces_the_card(tmp_path, capsys):

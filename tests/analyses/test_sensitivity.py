@@ -7,7 +7,7 @@ from SALib.test_functions import Ishigami
 
 import shoulderfire as sf
 from reference_model import PAPER, solve_reference
-from shoulderfire.sensitivity import morris, morris_indices, oat, sobol, sobol_indices
+from shoulderfire.analyses.sensitivity import morris, morris_indices, oat, sobol, sobol_indices
 
 
 def test_oat_spreads_and_ranking_match_scipy_reference():

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 import shoulderfire as sf
-from shoulderfire.cli import main
+from shoulderfire.analyses import montecarlo, sensitivity
+from shoulderfire.command.cli import main
 
 
 def test_simulate_prints_the_summary(capsys):
@@ -44,7 +45,7 @@ def test_method_reaches_the_engine_from_the_line_and_the_file(tmp_path, capsys):
     assert main(argv) == 0
     rows = dict(line.split(",", 1) for line in capsys.readouterr().out.splitlines()[1:])
     kw = dict(dists={"K1": "normal:rel_sd=0.1"}, n=64, seed=3, rtol=1e-9, atol=1e-12, progress=False)
-    mean = {m: sf.montecarlo.run(method=m, **kw).summary["theta_end"]["mean"] for m in sf.METHODS}
+    mean = {m: montecarlo.run(method=m, **kw).summary["theta_end"]["mean"] for m in sf.METHODS}
     assert mean["dop853"] != mean["dopri5"]  # the pairs differ in the last bits: the check can fail
     assert float(rows["theta_end.mean"]) == pytest.approx(mean["dop853"], rel=1e-15)
 
@@ -84,7 +85,7 @@ def test_sensitivity_command_matches_the_api(capsys, tmp_path):
     assert main(["sensitivity", "--points", "3", "--names", "K1,C2", "--json", str(out),
                  "--plot", str(tmp_path / "oat.png")]) == 0
     data = json.loads(out.read_text())
-    api = sf.sensitivity.oat(names=("K1", "C2"), points=3)
+    api = sensitivity.oat(names=("K1", "C2"), points=3)
     assert data["ranking"] == api.ranking
     assert data["parameters"]["C2"]["spread"] == pytest.approx(api.spread["C2"], rel=1e-12)
     assert (tmp_path / "oat.png").stat().st_size > 5000
@@ -96,7 +97,7 @@ def test_montecarlo_command_csv_and_seed(capsys):
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == "key,value"
     rows = dict(line.split(",", 1) for line in lines[1:])
-    api = sf.montecarlo.run(dists={"K1": "normal:rel_sd=0.1"}, n=200, seed=4, progress=False)
+    api = montecarlo.run(dists={"K1": "normal:rel_sd=0.1"}, n=200, seed=4, progress=False)
     assert float(rows["theta_end.mean"]) == pytest.approx(api.summary["theta_end"]["mean"], rel=1e-12)
 
 
@@ -169,7 +170,7 @@ def test_missing_config_file(capsys):
 
 
 def test_interrupted_writes_leave_no_file(tmp_path):
-    from shoulderfire._io import atomic_path, write_text
+    from shoulderfire.util._io import atomic_path, write_text
 
     target = tmp_path / "out.json"
     with pytest.raises(KeyboardInterrupt):
@@ -183,7 +184,7 @@ def test_interrupted_writes_leave_no_file(tmp_path):
 
 
 def test_ctrl_c_in_the_cli_exits_130(monkeypatch, capsys, tmp_path):
-    import shoulderfire.montecarlo as mc
+    import shoulderfire.analyses.montecarlo as mc
 
     def interrupted(*a, **k):
         raise KeyboardInterrupt
@@ -195,8 +196,8 @@ def test_ctrl_c_in_the_cli_exits_130(monkeypatch, capsys, tmp_path):
 
 
 def test_options_and_scenario_keys_come_from_one_table():
-    from shoulderfire import config, options
-    from shoulderfire.cli import build_parser
+    from shoulderfire.command import config, options
+    from shoulderfire.command.cli import build_parser
 
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     for command, (_, opts) in options.COMMANDS.items():
@@ -228,7 +229,7 @@ def test_reports_live_on_the_results(capsys):
     res = sf.simulate()
     assert main(["simulate"]) == 0
     assert capsys.readouterr().out.strip() == res.report(100.0).strip()
-    oat = sf.sensitivity.oat(points=5)
+    oat = sensitivity.oat(points=5)
     assert main(["sensitivity", "--points", "5"]) == 0
     assert capsys.readouterr().out.strip() == oat.report().strip()
     assert "spread (m at 100 m)" in oat.report() and "mrad" in res.report() and "mm" in res.report()

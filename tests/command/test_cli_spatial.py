@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 import shoulderfire as sf
-from shoulderfire.cli import main
+from shoulderfire.analyses import montecarlo, sensitivity
+from shoulderfire.command.cli import main
 
 
 def _json(capsys):
@@ -48,7 +49,7 @@ def test_montecarlo_spatial_group_and_hits(tmp_path, capsys):
             "--dispersion", "1", "--json", "--no-progress", "--keep", "all", "--plot", str(plot)]
     assert main(argv) == 0
     d = _json(capsys)
-    res = sf.montecarlo.run(model="spatial", n=3000, seed=2, keep="all", progress=False,
+    res = montecarlo.run(model="spatial", n=3000, seed=2, keep="all", progress=False,
                             dists={"e": "normal:rel_sd=0.3", "K1": "normal:rel_sd=0.2"},
                             target=sf.Target(width=0.5, height=1.0, dispersion_mrad=1.0))
     assert d["group"]["r50"] == pytest.approx(res.summary["group"]["r50"], rel=1e-12)
@@ -63,7 +64,7 @@ def test_scenario_file_selects_the_model_and_the_target(tmp_path, capsys):
                    'objective = "hit_expected"\n')
     assert main(["sobol", "--config", str(cfg), "--json"]) == 0
     d = _json(capsys)
-    want = sf.sensitivity.sobol(sf.SpatialParams(e=-0.05), names=("e", "K3"), n=16, seed=1,
+    want = sensitivity.sobol(sf.SpatialParams(e=-0.05), names=("e", "K3"), n=16, seed=1,
                                 objective="hit_expected", target=sf.Target(width=0.3, height=0.6))
     assert d["parameters"]["K3"]["ST"] == pytest.approx(float(want.indices["ST"][1]), rel=1e-12, abs=1e-15)
     bad = tmp_path / "bad.toml"

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 import shoulderfire as sf
-from shoulderfire import montecarlo, plotting, sensitivity
+from shoulderfire.analyses import montecarlo, sensitivity
+from shoulderfire.plots import plotting
 
 
 def run(*argv, timeout=120):
@@ -108,7 +109,7 @@ def test_quiet_and_no_progress_bar_off_a_terminal():
 
 
 def test_progress_bar_on_a_terminal(monkeypatch):
-    from shoulderfire import progress
+    from shoulderfire.util import progress
 
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     from tqdm import tqdm

@@ -5,7 +5,7 @@ import pytest
 
 import shoulderfire as sf
 from conftest import error_line, shoulderfire_cli
-from shoulderfire import montecarlo, sensitivity
+from shoulderfire.analyses import montecarlo, sensitivity
 
 
 def test_optimize_with_no_solvable_design_is_a_solve_error_not_a_private_one():
@@ -102,7 +102,7 @@ def test_messages_show_a_few_significant_digits():
 
 
 def test_an_unexpected_error_is_one_line_from_the_cli(monkeypatch, capsys):
-    from shoulderfire import cli
+    from shoulderfire.command import cli
 
     def broken(args):
         raise ZeroDivisionError("a bug")

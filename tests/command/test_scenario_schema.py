@@ -77,7 +77,7 @@ def test_the_reference_scenario_file_is_generated_and_every_key_reads_back():
 
     text = config.example_scenario()
     page = Path(__file__).resolve().parents[2] / "docs" / "scenario.toml"
-    assert page.read_text() == text, "regenerate docs/scenario.toml from shoulderfire.config.example_scenario()"
+    assert page.read_text() == text, "regenerate docs/scenario.toml from shoulderfire.command.config.example_scenario()"
     assert config.check(tomllib.loads(text)) == {t: {} for t, keys in config.SCHEMA.items() if keys}
     live, table, documented = [], None, {}
     for line in text.splitlines():

@@ -15,7 +15,7 @@ from scipy.integrate import quad
 
 import shoulderfire as sf
 from conftest import error_line, shoulderfire_cli
-from shoulderfire.cli import main
+from shoulderfire.command.cli import main
 
 # ------------------------------------------------------------------ silent successes
 
@@ -144,7 +144,8 @@ def test_a_bad_memory_limit_is_a_named_usage_error(monkeypatch, value):
 
 def test_with_stderr_closed_the_json_stays_json():
     proc = subprocess.run([sys.executable, "-c", "import sys; sys.stderr.close(); sys.stderr = None; "
-                           "from shoulderfire.cli import main; sys.exit(main(['simulate', '--K1', '2e5', '--json']))"],
+                           "from shoulderfire.command.cli import main; "
+                           "sys.exit(main(['simulate', '--K1', '2e5', '--json']))"],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0
     assert json.loads(proc.stdout)["params"]["K1"] == 2e5

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from explorer_reference import api_headline
-from shoulderfire.cli import main
+from shoulderfire.command.cli import main
 from shoulderfire.inputs.ammunition import CARTRIDGES
 from shoulderfire.inputs.control import CONTROLS
 from shoulderfire.inputs.devices import DEVICES

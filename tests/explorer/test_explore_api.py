@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 import shoulderfire as sf
 from explorer_reference import api_headline, api_objects
-from shoulderfire.cli import main
+from shoulderfire.command.cli import main
 from shoulderfire.inputs.ammunition import CARTRIDGES
 from shoulderfire.inputs.control import CONTROLS
 from shoulderfire.inputs.devices import DEVICES

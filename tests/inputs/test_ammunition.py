@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import shoulderfire as sf
-from shoulderfire.ammunition import CARTRIDGES, Cartridge
-from shoulderfire.cli import main
+from shoulderfire.command.cli import main
+from shoulderfire.inputs.ammunition import CARTRIDGES, Cartridge
 
 GRAIN = 0.06479891e-3  # kg
 

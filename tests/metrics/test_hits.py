@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 import shoulderfire as sf
-from shoulderfire.flight import Engagement, ErrorBudget, Flight
+from shoulderfire.inputs.flight import Engagement, ErrorBudget, Flight
 from shoulderfire.metrics.hits import at_range, burst_hits
+from shoulderfire.metrics.shot_probability import shot_probability
 
 N_MC = 400_000
 
@@ -20,7 +21,7 @@ def _brute(points, shot_sd, shared_sd, target, rng, n=N_MC):
     for a in range(0, n, 100_000):
         m = min(100_000, n - a)
         x = points[None] + rng.normal(size=(m, 1, 2)) * shared_sd + rng.normal(size=(m, k, 2)) * shot_sd
-        hits = target.probability(x, 0.0, 0.0).sum(axis=1).astype(int)
+        hits = shot_probability(target, x, 0.0, 0.0).sum(axis=1).astype(int)
         counts += np.bincount(hits, minlength=k + 1)
     return counts / n
 
@@ -97,7 +98,7 @@ def test_hits_at_range_match_a_brute_force_burst_through_the_flight():
         # Angles add in tangent (small angles); the table's form carries the rest.
         x = table.impacts(res.launch_angles[None] + aim[..., 1] + disp[..., 1],
                           res.launch_angles_h[None] + aim[..., 0] + disp[..., 0], dv0, wind)[:, :, 0, :]
-        counts = np.bincount(eng.target.probability(x, 0.0, 0.0).sum(axis=1).astype(int), minlength=k + 1) / n
+        counts = np.bincount(shot_probability(eng.target, x, 0.0, 0.0).sum(axis=1).astype(int), minlength=k + 1) / n
         # The card neglects the h-v correlation of v0 scatter in a crosswind and adds
         # angles in tangent space: both far below the Monte Carlo's error here.
         _assert_within_4_se(hits[0].distribution[0], counts)

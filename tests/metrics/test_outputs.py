@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 import shoulderfire as sf
-from shoulderfire import optimization, plotting, sensitivity
-from shoulderfire.flight import Engagement, ErrorBudget, Flight
+from shoulderfire.analyses import optimization, sensitivity
+from shoulderfire.inputs.flight import Engagement, ErrorBudget, Flight
+from shoulderfire.plots import plotting
 
 TARGET = sf.Target(width=0.6, height=0.9, center_h=0.1, center_v=0.2, dispersion_mrad=1.5)
 # The same target with the bullet's flight, no shared error: the hits-at-range outputs are

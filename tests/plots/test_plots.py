@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import shoulderfire as sf
-from shoulderfire import montecarlo, plotting, sensitivity
+from shoulderfire.analyses import montecarlo, sensitivity
+from shoulderfire.plots import plotting
 
 
 def _png_ok(path):
@@ -146,7 +147,8 @@ def test_convergence_plot_shows_the_baseline():
 def test_summary_pattern_says_it_draws_no_impacts():
     import matplotlib
 
-    from shoulderfire import montecarlo, plotting
+    from shoulderfire.analyses import montecarlo
+    from shoulderfire.plots import plotting
 
     res = montecarlo.run(dists={"K1": "normal:rel_sd=0.1"}, n=5000, seed=1, model="spatial", progress=False)
     for draw in (plotting.plot_pattern, plotting.plot_impacts):

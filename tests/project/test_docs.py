@@ -36,7 +36,7 @@ def test_quick_start_runs_and_says_true_things():
 
 
 def test_the_inputs_page_holds_the_plausible_table():
-    from shoulderfire import plausible
+    from shoulderfire.util import plausible
 
     text = (ROOT / "docs" / "inputs.md").read_text()
     for name, r in plausible.PLAUSIBLE.items():

@@ -11,10 +11,9 @@ PACKAGE = pathlib.Path(__file__).resolve().parents[2] / "python" / "shoulderfire
 
 #: The Python layers, lowest first: each a subpackage (its folder), a module may import
 #: its own layer and those below. The package's own files sit at both ends.
-LAYERS = ("util", "inputs", "metrics", "solve", "analyses", "plots", "command", "explorer")
-#: Top-level files: the extension and the layout table below every layer, the package
-#: entry points above them all.
-BELOW, ABOVE = ("_core", "_layout"), ("__init__", "__main__")
+LAYERS = ("util", "models", "inputs", "metrics", "solve", "analyses", "plots", "command", "explorer")
+#: Top-level files: the extension below every layer, the package entry points above them all.
+BELOW, ABOVE = ("_core",), ("__init__", "__main__")
 #: Imported inside a function from any layer: a result's plot() method, and the explorer
 #: that `shoulderfire explore` serves.
 DRAWN_ON_CALL = {"plots.plotting", "explorer.app"}
@@ -35,18 +34,10 @@ def _rank(name):
 
 
 def _absolute(module):
-    """The parts below the package of an absolute import of it (``shoulderfire.x.y``), a
-    flat name (``shoulderfire.flight``) placed in its layer; None for other packages."""
+    """The parts below the package of an absolute import of it (``shoulderfire.x.y``); None
+    for other packages."""
     parts = module.split(".")
-    if parts[0] != "shoulderfire":
-        return None
-    parts = parts[1:]
-    if parts and parts[0] not in LAYERS and parts[0] not in BELOW:
-        from shoulderfire import _layout
-
-        if parts[0] in _layout.HOME:
-            parts = [_layout.HOME[parts[0]]] + parts
-    return parts
+    return parts[1:] if parts[0] == "shoulderfire" else None
 
 
 def _imports(path):
@@ -105,15 +96,6 @@ def test_every_module_is_in_a_layer_folder():
     assert not stray, f"modules outside a layer folder: {stray}"
 
 
-def test_the_layout_table_names_every_module():
-    """shoulderfire._layout.HOME (the flat names it keeps working) is the tree's."""
-    from shoulderfire import _layout
-
-    tree = {n for n in _graph() if "." in n}
-    assert {f"{pkg}.{m}" for m, pkg in _layout.HOME.items()} == tree
-    assert tuple(_layout.LAYERS) == LAYERS
-
-
 def test_no_module_imports_a_layer_above_its_own():
     graph = _graph()
     upward = [(m, dep, "in a function" if lazy else "at the top") for m, deps in graph.items()
@@ -145,14 +127,28 @@ def test_there_is_no_import_cycle():
     _assert_acyclic({m: {d for d, _ in deps} for m, deps in _graph().items()})
 
 
-def test_the_flat_module_paths_still_work():
-    """Every module keeps its flat path of earlier releases, as the same module object."""
+def test_every_module_has_one_name():
+    """A module is reached by its layered path only (``shoulderfire.analyses.montecarlo``):
+    the flat one of earlier drafts (``shoulderfire.montecarlo``) is not importable, and no
+    source, test, benchmark or page of the docs writes it."""
     import importlib
+    import re
 
-    from shoulderfire import _layout
+    import pytest
 
-    for m, pkg in _layout.HOME.items():
-        assert importlib.import_module(f"shoulderfire.{m}") is importlib.import_module(f"shoulderfire.{pkg}.{m}")
+    tree = {n.split(".")[1]: n for n in _graph() if "." in n}
+    for flat in sorted(tree):
+        with pytest.raises(ModuleNotFoundError):
+            importlib.import_module(f"shoulderfire.{flat}")
+    written = re.compile(r"\bshoulderfire\.(" + "|".join(map(re.escape, tree)) + r")\b(?!\.(py|toml)\b)")
+    root = PACKAGE.parents[1]
+    files = [p for d in ("python", "tests", "benches", "docs", "rust") for p in (root / d).rglob("*")
+             if p.suffix in (".py", ".pyi", ".md", ".toml", ".rs", ".html", ".js") and "_build" not in p.parts]
+    files += [root / n for n in ("README.md", "CONTRIBUTING.md", "CHANGELOG.md", "pyproject.toml")]
+    found = [f"{p.relative_to(root)}:{i}: {m.group(0)}" for p in files
+             for i, line in enumerate(p.read_text().splitlines(), 1) for m in written.finditer(line)
+             if p != pathlib.Path(__file__).resolve() and (p.name != "CHANGELOG.md" or "moved" not in line)]
+    assert not found, found
 
 
 # ------------------------------------------------------------------ Rust
@@ -163,21 +159,34 @@ RUST_LAYERS = ("error", "method", "models", "observe", "impact", "solve", "bindi
 
 
 def _rust_modules():
-    """module name -> (layer, path) for every module file under rust/."""
+    """``layer::module`` -> (layer, path) for every module file under rust/ (names repeat
+    across layers: models::burst, binding::burst)."""
     mods = {"error": ("error", RUST / "error.rs")}
     for layer in RUST_LAYERS[1:]:
         for path in (RUST / layer).glob("*.rs"):
             if path.stem != "mod":
-                mods[path.stem] = (layer, path)
+                mods[f"{layer}::{path.stem}"] = (layer, path)
     return mods
 
 
 def _rust_uses(path):
-    """The crate modules a Rust file uses in code (``crate::name``; comments left out)."""
+    """The crate modules a Rust file uses in code: ``crate::layer::module`` (a module has
+    that one path), ``crate::error``; comments left out. A path this cannot place (a
+    module re-exported at the root, ``crate::rk``) fails the test; root macros are left out."""
     import re
 
     code = "\n".join(line.split("//")[0] for line in path.read_text().splitlines())
-    return set(re.findall(r"crate::([a-z_]+)", code))
+    uses = set()
+    for head, tail, bang in re.findall(r"crate::([a-z_]+)(?:::([a-z_]+))?(!?)", code):
+        if bang and not tail:  # a macro exported at the root (`crate::lane_coeffs!`)
+            continue
+        if head == "error":
+            uses.add("error")
+        elif head in RUST_LAYERS and tail:
+            uses.add(f"{head}::{tail}")
+        else:
+            raise AssertionError(f"{path.name}: crate::{head}{'::' + tail if tail else ''} is not a layered path")
+    return uses
 
 
 def test_every_rust_module_is_in_a_layer_folder():
@@ -191,6 +200,8 @@ def test_no_rust_module_uses_a_layer_above_its_own():
     upward = [(m, dep) for m, (layer, path) in mods.items() for dep in _rust_uses(path)
               if dep in mods and rank[mods[dep][0]] > rank[layer]]
     assert not upward, upward
+    unknown = sorted({dep for _, path in mods.values() for dep in _rust_uses(path)} - set(mods))
+    assert not unknown, f"uses this test cannot place: {unknown}"
     # Within a layer, no cycle either.
     _assert_acyclic({m: {d for d in _rust_uses(p) if d in mods and d != m} for m, (_, p) in mods.items()})
 

@@ -5,7 +5,9 @@ import math
 import pytest
 
 import shoulderfire as sf
-from shoulderfire import _core, options, simulation
+from shoulderfire import _core
+from shoulderfire.command import options
+from shoulderfire.solve import simulation
 
 
 def test_the_choices_come_from_the_core():
@@ -65,3 +67,31 @@ def test_the_results_are_built_from_the_core_schema():
     units = {c.name: c.unit for c in schema.RESULTS.values()}
     assert units["peak_shoulder_force"] == "N" and units["shoulder_impulse"] == "N s"
     assert units["theta_end"] == units["shot_angles"] == "rad" and units["peak_recoil"] == "m"
+
+
+def test_the_status_codes_and_the_default_end_come_from_the_core():
+    """The Python Status enum is the core's list (codes, names, messages); the default
+    t_end is the core's rounds x 60 / rate_rpm, for any burst and for per-row rates (the
+    slowest row's), checked against the formula written out."""
+    core = _core.status_codes()
+    assert [(int(s), s.name, s.message) for s in sf.Status] == [tuple(c) for c in core]
+    assert [c[1] for c in core] == ["SUCCESS", "MAX_STEPS_REACHED", "STEP_SIZE_UNDERFLOW", "NON_FINITE_STATE",
+                                    "CLOSED_LOOP_UNSTABLE"]
+    for rounds, rate in [(3, 600.0), (10, 857.0), (1, 750.0), (37, 1e3 / 3)]:
+        b = sf.Burst(rounds=rounds, rate_rpm=rate)
+        assert simulation.default_t_end(b) == rounds * 60.0 / rate
+        assert sf.simulate(burst=b).t[-1] == rounds * 60.0 / rate
+    b = sf.Burst(rounds=4)
+    assert simulation.default_t_end(b, [600.0, 450.0, float("nan")]) == 4 * 60.0 / 450.0
+    assert _core.t_end_after(3, 600.0) == 0.3  # the paper's interval, the core's own default
+
+
+def test_the_explorer_reads_its_defaults_from_the_same_homes():
+    from shoulderfire.explorer.state import CONTROLS_TABLE
+    from shoulderfire.inputs.burst import BURST_DEFAULTS
+
+    by_key = {c.key: c for c in CONTROLS_TABLE}
+    assert by_key["method"].default == _core.SOLVER_DEFAULTS["method"]
+    assert by_key["method"].choices == tuple(_core.METHODS)
+    for key in ("rounds", "impulse", "rate_rpm", "barrel_time", "muzzle_velocity", "eta"):
+        assert by_key[key].default == BURST_DEFAULTS[key] == _core.BURST_DEFAULTS[key]

@@ -1,12 +1,12 @@
 //! The delayed aim control in the core: lanes against the scalar reference bit for bit
 //! (both pairs, both models, saturation, a device, raw gravity, passive rows beside
 //! controlled ones), the history's bound, and the unstable loop's status.
-use shoulderfire::control::Axis;
-use shoulderfire::dynamics::Dynamics;
-use shoulderfire::excitation::Device;
-use shoulderfire::rk::Method;
-use shoulderfire::simulate::solve_scalar;
-use shoulderfire::spatial::{Spatial, SpatialParams, N_SPATIAL};
+use shoulderfire::method::rk::Method;
+use shoulderfire::models::control::Axis;
+use shoulderfire::models::device::Device;
+use shoulderfire::models::dynamics::Dynamics;
+use shoulderfire::models::spatial::{Spatial, SpatialParams, N_SPATIAL};
+use shoulderfire::solve::simulate::solve_scalar;
 use shoulderfire::{Burst, Gravity, Options, Params, Planar, PulseShape, SolveConfig, Status, Summary};
 
 #[path = "common/lanes.rs"]

@@ -1,9 +1,9 @@
 //! Integration tests of the pure core against independent numbers: MODEL.md's
 //! reference solution, conservation laws and closed forms.
-use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
-use shoulderfire::excitation::Gas;
-use shoulderfire::params::N_PARAMS;
-use shoulderfire::simulate::solve_into;
+use shoulderfire::models::device::Gas;
+use shoulderfire::models::params::N_PARAMS;
+use shoulderfire::solve::batch::{run_batch_with_threads, BatchInput, BatchOutput};
+use shoulderfire::solve::simulate::solve_into;
 use shoulderfire::{solve, Burst, Gravity, Options, Params, Planar, PulseShape, SolveConfig, Status, Summary};
 
 fn tight() -> SolveConfig {
@@ -20,12 +20,13 @@ fn defaults_reproduce_model_md_reference() {
 }
 
 /// The worst energy drift of a free (unforced) solve by the scalar integrator with pair T.
-fn energy_drift<T: shoulderfire::tableau::Tableau>(model: &Planar, y0: shoulderfire::PlanarState) -> f64 {
+fn energy_drift<T: shoulderfire::method::tableau::Tableau>(model: &Planar, y0: shoulderfire::PlanarState) -> f64 {
     let e0 = model.energy(&y0);
     let mut y = y0;
     let mut worst: f64 = 0.0;
-    let mut solver = shoulderfire::rk::Solver::<T>::new(Options { rtol: 1e-11, atol: 1e-13, ..Options::default() });
-    let mut obs = |step: &shoulderfire::rk::Step<'_, 4>| {
+    let mut solver =
+        shoulderfire::method::rk::Solver::<T>::new(Options { rtol: 1e-11, atol: 1e-13, ..Options::default() });
+    let mut obs = |step: &shoulderfire::method::rk::Step<'_, 4>| {
         worst = worst.max((model.energy(step.y_new) - e0).abs());
         // The dense output between the step's ends keeps the energy too.
         let mid = step.eval(0.5 * (step.t_old + step.t_new));
@@ -40,8 +41,8 @@ fn energy_drift<T: shoulderfire::tableau::Tableau>(model: &Planar, y0: shoulderf
 
 #[test]
 fn energy_is_conserved_without_damping_or_shots() {
-    use shoulderfire::rk::Dopri5;
-    use shoulderfire::tableau::{Dop853, Dopri5 as P5, Tableau};
+    use shoulderfire::method::rk::Dopri5;
+    use shoulderfire::method::tableau::{Dop853, Dopri5 as P5, Tableau};
     for gravity in [Gravity::Compensated, Gravity::Raw, Gravity::Off] {
         let p = Params { c1: 0.0, c2: 0.0, theta0: 0.05, ..Params::default() };
         let model = Planar::new(&p, gravity).unwrap();
@@ -177,10 +178,10 @@ fn lane_engine_is_the_scalar_integrator_bit_for_bit() {
     // The batch and single paths run the SIMD lane engine; the generic Dopri5 is the
     // integrator the order/error tests check. Driven segment by segment over the same
     // breakpoints (simulate::solve_scalar), both must give the same bits.
-    use shoulderfire::rk::Method;
+    use shoulderfire::method::rk::Method;
     for method in [Method::Dopri5, Method::Dop853] {
         // A muzzle device too: its segments split at muzzle exit, its forces in the jet.
-        let device = shoulderfire::excitation::Device { eta: 0.3, kappa_v: 0.04, kappa_h: 0.02 };
+        let device = shoulderfire::models::device::Device { eta: 0.3, kappa_v: 0.04, kappa_h: 0.02 };
         for (shape, device) in [
             (PulseShape::HalfSine, Default::default()),
             (PulseShape::BoreExp, Default::default()),
@@ -193,7 +194,7 @@ fn lane_engine_is_the_scalar_integrator_bit_for_bit() {
             let opts = Options { method, ..Options::default() };
             let cfg = SolveConfig { t_end: 0.4, gravity: Gravity::Raw, opts };
             let model = Planar::new(&p, cfg.gravity).unwrap();
-            let (st, y, stats) = shoulderfire::simulate::solve_scalar(&model, &burst, &cfg);
+            let (st, y, stats) = shoulderfire::solve::simulate::solve_scalar(&model, &burst, &cfg);
             assert_eq!(st, Status::Success);
             let (s, _) = solve(&p, &burst, &cfg).unwrap();
             assert_eq!(
@@ -216,8 +217,8 @@ fn lane_engine_is_the_scalar_integrator_bit_for_bit() {
 
 #[test]
 fn any_lane_count_gives_the_same_bits() {
-    use shoulderfire::batch::BatchInput;
-    use shoulderfire::lanes::{run_engine, LaneOut, Run};
+    use shoulderfire::solve::batch::BatchInput;
+    use shoulderfire::solve::lanes::{run_engine, LaneOut, Run};
     let n = 37; // not a multiple of any lane count: lanes go idle at the end
     let mut params = Vec::new();
     for i in 0..n {
@@ -225,7 +226,7 @@ fn any_lane_count_gives_the_same_bits() {
         params.extend_from_slice(&Params { k1: 2000.0 * f, c2: 20.0 + 90.0 * f * f, ..Params::default() }.to_array());
     }
     let burst = Burst::default();
-    for method in [shoulderfire::rk::Method::Dopri5, shoulderfire::rk::Method::Dop853] {
+    for method in [shoulderfire::method::rk::Method::Dopri5, shoulderfire::method::rk::Method::Dop853] {
         let cfg = SolveConfig { opts: Options { method, ..Options::default() }, ..SolveConfig::default() };
         let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg, t_eval: None };
         let valid = input.validate::<Planar, 4>().unwrap();
@@ -263,7 +264,7 @@ fn any_lane_count_gives_the_same_bits() {
 /// (the rule before segments taught their first steps).
 fn always_estimated(model: &Planar, burst: &Burst, cfg: &SolveConfig) -> (f64, u64, u64) {
     let mut y = model.initial_state();
-    let mut solver = shoulderfire::rk::Dopri5::new(cfg.opts);
+    let mut solver = shoulderfire::method::rk::Dopri5::new(cfg.opts);
     for seg in burst.segments(cfg.t_end) {
         let piece = seg.coeffs(&burst.device);
         let f = |t, y: &shoulderfire::PlanarState| model.rhs(piece.gas(t).into(), y);

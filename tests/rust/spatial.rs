@@ -2,12 +2,12 @@
 //! MODEL.md's kinematics by finite differences, the planar model at e = 0, energy
 //! and angular momentum, and mirror symmetry.
 use nalgebra::{SVector, Vector3};
-use shoulderfire::dynamics::Dynamics;
-use shoulderfire::excitation::Burst;
-use shoulderfire::excitation::Gas;
-use shoulderfire::rk::{Dopri5, Options, Status};
-use shoulderfire::spatial::{Spatial, SpatialParams, SpatialState, N_SPATIAL};
-use shoulderfire::walk::SegmentWalk;
+use shoulderfire::method::rk::{Dopri5, Options, Status};
+use shoulderfire::models::burst::Burst;
+use shoulderfire::models::device::Gas;
+use shoulderfire::models::dynamics::Dynamics;
+use shoulderfire::models::spatial::{Spatial, SpatialParams, SpatialState, N_SPATIAL};
+use shoulderfire::solve::walk::SegmentWalk;
 use shoulderfire::{solve, Gravity, Params, SolveConfig, Summary};
 
 type Q = Vector3<f64>;
@@ -159,7 +159,7 @@ fn energy_is_conserved_without_damping_forcing_and_gravity() {
         2.0,
         &mut y,
         None,
-        Some(&mut |step: &shoulderfire::rk::Step<'_, 6>| {
+        Some(&mut |step: &shoulderfire::method::rk::Step<'_, 6>| {
             worst = worst.max((model.kinetic_energy(step.y_new) + model.potential_energy(step.y_new) - e0).abs());
             std::ops::ControlFlow::Continue(())
         }),
@@ -258,8 +258,8 @@ fn lanes_equal_the_scalar_integrator_bit_for_bit() {
 
 #[test]
 fn spatial_batches_match_single_solves_for_every_thread_count() {
-    use shoulderfire::batch::{run_batch_with_threads, BatchInput, BatchOutput};
-    use shoulderfire::simulate::solve_into;
+    use shoulderfire::solve::batch::{run_batch_with_threads, BatchInput, BatchOutput};
+    use shoulderfire::solve::simulate::solve_into;
     let n = 37;
     let rows: Vec<SpatialParams> = (0..n)
         .map(|i| {
@@ -292,7 +292,7 @@ fn spatial_batches_match_single_solves_for_every_thread_count() {
     }
     // A bad yaw field is reported with its row.
     let mut bad = flat.clone();
-    let (w, it) = (shoulderfire::spatial::N_SPATIAL_PARAMS, shoulderfire::params::N_PARAMS + 1);
+    let (w, it) = (shoulderfire::models::spatial::N_SPATIAL_PARAMS, shoulderfire::models::params::N_PARAMS + 1);
     bad[10 * w + it] = -1.0; // row 10: IT is the second yaw field
     let input = BatchInput { params: &bad, burst: &burst, burst_rows: None, cfg, t_eval: None };
     let err = input.validate::<Spatial, N_SPATIAL>().unwrap_err().to_string();

@@ -4,18 +4,17 @@ roots of the linearised delayed loop, the undelayed limit, the saturation read b
 from the trajectory, and the presets' crossover design."""
 from __future__ import annotations
 
-import cmath
 import math
 
-import mpmath
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
 import dde_reference
 import shoulderfire as sf
+from dde_reference import loop_roots
 from reference_model import PAPER, rhs_factory
-from shoulderfire.inputs import control
+from shoulderfire.analyses import montecarlo, sensitivity
 
 TIGHT = dict(rtol=1e-11, atol=1e-13)
 
@@ -76,27 +75,11 @@ def test_batch_rows_equal_single_solves_and_passive_rows_keep_their_bits():
     assert passive.nhistory == 0 and (passive.y == sf.simulate(base, burst=burst).y).all()
 
 
-def _loop_roots(j, c, k, kp, kd, tau, sigmas, omegas):
-    """The distinct roots with Im s > 0 of J s^2 + C s + K + (Kp + Kd s) e^{-s tau} = 0 (the
-    linearised single-axis delayed loop), by Newton's method (mpmath) from a grid of
-    starting points."""
-    def f(s):
-        return j * s * s + c * s + k + (kp + kd * s) * mpmath.exp(-s * tau)
-    roots = []
-    for sigma in sigmas:
-        for omega in omegas:
-            try:
-                r = complex(mpmath.findroot(f, mpmath.mpc(sigma, omega)))
-            except (ZeroDivisionError, ValueError):
-                continue
-            if abs(complex(f(r))) < 1e-9 and r.imag > 0.01 and all(abs(r - q) > 1e-6 for q in roots):
-                roots.append(r)
-    return roots
 
 
 def _rightmost_root(j, c, k, kp, kd, tau):
     """The rightmost root of the linearised loop."""
-    return max(_loop_roots(j, c, k, kp, kd, tau, np.linspace(-30.0, 10.0, 9), np.linspace(0.5, 80.0, 17)),
+    return max(loop_roots(j, c, k, kp, kd, tau, np.linspace(-30.0, 10.0, 9), np.linspace(0.5, 80.0, 17)),
                key=lambda r: r.real)
 
 
@@ -197,41 +180,8 @@ def test_the_history_does_not_grow_with_t_end_or_rounds():
     assert held[1] == held[2] and held[1] <= 1.25 * held[0] and held[0] < steps / 10, (held, steps)
 
 
-def _rest_inertias(p):
-    """M_theta,theta and M_psi,psi of the derived mass matrix at rest (x = X0, the aim)."""
-    import spatial_reference as sref
-
-    q = sref.full_params({k: v for k, v in p.as_dict().items() if k in sref.NAMES})
-    m_fn = sref._compiled()[0]
-    m = np.array(m_fn(q["X0"], q["theta0"], q["psi0"], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                      *(q[n] for n in sref.NAMES)), dtype=float)
-    return m[1, 1], m[2, 2]
 
 
-@pytest.mark.parametrize("model", ["planar", "spatial"])
-def test_presets_close_each_axis_at_their_crossover_frequency(model):
-    params = sf.MODELS[model]()
-    for name in ("trained", "novice"):
-        preset = control.CONTROLS[name]
-        p = params.with_control(name)
-        w, tau = preset.omega_c, preset.tau_c
-        assert p.tau_c == tau and p.Tmax_theta == preset.tmax
-        # Each axis's inertia at the aim pose from the sympy derivation of the mass matrix
-        # (tests/support/spatial_reference.py), not re-typed from the package's formula.
-        j_theta, j_psi = _rest_inertias(p)
-        axes = [("theta", j_theta, p.C2, p.K2)]
-        if model == "spatial":
-            axes.append(("psi", j_psi, p.C3, p.K3))
-        for axis, j, c, k in axes:
-            # |L(j w_c)| = 1 for L = Kp e^{-s tau} / (J s^2 + C s + K): the crossover.
-            gain = getattr(p, f"Kp_{axis}") / abs(j * (1j * w) ** 2 + c * 1j * w + k)
-            assert gain == pytest.approx(1.0, rel=1e-12)
-            margin = math.pi + cmath.phase(cmath.exp(-1j * w * tau) / (j * (1j * w) ** 2 + c * 1j * w + k))
-            assert 0.5 < margin < 1.6, (name, axis, margin)
-        # The delayed loop of the preset is stable: its 10-round burst ends well.
-        res = sf.simulate(p, burst=sf.Burst(rounds=10))
-        assert res.success and abs(res.climb_last) < abs(sf.simulate(params, burst=sf.Burst(rounds=10)).climb_last)
-    assert params.with_control("passive").as_dict() == {**params.as_dict(), "tau_c": 0.2}
 
 
 def test_bad_control_inputs_name_the_field():
@@ -253,14 +203,14 @@ def test_the_control_fields_vary_in_every_analysis():
     trained = sf.Params().with_control("trained")
     burst = sf.Burst(rounds=10)
     # OAT: "what matters more in a 10-round burst, the shoulder's damping or the reaction time?"
-    res = sf.sensitivity.oat(trained, burst, names=("C2", "tau_c", "Kp_theta"), objective="climb_last", points=5,
+    res = sensitivity.oat(trained, burst, names=("C2", "tau_c", "Kp_theta"), objective="climb_last", points=5,
                              progress=False)
     for name in ("C2", "tau_c", "Kp_theta"):
         direct = [sf.simulate(trained.replace(**{name: v}), burst=burst).climb_last for v in res.values[name]]
         np.testing.assert_allclose(res.curves[name], direct, rtol=1e-12)
     assert set(res.ranking) == {"C2", "tau_c", "Kp_theta"}
     # Monte Carlo: a population with a spread of reaction times and gains.
-    mc = sf.montecarlo.run(trained, burst, dists={"tau_c": "normal:rel_sd=0.2", "Kp_theta": "normal:rel_sd=0.2"},
+    mc = montecarlo.run(trained, burst, dists={"tau_c": "normal:rel_sd=0.2", "Kp_theta": "normal:rel_sd=0.2"},
                            n=64, seed=3, progress=False, keep="all")
     assert mc.summary["n_ok"] == 64
     drawn = mc.samples
@@ -284,22 +234,8 @@ def test_calibration_recovers_the_delay_and_gain_from_a_pitch_record():
     assert fit.params.Kp_theta == pytest.approx(truth.Kp_theta, rel=1e-4)
 
 
-def _rhp_count_by_newton(j, c, k, kp, kd, tau):
-    """Right-half-plane roots of the linearised loop (each pair counted twice), found by
-    Newton's method from a grid: independent of the package's crossing-delay count."""
-    roots = _loop_roots(j, c, k, kp, kd, tau, np.linspace(-20.0, 30.0, 11), np.linspace(0.5, 150.0, 31))
-    return 2 * sum(r.real > 0 for r in roots)
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_the_loop_stability_counts_the_right_half_plane_roots(seed):
-    from shoulderfire.inputs.control import loop_roots_in_rhp
-
-    rng = np.random.default_rng(seed)
-    for _ in range(4):
-        j, c, k = 2.2, rng.uniform(5, 100), rng.uniform(10, 150)
-        kp, kd, tau = rng.uniform(0, 800), rng.uniform(0, 30), rng.uniform(0.05, 0.4)
-        assert int(loop_roots_in_rhp(j, c, k, kp, kd, tau)) == _rhp_count_by_newton(j, c, k, kp, kd, tau)
 
 
 def test_an_unstable_aim_loop_never_reports_success():

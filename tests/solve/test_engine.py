@@ -228,7 +228,7 @@ def test_batch_to_frame_and_result_plot(tmp_path):
     import matplotlib
 
     matplotlib.use("Agg")
-    from shoulderfire import plotting
+    from shoulderfire.plots import plotting
 
     axes = sf.simulate(t_eval=np.linspace(0, 0.3, 61)).plot()
     assert len(axes) == 4  # recoil, velocity, pitch, shoulder force

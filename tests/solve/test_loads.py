@@ -9,6 +9,7 @@ from scipy.optimize import minimize_scalar
 
 import shoulderfire as sf
 from reference_model import PAPER, rhs_factory, solve_reference
+from shoulderfire.analyses import montecarlo, sensitivity
 
 TIGHT = dict(rtol=1e-11, atol=1e-13)
 
@@ -121,7 +122,7 @@ def test_failed_solves_report_nan_loads():
 
 
 def test_montecarlo_summarises_registry_outputs_exactly():
-    res = sf.montecarlo.run(dists={"K1": "normal:rel_sd=0.2", "C1": "normal:rel_sd=0.2"}, n=6000, seed=3,
+    res = montecarlo.run(dists={"K1": "normal:rel_sd=0.2", "C1": "normal:rel_sd=0.2"}, n=6000, seed=3,
                             keep="all", progress=False, outputs=("peak_shoulder_force", "energy_absorbed", "impact"))
     for name in ("peak_shoulder_force", "energy_absorbed", "impact"):
         v = res.outputs[name]
@@ -131,13 +132,13 @@ def test_montecarlo_summarises_registry_outputs_exactly():
         assert abs(o["percentiles"][95] - exact) <= 1e-4 * abs(exact - v[:4096].mean()) + 1e-15
     assert "peak_shoulder_force" in res.report()
     with pytest.raises(sf.InputError, match="outputs"):
-        sf.montecarlo.run(dists={"K1": "normal:rel_sd=0.2"}, n=10, outputs=("nope",), progress=False)
+        montecarlo.run(dists={"K1": "normal:rel_sd=0.2"}, n=10, outputs=("nope",), progress=False)
     with pytest.raises(sf.InputError, match="target"):
-        sf.montecarlo.run(dists={"K1": "normal:rel_sd=0.2"}, n=10, outputs=("hit_any",), progress=False)
+        montecarlo.run(dists={"K1": "normal:rel_sd=0.2"}, n=10, outputs=("hit_any",), progress=False)
 
 
 def test_load_objectives_in_sensitivity_and_optimisation():
-    res = sf.sensitivity.oat(names=("K1", "C1"), points=5, objective="peak_shoulder_force")
+    res = sensitivity.oat(names=("K1", "C1"), points=5, objective="peak_shoulder_force")
     base = sf.simulate()
     assert res.base_objective == pytest.approx(base.peak_shoulder_force, rel=1e-12)
     best = sf.optimize("energy_absorbed", vary={"C1": (100.0, 600.0)}, maxiter=5, popsize=5, seed=1, polish=False)

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 import shoulderfire as sf
 from reference_model import rhs_factory
-from shoulderfire import montecarlo
+from shoulderfire.analyses import montecarlo
 
 # Random and extreme shooters are implausible by design; the warning is tested in test_usability.
 pytestmark = pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")

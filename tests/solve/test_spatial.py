@@ -9,6 +9,7 @@ import sympy as sp
 import shoulderfire as sf
 import spatial_reference as ref
 from shoulderfire import _core
+from shoulderfire.analyses import montecarlo, sensitivity
 
 
 def test_derived_mass_matrix_has_model_md_facts():
@@ -137,15 +138,15 @@ def test_state_properties_name_the_right_components():
 def test_analyses_take_the_spatial_model():
     # Morris on a yaw field: its elementary effects are the differences of psi_end along
     # each trajectory, so mu* > 0 for K3 and the planar fields still count.
-    res = sf.sensitivity.morris(names=("K3", "C2"), trajectories=4, seed=2, objective="psi_end", model="spatial",
+    res = sensitivity.morris(names=("K3", "C2"), trajectories=4, seed=2, objective="psi_end", model="spatial",
                                 keep=True)
     assert res.indices["mu_star"][0] > 0
     direct = sf.simulate_batch({"K3": res.samples[:, 0], "C2": res.samples[:, 1]}, model="spatial").psi_end
     np.testing.assert_array_equal(res.outputs, direct)
     with pytest.raises(sf.InputError, match="spatial model"):
-        sf.sensitivity.morris(names=("K3",), trajectories=4)
+        sensitivity.morris(names=("K3",), trajectories=4)
     with pytest.raises(sf.InputError, match="spatial model"):
-        sf.montecarlo.run(dists={"e": "normal:rel_sd=0.1"}, n=10, progress=False)
+        montecarlo.run(dists={"e": "normal:rel_sd=0.1"}, n=10, progress=False)
 
 
 def test_calibration_fits_yaw_fields_from_a_yaw_channel():

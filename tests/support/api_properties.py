@@ -12,7 +12,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import shoulderfire as sf
-from shoulderfire import montecarlo, sensitivity
+from shoulderfire.analyses import montecarlo, sensitivity
+from shoulderfire.metrics.shot_probability import hit_probability
 
 # Random values are implausible by design; the plausibility warning is tested elsewhere.
 pytestmark = pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")
@@ -168,7 +169,7 @@ def test_target_field(name, value, shape, range_m):
     target = _expect_input_error(lambda: sf.Target(**{"shape": shape, name: value}))
     if target is not None:
         pts = np.array([[0.0, 0.0], [0.3, -0.2], [1e3, 1e3], [np.nan, 0.0]])
-        p = target.hit_probability(pts, range_m)
+        p = hit_probability(target, pts, range_m)
         assert ((p[:3] >= 0) & (p[:3] <= 1)).all() and np.isnan(p[3])
 
 

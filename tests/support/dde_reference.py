@@ -14,6 +14,7 @@ from __future__ import annotations
 import bisect
 import math
 
+import mpmath
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -133,3 +134,21 @@ def solve(model, params, *, rounds=3, rate_rpm=600.0, impulse=6.0, duration=3e-3
         keep = [0, 1, 3, 4]
         y, samples = y[keep], (None if samples is None else samples[keep])
     return y, np.array(shots), samples
+
+
+def loop_roots(j, c, k, kp, kd, tau, sigmas, omegas):
+    """The distinct roots with Im s > 0 of J s^2 + C s + K + (Kp + Kd s) e^{-s tau} = 0 (the
+    linearised single-axis delayed loop), by Newton's method (mpmath) from a grid of
+    starting points."""
+    def f(s):
+        return j * s * s + c * s + k + (kp + kd * s) * mpmath.exp(-s * tau)
+    roots = []
+    for sigma in sigmas:
+        for omega in omegas:
+            try:
+                r = complex(mpmath.findroot(f, mpmath.mpc(sigma, omega)))
+            except (ZeroDivisionError, ValueError):
+                continue
+            if abs(complex(f(r))) < 1e-9 and r.imag > 0.01 and all(abs(r - q) > 1e-6 for q in roots):
+                roots.append(r)
+    return roots

@@ -6,9 +6,9 @@ import pytest
 
 import shoulderfire as sf
 from limits import assert_one_line_error, run_cli
-from shoulderfire import montecarlo
-from shoulderfire.calibration import CalibrationWarning
-from shoulderfire.config import ConfigError
+from shoulderfire.analyses import montecarlo, sensitivity
+from shoulderfire.analyses.calibration import CalibrationWarning
+from shoulderfire.command.config import ConfigError
 
 
 @pytest.mark.parametrize("exc", [sf.InputError("bad K1"), sf.InputTypeError("bad type"),
@@ -60,8 +60,8 @@ def test_an_input_error_crosses_a_spawn_process_pool_with_the_sample_index():
     (lambda: sf.Burst.tabulated(["a", "b"], [0.0, 1.0]), "t"),
     (lambda: sf.Burst(shape="tabulated", table=(["a", "b"], [0.0, 1.0])), "table"),
     (lambda: sf.Burst(shape="tabulated", table=5), "table"),
-    (lambda: sf.sensitivity.oat(bounds={"K1": ("a", "b")}), "bounds"),
-    (lambda: sf.sensitivity.oat(bounds={"K1": 5}), "bounds"),
+    (lambda: sensitivity.oat(bounds={"K1": ("a", "b")}), "bounds"),
+    (lambda: sensitivity.oat(bounds={"K1": 5}), "bounds"),
     (lambda: sf.simulate_batch({"bogus": [1.0]}), "bogus"),
     (lambda: sf.simulate_batch({"K1": [1.0]}, base=dict), "base"),
     (lambda: sf.simulate_batch({"K1": [1.0]}, burst_values=5), "burst_values"),
@@ -72,9 +72,9 @@ def test_an_input_error_crosses_a_spawn_process_pool_with_the_sample_index():
     (lambda: montecarlo.run(dists={"K1": "normal:rel_sd=1e308"}, n=10), "sd"),
     (lambda: montecarlo.run(dists={"K1": "uniform:rel=1e308"}, n=10), "overflow"),
     (lambda: sf.simulate().impact_offsets(float("nan")), "range_m"),
-    (lambda: sf.sensitivity.oat(objective=["theta_end"]), "objective"),
-    (lambda: sf.sensitivity.oat(span=1e305), "span"),
-    (lambda: sf.sensitivity.oat(bounds={"K1": (-1e308, 1e308)}), "overflows"),
+    (lambda: sensitivity.oat(objective=["theta_end"]), "objective"),
+    (lambda: sensitivity.oat(span=1e305), "span"),
+    (lambda: sensitivity.oat(bounds={"K1": (-1e308, 1e308)}), "overflows"),
 ])
 def test_every_bad_input_raises_input_error_naming_it(call, match):
     with pytest.raises(sf.InputError, match=match):

@@ -9,7 +9,7 @@ import textwrap
 import threading
 
 from limits import ENV, assert_one_line_error, run_cli
-from shoulderfire._io import write_text
+from shoulderfire.util._io import write_text
 
 
 def test_write_follows_a_symlink_and_keeps_the_mode(tmp_path):
@@ -52,7 +52,7 @@ def test_a_killed_write_leaves_no_temp_file_behind(tmp_path):
     out = tmp_path / "out.json"
     with subprocess.Popen([sys.executable, "-c", textwrap.dedent(f"""
         import time
-        from shoulderfire._io import atomic_path
+        from shoulderfire.util._io import atomic_path
         with atomic_path({str(out)!r}) as tmp:
             open(tmp, "w").write("partial")
             print("writing", flush=True)

@@ -7,6 +7,7 @@ import pytest
 
 import shoulderfire as sf
 from conftest import error_line, shoulderfire_cli
+from shoulderfire.analyses import calibration
 
 DATA = "t (ms),recoil (mm)\n0,0\n50,-10\n100,-20\n150,-25\n200,-28\n"
 
@@ -68,7 +69,7 @@ def test_paths_are_str_or_pathlib_never_file_descriptors(tmp_path):
     cfg.write_text("[ammunition]\npressure = 0\nbore_diameter = 5.7\n")
     code, _, err = shoulderfire_cli("simulate", "--config", cfg)
     assert code == 2 and "must be a string" in error_line(err)
-    from shoulderfire import config
+    from shoulderfire.command import config
 
     empty = tmp_path / "empty.toml"
     empty.write_text("")
@@ -78,7 +79,7 @@ def test_paths_are_str_or_pathlib_never_file_descriptors(tmp_path):
 def test_a_byte_order_mark_is_read(tmp_path):
     csv = tmp_path / "bom.csv"
     csv.write_bytes("\ufeff".encode() + DATA.encode())
-    assert sf.calibration.read_csv(str(csv))["t"][1] == pytest.approx(0.05)
+    assert calibration.read_csv(str(csv))["t"][1] == pytest.approx(0.05)
     cfg = tmp_path / "bom.toml"
     cfg.write_bytes("\ufeff[params]\nK1 = 2500.0\n".encode())
     code, out, err = shoulderfire_cli("simulate", "--config", cfg, "--json")
@@ -93,13 +94,13 @@ def test_measured_data_must_state_their_units(tmp_path):
     assert code == 2 and "needs its unit" in error_line(err)
     with pytest.raises(sf.InputError, match="needs its unit"):
         sf.calibrate(str(raw), fit=["K1"], progress=False)
-    got = sf.calibration.read_csv(str(raw), units={"t": "ms", "recoil": "mm"})
+    got = calibration.read_csv(str(raw), units={"t": "ms", "recoil": "mm"})
     assert got["t"][1] == pytest.approx(5e-5) and got["recoil"][1] == pytest.approx(-1e-5)
     with pytest.raises(sf.InputError, match="not columns"):
-        sf.calibration.read_csv(str(raw), units={"t": "s", "recoil": "m", "pitch": "rad"})
+        calibration.read_csv(str(raw), units={"t": "s", "recoil": "m", "pitch": "rad"})
     with pytest.raises(sf.InputError, match="line 3"):
         (tmp_path / "bad.csv").write_text("t (s),recoil (m)\n0,0\n0.1,abc\n")
-        sf.calibration.read_csv(str(tmp_path / "bad.csv"))
+        calibration.read_csv(str(tmp_path / "bad.csv"))
 
 
 def test_an_absurd_fit_says_so(tmp_path):

@@ -8,7 +8,7 @@ import pytest
 
 import shoulderfire as sf
 from conftest import shoulderfire_cli
-from shoulderfire import plausible
+from shoulderfire.util import plausible
 
 
 def test_every_range_is_a_closed_interval_with_a_unit_and_a_basis():
@@ -55,7 +55,7 @@ def test_impulse_typed_in_the_wrong_unit_shows_its_free_recoil():
 
 
 def test_an_analysis_warns_once_for_its_design_not_per_batch():
-    from shoulderfire import sensitivity
+    from shoulderfire.analyses import sensitivity
 
     with pytest.warns(sf.ParameterWarning) as rec:
         sensitivity.oat(names=["K1"], bounds={"K1": (10.0, 3000.0)}, points=5, progress=False)

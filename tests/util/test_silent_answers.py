@@ -6,8 +6,8 @@ import pytest
 
 import shoulderfire as sf
 from limits import assert_one_line_error, run_cli
-from shoulderfire import montecarlo
-from shoulderfire.calibration import read_csv
+from shoulderfire.analyses import montecarlo
+from shoulderfire.analyses.calibration import read_csv
 
 
 def test_a_dataframe_is_read_by_column_name():

@@ -231,7 +231,7 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
     Parameters
     ----------
     data : str or mapping
-        A CSV path (see :func:`read_csv`) or ``{"t": s, "recoil": m, "velocity": m/s,
+        A CSV path (read with pandas' ``read_csv``) or ``{"t": s, "recoil": m, "velocity": m/s,
         "pitch": rad, "yaw": rad}`` with any subset of the channels; recoil = x - X0,
         pitch = theta - theta0, yaw = psi - psi0 (positive muzzle to the left; the
         spatial model, chosen by itself when the data have yaw).

@@ -160,7 +160,7 @@ def _cases(cases: Any) -> List[Case]:
     if len(cases) < 2:
         raise InputError(f"`cases`: compare needs at least two cases, got {len(cases)}")
     if not all(isinstance(c, Case) for c in cases):
-        raise InputTypeError("`cases` must hold shoulderfire.compare.Case objects (or be a mapping name -> "
+        raise InputTypeError("`cases` must hold shoulderfire.analyses.compare.Case objects (or be a mapping name -> "
                              "{params=..., burst=..., target=..., solve={...}})")
     names = [c.name for c in cases]
     if len(set(names)) != len(names):
@@ -215,7 +215,7 @@ def compare(cases: Any, *, outputs: Optional[Sequence[str]] = None, n: int = 1,
         Shooters per case: 1 compares single bursts; more draws a population from
         ``dists`` with common random numbers across the cases.
     dists : mapping, optional
-        As in :func:`shoulderfire.montecarlo.run` (default K1, K2, C1, C2 normal with
+        As in :func:`shoulderfire.analyses.montecarlo.run` (default K1, K2, C1, C2 normal with
         rel_sd 0.1), each resolved at its case's own base value.
     seed : int, SeedSequence or Generator
         The population's draws (the same for every case).

@@ -226,7 +226,7 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     dists : mapping name -> distribution
         Any field of the model's parameters (the yaw fields with the spatial model)
         or ``impulse``, ``duration``, ``rate_rpm``, ``barrel_time``,
-        each a :class:`~shoulderfire.distributions.Normal`, ``LogNormal``,
+        each a :class:`~shoulderfire.inputs.distributions.Normal`, ``LogNormal``,
         ``Uniform``, a mapping ``{"dist": "normal", "rel_sd": 0.1}`` or a string
         ``"normal:rel_sd=0.1"``. Units are those of the field.
     n : int

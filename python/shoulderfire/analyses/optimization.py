@@ -33,7 +33,7 @@ ROBUST_N = 256
 def objective_function(name: str, model: Optional[str] = None,
                        at: Optional[At] = None) -> Tuple[Callable[[BatchResult, At], np.ndarray], str]:
     """What optimising the registry output ``name`` means: (function of a batch and the
-    :class:`~shoulderfire.outputs.At`, unit). A signed output (theta_end) is minimised in
+    :class:`~shoulderfire.metrics.outputs.At`, unit). A signed output (theta_end) is minimised in
     magnitude; an output with ``maximize`` (hit probabilities) is maximised, see
     :func:`optimize`."""
     out = get_output(name, model=model, at=at)

@@ -1,8 +1,8 @@
 """The range card: P(hit) against range, for one shooter and for a population.
 
 At each range the shooter's burst (the man-gun motion's launch angles), carried to the
-target by the bullet's flight (:class:`~shoulderfire.flight.Flight`), lands with the
-errors of the :class:`~shoulderfire.flight.ErrorBudget` on the target. The card gives
+target by the bullet's flight (:class:`~shoulderfire.inputs.flight.Flight`), lands with the
+errors of the :class:`~shoulderfire.inputs.flight.ErrorBudget` on the target. The card gives
 per range: the first-round P(hit), the expected hits per burst, P(>= 1 hit) and the
 distribution of hits (the shared aim and wind errors integrated,
 :mod:`shoulderfire.metrics.hits`), the burst's MPI and group size, and the nominal
@@ -68,7 +68,7 @@ class RangeCard(ShortRepr):
     Attributes
     ----------
     columns : dict name -> ndarray (ranges,)
-        The quantities of :data:`COLUMNS` (for a population: the population's mean).
+        The quantities of :data:`shoulderfire.analyses.rangecard.COLUMNS` (for a population: the population's mean).
     distribution : ndarray (ranges, rounds + 1)
         P(exactly k hits) per burst (a population's mean).
     band : dict name -> ndarray (ranges, 2) or None
@@ -181,7 +181,7 @@ class RangeCard(ShortRepr):
 
     def plot(self, ax: Any = None, **kw: Any):
         """P(hit) against range, first round against burst (see
-        :func:`shoulderfire.plotting.plot_range_card`)."""
+        :func:`shoulderfire.plots.plotting.plot_range_card`)."""
         from ..plots.plotting import plot_range_card
 
         return plot_range_card(self, ax=ax, **kw)
@@ -229,16 +229,16 @@ def range_card(params: Optional[Params] = None, burst: Optional[Burst] = None, *
     target : Target, str or Engagement
         The target (default the standing silhouette; its ``dispersion_mrad`` is the
         per-shot dispersion), a named one, or a whole
-        :class:`~shoulderfire.flight.Engagement`.
+        :class:`~shoulderfire.inputs.flight.Engagement`.
     flight : Flight, optional
-        The bullet's flight (default :class:`~shoulderfire.flight.Flight`: the M855
+        The bullet's flight (default :class:`~shoulderfire.inputs.flight.Flight`: the M855
         bullet, 65 mm sight, 300 m zero, still ICAO air).
     budget : ErrorBudget, optional
         Aim and wind errors per burst, muzzle-velocity sd per shot (default none).
     sights : {"zero", "range"}
         The sights at the zero range, or set for each range (see ``Engagement``).
     dists : mapping, optional
-        A population: the shooters' distributions, as :func:`shoulderfire.montecarlo.run`
+        A population: the shooters' distributions, as :func:`shoulderfire.analyses.montecarlo.run`
         takes them; with ``n > 1`` and no ``dists``, K1, K2, C1 and C2 normal with
         relative sd 0.1.
     n : int
@@ -246,7 +246,7 @@ def range_card(params: Optional[Params] = None, burst: Optional[Burst] = None, *
     seed : optional
         The population's seed (reproducible).
     model, progress, threads, **solve_kw
-        As in :func:`shoulderfire.montecarlo.run` (solver options: ``rtol``, ``method``...).
+        As in :func:`shoulderfire.analyses.montecarlo.run` (solver options: ``rtol``, ``method``...).
 
     Returns
     -------

@@ -26,6 +26,7 @@ import numpy as np
 
 from ..metrics import group
 from ..metrics.outputs import At, impact_offsets, impact_points
+from ..metrics.shot_probability import any_hit, expected_hits, hit_probability
 from ..solve.simulation import Status
 from ..util.sketch import PointSketch, QuantileSketch
 
@@ -142,7 +143,7 @@ class Rows:
         h_angles = out["launch_angles_h"][ok] if "launch_angles_h" in out else np.zeros_like(shots)
         points = impact_points(h_angles, shots, at.range_m)
         has = len(shots) > 0
-        hits = None if at.target is None else at.target.hit_probability(points, at.range_m)
+        hits = None if at.target is None else hit_probability(at.target, points, at.range_m)
         return cls(status=out["status"], th=out["theta_end"][ok],
                    peaks=np.column_stack([out["peak_recoil"][ok], out["peak_pitch"][ok]]), offsets=offsets,
                    points=points, spread=offsets.max(axis=1) - offsets.min(axis=1) if has else np.empty(0),
@@ -212,8 +213,6 @@ class Stat:
 
 
 def _hit_burst(r: Rows) -> Optional[np.ndarray]:
-    from ..inputs.target import any_hit, expected_hits
-
     return None if r.hits is None else np.column_stack([expected_hits(r.hits), any_hit(r.hits)])
 
 

@@ -142,7 +142,7 @@ def _add_common(p: argparse.ArgumentParser, command: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The parser, built from :data:`shoulderfire.options.COMMANDS` (one table for the
+    """The parser, built from :data:`shoulderfire.command.options.COMMANDS` (one table for the
     options and the scenario file's keys)."""
     parser = _Parser(prog="shoulderfire", description="Man-gun model of shoulder-supported automatic fire.")
     parser.add_argument("--version", action="version", version=f"shoulderfire {_core.__version__}")

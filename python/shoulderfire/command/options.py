@@ -2,7 +2,7 @@
 
 Every option is declared once here: its key (the scenario-file key and the parsed
 attribute), its flag, what it is with its unit, its type and default. The parser
-(:mod:`shoulderfire.cli`) and the scenario-file schema (:mod:`shoulderfire.config`)
+(:mod:`shoulderfire.command.cli`) and the scenario-file schema (:mod:`shoulderfire.command.config`)
 are both built from this table, so they cannot drift: each command reads the file's
 table of its own name (``[montecarlo]`` for ``shoulderfire montecarlo``), and the
 shared tables ``[params]``, ``[burst]`` and ``[solver]``.
@@ -169,7 +169,7 @@ THREADS = Opt("threads", "worker threads, 1 to 4 per CPU (default: all cores)", 
 
 #: [ammunition]: shots from a cartridge or a pressure curve instead of impulse and barrel time.
 AMMUNITION = (
-    Opt("cartridge", "a named cartridge (its sources in shoulderfire.ammunition)", str,
+    Opt("cartridge", "a named cartridge (its sources in shoulderfire.inputs.ammunition)", str,
         choices=tuple(CARTRIDGES)),
     Opt("bullet_mass", "bullet mass (g)", float),
     Opt("muzzle_velocity", "muzzle velocity (m/s): a cartridge's, or alone the bullets' launch speed "
@@ -193,7 +193,7 @@ TARGET = (
         dest="target_v"),
     Opt("dispersion_mrad", "weapon and ammunition dispersion, sd of a circular normal per shot (mrad); "
         "default 0", float, flag="--dispersion", dest="dispersion"),
-    Opt("name", "a named target (a stepped silhouette; its outline in shoulderfire.target.SILHOUETTES)", str,
+    Opt("name", "a named target (a stepped silhouette; its outline in shoulderfire.inputs.target.SILHOUETTES)", str,
         flag="--target", choices=tuple(TARGETS), dest="target_name"),
 )
 

@@ -30,6 +30,7 @@ from ..inputs.control import CONTROLS
 from ..inputs.devices import DEVICES
 from ..inputs.params import MODELS, SpatialParams
 from ..inputs.target import TARGETS
+from ..solve.simulation import METHODS, SOLVER_DEFAULTS
 from ..util.errors import InputError
 
 #: Caps that keep one request from pinning the server (the page reads them from the schema).
@@ -154,7 +155,7 @@ CONTROLS_TABLE: Tuple[Control, ...] = (
     Control("aim_sd_mrad", "target", "aim error per burst, sd per axis", "mrad", 1.0, 0.0, 5.0, 0.0),
     Control("dispersion_mrad", "target", "weapon dispersion per shot, sd", "mrad", 1.0, 0.0, 5.0, 1.0),
     Control("model", "model", "model", default="planar", choices=tuple(MODELS)),
-    Control("method", "model", "integrator", default="dopri5", choices=("dopri5", "dop853")),
+    Control("method", "model", "integrator", default=SOLVER_DEFAULTS["method"], choices=METHODS),
 )
 CONTROL_BY_KEY: Dict[str, Control] = {c.key: c for c in CONTROLS_TABLE}
 CONTROL_KEYS = tuple(CONTROL_BY_KEY)

@@ -15,7 +15,7 @@ Exactly one spelling of each must be given: units are never guessed.
 
 A cartridge may also carry its bullet's exterior-ballistic data (:class:`Bullet`: drag
 table, ballistic coefficient, diameter), which the bullet's flight to the target
-(:mod:`shoulderfire.flight`) uses.
+(:mod:`shoulderfire.inputs.flight`) uses.
 """
 from __future__ import annotations
 
@@ -64,7 +64,7 @@ class Bullet:
     diameter : float
         Bullet diameter (m).
     drag_table : str
-        The standard drag function its coefficient refers to, one of :data:`DRAG_TABLES`.
+        The standard drag function its coefficient refers to, one of :data:`shoulderfire.inputs.ammunition.DRAG_TABLES`.
     bc : float
         Ballistic coefficient for that table (lb/in^2, the unit it is always quoted in):
         the bullet's drag is the standard projectile's times (its sectional density
@@ -112,7 +112,7 @@ class Cartridge:
     source : str
         Where the numbers come from (empty for user-given cartridges).
     diameter, drag_table, bc : optional
-        The bullet's exterior ballistics (m, one of :data:`DRAG_TABLES`, lb/in^2); all
+        The bullet's exterior ballistics (m, one of :data:`shoulderfire.inputs.ammunition.DRAG_TABLES`, lb/in^2); all
         three or none. With them :attr:`bullet` gives the :class:`Bullet` the flight uses.
     ballistics_source : str
         Where the ballistic data come from.
@@ -231,7 +231,7 @@ CARTRIDGES: Dict[str, Cartridge] = {
 
 
 def cartridge(name: str) -> Cartridge:
-    """The named cartridge of :data:`CARTRIDGES`, or an InputError listing them."""
+    """The named cartridge of :data:`shoulderfire.inputs.ammunition.CARTRIDGES`, or an InputError listing them."""
     return CARTRIDGES[choice("cartridge", name, tuple(CARTRIDGES))]
 
 

@@ -57,7 +57,7 @@ class Burst:
     muzzle_velocity : float
         The bullets' velocity relative to the weapon at muzzle exit, v0 (m/s; default
         915). With the muzzle's own velocity it gives each bullet's launch direction
-        (:attr:`~shoulderfire.SimulationResult.launch_angles`, docs/model.md "Launch").
+        (``SimulationResult.launch_angles``, docs/model.md "Launch").
     eta, kappa_v, kappa_h : float
         A muzzle device on the gas jet (all 0: a bare muzzle; see :meth:`with_device`
         for named presets and docs/devices.md): the weapon receives (1 - eta) of the
@@ -174,13 +174,13 @@ class Burst:
                        charge_mass_gr: Optional[float] = None, muzzle_velocity_fps: Optional[float] = None,
                        barrel_length_in: Optional[float] = None, cartridge: Any = None, shape: str = "bore-exp",
                        duration: Optional[float] = None, rounds: int = 3, rate_rpm: float = 600.0) -> "Burst":
-        """A burst of a cartridge's shots (see :mod:`shoulderfire.ammunition`).
+        """A burst of a cartridge's shots (see :mod:`shoulderfire.inputs.ammunition`).
 
         Parameters
         ----------
         bullet_mass : float, or str / Cartridge
             Bullet mass (g); or ``bullet_mass_gr`` in grains. A cartridge's name (or a
-            :class:`~shoulderfire.ammunition.Cartridge`) here is taken as ``cartridge``:
+            :class:`~shoulderfire.inputs.ammunition.Cartridge`) here is taken as ``cartridge``:
             ``Burst.from_cartridge("5.56x45-M855")``.
         muzzle_velocity : float
             Muzzle velocity (m/s); or ``muzzle_velocity_fps`` in ft/s.
@@ -193,8 +193,8 @@ class Burst:
             1.75 (rifles), or the named cartridge's own. Given with a named cartridge, it
             replaces the cartridge's.
         cartridge : str or Cartridge, optional
-            A named cartridge of :data:`shoulderfire.ammunition.CARTRIDGES` (or a
-            :class:`~shoulderfire.ammunition.Cartridge`) instead of the numbers.
+            A named cartridge of :data:`shoulderfire.inputs.ammunition.CARTRIDGES` (or a
+            :class:`~shoulderfire.inputs.ammunition.Cartridge`) instead of the numbers.
         shape : str
             Pulse shape; ``"bore-exp"`` (default) rises in the bore and ends its in-bore
             part at muzzle exit, then decays as the gas after-effect.
@@ -351,7 +351,7 @@ class Burst:
         return self._core.force(flat, real("t_end", t_end, positive=True)).reshape(t_arr.shape)
 
     def row_values(self) -> np.ndarray:
-        """The per-row batch columns (:data:`ROW_FIELDS` order)."""
+        """The per-row batch columns (:data:`shoulderfire.inputs.burst.ROW_FIELDS` order)."""
         return np.array([getattr(self, k) for k in ROW_FIELDS], dtype=np.float64)
 
 

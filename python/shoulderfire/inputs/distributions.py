@@ -42,8 +42,9 @@ class Distribution(abc.ABC):
         """Inverse CDF of the resolved distribution at u in [0, 1)."""
 
     def as_spec(self) -> Dict[str, Any]:
-        """The mapping form (``{"dist": "normal", "rel_sd": 0.1}``) that :func:`from_spec`
-        reads back to this distribution: what a result file records."""
+        """The mapping form (``{"dist": "normal", "rel_sd": 0.1}``) that
+        :func:`~shoulderfire.inputs.distributions.from_spec` reads back to this
+        distribution: what a result file records."""
         kind = next(k for k, c in KINDS.items() if c is type(self))
         return {"dist": kind, **{k: v for k, v in vars(self).items() if v is not None}}
 

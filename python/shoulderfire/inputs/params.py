@@ -214,7 +214,7 @@ class Params:
         return {name: getattr(self, name) for name in self.FIELDS}
 
     def to_array(self) -> np.ndarray:
-        """The fields as a float64 array in :attr:`FIELDS` order (a fresh copy)."""
+        """The fields as a float64 array in ``FIELDS`` order (a fresh copy)."""
         return self._row.copy()
 
     @classmethod
@@ -311,7 +311,7 @@ def model_params(params: Optional[Params], model: Optional[str] = None) -> Param
     """The parameters to solve, for ``model`` (None: the model of ``params``).
 
     ``params`` None gives the model's defaults; a planar :class:`Params` for the
-    spatial model takes the yaw defaults (:meth:`SpatialParams.from_planar`); a
+    spatial model takes the yaw defaults (:meth:`shoulderfire.SpatialParams.from_planar`); a
     :class:`SpatialParams` for the planar model is an error (its yaw fields would
     be ignored silently).
     """

@@ -4,7 +4,7 @@ Given a burst's motion, shot k lands normally about its mean point m_k (h, v in 
 its own scatter (sd s_h, s_v: dispersion, muzzle velocity; independent per shot), plus a
 shift S = (S_h, S_v) shared by all the burst's shots (aim and wind errors; normal, sd
 sigma_h, sigma_v). Given S the shots are independent, each hitting with an exact normal
-probability p_k(S) (:meth:`~shoulderfire.Target.probability`). So
+probability p_k(S) (:func:`~shoulderfire.metrics.shot_probability.shot_probability`). So
 
     first-round P(hit) = E[p_1(S)],   expected hits = sum_k E[p_k(S)]
 
@@ -46,10 +46,12 @@ from typing import TYPE_CHECKING, Any, NamedTuple, Tuple
 
 import numpy as np
 
+from ..models.ballistics import FIELDS, FlightTable, error_spreads
 from ..util.errors import InputError
+from .shot_probability import shot_probability
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..inputs.flight import Engagement, FlightTable
+    from ..inputs.flight import Engagement
     from ..inputs.target import Target
 
 #: Above this shared-to-shot sd ratio an axis takes the composite rule.
@@ -171,7 +173,7 @@ def burst_hits(points: Any, shot_sd: Any, shared_sd: Any, target: "Target") -> B
     if not (np.all(np.isfinite(s)) and np.all(s >= 0) and np.all(np.isfinite(g)) and np.all(g >= 0)):
         raise InputError("`shot_sd` and `shared_sd` must be finite and >= 0 (m)")
     total = np.hypot(s, g)
-    per_shot = target.probability(p, total[:, None, 0], total[:, None, 1])
+    per_shot = shot_probability(target, p, total[:, None, 0], total[:, None, 1])
     dist = np.empty((n, k + 1))
     if n:
         # Rows per piece: the work arrays (rows, K, nodes_h, nodes_v) of an ellipse, and
@@ -202,7 +204,7 @@ def _distribution(p: np.ndarray, s: np.ndarray, g: np.ndarray, target: "Target")
         return _core.hit_distribution(c(p), c(s), c(zh), c(wh), c(zv), c(wv), np.ascontiguousarray(target.rectangles()))
     pts = np.stack(np.broadcast_arrays(p[:, :, None, None, 0] + zh[:, None, :, None],
                                        p[:, :, None, None, 1] + zv[:, None, None, :]), axis=-1)
-    prob = target.probability(pts, s[:, None, None, None, 0], s[:, None, None, None, 1])  # (N, K, nh, nv)
+    prob = shot_probability(target, pts, s[:, None, None, None, 0], s[:, None, None, None, 1])  # (N, K, nh, nv)
     dist = np.zeros((n, zh.shape[1], zv.shape[1], k + 1))
     dist[..., 0] = 1.0
     for j in range(k):  # add shot j: P_new(c) = P(c) (1 - p) + P(c - 1) p
@@ -217,13 +219,7 @@ def _distribution(p: np.ndarray, s: np.ndarray, g: np.ndarray, target: "Target")
 _EXACT_V0 = 16
 #: Chebyshev nodes in v0 of the interpolated tables (the offsets are smooth in v0).
 _CHEB_NODES = 12
-def _fields() -> Tuple[str, ...]:
-    """The flight table's fields that vary with the range (all but the ranges and v0)."""
-    from dataclasses import fields
 
-    from ..inputs.flight import FlightTable
-
-    return tuple(f.name for f in fields(FlightTable) if f.name not in ("ranges", "muzzle_velocity"))
 
 
 def row_tables(engagement: "Engagement", ranges: Any, muzzle_velocity: Any) -> "FlightTable":
@@ -249,7 +245,7 @@ def row_tables(engagement: "Engagement", ranges: Any, muzzle_velocity: Any) -> "
             for m in range(len(nodes)):
                 if m != j:
                     weights[:, j] *= diff[:, m] / (nodes[j] - nodes[m])
-    stacked = {f: weights @ np.stack([getattr(t, f) for t in tables]) for f in _fields()}
+    stacked = {f: weights @ np.stack([getattr(t, f) for t in tables]) for f in FIELDS}
     return replace(tables[0], muzzle_velocity=float("nan"), **stacked)
 
 
@@ -277,6 +273,6 @@ def at_range(engagement: "Engagement", v_angles: Any, h_angles: Any, muzzle_velo
     if engagement.sights == "range":  # sights set for the range and the mean wind: the nominal shot on the aim
         pts = pts - np.stack([rows.drift, rows.drop], axis=-1)[:, None, :, :]
     points = np.moveaxis(pts, 2, 0)  # (ranges, N, K, 2)
-    shared, shot = engagement.budget.spreads(rows, engagement.target.dispersion_mrad)  # (N, ranges, 2)
+    shared, shot = error_spreads(engagement.budget, rows, engagement.target.dispersion_mrad)  # (N, ranges, 2)
     hits = [burst_hits(points[j], shot[:, j], shared[:, j], engagement.target) for j in range(points.shape[0])]
     return AtRange(hits, points, rows, shared, shot)

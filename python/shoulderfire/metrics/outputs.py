@@ -18,6 +18,7 @@ from ..util.errors import InputError, InputTypeError
 from ..util.validation import choice
 from ..util.validation import range_m as check_range
 from . import group, schema
+from .shot_probability import any_hit, expected_hits, hit_probability
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..inputs.flight import Engagement
@@ -42,7 +43,7 @@ def impact_points(h_angles: Any, v_angles: Any, range_m: float) -> np.ndarray:
 class At:
     """Where outputs at the target are measured: the range (m) and, for hit
     probabilities, the target; for hits at range through the bullet's flight, the
-    :class:`~shoulderfire.flight.Engagement` (whose target is then ``target``)."""
+    :class:`~shoulderfire.inputs.flight.Engagement` (whose target is then ``target``)."""
 
     range_m: float = 100.0
     target: Optional["Target"] = None
@@ -62,7 +63,7 @@ class At:
         """The engagement, or an InputError saying that ``what`` needs one."""
         if self.engagement is None:
             raise InputError(f"{what} needs the bullet's flight and the error budget: give "
-                             "`target=shoulderfire.flight.Engagement(target=..., flight=..., budget=...)` "
+                             "`target=shoulderfire.inputs.flight.Engagement(target=..., flight=..., budget=...)` "
                              "(CLI: --aim-sd, --zero-range, ... or the [flight] and [budget] tables)")
         return self.engagement
 
@@ -91,7 +92,7 @@ class At:
 
     def hits(self, b: "BatchResult") -> np.ndarray:
         """Per-shot hit probabilities (N, rounds) on the target."""
-        return self.require_target("the hit probability").hit_probability(self.points(b), self.range_m)
+        return hit_probability(self.require_target("the hit probability"), self.points(b), self.range_m)
 
 
 def _check_target(target: Any) -> "tuple[Optional[Target], Optional[Engagement]]":
@@ -101,8 +102,8 @@ def _check_target(target: Any) -> "tuple[Optional[Target], Optional[Engagement]]
     if isinstance(target, Engagement):
         return target.target, target
     if target is not None and not isinstance(target, Target):
-        raise InputTypeError(f"`target` must be a shoulderfire.Target (or a shoulderfire.flight.Engagement), got "
-                             f"{type(target).__name__}")
+        raise InputTypeError(f"`target` must be a shoulderfire.Target (or a shoulderfire.inputs.flight.Engagement), "
+                             f"got {type(target).__name__}")
     return target, None
 
 
@@ -149,7 +150,7 @@ class Output:
         Measured on a :class:`~shoulderfire.Target` (hit probabilities).
     needs_engagement : bool
         Measured through the bullet's flight with an error budget (hits at range): needs
-        a :class:`~shoulderfire.flight.Engagement` as the target.
+        a :class:`~shoulderfire.inputs.flight.Engagement` as the target.
     at_target : bool
         Measured on the target face, so it depends on the range (offsets, group
         statistics, hits); angles and loads do not.
@@ -281,14 +282,10 @@ OUTPUTS: Dict[str, Output] = {o.name: o for o in (
 
 
 def _expected(prob: np.ndarray) -> np.ndarray:
-    from ..inputs.target import expected_hits
-
     return expected_hits(prob)
 
 
 def _any(prob: np.ndarray) -> np.ndarray:
-    from ..inputs.target import any_hit
-
     return any_hit(prob)
 
 

@@ -1,6 +1,6 @@
 """The result objects of a solve: one trajectory (:class:`SimulationResult`) and a batch
 (:class:`BatchResult`). Their engine fields are the result schema's
-(:mod:`shoulderfire.results.schema`); what they derive (loads, impacts, reports) is here."""
+(:mod:`shoulderfire.solve.results.schema`); what they derive (loads, impacts, reports) is here."""
 from __future__ import annotations
 
 import enum
@@ -17,6 +17,7 @@ from ..metrics import schema
 from ..metrics.group import burst_group
 from ..metrics.outputs import get as get_output
 from ..metrics.outputs import impact_offsets, impact_points
+from ..metrics.shot_probability import hit_probability
 from ..util._repr import ShortRepr
 from ..util._repr import shape as repr_shape
 from ..util.errors import InputError
@@ -38,7 +39,8 @@ def free_recoil(impulse: Any, ma: Any) -> tuple:
     v = impulse / ma
     return (float(v) if v.ndim == 0 else v), (float(0.5 * impulse * v) if v.ndim == 0 else 0.5 * impulse * v)
 
-_MESSAGES = dict(_core.status_messages())
+_CORE_STATUS = _core.status_codes()
+_MESSAGES = {code: message for code, _, message in _CORE_STATUS}
 
 
 class Status(enum.IntEnum):
@@ -57,6 +59,12 @@ class Status(enum.IntEnum):
         return _MESSAGES[int(self)]
 
 
+# The core's list is the one home of the codes and their names; the members above are
+# spelled out for type checkers and editors, and must be the core's exactly.
+if [(int(s), s.name) for s in Status] != [(code, name) for code, name, _ in _CORE_STATUS]:
+    raise ImportError(f"shoulderfire: the Status enum differs from the core's {_CORE_STATUS}; rebuild the extension")
+
+
 @dataclass(frozen=True, repr=False)
 class SimulationResult(ShortRepr):
     """One trajectory, in scipy's ``OdeResult`` spirit.
@@ -71,7 +79,7 @@ class SimulationResult(ShortRepr):
     theta_end : float
         theta(t_end) - theta0 (rad): the pitch at the end of the *simulation*, the
         paper's objective. It is no shot's direction and depends on ``t_end``; the
-        climb a shot sees is :attr:`climb_last` (and :attr:`shot_angles`). NaN if the
+        climb a shot sees is ``climb_last`` (and ``shot_angles``). NaN if the
         solve failed.
     shot_angles : ndarray, shape (rounds,)
         Vertical angle of each shot above the aim line at its muzzle exit (rad): the
@@ -159,7 +167,7 @@ class SimulationResult(ShortRepr):
     @property
     def climb_last(self) -> float:
         """The climb at the last shot's muzzle exit (rad): its vertical shot angle, where
-        that bullet leaves the aim line (see :attr:`shot_angles` for every shot)."""
+        that bullet leaves the aim line (see ``shot_angles`` for every shot)."""
         return float(self.shot_angles[-1])
 
     @property
@@ -247,7 +255,7 @@ class SimulationResult(ShortRepr):
         from ..metrics.outputs import At
 
         at = At.of(range_m, target)
-        return at.require_target("hit_probability").hit_probability(self.impact_points(at.range_m), at.range_m)
+        return hit_probability(at.require_target("hit_probability"), self.impact_points(at.range_m), at.range_m)
 
     def hit_statistics(self, target: Any, range_m: float = 100.0, aim_sd_mrad: float = 0.0) -> Dict[str, Any]:
         """The burst's hit statistics on ``target`` at ``range_m`` (m): each shot's hit
@@ -467,7 +475,7 @@ class BatchResult(ShortRepr):
         Time reached (s): t_end on success.
     samples : ndarray (N, 4 or 6, len(t_eval)) or None
         States at ``t_eval`` when it was given: state first, then time, as
-        :attr:`SimulationResult.y` (scipy's ``solve_ivp`` layout), so that
+        ``SimulationResult.y`` (scipy's ``solve_ivp`` layout), so that
         ``batch.samples[i]`` is row i's ``y``. (A view of the core's time-major buffer.)
     t_eval : ndarray or None
     model : str
@@ -619,7 +627,7 @@ class BatchResult(ShortRepr):
 
     def output(self, name: str, range_m: Any = 100.0, target: Any = None) -> np.ndarray:
         """A named per-row output (see :data:`shoulderfire.OUTPUTS`; units there), at
-        target range ``range_m`` (m, or a :class:`~shoulderfire.outputs.At`) for the
+        target range ``range_m`` (m, or a :class:`~shoulderfire.metrics.outputs.At`) for the
         outputs measured at the target; the hit probabilities need ``target`` (a
         :class:`~shoulderfire.Target`)."""
         return get_output(name, "output")(self, range_m, target)

@@ -35,7 +35,7 @@ def default_t_end(burst: Burst, rate_rpm: Any = None) -> float:
     left out (the core refuses those rows, naming them)."""
     rates = np.asarray(burst.rate_rpm if rate_rpm is None else rate_rpm, dtype=np.float64)
     valid = rates[np.isfinite(rates) & (rates > 0)]
-    return burst.rounds * 60.0 / float(valid.min() if valid.size else burst.rate_rpm)
+    return _core.t_end_after(burst.rounds, float(valid.min() if valid.size else burst.rate_rpm))
 
 
 def _solver_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any, method: Any,
@@ -148,7 +148,7 @@ _STABLE = np.zeros(1, dtype=bool)
 
 
 def _unstable_rows(params: Any, n: int) -> np.ndarray:
-    """Rows whose delayed aim loop is unstable, linearised (``inputs.control.unstable_loop``),
+    """Rows whose delayed aim loop is unstable, linearised (``models.aim_loop.unstable_loop``),
     with a warning before they are solved: their status will be CLOSED_LOOP_UNSTABLE
     however the solve goes, since a growing oscillation may stay under the core's 1 rad
     guard for the whole burst. ``params``: a Params or an (n, P) matrix of the model's rows."""
@@ -158,7 +158,7 @@ def _unstable_rows(params: Any, n: int) -> np.ndarray:
     import types
     import warnings
 
-    from ..inputs.control import unstable_loop
+    from ..models.aim_loop import unstable_loop
 
     cols: Any
     if isinstance(params, Params):
@@ -325,7 +325,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
         spatial), else planar.
     check_plausible : bool
         Warn (ParameterWarning) about rows outside the plausible ranges
-        (:mod:`shoulderfire.plausible`). The analyses pass False for their internal
+        (:mod:`shoulderfire.util.plausible`). The analyses pass False for their internal
         batches and check their design box once instead.
 
     Returns

@@ -3,7 +3,7 @@
 One table, one home: each input field has a range that covers every shoulder-fired
 small arm and every adult shooter with a wide margin, and the reasoning or source
 behind it. A value outside is not an error (the model is solved as asked), but a
-:class:`~shoulderfire.errors.ParameterWarning` says so, because a value far outside is
+:class:`~shoulderfire.ParameterWarning` says so, because a value far outside is
 almost always a unit slip: an impulse in N ms, a time in ms where seconds are meant,
 K2 per degree. The per-degree warning (``validation.check_human``) is this table's K2
 and C2 lower limits with its own remedy.

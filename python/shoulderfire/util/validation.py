@@ -1,6 +1,6 @@
 """The one home of input checks shared by the Python layer (as scipy's
 ``integrate/_ivp/common.py`` is for its solvers). Every check raises
-:class:`~shoulderfire.InputError` naming the argument: :class:`InputTypeError` (also
+:class:`~shoulderfire.InputError` naming the argument: :class:`~shoulderfire.InputTypeError` (also
 a TypeError) for a value of the wrong type, InputError for a value outside its domain.
 """
 from __future__ import annotations

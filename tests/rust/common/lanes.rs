@@ -1,7 +1,7 @@
 //! The lane engine on a list of models, for the integration tests (included with `#[path]`).
-use shoulderfire::dynamics::Dynamics;
-use shoulderfire::excitation::Burst;
-use shoulderfire::lanes::{run_engine, LaneOut, RowSource, Run};
+use shoulderfire::models::burst::Burst;
+use shoulderfire::models::dynamics::Dynamics;
+use shoulderfire::solve::lanes::{run_engine, LaneOut, RowSource, Run};
 use shoulderfire::{SolveConfig, Summary};
 
 /// Rows of any model for the lane engine, all firing one burst.
@@ -21,7 +21,7 @@ pub fn solve_lanes<M: Dynamics<N>, const L: usize, const N: usize>(
     cfg: &SolveConfig,
 ) -> (Vec<Summary>, Vec<f64>) {
     let n = models.len();
-    let w = shoulderfire::shots::shot_values(M::DOF);
+    let w = shoulderfire::observe::shots::shot_values(M::DOF);
     let mut sums = vec![Summary::default(); n];
     let mut shots = vec![0.0; n * burst.rounds * w];
     let rows = Rows(models.to_vec(), burst.clone());
