@@ -61,8 +61,9 @@ pub(super) fn run_interruptible<T: Send>(
     }
 }
 
-/// For the test suite only: panic inside the core, directly or inside a rayon
-/// batch, to check that a panic surfaces as a Python RuntimeError.
+/// For the test suite only (the `test-hooks` feature): panic inside the core, directly or
+/// inside a rayon batch, to check that a panic surfaces as a Python RuntimeError.
+#[cfg(feature = "test-hooks")]
 #[pyfunction]
 pub(super) fn _panic_for_tests(py: Python<'_>, in_parallel: bool) -> PyResult<()> {
     py.detach(|| {

@@ -11,7 +11,8 @@ def _readme_commands():
 
 
 def test_ci_runs_the_readme_test_command():
-    test_cmd = 'pip install ".[test]" && cargo test --profile test-release && python -m pytest'
+    test_cmd = ('MATURIN_PEP517_ARGS="--features test-hooks" pip install ".[test]" && cargo test --profile '
+                'test-release && python -m pytest')
     assert test_cmd in _readme_commands()
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     assert test_cmd in ci
@@ -41,3 +42,14 @@ def test_the_inputs_page_holds_the_plausible_table():
     text = (ROOT / "docs" / "inputs.md").read_text()
     for name, r in plausible.PLAUSIBLE.items():
         assert f"| `{name}` | {r.low:g} | {r.high:g} | {r.unit} | {r.basis} |" in text, name
+
+
+def test_the_readme_names_the_wheel_the_release_workflow_builds():
+    """The README's example wheel carries the manylinux tag of the release workflow's
+    Linux builds (maturin-action's `manylinux:` setting)."""
+    workflow = (ROOT / ".github" / "workflows" / "release.yml").read_text()
+    policies = set(re.findall(r'manylinux:\s*"?([\w.]+)"?', workflow))
+    assert policies == {"2014"}, policies
+    readme = (ROOT / "README.md").read_text()
+    wheels = re.findall(r"shoulderfire-[\w.]+-cp39-abi3-([\w.]+)\.whl", readme)
+    assert wheels and all("manylinux2014" in w for w in wheels if "linux" in w), wheels

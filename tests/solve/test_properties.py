@@ -228,6 +228,12 @@ def test_ctrl_c_stops_a_monte_carlo_within_a_second():
 
 @pytest.mark.parametrize("in_parallel", [False, True])
 def test_a_rust_panic_is_a_python_exception(in_parallel):
+    if not hasattr(sf._core, "_panic_for_tests"):
+        # A released wheel carries no test hooks: only the wheel stage of CI may meet one.
+        if os.environ.get("SHOULDERFIRE_EXPECT_WHEEL"):
+            pytest.skip("a wheel without the test-hooks feature (as released)")
+        pytest.fail('the core was built without its test hooks: MATURIN_PEP517_ARGS="--features test-hooks" '
+                    'pip install ".[test]" (the README\'s test command)')
     with pytest.raises(RuntimeError, match="internal error in the shoulderfire core.*deliberate test panic"):
         sf._core._panic_for_tests(in_parallel)
     # The interpreter and the thread pool still work afterwards.

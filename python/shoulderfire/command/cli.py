@@ -9,6 +9,7 @@ then the options given.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import io
 import json
@@ -21,23 +22,19 @@ import numpy as np
 
 from .. import _core
 from ..inputs.control import CONTROLS
-from ..inputs.params import DEG, Params, SpatialParams
+from ..inputs.params import Params, SpatialParams
 from ..solve.simulation import simulate
 from ..util._io import check_outputs as check_io
 from ..util._io import write_text
 from ..util.errors import InputError, SolveError
 from ..util.validation import integer
 from ..util.validation import range_m as check_range
-from ..util.validation import threads as check_threads
 from . import config, options
-from .options import names_arg
 from .records import compare_result, csv_record_line, jsonable, provenance
+from .scenario import Scenario, UsageError, field_flag, resolve
 from .termination import Terminated, catch_termination
 
-
-class UsageError(InputError):
-    """A bad command line or scenario: reported on one line, exit code 2 (an InputError,
-    so a caller of :func:`main`'s pieces catches it with the package's other input errors)."""
+# ------------------------------------------------------------------ parser
 
 
 class _Parser(argparse.ArgumentParser):
@@ -77,14 +74,6 @@ def _suggest(parser: argparse.ArgumentParser, message: str) -> str:
     return message
 
 
-# ------------------------------------------------------------------ parser
-
-
-def _field_flag(name: str) -> str:
-    """A field's option, with hyphens like every other option (--delta-p)."""
-    return "--" + name.replace("_", "-")
-
-
 def _add_common(p: argparse.ArgumentParser, command: str) -> None:
     features = options.FEATURES[command]
     if "server" in features:  # a command that serves: its own options only
@@ -105,10 +94,10 @@ def _add_common(p: argparse.ArgumentParser, command: str) -> None:
     defaults = SpatialParams()
     for name in fields:
         spatial = ", spatial model" if name in SpatialParams.YAW_FIELDS else ""
-        g.add_argument(_field_flag(name), dest=name, type=float, default=None, metavar="X",
+        g.add_argument(field_flag(name), dest=name, type=float, default=None, metavar="X",
                        help=f"{SpatialParams.DESCRIPTIONS[name]} ({SpatialParams.UNITS[name]}{spatial}); "
                             f"default {getattr(defaults, name):.6g}")
-        if _field_flag(name) != f"--{name}":  # the field's own spelling, accepted quietly
+        if field_flag(name) != f"--{name}":  # the field's own spelling, accepted quietly
             g.add_argument(f"--{name}", dest=name, type=float, default=None, help=argparse.SUPPRESS)
     g.add_argument("--per-degree", action="store_true",
                    help="read --K2 in N m/deg and --C2 in N m s/deg, as the paper prints them")
@@ -158,202 +147,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-# ------------------------------------------------------------------ scenario
-
-
-class Scenario:
-    """The defaults, the config file and the command line merged."""
-
-    def __init__(self, args: argparse.Namespace):
-        self.args = args
-        self.command = args.command
-        self.executor = None
-        self._seed: Optional[int] = None
-        args.scenarios.append(self)  # main() closes what this opens, whatever happens
-        tables = getattr(args, "config_tables", None)  # a case of a replayed comparison
-        self.cfg = tables if tables is not None else config.load(args.config) if args.config else {}
-        given = {k: getattr(args, k) for k in SpatialParams.FIELDS if getattr(args, k, None) is not None}
-        if args.per_degree and not {"K2", "C2"} & set(given):
-            raise UsageError(f"shoulderfire {self.command}: --per-degree reads --K2 and --C2 in the paper's per-degree "
-                             "units; give one of them, or drop --per-degree")
-        if args.per_degree:
-            given = {k: (v / DEG if k in ("K2", "C2") else v) for k, v in given.items()}
-        if getattr(args, "control", None) is not None:
-            given["control"] = args.control
-        self.params = config.params_from(self.cfg, given, getattr(args, "model", None))
-        self.model = self.params.MODEL
-        self._check_control_acts(given)
-        #: The model the user named (--model or the file's params.model), else None: the
-        #: analyses that choose a model by themselves (fit, from yaw data) respect it.
-        self.model_given = getattr(args, "model", None) or self.cfg.get("params", {}).get("model")
-        self.target = config.target_from(self.cfg, {o.key: getattr(args, o.attr) for o in options.TARGET
-                                                    if getattr(args, o.attr, None) is not None},
-                                         "standing" if self.command == "range-card" else None)
-        if "range" in options.FEATURES[self.command]:
-            # Hits at range: an Engagement (the target with the flight and the budget) where
-            # the command is the range card, or its options or tables are given.
-            flight = {o.key: getattr(args, o.attr) for o in options.FLIGHT if getattr(args, o.attr, None) is not None}
-            budget = {o.key: getattr(args, o.attr) for o in options.BUDGET if getattr(args, o.attr, None) is not None}
-            if self.command == "range-card" or flight or budget or {"flight", "budget"} & set(self.cfg):
-                self.target = config.engagement_from(self.cfg, self.target, flight, budget)
-        self.burst = config.burst_from(self.cfg, {o.key: getattr(args, o.attr) for o in options.BURST
-                                                  if getattr(args, o.attr) is not None},
-                                       {o.key: getattr(args, o.attr) for o in options.AMMUNITION
-                                        if getattr(args, o.attr) is not None})
-        solver = dict(self.cfg.get("solver", {}))
-        solver.update({o.key: getattr(args, o.attr) for o in (*options.SOLVER, options.THREADS)
-                       if getattr(args, o.attr, None) is not None})
-        self.threads = check_threads(solver.pop("threads", None))
-        self.solve_kw = solver
-        scheduler, workers = getattr(args, "scheduler", None), getattr(args, "workers", None)
-        if scheduler and workers:
-            raise UsageError("shoulderfire: give --scheduler or --workers, not both")
-        if workers is not None:
-            integer("--workers", workers, low=1, high=_core.MAX_THREADS)
-        if scheduler or workers:
-            from ..util.parallel import dask_executor
-
-            self.executor = dask_executor(scheduler, workers)
-        self.progress = not (args.quiet or getattr(args, "no_progress", False))
-        self._check_given_once()
-        self._check_requires()
-        self._check_tables()
-
-    def _check_tables(self) -> None:
-        """A shared table of the file that this command does not read is refused, not
-        ignored: [target] needs a command that scores hits, [flight] and [budget] one that
-        follows the bullet to the range. (Other commands' own tables may share a file.)"""
-        features = options.FEATURES[self.command]
-        reads = {"params", "burst", "solver", "ammunition", *options.COMMANDS}
-        if "target" in features:
-            reads.add("target")
-        if "range" in features:
-            reads.update(("flight", "budget"))
-        unread = sorted(set(self.cfg) - reads)
-        if unread:
-            hint = " (the aim error of simulate's hit probabilities is [simulate] aim_sd_mrad; range-card follows " \
-                   "the bullet's flight)" if self.command == "simulate" and "budget" in unread else ""
-            raise UsageError(f"shoulderfire {self.command}: the scenario file's {', '.join(f'[{t}]' for t in unread)} "
-                             f"table{'s' if len(unread) > 1 else ''} would be ignored by this command{hint}; "
-                             "remove it, or run a command that reads it")
-
-    def _check_control_acts(self, given: Mapping[str, Any]) -> None:
-        """The delay and the saturation of the aim control act only through its gains: one
-        given on the command line to a passive shooter (no gains, no preset) would change
-        nothing, so it is refused, naming what would make it act."""
-        p = self.params
-        axes = [("theta", "Tmax_theta")] + ([("psi", "Tmax_psi")] if self.model == "spatial" else [])
-        passive = all(getattr(p, f"Kp_{a}") == 0 and getattr(p, f"Kd_{a}") == 0 for a, _ in axes)
-        idle = [k for k in ("tau_c", *(t for _, t in axes)) if k in given]
-        if passive and idle:
-            flags = ", ".join(_field_flag(k) for k in idle)
-            raise UsageError(f"shoulderfire {self.command}: {flags} acts only through the aim control's gains, and "
-                             "this shooter has none (passive): add --control trained|novice, or --Kp-theta/--Kd-theta, "
-                             f"or drop {flags}")
-
-    def _check_given_once(self) -> None:
-        """A repeatable NAME=... option names each field once: a second --vary K1=...
-        would silently replace the first."""
-        for opt in options.COMMANDS[self.command][1]:
-            pairs = getattr(self.args, opt.attr, None) if opt.kind == "pairs" else None
-            names = [name for name, _ in pairs or []]
-            twice = sorted({n for n in names if names.count(n) > 1})
-            if twice:
-                raise UsageError(f"shoulderfire {self.command}: {opt.flags[0]} names {', '.join(twice)} more than "
-                                 "once; give each field once")
-
-    def _check_requires(self) -> None:
-        """An option that only acts with another (``requires``) is refused without it,
-        rather than accepted and ignored."""
-        for opt in options.COMMANDS[self.command][1]:
-            if opt.requires is None:
-                continue
-            given = getattr(self.args, opt.attr, None) is not None or opt.key in self.cfg.get(self.command, {})
-            other = next(o for o in options.COMMANDS[self.command][1] if o.key == opt.requires)
-            if given and not self[other.key]:
-                raise UsageError(f"shoulderfire {self.command}: {opt.flags[0]} only acts with {other.flags[0]}; "
-                                 f"give {other.flags[0]} too, or drop {opt.flags[0]}")
-
-    def inputs(self) -> Dict[str, Any]:
-        """Everything this run solved, as scenario-file tables: the parameters, the burst
-        (as solved: a cartridge or a pressure curve resolved to its pulses), the solver
-        options (t_end as used), the target and the command's own options (the seed as
-        drawn). ``--config RESULT.json`` reads them back, so a result file reproduces itself."""
-        from ..solve.simulation import default_t_end
-
-        b = self.burst
-        burst = config.burst_table(b)
-        solver = {o.key: self.solve_kw.get(o.key, o.default) for o in options.SOLVER}
-        if solver["t_end"] is None:
-            solver["t_end"] = default_t_end(b)
-        if self.threads is not None:
-            solver["threads"] = self.threads
-        tables: Dict[str, Any] = {"params": {"model": self.model, **self.params.as_dict()}, "burst": burst,
-                                  "solver": solver}
-        from ..inputs.flight import Engagement
-
-        if isinstance(self.target, Engagement):
-            e = self.target
-            tables["target"] = e.target.as_dict()
-            tables["flight"] = {**{k: v for k, v in e.flight.as_dict().items() if v is not None}, "sights": e.sights}
-            tables["budget"] = e.budget.as_dict()
-        elif self.target is not None:
-            tables["target"] = self.target.as_dict()
-        own = {}
-        for opt in options.COMMANDS[self.command][1]:
-            if opt.in_file and not (opt.requires and not self[opt.requires]):  # what acts only with another
-                value = self[opt.key]
-                if value is not None and value != {} and not (opt.kind == "flag" and value is False):
-                    own[opt.key] = {k: list(v) if isinstance(v, tuple) else v for k, v in value.items()} \
-                        if isinstance(value, Mapping) else value
-        if own:
-            tables[self.command] = own
-        return tables
-
-    def range_for(self, objective: str, spread_of_angles: bool = False) -> float:
-        """The target range (m), refusing a --range that would not change the result:
-        ``objective`` is not measured at the target (and is no angle whose spread at the
-        range OAT reports, with ``spread_of_angles``)."""
-        from ..metrics.outputs import get as get_output
-
-        out = get_output(objective)
-        matters = out.at_target or (spread_of_angles and out.is_angle)
-        if self.args.range_m is not None and not matters:
-            raise UsageError(f"shoulderfire {self.command}: --range has no effect on {objective!r}, which is not "
-                             "measured at the target; it applies to burst_spread, impact, the group statistics "
-                             "and the hit probabilities")
-        return self["range_m"]
-
-    def close(self) -> None:
-        if self.executor is not None:
-            cluster = getattr(self.executor, "_shoulderfire_cluster", None)
-            self.executor.close()
-            if cluster is not None:
-                cluster.close()
-            self.executor = None
-
-    def __getitem__(self, key: str) -> Any:
-        """Option `key` of this command: the command line's value, else the scenario
-        file's (its table of the command's name), else the table's default. A
-        repeatable NAME=... option is the file's table updated by the options given."""
-        opt = next(o for o in options.COMMANDS[self.command][1] if o.key == key)
-        given = getattr(self.args, key, None)
-        from_file = self.cfg.get(self.command, {}).get(key)
-        if opt.kind == "pairs":
-            merged = dict(from_file or {})
-            merged.update(dict(given or []))  # the command line's value replaces the file's
-            return merged
-        if given is not None:
-            return given
-        if from_file is not None:
-            return from_file
-        if key == "seed":  # drawn once and recorded, so that the run can be repeated from its result file
-            if self._seed is None:  # (the JSON result records it: `inputs.COMMAND.seed`)
-                self._seed = int(np.random.SeedSequence().generate_state(2, np.uint64)[0] >> np.uint64(1))
-            return self._seed
-        return names_arg(opt.default) if opt.type is names_arg and isinstance(opt.default, str) else opt.default
-
-
 # ------------------------------------------------------------------ output
 
 
@@ -400,7 +193,7 @@ def _save_plot(args, draw: Callable[[], Any]) -> None:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    sc = Scenario(args)
+    sc = resolve(args)
     range_m = check_range(sc["range_m"])
     aim = sc["aim_sd_mrad"]
     if aim and sc.target is None:
@@ -444,10 +237,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 def cmd_sensitivity(args: argparse.Namespace) -> int:
     from ..analyses.sensitivity import oat
 
-    sc = Scenario(args)
+    sc = resolve(args)
     res = oat(sc.params, sc.burst, names=sc["names"], span=sc["span"], points=sc["points"],
               range_m=sc.range_for(sc["objective"], spread_of_angles=True), objective=sc["objective"],
-              threads=sc.threads, executor=sc.executor,
+              threads=sc.threads, executor=args.resources.enter_context(sc.executor()),
               target=sc.target, progress=sc.progress, **sc.solve_kw)
     _emit(args, res.to_dict(), res.rows(), res.report)
 
@@ -458,12 +251,13 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
 def cmd_montecarlo(args: argparse.Namespace) -> int:
     from ..analyses import montecarlo
 
-    sc = Scenario(args)
+    sc = resolve(args)
     dists = sc["dists"] or {n: {"dist": "normal", "rel_sd": 0.1} for n in ("K1", "K2", "C1", "C2")}
     res = montecarlo.run(sc.params, sc.burst, dists=dists, n=sc["n"], seed=sc["seed"], range_m=sc["range_m"],
                          chunk=sc["chunk"], progress=sc.progress, keep=sc["keep"], threads=sc.threads,
                          parquet=args.parquet, record=sc.inputs() if args.parquet else None,
-                         executor=sc.executor, target=sc.target, outputs=sc["outputs"], **sc.solve_kw)
+                         executor=args.resources.enter_context(sc.executor()), target=sc.target,
+                         outputs=sc["outputs"], **sc.solve_kw)
     s = res.summary
     _emit(args, res.to_dict(), _flatten(res.to_dict()), res.report)
 
@@ -484,10 +278,11 @@ def _flatten(d: Mapping[str, Any], prefix: str = "") -> List[Dict[str, Any]]:
 
 
 def _cmd_global(args: argparse.Namespace, run: Callable[..., Any], *own: str) -> int:
-    sc = Scenario(args)
+    sc = resolve(args)
     res = run(sc.params, sc.burst, names=sc["names"], span=sc["span"], bounds=sc["bounds"] or None,
               objective=sc["objective"], seed=sc["seed"], range_m=sc.range_for(sc["objective"]),
-              threads=sc.threads, executor=sc.executor, target=sc.target, progress=sc.progress,
+              threads=sc.threads, executor=args.resources.enter_context(sc.executor()), target=sc.target,
+              progress=sc.progress,
               **{k: sc[k] for k in own}, **sc.solve_kw)
     _emit(args, res.to_dict(), res.rows(), res.report)
     _save_plot(args, lambda: res.plot())
@@ -509,7 +304,7 @@ def cmd_morris(args: argparse.Namespace) -> int:
 def cmd_fit(args: argparse.Namespace) -> int:
     from ..analyses.calibration import calibrate
 
-    sc = Scenario(args)
+    sc = resolve(args)
     data = sc["data"]
     if not data:
         raise UsageError("shoulderfire fit: give the measured data, DATA.csv (or `data` in the [fit] table)")
@@ -524,7 +319,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
 def cmd_optimize(args: argparse.Namespace) -> int:
     from ..analyses.optimization import optimize
 
-    sc = Scenario(args)
+    sc = resolve(args)
     if not sc["vary"]:
         raise UsageError("shoulderfire optimize: give at least one --vary NAME=LOW:HIGH (or an [optimize.vary] table)")
     robust = None
@@ -568,7 +363,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         case_args = argparse.Namespace(**vars(args))
         case_args.config, case_args.config_tables = source, tables
         try:
-            sc = Scenario(case_args)
+            sc = resolve(case_args)
         except InputError as exc:  # which of the files holds the bad value
             raise UsageError(f"shoulderfire compare: {source}: {exc}") from None
         if scenarios:
@@ -609,7 +404,7 @@ def cmd_outputs(args: argparse.Namespace) -> int:
 def cmd_paper(args: argparse.Namespace) -> int:
     from ..analyses.paper import reproduce
 
-    sc = Scenario(args)
+    sc = resolve(args)
     if sc.model != "planar":
         raise UsageError("shoulderfire paper: the paper's study is of the planar model; drop --model spatial")
     cmp = reproduce(None if sc["no_figures"] else sc["outdir"], sc.params, sc.burst, threads=sc.threads,
@@ -635,7 +430,7 @@ def cmd_explore(args: argparse.Namespace) -> int:
 def cmd_range_card(args: argparse.Namespace) -> int:
     from ..analyses.rangecard import range_card
 
-    sc = Scenario(args)
+    sc = resolve(args)
     res = range_card(sc.params, sc.burst, ranges=sc["ranges"], target=sc.target, dists=sc["dists"] or None,
                      n=sc["n"], seed=sc["seed"] if sc["n"] > 1 else None, progress=sc.progress, threads=sc.threads,
                      **sc.solve_kw)
@@ -728,17 +523,16 @@ def _main(argv: Optional[Sequence[str]]) -> int:
         if args.command is None:
             parser.print_help()
             return 2
-        args.scenarios = []
+        args.scenarios = []  # what the command resolves, for its result's provenance
+        # What a command opens (a Dask cluster) is closed when it ends, whatever happens.
+        args.resources = contextlib.ExitStack()
         if os.environ.get("SHOULDERFIRE_MEMORY_LIMIT"):  # a bad one is the user's to fix: exit 2, named
             from ..util.validation import memory_limit
 
             memory_limit()
         check_outputs(args)
-        try:
+        with args.resources:
             return int(args.func(args))
-        finally:
-            for sc in args.scenarios:
-                sc.close()
     except Terminated as exc:
         print(f"shoulderfire: stopped by {signal.Signals(exc.signum).name}", file=sys.stderr)
         return 128 + exc.signum
