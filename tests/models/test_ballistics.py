@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from shoulderfire.inputs.flight import Engagement, Flight
-from shoulderfire.metrics.hits import row_tables
+from shoulderfire.models.ballistics import row_tables
 from support.point_mass import PointMass
 
 pytest.importorskip("py_ballisticcalc")
@@ -72,7 +72,7 @@ def test_the_small_deviation_form_matches_full_solves_of_every_shot():
 def test_many_muzzle_velocities_are_interpolated_between_exact_tables():
     eng = Engagement()
     v0 = np.linspace(880.0, 950.0, 40)
-    rows = row_tables(eng, RANGES, v0)
+    rows = row_tables(eng.flight, RANGES, v0)
     for j in (0, 17, 39):
         exact = eng.flight.table(RANGES, float(v0[j]))
         np.testing.assert_allclose(rows.drop[j], exact.drop, atol=1e-6)

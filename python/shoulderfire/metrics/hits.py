@@ -46,7 +46,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple, Tuple
 
 import numpy as np
 
-from ..models.ballistics import FIELDS, FlightTable, error_spreads
+from ..models.ballistics import FlightTable, error_spreads, row_tables
 from ..util.errors import InputError
 from .shot_probability import shot_probability
 
@@ -215,40 +215,6 @@ def _distribution(p: np.ndarray, s: np.ndarray, g: np.ndarray, target: "Target")
     return np.einsum("nij,nijk->nk", w, dist)
 
 
-#: Distinct muzzle velocities given their own flight table; more are interpolated.
-_EXACT_V0 = 16
-#: Chebyshev nodes in v0 of the interpolated tables (the offsets are smooth in v0).
-_CHEB_NODES = 12
-
-
-
-def row_tables(engagement: "Engagement", ranges: Any, muzzle_velocity: Any) -> "FlightTable":
-    """One flight table whose fields are (N, ranges) arrays, one row per burst of muzzle
-    velocity ``muzzle_velocity`` (N,) (m/s), the weapon zeroed for each row's own
-    velocity. Up to 16 distinct velocities get their own table; more (a population
-    with a drawn v0) are interpolated between tables at 12 Chebyshev nodes over their
-    span (Lagrange; the fields are smooth in v0)."""
-    from dataclasses import replace
-
-    v0 = np.asarray(muzzle_velocity, np.float64)
-    uniq, index = np.unique(v0, return_inverse=True)
-    if len(uniq) <= _EXACT_V0:
-        tables = [engagement.flight.table(ranges, float(v)) for v in uniq]
-        weights = np.eye(len(uniq))[index]
-    else:
-        lo, hi = float(uniq[0]), float(uniq[-1])
-        nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * np.cos(np.pi * (np.arange(_CHEB_NODES) + 0.5) / _CHEB_NODES)
-        tables = [engagement.flight.table(ranges, float(v)) for v in nodes]
-        diff = v0[:, None] - nodes[None, :]
-        weights = np.ones((len(v0), len(nodes)))
-        for j in range(len(nodes)):
-            for m in range(len(nodes)):
-                if m != j:
-                    weights[:, j] *= diff[:, m] / (nodes[j] - nodes[m])
-    stacked = {f: weights @ np.stack([getattr(t, f) for t in tables]) for f in FIELDS}
-    return replace(tables[0], muzzle_velocity=float("nan"), **stacked)
-
-
 class AtRange(NamedTuple):
     """What :func:`at_range` gives: a :class:`BurstHits` per range, the mean impact
     points (ranges, N, K, 2) in m, the rows' flight table (fields (N, ranges)), and the
@@ -268,7 +234,7 @@ def at_range(engagement: "Engagement", v_angles: Any, h_angles: Any, muzzle_velo
     ``v_angles``, ``h_angles`` (N, K) (rad, from the zeroed bore) with the rows' muzzle
     velocities (N,) (m/s)."""
     va, ha = np.asarray(v_angles, np.float64), np.asarray(h_angles, np.float64)
-    rows = row_tables(engagement, ranges, np.broadcast_to(muzzle_velocity, va.shape[:1]))
+    rows = row_tables(engagement.flight, ranges, np.broadcast_to(muzzle_velocity, va.shape[:1]))
     pts = rows.impacts(va, ha)  # (N, K, ranges, 2)
     if engagement.sights == "range":  # sights set for the range and the mean wind: the nominal shot on the aim
         pts = pts - np.stack([rows.drift, rows.drop], axis=-1)[:, None, :, :]

@@ -30,7 +30,7 @@ import functools
 import logging
 import math
 import warnings
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING, Any, Tuple, cast
 
 import numpy as np
@@ -41,7 +41,7 @@ if TYPE_CHECKING:  # the inputs hold these and call this module (Flight.table), 
     from ..inputs.ammunition import Bullet
     from ..inputs.flight import ErrorBudget, Flight
 
-__all__ = ["FlightTable", "flight_table", "error_spreads"]
+__all__ = ["FlightTable", "flight_table", "row_tables", "error_spreads"]
 
 #: Central-difference steps of the sensitivities: launch angle (rad), muzzle velocity
 #: (m/s), crosswind (m/s). The offsets are smooth on these scales (the residual of the
@@ -131,6 +131,38 @@ class FlightTable:
 
 #: The table's fields that vary with the range (all but the ranges and v0).
 FIELDS = tuple(f.name for f in fields(FlightTable) if f.name not in ("ranges", "muzzle_velocity"))
+
+
+#: Distinct muzzle velocities given their own flight table; more are interpolated.
+_EXACT_V0 = 16
+#: Chebyshev nodes in v0 of the interpolated tables (the offsets are smooth in v0).
+_CHEB_NODES = 12
+
+
+
+def row_tables(flight: "Flight", ranges: Any, muzzle_velocity: Any) -> FlightTable:
+    """One flight table whose fields are (N, ranges) arrays, one row per burst of muzzle
+    velocity ``muzzle_velocity`` (N,) (m/s), the weapon zeroed for each row's own
+    velocity. Up to 16 distinct velocities get their own table; more (a population
+    with a drawn v0) are interpolated between tables at 12 Chebyshev nodes over their
+    span (Lagrange; the fields are smooth in v0)."""
+    v0 = np.asarray(muzzle_velocity, np.float64)
+    uniq, index = np.unique(v0, return_inverse=True)
+    if len(uniq) <= _EXACT_V0:
+        tables = [flight.table(ranges, float(v)) for v in uniq]
+        weights = np.eye(len(uniq))[index]
+    else:
+        lo, hi = float(uniq[0]), float(uniq[-1])
+        nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * np.cos(np.pi * (np.arange(_CHEB_NODES) + 0.5) / _CHEB_NODES)
+        tables = [flight.table(ranges, float(v)) for v in nodes]
+        diff = v0[:, None] - nodes[None, :]
+        weights = np.ones((len(v0), len(nodes)))
+        for j in range(len(nodes)):
+            for m in range(len(nodes)):
+                if m != j:
+                    weights[:, j] *= diff[:, m] / (nodes[j] - nodes[m])
+    stacked = {f: weights @ np.stack([getattr(t, f) for t in tables]) for f in FIELDS}
+    return replace(tables[0], muzzle_velocity=float("nan"), **stacked)
 
 
 def error_spreads(budget: "ErrorBudget", table: FlightTable, dispersion_mrad: float) -> Tuple[np.ndarray, np.ndarray]:
