@@ -279,117 +279,27 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
     params = model_params(params, model)
     if "yaw" in d and params.MODEL != "spatial":
         raise InputError("a measured yaw channel needs the spatial model (model='spatial')")
-    burst = Burst() if burst is None else burst
-    names = check_names(fit, "fit", params=params)
-    channels = [c for c in CHANNELS if c in d]
-    rel_step = real("rel_step", rel_step, positive=True)
-    if rel_step > 0.1:
-        raise InputError(f"`rel_step` is a relative difference step, > 0 and <= 0.1, got {rel_step:.6g}")
-    _check_keys("bounds", bounds, names, "fitted fields")
-    _check_keys("weights", weights, channels, "measured channels")
-    t = d["t"]
-    solve_kw = {"rtol": 1e-8, "atol": 1e-11, **solve_kw}
-    solve_kw.setdefault("t_end", float(t[-1]))
-    plausible.check({"t_end": solve_kw["t_end"]}, "the fit's end time (the last measured time, unless given)")
-    if t[-1] > solve_kw["t_end"]:
-        raise InputError(f"measured times reach {t[-1]} s, beyond t_end = {solve_kw['t_end']} s")
-    base = np.array([base_value(n, params, burst) for n in names])
-    start = base.copy()
-    for n, v in (x0 or {}).items():
-        if n not in names:
-            raise InputError(f"`x0` names {n!r}, which is not fitted")
-        start[names.index(n)] = real(f"x0[{n!r}]", v)
-    lo, hi = np.empty(len(names)), np.empty(len(names))
-    for i, n in enumerate(names):
-        if bounds and n in bounds:
-            lo[i], hi[i] = check_bounds(f"bounds[{n!r}]", bounds[n])
-        elif base[i] > 0:
-            lo[i], hi[i] = base[i] / 100.0, base[i] * 100.0
-        else:
-            raise InputError(f"`{n}` has base value {base[i]}: give `bounds={{{n!r}: (low, high)}}`")
-        if not (lo[i] < hi[i] and lo[i] <= start[i] <= hi[i]):
-            raise InputError(f"`{n}`: need low < high and the start {start[i]} inside [{lo[i]}, {hi[i]}]")
-    w = {}
-    for c in channels:
-        if weights and c in weights:
-            w[c] = real(f"weights[{c!r}]", weights[c], positive=True)
-        else:
-            rms = float(np.sqrt(np.mean(d[c] ** 2)))
-            w[c] = 1.0 / rms if rms > 0 else 1.0
-    scale = np.where(base != 0, np.abs(base), hi - lo)
-
-    def model_rows(xs: np.ndarray) -> np.ndarray:
-        """Model channels at the measured times for each row of xs: (rows, channels, m)."""
-        batch = evaluate({n: xs[:, i] for i, n in enumerate(names)}, params, burst, threads=threads,
-                         t_eval=t, **solve_kw)
-        if not batch.success.all():
-            bad = int(np.flatnonzero(~batch.success)[0])
-            raise SolveError(f"a solve failed during the fit at {dict(zip(names, xs[bad].tolist()))}: "
-                             f"{batch.messages[bad]}")
-        out = np.empty((xs.shape[0], len(channels), t.size))
-        for j, c in enumerate(channels):
-            state, _, rest = CHANNELS[c]
-            col = type(params).STATE.index(state)
-            # Recoil and pitch are measured from the rest value, which may itself be fitted.
-            ref = 0.0 if rest is None else (xs[:, names.index(rest)][:, None] if rest in names
-                                            else getattr(params, rest))
-            assert batch.samples is not None  # t_eval was given
-            out[:, j, :] = batch.samples[:, col, :] - ref
-        return out
-
-    def weighted(models: np.ndarray) -> np.ndarray:
-        return np.concatenate([w[c] * (models[..., j, :] - d[c]) for j, c in enumerate(channels)], axis=-1)
-
-    cache: Dict[bytes, Tuple[np.ndarray, np.ndarray]] = {}
-
-    def both(z: np.ndarray):
-        key = z.tobytes()
-        if key not in cache:
-            x = z * scale
-            steps = rel_step * np.maximum(np.abs(x), scale * 1e-3)
-            # Step inward near an upper bound so every perturbed point stays feasible.
-            steps = np.where(x + steps > hi, -steps, steps)
-            xs = np.vstack([x, x + np.diag(steps)])
-            r = weighted(model_rows(xs))
-            jac = ((r[1:] - r[0]) / (steps / scale)[:, None]).T
-            cache.clear()
-            cache[key] = (r[0], jac)
-        return cache[key]
-
+    fit_problem = _Problem.of(d, fit, params, Burst() if burst is None else burst, bounds, weights, x0, rel_step,
+                              threads, solve_kw)
+    names, channels, scale = fit_problem.names, fit_problem.channels, fit_problem.scale
     with progress_bar(progress, None, "fit", unit="step") as bar:
         def counted(z: np.ndarray):
             bar.update(1)
-            return both(z)
+            return fit_problem.residuals_and_jacobian(z)
 
-        sol = least_squares(lambda z: counted(z)[0], start / scale, jac=lambda z: both(z)[1],
-                            bounds=(lo / scale, hi / scale), x_scale="jac", method="trf")
+        sol = least_squares(lambda z: counted(z)[0], fit_problem.start / scale,
+                            jac=lambda z: fit_problem.residuals_and_jacobian(z)[1],
+                            bounds=(fit_problem.lo / scale, fit_problem.hi / scale), x_scale="jac", method="trf")
     x_fit = sol.x * scale
-    r, jz = both(sol.x)
-    jac = jz / scale  # d r / d x (physical units)
-    m, k = r.size, len(names)
-    dof = max(m - k, 1)
-    s2 = float(r @ r) / dof
-    u, sv, vt = np.linalg.svd(jac, full_matrices=False)
-    tol = sv.max() * max(m, k) * 1e-10 if sv.size else 0.0
-    good = sv > tol
-    # Covariance on the identifiable subspace; a parameter that loads on a
-    # null direction gets an infinite standard error.
-    cov = s2 * (vt[good].T / sv[good] ** 2) @ vt[good]
-    null_load = (vt[~good] ** 2).sum(axis=0) if (~good).any() else np.zeros(k)
-    unident = null_load > 1e-6
-    se = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    se[unident] = np.inf
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = cov / np.outer(se, se)
-    corr[unident, :] = np.nan
-    corr[:, unident] = np.nan
+    r, jz = fit_problem.residuals_and_jacobian(sol.x)
+    cov, se, corr, unident, rank = _covariance(r, jz / scale)  # the Jacobian in physical units
     identifiable = not unident.any()
     if not identifiable:
         warnings.warn(f"the data cannot identify {[n for n, u_ in zip(names, unident) if u_]} "
-                      f"(Jacobian rank {int(good.sum())} of {k}); their standard errors are inf",
+                      f"(Jacobian rank {rank} of {len(names)}); their standard errors are inf",
                       CalibrationWarning, stacklevel=2)
-    fitted_model = model_rows(x_fit[None, :])[0]
-    p_fit, b_fit = _split(names, x_fit, params, burst)
+    fitted_model = fit_problem.model_rows(x_fit[None, :])[0]
+    p_fit, b_fit = _split(names, x_fit, params, fit_problem.burst)
     residual_rms = {c: float(np.sqrt(np.mean((fitted_model[j] - d[c]) ** 2))) for j, c in enumerate(channels)}
     misfit = _misfit(residual_rms, d)
     if misfit:
@@ -401,3 +311,140 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
         identifiable=identifiable, success=bool(sol.success),
         message=_FIT_STATUS.get(int(sol.status), str(sol.message)), nfev=int(sol.nfev),
         params=p_fit, burst=b_fit, data=d, fitted={c: fitted_model[j] for j, c in enumerate(channels)})
+
+
+@dataclass
+class _Problem:
+    """One fit, checked and set up: the fitted fields with their base values, start,
+    bounds and scale; the measured channels with their weights; the model and solver
+    options; and the weighted residuals with their forward-difference Jacobian (one batch
+    per evaluation, the last kept for the solver's jac call at the same point)."""
+
+    data: Dict[str, np.ndarray]
+    names: Tuple[str, ...]
+    channels: List[str]
+    params: Params
+    burst: Burst
+    start: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    scale: np.ndarray
+    weights: Dict[str, float]
+    rel_step: float
+    threads: Optional[int]
+    solve_kw: Dict[str, Any]
+    cache: Dict[bytes, Tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, d: Dict[str, np.ndarray], fit: Sequence[str], params: Params, burst: Burst,
+           bounds: Optional[Mapping[str, Sequence[float]]], weights: Optional[Mapping[str, float]],
+           x0: Optional[Mapping[str, float]], rel_step: float, threads: Optional[int],
+           solve_kw: Mapping[str, Any]) -> "_Problem":
+        names = check_names(fit, "fit", params=params)
+        channels = [c for c in CHANNELS if c in d]
+        rel_step = real("rel_step", rel_step, positive=True)
+        if rel_step > 0.1:
+            raise InputError(f"`rel_step` is a relative difference step, > 0 and <= 0.1, got {rel_step:.6g}")
+        _check_keys("bounds", bounds, names, "fitted fields")
+        _check_keys("weights", weights, channels, "measured channels")
+        t = d["t"]
+        kw = {"rtol": 1e-8, "atol": 1e-11, **solve_kw}
+        kw.setdefault("t_end", float(t[-1]))
+        plausible.check({"t_end": kw["t_end"]}, "the fit's end time (the last measured time, unless given)")
+        if t[-1] > kw["t_end"]:
+            raise InputError(f"measured times reach {t[-1]} s, beyond t_end = {kw['t_end']} s")
+        base = np.array([base_value(n, params, burst) for n in names])
+        start = base.copy()
+        for n, v in (x0 or {}).items():
+            if n not in names:
+                raise InputError(f"`x0` names {n!r}, which is not fitted")
+            start[names.index(n)] = real(f"x0[{n!r}]", v)
+        lo, hi = _fit_bounds(names, base, start, bounds)
+        w = {}
+        for c in channels:
+            if weights and c in weights:
+                w[c] = real(f"weights[{c!r}]", weights[c], positive=True)
+            else:
+                rms = float(np.sqrt(np.mean(d[c] ** 2)))
+                w[c] = 1.0 / rms if rms > 0 else 1.0
+        return cls(d, names, channels, params, burst, start, lo, hi, np.where(base != 0, np.abs(base), hi - lo), w,
+                   rel_step, threads, kw)
+
+    def model_rows(self, xs: np.ndarray) -> np.ndarray:
+        """Model channels at the measured times for each row of xs: (rows, channels, m)."""
+        t, names, params = self.data["t"], self.names, self.params
+        batch = evaluate({n: xs[:, i] for i, n in enumerate(names)}, params, self.burst, threads=self.threads,
+                         t_eval=t, **self.solve_kw)
+        if not batch.success.all():
+            bad = int(np.flatnonzero(~batch.success)[0])
+            raise SolveError(f"a solve failed during the fit at {dict(zip(names, xs[bad].tolist()))}: "
+                             f"{batch.messages[bad]}")
+        out = np.empty((xs.shape[0], len(self.channels), t.size))
+        for j, c in enumerate(self.channels):
+            state, _, rest = CHANNELS[c]
+            col = type(params).STATE.index(state)
+            # Recoil and pitch are measured from the rest value, which may itself be fitted.
+            ref = 0.0 if rest is None else (xs[:, names.index(rest)][:, None] if rest in names
+                                            else getattr(params, rest))
+            assert batch.samples is not None  # t_eval was given
+            out[:, j, :] = batch.samples[:, col, :] - ref
+        return out
+
+    def weighted(self, models: np.ndarray) -> np.ndarray:
+        return np.concatenate([self.weights[c] * (models[..., j, :] - self.data[c])
+                               for j, c in enumerate(self.channels)], axis=-1)
+
+    def residuals_and_jacobian(self, z: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """The weighted residuals at the scaled point z and their Jacobian in z."""
+        key = z.tobytes()
+        if key not in self.cache:
+            scale, hi = self.scale, self.hi
+            x = z * scale
+            steps = self.rel_step * np.maximum(np.abs(x), scale * 1e-3)
+            # Step inward near an upper bound so every perturbed point stays feasible.
+            steps = np.where(x + steps > hi, -steps, steps)
+            xs = np.vstack([x, x + np.diag(steps)])
+            r = self.weighted(self.model_rows(xs))
+            jac = ((r[1:] - r[0]) / (steps / scale)[:, None]).T
+            self.cache.clear()
+            self.cache[key] = (r[0], jac)
+        return self.cache[key]
+
+
+def _fit_bounds(names: Sequence[str], base: np.ndarray, start: np.ndarray,
+                bounds: Optional[Mapping[str, Sequence[float]]]) -> Tuple[np.ndarray, np.ndarray]:
+    """Each fitted field's (low, high): the given bounds, else base / 100 .. base x 100."""
+    lo, hi = np.empty(len(names)), np.empty(len(names))
+    for i, n in enumerate(names):
+        if bounds and n in bounds:
+            lo[i], hi[i] = check_bounds(f"bounds[{n!r}]", bounds[n])
+        elif base[i] > 0:
+            lo[i], hi[i] = base[i] / 100.0, base[i] * 100.0
+        else:
+            raise InputError(f"`{n}` has base value {base[i]}: give `bounds={{{n!r}: (low, high)}}`")
+        if not (lo[i] < hi[i] and lo[i] <= start[i] <= hi[i]):
+            raise InputError(f"`{n}`: need low < high and the start {start[i]} inside [{lo[i]}, {hi[i]}]")
+    return lo, hi
+
+
+def _covariance(r: np.ndarray, jac: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+    """(cov, standard errors, correlations, unidentifiable flags, rank) from the residuals
+    ``r`` and the Jacobian ``jac`` (m, k): s^2 (J^T J)^-1 on the identifiable subspace of the
+    SVD, s^2 = RSS / (m - k); a parameter that loads on a null direction gets an infinite
+    standard error and NaN correlations."""
+    m, k = jac.shape
+    dof = max(m - k, 1)
+    s2 = float(r @ r) / dof
+    u, sv, vt = np.linalg.svd(jac, full_matrices=False)
+    tol = sv.max() * max(m, k) * 1e-10 if sv.size else 0.0
+    good = sv > tol
+    cov = s2 * (vt[good].T / sv[good] ** 2) @ vt[good]
+    null_load = (vt[~good] ** 2).sum(axis=0) if (~good).any() else np.zeros(k)
+    unident = null_load > 1e-6
+    se = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    se[unident] = np.inf
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(se, se)
+    corr[unident, :] = np.nan
+    corr[:, unident] = np.nan
+    return cov, se, corr, unident, int(good.sum())
