@@ -7,6 +7,7 @@ import pytest
 from scipy.optimize import brentq
 
 import shoulderfire as sf
+from shoulderfire.analyses.optimization import Robust
 from shoulderfire.command.cli import main
 
 
@@ -63,6 +64,21 @@ def test_robust_optimum_matches_a_population_grid():
     mean_abs = np.abs(sf.simulate_batch(cols).theta_end).reshape(grid.size, 48).mean(axis=1)
     assert res.fun <= mean_abs.min() + 1e-9
     assert abs(res.values["delta_p"] - grid[mean_abs.argmin()]) <= 0.0006
+    # The typed form is the same request: the same optimum, bit for bit.
+    typed = sf.optimize("theta_end", vary={"delta_p": (-0.05, 0.05)}, seed=1, maxiter=40,
+                        robust=Robust(dists=robust["dists"], n=48, seed=4))
+    assert (typed.fun, typed.values) == (res.fun, res.values) and typed.robust_stat == "mean"
+
+
+@pytest.mark.parametrize("bad, message", [
+    (dict(stat="q95"), "'mean' or 'pNN'"), (dict(stat="p150"), r"\[0, 100\]"), (dict(n=1), "robust\\['n'\\]"),
+    (dict(dists=["K1"]), "robust.dists"),
+])
+def test_a_bad_robust_population_is_named_when_it_is_made(bad, message):
+    with pytest.raises(sf.InputError, match=message):
+        Robust(**bad)
+    with pytest.raises(sf.InputError, match="unknown key"):
+        sf.optimize(vary={"K2": (30.0, 90.0)}, robust={"dist": {"K1": "normal:rel_sd=0.1"}})
 
 
 @pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")  # implausible on purpose

@@ -19,7 +19,7 @@ from ..metrics.outputs import get as get_output
 from ..solve.simulation import BatchResult
 from ..util import plausible
 from ..util._repr import ShortRepr
-from ..util.errors import InputError, SolveError
+from ..util.errors import InputError, InputTypeError, SolveError
 from ..util.progress import bar as progress_bar
 from ..util.validation import bounds as check_bounds
 from ..util.validation import check_memory, flag, integer
@@ -29,6 +29,73 @@ from .montecarlo import normalize_seed
 #: The robust population's size per candidate by default: the one home of it (the command
 #: line's --robust-n reads it), so that the API and the CLI give the same answer.
 ROBUST_N = 256
+
+
+@dataclass(frozen=True)
+class Robust:
+    """Evaluate each candidate over a population of shooters (the same draws for every
+    candidate) and optimise a statistic of the objective over it.
+
+    Parameters
+    ----------
+    dists : mapping name -> distribution
+        The population: each field's distribution, as in Monte Carlo
+        (``"normal:rel_sd=0.1"``, a mapping, or a Distribution).
+    n : int
+        Shooters per candidate (>= 2; default :data:`ROBUST_N`).
+    stat : str
+        ``"mean"`` or a percentile ``"pNN"`` (``"p95"``: the 95th percentile over the
+        population).
+    seed : optional
+        Seeds the population's draws (default 0).
+    """
+
+    dists: Mapping[str, Any] = field(default_factory=dict)
+    n: int = ROBUST_N
+    stat: str = "mean"
+    seed: Any = 0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.dists, Mapping):
+            raise InputTypeError(f"`robust.dists` must map field names to distributions, got "
+                                 f"{type(self.dists).__name__}")
+        object.__setattr__(self, "n", integer("robust['n']", self.n, low=2, high=10**7))
+        self.statistic()  # refuses a bad `stat` now, not at the first generation
+
+    @classmethod
+    def of(cls, value: Any) -> Optional["Robust"]:
+        """A Robust from itself, a mapping of its fields (``{"dists": ..., "n": ...}``) or None."""
+        if value is None or isinstance(value, Robust):
+            return value
+        if not isinstance(value, Mapping):
+            raise InputTypeError(f"`robust` must be a Robust or a mapping, got {type(value).__name__}")
+        unknown = sorted(set(value) - {"dists", "n", "stat", "seed"})
+        if unknown:
+            raise InputError(f"`robust`: unknown key(s) {unknown}; allowed dists, n, stat, seed")
+        return cls(**{"dists": value.get("dists") or {}, **{k: v for k, v in value.items() if k != "dists"}})
+
+    def statistic(self) -> Callable[[np.ndarray], np.ndarray]:
+        """The statistic over the population's axis (1) of an (candidates, n) array."""
+        which = self.stat
+        if which == "mean":
+            return lambda v: v.mean(axis=1)
+        if isinstance(which, str) and which.startswith("p") and which[1:].replace(".", "", 1).isdigit():
+            q = float(which[1:])
+            if not 0 <= q <= 100:
+                raise InputError(f"`robust['stat']` percentile must be in [0, 100], got {q}")
+            return lambda v: np.percentile(v, q, axis=1)
+        raise InputError(f"`robust['stat']` must be 'mean' or 'pNN' (a percentile), got {which!r}")
+
+    def population(self, params: Params, burst: Burst, design: Sequence[str]) -> Dict[str, np.ndarray]:
+        """The drawn population: field -> its n values (SI), none of them a design variable."""
+        pop_names = check_names(tuple(self.dists), "robust['dists']", params=params)
+        clash = sorted(set(pop_names) & set(design))
+        if clash:
+            raise InputError(f"{clash} are both design variables and population variables")
+        rng = np.random.Generator(np.random.PCG64(normalize_seed(self.seed)))
+        u = rng.random((self.n, len(pop_names)))
+        return {nm: from_spec(self.dists[nm], nm).resolve(base_value(nm, params, burst)).ppf(u[:, j])
+                for j, nm in enumerate(pop_names)}
 
 def objective_function(name: str, model: Optional[str] = None,
                        at: Optional[At] = None) -> Tuple[Callable[[BatchResult, At], np.ndarray], str]:
@@ -158,6 +225,40 @@ def _custom_objective(objective: Callable[[BatchResult], Any]) -> Callable[[Batc
     return fn
 
 
+class _Candidates:
+    """The objective of differential evolution: a (variables, S) array of candidates in,
+    one value each out (its sign turned for a maximised output), every candidate solved
+    over the robust population in one batch; counts the solves and keeps the first failed
+    solve's message for the error when none succeeds."""
+
+    def __init__(self, names: Sequence[str], params: Params, burst: Burst,
+                 population: Optional[Dict[str, np.ndarray]], n_per: int, fn: Callable[..., Any], at: At,
+                 sign: float, stat: Callable[[np.ndarray], np.ndarray], threads: Optional[int],
+                 solve_kw: Mapping[str, Any]):
+        self.names, self.params, self.burst, self.population, self.n_per = names, params, burst, population, n_per
+        self.fn, self.at, self.sign, self.stat, self.threads, self.solve_kw = fn, at, sign, stat, threads, solve_kw
+        self.count = 0
+        self.first_failure: Optional[str] = None
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        n_cand, n_per = x.shape[1], self.n_per
+        cols = {n: np.repeat(x[i], n_per) for i, n in enumerate(self.names)}
+        if self.population is not None:
+            for nm, v in self.population.items():
+                cols[nm] = np.tile(v, n_cand)
+        try:
+            batch = evaluate(cols, self.params, self.burst, threads=self.threads, **self.solve_kw)
+        except InputError as exc:  # scipy would hide it behind its "map-like callable" error
+            raise _Abort(exc) from exc
+        self.count += len(batch)
+        vals = np.asarray(self.fn(batch, self.at), dtype=float).reshape(n_cand, n_per)
+        failed = ~batch.success.reshape(n_cand, n_per)
+        if failed.any() and self.first_failure is None:
+            self.first_failure = batch.messages[int(np.flatnonzero(failed.ravel())[0])]
+        vals[failed] = self.sign * np.inf  # a failed solve is never optimal
+        return self.sign * self.stat(vals)
+
+
 def _polish(evaluate_candidates: Callable[[np.ndarray], np.ndarray], x_best: np.ndarray, f_best: float,
             lims: Sequence[Tuple[float, float]]) -> Tuple[np.ndarray, float]:
     """A bounded local polish (L-BFGS-B on the same vectorised objective), kept only
@@ -205,7 +306,7 @@ def _check_corners(names: Sequence[str], lims: Sequence[Tuple[float, float]], pa
 
 def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta_end",
              vary: Optional[Mapping[str, Sequence[float]]] = None, params: Optional[Params] = None,
-             burst: Optional[Burst] = None, robust: Optional[Mapping[str, Any]] = None, *,
+             burst: Optional[Burst] = None, robust: Union[Robust, Mapping[str, Any], None] = None, *,
              range_m: float = 100.0, seed: Any = None, maxiter: int = 100, popsize: int = 15,
              tol: float = 1e-6, polish: bool = True, threads: Optional[int] = None,
              model: Optional[str] = None, target: Any = None, progress: bool = True,
@@ -226,10 +327,11 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
         The design variables: any field of the model's parameters (e.g. weapon geometry
         X0, delta, delta_p, the shooter's K1..C2, the spatial model's e, K3, C3) or a
         burst field, in its units.
-    robust : mapping, optional
-        ``{"dists": {...}, "n": 256, "stat": "mean" | "p95" | ..., "seed": 0}``: each
-        candidate is evaluated over a population of shooters drawn from ``dists`` (as in
-        Monte Carlo; the same draws for every candidate) and the statistic minimised.
+    robust : Robust or mapping, optional
+        A :class:`Robust` (or its fields as a mapping, ``{"dists": {...}, "n": 256,
+        "stat": "mean" | "p95" | ..., "seed": 0}``): each candidate is evaluated over a
+        population of shooters drawn from ``dists`` (as in Monte Carlo; the same draws for
+        every candidate) and the statistic minimised.
     seed : optional
         Seeds differential evolution.
     maxiter, popsize, tol, polish :
@@ -265,58 +367,15 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     # differential_evolution minimises: a maximised objective enters with its sign turned.
     sign = -1.0 if maximize else 1.0
 
-    population = None
-    stat: Callable[[np.ndarray], np.ndarray] = lambda v: v[:, 0]
-    if robust is not None:
-        unknown = sorted(set(robust) - {"dists", "n", "stat", "seed"})
-        if unknown:
-            raise InputError(f"`robust`: unknown key(s) {unknown}; allowed dists, n, stat, seed")
-        dists = robust.get("dists") or {}
-        pop_names = check_names(tuple(dists), "robust['dists']", params=params)
-        clash = sorted(set(pop_names) & set(names))
-        if clash:
-            raise InputError(f"{clash} are both design variables and population variables")
-        n_pop = integer("robust['n']", robust.get("n", ROBUST_N), low=2, high=10**7)
-        rng = np.random.Generator(np.random.PCG64(normalize_seed(robust.get("seed", 0))))
-        u = rng.random((n_pop, len(pop_names)))
-        population = {nm: from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)).ppf(u[:, j])
-                      for j, nm in enumerate(pop_names)}
-        which = robust.get("stat", "mean")
-        if which == "mean":
-            stat = lambda v: v.mean(axis=1)
-        elif isinstance(which, str) and which.startswith("p") and which[1:].replace(".", "", 1).isdigit():
-            q = float(which[1:])
-            if not 0 <= q <= 100:
-                raise InputError(f"`robust['stat']` percentile must be in [0, 100], got {q}")
-            stat = lambda v: np.percentile(v, q, axis=1)
-        else:
-            raise InputError(f"`robust['stat']` must be 'mean' or 'pNN' (a percentile), got {which!r}")
+    robust = Robust.of(robust)
+    population = None if robust is None else robust.population(params, burst, names)
+    stat: Callable[[np.ndarray], np.ndarray] = (lambda v: v[:, 0]) if robust is None else robust.statistic()
     n_per = 1 if population is None else len(next(iter(population.values())))
     # One generation is one batch: popsize x variables candidates x the population each.
     check_memory("one generation of differential evolution", popsize * len(names) * n_per,
                  design_row_bytes(0, burst.rounds), "lower `popsize` or the robust population `n`")
+    candidates = _Candidates(names, params, burst, population, n_per, fn, at, sign, stat, threads, solve_kw)
     history: List[float] = []
-    count = [0]
-    failures: List[str] = []  # the first failed solve's message, for the error when none succeeds
-
-    def evaluate_candidates(x: np.ndarray) -> np.ndarray:
-        # x: (k, S), one column per candidate (differential_evolution's vectorised form).
-        n_cand = x.shape[1]
-        cols = {n: np.repeat(x[i], n_per) for i, n in enumerate(names)}
-        if population is not None:
-            for nm, v in population.items():
-                cols[nm] = np.tile(v, n_cand)
-        try:
-            batch = evaluate(cols, params, burst, threads=threads, **solve_kw)
-        except InputError as exc:  # scipy would hide it behind its "map-like callable" error
-            raise _Abort(exc) from exc
-        count[0] += len(batch)
-        vals = np.asarray(fn(batch, at), dtype=float).reshape(n_cand, n_per)
-        failed = ~batch.success.reshape(n_cand, n_per)
-        if failed.any() and not failures:
-            failures.append(batch.messages[int(np.flatnonzero(failed.ravel())[0])])
-        vals[failed] = sign * np.inf  # a failed solve is never optimal
-        return sign * stat(vals)
 
     bar = progress_bar(progress, maxiter, "optimize", unit="generation")
 
@@ -329,29 +388,29 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     try:
         try:
             res = differential_evolution(
-                evaluate_candidates, lims, seed=None if seed is None else normalize_seed(seed).generate_state(1)[0],
+                candidates, lims, seed=None if seed is None else normalize_seed(seed).generate_state(1)[0],
                 maxiter=maxiter, popsize=popsize, tol=tol, polish=False, vectorized=True, updating="deferred",
                 callback=callback)
         finally:
             bar.close()
         x_best, f_best = res.x, float(res.fun)
         if not np.isfinite(f_best):
-            raise SolveError(f"no candidate design could be solved: {failures[0] if failures else 'no solution'}"
+            raise SolveError(f"no candidate design could be solved: {candidates.first_failure or 'no solution'}"
                              " (raise `max_steps`, or check the bounds)")
         if polish:
-            x_best, f_best = _polish(evaluate_candidates, x_best, f_best, lims)
+            x_best, f_best = _polish(candidates, x_best, f_best, lims)
     except _Abort as abort:
         raise abort.error from None
     values = dict(zip(names, (float(v) for v in x_best)))
     base_x = np.array([base_value(n, params, burst) for n in names])
     inside = all(lo <= v <= hi for v, (lo, hi) in zip(base_x, lims))
-    baseline = sign * float(evaluate_candidates(base_x[:, None])[0]) if inside else math.nan
+    baseline = sign * float(candidates(base_x[:, None])[0]) if inside else math.nan
     p_kw = {n: v for n, v in values.items() if n in type(params).FIELDS}
     b_kw = {n: v for n, v in values.items() if n not in type(params).FIELDS}
     return OptimizationResult(names=names, values=values, fun=sign * f_best, objective=label, unit=unit,
                               success=bool(res.success), message=str(res.message), nit=int(res.nit),
-                              n_evaluations=count[0], history=np.array(history),
+                              n_evaluations=candidates.count, history=np.array(history),
                               params=params.replace(**p_kw), burst=burst.replace(**b_kw),
-                              robust_stat=None if robust is None else str(robust.get("stat", "mean")),
+                              robust_stat=None if robust is None else str(robust.stat),
                               maximized=maximize, bounds=dict(zip(names, lims)),
                               baseline=baseline if math.isfinite(baseline) else math.nan)
