@@ -274,11 +274,7 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
     from scipy.optimize import least_squares
 
     d = _check_data(data, units)
-    if "yaw" in d and model is None and (params is None or params.MODEL == "planar"):
-        model = "spatial"
-    params = model_params(params, model)
-    if "yaw" in d and params.MODEL != "spatial":
-        raise InputError("a measured yaw channel needs the spatial model (model='spatial')")
+    params = _model_for(d, params, model)
     fit_problem = _Problem.of(d, fit, params, Burst() if burst is None else burst, bounds, weights, x0, rel_step,
                               threads, solve_kw)
     names, channels, scale = fit_problem.names, fit_problem.channels, fit_problem.scale
@@ -311,6 +307,17 @@ def calibrate(data: Union[str, Mapping[str, Any]], fit: Sequence[str] = ("K1", "
         identifiable=identifiable, success=bool(sol.success),
         message=_FIT_STATUS.get(int(sol.status), str(sol.message)), nfev=int(sol.nfev),
         params=p_fit, burst=b_fit, data=d, fitted={c: fitted_model[j] for j, c in enumerate(channels)})
+
+
+def _model_for(d: Mapping[str, np.ndarray], params: Optional[Params], model: Optional[str]) -> Params:
+    """The fit's parameters: ``params`` in ``model``, the spatial model when the data
+    have yaw and nothing else is asked for; a yaw channel refused by the planar model."""
+    if "yaw" in d and model is None and (params is None or params.MODEL == "planar"):
+        model = "spatial"
+    params = model_params(params, model)
+    if "yaw" in d and params.MODEL != "spatial":
+        raise InputError("a measured yaw channel needs the spatial model (model='spatial')")
+    return params
 
 
 @dataclass

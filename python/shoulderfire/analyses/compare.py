@@ -230,8 +230,6 @@ def compare(cases: Any, *, outputs: Optional[Sequence[str]] = None, n: int = 1,
     -------
     ComparisonResult
     """
-    from scipy import stats
-
     from ..inputs.distributions import from_spec
     from .doe import base_value, check_names, evaluate
     from .montecarlo import normalize_seed
@@ -273,17 +271,25 @@ def compare(cases: Any, *, outputs: Optional[Sequence[str]] = None, n: int = 1,
     mean = {o: np.array([v[i][both[i]].mean() if both[i].any() else math.nan for i in range(len(cases))])
             for o, v in values.items()}
     diff = {o: mean[o] - mean[o][0] for o in names_out}
-    ci = None
-    if n > 1:
-        ci = {}
-        for o, v in values.items():
-            rows = np.full((len(cases), 2), 0.0)
-            for i in range(1, len(cases)):
-                d = v[i][both[i]] - v[0][both[i]]
-                diff[o][i] = d.mean() if d.size else math.nan
-                m = d.size
-                half = stats.t.ppf(0.5 + confidence / 2, m - 1) * d.std(ddof=1) / math.sqrt(m) if m > 1 else math.inf
-                rows[i] = (diff[o][i] - half, diff[o][i] + half)
-            ci[o] = rows
+    ci = _paired_intervals(values, both, diff, confidence) if n > 1 else None
     return ComparisonResult(cases=tuple(c.name for c in cases), outputs=names_out, values=mean, diff=diff, ci=ci,
                             n=n, confidence=confidence, n_failed=(~ok).sum(axis=1), range_m=at_range)
+
+
+def _paired_intervals(values: Dict[str, np.ndarray], both: np.ndarray, diff: Dict[str, np.ndarray],
+                      confidence: float) -> Dict[str, np.ndarray]:
+    """Each case's paired difference from the baseline over the shooters both solved
+    (``diff`` updated to it) and its Student-t interval at ``confidence``: (cases, 2)."""
+    from scipy import stats
+
+    ci = {}
+    for o, v in values.items():
+        rows = np.full((v.shape[0], 2), 0.0)
+        for i in range(1, v.shape[0]):
+            d = v[i][both[i]] - v[0][both[i]]
+            diff[o][i] = d.mean() if d.size else math.nan
+            m = d.size
+            half = stats.t.ppf(0.5 + confidence / 2, m - 1) * d.std(ddof=1) / math.sqrt(m) if m > 1 else math.inf
+            rows[i] = (diff[o][i] - half, diff[o][i] + half)
+        ci[o] = rows
+    return ci

@@ -275,13 +275,7 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     """
     params = model_params(params, model)
     burst = Burst() if burst is None else burst
-    if not isinstance(dists, Mapping) or not dists:
-        raise InputError("`dists` must be a non-empty mapping of field name -> distribution")
-    names = check_names(tuple(dists), "dists", params=params)
-    resolved = tuple(from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)) for nm in names)
-    # Each distribution's central 99.8 % against the plausible ranges, once (the batches do not warn).
-    plausible.check_box({nm: tuple(np.asarray(d.ppf(np.array([1e-3, 1 - 1e-3])), dtype=np.float64))
-                         for nm, d in zip(names, resolved)}, "the population (0.1 to 99.9 %)")
+    names, resolved = _population(dists, params, burst)
     n = integer("n", n)
     chunk = integer("chunk", chunk)
     choice("keep", keep, ("summary", "all"))
@@ -289,33 +283,69 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     range_m = at.range_m
     threads = check_threads(threads)
     summarised = _check_outputs(outputs, params.MODEL, at)
-    writer = None
-    if parquet is not None:
-        from ..util.validation import path as check_path
-        from .export import PopulationWriter
-
-        if record is None:
-            record = _record(params, burst, dists, names, n, normalize_seed(seed).entropy, range_m, chunk, target,
-                             outputs, solve_kw)
-        writer = PopulationWriter(check_path("parquet", parquet), names, burst.rounds, params.MODEL, summarised,
-                                  OUTPUT_KEY, {"shoulderfire": {"version": _core.__version__, "command": "montecarlo"},
-                                               "inputs": dict(record)})
     if keep == "all":  # every draw and output stays in memory: size it before the first solve
-        per_row = 8 * (len(names) + len(_kept(params.MODEL)) + len(summarised)
-                       + burst.rounds * (4 if params.MODEL == "spatial" else 2))  # bore and launch angles
-        check_memory("keep='all'", n, per_row, "use keep='summary' (the statistics, in memory bounded by `chunk`), "
-                     "or stream the rows to a file (parquet=...)")
+        _check_keep_all(n, len(names), params.MODEL, len(summarised), burst.rounds)
+    check_executor(executor)  # every check before the Parquet stream opens: a refusal leaves no file
     ss = normalize_seed(seed)
+    writer = None if parquet is None else _population_writer(
+        parquet, names, burst.rounds, params.MODEL, summarised,
+        record if record is not None else _record(params, burst, dists, names, n, ss.entropy, range_m, chunk, target,
+                                                  outputs, solve_kw))
     plan = _Plan(params=params, burst=burst, names=names, dists=resolved, entropy=ss.entropy,
                  spawn_key=tuple(ss.spawn_key), n=int(n), solve_kw=tuple(sorted(solve_kw.items())),
                  threads=threads, outputs=summarised, at=at)
-    check_executor(executor)
-    blocks_per_chunk = max(1, -(-int(chunk) // BLOCK))
-    n_blocks = -(-int(n) // BLOCK)
+    acc, kept = _stream(plan, int(chunk), executor, writer, keep == "all", progress)
+    samples, kept_out = _gathered(kept, names, params.MODEL, summarised) if keep == "all" else (None, None)
+    return MonteCarloResult(n=n, names=names, dists=dict(zip(names, resolved)), seed_entropy=ss.entropy,
+                            summary=_summary(acc, range_m, at.target), samples=samples, outputs=kept_out,
+                            theta_sketch=acc["theta_sketch"], impact_sketch=acc["impact_sketch"],
+                            rounds=burst.rounds, range_m=range_m, model=params.MODEL, target=at.target)
+
+
+def _population(dists: Any, params: Params, burst: Burst) -> Tuple[Tuple[str, ...], Tuple[Any, ...]]:
+    """The population's fields and their distributions resolved against the base values,
+    each one's central 99.8 % checked against the plausible ranges once (the batches do
+    not warn)."""
+    if not isinstance(dists, Mapping) or not dists:
+        raise InputError("`dists` must be a non-empty mapping of field name -> distribution")
+    names = check_names(tuple(dists), "dists", params=params)
+    resolved = tuple(from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)) for nm in names)
+    plausible.check_box({nm: tuple(np.asarray(d.ppf(np.array([1e-3, 1 - 1e-3])), dtype=np.float64))
+                         for nm, d in zip(names, resolved)}, "the population (0.1 to 99.9 %)")
+    return names, resolved
+
+
+def _check_keep_all(n: int, n_names: int, model: str, n_outputs: int, rounds: int) -> None:
+    """Refuse a keep='all' run whose rows would not fit in memory, before any solve."""
+    per_row = 8 * (n_names + len(_kept(model)) + n_outputs
+                   + rounds * (4 if model == "spatial" else 2))  # bore and launch angles
+    check_memory("keep='all'", n, per_row, "use keep='summary' (the statistics, in memory bounded by `chunk`), "
+                 "or stream the rows to a file (parquet=...)")
+
+
+def _population_writer(parquet: Any, names: Sequence[str], rounds: int, model: str, summarised: Sequence[str],
+                       record: Mapping[str, Any]) -> Any:
+    """The Parquet stream of a population's rows, its inputs in the file's metadata."""
+    from ..util.validation import path as check_path
+    from .export import PopulationWriter
+
+    return PopulationWriter(check_path("parquet", parquet), names, rounds, model, summarised, OUTPUT_KEY,
+                            {"shoulderfire": {"version": _core.__version__, "command": "montecarlo"},
+                             "inputs": dict(record)})
+
+
+def _stream(plan: "_Plan", chunk: int, executor: Any, writer: Any, keep_all: bool,
+            progress: bool) -> Tuple["Accumulator", List[Tuple[np.ndarray, Dict[str, np.ndarray]]]]:
+    """Solve and reduce the plan's blocks in order, chunk by chunk (two in flight locally),
+    merging their statistics, writing the rows to ``writer`` and keeping them when asked;
+    (the merged statistics, the kept chunks)."""
+    at, burst, range_m, n = plan.at, plan.burst, plan.at.range_m, plan.n
+    blocks_per_chunk = max(1, -(-chunk // BLOCK))
+    n_blocks = -(-n // BLOCK)
     kept: List[Tuple[np.ndarray, Dict[str, np.ndarray]]] = []
-    bar = progress_bar(progress, int(n), "Monte Carlo", unit="traj")
+    bar = progress_bar(progress, n, "Monte Carlo", unit="traj")
     local = None
-    rows = keep == "all" or writer is not None  # the chunks bring their rows back
+    rows = keep_all or writer is not None  # the chunks bring their rows back
     finished = False
     try:
         # Block 0 first: it fixes the sketches' centers for every later block.
@@ -336,7 +366,7 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
                 acc.merge(b)
             if part is not None and writer is not None:
                 writer.write(*part)
-            if part is not None and keep == "all":
+            if part is not None and keep_all:
                 kept.append(part)
             bar.update(int(sum(b["status_counts"].counts.sum() for b in stats)))
         finished = True
@@ -346,17 +376,17 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
             writer.close(ok=finished)
         if local is not None:  # on an error or Ctrl-C, do not wait for the chunk in flight
             local.shutdown(wait=sys.exc_info()[0] is None, cancel_futures=True)
-    samples: Optional[Dict[str, np.ndarray]] = None
-    kept_out: Optional[Dict[str, np.ndarray]] = None
-    if keep == "all":
-        xs = np.concatenate([k[0] for k in kept])
-        samples = {nm: xs[:, j] for j, nm in enumerate(names)}
-        kept_out = {key: np.concatenate([k[1][key] for k in kept]) for key in _kept(params.MODEL)}
-        kept_out.update({name: np.concatenate([k[1][OUTPUT_KEY + name] for k in kept]) for name in summarised})
-    return MonteCarloResult(n=n, names=names, dists=dict(zip(names, resolved)), seed_entropy=ss.entropy,
-                            summary=_summary(acc, range_m, at.target), samples=samples, outputs=kept_out,
-                            theta_sketch=acc["theta_sketch"], impact_sketch=acc["impact_sketch"],
-                            rounds=burst.rounds, range_m=range_m, model=params.MODEL, target=at.target)
+    return acc, kept
+
+
+def _gathered(kept: List[Tuple[np.ndarray, Dict[str, np.ndarray]]], names: Sequence[str], model: str,
+              summarised: Sequence[str]) -> Tuple[Dict[str, np.ndarray], Dict[str, np.ndarray]]:
+    """The kept chunks joined: (the draws by field, the kept outputs by name)."""
+    xs = np.concatenate([k[0] for k in kept])
+    samples = {nm: xs[:, j] for j, nm in enumerate(names)}
+    kept_out = {key: np.concatenate([k[1][key] for k in kept]) for key in _kept(model)}
+    kept_out.update({name: np.concatenate([k[1][OUTPUT_KEY + name] for k in kept]) for name in summarised})
+    return samples, kept_out
 
 
 def _check_outputs(outputs: Any, model: str, at: At) -> Tuple[str, ...]:

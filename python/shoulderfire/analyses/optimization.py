@@ -225,6 +225,50 @@ def _custom_objective(objective: Callable[[BatchResult], Any]) -> Callable[[Batc
     return fn
 
 
+def _objective(objective: Any, params: Params, at: At) -> Tuple[Callable[..., Any], str, str, bool]:
+    """(function of a batch and the At, unit, label, maximised?) of ``objective``: a
+    registry output's name or a function of a batch."""
+    if callable(objective):
+        return _custom_objective(objective), "", getattr(objective, "__name__", "custom"), False
+    fn, unit = objective_function(objective, params.MODEL, at)
+    return fn, unit, objective, get_output(objective).maximize
+
+
+def _search(candidates: "_Candidates", lims: List[Tuple[float, float]], seed: Any, maxiter: int, popsize: int,
+            tol: float, polish: bool, progress: bool) -> Tuple[Any, np.ndarray, float, List[float]]:
+    """Differential evolution over ``lims`` (one batch a generation), then the polish:
+    (scipy's result, the best point, its value, the best value of each generation)."""
+    from scipy.optimize import differential_evolution
+
+    history: List[float] = []
+    bar = progress_bar(progress, maxiter, "optimize", unit="generation")
+    sign = candidates.sign
+
+    def callback(intermediate_result):  # scipy's new-style callback: the name matters
+        history.append(sign * float(intermediate_result.fun))
+        bar.update(1)
+
+    # Both the search and the polish call the objective through scipy: the _Abort that
+    # carries an InputError through it is unwrapped for both, never shown to the user.
+    try:
+        try:
+            res = differential_evolution(
+                candidates, lims, seed=None if seed is None else normalize_seed(seed).generate_state(1)[0],
+                maxiter=maxiter, popsize=popsize, tol=tol, polish=False, vectorized=True, updating="deferred",
+                callback=callback)
+        finally:
+            bar.close()
+        x_best, f_best = res.x, float(res.fun)
+        if not np.isfinite(f_best):
+            raise SolveError(f"no candidate design could be solved: {candidates.first_failure or 'no solution'}"
+                             " (raise `max_steps`, or check the bounds)")
+        if polish:
+            x_best, f_best = _polish(candidates, x_best, f_best, lims)
+    except _Abort as abort:
+        raise abort.error from None
+    return res, x_best, f_best, history
+
+
 class _Candidates:
     """The objective of differential evolution: a (variables, S) array of candidates in,
     one value each out (its sign turned for a maximised output), every candidate solved
@@ -343,8 +387,6 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     progress : bool
         A progress bar of the generations on stderr when it is a terminal.
     """
-    from scipy.optimize import differential_evolution
-
     params = model_params(params, model)
     burst = Burst() if burst is None else burst
     if not isinstance(vary, Mapping) or not vary:
@@ -357,13 +399,7 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     maxiter = integer("maxiter", maxiter, low=1, high=10**6)
     polish = flag("polish", polish)
     popsize = integer("popsize", popsize, low=1, high=10**5)
-    maximize = False
-    if callable(objective):
-        fn, unit = _custom_objective(objective), ""
-        label = getattr(objective, "__name__", "custom")
-    else:
-        (fn, unit), label = objective_function(objective, params.MODEL, at), objective
-        maximize = get_output(objective).maximize
+    fn, unit, label, maximize = _objective(objective, params, at)
     # differential_evolution minimises: a maximised objective enters with its sign turned.
     sign = -1.0 if maximize else 1.0
 
@@ -375,32 +411,7 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
     check_memory("one generation of differential evolution", popsize * len(names) * n_per,
                  design_row_bytes(0, burst.rounds), "lower `popsize` or the robust population `n`")
     candidates = _Candidates(names, params, burst, population, n_per, fn, at, sign, stat, threads, solve_kw)
-    history: List[float] = []
-
-    bar = progress_bar(progress, maxiter, "optimize", unit="generation")
-
-    def callback(intermediate_result):  # scipy's new-style callback: the name matters
-        history.append(sign * float(intermediate_result.fun))
-        bar.update(1)
-
-    # Both the search and the polish call the objective through scipy: the _Abort that
-    # carries an InputError through it is unwrapped for both, never shown to the user.
-    try:
-        try:
-            res = differential_evolution(
-                candidates, lims, seed=None if seed is None else normalize_seed(seed).generate_state(1)[0],
-                maxiter=maxiter, popsize=popsize, tol=tol, polish=False, vectorized=True, updating="deferred",
-                callback=callback)
-        finally:
-            bar.close()
-        x_best, f_best = res.x, float(res.fun)
-        if not np.isfinite(f_best):
-            raise SolveError(f"no candidate design could be solved: {candidates.first_failure or 'no solution'}"
-                             " (raise `max_steps`, or check the bounds)")
-        if polish:
-            x_best, f_best = _polish(candidates, x_best, f_best, lims)
-    except _Abort as abort:
-        raise abort.error from None
+    res, x_best, f_best, history = _search(candidates, lims, seed, maxiter, popsize, tol, polish, progress)
     values = dict(zip(names, (float(v) for v in x_best)))
     base_x = np.array([base_value(n, params, burst) for n in names])
     inside = all(lo <= v <= hi for v, (lo, hi) in zip(base_x, lims))
