@@ -345,6 +345,9 @@ impl<
     }
 
     /// Solve rows `range`; false if `poll` asked to stop first (outputs incomplete).
+    /// One iteration is one attempted step of every lane, in four named steps: refill the
+    /// idle lanes, the delayed lanes' aim torques, the vector part (stages, solution and
+    /// error ratio), and each lane's judgement and what follows it.
     #[inline(always)]
     fn run(&mut self, range: Range<usize>) -> bool {
         let opts = self.cfg.opts;
@@ -358,154 +361,180 @@ impl<
                     return false;
                 }
             }
-            // Refill idle lanes; end those that cannot step (rare: scalar), then refill again.
-            let go = loop {
-                for l in 0..L {
-                    if !self.g.active[l] && next_row < range.end {
-                        self.start_row(l, next_row);
-                        next_row += 1;
-                    }
-                }
-                let attempt = self.g.ctl.before_attempt(&self.g.active, opts.max_steps);
-                if attempt.max_steps | attempt.underflow == 0 {
-                    break attempt.go;
-                }
-                for (l, status) in attempt.failures() {
-                    self.finish(l, status);
-                }
-            };
+            let go = self.refill(&mut next_row, range.end);
             if bits_of(&go) == 0 {
                 return true;
             }
-            // Any lane under delayed control: its stages read their history.
-            let delayed = (0..L).any(|l| go[l] && self.lanes[l].delayed.is_active());
-            let (tv, hv) = (self.g.ctl.t, self.g.ctl.h);
             // Every slot's time in every lane.
+            let (tv, hv) = (self.g.ctl.t, self.g.ctl.h);
             let mut stage_t = T::stages([0.0; L]);
-            let stage_t = stage_t.as_mut();
             for s in 1..T::S {
                 for l in 0..L {
-                    stage_t[s][l] = T::stage_time(s, tv[l], hv[l]);
+                    stage_t.as_mut()[s][l] = T::stage_time(s, tv[l], hv[l]);
                 }
             }
-            // The delayed lanes' aim torques at every stage of this attempt, lane by lane
-            // (scalar lookups in each lane's history); -0.0 for the passive lanes.
-            let mut aim_cols = T::stages([[-0.0; L]; 2]);
-            let aim_cols = aim_cols.as_mut();
-            if delayed {
-                for l in 0..L {
-                    let lane = &self.lanes[l];
-                    if go[l] && lane.delayed.is_active() {
-                        for s in 1..T::S {
-                            // Stages at the same node (c = 1 twice) share their torque.
-                            let a = if T::C[s] == T::C[s - 1] {
-                                Aim { pitch: aim_cols[s - 1][0][l], yaw: aim_cols[s - 1][1][l] }
-                            } else {
-                                lane.delayed.aim(stage_t[s][l])
-                            };
-                            aim_cols[s][0][l] = a.pitch;
-                            aim_cols[s][1][l] = a.yaw;
-                        }
-                    }
+            let aim_cols = self.aim_columns(&go, stage_t.as_ref());
+            let (y_new, err) = self.attempt(stage_t.as_ref(), aim_cols.as_ref(), &hv, &opts);
+            self.judge(&go, &y_new, &err, &hv);
+        }
+    }
+
+    /// Start rows in the idle lanes; end those that cannot step (rare: scalar), then refill
+    /// again. The lanes that attempt a step.
+    #[inline(always)]
+    fn refill(&mut self, next_row: &mut usize, end: usize) -> [bool; L] {
+        loop {
+            for l in 0..L {
+                if !self.g.active[l] && *next_row < end {
+                    self.start_row(l, *next_row);
+                    *next_row += 1;
                 }
             }
-            // Vector part: the new stages, the propagated solution and the error ratio.
-            let g = &mut self.g;
-            let k = g.k.as_mut();
-            let last = T::S - 1;
-            for s in 1..T::S {
-                let mut ys = g.y;
-                for j in 0..s {
-                    let a = T::A[s][j];
-                    if a != 0.0 {
-                        for c in 0..N {
-                            for l in 0..L {
-                                ys[c][l] += k[j][c][l] * (a * hv[l]);
-                            }
-                        }
-                    }
-                }
-                let aim = Aim { pitch: F(aim_cols[s][0]), yaw: F(aim_cols[s][1]) };
-                let drive = Drive { gas: g.piece.gas(F(stage_t[s])), aim };
-                k[s] = <R::Model as Dynamics<N>>::rhs_lanes(&g.coef, drive, &ys);
+            let attempt = self.g.ctl.before_attempt(&self.g.active, self.cfg.opts.max_steps);
+            if attempt.max_steps | attempt.underflow == 0 {
+                return attempt.go;
             }
-            let mut y_new = g.y;
-            for j in 0..last {
-                if T::B[j] != 0.0 {
-                    for c in 0..N {
-                        for l in 0..L {
-                            y_new[c][l] += k[j][c][l] * (T::B[j] * hv[l]);
-                        }
-                    }
-                }
-            }
-            // The error ratio lane by lane: `rk::error_ratio`'s terms, summed per lane.
-            let mut err = [0.0; L];
-            {
-                let mut sums = [[0.0; L]; 2];
-                for c in 0..N {
-                    for l in 0..L {
-                        let [e0, e1] = error_terms::<T>(|j| k[j][c][l], g.y[c][l], y_new[c][l], hv[l], &opts);
-                        sums[0][l] += e0;
-                        sums[1][l] += e1;
-                    }
-                }
-                for l in 0..L {
-                    err[l] = T::error_ratio([sums[0][l], sums[1][l]], hv[l], N);
-                }
-            }
-            // The steps' load quantities, for every lane at once (an accepted step adds its share).
-            let loads = LaneLoads::of::<R::Model, N>(
-                &self.g.coef,
-                &hv,
-                [&self.g.y, &y_new],
-                [&self.g.k.as_ref()[0], &self.g.k.as_ref()[last]],
-            );
-            // The step control of every lane at once: the controller's ln and exps, the
-            // accept/reject decision and the next step, as selects over the lanes.
-            let ctl = &mut self.g.ctl;
-            ctl.add_evaluations(&go, last as u64);
-            let fac = Factors::of::<T>(&err, ctl.ln_facold());
-            let ends = ctl.ends_segment();
-            let (accepted, t_new) = ctl.judge::<T>(&err, &fac, &go);
-            // The accepted lanes' checks and observers, lane by lane.
-            let mut moved = accepted;
-            for l in lanes_of(bits_of(&accepted)) {
-                let yn = lane_state(&y_new, l);
-                let status = if !yn.iter().all(|v| v.is_finite()) {
-                    Status::NonFiniteState
-                } else if self.lanes[l].delayed.lost(&yn) {
-                    Status::ClosedLoopUnstable
-                } else {
-                    let yo = lane_state(&self.g.y, l);
-                    self.observe(l, t_new[l], &yo, &yn, &loads.lane(l));
-                    continue;
-                };
-                moved[l] = false;
+            for (l, status) in attempt.failures() {
                 self.finish(l, status);
             }
-            // The moved lanes take their new state and FSAL slot (a blend over the columns).
-            let g = &mut self.g;
-            let k = g.k.as_mut();
-            for c in 0..N {
-                for l in 0..L {
-                    g.y[c][l] = if moved[l] { y_new[c][l] } else { g.y[c][l] };
-                    k[0][c][l] = if moved[l] { k[last][c][l] } else { k[0][c][l] };
+        }
+    }
+
+    /// The delayed lanes' aim torques (pitch, yaw) at every stage of this attempt, lane by
+    /// lane (scalar lookups in each lane's history); -0.0 for the passive lanes.
+    #[inline(always)]
+    fn aim_columns(&self, go: &[bool; L], stage_t: &[[f64; L]]) -> T::Stages<[[f64; L]; 2]> {
+        let mut aim_cols = T::stages([[-0.0; L]; 2]);
+        if !(0..L).any(|l| go[l] && self.lanes[l].delayed.is_active()) {
+            return aim_cols;
+        }
+        let cols = aim_cols.as_mut();
+        for l in 0..L {
+            let lane = &self.lanes[l];
+            if go[l] && lane.delayed.is_active() {
+                for s in 1..T::S {
+                    // Stages at the same node (c = 1 twice) share their torque.
+                    let a = if T::C[s] == T::C[s - 1] {
+                        Aim { pitch: cols[s - 1][0][l], yaw: cols[s - 1][1][l] }
+                    } else {
+                        lane.delayed.aim(stage_t[s][l])
+                    };
+                    cols[s][0][l] = a.pitch;
+                    cols[s][1][l] = a.yaw;
                 }
             }
-            g.ctl.advance(&moved, &t_new);
-            // Lanes at their segment's end go on to the next segment, or finish.
-            for l in lanes_of(bits_of(&moved) & ends) {
-                let lane = &mut self.lanes[l];
-                let (h_first, rejected) = self.g.ctl.first_step(l);
-                lane.walk.learn(&lane.seg, h_first, rejected);
-                match lane.walk.next(&lane.burst, self.cfg.t_end) {
-                    Some(seg) => {
-                        lane.seg = seg;
-                        self.begin_segment(l);
+        }
+        aim_cols
+    }
+
+    /// The vector part: the new stages, the propagated solution and each lane's error ratio
+    /// (`rk::error_ratio`'s terms, summed per lane).
+    #[inline(always)]
+    fn attempt(
+        &mut self,
+        stage_t: &[[f64; L]],
+        aim_cols: &[[[f64; L]; 2]],
+        hv: &[f64; L],
+        opts: &Options,
+    ) -> (Cols<L, N>, [f64; L]) {
+        let g = &mut self.g;
+        let k = g.k.as_mut();
+        let last = T::S - 1;
+        for s in 1..T::S {
+            let mut ys = g.y;
+            for j in 0..s {
+                let a = T::A[s][j];
+                if a != 0.0 {
+                    for c in 0..N {
+                        for l in 0..L {
+                            ys[c][l] += k[j][c][l] * (a * hv[l]);
+                        }
                     }
-                    None => self.finish(l, Status::Success),
                 }
+            }
+            let aim = Aim { pitch: F(aim_cols[s][0]), yaw: F(aim_cols[s][1]) };
+            let drive = Drive { gas: g.piece.gas(F(stage_t[s])), aim };
+            k[s] = <R::Model as Dynamics<N>>::rhs_lanes(&g.coef, drive, &ys);
+        }
+        let mut y_new = g.y;
+        for j in 0..last {
+            if T::B[j] != 0.0 {
+                for c in 0..N {
+                    for l in 0..L {
+                        y_new[c][l] += k[j][c][l] * (T::B[j] * hv[l]);
+                    }
+                }
+            }
+        }
+        let mut err = [0.0; L];
+        let mut sums = [[0.0; L]; 2];
+        for c in 0..N {
+            for l in 0..L {
+                let [e0, e1] = error_terms::<T>(|j| k[j][c][l], g.y[c][l], y_new[c][l], hv[l], opts);
+                sums[0][l] += e0;
+                sums[1][l] += e1;
+            }
+        }
+        for l in 0..L {
+            err[l] = T::error_ratio([sums[0][l], sums[1][l]], hv[l], N);
+        }
+        (y_new, err)
+    }
+
+    /// The step control of every lane at once (the controller's ln and exps, accept or
+    /// reject and the next step, as selects over the lanes); then, lane by lane, the
+    /// accepted steps' checks and observers, the moved lanes' new state and FSAL slot, and
+    /// the lanes at their segment's end on to the next segment, or finished.
+    #[inline(always)]
+    fn judge(&mut self, go: &[bool; L], y_new: &Cols<L, N>, err: &[f64; L], hv: &[f64; L]) {
+        let last = T::S - 1;
+        // The steps' load quantities, for every lane at once (an accepted step adds its share).
+        let loads = LaneLoads::of::<R::Model, N>(
+            &self.g.coef,
+            hv,
+            [&self.g.y, y_new],
+            [&self.g.k.as_ref()[0], &self.g.k.as_ref()[last]],
+        );
+        let ctl = &mut self.g.ctl;
+        ctl.add_evaluations(go, last as u64);
+        let fac = Factors::of::<T>(err, ctl.ln_facold());
+        let ends = ctl.ends_segment();
+        let (accepted, t_new) = ctl.judge::<T>(err, &fac, go);
+        let mut moved = accepted;
+        for l in lanes_of(bits_of(&accepted)) {
+            let yn = lane_state(y_new, l);
+            let status = if !yn.iter().all(|v| v.is_finite()) {
+                Status::NonFiniteState
+            } else if self.lanes[l].delayed.lost(&yn) {
+                Status::ClosedLoopUnstable
+            } else {
+                let yo = lane_state(&self.g.y, l);
+                self.observe(l, t_new[l], &yo, &yn, &loads.lane(l));
+                continue;
+            };
+            moved[l] = false;
+            self.finish(l, status);
+        }
+        // The moved lanes take their new state and FSAL slot (a blend over the columns).
+        let g = &mut self.g;
+        let k = g.k.as_mut();
+        for c in 0..N {
+            for l in 0..L {
+                g.y[c][l] = if moved[l] { y_new[c][l] } else { g.y[c][l] };
+                k[0][c][l] = if moved[l] { k[last][c][l] } else { k[0][c][l] };
+            }
+        }
+        g.ctl.advance(&moved, &t_new);
+        for l in lanes_of(bits_of(&moved) & ends) {
+            let lane = &mut self.lanes[l];
+            let (h_first, rejected) = self.g.ctl.first_step(l);
+            lane.walk.learn(&lane.seg, h_first, rejected);
+            match lane.walk.next(&lane.burst, self.cfg.t_end) {
+                Some(seg) => {
+                    lane.seg = seg;
+                    self.begin_segment(l);
+                }
+                None => self.finish(l, Status::Success),
             }
         }
     }

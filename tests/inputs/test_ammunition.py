@@ -19,7 +19,7 @@ def test_two_cartridges_by_hand():
     assert b.impulse == pytest.approx(6.3696, abs=1e-4)
     assert b.barrel_time == pytest.approx(2 * 20 * 0.0254 / v, rel=1e-12) and b.shape == "bore-exp"
     assert b.duration == pytest.approx(3 * b.barrel_time)
-    c = Cartridge.of(bullet_mass=9.53, muzzle_velocity=838.0, charge_mass=2.98, barrel_length=0.559,
+    c = Cartridge.of(bullet_mass_g=9.53, muzzle_velocity=838.0, charge_mass_g=2.98, barrel_length=0.559,
                      gas_velocity_factor=1.5)
     assert c.impulse == pytest.approx(9.53e-3 * 838 + 2.98e-3 * 1.5 * 838, rel=1e-12)  # 11.72 N s
     v_free, e_free = c.free_recoil(4.1)
@@ -32,9 +32,9 @@ def test_two_cartridges_by_hand():
 
 
 def test_units_are_never_guessed():
-    with pytest.raises(sf.InputError, match="exactly one of `bullet_mass` or `bullet_mass_gr`"):
-        sf.Burst.from_cartridge(muzzle_velocity=900, charge_mass=1.7, barrel_length=0.5)
-    with pytest.raises(sf.InputError, match="not \\['bullet_mass', 'bullet_mass_gr'\\]"):
+    with pytest.raises(sf.InputError, match="exactly one of `bullet_mass_g` or `bullet_mass_gr`"):
+        sf.Burst.from_cartridge(muzzle_velocity=900, charge_mass_g=1.7, barrel_length=0.5)
+    with pytest.raises(sf.InputError, match="not \\['bullet_mass_g', 'bullet_mass_gr'\\]"):
         sf.Burst.from_cartridge(4.0, 900, 1.7, 0.5, bullet_mass_gr=62)
     with pytest.raises(sf.InputError, match="not both"):
         sf.Burst.from_cartridge(4.0, cartridge="5.56x45-M855")
@@ -77,7 +77,7 @@ def test_cli_and_scenario_file_take_ammunition(tmp_path, capsys):
     d = json.loads(capsys.readouterr().out)
     res = sf.simulate(burst=sf.Burst.from_cartridge(cartridge="5.56x45-M855"))
     assert d["theta_end_mrad"] == pytest.approx(1e3 * res.theta_end, rel=1e-12)
-    assert main(["simulate", "--bullet-mass", "9.53", "--muzzle-velocity", "838", "--charge-mass", "2.98",
+    assert main(["simulate", "--bullet-mass-g", "9.53", "--muzzle-velocity", "838", "--charge-mass-g", "2.98",
                  "--barrel-length", "0.559", "--rate-rpm", "550", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     want = sf.simulate(burst=sf.Burst.from_cartridge(9.53, 838.0, 2.98, 0.559, rate_rpm=550))

@@ -108,12 +108,12 @@ def test_free_recoil_and_the_batch_agree_with_single_solves():
         for name in ("peak_shoulder_force", "shoulder_force_time", "shoulder_impulse", "dissipated_recoil",
                      "dissipated_pitch", "energy_stored"):
             assert getattr(b, name)[i] == getattr(one, name), name
-        np.testing.assert_allclose(b.shoulder_force()[i], one.shoulder_force, rtol=1e-15)
+        np.testing.assert_allclose(b.shoulder_force[i], one.shoulder_force, rtol=1e-15)
         np.testing.assert_allclose(one.shoulder_force, k1 * (0.205 - one.x) - 300.0 * one.xdot)
     frame = b.to_frame()
     assert {"peak_shoulder_force", "energy_absorbed", "free_recoil_energy"} <= set(frame.columns)
     with pytest.raises(sf.InputError, match="t_eval"):
-        sf.simulate_batch({"K1": [1500.0]}).shoulder_force()
+        sf.simulate_batch({"K1": [1500.0]}).shoulder_force
 
 
 def test_failed_solves_report_nan_loads():

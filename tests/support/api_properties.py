@@ -174,12 +174,13 @@ def test_target_field(name, value, shape, range_m):
 
 
 @SETTINGS
-@given(st.sampled_from(["bullet_mass", "muzzle_velocity", "charge_mass", "barrel_length", "gas_velocity_factor",
+@given(st.sampled_from(["bullet_mass_g", "muzzle_velocity", "charge_mass_g", "barrel_length", "gas_velocity_factor",
                         "bullet_mass_gr", "muzzle_velocity_fps", "duration", "cartridge"]), anything)
 def test_cartridge_field(name, value):
-    kw = {"bullet_mass": 4.0, "muzzle_velocity": 915.0, "charge_mass": 1.7, "barrel_length": 0.5}
+    kw = {"bullet_mass_g": 4.0, "muzzle_velocity": 915.0, "charge_mass_g": 1.7, "barrel_length": 0.5}
     if name.endswith(("_gr", "_fps")):
-        kw.pop(name.rsplit("_", 1)[0])
+        base = name.rsplit("_", 1)[0]
+        kw.pop(base + "_g" if base + "_g" in kw else base)
     if name == "cartridge":
         kw = {}
     kw[name] = value

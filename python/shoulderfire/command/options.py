@@ -171,10 +171,10 @@ THREADS = Opt("threads", "worker threads, 1 to 4 per CPU (default: all cores)", 
 AMMUNITION = (
     Opt("cartridge", "a named cartridge (its sources in shoulderfire.inputs.ammunition)", str,
         choices=tuple(CARTRIDGES)),
-    Opt("bullet_mass", "bullet mass (g)", float),
+    Opt("bullet_mass_g", "bullet mass (g)", float),
     Opt("muzzle_velocity", "muzzle velocity (m/s): a cartridge's, or alone the bullets' launch speed "
         f"(default {BURST_DEFAULTS['muzzle_velocity']:g})", float),
-    Opt("charge_mass", "propellant charge mass (g)", float),
+    Opt("charge_mass_g", "propellant charge mass (g)", float),
     Opt("barrel_length", "barrel length (m)", float),
     Opt("gas_velocity_factor", "powder gas velocity / muzzle velocity (default 1.75)", float),
     Opt("pressure", "breech-pressure curve, CSV with 't (ms), pressure (MPa)' columns", str, metavar="FILE.csv"),

@@ -148,19 +148,19 @@ class Cartridge:
                       source=self.ballistics_source)
 
     @classmethod
-    def of(cls, *, bullet_mass: Optional[float] = None, bullet_mass_gr: Optional[float] = None,
+    def of(cls, *, bullet_mass_g: Optional[float] = None, bullet_mass_gr: Optional[float] = None,
            muzzle_velocity: Optional[float] = None, muzzle_velocity_fps: Optional[float] = None,
-           charge_mass: Optional[float] = None, charge_mass_gr: Optional[float] = None,
+           charge_mass_g: Optional[float] = None, charge_mass_gr: Optional[float] = None,
            barrel_length: Optional[float] = None, barrel_length_in: Optional[float] = None,
            gas_velocity_factor: float = 1.75) -> "Cartridge":
-        """A cartridge from the units users give: ``bullet_mass`` (g) or
+        """A cartridge from the units users give: ``bullet_mass_g`` (g) or
         ``bullet_mass_gr`` (grains); ``muzzle_velocity`` (m/s) or ``muzzle_velocity_fps``
-        (ft/s); ``charge_mass`` (g) or ``charge_mass_gr`` (grains); ``barrel_length`` (m)
+        (ft/s); ``charge_mass_g`` (g) or ``charge_mass_gr`` (grains); ``barrel_length`` (m)
         or ``barrel_length_in`` (inches). Exactly one of each pair."""
         return cls(
-            bullet_mass=_one_of("bullet mass", {"bullet_mass": (bullet_mass, GRAM),
+            bullet_mass=_one_of("bullet mass", {"bullet_mass_g": (bullet_mass_g, GRAM),
                                                 "bullet_mass_gr": (bullet_mass_gr, GRAIN)}),
-            charge_mass=_one_of("charge mass", {"charge_mass": (charge_mass, GRAM),
+            charge_mass=_one_of("charge mass", {"charge_mass_g": (charge_mass_g, GRAM),
                                                 "charge_mass_gr": (charge_mass_gr, GRAIN)}),
             muzzle_velocity=_one_of("muzzle velocity", {"muzzle_velocity": (muzzle_velocity, 1.0),
                                                         "muzzle_velocity_fps": (muzzle_velocity_fps, FOOT)}),

@@ -168,8 +168,8 @@ class Burst:
                    table=(tuple(t_arr.tolist()), tuple(f_arr.tolist())))
 
     @classmethod
-    def from_cartridge(cls, bullet_mass: Optional[float] = None, muzzle_velocity: Optional[float] = None,
-                       charge_mass: Optional[float] = None, barrel_length: Optional[float] = None,
+    def from_cartridge(cls, bullet_mass_g: Optional[float] = None, muzzle_velocity: Optional[float] = None,
+                       charge_mass_g: Optional[float] = None, barrel_length: Optional[float] = None,
                        gas_velocity_factor: Optional[float] = None, *, bullet_mass_gr: Optional[float] = None,
                        charge_mass_gr: Optional[float] = None, muzzle_velocity_fps: Optional[float] = None,
                        barrel_length_in: Optional[float] = None, cartridge: Any = None, shape: str = "bore-exp",
@@ -178,13 +178,13 @@ class Burst:
 
         Parameters
         ----------
-        bullet_mass : float, or str / Cartridge
+        bullet_mass_g : float, or str / Cartridge
             Bullet mass (g); or ``bullet_mass_gr`` in grains. A cartridge's name (or a
             :class:`~shoulderfire.inputs.ammunition.Cartridge`) here is taken as ``cartridge``:
             ``Burst.from_cartridge("5.56x45-M855")``.
         muzzle_velocity : float
             Muzzle velocity (m/s); or ``muzzle_velocity_fps`` in ft/s.
-        charge_mass : float
+        charge_mass_g : float
             Propellant charge mass (g); or ``charge_mass_gr`` in grains.
         barrel_length : float
             Barrel length (m); or ``barrel_length_in`` in inches.
@@ -215,12 +215,12 @@ class Burst:
         from .ammunition import Cartridge
         from .ammunition import cartridge as named
 
-        if isinstance(bullet_mass, (str, Cartridge)):  # from_cartridge("5.56x45-M855")
+        if isinstance(bullet_mass_g, (str, Cartridge)):  # from_cartridge("5.56x45-M855")
             if cartridge is not None:
                 raise InputError("give the cartridge once: by name first or as `cartridge=`, not both")
-            bullet_mass, cartridge = None, bullet_mass
-        numbers = dict(bullet_mass=bullet_mass, bullet_mass_gr=bullet_mass_gr, muzzle_velocity=muzzle_velocity,
-                       muzzle_velocity_fps=muzzle_velocity_fps, charge_mass=charge_mass,
+            bullet_mass_g, cartridge = None, bullet_mass_g
+        numbers = dict(bullet_mass_g=bullet_mass_g, bullet_mass_gr=bullet_mass_gr, muzzle_velocity=muzzle_velocity,
+                       muzzle_velocity_fps=muzzle_velocity_fps, charge_mass_g=charge_mass_g,
                        charge_mass_gr=charge_mass_gr, barrel_length=barrel_length, barrel_length_in=barrel_length_in)
         if cartridge is not None:
             if any(v is not None for v in numbers.values()):

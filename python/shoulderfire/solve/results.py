@@ -589,6 +589,7 @@ class BatchResult(ShortRepr):
         """Energy the shooter's body absorbs (J): dissipated, plus stored at t_end."""
         return self.energy_dissipated + self.energy_stored
 
+    @property
     def shoulder_force(self) -> np.ndarray:
         """The shoulder force F_s = K1 (X0 - x) - C1 x_dot (N) at each time of ``t_eval``:
         shape (N, len(t_eval)); needs ``t_eval``."""
