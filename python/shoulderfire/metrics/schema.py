@@ -50,7 +50,11 @@ def one_solve(out: Mapping[str, Any], model: str) -> Dict[str, Any]:
     """The engine fields of one solve from the core's dict: Python floats and ints for
     its scalars, arrays for the rest."""
     convert: Dict[str, Callable[[Any], Any]] = {"real": float, "count": int, "status": int, "state": np.asarray}
-    return {c.name: out[c.name] if c.kind == "shot" else convert[c.kind](out[c.name][0]) for c in columns(model)}
+    fields = {c.name: out[c.name] if c.kind == "shot" else convert[c.kind](out[c.name][0]) for c in columns(model)}
+    if model != "spatial":  # the planar model's yaw outputs: zeros, so that every field is always set
+        shots = np.shape(fields["shot_angles"])
+        fields.update({c.name: np.zeros(shots) if c.kind == "shot" else 0.0 for c in yaw_only()})
+    return fields
 
 
 def mark_failed(fields: Dict[str, Any], rows: Any, model: str) -> None:
@@ -69,6 +73,12 @@ def mark_failed(fields: Dict[str, Any], rows: Any, model: str) -> None:
 
 
 def batch(out: Mapping[str, Any], model: str) -> Dict[str, np.ndarray]:
-    """The engine fields of a batch from the core's dict (one array per output)."""
-    return {c.name: out[c.name] for c in columns(model)}
+    """The engine fields of a batch from the core's dict (one array per output); the
+    planar model's yaw outputs are read-only zeros that take no memory."""
+    fields = {c.name: out[c.name] for c in columns(model)}
+    if model != "spatial":
+        for c in yaw_only():
+            like = fields["shot_angles"] if c.kind == "shot" else fields["theta_end"]
+            fields[c.name] = np.broadcast_to(np.float64(0.0), np.shape(like))
+    return fields
 

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import enum
-import math
 from dataclasses import dataclass
 from typing import Any, Dict, Optional
 
@@ -134,30 +133,27 @@ class SimulationResult(ShortRepr):
     message: str
     params: Params
     burst: Burst
+    # Every engine output is always set (the planar model's yaw outputs as zeros):
+    # metrics.schema.one_solve builds them all.
+    shot_angles_h: np.ndarray
+    launch_angles: np.ndarray
+    launch_angles_h: np.ndarray
+    psi_end: float
+    peak_yaw: float
+    peak_shoulder_force: float
+    shoulder_force_time: float
+    shoulder_impulse: float
+    dissipated_recoil: float
+    dissipated_pitch: float
+    dissipated_yaw: float
+    energy_stored: float
+    y_end: np.ndarray
+    t_reached: float
+    nhistory: int
     #: The solve's gravity mode, end time (s) and integrator.
     gravity: str = "compensated"
     t_end: float = 0.3
     method: str = "dopri5"
-    shot_angles_h: np.ndarray = None  # type: ignore[assignment]  # planar: zeros, set by __post_init__
-    launch_angles: np.ndarray = None  # type: ignore[assignment]  # set by the solve
-    launch_angles_h: np.ndarray = None  # type: ignore[assignment]  # planar: zeros, set by __post_init__
-    psi_end: float = 0.0
-    peak_yaw: float = 0.0
-    peak_shoulder_force: float = math.nan
-    shoulder_force_time: float = math.nan
-    shoulder_impulse: float = math.nan
-    dissipated_recoil: float = math.nan
-    dissipated_pitch: float = math.nan
-    dissipated_yaw: float = 0.0
-    energy_stored: float = math.nan
-    y_end: np.ndarray = None  # type: ignore[assignment]  # set by the solve
-    t_reached: float = math.nan
-    nhistory: int = 0
-
-    def __post_init__(self) -> None:
-        for c in schema.yaw_only():
-            if c.kind == "shot" and getattr(self, c.name) is None:  # planar: zeros (rounds values)
-                object.__setattr__(self, c.name, np.zeros(self.shot_angles.shape))
 
     @property
     def model(self) -> str:
@@ -516,34 +512,29 @@ class BatchResult(ShortRepr):
     nrejected: np.ndarray
     status: np.ndarray
     t_reached: np.ndarray
+    # Every engine output is always set (the planar model's yaw outputs as read-only
+    # zeros): metrics.schema.batch builds them all; the free recoil comes from the burst.
+    shot_angles_h: np.ndarray
+    launch_angles: np.ndarray
+    launch_angles_h: np.ndarray
+    psi_end: np.ndarray
+    peak_yaw: np.ndarray
+    dissipated_yaw: np.ndarray
+    peak_shoulder_force: np.ndarray
+    shoulder_force_time: np.ndarray
+    shoulder_impulse: np.ndarray
+    dissipated_recoil: np.ndarray
+    dissipated_pitch: np.ndarray
+    energy_stored: np.ndarray
+    free_recoil_velocity: np.ndarray
+    free_recoil_energy: np.ndarray
+    nhistory: np.ndarray
     samples: Optional[np.ndarray] = None
     t_eval: Optional[np.ndarray] = None
     model: str = "planar"
     method: str = "dopri5"
-    # Planar: read-only zeros, set by __post_init__.
-    shot_angles_h: np.ndarray = None  # type: ignore[assignment]
-    launch_angles: np.ndarray = None  # type: ignore[assignment]
-    launch_angles_h: np.ndarray = None  # type: ignore[assignment]
-    psi_end: np.ndarray = None  # type: ignore[assignment]
-    peak_yaw: np.ndarray = None  # type: ignore[assignment]
-    dissipated_yaw: np.ndarray = None  # type: ignore[assignment]
-    peak_shoulder_force: np.ndarray = None  # type: ignore[assignment]
-    shoulder_force_time: np.ndarray = None  # type: ignore[assignment]
-    shoulder_impulse: np.ndarray = None  # type: ignore[assignment]
-    dissipated_recoil: np.ndarray = None  # type: ignore[assignment]
-    dissipated_pitch: np.ndarray = None  # type: ignore[assignment]
-    energy_stored: np.ndarray = None  # type: ignore[assignment]
-    free_recoil_velocity: np.ndarray = None  # type: ignore[assignment]
-    free_recoil_energy: np.ndarray = None  # type: ignore[assignment]
-    nhistory: np.ndarray = None  # type: ignore[assignment]
     params: Optional[np.ndarray] = None
     muzzle_velocity: Optional[np.ndarray] = None
-
-    def __post_init__(self) -> None:
-        for c in schema.yaw_only():
-            if getattr(self, c.name) is None:  # planar: read-only zeros that take no memory
-                like = self.shot_angles if c.kind == "shot" else self.theta_end
-                object.__setattr__(self, c.name, np.broadcast_to(np.float64(0.0), like.shape))
 
     def __len__(self) -> int:
         return int(self.theta_end.shape[0])
