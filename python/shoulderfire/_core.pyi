@@ -10,7 +10,8 @@ __all__ = [
     "CoreBurst", "SolverOptions", "InputError", "MAX_THREADS", "__version__", "N_BURST_COLS", "PARAM_NAMES",
     "GRAVITY_MODES",
     "METHODS", "SHAPES", "MODELS", "SOLVER_DEFAULTS", "PARAM_DEFAULTS", "BURST_DEFAULTS", "RESULTS", "simulate_batch",
-    "simulate_one", "param_names", "rhs", "hit_distribution", "status_codes", "t_end_after", "validate_params",
+    "simulate_one", "param_names", "rhs", "hit_distribution", "status_codes", "t_end_after", "shoulder_force",
+    "validate_params",
 ]
 
 PARAM_NAMES: List[str]
@@ -56,6 +57,9 @@ class CoreBurst:
     ) -> "CoreBurst": ...
     def breakpoints(self, t_end: float) -> npt.NDArray[np.float64]: ...
     def force(self, t: npt.NDArray[np.float64], t_end: float) -> npt.NDArray[np.float64]: ...
+    @property
+    def period(self) -> float: ...
+    def shot_times(self, exit: bool = False) -> npt.NDArray[np.float64]: ...
 
 @final
 class SolverOptions:
@@ -107,3 +111,10 @@ def hit_distribution(
 ) -> npt.NDArray[np.float64]: ...
 def status_codes() -> List[Tuple[int, str, str]]: ...
 def t_end_after(rounds: int, rate_rpm: float) -> float: ...
+def shoulder_force(
+    k1: npt.NDArray[np.float64],
+    c1: npt.NDArray[np.float64],
+    x0: npt.NDArray[np.float64],
+    x: npt.NDArray[np.float64],
+    xdot: npt.NDArray[np.float64],
+) -> npt.NDArray[np.float64]: ...

@@ -82,4 +82,19 @@ impl CoreBurst {
         let f = py.detach(|| burst.force_many(&t, t_end))?;
         Ok(f.into_pyarray(py))
     }
+
+    /// Time between shot starts, 60 / rate_rpm (s).
+    #[getter]
+    fn period(&self) -> f64 {
+        self.inner.period()
+    }
+
+    /// Each shot's start (s), and with `exit` its muzzle exit: the core's burst timing.
+    #[pyo3(signature = (exit=false))]
+    fn shot_times<'py>(&self, py: Python<'py>, exit: bool) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let b = &self.inner;
+        let mut out = crate::error::try_vec_with_capacity("shot times", b.rounds)?;
+        out.extend((0..b.rounds).map(|k| if exit { b.muzzle_exit(k) } else { b.shot_time(k) }));
+        Ok(out.into_pyarray(py))
+    }
 }

@@ -23,7 +23,7 @@ use crate::models::control::Aim;
 use crate::models::device::{Device, Gas};
 use crate::models::dynamics::{Drive, Dynamics};
 use crate::models::gravity::Gravity;
-use crate::models::params::PARAM_NAMES;
+use crate::models::params::{self, PARAM_NAMES};
 use crate::models::planar::{Planar, N_PLANAR};
 use crate::models::pulse::{PulseShape, Table};
 use crate::models::spatial::{Spatial, SpatialParams, N_SPATIAL, YAW_PARAM_NAMES};
@@ -110,6 +110,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(hits::hit_distribution, m)?)?;
     m.add_function(wrap_pyfunction!(status_codes, m)?)?;
     m.add_function(wrap_pyfunction!(t_end_after, m)?)?;
+    m.add_function(wrap_pyfunction!(shoulder_force, m)?)?;
     #[cfg(feature = "test-hooks")]
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())

@@ -275,3 +275,24 @@ pub(super) fn status_codes() -> Vec<(u8, &'static str, &'static str)> {
 pub(super) fn t_end_after(rounds: usize, rate_rpm: f64) -> f64 {
     Burst::t_end_after(rounds, rate_rpm)
 }
+
+/// The shoulder force K1 (X0 - x) - C1 x_dot (N), elementwise over equal-length arrays:
+/// the core's formula, the one the engine's loads use.
+#[pyfunction]
+pub(super) fn shoulder_force<'py>(
+    py: Python<'py>,
+    k1: PyReadonlyArray1<'_, f64>,
+    c1: PyReadonlyArray1<'_, f64>,
+    x0: PyReadonlyArray1<'_, f64>,
+    x: PyReadonlyArray1<'_, f64>,
+    xdot: PyReadonlyArray1<'_, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let cols = [k1.as_array(), c1.as_array(), x0.as_array(), x.as_array(), xdot.as_array()];
+    let n = cols[0].len();
+    if cols.iter().any(|c| c.len() != n) {
+        return Err(InputError::new_err("shoulder_force: the five arrays need equal lengths"));
+    }
+    let mut out = crate::error::try_vec_with_capacity("shoulder forces", n)?;
+    out.extend((0..n).map(|i| params::shoulder_force(cols[0][i], cols[1][i], cols[2][i], cols[3][i], cols[4][i])));
+    Ok(out.into_pyarray(py))
+}

@@ -95,3 +95,20 @@ def test_the_explorer_reads_its_defaults_from_the_same_homes():
     assert by_key["method"].choices == tuple(_core.METHODS)
     for key in ("rounds", "impulse", "rate_rpm", "barrel_time", "muzzle_velocity", "eta"):
         assert by_key[key].default == BURST_DEFAULTS[key] == _core.BURST_DEFAULTS[key]
+
+
+def test_the_burst_timing_and_the_shoulder_force_are_the_cores():
+    """The Python burst reads its timing from the core, and the results their shoulder
+    force: both equal the formulas written out here (k x 60 / rate; K1 (X0 - x) - C1 x_dot)."""
+    import numpy as np
+
+    b = sf.Burst(rounds=7, rate_rpm=857.0, barrel_time=0.9e-3)
+    period = 60.0 / 857.0
+    assert b.period == period
+    np.testing.assert_array_equal(b.shot_times, np.arange(7) * period)
+    np.testing.assert_array_equal(b.muzzle_exit_times, np.arange(7) * period + 0.9e-3)
+    res = sf.simulate(sf.Params(K1=2500.0, C1=250.0))
+    np.testing.assert_array_equal(res.shoulder_force, 2500.0 * (0.205 - res.x) - 250.0 * res.xdot)
+    batch = sf.simulate_batch({"K1": [1800.0, 2600.0]}, t_eval=np.linspace(0.0, 0.3, 31))
+    x, xdot = batch.samples[:, 0], batch.samples[:, 2]
+    np.testing.assert_array_equal(batch.shoulder_force, np.array([[1800.0], [2600.0]]) * (0.205 - x) - 300.0 * xdot)

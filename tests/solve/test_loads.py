@@ -113,7 +113,7 @@ def test_free_recoil_and_the_batch_agree_with_single_solves():
     frame = b.to_frame()
     assert {"peak_shoulder_force", "energy_absorbed", "free_recoil_energy"} <= set(frame.columns)
     with pytest.raises(sf.InputError, match="t_eval"):
-        sf.simulate_batch({"K1": [1500.0]}).shoulder_force
+        _ = sf.simulate_batch({"K1": [1500.0]}).shoulder_force
 
 
 def test_failed_solves_report_nan_loads():

@@ -297,13 +297,13 @@ class Burst:
 
     @property
     def period(self) -> float:
-        """Time between shot starts (s)."""
-        return 60.0 / self.rate_rpm
+        """Time between shot starts, 60 / rate_rpm (s): the core's."""
+        return self._core.period
 
     @property
     def shot_times(self) -> np.ndarray:
-        """Start time of each shot (s)."""
-        return np.arange(self.rounds) * self.period
+        """Start time of each shot (s): the core's timing."""
+        return self._core.shot_times()
 
     @property
     def jet_impulse(self) -> float:
@@ -332,8 +332,8 @@ class Burst:
 
     @property
     def muzzle_exit_times(self) -> np.ndarray:
-        """Muzzle exit time of each shot, shot start + barrel_time (s)."""
-        return self.shot_times + self.barrel_time
+        """Muzzle exit time of each shot, shot start + barrel_time (s): the core's timing."""
+        return self._core.shot_times(exit=True)
 
     def breakpoints(self, t_end: float = 0.3) -> np.ndarray:
         """Every pulse start, end, kink and table knot in [0, t_end] (s)."""

@@ -27,8 +27,11 @@ LOAD_FIELDS = tuple(c.name for c in schema.RESULTS.values()
 
 def shoulder_force(k1: Any, c1: Any, x0: Any, x: Any, xdot: Any) -> np.ndarray:
     """The force of the weapon on the shoulder, K1 (X0 - x) - C1 x_dot (N; positive
-    pushing the shoulder back), from the recoil coordinate x (m) and velocity (m/s)."""
-    return np.asarray(k1 * (x0 - x) - c1 * xdot, dtype=np.float64)
+    pushing the shoulder back), from the recoil coordinate x (m) and velocity (m/s), the
+    arrays broadcast: the core's formula (the one its loads use), elementwise."""
+    cols = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in (k1, c1, x0, x, xdot)))
+    flat = [np.ascontiguousarray(c).ravel() for c in cols]
+    return _core.shoulder_force(*flat).reshape(cols[0].shape)
 
 
 def free_recoil(impulse: Any, ma: Any) -> tuple:
