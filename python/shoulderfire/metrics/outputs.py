@@ -294,9 +294,11 @@ ALIASES = {"spread": "burst_spread"}
 
 #: Words people use for an output that the registry names otherwise: suggested, never
 #: taken silently (a "group size" is either of two measures, which one is the user's choice).
+#: Not "cep": a CEP is about the aim point (the Monte Carlo summary's cep50), group_r50 about
+#: the MPI (CONTRIBUTING, "Names").
 SYNONYMS = {
     "group_size": ("extreme_spread", "mean_radius"), "group": ("extreme_spread", "mean_radius"),
-    "es": ("extreme_spread",), "cep": ("group_r50",), "cep50": ("group_r50",), "r50": ("group_r50",),
+    "es": ("extreme_spread",), "r50": ("group_r50",),
     "r90": ("group_r90",), "climb": ("climb_last",), "muzzle_climb": ("climb_last",),
     "muzzle_rise": ("climb_last",), "recoil": ("peak_recoil",), "shoulder_force": ("peak_shoulder_force",),
     "force": ("peak_shoulder_force",), "hits": ("hit_expected",), "p_hit": ("hit_any", "hit_mean"),
