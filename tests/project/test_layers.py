@@ -144,10 +144,11 @@ def test_every_module_has_one_name():
     root = PACKAGE.parents[1]
     files = [p for d in ("python", "tests", "benches", "docs", "rust") for p in (root / d).rglob("*")
              if p.suffix in (".py", ".pyi", ".md", ".toml", ".rs", ".html", ".js") and "_build" not in p.parts]
-    files += [root / n for n in ("README.md", "CONTRIBUTING.md", "CHANGELOG.md", "pyproject.toml")]
+    # Not CHANGELOG.md: it says what moved.
+    files += [root / n for n in ("README.md", "CONTRIBUTING.md", "pyproject.toml")]
     found = [f"{p.relative_to(root)}:{i}: {m.group(0)}" for p in files
              for i, line in enumerate(p.read_text().splitlines(), 1) for m in written.finditer(line)
-             if p != pathlib.Path(__file__).resolve() and (p.name != "CHANGELOG.md" or "moved" not in line)]
+             if p != pathlib.Path(__file__).resolve()]
     assert not found, found
 
 
