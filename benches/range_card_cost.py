@@ -17,7 +17,7 @@ import time
 
 import shoulderfire as sf
 from shoulderfire.analyses import montecarlo
-from shoulderfire.analyses.rangecard import range_card
+from shoulderfire.analyses.range_card import range_card
 from shoulderfire.inputs.flight import ErrorBudget
 
 DISTS = {k: {"dist": "normal", "rel_sd": 0.1} for k in ("K1", "K2", "C1", "C2")}

@@ -294,7 +294,7 @@ def test_empty_panels_are_hidden_until_they_have_something_to_show(browser, serv
     assert not visible("plot-yaw") and not visible("plot-extra")
     tab.choose("model", "spatial")
     assert visible("plot-yaw")
-    tab.act(lambda: tab.page.click("#run-rangecard"))
+    tab.act(lambda: tab.page.click("#run-range_card"))
     assert visible("plot-extra")
     status = tab.page.inner_text("#status")
     assert "range card" in status or "ballistics" in status  # the status says what was drawn, not the old news

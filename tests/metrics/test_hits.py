@@ -83,7 +83,7 @@ def test_hits_at_range_match_a_brute_force_burst_through_the_flight():
     # wind per burst, dispersion and muzzle velocity per shot), sampled and flown shot by
     # shot in the table's own form, against the integrated card.
     res = sf.simulate(burst=sf.Burst(rounds=4))
-    budget = ErrorBudget(aim_sd_mrad=0.8, wind_sd=1.5, v0_sd=8.0)
+    budget = ErrorBudget(aim_sd_mrad=0.8, wind_sd=1.5, muzzle_velocity_sd=8.0)
     eng = Engagement(target=sf.Target.named("standing", dispersion_mrad=0.6), flight=Flight(crosswind=2.0),
                      budget=budget)
     rng = np.random.default_rng(11)
@@ -94,7 +94,7 @@ def test_hits_at_range_match_a_brute_force_burst_through_the_flight():
         aim = rng.normal(size=(n, 1, 2)) * 1e-3 * budget.aim_sd_mrad
         disp = rng.normal(size=(n, k, 2)) * 1e-3 * 0.6
         wind = rng.normal(size=(n, 1)) * budget.wind_sd
-        dv0 = rng.normal(size=(n, k)) * budget.v0_sd
+        dv0 = rng.normal(size=(n, k)) * budget.muzzle_velocity_sd
         # Angles add in tangent (small angles); the table's form carries the rest.
         x = table.impacts(res.launch_angles[None] + aim[..., 1] + disp[..., 1],
                           res.launch_angles_h[None] + aim[..., 0] + disp[..., 0], dv0, wind)[:, :, 0, :]

@@ -13,7 +13,7 @@ from shoulderfire.plots import plotting
 TARGET = sf.Target(width=0.6, height=0.9, center_h=0.1, center_v=0.2, dispersion_mrad=1.5)
 # The same target with the bullet's flight, no shared error: the hits-at-range outputs are
 # then the independent shots' of the flight's mean points (written out below).
-AT = Engagement(target=TARGET, flight=Flight(crosswind=2.0), budget=ErrorBudget(v0_sd=5.0))
+AT = Engagement(target=TARGET, flight=Flight(crosswind=2.0), budget=ErrorBudget(muzzle_velocity_sd=5.0))
 
 
 @pytest.fixture(scope="module")
@@ -46,12 +46,12 @@ def _hit(h, v, r):
 def _composed_from_the_table(b, r, i):
     """Plumbing, not an independent value: row i's hits at range r composed from the flight
     table's coefficients (each shot's mean point, its sds (R d, sqrt((S_v d)^2 + (dv/dv0
-    v0_sd)^2)), the rectangle's normal probability, the shots independent). It checks that
+    muzzle_velocity_sd)^2)), the rectangle's normal probability, the shots independent). It checks that
     the output registry wires the table, the budget and the target together; the values
     themselves are checked against full point-mass flights of every shot in
     test_hits_at_range_match_full_point_mass_flights_of_each_shot below."""
     t = AT.flight.table([r], 915.0)
-    d, sv0 = 1.5e-3, AT.budget.v0_sd
+    d, sv0 = 1.5e-3, AT.budget.muzzle_velocity_sd
     sh = math.hypot(r * d, t.dh_dv0[0] * sv0)
     sv = math.hypot(t.dv_dangle[0] * d, t.dv_dv0[0] * sv0)
     p = []
@@ -122,7 +122,7 @@ def test_hits_at_range_match_full_point_mass_flights_of_each_shot(batch):
     f, r, i, v0 = AT.flight, 300.0, 2, 915.0
     pm = PointMass(f.bullet.drag_table, f.bullet.bc, f.sight_height, f.temperature)
     zero = pm.zero(f.zero_range, v0)
-    d, sv0, du, dv = 1.5e-3, AT.budget.v0_sd, 1e-4, 2.0
+    d, sv0, du, dv = 1.5e-3, AT.budget.muzzle_velocity_sd, 1e-4, 2.0
     p = []
     for av, ah in zip(batch.launch_angles[i], batch.launch_angles_h[i]):
         tv, th = math.tan(av), math.tan(ah)

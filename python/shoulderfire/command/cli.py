@@ -428,7 +428,7 @@ def cmd_explore(args: argparse.Namespace) -> int:
 
 
 def cmd_range_card(args: argparse.Namespace) -> int:
-    from ..analyses.rangecard import range_card
+    from ..analyses.range_card import range_card
 
     sc = resolve(args)
     res = range_card(sc.params, sc.burst, ranges=sc["ranges"], target=sc.target, dists=sc["dists"] or None,

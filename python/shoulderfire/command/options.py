@@ -213,7 +213,7 @@ FLIGHT = (
 BUDGET = (
     Opt("aim_sd_mrad", "aim error per burst, sd per axis (mrad); default 0", float, flag="--aim-sd"),
     Opt("wind_sd", "crosswind error per burst, sd (m/s); default 0", float),
-    Opt("v0_sd", "muzzle-velocity sd shot to shot (m/s); default 0", float),
+    Opt("muzzle_velocity_sd", "muzzle-velocity sd shot to shot (m/s); default 0", float),
 )
 
 # ------------------------------------------------------------------ command tables

@@ -214,7 +214,7 @@ REQUESTS: Dict[str, Tuple[Knob, ...]] = {
                    Knob("population_sd", "K1, K2, C1, C2 relative sd", 0.1, 0.0, 1.0)),
     "tornado": (Knob("tornado_output", "output", "climb_last", choices=_tornado_outputs()),
                 Knob("tornado_points", "points per parameter", 5, 3, MAX_OAT_POINTS, integer=True)),
-    "rangecard": (),
+    "range_card": (),
     "scenario": (),
 }
 
@@ -529,7 +529,7 @@ def range_card_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Di
         from ..util.extras import install_hint
 
         raise StateError(f"the range card needs the ballistics extra: {install_hint('ballistics')}") from None
-    from ..analyses.rangecard import range_card
+    from ..analyses.range_card import range_card
     from ..inputs.flight import ErrorBudget
 
     b = build(state)
@@ -590,7 +590,7 @@ VIEWS: Dict[str, Callable[..., Any]] = {
     "burst": lambda st, kv, work: burst_view(st, work),
     "population": lambda st, kv, work: population_view(st, kv["population_n"], kv["population_sd"], work=work),
     "tornado": lambda st, kv, work: tornado_view(st, kv["tornado_output"], kv["tornado_points"], work=work),
-    "rangecard": lambda st, kv, work: range_card_view(st, work),
+    "range_card": lambda st, kv, work: range_card_view(st, work),
     "scenario": lambda st, kv, work: scenario_toml(st, work),
 }
 

@@ -136,7 +136,7 @@ class ErrorBudget:
     wind_sd : float
         Crosswind error (the shooter's misjudged wind), shared by the burst: normal, sd
         in m/s.
-    v0_sd : float
+    muzzle_velocity_sd : float
         Muzzle-velocity sd shot to shot (m/s), independent per shot.
 
     The weapon and ammunition's own dispersion, independent per shot, is the target's
@@ -145,19 +145,20 @@ class ErrorBudget:
 
     aim_sd_mrad: float = 0.0
     wind_sd: float = 0.0
-    v0_sd: float = 0.0
+    muzzle_velocity_sd: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "aim_sd_mrad", bounded("aim_sd_mrad", self.aim_sd_mrad, 0.0, 100.0, "mrad"))
         object.__setattr__(self, "wind_sd", bounded("wind_sd", self.wind_sd, 0.0, 20.0, "m/s"))
-        object.__setattr__(self, "v0_sd", bounded("v0_sd", self.v0_sd, 0.0, 200.0, "m/s"))
+        object.__setattr__(self, "muzzle_velocity_sd",
+                           bounded("muzzle_velocity_sd", self.muzzle_velocity_sd, 0.0, 200.0, "m/s"))
 
     def describe(self) -> str:
         return (f"aim error {self.aim_sd_mrad:g} mrad per axis and crosswind error {self.wind_sd:g} m/s (per burst); "
-                f"muzzle-velocity sd {self.v0_sd:g} m/s (per shot)")
+                f"muzzle-velocity sd {self.muzzle_velocity_sd:g} m/s (per shot)")
 
     def as_dict(self) -> Dict[str, float]:
-        return {"aim_sd_mrad": self.aim_sd_mrad, "wind_sd": self.wind_sd, "v0_sd": self.v0_sd}
+        return {"aim_sd_mrad": self.aim_sd_mrad, "wind_sd": self.wind_sd, "muzzle_velocity_sd": self.muzzle_velocity_sd}
 
 
 @checked_keywords

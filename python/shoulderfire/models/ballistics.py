@@ -174,8 +174,8 @@ def error_spreads(budget: "ErrorBudget", table: FlightTable, dispersion_mrad: fl
     a, d = 1e-3 * budget.aim_sd_mrad, 1e-3 * dispersion_mrad
     shared = np.stack([np.hypot(table.dh_dangle * a, table.dh_dwind * budget.wind_sd),
                        table.dv_dangle * a], axis=-1)
-    shot = np.stack([np.hypot(table.dh_dangle * d, table.dh_dv0 * budget.v0_sd),
-                     np.hypot(table.dv_dangle * d, table.dv_dv0 * budget.v0_sd)], axis=-1)
+    shot = np.stack([np.hypot(table.dh_dangle * d, table.dh_dv0 * budget.muzzle_velocity_sd),
+                     np.hypot(table.dv_dangle * d, table.dv_dv0 * budget.muzzle_velocity_sd)], axis=-1)
     return np.abs(shared), np.abs(shot)
 
 

@@ -14,7 +14,7 @@ let controls = [];         // the schema's controls
 const byKey = {};          // key -> control
 let last = null;           // the last burst view
 let cloud = null;          // the last population cloud
-let extra = null;          // the last on-demand view: {kind: "tornado" | "rangecard", data}
+let extra = null;          // the last on-demand view: {kind: "tornado" | "range_card", data}
 const inflight = {};       // view -> AbortController
 const seq = {};            // view -> the newest request's number
 const PAGE = Math.random().toString(36).slice(2) + Date.now().toString(36);  // this tab, for the server
@@ -106,7 +106,7 @@ function status(text, error = false) {
 
 // A view whose last request failed keeps its old drawing, marked stale.
 const VIEW_PANELS = {burst: ["plot-recoil", "plot-pitch", "plot-force", "plot-yaw", "plot-track", "headline"],
-                     population: ["plot-track"], tornado: ["plot-extra"], rangecard: ["plot-extra"]};
+                     population: ["plot-track"], tornado: ["plot-extra"], range_card: ["plot-extra"]};
 function markStale(view, stale) {
   for (const id of VIEW_PANELS[view] || []) {
     const node = document.getElementById(id);
@@ -529,11 +529,11 @@ async function main() {
     const failed = t.rows.reduce((a, r) => a + r.failed, 0);
     status(`tornado of ${t.output}: K1, K2, C1, C2 at +-50 %` + (failed ? `; ${failed} solves failed (*)` : ""));
   });
-  document.getElementById("run-rangecard").addEventListener("click", async () => {
+  document.getElementById("run-range_card").addEventListener("click", async () => {
     status("solving the flight...");
-    const c = await post("rangecard", {state});
+    const c = await post("range_card", {state});
     if (!c) return;
-    showExtra("rangecard", c);
+    showExtra("range_card", c);
     status(`range card: ${c.range_m.length} ranges, ${c.range_m[0]}-${c.range_m[c.range_m.length - 1]} m`);
   });
   document.getElementById("export-scenario").addEventListener("click", async () => {

@@ -68,7 +68,7 @@ class RangeCard(ShortRepr):
     Attributes
     ----------
     columns : dict name -> ndarray (ranges,)
-        The quantities of :data:`shoulderfire.analyses.rangecard.COLUMNS` (for a population: the population's mean).
+        The quantities of :data:`shoulderfire.analyses.range_card.COLUMNS` (for a population: the population's mean).
     distribution : ndarray (ranges, rounds + 1)
         P(exactly k hits) per burst (a population's mean).
     band : dict name -> ndarray (ranges, 2) or None

@@ -7,7 +7,7 @@ import pytest
 
 import shoulderfire as sf
 from shoulderfire.analyses import montecarlo, sensitivity
-from shoulderfire.analyses.rangecard import range_card
+from shoulderfire.analyses.range_card import range_card
 from shoulderfire.command.cli import main
 from shoulderfire.inputs.flight import Engagement, ErrorBudget, Flight
 from shoulderfire.metrics.hits import at_range
