@@ -96,7 +96,7 @@ def _independent(name, b, r):
             "energy_dissipated": b.dissipated_recoil[i] + b.dissipated_pitch[i] + b.dissipated_yaw[i],
             "energy_absorbed": b.dissipated_recoil[i] + b.dissipated_pitch[i] + b.dissipated_yaw[i]
             + b.energy_stored[i],
-            "free_recoil_velocity": 6.0 / b.params[i, 0], "free_recoil_energy": 36.0 / (2 * b.params[i, 0]),
+            "free_recoil_velocity": 6.0 / b.param_rows[i, 0], "free_recoil_energy": 36.0 / (2 * b.param_rows[i, 0]),
         }[name])
     return np.array(rows)
 

@@ -58,7 +58,7 @@ def test_the_results_are_built_from_the_core_schema():
                     assert not np.any(getattr(res, c.name)), c.name
         opts = _core.SolverOptions(t_end=0.3, rtol=1e-6, atol=1e-9, max_steps=1000, gravity="compensated",
                                    method="dopri5")
-        out = _core.simulate_batch(b.params, sf.Burst()._core, None, opts, None, None, 0, model)
+        out = _core.simulate_batch(b.param_rows, sf.Burst()._core, None, opts, None, None, 0, model)
         assert set(out) == names[model]
         # Units: the registry's engine outputs take the schema's.
         for name, col in schema.RESULTS.items():

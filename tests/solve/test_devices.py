@@ -103,7 +103,7 @@ def test_per_row_devices_in_a_batch_equal_single_solves():
     b = sf.simulate_batch({"K1": [1500.0, 2000.0, 2500.0, 3000.0]}, sf.Burst(rounds=4), model="spatial",
                           burst_values={"eta": eta, "kappa_v": kv, "kappa_h": kh, "muzzle_velocity": v0})
     for i in range(4):
-        one = sf.simulate(sf.SpatialParams(K1=b.params[i, 4]),
+        one = sf.simulate(sf.SpatialParams(K1=b.param_rows[i, 4]),
                           sf.Burst(rounds=4, eta=eta[i], kappa_v=kv[i], kappa_h=kh[i], muzzle_velocity=v0[i]))
         for name in ("y_end", "shot_angles", "launch_angles", "launch_angles_h", "nfev"):
             np.testing.assert_array_equal(getattr(b, name)[i], getattr(one, name))

@@ -499,7 +499,7 @@ class BatchResult(ShortRepr):
         t_end (J); ``dissipated_yaw`` is 0 for the planar model.
     free_recoil_velocity, free_recoil_energy : ndarray (N,)
         J / M_A (m/s) and J^2 / (2 M_A) (J) per shot, for comparison.
-    params : ndarray (N, P)
+    param_rows : ndarray (N, P)
         The parameter rows solved (``MODELS[model].FIELDS`` order, SI).
     muzzle_velocity : ndarray (N,)
         Each row's bullets' muzzle velocity v0 (m/s), for their flight to the target.
@@ -536,7 +536,7 @@ class BatchResult(ShortRepr):
     t_eval: Optional[np.ndarray] = None
     model: str = "planar"
     method: str = "dopri5"
-    params: Optional[np.ndarray] = None
+    param_rows: Optional[np.ndarray] = None
     muzzle_velocity: Optional[np.ndarray] = None
 
     def __len__(self) -> int:
@@ -587,10 +587,10 @@ class BatchResult(ShortRepr):
     def shoulder_force(self) -> np.ndarray:
         """The shoulder force F_s = K1 (X0 - x) - C1 x_dot (N) at each time of ``t_eval``:
         shape (N, len(t_eval)); needs ``t_eval``."""
-        if self.samples is None or self.params is None:
+        if self.samples is None or self.param_rows is None:
             raise InputError("the shoulder force curve needs the samples: give `t_eval`")
         fields = MODELS[self.model].FIELDS
-        col = {n: self.params[:, fields.index(n), None] for n in ("K1", "C1", "X0")}
+        col = {n: self.param_rows[:, fields.index(n), None] for n in ("K1", "C1", "X0")}
         state = MODELS[self.model].STATE
         return shoulder_force(col["K1"], col["C1"], col["X0"], self.samples[:, state.index("x")],
                               self.samples[:, state.index("xdot")])

@@ -368,5 +368,5 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     v0 = np.full(mat.shape[0], template.muzzle_velocity) if rows is None \
         else rows[:, ROW_FIELDS.index("muzzle_velocity")].copy()
     return BatchResult(samples=None if samples is None else np.swapaxes(samples, 1, 2), t_eval=t_arr, model=model,
-                       method=method, free_recoil_velocity=v_free, free_recoil_energy=e_free, params=mat,
+                       method=method, free_recoil_velocity=v_free, free_recoil_energy=e_free, param_rows=mat,
                        muzzle_velocity=v0, **fields)
