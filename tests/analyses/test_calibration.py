@@ -1,5 +1,6 @@
 """Calibration recovers known parameters within their standard errors and flags
 what the data cannot identify."""
+import json
 import warnings
 
 import numpy as np
@@ -70,7 +71,13 @@ def test_csv_with_units(tmp_path):
     a = sf.calibrate(str(path), fit=("K1",))
     b = sf.calibrate(data, fit=("K1",))
     assert a.values["K1"] == pytest.approx(b.values["K1"], rel=1e-6)
-    assert main(["fit", str(path), "--fit", "K1", "--json"]) == 0
+    out = {}
+    for command in ("calibrate", "fit"):  # the command and its alias: one command
+        assert main([command, str(path), "--fit", "K1", "--json", str(tmp_path / f"{command}.json")]) == 0
+        out[command] = json.loads((tmp_path / f"{command}.json").read_text())
+    assert out["fit"] == out["calibrate"] and out["fit"]["shoulderfire"]["command"] == "calibrate"
+    assert out["fit"]["values"]["K1"] == pytest.approx(a.values["K1"], rel=1e-6)
+    assert "calibrate" in out["fit"]["inputs"]  # its scenario table is the command's own name
 
 
 @pytest.mark.parametrize("data,match", [

@@ -212,7 +212,7 @@ def test_fit_optimize_and_simulate_read_their_own_tables(tmp_path, capsys):
     data = tmp_path / "d.csv"
     data.write_text("t (s),recoil (m)\n" + "".join(f"{a},{b}\n" for a, b in zip(t, res.recoil)))
     cfg = tmp_path / "s.toml"
-    cfg.write_text(f'[burst]\nrounds = 1\n[solver]\nt_end = 0.2\n[fit]\ndata = "{data}"\nfit = ["K1"]\n'
+    cfg.write_text(f'[burst]\nrounds = 1\n[solver]\nt_end = 0.2\n[calibrate]\ndata = "{data}"\nfit = ["K1"]\n'
                    '[optimize]\nmaxiter = 3\nseed = 1\nobjective = "peak_recoil"\nvary = { K1 = [1000.0, 4000.0] }\n'
                    "[simulate]\nrange_m = 250.0\n")
     assert main(["fit", "--config", str(cfg), "--json"]) == 0

@@ -93,3 +93,10 @@ def test_the_reference_scenario_file_is_generated_and_every_key_reads_back():
         live.append(line)
     assert documented == {t: set(keys) for t, keys in config.SCHEMA.items() if keys}
     config.check(tomllib.loads("\n".join(live)), "the uncommented example")
+
+
+def test_an_alias_table_is_refused_with_the_commands_own_name(tmp_path):
+    cfg = tmp_path / "old.toml"
+    cfg.write_text('[fit]\nfit = ["K1"]\n')
+    code, _, err = shoulderfire_cli("calibrate", "--config", cfg)
+    assert code == 2 and "[fit] is [calibrate]" in err, err

@@ -23,7 +23,7 @@ def test_an_output_may_not_replace_an_input(tmp_path):
     code, _, err = shoulderfire_cli("simulate", "--config", cfg, "--json", cfg)
     assert code == 2 and "input --config" in error_line(err) and cfg.read_text() == "[params]\nK1 = 2500.0\n"
     # A data file named by the scenario file counts too, through another spelling of its path.
-    cfg.write_text(f'[fit]\ndata = "{data}"\nfit = ["K1"]\n')
+    cfg.write_text(f'[calibrate]\ndata = "{data}"\nfit = ["K1"]\n')
     code, _, err = shoulderfire_cli("fit", "--config", cfg, "--json", tmp_path / "." / "measured.csv")
     assert code == 2 and "destroy the input" in error_line(err) and data.read_text() == DATA
     # The scenario files compare reads are inputs too.

@@ -138,11 +138,13 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     parser.commands = {}  # type: ignore[attr-defined]
     for command, (helptext, opts) in options.COMMANDS.items():
-        p = sub.add_parser(command, help=helptext, description=helptext)
+        p = sub.add_parser(command, help=helptext, description=helptext,
+                           aliases=options.COMMAND_ALIASES.get(command, ()))
         _add_common(p, command)
         for opt in opts:
             opt.add_to(p)
-        p.set_defaults(func=COMMAND_FUNCTIONS[command])
+        # An alias runs the command under its own name (argparse would record the alias).
+        p.set_defaults(func=COMMAND_FUNCTIONS[command], command=command)
         parser.commands[command] = p  # type: ignore[attr-defined]
     return parser
 
@@ -301,13 +303,14 @@ def cmd_morris(args: argparse.Namespace) -> int:
     return _cmd_global(args, morris, "trajectories", "levels")
 
 
-def cmd_fit(args: argparse.Namespace) -> int:
+def cmd_calibrate(args: argparse.Namespace) -> int:
     from ..analyses.calibration import calibrate
 
     sc = resolve(args)
     data = sc["data"]
     if not data:
-        raise UsageError("shoulderfire fit: give the measured data, DATA.csv (or `data` in the [fit] table)")
+        raise UsageError("shoulderfire calibrate: give the measured data, DATA.csv (or `data` in the [calibrate] "
+                         "table)")
     res = calibrate(data, fit=sc["fit"], params=sc.params, burst=sc.burst, bounds=sc["bounds"] or None,
                     threads=sc.threads, progress=sc.progress, model=sc.model_given, units=sc["units"] or None,
                     **sc.solve_kw)
@@ -445,7 +448,7 @@ def cmd_range_card(args: argparse.Namespace) -> int:
 
 COMMAND_FUNCTIONS: Dict[str, Callable[[argparse.Namespace], int]] = {
     "simulate": cmd_simulate, "sensitivity": cmd_sensitivity, "montecarlo": cmd_montecarlo, "sobol": cmd_sobol,
-    "morris": cmd_morris, "fit": cmd_fit, "optimize": cmd_optimize, "paper": cmd_paper,
+    "morris": cmd_morris, "calibrate": cmd_calibrate, "optimize": cmd_optimize, "paper": cmd_paper,
     "compare": cmd_compare, "outputs": cmd_outputs, "range-card": cmd_range_card, "explore": cmd_explore,
 }
 
@@ -458,7 +461,7 @@ def _inputs(args: argparse.Namespace) -> List[Any]:
     inputs += [("SCENARIO", path) for path in getattr(args, "scenarios_files", None) or []]
     if getattr(args, "config", None) and args.command != "compare":  # compare's is a result file: its cases'
         cfg = config.load(args.config)
-        inputs += [("the scenario's fit.data", cfg.get("fit", {}).get("data")),
+        inputs += [("the scenario's calibrate.data", cfg.get("calibrate", {}).get("data")),
                    ("the scenario's ammunition.pressure", cfg.get("ammunition", {}).get("pressure"))]
     return inputs
 

@@ -24,7 +24,7 @@ Each command reads the table of its own name, with the keys of its options
     C2 = "lognormal:rel_sd=0.2"
     [sobol]             # range_m, seed, names, span, objective, n, second_order, bounds = { K1 = [1000, 3000] }
     [morris]            # range_m, seed, names, span, objective, trajectories, levels, bounds
-    [fit]               # data, fit, bounds
+    [calibrate]         # data, fit, bounds
     [optimize]          # range_m, seed, objective, robust_n, robust_stat, maxiter, vary = { K1 = [1000, 3000] }, robust
     [paper]             # outdir, no_figures
 """
@@ -42,7 +42,7 @@ from ..inputs.control import CONTROLS
 from ..inputs.params import DEG, MODELS, Params, SpatialParams
 from ..util.errors import InputError
 from ..util.validation import real
-from .options import Opt, file_schema
+from .options import COMMAND_ALIASES, Opt, file_schema
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -140,7 +140,9 @@ def check(data: Mapping[str, Any], source: str = "config") -> Dict[str, Dict[str
     out: Dict[str, Dict[str, Any]] = {}
     for table, body in data.items():
         if table not in SCHEMA:
-            raise ConfigError(f"{source}: unknown table [{table}]; allowed: {', '.join(SCHEMA)}")
+            alias = next((c for c, names in COMMAND_ALIASES.items() if table in names), None)
+            hint = f" ([{table}] is [{alias}]: a command's table has its own name)" if alias else ""
+            raise ConfigError(f"{source}: unknown table [{table}]{hint}; allowed: {', '.join(SCHEMA)}")
         if not isinstance(body, Mapping):
             raise ConfigError(f"{source}: `{table}` must be a table")
         for key in body:

@@ -261,7 +261,7 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
         _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE,
         Opt("trajectories", "Morris trajectories", int, 100),
         Opt("levels", "grid levels, even", int, 4))),
-    "fit": ("calibrate parameters to measured recoil/velocity/pitch/yaw (CSV)", (
+    "calibrate": ("calibrate parameters to measured recoil/velocity/pitch/yaw (CSV); also `fit`", (
         Opt("data", "measured series; the header names columns and units, e.g. 't (ms),recoil (mm)'", str,
             kind="positional", metavar="DATA.csv"),
         Opt("fit", "fields to fit, comma-separated", names_arg, "K1,C1,K2,C2"),
@@ -312,13 +312,16 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
 
 #: What each command offers besides its own options: a target for the hit probabilities,
 #: --threads (it solves batches), --scheduler/--workers (it runs on an executor), --model.
+#: Other names a command answers to (the command line's; the scenario file's table is the
+#: command's own name): `fit` for `calibrate`.
+COMMAND_ALIASES: Dict[str, Tuple[str, ...]] = {"calibrate": ("fit",)}
 FEATURES: Dict[str, Tuple[str, ...]] = {
     "simulate": ("target", "model"),
     "sensitivity": ("target", "threads", "distributed", "model"),
     "montecarlo": ("target", "threads", "distributed", "model"),
     "sobol": ("target", "threads", "distributed", "model"),
     "morris": ("target", "threads", "distributed", "model"),
-    "fit": ("threads", "model"),
+    "calibrate": ("threads", "model"),
     "optimize": ("target", "threads", "model"),
     "paper": ("threads",),
     "compare": ("target", "threads", "model"),
