@@ -2,6 +2,7 @@
 //! functions, the embedded Runge-Kutta pairs as data, and the integrator with its step
 //! control, and the dense-output history a delay equation reads. Nothing here knows a model; the models implement the seam it integrates.
 
+pub mod combine;
 pub mod fastmath;
 pub mod history;
 pub mod rk;

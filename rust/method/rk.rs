@@ -13,6 +13,7 @@ use std::ops::ControlFlow;
 use nalgebra::SVector;
 
 use crate::error::CoreError;
+use crate::method::combine::{solution, stage_input};
 use crate::method::fastmath::{exp_ctrl, ln_ctrl};
 use crate::method::stepcontrol::{Factors, LaneControl};
 pub use crate::method::stepcontrol::{Stats, Status};
@@ -279,24 +280,13 @@ impl<T: Tableau> Solver<T> {
                 return (status, ctl.t[0]);
             }
             let (t, h) = (ctl.t[0], ctl.h[0]);
-            let mut y_stage;
             for s in 1..T::S {
-                y_stage = *y;
-                for j in 0..s {
-                    if T::A[s][j] != 0.0 {
-                        y_stage += k[j] * (T::A[s][j] * h);
-                    }
-                }
+                let y_stage = stage_input::<T, _>(y, k, s, &h);
                 k[s] = f(T::stage_time(s, t, h), &y_stage);
             }
             ctl.add_lane_evaluations(0, last as u64);
             // y_new is the last slot's input (the FSAL row of A); rebuild it once more.
-            let mut y_new = *y;
-            for j in 0..last {
-                if T::B[j] != 0.0 {
-                    y_new += k[j] * (T::B[j] * h);
-                }
-            }
+            let y_new = solution::<T, _>(y, k, &h);
             let err = [error_ratio::<T, N>(|j, c| k[j][c], y, &y_new, h, &self.opts)];
             let fac = Factors::of::<T>(&err, ctl.ln_facold());
             let ends_segment = ctl.ends_segment() != 0;

@@ -16,6 +16,7 @@ use std::ops::Range;
 
 use nalgebra::SVector;
 
+use crate::method::combine::{solution, stage_input};
 use crate::method::rk::{error_terms, initial_step, Method, Options, Stats, Status, Step};
 use crate::method::simd::F;
 use crate::method::stepcontrol::{bits_of, lanes_of, Factors, LaneControl};
@@ -439,33 +440,13 @@ impl<
     ) -> (Cols<L, N>, [f64; L]) {
         let g = &mut self.g;
         let k = g.k.as_mut();
-        let last = T::S - 1;
         for s in 1..T::S {
-            let mut ys = g.y;
-            for j in 0..s {
-                let a = T::A[s][j];
-                if a != 0.0 {
-                    for c in 0..N {
-                        for l in 0..L {
-                            ys[c][l] += k[j][c][l] * (a * hv[l]);
-                        }
-                    }
-                }
-            }
+            let ys = stage_input::<T, _>(&g.y, k, s, hv);
             let aim = Aim { pitch: F(aim_cols[s][0]), yaw: F(aim_cols[s][1]) };
             let drive = Drive { gas: g.piece.gas(F(stage_t[s])), aim };
             k[s] = <R::Model as Dynamics<N>>::rhs_lanes(&g.coef, drive, &ys);
         }
-        let mut y_new = g.y;
-        for j in 0..last {
-            if T::B[j] != 0.0 {
-                for c in 0..N {
-                    for l in 0..L {
-                        y_new[c][l] += k[j][c][l] * (T::B[j] * hv[l]);
-                    }
-                }
-            }
-        }
+        let y_new = solution::<T, _>(&g.y, k, hv);
         let mut err = [0.0; L];
         let mut sums = [[0.0; L]; 2];
         for c in 0..N {
