@@ -8,7 +8,8 @@
 //! The engine is generic over the model ([`crate::models::dynamics::Dynamics`], state size N);
 //! what it records on an accepted step is the observers' ([`crate::observe`]).
 //! Each lane's arithmetic is exactly that of the scalar [`crate::method::rk::Solver`] of the
-//! same pair on the model's right-hand side, operation for operation and without fused multiply-adds, so
+//! same pair on the model's right-hand side: the same step control, the same stage and
+//! solution sums ([`crate::method::combine`]) and error terms, without fused multiply-adds, so
 //! a trajectory's bits do not depend on L, on its neighbours or on the CPU's vector
 //! width (checked by `tests/rust/core.rs`).
 
