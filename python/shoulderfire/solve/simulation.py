@@ -40,13 +40,15 @@ def default_t_end(burst: Burst, rate_rpm: Any = None) -> float:
 
 def _solver_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: Any, method: Any,
                     burst: Burst, rate_rpm: Any = None) -> _core.SolverOptions:
-    """The core's options object, each option validated in Python first, naming the
-    argument (scipy's style); ``t_end`` None follows ``burst``. The one place the solver
-    options are put together: a new option is a keyword here and in the two signatures."""
+    """The core's options object; ``t_end`` None follows ``burst``. Python checks the types
+    (a finite real number, an integer, one of the core's names), naming the argument; the
+    reals' domains (t_end, rtol and atol > 0, the tolerances' upper bounds) are the core's,
+    checked once there. The one place the solver options are put together: a new option
+    is a keyword here and in the two signatures."""
     if t_end is None:
         t_end = default_t_end(burst, rate_rpm)
-    return _core.SolverOptions(t_end=real("t_end", t_end, positive=True), rtol=real("rtol", rtol, positive=True),
-                               atol=real("atol", atol, positive=True), max_steps=integer("max_steps", max_steps),
+    return _core.SolverOptions(t_end=real("t_end", t_end), rtol=real("rtol", rtol), atol=real("atol", atol),
+                               max_steps=integer("max_steps", max_steps),
                                gravity=choice("gravity", gravity, GRAVITY_MODES),
                                method=choice("method", method, METHODS))
 
