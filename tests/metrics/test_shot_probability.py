@@ -138,3 +138,22 @@ def test_hit_probability_refuses_a_bad_range():
     for bad in (-100.0, 0.0, float("nan")):
         with pytest.raises(sf.InputError, match="range_m"):
             hit_probability(target, np.zeros((3, 2)), bad)
+
+
+def test_the_two_homes_of_the_interval_probability_agree():
+    """The normal interval probability is written twice on purpose: scipy's ndtr here
+    (shapes, any sds) and the core's erfc in the range card's loop (a single home would move
+    the last bits of every hit probability). They agree to rounding: one shot, no shared
+    shift (one node of weight 1), the core's P(1 hit) against shot_probability."""
+    from shoulderfire import _core
+    from shoulderfire.metrics.shot_probability import shot_probability
+
+    rng = np.random.default_rng(8)
+    target = sf.Target.named("standing")
+    means = rng.normal(0.0, 0.6, (200, 1, 2))
+    sds = np.abs(rng.normal(0.0, 0.3, (200, 2))) + 1e-3
+    one, zero = np.ones((200, 1)), np.zeros((200, 1))
+    core = _core.hit_distribution(means, sds, zero, one, zero, one, np.ascontiguousarray(target.rectangles()))
+    ours = shot_probability(target, means[:, 0], sds[:, 0], sds[:, 1])
+    np.testing.assert_allclose(core[:, 1], ours, rtol=0, atol=1e-15)
+    assert 0.05 < ours.mean() < 0.95  # shots on and off the figure, not a trivial 0 or 1
