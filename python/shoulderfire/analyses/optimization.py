@@ -42,7 +42,7 @@ class Robust:
         The population: each field's distribution, as in Monte Carlo
         (``"normal:rel_sd=0.1"``, a mapping, or a Distribution).
     n : int
-        Shooters per candidate (>= 2; default :data:`ROBUST_N`).
+        Shooters per candidate (>= 2; default :data:`~shoulderfire.analyses.optimization.ROBUST_N`).
     stat : str
         ``"mean"`` or a percentile ``"pNN"`` (``"p95"``: the 95th percentile over the
         population).
@@ -372,7 +372,7 @@ def optimize(objective: Union[str, Callable[[BatchResult], np.ndarray]] = "theta
         X0, delta, delta_p, the shooter's K1..C2, the spatial model's e, K3, C3) or a
         burst field, in its units.
     robust : Robust or mapping, optional
-        A :class:`Robust` (or its fields as a mapping, ``{"dists": {...}, "n": 256,
+        A :class:`~shoulderfire.analyses.optimization.Robust` (or its fields as a mapping, ``{"dists": {...}, "n": 256,
         "stat": "mean" | "p95" | ..., "seed": 0}``): each candidate is evaluated over a
         population of shooters drawn from ``dists`` (as in Monte Carlo; the same draws for
         every candidate) and the statistic minimised.
