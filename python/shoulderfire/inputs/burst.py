@@ -8,6 +8,7 @@ from typing import Any, Dict, Optional, Tuple
 import numpy as np
 
 from .. import _core
+from ..models.pulse_integrals import jet_impulse
 from ..util import plausible
 from ..util.errors import InputError
 from ..util.validation import checked_keywords, choice, float_array, integer, real
@@ -308,20 +309,9 @@ class Burst:
     @property
     def jet_impulse(self) -> float:
         """The impulse of one shot's gas jet (N s): the part of its pulse after muzzle exit
-        (``barrel_time``), the part a muzzle device acts on (MODEL.md, "Muzzle devices").
-        Gauss-Legendre on each smooth piece of the pulse between its breakpoints: exact to
-        rounding for the shapes' pieces."""
-        one = dataclasses.replace(self, rounds=1)
-        end = self.duration
-        edges = one.breakpoints(end)
-        edges = np.unique(np.clip(np.append(edges, [self.barrel_time, end]), self.barrel_time, end))
-        x, w = np.polynomial.legendre.leggauss(24)
-        total = 0.0
-        for a, b in zip(edges[:-1], edges[1:]):
-            if b > a:
-                t = 0.5 * (b - a) * x + 0.5 * (a + b)
-                total += 0.5 * (b - a) * float(w @ one.force(t, end))
-        return total
+        (``barrel_time``), the part a muzzle device acts on (MODEL.md, "Muzzle devices");
+        see :func:`shoulderfire.models.pulse_integrals.jet_impulse`."""
+        return jet_impulse(dataclasses.replace(self, rounds=1))
 
     @property
     def axial_impulse(self) -> float:
