@@ -1,6 +1,6 @@
 """The result objects of a solve: one trajectory (:class:`SimulationResult`) and a batch
 (:class:`BatchResult`). Their engine fields are the result schema's
-(:mod:`shoulderfire.solve.results.schema`); what they derive (loads, impacts, reports) is here."""
+(:mod:`shoulderfire.metrics.schema`); what they derive (loads, impacts, reports) is here."""
 from __future__ import annotations
 
 import enum
