@@ -5,6 +5,7 @@
 //! Models use the method's number types; they never drive an integration or record.
 
 pub mod burst;
+pub mod carrier;
 pub mod coeffs;
 pub mod control;
 pub mod device;

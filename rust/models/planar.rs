@@ -139,6 +139,11 @@ impl Planar {
         &self.p
     }
 
+    /// The g the model uses (m/s^2): 0 with gravity off.
+    pub fn gravity_accel(&self) -> f64 {
+        self.g
+    }
+
     /// y(0) = (X0, theta0, 0, 0) in every gravity mode.
     pub fn initial_state(&self) -> PlanarState {
         PlanarState::new(self.p.x0, self.p.theta0, 0.0, 0.0)

@@ -279,6 +279,11 @@ impl Spatial {
         &self.p
     }
 
+    /// The g the model uses (m/s^2): 0 with gravity off.
+    pub fn gravity_accel(&self) -> f64 {
+        self.coeffs.g
+    }
+
     pub fn mass_matrix(&self, y: &SpatialState) -> Matrix3<f64> {
         self.coeffs.mass_matrix(y[0], y[1])
     }

@@ -156,7 +156,7 @@ impl Ends {
     /// The interpolant's largest value inside the step and where (fraction s in (0, 1)),
     /// if it has an interior maximum.
     #[inline(never)]
-    fn interior_max(&self, h: f64) -> Option<(f64, f64)> {
+    pub fn interior_max(&self, h: f64) -> Option<(f64, f64)> {
         let [a, b, c, e] = self.cubic(h);
         // p'(s) = b + 2 c s + 3 e s^2; a maximum where p' falls through zero.
         let (qa, qb, qc) = (3.0 * e, 2.0 * c, b);

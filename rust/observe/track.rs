@@ -89,10 +89,18 @@ impl Tracker {
     /// Refine the peaks on the dense output of a step for which `track` asked it: the
     /// extremum of each coordinate that turns inside the step.
     pub fn track_dense<M: Dynamics<N>, const N: usize>(&mut self, step: &Step<'_, N>) {
-        let d = M::DOF;
+        self.refine(M::DOF, step.y_old.as_slice(), step.y_new.as_slice(), |i, di| step.extremum(i, di));
+    }
+
+    /// [`Tracker::track_dense`] on any step of a state whose first 2 `dof` components are a
+    /// model's (q, q_dot), given the states at its ends and `extremum(i, di)`, the value of
+    /// component i where its rate di turns inside the step (a state with more components,
+    /// the operating group's, is tracked on the model's part).
+    pub fn refine(&mut self, dof: usize, y_old: &[f64], y_new: &[f64], extremum: impl Fn(usize, usize) -> f64) {
+        let d = dof;
         for i in 0..d {
-            if PEAKS[i].turns(step.y_old[d + i], step.y_new[d + i]) {
-                PEAKS[i].update(&mut self.peaks[i], step.extremum(i, d + i), self.rest[i]);
+            if PEAKS[i].turns(y_old[d + i], y_new[d + i]) {
+                PEAKS[i].update(&mut self.peaks[i], extremum(i, d + i), self.rest[i]);
             }
         }
     }

@@ -5,6 +5,7 @@
 
 pub mod batch;
 pub mod config;
+pub mod cycle;
 pub mod delay;
 pub mod lanes;
 pub mod pool;
