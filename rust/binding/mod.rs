@@ -41,6 +41,7 @@ pyo3::import_exception!(shoulderfire.util.errors, InputTooLargeError);
 
 mod burst;
 mod convert;
+mod cycle;
 mod export;
 mod hits;
 mod interrupt;
@@ -111,6 +112,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(status_codes, m)?)?;
     m.add_function(wrap_pyfunction!(t_end_after, m)?)?;
     m.add_function(wrap_pyfunction!(shoulder_force, m)?)?;
+    cycle::register(m)?;
     #[cfg(feature = "test-hooks")]
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())

@@ -111,7 +111,7 @@ impl CycleReport {
         60.0 * (n - 1) as f64 / (self.shot_times[n - 1] - self.shot_times[0])
     }
 
-    fn failed() -> Self {
+    pub fn failed() -> Self {
         CycleReport {
             shot_times: Vec::new(),
             travel: Vec::new(),
@@ -677,4 +677,91 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
             }
         }
     }
+}
+
+/// A batch of cycling trajectories: one model row and one carrier row each.
+pub struct CycleBatch<'a> {
+    /// Row-major (n, P) model rows ([`crate::solve::batch::RowModel`] order).
+    pub params: &'a [f64],
+    /// Row-major (n, [`crate::models::carrier::N_CARRIER`]) carrier rows.
+    pub carriers: &'a [f64],
+    pub burst: &'a Burst,
+    pub firing: &'a Firing,
+    pub cfg: SolveConfig,
+    /// Sorted sample times (s), empty for none.
+    pub t_eval: &'a [f64],
+}
+
+/// Where a cycling batch writes, row by row: a summary and a report each, rounds x
+/// shot_values shot values and len(t_eval) x NF samples.
+pub struct CycleBatchOut<'a> {
+    pub summaries: &'a mut [Summary],
+    pub reports: &'a mut [CycleReport],
+    pub shot_angles: &'a mut [f64],
+    pub samples: Option<&'a mut [f64]>,
+}
+
+impl CycleBatch<'_> {
+    /// Every row's model and carrier, checked (a bad row named by its index).
+    pub fn validate<M: crate::solve::batch::RowModel<N> + Host<N>, const N: usize>(
+        &self,
+    ) -> Result<Vec<(M, Carrier)>, CoreError> {
+        let p = M::N_PARAMS;
+        let n = self.params.len() / p.max(1);
+        if self.params.len() != n * p || self.carriers.len() != n * crate::models::carrier::N_CARRIER {
+            return Err(CoreError::InvalidInput(format!(
+                "{} model values and {} carrier values do not make rows of {p} and {}",
+                self.params.len(),
+                self.carriers.len(),
+                crate::models::carrier::N_CARRIER
+            )));
+        }
+        crate::solve::batch::check_t_eval(self.t_eval, self.cfg.t_end)?;
+        self.cfg.validate()?;
+        let mut rows = crate::error::try_vec_with_capacity("the cycling rows", n)?;
+        for i in 0..n {
+            let row = || -> Result<(M, Carrier), CoreError> {
+                let model = M::from_row(&self.params[i * p..(i + 1) * p], self.cfg.gravity)?;
+                let nc = crate::models::carrier::N_CARRIER;
+                let carrier = Carrier::from_slice(&self.carriers[i * nc..(i + 1) * nc])?;
+                let w = model.weapon();
+                check_cycle(&carrier, self.burst, self.firing, w.ma, model.initial_state()[1], w.g)?;
+                Ok((model, carrier))
+            };
+            rows.push(row().map_err(|e| e.in_row(i))?);
+        }
+        Ok(rows)
+    }
+}
+
+/// Solve validated rows on the current rayon pool; false if `stop` was set first.
+pub fn run_cycles<M: Host<N>, const N: usize, const NF: usize>(
+    batch: &CycleBatch<'_>,
+    rows: &[(M, Carrier)],
+    out: CycleBatchOut<'_>,
+    stop: &std::sync::atomic::AtomicBool,
+) -> bool {
+    use rayon::prelude::*;
+    use std::sync::atomic::Ordering;
+    let (w, n_t) = (shot_values(M::DOF) * batch.burst.rounds, batch.t_eval.len());
+    let samples: Vec<Option<&mut [f64]>> = match out.samples {
+        Some(s) if n_t > 0 => s.chunks_mut(n_t * NF).map(Some).collect(),
+        _ => (0..rows.len()).map(|_| None).collect(),
+    };
+    rows.par_iter()
+        .zip(out.summaries.par_iter_mut())
+        .zip(out.reports.par_iter_mut())
+        .zip(out.shot_angles.par_chunks_mut(w.max(1)))
+        .zip(samples.into_par_iter())
+        .for_each(|((((row, summary), report), shots), samples)| {
+            if stop.load(Ordering::Relaxed) {
+                return;
+            }
+            let (model, carrier) = row;
+            let input = CycleInput { model, carrier, burst: batch.burst, firing: batch.firing, cfg: &batch.cfg };
+            let (s, r) = solve_cycle::<M, N, NF>(&input, CycleOut { shot_angles: shots, t_eval: batch.t_eval, samples });
+            *summary = s;
+            *report = r;
+        });
+    !stop.load(Ordering::Relaxed)
 }
