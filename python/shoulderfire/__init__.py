@@ -13,6 +13,7 @@ Quick start::
 """
 from . import _core
 from .inputs.burst import SHAPES, Burst
+from .inputs.mechanism import FIRE_MODES, OperatingGroup
 from .inputs.params import DEG, MODELS, Params, SpatialParams
 from .metrics.outputs import OUTPUTS
 from .solve.simulation import GRAVITY_MODES, METHODS, BatchResult, SimulationResult, Status, simulate, simulate_batch
@@ -37,7 +38,7 @@ def __getattr__(name):
 
 
 __all__ = [
-    "BatchResult", "Burst", "CalibrationWarning", "DEG", "GRAVITY_MODES", "InputError", "InputTooLargeError",
+    "BatchResult", "Burst", "CalibrationWarning", "DEG", "FIRE_MODES", "OperatingGroup", "GRAVITY_MODES", "InputError", "InputTooLargeError",
     "InputTypeError", "METHODS", "MODELS", "OUTPUTS", "ParameterWarning", "Params", "SolveError", "SpatialParams",
     "Target", "SHAPES", "SimulationResult", "Status", "calibrate", "explore", "optimize", "simulate", "simulate_batch",
     "__version__",

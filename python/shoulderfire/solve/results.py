@@ -157,6 +157,10 @@ class SimulationResult(ShortRepr):
     gravity: str = "compensated"
     t_end: float = 0.3
     method: str = "dopri5"
+    #: What the operating group did (:class:`shoulderfire.solve.cycling.CycleOutputs`, one
+    #: row) when it timed the shots; None for fixed-rate shots. ``y`` then has two more
+    #: rows, the carrier's travel s (m) and speed s_dot (m/s).
+    cycle: Any = None
 
     @property
     def model(self) -> str:
@@ -538,6 +542,10 @@ class BatchResult(ShortRepr):
     method: str = "dopri5"
     param_rows: Optional[np.ndarray] = None
     muzzle_velocity: Optional[np.ndarray] = None
+    #: What the operating group did in each row (:class:`shoulderfire.solve.cycling.CycleOutputs`)
+    #: when it timed the shots; None for fixed-rate shots. ``samples`` then has two more
+    #: state rows, the carrier's s (m) and s_dot (m/s).
+    cycle: Any = None
 
     def __len__(self) -> int:
         return int(self.theta_end.shape[0])

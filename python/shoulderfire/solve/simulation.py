@@ -7,12 +7,14 @@ import numpy as np
 
 from .. import _core
 from ..inputs.burst import ROW_FIELDS, Burst, default_burst
+from ..inputs.mechanism import OperatingGroup
 from ..inputs.params import MODELS, Params, SpatialParams, model_params
 from ..metrics import schema
 from ..util import plausible
 from ..util.errors import InputError, InputTypeError
 from ..util.validation import check_human, choice, float_array, integer, real
 from ..util.validation import threads as check_threads
+from .cycling import cycle_t_end, group_matrix, solve_cycles
 from .results import LOAD_FIELDS, BatchResult, SimulationResult, Status, free_recoil, shoulder_force
 
 __all__ = ["GRAVITY_MODES", "LOAD_FIELDS", "METHODS", "SOLVER_DEFAULTS", "BatchResult", "SimulationResult", "Status",
@@ -60,7 +62,8 @@ def _t_eval_array(t_eval: Any) -> Optional[np.ndarray]:
 def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, t_end: Optional[float] = None,
              t_eval: Any = None, rtol: float = SOLVER_DEFAULTS["rtol"], atol: float = SOLVER_DEFAULTS["atol"],
              gravity: str = SOLVER_DEFAULTS["gravity"], max_steps: int = DEFAULT_MAX_STEPS,
-             model: Optional[str] = None, method: str = SOLVER_DEFAULTS["method"]) -> SimulationResult:
+             model: Optional[str] = None, method: str = SOLVER_DEFAULTS["method"],
+             group: Optional[OperatingGroup] = None) -> SimulationResult:
     """Simulate one burst fired from the shoulder.
 
     Parameters
@@ -93,6 +96,15 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
         rtol 1e-7 down (docs/performance.md, work-precision). Both run in the same
         engine, with the same stops, dense output and bit-reproducibility.
 
+    group : OperatingGroup, optional
+        The weapon's operating group (docs/mechanism.md): with mode ``"automatic"`` or
+        ``"semi"`` the mechanism times the shots (the cyclic rate emerges, the burst's
+        ``rate_rpm`` only sets the tail after the last shot), ``y`` gains the carrier's
+        s and s_dot and ``cycle`` says what it did. ``t_end`` is then an upper bound (by
+        default room for every round at 300 rpm): the solve ends once the burst is decided,
+        at ``t_reached``. ``t_eval`` defaults to a 0.1 ms grid. None (the default) or mode
+        ``"fixed"``: today's shots at ``rate_rpm``.
+
     Returns
     -------
     SimulationResult
@@ -107,6 +119,9 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     if not isinstance(burst, Burst):
         raise InputTypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
     _check_yaw_inputs(params.MODEL, burst.kappa_h)
+    group = _check_group(group)
+    if group is not None:
+        return _simulate_cycling(params, burst, group, t_end, t_eval, (rtol, atol, gravity, max_steps, method))
     options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, burst)
     plausible.check({"t_end": options.t_end}, stacklevel=3)
     plausible.check_free_recoil(burst.impulse, params.MA)
@@ -120,6 +135,42 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
         schema.mark_failed(fields, True, params.MODEL)
     return SimulationResult(t=out["t"], y=out["y"].T, message=message, params=params, burst=burst,
                             gravity=gravity, t_end=options.t_end, method=method, **fields)
+
+
+def _check_group(group: Any) -> Optional[OperatingGroup]:
+    """The operating group if it times the shots, None for fixed-rate shots."""
+    if group is None:
+        return None
+    if not isinstance(group, OperatingGroup):
+        raise InputTypeError(f"`group` must be an OperatingGroup, got {type(group).__name__}")
+    return group if group.cycles else None
+
+
+def _simulate_cycling(params: Params, burst: Burst, group: OperatingGroup, t_end: Any, t_eval: Any,
+                      solver: tuple) -> SimulationResult:
+    """:func:`simulate` with the operating group timing the shots: one row of the core's
+    cycling batch, its samples as the trajectory (cut where the solve ended)."""
+    rtol, atol, gravity, max_steps, method = solver
+    t_end = cycle_t_end(burst, group) if t_end is None else t_end
+    options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, burst)
+    plausible.check_free_recoil(burst.impulse, params.MA)
+    t_arr = _t_eval_array(t_eval)
+    if t_arr is None:
+        t_arr = np.linspace(0.0, options.t_end, int(round(options.t_end / 1e-4)) + 1)
+    out, cycle = solve_cycles(params._row[None, :], params.MODEL, burst, group, group.row[None, :], options, t_arr,
+                              None, 0)
+    unstable = bool(_unstable_rows(params, 1)[0])
+    shots = {c.name for c in schema.RESULTS.values() if c.kind == "shot"}
+    one = {k: (v[0] if k in shots else v) for k, v in out.items()}
+    fields = schema.one_solve(one, params.MODEL)
+    fields["status"] = Status(fields["status"])
+    if unstable and fields["status"] == Status.SUCCESS:
+        fields["status"] = Status.CLOSED_LOOP_UNSTABLE
+        schema.mark_failed(fields, True, params.MODEL)
+    keep = t_arr <= fields["t_reached"] if fields["status"] == Status.SUCCESS else np.ones(t_arr.shape, bool)
+    y = out["samples"][0][keep].T
+    return SimulationResult(t=t_arr[keep], y=y, message=fields["status"].message, params=params, burst=burst,
+                            gravity=gravity, t_end=options.t_end, method=method, cycle=cycle, **fields)
 
 
 def _axial_impulses(template: Burst, rows: Optional[np.ndarray]) -> Any:
@@ -296,7 +347,8 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
                    gravity: str = SOLVER_DEFAULTS["gravity"], max_steps: int = DEFAULT_MAX_STEPS,
                    threads: Optional[int] = None, row_offset: int = 0,
                    model: Optional[str] = None, method: str = SOLVER_DEFAULTS["method"],
-                   check_plausible: bool = True) -> BatchResult:
+                   check_plausible: bool = True, group: Optional[OperatingGroup] = None,
+                   group_values: Optional[Mapping[str, Any]] = None) -> BatchResult:
     """Simulate N trajectories in parallel in the Rust core (the GIL is released).
 
     Parameters
@@ -329,6 +381,14 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
         Warn (ParameterWarning) about rows outside the plausible ranges
         (:mod:`shoulderfire.util.plausible`). The analyses pass False for their internal
         batches and check their design box once instead.
+    group : OperatingGroup, optional
+        The operating group (as in :func:`simulate`): with mode automatic or semi the
+        mechanism times each row's shots and ``cycle`` says what it did; a short-stroke
+        is an outcome of its row, not an error. ``t_end`` is then an upper bound.
+    group_values : mapping, optional
+        Per-row arrays for the operating group's fields (``m_c`` (kg), ``k_s`` (N/m),
+        ``J_c`` (N s), ...; :data:`shoulderfire.inputs.mechanism.GROUP_FIELDS`),
+        overriding ``group``'s: the mechanism's design variables.
 
     Returns
     -------
@@ -349,9 +409,23 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     template, rows = _burst_rows(burst, burst_values, mat.shape[0], row_offset)
     rates = None if rows is None else rows[:, ROW_FIELDS.index("rate_rpm")]
     _check_yaw_inputs(model, template.kappa_h if rows is None else rows[:, ROW_FIELDS.index("kappa_h")])
+    group = _check_group(group)
+    if group_values is not None and group is None:
+        raise InputError("`group_values` vary the operating group: give `group` (an OperatingGroup in mode "
+                         "automatic or semi) too")
+    if group is not None and rows is not None:
+        raise InputError("per-row burst values (`burst_values` or a sequence of Bursts) are not supported with an "
+                         "operating group yet: vary the group's fields (`group_values`) or solve one burst at a time")
+    if t_end is None and group is not None:
+        t_end = cycle_t_end(template, group)
     options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, template, rates)
     t_arr = _t_eval_array(t_eval)
-    out = _core.simulate_batch(mat, template._core, rows, options, t_arr, threads, row_offset, model)
+    cycle = None
+    if group is None:
+        out = _core.simulate_batch(mat, template._core, rows, options, t_arr, threads, row_offset, model)
+    else:
+        carriers = group_matrix(group, group_values, mat.shape[0])
+        out, cycle = solve_cycles(mat, model, template, group, carriers, options, t_arr, threads, row_offset)
     unstable = _unstable_rows((model, mat), mat.shape[0])
     fields = schema.batch(out, model)
     if unstable.any():
@@ -371,4 +445,4 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
         else rows[:, ROW_FIELDS.index("muzzle_velocity")].copy()
     return BatchResult(samples=None if samples is None else np.swapaxes(samples, 1, 2), t_eval=t_arr, model=model,
                        method=method, free_recoil_velocity=v_free, free_recoil_energy=e_free, param_rows=mat,
-                       muzzle_velocity=v0, **fields)
+                       muzzle_velocity=v0, cycle=cycle, **fields)

@@ -1,0 +1,167 @@
+"""The weapon's operating group: bolt carrier, bolt and buffer as one moving mass, its
+action spring, buffer stop and gas drive, and how the shots are timed (MODEL.md "The
+operating group: a cyclic rate that emerges"; docs/mechanism.md).
+
+``mode="fixed"`` is today's model: the shots come at the burst's ``rate_rpm`` and the
+carrier stays locked (its fields are ignored). ``"automatic"`` and ``"semi"`` let the
+mechanism time the shots, so that the cyclic rate emerges from the buffer mass, the
+spring and the gas.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, Dict, Tuple
+
+import numpy as np
+
+from .. import _core
+from ..util.errors import InputError
+from ..util.validation import checked_keywords, choice, did_you_mean, real
+
+#: The fire modes, from the core's one list.
+FIRE_MODES: Tuple[str, ...] = tuple(_core.FIRE_MODES)
+#: How a cycling burst can end (the ``outcome`` codes index this), from the core.
+OUTCOMES: Tuple[str, ...] = tuple(_core.OUTCOMES)
+#: The operating group's fields in the core's column order, and their defaults.
+GROUP_FIELDS: Tuple[str, ...] = tuple(_core.CARRIER_NAMES)
+GROUP_DEFAULTS: Dict[str, float] = dict(_core.CARRIER_DEFAULTS)
+#: Units of the fields (SI).
+GROUP_UNITS: Dict[str, str] = {"m_c": "kg", "k_s": "N/m", "s_pre": "m", "c_f": "N s/m", "s_max": "m",
+                               "s_feed": "m", "k_b": "N/m", "c_b": "N s/m", "J_c": "N s", "t_port": "s",
+                               "d_c": "s", "t_lock": "s"}
+#: The default cadence of semi-automatic trigger pulls (s): four shots a second, the
+#: "rapid" semi-automatic rate of field manuals (docs/mechanism.md).
+DEFAULT_PULL_INTERVAL = 0.25
+
+OUNCE = 0.028349523125  # kg
+#: An M16-class carrier group (bolt carrier, bolt, firing pin, cam pin, retainer), 11.5 oz
+#: (secondary: 11.2-11.8 oz quoted by manufacturers and armourers' references).
+CARRIER_GROUP_OZ = 11.5
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named set of operating-group fields, with where the values come from."""
+
+    fields: Dict[str, float]
+    description: str
+    source: str
+
+
+#: Buffers for the AR-15/M16 family: m_c is the 11.5 oz carrier group plus the buffer.
+BUFFERS: Dict[str, Preset] = {
+    name: Preset({"m_c": (CARRIER_GROUP_OZ + oz) * OUNCE}, f"{label} buffer, {oz} oz",
+                 "secondary: buffer weights as quoted by manufacturers (carbine 3.0, H 3.8, H2 4.7, rifle 5.2, "
+                 "H3 5.4 oz), carrier group 11.5 oz")
+    for name, label, oz in [("carbine", "carbine", 3.0), ("H", "H (one tungsten weight)", 3.8),
+                            ("H2", "H2 (two tungsten weights)", 4.7), ("rifle", "rifle (A2)", 5.2),
+                            ("H3", "H3 (three tungsten weights)", 5.4)]
+}
+
+#: Gas systems: the drive's impulse J_c. The rifle-length value is MODEL.md's default; the
+#: carbine-length one is the value that reproduces the one measured carbine-gas rate
+#: (1,029 rpm, an 11.5-inch upper on a carbine-buffer lower). No source gives a
+#: mid-length measurement, so no mid-length preset is offered.
+GAS_SYSTEMS: Dict[str, Preset] = {
+    "rifle": Preset({"J_c": 2.6, "t_port": 0.8e-3}, "rifle-length gas on a 20-inch barrel",
+                    "assumption: MODEL.md's default (peak drive ~2 kN), which with a rifle buffer fires at ~850 rpm"),
+    "carbine": Preset({"J_c": 3.2, "t_port": 0.8e-3}, "carbine-length gas on a short barrel (over-gassed)",
+                      "fitted: reproduces the measured 1,029 rpm of an 11.5-inch carbine-gas upper on a "
+                      "carbine-buffer lower (Small Arms Review; one measurement)"),
+}
+
+
+@checked_keywords
+@dataclass(frozen=True)
+class OperatingGroup:
+    """The operating group and the fire mode (MODEL.md "The operating group").
+
+    Parameters
+    ----------
+    mode : {"automatic", "semi", "fixed"}
+        ``"automatic"`` (default): the next shot ``t_lock`` after the carrier returns to
+        battery, once it has travelled past ``s_feed`` (else a short-stroke ends the
+        burst). ``"semi"``: one shot per trigger pull every ``pull_interval``, never
+        before the return plus ``t_lock``. ``"fixed"``: today's shots at the burst's rate
+        with the carrier locked and these fields ignored, which is also what a solve
+        without a group does.
+    pull_interval : float
+        Semi-automatic only: time between trigger pulls (s); pull k at k x pull_interval.
+    m_c : float
+        Moving mass: carrier group plus buffer (kg), in (0, MA).
+    k_s, s_pre : float
+        Action spring rate (N/m) and preload length (m): force k_s (s + s_pre).
+    c_f : float
+        Friction of the carrier (N s/m).
+    s_max : float
+        Travel to the buffer stop (m).
+    s_feed : float
+        Travel that strips and feeds the next round (m), in (0, s_max].
+    k_b, c_b : float
+        Buffer stop stiffness (N/m) and damping (N s/m); it never pulls.
+    J_c : float
+        Impulse of the gas drive on the carrier (N s), a half-sine of duration ``d_c`` (s)
+        starting ``t_port`` (s) after the shot's start.
+    t_lock : float
+        Lock time (s): from the return to battery to the next shot.
+
+    Raises
+    ------
+    shoulderfire.InputError
+        A value outside its domain (the core checks the rest against the weapon: m_c < MA,
+        and a spring that holds the carrier in battery).
+    """
+
+    mode: str = "automatic"
+    pull_interval: float = DEFAULT_PULL_INTERVAL
+    m_c: float = GROUP_DEFAULTS["m_c"]
+    k_s: float = GROUP_DEFAULTS["k_s"]
+    s_pre: float = GROUP_DEFAULTS["s_pre"]
+    c_f: float = GROUP_DEFAULTS["c_f"]
+    s_max: float = GROUP_DEFAULTS["s_max"]
+    s_feed: float = GROUP_DEFAULTS["s_feed"]
+    k_b: float = GROUP_DEFAULTS["k_b"]
+    c_b: float = GROUP_DEFAULTS["c_b"]
+    J_c: float = GROUP_DEFAULTS["J_c"]
+    t_port: float = GROUP_DEFAULTS["t_port"]
+    d_c: float = GROUP_DEFAULTS["d_c"]
+    t_lock: float = GROUP_DEFAULTS["t_lock"]
+
+    def __post_init__(self) -> None:
+        choice("mode", self.mode, FIRE_MODES)
+        object.__setattr__(self, "pull_interval", real("pull_interval", self.pull_interval))
+        if not self.pull_interval > 0:
+            raise InputError(f"`pull_interval` must be > 0 s, got {self.pull_interval}")
+        for name in GROUP_FIELDS:
+            object.__setattr__(self, name, real(name, getattr(self, name)))
+
+    @property
+    def cycles(self) -> bool:
+        """Whether the mechanism times the shots (mode automatic or semi)."""
+        return self.mode != "fixed"
+
+    @property
+    def row(self) -> np.ndarray:
+        """The fields in the core's column order (:data:`GROUP_FIELDS`)."""
+        return np.array([getattr(self, n) for n in GROUP_FIELDS], dtype=np.float64)
+
+    def replace(self, **kw: Any) -> "OperatingGroup":
+        """A copy with some fields changed."""
+        return dataclasses.replace(self, **kw)
+
+    def pulls(self, rounds: int) -> np.ndarray:
+        """The trigger pulls of a semi-automatic burst of ``rounds`` (s): 0, interval, ..."""
+        return np.arange(rounds, dtype=np.float64) * self.pull_interval
+
+    @classmethod
+    def preset(cls, buffer: str = "rifle", gas: str = "rifle", **kw: Any) -> "OperatingGroup":
+        """The group with buffer preset ``buffer`` (:data:`BUFFERS`) and gas preset ``gas``
+        (:data:`GAS_SYSTEMS`), other fields from ``kw``."""
+        if buffer not in BUFFERS:
+            raise InputError(f"unknown buffer {buffer!r}{did_you_mean(buffer, list(BUFFERS))}; "
+                             f"one of {', '.join(BUFFERS)}")
+        if gas not in GAS_SYSTEMS:
+            raise InputError(f"unknown gas system {gas!r}{did_you_mean(gas, list(GAS_SYSTEMS))}; "
+                             f"one of {', '.join(GAS_SYSTEMS)}")
+        return cls(**{**BUFFERS[buffer].fields, **GAS_SYSTEMS[gas].fields, **kw})

@@ -1,0 +1,117 @@
+"""Solves in which the operating group times the shots (MODEL.md "The operating group";
+docs/mechanism.md): the carrier rows of a batch, the default end time, the core call,
+and what the mechanism did (:class:`CycleOutputs`)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping, Optional, Tuple
+
+import numpy as np
+
+from .. import _core
+from ..inputs.burst import Burst
+from ..inputs.mechanism import GROUP_FIELDS, OUTCOMES, OperatingGroup
+from ..util.errors import InputError, InputTypeError
+from ..util.validation import float_array
+
+__all__ = ["CycleOutputs", "cycle_t_end", "group_matrix", "solve_cycles"]
+
+#: The slowest cyclic rate the default end time allows for (rounds per minute): below it a
+#: burst is reported as cut by t_end (the solve itself ends once the burst is decided).
+RATE_FLOOR_RPM = 300.0
+
+
+@dataclass(frozen=True)
+class CycleOutputs:
+    """What the operating group did, one row per trajectory.
+
+    Attributes
+    ----------
+    mode : str
+        ``"automatic"`` or ``"semi"``.
+    shot_times : ndarray (N, rounds)
+        Each fired shot's start (s); NaN for the rounds not fired.
+    rounds_fired : ndarray (N,) of uint64
+    outcome : ndarray (N,) of int8
+        Index into :data:`shoulderfire.inputs.mechanism.OUTCOMES`: 0 complete (every round
+        fired), 1 short-stroke (a cycle's travel fell short of ``s_feed``, or the carrier
+        never unlocked), 2 cut by t_end.
+    cyclic_rate : ndarray (N,)
+        60 (n - 1) / (t_n - t_1) (rounds per minute) over the fired shots; NaN below two.
+    travel : ndarray (N, rounds)
+        Each cycle's largest carrier travel max s (m), one per return to battery; NaN after.
+    carrier_peak_velocity : ndarray (N,)
+        Largest rearward carrier speed relative to the weapon, max s_dot (m/s).
+    peak_buffer_force : ndarray (N,)
+        Largest buffer force (N); 0 if the carrier never reached the buffer.
+    s_end, sd_end : ndarray (N,)
+        The carrier's travel (m) and speed (m/s) where the solve ended.
+    """
+
+    mode: str
+    shot_times: np.ndarray
+    rounds_fired: np.ndarray
+    outcome: np.ndarray
+    cyclic_rate: np.ndarray
+    travel: np.ndarray
+    carrier_peak_velocity: np.ndarray
+    peak_buffer_force: np.ndarray
+    s_end: np.ndarray
+    sd_end: np.ndarray
+
+    @property
+    def outcome_names(self) -> list:
+        """Each row's outcome by name."""
+        return [OUTCOMES[int(o)] for o in np.ravel(self.outcome)]
+
+    @property
+    def short_stroke_fraction(self) -> float:
+        """The fraction of rows whose burst short-stroked."""
+        return float(np.mean(np.asarray(self.outcome) == OUTCOMES.index("short-stroke")))
+
+    @property
+    def complete(self) -> np.ndarray:
+        """Rows that fired every round."""
+        return np.asarray(self.outcome) == OUTCOMES.index("complete")
+
+
+def cycle_t_end(burst: Burst, group: OperatingGroup) -> float:
+    """The default end of a cycling solve (s): room for every round at the rate floor
+    (300 rpm), or for the last trigger pull of a semi-automatic burst plus one such cycle,
+    and the fixed mode's tail (one nominal period). The solve itself stops once the burst
+    is decided: past the last shot's pulse plus that tail (docs/mechanism.md)."""
+    cycle = 60.0 / RATE_FLOOR_RPM
+    last = (burst.rounds - 1) * (max(group.pull_interval, cycle) if group.mode == "semi" else cycle)
+    return float(last + cycle + burst.period)
+
+
+def group_matrix(group: OperatingGroup, group_values: Optional[Mapping[str, Any]], n: int) -> np.ndarray:
+    """The (n, 12) carrier rows: ``group``'s fields, with per-row values from ``group_values``."""
+    rows = np.tile(group.row, (n, 1))
+    if group_values is None:
+        return rows
+    if not isinstance(group_values, Mapping):
+        raise InputTypeError(f"`group_values` must be a mapping of field -> per-row values, got "
+                             f"{type(group_values).__name__}")
+    unknown = sorted(set(map(str, group_values)) - set(GROUP_FIELDS))
+    if unknown:
+        raise InputError(f"`group_values` keys {unknown} are not operating-group fields; use {list(GROUP_FIELDS)}")
+    for k, v in group_values.items():
+        col = float_array(f"group_values[{k!r}]", v, 1)
+        if col.shape[0] != n:
+            raise InputError(f"`group_values[{k!r}]` needs length {n}, got {col.shape[0]}")
+        rows[:, GROUP_FIELDS.index(k)] = col
+    return rows
+
+
+def solve_cycles(mat: np.ndarray, model: str, burst: Burst, group: OperatingGroup, carriers: np.ndarray,
+                 options: Any, t_eval: Optional[np.ndarray], threads: Optional[int],
+                 row_offset: int) -> Tuple[dict, CycleOutputs]:
+    """The core's cycling solve of every row: its result dict and the cycle's outputs."""
+    pulls = group.pulls(burst.rounds) if group.mode == "semi" else None
+    out = _core.simulate_cycle(mat, carriers, burst._core, options, group.mode, pulls, t_eval, threads,
+                               row_offset, model)
+    cycle = CycleOutputs(mode=group.mode, **{k: out[k] for k in (
+        "shot_times", "rounds_fired", "outcome", "cyclic_rate", "travel", "carrier_peak_velocity",
+        "peak_buffer_force", "s_end", "sd_end")})
+    return out, cycle
