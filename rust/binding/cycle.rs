@@ -49,7 +49,10 @@ fn cycle_dict<'py, M: RowModel<N> + Host<N>, const N: usize, const NF: usize>(
     d.set_item("shot_times", padded(&|r| &r.shot_times).into_pyarray(py).reshape([n, rounds])?)?;
     d.set_item("travel", padded(&|r| &r.travel).into_pyarray(py).reshape([n, rounds])?)?;
     let col = |get: fn(&CycleReport) -> f64| reports.iter().map(get).collect::<Vec<f64>>();
-    d.set_item("rounds_fired", reports.iter().map(|r| r.shot_times.len() as u64).collect::<Vec<u64>>().into_pyarray(py))?;
+    d.set_item(
+        "rounds_fired",
+        reports.iter().map(|r| r.shot_times.len() as u64).collect::<Vec<u64>>().into_pyarray(py),
+    )?;
     d.set_item("outcome", reports.iter().map(|r| r.outcome.code() as i8).collect::<Vec<i8>>().into_pyarray(py))?;
     d.set_item("cyclic_rate", col(CycleReport::cyclic_rate).into_pyarray(py))?;
     d.set_item("carrier_peak_velocity", col(|r| r.carrier_peak_velocity).into_pyarray(py))?;

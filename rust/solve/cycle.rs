@@ -759,7 +759,8 @@ pub fn run_cycles<M: Host<N>, const N: usize, const NF: usize>(
             }
             let (model, carrier) = row;
             let input = CycleInput { model, carrier, burst: batch.burst, firing: batch.firing, cfg: &batch.cfg };
-            let (s, r) = solve_cycle::<M, N, NF>(&input, CycleOut { shot_angles: shots, t_eval: batch.t_eval, samples });
+            let (s, r) =
+                solve_cycle::<M, N, NF>(&input, CycleOut { shot_angles: shots, t_eval: batch.t_eval, samples });
             *summary = s;
             *report = r;
         });

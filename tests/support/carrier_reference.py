@@ -74,7 +74,7 @@ def derivation():
 def _compiled():
     M, f, P, forces, qs, qds, energy = derivation()
     args = [*qs, *qds, *forces, *(P[n] for n in NAMES)]
-    return (sp.lambdify(args, M, "numpy"), sp.lambdify(args, f, "numpy"),
+    return (sp.lambdify(args, M, "numpy", cse=True), sp.lambdify(args, f, "numpy", cse=True),
             sp.lambdify([*qs, *qds, *(P[n] for n in NAMES)], energy, "numpy"))
 
 
