@@ -38,7 +38,8 @@ def __getattr__(name):
 
 
 __all__ = [
-    "BatchResult", "Burst", "CalibrationWarning", "DEG", "FIRE_MODES", "OperatingGroup", "GRAVITY_MODES", "InputError", "InputTooLargeError",
+    "BatchResult", "Burst", "CalibrationWarning", "DEG", "FIRE_MODES", "OperatingGroup", "GRAVITY_MODES",
+    "InputError", "InputTooLargeError",
     "InputTypeError", "METHODS", "MODELS", "OUTPUTS", "ParameterWarning", "Params", "SolveError", "SpatialParams",
     "Target", "SHAPES", "SimulationResult", "Status", "calibrate", "explore", "optimize", "simulate", "simulate_batch",
     "__version__",

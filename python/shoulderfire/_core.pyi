@@ -11,7 +11,7 @@ __all__ = [
     "GRAVITY_MODES",
     "METHODS", "SHAPES", "MODELS", "SOLVER_DEFAULTS", "PARAM_DEFAULTS", "BURST_DEFAULTS", "RESULTS", "simulate_batch",
     "simulate_one", "param_names", "rhs", "hit_distribution", "status_codes", "t_end_after", "shoulder_force",
-    "validate_params",
+    "validate_params", "FIRE_MODES", "OUTCOMES", "CARRIER_NAMES", "CARRIER_DEFAULTS", "simulate_cycle", "carrier_rhs",
 ]
 
 PARAM_NAMES: List[str]
@@ -25,6 +25,11 @@ MODELS: List[str]
 SOLVER_DEFAULTS: Dict[str, Any]
 PARAM_DEFAULTS: Dict[str, float]
 BURST_DEFAULTS: Dict[str, Any]
+#: The operating group: fire modes, outcomes, field names and defaults.
+FIRE_MODES: List[str]
+OUTCOMES: List[str]
+CARRIER_NAMES: List[str]
+CARRIER_DEFAULTS: Dict[str, float]
 #: The result schema: (name, SI unit, meaning, yaw-only, kind) per output column.
 RESULTS: List[Tuple[str, str, str, bool, str]]
 __version__: str
@@ -79,6 +84,28 @@ def simulate_batch(
     row_offset: int = 0,
     model: str = "planar",
 ) -> _Outputs: ...
+def simulate_cycle(
+    params: npt.NDArray[np.float64],
+    carrier: npt.NDArray[np.float64],
+    burst: CoreBurst,
+    options: SolverOptions,
+    mode: str,
+    pulls: Optional[npt.NDArray[np.float64]] = None,
+    t_eval: Optional[npt.NDArray[np.float64]] = None,
+    threads: Optional[int] = None,
+    row_offset: int = 0,
+    model: str = "planar",
+) -> _Outputs: ...
+def carrier_rhs(
+    row: npt.NDArray[np.float64],
+    carrier: npt.NDArray[np.float64],
+    y: npt.NDArray[np.float64],
+    force: float = 0.0,
+    f_c: float = 0.0,
+    f_b: float = 0.0,
+    gravity: str = "compensated",
+    model: str = "planar",
+) -> npt.NDArray[np.float64]: ...
 def simulate_one(
     params: npt.NDArray[np.float64],
     burst: CoreBurst,

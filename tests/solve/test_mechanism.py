@@ -11,7 +11,7 @@ import carrier_reference as ref
 import shoulderfire as sf
 import spatial_reference as sref
 from shoulderfire import _core
-from shoulderfire.inputs.mechanism import BUFFERS, GROUP_FIELDS, OUTCOMES, OUNCE
+from shoulderfire.inputs.mechanism import BUFFERS, GROUP_FIELDS, OUNCE, OUTCOMES
 
 TIGHT = dict(rtol=1e-10, atol=1e-13)
 
@@ -95,7 +95,7 @@ def test_derived_mass_matrix_has_model_md_facts():
             assert sp.simplify(M[i, j].subs(at_rest).subs(to_spatial) - Ms[i, j]) == 0
     forces = {sym: 0 for sym in sp.symbols("Fc Fb", real=True)}
     for i in range(3):
-        lhs = (f[i].subs(at_rest).subs(forces).subs(to_spatial)).subs({sp.Symbol("F", real=True): sp.Symbol("F", real=True)})
+        lhs = f[i].subs(at_rest).subs(forces).subs(to_spatial)
         assert sp.simplify(sp.expand(lhs - fs[i])) == 0
     # The return: b = -(m_c / M_A) x A's first column, so only x_dot changes.
     b = M[:3, 3].subs(at_rest)

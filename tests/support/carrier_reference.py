@@ -158,13 +158,13 @@ def solve(params=None, carrier=None, *, rounds=5, mode="automatic", pulls=None, 
         nxt = min([c for c in cuts()] + [t_stop])
         tm = 0.5 * (t + nxt)
 
-        def f(tt, yy, ph=phase):
+        def f(tt, yy, ph=phase, tm=tm):
             fr = forces(tt, yy, ph, tm)
             return locked_rhs(p, yy, fr)[0] if ph == "locked" else free_rhs(p, yy, fr)
 
         events = []
         if phase == "locked":
-            def unlock(tt, yy):
+            def unlock(tt, yy, tm=tm):
                 return locked_rhs(p, yy, forces(tt, yy, "locked", tm))[1]
             unlock.terminal, unlock.direction = True, -1
             events = [unlock]
