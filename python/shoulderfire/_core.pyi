@@ -88,6 +88,7 @@ def simulate_cycle(
     params: npt.NDArray[np.float64],
     carrier: npt.NDArray[np.float64],
     burst: CoreBurst,
+    burst_rows: Optional[npt.NDArray[np.float64]],
     options: SolverOptions,
     mode: str,
     pulls: Optional[npt.NDArray[np.float64]] = None,

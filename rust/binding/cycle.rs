@@ -69,13 +69,14 @@ fn cycle_dict<'py, M: RowModel<N> + Host<N>, const N: usize, const NF: usize>(
 /// rows, `carrier` (n, 12) operating-group rows, the fire `mode` ("automatic" or "semi")
 /// and for semi the trigger `pulls` (s).
 #[pyfunction]
-#[pyo3(signature = (params, carrier, burst, options, mode, pulls=None, t_eval=None, threads=None, row_offset=0, model="planar"))]
+#[pyo3(signature = (params, carrier, burst, burst_rows, options, mode, pulls=None, t_eval=None, threads=None, row_offset=0, model="planar"))]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn simulate_cycle<'py>(
     py: Python<'py>,
     params: PyReadonlyArray2<'py, f64>,
     carrier: PyReadonlyArray2<'py, f64>,
     burst: &CoreBurst,
+    burst_rows: Option<PyReadonlyArray2<'py, f64>>,
     options: &SolverOptions,
     mode: &str,
     pulls: Option<PyReadonlyArray1<'py, f64>>,
@@ -115,12 +116,24 @@ pub(super) fn simulate_cycle<'py>(
         )));
     }
     let (p_rows, c_rows) = (rows_of(&params), rows_of(&carrier));
+    let b_rows = match &burst_rows {
+        None => None,
+        Some(b) if b.shape() == [ps[0], N_BURST_COLS] => Some(rows_of(b)),
+        Some(b) => {
+            return Err(InputError::new_err(format!(
+                "`burst_rows` needs shape ({}, {N_BURST_COLS}), got {:?}",
+                ps[0],
+                b.shape()
+            )))
+        }
+    };
     let firing = Firing { mode, pulls: pulls.map(|p| p.as_array().to_vec()).unwrap_or_default() };
     let t_eval = t_eval.map(|t| t.as_array().to_vec()).unwrap_or_default();
     let batch = CycleBatch {
         params: &p_rows,
         carriers: &c_rows,
         burst: &burst.inner,
+        burst_rows: b_rows.as_deref(),
         firing: &firing,
         cfg: options.cfg,
         t_eval: &t_eval,

@@ -113,23 +113,30 @@ pub struct BatchOutput<'a> {
     pub samples: Option<&'a mut [f64]>,
 }
 
-impl BatchInput<'_> {
-    fn burst_for_row(&self, row: usize) -> Burst {
-        match self.burst_rows {
-            None => self.burst.clone(),
-            Some(b) => {
-                let r = &b[row * N_BURST_COLS..(row + 1) * N_BURST_COLS];
-                Burst {
-                    impulse: r[0],
-                    duration: r[1],
-                    rate_rpm: r[2],
-                    barrel_time: r[3],
-                    muzzle_velocity: r[4],
-                    device: Device { eta: r[5], kappa_v: r[6], kappa_h: r[7] },
-                    ..self.burst.clone()
-                }
+/// Row `row`'s burst: `template` with the row's values of `rows` (row-major, N_BURST_COLS
+/// per row: impulse, duration, rate_rpm, barrel_time, muzzle_velocity, eta, kappa_v,
+/// kappa_h), or `template` itself without per-row values.
+pub fn burst_for_row(template: &Burst, rows: Option<&[f64]>, row: usize) -> Burst {
+    match rows {
+        None => template.clone(),
+        Some(b) => {
+            let r = &b[row * N_BURST_COLS..(row + 1) * N_BURST_COLS];
+            Burst {
+                impulse: r[0],
+                duration: r[1],
+                rate_rpm: r[2],
+                barrel_time: r[3],
+                muzzle_velocity: r[4],
+                device: Device { eta: r[5], kappa_v: r[6], kappa_h: r[7] },
+                ..template.clone()
             }
         }
+    }
+}
+
+impl BatchInput<'_> {
+    fn burst_for_row(&self, row: usize) -> Burst {
+        burst_for_row(self.burst, self.burst_rows, row)
     }
 
     /// Validate every input once for model `M`; a bad row is reported with its index.

@@ -685,12 +685,18 @@ pub struct CycleBatch<'a> {
     pub params: &'a [f64],
     /// Row-major (n, [`crate::models::carrier::N_CARRIER`]) carrier rows.
     pub carriers: &'a [f64],
+    /// The shared burst, and optional row-major per-row burst values
+    /// ([`crate::solve::batch::burst_for_row`]).
     pub burst: &'a Burst,
+    pub burst_rows: Option<&'a [f64]>,
     pub firing: &'a Firing,
     pub cfg: SolveConfig,
     /// Sorted sample times (s), empty for none.
     pub t_eval: &'a [f64],
 }
+
+/// One validated row of a cycling batch: its model, carrier and burst.
+pub type CycleRow<M> = (M, Carrier, Burst);
 
 /// Where a cycling batch writes, row by row: a summary and a report each, rounds x
 /// shot_values shot values and len(t_eval) x NF samples.
@@ -705,7 +711,7 @@ impl CycleBatch<'_> {
     /// Every row's model and carrier, checked (a bad row named by its index).
     pub fn validate<M: crate::solve::batch::RowModel<N> + Host<N>, const N: usize>(
         &self,
-    ) -> Result<Vec<(M, Carrier)>, CoreError> {
+    ) -> Result<Vec<CycleRow<M>>, CoreError> {
         let p = M::N_PARAMS;
         let n = self.params.len() / p.max(1);
         if self.params.len() != n * p || self.carriers.len() != n * crate::models::carrier::N_CARRIER {
@@ -716,17 +722,24 @@ impl CycleBatch<'_> {
                 crate::models::carrier::N_CARRIER
             )));
         }
+        if self.burst_rows.is_some_and(|b| b.len() != n * crate::solve::batch::N_BURST_COLS) {
+            return Err(CoreError::InvalidInput(format!(
+                "per-row burst values need shape ({n}, {})",
+                crate::solve::batch::N_BURST_COLS
+            )));
+        }
         crate::solve::batch::check_t_eval(self.t_eval, self.cfg.t_end)?;
         self.cfg.validate()?;
         let mut rows = crate::error::try_vec_with_capacity("the cycling rows", n)?;
         for i in 0..n {
-            let row = || -> Result<(M, Carrier), CoreError> {
+            let row = || -> Result<CycleRow<M>, CoreError> {
                 let model = M::from_row(&self.params[i * p..(i + 1) * p], self.cfg.gravity)?;
                 let nc = crate::models::carrier::N_CARRIER;
                 let carrier = Carrier::from_slice(&self.carriers[i * nc..(i + 1) * nc])?;
+                let burst = crate::solve::batch::burst_for_row(self.burst, self.burst_rows, i);
                 let w = model.weapon();
-                check_cycle(&carrier, self.burst, self.firing, w.ma, model.initial_state()[1], w.g)?;
-                Ok((model, carrier))
+                check_cycle(&carrier, &burst, self.firing, w.ma, model.initial_state()[1], w.g)?;
+                Ok((model, carrier, burst))
             };
             rows.push(row().map_err(|e| e.in_row(i))?);
         }
@@ -737,7 +750,7 @@ impl CycleBatch<'_> {
 /// Solve validated rows on the current rayon pool; false if `stop` was set first.
 pub fn run_cycles<M: Host<N>, const N: usize, const NF: usize>(
     batch: &CycleBatch<'_>,
-    rows: &[(M, Carrier)],
+    rows: &[CycleRow<M>],
     out: CycleBatchOut<'_>,
     stop: &std::sync::atomic::AtomicBool,
 ) -> bool {
@@ -757,8 +770,8 @@ pub fn run_cycles<M: Host<N>, const N: usize, const NF: usize>(
             if stop.load(Ordering::Relaxed) {
                 return;
             }
-            let (model, carrier) = row;
-            let input = CycleInput { model, carrier, burst: batch.burst, firing: batch.firing, cfg: &batch.cfg };
+            let (model, carrier, burst) = row;
+            let input = CycleInput { model, carrier, burst, firing: batch.firing, cfg: &batch.cfg };
             let (s, r) =
                 solve_cycle::<M, N, NF>(&input, CycleOut { shot_angles: shots, t_eval: batch.t_eval, samples });
             *summary = s;

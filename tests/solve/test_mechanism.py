@@ -23,7 +23,7 @@ def _carrier_dict(group):
 @pytest.fixture(scope="module")
 def planar_default():
     """Five automatic rounds of the default shooter and mechanism, core and reference."""
-    core = sf.simulate(burst=sf.Burst(rounds=5), group=sf.OperatingGroup(), **TIGHT)
+    core = sf.simulate(burst=sf.Burst(rounds=5, group=sf.OperatingGroup()), **TIGHT)
     return core, ref.solve(dict(e=0.0), rounds=5, max_step=1e-4)
 
 
@@ -110,7 +110,7 @@ def test_energy_is_conserved_between_the_drive_and_the_return():
     params = sf.Params(C1=0.0, C2=0.0)
     group = sf.OperatingGroup(c_f=0.0, J_c=0.9)
     burst = sf.Burst(rounds=2, impulse=0.0)
-    res = sf.simulate(params, burst, group=group, t_eval=np.linspace(0, 0.1, 2001), **TIGHT)
+    res = sf.simulate(params, burst.replace(group=group), t_eval=np.linspace(0, 0.1, 2001), **TIGHT)
     assert res.cycle.outcome_names == ["short-stroke"] and res.cycle.travel[0, 0] < group.s_max
     rp = ref.parameters({**{f: getattr(params, f) for f in sf.Params.FIELDS}, "e": 0.0}, _carrier_dict(group))
     s = res.y[4]
@@ -127,7 +127,7 @@ def test_the_return_keeps_the_momentum_along_the_bore():
     params = sf.Params(K1=0.0, C1=0.0, K2=0.0, C2=0.0)
     group = sf.OperatingGroup(c_f=0.0)
     burst = sf.Burst(rounds=1, impulse=0.0)
-    res = sf.simulate(params, burst, group=group, gravity="off", t_eval=np.linspace(0, 0.08, 8001), **TIGHT)
+    res = sf.simulate(params, burst.replace(group=group), gravity="off", t_eval=np.linspace(0, 0.08, 8001), **TIGHT)
     momentum = params.MA * res.y[2] - group.m_c * res.y[5]
     # The gas drive is internal: the momentum is zero throughout, the return included.
     assert np.abs(momentum).max() < 1e-9
@@ -137,15 +137,15 @@ def test_the_return_keeps_the_momentum_along_the_bore():
 def test_buffer_masses_give_model_md_rates():
     expect = {"carbine": 970, "H": 926, "H2": 878, "rifle": 851, "H3": 839}
     for name, rpm in expect.items():
-        res = sf.simulate(burst=sf.Burst(rounds=5), group=sf.OperatingGroup.preset(name))
+        res = sf.simulate(burst=sf.Burst(rounds=5, group=sf.OperatingGroup.preset(name)))
         assert res.cycle.cyclic_rate[0] == pytest.approx(rpm, abs=1.0), name
     assert BUFFERS["rifle"].fields["m_c"] == pytest.approx(0.4734, abs=1e-4)
-    seven = sf.simulate(burst=sf.Burst(rounds=5), group=sf.OperatingGroup(m_c=(11.5 + 7) * OUNCE))
+    seven = sf.simulate(burst=sf.Burst(rounds=5, group=sf.OperatingGroup(m_c=(11.5 + 7) * OUNCE)))
     assert seven.cycle.cyclic_rate[0] == pytest.approx(731, abs=1.0)
 
 
 def test_the_rate_is_not_monotonic_in_the_gas():
-    rates = [sf.simulate(burst=sf.Burst(rounds=5), group=sf.OperatingGroup(J_c=j)).cycle.cyclic_rate[0]
+    rates = [sf.simulate(burst=sf.Burst(rounds=5, group=sf.OperatingGroup(J_c=j))).cycle.cyclic_rate[0]
              for j in (2.3, 2.4, 2.5)]
     np.testing.assert_allclose(rates, [770, 758, 796], atol=1.0)
 
@@ -153,7 +153,7 @@ def test_the_rate_is_not_monotonic_in_the_gas():
 def test_spatial_with_a_device_matches_the_reference():
     p = sf.SpatialParams()
     burst = sf.Burst(rounds=3, eta=0.3, kappa_v=0.1, kappa_h=0.05)
-    core = sf.simulate(p, burst, group=sf.OperatingGroup(), **TIGHT)
+    core = sf.simulate(p, burst.replace(group=sf.OperatingGroup()), **TIGHT)
     r = ref.solve({}, rounds=3, eta=0.3, kappa_v=0.1, kappa_h=0.05, max_step=1e-4)
     assert core.cycle.rounds_fired[0] == r["rounds_fired"] == 3
     np.testing.assert_allclose(core.cycle.shot_times[0], r["shot_times"], atol=1e-6)
@@ -164,45 +164,45 @@ def test_spatial_with_a_device_matches_the_reference():
 def test_semi_automatic_shots_wait_for_the_return_and_the_pull():
     # Pulls every 50 ms come before the carrier is back (69 ms): each shot waits for it;
     # pulls every 100 ms come after: each shot is at its pull.
-    fast = sf.simulate(burst=sf.Burst(rounds=3), group=sf.OperatingGroup(mode="semi", pull_interval=0.05), **TIGHT)
+    fast = sf.simulate(burst=sf.Burst(rounds=3, group=sf.OperatingGroup(mode="semi", pull_interval=0.05)), **TIGHT)
     r = ref.solve(dict(e=0.0), rounds=3, mode="semi", pulls=[0.0, 0.05, 0.10], max_step=1e-4)
     np.testing.assert_allclose(fast.cycle.shot_times[0], r["shot_times"], atol=1e-6)
     assert fast.cycle.shot_times[0, 1] > 0.06
-    slow = sf.simulate(burst=sf.Burst(rounds=3), group=sf.OperatingGroup(mode="semi", pull_interval=0.1))
+    slow = sf.simulate(burst=sf.Burst(rounds=3, group=sf.OperatingGroup(mode="semi", pull_interval=0.1)))
     np.testing.assert_allclose(slow.cycle.shot_times[0], [0.0, 0.1, 0.2], atol=1e-12)
 
 
 def test_a_short_stroke_is_an_outcome_with_the_rounds_fired():
-    weak = sf.simulate(burst=sf.Burst(rounds=5), group=sf.OperatingGroup(J_c=1.2), **TIGHT)
+    weak = sf.simulate(burst=sf.Burst(rounds=5, group=sf.OperatingGroup(J_c=1.2)), **TIGHT)
     r = ref.solve(dict(e=0.0), {"J_c": 1.2}, rounds=5, max_step=1e-4)
     assert weak.status == sf.Status.SUCCESS
     assert weak.cycle.outcome_names == [r["outcome"]] == ["short-stroke"]
     assert weak.cycle.rounds_fired[0] == r["rounds_fired"] == 1
     assert np.isnan(weak.shot_angles[1:]).all() and np.isfinite(weak.shot_angles[0])
     # No drive at all: the carrier never unlocks, and that is a short-stroke too.
-    none = sf.simulate(burst=sf.Burst(rounds=3), group=sf.OperatingGroup(J_c=0.0), t_end=0.3)
+    none = sf.simulate(burst=sf.Burst(rounds=3, group=sf.OperatingGroup(J_c=0.0)), t_end=0.3)
     assert none.cycle.outcome_names == ["short-stroke"] and none.cycle.rounds_fired[0] == 1
     # A population reports its fraction; no row is dropped.
-    batch = sf.simulate_batch({"K1": [2000.0, 2000.0, 2000.0]}, sf.Burst(rounds=4), group=sf.OperatingGroup(),
-                              group_values={"J_c": [2.6, 1.2, 2.6]})
+    batch = sf.simulate_batch({"K1": [2000.0, 2000.0, 2000.0]}, sf.Burst(rounds=4, group=sf.OperatingGroup()),
+                              burst_values={"J_c": [2.6, 1.2, 2.6]})
     assert len(batch) == 3 and batch.cycle.short_stroke_fraction == pytest.approx(1 / 3)
     assert list(batch.cycle.rounds_fired) == [4, 1, 4]
 
 
 def test_a_burst_cut_by_t_end_says_so():
-    res = sf.simulate(burst=sf.Burst(rounds=5), group=sf.OperatingGroup(), t_end=0.1)
+    res = sf.simulate(burst=sf.Burst(rounds=5, group=sf.OperatingGroup()), t_end=0.1)
     assert res.cycle.outcome_names == ["cut by t_end"] and res.cycle.rounds_fired[0] == 2
     assert res.t_reached == pytest.approx(0.1)
 
 
 def test_fixed_mode_is_todays_model_bit_for_bit():
     base = sf.simulate(burst=sf.Burst(rounds=4))
-    fixed = sf.simulate(burst=sf.Burst(rounds=4), group=sf.OperatingGroup(mode="fixed"))
+    fixed = sf.simulate(burst=sf.Burst(rounds=4, group=sf.OperatingGroup(mode="fixed")))
     assert fixed.cycle is None
     np.testing.assert_array_equal(base.y, fixed.y)
     np.testing.assert_array_equal(base.shot_angles, fixed.shot_angles)
     b0 = sf.simulate_batch({"K1": [1500.0, 2500.0]})
-    b1 = sf.simulate_batch({"K1": [1500.0, 2500.0]}, group=sf.OperatingGroup(mode="fixed"))
+    b1 = sf.simulate_batch({"K1": [1500.0, 2500.0]}, sf.Burst(group=sf.OperatingGroup(mode="fixed")))
     np.testing.assert_array_equal(b0.theta_end, b1.theta_end)
 
 
@@ -211,7 +211,7 @@ def test_a_carrier_that_never_moves_is_todays_model():
     fixed-rate model's, to the integration tolerance."""
     group = sf.OperatingGroup(J_c=0.0, k_s=1e5)
     burst = sf.Burst(rounds=1)
-    auto = sf.simulate(burst=burst, group=group, t_end=0.2, t_eval=np.linspace(0, 0.2, 201), **TIGHT)
+    auto = sf.simulate(burst=burst.replace(group=group), t_end=0.2, t_eval=np.linspace(0, 0.2, 201), **TIGHT)
     fixed = sf.simulate(burst=burst, t_end=0.2, t_eval=np.linspace(0, 0.2, 201), **TIGHT)
     # One round decides the burst at once: the solve ends past its pulse plus the tail.
     n = auto.t.size
@@ -223,10 +223,10 @@ def test_a_carrier_that_never_moves_is_todays_model():
 def test_batch_rows_equal_single_solves_bit_for_bit():
     group = sf.OperatingGroup()
     k1 = [1500.0, 2000.0, 2600.0]
-    batch = sf.simulate_batch({"K1": k1}, sf.Burst(rounds=4), group=group, group_values={"m_c": [0.4, 0.47, 0.55]},
+    batch = sf.simulate_batch({"K1": k1}, sf.Burst(rounds=4, group=group), burst_values={"m_c": [0.4, 0.47, 0.55]},
                               threads=2)
     for i, (k, m) in enumerate(zip(k1, [0.4, 0.47, 0.55])):
-        one = sf.simulate(sf.Params(K1=k), sf.Burst(rounds=4), group=group.replace(m_c=m))
+        one = sf.simulate(sf.Params(K1=k), sf.Burst(rounds=4, group=group.replace(m_c=m)))
         assert one.theta_end == batch.theta_end[i]
         np.testing.assert_array_equal(one.cycle.shot_times[0], batch.cycle.shot_times[i])
         np.testing.assert_array_equal(one.shot_angles, batch.shot_angles[i])
@@ -236,11 +236,11 @@ def test_delayed_control_with_the_mechanism_converges():
     """A trained shooter (delayed PD) with the mechanism: the event times plus tau_c are
     breakpoints, so halving the tolerance moves nothing beyond it."""
     params = sf.Params(Kp_theta=60.0, Kd_theta=6.0, tau_c=0.05)
-    runs = [sf.simulate(params, sf.Burst(rounds=6), group=sf.OperatingGroup(), rtol=r, atol=r * 1e-3)
+    runs = [sf.simulate(params, sf.Burst(rounds=6, group=sf.OperatingGroup()), rtol=r, atol=r * 1e-3)
             for r in (1e-9, 1e-11)]
     np.testing.assert_allclose(runs[0].cycle.shot_times, runs[1].cycle.shot_times, atol=1e-7)
     assert runs[0].theta_end == pytest.approx(runs[1].theta_end, rel=1e-5)
-    passive = sf.simulate(burst=sf.Burst(rounds=6), group=sf.OperatingGroup())
+    passive = sf.simulate(burst=sf.Burst(rounds=6, group=sf.OperatingGroup()))
     assert runs[1].launch_angles[-1] < passive.launch_angles[-1]
 
 
@@ -250,26 +250,31 @@ def test_delayed_control_with_the_mechanism_converges():
 ])
 def test_bad_groups_are_refused_naming_the_field(kw, field):
     with pytest.raises(sf.InputError, match=field):
-        sf.simulate(burst=sf.Burst(rounds=2), group=sf.OperatingGroup(**kw))
+        sf.simulate(burst=sf.Burst(rounds=2, group=sf.OperatingGroup(**kw)))
 
 
 def test_bad_group_inputs_are_refused():
     with pytest.raises(sf.InputError, match="rest in battery"):
-        sf.simulate(sf.Params(theta0=1.2), group=sf.OperatingGroup(k_s=50.0, s_pre=0.01))
+        sf.simulate(sf.Params(theta0=1.2), sf.Burst(group=sf.OperatingGroup(k_s=50.0, s_pre=0.01)))
     with pytest.raises(sf.InputError, match="mode"):
         sf.OperatingGroup(mode="burst")
     with pytest.raises(sf.InputError, match="pull_interval"):
         sf.OperatingGroup(mode="semi", pull_interval=0.0)
-    with pytest.raises(sf.InputError, match="not operating-group fields"):
-        sf.simulate_batch({"K1": [1.0e3]}, group=sf.OperatingGroup(), group_values={"K1": [1.0]})
-    with pytest.raises(sf.InputError, match="give `group`"):
-        sf.simulate_batch({"K1": [1.0e3]}, group_values={"m_c": [0.4]})
-    with pytest.raises(sf.InputError, match="not supported with an operating group"):
-        sf.simulate_batch({"K1": [1.0e3]}, group=sf.OperatingGroup(), burst_values={"impulse": [5.0]})
+    with pytest.raises(sf.InputError, match="vary the operating group"):
+        sf.simulate_batch({"K1": [1.0e3]}, burst_values={"m_c": [0.4]})
     with pytest.raises(sf.InputError, match="row 1"):
-        sf.simulate_batch({"K1": [1.0e3, 1.0e3]}, group=sf.OperatingGroup(), group_values={"m_c": [0.4, 9.0]})
+        sf.simulate_batch({"K1": [1.0e3, 1.0e3]}, sf.Burst(group=sf.OperatingGroup()), burst_values={"m_c": [0.4, 9.0]})
     with pytest.raises(sf.InputTypeError):
-        sf.simulate(group="automatic")
+        sf.Burst(group="automatic")
     with pytest.raises(sf.InputError, match="buffer"):
         sf.OperatingGroup.preset("H4")
     assert OUTCOMES == ("complete", "short-stroke", "cut by t_end")
+
+
+def test_per_row_burst_values_vary_the_shots_and_the_group_together():
+    burst = sf.Burst(rounds=4, group=sf.OperatingGroup())
+    batch = sf.simulate_batch({"K1": [2000.0, 2000.0]}, burst, burst_values={"impulse": [5.0, 7.0], "J_c": [2.4, 2.8]})
+    for i, (j, jc) in enumerate([(5.0, 2.4), (7.0, 2.8)]):
+        one = sf.simulate(burst=burst.replace(impulse=j, group=burst.group.replace(J_c=jc)))
+        np.testing.assert_array_equal(one.cycle.shot_times[0], batch.cycle.shot_times[i])
+        assert one.theta_end == batch.theta_end[i]

@@ -6,7 +6,8 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..inputs.burst import FIELD_UNITS, ROW_FIELDS, Burst
+from ..inputs.burst import BURST_VALUE_FIELDS, FIELD_UNITS, Burst
+from ..inputs.mechanism import GROUP_FIELDS, OperatingGroup
 from ..inputs.params import Params, SpatialParams
 from ..metrics.outputs import At, impact_offsets
 from ..metrics.outputs import get as get_output
@@ -19,8 +20,9 @@ from ..util.progress import shown as progress_shown
 from ..util.validation import bounds as check_bounds
 from ..util.validation import real, relative_range
 
-#: Every field an analysis of the planar model may vary: the Params fields and the per-row Burst fields.
-VARIABLE_FIELDS = tuple(Params.FIELDS) + tuple(ROW_FIELDS)
+#: Every field an analysis of the planar model may vary: the Params fields, the per-row Burst
+#: fields and the operating group's (those need a burst whose group times the shots).
+VARIABLE_FIELDS = tuple(Params.FIELDS) + tuple(BURST_VALUE_FIELDS)
 
 #: Units of every variable field (of either model): the inputs layer's table.
 UNITS = FIELD_UNITS
@@ -38,8 +40,9 @@ def design_row_bytes(values: int, rounds: int = 0) -> int:
 
 
 def variable_fields(params: Optional[Params] = None) -> Tuple[str, ...]:
-    """The fields an analysis at ``params`` may vary: its model's fields and the burst's."""
-    return tuple(type(params).FIELDS if params is not None else Params.FIELDS) + tuple(ROW_FIELDS)
+    """The fields an analysis at ``params`` may vary: its model's fields, the burst's and its
+    operating group's."""
+    return tuple(type(params).FIELDS if params is not None else Params.FIELDS) + tuple(BURST_VALUE_FIELDS)
 
 
 def check_names(names: Sequence[str], what: str = "names", params: Optional[Params] = None) -> Tuple[str, ...]:
@@ -63,7 +66,11 @@ def check_names(names: Sequence[str], what: str = "names", params: Optional[Para
 
 
 def base_value(name: str, params: Params, burst: Burst) -> float:
-    return float(getattr(burst if name in ROW_FIELDS else params, name))
+    """The base value of field ``name``: the parameters', the burst's or its operating group's
+    (the default group's where the burst has none: varying it then asks for one)."""
+    if name in GROUP_FIELDS:
+        return float(getattr(burst.group or OperatingGroup(), name))
+    return float(getattr(burst if name in BURST_VALUE_FIELDS else params, name))
 
 
 def relative_bounds(names: Sequence[str], params: Params, burst: Burst, span: float,
@@ -96,7 +103,7 @@ def evaluate(columns: Mapping[str, np.ndarray], params: Params, burst: Burst,
     """Solve one batch in which the named fields take the given per-row values
     (``row_offset``: the index of its first row in the whole design, for errors)."""
     p_cols = {k: v for k, v in columns.items() if k in type(params).FIELDS}
-    b_cols = {k: v for k, v in columns.items() if k in ROW_FIELDS}
+    b_cols = {k: v for k, v in columns.items() if k in BURST_VALUE_FIELDS}
     n = len(next(iter(columns.values()))) if columns else 1
     if not p_cols:  # all rows share the base parameters
         p_cols = {"MA": np.full(n, params.MA)}

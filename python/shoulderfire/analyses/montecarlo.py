@@ -254,7 +254,8 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
         Registry outputs (:data:`shoulderfire.OUTPUTS`) summarised in
         ``summary["outputs"]`` (mean, sd, percentiles, in the output's unit): by default
         the climb at the last shot, the shoulder's peak force, its impulse and the energy
-        the body absorbs.
+        the body absorbs. A burst whose operating group times the shots adds
+        ``short_stroke``: the fraction of the population's bursts that short-stroked.
     parquet : str or pathlib.Path, optional
         Stream every shooter's draws and outputs to this Parquet file (needs pyarrow),
         one row group per chunk: memory stays bounded by ``chunk`` however large ``n``
@@ -283,6 +284,9 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     range_m = at.range_m
     threads = check_threads(threads)
     summarised = _check_outputs(outputs, params.MODEL, at)
+    if burst.cycles and "short_stroke" not in summarised:
+        # A population of cycling weapons reports the fraction that short-stroked.
+        summarised += ("short_stroke",)
     if keep == "all":  # every draw and output stays in memory: size it before the first solve
         _check_keep_all(n, len(names), params.MODEL, len(summarised), burst.rounds)
     check_executor(executor)  # every check before the Parquet stream opens: a refusal leaves no file
@@ -473,6 +477,9 @@ class MonteCarloResult(ShortRepr):
                  f"{1e3 * s['peak_recoil']['sd']:.3f} mm",
                  f"  {'solved / failed':<34}{s['n_ok']:>10,} / {self.n - s['n_ok']:,}"
                  + "".join(f"; {k.replace('_', ' ')}: {v:,}" for k, v in s["failures"].items() if v)]
+        if "short_stroke" in s.get("outputs", {}):
+            lines.append(f"  {'short-stroked bursts':<34}{100 * s['outputs']['short_stroke']['mean']:>10.2f} % "
+                         "(fewer rounds fired: their unfired shots are left out of the impacts)")
         if s.get("outputs"):
             from ..metrics.outputs import OUTPUTS
 

@@ -70,7 +70,8 @@ class OATResult(ShortRepr):
         return [("objective", self.objective), ("names", ", ".join(self.names)),
                 ("ranking", " > ".join(self.ranking) or "none"),
                 ("spread", ", ".join(f"{n} {self.spread[n]:.4g}" for n in self.ranking) + f" {unit}"),
-                ("failed solves", str(self.n_failed))]
+                ("failed solves", str(self.n_failed))] + (
+                    [("not ranked", ", ".join(self.failed()))] if self.failed() else [])
 
     def report(self) -> str:
         """The spreads, ranked, with each parameter's sweep."""
@@ -82,12 +83,14 @@ class OATResult(ShortRepr):
             lines.append(f"  {i + 1:>4}  {n:<12}{lo:>12.5g}{hi:>12.5g}  {UNITS[n]:<10}  {self.spread[n]:.4f}")
         failed = self.failed()
         if failed:
-            lines.append(f"  not ranked, a solve of the sweep failed: {', '.join(failed)} "
+            lines.append(f"  not ranked, the objective is undefined somewhere on the sweep (a failed solve, or a "
+                         f"burst without it, such as the cyclic rate of a short-stroked burst): {', '.join(failed)} "
                          f"({self.n_failed} failed solves in all)")
         return "\n".join(lines)
 
     def failed(self) -> List[str]:
-        """The parameters whose sweep has a failed solve (no spread, not ranked)."""
+        """The parameters whose sweep has a failed solve or an undefined objective (no
+        spread, not ranked)."""
         return [n for n in self.names if n not in self.ranking]
 
     def rows(self) -> List[Dict[str, Any]]:

@@ -111,11 +111,16 @@ class Centers:
         ok = out["status"] == Status.SUCCESS
         th, offsets = out["theta_end"][ok], impact_offsets(out["launch_angles"][ok], range_m)
         h = impact_offsets(out["launch_angles_h"][ok], range_m) if "launch_angles_h" in out else np.zeros(0)
-        means = tuple((k[len(OUTPUT_KEY):], float(v[ok].mean()) if ok.any() else 0.0)
-                      for k, v in out.items() if k.startswith(OUTPUT_KEY))
-        return cls(theta=float(th.mean()) if th.size else 0.0,
-                   impact=float(offsets.mean()) if offsets.size else 0.0,
-                   impact_h=float(h.mean()) if h.size else 0.0, outputs=means)
+        means = tuple((k[len(OUTPUT_KEY):], _finite_mean(v[ok])) for k, v in out.items() if k.startswith(OUTPUT_KEY))
+        return cls(theta=_finite_mean(th), impact=_finite_mean(offsets), impact_h=_finite_mean(h), outputs=means)
+
+
+def _finite_mean(v: np.ndarray) -> float:
+    """The mean of the finite values (a short-stroked burst's unfired rounds are NaN), 0 for none."""
+    finite = np.isfinite(v)
+    if finite.all():
+        return float(v.mean()) if v.size else 0.0
+    return float(v[finite].mean()) if finite.any() else 0.0
 
 
 @dataclass
@@ -184,7 +189,7 @@ _KINDS: Dict[str, Tuple[Callable[["Stat", Context], Any], Callable[["Stat", np.n
     "points": (lambda s, c: PointSketch(center=s.center(c.centers)), _sketched),
     "counts": (lambda s, c: Counts(), lambda s, v, c: Counts(np.bincount(v.astype(np.int64), minlength=len(Status)))),
     "range": (lambda s, c: Range(),
-              lambda s, v, c: Range(float(v.min()), float(v.max())) if v.size else Range()),
+              lambda s, v, c: Range(float(np.nanmin(v)), float(np.nanmax(v))) if np.isfinite(v).any() else Range()),
 }
 #: The kinds computed once per chunk (their counts add up the same), not per block.
 PER_CHUNK = ("sketch", "points")

@@ -10,8 +10,9 @@ import numpy as np
 from .. import _core
 from ..models.pulse_integrals import jet_impulse
 from ..util import plausible
-from ..util.errors import InputError
+from ..util.errors import InputError, InputTypeError
 from ..util.validation import checked_keywords, choice, float_array, integer, real
+from .mechanism import GROUP_FIELDS, GROUP_UNITS, OperatingGroup
 from .params import SpatialParams, _as_float
 
 #: Pulse shapes (docs/model.md, "Excitation F(t)").
@@ -73,6 +74,11 @@ class Burst:
         For ``shape="tabulated"``: one shot's force-time curve, times (s) strictly
         increasing from >= 0, forces (N) >= 0, interpolated linearly. The curve is
         rescaled to ``duration`` (its last time) and ``impulse`` (its integral).
+    group : OperatingGroup, optional
+        The weapon's operating group (docs/mechanism.md). In mode ``"automatic"`` or
+        ``"semi"`` the mechanism times the shots: the cyclic rate emerges, ``rate_rpm``
+        only sets the tail simulated after the last shot, and the results carry
+        ``cycle``. None (default) or mode ``"fixed"``: the shots come at ``rate_rpm``.
 
     Raises
     ------
@@ -92,6 +98,7 @@ class Burst:
     kappa_v: float = BURST_DEFAULTS["kappa_v"]
     kappa_h: float = BURST_DEFAULTS["kappa_h"]
     bore_impulse: Optional[float] = None
+    group: Optional[OperatingGroup] = None
     _core: Any = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -113,6 +120,8 @@ class Burst:
             raise InputError(f"`table` is only used with shape='tabulated', not {self.shape!r}")
         if self.bore_impulse is not None:
             object.__setattr__(self, "bore_impulse", _as_float("bore_impulse", self.bore_impulse))
+        if self.group is not None and not isinstance(self.group, OperatingGroup):
+            raise InputTypeError(f"`group` must be an OperatingGroup, got {type(self.group).__name__}")
         core = _core.CoreBurst(self.shape, self.rounds, self.impulse, self.duration,
                                self.rate_rpm, self.barrel_time, table_t, table_f,
                                muzzle_velocity=self.muzzle_velocity, eta=self.eta, kappa_v=self.kappa_v,
@@ -124,7 +133,18 @@ class Burst:
         # The validated core object is rebuilt on unpickling (it does not pickle).
         return (self.__class__, (self.rounds, self.rate_rpm, self.impulse, self.duration, self.shape,
                                  self.barrel_time, self.table, self.muzzle_velocity, self.eta, self.kappa_v,
-                                 self.kappa_h, self.bore_impulse))
+                                 self.kappa_h, self.bore_impulse, self.group))
+
+    @property
+    def mode(self) -> str:
+        """How the shots are timed: ``"fixed"`` (at ``rate_rpm``), ``"automatic"`` or
+        ``"semi"`` (by the operating group, :attr:`group`)."""
+        return "fixed" if self.group is None else self.group.mode
+
+    @property
+    def cycles(self) -> bool:
+        """Whether the operating group times the shots (mode automatic or semi)."""
+        return self.group is not None and self.group.cycles
 
     @property
     def has_device(self) -> bool:
@@ -290,6 +310,8 @@ class Burst:
             table["bore_impulse"] = self.bore_impulse
         if self.table is not None:
             table["table"] = {"t": list(self.table[0]), "force": list(self.table[1])}
+        if self.group is not None:
+            table["group"] = self.group.as_table()
         return table
 
     def replace(self, **kw: Any) -> "Burst":
@@ -357,4 +379,6 @@ def default_burst() -> Burst:
 
 #: Units of every field an analysis may vary: the parameters of either model and the
 #: per-row burst fields (tables, plots and reports read it; one home, in the inputs layer).
-FIELD_UNITS = {**SpatialParams.UNITS, **ROW_UNITS}
+FIELD_UNITS = {**SpatialParams.UNITS, **ROW_UNITS, **GROUP_UNITS}
+#: The fields a batch's ``burst_values`` may vary per row: the burst's and the operating group's.
+BURST_VALUE_FIELDS = tuple(ROW_FIELDS) + tuple(GROUP_FIELDS)

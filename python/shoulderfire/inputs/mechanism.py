@@ -150,6 +150,11 @@ class OperatingGroup:
         """A copy with some fields changed."""
         return dataclasses.replace(self, **kw)
 
+    def as_table(self) -> Dict[str, Any]:
+        """The group as a scenario file's [burst.group] table (SI)."""
+        return {"mode": self.mode, "pull_interval": self.pull_interval,
+                **{n: float(getattr(self, n)) for n in GROUP_FIELDS}}
+
     def pulls(self, rounds: int) -> np.ndarray:
         """The trigger pulls of a semi-automatic burst of ``rounds`` (s): 0, interval, ..."""
         return np.arange(rounds, dtype=np.float64) * self.pull_interval

@@ -197,6 +197,24 @@ def _engine(name: str, label: str, display_unit: str, display_scale: float, **kw
                   is_angle=col.unit == "rad", spatial=col.yaw_only, **kw)
 
 
+def last_fired(shot_values: np.ndarray) -> np.ndarray:
+    """Each row's value of its last fired shot (rows of (N, rounds); a short-stroked burst's
+    unfired rounds are NaN): the last round's for a burst that fired every round."""
+    vals = np.asarray(shot_values)
+    fired = np.isfinite(vals)
+    last = np.where(fired.any(axis=1), vals.shape[1] - 1 - np.argmax(fired[:, ::-1], axis=1), vals.shape[1] - 1)
+    return vals[np.arange(vals.shape[0]), last]
+
+
+def _cycle(b: "BatchResult", field: str) -> np.ndarray:
+    """A field of what the operating group did (``BatchResult.cycle``), or an InputError
+    for a batch whose shots came at a fixed rate."""
+    if b.cycle is None:
+        raise InputError(f"output {field!r} is the operating group's: give the burst a group that times the shots "
+                         "(Burst(group=OperatingGroup()), --mode automatic); fixed-rate shots have no cycle")
+    return np.asarray(getattr(b.cycle, field), dtype=np.float64)
+
+
 def _group(fn: Callable[[np.ndarray], np.ndarray]) -> Callable[["BatchResult", At], np.ndarray]:
     return lambda b, at: fn(at.points(b))
 
@@ -204,7 +222,7 @@ def _group(fn: Callable[[np.ndarray], np.ndarray]) -> Callable[["BatchResult", A
 OUTPUTS: Dict[str, Output] = {o.name: o for o in (
     _engine("theta_end", "Pitch at t_end, theta(t_end) - theta0 (not a shot)", "mrad", 1e3, signed=True),
     # The climb people mean: where the last shot's bore points as it leaves the muzzle.
-    Output("climb_last", lambda b, at: b.shot_angles[:, -1], "rad",
+    Output("climb_last", lambda b, at: last_fired(b.shot_angles), "rad",
            "Climb at the last shot's muzzle exit (vertical shot angle)", "mrad", 1e3, is_angle=True, signed=True),
     # The largest climb over the burst: a slow loop overshoots mid-burst and swings back, so
     # the last shot can rank shooters the wrong way round (docs/control.md).
@@ -260,6 +278,21 @@ OUTPUTS: Dict[str, Output] = {o.name: o for o in (
            "m/s", 1.0, is_angle=False),
     Output("free_recoil_energy", lambda b, at: b.free_recoil_energy, "J", "Free-recoil energy J^2 / (2 M_A)", "J",
            1.0, is_angle=False),
+    # What the operating group did (need a burst whose group times the shots; docs/mechanism.md).
+    Output("cyclic_rate", lambda b, at: _cycle(b, "cyclic_rate"), "1/min",
+           "Cyclic rate 60 (n - 1) / (t_n - t_1) of the fired shots", "rpm", 1.0, is_angle=False),
+    Output("rounds_fired", lambda b, at: _cycle(b, "rounds_fired"), "rounds", "Rounds fired", "rounds", 1.0,
+           is_angle=False, maximize=True),
+    Output("short_stroke", lambda b, at: (_cycle(b, "outcome") == 1).astype(np.float64), "1",
+           "Short-stroked (1) or not (0): a cycle fell short of the feed", "", 1.0, is_angle=False),
+    Output("min_travel", lambda b, at: np.nanmin(np.where(np.isnan(_cycle(b, "travel")), np.inf,
+                                                          _cycle(b, "travel")), axis=1), "m",
+           "Shortest carrier travel of a cycle (the feed margin is its excess over s_feed)", "mm", 1e3,
+           is_angle=False, maximize=True),
+    Output("carrier_peak_velocity", lambda b, at: _cycle(b, "carrier_peak_velocity"), "m/s",
+           "Peak carrier speed relative to the weapon", "m/s", 1.0, is_angle=False),
+    Output("peak_buffer_force", lambda b, at: _cycle(b, "peak_buffer_force"), "N", "Peak buffer force", "N", 1.0,
+           is_angle=False),
     # Hit probabilities on the target (need a Target).
     Output("hit_expected", lambda b, at: _expected(at.hits(b)), "hits", "Expected hits per burst", "hits",
            1.0, is_angle=False, maximize=True, needs_target=True, at_target=True),
@@ -304,6 +337,7 @@ SYNONYMS = {
     "force": ("peak_shoulder_force",), "hits": ("hit_expected",), "p_hit": ("hit_any", "hit_mean"),
     "yaw": ("psi_end", "peak_yaw"), "drift": ("mpi_h",), "mpi": ("mpi_h", "mpi_v"),
     "p_hit_at_range": ("range_hit_any", "range_hit_first"), "first_round": ("range_hit_first",),
+    "rate": ("cyclic_rate",), "rpm": ("cyclic_rate",), "rate_of_fire": ("cyclic_rate",),
 }
 
 

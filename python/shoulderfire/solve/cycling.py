@@ -86,30 +86,35 @@ def cycle_t_end(burst: Burst, group: OperatingGroup) -> float:
 
 
 def group_matrix(group: OperatingGroup, group_values: Optional[Mapping[str, Any]], n: int) -> np.ndarray:
-    """The (n, 12) carrier rows: ``group``'s fields, with per-row values from ``group_values``."""
+    """The (n, 12) carrier rows: ``group``'s fields, with per-row values from ``group_values``
+    (a batch's ``burst_values`` of the group's fields)."""
     rows = np.tile(group.row, (n, 1))
     if group_values is None:
         return rows
     if not isinstance(group_values, Mapping):
-        raise InputTypeError(f"`group_values` must be a mapping of field -> per-row values, got "
+        raise InputTypeError(f"`burst_values` must be a mapping of field -> per-row values, got "
                              f"{type(group_values).__name__}")
     unknown = sorted(set(map(str, group_values)) - set(GROUP_FIELDS))
     if unknown:
-        raise InputError(f"`group_values` keys {unknown} are not operating-group fields; use {list(GROUP_FIELDS)}")
+        raise InputError(f"`burst_values` keys {unknown} are not operating-group fields; use {list(GROUP_FIELDS)}")
     for k, v in group_values.items():
-        col = float_array(f"group_values[{k!r}]", v, 1)
+        col = float_array(f"burst_values[{k!r}]", v, 1)
         if col.shape[0] != n:
-            raise InputError(f"`group_values[{k!r}]` needs length {n}, got {col.shape[0]}")
+            raise InputError(f"`burst_values[{k!r}]` needs length {n}, got {col.shape[0]}")
         rows[:, GROUP_FIELDS.index(k)] = col
     return rows
 
 
-def solve_cycles(mat: np.ndarray, model: str, burst: Burst, group: OperatingGroup, carriers: np.ndarray,
+def solve_cycles(mat: np.ndarray, model: str, burst: Burst, burst_rows: Optional[np.ndarray], carriers: np.ndarray,
                  options: Any, t_eval: Optional[np.ndarray], threads: Optional[int],
                  row_offset: int) -> Tuple[dict, CycleOutputs]:
-    """The core's cycling solve of every row: its result dict and the cycle's outputs."""
+    """The core's cycling solve of every row (``burst``'s group times the shots; per-row
+    burst values ``burst_rows`` and carrier rows ``carriers``): its result dict and the
+    cycle's outputs."""
+    group = burst.group
+    assert group is not None
     pulls = group.pulls(burst.rounds) if group.mode == "semi" else None
-    out = _core.simulate_cycle(mat, carriers, burst._core, options, group.mode, pulls, t_eval, threads,
+    out = _core.simulate_cycle(mat, carriers, burst._core, burst_rows, options, group.mode, pulls, t_eval, threads,
                                row_offset, model)
     cycle = CycleOutputs(mode=group.mode, **{k: out[k] for k in (
         "shot_times", "rounds_fired", "outcome", "cyclic_rate", "travel", "carrier_peak_velocity",

@@ -7,7 +7,7 @@ import numpy as np
 
 from .. import _core
 from ..inputs.burst import ROW_FIELDS, Burst, default_burst
-from ..inputs.mechanism import OperatingGroup
+from ..inputs.mechanism import GROUP_FIELDS
 from ..inputs.params import MODELS, Params, SpatialParams, model_params
 from ..metrics import schema
 from ..util import plausible
@@ -62,8 +62,7 @@ def _t_eval_array(t_eval: Any) -> Optional[np.ndarray]:
 def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, t_end: Optional[float] = None,
              t_eval: Any = None, rtol: float = SOLVER_DEFAULTS["rtol"], atol: float = SOLVER_DEFAULTS["atol"],
              gravity: str = SOLVER_DEFAULTS["gravity"], max_steps: int = DEFAULT_MAX_STEPS,
-             model: Optional[str] = None, method: str = SOLVER_DEFAULTS["method"],
-             group: Optional[OperatingGroup] = None) -> SimulationResult:
+             model: Optional[str] = None, method: str = SOLVER_DEFAULTS["method"]) -> SimulationResult:
     """Simulate one burst fired from the shoulder.
 
     Parameters
@@ -71,7 +70,12 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     params : Params or SpatialParams, optional
         Shooter and weapon parameters (SI); the model's defaults (Table 1) by default.
     burst : Burst, optional
-        The shots; 3 rounds of 6 N s half-sine pulses at 600 rpm by default.
+        The shots; 3 rounds of 6 N s half-sine pulses at 600 rpm by default. A burst
+        whose operating group (``Burst.group``, docs/mechanism.md) is in mode
+        ``"automatic"`` or ``"semi"`` lets the mechanism time the shots: ``y`` gains the
+        carrier's s (m) and s_dot (m/s) and ``cycle`` says what it did. ``t_end`` is then
+        an upper bound (by default room for every round at 300 rpm): the solve ends once
+        the burst is decided, at ``t_reached``; ``t_eval`` defaults to a 0.1 ms grid.
     model : {"planar", "spatial"}, optional
         The model to solve; by default the model of ``params`` (planar for a
         :class:`Params`). ``"spatial"`` adds the torso yaw (docs/model.md); a planar
@@ -96,15 +100,6 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
         rtol 1e-7 down (docs/performance.md, work-precision). Both run in the same
         engine, with the same stops, dense output and bit-reproducibility.
 
-    group : OperatingGroup, optional
-        The weapon's operating group (docs/mechanism.md): with mode ``"automatic"`` or
-        ``"semi"`` the mechanism times the shots (the cyclic rate emerges, the burst's
-        ``rate_rpm`` only sets the tail after the last shot), ``y`` gains the carrier's
-        s and s_dot and ``cycle`` says what it did. ``t_end`` is then an upper bound (by
-        default room for every round at 300 rpm): the solve ends once the burst is decided,
-        at ``t_reached``. ``t_eval`` defaults to a 0.1 ms grid. None (the default) or mode
-        ``"fixed"``: today's shots at ``rate_rpm``.
-
     Returns
     -------
     SimulationResult
@@ -119,9 +114,8 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     if not isinstance(burst, Burst):
         raise InputTypeError(f"`burst` must be a Burst, got {type(burst).__name__}")
     _check_yaw_inputs(params.MODEL, burst.kappa_h)
-    group = _check_group(group)
-    if group is not None:
-        return _simulate_cycling(params, burst, group, t_end, t_eval, (rtol, atol, gravity, max_steps, method))
+    if burst.cycles:
+        return _simulate_cycling(params, burst, t_end, t_eval, (rtol, atol, gravity, max_steps, method))
     options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, burst)
     plausible.check({"t_end": options.t_end}, stacklevel=3)
     plausible.check_free_recoil(burst.impulse, params.MA)
@@ -137,27 +131,19 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
                             gravity=gravity, t_end=options.t_end, method=method, **fields)
 
 
-def _check_group(group: Any) -> Optional[OperatingGroup]:
-    """The operating group if it times the shots, None for fixed-rate shots."""
-    if group is None:
-        return None
-    if not isinstance(group, OperatingGroup):
-        raise InputTypeError(f"`group` must be an OperatingGroup, got {type(group).__name__}")
-    return group if group.cycles else None
-
-
-def _simulate_cycling(params: Params, burst: Burst, group: OperatingGroup, t_end: Any, t_eval: Any,
-                      solver: tuple) -> SimulationResult:
+def _simulate_cycling(params: Params, burst: Burst, t_end: Any, t_eval: Any, solver: tuple) -> SimulationResult:
     """:func:`simulate` with the operating group timing the shots: one row of the core's
     cycling batch, its samples as the trajectory (cut where the solve ended)."""
     rtol, atol, gravity, max_steps, method = solver
+    group = burst.group
+    assert group is not None
     t_end = cycle_t_end(burst, group) if t_end is None else t_end
     options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, burst)
     plausible.check_free_recoil(burst.impulse, params.MA)
     t_arr = _t_eval_array(t_eval)
     if t_arr is None:
         t_arr = np.linspace(0.0, options.t_end, int(round(options.t_end / 1e-4)) + 1)
-    out, cycle = solve_cycles(params._row[None, :], params.MODEL, burst, group, group.row[None, :], options, t_arr,
+    out, cycle = solve_cycles(params._row[None, :], params.MODEL, burst, None, group.row[None, :], options, t_arr,
                               None, 0)
     unstable = bool(_unstable_rows(params, 1)[0])
     shots = {c.name for c in schema.RESULTS.values() if c.kind == "shot"}
@@ -306,6 +292,21 @@ def _column_names(obj: Any) -> Optional[list]:
     return None
 
 
+def _split_group_values(burst: Any, values: Any) -> tuple:
+    """``burst_values`` split into the burst's per-row fields and the operating group's; the
+    group's need a burst whose operating group times the shots."""
+    if values is None or not isinstance(values, Mapping):
+        return values, None
+    group = {k: v for k, v in values.items() if k in GROUP_FIELDS}
+    if not group:
+        return values, None
+    first = burst if isinstance(burst, Burst) else next(iter(burst), None)
+    if not (isinstance(first, Burst) and first.cycles):
+        raise InputError(f"`burst_values` {sorted(group)} vary the operating group: give a Burst whose `group` is "
+                         "an OperatingGroup in mode automatic or semi (Burst(group=OperatingGroup()))")
+    return {k: v for k, v in values.items() if k not in GROUP_FIELDS}, group
+
+
 def _burst_rows(burst: Union[Burst, Sequence[Burst]], burst_values: Optional[Mapping[str, Any]],
                 n: int, row_offset: int = 0) -> tuple:
     """Return (template burst, per-row (N, 4) matrix or None)."""
@@ -319,9 +320,10 @@ def _burst_rows(burst: Union[Burst, Sequence[Burst]], burst_values: Optional[Map
             raise InputError(f"`burst` must be a Burst or a sequence of {n} Bursts (one per row)")
         template = bursts[0]
         for i, b in enumerate(bursts):
-            if (b.shape, b.rounds, b.table) != (template.shape, template.rounds, template.table):
-                raise InputError(
-                    f"burst row {i + row_offset}: every Burst of a batch needs the same shape, rounds and table")
+            if (b.shape, b.rounds, b.table, b.group) != (template.shape, template.rounds, template.table,
+                                                         template.group):
+                raise InputError(f"burst row {i + row_offset}: every Burst of a batch needs the same shape, rounds, "
+                                 "table and operating group (vary the group's fields with `burst_values`)")
         rows = np.array([b.row_values() for b in bursts], dtype=np.float64).reshape(n, len(ROW_FIELDS))
     if burst_values is not None and not isinstance(burst_values, Mapping) and _column_names(burst_values) is None:
         raise InputTypeError(f"`burst_values` must be a mapping of field -> per-row values, got "
@@ -347,8 +349,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
                    gravity: str = SOLVER_DEFAULTS["gravity"], max_steps: int = DEFAULT_MAX_STEPS,
                    threads: Optional[int] = None, row_offset: int = 0,
                    model: Optional[str] = None, method: str = SOLVER_DEFAULTS["method"],
-                   check_plausible: bool = True, group: Optional[OperatingGroup] = None,
-                   group_values: Optional[Mapping[str, Any]] = None) -> BatchResult:
+                   check_plausible: bool = True) -> BatchResult:
     """Simulate N trajectories in parallel in the Rust core (the GIL is released).
 
     Parameters
@@ -364,7 +365,12 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
         Fields not given in a mapping ``params`` (Table 1 by default).
     burst_values : mapping, optional
         Per-row arrays for ``impulse`` (N s), ``duration`` (s), ``rate_rpm``
-        (1/min) and ``barrel_time`` (s), overriding ``burst``'s values.
+        (1/min), ``barrel_time`` (s), ``muzzle_velocity`` (m/s) and the device's fractions,
+        and for a burst whose operating group times the shots (``Burst.group``) the
+        group's fields (``m_c`` (kg), ``k_s`` (N/m), ``J_c`` (N s), ...:
+        :data:`shoulderfire.inputs.mechanism.GROUP_FIELDS`), overriding ``burst``'s values.
+        With a cycling group, ``cycle`` says what the mechanism did in each row (a
+        short-stroke is an outcome of its row, not an error) and ``t_end`` is an upper bound.
     t_end, t_eval, rtol, atol, gravity, max_steps, method
         As in :func:`simulate`; ``t_eval`` (s) returns ``samples``. ``t_end`` by
         default follows the burst (rounds x 60 / rate_rpm, the slowest row's rate).
@@ -381,14 +387,6 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
         Warn (ParameterWarning) about rows outside the plausible ranges
         (:mod:`shoulderfire.util.plausible`). The analyses pass False for their internal
         batches and check their design box once instead.
-    group : OperatingGroup, optional
-        The operating group (as in :func:`simulate`): with mode automatic or semi the
-        mechanism times each row's shots and ``cycle`` says what it did; a short-stroke
-        is an outcome of its row, not an error. ``t_end`` is then an upper bound.
-    group_values : mapping, optional
-        Per-row arrays for the operating group's fields (``m_c`` (kg), ``k_s`` (N/m),
-        ``J_c`` (N s), ...; :data:`shoulderfire.inputs.mechanism.GROUP_FIELDS`),
-        overriding ``group``'s: the mechanism's design variables.
 
     Returns
     -------
@@ -406,17 +404,12 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     row_offset = integer("row_offset", row_offset, low=0)
     model = _batch_model(params, base, model).MODEL
     mat = params_matrix(params, base, model)
+    burst_values, group_values = _split_group_values(burst, burst_values)
     template, rows = _burst_rows(burst, burst_values, mat.shape[0], row_offset)
     rates = None if rows is None else rows[:, ROW_FIELDS.index("rate_rpm")]
     _check_yaw_inputs(model, template.kappa_h if rows is None else rows[:, ROW_FIELDS.index("kappa_h")])
-    group = _check_group(group)
-    if group_values is not None and group is None:
-        raise InputError("`group_values` vary the operating group: give `group` (an OperatingGroup in mode "
-                         "automatic or semi) too")
-    if group is not None and rows is not None:
-        raise InputError("per-row burst values (`burst_values` or a sequence of Bursts) are not supported with an "
-                         "operating group yet: vary the group's fields (`group_values`) or solve one burst at a time")
-    if t_end is None and group is not None:
+    group = template.group if template.cycles else None
+    if group is not None and t_end is None:
         t_end = cycle_t_end(template, group)
     options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, template, rates)
     t_arr = _t_eval_array(t_eval)
@@ -425,7 +418,7 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
         out = _core.simulate_batch(mat, template._core, rows, options, t_arr, threads, row_offset, model)
     else:
         carriers = group_matrix(group, group_values, mat.shape[0])
-        out, cycle = solve_cycles(mat, model, template, group, carriers, options, t_arr, threads, row_offset)
+        out, cycle = solve_cycles(mat, model, template, rows, carriers, options, t_arr, threads, row_offset)
     unstable = _unstable_rows((model, mat), mat.shape[0])
     fields = schema.batch(out, model)
     if unstable.any():
