@@ -38,11 +38,12 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 
 from ..inputs import devices
 from ..inputs.burst import DEVICE_FIELDS, Burst
+from ..inputs.mechanism import OperatingGroup
 from ..inputs.control import CONTROLS
 from ..inputs.params import DEG, MODELS, Params, SpatialParams
 from ..util.errors import InputError
 from ..util.validation import real
-from .options import COMMAND_ALIASES, Opt, file_schema
+from .options import COMMAND_ALIASES, GROUP_KEYS, Opt, file_schema
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -355,9 +356,33 @@ def burst_from(cfg: Mapping[str, Any], overrides: Mapping[str, Any],
     preset = values.pop("device", None)
     device: Dict[str, Any] = {} if preset is None else dict(devices.device(preset).fields())
     device.update({k: values.pop(k) for k in DEVICE_FIELDS if k in values})
+    group = _group_from(values)
     if set(ammo) == {"muzzle_velocity"}:  # no cartridge: the bullets' launch speed alone
         values["muzzle_velocity"] = ammo.pop("muzzle_velocity")
-    return _shots(ammo, values, device)
+    shots = _shots(ammo, values, device)
+    return shots if group is None else shots.replace(group=group)
+
+
+def _group_from(values: Dict[str, Any]) -> Optional[OperatingGroup]:
+    """The operating group from the [burst] keys (popped from ``values``): presets, then
+    the fields one by one; None in mode fixed (the default), where fields are refused."""
+    given = {k: values.pop(k) for k in GROUP_KEYS if k in values}
+    mode = given.pop("mode", "fixed")
+    if mode == "fixed":
+        if given:
+            raise ConfigError(f"the operating group's {sorted(given)} act only when it times the shots: give "
+                              "--mode automatic or semi (burst.mode in a file)")
+        return None
+    presets = {}
+    from ..inputs.mechanism import BUFFERS, GAS_SYSTEMS
+
+    for key, table in (("buffer", BUFFERS), ("gas", GAS_SYSTEMS)):
+        if key in given:
+            name = given.pop(key)
+            if name not in table:
+                raise ConfigError(f"burst.{key}: unknown preset {name!r}; one of {', '.join(table)}")
+            presets.update(table[name].fields)
+    return OperatingGroup(mode=mode, **{**presets, **given})
 
 
 def _shots(ammo: Dict[str, Any], values: Dict[str, Any], device: Dict[str, Any]) -> Burst:

@@ -19,6 +19,8 @@ from ..inputs.ammunition import CARTRIDGES
 from ..inputs.burst import BURST_DEFAULTS, SHAPES
 from ..inputs.devices import DEVICES
 from ..inputs.flight import SIGHTS
+from ..inputs.mechanism import (BUFFERS, DEFAULT_PULL_INTERVAL, FIRE_MODES, GAS_SYSTEMS, GROUP_DEFAULTS,
+                                GROUP_FIELDS, GROUP_UNITS)
 from ..inputs.params import MODELS, SpatialParams
 from ..inputs.target import TARGETS
 from ..metrics.outputs import ALIASES, OUTPUTS
@@ -152,11 +154,23 @@ BURST = (
         BURST_DEFAULTS["kappa_v"]),
     Opt("kappa_h", "muzzle device: fraction of the jet thrown to the shooter's right (pushes the muzzle left), "
         "-1 to 1", float, BURST_DEFAULTS["kappa_h"]),
+    # The operating group (docs/mechanism.md): off (mode fixed) unless asked for.
+    Opt("mode", "how the shots are timed: fixed (at --rate-rpm), or by the operating group, automatic (the next "
+        "shot t_lock after the carrier returns) or semi (one per trigger pull)", str, "fixed", choices=FIRE_MODES),
+    Opt("buffer", "operating group: a buffer preset (carrier group plus buffer mass m_c; docs/mechanism.md)", str,
+        choices=tuple(BUFFERS)),
+    Opt("gas", "operating group: a gas-system preset (the drive J_c, t_port)", str, choices=tuple(GAS_SYSTEMS)),
+    Opt("pull_interval", "semi: time between trigger pulls (s)", float, DEFAULT_PULL_INTERVAL),
+    *(Opt(name, f"operating group: {name} ({GROUP_UNITS[name]})", float, GROUP_DEFAULTS[name],
+          flag="--" + name.lower().replace("_", "-"), dest="group_" + name) for name in GROUP_FIELDS),
 )
+#: The [burst] keys of the operating group.
+GROUP_KEYS = ("mode", "buffer", "gas", "pull_interval", *GROUP_FIELDS)
 #: [solver]
 SOLVER = (
     Opt("t_end", "end of the simulation (s); default rounds x 60 / rate_rpm, one shot period past the last "
-        "shot's start (0.3 s for the paper's burst)", float),
+        "shot's start (0.3 s for the paper's burst); with --mode automatic or semi an upper bound (the solve ends "
+        "once the burst is decided)", float),
     Opt("rtol", "relative tolerance of the error control", float, SOLVER_DEFAULTS["rtol"]),
     Opt("atol", "absolute tolerance of the error control", float, SOLVER_DEFAULTS["atol"]),
     Opt("gravity", "gravity mode", str, SOLVER_DEFAULTS["gravity"], choices=GRAVITY_MODES),

@@ -158,7 +158,12 @@ class Scenario:
         burst = config.burst_table(b)
         solver = {o.key: self.solve_kw.get(o.key, o.default) for o in options.SOLVER}
         if solver["t_end"] is None:
-            solver["t_end"] = default_t_end(b)
+            if b.cycles:
+                from ..solve.cycling import cycle_t_end
+
+                solver["t_end"] = cycle_t_end(b, b.group)
+            else:
+                solver["t_end"] = default_t_end(b)
         if self.threads is not None:
             solver["threads"] = self.threads
         tables: Dict[str, Any] = {"params": {"model": self.model, **self.params.as_dict()}, "burst": burst,

@@ -28,6 +28,7 @@ from ..inputs.ammunition import CARTRIDGES
 from ..inputs.burst import BURST_DEFAULTS
 from ..inputs.control import CONTROLS
 from ..inputs.devices import DEVICES
+from ..inputs.mechanism import BUFFERS, DEFAULT_PULL_INTERVAL, FIRE_MODES, GROUP_DEFAULTS
 from ..inputs.params import MODELS, SpatialParams
 from ..inputs.target import TARGETS
 from ..solve.simulation import METHODS, SOLVER_DEFAULTS
@@ -110,6 +111,11 @@ def _burst(key: str, label: str, unit: str, scale: float, low: float, high: floa
     return Control(key, kw.pop("group", "ammunition"), label, unit, scale, low, high, BURST_DEFAULTS[key], **kw)
 
 
+def _mechanism(key: str, label: str, unit: str, scale: float, low: float, high: float, **kw: Any) -> Control:
+    default = DEFAULT_PULL_INTERVAL if key == "pull_interval" else GROUP_DEFAULTS[key]
+    return Control(key, "mechanism", label, unit, scale, low, high, default, **kw)
+
+
 #: The page's controls, grouped as a person thinks about them. A range spanning a decade
 #: or more has a logarithmic slider.
 CONTROLS_TABLE: Tuple[Control, ...] = (
@@ -147,7 +153,17 @@ CONTROLS_TABLE: Tuple[Control, ...] = (
            log=True),
     _burst("muzzle_velocity", "muzzle velocity", "m/s", 1.0, 300.0, 1200.0, filled_by="cartridge"),
     Control("rounds", "burst", "rounds", "", 1.0, 1.0, float(MAX_ROUNDS), BURST_DEFAULTS["rounds"], integer=True),
-    _burst("rate_rpm", "cyclic rate", "1/min", 1.0, 300.0, 1200.0, group="burst"),
+    _burst("rate_rpm", "cyclic rate (fixed mode; with the mechanism it emerges)", "1/min", 1.0, 300.0, 1200.0,
+           group="burst"),
+    # The operating group (docs/mechanism.md): it times the shots in modes automatic and semi.
+    Control("mode", "mechanism", "fire mode: fixed (at the cyclic rate), or timed by the operating group",
+            default="fixed", choices=FIRE_MODES),
+    Control("buffer", "mechanism", "buffer: a preset fills the moving mass below", default="custom",
+            choices=("custom",) + tuple(BUFFERS)),
+    _mechanism("m_c", "moving mass: carrier group + buffer", "g", 1e3, 300.0, 700.0, filled_by="buffer"),
+    _mechanism("k_s", "action spring rate", "N/m", 1.0, 200.0, 800.0),
+    _mechanism("J_c", "gas drive impulse on the carrier", "N s", 1.0, 1.0, 4.0),
+    _mechanism("pull_interval", "semi: time between trigger pulls", "ms", 1e3, 50.0, 500.0),
     Control("target", "target", "target", default="standing", choices=tuple(TARGETS) + ("rectangle", "ellipse")),
     Control("width", "target", "width (rectangle, ellipse)", "m", 1.0, 0.1, 2.0, 0.5, log=True),
     Control("height", "target", "height (rectangle, ellipse)", "m", 1.0, 0.1, 2.0, 1.0, log=True),
@@ -164,6 +180,8 @@ DEFAULTS: Dict[str, Any] = {c.key: c.default for c in CONTROLS_TABLE}
 _PARAM_KEYS = tuple(k for k in CONTROL_KEYS if k in SpatialParams.FIELDS)
 _CARTRIDGE_KEYS = tuple(c.key for c in CONTROLS_TABLE if c.filled_by == "cartridge")
 _DEVICE_KEYS = tuple(c.key for c in CONTROLS_TABLE if c.filled_by == "device")
+#: The operating group's fields on the page.
+_MECHANISM_KEYS = tuple(c.key for c in CONTROLS_TABLE if c.group == "mechanism" and c.choices is None)
 _TARGET_SIZE_KEYS = ("width", "height")
 
 
@@ -289,6 +307,11 @@ def tables(state: Mapping[str, Any]) -> Dict[str, Dict[str, Any]]:
     burst: Dict[str, Any] = {k: s.get(k, DEFAULTS[k]) for k in ("rounds", "rate_rpm")}
     burst["device"] = s["device"]
     burst.update({k: s[k] for k in _DEVICE_KEYS if k in s})
+    if s["mode"] != "fixed":  # the group's fields act only when it times the shots
+        burst["mode"] = s["mode"]
+        if s["buffer"] != "custom":
+            burst["buffer"] = s["buffer"]
+        burst.update({k: s[k] for k in _MECHANISM_KEYS if k in s})
     out: Dict[str, Dict[str, Any]] = {"params": params, "burst": burst}
     given_shots = {k: s[k] for k in _CARTRIDGE_KEYS if k in s}
     if s["cartridge"] == "custom":
@@ -359,6 +382,8 @@ def build(state: Mapping[str, Any]) -> Built:
             v = getattr(params, k)
         elif k in ("rounds", "rate_rpm") + _DEVICE_KEYS + _CARTRIDGE_KEYS:
             v = getattr(burst, k)
+        elif k in _MECHANISM_KEYS:  # the group as solved, or its defaults in mode fixed
+            v = getattr(burst.group, k) if burst.group is not None else c.default
         elif k in _TARGET_SIZE_KEYS:
             v = getattr(target, k) if s["target"] not in TARGETS else s.get(k, DEFAULTS[k])
         elif k == "dispersion_mrad":
@@ -424,9 +449,12 @@ def burst_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Dict[st
     and the controls as solved."""
     from ..solve.simulation import default_t_end, simulate
 
+    from ..solve.cycling import cycle_t_end
+
     b = build(state)
     max_steps = Work.max_steps(1, b.burst.rounds, "rounds")
-    t = np.linspace(0.0, default_t_end(b.burst), CURVE_POINTS)
+    span = cycle_t_end(b.burst, b.burst.group) if b.burst.cycles else default_t_end(b.burst)
+    t = np.linspace(0.0, span, CURVE_POINTS)
     res = simulate(b.params, b.burst, method=b.method, t_eval=t, max_steps=max_steps)
     if not res.success:
         raise StateError(f"the burst did not solve: {res.message}{_over_budget([int(res.status)], max_steps)}")
@@ -437,17 +465,21 @@ def burst_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Dict[st
                    "pitch_mrad": (1e3 * res.pitch).tolist(),
                    "yaw_mrad": (1e3 * res.yaw).tolist() if res.model == "spatial" else None,
                    "force_N": res.shoulder_force.tolist(),
-                   "shots_ms": (1e3 * b.burst.muzzle_exit_times).tolist()},
+                   "shots_ms": (1e3 * res.muzzle_exit_times[:res.rounds_fired]).tolist()},
         "track": {"h": pts[:, 0].tolist(), "v": pts[:, 1].tolist(), "range_m": b.range_m,
                   "outline": _outline(b.target)},
         "group": _group(pts),
-        "headline": {"climb_last_mrad": 1e3 * float(res.shot_angles[-1]), "climb_max_mrad": 1e3 * res.climb_max,
+        "headline": {"climb_last_mrad": 1e3 * res.climb_last, "climb_max_mrad": 1e3 * res.climb_max,
                      "shot_spread_mrad": 1e3 * res.shot_spread,
                      "peak_shoulder_force_N": float(res.peak_shoulder_force),
                      "free_recoil_velocity_m_s": float(res.free_recoil_velocity),
                      "free_recoil_energy_J": float(res.free_recoil_energy),
                      "p_first": hits["first"], "p_any": hits["any"], "expected_hits": hits["expected"],
-                     "rounds": b.burst.rounds},
+                     "rounds": b.burst.rounds, "rounds_fired": res.rounds_fired,
+                     # The rate the shots came at: the burst's, or the mechanism's (and how it ended).
+                     "rate_rpm": float(res.cycle.cyclic_rate[0]) if res.cycle is not None else b.burst.rate_rpm,
+                     "mode": b.burst.mode,
+                     "outcome": res.cycle.outcome_names[0] if res.cycle is not None else "complete"},
         "model": res.model, "status": res.status.name.lower(), "shown": b.shown, "overridden": list(b.overridden),
     }
 

@@ -310,8 +310,8 @@ class Burst:
             table["bore_impulse"] = self.bore_impulse
         if self.table is not None:
             table["table"] = {"t": list(self.table[0]), "force": list(self.table[1])}
-        if self.group is not None:
-            table["group"] = self.group.as_table()
+        if self.group is not None:  # the operating group's keys sit in [burst] too (the options')
+            table.update(self.group.as_table())
         return table
 
     def replace(self, **kw: Any) -> "Burst":

@@ -151,7 +151,7 @@ class OperatingGroup:
         return dataclasses.replace(self, **kw)
 
     def as_table(self) -> Dict[str, Any]:
-        """The group as a scenario file's [burst.group] table (SI)."""
+        """The group as the keys of a scenario file's [burst] table (SI)."""
         return {"mode": self.mode, "pull_interval": self.pull_interval,
                 **{n: float(getattr(self, n)) for n in GROUP_FIELDS}}
 

@@ -91,8 +91,10 @@ class At:
         return self.target
 
     def hits(self, b: "BatchResult") -> np.ndarray:
-        """Per-shot hit probabilities (N, rounds) on the target."""
-        return hit_probability(self.require_target("the hit probability"), self.points(b), self.range_m)
+        """Per-shot hit probabilities (N, rounds) on the target: 0 for a round a short-stroked
+        burst did not fire (NaN stays NaN for a failed solve)."""
+        return hit_probability(self.require_target("the hit probability"), unfired_away(self.points(b), b.success),
+                               self.range_m)
 
 
 def _check_target(target: Any) -> "tuple[Optional[Target], Optional[Engagement]]":
@@ -111,7 +113,10 @@ def largest_climb(shot_angles: Any) -> Any:
     """The shot angle of largest size along the last axis (rad, signed): the largest climb
     over a burst (a brake's burst may dip, and then its largest excursion is below)."""
     a = np.asarray(shot_angles, dtype=np.float64)
-    return np.take_along_axis(a, np.abs(a).argmax(axis=-1)[..., None], axis=-1)[..., 0]
+    size = np.abs(a)
+    if np.isnan(size).any():  # rounds a short-stroked burst did not fire
+        size = np.where(np.isnan(size), -np.inf, size)
+    return np.take_along_axis(a, size.argmax(axis=-1)[..., None], axis=-1)[..., 0]
 
 
 def _burst_spread(b: "BatchResult", at: At) -> np.ndarray:
@@ -195,6 +200,22 @@ def _engine(name: str, label: str, display_unit: str, display_scale: float, **kw
     col = schema.RESULTS[name]
     return Output(name, lambda b, at: getattr(b, name), col.unit, label, display_unit, display_scale,
                   is_angle=col.unit == "rad", spatial=col.yaw_only, **kw)
+
+
+#: Where an unfired round "lands" for the hit statistics (m): no target reaches it.
+FAR_OFF = 1e30
+
+
+def unfired_away(points: np.ndarray, solved: Any) -> np.ndarray:
+    """Impact points (N, rounds, 2) with the rounds a solved burst did not fire (NaN: its
+    operating group short-stroked) sent far off any target (1e30 m, finite so that the
+    probabilities stay defined): a burst's hit statistics count them as misses, while a
+    failed solve's stay NaN."""
+    pts = np.asarray(points)
+    unfired = np.isnan(pts).any(axis=-1) & np.asarray(solved, dtype=bool).reshape(-1, *([1] * (pts.ndim - 2)))
+    if not unfired.any():
+        return pts
+    return np.where(unfired[..., None], FAR_OFF, pts)
 
 
 def last_fired(shot_values: np.ndarray) -> np.ndarray:

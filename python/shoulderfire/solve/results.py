@@ -15,7 +15,7 @@ from ..inputs.params import MODELS, Params
 from ..metrics import schema
 from ..metrics.group import burst_group
 from ..metrics.outputs import get as get_output
-from ..metrics.outputs import impact_offsets, impact_points
+from ..metrics.outputs import impact_offsets, impact_points, last_fired, unfired_away
 from ..metrics.shot_probability import hit_probability
 from ..util._repr import ShortRepr
 from ..util._repr import shape as repr_shape
@@ -170,8 +170,36 @@ class SimulationResult(ShortRepr):
     @property
     def climb_last(self) -> float:
         """The climb at the last shot's muzzle exit (rad): its vertical shot angle, where
-        that bullet leaves the aim line (see ``shot_angles`` for every shot)."""
-        return float(self.shot_angles[-1])
+        that bullet leaves the aim line (see ``shot_angles`` for every shot). A burst that
+        short-stroked: its last fired shot's."""
+        return float(last_fired(self.shot_angles[None])[0])
+
+    @property
+    def rounds_fired(self) -> int:
+        """The rounds fired: every round of the burst, unless its operating group stopped short."""
+        return self.burst.rounds if self.cycle is None else int(self.cycle.rounds_fired[0])
+
+    @property
+    def muzzle_exit_times(self) -> np.ndarray:
+        """Each shot's muzzle exit (s): the burst's timing, or the operating group's (NaN for
+        a round not fired)."""
+        if self.cycle is None:
+            return self.burst.muzzle_exit_times
+        return self.cycle.shot_times[0] + self.burst.barrel_time
+
+    @property
+    def s(self) -> np.ndarray:
+        """The carrier's travel from battery s (m) at each time (needs an operating group)."""
+        if self.cycle is None:
+            raise InputError("the carrier's travel needs a burst whose operating group times the shots")
+        return self.y[-2]
+
+    @property
+    def sdot(self) -> np.ndarray:
+        """The carrier's speed relative to the weapon s_dot (m/s, + rearward) at each time."""
+        if self.cycle is None:
+            raise InputError("the carrier's speed needs a burst whose operating group times the shots")
+        return self.y[-1]
 
     @property
     def climb_max(self) -> float:
@@ -186,7 +214,7 @@ class SimulationResult(ShortRepr):
     @property
     def shot_spread(self) -> float:
         """The spread of the burst's vertical shot angles, max - min (rad)."""
-        return float(np.max(self.shot_angles) - np.min(self.shot_angles))
+        return float(np.nanmax(self.shot_angles) - np.nanmin(self.shot_angles))
 
     def _repr_items(self) -> list:
         items = [("status", self.status.name.lower()), ("model", self.model),
@@ -244,8 +272,9 @@ class SimulationResult(ShortRepr):
         offsets = self.impact_offsets(range_m)
         rows = [{"shot": k + 1, "muzzle_exit_ms": 1e3 * te, "angle_mrad": 1e3 * a, "launch_mrad": 1e3 * la,
                  "offset_m": float(o)}
-                for k, (te, a, la, o) in enumerate(zip(self.burst.muzzle_exit_times, self.shot_angles,
-                                                       self.launch_angles, offsets))]
+                for k, (te, a, la, o) in enumerate(zip(self.muzzle_exit_times, self.shot_angles,
+                                                       self.launch_angles, offsets))
+                if k < self.rounds_fired]
         if self.model == "spatial":
             h = impact_offsets(self.launch_angles_h, range_m)
             for row, a, la, o in zip(rows, self.shot_angles_h, self.launch_angles_h, h):
@@ -258,7 +287,8 @@ class SimulationResult(ShortRepr):
         from ..metrics.outputs import At
 
         at = At.of(range_m, target)
-        return hit_probability(at.require_target("hit_probability"), self.impact_points(at.range_m), at.range_m)
+        pts = unfired_away(self.impact_points(at.range_m)[None], [self.success])[0]
+        return hit_probability(at.require_target("hit_probability"), pts, at.range_m)
 
     def hit_statistics(self, target: Any, range_m: float = 100.0, aim_sd_mrad: float = 0.0) -> Dict[str, Any]:
         """The burst's hit statistics on ``target`` at ``range_m`` (m): each shot's hit
@@ -274,7 +304,8 @@ class SimulationResult(ShortRepr):
         tgt = at.require_target("hit_statistics")
         aim = ErrorBudget(aim_sd_mrad=aim_sd_mrad).aim_sd_mrad
         s_shot, s_shared = 1e-3 * at.range_m * tgt.dispersion_mrad, 1e-3 * at.range_m * aim
-        h = burst_hits(self.impact_points(at.range_m)[None], [s_shot, s_shot], [s_shared, s_shared], tgt)
+        pts = unfired_away(self.impact_points(at.range_m)[None], [self.success])
+        h = burst_hits(pts, [s_shot, s_shot], [s_shared, s_shared], tgt)
         return {"target": tgt.as_dict(), "aim_sd_mrad": aim, "per_shot": h.per_shot[0].tolist(),
                 "first": float(h.first[0]), "expected": float(h.expected[0]), "any": float(h.any[0])}
 
@@ -291,9 +322,9 @@ class SimulationResult(ShortRepr):
             "theta_end_mrad": 1e3 * self.theta_end, "t_end_s": self.t_end,
             "climb_last_mrad": 1e3 * self.climb_last, "climb_max_mrad": 1e3 * self.climb_max,
             "shot_spread_mrad": 1e3 * self.shot_spread,
-            "impact_last_m": float(impact_offsets(self.launch_angles[-1], range_m)),  # where that bullet goes
+            "impact_last_m": float(impact_offsets(last_fired(self.launch_angles[None])[0], range_m)),
             "offset_at_range_m": float(impact_offsets(self.theta_end, range_m)),
-            "burst_spread_at_range_m": float(offsets.max() - offsets.min()),
+            "burst_spread_at_range_m": float(np.nanmax(offsets) - np.nanmin(offsets)),
             "peak_recoil_mm": 1e3 * self.peak_recoil, "peak_pitch_mrad": 1e3 * self.peak_pitch,
             "range_m": range_m, "shots": self.shot_rows(range_m), "nfev": self.nfev, "nsteps": self.nsteps,
             "nrejected": self.nrejected, "params": self.params.as_dict(), "model": self.model,
@@ -302,7 +333,36 @@ class SimulationResult(ShortRepr):
                 "group": burst_group(self.impact_points(range_m)[None])}
                if self.model == "spatial" else {}),
             **({"hits": self.hit_statistics(target, range_m, aim_sd_mrad)} if target is not None else {}),
+            **({"cycle": self._cycle_dict()} if self.cycle is not None else {}),
         }
+
+    def _cycle_dict(self) -> Dict[str, Any]:
+        """What the operating group did, in the units the names say."""
+        c, g = self.cycle, self.burst.group
+        fired = self.rounds_fired
+        return {"mode": c.mode, "outcome": c.outcome_names[0], "rounds_fired": fired,
+                "cyclic_rate_rpm": float(c.cyclic_rate[0]), "t_reached_s": self.t_reached,
+                "shot_times_ms": [1e3 * float(t) for t in c.shot_times[0][:fired]],
+                "travel_mm": [1e3 * float(t) for t in c.travel[0] if np.isfinite(t)],
+                "carrier_peak_velocity_m_s": float(c.carrier_peak_velocity[0]),
+                "peak_buffer_force_N": float(c.peak_buffer_force[0]), "group": g.as_table() if g else None}
+
+    def _cycle_lines(self) -> list:
+        """The report's lines on the operating group (none for fixed-rate shots)."""
+        if self.cycle is None:
+            return []
+        d, g = self._cycle_dict(), self.burst.group
+        travel = d["travel_mm"]
+        return [
+            f"  {'operating group':<34}{d['mode']}: m_c {g.m_c:.4g} kg, spring {g.k_s:g} N/m + {1e3 * g.s_pre:g} mm "
+            f"preload, drive J_c {g.J_c:g} N s, buffer at {1e3 * g.s_max:g} mm, feed at {1e3 * g.s_feed:g} mm",
+            f"  {'outcome':<34}{d['outcome']}: {d['rounds_fired']} of {self.burst.rounds} rounds fired, the solve "
+            f"ended at {1e3 * self.t_reached:.2f} ms",
+            f"  {'cyclic rate (emergent)':<34}{d['cyclic_rate_rpm']:>10.1f} rpm",
+            f"  {'carrier travel per cycle':<34}" + (f"{min(travel):>10.2f} to {max(travel):.2f} mm" if travel
+                                                     else f"{'none':>10} (no return to battery)"),
+            f"  {'carrier peak speed, buffer force':<34}{d['carrier_peak_velocity_m_s']:>10.3f} m/s, "
+            f"{d['peak_buffer_force_N']:.0f} N", ""]
 
     def _control_lines(self) -> list:
         """The report's line on the shooter's delayed aim control (none when passive)."""
@@ -324,17 +384,17 @@ class SimulationResult(ShortRepr):
         lines = [
             f"shoulderfire simulate: {self.model} model, {b.rounds} round{'s' if b.rounds > 1 else ''}, "
             f"{b.shape} {b.impulse:g} N s / {1e3 * b.duration:g} ms "
-            f"pulses at {b.rate_rpm:g} rpm"
+            + (f"pulses at {b.rate_rpm:g} rpm" if self.cycle is None else f"pulses timed by the operating group ({b.mode})")
             + (f"; muzzle device eta {b.eta:g}, kappa_v {b.kappa_v:g}, kappa_h {b.kappa_h:g}" if b.has_device else "")
             + f"; gravity {self.gravity}; t_end {self.t_end:g} s"
             + ("" if self.method == "dopri5" else f"; {self.method}"), "",
-            *self._control_lines(),
-            f"  {f'climb at the last shot (shot {b.rounds})':<34}{d['climb_last_mrad']:>10.4f} mrad "
-            f"at its muzzle exit, {1e3 * b.muzzle_exit_times[-1]:.2f} ms",
-            f"  {f'largest climb (shot {int(np.abs(self.shot_angles).argmax()) + 1})':<34}"
+            *self._control_lines(), *self._cycle_lines(),
+            f"  {f'climb at the last shot (shot {self.rounds_fired})':<34}{d['climb_last_mrad']:>10.4f} mrad "
+            f"at its muzzle exit, {1e3 * self.muzzle_exit_times[self.rounds_fired - 1]:.2f} ms",
+            f"  {f'largest climb (shot {int(np.nanargmax(np.abs(self.shot_angles))) + 1})':<34}"
             f"{d['climb_max_mrad']:>10.4f} mrad; the shots' vertical spread {d['shot_spread_mrad']:.4f} mrad",
             f"  {f'last shot impact at {r:g} m':<34}{d['impact_last_m']:>10.4f} m above the aim point",
-            f"  {f'pitch at t_end = {self.t_end:g} s':<34}{d['theta_end_mrad']:>10.4f} mrad "
+            f"  {f'pitch at t_end = {self.t_reached:g} s':<34}{d['theta_end_mrad']:>10.4f} mrad "
             "(theta_end: the bore after firing, no shot's direction)",
             f"  {f'burst vertical spread at {r:g} m':<34}{d['burst_spread_at_range_m']:>10.4f} m",
             f"  {'peak recoil max(X0 - x)':<34}{d['peak_recoil_mm']:>10.3f} mm",
@@ -354,8 +414,8 @@ class SimulationResult(ShortRepr):
             f"  {'peak shoulder force F_s':<34}{ld['peak_shoulder_force_N']:>10.1f} N at {ld['peak_time_ms']:.2f} ms "
             "(F_s = K1 (X0 - x) - C1 x_dot, + pushing back)",
             f"  {'shoulder impulse (0 to t_end)':<34}{ld['shoulder_impulse_Ns']:>10.3f} N s "
-            f"(the shots deliver {b.rounds * b.axial_impulse:.4g} N s along the bore"
-            + (f", {b.rounds * b.impulse:.4g} N s before the muzzle device" if b.eta else "") + ")",
+            f"(the shots deliver {self.rounds_fired * b.axial_impulse:.4g} N s along the bore"
+            + (f", {self.rounds_fired * b.impulse:.4g} N s before the muzzle device" if b.eta else "") + ")",
             f"  {'energy absorbed by the body':<34}{ld['absorbed_J']:>10.3f} J = {self.energy_dissipated:.3f} J "
             f"dissipated + {ld['stored_J']:.3f} J stored at t_end",
             f"  {'free recoil per shot J_a/M_A':<34}{ld['free_recoil_velocity_m_s']:>10.3f} m/s, "

@@ -433,7 +433,9 @@ function drawBurst(d) {
   setNumber("p-first", h.p_first, h.p_first.toFixed(3));
   setNumber("p-any", h.p_any, h.p_any.toFixed(3));
   setNumber("expected", h.expected_hits, h.expected_hits.toFixed(3));
-  document.getElementById("rounds").textContent = `of ${h.rounds}`;
+  document.getElementById("rounds").textContent = `of ${h.rounds_fired}` + (h.rounds_fired < h.rounds ? ` fired (${h.rounds})` : "");
+  setNumber("rate", h.rate_rpm, h.rate_rpm === null ? "-" : fmt(h.rate_rpm));
+  document.getElementById("rate-mode").textContent = h.mode === "fixed" ? "fixed" : `${h.mode}: ${h.outcome}`;
 }
 
 function showExtra(kind, data) {
