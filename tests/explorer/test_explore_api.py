@@ -21,6 +21,7 @@ from shoulderfire.command.cli import main
 from shoulderfire.inputs.ammunition import CARTRIDGES
 from shoulderfire.inputs.control import CONTROLS
 from shoulderfire.inputs.devices import DEVICES
+from shoulderfire.inputs.mechanism import BUFFERS, GROUP_FIELDS
 
 pytest.importorskip("starlette")
 pytest.importorskip("uvicorn")
@@ -91,6 +92,9 @@ def _burst(client, state):
 def _assert_headline_is_the_api(view, state):
     ref = api_headline(state)
     for k, v in ref.items():
+        if isinstance(v, float) and math.isnan(v):  # strict JSON carries NaN (no cyclic rate) as null
+            assert view["headline"][k] is None, (k, state)
+            continue
         assert view["headline"][k] == v, (k, state)  # the same inputs solved: the same bits
 
 
@@ -99,7 +103,9 @@ def _assert_headline_is_the_api(view, state):
 PRESET_STATES = ([{"control": c, "rounds": 10} for c in CONTROLS]
                  + [{"control": c, "model": "spatial"} for c in CONTROLS]
                  + [{"device": d} for d in DEVICES] + [{"device": d, "model": "spatial"} for d in DEVICES]
-                 + [{"cartridge": c} for c in CARTRIDGES])
+                 + [{"cartridge": c} for c in CARTRIDGES]
+                 + [{"mode": "automatic", "buffer": b, "rounds": 5} for b in BUFFERS]
+                 + [{"mode": "semi", "pull_interval": 0.1, "rounds": 3}, {"mode": "automatic", "J_c": 1.2}])
 
 
 @pytest.mark.parametrize("state", PRESET_STATES, ids=lambda s: "-".join(map(str, s.values())))
@@ -110,7 +116,8 @@ def test_every_preset_applies_and_shows_its_fields(client, state):
     for c in S.CONTROLS_TABLE:
         if c.filled_by is None or c.key not in view["shown"]:
             continue
-        obj = params if c.key in params.FIELDS else burst
+        group = burst.group or sf.OperatingGroup()  # mode fixed shows the group's defaults
+        obj = params if c.key in params.FIELDS else group if c.key in GROUP_FIELDS else burst
         want = getattr(obj, c.key)
         shown = view["shown"][c.key]
         assert (shown == "inf" and want == math.inf) or shown == want, (c.key, shown, want)
@@ -146,7 +153,9 @@ def test_every_control_is_solved_as_shown(client, control, where):
     display = round(display) if control.integer else float(f"{display:.3g}")
     value = display if control.integer else display / control.scale
     state = {control.key: value, **({"model": "spatial"} if control.spatial else {}),
-             **({"target": "rectangle"} if control.key in ("width", "height") else {})}
+             **({"target": "rectangle"} if control.key in ("width", "height") else {}),
+             **({"mode": "semi" if control.key == "pull_interval" else "automatic"}
+                if control.group == "mechanism" else {})}
     import warnings
 
     with warnings.catch_warnings():
@@ -512,3 +521,12 @@ def test_simulate_aim_error_against_an_independent_quadrature():
     first = ((norm.cdf((0.2 - pts[0, 0]) / tot) - norm.cdf((-0.2 - pts[0, 0]) / tot)) *
              (norm.cdf((0.3 - pts[0, 1]) / tot) - norm.cdf((-0.3 - pts[0, 1]) / tot)))
     assert hits["first"] == pytest.approx(first, abs=1e-12)
+
+
+def test_the_mechanism_fields_are_refused_in_fixed_mode(client):
+    """A field of the operating group in mode fixed would be ignored: the page says so instead."""
+    status, out = client.json("/api/burst", {"state": {"m_c": 0.4}})
+    assert status == 200 and "--mode automatic or semi" in out["error"]
+    view = _burst(client, {"mode": "automatic", "buffer": "H2", "rounds": 5})
+    assert view["headline"]["rate_rpm"] == pytest.approx(878, abs=1)
+    assert view["shown"]["m_c"] == BUFFERS["H2"].fields["m_c"]

@@ -32,6 +32,13 @@ def api_objects(state):
             shots["bore_impulse"] = burst.bore_impulse * shots["impulse"] / burst.impulse
         if shots:
             burst = burst.replace(**shots)
+    mode = state.get("mode", "fixed")
+    if mode != "fixed":  # the operating group: its buffer preset, then its fields given
+        from shoulderfire.inputs.mechanism import BUFFERS
+
+        preset = BUFFERS[state["buffer"]].fields if state.get("buffer", "custom") != "custom" else {}
+        fields = {k: float(state[k]) for k in ("m_c", "k_s", "J_c", "pull_interval") if k in state}
+        burst = burst.replace(group=sf.OperatingGroup(mode=mode, **{**preset, **fields}))
     dispersion = float(state.get("dispersion_mrad", 1.0))
     name = state.get("target", "standing")
     if name in TARGETS:
@@ -52,7 +59,9 @@ def api_headline(state):
         params, burst, target, range_m, aim, method = api_objects(state)
         res = sf.simulate(params, burst, method=method)
         hits = res.hit_statistics(target, range_m, aim)
-    return {"climb_last_mrad": 1e3 * float(res.shot_angles[-1]), "climb_max_mrad": 1e3 * res.climb_max,
+    rate = float(res.cycle.cyclic_rate[0]) if res.cycle is not None else burst.rate_rpm
+    return {"climb_last_mrad": 1e3 * res.climb_last, "climb_max_mrad": 1e3 * res.climb_max,
+            "rate_rpm": rate, "rounds_fired": res.rounds_fired,
             "shot_spread_mrad": 1e3 * res.shot_spread,
             "peak_shoulder_force_N": float(res.peak_shoulder_force),
             "free_recoil_velocity_m_s": float(res.free_recoil_velocity),

@@ -307,11 +307,13 @@ def tables(state: Mapping[str, Any]) -> Dict[str, Dict[str, Any]]:
     burst: Dict[str, Any] = {k: s.get(k, DEFAULTS[k]) for k in ("rounds", "rate_rpm")}
     burst["device"] = s["device"]
     burst.update({k: s[k] for k in _DEVICE_KEYS if k in s})
-    if s["mode"] != "fixed":  # the group's fields act only when it times the shots
+    # The group's fields act only when it times the shots: given in mode fixed, the scenario
+    # file's own check refuses them (the page then says why) rather than ignoring them.
+    if s["mode"] != "fixed":
         burst["mode"] = s["mode"]
-        if s["buffer"] != "custom":
-            burst["buffer"] = s["buffer"]
-        burst.update({k: s[k] for k in _MECHANISM_KEYS if k in s})
+    if s["buffer"] != "custom":
+        burst["buffer"] = s["buffer"]
+    burst.update({k: s[k] for k in _MECHANISM_KEYS if k in s})
     out: Dict[str, Dict[str, Any]] = {"params": params, "burst": burst}
     given_shots = {k: s[k] for k in _CARTRIDGE_KEYS if k in s}
     if s["cartridge"] == "custom":

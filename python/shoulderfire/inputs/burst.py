@@ -315,7 +315,15 @@ class Burst:
         return table
 
     def replace(self, **kw: Any) -> "Burst":
-        """A copy with the given fields replaced."""
+        """A copy with the given fields replaced; the operating group's fields (``m_c``,
+        ``J_c``, ...) replace those of its :attr:`group` (which must time the shots)."""
+        group_kw = {k: kw.pop(k) for k in list(kw) if k in GROUP_FIELDS}
+        if group_kw:
+            if not self.cycles and "group" not in kw:
+                raise InputError(f"{sorted(group_kw)} are the operating group's fields: give the burst a group that "
+                                 "times the shots (Burst(group=OperatingGroup()))")
+            group = kw.get("group", self.group)
+            kw["group"] = group.replace(**group_kw)
         return dataclasses.replace(self, **kw)
 
     @property

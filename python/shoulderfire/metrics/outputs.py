@@ -227,6 +227,15 @@ def last_fired(shot_values: np.ndarray) -> np.ndarray:
     return vals[np.arange(vals.shape[0]), last]
 
 
+def last_shot(b: "BatchResult", values: np.ndarray) -> np.ndarray:
+    """Each row's value (N,) of its last shot, from per-shot ``values`` (N, rounds): the
+    last round's, or where the operating group times the shots the last fired round's (NaN
+    for a failed solve either way)."""
+    if b.cycle is None:
+        return values[:, -1]
+    return np.where(b.success, last_fired(values), np.nan)
+
+
 def _cycle(b: "BatchResult", field: str) -> np.ndarray:
     """A field of what the operating group did (``BatchResult.cycle``), or an InputError
     for a batch whose shots came at a fixed rate."""
@@ -243,14 +252,14 @@ def _group(fn: Callable[[np.ndarray], np.ndarray]) -> Callable[["BatchResult", A
 OUTPUTS: Dict[str, Output] = {o.name: o for o in (
     _engine("theta_end", "Pitch at t_end, theta(t_end) - theta0 (not a shot)", "mrad", 1e3, signed=True),
     # The climb people mean: where the last shot's bore points as it leaves the muzzle.
-    Output("climb_last", lambda b, at: last_fired(b.shot_angles), "rad",
+    Output("climb_last", lambda b, at: last_shot(b, b.shot_angles), "rad",
            "Climb at the last shot's muzzle exit (vertical shot angle)", "mrad", 1e3, is_angle=True, signed=True),
     # The largest climb over the burst: a slow loop overshoots mid-burst and swings back, so
     # the last shot can rank shooters the wrong way round (docs/control.md).
     Output("climb_max", lambda b, at: largest_climb(b.shot_angles), "rad",
            "Largest climb over the burst's shots (vertical shot angle of largest size)", "mrad", 1e3,
            is_angle=True, signed=True),
-    Output("impact_last", lambda b, at: impact_offsets(b.launch_angles[:, -1], at.range_m), "m",
+    Output("impact_last", lambda b, at: impact_offsets(last_shot(b, b.launch_angles), at.range_m), "m",
            "Last shot's vertical impact offset at the target", "m", 1.0, is_angle=False, signed=True,
            at_target=True),
     _engine("peak_pitch", "Peak pitch", "mrad", 1e3),

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 from typing import Any, Dict, Optional
 
@@ -172,7 +173,9 @@ class SimulationResult(ShortRepr):
         """The climb at the last shot's muzzle exit (rad): its vertical shot angle, where
         that bullet leaves the aim line (see ``shot_angles`` for every shot). A burst that
         short-stroked: its last fired shot's."""
-        return float(last_fired(self.shot_angles[None])[0])
+        if self.cycle is None:
+            return float(self.shot_angles[-1])
+        return float(last_fired(self.shot_angles[None])[0]) if self.success else math.nan
 
     @property
     def rounds_fired(self) -> int:
@@ -322,7 +325,7 @@ class SimulationResult(ShortRepr):
             "theta_end_mrad": 1e3 * self.theta_end, "t_end_s": self.t_end,
             "climb_last_mrad": 1e3 * self.climb_last, "climb_max_mrad": 1e3 * self.climb_max,
             "shot_spread_mrad": 1e3 * self.shot_spread,
-            "impact_last_m": float(impact_offsets(last_fired(self.launch_angles[None])[0], range_m)),
+            "impact_last_m": float(impact_offsets(self.launch_angles[self.rounds_fired - 1], range_m)),
             "offset_at_range_m": float(impact_offsets(self.theta_end, range_m)),
             "burst_spread_at_range_m": float(np.nanmax(offsets) - np.nanmin(offsets)),
             "peak_recoil_mm": 1e3 * self.peak_recoil, "peak_pitch_mrad": 1e3 * self.peak_pitch,
