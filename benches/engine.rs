@@ -156,5 +156,55 @@ fn yardstick(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, rhs, trajectory, batch, batch_spatial, lanes_vs_scalar, yardstick);
+/// The operating group (issue 36): 1,000 shooters firing 10 rounds, automatic (the mechanism
+/// times the shots, about 857 rpm) against a fixed-rate burst of the same rounds at the same
+/// rate, on the lane engine and on the plain scalar integrator, one thread each.
+fn operating_group(c: &mut Criterion) {
+    use shoulderfire::models::carrier::{Carrier, FireMode};
+    use shoulderfire::models::planar::N_PLANAR;
+    use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut, Firing};
+    use shoulderfire::solve::simulate::solve_scalar;
+    let n = 1_000usize;
+    let params = random_params(n);
+    let fixed = Burst { rounds: 10, rate_rpm: 857.0, ..Burst::default() };
+    let cfg = SolveConfig { t_end: Burst::t_end_after(10, 857.0), ..SolveConfig::default() };
+    let mut group = c.benchmark_group("operating_group");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(n as u64));
+    let input = BatchInput { params: &params, burst: &fixed, burst_rows: None, cfg, t_eval: None };
+    let mut summaries = vec![Summary::default(); n];
+    let mut shots = vec![0.0; n * fixed.rounds * 2];
+    group.bench_function("fixed_lane_engine", |b| {
+        b.iter(|| {
+            let mut out = BatchOutput { summaries: &mut summaries, shot_angles: &mut shots, samples: None };
+            run_batch_with_threads::<Planar, 4>(&input, &mut out, Some(1)).unwrap()
+        })
+    });
+    let models: Vec<Planar> = params
+        .chunks(N_PARAMS)
+        .map(|row| Planar::new(&Params::from_slice(row).unwrap(), Gravity::Compensated).unwrap())
+        .collect();
+    group.bench_function("fixed_scalar", |b| {
+        b.iter(|| black_box(models.iter().map(|m| solve_scalar(m, &fixed, &cfg).1[1]).sum::<f64>()))
+    });
+    let automatic = Burst { rounds: 10, ..Burst::default() };
+    let (carrier, firing) = (Carrier::default(), Firing { mode: FireMode::Automatic, pulls: vec![] });
+    let cycle_cfg = SolveConfig { t_end: 2.0, ..SolveConfig::default() };
+    let mut angles = vec![0.0; automatic.rounds * 2];
+    group.bench_function("automatic_cycle", |b| {
+        b.iter(|| {
+            let mut sum = 0.0;
+            for m in &models {
+                let input =
+                    CycleInput { model: m, carrier: &carrier, burst: &automatic, firing: &firing, cfg: &cycle_cfg };
+                let out = CycleOut { shot_angles: &mut angles, t_eval: &[], samples: None };
+                sum += solve_cycle::<Planar, N_PLANAR, 6>(&input, out).0.theta_end;
+            }
+            black_box(sum)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, rhs, trajectory, batch, batch_spatial, lanes_vs_scalar, yardstick, operating_group);
 criterion_main!(benches);

@@ -37,9 +37,13 @@ def rate_study(plt, outdir):
         print(f"  {name:8s} m_c {preset.fields['m_c']:.4f} kg  {r.cycle.cyclic_rate[0]:7.1f} rpm")
     fit = np.polyfit(np.log(m), np.log(rm), 1)
     print(f"  rate ~ m_c^{fit[0]:.3f} over {m[0]:.2f}-{m[-1]:.2f} kg")
-    for label, group in [("carbine buffer, rifle gas (measured 771)", sf.OperatingGroup.preset("carbine", "rifle")),
-                         ("carbine buffer, carbine gas (measured 1029)", sf.OperatingGroup.preset("carbine", "carbine")),
-                         ("rifle buffer, carbine gas J_c 3.2", sf.OperatingGroup(J_c=3.2))]:
+    presets = np.array([p.fields["m_c"] for p in BUFFERS.values()])
+    fit = np.polyfit(np.log(presets), np.log(np.interp(presets, m, rm)), 1)
+    print(f"  rate ~ m_c^{fit[0]:.3f} over the presets (MODEL.md: -0.94)")
+    cases = [("carbine buffer, rifle gas (measured 771)", sf.OperatingGroup.preset("carbine", "rifle")),
+             ("carbine buffer, carbine gas (measured 1029)", sf.OperatingGroup.preset("carbine", "carbine")),
+             ("rifle buffer, carbine gas J_c 3.2", sf.OperatingGroup(J_c=3.2))]
+    for label, group in cases:
         r = sf.simulate(burst=sf.Burst(rounds=5, group=group))
         print(f"  {label:45s} {r.cycle.cyclic_rate[0]:7.1f} rpm")
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
@@ -102,14 +106,18 @@ def buffer_question(plt, outdir, quick):
                        popsize=6 if quick else 10, progress=False)
         grid = sf.simulate_batch({"K1": np.full(mm.size, params.K1)}, burst, base=params,
                                  burst_values={"m_c": mm.ravel(), "k_s": kk.ravel()})
-        climb = 1e3 * np.abs(sf.OUTPUTS["climb_last"](grid)).reshape(mm.shape)
+        fired = grid.cycle.rounds_fired.reshape(mm.shape) == burst.rounds
+        climb = np.where(fired, 1e3 * np.abs(sf.OUTPUTS["climb_last"](grid)).reshape(mm.shape), np.nan)
         rate = grid.cycle.cyclic_rate.reshape(mm.shape)
+        print(f"  {label}: {np.count_nonzero(~fired)} of {fired.size} grid designs short-stroke")
         best = sf.simulate(params, burst.replace(**res.values))
         print(f"  {label}: m_c {res.values['m_c']:.3f} kg, k_s {res.values['k_s']:.0f} N/m -> population mean "
               f"objective {1e3 * res.fun:.2f} mrad; the default shooter there {best.cycle.cyclic_rate[0]:.0f} rpm, "
               f"climb {1e3 * best.climb_last:.2f} mrad (defaults: 857 rpm, "
-              f"{1e3 * sf.simulate(params, burst).climb_last:.2f} mrad); on bounds {res.on_bounds}; "
+              f"{1e3 * sf.simulate(params, burst).climb_last:.2f} mrad); on bounds {res.on_bounds()}; "
               f"{time.perf_counter() - t:.0f} s")
+        ax[i].contourf(1e3 * mm, kk, np.where(fired, np.nan, 1.0), levels=[0.5, 1.5], colors="0.8", hatches=["//"])
+        ax[i].text(680, 580, "short-stroke", ha="right", va="top", fontsize=9)
         cs = ax[i].contourf(1e3 * mm, kk, climb, levels=12, cmap="viridis")
         fig.colorbar(cs, ax=ax[i], label="climb at the 10th shot (mrad)")
         cr = ax[i].contour(1e3 * mm, kk, rate, levels=[700, 800, 900, 1000], colors="w", linewidths=0.8)
@@ -124,11 +132,7 @@ def buffer_question(plt, outdir, quick):
 def fire_modes(plt, outdir):
     print("\n## Fire modes against doctrine: 10 rounds at a standing silhouette, 1 mrad dispersion, "
           "1 mrad aim error per burst")
-    target = sf.Target.named("standing").replace(dispersion_mrad=1.0) if hasattr(sf.Target, "named") else None
-    if target is None:
-        from shoulderfire.inputs.target import Target, TARGETS
-        target = Target(**{**TARGETS["standing"], "dispersion_mrad": 1.0}) if isinstance(TARGETS["standing"], dict) \
-            else TARGETS["standing"].replace(dispersion_mrad=1.0)
+    target = sf.Target.named("standing", dispersion_mrad=1.0)
     ranges = np.array([25, 50, 100, 150, 200, 300], float)
     rows = []
     fig, ax = plt.subplots(1, 2, figsize=(11, 4), layout="constrained")
@@ -144,8 +148,10 @@ def fire_modes(plt, outdir):
             ax[0].plot(ranges, hits / 10, style, color=color, label=f"{shooter}, {mode}")
             ax[1].plot(ranges, hits / duration, style, color=color, label=f"{shooter}, {mode}")
     for shooter, mode, rate, duration, hits in rows:
-        print(f"  {shooter:8s} {mode:10s} {rate:6.0f} rpm, {duration:.2f} s: hits per round "
-              + " ".join(f"{h / 10:.3f}" for h in hits) + "; per second " + " ".join(f"{h / duration:.2f}" for h in hits))
+        per_round = " ".join(f"{h / 10:.3f}" for h in hits)
+        per_second = " ".join(f"{h / duration:.2f}" for h in hits)
+        print(f"  {shooter:8s} {mode:10s} {rate:6.0f} rpm, {duration:.2f} s: hits per round {per_round}; "
+              f"per second {per_second}")
     print("  ranges (m): " + " ".join(f"{r:g}" for r in ranges))
     ax[0].set(xlabel="range (m)", ylabel="expected hits per round", title="Per round")
     ax[1].set(xlabel="range (m)", ylabel="expected hits per second", title="Per second")
@@ -167,8 +173,8 @@ def main():
     rate_study(plt, args.outdir)
     buffer_question(plt, args.outdir, args.quick)
     fire_modes(plt, args.outdir)
-    print(f"\nthe 7 oz buffer ({(11.5 + 7) * OUNCE:.4f} kg): "
-          f"{sf.simulate(burst=sf.Burst(rounds=5, group=sf.OperatingGroup(m_c=(11.5 + 7) * OUNCE))).cycle.cyclic_rate[0]:.0f} rpm")
+    seven = sf.simulate(burst=sf.Burst(rounds=5, group=sf.OperatingGroup(m_c=(11.5 + 7) * OUNCE)))
+    print(f"\nthe 7 oz buffer ({(11.5 + 7) * OUNCE:.4f} kg): {seven.cycle.cyclic_rate[0]:.0f} rpm")
 
 
 if __name__ == "__main__":

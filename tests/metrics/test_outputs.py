@@ -101,7 +101,7 @@ def _independent(name, b, r):
     return np.array(rows)
 
 
-@pytest.mark.parametrize("name", sorted(sf.OUTPUTS))
+@pytest.mark.parametrize("name", sorted(n for n, o in sf.OUTPUTS.items() if not o.needs_cycle))
 def test_every_output_is_wired_to_its_definition(batch, name):
     for r in (50.0, 300.0):
         np.testing.assert_allclose(batch.output(name, r, AT), _independent(name, batch, r), rtol=1e-12,
@@ -109,6 +109,45 @@ def test_every_output_is_wired_to_its_definition(batch, name):
     out = sf.OUTPUTS[name]
     assert out.unit in ("rad", "m", "hits", "1", "N", "s", "N s", "J", "m/s") and out.is_angle == (out.unit == "rad")
     assert plotting._objective_display(name) == (out.label, out.display_unit, out.display_scale)
+
+
+@pytest.fixture(scope="module")
+def cycling():
+    """Two automatic bursts of 3 rounds, one complete, one short-stroked, core and reference."""
+    import carrier_reference as ref
+
+    tight = dict(rtol=1e-10, atol=1e-13)
+    burst = sf.Burst(rounds=3, group=sf.OperatingGroup())
+    b = sf.simulate_batch({"K1": [2000.0, 2000.0]}, burst, burst_values={"J_c": [2.6, 1.2]}, **tight)
+    refs = [ref.solve({"e": 0.0}, {"J_c": j}, rounds=3, max_step=2e-5) for j in (2.6, 1.2)]
+    return b, refs
+
+
+def test_every_operating_group_output_is_wired_to_its_definition(cycling):
+    """The mechanism's outputs against the independent sympy/scipy solution of MODEL.md
+    (tests/support/carrier_reference.py): its shot times, outcome, travel and dense maxima."""
+    b, refs = cycling
+    names = sorted(n for n, o in sf.OUTPUTS.items() if o.needs_cycle)
+    assert names == ["carrier_peak_velocity", "cyclic_rate", "min_travel", "peak_buffer_force", "rounds_fired",
+                     "short_stroke"]
+    for i, r in enumerate(refs):
+        t = r["shot_times"]
+        want = {"cyclic_rate": 60 * (len(t) - 1) / (t[-1] - t[0]) if len(t) > 1 else math.nan,
+                "rounds_fired": r["rounds_fired"], "short_stroke": float(r["outcome"] == "short-stroke"),
+                "min_travel": r["travel"].min()}
+        for name, value in want.items():
+            got = b.output(name)[i]
+            assert (math.isnan(value) and math.isnan(got)) or got == pytest.approx(value, rel=2e-5), (name, i)
+    # The peaks against the reference's maxima over its (2e-5 s) steps: a lower bound, close.
+    assert b.output("carrier_peak_velocity")[0] == pytest.approx(refs[0]["peak_sd"], rel=1e-4)
+    assert b.output("carrier_peak_velocity")[0] >= refs[0]["peak_sd"] - 1e-9
+    assert b.output("peak_buffer_force")[0] == pytest.approx(refs[0]["peak_fb"], rel=1e-3)
+    assert b.output("peak_buffer_force")[1] == 0.0 == refs[1]["peak_fb"]
+    for name in names:
+        out = sf.OUTPUTS[name]
+        assert plotting._objective_display(name) == (out.label, out.display_unit, out.display_scale)
+        with pytest.raises(sf.InputError, match="operating group"):
+            sf.simulate_batch({"K1": [2000.0]}).output(name)
 
 
 def test_hits_at_range_match_full_point_mass_flights_of_each_shot(batch):
@@ -149,7 +188,9 @@ def test_hits_at_range_match_full_point_mass_flights_of_each_shot(batch):
 
 @pytest.mark.parametrize("name", sorted(sf.OUTPUTS))
 def test_every_output_is_an_analysis_objective(name):
-    res = sensitivity.oat(names=("K1",), points=3, objective=name, range_m=200.0, model="spatial",
+    # The operating group's outputs need a burst whose group times the shots.
+    burst = sf.Burst(group=sf.OperatingGroup()) if sf.OUTPUTS[name].needs_cycle else None
+    res = sensitivity.oat(burst=burst, names=("K1",), points=3, objective=name, range_m=200.0, model="spatial",
                           target=AT)
     # The spread is R (max tan - min tan) for angles, max - min otherwise.
     y = res.curves["K1"]

@@ -113,7 +113,8 @@ def solve(params=None, carrier=None, *, rounds=5, mode="automatic", pulls=None, 
           impulse=6.0, duration=3e-3, barrel_time=1e-3, rate_rpm=600.0, eta=0.0, kappa_v=0.0, kappa_h=0.0,
           gravity="compensated", rtol=1e-11, atol=1e-13, max_step=2e-5):
     """The cycling burst by MODEL.md's rules: returns dict(shot_times, y (8,) at the end,
-    t_end reached, rounds_fired, travel, outcome). The solve ends past the last shot's
+    t_end reached, rounds_fired, travel, outcome, and the largest s_dot and buffer force over
+    its steps, peak_sd and peak_fb). The solve ends past the last shot's
     pulse plus one nominal period 60 / rate_rpm, or at t_end."""
     p = parameters(params, carrier, gravity)
     edges, force = pulse_pieces(shape, impulse, duration, barrel_time)
@@ -124,6 +125,7 @@ def solve(params=None, carrier=None, *, rounds=5, mode="automatic", pulls=None, 
     t_stop = min(t_end, extent + tail) if rounds == 1 else t_end
     y = np.array([p["X0"], p["theta0"], p["psi0"], 0.0, 0, 0, 0, 0], dtype=float)
     phase, t, cycle_max, short = "locked", 0.0, 0.0, False
+    peak_sd = peak_fb = 0.0
 
     def forces(tt, yy, ph, ref=None):
         # Which pieces act is decided at `ref` (inside the segment), their values at tt.
@@ -187,6 +189,9 @@ def solve(params=None, carrier=None, *, rounds=5, mode="automatic", pulls=None, 
             raise RuntimeError(sol.message)
         if phase != "locked":
             cycle_max = max(cycle_max, float(sol.y[3].max()))
+            peak_sd = max(peak_sd, float(sol.y[7].max()))
+        if phase == "contact":
+            peak_fb = max(peak_fb, float((p["k_b"] * (sol.y[3] - p["s_max"]) + p["c_b"] * sol.y[7]).max()))
         hit = [(float(te[0]), i) for i, te in enumerate(sol.t_events) if len(te)]
         if not hit:
             t, y = nxt, sol.y[:, -1]
@@ -221,4 +226,4 @@ def solve(params=None, carrier=None, *, rounds=5, mode="automatic", pulls=None, 
                     t_stop = min(t_end, nxt_shot + extent + tail)
     outcome = "short-stroke" if short else "complete" if len(shots) == rounds else "cut by t_end"
     return dict(shot_times=np.array(shots), y=y, t=t, rounds_fired=len(shots), travel=np.array(travel),
-                outcome=outcome, params=p)
+                outcome=outcome, params=p, peak_sd=peak_sd, peak_fb=peak_fb)

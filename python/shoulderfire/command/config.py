@@ -38,8 +38,8 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 
 from ..inputs import devices
 from ..inputs.burst import DEVICE_FIELDS, Burst
-from ..inputs.mechanism import OperatingGroup
 from ..inputs.control import CONTROLS
+from ..inputs.mechanism import OperatingGroup
 from ..inputs.params import DEG, MODELS, Params, SpatialParams
 from ..util.errors import InputError
 from ..util.validation import real

@@ -19,8 +19,15 @@ from ..inputs.ammunition import CARTRIDGES
 from ..inputs.burst import BURST_DEFAULTS, SHAPES
 from ..inputs.devices import DEVICES
 from ..inputs.flight import SIGHTS
-from ..inputs.mechanism import (BUFFERS, DEFAULT_PULL_INTERVAL, FIRE_MODES, GAS_SYSTEMS, GROUP_DEFAULTS,
-                                GROUP_FIELDS, GROUP_UNITS)
+from ..inputs.mechanism import (
+    BUFFERS,
+    DEFAULT_PULL_INTERVAL,
+    FIRE_MODES,
+    GAS_SYSTEMS,
+    GROUP_DEFAULTS,
+    GROUP_FIELDS,
+    GROUP_UNITS,
+)
 from ..inputs.params import MODELS, SpatialParams
 from ..inputs.target import TARGETS
 from ..metrics.outputs import ALIASES, OUTPUTS

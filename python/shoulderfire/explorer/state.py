@@ -449,9 +449,8 @@ def _group(points: np.ndarray) -> Dict[str, float]:
 def burst_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Dict[str, Any]:
     """One burst: the curves, the track on the target, the group, the headline numbers
     and the controls as solved."""
-    from ..solve.simulation import default_t_end, simulate
-
     from ..solve.cycling import cycle_t_end
+    from ..solve.simulation import default_t_end, simulate
 
     b = build(state)
     max_steps = Work.max_steps(1, b.burst.rounds, "rounds")

@@ -161,8 +161,9 @@ class OperatingGroup:
 
     @classmethod
     def preset(cls, buffer: str = "rifle", gas: str = "rifle", **kw: Any) -> "OperatingGroup":
-        """The group with buffer preset ``buffer`` (:data:`BUFFERS`) and gas preset ``gas``
-        (:data:`GAS_SYSTEMS`), other fields from ``kw``."""
+        """The group with buffer preset ``buffer``
+        (:data:`~shoulderfire.inputs.mechanism.BUFFERS`) and gas preset ``gas``
+        (:data:`~shoulderfire.inputs.mechanism.GAS_SYSTEMS`), other fields from ``kw``."""
         if buffer not in BUFFERS:
             raise InputError(f"unknown buffer {buffer!r}{did_you_mean(buffer, list(BUFFERS))}; "
                              f"one of {', '.join(BUFFERS)}")

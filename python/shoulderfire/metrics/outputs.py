@@ -159,6 +159,9 @@ class Output:
     at_target : bool
         Measured on the target face, so it depends on the range (offsets, group
         statistics, hits); angles and loads do not.
+    needs_cycle : bool
+        What the operating group did (rate, rounds fired, ...): needs a burst whose group
+        times the shots (``BatchResult.cycle``).
     """
 
     name: str
@@ -174,6 +177,7 @@ class Output:
     needs_target: bool = False
     at_target: bool = False
     needs_engagement: bool = False
+    needs_cycle: bool = False
 
     def check(self, model: str, at: At) -> "Output":
         """Self, or an InputError if it cannot be computed for ``model`` at ``at``
@@ -245,6 +249,13 @@ def _cycle(b: "BatchResult", field: str) -> np.ndarray:
     return np.asarray(getattr(b.cycle, field), dtype=np.float64)
 
 
+def _min_travel(b: "BatchResult") -> np.ndarray:
+    """Each row's shortest cycle travel (m) over its returns to battery; NaN with none."""
+    travel = _cycle(b, "travel")
+    returned = np.isfinite(travel).any(axis=1)
+    return np.where(returned, np.min(np.where(np.isnan(travel), np.inf, travel), axis=1), np.nan)
+
+
 def _group(fn: Callable[[np.ndarray], np.ndarray]) -> Callable[["BatchResult", At], np.ndarray]:
     return lambda b, at: fn(at.points(b))
 
@@ -310,19 +321,18 @@ OUTPUTS: Dict[str, Output] = {o.name: o for o in (
            1.0, is_angle=False),
     # What the operating group did (need a burst whose group times the shots; docs/mechanism.md).
     Output("cyclic_rate", lambda b, at: _cycle(b, "cyclic_rate"), "1/min",
-           "Cyclic rate 60 (n - 1) / (t_n - t_1) of the fired shots", "rpm", 1.0, is_angle=False),
+           "Cyclic rate 60 (n - 1) / (t_n - t_1) of the fired shots", "rpm", 1.0, is_angle=False, needs_cycle=True),
     Output("rounds_fired", lambda b, at: _cycle(b, "rounds_fired"), "rounds", "Rounds fired", "rounds", 1.0,
-           is_angle=False, maximize=True),
+           is_angle=False, maximize=True, needs_cycle=True),
     Output("short_stroke", lambda b, at: (_cycle(b, "outcome") == 1).astype(np.float64), "1",
-           "Short-stroked (1) or not (0): a cycle fell short of the feed", "", 1.0, is_angle=False),
-    Output("min_travel", lambda b, at: np.nanmin(np.where(np.isnan(_cycle(b, "travel")), np.inf,
-                                                          _cycle(b, "travel")), axis=1), "m",
+           "Short-stroked (1) or not (0): a cycle fell short of the feed", "", 1.0, is_angle=False, needs_cycle=True),
+    Output("min_travel", lambda b, at: _min_travel(b), "m",
            "Shortest carrier travel of a cycle (the feed margin is its excess over s_feed)", "mm", 1e3,
-           is_angle=False, maximize=True),
+           is_angle=False, maximize=True, needs_cycle=True),
     Output("carrier_peak_velocity", lambda b, at: _cycle(b, "carrier_peak_velocity"), "m/s",
-           "Peak carrier speed relative to the weapon", "m/s", 1.0, is_angle=False),
+           "Peak carrier speed relative to the weapon", "m/s", 1.0, is_angle=False, needs_cycle=True),
     Output("peak_buffer_force", lambda b, at: _cycle(b, "peak_buffer_force"), "N", "Peak buffer force", "N", 1.0,
-           is_angle=False),
+           is_angle=False, needs_cycle=True),
     # Hit probabilities on the target (need a Target).
     Output("hit_expected", lambda b, at: _expected(at.hits(b)), "hits", "Expected hits per burst", "hits",
            1.0, is_angle=False, maximize=True, needs_target=True, at_target=True),

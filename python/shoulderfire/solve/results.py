@@ -387,7 +387,8 @@ class SimulationResult(ShortRepr):
         lines = [
             f"shoulderfire simulate: {self.model} model, {b.rounds} round{'s' if b.rounds > 1 else ''}, "
             f"{b.shape} {b.impulse:g} N s / {1e3 * b.duration:g} ms "
-            + (f"pulses at {b.rate_rpm:g} rpm" if self.cycle is None else f"pulses timed by the operating group ({b.mode})")
+            + (f"pulses at {b.rate_rpm:g} rpm" if self.cycle is None
+               else f"pulses timed by the operating group ({b.mode})")
             + (f"; muzzle device eta {b.eta:g}, kappa_v {b.kappa_v:g}, kappa_h {b.kappa_h:g}" if b.has_device else "")
             + f"; gravity {self.gravity}; t_end {self.t_end:g} s"
             + ("" if self.method == "dopri5" else f"; {self.method}"), "",
