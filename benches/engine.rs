@@ -160,9 +160,10 @@ fn yardstick(c: &mut Criterion) {
 /// times the shots, about 857 rpm) against a fixed-rate burst of the same rounds at the same
 /// rate, on the lane engine and on the plain scalar integrator, one thread each.
 fn operating_group(c: &mut Criterion) {
+    use shoulderfire::models::carrier::Firing;
     use shoulderfire::models::carrier::{Carrier, FireMode};
     use shoulderfire::models::planar::N_PLANAR;
-    use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut, Firing};
+    use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut};
     use shoulderfire::solve::simulate::solve_scalar;
     let n = 1_000usize;
     let params = random_params(n);

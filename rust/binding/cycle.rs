@@ -2,8 +2,10 @@
 //! right-hand side for checks against independent derivations.
 
 use super::*;
+use crate::models::carrier::Firing;
 use crate::models::carrier::{free_accel, Carrier, FireMode, Host, CARRIER_NAMES, N_CARRIER};
-use crate::solve::cycle::{run_cycles, CycleBatch, CycleBatchOut, CycleReport, Firing, Outcome};
+use crate::observe::cycle::{CycleReport, Outcome};
+use crate::solve::cycle_batch::{run_cycles, CycleBatch, CycleBatchOut};
 
 /// Rows of a 2-D input as one row-major slice.
 fn rows_of(a: &PyReadonlyArray2<'_, f64>) -> Vec<f64> {

@@ -87,6 +87,35 @@ impl FireMode {
     }
 }
 
+/// When the shots come: the mode, and for `semi` the trigger pulls (s, sorted, the first 0).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Firing {
+    pub mode: FireMode,
+    pub pulls: Vec<f64>,
+}
+
+impl Firing {
+    /// Checks against a burst of `rounds`: semi needs a pull per round, sorted, from 0.
+    pub fn validate(&self, rounds: usize) -> Result<(), CoreError> {
+        if self.mode != FireMode::Semi {
+            return Ok(());
+        }
+        if self.pulls.len() < rounds {
+            return Err(CoreError::InvalidInput(format!(
+                "semi-automatic fire needs a trigger pull per round: {} pulls for {rounds} rounds",
+                self.pulls.len()
+            )));
+        }
+        if self.pulls[0] != 0.0 {
+            return Err(CoreError::value("pulls", self.pulls[0], "0 for the first pull (shot 1 at t = 0)"));
+        }
+        if !self.pulls.windows(2).all(|w| w[1] >= w[0]) || !self.pulls.iter().all(|p| p.is_finite()) {
+            return Err(CoreError::InvalidInput("the trigger pulls must be finite and sorted".into()));
+        }
+        Ok(())
+    }
+}
+
 /// Largest buffer stiffness accepted (N/m): stiffer contacts last under a microsecond,
 /// shorter than any step the tolerance could resolve within a burst.
 pub const MAX_K_B: f64 = 1e9;

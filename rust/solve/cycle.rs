@@ -23,106 +23,17 @@ use crate::error::CoreError;
 use crate::method::rk::{Method, Solver, Stats, Status, Step};
 use crate::method::tableau::{self, Tableau};
 use crate::models::burst::Burst;
-use crate::models::carrier::{battery_reaction, free_accel, return_impact, Carrier, FireMode, Host};
+use crate::models::carrier::{battery_reaction, free_accel, return_impact, Carrier, FireMode, Firing, Host};
 use crate::models::dynamics::Drive;
 use crate::models::pulse::{Piece, PieceCoeffs};
 use crate::models::segments::Segment;
+use crate::observe::cycle::{CycleReport, Outcome};
 use crate::observe::loads::{Ends, LaneLoads, StepEnds};
 use crate::observe::shots::{record_shot, shot_values};
 use crate::observe::summary::Summary;
 use crate::observe::track::Tracker;
 use crate::solve::config::SolveConfig;
 use crate::solve::delay::Delayed;
-
-/// How a cycling burst ended (MODEL.md "Outputs").
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Outcome {
-    /// Every round fired.
-    Complete,
-    /// A return with travel below s_feed, or a carrier that never unlocked: no more shots.
-    ShortStroke,
-    /// t_end came before the burst's last round.
-    CutByTEnd,
-}
-
-impl Outcome {
-    /// Every outcome, its code and name, the one list (the Python layer reads it).
-    pub const ALL: [(Outcome, &'static str); 3] =
-        [(Outcome::Complete, "complete"), (Outcome::ShortStroke, "short-stroke"), (Outcome::CutByTEnd, "cut by t_end")];
-
-    pub fn code(self) -> i32 {
-        Self::ALL.iter().position(|(o, _)| *o == self).expect("every outcome is in ALL") as i32
-    }
-}
-
-/// When the shots come: the mode, and for `semi` the trigger pulls (s, sorted, the first 0).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Firing {
-    pub mode: FireMode,
-    pub pulls: Vec<f64>,
-}
-
-impl Firing {
-    /// Checks against a burst of `rounds`: semi needs a pull per round, sorted, from 0.
-    pub fn validate(&self, rounds: usize) -> Result<(), CoreError> {
-        if self.mode != FireMode::Semi {
-            return Ok(());
-        }
-        if self.pulls.len() < rounds {
-            return Err(CoreError::InvalidInput(format!(
-                "semi-automatic fire needs a trigger pull per round: {} pulls for {rounds} rounds",
-                self.pulls.len()
-            )));
-        }
-        if self.pulls[0] != 0.0 {
-            return Err(CoreError::value("pulls", self.pulls[0], "0 for the first pull (shot 1 at t = 0)"));
-        }
-        if !self.pulls.windows(2).all(|w| w[1] >= w[0]) || !self.pulls.iter().all(|p| p.is_finite()) {
-            return Err(CoreError::InvalidInput("the trigger pulls must be finite and sorted".into()));
-        }
-        Ok(())
-    }
-}
-
-/// What the operating group did in one trajectory.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CycleReport {
-    /// Each fired shot's start (s).
-    pub shot_times: Vec<f64>,
-    /// Each cycle's largest travel max s (m), one per shot whose carrier returned.
-    pub travel: Vec<f64>,
-    pub outcome: Outcome,
-    /// Largest rearward carrier speed relative to the weapon, max s_dot (m/s).
-    pub carrier_peak_velocity: f64,
-    /// Largest buffer force max F_b (N), 0 if the buffer was never reached.
-    pub peak_buffer_force: f64,
-    /// The carrier at the end: s (m) and s_dot (m/s).
-    pub s_end: f64,
-    pub sd_end: f64,
-}
-
-impl CycleReport {
-    /// 60 (n - 1) / (t_n - t_1) (rounds per minute), NaN below two shots.
-    pub fn cyclic_rate(&self) -> f64 {
-        let n = self.shot_times.len();
-        if n < 2 {
-            return f64::NAN;
-        }
-        60.0 * (n - 1) as f64 / (self.shot_times[n - 1] - self.shot_times[0])
-    }
-
-    pub fn failed() -> Self {
-        CycleReport {
-            shot_times: Vec::new(),
-            travel: Vec::new(),
-            outcome: Outcome::CutByTEnd,
-            carrier_peak_velocity: f64::NAN,
-            peak_buffer_force: f64::NAN,
-            s_end: f64::NAN,
-            sd_end: f64::NAN,
-        }
-    }
-}
 
 /// Where the carrier is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -221,6 +132,61 @@ struct Cycle<'a, M, const N: usize, const NF: usize> {
     delayed: RefCell<Delayed>,
     tau: Option<f64>,
     extra_fev: u64,
+}
+
+/// What one cycling trajectory records on its accepted steps: the model's peaks and loads,
+/// the shots' values at their muzzle exits and the samples at `t_eval`.
+struct Record<'o, M: Host<N>, const N: usize, const NF: usize> {
+    tracker: Tracker,
+    lanes: <M as crate::models::dynamics::Dynamics<N>>::Lanes<1>,
+    out: CycleOut<'o>,
+    next_sample: usize,
+}
+
+impl<'o, M: Host<N>, const N: usize, const NF: usize> Record<'o, M, N, NF> {
+    fn new(model: &M, mut out: CycleOut<'o>, y0: &SVector<f64, NF>) -> Self {
+        let mut lanes = <M as crate::models::dynamics::Dynamics<N>>::zero_lanes::<1>();
+        model.set_lane(&mut lanes, 0);
+        out.shot_angles.fill(f64::NAN);
+        let mut next_sample = 0;
+        if let Some(samples) = out.samples.as_deref_mut() {
+            samples.fill(f64::NAN);
+            while next_sample < out.t_eval.len() && out.t_eval[next_sample] <= 0.0 {
+                samples[next_sample * NF..(next_sample + 1) * NF].copy_from_slice(y0.as_slice());
+                next_sample += 1;
+            }
+        }
+        Record { tracker: Tracker::new(model), lanes, out, next_sample }
+    }
+
+    /// Shot `k`'s values at its muzzle exit, the model's state `y` there.
+    fn shot(&mut self, model: &M, k: usize, y: &SVector<f64, N>, v0: f64) {
+        let w = shot_values(M::DOF);
+        record_shot(model, y, v0, &mut self.out.shot_angles[k * w..(k + 1) * w]);
+    }
+
+    /// An accepted step with the derivatives at its ends: the loads (the lane engine's
+    /// arithmetic on one lane), the peaks and the samples inside it.
+    fn step(&mut self, step: &Step<'_, NF>, f_old: &SVector<f64, NF>, f_new: &SVector<f64, NF>) {
+        let col = |v: &SVector<f64, NF>| -> [[f64; 1]; N] { std::array::from_fn(|i| [v[i]]) };
+        let h = [step.t_new - step.t_old];
+        let loads =
+            LaneLoads::of::<M, N>(&self.lanes, &h, [&col(step.y_old), &col(step.y_new)], [&col(f_old), &col(f_new)])
+                .lane(0);
+        let (yo, yn): (SVector<f64, N>, SVector<f64, N>) = (model_part(step.y_old), model_part(step.y_new));
+        let ends = StepEnds { t_old: step.t_old, t_new: step.t_new, y_old: &yo, y_new: &yn, loads: &loads };
+        if self.tracker.track::<M, N>(&ends) {
+            self.tracker.refine(M::DOF, step.y_old.as_slice(), step.y_new.as_slice(), |i, di| step.extremum(i, di));
+        }
+        let n_t = self.out.t_eval.len();
+        if let Some(samples) = self.out.samples.as_deref_mut() {
+            while self.next_sample < n_t && self.out.t_eval[self.next_sample] <= step.t_new {
+                let ys = step.eval(self.out.t_eval[self.next_sample]);
+                samples[self.next_sample * NF..(self.next_sample + 1) * NF].copy_from_slice(ys.as_slice());
+                self.next_sample += 1;
+            }
+        }
+    }
 }
 
 /// How the earliest root of `g` in (a, b] is found: bracketed (`g(a)` and `g(b)` of
@@ -498,146 +464,126 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         self.add_breakpoint(t);
     }
 
-    fn run<T: Tableau>(mut self, mut out: CycleOut<'_>) -> (Summary, CycleReport) {
+    fn run<T: Tableau>(mut self, out: CycleOut<'_>) -> (Summary, CycleReport) {
         let model = self.input.model;
-        let cfg = *self.input.cfg;
-        let burst = self.input.burst;
-        let w = shot_values(M::DOF);
-        out.shot_angles.fill(f64::NAN);
         self.delayed.get_mut().start(model, T::DENSE_COEFFS);
         if self.delayed.get_mut().is_active() {
             self.tau = Some(model.control().tau_c);
         }
-        let mut solver = Solver::<T>::new(self.delayed.borrow().options(&cfg.opts));
-        let mut tracker = Tracker::new(model);
-        let mut lanes = <M as crate::models::dynamics::Dynamics<N>>::zero_lanes::<1>();
-        model.set_lane(&mut lanes, 0);
-        let y0b = model.initial_state();
-        let mut y = SVector::<f64, NF>::zeros();
-        for i in 0..N {
-            y[i] = y0b[i];
-        }
-        let n_t = out.t_eval.len();
-        let mut next_sample = 0;
-        if let Some(samples) = out.samples.as_deref_mut() {
-            samples.fill(f64::NAN);
-            while next_sample < n_t && out.t_eval[next_sample] <= 0.0 {
-                samples[next_sample * NF..(next_sample + 1) * NF].copy_from_slice(y.as_slice());
-                next_sample += 1;
-            }
-        }
+        let mut solver = Solver::<T>::new(self.delayed.borrow().options(&self.input.cfg.opts));
+        let y0 = model.initial_state();
+        let mut y = SVector::<f64, NF>::from_fn(|i, _| if i < N { y0[i] } else { 0.0 });
+        let mut rec = Record::<M, N, NF>::new(model, out, &y);
         self.schedule(0.0);
         let mut t = 0.0;
-        let mut status = Status::Success;
-        'solve: while t < self.t_stop {
-            // Muzzle exits reached (every exit is a breakpoint, so the state is exact).
-            while self.exits < self.shots.len() && self.shots[self.exits] + burst.barrel_time <= t {
-                let at = self.exits * w;
-                record_shot(model, &model_part::<N, NF>(&y), burst.muzzle_velocity, &mut out.shot_angles[at..at + w]);
-                self.exits += 1;
-            }
-            let forcing = self.forcing(t);
-            if self.phase == Phase::Locked && self.reaction(&forcing, t, &y) < 0.0 {
-                // A restart where the face would have to pull: unlocked.
-                self.phase = Phase::Free;
-                self.unlocked = true;
-            }
-            while self.agenda.first().is_some_and(|&b| b <= t * (1.0 + 1e3 * f64::EPSILON)) {
-                self.agenda.remove(0);
-            }
-            let t1 = self.agenda.first().copied().unwrap_or(f64::INFINITY).min(self.t_stop);
-            let mut f_prev = self.deriv(self.phase, &forcing, t, &y);
-            self.extra_fev += 1;
-            let mut found = None;
-            // The first pass looks for events; a pass that retakes the step to an event does not.
-            for (detect, end, h0) in [(true, t1, None), (false, f64::NAN, None::<f64>)] {
-                let (end, h0) = match (detect, found) {
-                    (true, _) => (end, h0),
-                    (false, Some((te, _))) => (te, Some(te - t)),
-                    (false, None) => break,
-                };
-                let phase = self.phase;
-                let this = RefCell::new(&mut self);
-                let f = |tt: f64, yy: &SVector<f64, NF>| this.borrow().deriv(phase, &forcing, tt, yy);
-                let mut observe = |step: &Step<'_, NF>| {
-                    let mut me = this.borrow_mut();
-                    if detect {
-                        if let Some(ev) = me.locate(&forcing, step) {
-                            found = Some(ev);
-                            return ControlFlow::Break(Status::Success);
-                        }
-                    }
-                    let ybn: SVector<f64, N> = model_part(step.y_new);
-                    if me.delayed.borrow().lost(&ybn) {
-                        return ControlFlow::Break(Status::ClosedLoopUnstable);
-                    }
-                    me.delayed.borrow_mut().record(step);
-                    let f_new = me.deriv(phase, &forcing, step.t_new, step.y_new);
-                    me.extra_fev += 1;
-                    let h = [step.t_new - step.t_old];
-                    let col = |v: &SVector<f64, NF>| -> [[f64; 1]; N] { std::array::from_fn(|i| [v[i]]) };
-                    let loads = LaneLoads::of::<M, N>(
-                        &lanes,
-                        &h,
-                        [&col(step.y_old), &col(step.y_new)],
-                        [&col(&f_prev), &col(&f_new)],
-                    )
-                    .lane(0);
-                    let (ybo, ybn): (SVector<f64, N>, SVector<f64, N>) = (model_part(step.y_old), ybn);
-                    let ends =
-                        StepEnds { t_old: step.t_old, t_new: step.t_new, y_old: &ybo, y_new: &ybn, loads: &loads };
-                    if tracker.track::<M, N>(&ends) {
-                        tracker
-                            .refine(M::DOF, step.y_old.as_slice(), step.y_new.as_slice(), |i, di| step.extremum(i, di));
-                    }
-                    me.carrier_peaks(phase, step, &f_prev, &f_new);
-                    if let Some(samples) = out.samples.as_deref_mut() {
-                        while next_sample < n_t && out.t_eval[next_sample] <= step.t_new {
-                            let ys = step.eval(out.t_eval[next_sample]);
-                            samples[next_sample * NF..(next_sample + 1) * NF].copy_from_slice(ys.as_slice());
-                            next_sample += 1;
-                        }
-                    }
-                    f_prev = f_new;
-                    ControlFlow::Continue(())
-                };
-                let (st, reached) = solver.integrate_segment(f, t, end, &mut y, h0, Some(&mut observe));
-                if st != Status::Success {
-                    status = st;
-                    break 'solve;
+        while t < self.t_stop {
+            self.restart(&mut rec, t, &y);
+            match self.segment(&mut solver, &mut rec, &mut y, t) {
+                Ok(reached) => t = reached,
+                Err((status, at)) => {
+                    let stats = self.stats(&solver);
+                    return (Summary::failed(status, at, stats), CycleReport::failed());
                 }
-                // The end, or the start of the step that held the event (the state is there).
-                t = if !detect || found.is_none() { end } else { reached };
-            }
-            if let Some((te, ev)) = found {
-                t = te;
-                self.apply(ev, te, &mut y);
             }
         }
-        let stats = Stats {
-            nhistory: self.delayed.borrow().peak(),
-            nfev: solver.stats().nfev + self.extra_fev,
-            ..solver.stats()
-        };
-        if status != Status::Success {
-            return (Summary::failed(status, t, stats), CycleReport::failed());
+        let stats = self.stats(&solver);
+        let summary = rec.tracker.summary(model, &model_part::<N, NF>(&y), stats, t);
+        (summary, self.report(t, &y))
+    }
+
+    /// At a restart at time `t` (s): the muzzle exits reached (each is a breakpoint, so the
+    /// state is exact there), an unlock where the face would have to pull, and the
+    /// breakpoints passed.
+    fn restart(&mut self, rec: &mut Record<'_, M, N, NF>, t: f64, y: &SVector<f64, NF>) {
+        let burst = self.input.burst;
+        while self.exits < self.shots.len() && self.shots[self.exits] + burst.barrel_time <= t {
+            rec.shot(self.input.model, self.exits, &model_part::<N, NF>(y), burst.muzzle_velocity);
+            self.exits += 1;
         }
-        let yb: SVector<f64, N> = model_part(&y);
-        let summary = tracker.summary(model, &yb, stats, t);
-        let rounds = burst.rounds;
-        let outcome = if self.short_stroke {
-            Outcome::ShortStroke
-        } else if self.shots.len() == rounds {
-            Outcome::Complete
-        } else if !self.unlocked
+        if self.phase == Phase::Locked && self.reaction(&self.forcing(t), t, y) < 0.0 {
+            self.phase = Phase::Free;
+            self.unlocked = true;
+        }
+        while self.agenda.first().is_some_and(|&b| b <= t * (1.0 + 1e3 * f64::EPSILON)) {
+            self.agenda.remove(0);
+        }
+    }
+
+    /// One segment from `t` (s) to the next breakpoint or the first event, whose action it
+    /// applies: the time reached, or the failure and where. The first pass looks for events;
+    /// one that found an event retakes its step from its start to end exactly there.
+    fn segment<T: Tableau>(
+        &mut self,
+        solver: &mut Solver<T>,
+        rec: &mut Record<'_, M, N, NF>,
+        y: &mut SVector<f64, NF>,
+        mut t: f64,
+    ) -> Result<f64, (Status, f64)> {
+        let t1 = self.agenda.first().copied().unwrap_or(f64::INFINITY).min(self.t_stop);
+        let forcing = self.forcing(t);
+        let mut f_prev = self.deriv(self.phase, &forcing, t, y);
+        self.extra_fev += 1;
+        let mut found = None;
+        for detect in [true, false] {
+            let (end, h0) = match (detect, found) {
+                (true, _) => (t1, None),
+                (false, Some((te, _))) => (te, Some(te - t)),
+                (false, None) => break,
+            };
+            let phase = self.phase;
+            let this = RefCell::new(&mut *self);
+            let f = |tt: f64, yy: &SVector<f64, NF>| this.borrow().deriv(phase, &forcing, tt, yy);
+            let mut observe = |step: &Step<'_, NF>| {
+                let mut me = this.borrow_mut();
+                if detect {
+                    if let Some(ev) = me.locate(&forcing, step) {
+                        found = Some(ev);
+                        return ControlFlow::Break(Status::Success);
+                    }
+                }
+                if me.delayed.borrow().lost(&model_part::<N, NF>(step.y_new)) {
+                    return ControlFlow::Break(Status::ClosedLoopUnstable);
+                }
+                me.delayed.borrow_mut().record(step);
+                let f_new = me.deriv(phase, &forcing, step.t_new, step.y_new);
+                me.extra_fev += 1;
+                rec.step(step, &f_prev, &f_new);
+                me.carrier_peaks(phase, step, &f_prev, &f_new);
+                f_prev = f_new;
+                ControlFlow::Continue(())
+            };
+            let (status, reached) = solver.integrate_segment(f, t, end, y, h0, Some(&mut observe));
+            if status != Status::Success {
+                return Err((status, reached));
+            }
+            // The end, or the start of the step that held the event (the state is there).
+            t = if !detect || found.is_none() { end } else { reached };
+        }
+        if let Some((te, ev)) = found {
+            t = te;
+            self.apply(ev, te, y);
+        }
+        Ok(t)
+    }
+
+    fn stats<T: Tableau>(&self, solver: &Solver<T>) -> Stats {
+        Stats { nhistory: self.delayed.borrow().peak(), nfev: solver.stats().nfev + self.extra_fev, ..solver.stats() }
+    }
+
+    /// What the operating group did, at the end `t` (s) with the state `y`.
+    fn report(&self, t: f64, y: &SVector<f64, NF>) -> CycleReport {
+        let c = self.carrier();
+        let never_unlocked = !self.unlocked
             && self.phase == Phase::Locked
-            && self.shots.last().is_some_and(|&s| s + self.carrier().t_port + self.carrier().d_c <= t)
-        {
+            && self.shots.last().is_some_and(|&s| s + c.t_port + c.d_c <= t);
+        let outcome = if self.short_stroke || (self.shots.len() < self.input.burst.rounds && never_unlocked) {
             Outcome::ShortStroke
+        } else if self.shots.len() == self.input.burst.rounds {
+            Outcome::Complete
         } else {
             Outcome::CutByTEnd
         };
-        let report = CycleReport {
+        CycleReport {
             shot_times: self.shots.clone(),
             travel: self.travel.clone(),
             outcome,
@@ -645,8 +591,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
             peak_buffer_force: self.peak_fb,
             s_end: y[N],
             sd_end: y[N + 1],
-        };
-        (summary, report)
+        }
     }
 
     /// The carrier's peaks over an accepted step: its travel in the cycle (at the ends and
@@ -677,105 +622,4 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
             }
         }
     }
-}
-
-/// A batch of cycling trajectories: one model row and one carrier row each.
-pub struct CycleBatch<'a> {
-    /// Row-major (n, P) model rows ([`crate::solve::batch::RowModel`] order).
-    pub params: &'a [f64],
-    /// Row-major (n, [`crate::models::carrier::N_CARRIER`]) carrier rows.
-    pub carriers: &'a [f64],
-    /// The shared burst, and optional row-major per-row burst values
-    /// ([`crate::solve::batch::burst_for_row`]).
-    pub burst: &'a Burst,
-    pub burst_rows: Option<&'a [f64]>,
-    pub firing: &'a Firing,
-    pub cfg: SolveConfig,
-    /// Sorted sample times (s), empty for none.
-    pub t_eval: &'a [f64],
-}
-
-/// One validated row of a cycling batch: its model, carrier and burst.
-pub type CycleRow<M> = (M, Carrier, Burst);
-
-/// Where a cycling batch writes, row by row: a summary and a report each, rounds x
-/// shot_values shot values and len(t_eval) x NF samples.
-pub struct CycleBatchOut<'a> {
-    pub summaries: &'a mut [Summary],
-    pub reports: &'a mut [CycleReport],
-    pub shot_angles: &'a mut [f64],
-    pub samples: Option<&'a mut [f64]>,
-}
-
-impl CycleBatch<'_> {
-    /// Every row's model and carrier, checked (a bad row named by its index).
-    pub fn validate<M: crate::solve::batch::RowModel<N> + Host<N>, const N: usize>(
-        &self,
-    ) -> Result<Vec<CycleRow<M>>, CoreError> {
-        let p = M::N_PARAMS;
-        let n = self.params.len() / p.max(1);
-        if self.params.len() != n * p || self.carriers.len() != n * crate::models::carrier::N_CARRIER {
-            return Err(CoreError::InvalidInput(format!(
-                "{} model values and {} carrier values do not make rows of {p} and {}",
-                self.params.len(),
-                self.carriers.len(),
-                crate::models::carrier::N_CARRIER
-            )));
-        }
-        if self.burst_rows.is_some_and(|b| b.len() != n * crate::solve::batch::N_BURST_COLS) {
-            return Err(CoreError::InvalidInput(format!(
-                "per-row burst values need shape ({n}, {})",
-                crate::solve::batch::N_BURST_COLS
-            )));
-        }
-        crate::solve::batch::check_t_eval(self.t_eval, self.cfg.t_end)?;
-        self.cfg.validate()?;
-        let mut rows = crate::error::try_vec_with_capacity("the cycling rows", n)?;
-        for i in 0..n {
-            let row = || -> Result<CycleRow<M>, CoreError> {
-                let model = M::from_row(&self.params[i * p..(i + 1) * p], self.cfg.gravity)?;
-                let nc = crate::models::carrier::N_CARRIER;
-                let carrier = Carrier::from_slice(&self.carriers[i * nc..(i + 1) * nc])?;
-                let burst = crate::solve::batch::burst_for_row(self.burst, self.burst_rows, i);
-                let w = model.weapon();
-                check_cycle(&carrier, &burst, self.firing, w.ma, model.initial_state()[1], w.g)?;
-                Ok((model, carrier, burst))
-            };
-            rows.push(row().map_err(|e| e.in_row(i))?);
-        }
-        Ok(rows)
-    }
-}
-
-/// Solve validated rows on the current rayon pool; false if `stop` was set first.
-pub fn run_cycles<M: Host<N>, const N: usize, const NF: usize>(
-    batch: &CycleBatch<'_>,
-    rows: &[CycleRow<M>],
-    out: CycleBatchOut<'_>,
-    stop: &std::sync::atomic::AtomicBool,
-) -> bool {
-    use rayon::prelude::*;
-    use std::sync::atomic::Ordering;
-    let (w, n_t) = (shot_values(M::DOF) * batch.burst.rounds, batch.t_eval.len());
-    let samples: Vec<Option<&mut [f64]>> = match out.samples {
-        Some(s) if n_t > 0 => s.chunks_mut(n_t * NF).map(Some).collect(),
-        _ => (0..rows.len()).map(|_| None).collect(),
-    };
-    rows.par_iter()
-        .zip(out.summaries.par_iter_mut())
-        .zip(out.reports.par_iter_mut())
-        .zip(out.shot_angles.par_chunks_mut(w.max(1)))
-        .zip(samples.into_par_iter())
-        .for_each(|((((row, summary), report), shots), samples)| {
-            if stop.load(Ordering::Relaxed) {
-                return;
-            }
-            let (model, carrier, burst) = row;
-            let input = CycleInput { model, carrier, burst, firing: batch.firing, cfg: &batch.cfg };
-            let (s, r) =
-                solve_cycle::<M, N, NF>(&input, CycleOut { shot_angles: shots, t_eval: batch.t_eval, samples });
-            *summary = s;
-            *report = r;
-        });
-    !stop.load(Ordering::Relaxed)
 }

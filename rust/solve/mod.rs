@@ -6,6 +6,7 @@
 pub mod batch;
 pub mod config;
 pub mod cycle;
+pub mod cycle_batch;
 pub mod delay;
 pub mod lanes;
 pub mod pool;

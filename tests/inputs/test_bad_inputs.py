@@ -133,7 +133,7 @@ def test_bad_batch_mappings_and_bursts():
         sf.simulate_batch({"K9": [1.0]})
     with pytest.raises(sf.InputError, match="sequence of 2 Bursts"):
         sf.simulate_batch([sf.Params()] * 2, [sf.Burst()])
-    with pytest.raises(sf.InputError, match="same shape, rounds and table"):
+    with pytest.raises(sf.InputError, match="same shape, rounds, table and operating group"):
         sf.simulate_batch([sf.Params()] * 2, [sf.Burst(), sf.Burst(rounds=2)])
     with pytest.raises(sf.InputError, match="cannot vary per row"):
         sf.simulate_batch([sf.Params()] * 2, burst_values={"rounds": [1, 2]})

@@ -2,18 +2,20 @@
 //! published anchor numbers from MODEL.md.
 
 use nalgebra::SVector;
+use shoulderfire::models::carrier::Firing;
 use shoulderfire::models::carrier::{extra_energy, free_accel, return_impact, Carrier, FireMode};
 use shoulderfire::models::device::Gas;
 use shoulderfire::models::planar::{Planar, N_PLANAR};
 use shoulderfire::models::spatial::{Spatial, SpatialParams, N_SPATIAL};
-use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut, Firing, Outcome};
+use shoulderfire::observe::cycle::Outcome;
+use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut};
 use shoulderfire::{Burst, Gravity, Options, Params, SolveConfig};
 
 fn automatic(
     rounds: usize,
     carrier: Carrier,
     t_end: f64,
-) -> (shoulderfire::Summary, shoulderfire::solve::cycle::CycleReport) {
+) -> (shoulderfire::Summary, shoulderfire::observe::cycle::CycleReport) {
     let model = Planar::new(&Params::default(), Gravity::Compensated).unwrap();
     let burst = Burst { rounds, ..Burst::default() };
     let firing = Firing { mode: FireMode::Automatic, pulls: vec![] };

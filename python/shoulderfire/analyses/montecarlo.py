@@ -283,10 +283,7 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     at = At.of(range_m, target)
     range_m = at.range_m
     threads = check_threads(threads)
-    summarised = _check_outputs(outputs, params.MODEL, at)
-    if burst.cycles and "short_stroke" not in summarised:
-        # A population of cycling weapons reports the fraction that short-stroked.
-        summarised += ("short_stroke",)
+    summarised = _check_outputs(outputs, params.MODEL, at, burst.cycles)
     if keep == "all":  # every draw and output stays in memory: size it before the first solve
         _check_keep_all(n, len(names), params.MODEL, len(summarised), burst.rounds)
     check_executor(executor)  # every check before the Parquet stream opens: a refusal leaves no file
@@ -393,8 +390,9 @@ def _gathered(kept: List[Tuple[np.ndarray, Dict[str, np.ndarray]]], names: Seque
     return samples, kept_out
 
 
-def _check_outputs(outputs: Any, model: str, at: At) -> Tuple[str, ...]:
-    """The registry outputs to summarise, checked before any work."""
+def _check_outputs(outputs: Any, model: str, at: At, cycles: bool = False) -> Tuple[str, ...]:
+    """The registry outputs to summarise, checked before any work; a population of cycling
+    weapons (``cycles``) reports the fraction that short-stroked too."""
     from ..metrics.outputs import get as get_output
 
     if isinstance(outputs, str):
@@ -405,7 +403,7 @@ def _check_outputs(outputs: Any, model: str, at: At) -> Tuple[str, ...]:
         raise InputError(f"`outputs` must be a sequence of output names, got {outputs!r}") from None
     if len(set(names)) != len(names):
         raise InputError(f"`outputs` names an output twice: {list(names)}")
-    return names
+    return names + (("short_stroke",) if cycles and "short_stroke" not in names else ())
 
 
 @dataclass(frozen=True, repr=False)

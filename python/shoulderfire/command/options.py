@@ -25,6 +25,7 @@ from ..inputs.mechanism import (
     FIRE_MODES,
     GAS_SYSTEMS,
     GROUP_DEFAULTS,
+    GROUP_DESCRIPTIONS,
     GROUP_FIELDS,
     GROUP_UNITS,
 )
@@ -168,7 +169,7 @@ BURST = (
         choices=tuple(BUFFERS)),
     Opt("gas", "operating group: a gas-system preset (the drive J_c, t_port)", str, choices=tuple(GAS_SYSTEMS)),
     Opt("pull_interval", "semi: time between trigger pulls (s)", float, DEFAULT_PULL_INTERVAL),
-    *(Opt(name, f"operating group: {name} ({GROUP_UNITS[name]})", float, GROUP_DEFAULTS[name],
+    *(Opt(name, f"operating group: {GROUP_DESCRIPTIONS[name]} ({GROUP_UNITS[name]})", float, GROUP_DEFAULTS[name],
           flag="--" + name.lower().replace("_", "-"), dest="group_" + name) for name in GROUP_FIELDS),
 )
 #: The [burst] keys of the operating group.

@@ -161,7 +161,7 @@ class Scenario:
             if b.cycles:
                 from ..solve.cycling import cycle_t_end
 
-                solver["t_end"] = cycle_t_end(b, b.group)
+                solver["t_end"] = cycle_t_end(b)
             else:
                 solver["t_end"] = default_t_end(b)
         if self.threads is not None:

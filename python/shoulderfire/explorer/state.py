@@ -454,7 +454,7 @@ def burst_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Dict[st
 
     b = build(state)
     max_steps = Work.max_steps(1, b.burst.rounds, "rounds")
-    span = cycle_t_end(b.burst, b.burst.group) if b.burst.cycles else default_t_end(b.burst)
+    span = cycle_t_end(b.burst) if b.burst.cycles else default_t_end(b.burst)
     t = np.linspace(0.0, span, CURVE_POINTS)
     res = simulate(b.params, b.burst, method=b.method, t_eval=t, max_steps=max_steps)
     if not res.success:

@@ -323,6 +323,8 @@ class Burst:
                 raise InputError(f"{sorted(group_kw)} are the operating group's fields: give the burst a group that "
                                  "times the shots (Burst(group=OperatingGroup()))")
             group = kw.get("group", self.group)
+            if group is None:
+                raise InputError(f"{sorted(group_kw)} need an operating group: give `group` too")
             kw["group"] = group.replace(**group_kw)
         return dataclasses.replace(self, **kw)
 

@@ -30,6 +30,14 @@ GROUP_DEFAULTS: Dict[str, float] = dict(_core.CARRIER_DEFAULTS)
 GROUP_UNITS: Dict[str, str] = {"m_c": "kg", "k_s": "N/m", "s_pre": "m", "c_f": "N s/m", "s_max": "m",
                                "s_feed": "m", "k_b": "N/m", "c_b": "N s/m", "J_c": "N s", "t_port": "s",
                                "d_c": "s", "t_lock": "s"}
+#: What each field is (the command line's help and the scenario file's comments).
+GROUP_DESCRIPTIONS: Dict[str, str] = {
+    "m_c": "moving mass: carrier group plus buffer", "k_s": "action spring rate",
+    "s_pre": "action spring preload length (force k_s (s + s_pre))", "c_f": "carrier friction",
+    "s_max": "carrier travel to the buffer stop", "s_feed": "carrier travel that feeds the next round",
+    "k_b": "buffer stop stiffness", "c_b": "buffer stop damping", "J_c": "impulse of the gas drive on the carrier",
+    "t_port": "delay of the gas drive after the shot's start", "d_c": "duration of the gas drive (half-sine)",
+    "t_lock": "lock time, from the return to battery to the next shot"}
 #: The default cadence of semi-automatic trigger pulls (s): four shots a second, the
 #: "rapid" semi-automatic rate of field manuals (docs/mechanism.md).
 DEFAULT_PULL_INTERVAL = 0.25

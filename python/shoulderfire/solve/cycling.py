@@ -4,7 +4,7 @@ and what the mechanism did (:class:`CycleOutputs`)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping, Optional, Tuple
+from typing import Any, Dict, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -14,7 +14,7 @@ from ..inputs.mechanism import GROUP_FIELDS, OUTCOMES, OperatingGroup
 from ..util.errors import InputError, InputTypeError
 from ..util.validation import float_array
 
-__all__ = ["CycleOutputs", "cycle_t_end", "group_matrix", "solve_cycles"]
+__all__ = ["CycleOutputs", "cycle_dict", "cycle_lines", "cycle_t_end", "group_matrix", "solve_cycles"]
 
 #: The slowest cyclic rate the default end time allows for (rounds per minute): below it a
 #: burst is reported as cut by t_end (the solve itself ends once the burst is decided).
@@ -75,19 +75,24 @@ class CycleOutputs:
         return np.asarray(self.outcome) == OUTCOMES.index("complete")
 
 
-def cycle_t_end(burst: Burst, group: OperatingGroup) -> float:
-    """The default end of a cycling solve (s): room for every round at the rate floor
+def cycle_t_end(burst: Burst) -> float:
+    """The default end of a cycling solve of ``burst`` (s): room for every round at the rate floor
     (300 rpm), or for the last trigger pull of a semi-automatic burst plus one such cycle,
     and the fixed mode's tail (one nominal period). The solve itself stops once the burst
     is decided: past the last shot's pulse plus that tail (docs/mechanism.md)."""
+    group = burst.group
+    if group is None:
+        raise InputError("a cycling solve needs a burst with an operating group")
     cycle = 60.0 / RATE_FLOOR_RPM
     last = (burst.rounds - 1) * (max(group.pull_interval, cycle) if group.mode == "semi" else cycle)
     return float(last + cycle + burst.period)
 
 
-def group_matrix(group: OperatingGroup, group_values: Optional[Mapping[str, Any]], n: int) -> np.ndarray:
+def group_matrix(group: Optional[OperatingGroup], group_values: Optional[Mapping[str, Any]], n: int) -> np.ndarray:
     """The (n, 12) carrier rows: ``group``'s fields, with per-row values from ``group_values``
     (a batch's ``burst_values`` of the group's fields)."""
+    if group is None:
+        raise InputError("the operating group's fields need a burst with an operating group")
     rows = np.tile(group.row, (n, 1))
     if group_values is None:
         return rows
@@ -112,7 +117,8 @@ def solve_cycles(mat: np.ndarray, model: str, burst: Burst, burst_rows: Optional
     burst values ``burst_rows`` and carrier rows ``carriers``): its result dict and the
     cycle's outputs."""
     group = burst.group
-    assert group is not None
+    if group is None:
+        raise InputError("a cycling solve needs a burst with an operating group")
     pulls = group.pulls(burst.rounds) if group.mode == "semi" else None
     out = _core.simulate_cycle(mat, carriers, burst._core, burst_rows, options, group.mode, pulls, t_eval, threads,
                                row_offset, model)
@@ -120,3 +126,35 @@ def solve_cycles(mat: np.ndarray, model: str, burst: Burst, burst_rows: Optional
         "shot_times", "rounds_fired", "outcome", "cyclic_rate", "travel", "carrier_peak_velocity",
         "peak_buffer_force", "s_end", "sd_end")})
     return out, cycle
+
+
+def cycle_dict(res: Any) -> Dict[str, Any]:
+    """What the operating group did in the one trajectory ``res`` (a SimulationResult), in the
+    units the names say."""
+    c, g = res.cycle, res.burst.group
+    fired = res.rounds_fired
+    return {"mode": c.mode, "outcome": c.outcome_names[0], "rounds_fired": fired,
+            "cyclic_rate_rpm": float(c.cyclic_rate[0]), "t_reached_s": res.t_reached,
+            "shot_times_ms": [1e3 * float(t) for t in c.shot_times[0][:fired]],
+            "travel_mm": [1e3 * float(t) for t in c.travel[0] if np.isfinite(t)],
+            "carrier_peak_velocity_m_s": float(c.carrier_peak_velocity[0]),
+            "peak_buffer_force_N": float(c.peak_buffer_force[0]), "group": g.as_table() if g else None}
+
+
+def cycle_lines(res: Any) -> list:
+    """The report's lines on the operating group of ``res`` (none for fixed-rate shots)."""
+    if res.cycle is None:
+        return []
+    d, g = cycle_dict(res), res.burst.group
+    assert g is not None  # a cycle comes from a burst's operating group
+    travel = d["travel_mm"]
+    return [
+        f"  {'operating group':<34}{d['mode']}: m_c {g.m_c:.4g} kg, spring {g.k_s:g} N/m + {1e3 * g.s_pre:g} mm "
+        f"preload, drive J_c {g.J_c:g} N s, buffer at {1e3 * g.s_max:g} mm, feed at {1e3 * g.s_feed:g} mm",
+        f"  {'outcome':<34}{d['outcome']}: {d['rounds_fired']} of {res.burst.rounds} rounds fired, the solve "
+        f"ended at {1e3 * res.t_reached:.2f} ms",
+        f"  {'cyclic rate (emergent)':<34}{d['cyclic_rate_rpm']:>10.1f} rpm",
+        f"  {'carrier travel per cycle':<34}" + (f"{min(travel):>10.2f} to {max(travel):.2f} mm" if travel
+                                                 else f"{'none':>10} (no return to battery)"),
+        f"  {'carrier peak speed, buffer force':<34}{d['carrier_peak_velocity_m_s']:>10.3f} m/s, "
+        f"{d['peak_buffer_force_N']:.0f} N", ""]

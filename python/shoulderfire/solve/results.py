@@ -21,6 +21,7 @@ from ..metrics.shot_probability import hit_probability
 from ..util._repr import ShortRepr
 from ..util._repr import shape as repr_shape
 from ..util.errors import InputError
+from .cycling import cycle_dict, cycle_lines
 
 #: The shooter's load outputs the engine computes (SimulationResult and BatchResult fields).
 LOAD_FIELDS = tuple(c.name for c in schema.RESULTS.values()
@@ -336,36 +337,8 @@ class SimulationResult(ShortRepr):
                 "group": burst_group(self.impact_points(range_m)[None])}
                if self.model == "spatial" else {}),
             **({"hits": self.hit_statistics(target, range_m, aim_sd_mrad)} if target is not None else {}),
-            **({"cycle": self._cycle_dict()} if self.cycle is not None else {}),
+            **({"cycle": cycle_dict(self)} if self.cycle is not None else {}),
         }
-
-    def _cycle_dict(self) -> Dict[str, Any]:
-        """What the operating group did, in the units the names say."""
-        c, g = self.cycle, self.burst.group
-        fired = self.rounds_fired
-        return {"mode": c.mode, "outcome": c.outcome_names[0], "rounds_fired": fired,
-                "cyclic_rate_rpm": float(c.cyclic_rate[0]), "t_reached_s": self.t_reached,
-                "shot_times_ms": [1e3 * float(t) for t in c.shot_times[0][:fired]],
-                "travel_mm": [1e3 * float(t) for t in c.travel[0] if np.isfinite(t)],
-                "carrier_peak_velocity_m_s": float(c.carrier_peak_velocity[0]),
-                "peak_buffer_force_N": float(c.peak_buffer_force[0]), "group": g.as_table() if g else None}
-
-    def _cycle_lines(self) -> list:
-        """The report's lines on the operating group (none for fixed-rate shots)."""
-        if self.cycle is None:
-            return []
-        d, g = self._cycle_dict(), self.burst.group
-        travel = d["travel_mm"]
-        return [
-            f"  {'operating group':<34}{d['mode']}: m_c {g.m_c:.4g} kg, spring {g.k_s:g} N/m + {1e3 * g.s_pre:g} mm "
-            f"preload, drive J_c {g.J_c:g} N s, buffer at {1e3 * g.s_max:g} mm, feed at {1e3 * g.s_feed:g} mm",
-            f"  {'outcome':<34}{d['outcome']}: {d['rounds_fired']} of {self.burst.rounds} rounds fired, the solve "
-            f"ended at {1e3 * self.t_reached:.2f} ms",
-            f"  {'cyclic rate (emergent)':<34}{d['cyclic_rate_rpm']:>10.1f} rpm",
-            f"  {'carrier travel per cycle':<34}" + (f"{min(travel):>10.2f} to {max(travel):.2f} mm" if travel
-                                                     else f"{'none':>10} (no return to battery)"),
-            f"  {'carrier peak speed, buffer force':<34}{d['carrier_peak_velocity_m_s']:>10.3f} m/s, "
-            f"{d['peak_buffer_force_N']:.0f} N", ""]
 
     def _control_lines(self) -> list:
         """The report's line on the shooter's delayed aim control (none when passive)."""
@@ -392,7 +365,7 @@ class SimulationResult(ShortRepr):
             + (f"; muzzle device eta {b.eta:g}, kappa_v {b.kappa_v:g}, kappa_h {b.kappa_h:g}" if b.has_device else "")
             + f"; gravity {self.gravity}; t_end {self.t_end:g} s"
             + ("" if self.method == "dopri5" else f"; {self.method}"), "",
-            *self._control_lines(), *self._cycle_lines(),
+            *self._control_lines(), *cycle_lines(self),
             f"  {f'climb at the last shot (shot {self.rounds_fired})':<34}{d['climb_last_mrad']:>10.4f} mrad "
             f"at its muzzle exit, {1e3 * self.muzzle_exit_times[self.rounds_fired - 1]:.2f} ms",
             f"  {f'largest climb (shot {int(np.nanargmax(np.abs(self.shot_angles))) + 1})':<34}"

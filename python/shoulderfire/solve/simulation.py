@@ -137,7 +137,7 @@ def _simulate_cycling(params: Params, burst: Burst, t_end: Any, t_eval: Any, sol
     rtol, atol, gravity, max_steps, method = solver
     group = burst.group
     assert group is not None
-    t_end = cycle_t_end(burst, group) if t_end is None else t_end
+    t_end = cycle_t_end(burst) if t_end is None else t_end
     options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, burst)
     plausible.check_free_recoil(burst.impulse, params.MA)
     t_arr = _t_eval_array(t_eval)
@@ -292,6 +292,16 @@ def _column_names(obj: Any) -> Optional[list]:
     return None
 
 
+def _solve_rows(mat: np.ndarray, model: str, template: Burst, rows: Optional[np.ndarray], group_values: Any,
+                options: Any, t_eval: Optional[np.ndarray], threads: Optional[int], row_offset: int) -> tuple:
+    """The core's solve of a batch: the lane engine's for fixed-rate shots, the cycling one
+    where the burst's operating group times them (with its ``CycleOutputs``, else None)."""
+    if not template.cycles:
+        return _core.simulate_batch(mat, template._core, rows, options, t_eval, threads, row_offset, model), None
+    carriers = group_matrix(template.group, group_values, mat.shape[0])
+    return solve_cycles(mat, model, template, rows, carriers, options, t_eval, threads, row_offset)
+
+
 def _split_group_values(burst: Any, values: Any) -> tuple:
     """``burst_values`` split into the burst's per-row fields and the operating group's; the
     group's need a burst whose operating group times the shots."""
@@ -408,17 +418,10 @@ def simulate_batch(params: ParamsInput, burst: Union[Burst, Sequence[Burst], Non
     template, rows = _burst_rows(burst, burst_values, mat.shape[0], row_offset)
     rates = None if rows is None else rows[:, ROW_FIELDS.index("rate_rpm")]
     _check_yaw_inputs(model, template.kappa_h if rows is None else rows[:, ROW_FIELDS.index("kappa_h")])
-    group = template.group if template.cycles else None
-    if group is not None and t_end is None:
-        t_end = cycle_t_end(template, group)
+    t_end = cycle_t_end(template) if template.cycles and t_end is None else t_end
     options = _solver_options(t_end, rtol, atol, gravity, max_steps, method, template, rates)
     t_arr = _t_eval_array(t_eval)
-    cycle = None
-    if group is None:
-        out = _core.simulate_batch(mat, template._core, rows, options, t_arr, threads, row_offset, model)
-    else:
-        carriers = group_matrix(group, group_values, mat.shape[0])
-        out, cycle = solve_cycles(mat, model, template, rows, carriers, options, t_arr, threads, row_offset)
+    out, cycle = _solve_rows(mat, model, template, rows, group_values, options, t_arr, threads, row_offset)
     unstable = _unstable_rows((model, mat), mat.shape[0])
     fields = schema.batch(out, model)
     if unstable.any():

@@ -1,0 +1,113 @@
+//! A batch of cycling trajectories (`cycle`): every row validated once (a bad one named by its
+//! index), then solved in parallel on the current rayon pool, one trajectory per task.
+
+use crate::error::CoreError;
+use crate::models::burst::Burst;
+use crate::models::carrier::Firing;
+use crate::models::carrier::{Carrier, Host};
+use crate::observe::cycle::CycleReport;
+use crate::observe::shots::shot_values;
+use crate::observe::summary::Summary;
+use crate::solve::config::SolveConfig;
+use crate::solve::cycle::{check_cycle, solve_cycle, CycleInput, CycleOut};
+
+/// A batch of cycling trajectories: one model row and one carrier row each.
+pub struct CycleBatch<'a> {
+    /// Row-major (n, P) model rows ([`crate::solve::batch::RowModel`] order).
+    pub params: &'a [f64],
+    /// Row-major (n, [`crate::models::carrier::N_CARRIER`]) carrier rows.
+    pub carriers: &'a [f64],
+    /// The shared burst, and optional row-major per-row burst values
+    /// ([`crate::solve::batch::burst_for_row`]).
+    pub burst: &'a Burst,
+    pub burst_rows: Option<&'a [f64]>,
+    pub firing: &'a Firing,
+    pub cfg: SolveConfig,
+    /// Sorted sample times (s), empty for none.
+    pub t_eval: &'a [f64],
+}
+
+/// One validated row of a cycling batch: its model, carrier and burst.
+pub type CycleRow<M> = (M, Carrier, Burst);
+
+/// Where a cycling batch writes, row by row: a summary and a report each, rounds x
+/// shot_values shot values and len(t_eval) x NF samples.
+pub struct CycleBatchOut<'a> {
+    pub summaries: &'a mut [Summary],
+    pub reports: &'a mut [CycleReport],
+    pub shot_angles: &'a mut [f64],
+    pub samples: Option<&'a mut [f64]>,
+}
+
+impl CycleBatch<'_> {
+    /// Every row's model and carrier, checked (a bad row named by its index).
+    pub fn validate<M: crate::solve::batch::RowModel<N> + Host<N>, const N: usize>(
+        &self,
+    ) -> Result<Vec<CycleRow<M>>, CoreError> {
+        let p = M::N_PARAMS;
+        let n = self.params.len() / p.max(1);
+        if self.params.len() != n * p || self.carriers.len() != n * crate::models::carrier::N_CARRIER {
+            return Err(CoreError::InvalidInput(format!(
+                "{} model values and {} carrier values do not make rows of {p} and {}",
+                self.params.len(),
+                self.carriers.len(),
+                crate::models::carrier::N_CARRIER
+            )));
+        }
+        if self.burst_rows.is_some_and(|b| b.len() != n * crate::solve::batch::N_BURST_COLS) {
+            return Err(CoreError::InvalidInput(format!(
+                "per-row burst values need shape ({n}, {})",
+                crate::solve::batch::N_BURST_COLS
+            )));
+        }
+        crate::solve::batch::check_t_eval(self.t_eval, self.cfg.t_end)?;
+        self.cfg.validate()?;
+        let mut rows = crate::error::try_vec_with_capacity("the cycling rows", n)?;
+        for i in 0..n {
+            let row = || -> Result<CycleRow<M>, CoreError> {
+                let model = M::from_row(&self.params[i * p..(i + 1) * p], self.cfg.gravity)?;
+                let nc = crate::models::carrier::N_CARRIER;
+                let carrier = Carrier::from_slice(&self.carriers[i * nc..(i + 1) * nc])?;
+                let burst = crate::solve::batch::burst_for_row(self.burst, self.burst_rows, i);
+                let w = model.weapon();
+                check_cycle(&carrier, &burst, self.firing, w.ma, model.initial_state()[1], w.g)?;
+                Ok((model, carrier, burst))
+            };
+            rows.push(row().map_err(|e| e.in_row(i))?);
+        }
+        Ok(rows)
+    }
+}
+
+/// Solve validated rows on the current rayon pool; false if `stop` was set first.
+pub fn run_cycles<M: Host<N>, const N: usize, const NF: usize>(
+    batch: &CycleBatch<'_>,
+    rows: &[CycleRow<M>],
+    out: CycleBatchOut<'_>,
+    stop: &std::sync::atomic::AtomicBool,
+) -> bool {
+    use rayon::prelude::*;
+    use std::sync::atomic::Ordering;
+    let (w, n_t) = (shot_values(M::DOF) * batch.burst.rounds, batch.t_eval.len());
+    let samples: Vec<Option<&mut [f64]>> = match out.samples {
+        Some(s) if n_t > 0 => s.chunks_mut(n_t * NF).map(Some).collect(),
+        _ => (0..rows.len()).map(|_| None).collect(),
+    };
+    rows.par_iter()
+        .zip(out.summaries.par_iter_mut())
+        .zip(out.reports.par_iter_mut())
+        .zip(out.shot_angles.par_chunks_mut(w.max(1)))
+        .zip(samples.into_par_iter())
+        .for_each(|((((row, summary), report), shots), samples)| {
+            if stop.load(Ordering::Relaxed) {
+                return;
+            }
+            let (model, carrier, burst) = row;
+            let input = CycleInput { model, carrier, burst, firing: batch.firing, cfg: &batch.cfg };
+            let (s, r) =
+                solve_cycle::<M, N, NF>(&input, CycleOut { shot_angles: shots, t_eval: batch.t_eval, samples });
+            *summary = s;
+            *report = r;
+        });
+    !stop.load(Ordering::Relaxed)
+}
