@@ -138,7 +138,7 @@ class Burst:
     @property
     def mode(self) -> str:
         """How the shots are timed: ``"fixed"`` (at ``rate_rpm``), ``"automatic"`` or
-        ``"semi"`` (by the operating group, :attr:`group`)."""
+        ``"semi"`` (by the operating group, ``group``)."""
         return "fixed" if self.group is None else self.group.mode
 
     @property
@@ -316,7 +316,7 @@ class Burst:
 
     def replace(self, **kw: Any) -> "Burst":
         """A copy with the given fields replaced; the operating group's fields (``m_c``,
-        ``J_c``, ...) replace those of its :attr:`group` (which must time the shots)."""
+        ``J_c``, ...) replace those of its ``group`` (which must time the shots)."""
         group_kw = {k: kw.pop(k) for k in list(kw) if k in GROUP_FIELDS}
         if group_kw:
             if not self.cycles and "group" not in kw:

@@ -151,7 +151,7 @@ class OperatingGroup:
 
     @property
     def row(self) -> np.ndarray:
-        """The fields in the core's column order (:data:`GROUP_FIELDS`)."""
+        """The fields in the core's column order (:data:`shoulderfire.inputs.mechanism.GROUP_FIELDS`)."""
         return np.array([getattr(self, n) for n in GROUP_FIELDS], dtype=np.float64)
 
     def replace(self, **kw: Any) -> "OperatingGroup":

@@ -122,7 +122,12 @@ class SimulationResult(ShortRepr):
     y_end : ndarray, shape (4,) or (6,)
         The state at t_end (units as ``y``).
     t_reached : float
-        Time reached (s): t_end on success, where the solver stopped otherwise.
+        Time reached (s): t_end on success, where the solver stopped otherwise; with an
+        operating group timing the shots, where the solve ended once the burst was decided.
+    cycle : CycleOutputs or None
+        What the operating group did (:class:`shoulderfire.solve.cycling.CycleOutputs`, one
+        row) when it timed the shots; None for fixed-rate shots. ``y`` then has two more
+        rows, the carrier's travel s (m) and speed s_dot (m/s).
     """
 
     t: np.ndarray
@@ -159,9 +164,6 @@ class SimulationResult(ShortRepr):
     gravity: str = "compensated"
     t_end: float = 0.3
     method: str = "dopri5"
-    #: What the operating group did (:class:`shoulderfire.solve.cycling.CycleOutputs`, one
-    #: row) when it timed the shots; None for fixed-rate shots. ``y`` then has two more
-    #: rows, the carrier's travel s (m) and speed s_dot (m/s).
     cycle: Any = None
 
     @property
@@ -544,6 +546,10 @@ class BatchResult(ShortRepr):
         The parameter rows solved (``MODELS[model].FIELDS`` order, SI).
     muzzle_velocity : ndarray (N,)
         Each row's bullets' muzzle velocity v0 (m/s), for their flight to the target.
+    cycle : CycleOutputs or None
+        What the operating group did in each row (:class:`shoulderfire.solve.cycling.CycleOutputs`)
+        when it timed the shots; None for fixed-rate shots. ``samples`` then has two more
+        state rows, the carrier's s (m) and s_dot (m/s).
     """
 
     theta_end: np.ndarray
@@ -579,9 +585,6 @@ class BatchResult(ShortRepr):
     method: str = "dopri5"
     param_rows: Optional[np.ndarray] = None
     muzzle_velocity: Optional[np.ndarray] = None
-    #: What the operating group did in each row (:class:`shoulderfire.solve.cycling.CycleOutputs`)
-    #: when it timed the shots; None for fixed-rate shots. ``samples`` then has two more
-    #: state rows, the carrier's s (m) and s_dot (m/s).
     cycle: Any = None
 
     def __len__(self) -> int:
