@@ -299,13 +299,28 @@ impl FullSystem {
         f_c: f64,
         f_b: f64,
     ) -> Self {
+        Self::with_model_rates(m, c, &m.rhs(drive, y), y, s_c, sd_c, f_c, f_b)
+    }
+
+    /// [`FullSystem::of`] given the model's own dy/dt at `y` (`dy`).
+    #[allow(clippy::too_many_arguments)]
+    fn with_model_rates<M: Host<N>, const N: usize>(
+        m: &M,
+        c: &Carrier,
+        dy: &SVector<f64, N>,
+        y: &SVector<f64, N>,
+        s_c: f64,
+        sd_c: f64,
+        f_c: f64,
+        f_b: f64,
+    ) -> Self {
         let d = M::DOF;
         let n = d + 1;
-        let dy = m.rhs(drive, y);
         let mb = m.mass(y);
         let w = m.weapon();
         let rate = |i: usize| if i < d { y[d + i] } else { 0.0 };
-        let sc = y[1].sin_cos();
+        // The models' own sin/cos kernel (libm's is several times slower and the same to 1 ulp).
+        let sc = crate::method::fastmath::sin_cos(y[1]);
         let (x, xd, thd, psd) = (y[0], y[d], y[d + 1], rate(2));
         let wpt = point(x, xd, w.delta, w.e, sc, thd, psd);
         let cpt = point(x - s_c, xd - sd_c, w.delta, w.e, sc, thd, psd);
@@ -331,31 +346,44 @@ impl FullSystem {
         out
     }
 
-    /// Solve M a = f (Gaussian elimination with partial pivoting; n <= 4).
+    /// Solve M a = f by Cholesky (M is symmetric positive definite: the checks on m_c and
+    /// the model's parameters keep it so; n <= 4, no pivoting needed).
     fn solve(&self) -> [f64; MAX_FULL] {
         let n = self.n;
-        let (mut a, mut b) = (self.m, self.f);
-        for col in 0..n {
-            let p = (col..n).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs())).expect("n >= 1");
-            a.swap(col, p);
-            b.swap(col, p);
-            for r in col + 1..n {
-                let k = a[r][col] / a[col][col];
-                for cc in col..n {
-                    a[r][cc] -= k * a[col][cc];
+        let mut l = [[0.0; MAX_FULL]; MAX_FULL];
+        for j in 0..n {
+            let mut diag = self.m[j][j];
+            for k in 0..j {
+                diag -= l[j][k] * l[j][k];
+            }
+            let ljj = diag.sqrt();
+            l[j][j] = ljj;
+            for i in j + 1..n {
+                let mut v = self.m[i][j];
+                for k in 0..j {
+                    v -= l[i][k] * l[j][k];
                 }
-                b[r] -= k * b[col];
+                l[i][j] = v / ljj;
             }
         }
-        let mut x = [0.0; MAX_FULL];
-        for r in (0..n).rev() {
-            let mut acc = b[r];
-            for cc in r + 1..n {
-                acc -= a[r][cc] * x[cc];
+        // L z = f, then L^T a = z.
+        let mut z = [0.0; MAX_FULL];
+        for i in 0..n {
+            let mut v = self.f[i];
+            for k in 0..i {
+                v -= l[i][k] * z[k];
             }
-            x[r] = acc / a[r][r];
+            z[i] = v / l[i][i];
         }
-        x
+        let mut a = [0.0; MAX_FULL];
+        for i in (0..n).rev() {
+            let mut v = z[i];
+            for k in i + 1..n {
+                v -= l[k][i] * a[k];
+            }
+            a[i] = v / l[i][i];
+        }
+        a
     }
 }
 
@@ -392,8 +420,8 @@ pub fn battery_reaction<M: Host<N>, const N: usize>(
     f_c: f64,
 ) -> f64 {
     let d = M::DOF;
-    let sys = FullSystem::of(m, c, drive, y, 0.0, 0.0, f_c, 0.0);
     let dy = m.rhs(drive, y);
+    let sys = FullSystem::with_model_rates(m, c, &dy, y, 0.0, 0.0, f_c, 0.0);
     let mut n = -sys.f[d];
     for j in 0..d {
         n += sys.m[d][j] * dy[d + j];
@@ -435,7 +463,7 @@ pub fn extra_energy<M: Host<N>, const N: usize>(
     let d = M::DOF;
     let rate = |i: usize| if i < d { y[d + i] } else { 0.0 };
     let w = m.weapon();
-    let sc = y[1].sin_cos();
+    let sc = crate::method::fastmath::sin_cos(y[1]);
     let (x, xd, thd, psd) = (y[0], y[d], y[d + 1], rate(2));
     let velocity = |u: f64, ud: f64| {
         let k = point(u, ud, w.delta, w.e, sc, thd, psd);

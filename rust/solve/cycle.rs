@@ -545,8 +545,11 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
                     return ControlFlow::Break(Status::ClosedLoopUnstable);
                 }
                 me.delayed.borrow_mut().record(step);
-                let f_new = me.deriv(phase, &forcing, step.t_new, step.y_new);
-                me.extra_fev += 1;
+                // f at the step's end is the dense output's slope there (both pairs' continuous
+                // extensions match the end derivatives), saving an evaluation per step.
+                let h = step.t_new - step.t_old;
+                let f_new =
+                    SVector::<f64, NF>::from_fn(|i, _| step.dense().eval_component_slope(step.y_old, 1.0, i).1 / h);
                 rec.step(step, &f_prev, &f_new);
                 me.carrier_peaks(phase, step, &f_prev, &f_new);
                 f_prev = f_new;
