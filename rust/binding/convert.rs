@@ -50,6 +50,15 @@ pub(super) fn config(
     Ok(cfg)
 }
 
+/// The `threads` argument of a batch: None for the default, else a count >= 1.
+pub(super) fn threads_arg(threads: Option<i64>) -> PyResult<Option<usize>> {
+    match threads {
+        None => Ok(None),
+        Some(k) if k >= 1 => Ok(Some(k as usize)),
+        Some(k) => Err(CoreError::value("threads", k as f64, ">= 1").into()),
+    }
+}
+
 /// A contiguous copy only when numpy hands a strided view.
 pub(super) fn contiguous(a: &PyReadonlyArray2<'_, f64>) -> Vec<f64> {
     a.as_array().iter().copied().collect()

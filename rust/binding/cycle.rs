@@ -7,11 +7,6 @@ use crate::models::carrier::{free_accel, Carrier, FireMode, Host, CARRIER_NAMES,
 use crate::observe::cycle::{CycleReport, Outcome};
 use crate::solve::cycle_batch::{run_cycles, CycleBatch, CycleBatchOut};
 
-/// Rows of a 2-D input as one row-major slice.
-fn rows_of(a: &PyReadonlyArray2<'_, f64>) -> Vec<f64> {
-    contiguous(a)
-}
-
 fn cycle_dict<'py, M: RowModel<N> + Host<N>, const N: usize, const NF: usize>(
     py: Python<'py>,
     batch: &CycleBatch<'_>,
@@ -94,11 +89,7 @@ pub(super) fn simulate_cycle<'py>(
             "mode \"fixed\" has no cycle: solve it with simulate_batch (the carrier stays locked)",
         ));
     }
-    let threads = match threads {
-        None => None,
-        Some(k) if k >= 1 => Some(k as usize),
-        Some(k) => return Err(CoreError::value("threads", k as f64, ">= 1").into()),
-    };
+    let threads = threads_arg(threads)?;
     let (ps, cs) = (params.shape(), carrier.shape());
     if cs[1] != N_CARRIER || cs[0] != ps[0] {
         return Err(InputError::new_err(format!(
@@ -117,10 +108,10 @@ pub(super) fn simulate_cycle<'py>(
             ps
         )));
     }
-    let (p_rows, c_rows) = (rows_of(&params), rows_of(&carrier));
+    let (p_rows, c_rows) = (contiguous(&params), contiguous(&carrier));
     let b_rows = match &burst_rows {
         None => None,
-        Some(b) if b.shape() == [ps[0], N_BURST_COLS] => Some(rows_of(b)),
+        Some(b) if b.shape() == [ps[0], N_BURST_COLS] => Some(contiguous(b)),
         Some(b) => {
             return Err(InputError::new_err(format!(
                 "`burst_rows` needs shape ({}, {N_BURST_COLS}), got {:?}",

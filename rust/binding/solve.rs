@@ -61,11 +61,7 @@ pub(super) fn simulate_batch<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let model = ModelName::parse(model)?;
     let cfg = options.cfg;
-    let threads = match threads {
-        None => None,
-        Some(k) if k >= 1 => Some(k as usize),
-        Some(k) => return Err(CoreError::value("threads", k as f64, ">= 1").into()),
-    };
+    let threads = threads_arg(threads)?;
     let shape = params.shape();
     let names = model.param_names();
     if shape[1] != names.len() {
