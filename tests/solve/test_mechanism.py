@@ -278,3 +278,22 @@ def test_per_row_burst_values_vary_the_shots_and_the_group_together():
         one = sf.simulate(burst=burst.replace(impulse=j, group=burst.group.replace(J_c=jc)))
         np.testing.assert_array_equal(one.cycle.shot_times[0], batch.cycle.shot_times[i])
         assert one.theta_end == batch.theta_end[i]
+
+
+def test_the_group_is_a_design_variable_of_the_global_analyses_and_calibration():
+    from shoulderfire.analyses import sensitivity
+
+    burst = sf.Burst(rounds=3, group=sf.OperatingGroup())
+    # Sobol' over a box where some bursts short-stroke: the rate is undefined there, refused.
+    with pytest.raises(sf.SolveError, match="undefined for"):
+        sensitivity.sobol(burst=burst, names=("m_c", "J_c"), n=16, objective="cyclic_rate", seed=1, progress=False)
+    box = {"J_c": (2.3, 2.9), "m_c": (0.42, 0.52)}
+    r = sensitivity.sobol(burst=burst, names=("m_c", "J_c"), n=32, objective="cyclic_rate", seed=1, progress=False,
+                          bounds=box)
+    assert np.all(np.isfinite(r.indices["ST"])) and np.all(r.indices["ST"] > 0.05)
+    # A recoil record made with known J_c and m_c gives them back.
+    t = np.linspace(0, 0.2, 201)
+    true = sf.simulate(burst=burst.replace(J_c=2.4, m_c=0.5), t_eval=t)
+    fit = sf.calibrate({"t": t, "recoil": true.recoil}, fit=("J_c", "m_c"), burst=burst,
+                       bounds=box | {"m_c": (0.4, 0.6)}, progress=False)
+    assert fit.values["J_c"] == pytest.approx(2.4, rel=1e-5) and fit.values["m_c"] == pytest.approx(0.5, rel=1e-5)

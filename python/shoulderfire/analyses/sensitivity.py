@@ -316,6 +316,12 @@ def _model_evaluator(params: Params, burst: Burst, names: Sequence[str], objecti
             raise SolveError(
                 f"{bad.size} of {len(y)} solves failed (first: row {bad[0]}, {Status(int(status[bad[0]])).message}); "
                 "narrow the bounds or loosen max_steps before computing indices")
+        undefined = np.flatnonzero(~np.isfinite(y))
+        if undefined.size:  # solved, but without the objective: indices of NaN would be silently wrong
+            raise SolveError(
+                f"the objective {objective!r} is undefined for {undefined.size} of {len(y)} solved rows (first: row "
+                f"{undefined[0]}), a burst without it such as the cyclic rate of one that short-stroked; narrow "
+                "the bounds or choose another objective before computing indices")
         return y
     return run
 
