@@ -297,3 +297,21 @@ def test_the_group_is_a_design_variable_of_the_global_analyses_and_calibration()
     fit = sf.calibrate({"t": t, "recoil": true.recoil}, fit=("J_c", "m_c"), burst=burst,
                        bounds=box | {"m_c": (0.4, 0.6)}, progress=False)
     assert fit.values["J_c"] == pytest.approx(2.4, rel=1e-5) and fit.values["m_c"] == pytest.approx(0.5, rel=1e-5)
+
+
+def test_unfired_rounds_are_misses_in_every_hit_statistic():
+    """A short-stroked burst's unfired rounds (NaN) are misses, on the target and at range
+    through the flight; a complete burst's numbers do not move."""
+    from shoulderfire.inputs.flight import Engagement
+
+    burst = sf.Burst(rounds=4, group=sf.OperatingGroup())
+    b = sf.simulate_batch({"K1": [2000.0, 2000.0]}, burst, burst_values={"J_c": [2.6, 1.2]})
+    assert list(b.cycle.rounds_fired) == [4, 1]
+    one = sf.simulate(burst=burst.replace(J_c=1.2))
+    target = sf.Target(dispersion_mrad=1.0)
+    single = one.hit_statistics(target, 100.0)
+    assert single["expected"] == pytest.approx(single["per_shot"][0]) and single["per_shot"][1:] == [0.0] * 3
+    assert sf.OUTPUTS["hit_expected"](b, 100.0, target)[1] == pytest.approx(single["expected"], rel=1e-12)
+    pytest.importorskip("py_ballisticcalc")
+    hits = sf.OUTPUTS["range_hits_expected"](b, 200.0, Engagement())
+    assert np.all(np.isfinite(hits)) and hits[1] <= 1.0 + 1e-12

@@ -48,7 +48,7 @@ import numpy as np
 
 from ..models.ballistics import FlightTable, error_spreads, row_tables
 from ..util.errors import InputError
-from .shot_probability import shot_probability
+from .shot_probability import shot_probability, unfired_away
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..inputs.flight import Engagement
@@ -229,16 +229,19 @@ class AtRange(NamedTuple):
 
 
 def at_range(engagement: "Engagement", v_angles: Any, h_angles: Any, muzzle_velocity: Any,
-             ranges: Any) -> AtRange:
+             ranges: Any, solved: Any = None) -> AtRange:
     """Hit statistics of N bursts at each of ``ranges`` (m): shots leaving at
     ``v_angles``, ``h_angles`` (N, K) (rad, from the zeroed bore) with the rows' muzzle
-    velocities (N,) (m/s)."""
+    velocities (N,) (m/s). With ``solved`` (N,), the NaN rounds of a solved row (not fired:
+    its operating group short-stroked) count as misses."""
     va, ha = np.asarray(v_angles, np.float64), np.asarray(h_angles, np.float64)
     rows = row_tables(engagement.flight, ranges, np.broadcast_to(muzzle_velocity, va.shape[:1]))
     pts = rows.impacts(va, ha)  # (N, K, ranges, 2)
     if engagement.sights == "range":  # sights set for the range and the mean wind: the nominal shot on the aim
         pts = pts - np.stack([rows.drift, rows.drop], axis=-1)[:, None, :, :]
     points = np.moveaxis(pts, 2, 0)  # (ranges, N, K, 2)
+    if solved is not None:
+        points = np.stack([unfired_away(p, solved) for p in points])
     shared, shot = error_spreads(engagement.budget, rows, engagement.target.dispersion_mrad)  # (N, ranges, 2)
     hits = [burst_hits(points[j], shot[:, j], shared[:, j], engagement.target) for j in range(points.shape[0])]
     return AtRange(hits, points, rows, shared, shot)

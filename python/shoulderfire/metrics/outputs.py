@@ -18,7 +18,7 @@ from ..util.errors import InputError, InputTypeError
 from ..util.validation import choice
 from ..util.validation import range_m as check_range
 from . import group, schema
-from .shot_probability import any_hit, expected_hits, hit_probability
+from .shot_probability import any_hit, expected_hits, hit_probability, unfired_away
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..inputs.flight import Engagement
@@ -76,7 +76,8 @@ class At:
         eng = self.require_engagement(f"output {what!r}")
         if b.muzzle_velocity is None:
             raise InputError(f"output {what!r} needs each row's muzzle velocity (a batch from simulate_batch)")
-        hits = at_range(eng, b.launch_angles, b.launch_angles_h, b.muzzle_velocity, eng.ranges or (self.range_m,)).hits
+        hits = at_range(eng, b.launch_angles, b.launch_angles_h, b.muzzle_velocity, eng.ranges or (self.range_m,),
+                        solved=b.success).hits
         return np.mean([getattr(h, statistic) for h in hits], axis=0)
 
     def points(self, b: "BatchResult") -> np.ndarray:
@@ -204,22 +205,6 @@ def _engine(name: str, label: str, display_unit: str, display_scale: float, **kw
     col = schema.RESULTS[name]
     return Output(name, lambda b, at: getattr(b, name), col.unit, label, display_unit, display_scale,
                   is_angle=col.unit == "rad", spatial=col.yaw_only, **kw)
-
-
-#: Where an unfired round "lands" for the hit statistics (m): no target reaches it.
-FAR_OFF = 1e30
-
-
-def unfired_away(points: np.ndarray, solved: Any) -> np.ndarray:
-    """Impact points (N, rounds, 2) with the rounds a solved burst did not fire (NaN: its
-    operating group short-stroked) sent far off any target (1e30 m, finite so that the
-    probabilities stay defined): a burst's hit statistics count them as misses, while a
-    failed solve's stay NaN."""
-    pts = np.asarray(points)
-    unfired = np.isnan(pts).any(axis=-1) & np.asarray(solved, dtype=bool).reshape(-1, *([1] * (pts.ndim - 2)))
-    if not unfired.any():
-        return pts
-    return np.where(unfired[..., None], FAR_OFF, pts)
 
 
 def last_fired(shot_values: np.ndarray) -> np.ndarray:

@@ -142,3 +142,19 @@ def any_hit(prob: np.ndarray) -> np.ndarray:
     certain hit, p = 1, gives log 0 = -inf and P = 1)."""
     with np.errstate(divide="ignore"):
         return -np.expm1(np.log1p(-np.asarray(prob)).sum(axis=-1))
+
+
+#: Where an unfired round "lands" for the hit statistics (m): no target reaches it.
+FAR_OFF = 1e30
+
+
+def unfired_away(points: np.ndarray, solved: Any) -> np.ndarray:
+    """Impact points (N, rounds, 2) with the rounds a solved burst did not fire (NaN: its
+    operating group short-stroked) sent far off any target (1e30 m, finite so that the
+    probabilities stay defined): a burst's hit statistics count them as misses, while a
+    failed solve's stay NaN."""
+    pts = np.asarray(points)
+    unfired = np.isnan(pts).any(axis=-1) & np.asarray(solved, dtype=bool).reshape(-1, *([1] * (pts.ndim - 2)))
+    if not unfired.any():
+        return pts
+    return np.where(unfired[..., None], FAR_OFF, pts)

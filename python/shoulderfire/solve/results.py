@@ -16,8 +16,8 @@ from ..inputs.params import MODELS, Params
 from ..metrics import schema
 from ..metrics.group import burst_group
 from ..metrics.outputs import get as get_output
-from ..metrics.outputs import impact_offsets, impact_points, last_fired, unfired_away
-from ..metrics.shot_probability import hit_probability
+from ..metrics.outputs import impact_offsets, impact_points, last_fired
+from ..metrics.shot_probability import hit_probability, unfired_away
 from ..util._repr import ShortRepr
 from ..util._repr import shape as repr_shape
 from ..util.errors import InputError
