@@ -277,8 +277,7 @@ fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// The carrier's system at one state: M (n x n, n = DOF + 1, s last) and f, with
-/// `q_ddot_model` the model's own accelerations (its M^-1 f) at the same state.
+/// The carrier's system at one state: M (n x n, n = DOF + 1, s last) and f.
 struct FullSystem {
     n: usize,
     m: [[f64; MAX_FULL]; MAX_FULL],
@@ -287,24 +286,11 @@ struct FullSystem {
 
 impl FullSystem {
     /// M and f of model `m` with carrier `c` at state `y` (the model's) and (s, s_dot),
-    /// under `drive`, the drive on the carrier `f_c` (N) and the buffer force `f_b` (N).
+    /// given the model's own dy/dt at `y` (`dy`: its generalized forces are its M times its
+    /// accelerations; M does not depend on it), the drive on the carrier `f_c` (N) and the
+    /// buffer force `f_b` (N).
     #[allow(clippy::too_many_arguments)]
     fn of<M: Host<N>, const N: usize>(
-        m: &M,
-        c: &Carrier,
-        drive: Drive,
-        y: &SVector<f64, N>,
-        s_c: f64,
-        sd_c: f64,
-        f_c: f64,
-        f_b: f64,
-    ) -> Self {
-        Self::with_model_rates(m, c, &m.rhs(drive, y), y, s_c, sd_c, f_c, f_b)
-    }
-
-    /// [`FullSystem::of`] given the model's own dy/dt at `y` (`dy`).
-    #[allow(clippy::too_many_arguments)]
-    fn with_model_rates<M: Host<N>, const N: usize>(
         m: &M,
         c: &Carrier,
         dy: &SVector<f64, N>,
@@ -401,8 +387,7 @@ pub fn free_accel<M: Host<N>, const N: usize>(
     f_c: f64,
     f_b: f64,
 ) -> ([f64; MAX_DOF], f64) {
-    let sys = FullSystem::of(m, c, drive, y, s, sd, f_c, f_b);
-    let a = sys.solve();
+    let a = FullSystem::of(m, c, &m.rhs(drive, y), y, s, sd, f_c, f_b).solve();
     let d = M::DOF;
     let mut q = [0.0; MAX_DOF];
     q[..d].copy_from_slice(&a[..d]);
@@ -421,7 +406,7 @@ pub fn battery_reaction<M: Host<N>, const N: usize>(
 ) -> f64 {
     let d = M::DOF;
     let dy = m.rhs(drive, y);
-    let sys = FullSystem::with_model_rates(m, c, &dy, y, 0.0, 0.0, f_c, 0.0);
+    let sys = FullSystem::of(m, c, &dy, y, 0.0, 0.0, f_c, 0.0);
     let mut n = -sys.f[d];
     for j in 0..d {
         n += sys.m[d][j] * dy[d + j];
@@ -434,7 +419,8 @@ pub fn battery_reaction<M: Host<N>, const N: usize>(
 /// q_dot' = q_dot + A^-1 b s_dot, A the model's M, b the s column of M without M_ss.
 pub fn return_impact<M: Host<N>, const N: usize>(m: &M, c: &Carrier, y: &mut SVector<f64, N>, sd: f64) {
     let d = M::DOF;
-    let sys = FullSystem::of(m, c, Drive::from(crate::models::device::Gas::axial(0.0)), y, 0.0, sd, 0.0, 0.0);
+    // Only M is needed: the model's rates do not enter it.
+    let sys = FullSystem::of(m, c, &SVector::zeros(), y, 0.0, sd, 0.0, 0.0);
     let mut a = FullSystem { n: d, m: [[0.0; MAX_FULL]; MAX_FULL], f: [0.0; MAX_FULL] };
     for i in 0..d {
         for j in 0..d {

@@ -132,6 +132,9 @@ struct Cycle<'a, M, const N: usize, const NF: usize> {
     delayed: RefCell<Delayed>,
     tau: Option<f64>,
     extra_fev: u64,
+    /// The bolt face's reaction at the end of the last step checked (time s, N), valid
+    /// within one segment.
+    reaction_end: Option<(f64, f64)>,
 }
 
 /// What one cycling trajectory records on its accepted steps: the model's peaks and loads,
@@ -246,6 +249,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
             delayed: RefCell::new(Delayed::default()),
             tau: None,
             extra_fev: 0,
+            reaction_end: None,
         }
     }
 
@@ -372,11 +376,20 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         let sd_at = |t: f64| step.eval(t)[N + 1];
         match self.phase {
             Phase::Locked => {
-                let n0 = self.reaction(forcing, t0, step.y_old);
+                // The reaction at the step's start is the one at the previous step's end (the
+                // same state and forcing), except at a segment's first step.
+                let n0 = match self.reaction_end {
+                    Some((t, n)) if t == t0 => n,
+                    _ => {
+                        self.extra_fev += 1;
+                        self.reaction(forcing, t0, step.y_old)
+                    }
+                };
                 // The end and the middle: a reaction that dips below 0 inside one step.
                 let tm = 0.5 * (t0 + t1);
                 let (nm, n1) = (self.reaction(forcing, tm, &step.eval(tm)), self.reaction(forcing, t1, step.y_new));
                 self.extra_fev += 2;
+                self.reaction_end = Some((t1, n1));
                 if n0 >= 0.0 && (nm < 0.0 || n1 < 0.0) {
                     let (b, gb) = if nm < 0.0 { (tm, nm) } else { (t1, n1) };
                     let mut evals = 0;
@@ -477,8 +490,9 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         self.schedule(0.0);
         let mut t = 0.0;
         while t < self.t_stop {
-            self.restart(&mut rec, t, &y);
-            match self.segment(&mut solver, &mut rec, &mut y, t) {
+            let forcing = self.forcing(t);
+            self.restart(&mut rec, t, &y, &forcing);
+            match self.segment(&mut solver, &mut rec, &mut y, t, &forcing) {
                 Ok(reached) => t = reached,
                 Err((status, at)) => {
                     let stats = self.stats(&solver);
@@ -491,18 +505,25 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         (summary, self.report(t, &y))
     }
 
-    /// At a restart at time `t` (s): the muzzle exits reached (each is a breakpoint, so the
-    /// state is exact there), an unlock where the face would have to pull, and the
-    /// breakpoints passed.
-    fn restart(&mut self, rec: &mut Record<'_, M, N, NF>, t: f64, y: &SVector<f64, NF>) {
+    /// At a restart at time `t` (s) under the segment's `forcing`: the muzzle exits reached
+    /// (each is a breakpoint, so the state is exact there), an unlock where the face would
+    /// have to pull (else its reaction, the first step's start), and the breakpoints passed.
+    fn restart(&mut self, rec: &mut Record<'_, M, N, NF>, t: f64, y: &SVector<f64, NF>, forcing: &Forcing) {
         let burst = self.input.burst;
         while self.exits < self.shots.len() && self.shots[self.exits] + burst.barrel_time <= t {
             rec.shot(self.input.model, self.exits, &model_part::<N, NF>(y), burst.muzzle_velocity);
             self.exits += 1;
         }
-        if self.phase == Phase::Locked && self.reaction(&self.forcing(t), t, y) < 0.0 {
-            self.phase = Phase::Free;
-            self.unlocked = true;
+        self.reaction_end = None;
+        if self.phase == Phase::Locked {
+            let n = self.reaction(forcing, t, y);
+            self.extra_fev += 1;
+            if n < 0.0 {
+                self.phase = Phase::Free;
+                self.unlocked = true;
+            } else {
+                self.reaction_end = Some((t, n));
+            }
         }
         while self.agenda.first().is_some_and(|&b| b <= t * (1.0 + 1e3 * f64::EPSILON)) {
             self.agenda.remove(0);
@@ -518,10 +539,10 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         rec: &mut Record<'_, M, N, NF>,
         y: &mut SVector<f64, NF>,
         mut t: f64,
+        forcing: &Forcing,
     ) -> Result<f64, (Status, f64)> {
         let t1 = self.agenda.first().copied().unwrap_or(f64::INFINITY).min(self.t_stop);
-        let forcing = self.forcing(t);
-        let mut f_prev = self.deriv(self.phase, &forcing, t, y);
+        let mut f_prev = self.deriv(self.phase, forcing, t, y);
         self.extra_fev += 1;
         let mut found = None;
         for detect in [true, false] {
@@ -532,11 +553,11 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
             };
             let phase = self.phase;
             let this = RefCell::new(&mut *self);
-            let f = |tt: f64, yy: &SVector<f64, NF>| this.borrow().deriv(phase, &forcing, tt, yy);
+            let f = |tt: f64, yy: &SVector<f64, NF>| this.borrow().deriv(phase, forcing, tt, yy);
             let mut observe = |step: &Step<'_, NF>| {
                 let mut me = this.borrow_mut();
                 if detect {
-                    if let Some(ev) = me.locate(&forcing, step) {
+                    if let Some(ev) = me.locate(forcing, step) {
                         found = Some(ev);
                         return ControlFlow::Break(Status::Success);
                     }
