@@ -1,7 +1,7 @@
 """Solving the model: one trajectory (`simulate`) or many in parallel (`simulate_batch`)."""
 from __future__ import annotations
 
-from typing import Any, Dict, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -121,14 +121,23 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     plausible.check_free_recoil(burst.impulse, params.MA)
     unstable = bool(_unstable_rows(params, 1)[0])
     out = _core.simulate_one(params._row, burst._core, options, _t_eval_array(t_eval), params.MODEL)
-    fields = schema.one_solve(out, params.MODEL)
-    fields["status"] = Status(fields["status"])
-    message = out["message"]
-    if unstable and fields["status"] == Status.SUCCESS:
-        fields["status"], message = Status.CLOSED_LOOP_UNSTABLE, Status.CLOSED_LOOP_UNSTABLE.message
-        schema.mark_failed(fields, True, params.MODEL)
+    fields, flagged = _one_solve_fields(out, params.MODEL, unstable)
+    message = Status.CLOSED_LOOP_UNSTABLE.message if flagged else out["message"]
     return SimulationResult(t=out["t"], y=out["y"].T, message=message, params=params, burst=burst,
                             gravity=gravity, t_end=options.t_end, method=method, **fields)
+
+
+def _one_solve_fields(out: Mapping[str, Any], model: str, unstable: bool) -> Tuple[Dict[str, Any], bool]:
+    """The engine fields of one solve, its status a :class:`Status`, and whether it was
+    flagged: a solve whose delayed aim loop is unstable (linearised) and that the core
+    called a success is marked CLOSED_LOOP_UNSTABLE and blanked."""
+    fields = schema.one_solve(out, model)
+    fields["status"] = Status(fields["status"])
+    flagged = unstable and fields["status"] == Status.SUCCESS
+    if flagged:
+        fields["status"] = Status.CLOSED_LOOP_UNSTABLE
+        schema.mark_failed(fields, True, model)
+    return fields, flagged
 
 
 def _simulate_cycling(params: Params, burst: Burst, t_end: Any, t_eval: Any, solver: tuple) -> SimulationResult:
@@ -147,12 +156,7 @@ def _simulate_cycling(params: Params, burst: Burst, t_end: Any, t_eval: Any, sol
                               None, 0)
     unstable = bool(_unstable_rows(params, 1)[0])
     shots = {c.name for c in schema.RESULTS.values() if c.kind == "shot"}
-    one = {k: (v[0] if k in shots else v) for k, v in out.items()}
-    fields = schema.one_solve(one, params.MODEL)
-    fields["status"] = Status(fields["status"])
-    if unstable and fields["status"] == Status.SUCCESS:
-        fields["status"] = Status.CLOSED_LOOP_UNSTABLE
-        schema.mark_failed(fields, True, params.MODEL)
+    fields, _ = _one_solve_fields({k: (v[0] if k in shots else v) for k, v in out.items()}, params.MODEL, unstable)
     keep = t_arr <= fields["t_reached"] if fields["status"] == Status.SUCCESS else np.ones(t_arr.shape, bool)
     y = out["samples"][0][keep].T
     return SimulationResult(t=t_arr[keep], y=y, message=fields["status"].message, params=params, burst=burst,
