@@ -167,6 +167,12 @@ def check_free_recoil(impulse: Any, ma: Any, stacklevel: int = 3) -> None:
     check({"free_recoil_velocity": float(v) if v.ndim == 0 else v}, stacklevel=stacklevel + 1)
 
 
+def off_value(name: str) -> Optional[float]:
+    """The value of field ``name`` that switches its effect off (0 for a gain or a
+    spring), where it has one: a fit's search may reach it although the range does not."""
+    return _OFF.get(name)
+
+
 def table_rows() -> list:
     """The table as rows (field, low, high, unit, basis), for the docs and ``shoulderfire outputs``."""
     return [{"field": n, "low": r.low, "high": r.high, "unit": r.unit, "basis": r.basis}
