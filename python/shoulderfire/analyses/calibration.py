@@ -96,7 +96,7 @@ def _check_data(data: Union[str, "os.PathLike[str]", Mapping[str, Any]],
     unknown = sorted(set(data) - {"t", *CHANNELS})
     if unknown:
         raise InputError(f"{where}: unknown channel(s) {unknown}; use {list(CHANNELS)}")
-    out = {}
+    out: Dict[str, np.ndarray] = {}
     for ch in ("t", *CHANNELS):
         if ch in data:
             v = float_array(f"{what}[{ch!r}]", data[ch], 1)

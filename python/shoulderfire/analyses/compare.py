@@ -197,7 +197,7 @@ def _pick_outputs(outputs: Optional[Sequence[str]], cases: Sequence[Case]) -> Tu
 
 
 def compare(cases: Any, *, outputs: Optional[Sequence[str]] = None, n: int = 1,
-            dists: Optional[Mapping[str, Any]] = None, seed: Any = 0, range_m: float = 100.0,
+            dists: Any = None, seed: Any = 0, range_m: float = 100.0,
             confidence: float = 0.95, threads: Optional[int] = None) -> ComparisonResult:
     """Compare two or more cases output by output, each against the first.
 
@@ -214,9 +214,10 @@ def compare(cases: Any, *, outputs: Optional[Sequence[str]] = None, n: int = 1,
     n : int
         Shooters per case: 1 compares single bursts; more draws a population from
         ``dists`` with common random numbers across the cases.
-    dists : mapping, optional
+    dists : mapping or Population, optional
         As in :func:`shoulderfire.analyses.montecarlo.run` (default K1, K2, C1, C2 normal with
-        rel_sd 0.1), each resolved at its case's own base value.
+        rel_sd 0.1; a joint :class:`~shoulderfire.inputs.population.Population` too),
+        each resolved at its case's own base value.
     seed : int, SeedSequence or Generator
         The population's draws (the same for every case).
     range_m : float
@@ -230,8 +231,8 @@ def compare(cases: Any, *, outputs: Optional[Sequence[str]] = None, n: int = 1,
     -------
     ComparisonResult
     """
-    from ..inputs.distributions import from_spec
-    from .doe import base_value, check_names, evaluate
+    from ..inputs.population import as_population
+    from .doe import evaluate, population
     from .montecarlo import normalize_seed
 
     cases = _cases(cases)
@@ -242,14 +243,13 @@ def compare(cases: Any, *, outputs: Optional[Sequence[str]] = None, n: int = 1,
     names_out = _pick_outputs(outputs, cases)
     at_range = At.of(range_m).range_m
     if n > 1:
-        dists = dict(dists or {nm: {"dist": "normal", "rel_sd": 0.1} for nm in ("K1", "K2", "C1", "C2")})
+        pop = as_population(dists or {nm: {"dist": "normal", "rel_sd": 0.1} for nm in ("K1", "K2", "C1", "C2")})
     elif dists:
         raise InputError("`dists` draws a population: give `n` > 1 shooters too (CLI: --n)")
     u = None
     if n > 1:
-        assert dists is not None
         rng = np.random.Generator(np.random.PCG64(normalize_seed(seed)))
-        u = rng.random((n, len(dists)))
+        u = rng.random((n, pop.width))
     values = {o: np.empty((len(cases), n)) for o in names_out}
     ok = np.ones((len(cases), n), dtype=bool)
     for i, c in enumerate(cases):
@@ -258,10 +258,8 @@ def compare(cases: Any, *, outputs: Optional[Sequence[str]] = None, n: int = 1,
         if u is None:
             cols = {"MA": np.array([params.MA])}
         else:
-            assert dists is not None
-            pop_names = check_names(tuple(dists), "dists", params=params)
-            cols = {nm: from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)).ppf(u[:, j])
-                    for j, nm in enumerate(pop_names)}
+            drawn = population(pop, params, burst).draw(u)
+            cols = {nm: drawn[:, j] for j, nm in enumerate(pop.names)}
         batch = evaluate(cols, params, burst, threads=threads, **dict(c.solve))
         at = At.of(at_range, c.target)
         ok[i] = batch.success

@@ -2,7 +2,7 @@
 default bounds, and evaluating a whole design in one `simulate_batch` call."""
 from __future__ import annotations
 
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -19,6 +19,9 @@ from ..util.progress import bar as progress_bar
 from ..util.progress import shown as progress_shown
 from ..util.validation import bounds as check_bounds
 from ..util.validation import real, relative_range
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..inputs.population import Population
 
 #: Every field an analysis of the planar model may vary: the Params fields, the per-row Burst
 #: fields and the operating group's (those need a burst whose group times the shots).
@@ -63,6 +66,27 @@ def check_names(names: Sequence[str], what: str = "names", params: Optional[Para
     if len(set(names)) != len(names):
         raise InputError(f"`{what}` names a field twice: {list(names)}")
     return names
+
+
+def population(dists: Any, params: Params, burst: Burst, what: str = "dists") -> "Population":
+    """The population an analysis draws from: a :class:`~shoulderfire.inputs.population.Population`
+    or a mapping of field -> distribution (independent), its fields checked, resolved
+    against their base values, and its central 99.8 % checked against the plausible ranges
+    once (the batches do not warn)."""
+    from ..inputs.population import Independent, as_population
+
+    if isinstance(dists, Mapping) and not dists:
+        raise InputError(f"`{what}` must be a population or a non-empty mapping of field name -> distribution")
+    pop = as_population(dists)
+    names = check_names(pop.names, what, params=params)
+    pop = pop.resolve({nm: base_value(nm, params, burst) for nm in names})
+    if isinstance(pop, Independent):  # each marginal's own quantiles
+        box = {nm: tuple(np.asarray(d.ppf(np.array([1e-3, 1 - 1e-3])), dtype=np.float64))
+               for nm, d in pop.dists.items()}
+    else:
+        box = pop.quantile_box()
+    plausible.check_box(box, "the population (0.1 to 99.9 %)")
+    return pop
 
 
 def base_value(name: str, params: Params, burst: Burst) -> float:

@@ -294,7 +294,7 @@ def _search_box(names: Sequence[str], shared: Sequence[str], params: Params, bur
     for i, nm in enumerate(names):
         base = base_value(nm, params, burst) if nm in shared else 0.0
         given = x0 is not None and nm in x0
-        start[i] = real(f"x0[{nm!r}]", x0[nm]) if given else base
+        start[i] = real(f"x0[{nm!r}]", x0[nm]) if x0 is not None and given else base
         if bounds and nm in bounds:
             lo[i], hi[i] = check_bounds(f"bounds[{nm!r}]", bounds[nm])
         elif nm in shared:

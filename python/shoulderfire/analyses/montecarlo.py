@@ -18,11 +18,11 @@ import numpy as np
 
 from .. import _core
 from ..inputs.burst import Burst
-from ..inputs.distributions import Distribution, from_spec
+from ..inputs.distributions import Distribution
 from ..inputs.params import Params, model_params
+from ..inputs.population import Independent, Population
 from ..metrics.outputs import At
 from ..solve.simulation import Status
-from ..util import plausible
 from ..util._repr import ShortRepr
 from ..util.errors import InputError
 from ..util.parallel import check_executor, map_ordered
@@ -30,7 +30,7 @@ from ..util.progress import bar as progress_bar
 from ..util.sketch import QuantileSketch
 from ..util.validation import check_memory, choice, integer
 from ..util.validation import threads as check_threads
-from .doe import base_value, check_names, evaluate
+from .doe import evaluate, population
 from .streaming import OUTPUT_KEY, Accumulator, Centers, Context, Rows, block_stats
 
 #: Rows per seeding/reduction block; `chunk` is rounded up to a multiple of it.
@@ -139,7 +139,7 @@ class _Plan:
     params: Params
     burst: Burst
     names: Tuple[str, ...]
-    dists: Tuple[Distribution, ...]
+    population: Population
     entropy: Any
     spawn_key: Tuple[int, ...]
     n: int
@@ -153,8 +153,8 @@ class _Plan:
         """The (rows, d) samples of block b, the same whoever draws them."""
         rows = min(BLOCK, self.n - b * BLOCK)
         ss = np.random.SeedSequence(self.entropy, spawn_key=self.spawn_key + (b,))
-        u = np.random.Generator(np.random.PCG64(ss)).random((BLOCK, len(self.names)))[:rows]
-        return np.column_stack([d.ppf(u[:, j]) for j, d in enumerate(self.dists)]) if self.names else u
+        u = np.random.Generator(np.random.PCG64(ss)).random((BLOCK, self.population.width))[:rows]
+        return self.population.draw(u)
 
 
 def _solve_blocks(plan: _Plan, first: int, last: int) -> Tuple[np.ndarray, Dict[str, np.ndarray]]:
@@ -198,14 +198,16 @@ def _kept(model: str) -> Tuple[str, ...]:
     return KEPT_OUTPUTS + (KEPT_SPATIAL if model == "spatial" else ())
 
 
-def _record(params: Params, burst: Burst, dists: Mapping[str, Any], names: Sequence[str], n: int, entropy: Any,
+def _record(params: Params, burst: Burst, pop: Population, n: int, entropy: Any,
             range_m: float, chunk: int, target: Any, outputs: Sequence[str], solve_kw: Mapping[str, Any]) -> Dict:
-    """The scenario tables of a run from the API's arguments: what ``--config`` reads back."""
+    """The scenario tables of a run from the API's arguments: what ``--config`` reads back
+    (independent marginals as ``dists``, any other population as its spec)."""
+    drawn = {"dists": {nm: d.as_spec() for nm, d in pop.dists.items()}} if isinstance(pop, Independent) else \
+        {"population": pop.as_spec()}
     tables: Dict[str, Any] = {"params": {"model": params.MODEL, **params.as_dict()}, "burst": burst.as_table(),
                               "solver": dict(solve_kw),
                               "montecarlo": {"n": int(n), "seed": int(entropy), "range_m": float(range_m),
-                                             "chunk": int(chunk), "outputs": list(outputs),
-                                             "dists": {nm: from_spec(dists[nm], nm).as_spec() for nm in names}}}
+                                             "chunk": int(chunk), "outputs": list(outputs), **drawn}}
     if target is not None and hasattr(target, "as_dict") and not hasattr(target, "flight"):
         tables["target"] = target.as_dict()
     return tables
@@ -223,12 +225,16 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     ----------
     params, burst : optional
         The nominal shooter and burst; distributions default to their values.
-    dists : mapping name -> distribution
+    dists : mapping name -> distribution, or a Population
         Any field of the model's parameters (the yaw fields with the spatial model)
         or ``impulse``, ``duration``, ``rate_rpm``, ``barrel_time``,
         each a :class:`~shoulderfire.inputs.distributions.Normal`, ``LogNormal``,
         ``Uniform``, a mapping ``{"dist": "normal", "rel_sd": 0.1}`` or a string
-        ``"normal:rel_sd=0.1"``. Units are those of the field.
+        ``"normal:rel_sd=0.1"``. Units are those of the field. Or a joint
+        :class:`~shoulderfire.inputs.population.Population`: a multivariate
+        (log)normal with its correlations (from fitted shooters:
+        :func:`~shoulderfire.analyses.population_fit.population_from_fits`), an
+        empirical table of shooters, or a mixture.
     n : int
         Number of shooters (trajectories).
     seed : None, int, SeedSequence or Generator
@@ -276,7 +282,8 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     """
     params = model_params(params, model)
     burst = Burst() if burst is None else burst
-    names, resolved = _population(dists, params, burst)
+    pop = population(dists, params, burst)
+    names = pop.names
     n = integer("n", n)
     chunk = integer("chunk", chunk)
     choice("keep", keep, ("summary", "all"))
@@ -290,30 +297,17 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     ss = normalize_seed(seed)
     writer = None if parquet is None else _population_writer(
         parquet, names, burst.rounds, params.MODEL, summarised,
-        record if record is not None else _record(params, burst, dists, names, n, ss.entropy, range_m, chunk, target,
+        record if record is not None else _record(params, burst, pop, n, ss.entropy, range_m, chunk, target,
                                                   outputs, solve_kw))
-    plan = _Plan(params=params, burst=burst, names=names, dists=resolved, entropy=ss.entropy,
+    plan = _Plan(params=params, burst=burst, names=names, population=pop, entropy=ss.entropy,
                  spawn_key=tuple(ss.spawn_key), n=int(n), solve_kw=tuple(sorted(solve_kw.items())),
                  threads=threads, outputs=summarised, at=at)
     acc, kept = _stream(plan, int(chunk), executor, writer, keep == "all", progress)
     samples, kept_out = _gathered(kept, names, params.MODEL, summarised) if keep == "all" else (None, None)
-    return MonteCarloResult(n=n, names=names, dists=dict(zip(names, resolved)), seed_entropy=ss.entropy,
+    return MonteCarloResult(n=n, names=names, population=pop, seed_entropy=ss.entropy,
                             summary=_summary(acc, range_m, at.target), samples=samples, outputs=kept_out,
                             theta_sketch=acc["theta_sketch"], impact_sketch=acc["impact_sketch"],
                             rounds=burst.rounds, range_m=range_m, model=params.MODEL, target=at.target)
-
-
-def _population(dists: Any, params: Params, burst: Burst) -> Tuple[Tuple[str, ...], Tuple[Any, ...]]:
-    """The population's fields and their distributions resolved against the base values,
-    each one's central 99.8 % checked against the plausible ranges once (the batches do
-    not warn)."""
-    if not isinstance(dists, Mapping) or not dists:
-        raise InputError("`dists` must be a non-empty mapping of field name -> distribution")
-    names = check_names(tuple(dists), "dists", params=params)
-    resolved = tuple(from_spec(dists[nm], nm).resolve(base_value(nm, params, burst)) for nm in names)
-    plausible.check_box({nm: tuple(np.asarray(d.ppf(np.array([1e-3, 1 - 1e-3])), dtype=np.float64))
-                         for nm, d in zip(names, resolved)}, "the population (0.1 to 99.9 %)")
-    return names, resolved
 
 
 def _check_keep_all(n: int, n_names: int, model: str, n_outputs: int, rounds: int) -> None:
@@ -436,7 +430,7 @@ class MonteCarloResult(ShortRepr):
 
     n: int
     names: Tuple[str, ...]
-    dists: Dict[str, Distribution]
+    population: Population
     seed_entropy: Any
     summary: Dict[str, Any]
     samples: Optional[Dict[str, np.ndarray]]
@@ -447,6 +441,12 @@ class MonteCarloResult(ShortRepr):
     range_m: float = 100.0
     model: str = "planar"
     target: Any = None
+
+    @property
+    def dists(self) -> Dict[str, Distribution]:
+        """The marginals of an independent population (empty for a joint one: see
+        :attr:`population`)."""
+        return dict(self.population.dists) if isinstance(self.population, Independent) else {}
 
     def _repr_items(self) -> list:
         th, imp = self.summary["theta_end"], self.summary["impact"]
@@ -461,7 +461,7 @@ class MonteCarloResult(ShortRepr):
         th, imp, bs = s["theta_end"], s["impact"], s["burst_spread"]
         r = imp["range_m"]
         lines = [f"Monte Carlo: {self.n:,} shooters; seed entropy {self.seed_entropy}",
-                 "  varied: " + ", ".join(f"{k} ~ {v}" for k, v in self.dists.items()), "",
+                 "  varied: " + self.population.describe(), "",
                  f"  {'theta_end mean +- sd':<34}{1e3 * th['mean']:>10.4f} +- {1e3 * th['sd']:.4f} mrad",
                  f"  {'theta_end P5 / P50 / P95':<34}{1e3 * th['percentiles'][5]:>10.4f} / "
                  f"{1e3 * th['percentiles'][50]:.4f} / {1e3 * th['percentiles'][95]:.4f} mrad",
@@ -510,7 +510,7 @@ class MonteCarloResult(ShortRepr):
 
     def to_dict(self) -> Dict[str, Any]:
         return {"n": self.n, "seed_entropy": self.seed_entropy,
-                "dists": {k: str(v) for k, v in self.dists.items()}, **self.summary}
+                "population": self.population.as_spec(), **self.summary}
 
     def plot_impacts(self, ax: Any = None, **kw: Any):
         """The burst's impact pattern at the target with its MPI and R50 band (the

@@ -101,3 +101,58 @@ def fit_band(fit: Any, output: str, *, n: int, level: float, seed: Any, range_m:
     batch = evaluate({nm: rows[:, j] for j, nm in enumerate(shared)}, fit.params, fit.burst, threads=threads, **kw)
     values = batch.output(output, at)
     return band_of(output, values[0], values[1:], level)
+
+
+def _statistic(stat: str):
+    """The population statistic ``stat``: mean, sd or pNN (a percentile)."""
+    if stat == "mean":
+        return lambda v: float(np.mean(v))
+    if stat == "sd":
+        return lambda v: float(np.std(v, ddof=1))
+    if isinstance(stat, str) and stat.startswith("p"):
+        try:
+            q = float(stat[1:])
+        except ValueError:
+            q = -1.0
+        if 0 < q < 100:
+            return lambda v: float(np.percentile(v, q))
+    raise InputError(f"`stat` must be 'mean', 'sd' or 'pNN' (a percentile, e.g. 'p95'), got {stat!r}")
+
+
+def population_band(population: Any, output: str = "climb_last", params: Any = None, burst: Any = None, *,
+                    stat: str = "mean", n: int = 256, level: float = 0.9, seed: Any = 0, range_m: float = 100.0,
+                    target: Any = None, threads: Optional[int] = None, **solve_kw: Any) -> Band:
+    """A population's ``stat`` (mean, sd or pNN) of ``output`` over ``n`` shooters, with
+    the band its finite number of fitted shooters gives: the same statistic for each of
+    its bootstrap replicates (the same uniform draws for each: common random numbers).
+
+    ``population`` is a :class:`~shoulderfire.inputs.population.Gaussian` with
+    replicates (:func:`~shoulderfire.analyses.population_fit.population_from_fits`);
+    ``params`` and ``burst`` the nominal shooter for every field it does not vary.
+    """
+    from ..inputs.burst import Burst
+    from ..inputs.params import model_params
+    from ..inputs.population import Gaussian
+
+    if not isinstance(population, Gaussian) or not population.replicates:
+        raise InputError("a population band needs the population's own uncertainty: a Gaussian population with "
+                         "bootstrap replicates (population_from_fits(..., bootstrap=200))")
+    get_output(output)
+    level, n, fn = check_level(level), integer("n", n, low=2), _statistic(stat)
+    params, burst = model_params(params, None), Burst() if burst is None else burst
+    at = At.of(range_m, target)
+    u = np.random.default_rng(seed).random((n, population.width))
+    pops = [population] + [population.with_moments(m, c) for m, c in population.replicates]
+    x = np.vstack([p.draw(u) for p in pops])
+    batch = evaluate({nm: x[:, j] for j, nm in enumerate(population.names)}, params, burst, threads=threads,
+                     **solve_kw)
+    values = batch.output(output, at).reshape(len(pops), n)
+    stats = np.array([fn(v) for v in values])
+    return _named(band_of(output, stats[0], stats[1:], level), stat)
+
+
+def _named(band: Band, stat: str) -> Band:
+    """The band of a population statistic says which (the unit is the output's)."""
+    from dataclasses import replace
+
+    return replace(band, output=f"{stat} of {band.output}")

@@ -215,7 +215,7 @@ def _card_columns(found: AtRange) -> Dict[str, np.ndarray]:
 
 def range_card(params: Optional[Params] = None, burst: Optional[Burst] = None, *, ranges: Any = DEFAULT_RANGES,
                target: Any = None, flight: Optional[Flight] = None, budget: Optional[ErrorBudget] = None,
-               sights: str = "zero", dists: Optional[Mapping[str, Any]] = None, n: int = 1, seed: Any = None,
+               sights: str = "zero", dists: Any = None, n: int = 1, seed: Any = None,
                model: Optional[str] = None, progress: bool = True, threads: Optional[int] = None,
                **solve_kw: Any) -> RangeCard:
     """The range card of one shooter (``n = 1``) or of a population (``n > 1``).
@@ -237,10 +237,11 @@ def range_card(params: Optional[Params] = None, burst: Optional[Burst] = None, *
         Aim and wind errors per burst, muzzle-velocity sd per shot (default none).
     sights : {"zero", "range"}
         The sights at the zero range, or set for each range (see ``Engagement``).
-    dists : mapping, optional
-        A population: the shooters' distributions, as :func:`shoulderfire.analyses.montecarlo.run`
-        takes them; with ``n > 1`` and no ``dists``, K1, K2, C1 and C2 normal with
-        relative sd 0.1.
+    dists : mapping or Population, optional
+        A population: the shooters' distributions, or a joint
+        :class:`~shoulderfire.inputs.population.Population`, as
+        :func:`shoulderfire.analyses.montecarlo.run` takes them; with ``n > 1`` and no
+        ``dists``, K1, K2, C1 and C2 normal with relative sd 0.1.
     n : int
         Shooters: 1 for the single shooter ``params``.
     seed : optional
@@ -280,7 +281,7 @@ def range_card(params: Optional[Params] = None, burst: Optional[Burst] = None, *
                      engagement=eng, model=params.MODEL, failed=failed, notes=notes)
 
 
-def _population(params: Params, burst: Burst, dists: Optional[Mapping[str, Any]], n: int, seed: Any,
+def _population(params: Params, burst: Burst, dists: Any, n: int, seed: Any,
                 progress: bool, threads: Optional[int], solve_kw: Mapping[str, Any]):
     """The population's launch angles (N, K) and muzzle velocities (N,) from a Monte Carlo."""
     from .montecarlo import run

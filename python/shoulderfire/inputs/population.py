@@ -294,7 +294,7 @@ class Mixture(Population):
         for j, c in enumerate(self.components):
             rows = np.flatnonzero(pick == j)
             if rows.size:
-                out[np.ix_(rows, [self.names.index(n) for n in c.names])] = c.draw(u[rows, 1:1 + c.width])
+                out[np.ix_(rows, np.array([self.names.index(n) for n in c.names]))] = c.draw(u[rows, 1:1 + c.width])
         return out
 
     def as_spec(self) -> Dict[str, Any]:

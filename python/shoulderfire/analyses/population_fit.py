@@ -1,0 +1,116 @@
+"""From fitted shooters to their population: a two-stage random-effects estimate.
+
+Stage one fits each shooter (:func:`~shoulderfire.calibrate`), giving estimates
+theta_i with covariances S_i. Stage two takes the population's mean as the estimates'
+mean and its covariance as the estimates' sample covariance less the mean of the S_i:
+the spread of the estimates is the shooters' own spread plus each fit's noise, and only
+the first belongs to the population (the "two-stage" method of nonlinear mixed-effects
+practice: Steimer et al. 1984; Davidian and Giltinan 1995, ch. 5). Positive fields are
+taken in log space (their S_i by the delta method), so the population is a
+multivariate lognormal there. A difference of covariances need not be positive
+semi-definite: its negative eigenvalues, directions in which the fits' noise explains
+all the spread, are set to 0 and reported.
+
+The population's own uncertainty, from its finite number of shooters, is a bootstrap
+over the shooters: each replicate redoes stage two on shooters drawn with replacement.
+"""
+from __future__ import annotations
+
+import warnings
+from typing import Any, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ..inputs.population import Gaussian
+from ..util import plausible
+from ..util.errors import InputError, InputTypeError
+from ..util.validation import float_array, integer
+
+
+class PopulationWarning(UserWarning):
+    """The fits cannot resolve part of the population's spread."""
+
+
+def _moments(est: np.ndarray, covs: np.ndarray) -> Tuple[np.ndarray, np.ndarray, float]:
+    """(mean, between-shooter covariance projected to PSD, the largest eigenvalue set to 0)."""
+    mean = est.mean(axis=0)
+    between = np.cov(est, rowvar=False, ddof=1).reshape(est.shape[1], est.shape[1]) - covs.mean(axis=0)
+    between = 0.5 * (between + between.T)
+    w, v = np.linalg.eigh(between)
+    clipped = float(-w.min()) if w.min() < 0 else 0.0
+    return mean, (v * np.clip(w, 0.0, None)) @ v.T, clipped
+
+
+def population_from_estimates(names: Sequence[str], estimates: Any, covs: Any, *, log: Optional[Sequence[bool]] = None,
+                              bootstrap: int = 200, seed: Any = 0) -> Gaussian:
+    """The two-stage population of shooters whose fitted ``estimates`` (m, k) have
+    covariances ``covs`` (m, k, k), both in the fields' units. ``log`` marks the fields
+    taken in log space (default: those whose estimates are all > 0 and whose plausible
+    range is positive). ``bootstrap`` replicates (0: none) carry its uncertainty."""
+    names = tuple(names)
+    est = float_array("estimates", estimates, 2)
+    cov = float_array("covs", covs, 3)
+    m, k = est.shape if est.ndim == 2 else (0, 0)
+    if k != len(names) or cov.shape != (m, k, k):
+        raise InputError(f"estimates must be (shooters, {len(names)}) and covs (shooters, {len(names)}, "
+                         f"{len(names)}), got {est.shape} and {cov.shape}")
+    if m < 2:
+        raise InputError(f"a population needs two or more fitted shooters, got {m}")
+    if not (np.isfinite(est).all() and np.isfinite(cov).all()):
+        raise InputError("every fitted value and its covariance must be finite (an unidentifiable fit has inf "
+                         "standard errors: fix that field, or leave it out of `names`)")
+    if log is None:
+        log = [bool((est[:, j] > 0).all() and plausible.PLAUSIBLE.get(n, plausible.PLAUSIBLE["K1"]).low >= 0)
+               for j, n in enumerate(names)]
+    log = tuple(bool(v) for v in log)
+    if len(log) != k:
+        raise InputError(f"`log` gives {len(log)} flags for {k} fields")
+    for j, n in enumerate(names):
+        if log[j] and not (est[:, j] > 0).all():
+            raise InputError(f"{n} is taken in log space but an estimate is <= 0; give log=False for it")
+    jac = np.where(log, 1.0 / np.where(log, est, 1.0), 1.0)  # d(log x)/dx = 1 / x
+    z = np.where(log, np.log(np.where(log, est, 1.0)), est)
+    zc = cov * jac[:, :, None] * jac[:, None, :]
+    mean, between, clipped = _moments(z, zc)
+    if clipped > 1e-12 * max(float(np.abs(between).max()), 1e-300):
+        warnings.warn(f"the fits' own noise explains all the spread of the {m} shooters in some direction (an "
+                      f"eigenvalue of {-clipped:.3g} set to 0): the population is narrower than its estimates there; "
+                      "more or better-measured shooters resolve it", PopulationWarning, stacklevel=2)
+    if m <= k:
+        warnings.warn(f"{m} shooters for {k} fields: the covariance has rank at most {m - 1}; fit more shooters or "
+                      "fewer fields", PopulationWarning, stacklevel=2)
+    reps = []
+    rng = np.random.default_rng(seed)
+    for _ in range(integer("bootstrap", bootstrap, low=0)):
+        pick = rng.integers(0, m, m)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            mu, cv, _ = _moments(z[pick], zc[pick])
+        reps.append((mu, cv))
+    return Gaussian(names, mean, between, log, tuple(reps))
+
+
+def population_from_fits(fits: Sequence[Any], names: Optional[Sequence[str]] = None, *,
+                         log: Optional[Sequence[bool]] = None, bootstrap: int = 200, seed: Any = 0) -> Gaussian:
+    """The population of the shooters fitted by ``fits``
+    (:class:`~shoulderfire.analyses.calibration.CalibrationResult`, one per shooter):
+    a :class:`~shoulderfire.inputs.population.Gaussian` of ``names`` (default: the fields
+    every fit fitted, the offsets left out) by the two-stage estimate, with ``bootstrap``
+    replicates over the shooters (its own uncertainty; 0 for none)."""
+    fits = list(fits)
+    if len(fits) < 2:
+        raise InputError(f"a population needs two or more fitted shooters, got {len(fits)}")
+    for i, f in enumerate(fits):
+        if not hasattr(f, "cov") or not hasattr(f, "offsets"):
+            raise InputTypeError(f"`fits[{i}]` is a {type(f).__name__}, not a CalibrationResult")
+    if names is None:
+        names = [n for n in fits[0].names if n not in fits[0].offsets and all(n in f.names for f in fits)]
+    names = tuple(names)
+    for i, f in enumerate(fits):
+        missing = [n for n in names if n not in f.names]
+        if missing:
+            raise InputError(f"`fits[{i}]` did not fit {missing}")
+    est = np.array([[f.values[n] for n in names] for f in fits])
+    covs = np.array([f.cov[np.ix_([f.names.index(n) for n in names], [f.names.index(n) for n in names])]
+                     for f in fits])
+    return population_from_estimates(names, est, covs, log=log, bootstrap=bootstrap, seed=seed)
