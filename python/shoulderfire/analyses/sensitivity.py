@@ -17,13 +17,14 @@ import numpy as np
 
 from ..inputs.burst import Burst
 from ..inputs.params import Params, model_params
+from ..inputs.population import Gaussian
 from ..metrics.outputs import At
 from ..metrics.outputs import get as get_output
 from ..solve.simulation import Status
 from ..util._repr import ShortRepr
 from ..util.errors import InputError, SolveError
 from ..util.validation import check_memory, flag, integer
-from .doe import UNITS, check_names, design_row_bytes, evaluate_objective, relative_bounds, spread_at_range
+from .doe import UNITS, check_names, design_row_bytes, evaluate_objective, population, relative_bounds, spread_at_range
 
 
 def _check_objective(objective: str, params: Params, at: At) -> str:
@@ -237,6 +238,8 @@ class GlobalResult(ShortRepr):
     S2_conf: Optional[np.ndarray] = None
     samples: Optional[np.ndarray] = field(default=None, repr=False)
     outputs: Optional[np.ndarray] = field(default=None, repr=False)
+    #: The population the inputs were drawn from (None: uniform ranges).
+    population: Optional[str] = None
 
     def display(self) -> Tuple[str, float]:
         """The unit the indices are shown in and its scale: Sobol indices are fractions of
@@ -259,7 +262,10 @@ class GlobalResult(ShortRepr):
         cols = list(self.indices)
         unit, scale = self.display()
         lines = [f"{self.method.capitalize()} indices of {self.objective} ({self.n_evaluations:,} model runs); "
-                 f"indices in {unit}", "",
+                 f"indices in {unit}"]
+        if self.population:
+            lines.append(f"  inputs drawn from {self.population} (low, high: its 0.1 and 99.9 % quantiles)")
+        lines += ["",
                  f"  {'param':<10}{'low':>11}{'high':>11}  {'unit':<10}" + "".join(f"{c:>14}" for c in cols)]
         for i, n in enumerate(self.names):
             lo, hi = self.bounds[n]
@@ -326,17 +332,42 @@ def _model_evaluator(params: Params, burst: Burst, names: Sequence[str], objecti
     return run
 
 
+#: Morris' grid in probability space: the central 99.8 % of an unbounded marginal.
+MORRIS_QUANTILES = (1e-3, 1 - 1e-3)
+
+
 def _global_setup(params, burst, names, objective, at, span, bounds, threads, executor, solve_kw, model, progress,
-                  desc):
-    """What Sobol and Morris share: checked names, uniform bounds, the SALib problem
-    and the batch evaluator of the objective."""
+                  desc, dists=None):
+    """What Sobol and Morris share: checked names, the ranges, the SALib problem and the
+    batch evaluator of the objective. Over uniform ranges by default; over a
+    population's own independent marginals with ``dists``: SALib samples the
+    probability cube and each marginal's inverse CDF maps it (Sobol' indices do not
+    change under such a map; Morris' grid spans the central 99.8 %)."""
     params = model_params(params, model)
     burst = Burst() if burst is None else burst
-    names = check_names(names, params=params)
     objective = _check_objective(objective, params, at)
-    lims = relative_bounds(names, params, burst, span, bounds)
-    evaluator = _model_evaluator(params, burst, names, objective, at, threads, executor, solve_kw, progress, desc)
-    return names, lims, _problem(names, lims), evaluator
+    if dists is None:
+        names = check_names(names, params=params)
+        lims = relative_bounds(names, params, burst, span, bounds)
+        evaluator = _model_evaluator(params, burst, names, objective, at, threads, executor, solve_kw, progress, desc)
+        return names, lims, _problem(names, lims), evaluator, None
+    if bounds is not None:
+        raise InputError("give `dists` (a population) or `bounds` (uniform ranges), not both")
+    pop = population(dists, params, burst)
+    if not pop.independent:
+        raise InputError(f"{desc}: the population is not independent ({pop.describe()[:120]}...): variance-based "
+                         "indices and elementary effects assume independent inputs. Use its marginals "
+                         "(population.marginals() for a Gaussian; their correlations are then ignored), or the Monte "
+                         "Carlo for the correlated population")
+    if isinstance(pop, Gaussian):
+        pop = pop.marginals().resolve({n: math.nan for n in pop.names})  # each field its own uniform
+    names = pop.names
+    lo_q, hi_q = (0.0, 1.0) if desc == "Sobol" else MORRIS_QUANTILES
+    cube = {n: (lo_q, hi_q) for n in names}
+    inner = _model_evaluator(params, burst, names, objective, at, threads, executor, solve_kw, progress, desc)
+    lims = {n: (float(a), float(b)) for n, (a, b) in zip(names, np.array(
+        [pop.draw(np.full((1, pop.width), q))[0] for q in MORRIS_QUANTILES]).T)}
+    return names, lims, _problem(names, cube), lambda u: inner(pop.draw(np.clip(u, 1e-12, 1 - 1e-12))), pop
 
 
 def sobol_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray], np.ndarray], n: int, *,
@@ -370,7 +401,7 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
           range_m: float = 100.0, second_order: bool = False, seed: Optional[int] = None, num_resamples: int = 100,
           conf_level: float = 0.95, keep: bool = False, threads: Optional[int] = None,
           executor: Any = None, model: Optional[str] = None, target: Any = None, progress: bool = True,
-          **solve_kw: Any) -> GlobalResult:
+          dists: Any = None, **solve_kw: Any) -> GlobalResult:
     """Sobol' indices of the objective over uniform parameter ranges (SALib).
 
     Parameters
@@ -383,6 +414,12 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
     span, bounds :
         Uniform ranges: base x (1 -+ span) unless ``bounds[name] = (low, high)``
         (units of the field).
+    dists : mapping or Population, optional
+        Instead of uniform ranges, the population's own distributions (its fields
+        replace ``names``): independent marginals (a mapping of field -> distribution,
+        an :class:`~shoulderfire.inputs.population.Independent`, or a Gaussian without
+        correlations). A correlated, empirical or mixed population is refused: Sobol'
+        indices assume independent inputs (use its marginals, or the Monte Carlo).
     objective : str
         Batch output to analyse (see :data:`shoulderfire.OUTPUTS`).
     range_m : float
@@ -403,8 +440,9 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
         ``dask.distributed.Client`` (identical numbers).
     """
     keep = flag("keep", keep)
-    names, lims, problem, evaluator = _global_setup(params, burst, names, objective, At.of(range_m, target), span,
-                                                    bounds, threads, executor, solve_kw, model, progress, "Sobol")
+    names, lims, problem, evaluator, pop = _global_setup(params, burst, names, objective, At.of(range_m, target),
+                                                         span, bounds, threads, executor, solve_kw, model, progress,
+                                                         "Sobol", dists)
     out = sobol_indices(problem, evaluator, n,
                         second_order=second_order, seed=seed, num_resamples=num_resamples,
                         conf_level=conf_level)
@@ -413,7 +451,8 @@ def sobol(params: Optional[Params] = None, burst: Optional[Burst] = None,
     return GlobalResult(method="sobol", names=tuple(names), bounds=lims, indices=indices, objective=objective,
                         n_evaluations=len(out["y"]), S2=np.asarray(res["S2"]) if second_order else None,
                         S2_conf=np.asarray(res["S2_conf"]) if second_order else None,
-                        samples=out["x"] if keep else None, outputs=out["y"] if keep else None)
+                        samples=_kept_samples(out["x"], pop) if keep else None, outputs=out["y"] if keep else None,
+                        population=None if pop is None else pop.describe())
 
 
 def morris_indices(problem: Mapping[str, Any], evaluate_fn: Callable[[np.ndarray], np.ndarray], trajectories: int,
@@ -443,20 +482,28 @@ def morris(params: Optional[Params] = None, burst: Optional[Burst] = None,
            objective: str = "theta_end", range_m: float = 100.0, seed: Optional[int] = None,
            num_resamples: int = 100, conf_level: float = 0.95, keep: bool = False, threads: Optional[int] = None,
            executor: Any = None, model: Optional[str] = None, target: Any = None, progress: bool = True,
-           **solve_kw: Any) -> GlobalResult:
+           dists: Any = None, **solve_kw: Any) -> GlobalResult:
     """Morris elementary-effects screening (SALib): mu, mu*, sigma per parameter.
 
     The model runs ``trajectories * (d + 1)`` times. ``mu_star`` is in the
     objective's units (rad for angles) per unit of the normalised range; ``range_m``
-    (m), ``model``, ``target`` and ``progress`` as in :func:`sobol`.
+    (m), ``model``, ``target``, ``progress`` and ``dists`` as in :func:`sobol` (with a
+    population, the grid lies in probability space over each marginal's central 99.8 %,
+    and the effects are per that range of probability).
     """
     keep = flag("keep", keep)
-    names, lims, problem, evaluator = _global_setup(params, burst, names, objective, At.of(range_m, target), span,
-                                                    bounds, threads, executor, solve_kw, model, progress, "Morris")
+    names, lims, problem, evaluator, pop = _global_setup(params, burst, names, objective, At.of(range_m, target),
+                                                         span, bounds, threads, executor, solve_kw, model, progress,
+                                                         "Morris", dists)
     out = morris_indices(problem, evaluator, trajectories, levels=levels, seed=seed, num_resamples=num_resamples,
                          conf_level=conf_level)
     res = out["res"]
     indices = {k: np.asarray(res[k], dtype=float) for k in ("mu", "mu_star", "mu_star_conf", "sigma")}
     return GlobalResult(method="morris", names=tuple(names), bounds=lims, indices=indices, objective=objective,
-                        n_evaluations=len(out["y"]), samples=out["x"] if keep else None,
-                        outputs=out["y"] if keep else None)
+                        n_evaluations=len(out["y"]), samples=_kept_samples(out["x"], pop) if keep else None,
+                        outputs=out["y"] if keep else None, population=None if pop is None else pop.describe())
+
+
+def _kept_samples(x: np.ndarray, pop: Any) -> np.ndarray:
+    """The design in the fields' units (a population's is drawn in probability space)."""
+    return x if pop is None else pop.draw(x)
