@@ -23,7 +23,7 @@ from ..util._repr import ShortRepr
 from ..util.errors import InputError, InputTypeError
 from ..util.progress import bar as progress_bar
 from ..util.tables import read_unit_csv
-from ..util.validation import float_array
+from ..util.validation import float_array, real
 from ..util.validation import path as check_path
 from .doe import UNITS
 from .fit_problem import CHANNELS, OFFSET, Problem, Trial
@@ -33,7 +33,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from .prediction import Band
 
 __all__ = ["CHANNELS", "UNIT_FACTORS", "CalibrationResult", "CalibrationWarning", "calibrate", "compare_models",
-           "read_csv"]
+           "noise_si", "passive_of", "read_csv"]
 
 #: Units a CSV header may give, as factors to SI.
 UNIT_FACTORS = {
@@ -61,7 +61,8 @@ MISFIT_FRACTION = 0.25
 
 
 class CalibrationWarning(UserWarning):
-    """Some fitted parameters are not identifiable from the data."""
+    """A fit not to trust as it stands: parameters the data cannot identify, an estimate
+    on a bound of the search, or a model that does not describe the data."""
 
 
 def read_csv(path: str, units: Optional[Mapping[str, str]] = None) -> Dict[str, np.ndarray]:
@@ -75,6 +76,42 @@ def read_csv(path: str, units: Optional[Mapping[str, str]] = None) -> Dict[str, 
     data in an unstated unit are refused, never taken as SI.
     """
     return read_unit_csv(path, UNIT_FACTORS, unit_required=True, given=units)
+
+
+def noise_si(noise: Mapping[str, Any]) -> Dict[str, float]:
+    """Each channel's noise sd in SI from a number (SI) or a string with a unit of the
+    channel's column, e.g. ``{"recoil": "0.2 mm", "pitch": "0.1mrad"}``."""
+    import re
+
+    out = {}
+    for ch, v in noise.items():
+        if ch not in CHANNELS:
+            raise InputError(f"noise: unknown channel {ch!r}; the channels are {list(CHANNELS)}")
+        if isinstance(v, str):
+            m = re.fullmatch(r"\s*([-+0-9.eE]+)\s*([A-Za-z/]*)\s*", v)
+            factors = UNIT_FACTORS[ch]
+            if not m or (m.group(2) and m.group(2) not in factors):
+                raise InputError(f"noise[{ch!r}] = {v!r}: expected a number with one of the units {list(factors)}, "
+                                 "e.g. '0.2 mm' (a bare number is SI)")
+            try:
+                value = float(m.group(1))
+            except ValueError:
+                raise InputError(f"noise[{ch!r}] = {v!r}: {m.group(1)!r} is not a number") from None
+            v = value * (factors[m.group(2)] if m.group(2) else 1.0)
+        out[ch] = real(f"noise[{ch!r}]", v, positive=True)
+    return out
+
+
+def passive_of(fit: Sequence[str], params: Params) -> Tuple[Tuple[str, ...], Params]:
+    """The passive model nested in a controlled one: the fitted fields without the aim
+    control's, and the shooter with its gains at 0 (no torque: the delay and the limit
+    then do nothing)."""
+    from ..inputs.control import FIELDS as CONTROL_FIELDS
+
+    off = {"Kp_theta": 0.0, "Kd_theta": 0.0}
+    if params.MODEL == "spatial":
+        off.update(Kp_psi=0.0, Kd_psi=0.0)
+    return tuple(n for n in fit if n not in CONTROL_FIELDS), params.replace(**off)
 
 
 def _check_data(data: Union[str, "os.PathLike[str]", Mapping[str, Any]],

@@ -36,6 +36,9 @@ _RATE_STEP = 1e-5
 #: The trigger offset's name, and its default search half-width about the start (s).
 OFFSET = "t0"
 OFFSET_SPAN = 0.02
+#: The fit's solver tolerances unless given: tighter than a simulation's, so that the
+#: solver's error stays far below any sensor's noise and the Jacobian's differences.
+FIT_SOLVER = {"rtol": 1e-8, "atol": 1e-11}
 #: A fit with no stated bounds searches base / SPAN .. base x SPAN, inside the plausible range.
 SPAN = 100.0
 
@@ -146,7 +149,7 @@ class Problem:
         _check_keys("x0", x0, names, "fitted fields")
         w, stated = _weights(trials, channels, weights, noise)
         start, lo, hi, scale = _search_box(names, shared, params, trials[0].burst, bounds, x0)
-        kw = {"rtol": 1e-8, "atol": 1e-11, **solve_kw}
+        kw = {**FIT_SOLVER, **solve_kw}
         # The model must reach the last sample at the earliest offset allowed.
         earliest = min([lo[names.index(n)] for n in off_names] + [f for f in offsets if f is not None])
         reach = max(float(tr.data["t"][-1]) for tr in trials) - earliest

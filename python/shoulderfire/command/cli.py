@@ -250,11 +250,26 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
     return 0 if res.n_failed == 0 else 1
 
 
+def _drawn(sc: Scenario) -> Any:
+    """The population a command draws from: --population's file, else the --dist table
+    (None when neither is given)."""
+    path = sc["population"]
+    marginals = sc["dists"] if any(o.key == "dists" for o in options.COMMANDS[sc.command][1]) else None
+    if path and marginals:
+        raise UsageError(f"shoulderfire {sc.command}: give --population (a joint population) or --dist (independent "
+                         "marginals), not both")
+    if path:
+        from ..inputs.population import load
+
+        return load(path)
+    return marginals or None
+
+
 def cmd_montecarlo(args: argparse.Namespace) -> int:
     from ..analyses import montecarlo
 
     sc = resolve(args)
-    dists = sc["dists"] or {n: {"dist": "normal", "rel_sd": 0.1} for n in ("K1", "K2", "C1", "C2")}
+    dists = _drawn(sc) or {n: {"dist": "normal", "rel_sd": 0.1} for n in ("K1", "K2", "C1", "C2")}
     res = montecarlo.run(sc.params, sc.burst, dists=dists, n=sc["n"], seed=sc["seed"], range_m=sc["range_m"],
                          chunk=sc["chunk"], progress=sc.progress, keep=sc["keep"], threads=sc.threads,
                          parquet=args.parquet, record=sc.inputs() if args.parquet else None,
@@ -281,10 +296,14 @@ def _flatten(d: Mapping[str, Any], prefix: str = "") -> List[Dict[str, Any]]:
 
 def _cmd_global(args: argparse.Namespace, run: Callable[..., Any], *own: str) -> int:
     sc = resolve(args)
+    pop = _drawn(sc)
+    if pop is not None and (sc["bounds"] or args.names is not None):
+        raise UsageError(f"shoulderfire {sc.command}: --population gives the varied fields and their distributions; "
+                         "drop --names and --bound")
     res = run(sc.params, sc.burst, names=sc["names"], span=sc["span"], bounds=sc["bounds"] or None,
               objective=sc["objective"], seed=sc["seed"], range_m=sc.range_for(sc["objective"]),
               threads=sc.threads, executor=args.resources.enter_context(sc.executor()), target=sc.target,
-              progress=sc.progress,
+              progress=sc.progress, dists=pop,
               **{k: sc[k] for k in own}, **sc.solve_kw)
     _emit(args, res.to_dict(), res.rows(), res.report)
     _save_plot(args, lambda: res.plot())
@@ -303,20 +322,79 @@ def cmd_morris(args: argparse.Namespace) -> int:
     return _cmd_global(args, morris, "trajectories", "levels")
 
 
+def _has_yaw(path: Any) -> bool:
+    """Whether a CSV file's header names a yaw column (the spatial model then fits it)."""
+    import re
+
+    try:
+        with open(path, encoding="utf-8-sig") as fh:
+            return re.search(r"(^|,)\s*yaw\b", fh.readline()) is not None
+    except (OSError, UnicodeDecodeError, TypeError):
+        return False  # the fit reports what is wrong with the file
+
+
 def cmd_calibrate(args: argparse.Namespace) -> int:
-    from ..analyses.calibration import calibrate
+    from ..analyses.calibration import calibrate, compare_models, noise_si, passive_of
+    from ..analyses.fit_problem import FIT_SOLVER
 
     sc = resolve(args)
     data = sc["data"]
+    data = [data] if isinstance(data, str) else list(data or [])
     if not data:
         raise UsageError("shoulderfire calibrate: give the measured data, DATA.csv (or `data` in the [calibrate] "
                          "table)")
-    res = calibrate(data, fit=sc["fit"], params=sc.params, burst=sc.burst, bounds=sc["bounds"] or None,
-                    threads=sc.threads, progress=sc.progress, model=sc.model_given, units=sc["units"] or None,
-                    **sc.solve_kw)
-    _emit(args, res.to_dict(), res.rows(), lambda: res.report(data))
+    if sc.model_given is None and any(_has_yaw(f) for f in data):  # a yaw channel: the spatial model, before
+        args.model = "spatial"  # the control preset derives its gains (the yaw gains included)
+        args.scenarios.pop()
+        sc = resolve(args)
+    noise = noise_si(sc["noise"]) if sc["noise"] else None
+    for key, value in FIT_SOLVER.items():  # the fit's own tolerances, recorded so that its result replays it
+        sc.solve_kw.setdefault(key, value)
+    kw = dict(params=sc.params, burst=sc.burst, bounds=sc["bounds"] or None, noise=noise, t0=sc["t0"],
+              threads=sc.threads, progress=sc.progress, model=sc.model_given or sc.model, units=sc["units"] or None,
+              **sc.solve_kw)
+    res = calibrate(data if len(data) > 1 else data[0], fit=sc["fit"], **kw)
+    sc.solve_kw["t_end"] = res.t_end  # the result records the model time the fit solved to
+    source = data[0] if len(data) == 1 else f"{len(data)} records"
+    record, text = res.to_dict(), lambda: res.report(source)
+    if sc["compare"]:
+        passive_fit, passive_params = passive_of(sc["fit"], sc.params)
+        if passive_fit == tuple(sc["fit"]) and passive_params == sc.params:
+            raise UsageError("shoulderfire calibrate: --compare fits the passive shooter beside this one, and this "
+                             "one is passive: give --control trained|novice (and fit its gains, e.g. --fit "
+                             "K1,C1,K2,C2,Kp_theta,Kd_theta)")
+        other = calibrate(data if len(data) > 1 else data[0], fit=passive_fit, **{**kw, "params": passive_params})
+        cmp = compare_models({"passive": other, "with control": res})
+        record["comparison"] = cmp.to_dict()
+        text = lambda: res.report(source) + "\n\n" + cmp.report()
+    _emit(args, record, res.rows(), text)
     _save_plot(args, lambda: res.plot())
     return 0 if res.success and res.plausible else 1
+
+
+def cmd_population(args: argparse.Namespace) -> int:
+    from ..analyses.population_fit import population_from_estimates
+    from .records import fit_estimates
+
+    if len(args.fits or []) < 2:
+        raise UsageError("shoulderfire population: give two or more fits (calibrate --json result files), one per "
+                         "shooter")
+    names, est, covs = fit_estimates(args.fits, options.names_arg(args.names) if args.names else None)
+    pop = population_from_estimates(names, est, covs, bootstrap=200 if args.bootstrap is None else args.bootstrap,
+                                    seed=0 if args.seed is None else args.seed)
+    if args.out:
+        pop.save(args.out)
+    corr = pop.corr
+    lines = [f"Population of {len(args.fits)} fitted shooters (two-stage: each fit's own noise removed; "
+             f"{len(pop.replicates)} bootstrap replicates)", "", "  " + pop.describe(), "", "  correlations:"]
+    lines += ["  " + f"{n:<10}" + "".join(f"{corr[i, j]:>8.2f}" for j in range(len(names)))
+              for i, n in enumerate(names)]
+    if args.out:
+        lines.append(f"  wrote {args.out} (montecarlo --population {args.out})")
+    rows = [{"field": n, "log": pop.log[i], "mean": float(pop.mean[i]), "sd": float(np.sqrt(pop.cov[i, i]))}
+            for i, n in enumerate(names)]
+    _emit(args, {"population": pop.as_spec()}, rows, lambda: "\n".join(lines))
+    return 0
 
 
 def cmd_optimize(args: argparse.Namespace) -> int:
@@ -375,7 +453,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         cases.append(Case(name, sc.params, sc.burst, sc.target, dict(sc.solve_kw)))
     args.case_names = names
     first = scenarios[0]
-    res = compare(cases, outputs=first["outputs"], n=first["n"], dists=first["dists"] or None,
+    res = compare(cases, outputs=first["outputs"], n=first["n"], dists=_drawn(first),
                   seed=first["seed"] if first["n"] > 1 else 0, range_m=first["range_m"],
                   confidence=first["confidence"], threads=first.threads)
     _emit(args, res.to_dict(), res.rows(), res.report)
@@ -434,7 +512,7 @@ def cmd_range_card(args: argparse.Namespace) -> int:
     from ..analyses.range_card import range_card
 
     sc = resolve(args)
-    res = range_card(sc.params, sc.burst, ranges=sc["ranges"], target=sc.target, dists=sc["dists"] or None,
+    res = range_card(sc.params, sc.burst, ranges=sc["ranges"], target=sc.target, dists=_drawn(sc),
                      n=sc["n"], seed=sc["seed"] if sc["n"] > 1 else None, progress=sc.progress, threads=sc.threads,
                      **sc.solve_kw)
     record = res.to_dict()
@@ -448,20 +526,25 @@ def cmd_range_card(args: argparse.Namespace) -> int:
 
 COMMAND_FUNCTIONS: Dict[str, Callable[[argparse.Namespace], int]] = {
     "simulate": cmd_simulate, "sensitivity": cmd_sensitivity, "montecarlo": cmd_montecarlo, "sobol": cmd_sobol,
-    "morris": cmd_morris, "calibrate": cmd_calibrate, "optimize": cmd_optimize, "paper": cmd_paper,
-    "compare": cmd_compare, "outputs": cmd_outputs, "range-card": cmd_range_card, "explore": cmd_explore,
+    "morris": cmd_morris, "calibrate": cmd_calibrate, "population": cmd_population, "optimize": cmd_optimize,
+    "paper": cmd_paper, "compare": cmd_compare, "outputs": cmd_outputs, "range-card": cmd_range_card,
+    "explore": cmd_explore,
 }
 
 
 def _inputs(args: argparse.Namespace) -> List[Any]:
-    """The files a run reads: the scenario file, and the data and pressure curve given
-    on the command line or in it."""
-    inputs = [("--config", getattr(args, "config", None)), ("DATA.csv", getattr(args, "data", None)),
+    """The files a run reads: the scenario file, and the data, fits, population and
+    pressure curve given on the command line or in it."""
+    def each(what: str, value: Any) -> List[Any]:
+        return [(what, v) for v in value] if isinstance(value, list) else [(what, value)]
+
+    inputs = [("--config", getattr(args, "config", None)), *each("DATA.csv", getattr(args, "data", None)),
+              *each("FIT.json", getattr(args, "fits", None)), ("--population", getattr(args, "population", None)),
               ("--pressure", getattr(args, "pressure", None))]
     inputs += [("SCENARIO", path) for path in getattr(args, "scenarios_files", None) or []]
     if getattr(args, "config", None) and args.command != "compare":  # compare's is a result file: its cases'
         cfg = config.load(args.config)
-        inputs += [("the scenario's calibrate.data", cfg.get("calibrate", {}).get("data")),
+        inputs += [*each("the scenario's calibrate.data", cfg.get("calibrate", {}).get("data")),
                    ("the scenario's ammunition.pressure", cfg.get("ammunition", {}).get("pressure"))]
     return inputs
 

@@ -65,9 +65,10 @@ CSV_RECORD = "# shoulderfire: "
 MAX_BYTES = 1 << 20
 
 
-def load(path: str) -> Dict[str, Dict[str, Any]]:
+def load(path: str, command: Optional[str] = None) -> Dict[str, Dict[str, Any]]:
     """Read and check a scenario file (UTF-8 TOML, at most 1 MiB; a str or
-    ``pathlib.Path``); returns ``{table: {key: value}}``."""
+    ``pathlib.Path``); returns ``{table: {key: value}}``. A calibrate result file read
+    for another ``command`` gives the fitted shooter and burst (its inputs replay the fit)."""
     from ..util.validation import path as check_path
 
     path = check_path("config", path)
@@ -103,7 +104,7 @@ def load(path: str) -> Dict[str, Dict[str, Any]]:
     if len(raw) > MAX_BYTES:
         raise ConfigError(f"{path}: larger than {MAX_BYTES // 1024} KiB; not a scenario file")
     if raw.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"{"):  # a JSON result file: its recorded inputs
-        return _from_result(raw, path)
+        return _from_result(raw, path, command)
     try:
         data = tomllib.loads(raw.decode("utf-8-sig"))  # a byte-order mark is no error
     except UnicodeDecodeError as exc:
@@ -115,8 +116,10 @@ def load(path: str) -> Dict[str, Dict[str, Any]]:
     return check(data, path)
 
 
-def _from_result(raw: bytes, path: str) -> Dict[str, Dict[str, Any]]:
-    """The ``inputs`` a JSON result file records (``shoulderfire ... --json``)."""
+def _from_result(raw: bytes, path: str, command: Optional[str] = None) -> Dict[str, Dict[str, Any]]:
+    """The ``inputs`` a JSON result file records (``shoulderfire ... --json``); for a
+    command other than calibrate, a fit's fitted shooter and burst in place of its
+    starting ones (and without its [calibrate] table)."""
     import json
 
     try:
@@ -125,7 +128,18 @@ def _from_result(raw: bytes, path: str) -> Dict[str, Dict[str, Any]]:
         raise ConfigError(f"{path}: not a TOML scenario file nor a JSON result file: {exc}") from None
     if not isinstance(data, Mapping) or not isinstance(data.get("inputs"), Mapping):
         raise ConfigError(f"{path}: a JSON file here must be a shoulderfire result (--json) with its `inputs`")
-    return check(_infinities(data["inputs"]), path)
+    inputs = dict(data["inputs"])
+    made_by = data.get("shoulderfire", {}).get("command") if isinstance(data.get("shoulderfire"), Mapping) else None
+    if made_by == "calibrate" and command not in (None, "calibrate"):
+        fitted = data.get("fitted")
+        if not isinstance(fitted, Mapping) or not {"params", "burst"} <= set(fitted):
+            raise ConfigError(f"{path}: a calibrate result without its fitted shooter (written by an older version?); "
+                              "rerun the fit")
+        inputs = {k: v for k, v in inputs.items() if k != "calibrate"}
+        inputs.update(params=fitted["params"], burst=fitted["burst"])
+        # The fit's solver options (its t_end: the record's length) are not the simulation's.
+        inputs["solver"] = {k: v for k, v in inputs.get("solver", {}).items() if k not in ("t_end", "rtol", "atol")}
+    return check(_infinities(inputs), path)
 
 
 def _infinities(obj: Any) -> Any:
@@ -188,16 +202,19 @@ def _kinds() -> Dict[tuple, Any]:
 def _check_value(source: str, table: str, key: str, value: Any) -> None:
     """The value of ``table.key`` has the type and lies in the choices of its option;
     the names of a NAME = ... table name variable fields."""
-    from .options import bound_arg, dist_arg, names_arg, objective_arg, range_arg, units_arg
+    from .options import bound_arg, dist_arg, names_arg, noise_arg, objective_arg, range_arg, t0_arg, units_arg
 
     where = f"{source}: `{table}.{key}`"
     spec = _KINDS.get((table, key))
     kind = spec if isinstance(spec, str) else None
     if isinstance(spec, Opt):
         kind = {float: "real", int: "int", range_arg: "real", names_arg: "names", objective_arg: "output",
-                bound_arg: "bounds", dist_arg: "dists", units_arg: "units"}.get(spec.type, "str")
+                bound_arg: "bounds", dist_arg: "dists", units_arg: "units", noise_arg: "noise",
+                t0_arg: "t0"}.get(spec.type, "str")
         if spec.kind == "flag":
             kind = "bool"
+        if spec.kind == "positionals":
+            kind = "strs"
     got = f"got {value!r} ({_toml_type(value)})"
     if kind == "real" and not _is_real(value):
         raise ConfigError(f"{where} must be a number, {got}")
@@ -219,6 +236,16 @@ def _check_value(source: str, table: str, key: str, value: Any) -> None:
             raise ConfigError(f"{where} must be a list of names, e.g. [\"K1\", \"C2\"], or \"K1,C2\", {got}")
         if key in ("names", "fit"):
             _check_fields(where, value)
+    if kind == "strs" and not (isinstance(value, str) or (isinstance(value, list) and value
+                                                         and all(isinstance(v, str) for v in value))):
+        raise ConfigError(f"{where} must be a string or a list of strings, {got}")
+    if kind == "noise" and not (isinstance(value, Mapping) and all(isinstance(v, str) or _is_real(v)
+                                                                   for v in value.values())):
+        raise ConfigError(f"{where} must be a table of channel = sd, e.g. noise = {{ recoil = \"0.2 mm\", pitch = "
+                          f"1e-4 }} (a bare number is SI), {got}")
+    if kind == "t0" and not (value == "fit" or _is_real(value) or (isinstance(value, list) and value
+                                                                    and all(_is_real(v) for v in value))):
+        raise ConfigError(f"{where} must be \"fit\", an offset in seconds or a list of them (one per trial), {got}")
     if kind == "units" and not (isinstance(value, Mapping) and all(isinstance(u, str) for u in value.values())):
         raise ConfigError(f"{where} must be a table of column = \"unit\", e.g. units = {{ t = \"ms\" }}, {got}")
     if kind in ("bounds", "dists"):

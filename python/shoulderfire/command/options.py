@@ -64,6 +64,25 @@ def units_arg(text: str):
     return dict(pair_arg(p) for p in names_arg(text))
 
 
+def noise_arg(text: str):
+    """CH=SD[UNIT],... -> {channel: "SD[UNIT]"} (read to SI by the fit)."""
+    return dict(pair_arg(p) for p in names_arg(text))
+
+
+def t0_arg(text: str):
+    """'fit', or one offset (s) per trial, comma-separated."""
+    if text.strip() == "fit":
+        return "fit"
+    try:
+        values = [float(v) for v in names_arg(text)]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected 'fit' or offsets in seconds, comma-separated, got {text!r}") \
+            from None
+    if not values:
+        raise argparse.ArgumentTypeError("expected 'fit' or offsets in seconds")
+    return values[0] if len(values) == 1 else values
+
+
 def dist_arg(text: str):
     """NAME=KIND:key=value,... -> (name, spec)."""
     name, eq, spec = text.partition("=")
@@ -248,6 +267,12 @@ _OBJECTIVE = Opt("objective", "the registry output to study (shoulderfire.OUTPUT
 _SPAN = Opt("span", "relative half-width of each range: base x (1 -+ span)", float, 0.5)
 _BOUNDS = Opt("bounds", "absolute range of a varied field", bound_arg, kind="pairs", flag="--bound",
               metavar="NAME=LOW:HIGH")
+_POPULATION = Opt("population", "draw the shooters from a population file (shoulderfire population --out, or "
+                  "Population.save): a joint distribution with its correlations, instead of --dist", str,
+                  metavar="FILE.json")
+_GLOBAL_POPULATION = Opt("population", "the inputs' distributions from a population file instead of uniform ranges "
+                         "(independent marginals only: the indices assume independent inputs)", str,
+                         metavar="FILE.json")
 
 #: Each command: its help line and its own options (its table in the scenario file).
 COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
@@ -268,6 +293,7 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
         Opt("dists", "a varied field and its distribution, e.g. K1=normal:rel_sd=0.1, C2=lognormal:rel_sd=0.2, "
                      "impulse=uniform:rel=0.05 (default K1, K2, C1, C2 normal with rel_sd 0.1)", dist_arg,
             kind="pairs", flag="--dist", metavar="NAME=SPEC"),
+        _POPULATION,
         Opt("chunk", "trajectories per batch", int, 65536),
         Opt("keep", "keep every sample ('all') or only the summary", str, "summary", choices=("summary", "all")),
         Opt("outputs", "registry outputs to summarise (mean, sd, percentiles), comma-separated", names_arg,
@@ -276,17 +302,25 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
             "bounded by --chunk however large --n", str, metavar="FILE.parquet", in_file=False),
         Opt("no_progress", "no progress bar (the same as --quiet)", str, False, kind="flag", in_file=False))),
     "sobol": ("Sobol' global sensitivity indices (SALib)", (
-        _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE,
+        _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE, _GLOBAL_POPULATION,
         Opt("n", "base sample size, a power of 2", int, 1024),
         Opt("second_order", "also second-order indices", str, False, kind="flag"))),
     "morris": ("Morris elementary-effects screening (SALib)", (
-        _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE,
+        _RANGE, _SEED, _NAMES, _SPAN, _BOUNDS, _OBJECTIVE, _GLOBAL_POPULATION,
         Opt("trajectories", "Morris trajectories", int, 100),
         Opt("levels", "grid levels, even", int, 4))),
     "calibrate": ("calibrate parameters to measured recoil/velocity/pitch/yaw (CSV); also `fit`", (
-        Opt("data", "measured series; the header names columns and units, e.g. 't (ms),recoil (mm)'", str,
-            kind="positional", metavar="DATA.csv"),
+        Opt("data", "measured series; the header names columns and units, e.g. 't (ms),recoil (mm)'; several "
+            "files are trials of one shooter, fitted jointly (shared fields, an offset each)", str,
+            kind="positionals", metavar="DATA.csv"),
         Opt("fit", "fields to fit, comma-separated", names_arg, "K1,C1,K2,C2"),
+        Opt("noise", "the sensors' noise sd per channel, with its unit, e.g. recoil=0.2mm,pitch=0.1mrad: the "
+            "residuals' weights, the standard errors and the chi-square test use it", noise_arg,
+            metavar="CH=SD[UNIT],..."),
+        Opt("t0", "the trigger offset (s): 'fit' (default) or the known offset, one per trial comma-separated",
+            t0_arg, "fit", metavar="fit|S[,S...]"),
+        Opt("compare", "also fit the passive shooter (the aim control's gains at 0) and compare the two models "
+            "(likelihood ratio, AIC, BIC)", str, False, kind="flag"),
         Opt("units", "units of the data columns whose header gives none, e.g. t=ms,recoil=mm (a header without "
             "units is refused otherwise)", units_arg, metavar="COL=UNIT,..."),
         Opt("bounds", "bounds of a fitted field", bound_arg, kind="pairs", flag="--bound",
@@ -316,8 +350,18 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
             "confidence intervals of the difference", int, 1),
         Opt("dists", "a varied field of the population and its distribution, as in montecarlo (default K1, K2, "
             "C1, C2 normal with rel_sd 0.1)", dist_arg, kind="pairs", flag="--dist", metavar="NAME=SPEC"),
+        _POPULATION,
         Opt("confidence", "confidence level of the intervals", float, 0.95))),
     "outputs": ("list every output: its name, unit and meaning (for --objective, --outputs)", ()),
+    "population": ("build a shooter population from fitted shooters (calibrate --json files): mean and covariance "
+                   "in log space, each fit's own noise removed, with a bootstrap over the shooters", (
+        Opt("fits", "the fits, one per shooter (calibrate --json result files)", str, kind="positionals",
+            metavar="FIT.json", in_file=False),
+        Opt("names", "the fields of the population (default: those every fit fitted)", names_arg, in_file=False),
+        Opt("bootstrap", "bootstrap replicates over the shooters (0: none)", int, 200, in_file=False),
+        Opt("seed", "seed of the bootstrap", int, 0, in_file=False),
+        Opt("out", "write the population to this file (JSON; montecarlo --population reads it)", str,
+            metavar="FILE.json", in_file=False))),
     "explore": ("the interactive explorer: a local web page of sliders and live views (needs the explore extra)", (
         Opt("port", "port to listen on (default: a free one)", int, 0, in_file=False),
         Opt("host", "address to listen on; anything but 127.0.0.1 lets other machines in (a warning says so)", str,
@@ -328,7 +372,8 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
         Opt("ranges", "ranges (m): START:STOP:STEP or a comma list", str, "25:600:25"),
         _SEED, Opt("n", "shooters: 1 for the one shooter given, more for a population", int, 1),
         Opt("dists", "a varied field of the population and its distribution, as in montecarlo (default K1, K2, "
-            "C1, C2 normal with rel_sd 0.1)", dist_arg, kind="pairs", flag="--dist", metavar="NAME=SPEC"))),
+            "C1, C2 normal with rel_sd 0.1)", dist_arg, kind="pairs", flag="--dist", metavar="NAME=SPEC"),
+        _POPULATION)),
 }
 
 
@@ -348,6 +393,7 @@ FEATURES: Dict[str, Tuple[str, ...]] = {
     "paper": ("threads",),
     "compare": ("target", "threads", "model"),
     "outputs": ("bare",),
+    "population": ("bare",),
     "range-card": ("target", "range", "threads", "model"),
     "explore": ("server",),
 }

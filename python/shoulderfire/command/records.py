@@ -7,7 +7,7 @@ import argparse
 import json
 import math
 import os
-from typing import Any, Dict
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -71,3 +71,38 @@ def jsonable(obj: Any) -> Any:
     if isinstance(obj, np.integer):
         return int(obj)
     return obj
+
+
+def fit_estimates(paths: List[str], names: Optional[List[str]] = None) -> Tuple[Tuple[str, ...], Any, Any]:
+    """The fitted values and their covariances of calibrate result files (--json), one
+    per shooter: (names, estimates (m, k), covariances (m, k, k)); ``names`` default to the
+    fields every fit fitted (the offsets left out)."""
+    import numpy as np
+
+    from .config import ConfigError
+
+    fits = []
+    for path in paths:
+        try:
+            with open(path, "rb") as fh:
+                data = json.loads(fh.read(config.MAX_BYTES * 64).decode("utf-8-sig"))
+        except OSError as exc:
+            raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
+        except (UnicodeDecodeError, ValueError) as exc:
+            raise ConfigError(f"{path}: not a JSON result file: {exc}") from None
+        if not isinstance(data, dict) or data.get("shoulderfire", {}).get("command") != "calibrate" or \
+                not {"values", "cov"} <= set(data):
+            raise ConfigError(f"{path}: not a calibrate result file (shoulderfire calibrate --json)")
+        fits.append((path, list(data["values"]), data["values"], np.array(data["cov"], dtype=np.float64)))
+    offsets = {n for _, order, _, _ in fits for n in order if n == "t0" or n.startswith("t0_")}
+    if names is None:
+        names = [n for n in fits[0][1] if n not in offsets and all(n in f[1] for f in fits)]
+    est, covs = [], []
+    for path, order, values, cov in fits:
+        missing = [n for n in names if n not in order]
+        if missing:
+            raise ConfigError(f"{path}: the fit did not fit {missing}")
+        idx = [order.index(n) for n in names]
+        est.append([values[n] for n in names])
+        covs.append(cov[np.ix_(idx, idx)])
+    return tuple(names), np.array(est), np.array(covs)

@@ -34,7 +34,8 @@ def resolve(args: argparse.Namespace) -> "Scenario":
     comparison's case tables, ``args.config_tables``), then merged with the options, and
     recorded in ``args.scenarios`` for the result's provenance (what made it)."""
     tables = getattr(args, "config_tables", None)
-    sc = Scenario(args, tables if tables is not None else config.load(args.config) if args.config else {})
+    sc = Scenario(args, tables if tables is not None else config.load(args.config, args.command) if args.config
+                  else {})
     args.scenarios.append(sc)
     return sc
 
@@ -226,6 +227,8 @@ class Scenario:
         repeatable NAME=... option is the file's table updated by the options given."""
         opt = next(o for o in options.COMMANDS[self.command][1] if o.key == key)
         given = getattr(self.args, key, None)
+        if opt.kind == "positionals" and not given:  # none on the command line: the file's
+            given = None
         from_file = self.cfg.get(self.command, {}).get(key)
         if opt.kind == "pairs":
             merged = dict(from_file or {})
