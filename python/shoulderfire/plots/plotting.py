@@ -273,29 +273,43 @@ def plot_indices(result: Any, ax: Any = None, title: Optional[str] = None):
 
 
 def plot_calibration(result: Any, axes: Any = None, title: Optional[str] = None):
-    """Measured (points) against fitted (line) for each calibrated channel."""
-    from ..inputs.burst import FIELD_UNITS as UNITS
-
+    """Measured (points) against fitted (line) for each calibrated channel, each with
+    its residuals (model - data) below and, where stated, the noise band of +-2 sd."""
     labels = {"recoil": ("Recoil x - X0", "mm", 1e3), "velocity": ("Recoil velocity", "m/s", 1.0),
               "pitch": ("Pitch theta - theta0", "mrad", 1e3), "yaw": ("Yaw psi - psi0", "mrad", 1e3)}
-    chans = list(result.fitted)
+    chans = [c for c in labels if c in result.residual_rms]
     if axes is None:
-        fig, axes = _pyplot().subplots(len(chans), 1, figsize=(6.4, 2.5 * len(chans)), sharex=True,
-                                       layout="constrained", squeeze=False)
+        fig, axes = _pyplot().subplots(2 * len(chans), 1, figsize=(7.0, 3.4 * len(chans)), sharex=True,
+                                       layout="constrained", squeeze=False,
+                                       gridspec_kw={"height_ratios": [3, 1] * len(chans)})
         axes = axes[:, 0]
-        fit_txt = ", ".join(f"{n} = {v:.4g} +- {result.stderr[n]:.2g} {UNITS[n]}" for n, v in result.values.items())
-        fig.suptitle(title or f"Calibration: {fit_txt}", fontsize="small")
+        fig.suptitle(title or f"Calibration ({result.model_label}): {result.message.split(':')[0]}, "
+                     f"chi-square per degree {result.quality.chi2 / result.quality.dof:.3g}", fontsize="small")
     axes = np.atleast_1d(axes)
-    t_ms = 1e3 * result.data["t"]
-    for ax, c in zip(axes, chans):
+    for i, c in enumerate(chans):
+        ax, res_ax = axes[2 * i], axes[2 * i + 1] if len(axes) > 2 * i + 1 else None
         name, unit, k = labels[c]
-        ax.plot(t_ms, k * result.data[c], ".", ms=3, color="0.4", label="measured")
-        rms = k * result.residual_rms[c]
-        ax.plot(t_ms, k * result.fitted[c], "-", color="C3", label=f"fitted (RMS {rms:.3g} {unit})")
+        for j, (d, f) in enumerate(zip(result.trials, result.fits)):
+            if c not in d:
+                continue
+            t_ms = 1e3 * d["t"]
+            ax.plot(t_ms, k * d[c], ".", ms=2, color="0.45", label="measured" if j == 0 else None)
+            ax.plot(t_ms, k * f[c], "-", lw=1.2, color=f"C{3 + j}",
+                    label=(f"fitted (RMS {k * result.residual_rms[c]:.3g} {unit})" if j == 0 else None))
+            if res_ax is not None:
+                res_ax.plot(t_ms, k * (f[c] - d[c]), ".", ms=1.5, color=f"C{3 + j}")
         ax.set_ylabel(f"{name} ({unit})")
         ax.legend(fontsize="small")
         ax.grid(True, alpha=0.3)
-    axes[-1].set_xlabel("Time (ms)")
+        if res_ax is not None:
+            res_ax.axhline(0.0, color="0.3", lw=0.8)
+            if result.quality.stated_noise:
+                sd = k / result.weights[c]
+                res_ax.axhspan(-2 * sd, 2 * sd, color="C0", alpha=0.15, label="+-2 sd of the stated noise")
+                res_ax.legend(fontsize="x-small", loc="upper right")
+            res_ax.set_ylabel(f"resid. ({unit})", fontsize="small")
+            res_ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("Time on the record's clock (ms)")
     return axes
 
 

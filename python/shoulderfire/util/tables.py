@@ -36,6 +36,7 @@ def read_unit_csv(path: str, units: Mapping[str, Mapping[str, float]],
         raise InputError(f"{path}: needs a header and at least one data row")
     out: Dict[str, np.ndarray] = {}
     cols: list = []
+    unitless = []
     for head in rows[0]:
         m = re.fullmatch(r"\s*([A-Za-z_]+)\s*(?:[\(\[]\s*([^\)\]]+?)\s*[\)\]])?\s*", head)
         if not m or m.group(1) not in units:
@@ -45,15 +46,19 @@ def read_unit_csv(path: str, units: Mapping[str, Mapping[str, float]],
         if m.group(2) and name in given:
             raise InputError(f"{path}: column {head!r} states its unit in the header; do not give it in `units` too")
         if unit_required and not m.group(2) and name not in given:
-            raise InputError(f"{path}: column {head!r} needs its unit, one of {list(units[name])}: in the header, "
-                             f"e.g. '{name} ({next(iter(units[name]))})', or given (API units={{{name!r}: ...}}, "
-                             f"CLI --units {name}=...)")
+            unitless.append(name)
+            continue
         unit = m.group(2) or given.get(name) or next(iter(units[name]))
         if unit not in units[name]:
             raise InputError(f"{path}: column {head!r}: unit must be one of {list(units[name])}")
         if any(name == seen for seen, _ in cols):
             raise InputError(f"{path}: column {head!r}: a second column for {name!r}; give each channel once")
         cols.append((name, units[name][unit]))
+    if unitless:  # every column without a unit at once, not one per run
+        need = "; ".join(f"{n}: one of {list(units[n])}" for n in unitless)
+        raise InputError(f"{path}: column(s) {unitless} need their unit ({need}): in the header, e.g. "
+                         f"'{unitless[0]} ({next(iter(units[unitless[0]]))})', or given (API units={{...}}, CLI "
+                         f"--units {','.join(f'{n}=...' for n in unitless)})")
     values_rows = []
     for i, r in enumerate(rows[1:], start=2):
         if not r:
