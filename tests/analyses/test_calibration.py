@@ -26,8 +26,8 @@ def test_recovers_known_parameters_within_standard_errors():
     for seed in range(4):
         res = sf.calibrate(_synthetic(true, seed=seed), weights={c: 1 / s for c, s in SIGMA.items()})
         assert res.success and res.identifiable
-        for n in res.names:
-            misses.append(abs(res.values[n] - getattr(true, n)) / res.stderr[n])
+        for n in res.names:  # the record starts at the trigger: its fitted offset is 0
+            misses.append(abs(res.values[n] - (0.0 if n == "t0" else getattr(true, n))) / res.stderr[n])
         assert res.residual_rms["recoil"] == pytest.approx(SIGMA["recoil"], rel=0.2)
         assert np.allclose(np.diag(res.corr), 1.0)
     misses = np.array(misses)
@@ -81,17 +81,18 @@ def test_csv_with_units(tmp_path):
 
 
 @pytest.mark.parametrize("data,match", [
-    ({"recoil": [1.0]}, "mapping with 't'"),
+    ({"recoil": [1.0]}, "must hold 't'"),
     ({"t": [0.0, 0.1]}, "no measured channel"),
     ({"t": [0.1, 0.0], "recoil": [0, 0]}, "strictly increasing"),
-    ({"t": [0.0, 0.1], "recoil": [0.0]}, "shape of `t`"),
+    ({"t": [0.0, 0.1], "recoil": [0.0]}, "shape of 't'"),
+    ({"t": [0.0, 0.1, 0.2], "recoil": [0.0, np.nan, 0.0]}, "'recoil' is nan at index 1"),
     ({"t": [0.0, 0.1], "accel": [0.0, 1.0]}, "unknown channel"),
     ({"t": [0.0, 0.5], "recoil": [0.0, 0.0]}, None),
 ])
 def test_bad_calibration_data(data, match):
     if match is None:  # measured beyond t_end: an error naming both
         with pytest.raises(sf.InputError, match="beyond t_end"):
-            sf.calibrate(data, fit=("K1",), t_end=0.3)
+            sf.calibrate(data, fit=("K1",), t_end=0.3, progress=False)
         return
     with pytest.raises(sf.InputError, match=match):
         sf.calibrate(data)

@@ -172,13 +172,14 @@ def test_fit_reports_units_and_poorly_determined_parameters():
 
     csv = pathlib.Path(__file__).resolve().parents[2] / "docs" / "example_recoil.csv"
     code, out, err = run("fit", str(csv))
-    assert code == 0 and "recoil" in out and " m/s" in out and "poorly determined" in out and "K2" in out
+    # Recoil alone cannot tell K2 and C2 (the pitch's) from the trigger offset: said, with rc 0.
+    assert code == 0 and "recoil" in out and " m/s" in out and "not identifiable" in out and "K2" in out
     # A yaw channel plots with its unit (the calibration plot knew only the planar channels).
     t = np.linspace(0, 0.25, 40)
     r = sf.simulate(sf.SpatialParams(K3=120.0), t_eval=t)
     fit = sf.calibrate({"t": t, "yaw": r.yaw}, fit=("K3",))
     axes = fit.plot()
-    assert "mrad" in axes[0].get_ylabel() and "N m/rad" in axes[0].get_figure()._suptitle.get_text()
+    assert "mrad" in axes[0].get_ylabel() and "spatial" in axes[0].get_figure()._suptitle.get_text()
     plotting._pyplot().close("all")
 
 

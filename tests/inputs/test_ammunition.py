@@ -64,7 +64,7 @@ def test_pressure_curve_with_a_closed_form_integral(tmp_path):
     assert sf.Burst.from_pressure_csv(str(csv), 5.7).impulse == pytest.approx(b.impulse, rel=1e-12)
     bad = tmp_path / "bad.csv"
     bad.write_text("t,pressure\n0,0\n1,2\n")
-    with pytest.raises(sf.InputError, match="needs its unit"):
+    with pytest.raises(sf.InputError, match="need their unit"):
         sf.Burst.from_pressure_csv(str(bad), 5.7)
     with pytest.raises(sf.InputError, match="pressure"):
         sf.Burst.from_pressure([0.0, 1.0], [0.0, -1.0], 5.7)

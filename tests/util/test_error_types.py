@@ -9,6 +9,7 @@ from limits import assert_one_line_error, run_cli
 from shoulderfire.analyses import montecarlo, sensitivity
 from shoulderfire.analyses.calibration import CalibrationWarning
 from shoulderfire.command.config import ConfigError
+from shoulderfire.inputs.population import Independent
 
 
 @pytest.mark.parametrize("exc", [sf.InputError("bad K1"), sf.InputTypeError("bad type"),
@@ -31,9 +32,9 @@ _SPREAD_K1 = {"dist": "uniform", "low": -1e4, "high": 1e7}  # one draw in 1000 i
 
 def _seed_clean_in_block0():
     """A seed whose block 0 holds no negative K1 but block 1 does."""
-    dist = montecarlo.from_spec(_SPREAD_K1, "K1").resolve(2000.0)
+    pop = Independent({"K1": _SPREAD_K1}).resolve({"K1": 2000.0})
     for seed in range(1000):
-        plan = montecarlo._Plan(params=sf.Params(), burst=sf.Burst(), names=("K1",), dists=(dist,), entropy=seed,
+        plan = montecarlo._Plan(params=sf.Params(), burst=sf.Burst(), names=("K1",), population=pop, entropy=seed,
                                 spawn_key=(), n=3 * montecarlo.BLOCK, solve_kw=(), threads=None)
         if (plan.block_samples(0) >= 0).all() and (plan.block_samples(1) < 0).any():
             return seed

@@ -59,7 +59,7 @@ def test_a_directory_or_an_empty_path_is_refused_before_any_work(tmp_path):
 def test_paths_are_str_or_pathlib_never_file_descriptors(tmp_path):
     csv = tmp_path / "m.csv"
     csv.write_text(DATA)
-    res = sf.calibrate(pathlib.Path(csv), fit=["K1"], burst=sf.Burst(rounds=2), progress=False)
+    res = sf.calibrate(pathlib.Path(csv), fit=["K1"], burst=sf.Burst(rounds=2), t0=0.0, progress=False)
     assert res.values["K1"] > 0
     with pytest.raises(sf.InputTypeError, match="file path"):
         sf.Burst.from_pressure_csv(0, 5.7)  # open(0) would read standard input
@@ -91,8 +91,8 @@ def test_measured_data_must_state_their_units(tmp_path):
     raw = tmp_path / "raw.csv"
     raw.write_text("t,recoil\n0,0\n0.05,-0.01\n0.1,-0.02\n0.15,-0.025\n0.2,-0.028\n")
     code, _, err = shoulderfire_cli("fit", raw, "--fit", "K1")
-    assert code == 2 and "needs its unit" in error_line(err)
-    with pytest.raises(sf.InputError, match="needs its unit"):
+    assert code == 2 and "need their unit" in error_line(err)
+    with pytest.raises(sf.InputError, match="need their unit"):
         sf.calibrate(str(raw), fit=["K1"], progress=False)
     got = calibration.read_csv(str(raw), units={"t": "ms", "recoil": "mm"})
     assert got["t"][1] == pytest.approx(5e-5) and got["recoil"][1] == pytest.approx(-1e-5)

@@ -441,7 +441,10 @@ def calibrate(data: Any, fit: Sequence[str] = ("K1", "C1", "K2", "C2"),
 def _result(prob: Problem, sol: Any) -> CalibrationResult:
     """The result of a solved problem: the covariance, the fitted series and every check."""
     names, x_fit = prob.names, sol.x * prob.scale
-    r, jz = prob.residuals_and_jacobian(sol.x)
+    bound = at_bounds(names, x_fit, prob.lo, prob.hi)
+    for n, side in bound.items():  # on the bound exactly (a gain of 1e-13 is a gain of 0, off)
+        x_fit[names.index(n)] = (prob.lo if side == "low" else prob.hi)[names.index(n)]
+    r, jz = prob.residuals_and_jacobian(x_fit / prob.scale)
     cov, se, corr, unident, rank = _covariance(r, jz / prob.scale, None if prob.stated_noise else len(names))
     if unident.any():
         warnings.warn(f"the data cannot identify {[n for n, u_ in zip(names, unident) if u_]} "
@@ -459,7 +462,6 @@ def _result(prob: Problem, sol: Any) -> CalibrationResult:
     residual_rms = {c: float(np.sqrt(np.mean(v ** 2))) for c, v in resid.items()}
     data_rms = _data_rms(prob.trials, prob.channels)
     qual = quality(resid, prob.weights, len(names), prob.stated_noise, data_rms)
-    bound = at_bounds(names, x_fit, prob.lo, prob.hi)
     if bound:
         warnings.warn(f"{', '.join(f'{n} (at its {side} bound)' for n, side in bound.items())} ended on a bound of "
                       "the search; widen the bound (bounds=..., CLI --bound) or fix the field", CalibrationWarning,

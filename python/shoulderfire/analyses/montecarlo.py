@@ -228,13 +228,9 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     dists : mapping name -> distribution, or a Population
         Any field of the model's parameters (the yaw fields with the spatial model)
         or ``impulse``, ``duration``, ``rate_rpm``, ``barrel_time``,
-        each a :class:`~shoulderfire.inputs.distributions.Normal`, ``LogNormal``,
-        ``Uniform``, a mapping ``{"dist": "normal", "rel_sd": 0.1}`` or a string
-        ``"normal:rel_sd=0.1"``. Units are those of the field. Or a joint
-        :class:`~shoulderfire.inputs.population.Population`: a multivariate
-        (log)normal with its correlations (from fitted shooters:
-        :func:`~shoulderfire.analyses.population_fit.population_from_fits`), an
-        empirical table of shooters, or a mixture.
+        each a :class:`~shoulderfire.inputs.distributions.Normal`, ``LogNormal``, ``Uniform``, a mapping
+        ``{"dist": "normal", "rel_sd": 0.1}`` or a string ``"normal:rel_sd=0.1"`` (the field's units);
+        or a joint :class:`~shoulderfire.inputs.population.Population` (correlated, empirical, mixed).
     n : int
         Number of shooters (trajectories).
     seed : None, int, SeedSequence or Generator
@@ -259,9 +255,8 @@ def run(params: Optional[Params] = None, burst: Optional[Burst] = None, *,
     outputs : sequence of str
         Registry outputs (:data:`shoulderfire.OUTPUTS`) summarised in
         ``summary["outputs"]`` (mean, sd, percentiles, in the output's unit): by default
-        the climb at the last shot, the shoulder's peak force, its impulse and the energy
-        the body absorbs. A burst whose operating group times the shots adds
-        ``short_stroke``: the fraction of the population's bursts that short-stroked.
+        the climb at the last shot, the shoulder's peak force, its impulse and the energy the
+        body absorbs; a burst whose operating group times the shots adds ``short_stroke``.
     parquet : str or pathlib.Path, optional
         Stream every shooter's draws and outputs to this Parquet file (needs pyarrow),
         one row group per chunk: memory stays bounded by ``chunk`` however large ``n``
