@@ -5,10 +5,10 @@ import warnings
 
 import numpy as np
 import pytest
-from measured import NOISE, record, write_csv
 from scipy import stats
 
 import shoulderfire as sf
+from measured import NOISE, record, write_csv
 from shoulderfire.analyses.calibration import compare_models
 from shoulderfire.analyses.fit_quality import runs_z
 

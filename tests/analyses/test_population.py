@@ -6,10 +6,10 @@ import warnings
 
 import numpy as np
 import pytest
-from measured import NOISE, record
 from scipy import stats
 
 import shoulderfire as sf
+from measured import NOISE, record
 from shoulderfire.analyses import compare, montecarlo, sensitivity
 from shoulderfire.analyses.population_fit import PopulationWarning, population_from_estimates, population_from_fits
 from shoulderfire.analyses.prediction import population_band

@@ -353,16 +353,16 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     kw = dict(params=sc.params, burst=sc.burst, bounds=sc["bounds"] or None, noise=noise, t0=sc["t0"],
               threads=sc.threads, progress=sc.progress, model=sc.model_given or sc.model, units=sc["units"] or None,
               **sc.solve_kw)
+    passive_fit, passive_params = passive_of(sc["fit"], sc.params)
+    if sc["compare"] and passive_fit == tuple(sc["fit"]) and passive_params == sc.params:
+        raise UsageError("shoulderfire calibrate: --compare fits the passive shooter beside this one, and this one "
+                         "is passive: give --control trained|novice (and fit its gains, e.g. --fit "
+                         "K1,C1,K2,C2,Kp_theta,Kd_theta)")
     res = calibrate(data if len(data) > 1 else data[0], fit=sc["fit"], **kw)
     sc.solve_kw["t_end"] = res.t_end  # the result records the model time the fit solved to
     source = data[0] if len(data) == 1 else f"{len(data)} records"
     record, text = res.to_dict(), lambda: res.report(source)
     if sc["compare"]:
-        passive_fit, passive_params = passive_of(sc["fit"], sc.params)
-        if passive_fit == tuple(sc["fit"]) and passive_params == sc.params:
-            raise UsageError("shoulderfire calibrate: --compare fits the passive shooter beside this one, and this "
-                             "one is passive: give --control trained|novice (and fit its gains, e.g. --fit "
-                             "K1,C1,K2,C2,Kp_theta,Kd_theta)")
         other = calibrate(data if len(data) > 1 else data[0], fit=passive_fit, **{**kw, "params": passive_params})
         cmp = compare_models({"passive": other, "with control": res})
         record["comparison"] = cmp.to_dict()
