@@ -165,3 +165,24 @@ def test_population_bands_cover_the_truth_over_repeated_experiments():
         covered += band.low <= truth_mean <= band.high
     # A percentile bootstrap over 10 shooters under-covers a little; 90 % nominal.
     assert covered >= 0.7 * runs, covered
+
+
+def test_a_bayesian_population_samples_the_hierarchical_posterior():
+    pytest.importorskip("emcee")
+    rng = np.random.default_rng(3)
+    m, names = 40, ("K1", "K2")
+    cov = np.array([[0.04, -0.02], [-0.02, 0.06]])
+    est = np.exp(np.log([2000.0, 60.0]) + rng.multivariate_normal([0.0, 0.0], cov, m))
+    covs = np.array([np.diag((0.05 * e) ** 2) for e in est])
+    pop = population_from_estimates(names, est, covs, bootstrap=300, method="bayes", seed=1)
+    mus = np.array([r[0] for r in pop.replicates])
+    sigmas = np.array([r[1] for r in pop.replicates])
+    assert mus.shape == (300, 2) and (np.linalg.eigvalsh(sigmas) > 0).all()
+    # The posterior of the mean: about the sample mean, with the sd of a mean of m draws of Sigma + S.
+    z = np.log(est)
+    assert np.allclose(mus.mean(axis=0), z.mean(axis=0), atol=0.03)
+    sd_closed = np.sqrt((np.diag(np.cov(z, rowvar=False))) / m)
+    assert np.allclose(mus.std(axis=0), sd_closed, rtol=0.35)
+    # Reproducible from its seed.
+    again = population_from_estimates(names, est, covs, bootstrap=300, method="bayes", seed=1)
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(pop.replicates, again.replicates))

@@ -12,7 +12,11 @@ semi-definite: its negative eigenvalues, directions in which the fits' noise exp
 all the spread, are set to 0 and reported.
 
 The population's own uncertainty, from its finite number of shooters, is a bootstrap
-over the shooters: each replicate redoes stage two on shooters drawn with replacement.
+over the shooters (each replicate redoes stage two on shooters drawn with replacement), or
+with ``method="bayes"`` a posterior: the hierarchical normal model z_i ~ N(mu, Sigma + S_i)
+(the fits' estimates in log space about the population's mean, their spread the
+population's plus each fit's own) sampled by emcee (the ``bayes`` extra), flat priors on
+mu and on the entries of Sigma's Cholesky factor (the log of its diagonal).
 """
 from __future__ import annotations
 
@@ -42,11 +46,13 @@ def _moments(est: np.ndarray, covs: np.ndarray) -> Tuple[np.ndarray, np.ndarray,
 
 
 def population_from_estimates(names: Sequence[str], estimates: Any, covs: Any, *, log: Optional[Sequence[bool]] = None,
-                              bootstrap: int = 200, seed: Any = 0) -> Gaussian:
+                              bootstrap: int = 200, seed: Any = 0, method: str = "bootstrap") -> Gaussian:
     """The two-stage population of shooters whose fitted ``estimates`` (m, k) have
     covariances ``covs`` (m, k, k), both in the fields' units. ``log`` marks the fields
     taken in log space (default: those whose estimates are all > 0 and whose plausible
-    range is positive). ``bootstrap`` replicates (0: none) carry its uncertainty."""
+    range is positive). Its uncertainty: ``bootstrap`` replicates (0: none), over the
+    shooters with ``method="bootstrap"``, or as many posterior draws of (mean, cov) with
+    ``method="bayes"`` (emcee)."""
     names = tuple(names)
     est = float_array("estimates", estimates, 2)
     cov = float_array("covs", covs, 3)
@@ -79,24 +85,93 @@ def population_from_estimates(names: Sequence[str], estimates: Any, covs: Any, *
     if m <= k:
         warnings.warn(f"{m} shooters for {k} fields: the covariance has rank at most {m - 1}; fit more shooters or "
                       "fewer fields", PopulationWarning, stacklevel=2)
-    reps = []
-    rng = np.random.default_rng(seed)
-    for _ in range(integer("bootstrap", bootstrap, low=0)):
-        pick = rng.integers(0, m, m)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            mu, cv, _ = _moments(z[pick], zc[pick])
-        reps.append((mu, cv))
+    count = integer("bootstrap", bootstrap, low=0)
+    if method == "bayes":
+        reps = _posterior(z, zc, mean, between, count, seed)
+    elif method == "bootstrap":
+        reps = []
+        rng = np.random.default_rng(seed)
+        for _ in range(count):
+            pick = rng.integers(0, m, m)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mu, cv, _ = _moments(z[pick], zc[pick])
+            reps.append((mu, cv))
+    else:
+        raise InputError(f"`method` must be 'bootstrap' or 'bayes', got {method!r}")
     return Gaussian(names, mean, between, log, tuple(reps))
 
 
+def _cholesky_of(theta: np.ndarray, k: int) -> np.ndarray:
+    """The lower-triangular factor whose diagonal is exp of the first k entries."""
+    low = np.zeros((k, k))
+    low[np.diag_indices(k)] = np.exp(theta[:k])
+    low[np.tril_indices(k, -1)] = theta[k:]
+    return low
+
+
+def _posterior(z: np.ndarray, zc: np.ndarray, mean: np.ndarray, between: np.ndarray, draws: int,
+               seed: Any) -> list:
+    """``draws`` posterior samples of (mu, Sigma) of the hierarchical normal model, by emcee."""
+    from ..util.extras import install_hint
+
+    try:
+        import emcee
+    except ImportError:
+        raise ImportError(f"a Bayesian population needs emcee: {install_hint('bayes')}") from None
+    m, k = z.shape
+    if draws < 1:
+        raise InputError("`bootstrap` (the posterior draws with method='bayes') must be >= 1")
+
+    tril = np.tril_indices(k, -1)
+
+    def log_post(ps: np.ndarray) -> np.ndarray:
+        """The log posterior of each walker's (mu, log diag L, L's lower entries): all
+        walkers and shooters at once (batched Cholesky)."""
+        out = np.full(ps.shape[0], -np.inf)
+        ok = np.isfinite(ps).all(axis=1) & (ps[:, k:2 * k] < 20).all(axis=1)
+        p = ps[ok]
+        low = np.zeros((p.shape[0], k, k))
+        low[:, np.arange(k), np.arange(k)] = np.exp(p[:, k:2 * k])
+        low[:, tril[0], tril[1]] = p[:, 2 * k:]
+        c = (low @ np.swapaxes(low, 1, 2))[:, None] + zc[None]  # (walkers, m, k, k)
+        chol = np.linalg.cholesky(c)
+        r = np.linalg.solve(chol, (z[None] - p[:, None, :k])[..., None])[..., 0]
+        logdet = np.log(np.diagonal(chol, axis1=2, axis2=3)).sum(axis=(1, 2))
+        out[ok] = -0.5 * (r ** 2).sum(axis=(1, 2)) - logdet
+        return out
+
+    # Start about the two-stage estimate (its zero directions at a small spread).
+    w, v = np.linalg.eigh(between)
+    floor = 1e-4 * max(float(np.diag(zc.mean(axis=0)).max()), 1e-12)
+    start_low = np.linalg.cholesky((v * np.maximum(w, floor)) @ v.T)
+    p0 = np.concatenate([mean, np.log(np.diag(start_low)), start_low[np.tril_indices(k, -1)]])
+    ndim = p0.size
+    walkers = max(4 * ndim, 32)
+    rng = np.random.default_rng(seed)
+    start = p0 + 1e-3 * rng.standard_normal((walkers, ndim))
+    sampler = emcee.EnsembleSampler(walkers, ndim, log_post, vectorize=True)
+    sampler.random_state = np.random.RandomState(int(rng.integers(2 ** 31))).get_state()  # reproducible
+    burn, thin = 500, 10
+    steps = burn + thin * max(1, -(-draws // walkers))
+    sampler.run_mcmc(start, steps, progress=False)
+    chain = sampler.get_chain(discard=burn, thin=thin, flat=True)[:draws]
+    out = []
+    for p in chain:
+        low = _cholesky_of(p[k:], k)
+        out.append((p[:k].copy(), low @ low.T))
+    return out
+
+
 def population_from_fits(fits: Sequence[Any], names: Optional[Sequence[str]] = None, *,
-                         log: Optional[Sequence[bool]] = None, bootstrap: int = 200, seed: Any = 0) -> Gaussian:
+                         log: Optional[Sequence[bool]] = None, bootstrap: int = 200, seed: Any = 0,
+                         method: str = "bootstrap") -> Gaussian:
     """The population of the shooters fitted by ``fits``
     (:class:`~shoulderfire.analyses.calibration.CalibrationResult`, one per shooter):
     a :class:`~shoulderfire.inputs.population.Gaussian` of ``names`` (default: the fields
     every fit fitted, the offsets left out) by the two-stage estimate, with ``bootstrap``
-    replicates over the shooters (its own uncertainty; 0 for none)."""
+    replicates of its own uncertainty (0 for none): over the shooters, or with
+    ``method="bayes"`` posterior draws of the hierarchical model (emcee)."""
     fits = list(fits)
     if len(fits) < 2:
         raise InputError(f"a population needs two or more fitted shooters, got {len(fits)}")
@@ -113,4 +188,4 @@ def population_from_fits(fits: Sequence[Any], names: Optional[Sequence[str]] = N
     est = np.array([[f.values[n] for n in names] for f in fits])
     covs = np.array([f.cov[np.ix_([f.names.index(n) for n in names], [f.names.index(n) for n in names])]
                      for f in fits])
-    return population_from_estimates(names, est, covs, log=log, bootstrap=bootstrap, seed=seed)
+    return population_from_estimates(names, est, covs, log=log, bootstrap=bootstrap, seed=seed, method=method)

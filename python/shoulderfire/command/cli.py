@@ -381,12 +381,13 @@ def cmd_population(args: argparse.Namespace) -> int:
                          "shooter")
     names, est, covs = fit_estimates(args.fits, options.names_arg(args.names) if args.names else None)
     pop = population_from_estimates(names, est, covs, bootstrap=200 if args.bootstrap is None else args.bootstrap,
-                                    seed=0 if args.seed is None else args.seed)
+                                    seed=0 if args.seed is None else args.seed, method=args.method or "bootstrap")
     if args.out:
         pop.save(args.out)
     corr = pop.corr
+    kind = "posterior draws (emcee)" if args.method == "bayes" else "bootstrap replicates"
     lines = [f"Population of {len(args.fits)} fitted shooters (two-stage: each fit's own noise removed; "
-             f"{len(pop.replicates)} bootstrap replicates)", "", "  " + pop.describe(), "", "  correlations:"]
+             f"{len(pop.replicates)} {kind})", "", "  " + pop.describe(), "", "  correlations:"]
     lines += ["  " + f"{n:<10}" + "".join(f"{corr[i, j]:>8.2f}" for j in range(len(names)))
               for i, n in enumerate(names)]
     if args.out:

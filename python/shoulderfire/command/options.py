@@ -358,7 +358,11 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
         Opt("fits", "the fits, one per shooter (calibrate --json result files)", str, kind="positionals",
             metavar="FIT.json", in_file=False),
         Opt("names", "the fields of the population (default: those every fit fitted)", names_arg, in_file=False),
-        Opt("bootstrap", "bootstrap replicates over the shooters (0: none)", int, 200, in_file=False),
+        Opt("bootstrap", "replicates of the population's uncertainty: bootstrap resamples over the shooters, or "
+            "posterior draws with --method bayes (0: none)", int, 200, in_file=False),
+        Opt("method", "the population's uncertainty: a bootstrap over the shooters, or the posterior of the "
+            "hierarchical normal model by emcee (needs the bayes extra)", str, "bootstrap",
+            choices=("bootstrap", "bayes"), in_file=False),
         Opt("seed", "seed of the bootstrap", int, 0, in_file=False),
         Opt("out", "write the population to this file (JSON; montecarlo --population reads it)", str,
             metavar="FILE.json", in_file=False))),
