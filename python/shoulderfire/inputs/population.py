@@ -99,7 +99,7 @@ class Independent(Population):
 
     dists: Mapping[str, Any]
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not isinstance(self.dists, Mapping) or not self.dists:
             raise InputError("`dists` must be a non-empty mapping of field name -> distribution")
         object.__setattr__(self, "dists", {str(k): distribution(v, str(k)) for k, v in self.dists.items()})
@@ -142,7 +142,7 @@ class Gaussian(Population):
     log: Tuple[bool, ...] = ()
     replicates: Tuple[Tuple[np.ndarray, np.ndarray], ...] = field(default=(), repr=False, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         names = _names(self.names, "names")
         k = len(names)
         mean = float_array("mean", self.mean, 1)
@@ -230,7 +230,7 @@ class Empirical(Population):
     names: Tuple[str, ...]
     rows: np.ndarray
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         names = _names(self.names, "names")
         rows = float_array("rows", self.rows, 2)
         if rows.ndim != 2 or rows.shape[1] != len(names) or rows.shape[0] < 1:
@@ -262,7 +262,7 @@ class Mixture(Population):
     weights: Sequence[float]
     base: Mapping[str, float] = field(default_factory=dict, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         comps = tuple(self.components)
         if len(comps) < 1 or not all(isinstance(c, Population) for c in comps):
             raise InputTypeError("`components` must be one or more Population objects")
