@@ -421,6 +421,8 @@ class MonteCarloResult(ShortRepr):
         summarised registry output, per shooter (``keep="all"``).
     seed_entropy : int
         Pass as ``seed`` to reproduce the run.
+    population : shoulderfire.inputs.population.Population
+        What the shooters were drawn from (``dists`` are its marginals when independent).
     """
 
     n: int
@@ -440,7 +442,7 @@ class MonteCarloResult(ShortRepr):
     @property
     def dists(self) -> Dict[str, Distribution]:
         """The marginals of an independent population (empty for a joint one: see
-        :attr:`population`)."""
+        ``population``)."""
         return dict(self.population.dists) if isinstance(self.population, Independent) else {}
 
     def _repr_items(self) -> list:

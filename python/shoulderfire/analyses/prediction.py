@@ -8,6 +8,7 @@ mean and covariance (its bootstrap replicates).
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Any, Dict, Optional
 
@@ -16,7 +17,7 @@ import numpy as np
 from ..metrics.outputs import At
 from ..metrics.outputs import get as get_output
 from ..util._repr import ShortRepr
-from ..util.errors import InputError
+from ..util.errors import InputError, ParameterWarning
 from ..util.validation import integer, real
 from .doe import evaluate
 
@@ -44,6 +45,9 @@ class Band(ShortRepr):
     high: float
     level: float
     draws: np.ndarray
+    #: Shooters left out of a population statistic because their solve failed (over all
+    #: replicates; a delayed aim loop unstable for a soft shooter, say).
+    n_failed: int = 0
 
     def _repr_items(self) -> list:
         return [("value", f"{self.value:.6g} {self.unit}"),
@@ -51,7 +55,7 @@ class Band(ShortRepr):
 
     def to_dict(self) -> Dict[str, Any]:
         return {"output": self.output, "unit": self.unit, "value": self.value, "low": self.low, "high": self.high,
-                "level": self.level, "n": int(self.draws.size)}
+                "level": self.level, "n": int(self.draws.size), "n_failed": self.n_failed}
 
 
 def band_of(output: str, value: float, draws: np.ndarray, level: float) -> Band:
@@ -147,12 +151,15 @@ def population_band(population: Any, output: str = "climb_last", params: Any = N
     batch = evaluate({nm: x[:, j] for j, nm in enumerate(population.names)}, params, burst, threads=threads,
                      **solve_kw)
     values = batch.output(output, at).reshape(len(pops), n)
-    stats = np.array([fn(v) for v in values])
-    return _named(band_of(output, stats[0], stats[1:], level), stat)
-
-
-def _named(band: Band, stat: str) -> Band:
-    """The band of a population statistic says which (the unit is the output's)."""
+    ok = batch.success.reshape(len(pops), n) & np.isfinite(values)
+    if (ok.sum(axis=1) < 2).any():
+        raise InputError(f"fewer than two of the {n} shooters of a replicate solved: no {stat} of {output}")
+    stats = np.array([fn(v[good]) for v, good in zip(values, ok)])
+    failed = int((~ok).sum())
+    if failed:
+        warnings.warn(f"{failed} of the {ok.size} shooters drawn (over {len(pops)} replicates) did not solve or "
+                      f"have no {output}; each replicate's {stat} is of those that did", ParameterWarning,
+                      stacklevel=2)
     from dataclasses import replace
 
-    return replace(band, output=f"{stat} of {band.output}")
+    return replace(band_of(output, stats[0], stats[1:], level), output=f"{stat} of {output}", n_failed=failed)

@@ -225,6 +225,8 @@ class GlobalResult(ShortRepr):
         Solves (model evaluations) used.
     n_failed : int
         Failed solves; the analysis refuses to run when any failed.
+    population : str or None
+        The population the inputs were drawn from, in words (None: uniform ranges).
     """
 
     method: str
@@ -238,8 +240,7 @@ class GlobalResult(ShortRepr):
     S2_conf: Optional[np.ndarray] = None
     samples: Optional[np.ndarray] = field(default=None, repr=False)
     outputs: Optional[np.ndarray] = field(default=None, repr=False)
-    #: The population the inputs were drawn from (None: uniform ranges).
-    population: Optional[str] = None
+    population: Optional[str] = field(default=None)
 
     def display(self) -> Tuple[str, float]:
         """The unit the indices are shown in and its scale: Sobol indices are fractions of

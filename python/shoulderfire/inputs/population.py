@@ -70,7 +70,8 @@ class Population(abc.ABC):
     def quantile_box(self, q: float = 1e-3, n: int = 4096) -> Dict[str, Tuple[float, float]]:
         """Each field's (q, 1 - q) quantiles, from ``n`` fixed draws (for the plausible check)."""
         x = self.draw(np.random.default_rng(12345).random((n, self.width)))
-        lo, hi = np.quantile(x, [q, 1 - q], axis=0)
+        with np.errstate(invalid="ignore"):  # a field at inf (no torque limit): inf - inf in the interpolation
+            lo, hi = np.quantile(x, [q, 1 - q], axis=0)
         return {nm: (float(a), float(b)) for nm, a, b in zip(self.names, lo, hi)}
 
     def save(self, path: Any) -> None:
