@@ -149,3 +149,22 @@ def test_a_planar_card_says_its_group_is_vertical_only():
     pts = at_range(Engagement(target=STANDING, budget=BUDGET), res.launch_angles[None], res.launch_angles_h[None],
                    [915.0], [100.0, 300.0])[1][:, 0]
     np.testing.assert_allclose(planar.columns["extreme_spread"], np.ptp(pts[..., 1], axis=1), rtol=1e-6)
+
+
+def test_a_joint_populations_card_averages_the_shooters_it_draws():
+    """A correlated population (a Gaussian in log space) and a table of shooters: the card
+    is the mean of the drawn shooters' own cards."""
+    from shoulderfire.inputs.population import Empirical, Gaussian
+
+    gauss = Gaussian(("K2", "C2"), np.log([55.0, 65.0]), [[0.04, -0.03], [-0.03, 0.04]], (True, True))
+    table = Empirical(("K1", "K2"), [[1800.0, 50.0], [2400.0, 70.0]])
+    for pop_in in (gauss, table):
+        card = range_card(burst=sf.Burst(rounds=3), ranges=[200.0, 400.0], target=STANDING, budget=BUDGET,
+                          dists=pop_in, n=5, seed=2, progress=False)
+        mc = montecarlo.run(burst=sf.Burst(rounds=3), dists=pop_in, n=5, seed=2, keep="all", outputs=(),
+                            progress=False)
+        singles = [range_card(sf.Params(**{k: mc.samples[k][i] for k in pop_in.names}), sf.Burst(rounds=3),
+                              ranges=[200.0, 400.0], target=STANDING, budget=BUDGET) for i in range(5)]
+        for key in ("first", "expected", "any"):
+            np.testing.assert_allclose(card.columns[key], np.mean([c.columns[key] for c in singles], axis=0),
+                                       rtol=1e-9)
