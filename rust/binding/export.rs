@@ -12,7 +12,10 @@ pub(super) fn status_message(status: Status, t_reached: f64) -> String {
 
 /// Put the result columns of `s` (solves of a model with `dof` coordinates and `n_state`
 /// state values) into the dict, as the schema ([`RESULTS`]) names them; the shot
-/// columns come from `shots` (rows x `shape` x [`shot_values`], h before v).
+/// columns come from `shots` (rows x `shape` x [`shot_values`], h before v). One solve
+/// (`shape` without a row axis, a single summary) gets Python scalars for its scalar
+/// columns and one-dimensional arrays for its state and shots: a single call's result
+/// is built without an array per number.
 pub(super) fn result_dict<'py>(
     py: Python<'py>,
     d: &Bound<'py, PyDict>,
@@ -22,18 +25,26 @@ pub(super) fn result_dict<'py>(
     shape: &[usize],
 ) -> PyResult<()> {
     let w = shot_values(dof);
+    let one = shape.len() == 1 && s.len() == 1;
     for c in columns(dof) {
         match c.source {
+            Source::Real(get) if one => d.set_item(c.name, get(&s[0]))?,
             Source::Real(get) => d.set_item(c.name, s.iter().map(get).collect::<Vec<f64>>().into_pyarray(py))?,
+            Source::Count(get) if one => d.set_item(c.name, get(&s[0].stats))?,
             Source::Count(get) => {
                 d.set_item(c.name, s.iter().map(|r| get(&r.stats)).collect::<Vec<u64>>().into_pyarray(py))?
             }
+            Source::Status if one => d.set_item(c.name, s[0].status as i8)?,
             Source::Status => {
                 d.set_item(c.name, s.iter().map(|r| r.status as i8).collect::<Vec<i8>>().into_pyarray(py))?
             }
             Source::State => {
                 let y: Vec<f64> = s.iter().flat_map(|r| r.y_end[..n_state].iter().copied()).collect();
-                d.set_item(c.name, y.into_pyarray(py).reshape([s.len(), n_state])?)?
+                if one {
+                    d.set_item(c.name, y.into_pyarray(py))?
+                } else {
+                    d.set_item(c.name, y.into_pyarray(py).reshape([s.len(), n_state])?)?
+                }
             }
             Source::Shot(k) => {
                 let at = shot_value_index(dof, k);

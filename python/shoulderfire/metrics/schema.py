@@ -4,9 +4,10 @@ exports it (``_core.RESULTS``), so that a new output is named once. The result o
 engine fields from here, tables and frames their columns, and the docs their units."""
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, Iterator, Mapping
+from typing import Any, Dict, Iterator, Mapping, Tuple
 
 import numpy as np
 
@@ -46,14 +47,27 @@ def scalars(model: str) -> Iterator[Column]:
     return (c for c in columns(model) if c.kind in ("real", "count", "status"))
 
 
+@functools.lru_cache(maxsize=None)
+def _one_solve_plan(model: str) -> Tuple[Tuple[Tuple[str, Any], ...], Tuple[str, ...], Tuple[str, ...]]:
+    """What :func:`one_solve` does for ``model``, worked out once: each column with its
+    converter (None for a shot column, kept as it is), and the yaw-only scalar and shot
+    columns a planar solve fills with zeros."""
+    convert = {"real": float, "count": int, "status": int, "state": np.asarray, "shot": None}
+    plan = tuple((c.name, convert[c.kind]) for c in columns(model))
+    zeros = tuple(c for c in yaw_only()) if model != "spatial" else ()
+    return (plan, tuple(c.name for c in zeros if c.kind != "shot"), tuple(c.name for c in zeros if c.kind == "shot"))
+
+
 def one_solve(out: Mapping[str, Any], model: str) -> Dict[str, Any]:
-    """The engine fields of one solve from the core's dict: Python floats and ints for
-    its scalars, arrays for the rest."""
-    convert: Dict[str, Callable[[Any], Any]] = {"real": float, "count": int, "status": int, "state": np.asarray}
-    fields = {c.name: out[c.name] if c.kind == "shot" else convert[c.kind](out[c.name][0]) for c in columns(model)}
-    if model != "spatial":  # the planar model's yaw outputs: zeros, so that every field is always set
+    """The engine fields of one solve from the core's dict of one solve (its scalars
+    Python numbers, its state and shots one-dimensional arrays): Python floats and ints
+    for the scalars, arrays for the rest."""
+    plan, zero_reals, zero_shots = _one_solve_plan(model)
+    fields = {name: out[name] if conv is None else conv(out[name]) for name, conv in plan}
+    if zero_shots or zero_reals:  # the planar model's yaw outputs: zeros, so that every field is always set
         shots = np.shape(fields["shot_angles"])
-        fields.update({c.name: np.zeros(shots) if c.kind == "shot" else 0.0 for c in yaw_only()})
+        fields.update({name: np.zeros(shots) for name in zero_shots})
+        fields.update(dict.fromkeys(zero_reals, 0.0))
     return fields
 
 

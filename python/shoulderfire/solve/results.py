@@ -3,6 +3,7 @@
 (:mod:`shoulderfire.metrics.schema`); what they derive (loads, impacts, reports) is here."""
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 from dataclasses import dataclass
@@ -165,6 +166,20 @@ class SimulationResult(ShortRepr):
     t_end: float = 0.3
     method: str = "dopri5"
     cycle: Any = None
+
+    @classmethod
+    def of_fields(cls, fields: Dict[str, Any]) -> "SimulationResult":
+        """The result of the solver's own, already checked fields: the same object as
+        ``SimulationResult(**fields)`` without the frozen dataclass's ``__init__``, which
+        sets its 35 fields one by one through ``object.__setattr__`` (a fifth of a single
+        call's Python time). Every field without a default must be given."""
+        missing = _REQUIRED.difference(fields)
+        if missing:
+            raise TypeError(f"SimulationResult.of_fields: missing {sorted(missing)}")
+        obj = object.__new__(cls)
+        obj.__dict__.update(_DEFAULTS)
+        obj.__dict__.update(fields)
+        return obj
 
     @property
     def model(self) -> str:
@@ -488,6 +503,12 @@ class SimulationResult(ShortRepr):
         from ..plots.plotting import plot_track
 
         return plot_track(self, range_m, ax=ax, **kw)
+
+
+#: SimulationResult's fields: those of_fields must be given, and the defaults of the rest.
+_REQUIRED = frozenset(f.name for f in dataclasses.fields(SimulationResult)
+                      if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING)
+_DEFAULTS = {f.name: f.default for f in dataclasses.fields(SimulationResult) if f.default is not dataclasses.MISSING}
 
 
 @dataclass(frozen=True, repr=False)

@@ -1,6 +1,8 @@
 """Solving the model: one trajectory (`simulate`) or many in parallel (`simulate_batch`)."""
 from __future__ import annotations
 
+import functools
+import math
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -35,7 +37,10 @@ def default_t_end(burst: Burst, rate_rpm: Any = None) -> float:
     one period past the last shot's start (for per-row rates, the slowest row's). The
     paper's 3 rounds at 600 rpm give its 0.3 s. Rates that are not finite and > 0 are
     left out (the core refuses those rows, naming them)."""
-    rates = np.asarray(burst.rate_rpm if rate_rpm is None else rate_rpm, dtype=np.float64)
+    rate = burst.rate_rpm if rate_rpm is None else rate_rpm
+    if type(rate) is float and 0.0 < rate < math.inf:  # one burst's rate: no arrays (a single call's cost)
+        return _core.t_end_after(burst.rounds, rate)
+    rates = np.asarray(rate, dtype=np.float64)
     valid = rates[np.isfinite(rates) & (rates > 0)]
     return _core.t_end_after(burst.rounds, float(valid.min() if valid.size else burst.rate_rpm))
 
@@ -49,6 +54,18 @@ def _solver_options(t_end: Any, rtol: Any, atol: Any, gravity: Any, max_steps: A
     is a keyword here and in the two signatures."""
     if t_end is None:
         t_end = default_t_end(burst, rate_rpm)
+    key = (t_end, rtol, atol, gravity, max_steps, method)
+    if all(type(v) in (float, int, str) for v in key):  # a loop's calls share one checked options object
+        return _options_of(key)
+    return _options_of.__wrapped__(key)
+
+
+@functools.lru_cache(maxsize=64, typed=True)  # typed: 100000.0 is no max_steps, even after 100000
+def _options_of(key: Tuple[Any, ...]) -> _core.SolverOptions:
+    """The checked options of ``key`` (t_end, rtol, atol, gravity, max_steps, method);
+    cached for plain values, whose checks and domain (the core's) give the same answer
+    every time (an error is raised, never cached)."""
+    t_end, rtol, atol, gravity, max_steps, method = key
     return _core.SolverOptions(t_end=real("t_end", t_end), rtol=real("rtol", rtol), atol=real("atol", atol),
                                max_steps=integer("max_steps", max_steps),
                                gravity=choice("gravity", gravity, GRAVITY_MODES),
@@ -122,9 +139,9 @@ def simulate(params: Optional[Params] = None, burst: Optional[Burst] = None, *, 
     unstable = bool(_unstable_rows(params, 1)[0])
     out = _core.simulate_one(params._row, burst._core, options, _t_eval_array(t_eval), params.MODEL)
     fields, flagged = _one_solve_fields(out, params.MODEL, unstable)
-    message = Status.CLOSED_LOOP_UNSTABLE.message if flagged else out["message"]
-    return SimulationResult(t=out["t"], y=out["y"].T, message=message, params=params, burst=burst,
-                            gravity=gravity, t_end=options.t_end, method=method, **fields)
+    fields.update(t=out["t"], y=out["y"].T, message=Status.CLOSED_LOOP_UNSTABLE.message if flagged else out["message"],
+                  params=params, burst=burst, gravity=gravity, t_end=options.t_end, method=method)
+    return SimulationResult.of_fields(fields)
 
 
 def _one_solve_fields(out: Mapping[str, Any], model: str, unstable: bool) -> Tuple[Dict[str, Any], bool]:
@@ -155,8 +172,7 @@ def _simulate_cycling(params: Params, burst: Burst, t_end: Any, t_eval: Any, sol
     out, cycle = solve_cycles(params._row[None, :], params.MODEL, burst, None, group.row[None, :], options, t_arr,
                               None, 0)
     unstable = bool(_unstable_rows(params, 1)[0])
-    shots = {c.name for c in schema.RESULTS.values() if c.kind == "shot"}
-    fields, _ = _one_solve_fields({k: (v[0] if k in shots else v) for k, v in out.items()}, params.MODEL, unstable)
+    fields, _ = _one_solve_fields({k: v[0] for k, v in out.items() if k in schema.RESULTS}, params.MODEL, unstable)
     keep = t_arr <= fields["t_reached"] if fields["status"] == Status.SUCCESS else np.ones(t_arr.shape, bool)
     y = out["samples"][0][keep].T
     return SimulationResult(t=t_arr[keep], y=y, message=fields["status"].message, params=params, burst=burst,
@@ -181,7 +197,7 @@ def _axial_impulses(template: Burst, rows: Optional[np.ndarray]) -> Any:
 def _check_yaw_inputs(model: str, kappa_h: Any) -> None:
     """An input that acts only on the yaw is refused in the planar model, which has no yaw
     to act on (it would be ignored): today the device's sideways jet ``kappa_h``."""
-    if model != "spatial" and np.any(np.asarray(kappa_h) != 0.0):
+    if model != "spatial" and (kappa_h != 0.0 if type(kappa_h) is float else np.any(np.asarray(kappa_h) != 0.0)):
         raise InputError("`kappa_h` (the device's jet thrown right) acts on the yaw, which the planar model does "
                          "not have: solve with model=\"spatial\" (--model spatial), or leave kappa_h at 0",
                          field="kappa_h")
