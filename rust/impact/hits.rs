@@ -100,11 +100,12 @@ impl HitProblem<'_> {
         let (sh, sv) = (self.shot_sd[2 * row], self.shot_sd[2 * row + 1]);
         let (zh, wh) = (&self.nodes_h[row * nh..(row + 1) * nh], &self.weights_h[row * nh..(row + 1) * nh]);
         let (zv, wv) = (&self.nodes_v[row * nv..(row + 1) * nv], &self.weights_v[row * nv..(row + 1) * nv]);
-        // The per-axis factors, node-major so that a node pair reads two contiguous runs:
-        // a[(node_h, shot, part)], b[(node_v, shot, part)].
+        // The per-axis factors: a[(node_h, shot, part)], and b[(shot, part, node_v)] with the
+        // v nodes contiguous, so that for one h node every shot's probability, and the
+        // counts' recursion, run over all v nodes at once (loops LLVM vectorises).
         let km = k * parts;
         let mut a = vec![0.0; nh * km];
-        let mut b = vec![0.0; nv * km];
+        let mut b = vec![0.0; km * nv];
         for s in 0..k {
             let (mh, mv) = (means[2 * s], means[2 * s + 1]);
             for m in 0..parts {
@@ -113,43 +114,56 @@ impl HitProblem<'_> {
                     let c = mh + zh[i];
                     a[i * km + s * parts + m] = interval(r[0] - c, r[1] - c, sh);
                 }
-                for j in 0..nv {
+                let bsm = &mut b[(s * parts + m) * nv..(s * parts + m + 1) * nv];
+                for (j, x) in bsm.iter_mut().enumerate() {
                     let c = mv + zv[j];
-                    b[j * km + s * parts + m] = interval(r[2] - c, r[3] - c, sv);
+                    *x = interval(r[2] - c, r[3] - c, sv);
                 }
             }
         }
         out.iter_mut().for_each(|x| *x = 0.0);
-        let mut d = vec![0.0; k + 1];
+        // d[(count, node_v)]: P(count hits so far) at each v node of this h node.
+        let mut d = vec![0.0; (k + 1) * nv];
+        let mut p = vec![0.0; nv];
         for i in 0..nh {
+            // The v nodes this h node pairs with at a weight that matters; a pair this light
+            // moves no probability by more than its weight (p <= 1). Pairs inside the span
+            // that are lighter are solved but not added, as if skipped.
+            let Some(lo) = (0..nv).find(|&j| wh[i] * wv[j] >= NEGLIGIBLE_WEIGHT) else { continue };
+            let hi = (lo..nv).rev().find(|&j| wh[i] * wv[j] >= NEGLIGIBLE_WEIGHT).unwrap_or(lo) + 1;
+            let span = hi - lo;
             let ai = &a[i * km..(i + 1) * km];
-            for j in 0..nv {
+            let p = &mut p[..span];
+            d.iter_mut().for_each(|x| *x = 0.0);
+            d[lo..hi].iter_mut().for_each(|x| *x = 1.0);
+            for s in 0..k {
+                // p_s over the v nodes: sum_m a_m b_m, in the order of the parts.
+                let b0 = &b[(s * parts) * nv + lo..(s * parts) * nv + hi];
+                p.iter_mut().zip(b0).for_each(|(x, y)| *x = ai[s * parts] * y);
+                for m in 1..parts {
+                    let bm = &b[(s * parts + m) * nv + lo..(s * parts + m) * nv + hi];
+                    let am = ai[s * parts + m];
+                    p.iter_mut().zip(bm).for_each(|(x, y)| *x += am * y);
+                }
+                p.iter_mut().for_each(|x| *x = x.clamp(0.0, 1.0));
+                // Add shot s: P(c) <- P(c) (1 - p) + P(c - 1) p, counts above s + 1 still 0.
+                // (p = 0 leaves the counts exactly as they are: d (1 - 0) + d' 0 = d.)
+                for c in (1..=s + 1).rev() {
+                    let (below, here) = d.split_at_mut(c * nv);
+                    let prev = &below[(c - 1) * nv + lo..(c - 1) * nv + hi];
+                    here[lo..hi].iter_mut().zip(prev).zip(p.iter()).for_each(|((x, y), q)| {
+                        *x = *x * (1.0 - q) + y * q;
+                    });
+                }
+                d[lo..hi].iter_mut().zip(p.iter()).for_each(|(x, q)| *x *= 1.0 - q);
+            }
+            for j in lo..hi {
                 let w = wh[i] * wv[j];
-                // A node pair this light moves no probability by more than its weight (p <= 1).
                 if w < NEGLIGIBLE_WEIGHT {
                     continue;
                 }
-                let bj = &b[j * km..(j + 1) * km];
-                d.iter_mut().for_each(|x| *x = 0.0);
-                d[0] = 1.0;
-                for s in 0..k {
-                    let p: f64 = ai[s * parts..(s + 1) * parts]
-                        .iter()
-                        .zip(&bj[s * parts..(s + 1) * parts])
-                        .map(|(x, y)| x * y)
-                        .sum();
-                    let p = p.clamp(0.0, 1.0);
-                    if p == 0.0 {
-                        continue; // a shot that cannot hit here leaves the counts as they are
-                    }
-                    // Add shot s: P(c) <- P(c) (1 - p) + P(c - 1) p, counts above s + 1 still 0.
-                    for c in (1..=s + 1).rev() {
-                        d[c] = d[c] * (1.0 - p) + d[c - 1] * p;
-                    }
-                    d[0] *= 1.0 - p;
-                }
-                for (o, x) in out.iter_mut().zip(&d) {
-                    *o += w * x;
+                for (c, o) in out.iter_mut().enumerate() {
+                    *o += w * d[c * nv + j];
                 }
             }
         }
@@ -190,6 +204,61 @@ mod tests {
         }
         // Phi from erfc against a known value: Phi(1) = 0.841344746068543.
         assert!((interval(f64::NEG_INFINITY, 1.0, 1.0) - 0.841_344_746_068_543).abs() < 1e-15);
+    }
+
+    /// Several parts, shots and nodes, some pairs negligible: the kernel's vectorised sweep
+    /// over the v nodes against the plain double sum over node pairs, written out (the
+    /// same operations in the same order, so to the bit).
+    #[test]
+    fn the_node_sweep_is_the_plain_sum_over_node_pairs() {
+        let (rounds, nh, nv) = (4, 5, 7);
+        let means: Vec<f64> = (0..rounds * 2).map(|i| 0.05 * (i as f64) - 0.1).collect();
+        let zh: Vec<f64> = (0..nh).map(|i| 0.1 * (i as f64 - 2.0)).collect();
+        let zv: Vec<f64> = (0..nv).map(|j| 0.08 * (j as f64 - 3.0)).collect();
+        let wh = [1e-20, 0.2, 0.5, 0.3, 1e-3];
+        let wv = [1e-19, 1e-3, 0.2, 0.4, 0.2, 0.1, 1e-18];
+        let rects = [-0.2, 0.2, -0.8, -0.04, -0.25, 0.25, -0.04, 0.62, -0.11, 0.11, 0.62, 0.88];
+        let p = HitProblem {
+            means: &means,
+            shot_sd: &[0.15, 0.2],
+            nodes_h: &zh,
+            weights_h: &wh,
+            nodes_v: &zv,
+            weights_v: &wv,
+            rects: &rects,
+            rows: 1,
+            rounds,
+        };
+        let mut out = vec![0.0; rounds + 1];
+        p.distribution(&mut out).unwrap();
+        let mut want = vec![0.0; rounds + 1];
+        for i in 0..nh {
+            for j in 0..nv {
+                let w = wh[i] * wv[j];
+                if w < NEGLIGIBLE_WEIGHT {
+                    continue;
+                }
+                let mut d = vec![0.0; rounds + 1];
+                d[0] = 1.0;
+                for s in 0..rounds {
+                    let (ch, cv) = (means[2 * s] + zh[i], means[2 * s + 1] + zv[j]);
+                    let mut q = 0.0;
+                    for r in rects.chunks(4) {
+                        q += interval(r[0] - ch, r[1] - ch, 0.15) * interval(r[2] - cv, r[3] - cv, 0.2);
+                    }
+                    let q: f64 = q.clamp(0.0, 1.0);
+                    for c in (1..=s + 1).rev() {
+                        d[c] = d[c] * (1.0 - q) + d[c - 1] * q;
+                    }
+                    d[0] *= 1.0 - q;
+                }
+                for c in 0..=rounds {
+                    want[c] += w * d[c];
+                }
+            }
+        }
+        assert_eq!(out, want);
+        assert!((out.iter().sum::<f64>() - wh.iter().sum::<f64>() * wv.iter().sum::<f64>()).abs() < 1e-12);
     }
 
     #[test]
