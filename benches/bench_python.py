@@ -137,8 +137,10 @@ def main(argv=None) -> int:
     p, b = sf.Params(), sf.Burst()
     for _ in range(200):
         sf.simulate(p, b)
-    lat = timed(lambda: [sf.simulate(p, b) for _ in range(1000)], 7) / 1000
-    row("single simulate() call", lat * 1e6, "us", "median of 7 x 1000")
+    lat = timed(lambda: [sf.simulate(p, b) for _ in range(1000)], 9) / 1000
+    row("single simulate() call", lat * 1e6, "us", "median of 9 x 1000")
+    share = 1.0 / batch_rate(10 ** 4, threads=1)
+    row("single call / one row of a 1-thread batch", lat / share, "x", f"the row {share * 1e6:.1f} us")
 
     # Scaling with N (2 threads).
     sizes = [10 ** k for k in range(3, int(math.log10(top)) + 1)]

@@ -37,6 +37,11 @@ def test_a_fit_result_replays_the_fit_and_gives_simulate_the_fitted_shooter(reco
     s = json.loads(sim.read_text())
     assert s["inputs"]["params"]["K2"] == a["values"]["K2"] and s["inputs"]["burst"]["rounds"] == 5
     assert s["inputs"]["solver"]["t_end"] != a["t_end"]  # the burst's own, not the record's length
+    # compare takes a fit's result file as a case: the fitted shooter too.
+    cmp = tmp_path / "c.json"
+    assert main(["compare", str(fit), str(fit), "--outputs", "climb_last", "--json", str(cmp)]) == 0
+    case = json.loads(cmp.read_text())["inputs_of_cases"][0]
+    assert case["params"]["K2"] == a["values"]["K2"] and "calibrate" not in case
     direct = sf.simulate(sf.Params(**{k: float(v) for k, v in a["fitted"]["params"].items() if k != "model"}),
                          sf.Burst(rounds=5))
     assert s["climb_last_mrad"] == pytest.approx(1e3 * direct.climb_last, rel=1e-12)

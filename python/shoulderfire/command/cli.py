@@ -433,7 +433,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         names = [s if stems.count(s) == 1 else f"{s} ({i + 1})" for i, s in enumerate(stems)]
         case_tables = []
         for path in files:
-            case_tables.append(config.load(path))
+            case_tables.append(config.load(path, args.command))  # a fit result: its fitted shooter
     cases: List[Any] = []
     scenarios: List[Scenario] = []
     for i, (name, tables) in enumerate(zip(names, case_tables)):
