@@ -27,10 +27,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("n", nargs="?", type=int, default=100_000)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--wind-sd", type=float, default=0.0, help="crosswind sd (m/s); issue 38's setting: 1")
+    ap.add_argument("--v0-sd", type=float, default=0.0, help="muzzle velocity sd (m/s); issue 38's setting: 8")
     args = ap.parse_args()
     burst = sf.Burst(rounds=5)
     target = sf.Target.named("standing", dispersion_mrad=1.0)
-    budget = ErrorBudget(aim_sd_mrad=1.0)
+    budget = ErrorBudget(aim_sd_mrad=1.0, wind_sd=args.wind_sd, muzzle_velocity_sd=args.v0_sd)
     mc_t, card_t = [], []
     card = None
     for r in range(args.repeats):
@@ -42,7 +44,8 @@ def main() -> None:
                           seed=r, progress=False)
         card_t.append(time.perf_counter() - t0)
     mc, rc = statistics.median(mc_t), statistics.median(card_t)
-    print(f"{args.n:,} shooters, 5 rounds, 12 ranges; medians of {args.repeats} interleaved runs")
+    print(f"{args.n:,} shooters, 5 rounds, 12 ranges, wind sd {args.wind_sd:g} m/s, v0 sd {args.v0_sd:g} m/s; "
+          f"medians of {args.repeats} interleaved runs")
     print(f"  Monte Carlo alone       {mc:8.2f} s  ({1e6 * mc / args.n:.1f} us/shooter)")
     print(f"  range card (all of it)  {rc:8.2f} s  ({1e6 * rc / args.n:.1f} us/shooter)")
     print(f"  ratio                   {rc / mc:8.2f}")

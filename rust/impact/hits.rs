@@ -58,6 +58,48 @@ fn interval(lo: f64, hi: f64, sd: f64) -> f64 {
     }
 }
 
+/// One axis of the target: its parts' edges there (h: offset 0, v: offset 2 of each
+/// rectangle), the distinct ones listed once (a silhouette's stacked parts share them) with
+/// each part's (low, high) index among them.
+struct Axis<'a> {
+    rects: &'a [f64],
+    offset: usize,
+    edges: Vec<f64>,
+    at: Vec<(usize, usize)>,
+}
+
+impl<'a> Axis<'a> {
+    fn of(rects: &'a [f64], offset: usize) -> Self {
+        let mut edges: Vec<f64> = Vec::new();
+        let mut index = |e: f64| match edges.iter().position(|&x| x == e) {
+            Some(i) => i,
+            None => {
+                edges.push(e);
+                edges.len() - 1
+            }
+        };
+        let at = rects.chunks(4).map(|r| (index(r[offset]), index(r[offset + 1]))).collect();
+        Axis { rects, offset, edges, at }
+    }
+
+    /// Each part's factor at centre `c`: P(lo - c <= X <= hi - c) with X ~ N(0, sd^2), Phi
+    /// at each distinct edge once; the same operations, and bits, as [`interval`] part by part.
+    fn factors(&self, out: &mut [f64], c: f64, sd: f64, phis: &mut [f64]) {
+        if sd > 0.0 {
+            for (p, &e) in phis.iter_mut().zip(&self.edges) {
+                *p = phi((e - c) / sd);
+            }
+            for (o, &(lo, hi)) in out.iter_mut().zip(&self.at) {
+                *o = phis[hi] - phis[lo];
+            }
+        } else {
+            for (o, r) in out.iter_mut().zip(self.rects.chunks(4)) {
+                *o = interval(r[self.offset] - c, r[self.offset + 1] - c, sd);
+            }
+        }
+    }
+}
+
 impl HitProblem<'_> {
     fn check(&self) -> Result<(usize, usize, usize), CoreError> {
         let (n, k) = (self.rows, self.rounds);
@@ -106,18 +148,18 @@ impl HitProblem<'_> {
         let km = k * parts;
         let mut a = vec![0.0; nh * km];
         let mut b = vec![0.0; km * nv];
+        let (h_axis, v_axis) = (Axis::of(self.rects, 0), Axis::of(self.rects, 2));
+        let mut phis = vec![0.0; h_axis.edges.len().max(v_axis.edges.len())];
+        let mut fv = vec![0.0; parts];
         for s in 0..k {
             let (mh, mv) = (means[2 * s], means[2 * s + 1]);
-            for m in 0..parts {
-                let r = &self.rects[4 * m..4 * m + 4];
-                for i in 0..nh {
-                    let c = mh + zh[i];
-                    a[i * km + s * parts + m] = interval(r[0] - c, r[1] - c, sh);
-                }
-                let bsm = &mut b[(s * parts + m) * nv..(s * parts + m + 1) * nv];
-                for (j, x) in bsm.iter_mut().enumerate() {
-                    let c = mv + zv[j];
-                    *x = interval(r[2] - c, r[3] - c, sv);
+            for i in 0..nh {
+                h_axis.factors(&mut a[i * km + s * parts..i * km + (s + 1) * parts], mh + zh[i], sh, &mut phis);
+            }
+            for j in 0..nv {
+                v_axis.factors(&mut fv, mv + zv[j], sv, &mut phis);
+                for (m, f) in fv.iter().enumerate() {
+                    b[(s * parts + m) * nv + j] = *f;
                 }
             }
         }
