@@ -48,23 +48,21 @@ def scalars(model: str) -> Iterator[Column]:
 
 
 @functools.lru_cache(maxsize=None)
-def _one_solve_plan(model: str) -> Tuple[Tuple[Tuple[str, Any], ...], Tuple[str, ...], Tuple[str, ...]]:
-    """What :func:`one_solve` does for ``model``, worked out once: each column with its
-    converter (None for a shot column, kept as it is), and the yaw-only scalar and shot
-    columns a planar solve fills with zeros."""
-    convert = {"real": float, "count": int, "status": int, "state": np.asarray, "shot": None}
-    plan = tuple((c.name, convert[c.kind]) for c in columns(model))
-    zeros = tuple(c for c in yaw_only()) if model != "spatial" else ()
-    return (plan, tuple(c.name for c in zeros if c.kind != "shot"), tuple(c.name for c in zeros if c.kind == "shot"))
+def _one_solve_plan(model: str) -> Tuple[Tuple[str, ...], Tuple[str, ...], Tuple[str, ...]]:
+    """What :func:`one_solve` does for ``model``, worked out once: the columns it takes,
+    and the yaw-only scalar and shot columns a planar solve fills with zeros."""
+    zeros = tuple(yaw_only()) if model != "spatial" else ()
+    return (tuple(c.name for c in columns(model)), tuple(c.name for c in zeros if c.kind != "shot"),
+            tuple(c.name for c in zeros if c.kind == "shot"))
 
 
 def one_solve(out: Mapping[str, Any], model: str) -> Dict[str, Any]:
-    """The engine fields of one solve from the core's dict of one solve (its scalars
-    Python numbers, its state and shots one-dimensional arrays): Python floats and ints
-    for the scalars, arrays for the rest."""
-    plan, zero_reals, zero_shots = _one_solve_plan(model)
-    fields = {name: out[name] if conv is None else conv(out[name]) for name, conv in plan}
-    if zero_shots or zero_reals:  # the planar model's yaw outputs: zeros, so that every field is always set
+    """The engine fields of one solve from the core's dict of one solve: its scalars
+    Python floats and ints (as the core gives them), its state and shots one-dimensional
+    arrays; the planar model's yaw outputs as zeros, so that every field is always set."""
+    names, zero_reals, zero_shots = _one_solve_plan(model)
+    fields = {name: out[name] for name in names}
+    if zero_shots or zero_reals:
         shots = np.shape(fields["shot_angles"])
         fields.update({name: np.zeros(shots) for name in zero_shots})
         fields.update(dict.fromkeys(zero_reals, 0.0))

@@ -172,7 +172,9 @@ def _simulate_cycling(params: Params, burst: Burst, t_end: Any, t_eval: Any, sol
     out, cycle = solve_cycles(params._row[None, :], params.MODEL, burst, None, group.row[None, :], options, t_arr,
                               None, 0)
     unstable = bool(_unstable_rows(params, 1)[0])
-    fields, _ = _one_solve_fields({k: v[0] for k, v in out.items() if k in schema.RESULTS}, params.MODEL, unstable)
+    row = {k: v[0] for k, v in out.items() if k in schema.RESULTS}  # the batch's one row: numbers as Python's
+    fields, _ = _one_solve_fields({k: v.item() if np.ndim(v) == 0 else v for k, v in row.items()}, params.MODEL,
+                                  unstable)
     keep = t_arr <= fields["t_reached"] if fields["status"] == Status.SUCCESS else np.ones(t_arr.shape, bool)
     y = out["samples"][0][keep].T
     return SimulationResult(t=t_arr[keep], y=y, message=fields["status"].message, params=params, burst=burst,
