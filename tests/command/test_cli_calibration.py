@@ -93,6 +93,17 @@ def test_a_population_from_fits_feeds_the_analyses(records, tmp_path, capsys):
     assert main(["montecarlo", "--population", str(pop), "--n", "512", "--seed", "1", "--rounds", "5",
                  "--json", str(mc)]) == 0
     assert json.loads(mc.read_text())["population"]["kind"] == "gaussian"
+    # A Parquet population made from a joint population replays it (its record holds the spec).
+    pytest.importorskip("pyarrow")
+    from shoulderfire.analyses import montecarlo
+
+    pq = tmp_path / "mc.parquet"
+    montecarlo.run(burst=sf.Burst(rounds=5), dists=loaded, n=256, seed=3, parquet=str(pq), progress=False)
+    again = tmp_path / "again.json"
+    assert main(["montecarlo", "--config", str(pq), "--json", str(again)]) == 0
+    direct = montecarlo.run(burst=sf.Burst(rounds=5), dists=loaded, n=256, seed=3, progress=False)
+    assert json.loads(again.read_text())["theta_end"]["mean"] == pytest.approx(direct.summary["theta_end"]["mean"],
+                                                                              rel=1e-12)
     assert main(["montecarlo", "--population", str(pop), "--dist", "K1=normal:rel_sd=0.1", "--n", "8"]) == 2
     assert "not both" in capsys.readouterr().err
     assert main(["sobol", "--population", str(pop), "--n", "8"]) == 2

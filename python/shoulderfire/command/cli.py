@@ -259,9 +259,9 @@ def _drawn(sc: Scenario) -> Any:
         raise UsageError(f"shoulderfire {sc.command}: give --population (a joint population) or --dist (independent "
                          "marginals), not both")
     if path:
-        from ..inputs.population import load
+        from ..inputs.population import from_spec, load
 
-        return load(path)
+        return from_spec(path) if isinstance(path, Mapping) else load(path)  # a file, or a record's own spec
     return marginals or None
 
 

@@ -222,6 +222,8 @@ def _check_value(source: str, table: str, key: str, value: Any) -> None:
         raise ConfigError(f"{where} must be an integer, {got}")
     if kind == "bool" and not isinstance(value, bool):
         raise ConfigError(f"{where} must be true or false (unquoted), {got}")
+    if key == "population" and isinstance(value, Mapping):  # a population's own spec (a Parquet record's)
+        kind = "population"
     if kind in ("str", "output") and not isinstance(value, str):
         raise ConfigError(f"{where} must be a string, {got}")
     if kind == "output":
