@@ -26,7 +26,7 @@ from ..util.tables import read_unit_csv
 from ..util.validation import float_array, real
 from ..util.validation import path as check_path
 from .doe import UNITS
-from .fit_problem import CHANNELS, OFFSET, Problem, Trial
+from .fit_problem import CHANNELS, Problem, Trial, is_offset
 from .fit_quality import Quality, at_bounds, compare_models, correlated_pairs, quality
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -279,7 +279,7 @@ class CalibrationResult(ShortRepr):
     @property
     def offsets(self) -> Dict[str, float]:
         """The fitted trigger offsets (s)."""
-        return {n: v for n, v in self.values.items() if n.startswith(OFFSET) and n not in type(self.params).FIELDS}
+        return {n: v for n, v in self.values.items() if is_offset(n)}
 
     @property
     def plausible(self) -> bool:
@@ -352,7 +352,7 @@ class CalibrationResult(ShortRepr):
 
 
 def _unit(name: str) -> str:
-    return "s" if name not in UNITS and name.startswith(OFFSET) else UNITS[name]
+    return "s" if is_offset(name) else UNITS[name]
 
 
 def calibrate(data: Any, fit: Sequence[str] = ("K1", "C1", "K2", "C2"),

@@ -64,6 +64,11 @@ def offset_names(n_trials: int) -> Tuple[str, ...]:
     return (OFFSET,) if n_trials == 1 else tuple(f"{OFFSET}_{i + 1}" for i in range(n_trials))
 
 
+def is_offset(name: str) -> bool:
+    """Whether ``name`` is a trigger offset's (``t0``, ``t0_1``, ...), not a field's."""
+    return name == OFFSET or (name.startswith(OFFSET + "_") and name[len(OFFSET) + 1:].isdigit())
+
+
 def _check_keys(what: str, given: Optional[Mapping[str, Any]], allowed: Sequence[str], kind: str) -> None:
     """Every key of ``given`` names one of ``allowed``: a bound or weight for something
     that is not fitted or measured would be ignored silently."""

@@ -21,7 +21,7 @@ mu and on the entries of Sigma's Cholesky factor (the log of its diagonal).
 from __future__ import annotations
 
 import warnings
-from typing import Any, Optional, Sequence, Tuple
+from typing import Any, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -163,6 +163,30 @@ def _posterior(z: np.ndarray, zc: np.ndarray, mean: np.ndarray, between: np.ndar
     return out
 
 
+def stack_estimates(fits: Sequence[Tuple[str, Sequence[str], Mapping[str, float], np.ndarray]],
+                    names: Optional[Sequence[str]] = None) -> Tuple[Tuple[str, ...], np.ndarray, np.ndarray]:
+    """(names, estimates (m, k), covariances (m, k, k)) of fits given as (label, their
+    fitted names in order, values, covariance): ``names`` default to the fields every fit
+    fitted, the trigger offsets left out. The one reading of fits, from results or from
+    their files."""
+    from .fit_problem import is_offset
+
+    if len(fits) < 2:
+        raise InputError(f"a population needs two or more fitted shooters, got {len(fits)}")
+    if names is None:
+        names = [n for n in fits[0][1] if not is_offset(n) and all(n in f[1] for f in fits)]
+    names = tuple(names)
+    est, covs = [], []
+    for label, order, values, cov in fits:
+        missing = [n for n in names if n not in order]
+        if missing:
+            raise InputError(f"{label} did not fit {missing}")
+        idx = [list(order).index(n) for n in names]
+        est.append([values[n] for n in names])
+        covs.append(np.asarray(cov, dtype=np.float64)[np.ix_(idx, idx)])
+    return names, np.array(est), np.array(covs)
+
+
 def population_from_fits(fits: Sequence[Any], names: Optional[Sequence[str]] = None, *,
                          log: Optional[Sequence[bool]] = None, bootstrap: int = 200, seed: Any = 0,
                          method: str = "bootstrap") -> Gaussian:
@@ -173,19 +197,9 @@ def population_from_fits(fits: Sequence[Any], names: Optional[Sequence[str]] = N
     replicates of its own uncertainty (0 for none): over the shooters, or with
     ``method="bayes"`` posterior draws of the hierarchical model (emcee)."""
     fits = list(fits)
-    if len(fits) < 2:
-        raise InputError(f"a population needs two or more fitted shooters, got {len(fits)}")
     for i, f in enumerate(fits):
         if not hasattr(f, "cov") or not hasattr(f, "offsets"):
             raise InputTypeError(f"`fits[{i}]` is a {type(f).__name__}, not a CalibrationResult")
-    if names is None:
-        names = [n for n in fits[0].names if n not in fits[0].offsets and all(n in f.names for f in fits)]
-    names = tuple(names)
-    for i, f in enumerate(fits):
-        missing = [n for n in names if n not in f.names]
-        if missing:
-            raise InputError(f"`fits[{i}]` did not fit {missing}")
-    est = np.array([[f.values[n] for n in names] for f in fits])
-    covs = np.array([f.cov[np.ix_([f.names.index(n) for n in names], [f.names.index(n) for n in names])]
-                     for f in fits])
+    names, est, covs = stack_estimates([(f"`fits[{i}]`", f.names, f.values, f.cov) for i, f in enumerate(fits)],
+                                       names)
     return population_from_estimates(names, est, covs, log=log, bootstrap=bootstrap, seed=seed, method=method)

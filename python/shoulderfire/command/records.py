@@ -94,15 +94,7 @@ def fit_estimates(paths: List[str], names: Optional[List[str]] = None) -> Tuple[
                 not {"values", "cov"} <= set(data):
             raise ConfigError(f"{path}: not a calibrate result file (shoulderfire calibrate --json)")
         fits.append((path, list(data["values"]), data["values"], np.array(data["cov"], dtype=np.float64)))
-    offsets = {n for _, order, _, _ in fits for n in order if n == "t0" or n.startswith("t0_")}
-    if names is None:
-        names = [n for n in fits[0][1] if n not in offsets and all(n in f[1] for f in fits)]
-    est, covs = [], []
-    for path, order, values, cov in fits:
-        missing = [n for n in names if n not in order]
-        if missing:
-            raise ConfigError(f"{path}: the fit did not fit {missing}")
-        idx = [order.index(n) for n in names]
-        est.append([values[n] for n in names])
-        covs.append(cov[np.ix_(idx, idx)])
-    return tuple(names), np.array(est), np.array(covs)
+    from ..analyses.population_fit import stack_estimates
+
+    return stack_estimates(fits, names)
+
