@@ -73,19 +73,14 @@ def population(dists: Any, params: Params, burst: Burst, what: str = "dists") ->
     or a mapping of field -> distribution (independent), its fields checked, resolved
     against their base values, and its central 99.8 % checked against the plausible ranges
     once (the batches do not warn)."""
-    from ..inputs.population import Independent, as_population
+    from ..inputs.population import as_population
 
     if isinstance(dists, Mapping) and not dists:
         raise InputError(f"`{what}` must be a population or a non-empty mapping of field name -> distribution")
     pop = as_population(dists)
     names = check_names(pop.names, what, params=params)
     pop = pop.resolve({nm: base_value(nm, params, burst) for nm in names})
-    if isinstance(pop, Independent):  # each marginal's own quantiles
-        box = {nm: tuple(np.asarray(d.ppf(np.array([1e-3, 1 - 1e-3])), dtype=np.float64))
-               for nm, d in pop.dists.items()}
-    else:
-        box = pop.quantile_box()
-    plausible.check_box(box, "the population (0.1 to 99.9 %)")
+    plausible.check_box(pop.quantile_box(), "the population (0.1 to 99.9 %)")
     return pop
 
 

@@ -120,6 +120,11 @@ class Independent(Population):
     def draw(self, u: np.ndarray) -> np.ndarray:
         return np.column_stack([d.ppf(u[:, j]) for j, d in enumerate(self.dists.values())])
 
+    def quantile_box(self, q: float = 1e-3, n: int = 4096) -> Dict[str, Tuple[float, float]]:
+        """Each marginal's own (q, 1 - q) quantiles, exactly (no draws)."""
+        return {nm: (float(d.ppf(np.array([q]))[0]), float(d.ppf(np.array([1 - q]))[0]))
+                for nm, d in self.dists.items()}
+
     def as_spec(self) -> Dict[str, Any]:
         return {"kind": "independent", "dists": {nm: d.as_spec() for nm, d in self.dists.items()}}
 
