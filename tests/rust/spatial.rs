@@ -1,11 +1,13 @@
 //! The spatial model against independent numbers: Lagrange's equations from
 //! MODEL.md's kinematics by finite differences, the planar model at e = 0, energy
-//! and angular momentum, and mirror symmetry.
+//! and angular momentum, mirror symmetry, and the closed-form solve against an LU solve
+//! of the full 3x3 system.
 use nalgebra::{SVector, Vector3};
 use shoulderfire::method::rk::{Dopri5, Options, Status};
 use shoulderfire::models::burst::Burst;
+use shoulderfire::models::control::Aim;
 use shoulderfire::models::device::Gas;
-use shoulderfire::models::dynamics::Dynamics;
+use shoulderfire::models::dynamics::{Drive, Dynamics};
 use shoulderfire::models::spatial::{Spatial, SpatialParams, SpatialState, N_SPATIAL};
 use shoulderfire::solve::walk::SegmentWalk;
 use shoulderfire::{solve, Gravity, Params, SolveConfig, Summary};
@@ -297,4 +299,80 @@ fn spatial_batches_match_single_solves_for_every_thread_count() {
     let input = BatchInput { params: &bad, burst: &burst, burst_rows: None, cfg, t_eval: None };
     let err = input.validate::<Spatial, N_SPATIAL>().unwrap_err().to_string();
     assert!(err.starts_with("row 10:") && err.contains("IT"), "{err}");
+}
+
+/// The generalized forces f of Lagrange's equations (gas, device ports, aim torques,
+/// springs, dampers, gravity with its preload, centrifugal and Coriolis terms; the
+/// Lagrange test above checks them against the kinematics) and the whole 3x3 system
+/// M(q) q'' = f solved by nalgebra's LU: the reference for the kernel's closed-form solve
+/// and for any rewriting of it (issue 38 tried a block elimination).
+fn full_system_accel(p: &SpatialParams, gravity: Gravity, drive: Drive, y: &SpatialState) -> Q {
+    let model = Spatial::new(p, gravity).unwrap();
+    let pl = &p.planar;
+    let (x, th, ps, xd, thd, psd) = (y[0], y[1], y[2], y[3], y[4], y[5]);
+    let (ma, mb, e, delta, l0, d0) = (pl.ma, pl.mb, p.e, pl.delta, pl.l0, pl.delta0);
+    let iab = pl.ia + pl.ib;
+    let g = model.gravity_accel();
+    let (s0, c0) = pl.theta0.sin_cos();
+    let (px, ptheta) = if gravity == Gravity::Compensated {
+        (ma * g * s0, g * (mb * (l0 * c0 - d0 * s0) + ma * (pl.x0 * c0 - delta * s0)))
+    } else {
+        (0.0, 0.0)
+    };
+    let (s, co) = th.sin_cos();
+    let (rh_a, rz_a) = (x * co - delta * s, x * s + delta * co);
+    let (rh_b, rz_b) = (l0 * co - d0 * s, l0 * s + d0 * co);
+    let cross = iab * s * co + ma * rh_a * rz_a + mb * rh_b * rz_b;
+    let h0 = ma * (thd * thd * x + psd * psd * co * rh_a);
+    let h1 = -2.0 * ma * x * xd * thd - psd * psd * cross;
+    let h2 = 2.0 * ma * e * s * xd * thd + e * thd * thd * (ma * rh_a + mb * rh_b) + 2.0 * psd * thd * cross
+        - 2.0 * ma * psd * xd * co * rh_a;
+    let Drive { gas, aim } = drive;
+    let um = x + pl.lm;
+    let f = Q::new(
+        -gas.axial - pl.c1 * xd - pl.k1 * (x - pl.x0) - ma * g * s + px + h0,
+        gas.axial * pl.delta_p - pl.c2 * thd - pl.k2 * (th - pl.theta0) - g * (mb * rh_b + ma * rh_a) + ptheta + h1
+            - gas.normal_v * um
+            + aim.pitch,
+        -gas.axial * e * co - p.c3 * psd - p.k3 * (ps - p.psi0)
+            + h2
+            + gas.normal_v * e * s
+            + gas.normal_h * (um * co - pl.delta_p * s)
+            + aim.yaw,
+    );
+    model.mass_matrix(y).lu().solve(&f).unwrap()
+}
+
+#[test]
+fn the_closed_form_solve_is_the_full_mass_matrix_lu_solve_to_rounding() {
+    // Every term at once and at scale: gas with device ports, aim torques, gravity raw
+    // and compensated, fast motion (velocity terms), poses far from rest, either offset.
+    for (k, gravity) in [Gravity::Compensated, Gravity::Raw, Gravity::Off].into_iter().enumerate() {
+        for (i, e) in [0.05, -0.08, 0.0, 0.3].into_iter().enumerate() {
+            let planar = Params { theta0: 0.1 * i as f64 - 0.1, lm: 0.4, ..Params::default() };
+            let p =
+                SpatialParams { e, psi0: 0.03 * k as f64, k3: 60.0 + 10.0 * i as f64, planar, ..Default::default() };
+            let model = Spatial::new(&p, gravity).unwrap();
+            for (j, (y, force, aim)) in [
+                (SpatialState::from([0.19, 0.13, 0.04, -4.0, 3.0, -5.0]), 0.0, (0.0, 0.0)),
+                (SpatialState::from([0.22, -0.2, -0.1, 2.0, -6.0, 4.0]), 9000.0, (3.0, -2.0)),
+                (SpatialState::from([0.205, 0.6, 0.3, -1.2, 2.5, 6.0]), 150.0, (-40.0, 7.5)),
+                (SpatialState::from([0.1, 1.2, -0.7, 0.5, 0.4, -0.3]), 4000.0, (0.0, 12.0)),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let gas = Gas { axial: force, normal_v: 0.07 * force, normal_h: -0.03 * force };
+                let drive = Drive { gas, aim: Aim { pitch: aim.0, yaw: aim.1 } };
+                let want = full_system_accel(&p, gravity, drive, &y);
+                let got = model.rhs(drive, &y);
+                // Rounding: relative to the largest term of each equation's scale.
+                let scale = want.abs().max() + 1.0;
+                for d in 0..3 {
+                    let err = (got[3 + d] - want[d]).abs() / scale;
+                    assert!(err < 1e-13, "gravity {k}, e {e}, state {j}, q''[{d}]: {} vs {}", got[3 + d], want[d]);
+                }
+            }
+        }
+    }
 }
