@@ -199,6 +199,15 @@ where
 /// the solve there with that status.
 pub type Observer<'a, const N: usize> = dyn FnMut(&Step<'_, N>) -> ControlFlow<Status> + 'a;
 
+/// The FSAL stage of a segment's last step: f (the state's rate) at the step's end `t`
+/// (s; t + h, which can be an ulp off the segment's end), evaluated with that
+/// segment's force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fsal<const N: usize> {
+    pub t: f64,
+    pub f: SVector<f64, N>,
+}
+
 /// The scalar integrator with pair T: the state that survives between segments
 /// (counters and the controller memory: the lane engine's step control with one lane).
 #[derive(Debug, Clone)]
@@ -246,10 +255,31 @@ impl<T: Tableau> Solver<T> {
     /// at the step's start).
     pub fn integrate_segment<const N: usize, F>(
         &mut self,
+        f: F,
+        t0: f64,
+        t1: f64,
+        y: &mut SVector<f64, N>,
+        h0: Option<f64>,
+        observer: Option<&mut Observer<'_, N>>,
+    ) -> (Status, f64)
+    where
+        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    {
+        self.integrate_segment_carried(f, t0, t1, y, &mut None, h0, observer)
+    }
+
+    /// [`Solver::integrate_segment`] with the FSAL stage carried over segments: `carry`
+    /// holds, on entry, f(t0, y) to start from instead of evaluating it (the caller
+    /// vouches for it, see [`crate::solve::walk::fsal_carries`]) or None, and on return
+    /// the FSAL stage of the step that ended the segment (None if none did).
+    #[allow(clippy::too_many_arguments)]
+    pub fn integrate_segment_carried<const N: usize, F>(
+        &mut self,
         mut f: F,
         t0: f64,
         t1: f64,
         y: &mut SVector<f64, N>,
+        carry: &mut Option<Fsal<N>>,
         h0: Option<f64>,
         mut observer: Option<&mut Observer<'_, N>>,
     ) -> (Status, f64)
@@ -264,8 +294,13 @@ impl<T: Tableau> Solver<T> {
         let mut k = T::stages(SVector::<f64, N>::zeros());
         let k = k.as_mut();
         let last = T::S - 1;
-        k[0] = f(t0, y);
-        ctl.add_lane_evaluations(0, 1);
+        match carry.take() {
+            Some(fsal) => k[0] = fsal.f,
+            None => {
+                k[0] = f(t0, y);
+                ctl.add_lane_evaluations(0, 1);
+            }
+        }
         let h = match h0 {
             Some(h) if h > 0.0 => h.min(span).min(self.opts.h_max),
             _ => {
@@ -305,6 +340,7 @@ impl<T: Tableau> Solver<T> {
                 k[0] = k[last];
                 ctl.advance(&[true], &[t_new]);
                 if ends_segment {
+                    *carry = Some(Fsal { t: T::stage_time(last, t, h), f: k[0] });
                     return (Status::Success, t_new);
                 }
             }

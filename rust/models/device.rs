@@ -65,3 +65,11 @@ impl<T: Elementary> Gas<T> {
         Gas { axial: force, normal_v: T::splat(0.0), normal_h: T::splat(0.0) }
     }
 }
+
+impl Gas {
+    /// Whether `other` is the same forces to the bit (signed zeros told apart).
+    pub fn same_bits(&self, other: &Gas) -> bool {
+        let bits = |g: &Gas| [g.axial.to_bits(), g.normal_v.to_bits(), g.normal_h.to_bits()];
+        bits(self) == bits(other)
+    }
+}

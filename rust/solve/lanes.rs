@@ -33,7 +33,7 @@ use crate::observe::summary::Summary;
 use crate::observe::track::Tracker;
 use crate::solve::config::SolveConfig;
 use crate::solve::delay::Delayed;
-use crate::solve::walk::SegmentWalk;
+use crate::solve::walk::{fsal_carries, SegmentWalk};
 
 /// Lanes per SIMD group in batches without AVX-512: four f64 fill an AVX2 register
 /// (AVX-512 CPUs run eight, see [`solve_rows`]).
@@ -233,17 +233,27 @@ impl<
         }
         let first = lane.walk.next(&lane.burst, self.cfg.t_end).expect("t_end > 0: at least one segment");
         lane.seg = first;
-        self.begin_segment(l);
+        self.begin_segment(l, None);
     }
 
     /// Restart lane l on its current segment: f at the segment start with the new
-    /// force piece, then Hairer's initial step (as the scalar integrator does).
-    fn begin_segment(&mut self, l: usize) {
+    /// force piece (or the FSAL stage of the step that ended the last segment, taken at
+    /// `fsal_time`, where the drive is the same there: `walk::fsal_carries`), then
+    /// Hairer's initial step (as the scalar integrator does).
+    fn begin_segment(&mut self, l: usize, fsal_time: Option<f64>) {
         let seg = self.lanes[l].seg;
-        self.g.piece.set_lane(l, &seg.coeffs(&self.lanes[l].burst.device));
+        let piece = seg.coeffs(&self.lanes[l].burst.device);
+        let aim_active = self.lanes[l].delayed.is_active();
+        let carried = fsal_time.is_some_and(|t| fsal_carries(&self.g.piece.lane(l), t, &piece, seg.t0, aim_active));
+        self.g.piece.set_lane(l, &piece);
         let y = lane_state(&self.g.y, l);
-        let f0 = self.rhs_one(l, seg.t0, &y);
-        set_lane(&mut self.g.k.as_mut()[0], l, &f0);
+        let f0 = if carried {
+            lane_state(&self.g.k.as_ref()[0], l)
+        } else {
+            let f0 = self.rhs_one(l, seg.t0, &y);
+            set_lane(&mut self.g.k.as_mut()[0], l, &f0);
+            f0
+        };
         let opts = self.lanes[l].opts;
         let span = seg.t1 - seg.t0;
         // As the scalar integrator: the walk's start step, clamped, or else an estimate.
@@ -261,7 +271,7 @@ impl<
                 (h, 2)
             }
         };
-        self.g.ctl.add_lane_evaluations(l, nfev);
+        self.g.ctl.add_lane_evaluations(l, nfev - u64::from(carried));
         self.g.ctl.begin_segment(l, seg.t0, seg.t1, h);
     }
 
@@ -506,6 +516,8 @@ impl<
                 k[0][c][l] = if moved[l] { k[last][c][l] } else { k[0][c][l] };
             }
         }
+        // The FSAL stages' times (t + h: a segment's last step can end an ulp off it).
+        let t_fsal: [f64; L] = std::array::from_fn(|l| T::stage_time(last, g.ctl.t[l], hv[l]));
         g.ctl.advance(&moved, &t_new);
         for l in lanes_of(bits_of(&moved) & ends) {
             let lane = &mut self.lanes[l];
@@ -514,7 +526,7 @@ impl<
             match lane.walk.next(&lane.burst, self.cfg.t_end) {
                 Some(seg) => {
                     lane.seg = seg;
-                    self.begin_segment(l);
+                    self.begin_segment(l, Some(t_fsal[l]));
                 }
                 None => self.finish(l, Status::Success),
             }

@@ -9,7 +9,7 @@ use nalgebra::SVector;
 use std::cell::RefCell;
 use std::ops::ControlFlow;
 
-use crate::method::rk::{Method, Observer, Solver, Stats, Status, Step};
+use crate::method::rk::{Fsal, Method, Observer, Solver, Stats, Status, Step};
 use crate::method::tableau::{self, Tableau};
 use crate::models::dynamics::{Drive, Dynamics};
 use crate::models::params::Params;
@@ -17,6 +17,7 @@ use crate::models::planar::{Planar, N_PLANAR};
 use crate::observe::summary::Summary;
 use crate::solve::config::SolveConfig;
 use crate::solve::delay::Delayed;
+use crate::solve::walk::fsal_carries;
 
 /// Check the burst against the run length: every shot's muzzle exit must fall
 /// inside [0, t_end], otherwise its shot angle would be undefined.
@@ -135,12 +136,19 @@ fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
         d.record(step);
         ControlFlow::Continue(())
     };
+    // The last segment's force piece and FSAL stage, carried into the next segment
+    // where the drive is the same there (walk::fsal_carries).
+    let mut carry: Option<Fsal<N>> = None;
+    let mut last_piece = None;
     while let Some(seg) = walk.next(burst, cfg.t_end) {
         let piece = seg.coeffs(&burst.device);
+        let carries = |c: &Fsal<N>| last_piece.is_some_and(|old| fsal_carries(&old, c.t, &piece, seg.t0, active));
+        carry = carry.filter(carries);
+        last_piece = Some(piece);
         let h0 = walk.start_step(&seg, solver.proposed_step());
         let f = |t, y: &SVector<f64, N>| model.rhs(Drive { gas: piece.gas(t), aim: delayed.borrow().aim(t) }, y);
         let observer: Option<&mut Observer<'_, N>> = if active { Some(&mut record) } else { None };
-        let (status, _) = solver.integrate_segment(f, seg.t0, seg.t1, &mut y, h0, observer);
+        let (status, _) = solver.integrate_segment_carried(f, seg.t0, seg.t1, &mut y, &mut carry, h0, observer);
         let (h_first, rejected) = solver.first_step();
         walk.learn(&seg, h_first, rejected);
         if status != Status::Success {

@@ -6,7 +6,21 @@
 //! scalar reference.
 
 use crate::models::burst::Burst;
+use crate::models::pulse::PieceCoeffs;
 use crate::models::segments::{Segment, SegmentCursor};
+
+/// Whether a segment starting at `t0` with force piece `new` may take the FSAL stage of
+/// the step that ended the segment before (piece `old`, evaluated at `t_fsal`, that
+/// step's t + h, which can be an ulp off `t0`) as f(t0, y), saving the restart's
+/// evaluation. The model is autonomous but for its drive, so it may when the drive is
+/// the same to the bit: the gas at both times (a pulse rising from zero after a
+/// force-free gap, a segment cut inside one piece) and no delayed aim (its history
+/// lookup may already see the step just recorded, so an active control always
+/// restarts). The one rule of the lane engine and the scalar integrator.
+#[inline]
+pub fn fsal_carries(old: &PieceCoeffs, t_fsal: f64, new: &PieceCoeffs, t0: f64, aim_active: bool) -> bool {
+    !aim_active && old.gas(t_fsal).same_bits(&new.gas(t0))
+}
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SegmentWalk {

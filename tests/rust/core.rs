@@ -216,6 +216,73 @@ fn lane_engine_is_the_scalar_integrator_bit_for_bit() {
 }
 
 #[test]
+fn a_carried_fsal_stage_keeps_the_bits_and_saves_one_evaluation_a_restart() {
+    // solve_scalar starts a segment from the last one's FSAL stage where walk::fsal_carries
+    // allows; restarting every segment with its own f(t0, y) must give the same bits and
+    // exactly one evaluation more per carried restart. Each later pulse of a half-sine or
+    // triangular burst rises from zero after a force-free gap: at least rounds - 1 carry.
+    use shoulderfire::method::rk::{Fsal, Method, Solver};
+    use shoulderfire::method::tableau::{Dop853, Dopri5, Tableau};
+    use shoulderfire::solve::walk::{fsal_carries, SegmentWalk};
+    fn restarting<T: Tableau>(
+        model: &Planar,
+        burst: &Burst,
+        cfg: &SolveConfig,
+    ) -> (shoulderfire::PlanarState, u64, u64) {
+        let (mut y, mut solver, mut walk) = (model.initial_state(), Solver::<T>::new(cfg.opts), SegmentWalk::new(None));
+        let (mut carried, mut last) = (0, None);
+        let mut carry = None;
+        while let Some(seg) = walk.next(burst, cfg.t_end) {
+            let piece = seg.coeffs(&burst.device);
+            if let (Some(c), Some(old)) = (carry.take(), last) {
+                let c: Fsal<4> = c;
+                carried += u64::from(fsal_carries(&old, c.t, &piece, seg.t0, false));
+            }
+            last = Some(piece);
+            let f = |t, y: &shoulderfire::PlanarState| model.rhs(piece.gas(t).into(), y);
+            let h0 = walk.start_step(&seg, solver.proposed_step());
+            // The FSAL stage comes back in `carry` and is only counted, never used.
+            let mut fresh = None;
+            assert_eq!(
+                solver.integrate_segment_carried(f, seg.t0, seg.t1, &mut y, &mut fresh, h0, None).0,
+                Status::Success
+            );
+            carry = fresh;
+            let (h, rejected) = solver.first_step();
+            walk.learn(&seg, h, rejected);
+        }
+        (y, solver.stats().nfev, carried)
+    }
+    let device = shoulderfire::models::device::Device { eta: 0.3, kappa_v: 0.04, kappa_h: 0.02 };
+    for method in [Method::Dopri5, Method::Dop853] {
+        for (shape, device) in [
+            (PulseShape::HalfSine, Default::default()),
+            (PulseShape::Triangular, Default::default()),
+            (PulseShape::BoreExp, Default::default()),
+            (PulseShape::Rectangular, Default::default()),
+            (PulseShape::HalfSine, device),
+        ] {
+            let p = Params { k1: 1500.0, theta0: 0.03, ..Params::default() };
+            let burst = Burst { shape: shape.clone(), rounds: 4, device, ..Burst::default() };
+            let cfg = SolveConfig { t_end: 0.4, gravity: Gravity::Raw, opts: Options { method, ..Options::default() } };
+            let model = Planar::new(&p, cfg.gravity).unwrap();
+            let (st, y, stats) = shoulderfire::solve::simulate::solve_scalar(&model, &burst, &cfg);
+            assert_eq!(st, Status::Success);
+            let (y_fresh, nfev_fresh, carried) = match method {
+                Method::Dopri5 => restarting::<Dopri5>(&model, &burst, &cfg),
+                Method::Dop853 => restarting::<Dop853>(&model, &burst, &cfg),
+            };
+            let bits = |v: &shoulderfire::PlanarState| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&y), bits(&y_fresh), "{method:?} {shape:?}");
+            assert_eq!(stats.nfev + carried, nfev_fresh, "{method:?} {shape:?}");
+            if matches!(shape, PulseShape::HalfSine | PulseShape::Triangular) {
+                assert!(carried >= 3, "{method:?} {shape:?}: {carried} carried");
+            }
+        }
+    }
+}
+
+#[test]
 fn any_lane_count_gives_the_same_bits() {
     use shoulderfire::solve::batch::BatchInput;
     use shoulderfire::solve::lanes::{run_engine, LaneOut, Run};

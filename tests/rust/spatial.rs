@@ -3,13 +3,13 @@
 //! and angular momentum, mirror symmetry, and the closed-form solve against an LU solve
 //! of the full 3x3 system.
 use nalgebra::{SVector, Vector3};
-use shoulderfire::method::rk::{Dopri5, Options, Status};
+use shoulderfire::method::rk::{Dopri5, Fsal, Options, Status};
 use shoulderfire::models::burst::Burst;
 use shoulderfire::models::control::Aim;
 use shoulderfire::models::device::Gas;
 use shoulderfire::models::dynamics::{Drive, Dynamics};
 use shoulderfire::models::spatial::{Spatial, SpatialParams, SpatialState, N_SPATIAL};
-use shoulderfire::solve::walk::SegmentWalk;
+use shoulderfire::solve::walk::{fsal_carries, SegmentWalk};
 use shoulderfire::{solve, Gravity, Params, SolveConfig, Summary};
 
 type Q = Vector3<f64>;
@@ -211,20 +211,25 @@ fn mirroring_the_offset_mirrors_the_yaw() {
 #[test]
 fn the_lane_engine_is_the_scalar_integrator_bit_for_bit() {
     // Dopri5 (the integrator the order tests check) driven over the same segments, each
-    // starting from the first step an earlier like segment taught, else estimating one.
+    // starting from the first step an earlier like segment taught, else estimating one,
+    // and from the last segment's FSAL stage where the drive is the same there.
     let cfg = SolveConfig { t_end: 0.35, ..SolveConfig::default() };
     let burst = Burst { rounds: 3, ..Burst::default() };
     let model = Spatial::new(&SpatialParams { psi0: 0.01, ..Default::default() }, cfg.gravity).unwrap();
     let mut y = model.initial_state();
     let mut solver = Dopri5::new(cfg.opts);
     let mut walk = SegmentWalk::new(None);
+    let (mut carry, mut last) = (None, None);
     while let Some(seg) = walk.next(&burst, cfg.t_end) {
-        let piece = seg.piece;
-        let (st, _) = solver.integrate_segment(
-            |t, y| model.rhs(Gas::axial(piece.force(t)).into(), y),
+        let piece = seg.coeffs(&burst.device);
+        carry = carry.filter(|c: &Fsal<6>| last.is_some_and(|old| fsal_carries(&old, c.t, &piece, seg.t0, false)));
+        last = Some(piece);
+        let (st, _) = solver.integrate_segment_carried(
+            |t, y| model.rhs(piece.gas(t).into(), y),
             seg.t0,
             seg.t1,
             &mut y,
+            &mut carry,
             walk.start_step(&seg, solver.proposed_step()),
             None,
         );
