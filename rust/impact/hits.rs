@@ -12,6 +12,7 @@
 //! node), so a node pair costs K M multiply-adds plus the K^2/2 of the recursion.
 
 use crate::error::CoreError;
+use crate::impact::normal::{phi, phi_of_offsets};
 use rayon::prelude::*;
 
 /// Node pairs lighter than this are skipped: the outer Gauss-Hermite nodes' products
@@ -33,18 +34,6 @@ pub struct HitProblem<'a> {
     pub rects: &'a [f64],
     pub rows: usize,
     pub rounds: usize,
-}
-
-/// Phi(x) from erfc, so that small tails keep their digits; past +-8.5 sd it is 0 or 1
-/// to the last bit (Phi(-8.5) = 9.5e-18), which saves the erfc most far shots would call.
-fn phi(x: f64) -> f64 {
-    if x > 8.5 {
-        1.0
-    } else if x < -8.5 {
-        0.0
-    } else {
-        0.5 * libm::erfc(-std::f64::consts::FRAC_1_SQRT_2 * x)
-    }
 }
 
 /// P(lo <= X <= hi) for X ~ N(0, sd^2); sd = 0: the closed interval's indicator.
@@ -82,19 +71,37 @@ impl<'a> Axis<'a> {
         Axis { rects, offset, edges, at }
     }
 
-    /// Each part's factor at centre `c`: P(lo - c <= X <= hi - c) with X ~ N(0, sd^2), Phi
-    /// at each distinct edge once; the same operations, and bits, as [`interval`] part by part.
-    fn factors(&self, out: &mut [f64], c: f64, sd: f64, phis: &mut [f64]) {
+    /// Each part's factor at every centre `c` of `centres` (shots x nodes, `nodes` per
+    /// shot): P(lo - c <= X <= hi - c) with X ~ N(0, sd^2), given to `put(part, shot,
+    /// node, factor)`. Phi at each distinct edge once, over every shot's centres at a time
+    /// (`phis`: edges x centres, one SIMD loop); the same operations, and bits, as
+    /// [`interval`] part by part.
+    fn factors(
+        &self,
+        centres: &[f64],
+        nodes: usize,
+        sd: f64,
+        phis: &mut [f64],
+        mut put: impl FnMut(usize, usize, usize, f64),
+    ) {
+        let n = centres.len();
         if sd > 0.0 {
-            for (p, &e) in phis.iter_mut().zip(&self.edges) {
-                *p = phi((e - c) / sd);
+            for (q, &e) in self.edges.iter().enumerate() {
+                phi_of_offsets(e, centres, sd, &mut phis[q * n..(q + 1) * n]);
             }
-            for (o, &(lo, hi)) in out.iter_mut().zip(&self.at) {
-                *o = phis[hi] - phis[lo];
+            for (m, &(lo, hi)) in self.at.iter().enumerate() {
+                let (plo, phi_) = (&phis[lo * n..(lo + 1) * n], &phis[hi * n..(hi + 1) * n]);
+                for (shot, (plo, phi_)) in plo.chunks(nodes).zip(phi_.chunks(nodes)).enumerate() {
+                    for i in 0..nodes {
+                        put(m, shot, i, phi_[i] - plo[i]);
+                    }
+                }
             }
         } else {
-            for (o, r) in out.iter_mut().zip(self.rects.chunks(4)) {
-                *o = interval(r[self.offset] - c, r[self.offset + 1] - c, sd);
+            for (idx, &c) in centres.iter().enumerate() {
+                for (m, r) in self.rects.chunks(4).enumerate() {
+                    put(m, idx / nodes, idx % nodes, interval(r[self.offset] - c, r[self.offset + 1] - c, sd));
+                }
             }
         }
     }
@@ -136,7 +143,33 @@ impl HitProblem<'_> {
         Ok(())
     }
 
+    /// One row on the CPU's widest vectors (the sweeps over the v nodes pack), the same
+    /// bits on each (no fused multiply-adds).
     fn row(&self, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx512f")]
+            unsafe fn avx512(p: &HitProblem<'_>, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) {
+                p.row_on(row, parts, nh, nv, out)
+            }
+            #[target_feature(enable = "avx2")]
+            unsafe fn avx2(p: &HitProblem<'_>, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) {
+                p.row_on(row, parts, nh, nv, out)
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F, checked just above.
+                return unsafe { avx512(self, row, parts, nh, nv, out) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                return unsafe { avx2(self, row, parts, nh, nv, out) };
+            }
+        }
+        self.row_on(row, parts, nh, nv, out)
+    }
+
+    #[inline(always)]
+    fn row_on(&self, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) {
         let k = self.rounds;
         let means = &self.means[row * k * 2..(row + 1) * k * 2];
         let (sh, sv) = (self.shot_sd[2 * row], self.shot_sd[2 * row + 1]);
@@ -149,20 +182,14 @@ impl HitProblem<'_> {
         let mut a = vec![0.0; nh * km];
         let mut b = vec![0.0; km * nv];
         let (h_axis, v_axis) = (Axis::of(self.rects, 0), Axis::of(self.rects, 2));
-        let mut phis = vec![0.0; h_axis.edges.len().max(v_axis.edges.len())];
-        let mut fv = vec![0.0; parts];
-        for s in 0..k {
-            let (mh, mv) = (means[2 * s], means[2 * s + 1]);
-            for i in 0..nh {
-                h_axis.factors(&mut a[i * km + s * parts..i * km + (s + 1) * parts], mh + zh[i], sh, &mut phis);
-            }
-            for j in 0..nv {
-                v_axis.factors(&mut fv, mv + zv[j], sv, &mut phis);
-                for (m, f) in fv.iter().enumerate() {
-                    b[(s * parts + m) * nv + j] = *f;
-                }
-            }
-        }
+        let mut phis = vec![0.0; k * (h_axis.edges.len() * nh).max(v_axis.edges.len() * nv)];
+        // Every shot's centres (shot, node): its mean plus each shift node.
+        let centres = |z: &[f64], axis: usize| -> Vec<f64> {
+            (0..k).flat_map(|s| z.iter().map(move |z| means[2 * s + axis] + z)).collect()
+        };
+        let (ch, cv) = (centres(zh, 0), centres(zv, 1));
+        h_axis.factors(&ch, nh, sh, &mut phis, |m, s, i, f| a[i * km + s * parts + m] = f);
+        v_axis.factors(&cv, nv, sv, &mut phis, |m, s, j, f| b[(s * parts + m) * nv + j] = f);
         out.iter_mut().for_each(|x| *x = 0.0);
         // d[(count, node_v)]: P(count hits so far) at each v node of this h node.
         let mut d = vec![0.0; (k + 1) * nv];

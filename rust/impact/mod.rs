@@ -2,3 +2,4 @@
 //! other layer; the binding exposes it to the range card.
 
 pub mod hits;
+pub mod normal;

@@ -151,3 +151,25 @@ def test_p_any_meets_its_stated_accuracy_against_an_exact_two_shot_reference(rat
         assert got.expected[0] == pytest.approx(sum(single), abs=1e-14)
         worst = max(worst, abs(got.any[0] - (single[0] + single[1] - both)))
     assert worst <= STATED[ratio], worst
+
+
+def test_the_kernels_normal_cdf_keeps_the_far_tails_digits():
+    # One shot, no shared shift, a band unbounded but for one v edge: the core's P(hit) is
+    # Phi(edge / sd) itself (its vectorised erfc, issue 38), against scipy's ndtr (cephes),
+    # relative, so that the tails' digits count: a miss far off the target must not read
+    # as certain, nor a sure hit as a miss.
+    from scipy.special import ndtr
+
+    from shoulderfire import _core
+
+    x = np.linspace(-8.4, 8.4, 4001)
+    n = x.size
+    means = np.zeros((n, 1, 2))
+    shot_sd = np.column_stack([np.ones(n), np.full(n, 0.7)])
+    one = np.ones((n, 1))
+    rects = np.array([[-1e3, 1e3, -1e3, 0.0]])
+    means[:, 0, 1] = -0.7 * x  # the shot's centre below the edge at 0 by x sds
+    dist = _core.hit_distribution(means, shot_sd, 0 * one, one, 0 * one, one, rects)
+    # (The rounding of x / sqrt 2 alone moves Phi by about x^2 1e-16 relative: 7e-15 at 8.)
+    np.testing.assert_allclose(dist[:, 1], ndtr(x), rtol=3e-14, atol=0)
+    np.testing.assert_allclose(dist[:, 0] + dist[:, 1], 1.0, rtol=0, atol=1e-15)

@@ -1,0 +1,314 @@
+//! The standard normal CDF Phi for the hit kernel, written branch-free so that a loop over
+//! many arguments runs in SIMD lanes (the hit sum evaluates Phi at every target edge for
+//! every shot and shift node: most of a range card's time, issue 38).
+//!
+//! Phi(x) = erfc(-x / sqrt 2) / 2 with FreeBSD's (fdlibm's) erfc: its rational
+//! approximations on |u| < 0.84375, < 1.25, < 1/0.35 and beyond, every region evaluated
+//! for every value and the wanted one selected, and exp(-u^2 - 0.5625 + R/S) taken as one
+//! exp (fdlibm splits it in two to keep the last bits of u^2; here they cost a relative
+//! error of at most a few 1e-15 in the far tail, checked against libm in the tests) by a
+//! polynomial that vectorises.
+
+// fdlibm's coefficients are kept digit for digit as published (s_erf.c).
+#![allow(clippy::excessive_precision)]
+
+use crate::method::simd::{Real, F};
+
+/// Past +-8.5 sd Phi is 0 or 1 to the last bit (Phi(-8.5) = 9.5e-18).
+const TAIL: f64 = 8.5;
+
+// fdlibm's coefficients (s_erf.c), as in the libm crate.
+const ERX: f64 = 8.45062911510467529297e-01;
+const PP: [f64; 5] = [
+    1.28379167095512558561e-01,
+    -3.25042107247001499370e-01,
+    -2.84817495755985104766e-02,
+    -5.77027029648944159157e-03,
+    -2.37630166566501626084e-05,
+];
+const QQ: [f64; 6] = [
+    1.0,
+    3.97917223959155352819e-01,
+    6.50222499887672944485e-02,
+    5.08130628187576562776e-03,
+    1.32494738004321644526e-04,
+    -3.96022827877536812320e-06,
+];
+const PA: [f64; 7] = [
+    -2.36211856075265944077e-03,
+    4.14856118683748331666e-01,
+    -3.72207876035701323847e-01,
+    3.18346619901161753674e-01,
+    -1.10894694282396677476e-01,
+    3.54783043256182359371e-02,
+    -2.16637559486879084300e-03,
+];
+const QA: [f64; 7] = [
+    1.0,
+    1.06420880400844228286e-01,
+    5.40397917702171048937e-01,
+    7.18286544141962662868e-02,
+    1.26171219808761642112e-01,
+    1.36370839120290507362e-02,
+    1.19844998467991074170e-02,
+];
+const RA: [f64; 8] = [
+    -9.86494403484714822705e-03,
+    -6.93858572707181764372e-01,
+    -1.05586262253232909814e+01,
+    -6.23753324503260060396e+01,
+    -1.62396669462573470355e+02,
+    -1.84605092906711035994e+02,
+    -8.12874355063065934246e+01,
+    -9.81432934416914548592e+00,
+];
+const SA: [f64; 9] = [
+    1.0,
+    1.96512716674392571292e+01,
+    1.37657754143519042600e+02,
+    4.34565877475229228821e+02,
+    6.45387271733267880336e+02,
+    4.29008140027567833386e+02,
+    1.08635005541779435134e+02,
+    6.57024977031928170135e+00,
+    -6.04244152148580987438e-02,
+];
+const RB: [f64; 7] = [
+    -9.86494292470009928597e-03,
+    -7.99283237680523006574e-01,
+    -1.77579549177547519889e+01,
+    -1.60636384855821916062e+02,
+    -6.37566443368389627722e+02,
+    -1.02509513161107724954e+03,
+    -4.83519191608651397019e+02,
+];
+const SB: [f64; 8] = [
+    1.0,
+    3.03380607434824582924e+01,
+    3.25792512996573918826e+02,
+    1.53672958608443695994e+03,
+    3.19985821950859553908e+03,
+    2.55305040643316442583e+03,
+    4.74528541206955367215e+02,
+    -2.24409524465858183362e+01,
+];
+
+/// What Phi needs of a number beyond [`Real`]: |x| and 2^k from the bits of a rounding.
+pub trait Lanes: Real {
+    fn abs(self) -> Self;
+    /// 2^k for `shifted` = k + 1.5 * 2^52 (an integer k in the low mantissa bits).
+    fn pow2_of_shifted(self) -> Self;
+}
+
+impl Lanes for f64 {
+    #[inline(always)]
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn pow2_of_shifted(self) -> f64 {
+        f64::from_bits(self.to_bits().wrapping_add(1023) << 52)
+    }
+}
+
+impl<const L: usize> Lanes for F<L> {
+    #[inline(always)]
+    fn abs(self) -> Self {
+        let mut o = [0.0; L];
+        for l in 0..L {
+            o[l] = f64::from_bits(self.0[l].to_bits() & !(1u64 << 63));
+        }
+        F(o)
+    }
+    #[inline(always)]
+    fn pow2_of_shifted(self) -> Self {
+        let mut o = [0.0; L];
+        for l in 0..L {
+            o[l] = f64::from_bits(self.0[l].to_bits().wrapping_add(1023) << 52);
+        }
+        F(o)
+    }
+}
+
+/// c[0] + c[1] x + ... by Horner's rule.
+#[inline(always)]
+fn poly<T: Real, const N: usize>(c: &[f64; N], x: T) -> T {
+    let mut p = T::splat(c[N - 1]);
+    for i in (0..N - 1).rev() {
+        p = T::splat(c[i]) + x * p;
+    }
+    p
+}
+
+/// e^y for -700 < y <= 0 within a few ulps (relative error < 8e-16): Cody and Waite's
+/// two-part ln 2, then Taylor to r^12 on |r| <= ln 2 / 2 (truncation < 2e-16), 2^k from
+/// the bits of the rounding (the 1.5 * 2^52 trick: no float-to-integer conversion, which
+/// AVX2 lacks).
+#[inline(always)]
+fn exp_neg<T: Lanes>(y: T) -> T {
+    const LN2_HI: f64 = 6.93147180369123816490e-01;
+    const LN2_LO: f64 = 1.90821492927058770002e-10;
+    const SHIFT: f64 = 6755399441055744.0;
+    let c = T::splat;
+    let shifted = y * c(std::f64::consts::LOG2_E) + c(SHIFT);
+    let k = shifted - c(SHIFT);
+    let r = (y - k * c(LN2_HI)) - k * c(LN2_LO);
+    let (r2, r4) = (r * r, r * r * (r * r));
+    let pair = |a: f64, b: f64| c(a) + c(b) * r;
+    let q0 = pair(1.0, 1.0) + r2 * pair(0.5, 1.0 / 6.0);
+    let q1 = pair(1.0 / 24.0, 1.0 / 120.0) + r2 * pair(1.0 / 720.0, 1.0 / 5040.0);
+    let q2 = pair(1.0 / 40320.0, 1.0 / 362880.0) + r2 * pair(1.0 / 3628800.0, 1.0 / 39916800.0);
+    let p = q0 + r4 * (q1 + r4 * (q2 + r4 * c(1.0 / 479001600.0)));
+    p * shifted.pow2_of_shifted()
+}
+
+/// Phi(x), the standard normal CDF, for one value or lanes of them, branch-free (every
+/// region of erfc computed, the right one selected, one division for the ratio):
+/// relative error below 1e-14 against libm (the far tail pays for the one exp; 9e-15 at
+/// worst in the tests).
+#[inline(always)]
+pub fn phi_lanes<T: Lanes>(x: T) -> T {
+    let c = T::splat;
+    // x > TAIL is !(x <= TAIL), that is !(-x >= -TAIL): `ge` is the one comparison.
+    let (above, below) = (x.ge(TAIL), (-x).ge(TAIL));
+    // erfc(u) with u = -x / sqrt 2, x clamped so that every region stays finite.
+    let xc = T::select(above, c(TAIL), T::select(below, c(-TAIL), x));
+    let u = c(-std::f64::consts::FRAC_1_SQRT_2) * xc;
+    let a = u.abs();
+    // |u| < 0.84375: erf(u) = u + u P(u^2)/Q(u^2).
+    let z = u * u;
+    let (n_small, d_small) = (poly(&PP, z), poly(&QQ, z));
+    // 0.84375 <= |u| < 1.25: erf(|u|) = ERX + P(s)/Q(s), s = |u| - 1.
+    let s = a - c(1.0);
+    let (n_mid, d_mid) = (poly(&PA, s), poly(&QA, s));
+    // |u| >= 1.25: erfc(|u|) = exp(-u^2 - 0.5625 + R(t)/S(t)) / |u|, t = 1/u^2, with
+    // fdlibm's second pair past 1/0.35.
+    let w = c(1.0) / T::select(a.ge(1.25), a, c(1.25));
+    let t = w * w;
+    let far = a.ge(1.0 / 0.35);
+    let n_far = T::select(far, poly(&RB, t), poly(&RA, t));
+    let d_far = T::select(far, poly(&SB, t), poly(&SA, t));
+    let (not_small, not_mid) = (a.ge(0.84375), a.ge(1.25));
+    let num = T::select(not_mid, n_far, T::select(not_small, n_mid, n_small));
+    let den = T::select(not_mid, d_far, T::select(not_small, d_mid, d_small));
+    let ratio = num / den;
+    let erfc_small = T::select(u.ge(0.25), c(0.5) - (u - c(0.5) + u * ratio), c(1.0) - (u + u * ratio));
+    // erfc(|u|), mirrored for u <= 0: erfc(u) = 2 - erfc(|u|).
+    let erfc_abs = T::select(not_mid, exp_neg(-(a * a) - c(0.5625) + ratio) * w, c(1.0 - ERX) - ratio);
+    let erfc_big = T::select((-u).ge(0.0), c(2.0) - erfc_abs, erfc_abs);
+    let p = c(0.5) * T::select(not_small, erfc_big, erfc_small);
+    // Past the tails Phi is 0 or 1 to the last bit; x = +-TAIL itself is computed.
+    let (over, under) = (T::select((-x).ge(-TAIL), c(0.0), c(1.0)), T::select(x.ge(-TAIL), c(0.0), c(1.0)));
+    T::select(over.ge(1.0), c(1.0), T::select(under.ge(1.0), c(0.0), p))
+}
+
+/// [`phi_lanes`] of one value.
+#[inline(always)]
+pub fn phi(x: f64) -> f64 {
+    phi_lanes(x)
+}
+
+/// Values per pass of [`phi_of_offsets`]: a whole number of vectors (8 = one AVX-512
+/// register, two AVX2 ones), so that no value falls to a scalar remainder loop.
+const CHUNK: usize = 8;
+
+/// `out[i] = phi((edge - centres[i]) / sd)` for every i (sd > 0): in passes of
+/// [`CHUNK`] values (the last padded), on the CPU's widest vectors (AVX-512, AVX2, else
+/// SSE2); the same bits on each, and as [`phi`] value by value.
+pub fn phi_of_offsets(edge: f64, centres: &[f64], sd: f64, out: &mut [f64]) {
+    #[inline(always)]
+    fn pass(edge: f64, c: &[f64; CHUNK], sd: f64) -> [f64; CHUNK] {
+        // Lanes (`F`, every operation a loop LLVM packs), not a loop over a scalar Phi,
+        // whose selects the vectoriser turns back into branches.
+        phi_lanes((F([edge; CHUNK]) - F(*c)) / F([sd; CHUNK])).0
+    }
+    #[inline(always)]
+    fn run(edge: f64, centres: &[f64], sd: f64, out: &mut [f64]) {
+        let mut cs = centres.chunks_exact(CHUNK);
+        let mut os = out.chunks_exact_mut(CHUNK);
+        for (c, o) in (&mut cs).zip(&mut os) {
+            o.copy_from_slice(&pass(edge, c.try_into().expect("a whole chunk"), sd));
+        }
+        let rest = cs.remainder();
+        if let Some(&first) = rest.first() {
+            let mut c = [first; CHUNK];
+            c[..rest.len()].copy_from_slice(rest);
+            os.into_remainder().copy_from_slice(&pass(edge, &c, sd)[..rest.len()]);
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f")]
+        unsafe fn avx512(edge: f64, centres: &[f64], sd: f64, out: &mut [f64]) {
+            run(edge, centres, sd, out)
+        }
+        #[target_feature(enable = "avx2")]
+        unsafe fn avx2(edge: f64, centres: &[f64], sd: f64, out: &mut [f64]) {
+            run(edge, centres, sd, out)
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F, checked just above.
+            return unsafe { avx512(edge, centres, sd, out) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { avx2(edge, centres, sd, out) };
+        }
+    }
+    run(edge, centres, sd, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// libm's Phi (fdlibm's erfc with its two-exp tail): the reference.
+    fn phi_libm(x: f64) -> f64 {
+        0.5 * libm::erfc(-std::f64::consts::FRAC_1_SQRT_2 * x)
+    }
+
+    #[test]
+    fn phi_is_libms_to_a_few_ulps_everywhere() {
+        let mut worst = 0.0_f64;
+        // Every region's interior and every boundary of fdlibm's, both signs, the tails.
+        let n = 200_001;
+        for i in 0..n {
+            let x = -9.0 + 18.0 * i as f64 / (n - 1) as f64;
+            let (got, want) = (phi(x), phi_libm(x));
+            let rel = if want == 0.0 { got.abs() } else { ((got - want) / want).abs() };
+            let rel = if x.abs() > TAIL { got - if x > 0.0 { 1.0 } else { 0.0 } } else { rel };
+            worst = worst.max(rel.abs());
+        }
+        assert!(worst < 1e-14, "worst relative error {worst:e}");
+        for b in [0.84375, 1.25, 1.0 / 0.35, 0.25] {
+            for x in [b, -b].map(|u: f64| -u * std::f64::consts::SQRT_2) {
+                for y in [x, f64::from_bits(x.to_bits() + 1), f64::from_bits(x.to_bits() - 1)] {
+                    assert!(((phi(y) - phi_libm(y)) / phi_libm(y)).abs() < 1e-15, "at {y}");
+                }
+            }
+        }
+        assert_eq!(
+            (phi(0.0), phi(9.0), phi(-9.0), phi(f64::INFINITY), phi(f64::NEG_INFINITY)),
+            (0.5, 1.0, 0.0, 1.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn exp_neg_is_within_a_few_ulps() {
+        for i in 0..100_000 {
+            let y = -40.0 * i as f64 / 100_000.0;
+            let (got, want) = (exp_neg(y), y.exp());
+            assert!(((got - want) / want).abs() < 8e-16, "exp({y}): {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn the_vector_loop_is_the_scalar_phi_to_the_bit() {
+        let centres: Vec<f64> = (0..37).map(|i| 0.37 * i as f64 - 6.0).collect();
+        let mut out = vec![0.0; centres.len()];
+        phi_of_offsets(0.4, &centres, 0.3, &mut out);
+        for (o, c) in out.iter().zip(&centres) {
+            assert_eq!(o.to_bits(), phi((0.4 - c) / 0.3).to_bits());
+        }
+    }
+}
