@@ -234,6 +234,13 @@ impl<T: Elementary> PieceCoeffs<T> {
     }
 }
 
+impl PieceCoeffs {
+    /// Whether F is the same at every time (c1, amp_s and amp_e zero).
+    pub fn is_constant(&self) -> bool {
+        self.c1 == 0.0 && self.amp_s == 0.0 && self.amp_e == 0.0
+    }
+}
+
 impl<const L: usize> PieceCoeffs<F<L>> {
     pub fn zeros() -> Self {
         let z = F([0.0; L]);

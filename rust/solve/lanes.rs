@@ -243,14 +243,16 @@ impl<
     fn begin_segment(&mut self, l: usize, fsal_time: Option<f64>) {
         let seg = self.lanes[l].seg;
         let piece = seg.coeffs(&self.lanes[l].burst.device);
-        let aim_active = self.lanes[l].delayed.is_active();
-        let carried = fsal_time.is_some_and(|t| fsal_carries(&self.g.piece.lane(l), t, &piece, seg.t0, aim_active));
+        let lane = &self.lanes[l];
+        let gas = piece.gas(seg.t0);
+        let carried = fsal_time.is_some_and(|t| fsal_carries(&self.g.piece.lane(l), t, &gas, lane.delayed.is_active()));
         self.g.piece.set_lane(l, &piece);
         let y = lane_state(&self.g.y, l);
         let f0 = if carried {
             lane_state(&self.g.k.as_ref()[0], l)
         } else {
-            let f0 = self.rhs_one(l, seg.t0, &y);
+            // `rhs_one`'s arithmetic, with the gas already at hand.
+            let f0 = lane.model.rhs(Drive { gas, aim: lane.delayed.aim(seg.t0) }, &y);
             set_lane(&mut self.g.k.as_mut()[0], l, &f0);
             f0
         };

@@ -6,20 +6,22 @@
 //! scalar reference.
 
 use crate::models::burst::Burst;
+use crate::models::device::Gas;
 use crate::models::pulse::PieceCoeffs;
 use crate::models::segments::{Segment, SegmentCursor};
 
-/// Whether a segment starting at `t0` with force piece `new` may take the FSAL stage of
-/// the step that ended the segment before (piece `old`, evaluated at `t_fsal`, that
-/// step's t + h, which can be an ulp off `t0`) as f(t0, y), saving the restart's
-/// evaluation. The model is autonomous but for its drive, so it may when the drive is
-/// the same to the bit: the gas at both times (a pulse rising from zero after a
-/// force-free gap, a segment cut inside one piece) and no delayed aim (its history
-/// lookup may already see the step just recorded, so an active control always
-/// restarts). The one rule of the lane engine and the scalar integrator.
+/// Whether a segment whose drive at its start is `new_gas` (N; the new force piece at
+/// t0) may take the FSAL stage of the step that ended the segment before (force piece
+/// `old`, evaluated at `t_fsal`, that step's t + h, which can be an ulp off t0) as
+/// f(t0, y), saving the restart's evaluation. The model is autonomous but for its drive,
+/// so it may when the drive is the same to the bit. Only a constant old piece is tried
+/// (a force-free gap before a pulse rising from zero: its gas costs nothing to evaluate;
+/// a varying piece meets the next one's start exactly only by chance), and never a
+/// delayed aim (its history lookup may already see the step just recorded, so an active
+/// control always restarts). The one rule of the lane engine and the scalar integrator.
 #[inline]
-pub fn fsal_carries(old: &PieceCoeffs, t_fsal: f64, new: &PieceCoeffs, t0: f64, aim_active: bool) -> bool {
-    !aim_active && old.gas(t_fsal).same_bits(&new.gas(t0))
+pub fn fsal_carries(old: &PieceCoeffs, t_fsal: f64, new_gas: &Gas, aim_active: bool) -> bool {
+    !aim_active && old.is_constant() && old.gas(t_fsal).same_bits(new_gas)
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
