@@ -12,6 +12,7 @@
 // fdlibm's coefficients are kept digit for digit as published (s_erf.c).
 #![allow(clippy::excessive_precision)]
 
+use crate::method::fastmath::{exp_small, Elementary};
 use crate::method::simd::{Real, F};
 
 /// Past +-8.5 sd Phi is 0 or 1 to the last bit (Phi(-8.5) = 9.5e-18).
@@ -93,43 +94,6 @@ const SB: [f64; 8] = [
     -2.24409524465858183362e+01,
 ];
 
-/// What Phi needs of a number beyond [`Real`]: |x| and 2^k from the bits of a rounding.
-pub trait Lanes: Real {
-    fn abs(self) -> Self;
-    /// 2^k for `shifted` = k + 1.5 * 2^52 (an integer k in the low mantissa bits).
-    fn pow2_of_shifted(self) -> Self;
-}
-
-impl Lanes for f64 {
-    #[inline(always)]
-    fn abs(self) -> f64 {
-        f64::abs(self)
-    }
-    #[inline(always)]
-    fn pow2_of_shifted(self) -> f64 {
-        f64::from_bits(self.to_bits().wrapping_add(1023) << 52)
-    }
-}
-
-impl<const L: usize> Lanes for F<L> {
-    #[inline(always)]
-    fn abs(self) -> Self {
-        let mut o = [0.0; L];
-        for l in 0..L {
-            o[l] = f64::from_bits(self.0[l].to_bits() & !(1u64 << 63));
-        }
-        F(o)
-    }
-    #[inline(always)]
-    fn pow2_of_shifted(self) -> Self {
-        let mut o = [0.0; L];
-        for l in 0..L {
-            o[l] = f64::from_bits(self.0[l].to_bits().wrapping_add(1023) << 52);
-        }
-        F(o)
-    }
-}
-
 /// c[0] + c[1] x + ... by Horner's rule.
 #[inline(always)]
 fn poly<T: Real, const N: usize>(c: &[f64; N], x: T) -> T {
@@ -140,34 +104,12 @@ fn poly<T: Real, const N: usize>(c: &[f64; N], x: T) -> T {
     p
 }
 
-/// e^y for -700 < y <= 0 within a few ulps (relative error < 8e-16): Cody and Waite's
-/// two-part ln 2, then Taylor to r^12 on |r| <= ln 2 / 2 (truncation < 2e-16), 2^k from
-/// the bits of the rounding (the 1.5 * 2^52 trick: no float-to-integer conversion, which
-/// AVX2 lacks).
-#[inline(always)]
-fn exp_neg<T: Lanes>(y: T) -> T {
-    const LN2_HI: f64 = 6.93147180369123816490e-01;
-    const LN2_LO: f64 = 1.90821492927058770002e-10;
-    const SHIFT: f64 = 6755399441055744.0;
-    let c = T::splat;
-    let shifted = y * c(std::f64::consts::LOG2_E) + c(SHIFT);
-    let k = shifted - c(SHIFT);
-    let r = (y - k * c(LN2_HI)) - k * c(LN2_LO);
-    let (r2, r4) = (r * r, r * r * (r * r));
-    let pair = |a: f64, b: f64| c(a) + c(b) * r;
-    let q0 = pair(1.0, 1.0) + r2 * pair(0.5, 1.0 / 6.0);
-    let q1 = pair(1.0 / 24.0, 1.0 / 120.0) + r2 * pair(1.0 / 720.0, 1.0 / 5040.0);
-    let q2 = pair(1.0 / 40320.0, 1.0 / 362880.0) + r2 * pair(1.0 / 3628800.0, 1.0 / 39916800.0);
-    let p = q0 + r4 * (q1 + r4 * (q2 + r4 * c(1.0 / 479001600.0)));
-    p * shifted.pow2_of_shifted()
-}
-
 /// Phi(x), the standard normal CDF, for one value or lanes of them, branch-free (every
 /// region of erfc computed, the right one selected, one division for the ratio):
 /// relative error below 1e-14 against libm (the far tail pays for the one exp; 9e-15 at
 /// worst in the tests).
 #[inline(always)]
-pub fn phi_lanes<T: Lanes>(x: T) -> T {
+pub fn phi_lanes<T: Elementary>(x: T) -> T {
     let c = T::splat;
     // x > TAIL is !(x <= TAIL), that is !(-x >= -TAIL): `ge` is the one comparison.
     let (above, below) = (x.ge(TAIL), (-x).ge(TAIL));
@@ -194,7 +136,7 @@ pub fn phi_lanes<T: Lanes>(x: T) -> T {
     let ratio = num / den;
     let erfc_small = T::select(u.ge(0.25), c(0.5) - (u - c(0.5) + u * ratio), c(1.0) - (u + u * ratio));
     // erfc(|u|), mirrored for u <= 0: erfc(u) = 2 - erfc(|u|).
-    let erfc_abs = T::select(not_mid, exp_neg(-(a * a) - c(0.5625) + ratio) * w, c(1.0 - ERX) - ratio);
+    let erfc_abs = T::select(not_mid, exp_small(-(a * a) - c(0.5625) + ratio) * w, c(1.0 - ERX) - ratio);
     let erfc_big = T::select((-u).ge(0.0), c(2.0) - erfc_abs, erfc_abs);
     let p = c(0.5) * T::select(not_small, erfc_big, erfc_small);
     // Past the tails Phi is 0 or 1 to the last bit; x = +-TAIL itself is computed.
@@ -291,15 +233,6 @@ mod tests {
             (phi(0.0), phi(9.0), phi(-9.0), phi(f64::INFINITY), phi(f64::NEG_INFINITY)),
             (0.5, 1.0, 0.0, 1.0, 0.0)
         );
-    }
-
-    #[test]
-    fn exp_neg_is_within_a_few_ulps() {
-        for i in 0..100_000 {
-            let y = -40.0 * i as f64 / 100_000.0;
-            let (got, want) = (exp_neg(y), y.exp());
-            assert!(((got - want) / want).abs() < 8e-16, "exp({y}): {got} vs {want}");
-        }
     }
 
     #[test]

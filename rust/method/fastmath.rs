@@ -162,27 +162,47 @@ pub fn exp_ctrl(y: f64) -> f64 {
 pub trait Elementary: Real {
     /// (sin, cos), fdlibm-accurate (see [`sin_cos`]).
     fn sin_cos(self) -> (Self, Self);
-    /// amp exp(-u rate), exactly 0 where amp is 0 (no exp evaluated there).
+    /// amp exp(-u rate) by [`exp_small`], exactly 0 where amp is 0 (no exp evaluated
+    /// there when no lane needs one).
     fn exp_decay(amp: Self, u: Self, rate: Self) -> Self;
+    /// |x|.
+    fn abs(self) -> Self;
+    /// 2^k for `shifted` = k + 1.5 * 2^52 (an integer k in the low mantissa bits).
+    fn pow2_of_shifted(self) -> Self;
 }
 
+/// Below this e^y is taken as 0 (e^-708 is the smallest normal's order).
+const EXP_FLOOR: f64 = -708.0;
+
+/// e^y for |y| <= 708 within a few ulps (relative error < 8e-16 on the tests' range),
+/// 0 below -708, for one value or lanes of them with the same bits: Cody and Waite's
+/// two-part ln 2, then Taylor to r^12 on |r| <= ln 2 / 2 (truncation < 2e-16), 2^k from
+/// the bits of the rounding (the 1.5 * 2^52 trick: no float-to-integer conversion, which
+/// AVX2 lacks).
 #[inline(always)]
-fn exp_decay_one(amp: f64, u: f64, rate: f64) -> f64 {
-    if amp == 0.0 {
-        0.0
-    } else {
-        amp * ((-u) * rate).exp()
-    }
+pub fn exp_small<T: Elementary>(y: T) -> T {
+    const LN2_HI: f64 = 6.93147180369123816490e-01;
+    const LN2_LO: f64 = 1.90821492927058770002e-10;
+    const SHIFT: f64 = 6755399441055744.0;
+    let c = T::splat;
+    let inside = y.ge(EXP_FLOOR);
+    let y = T::select(inside, y, c(EXP_FLOOR));
+    let shifted = y * c(std::f64::consts::LOG2_E) + c(SHIFT);
+    let k = shifted - c(SHIFT);
+    let r = (y - k * c(LN2_HI)) - k * c(LN2_LO);
+    let (r2, r4) = (r * r, r * r * (r * r));
+    let pair = |a: f64, b: f64| c(a) + c(b) * r;
+    let q0 = pair(1.0, 1.0) + r2 * pair(0.5, 1.0 / 6.0);
+    let q1 = pair(1.0 / 24.0, 1.0 / 120.0) + r2 * pair(1.0 / 720.0, 1.0 / 5040.0);
+    let q2 = pair(1.0 / 40320.0, 1.0 / 362880.0) + r2 * pair(1.0 / 3628800.0, 1.0 / 39916800.0);
+    let p = q0 + r4 * (q1 + r4 * (q2 + r4 * c(1.0 / 479001600.0)));
+    T::select(inside, p * shifted.pow2_of_shifted(), c(0.0))
 }
 
-/// Out of line, so the exp is not speculated for lanes that do not need it.
-#[inline(never)]
-fn exp_decay_lanes<const L: usize>(amp: &[f64; L], u: &[f64; L], rate: &[f64; L]) -> F<L> {
-    let mut out = [0.0; L];
-    for l in 0..L {
-        out[l] = exp_decay_one(amp[l], u[l], rate[l]);
-    }
-    F(out)
+/// amp exp(-u rate); the lanes whose amp is 0 give exactly 0.
+#[inline(always)]
+fn exp_decay_of<T: Elementary>(amp: T, u: T, rate: T) -> T {
+    T::select(amp.eq(0.0), T::splat(0.0), amp * exp_small((-u) * rate))
 }
 
 impl Elementary for f64 {
@@ -192,7 +212,19 @@ impl Elementary for f64 {
     }
     #[inline(always)]
     fn exp_decay(amp: f64, u: f64, rate: f64) -> f64 {
-        exp_decay_one(amp, u, rate)
+        if amp == 0.0 {
+            0.0
+        } else {
+            exp_decay_of(amp, u, rate)
+        }
+    }
+    #[inline(always)]
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn pow2_of_shifted(self) -> f64 {
+        f64::from_bits(self.to_bits().wrapping_add(1023) << 52)
     }
 }
 
@@ -204,10 +236,26 @@ impl<const L: usize> Elementary for F<L> {
     #[inline(always)]
     fn exp_decay(amp: Self, u: Self, rate: Self) -> Self {
         if amp.any_nonzero() {
-            exp_decay_lanes(&amp.0, &u.0, &rate.0)
+            exp_decay_of(amp, u, rate)
         } else {
             F([0.0; L])
         }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        let mut o = [0.0; L];
+        for l in 0..L {
+            o[l] = f64::from_bits(self.0[l].to_bits() & !(1u64 << 63));
+        }
+        F(o)
+    }
+    #[inline(always)]
+    fn pow2_of_shifted(self) -> Self {
+        let mut o = [0.0; L];
+        for l in 0..L {
+            o[l] = f64::from_bits(self.0[l].to_bits().wrapping_add(1023) << 52);
+        }
+        F(o)
     }
 }
 
@@ -226,6 +274,27 @@ mod tests {
         while y < 690.0 {
             assert!((exp_ctrl(y) / y.exp() - 1.0).abs() < 1e-12, "exp {y}");
             y += 0.173;
+        }
+    }
+
+    #[test]
+    fn exp_small_is_within_a_few_ulps_and_lanes_keep_its_bits() {
+        let mut y = -708.0;
+        while y <= 708.0 {
+            let (got, want) = (exp_small(y), y.exp());
+            assert!(((got - want) / want).abs() < 8e-16, "exp({y}): {got} vs {want}");
+            y += 0.0137;
+        }
+        assert_eq!((exp_small(-709.0), exp_small(-1e300), exp_small(0.0)), (0.0, 0.0, 1.0));
+        let ys = [-3.1, -0.2, 0.0, -800.0];
+        let lanes = exp_small(F(ys));
+        for l in 0..4 {
+            assert_eq!(lanes.0[l].to_bits(), exp_small(ys[l]).to_bits());
+        }
+        let (amp, u, rate) = (F([0.0, 2.0, 0.0, -1.5]), F([1.0, 0.3, 9.0, 0.1]), F([900.0; 4]));
+        let d = F::<4>::exp_decay(amp, u, rate);
+        for l in 0..4 {
+            assert_eq!(d.0[l].to_bits(), f64::exp_decay(amp.0[l], u.0[l], rate.0[l]).to_bits());
         }
     }
 
