@@ -276,16 +276,23 @@ mod tests {
     }
 
     /// Several parts, shots and nodes, some pairs negligible: the kernel's vectorised sweep
-    /// over the v nodes against the plain double sum over node pairs, written out (the
-    /// same operations in the same order, so to the bit).
+    /// over blocks of node pairs against the plain double sum over node pairs, written out
+    /// (the same operations in the same order, so to the bit). Small rules (one block) and
+    /// a large one (several blocks, h nodes wholly negligible at both ends).
     #[test]
     fn the_node_sweep_is_the_plain_sum_over_node_pairs() {
-        let (rounds, nh, nv) = (4, 5, 7);
+        let weights = |n: usize, far: f64| -> Vec<f64> {
+            (0..n).map(|i| (-0.5 * ((i as f64 - 0.5 * (n - 1) as f64) * far).powi(2)).exp()).collect()
+        };
+        plain_sum_check(4, vec![1e-20, 0.2, 0.5, 0.3, 1e-3], vec![1e-19, 1e-3, 0.2, 0.4, 0.2, 0.1, 1e-18]);
+        plain_sum_check(3, weights(61, 0.35), weights(9, 1.3));
+    }
+
+    fn plain_sum_check(rounds: usize, wh: Vec<f64>, wv: Vec<f64>) {
+        let (nh, nv) = (wh.len(), wv.len());
         let means: Vec<f64> = (0..rounds * 2).map(|i| 0.05 * (i as f64) - 0.1).collect();
-        let zh: Vec<f64> = (0..nh).map(|i| 0.1 * (i as f64 - 2.0)).collect();
-        let zv: Vec<f64> = (0..nv).map(|j| 0.08 * (j as f64 - 3.0)).collect();
-        let wh = [1e-20, 0.2, 0.5, 0.3, 1e-3];
-        let wv = [1e-19, 1e-3, 0.2, 0.4, 0.2, 0.1, 1e-18];
+        let zh: Vec<f64> = (0..nh).map(|i| 0.5 * (i as f64 - 0.5 * (nh - 1) as f64) / nh as f64).collect();
+        let zv: Vec<f64> = (0..nv).map(|j| 0.08 * (j as f64 - 0.5 * (nv - 1) as f64)).collect();
         let rects = [-0.2, 0.2, -0.8, -0.04, -0.25, 0.25, -0.04, 0.62, -0.11, 0.11, 0.62, 0.88];
         let p = HitProblem {
             means: &means,
@@ -326,8 +333,11 @@ mod tests {
                 }
             }
         }
-        assert_eq!(out, want);
-        assert!((out.iter().sum::<f64>() - wh.iter().sum::<f64>() * wv.iter().sum::<f64>()).abs() < 1e-12);
+        assert_eq!(out, want, "{nh} x {nv} nodes");
+        assert!(
+            (out.iter().sum::<f64>() - wh.iter().sum::<f64>() * wv.iter().sum::<f64>()).abs()
+                < 1e-12 * out.iter().sum::<f64>()
+        );
     }
 
     #[test]
