@@ -146,26 +146,12 @@ impl HitProblem<'_> {
     /// One row on the CPU's widest vectors (the sweeps over the v nodes pack), the same
     /// bits on each (no fused multiply-adds).
     fn row(&self, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[target_feature(enable = "avx512f")]
-            unsafe fn avx512(p: &HitProblem<'_>, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) {
-                p.row_on(row, parts, nh, nv, out)
-            }
-            #[target_feature(enable = "avx2")]
-            unsafe fn avx2(p: &HitProblem<'_>, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) {
-                p.row_on(row, parts, nh, nv, out)
-            }
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU supports AVX-512F, checked just above.
-                return unsafe { avx512(self, row, parts, nh, nv, out) };
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2, checked just above.
-                return unsafe { avx2(self, row, parts, nh, nv, out) };
-            }
+        #[inline(always)]
+        fn run(p: &HitProblem<'_>, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) {
+            p.row_on(row, parts, nh, nv, out)
         }
-        self.row_on(row, parts, nh, nv, out)
+        let p = self;
+        crate::on_widest_vectors!(run(p: &HitProblem<'_>, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) -> ())
     }
 
     #[inline(always)]

@@ -178,26 +178,7 @@ pub fn phi_of_offsets(edge: f64, centres: &[f64], sd: f64, out: &mut [f64]) {
             os.into_remainder().copy_from_slice(&pass(edge, &c, sd)[..rest.len()]);
         }
     }
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx512f")]
-        unsafe fn avx512(edge: f64, centres: &[f64], sd: f64, out: &mut [f64]) {
-            run(edge, centres, sd, out)
-        }
-        #[target_feature(enable = "avx2")]
-        unsafe fn avx2(edge: f64, centres: &[f64], sd: f64, out: &mut [f64]) {
-            run(edge, centres, sd, out)
-        }
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F, checked just above.
-            return unsafe { avx512(edge, centres, sd, out) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { avx2(edge, centres, sd, out) };
-        }
-    }
-    run(edge, centres, sd, out)
+    crate::on_widest_vectors!(run(edge: f64, centres: &[f64], sd: f64, out: &mut [f64]) -> ())
 }
 
 #[cfg(test)]

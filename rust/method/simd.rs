@@ -60,6 +60,41 @@ impl Real for f64 {
     }
 }
 
+/// Call `run(args)` compiled for the CPU's widest vectors: AVX-512, else AVX2, else the
+/// build's baseline (SSE2 on x86-64), picked at run time. `run` must be
+/// `#[inline(always)]`, so that its loops vectorise under each target; with no fused
+/// multiply-adds its bits are the same on each. (The lane engine picks its lane count
+/// too, so it dispatches itself: `solve::lanes::solve_rows`.)
+#[macro_export]
+macro_rules! on_widest_vectors {
+    ($run:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx512f")]
+            unsafe fn avx512($($arg: $ty),*) -> $ret {
+                $run($($arg),*)
+            }
+            #[target_feature(enable = "avx2")]
+            unsafe fn avx2($($arg: $ty),*) -> $ret {
+                $run($($arg),*)
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F, checked just above.
+                unsafe { avx512($($arg),*) }
+            } else if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                unsafe { avx2($($arg),*) }
+            } else {
+                $run($($arg),*)
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            $run($($arg),*)
+        }
+    }};
+}
+
 /// L lanes of f64.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(transparent)]
