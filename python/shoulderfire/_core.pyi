@@ -10,7 +10,8 @@ __all__ = [
     "CoreBurst", "SolverOptions", "InputError", "MAX_THREADS", "__version__", "N_BURST_COLS", "PARAM_NAMES",
     "GRAVITY_MODES",
     "METHODS", "SHAPES", "MODELS", "SOLVER_DEFAULTS", "PARAM_DEFAULTS", "BURST_DEFAULTS", "RESULTS", "simulate_batch",
-    "simulate_one", "param_names", "rhs", "hit_distribution", "status_codes", "t_end_after", "shoulder_force",
+    "simulate_one", "param_names", "rhs", "hit_distribution", "shot_probabilities", "status_codes", "t_end_after",
+    "shoulder_force",
     "validate_params", "FIRE_MODES", "OUTCOMES", "CARRIER_NAMES", "CARRIER_DEFAULTS", "simulate_cycle", "carrier_rhs",
 ]
 
@@ -134,6 +135,12 @@ def hit_distribution(
     weights_h: npt.NDArray[np.float64],
     nodes_v: npt.NDArray[np.float64],
     weights_v: npt.NDArray[np.float64],
+    rects: npt.NDArray[np.float64],
+    threads: Optional[int] = None,
+) -> npt.NDArray[np.float64]: ...
+def shot_probabilities(
+    points: npt.NDArray[np.float64],
+    sd: npt.NDArray[np.float64],
     rects: npt.NDArray[np.float64],
     threads: Optional[int] = None,
 ) -> npt.NDArray[np.float64]: ...

@@ -1,9 +1,11 @@
-//! The range card's hot loop: P(k hits) per burst over the shared shift.
+//! The range card's hot loops: P(k hits) per burst over the shared shift, and single
+//! shots' P(hit) on a target of rectangles.
 
-use numpy::{PyArray2, PyReadonlyArray2, PyReadonlyArray3};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray2, PyReadonlyArray3};
 
 use super::*;
 use crate::impact::hits::HitProblem;
+use crate::impact::shots::shot_probabilities as shots_on_rects;
 
 fn contiguous<'a, D: numpy::ndarray::Dimension>(
     name: &str,
@@ -50,4 +52,23 @@ pub(super) fn hit_distribution<'py>(
     )?;
     py.detach(|| pool.install(|| problem.distribution(&mut out)))?;
     out.into_pyarray(py).reshape([rows, rounds + 1])
+}
+
+/// P(hit) of each shot on a target of rectangles: `points` (n, 2) m (h, v), `sd` (n, 2) m
+/// (>= 0), `rects` (parts, 4) m; NaN for a non-finite point; GIL released, in parallel.
+#[pyfunction]
+#[pyo3(signature = (points, sd, rects, threads=None))]
+pub(super) fn shot_probabilities<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    sd: PyReadonlyArray2<'py, f64>,
+    rects: PyReadonlyArray2<'py, f64>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let n = points.shape()[0];
+    let (p, s, r) = (contiguous("points", &points)?, contiguous("sd", &sd)?, contiguous("rects", &rects)?);
+    let pool = pool::pool(threads)?;
+    let mut out = try_filled("the shot probabilities", n, 0.0)?;
+    py.detach(|| pool.install(|| shots_on_rects(p, s, r, &mut out)))?;
+    Ok(out.into_pyarray(py))
 }

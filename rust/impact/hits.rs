@@ -37,7 +37,7 @@ pub struct HitProblem<'a> {
 }
 
 /// P(lo <= X <= hi) for X ~ N(0, sd^2); sd = 0: the closed interval's indicator.
-fn interval(lo: f64, hi: f64, sd: f64) -> f64 {
+pub(super) fn interval(lo: f64, hi: f64, sd: f64) -> f64 {
     if sd > 0.0 {
         phi(hi / sd) - phi(lo / sd)
     } else if lo <= 0.0 && hi >= 0.0 {
@@ -50,15 +50,15 @@ fn interval(lo: f64, hi: f64, sd: f64) -> f64 {
 /// One axis of the target: its parts' edges there (h: offset 0, v: offset 2 of each
 /// rectangle), the distinct ones listed once (a silhouette's stacked parts share them) with
 /// each part's (low, high) index among them.
-struct Axis<'a> {
+pub(super) struct Axis<'a> {
     rects: &'a [f64],
     offset: usize,
-    edges: Vec<f64>,
-    at: Vec<(usize, usize)>,
+    pub(super) edges: Vec<f64>,
+    pub(super) at: Vec<(usize, usize)>,
 }
 
 impl<'a> Axis<'a> {
-    fn of(rects: &'a [f64], offset: usize) -> Self {
+    pub(super) fn of(rects: &'a [f64], offset: usize) -> Self {
         let mut edges: Vec<f64> = Vec::new();
         let mut index = |e: f64| match edges.iter().position(|&x| x == e) {
             Some(i) => i,

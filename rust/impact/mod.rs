@@ -1,5 +1,7 @@
-//! What happens at the target once the shots land: hit statistics (`hits`). Uses no
-//! other layer; the binding exposes it to the range card.
+//! What happens at the target once the shots land: hit statistics (`hits`), single
+//! shots' hit probabilities (`shots`) and the normal CDF both use (`normal`). Uses no
+//! other layer but the SIMD number type; the binding exposes it to the range card.
 
 pub mod hits;
 pub mod normal;
+pub mod shots;

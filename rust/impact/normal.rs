@@ -15,7 +15,7 @@
 use crate::method::fastmath::{exp_small, Elementary};
 use crate::method::simd::{Real, F};
 
-/// Past +-8.5 sd Phi is 0 or 1 to the last bit (Phi(-8.5) = 9.5e-18).
+/// From +-8.5 sd on Phi is taken as 1 or 0 (Phi(-8.5) = 9.5e-18).
 const TAIL: f64 = 8.5;
 
 // fdlibm's coefficients (s_erf.c), as in the libm crate.
@@ -111,7 +111,7 @@ fn poly<T: Real, const N: usize>(c: &[f64; N], x: T) -> T {
 #[inline(always)]
 pub fn phi_lanes<T: Elementary>(x: T) -> T {
     let c = T::splat;
-    // x > TAIL is !(x <= TAIL), that is !(-x >= -TAIL): `ge` is the one comparison.
+    // x >= TAIL and x <= -TAIL (`ge` is the one comparison the lanes have).
     let (above, below) = (x.ge(TAIL), (-x).ge(TAIL));
     // erfc(u) with u = -x / sqrt 2, x clamped so that every region stays finite.
     let xc = T::select(above, c(TAIL), T::select(below, c(-TAIL), x));
@@ -139,9 +139,9 @@ pub fn phi_lanes<T: Elementary>(x: T) -> T {
     let erfc_abs = T::select(not_mid, exp_small(-(a * a) - c(0.5625) + ratio) * w, c(1.0 - ERX) - ratio);
     let erfc_big = T::select((-u).ge(0.0), c(2.0) - erfc_abs, erfc_abs);
     let p = c(0.5) * T::select(not_small, erfc_big, erfc_small);
-    // Past the tails Phi is 0 or 1 to the last bit; x = +-TAIL itself is computed.
-    let (over, under) = (T::select((-x).ge(-TAIL), c(0.0), c(1.0)), T::select(x.ge(-TAIL), c(0.0), c(1.0)));
-    T::select(over.ge(1.0), c(1.0), T::select(under.ge(1.0), c(0.0), p))
+    // From the tails on Phi is 0 or 1 (Phi(8.5) is 1 to the last bit, Phi(-8.5) 9.5e-18);
+    // NaN stays NaN (both comparisons fail).
+    T::select(above, c(1.0), T::select(below, c(0.0), p))
 }
 
 /// [`phi_lanes`] of one value.

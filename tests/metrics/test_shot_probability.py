@@ -140,20 +140,33 @@ def test_hit_probability_refuses_a_bad_range():
             hit_probability(target, np.zeros((3, 2)), bad)
 
 
-def test_the_two_homes_of_the_interval_probability_agree():
-    """The normal interval probability is written twice on purpose: scipy's ndtr here
-    (shapes, any sds) and the core's erfc in the range card's loop (a single home would move
-    the last bits of every hit probability). They agree to rounding: one shot, no shared
-    shift (one node of weight 1), the core's P(1 hit) against shot_probability."""
+def test_the_closed_form_on_rectangles_is_the_product_of_normal_cdfs_and_the_kernels():
+    """Rectangles take the core's closed form (its SIMD Phi). Against scipy's ndtr written
+    out here (independent: cephes), to rounding; against the range card's loop (one shot,
+    no shared shift: one node of weight 1, P(1 hit)), to the bit, as both use one Phi. Zero
+    sds (the point itself, the closed rectangle), non-finite points and bad sds too."""
+    from scipy.special import ndtr
+
     from shoulderfire import _core
     from shoulderfire.metrics.shot_probability import shot_probability
 
     rng = np.random.default_rng(8)
     target = sf.Target.named("standing")
-    means = rng.normal(0.0, 0.6, (200, 1, 2))
-    sds = np.abs(rng.normal(0.0, 0.3, (200, 2))) + 1e-3
-    one, zero = np.ones((200, 1)), np.zeros((200, 1))
-    core = _core.hit_distribution(means, sds, zero, one, zero, one, np.ascontiguousarray(target.rectangles()))
+    rects = np.ascontiguousarray(target.rectangles())
+    means = rng.normal(0.0, 0.6, (203, 1, 2))
+    sds = np.abs(rng.normal(0.0, 0.3, (203, 2))) + 1e-3
     ours = shot_probability(target, means[:, 0], sds[:, 0], sds[:, 1])
-    np.testing.assert_allclose(core[:, 1], ours, rtol=0, atol=1e-15)
+    h, v = means[:, 0, 0], means[:, 0, 1]
+    want = sum((ndtr((h1 - h) / sds[:, 0]) - ndtr((h0 - h) / sds[:, 0]))
+               * (ndtr((v1 - v) / sds[:, 1]) - ndtr((v0 - v) / sds[:, 1])) for h0, h1, v0, v1 in rects)
+    np.testing.assert_allclose(ours, want, rtol=0, atol=1e-14)
     assert 0.05 < ours.mean() < 0.95  # shots on and off the figure, not a trivial 0 or 1
+    one, zero = np.ones((203, 1)), np.zeros((203, 1))
+    core = _core.hit_distribution(means, sds, zero, one, zero, one, rects)
+    np.testing.assert_array_equal(core[:, 1], ours)
+    # sd 0: the point itself, on the closed rectangle (an edge hits); a NaN point is NaN.
+    edge = np.array([[rects[0, 0], -0.5], [0.0, rects[2, 3]], [0.3, 0.0], [np.nan, 0.0]])
+    np.testing.assert_array_equal(shot_probability(target, edge, 0.0, 0.0)[:3], [1.0, 1.0, 0.0])
+    assert np.isnan(shot_probability(target, edge, 0.1, 0.1)[3])
+    with pytest.raises(sf.InputError, match="sds must be >= 0"):
+        shot_probability(target, edge[:3], -0.1, 0.1)

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.special import ndtr
 
-from ..util.errors import InputTypeError
+from ..util.errors import InputError, InputTypeError
 from ..util.validation import float_array
 from ..util.validation import range_m as check_range
 
@@ -60,10 +60,21 @@ def shot_probability(target: "Target", points: Any, sd_h: Any, sd_v: Any) -> np.
         if target.shape == "ellipse":
             prob = _ellipse(h - target.center_h, v - target.center_v, 0.5 * target.width, 0.5 * target.height, sh, sv)
         else:
-            prob = np.zeros(h.shape)
-            for h0, h1, v0, v1 in target.rectangles():
-                prob += interval(h0 - h, h1 - h, sh) * interval(v0 - v, v1 - v, sv)
+            prob = _rectangles(target, h, v, sh, sv)
         return np.where(ok, np.clip(prob, 0.0, 1.0), np.nan)
+
+
+def _rectangles(target: "Target", h: np.ndarray, v: np.ndarray, sh: np.ndarray, sv: np.ndarray) -> np.ndarray:
+    """P(hit) on a target of rectangles, shot by shot: the core's closed form (the sum of
+    :func:`interval` products over the parts, eight shots at a time in SIMD lanes)."""
+    from .. import _core
+
+    if not (np.all(sh >= 0) and np.all(sv >= 0)):  # NaN fails too
+        raise InputError("the shots' sds must be >= 0 (m)")
+    points = np.stack([h, v], axis=-1).reshape(-1, 2)
+    sds = np.stack([sh, sv], axis=-1).reshape(-1, 2)
+    rects = np.ascontiguousarray(target.rectangles(), dtype=np.float64)
+    return _core.shot_probabilities(points, sds, rects).reshape(h.shape)
 
 
 def interval(lo: Any, hi: Any, sd: Any) -> np.ndarray:
