@@ -60,21 +60,22 @@ def shot_probability(target: "Target", points: Any, sd_h: Any, sd_v: Any) -> np.
         if target.shape == "ellipse":
             prob = _ellipse(h - target.center_h, v - target.center_v, 0.5 * target.width, 0.5 * target.height, sh, sv)
         else:
-            prob = _rectangles(target, h, v, sh, sv)
+            prob = _rectangles(target, p, sh, sv)
         return np.where(ok, np.clip(prob, 0.0, 1.0), np.nan)
 
 
-def _rectangles(target: "Target", h: np.ndarray, v: np.ndarray, sh: np.ndarray, sv: np.ndarray) -> np.ndarray:
-    """P(hit) on a target of rectangles, shot by shot: the core's closed form (the sum of
-    :func:`interval` products over the parts, eight shots at a time in SIMD lanes)."""
+def _rectangles(target: "Target", points: np.ndarray, sh: np.ndarray, sv: np.ndarray) -> np.ndarray:
+    """P(hit) on a target of rectangles of shots at ``points`` (..., 2) with sds ``sh``,
+    ``sv`` (shaped as points[..., 0]): the core's closed form (the sum of :func:`interval`
+    products over the parts, eight shots at a time in SIMD lanes)."""
     from .. import _core
 
     if not (np.all(sh >= 0) and np.all(sv >= 0)):  # NaN fails too
         raise InputError("the shots' sds must be >= 0 (m)")
-    points = np.stack([h, v], axis=-1).reshape(-1, 2)
+    pts = np.ascontiguousarray(points).reshape(-1, 2)  # no copy for a C-contiguous array
     sds = np.stack([sh, sv], axis=-1).reshape(-1, 2)
     rects = np.ascontiguousarray(target.rectangles(), dtype=np.float64)
-    return _core.shot_probabilities(points, sds, rects).reshape(h.shape)
+    return _core.shot_probabilities(pts, sds, rects).reshape(points.shape[:-1])
 
 
 def interval(lo: Any, hi: Any, sd: Any) -> np.ndarray:
