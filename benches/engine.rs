@@ -207,5 +207,64 @@ fn operating_group(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, rhs, trajectory, batch, batch_spatial, lanes_vs_scalar, yardstick, operating_group);
+/// The range card's hit kernel on one range of a population (issue 38's setting: 5-round
+/// bursts on the standing silhouette, 13 x 12 shift nodes per burst, 1 thread), and its
+/// Phi against libm's erfc.
+fn hit_kernel(c: &mut Criterion) {
+    use shoulderfire::impact::hits::HitProblem;
+    use shoulderfire::impact::normal::phi_of_offsets;
+    let (rows, rounds, nh, nv) = (2_000usize, 5usize, 13usize, 12usize);
+    let rule = |n: usize, sd: f64| -> (Vec<f64>, Vec<f64>) {
+        let z: Vec<f64> = (0..n).map(|i| sd * 4.5 * (2.0 * i as f64 / (n - 1) as f64 - 1.0)).collect();
+        let w: Vec<f64> = z.iter().map(|z| (-0.5 * (z / sd).powi(2)).exp()).collect();
+        let total: f64 = w.iter().sum();
+        (z, w.iter().map(|w| w / total).collect())
+    };
+    let ((zh, wh), (zv, wv)) = (rule(nh, 0.3), rule(nv, 0.25));
+    let tile = |v: &[f64]| -> Vec<f64> { (0..rows).flat_map(|_| v.iter().copied()).collect() };
+    let means: Vec<f64> = (0..rows * rounds * 2).map(|i| 0.1 * ((i * 7919 % 101) as f64 / 101.0 - 0.5)).collect();
+    let shot_sd: Vec<f64> = (0..rows).flat_map(|_| [0.3, 0.25]).collect();
+    let rects = [-0.2, 0.2, -0.836889, -0.036889, -0.25, 0.25, -0.036889, 0.623111, -0.11, 0.11, 0.623111, 0.883111];
+    let (nodes_h, weights_h, nodes_v, weights_v) = (tile(&zh), tile(&wh), tile(&zv), tile(&wv));
+    let problem = HitProblem {
+        means: &means,
+        shot_sd: &shot_sd,
+        nodes_h: &nodes_h,
+        weights_h: &weights_h,
+        nodes_v: &nodes_v,
+        weights_v: &weights_v,
+        rects: &rects,
+        rows,
+        rounds,
+    };
+    let mut group = c.benchmark_group("hit_kernel");
+    group.throughput(Throughput::Elements(rows as u64));
+    let mut out = vec![0.0; rows * (rounds + 1)];
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    group.bench_function("distribution_1_thread", |b| b.iter(|| pool.install(|| problem.distribution(&mut out))));
+    let centres: Vec<f64> = (0..1000).map(|i| -3.0 + 6.0 * i as f64 / 1000.0).collect();
+    let mut phis = vec![0.0; centres.len()];
+    group.throughput(Throughput::Elements(centres.len() as u64));
+    group.bench_function("phi_lanes_1000", |b| b.iter(|| phi_of_offsets(black_box(0.1), &centres, 0.7, &mut phis)));
+    group.bench_function("phi_libm_1000", |b| {
+        b.iter(|| {
+            for (o, c) in phis.iter_mut().zip(&centres) {
+                *o = 0.5 * libm::erfc(-std::f64::consts::FRAC_1_SQRT_2 * ((black_box(0.1) - c) / 0.7));
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    rhs,
+    trajectory,
+    batch,
+    batch_spatial,
+    lanes_vs_scalar,
+    yardstick,
+    operating_group,
+    hit_kernel
+);
 criterion_main!(benches);
