@@ -131,6 +131,10 @@ def check(values: Mapping[str, Any], what: str = "", stacklevel: int = 3,
             bad, count = float(value), 1
         else:
             v = np.asarray(value, dtype=np.float64)
+            # Two reductions decide the common case (all inside) without the masks below,
+            # a tenth of a batch's Python time at 10^6 rows; NaN or inf takes the masks.
+            if v.size == 0 or low <= v.min() and v.max() <= rng.high:
+                continue
             outside = np.isfinite(v) & ((v < low) | (v > rng.high))
             if name in _OFF:
                 outside &= v != _OFF[name]
