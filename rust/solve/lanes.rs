@@ -24,6 +24,7 @@ use crate::method::stepcontrol::{bits_of, lanes_of, Factors, LaneControl};
 use crate::method::tableau::{Dop853, Dopri5, Tableau};
 use crate::models::burst::Burst;
 use crate::models::control::Aim;
+use crate::models::device::Gas;
 use crate::models::dynamics::{Drive, Dynamics};
 use crate::models::pulse::PieceCoeffs;
 use crate::models::segments::Segment;
@@ -183,8 +184,14 @@ impl<
     /// arithmetic as the columns.
     #[inline(always)]
     fn rhs_one(&self, l: usize, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
+        self.rhs_with_gas(l, self.g.piece.lane(l).gas(t), t, y)
+    }
+
+    /// [`Self::rhs_one`] with the gas at t already at hand.
+    #[inline(always)]
+    fn rhs_with_gas(&self, l: usize, gas: Gas, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
         let lane = &self.lanes[l];
-        lane.model.rhs(Drive { gas: self.g.piece.lane(l).gas(t), aim: lane.delayed.aim(t) }, y)
+        lane.model.rhs(Drive { gas, aim: lane.delayed.aim(t) }, y)
     }
 
     fn start_row(&mut self, l: usize, row: usize) {
@@ -245,14 +252,14 @@ impl<
         let piece = seg.coeffs(&self.lanes[l].burst.device);
         let lane = &self.lanes[l];
         let gas = piece.gas(seg.t0);
-        let carried = fsal_time.is_some_and(|t| fsal_carries(&self.g.piece.lane(l), t, &gas, lane.delayed.is_active()));
+        let carried =
+            fsal_time.is_some_and(|t| fsal_carries(&self.g.piece.lane(l), t, || gas, lane.delayed.is_active()));
         self.g.piece.set_lane(l, &piece);
         let y = lane_state(&self.g.y, l);
         let f0 = if carried {
             lane_state(&self.g.k.as_ref()[0], l)
         } else {
-            // `rhs_one`'s arithmetic, with the gas already at hand.
-            let f0 = lane.model.rhs(Drive { gas, aim: lane.delayed.aim(seg.t0) }, &y);
+            let f0 = self.rhs_with_gas(l, gas, seg.t0, &y);
             set_lane(&mut self.g.k.as_mut()[0], l, &f0);
             f0
         };

@@ -14,7 +14,6 @@ use crate::method::tableau::{self, Tableau};
 use crate::models::dynamics::{Drive, Dynamics};
 use crate::models::params::Params;
 use crate::models::planar::{Planar, N_PLANAR};
-use crate::models::pulse::PieceCoeffs;
 use crate::observe::summary::Summary;
 use crate::solve::config::SolveConfig;
 use crate::solve::delay::Delayed;
@@ -143,11 +142,7 @@ fn solve_scalar_with<T: Tableau, M: Dynamics<N>, const N: usize>(
     let mut last_piece = None;
     while let Some(seg) = walk.next(burst, cfg.t_end) {
         let piece = seg.coeffs(&burst.device);
-        let carries = |c: &Fsal<N>| {
-            last_piece.is_some_and(|old: PieceCoeffs| {
-                old.is_constant() && fsal_carries(&old, c.t, &piece.gas(seg.t0), active)
-            })
-        };
+        let carries = |c: &Fsal<N>| last_piece.is_some_and(|old| fsal_carries(&old, c.t, || piece.gas(seg.t0), active));
         carry = carry.filter(carries);
         last_piece = Some(piece);
         let h0 = walk.start_step(&seg, solver.proposed_step());

@@ -10,8 +10,8 @@ use crate::models::device::Gas;
 use crate::models::pulse::PieceCoeffs;
 use crate::models::segments::{Segment, SegmentCursor};
 
-/// Whether a segment whose drive at its start is `new_gas` (N; the new force piece at
-/// t0) may take the FSAL stage of the step that ended the segment before (force piece
+/// Whether a segment whose drive at its start is `new_gas()` (N; the new force piece at
+/// t0, evaluated only for a constant old piece) may take the FSAL stage of the step that ended the segment before (force piece
 /// `old`, evaluated at `t_fsal`, that step's t + h, which can be an ulp off t0) as
 /// f(t0, y), saving the restart's evaluation. The model is autonomous but for its drive,
 /// so it may when the drive is the same to the bit. Only a constant old piece is tried
@@ -20,8 +20,8 @@ use crate::models::segments::{Segment, SegmentCursor};
 /// delayed aim (its history lookup may already see the step just recorded, so an active
 /// control always restarts). The one rule of the lane engine and the scalar integrator.
 #[inline]
-pub fn fsal_carries(old: &PieceCoeffs, t_fsal: f64, new_gas: &Gas, aim_active: bool) -> bool {
-    !aim_active && old.is_constant() && old.gas(t_fsal).same_bits(new_gas)
+pub fn fsal_carries(old: &PieceCoeffs, t_fsal: f64, new_gas: impl FnOnce() -> Gas, aim_active: bool) -> bool {
+    !aim_active && old.is_constant() && old.gas(t_fsal).same_bits(&new_gas())
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]

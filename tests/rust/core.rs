@@ -236,7 +236,7 @@ fn a_carried_fsal_stage_keeps_the_bits_and_saves_one_evaluation_a_restart() {
             let piece = seg.coeffs(&burst.device);
             if let (Some(c), Some(old)) = (carry.take(), last) {
                 let c: Fsal<4> = c;
-                carried += u64::from(fsal_carries(&old, c.t, &piece.gas(seg.t0), false));
+                carried += u64::from(fsal_carries(&old, c.t, || piece.gas(seg.t0), false));
             }
             last = Some(piece);
             let f = |t, y: &shoulderfire::PlanarState| model.rhs(piece.gas(t).into(), y);

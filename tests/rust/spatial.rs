@@ -222,7 +222,8 @@ fn the_lane_engine_is_the_scalar_integrator_bit_for_bit() {
     let (mut carry, mut last) = (None, None);
     while let Some(seg) = walk.next(&burst, cfg.t_end) {
         let piece = seg.coeffs(&burst.device);
-        carry = carry.filter(|c: &Fsal<6>| last.is_some_and(|old| fsal_carries(&old, c.t, &piece.gas(seg.t0), false)));
+        carry =
+            carry.filter(|c: &Fsal<6>| last.is_some_and(|old| fsal_carries(&old, c.t, || piece.gas(seg.t0), false)));
         last = Some(piece);
         let (st, _) = solver.integrate_segment_carried(
             |t, y| model.rhs(piece.gas(t).into(), y),
