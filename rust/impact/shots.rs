@@ -29,7 +29,7 @@ pub fn shot_probabilities(points: &[f64], sd: &[f64], rects: &[f64], out: &mut [
         return bad("`rects` needs (parts >= 1, 4) values");
     }
     if let Some(i) = sd.iter().position(|s| s.is_nan() || *s < 0.0) {
-        return bad(&format!("`sd` must be >= 0 (m), got {} for shot {}", sd[i], i / 2));
+        return bad(&format!("the shots' sds must be >= 0 (m): `sd` must be >= 0, got {} for shot {}", sd[i], i / 2));
     }
     let (h_axis, v_axis) = (Axis::of(rects, 0), Axis::of(rects, 2));
     out.par_chunks_mut(TASK).enumerate().for_each(|(t, o)| {

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.special import ndtr
 
-from ..util.errors import InputError, InputTypeError
+from ..util.errors import InputTypeError
 from ..util.validation import float_array
 from ..util.validation import range_m as check_range
 
@@ -70,8 +70,7 @@ def _rectangles(target: "Target", points: np.ndarray, sh: np.ndarray, sv: np.nda
     products over the parts, eight shots at a time in SIMD lanes)."""
     from .. import _core
 
-    if not (np.all(sh >= 0) and np.all(sv >= 0)):  # NaN fails too
-        raise InputError("the shots' sds must be >= 0 (m)")
+    # (A negative or NaN sd is the core's InputError, naming the shot.)
     pts = np.ascontiguousarray(points).reshape(-1, 2)  # no copy for a C-contiguous array
     sds = np.stack([sh, sv], axis=-1).reshape(-1, 2)
     rects = np.ascontiguousarray(target.rectangles(), dtype=np.float64)
