@@ -271,14 +271,21 @@ fn port_drive(c: &mut Criterion, models: &[Planar]) {
     let mut group = c.benchmark_group("port_drive");
     group.sample_size(10);
     group.throughput(Throughput::Elements(models.len() as u64));
-    for (name, drive) in [("impulse_same_path", None), ("port_same_path", Some(&port))] {
+    // J_c = 2.8 N s fires these shooters at about the port's rate (754 against 768 rpm).
+    let at_port_rate = Carrier { j_c: 2.8, ..carrier };
+    let cases = [
+        ("impulse_same_path", None, &carrier),
+        ("impulse_at_port_rate", None, &at_port_rate),
+        ("port_same_path", Some(&port), &carrier),
+    ];
+    for (name, drive, carrier) in cases {
         group.bench_function(name, |bench| {
             bench.iter(|| {
                 let mut sum = 0.0;
                 for m in models {
                     let input = CycleInput {
                         model: m,
-                        carrier: &carrier,
+                        carrier,
                         port: drive,
                         loads: &loads,
                         pad: None,

@@ -46,6 +46,10 @@ pub struct PortDrive {
     cached: [f64; 3],
 }
 
+/// A decay this many time constants old is below 1e-17 of its start (e^-40 = 4.2e-18):
+/// the solve takes it as over (a blowdown at the port, a vented chamber).
+pub const SPENT_TIME_CONSTANTS: f64 = 40.0;
+
 /// The time (s) over which the chamber's state is scaled to a travel ([`PortDrive::state_scale`]).
 pub const PK_TIME: f64 = 1e-3;
 

@@ -132,11 +132,15 @@ pub(crate) struct Cycle<'a, M, const N: usize, const NF: usize> {
     /// While vented: when it vented (s) and p_k then (Pa). The vented chamber decays in
     /// closed form, p_v exp(-(t - t_v) / tau_vent), and its state is held (the integrator
     /// would otherwise spend most of its steps following an exponential down to atol).
-    vented_at: Option<(f64, f64)>,
+    pub(crate) vented_at: Option<(f64, f64)>,
+    /// The vented chamber's decay is spent and no port is open: p_k = 0 until the next
+    /// unlock, the vent not watched (`crate::solve::cycle_chamber`).
+    pub(crate) chamber_empty: bool,
     /// Round two's features on (port drive or loads): steps and the first stage carried
     /// across segments (round one keeps its own choices, bit for bit).
     tuned: bool,
-    /// The last accepted step's size (s), the next segment's first step when tuned.
+    /// The last accepted step's size (s) not cut to a segment's end, the next segment's
+    /// first step when tuned.
     h_last: f64,
     /// With a one-sided pad: whether it presses (the shoulder's linear force >= 0).
     pub(crate) pressing: bool,
@@ -165,17 +169,10 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
             levels: Levels::new(input.loads, input.carrier.s_feed, input.port),
             pk_scale: input.port.map_or(1.0, |p| p.state_scale(input.carrier.m_c)),
             vented_at: None,
+            chamber_empty: false,
             tuned: input.port.is_some() || input.loads.any() || input.loads.pickup() || input.pad.is_some(),
             h_last: 0.0,
             pressing: true,
-        }
-    }
-
-    /// The chamber's pressure p_k (Pa) at `t` (s), state `y`.
-    fn chamber_pressure(&self, p: &PortDrive, t: f64, y: &SVector<f64, NF>) -> f64 {
-        match self.vented_at {
-            Some((t_v, p_v)) => p_v * (-(t - t_v) / p.tau_vent).exp(),
-            None => y[N + 2] / self.pk_scale,
         }
     }
 
@@ -348,6 +345,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         self.unlocked = true;
         self.dir = Direction::Rearward;
         self.levels.reset();
+        self.chamber_empty = false;
     }
 
     /// The burst is over at `t` (s): no more shots; a default end comes one nominal period
@@ -390,7 +388,8 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
             keep(self.pad_in(step), Event::Pad);
         }
         if matches!(self.phase, Phase::Free | Phase::Contact) {
-            for i in (0..self.levels.n).filter(|&i| self.levels.watched(i, self.dir)) {
+            let watched = |&i: &usize| self.levels.watched(i, self.dir, self.chamber_empty);
+            for i in (0..self.levels.n).filter(watched) {
                 keep(crossing(step, N, self.levels.at[i], !self.levels.above[i]), Event::Level(i));
             }
             if self.loads_on {
@@ -503,20 +502,6 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         y[N + 1] = sd_after;
     }
 
-    /// The carrier crossed the vent at `t` (s): venting, the chamber's state is held and
-    /// its pressure decays in closed form; closing, the state takes the decayed pressure.
-    fn vent_flip(&mut self, t: f64, y: &mut SVector<f64, NF>, rec: &mut Record<'_, M, N, NF>) {
-        let Some(p) = self.input.port else { return };
-        match self.vented_at {
-            None => self.vented_at = Some((t, y[N + 2] / self.pk_scale)),
-            Some(_) => {
-                y[N + 2] = self.pk_scale * self.chamber_pressure(p, t, y);
-                self.vented_at = None;
-            }
-        }
-        rec.held = self.vented_at.map(|(t_v, p_v)| (t_v, p_v * self.pk_scale, p.tau_vent));
-    }
-
     /// The carrier stops (s_dot = 0 at `t`, away from the stops) with loads along the path:
     /// it moves on the way its acceleration under that way's loads points (the loads
     /// reversed, or, if it only touched 0, kept), else static friction holds it: stuck,
@@ -551,7 +536,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         let mut t = 0.0;
         while t < self.t_stop {
             let forcing = self.forcing(t);
-            self.restart(&mut rec, t, &y, &forcing);
+            self.restart(&mut rec, t, &mut y, &forcing);
             match self.segment(&mut solver, &mut rec, &mut y, t, &forcing) {
                 Ok(reached) => t = reached,
                 Err((status, at)) => {
@@ -570,8 +555,9 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
     /// At a restart at time `t` (s) under the segment's `forcing`: the muzzle exits reached
     /// (each is a breakpoint, so the state is exact there), an unlock where the face would
     /// have to pull (else its reaction, the first step's start), and the breakpoints passed.
-    fn restart(&mut self, rec: &mut Record<'_, M, N, NF>, t: f64, y: &SVector<f64, NF>, forcing: &Forcing) {
+    fn restart(&mut self, rec: &mut Record<'_, M, N, NF>, t: f64, y: &mut SVector<f64, NF>, forcing: &Forcing) {
         self.record_exits(rec, t, y);
+        self.empty_spent_chamber(forcing, t, y, rec);
         self.reaction_end = None;
         if self.phase == Phase::Locked {
             let n = self.reaction(forcing, t, y);
@@ -628,7 +614,10 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
                         found = Some(ev);
                         return ControlFlow::Break(Status::Success);
                     }
-                    me.h_last = step.t_new - step.t_old;
+                    // A step cut to land on the segment's end is no guide to the next.
+                    if step.t_new < end {
+                        me.h_last = step.t_new - step.t_old;
+                    }
                 }
                 if me.delayed.borrow().lost(&model_part::<N, NF>(step.y_new)) {
                     return ControlFlow::Break(Status::ClosedLoopUnstable);

@@ -5,7 +5,7 @@
 
 use crate::models::burst::Burst;
 use crate::models::carrier::Carrier;
-use crate::models::gas_port::{PortDrive, PortPhase};
+use crate::models::gas_port::{PortDrive, PortPhase, SPENT_TIME_CONSTANTS};
 use crate::models::pulse::{Piece, PieceCoeffs};
 use crate::models::segments::Segment;
 
@@ -98,8 +98,8 @@ impl Drives<'_> {
             Some(p) => {
                 let open = |&t: &f64| {
                     let (open, exit) = Self::port_edges(p, t);
-                    // A blowdown 40 time constants old is below 1e-17 of its start: dropped.
-                    let spent = a > exit + 40.0 * p.tau_b;
+                    // A spent blowdown (`SPENT_TIME_CONSTANTS`) is dropped.
+                    let spent = a > exit + SPENT_TIME_CONSTANTS * p.tau_b;
                     (open <= a && !spent).then_some((t, if a < exit { PortPhase::Bore } else { PortPhase::Blowdown }))
                 };
                 (Vec::new(), shots.iter().filter_map(open).collect())

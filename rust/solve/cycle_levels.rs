@@ -20,6 +20,8 @@ pub struct Levels {
     pub above: [bool; N_LEVELS],
     /// The vent's index (port drive).
     pub vent: Option<usize>,
+    /// Whether the vent's level is also a load's (then watched for the loads too).
+    vent_shared: bool,
     /// Which levels can change the loads on the rearward ([0]) and forward ([1]) stroke.
     relevant: [[bool; N_LEVELS]; 2],
 }
@@ -31,6 +33,7 @@ impl Levels {
         let (found, k) = loads.levels(s_feed);
         at[..k].copy_from_slice(&found[..k]);
         n += k;
+        let vent_shared = port.is_some_and(|p| at[..n].contains(&p.s_vent));
         let vent = port.map(|p| {
             at[..n].iter().position(|&l| l == p.s_vent).unwrap_or_else(|| {
                 at[n] = p.s_vent;
@@ -45,12 +48,15 @@ impl Levels {
             relevant[0][i] = both || (l.f_h > 0.0 && (v == l.s_h0 || v == l.s_h1));
             relevant[1][i] = both || (l.f_st > 0.0 && (v == l.s_lock || v == s_feed)) || (l.f_cam > 0.0 && v == l.s_u);
         }
-        Levels { at, n, above: [false; N_LEVELS], vent, relevant }
+        Levels { at, n, above: [false; N_LEVELS], vent, vent_shared, relevant }
     }
 
-    /// Whether level `i` is watched on a stroke in `dir`.
-    pub fn watched(&self, i: usize, dir: Direction) -> bool {
-        self.relevant[usize::from(dir == Direction::Forward)][i]
+    /// Whether level `i` is watched on a stroke in `dir`; an empty chamber's vent is not,
+    /// unless a load's window shares its level (`empty_chamber`: the chamber emptied,
+    /// `crate::solve::cycle_chamber`).
+    pub fn watched(&self, i: usize, dir: Direction, empty_chamber: bool) -> bool {
+        let idle_vent = empty_chamber && self.vent == Some(i) && !self.vent_shared;
+        self.relevant[usize::from(dir == Direction::Forward)][i] && !idle_vent
     }
 
     /// Whether the carrier is on the upper side of `level` (m); levels at or below 0

@@ -7,6 +7,7 @@ pub mod batch;
 pub mod config;
 pub mod cycle;
 pub mod cycle_batch;
+pub mod cycle_chamber;
 pub mod cycle_events;
 pub mod cycle_forcing;
 pub mod cycle_levels;

@@ -177,8 +177,11 @@ def test_the_pickup_keeps_the_momentum_along_the_bore():
     k = int(np.argmax(coarse.y[4] >= s_u))
     t_eval = np.linspace(coarse.t[k - 1], coarse.t[k], 4001)
     fine = sf.simulate(burst=burst, t_eval=t_eval)
-    j = int(np.argmax(fine.y[4] >= s_u))
     xd, sd = fine.y[2], fine.y[5]
+    # The first sample past the pick-up: where s_dot drops (by s alone, a sample a root's
+    # tolerance past the event can still read s a hair below s_u).
+    j = int(np.argmin(np.diff(sd))) + 1
+    assert fine.y[4][j - 1] < s_u + 1e-8 and fine.y[4][j] == pytest.approx(s_u, abs=1e-8)
     ma = sf.Params().MA
     before, after = ma * xd[j - 1] - (m_c - m_bolt) * sd[j - 1], ma * xd[j] - m_c * sd[j]
     assert sd[j] == pytest.approx((m_c - m_bolt) / m_c * sd[j - 1], rel=2e-3)
