@@ -132,3 +132,18 @@ def test_a_monte_carlo_reports_the_one_end_of_its_rows():
     assert np.all(batch.t_reached == 0.5)
     fixed = montecarlo.run(dists={"K1": "normal:rel_sd=0.1"}, n=16, seed=1, progress=False)
     assert fixed.t_end is None and "every row at" not in fixed.report()
+
+
+@pytest.mark.parametrize("model", ["planar", "spatial"])
+@pytest.mark.parametrize("port", [False, True])
+def test_an_empty_t_eval_gives_the_solve_without_samples(model, port):
+    """t_eval=[] asks for no samples: the same solve, its state's rows kept (the model's,
+    s, s_dot and, with the port drive, p_k), as a fixed-rate solve keeps its own."""
+    group = sf.OperatingGroup.preset(lower="carbine", upper="20-rifle") if port else GROUP
+    burst = sf.Burst(rounds=3, group=group)
+    empty = sf.simulate(burst=burst, t_eval=[], model=model)
+    sampled = sf.simulate(burst=burst, t_eval=[0.01, 0.02], model=model)
+    n_state = {"planar": 4, "spatial": 6}[model] + 2 + port
+    assert empty.t.shape == (0,) and empty.y.shape == (n_state, 0) and sampled.y.shape == (n_state, 2)
+    assert empty.theta_end == sampled.theta_end
+    np.testing.assert_array_equal(empty.cycle.shot_times, sampled.cycle.shot_times)

@@ -187,7 +187,9 @@ def _simulate_cycling(params: Params, burst: Burst, t_end: Any, t_eval: Any, sol
         cycle = cycle.blanked(np.ones(1, dtype=bool))
     solved = fields["status"] == Status.SUCCESS
     keep = t_arr <= fields["t_reached"] if solved else np.ones(t_arr.shape, bool)
-    y = out["samples"][0][keep].T
+    # No samples asked for (an empty t_eval): the core returns none; the state's rows stay.
+    n_state = len(params.STATE) + 2 + (group.port is not None)
+    y = out["samples"][0][keep].T if "samples" in out else np.empty((n_state, 0))
     # The end of the solve: the default's, where the burst was decided; a given t_end as given.
     end = float(fields["t_reached"]) if early_end and solved else options.t_end
     return SimulationResult(t=t_arr[keep], y=y, message=fields["status"].message, params=params, burst=burst,
