@@ -15,13 +15,16 @@ The population's own uncertainty, from its finite number of shooters, is a boots
 over the shooters (each replicate redoes stage two on shooters drawn with replacement), or
 with ``method="bayes"`` a posterior: the hierarchical normal model z_i ~ N(mu, Sigma + S_i)
 (the fits' estimates in log space about the population's mean, their spread the
-population's plus each fit's own) sampled by emcee (the ``bayes`` extra), flat priors on
-mu and on the entries of Sigma's Cholesky factor (the log of its diagonal).
+population's plus each fit's own) sampled by emcee (the ``bayes`` extra) under
+:data:`PRIOR`: flat on mu, LKJ on the correlations and half-Student-t on the sds, a prior on
+Sigma itself and so the same whatever the order of the fields; its estimate is then the
+posterior's mean of mu and of Sigma. docs/calibration.md's coverage study measures how
+often each method's 90 % intervals hold the truth.
 """
 from __future__ import annotations
 
 import warnings
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -46,13 +49,15 @@ def _moments(est: np.ndarray, covs: np.ndarray) -> Tuple[np.ndarray, np.ndarray,
 
 
 def population_from_estimates(names: Sequence[str], estimates: Any, covs: Any, *, log: Optional[Sequence[bool]] = None,
-                              bootstrap: int = 200, seed: Any = 0, method: str = "bootstrap") -> Gaussian:
+                              bootstrap: int = 200, seed: Any = 0, method: str = "bootstrap",
+                              provenance: Optional[Mapping[str, Any]] = None) -> Gaussian:
     """The two-stage population of shooters whose fitted ``estimates`` (m, k) have
     covariances ``covs`` (m, k, k), both in the fields' units. ``log`` marks the fields
     taken in log space (default: those whose estimates are all > 0 and whose plausible
     range is positive). Its uncertainty: ``bootstrap`` replicates (0: none), over the
     shooters with ``method="bootstrap"``, or as many posterior draws of (mean, cov) with
-    ``method="bayes"`` (emcee)."""
+    ``method="bayes"`` (emcee). The population records how it was made (``provenance``:
+    the method, the replicates, the seed, the prior, and what the caller adds)."""
     names = tuple(names)
     est = float_array("estimates", estimates, 2)
     cov = float_array("covs", covs, 3)
@@ -88,6 +93,8 @@ def population_from_estimates(names: Sequence[str], estimates: Any, covs: Any, *
     count = integer("bootstrap", bootstrap, low=0)
     if method == "bayes":
         reps = _posterior(z, zc, mean, between, count, seed)
+        # The estimate is the posterior's: its mean of mu and of Sigma.
+        mean, between = np.mean([r[0] for r in reps], axis=0), np.mean([r[1] for r in reps], axis=0)
     elif method == "bootstrap":
         reps = []
         rng = np.random.default_rng(seed)
@@ -99,7 +106,19 @@ def population_from_estimates(names: Sequence[str], estimates: Any, covs: Any, *
             reps.append((mu, cv))
     else:
         raise InputError(f"`method` must be 'bootstrap' or 'bayes', got {method!r}")
-    return Gaussian(names, mean, between, log, tuple(reps))
+    made = {"method": method, "replicates": count, "seed": seed if isinstance(seed, int) else None,
+            "shooters": m, **({"prior": PRIOR} if method == "bayes" else {}), **(provenance or {})}
+    return Gaussian(names, mean, between, log, tuple(reps), provenance=made)
+
+
+#: The Bayesian population's prior (``method="bayes"``), in words, as the population records
+#: it. It is a prior on Sigma itself, so it does not depend on the order of the fields.
+PRIOR = ("flat on the mean (log space); Sigma = D R D with R ~ LKJ(eta=1) (uniform over correlation matrices) and "
+         "each sd ~ half-Student-t(3, scale 2.5 x the spread of that field's estimates), independently")
+#: The prior's LKJ shape and half-Student-t degrees of freedom and scale factor.
+LKJ_ETA, SD_DOF, SD_SCALE = 1.0, 3.0, 2.5
+#: The sampler's burn-in steps and the thinning of what follows.
+CHAIN = (500, 10)
 
 
 def _cholesky_of(theta: np.ndarray, k: int) -> np.ndarray:
@@ -110,9 +129,26 @@ def _cholesky_of(theta: np.ndarray, k: int) -> np.ndarray:
     return low
 
 
+def _log_prior(low: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """The log prior density (up to a constant) of the walkers' factors ``low`` (w, k, k),
+    Sigma = L L^T, in the sampler's coordinates (log L_jj, L_ij): the density on Sigma (the
+    sds' half-Student-t, R's LKJ, and the Jacobian k log sd of Sigma -> (sd, R)) times the
+    Jacobian of (log L_jj, L_ij) -> Sigma, prod_j L_jj^(k - j + 1) (j from 1) times prod L_jj."""
+    k = low.shape[-1]
+    sig = low @ np.swapaxes(low, 1, 2)
+    sd = np.sqrt(np.diagonal(sig, axis1=1, axis2=2))
+    diag = np.diagonal(low, axis1=1, axis2=2)
+    # log det R = log det Sigma - 2 sum log sd = 2 sum log L_jj - 2 sum log sd.
+    log_det_r = 2.0 * np.log(diag).sum(axis=1) - 2.0 * np.log(sd).sum(axis=1)
+    half_t = -0.5 * (SD_DOF + 1.0) * np.log1p((sd / scale) ** 2 / SD_DOF)
+    to_sigma = (np.arange(k + 1, 1, -1) * np.log(diag)).sum(axis=1)
+    return half_t.sum(axis=1) + (LKJ_ETA - 1.0) * log_det_r - k * np.log(sd).sum(axis=1) + to_sigma
+
+
 def _posterior(z: np.ndarray, zc: np.ndarray, mean: np.ndarray, between: np.ndarray, draws: int,
                seed: Any) -> list:
-    """``draws`` posterior samples of (mu, Sigma) of the hierarchical normal model, by emcee."""
+    """``draws`` posterior samples of (mu, Sigma) of the hierarchical normal model under
+    :data:`PRIOR`, by emcee."""
     from ..util.extras import install_hint
 
     try:
@@ -124,6 +160,7 @@ def _posterior(z: np.ndarray, zc: np.ndarray, mean: np.ndarray, between: np.ndar
         raise InputError("`bootstrap` (the posterior draws with method='bayes') must be >= 1")
 
     tril = np.tril_indices(k, -1)
+    scale = SD_SCALE * np.maximum(z.std(axis=0, ddof=1), 1e-12)
 
     def log_post(ps: np.ndarray) -> np.ndarray:
         """The log posterior of each walker's (mu, log diag L, L's lower entries): all
@@ -138,12 +175,12 @@ def _posterior(z: np.ndarray, zc: np.ndarray, mean: np.ndarray, between: np.ndar
         chol = np.linalg.cholesky(c)
         r = np.linalg.solve(chol, (z[None] - p[:, None, :k])[..., None])[..., 0]
         logdet = np.log(np.diagonal(chol, axis1=2, axis2=3)).sum(axis=(1, 2))
-        out[ok] = -0.5 * (r ** 2).sum(axis=(1, 2)) - logdet
+        out[ok] = -0.5 * (r ** 2).sum(axis=(1, 2)) - logdet + _log_prior(low, scale)
         return out
 
     # Start about the two-stage estimate (its zero directions at a small spread).
     w, v = np.linalg.eigh(between)
-    floor = 1e-4 * max(float(np.diag(zc.mean(axis=0)).max()), 1e-12)
+    floor = 1e-2 * max(float(np.diag(zc.mean(axis=0)).max()), float(np.diag(between).max()), 1e-12)
     start_low = np.linalg.cholesky((v * np.maximum(w, floor)) @ v.T)
     p0 = np.concatenate([mean, np.log(np.diag(start_low)), start_low[np.tril_indices(k, -1)]])
     ndim = p0.size
@@ -152,7 +189,7 @@ def _posterior(z: np.ndarray, zc: np.ndarray, mean: np.ndarray, between: np.ndar
     start = p0 + 1e-3 * rng.standard_normal((walkers, ndim))
     sampler = emcee.EnsembleSampler(walkers, ndim, log_post, vectorize=True)
     sampler.random_state = np.random.RandomState(int(rng.integers(2 ** 31))).get_state()  # reproducible
-    burn, thin = 500, 10
+    burn, thin = CHAIN
     steps = burn + thin * max(1, -(-draws // walkers))
     sampler.run_mcmc(start, steps, progress=False)
     chain = sampler.get_chain(discard=burn, thin=thin, flat=True)[:draws]
@@ -163,26 +200,31 @@ def _posterior(z: np.ndarray, zc: np.ndarray, mean: np.ndarray, between: np.ndar
     return out
 
 
-def stack_estimates(fits: Sequence[Tuple[str, Sequence[str], Mapping[str, float], np.ndarray]],
-                    names: Optional[Sequence[str]] = None) -> Tuple[Tuple[str, ...], np.ndarray, np.ndarray]:
-    """(names, estimates (m, k), covariances (m, k, k)) of fits given as (label, their
-    fitted names in order, values, covariance): ``names`` default to the fields every fit
-    fitted, the trigger offsets left out. The one reading of fits, from results or from
-    their files."""
+def stack_estimates(fits: Sequence[Tuple[str, Sequence[str], Mapping[str, float], np.ndarray, Mapping[str, Any]]],
+                    names: Optional[Sequence[str]] = None, accept_flagged: Sequence[str] = ()
+                    ) -> Tuple[Tuple[str, ...], np.ndarray, np.ndarray, Dict[str, List[str]]]:
+    """(names, estimates (m, k), covariances (m, k, k), the flagged fits admitted) of fits
+    given as (label, their fitted names in order, values, covariance, their record): only
+    fits that passed their own checks, of one model and fields, unless ``accept_flagged``
+    names them (:func:`~shoulderfire.analyses.population_admission.admit`). ``names``
+    default to the fields every fit fitted, the trigger offsets left out. The one reading
+    of fits, from results or from their files."""
     from .fit_problem import is_offset
+    from .population_admission import admit
 
     if len(fits) < 2:
         raise InputError(f"a population needs two or more fitted shooters, got {len(fits)}")
+    admitted = admit([(f[0], f[1], f[4]) for f in fits], accept_flagged)
     if names is None:
         names = [n for n in fits[0][1] if not is_offset(n) and all(n in f[1] for f in fits)]
         if not names:
             fitted = "; ".join(f"{label}: {', '.join(n for n in order if not is_offset(n)) or 'none'}"
-                               for label, order, _, _ in fits)
+                               for label, order, _, _, _ in fits)
             raise InputError(f"the fits have no field in common, so there is no population of them ({fitted}); "
                              "fit the same fields for every shooter")
     names = tuple(names)
     est, covs = [], []
-    for label, order, values, cov in fits:
+    for label, order, values, cov, _ in fits:
         missing = [n for n in names if n not in order]
         if missing:
             raise InputError(f"{label} did not fit {missing}")
@@ -192,7 +234,7 @@ def stack_estimates(fits: Sequence[Tuple[str, Sequence[str], Mapping[str, float]
         est.append(row)
         covs.append(c[np.ix_(idx, idx)])
     return names, np.array(est, dtype=np.float64).reshape(len(fits), len(names)), \
-        np.array(covs, dtype=np.float64).reshape(len(fits), len(names), len(names))
+        np.array(covs, dtype=np.float64).reshape(len(fits), len(names), len(names)), admitted
 
 
 def _checked_cov(label: str, order: Sequence[str], cov: Any) -> np.ndarray:
@@ -246,17 +288,25 @@ def _checked_value(label: str, name: str, value: Any) -> float:
 
 def population_from_fits(fits: Sequence[Any], names: Optional[Sequence[str]] = None, *,
                          log: Optional[Sequence[bool]] = None, bootstrap: int = 200, seed: Any = 0,
-                         method: str = "bootstrap") -> Gaussian:
+                         method: str = "bootstrap", accept_flagged: Sequence[int] = ()) -> Gaussian:
     """The population of the shooters fitted by ``fits``
     (:class:`~shoulderfire.analyses.calibration.CalibrationResult`, one per shooter):
     a :class:`~shoulderfire.inputs.population.Gaussian` of ``names`` (default: the fields
     every fit fitted, the offsets left out) by the two-stage estimate, with ``bootstrap``
     replicates of its own uncertainty (0 for none): over the shooters, or with
-    ``method="bayes"`` posterior draws of the hierarchical model (emcee)."""
+    ``method="bayes"`` posterior draws of the hierarchical model (emcee).
+
+    Only fits that passed their own checks enter (converged, describing their data, off
+    the search's bounds, identifiable), all of one model and one set of fields: any other
+    is refused by name (an :class:`~shoulderfire.InputError`), unless its index is in
+    ``accept_flagged``; the population records each one admitted so, and why
+    (``provenance["admitted_flagged"]``)."""
     fits = list(fits)
     for i, f in enumerate(fits):
         if not hasattr(f, "cov") or not hasattr(f, "offsets"):
             raise InputTypeError(f"`fits[{i}]` is a {type(f).__name__}, not a CalibrationResult")
-    names, est, covs = stack_estimates([(f"`fits[{i}]`", f.names, f.values, f.cov) for i, f in enumerate(fits)],
-                                       names)
-    return population_from_estimates(names, est, covs, log=log, bootstrap=bootstrap, seed=seed, method=method)
+    accept = [f"`fits[{integer('accept_flagged', i, low=0)}]`" for i in accept_flagged]
+    names, est, covs, admitted = stack_estimates(
+        [(f"`fits[{i}]`", f.names, f.values, f.cov, f.to_dict()) for i, f in enumerate(fits)], names, accept)
+    return population_from_estimates(names, est, covs, log=log, bootstrap=bootstrap, seed=seed, method=method,
+                                     provenance={"admitted_flagged": admitted})

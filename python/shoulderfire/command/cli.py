@@ -105,7 +105,7 @@ def _add_common(p: argparse.ArgumentParser, command: str) -> None:
                    help="the shooter's delayed aim control: a preset from the human-operator crossover model, its "
                         "gains derived for this shooter (docs/model.md); --tau-c, --Kp-theta, ... override it "
                         "(default passive)")
-    solver = options.SOLVER + ((options.THREADS,) if "threads" in features else ())
+    solver = options.solver_options(command) + ((options.THREADS,) if "threads" in features else ())
     tables = [("burst", options.BURST),
               ("ammunition (shots from a cartridge or a pressure curve)", options.AMMUNITION),
               ("solver", solver)]
@@ -374,14 +374,17 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 def cmd_population(args: argparse.Namespace) -> int:
     from ..analyses.population_fit import population_from_estimates
-    from .records import fit_estimates
+    from .records import file_digest, fit_estimates
 
     if len(args.fits or []) < 2:
         raise UsageError("shoulderfire population: give two or more fits (calibrate --json result files), one per "
                          "shooter")
-    names, est, covs = fit_estimates(args.fits, list(args.names) if args.names else None)
+    names, est, covs, admitted = fit_estimates(args.fits, list(args.names) if args.names else None,
+                                               args.accept_flagged or ())
     pop = population_from_estimates(names, est, covs, bootstrap=200 if args.bootstrap is None else args.bootstrap,
-                                    seed=0 if args.seed is None else args.seed, method=args.method or "bootstrap")
+                                    seed=0 if args.seed is None else args.seed, method=args.method or "bootstrap",
+                                    provenance={"fits": [file_digest(p) for p in args.fits],
+                                                "admitted_flagged": admitted})
     if args.out:
         pop.save(args.out)
     corr = pop.corr
@@ -390,6 +393,8 @@ def cmd_population(args: argparse.Namespace) -> int:
              f"{len(pop.replicates)} {kind})", "", "  " + pop.describe(), "", "  correlations:"]
     lines += ["  " + f"{n:<10}" + "".join(f"{corr[i, j]:>8.2f}" for j in range(len(names)))
               for i, n in enumerate(names)]
+    for path, flags in admitted.items():
+        lines.append(f"  admitted by --accept-flagged: {path} ({'; '.join(flags)})")
     if args.out:
         lines.append(f"  wrote {args.out} (montecarlo --population {args.out})")
     rows = [{"field": n, "log": pop.log[i], "mean": float(pop.mean[i]), "sd": float(np.sqrt(pop.cov[i, i]))}

@@ -261,6 +261,21 @@ SOLVER = (
     Opt("method", "integrator: Dormand-Prince 5(4) or the 8th-order DOP853 (fewer steps at tight rtol)", str,
         SOLVER_DEFAULTS["method"], choices=METHODS),
 )
+
+
+def solver_options(command: str) -> Tuple[Opt, ...]:
+    """The [solver] options as ``command`` offers them: a fit solves at its own tolerances
+    (:data:`~shoulderfire.analyses.fit_problem.FIT_SOLVER`), and its help says so."""
+    if command != "calibrate":
+        return SOLVER
+    from dataclasses import replace
+
+    from ..analyses.fit_problem import FIT_SOLVER
+
+    return tuple(replace(o, default=FIT_SOLVER[o.key], help=o.help + ", the fit's own (a simulation's is "
+                         f"{o.default})") if o.key in FIT_SOLVER else o for o in SOLVER)
+
+
 #: [solver] too, for the commands that solve batches.
 THREADS = Opt("threads", "worker threads, 1 to 4 per CPU (default: all cores)", int)
 
@@ -421,6 +436,10 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
             "hierarchical normal model by emcee (needs the bayes extra)", str, "bootstrap",
             choices=("bootstrap", "bayes"), in_file=False),
         Opt("seed", "seed of the bootstrap", int, 0, in_file=False),
+        Opt("accept_flagged", "admit a fit that its file flags (did not converge, misfit, systematic residuals, on a "
+            "bound, unidentifiable, or another model or fields than the others), named by its path, file name or "
+            "stem; the population records it and why (a flagged fit is refused otherwise)", str, kind="pairs",
+            metavar="NAME", in_file=False),
         Opt("out", "write the population to this file (JSON; montecarlo --population reads it)", str,
             metavar="FILE.json", in_file=False))),
     "explore": ("the interactive explorer: a local web page of sliders and live views (needs the explore extra)", (

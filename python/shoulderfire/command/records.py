@@ -7,7 +7,7 @@ import argparse
 import json
 import math
 import os
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -73,10 +73,12 @@ def jsonable(obj: Any) -> Any:
     return obj
 
 
-def fit_estimates(paths: List[str], names: Optional[List[str]] = None) -> Tuple[Tuple[str, ...], Any, Any]:
+def fit_estimates(paths: List[str], names: Optional[List[str]] = None, accept_flagged: Sequence[str] = ()
+                  ) -> Tuple[Tuple[str, ...], Any, Any, Dict[str, List[str]]]:
     """The fitted values and their covariances of calibrate result files (--json), one
-    per shooter: (names, estimates (m, k), covariances (m, k, k)); ``names`` default to the
-    fields every fit fitted (the offsets left out)."""
+    per shooter: (names, estimates (m, k), covariances (m, k, k), the flagged fits admitted);
+    ``names`` default to the fields every fit fitted (the offsets left out). A fit its file
+    flags is refused unless ``accept_flagged`` names its path as given."""
     import numpy as np
 
     from .config import ConfigError
@@ -93,8 +95,30 @@ def fit_estimates(paths: List[str], names: Optional[List[str]] = None) -> Tuple[
         if not isinstance(data, dict) or data.get("shoulderfire", {}).get("command") != "calibrate" or \
                 not {"values", "cov"} <= set(data):
             raise ConfigError(f"{path}: not a calibrate result file (shoulderfire calibrate --json)")
-        fits.append((path, list(data["values"]), data["values"], np.array(data["cov"], dtype=np.float64)))
+        fits.append((path, list(data["values"]), data["values"], np.array(data["cov"], dtype=np.float64), data))
     from ..analyses.population_fit import stack_estimates
 
-    return stack_estimates(fits, names)
+    return stack_estimates(fits, names, accepted_paths(paths, accept_flagged))
+
+
+def file_digest(path: str) -> Dict[str, str]:
+    """A file as a result records it: its path and the SHA-256 of its bytes."""
+    import hashlib
+
+    with open(path, "rb") as fh:
+        return {"source": path, "sha256": hashlib.sha256(fh.read()).hexdigest()}
+
+
+def accepted_paths(paths: Sequence[str], names: Sequence[str]) -> List[str]:
+    """The fit files that ``names`` (--accept-flagged) admit: a name is a file's path as
+    given, its file name or its stem; one that matches none is refused."""
+    def spellings(p: str) -> Tuple[str, ...]:
+        base = os.path.basename(p)
+        return p, base, os.path.splitext(base)[0]
+
+    for name in names:
+        if not any(name in spellings(p) for p in paths):
+            raise config.ConfigError(f"--accept-flagged {name}: no fit given is {name!r} (by path, file name or "
+                                     f"stem); the fits: {', '.join(paths)}")
+    return [p for p in paths if any(n in spellings(p) for n in names)]
 

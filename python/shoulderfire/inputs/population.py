@@ -157,6 +157,9 @@ class Gaussian(Population):
     cov: np.ndarray
     log: Tuple[bool, ...] = ()
     replicates: Tuple[Tuple[np.ndarray, np.ndarray], ...] = field(default=(), repr=False, compare=False)
+    #: How it was made, when it was built from fits: the method, the replicates, the seed,
+    #: the prior, the fits (their files' SHA-256) and the flagged fits admitted by name.
+    provenance: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         names = _names(self.names, "names")
@@ -228,6 +231,8 @@ class Gaussian(Population):
                 "log": list(self.log)}
         if self.replicates:
             spec["replicates"] = [{"mean": m.tolist(), "cov": c.tolist()} for m, c in self.replicates]
+        if self.provenance:
+            spec["provenance"] = dict(self.provenance)
         return spec
 
     def describe(self) -> str:
@@ -331,7 +336,8 @@ def from_spec(spec: Mapping[str, Any]) -> Population:
         if kind == "gaussian":
             reps = tuple((np.asarray(r["mean"], float), np.asarray(r["cov"], float))
                          for r in spec.get("replicates", ()))
-            return Gaussian(tuple(spec["names"]), spec["mean"], spec["cov"], tuple(spec.get("log", ())), reps)
+            return Gaussian(tuple(spec["names"]), spec["mean"], spec["cov"], tuple(spec.get("log", ())), reps,
+                            provenance=dict(spec.get("provenance") or {}))
         if kind == "empirical":
             return Empirical(tuple(spec["names"]), spec["rows"])
         if kind == "mixture":
