@@ -186,3 +186,53 @@ def test_a_bayesian_population_samples_the_hierarchical_posterior():
     # Reproducible from its seed.
     again = population_from_estimates(names, est, covs, bootstrap=300, method="bayes", seed=1)
     assert all(np.array_equal(a[0], b[0]) for a, b in zip(pop.replicates, again.replicates))
+
+
+def test_the_bayesian_prior_is_a_density_on_sigma_that_ignores_the_fields_order():
+    """The prior on Sigma is the same under a permutation of the fields (the issue's flat
+    prior on the Cholesky factor was not: its density on Sigma is 1 / |J|, which depends on
+    the order), and the sampler's Jacobian matches a finite-difference determinant."""
+    from shoulderfire.analyses.population_fit import log_jacobian_of_factor, log_prior_sigma
+
+    rng = np.random.default_rng(9)
+    k = 4
+    a = rng.normal(size=(20, k, k))
+    sigma = a @ np.swapaxes(a, 1, 2) + 0.1 * np.eye(k)
+    scale = np.array([0.5, 1.0, 2.0, 0.3])
+    base = log_prior_sigma(sigma, scale)
+    for perm in ([3, 2, 1, 0], [1, 3, 0, 2]):
+        moved = sigma[:, perm][:, :, perm]
+        assert np.allclose(log_prior_sigma(moved, scale[perm]), base, rtol=0, atol=1e-10)
+        # The flat prior on the factor's coordinates is not invariant.
+        low, low_moved = np.linalg.cholesky(sigma), np.linalg.cholesky(moved)
+        flat = -log_jacobian_of_factor(low)
+        assert np.abs(-log_jacobian_of_factor(low_moved) - flat).max() > 0.1
+    # The Jacobian of theta = (log L_jj, L_ij) -> vech(Sigma), by central differences.
+    low = np.linalg.cholesky(sigma[0])
+    tril, diag = np.tril_indices(k, -1), np.diag_indices(k)
+    theta = np.concatenate([np.log(np.diag(low)), low[tril]])
+
+    def vech(t):
+        m = np.zeros((k, k))
+        m[diag] = np.exp(t[:k])
+        m[tril] = t[k:]
+        return (m @ m.T)[np.tril_indices(k)]
+
+    h = 1e-6
+    jac = np.column_stack([(vech(theta + h * e) - vech(theta - h * e)) / (2 * h) for e in np.eye(theta.size)])
+    assert np.linalg.slogdet(jac)[1] == pytest.approx(log_jacobian_of_factor(low[None])[0] + k * math.log(2),
+                                                      abs=1e-6)
+
+
+@pytest.mark.filterwarnings("ignore::shoulderfire.analyses.population_fit.PopulationWarning")
+def test_the_coverage_study_small_version():
+    """docs/calibration.md's coverage study, small: 40 cohorts of 12 shooters x 4 fields.
+    The Bayesian 90 % intervals of the means, sds and correlations cover at least 80 %; the
+    bootstrap's means too, and its sds under-cover, as the page says."""
+    pytest.importorskip("emcee")
+    from shoulderfire.analyses.population_coverage import coverage_study
+
+    bayes = coverage_study(12, 40, method="bayes", replicates=200, seed=12)
+    assert min(bayes.mean, bayes.sd, bayes.r) >= 0.80, bayes
+    boot = coverage_study(12, 40, method="bootstrap", replicates=200, seed=12)
+    assert boot.mean >= 0.75 and boot.sd < 0.85, boot

@@ -109,3 +109,23 @@ def test_a_population_from_fits_feeds_the_analyses(records, tmp_path, capsys):
     assert main(["sobol", "--population", str(pop), "--n", "8"]) == 2
     assert "not independent" in capsys.readouterr().err
     assert main(["population", fits[0]]) == 2
+
+
+@pytest.mark.filterwarnings("ignore::shoulderfire.analyses.calibration.CalibrationWarning")
+def test_compare_says_when_neither_model_fits_and_the_fit_names_the_held_delay(tmp_path, capsys):
+    """A trained shooter whose delay (0.23 s) is far from the preset's (0.15 s): fitted
+    passive and with the preset's control, both fail the chi-square; the comparison still
+    prefers one, and says that neither fits; the fit names the delay it held."""
+    truth = sf.Params().with_control("trained").replace(tau_c=0.23)
+    path = write_csv(tmp_path / "tc.csv", record(truth, sf.Burst(rounds=5), 0.002, seed=3))
+    out_json = tmp_path / "tc.json"
+    code = main(["fit", str(path), "--rounds", "5", *NOISE, "--control", "trained", "--fit",
+                 "K1,C1,K2,C2,Kp_theta,Kd_theta", "--compare", "--json", str(out_json)])
+    result = json.loads(out_json.read_text())
+    assert "the aim control's delay tau_c is held at 0.15 s: fit it too" in result["misfit"]
+    cmp = result["comparison"]
+    assert code == 1 and cmp["preferred"] == "with control"
+    assert cmp["none_fits"] is True and cmp["fails"] == {"passive": True, "with control": True}
+    assert main(["fit", str(path), "--rounds", "5", *NOISE, "--control", "trained", "--fit",
+                 "K1,C1,K2,C2,Kp_theta,Kd_theta", "--compare"]) == 1
+    assert "the data support: with control (lowest BIC), but neither model fits" in capsys.readouterr().out

@@ -468,8 +468,14 @@ def _result(prob: Problem, sol: Any) -> CalibrationResult:
                       stacklevel=3)
     misfit = "; ".join(qual.problems() + ([gross] if (gross := _misfit(residual_rms, data_rms)) else []))
     if misfit:
-        hint = "" if prob.params.Kp_theta or "pitch" not in qual.systematic else \
-            " (a shooter who corrects the aim? fit the control too: --control trained with Kp_theta, Kd_theta)"
+        if prob.params.Kp_theta or prob.params.Kd_theta:
+            # The presets' delay is a population's; a shooter's own can be far from it.
+            hint = "" if "tau_c" in names else \
+                (f" (the aim control's delay tau_c is held at {prob.params.tau_c:g} s: fit it too, e.g. --fit "
+                 f"{','.join(n for n in names if not is_offset(n))},tau_c)")
+        else:
+            hint = "" if "pitch" not in qual.systematic else \
+                " (a shooter who corrects the aim? fit the control too: --control trained with Kp_theta, Kd_theta)"
         misfit += hint
         warnings.warn(misfit, CalibrationWarning, stacklevel=3)
     return CalibrationResult(

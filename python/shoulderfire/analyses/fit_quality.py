@@ -10,7 +10,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Sequence, Tuple
 
 import numpy as np
@@ -181,6 +181,10 @@ class ModelComparison(ShortRepr):
         The likelihood-ratio test of each nested pair.
     preferred : str
         The model the data support: the lowest BIC.
+    fails : dict label -> bool
+        Whether each model fails its own goodness of fit (the chi-square against the stated
+        noise, or systematic residuals): the support is relative, and says nothing when
+        every model fails.
     """
 
     labels: Tuple[str, ...]
@@ -190,6 +194,12 @@ class ModelComparison(ShortRepr):
     bic: Dict[str, float]
     lr: List[Tuple[str, str, float, int, float]]
     preferred: str
+    fails: Dict[str, bool] = field(default_factory=dict)
+
+    @property
+    def none_fits(self) -> bool:
+        """True when every model compared fails its goodness of fit."""
+        return bool(self.fails) and all(self.fails.values())
 
     def _repr_items(self) -> list:
         return [("preferred", self.preferred), ("BIC", ", ".join(f"{k} {v:.1f}" for k, v in self.bic.items()))]
@@ -201,13 +211,20 @@ class ModelComparison(ShortRepr):
                   for m in self.labels]
         for small, large, stat, df, p in self.lr:
             lines.append(f"  likelihood ratio, {small} within {large}: {stat:.4g} on {df} df, p = {p:.3g}")
-        lines.append(f"  the data support: {self.preferred} (lowest BIC)")
+        if self.none_fits:
+            lines.append(f"  the data support: {self.preferred} (lowest BIC), but neither model fits: each fails its "
+                         "goodness of fit (chi-square or runs test), so the support is only relative; fit the aim "
+                         "control's delay too (tau_c) or find what the models lack")
+        else:
+            failing = [m for m in self.labels if self.fails.get(m)]
+            note = f"; {', '.join(failing)} fails its goodness of fit" if failing else ""
+            lines.append(f"  the data support: {self.preferred} (lowest BIC){note}")
         return "\n".join(lines)
 
     def to_dict(self) -> Dict[str, Any]:
         return {"k": self.k, "neg2loglik": self.neg2loglik, "aic": self.aic, "bic": self.bic,
                 "lr": [dict(zip(("smaller", "larger", "statistic", "df", "p"), t)) for t in self.lr],
-                "preferred": self.preferred}
+                "preferred": self.preferred, "fails": self.fails, "none_fits": self.none_fits}
 
 
 def compare_models(fits: Mapping[str, Any]) -> ModelComparison:
@@ -241,8 +258,9 @@ def compare_models(fits: Mapping[str, Any]) -> ModelComparison:
             if k[a] < k[b] and set(fa.names) <= set(fb.names):
                 stat = max(n2ll[a] - n2ll[b], 0.0)
                 lr.append((a, b, stat, k[b] - k[a], float(chi2_dist.sf(stat, k[b] - k[a]))))
+    fails = {lab: bool(f.quality.rejected or f.quality.systematic) for lab, f in zip(labels, items)}
     return ModelComparison(labels=labels, k=k, neg2loglik=n2ll, aic=aic, bic=bic, lr=lr,
-                           preferred=min(labels, key=lambda lab: bic[lab]))
+                           preferred=min(labels, key=lambda lab: bic[lab]), fails=fails)
 
 
 def _same_data(a: Any, b: Any) -> bool:

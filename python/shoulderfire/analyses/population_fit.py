@@ -129,20 +129,25 @@ def _cholesky_of(theta: np.ndarray, k: int) -> np.ndarray:
     return low
 
 
-def _log_prior(low: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """The log prior density (up to a constant) of the walkers' factors ``low`` (w, k, k),
-    Sigma = L L^T, in the sampler's coordinates (log L_jj, L_ij): the density on Sigma (the
-    sds' half-Student-t, R's LKJ, and the Jacobian k log sd of Sigma -> (sd, R)) times the
-    Jacobian of (log L_jj, L_ij) -> Sigma, prod_j L_jj^(k - j + 1) (j from 1) times prod L_jj."""
-    k = low.shape[-1]
-    sig = low @ np.swapaxes(low, 1, 2)
-    sd = np.sqrt(np.diagonal(sig, axis1=1, axis2=2))
-    diag = np.diagonal(low, axis1=1, axis2=2)
-    # log det R = log det Sigma - 2 sum log sd = 2 sum log L_jj - 2 sum log sd.
-    log_det_r = 2.0 * np.log(diag).sum(axis=1) - 2.0 * np.log(sd).sum(axis=1)
+def log_prior_sigma(sigma: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """The log prior density on Sigma itself (up to a constant) of covariances ``sigma``
+    (w, k, k) whose sds' half-Student-t scales are ``scale`` (k,): the sds' half-Student-t
+    and R's LKJ, less k sum log sd (the Jacobian of Sigma -> (sd, R), Sigma = D R D).
+    Permuting the fields (with their scales) leaves it unchanged."""
+    k = sigma.shape[-1]
+    sd = np.sqrt(np.diagonal(sigma, axis1=1, axis2=2))
+    log_det_r = np.linalg.slogdet(sigma)[1] - 2.0 * np.log(sd).sum(axis=1)
     half_t = -0.5 * (SD_DOF + 1.0) * np.log1p((sd / scale) ** 2 / SD_DOF)
-    to_sigma = (np.arange(k + 1, 1, -1) * np.log(diag)).sum(axis=1)
-    return half_t.sum(axis=1) + (LKJ_ETA - 1.0) * log_det_r - k * np.log(sd).sum(axis=1) + to_sigma
+    return half_t.sum(axis=1) + (LKJ_ETA - 1.0) * log_det_r - k * np.log(sd).sum(axis=1)
+
+
+def log_jacobian_of_factor(low: np.ndarray) -> np.ndarray:
+    """log |d Sigma / d theta| of the sampler's coordinates theta = (log L_jj, L_ij below the
+    diagonal) for factors ``low`` (w, k, k), Sigma = L L^T: the Cholesky map's
+    2^k prod_j L_jj^(k - j + 1) (j from 1), times prod_j L_jj for the log diagonal (less the
+    constant k log 2)."""
+    k = low.shape[-1]
+    return (np.arange(k + 1, 1, -1) * np.log(np.diagonal(low, axis1=1, axis2=2))).sum(axis=1)
 
 
 def _posterior(z: np.ndarray, zc: np.ndarray, mean: np.ndarray, between: np.ndarray, draws: int,
@@ -175,7 +180,9 @@ def _posterior(z: np.ndarray, zc: np.ndarray, mean: np.ndarray, between: np.ndar
         chol = np.linalg.cholesky(c)
         r = np.linalg.solve(chol, (z[None] - p[:, None, :k])[..., None])[..., 0]
         logdet = np.log(np.diagonal(chol, axis1=2, axis2=3)).sum(axis=(1, 2))
-        out[ok] = -0.5 * (r ** 2).sum(axis=(1, 2)) - logdet + _log_prior(low, scale)
+        sigma = low @ np.swapaxes(low, 1, 2)
+        prior = log_prior_sigma(sigma, scale) + log_jacobian_of_factor(low)
+        out[ok] = -0.5 * (r ** 2).sum(axis=(1, 2)) - logdet + prior
         return out
 
     # Start about the two-stage estimate (its zero directions at a small spread).
