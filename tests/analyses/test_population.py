@@ -236,3 +236,31 @@ def test_the_coverage_study_small_version():
     assert min(bayes.mean, bayes.sd, bayes.r) >= 0.80, bayes
     boot = coverage_study(12, 40, method="bootstrap", replicates=200, seed=12)
     assert boot.mean >= 0.75 and boot.sd < 0.85, boot
+
+
+@pytest.mark.filterwarnings("ignore::shoulderfire.analyses.population_fit.PopulationWarning")
+@pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")
+def test_a_population_band_from_one_reweighted_pool_matches_solving_every_replicate():
+    """The pool's importance-weighted statistics against each replicate's own shooters
+    solved (pool=None, common random numbers): the same value and band, within the Monte
+    Carlo error of both, from a twentieth of the solves; a singular population falls back
+    to solving each replicate."""
+    rng = np.random.default_rng(21)
+    # The replicates of a population of about 12 shooters: means off by cov / 12, covariances
+    # scaled by a chi-square / dof each.
+    reps = tuple((MEAN + rng.multivariate_normal(np.zeros(4), TRUTH.cov / 12),
+                  TRUTH.cov * rng.chisquare(11) / 11) for _ in range(60))
+    pop = Gaussian(NAMES, MEAN, TRUTH.cov, (True,) * 4, reps)
+    burst = sf.Burst(rounds=2)
+    for stat in ("mean", "sd", "p90"):
+        pooled = population_band(pop, "peak_recoil", burst=burst, stat=stat, pool=4096, seed=1)
+        direct = population_band(pop, "peak_recoil", burst=burst, stat=stat, pool=None, n=2048, seed=1)
+        assert pooled.solves == 4096 and direct.solves == 61 * 2048 and pooled.ess >= 100
+        width = direct.high - direct.low
+        for a, b in ((pooled.value, direct.value), (pooled.low, direct.low), (pooled.high, direct.high)):
+            assert abs(a - b) < 0.15 * width, (stat, pooled, direct)
+    # A singular replicate (no density) gets its own n shooters; the others stay pooled.
+    flat = np.diag([0.04, 0.0, 0.09, 0.04])
+    mixed = Gaussian(NAMES, MEAN, TRUTH.cov, (True,) * 4, reps[:10] + ((MEAN, flat),))
+    band = population_band(mixed, "peak_recoil", burst=burst, n=32, pool=1024)
+    assert band.solves == 1024 + 32 and band.draws.size == 11

@@ -48,6 +48,10 @@ class Band(ShortRepr):
     #: Shooters left out of a population statistic because their solve failed (over all
     #: replicates; a delayed aim loop unstable for a soft shooter, say).
     n_failed: int = 0
+    #: A population band's smallest effective sample size over the value and replicates
+    #: (shooters; :func:`population_band`), and the solves it took (0: not a population's).
+    ess: float = 0.0
+    solves: int = 0
 
     def _repr_items(self) -> list:
         return [("value", f"{self.value:.6g} {self.unit}"),
@@ -55,7 +59,8 @@ class Band(ShortRepr):
 
     def to_dict(self) -> Dict[str, Any]:
         return {"output": self.output, "unit": self.unit, "value": self.value, "low": self.low, "high": self.high,
-                "level": self.level, "n": int(self.draws.size), "n_failed": self.n_failed}
+                "level": self.level, "n": int(self.draws.size), "n_failed": self.n_failed, "ess": self.ess,
+                "solves": self.solves}
 
 
 def band_of(output: str, value: float, draws: np.ndarray, level: float) -> Band:
@@ -108,32 +113,77 @@ def fit_band(fit: Any, output: str, *, n: int, level: float, seed: Any, range_m:
 
 
 def _statistic(stat: str):
-    """The population statistic ``stat``: mean, sd or pNN (a percentile)."""
+    """The population statistic ``stat`` (mean, sd or pNN, a percentile) of values under
+    normalised weights: fn(values, weights)."""
     if stat == "mean":
-        return lambda v: float(np.mean(v))
+        return lambda v, w: float(w @ v)
     if stat == "sd":
-        return lambda v: float(np.std(v, ddof=1))
+        def sd(v: np.ndarray, w: np.ndarray) -> float:
+            mu = float(w @ v)
+            return float(np.sqrt((w @ (v - mu) ** 2) / max(1.0 - float(w @ w), 1e-300)))  # unbiased: 1 - sum w^2
+        return sd
     if isinstance(stat, str) and stat.startswith("p"):
         try:
             q = float(stat[1:])
         except ValueError:
             q = -1.0
         if 0 < q < 100:
-            return lambda v: float(np.percentile(v, q))
+            def percentile(v: np.ndarray, w: np.ndarray) -> float:
+                order = np.argsort(v)
+                cum = np.cumsum(w[order]) - 0.5 * w[order]  # the midpoints of each value's weight
+                return float(np.interp(q / 100.0, cum / cum[-1], v[order]))
+            return percentile
     raise InputError(f"`stat` must be 'mean', 'sd' or 'pNN' (a percentile, e.g. 'p95'), got {stat!r}")
+
+
+#: Below this effective sample size a replicate's statistic rests on too few of the pool's
+#: shooters: that replicate gets its own ``n`` shooters instead.
+MIN_ESS = 100
+
+
+def _regular(p: Any) -> bool:
+    """Whether a Gaussian's covariance has a density (no direction of zero variance)."""
+    w = np.linalg.eigvalsh(p.cov)
+    return bool(w.min() > 1e-12 * max(float(w.max()), 1e-300))
+
+
+def _log_densities(pops: list, z: np.ndarray) -> np.ndarray:
+    """log N(z; mean_j, cov_j) (J, n) of each regular Gaussian of ``pops`` at the points
+    ``z`` (n, k) in their log space."""
+    out = np.empty((len(pops), z.shape[0]))
+    for j, p in enumerate(pops):
+        chol = np.linalg.cholesky(p.cov)
+        r = np.linalg.solve(chol, (z - p.mean).T)
+        out[j] = -0.5 * (r * r).sum(axis=0) - np.log(np.diag(chol)).sum()
+    return out
 
 
 def population_band(population: Any, output: str = "climb_last", params: Any = None, burst: Any = None, *,
                     stat: str = "mean", n: int = 256, level: float = 0.9, seed: Any = 0, range_m: float = 100.0,
-                    target: Any = None, threads: Optional[int] = None, **solve_kw: Any) -> Band:
-    """A population's ``stat`` (mean, sd or pNN) of ``output`` over ``n`` shooters, with
+                    target: Any = None, threads: Optional[int] = None, pool: Optional[int] = 4096,
+                    **solve_kw: Any) -> Band:
+    """A population's ``stat`` (mean, sd or pNN) of ``output`` (the output's unit), with
     the band its finite number of fitted shooters gives: the same statistic for each of
-    its bootstrap replicates (the same uniform draws for each: common random numbers).
+    its replicates (bootstrap resamples or posterior draws).
+
+    By default (``pool`` shooters, 4096) the shooters are solved once: ``pool`` drawn from
+    the even mixture of the estimate and its replicates, each replicate's statistic then
+    the pool's, importance-weighted by that replicate's density over the mixture's (the
+    weights are exact, so the statistic is consistent; its error is that of a sample of
+    the replicate's effective size, :attr:`Band.ess`, the smallest over the replicates).
+    A replicate whose covariance is singular (a bootstrap resample in which the fits' noise
+    explains all the spread in some direction) has no density to weight by, and one that
+    the pool holds fewer than :data:`MIN_ESS` effective shooters of would be noisy: each
+    gets its own ``n`` shooters, on uniform draws shared by all such (common random
+    numbers); so does every replicate with ``pool=None``, ``(replicates + 1) x n`` solves.
+    :attr:`Band.solves` counts them.
 
     ``population`` is a :class:`~shoulderfire.inputs.population.Gaussian` with
     replicates (:func:`~shoulderfire.analyses.population_fit.population_from_fits`);
     ``params`` and ``burst`` the nominal shooter for every field it does not vary.
     """
+    from scipy.special import logsumexp, ndtri
+
     from ..inputs.burst import Burst
     from ..inputs.params import model_params
     from ..inputs.population import Gaussian
@@ -145,21 +195,63 @@ def population_band(population: Any, output: str = "climb_last", params: Any = N
     level, n, fn = check_level(level), integer("n", n, low=2), _statistic(stat)
     params, burst = model_params(params, None), Burst() if burst is None else burst
     at = At.of(range_m, target)
-    u = np.random.default_rng(seed).random((n, population.width))
     pops = [population] + [population.with_moments(m, c) for m, c in population.replicates]
-    x = np.vstack([p.draw(u) for p in pops])
-    batch = evaluate({nm: x[:, j] for j, nm in enumerate(population.names)}, params, burst, threads=threads,
-                     **solve_kw)
-    values = batch.output(output, at).reshape(len(pops), n)
-    ok = batch.success.reshape(len(pops), n) & np.isfinite(values)
-    if (ok.sum(axis=1) < 2).any():
-        raise InputError(f"fewer than two of the {n} shooters of a replicate solved: no {stat} of {output}")
-    stats = np.array([fn(v[good]) for v, good in zip(values, ok)])
-    failed = int((~ok).sum())
+    rng = np.random.default_rng(seed)
+    regular = [pool is not None and _regular(p) for p in pops]
+    pooled = [p for p, r in zip(pops, regular) if r]
+    weights: list = [None] * len(pops)
+    if pooled:
+        size = integer("pool", pool, low=2 * len(pooled))
+        # Stratified: an equal share of the pool from each regular component (a deterministic
+        # mixture, whose density is the components' mean).
+        comp = np.arange(size) % len(pooled)
+        g = ndtri(np.clip(rng.random((size, population.width)), 1e-300, None))
+        z = np.empty_like(g)
+        for j, p in enumerate(pooled):
+            z[comp == j] = p.mean + g[comp == j] @ p._root().T
+        logp = _log_densities(pooled, z)
+        ratio = np.exp(logp - (logsumexp(logp, axis=0) - np.log(len(pooled))))  # p_j / q at each shooter
+        x_pool = z.copy()
+        x_pool[:, list(population.log)] = np.exp(x_pool[:, list(population.log)])
+        for k, j in enumerate(j for j, r in enumerate(regular) if r):
+            weights[j] = ratio[k]
+    solve = lambda x: _solved(x, population.names, output, at, params, burst, threads, solve_kw)
+    stats: list = [None] * len(pops)
+    ess = [0.0] * len(pops)
+    failed = 0
+    if pooled:
+        values, good = solve(x_pool)
+        failed += int((~good).sum())
+        for j in range(len(pops)):
+            if weights[j] is not None and good.sum() >= 2:
+                w = weights[j][good] / weights[j][good].sum()
+                stats[j], ess[j] = fn(values[good], w), 1.0 / float(w @ w)
+    # Its own n shooters, on uniform draws shared by all such (common random numbers): a
+    # replicate without a density (a direction of zero variance), one the pool holds too few
+    # of (an effective sample below MIN_ESS), or every one with pool=None.
+    own = [j for j in range(len(pops)) if stats[j] is None or ess[j] < MIN_ESS]
+    if own:
+        u = rng.random((n, population.width))
+        values, good = solve(np.vstack([pops[j].draw(u) for j in own]))
+        failed += int((~good).sum())
+        for i, j in enumerate(own):
+            v, ok = values[i * n:(i + 1) * n], good[i * n:(i + 1) * n]
+            if ok.sum() < 2:
+                raise InputError(f"fewer than two of the {n} shooters of a replicate solved: no {stat} of {output}")
+            stats[j], ess[j] = fn(v[ok], np.full(int(ok.sum()), 1.0 / ok.sum())), float(ok.sum())
     if failed:
-        warnings.warn(f"{failed} of the {ok.size} shooters drawn (over {len(pops)} replicates) did not solve or "
-                      f"have no {output}; each replicate's {stat} is of those that did", ParameterWarning,
-                      stacklevel=2)
+        warnings.warn(f"{failed} shooters drawn did not solve or have no {output}; each replicate's {stat} is of "
+                      "those that did", ParameterWarning, stacklevel=2)
+    solves = (size if pooled else 0) + n * len(own)
     from dataclasses import replace
 
-    return replace(band_of(output, stats[0], stats[1:], level), output=f"{stat} of {output}", n_failed=failed)
+    return replace(band_of(output, stats[0], np.array(stats[1:]), level), output=f"{stat} of {output}",
+                   n_failed=failed, ess=float(min(ess)), solves=int(solves))
+
+
+def _solved(x: np.ndarray, names: Any, output: str, at: Any, params: Any, burst: Any, threads: Optional[int],
+            solve_kw: Dict[str, Any]) -> Any:
+    """(output values, whether each solved to a finite one) of the shooters ``x`` (rows)."""
+    batch = evaluate({nm: x[:, j] for j, nm in enumerate(names)}, params, burst, threads=threads, **solve_kw)
+    values = batch.output(output, at)
+    return values, batch.success & np.isfinite(values)
