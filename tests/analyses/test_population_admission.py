@@ -110,3 +110,33 @@ def test_population_from_fits_refuses_a_flagged_result_by_its_index():
         population_from_fits(fits, bootstrap=0)
     pop = population_from_fits(fits, bootstrap=0, accept_flagged=[2])
     assert list(pop.provenance["admitted_flagged"]) == ["`fits[2]`"]
+
+
+@pytest.mark.filterwarnings("ignore::shoulderfire.analyses.population_fit.PopulationWarning")
+def test_the_band_command_gives_population_band_and_montecarlo_says_it_ignores_the_replicates(tmp_path, capsys):
+    """`shoulderfire band` is population_band on the command line (the same numbers), and a
+    Monte Carlo of a population with replicates says it draws from the estimate only."""
+    from shoulderfire.analyses.population_fit import population_from_estimates
+    from shoulderfire.analyses.prediction import population_band
+
+    rng = np.random.default_rng(5)
+    est = np.exp(np.log([2000.0, 300.0, 60.0, 65.0]) + rng.normal(0, 0.2, (12, 4)))
+    covs = np.array([np.diag((0.05 * e) ** 2) for e in est])
+    pop = population_from_estimates(("K1", "C1", "K2", "C2"), est, covs, bootstrap=40, seed=1)
+    path = tmp_path / "pop.json"
+    pop.save(path)
+    out = tmp_path / "band.json"
+    assert main(["band", "--population", str(path), "--rounds", "3", "--stat", "sd", "--pool", "2048", "--seed", "4",
+                 "--json", str(out)]) == 0
+    got = json.loads(out.read_text())["band"]
+    direct = population_band(pop, "climb_last", burst=sf.Burst(rounds=3), stat="sd", pool=2048, seed=4)
+    assert got["value"] == direct.value and got["low"] == direct.low and got["high"] == direct.high
+    assert got["output"] == "sd of climb_last" and got["solves"] == direct.solves
+    capsys.readouterr()
+    assert main(["band", "--population", str(path), "--rounds", "3", "--seed", "4"]) == 0
+    text = capsys.readouterr().out
+    assert "mean of climb_last over the population" in text and "over its 40 replicates" in text
+    assert main(["band", "--rounds", "3"]) == 2
+    assert "give --population" in capsys.readouterr().err
+    assert main(["montecarlo", "--population", str(path), "--n", "64", "--seed", "1", "--rounds", "3"]) == 0
+    assert "its 40 replicates are not used here" in capsys.readouterr().out

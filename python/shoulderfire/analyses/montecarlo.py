@@ -474,8 +474,12 @@ class MonteCarloResult(ShortRepr):
         s = self.summary
         th, imp, bs = s["theta_end"], s["impact"], s["burst_spread"]
         r = imp["range_m"]
+        reps = len(getattr(self.population, "replicates", ()))
         lines = [f"Monte Carlo: {self.n:,} shooters; seed entropy {self.seed_entropy}",
-                 "  varied: " + self.population.describe(), "",
+                 "  varied: " + self.population.describe(),
+                 *([f"  (drawn from the population's estimate; its {reps} replicates are not used here: "
+                    "shoulderfire band, or population_band, gives a statistic's band over them)"] if reps else []),
+                 "",
                  f"  {'theta_end mean +- sd':<34}{1e3 * th['mean']:>10.4f} +- {1e3 * th['sd']:.4f} mrad"
                  + (f" (every row at t_end = {self.t_end:g} s)" if self.t_end is not None else ""),
                  f"  {'theta_end P5 / P50 / P95':<34}{1e3 * th['percentiles'][5]:>10.4f} / "
@@ -525,7 +529,8 @@ class MonteCarloResult(ShortRepr):
 
     def to_dict(self) -> Dict[str, Any]:
         return {"n": self.n, "seed_entropy": self.seed_entropy,
-                "population": self.population.as_spec(), **self.summary}
+                "population": self.population.as_spec(),
+                **({"replicates_used": False} if getattr(self.population, "replicates", ()) else {}), **self.summary}
 
     def plot_impacts(self, ax: Any = None, **kw: Any):
         """The burst's impact pattern at the target with its MPI and R50 band (the

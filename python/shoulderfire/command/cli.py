@@ -530,11 +530,31 @@ def cmd_range_card(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_band(args: argparse.Namespace) -> int:
+    from ..analyses.prediction import population_band
+    from ..inputs.population import Gaussian
+
+    sc = resolve(args)
+    pop = _drawn(sc)
+    if not isinstance(pop, Gaussian) or not pop.replicates:
+        raise UsageError("shoulderfire band: give --population, a population file with its own uncertainty "
+                         "(shoulderfire population FIT.json ... --out FILE.json)")
+    band = population_band(pop, sc["output"], sc.params, sc.burst, stat=sc["stat"], n=sc["n"], level=sc["level"],
+                           seed=sc["seed"], range_m=sc["range_m"], target=sc.target, threads=sc.threads,
+                           pool=sc["pool"] or None, **sc.solve_kw)
+    text = (f"{band.output} over the population: {band.value:.6g} {band.unit}; {100 * band.level:g} % band "
+            f"{band.low:.6g} to {band.high:.6g} {band.unit}\n  over its {len(pop.replicates)} replicates; "
+            f"{band.solves:,} solves, the smallest effective sample {band.ess:.0f} shooters"
+            + (f"; {band.n_failed} shooters failed to solve" if band.n_failed else ""))
+    _emit(args, {"band": band.to_dict()}, [band.to_dict()], lambda: text)
+    return 0
+
+
 COMMAND_FUNCTIONS: Dict[str, Callable[[argparse.Namespace], int]] = {
     "simulate": cmd_simulate, "sensitivity": cmd_sensitivity, "montecarlo": cmd_montecarlo, "sobol": cmd_sobol,
     "morris": cmd_morris, "calibrate": cmd_calibrate, "population": cmd_population, "optimize": cmd_optimize,
     "paper": cmd_paper, "compare": cmd_compare, "outputs": cmd_outputs, "range-card": cmd_range_card,
-    "explore": cmd_explore,
+    "explore": cmd_explore, "band": cmd_band,
 }
 
 

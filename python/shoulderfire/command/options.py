@@ -454,6 +454,16 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
         Opt("dists", "a varied field of the population and its distribution, as in montecarlo (default K1, K2, "
             "C1, C2 normal with rel_sd 0.1)", dist_arg, kind="pairs", flag="--dist", metavar="NAME=SPEC"),
         _POPULATION)),
+    "band": ("a population's mean, sd or percentile of an output, with the band its own uncertainty gives (its "
+             "bootstrap replicates or posterior draws: a population file from shoulderfire population)", (
+        _POPULATION, _RANGE, _SEED,
+        Opt("output", "the registry output (shoulderfire.OUTPUTS)", objective_arg, "climb_last", metavar="OUTPUT"),
+        Opt("stat", "the population statistic: mean, sd or pNN (a percentile, e.g. p95)", str, "mean"),
+        Opt("level", "the band's probability", float, 0.9),
+        Opt("pool", "shooters solved once for every replicate, each weighted by its density (0: each replicate "
+            "solves its own --n)", int, 4096),
+        Opt("n", "shooters per replicate solved on its own (one without a density, or under --pool 0)", int,
+            256))),
 }
 
 
@@ -475,6 +485,7 @@ FEATURES: Dict[str, Tuple[str, ...]] = {
     "outputs": ("bare",),
     "population": ("bare",),
     "range-card": ("target", "range", "threads", "model"),
+    "band": ("target", "threads", "model"),
     "explore": ("server",),
 }
 for _command in ("sensitivity", "montecarlo", "sobol", "morris", "optimize"):
