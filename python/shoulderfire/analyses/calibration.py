@@ -254,6 +254,8 @@ class CalibrationResult(ShortRepr):
     inputs: Dict[str, Any] = field(default_factory=dict, repr=False)
     #: Why the fit does not explain the data ("" when it does).
     misfit: str = ""
+    #: Profile-likelihood intervals (:mod:`~shoulderfire.analyses.profile`), by field.
+    profiles: Dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
     def data(self) -> Dict[str, np.ndarray]:
@@ -308,6 +310,7 @@ class CalibrationResult(ShortRepr):
         lines.append("  residual RMS: " + ", ".join(f"{c} {v:.4g} {CHANNELS[c][1]}"
                                                   for c, v in self.residual_rms.items()))
         lines += self.quality.lines()
+        lines += [p.line() for p in self.profiles.values()]
         if self.correlated:
             lines.append("  strongly correlated (|r| > 0.95; the data hardly tell them apart): "
                          + ", ".join(f"{a}-{b} {r:+.3f}" for a, b, r in self.correlated))
@@ -331,7 +334,16 @@ class CalibrationResult(ShortRepr):
                 "success": self.success, "message": self.message, "nfev": self.nfev, "misfit": self.misfit,
                 "quality": self.quality.to_dict(), "at_bound": self.at_bound, "t_end": self.t_end,
                 "correlated": [list(p) for p in self.correlated], "units": {n: _unit(n) for n in self.names},
+                "profiles": {n: p.to_dict() for n, p in self.profiles.items()},
                 "fitted": {"params": {"model": self.model, **self.params.as_dict()}, "burst": self.burst.as_table()}}
+
+    def profile(self, name: str, level: float = 0.95) -> Any:
+        """The profile-likelihood ``level`` interval of the fitted ``name`` against its
+        Wald interval (:func:`shoulderfire.analyses.profile.profile`: the other fields
+        refitted at each trial value)."""
+        from .profile import profile
+
+        return profile(self, name, calibrate, level=level)
 
     def plot(self, axes: Any = None):
         """Measured (points) against fitted (line), one panel per channel, each with its
@@ -362,7 +374,7 @@ def calibrate(data: Any, fit: Sequence[str] = ("K1", "C1", "K2", "C2"),
               t0: Any = "fit", x0: Optional[Mapping[str, float]] = None,
               rel_step: float = 1e-5, threads: Optional[int] = None, model: Optional[str] = None,
               progress: bool = True, units: Optional[Mapping[str, str]] = None,
-              **solve_kw: Any) -> CalibrationResult:
+              profile: Optional[Sequence[str]] = None, **solve_kw: Any) -> CalibrationResult:
     """Fit parameters to measured recoil displacement, velocity, pitch and/or yaw.
 
     Parameters
@@ -406,6 +418,11 @@ def calibrate(data: Any, fit: Sequence[str] = ("K1", "C1", "K2", "C2"),
         Starting values (default: the base values).
     rel_step : float
         Relative forward-difference step of the Jacobian.
+    profile : sequence of str, optional
+        Fitted fields to give a profile-likelihood 95 % interval (the result's
+        ``profiles``; each a few refits of the others). Default: the aim control's delay
+        ``tau_c`` when it is fitted, whose Wald interval the Kd/tau_c trade-off bends;
+        ``()`` for none. A Wald interval more than 30 % off its profile is warned.
     **solve_kw
         t_end (default: the last measured time after the earliest offset allowed), rtol
         (default 1e-8), atol, gravity.
@@ -435,7 +452,26 @@ def calibrate(data: Any, fit: Sequence[str] = ("K1", "C1", "K2", "C2"),
 
         sol = least_squares(residuals, prob.start / scale, jac=lambda z: prob.residuals_and_jacobian(z)[1],
                             bounds=(prob.lo / scale, prob.hi / scale), x_scale="jac", method="trf")
-    return _result(prob, sol)
+    res = _result(prob, sol)
+    return _with_profiles(res, ("tau_c",) if profile is None and "tau_c" in res.names else (profile or ()))
+
+
+def _with_profiles(res: CalibrationResult, names: Sequence[str]) -> CalibrationResult:
+    """The fit with the profile intervals of ``names``, warned where a Wald interval is off."""
+    from dataclasses import replace
+
+    from .profile import profile
+
+    if isinstance(names, str):
+        names = [names]
+    found = {n: profile(res, n, calibrate) for n in names}
+    off = [n for n, p in found.items() if p.disagrees]
+    if off:
+        warnings.warn(f"the Wald interval of {', '.join(off)} is more than 30 % off its profile-likelihood interval "
+                      f"(" + "; ".join(found[n].line().strip() for n in off) + "): its standard error, and the "
+                      "covariance a population takes from it, misstate the uncertainty", CalibrationWarning,
+                      stacklevel=3)
+    return replace(res, profiles=found) if found else res
 
 
 def _result(prob: Problem, sol: Any) -> CalibrationResult:

@@ -3,7 +3,8 @@ and one set of fields. A fit's record (``CalibrationResult.to_dict()``, or its
 ``calibrate --json`` file) carries what its checks found: it did not converge, it does not
 describe its data (the chi-square against the stated noise, the runs test of its residuals,
 a residual RMS above a quarter of a channel's: most often a unit slip), a value ended on a
-bound of the search, or a value the data cannot identify. A flagged fit, or one of another
+bound of the search, a value the data cannot identify, or a Wald interval more than 30 % off
+its profile-likelihood interval (the covariance a population takes would be wrong). A flagged fit, or one of another
 model or other fields than the others, is refused by name, or admitted only when the caller
 names it in ``accept_flagged``; the population then records it and why.
 """
@@ -31,6 +32,10 @@ def fit_flags(record: Mapping[str, Any]) -> List[str]:
         flags.append("on a bound of the search: " + ", ".join(f"{n} ({side})" for n, side in at_bound.items()))
     if record.get("identifiable") is False:
         flags.append("not identifiable (a standard error is inf)")
+    off = [n for n, p in (record.get("profiles") or {}).items() if p.get("disagrees")]
+    if off:
+        flags.append(f"the Wald interval of {', '.join(off)} is more than 30 % off its profile (its covariance "
+                     "misstates the uncertainty)")
     return flags
 
 

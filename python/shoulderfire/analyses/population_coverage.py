@@ -68,7 +68,7 @@ def coverage_study(shooters: int = 12, cohorts: int = 100, *, method: str = "boo
     """The coverage of ``method``'s (``"bootstrap"`` or ``"bayes"``) ``level`` intervals
     over ``cohorts`` synthetic cohorts of ``shooters`` shooters, each with ``replicates``
     replicates; the truth's log means, sds (log space) and correlations as given
-    (default: :data:`NAMES` with :data:`LOG_MEAN`, :data:`SD`, :data:`CORR`), each fit's
+    (default: ``NAMES`` with ``LOG_MEAN``, ``SD``, ``CORR``), each fit's
     error ``fit_sd`` in log space."""
     from .population_fit import PopulationWarning, population_from_estimates
 

@@ -221,7 +221,6 @@ def stack_estimates(fits: Sequence[Tuple[str, Sequence[str], Mapping[str, float]
 
     if len(fits) < 2:
         raise InputError(f"a population needs two or more fitted shooters, got {len(fits)}")
-    admitted = admit([(f[0], f[1], f[4]) for f in fits], accept_flagged)
     if names is None:
         names = [n for n in fits[0][1] if not is_offset(n) and all(n in f[1] for f in fits)]
         if not names:
@@ -240,6 +239,8 @@ def stack_estimates(fits: Sequence[Tuple[str, Sequence[str], Mapping[str, float]
         row = [_checked_value(label, n, values[n]) for n in names]
         est.append(row)
         covs.append(c[np.ix_(idx, idx)])
+    # After each file's own consistency: a fit that cannot be read is an error before a flag.
+    admitted = admit([(f[0], f[1], f[4]) for f in fits], accept_flagged)
     return names, np.array(est, dtype=np.float64).reshape(len(fits), len(names)), \
         np.array(covs, dtype=np.float64).reshape(len(fits), len(names), len(names)), admitted
 

@@ -170,13 +170,13 @@ def population_band(population: Any, output: str = "climb_last", params: Any = N
     the even mixture of the estimate and its replicates, each replicate's statistic then
     the pool's, importance-weighted by that replicate's density over the mixture's (the
     weights are exact, so the statistic is consistent; its error is that of a sample of
-    the replicate's effective size, :attr:`Band.ess`, the smallest over the replicates).
+    the replicate's effective size, ``Band.ess``, the smallest over the replicates).
     A replicate whose covariance is singular (a bootstrap resample in which the fits' noise
     explains all the spread in some direction) has no density to weight by, and one that
-    the pool holds fewer than :data:`MIN_ESS` effective shooters of would be noisy: each
+    the pool holds fewer than ``MIN_ESS`` effective shooters of would be noisy: each
     gets its own ``n`` shooters, on uniform draws shared by all such (common random
     numbers); so does every replicate with ``pool=None``, ``(replicates + 1) x n`` solves.
-    :attr:`Band.solves` counts them.
+    ``Band.solves`` counts them.
 
     ``population`` is a :class:`~shoulderfire.inputs.population.Gaussian` with
     replicates (:func:`~shoulderfire.analyses.population_fit.population_from_fits`);

@@ -350,6 +350,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     noise = noise_si(sc["noise"]) if sc["noise"] else None
     for key, value in FIT_SOLVER.items():  # the fit's own tolerances, recorded so that its result replays it
         sc.solve_kw.setdefault(key, value)
+    profile = None if sc["profile"] is None else [n for n in sc["profile"] if n != "none"]
     kw = dict(params=sc.params, burst=sc.burst, bounds=sc["bounds"] or None, noise=noise, t0=sc["t0"],
               threads=sc.threads, progress=sc.progress, model=sc.model_given or sc.model, units=sc["units"] or None,
               **sc.solve_kw)
@@ -358,7 +359,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         raise UsageError("shoulderfire calibrate: --compare fits the passive shooter beside this one, and this one "
                          "is passive: give --control trained|novice (and fit its gains, e.g. --fit "
                          "K1,C1,K2,C2,Kp_theta,Kd_theta)")
-    res = calibrate(data if len(data) > 1 else data[0], fit=sc["fit"], **kw)
+    res = calibrate(data if len(data) > 1 else data[0], fit=sc["fit"], profile=profile, **kw)
     sc.solve_kw["t_end"] = res.t_end  # the result records the model time the fit solved to
     source = data[0] if len(data) == 1 else f"{len(data)} records"
     record, text = res.to_dict(), lambda: res.report(source)

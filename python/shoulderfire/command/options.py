@@ -386,6 +386,9 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
             "files are trials of one shooter, fitted jointly (shared fields, an offset each)", str,
             kind="positionals", metavar="DATA.csv"),
         Opt("fit", "fields to fit, comma-separated", names_arg, "K1,C1,K2,C2"),
+        Opt("profile", "fitted fields to give a profile-likelihood 95 % interval, comma-separated (default: tau_c "
+            "when it is fitted; 'none' for none): a Wald interval more than 30 % off its profile is flagged",
+            names_arg, metavar="NAME,..."),
         Opt("noise", "the sensors' noise sd per channel, with its unit, e.g. recoil=0.2mm,pitch=0.1mrad: the "
             "residuals' weights, the standard errors and the chi-square test use it", noise_arg,
             metavar="CH=SD[UNIT],..."),
