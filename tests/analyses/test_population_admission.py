@@ -140,3 +140,35 @@ def test_the_band_command_gives_population_band_and_montecarlo_says_it_ignores_t
     assert "give --population" in capsys.readouterr().err
     assert main(["montecarlo", "--population", str(path), "--n", "64", "--seed", "1", "--rounds", "3"]) == 0
     assert "its 40 replicates are not used here" in capsys.readouterr().out
+
+
+@pytest.mark.filterwarnings("ignore::shoulderfire.analyses.population_fit.PopulationWarning")
+def test_a_population_replays_from_its_file_its_result_or_a_scenario_file(fit_files, tmp_path, capsys):
+    """population --config takes its --out file, its --json result or a [population] table,
+    and builds the same population bit for bit; a fit file changed since is refused."""
+    out, res = tmp_path / "pop.json", tmp_path / "res.json"
+    args = [*fit_files, "--bootstrap", "7", "--seed", "3", "--accept-flagged", "fit3"]
+    assert main(["population", *args, "--out", str(out), "--json", str(res)]) == 0
+    first = sf.inputs.population.load(out)
+    toml = tmp_path / "pop.toml"
+    toml.write_text("[population]\nfits = [" + ", ".join(f'"{f}"' for f in fit_files) + "]\nbootstrap = 7\n"
+                    'seed = 3\naccept_flagged = ["fit3"]\n')
+    for source in (out, res, toml):
+        again = tmp_path / f"again_{source.stem}.json"
+        assert main(["population", "--config", str(source), "--out", str(again)]) == 0, source
+        pop = sf.inputs.population.load(again)
+        assert np.array_equal(pop.mean, first.mean) and np.array_equal(pop.cov, first.cov)
+        assert all(np.array_equal(a[1], b[1]) for a, b in zip(pop.replicates, first.replicates))
+        assert len(pop.replicates) == 7 and pop.provenance["inputs"]["seed"] == 3
+    # A command-line option beats the recorded one.
+    assert main(["population", "--config", str(out), "--seed", "4", "--out", str(tmp_path / "s4.json")]) == 0
+    assert sf.inputs.population.load(tmp_path / "s4.json").provenance["seed"] == 4
+    capsys.readouterr()
+    changed = pathlib.Path(fit_files[0])
+    saved = changed.read_bytes()
+    try:
+        changed.write_bytes(saved + b"\n")
+        assert main(["population", "--config", str(out)]) == 2
+        assert f"its fit {fit_files[0]} is changed" in capsys.readouterr().err
+    finally:
+        changed.write_bytes(saved)

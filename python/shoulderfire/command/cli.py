@@ -79,6 +79,9 @@ def _add_common(p: argparse.ArgumentParser, command: str) -> None:
     if "server" in features:  # a command that serves: its own options only
         return
     if "bare" in features:  # a command that solves nothing: only the output options
+        if "replay" in features:
+            p.add_argument("--config", metavar="FILE", help=f"a scenario file whose [{command}] table gives the "
+                           "inputs, or this command's result (--json) or file (--out) to repeat its run")
         o = p.add_argument_group("output")
         o.add_argument("--json", nargs="?", const="-", metavar="FILE", help="write JSON (to stdout without FILE)")
         o.add_argument("--csv", nargs="?", const="-", metavar="FILE", help="write CSV (to stdout without FILE)")
@@ -375,22 +378,33 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 def cmd_population(args: argparse.Namespace) -> int:
     from ..analyses.population_fit import population_from_estimates
-    from .records import file_digest, fit_estimates
+    from .records import file_digest, fit_estimates, population_config
 
-    if len(args.fits or []) < 2:
+    # The command line's own options first, then the --config file's, then the defaults.
+    recorded = population_config(args.config) if args.config else {}
+
+    def given(key: str, default: Any) -> Any:
+        value = getattr(args, key)
+        return value if value not in (None, []) else recorded.get(key, default)
+
+    fits = list(given("fits", []))
+    if len(fits) < 2:
         raise UsageError("shoulderfire population: give two or more fits (calibrate --json result files), one per "
                          "shooter")
-    names, est, covs, admitted = fit_estimates(args.fits, list(args.names) if args.names else None,
-                                               args.accept_flagged or ())
-    pop = population_from_estimates(names, est, covs, bootstrap=200 if args.bootstrap is None else args.bootstrap,
-                                    seed=0 if args.seed is None else args.seed, method=args.method or "bootstrap",
-                                    provenance={"fits": [file_digest(p) for p in args.fits],
-                                                "admitted_flagged": admitted})
+    names = given("names", None)
+    accept = [n for part in (args.accept_flagged or []) for n in part] or list(recorded.get("accept_flagged", []))
+    method, bootstrap, seed = given("method", "bootstrap"), given("bootstrap", 200), given("seed", 0)
+    names, est, covs, admitted = fit_estimates(fits, list(names) if names else None, accept)
+    inputs = {"fits": fits, "names": list(names), "bootstrap": bootstrap, "method": method, "seed": seed,
+              "accept_flagged": accept}
+    pop = population_from_estimates(names, est, covs, bootstrap=bootstrap, seed=seed, method=method,
+                                    provenance={"fits": [file_digest(p) for p in fits], "admitted_flagged": admitted,
+                                                "inputs": inputs})
     if args.out:
         pop.save(args.out)
     corr = pop.corr
-    kind = "posterior draws (emcee)" if args.method == "bayes" else "bootstrap replicates"
-    lines = [f"Population of {len(args.fits)} fitted shooters (two-stage: each fit's own noise removed; "
+    kind = "posterior draws (emcee)" if method == "bayes" else "bootstrap replicates"
+    lines = [f"Population of {len(fits)} fitted shooters (two-stage: each fit's own noise removed; "
              f"{len(pop.replicates)} {kind})", "", "  " + pop.describe(), "", "  correlations:"]
     lines += ["  " + f"{n:<10}" + "".join(f"{corr[i, j]:>8.2f}" for j in range(len(names)))
               for i, n in enumerate(names)]
@@ -569,7 +583,11 @@ def _inputs(args: argparse.Namespace) -> List[Any]:
               *each("FIT.json", getattr(args, "fits", None)), ("--population", getattr(args, "population", None)),
               ("--pressure", getattr(args, "pressure", None))]
     inputs += [("SCENARIO", path) for path in getattr(args, "scenarios_files", None) or []]
-    if getattr(args, "config", None) and args.command != "compare":  # compare's is a result file: its cases'
+    if getattr(args, "config", None) and args.command == "population":  # its fits, recorded or in a table
+        from .records import population_config
+
+        inputs += each("the recorded FIT.json", population_config(args.config).get("fits", []))
+    elif getattr(args, "config", None) and args.command != "compare":  # compare's is a result file: its cases'
         cfg = config.load(args.config)
         inputs += [*each("the scenario's calibrate.data", cfg.get("calibrate", {}).get("data")),
                    ("the scenario's ammunition.pressure", cfg.get("ammunition", {}).get("pressure"))]

@@ -431,18 +431,18 @@ COMMANDS: Dict[str, Tuple[str, Tuple[Opt, ...]]] = {
     "population": ("build a shooter population from fitted shooters (calibrate --json files): mean and covariance "
                    "in log space, each fit's own noise removed, with a bootstrap over the shooters", (
         Opt("fits", "the fits, one per shooter (calibrate --json result files)", str, kind="positionals",
-            metavar="FIT.json", in_file=False),
-        Opt("names", "the fields of the population (default: those every fit fitted)", names_arg, in_file=False),
+            metavar="FIT.json"),
+        Opt("names", "the fields of the population (default: those every fit fitted)", names_arg),
         Opt("bootstrap", "replicates of the population's uncertainty: bootstrap resamples over the shooters, or "
-            "posterior draws with --method bayes (0: none)", int, 200, in_file=False),
+            "posterior draws with --method bayes (0: none)", int, 200),
         Opt("method", "the population's uncertainty: a bootstrap over the shooters, or the posterior of the "
             "hierarchical normal model by emcee (needs the bayes extra)", str, "bootstrap",
-            choices=("bootstrap", "bayes"), in_file=False),
-        Opt("seed", "seed of the bootstrap", int, 0, in_file=False),
+            choices=("bootstrap", "bayes")),
+        Opt("seed", "seed of the bootstrap", int, 0),
         Opt("accept_flagged", "admit a fit that its file flags (did not converge, misfit, systematic residuals, on a "
             "bound, unidentifiable, or another model or fields than the others), named by its path, file name or "
-            "stem; the population records it and why (a flagged fit is refused otherwise)", str, kind="pairs",
-            metavar="NAME", in_file=False),
+            "stem; the population records it and why (a flagged fit is refused otherwise)", names_arg,
+            kind="pairs", metavar="NAME[,NAME...]"),
         Opt("out", "write the population to this file (JSON; montecarlo --population reads it)", str,
             metavar="FILE.json", in_file=False))),
     "explore": ("the interactive explorer: a local web page of sliders and live views (needs the explore extra)", (
@@ -486,7 +486,7 @@ FEATURES: Dict[str, Tuple[str, ...]] = {
     "paper": ("threads",),
     "compare": ("target", "threads", "model"),
     "outputs": ("bare",),
-    "population": ("bare",),
+    "population": ("bare", "replay"),
     "range-card": ("target", "range", "threads", "model"),
     "band": ("target", "threads", "model"),
     "explore": ("server",),

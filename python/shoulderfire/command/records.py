@@ -101,6 +101,32 @@ def fit_estimates(paths: List[str], names: Optional[List[str]] = None, accept_fl
     return stack_estimates(fits, names, accepted_paths(paths, accept_flagged))
 
 
+def population_config(path: str) -> Dict[str, Any]:
+    """The inputs of a ``population`` run from ``path``: a population file (--out) or result
+    (--json) built from fits, whose provenance records them (each fit file must still hold
+    what it held: its SHA-256 is checked), or a scenario file's [population] table."""
+    from ..inputs.population import FORMAT
+
+    try:
+        with open(path, "rb") as fh:
+            data = json.loads(fh.read(config.MAX_BYTES * 64).decode("utf-8-sig"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        data = None  # not JSON: a scenario file (load says what is wrong with it)
+    if not isinstance(data, dict):
+        return dict(config.load(path, "population").get("population", {}))
+    spec = data if data.get("format") == FORMAT else data.get("population")
+    made = spec.get("provenance") if isinstance(spec, dict) else None
+    if not isinstance(made, dict) or not isinstance(made.get("inputs"), dict):
+        raise config.ConfigError(f"{path}: not a population built from fits with its inputs recorded (shoulderfire "
+                                 "population --out or --json); give the fits, or a scenario file's [population] table")
+    for fit in made.get("fits", []):
+        now = file_digest(fit["source"]) if os.path.isfile(fit["source"]) else None
+        if now is None or now["sha256"] != fit["sha256"]:
+            raise config.ConfigError(f"{path}: its fit {fit['source']} is {'gone' if now is None else 'changed'} since "
+                                     "the population was built: the replay would not be that population")
+    return dict(made["inputs"])
+
+
 def file_digest(path: str) -> Dict[str, str]:
     """A file as a result records it: its path and the SHA-256 of its bytes."""
     import hashlib
