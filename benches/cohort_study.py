@@ -24,7 +24,7 @@ from shoulderfire.inputs.population import Gaussian
 from shoulderfire.metrics.outputs import At
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests" / "support"))
-from measured import record, write_csv  # noqa: E402
+from measured import record, write_csv
 
 NAMES = ("K1", "C1", "K2", "C2")
 LOG_MEAN = np.log([2000.0, 300.0, 55.0, 65.0])
