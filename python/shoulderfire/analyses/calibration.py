@@ -421,8 +421,9 @@ def calibrate(data: Any, fit: Sequence[str] = ("K1", "C1", "K2", "C2"),
     profile : sequence of str, optional
         Fitted fields to give a profile-likelihood 95 % interval (the result's
         ``profiles``; each a few refits of the others). Default: the aim control's delay
-        ``tau_c`` when it is fitted, whose Wald interval the Kd/tau_c trade-off bends;
-        ``()`` for none. A Wald interval more than 30 % off its profile is warned.
+        ``tau_c`` when it is fitted (and the residuals are not the solver's alone:
+        noise-free data), whose Wald interval the Kd/tau_c trade-off bends; ``()`` for
+        none. A Wald interval more than 30 % off its profile is warned.
     **solve_kw
         t_end (default: the last measured time after the earliest offset allowed), rtol
         (default 1e-8), atol, gravity.
@@ -453,7 +454,11 @@ def calibrate(data: Any, fit: Sequence[str] = ("K1", "C1", "K2", "C2"),
         sol = least_squares(residuals, prob.start / scale, jac=lambda z: prob.residuals_and_jacobian(z)[1],
                             bounds=(prob.lo / scale, prob.hi / scale), x_scale="jac", method="trf")
     res = _result(prob, sol)
-    return _with_profiles(res, ("tau_c",) if profile is None and "tau_c" in res.names else (profile or ()))
+    # By default the delay's profile, unless the residuals are the solver's alone (noise-free
+    # synthetic data: no noise, no interval to compare).
+    exact = set(res.quality.negligible) == set(res.quality.runs)
+    auto = ("tau_c",) if "tau_c" in res.names and not exact else ()
+    return _with_profiles(res, auto if profile is None else profile)
 
 
 def _with_profiles(res: CalibrationResult, names: Sequence[str]) -> CalibrationResult:
