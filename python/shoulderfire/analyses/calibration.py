@@ -453,21 +453,22 @@ def calibrate(data: Any, fit: Sequence[str] = ("K1", "C1", "K2", "C2"),
 
         sol = least_squares(residuals, prob.start / scale, jac=lambda z: prob.residuals_and_jacobian(z)[1],
                             bounds=(prob.lo / scale, prob.hi / scale), x_scale="jac", method="trf")
-    res = _result(prob, sol)
-    # By default the delay's profile, unless the residuals are the solver's alone (noise-free
-    # synthetic data: no noise, no interval to compare).
-    exact = set(res.quality.negligible) == set(res.quality.runs)
-    auto = ("tau_c",) if "tau_c" in res.names and not exact else ()
-    return _with_profiles(res, auto if profile is None else profile)
+    return _with_profiles(_result(prob, sol), profile)
 
 
-def _with_profiles(res: CalibrationResult, names: Sequence[str]) -> CalibrationResult:
-    """The fit with the profile intervals of ``names``, warned where a Wald interval is off."""
+def _with_profiles(res: CalibrationResult, names: Optional[Sequence[str]]) -> CalibrationResult:
+    """The fit with the profile intervals of ``names`` (None: the delay's, when fitted),
+    warned where a Wald interval is off."""
     from dataclasses import replace
 
     from .profile import profile
 
-    if isinstance(names, str):
+    if names is None:
+        # The delay's, unless the residuals are the solver's alone (noise-free synthetic
+        # data: no noise, no interval to compare).
+        exact = set(res.quality.negligible) == set(res.quality.runs)
+        names = ("tau_c",) if "tau_c" in res.names and not exact else ()
+    elif isinstance(names, str):
         names = [names]
     found = {n: profile(res, n, calibrate) for n in names}
     off = [n for n, p in found.items() if p.disagrees]
