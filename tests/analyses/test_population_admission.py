@@ -25,6 +25,9 @@ FIELDS = ["K1", "C1", "K2", "C2", "t0"]
     ({"quality": {"systematic": ["pitch"]}}, "systematic residuals (runs test) in pitch"),
     ({"at_bound": {"K2": "high"}}, "on a bound of the search: K2 (high)"),
     ({"identifiable": False}, "not identifiable"),
+    ({"values": {"K1": 2000.0, "K2": 0.96, "t0": 0.001}}, "outside the plausible range (a unit slip?): K2 = 0.96"),
+    ({"values": {"K1": 2.0e7}}, "K1 = 2e+07 N/m"),
+    ({"profiles": {"tau_c": {"disagrees": True}}}, "Wald interval of tau_c is more than 30 % off"),
 ])
 def test_each_check_a_fit_records_flags_it(change, words):
     assert fit_flags(CLEAN) == []

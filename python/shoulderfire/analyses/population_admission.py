@@ -3,7 +3,8 @@ and one set of fields. A fit's record (``CalibrationResult.to_dict()``, or its
 ``calibrate --json`` file) carries what its checks found: it did not converge, it does not
 describe its data (the chi-square against the stated noise, the runs test of its residuals,
 a residual RMS above a quarter of a channel's: most often a unit slip), a value ended on a
-bound of the search, a value the data cannot identify, or a Wald interval more than 30 % off
+bound of the search, a value the data cannot identify, a value outside its field's plausible
+range (docs/inputs.md: a unit slip, K2 typed per degree), or a Wald interval more than 30 % off
 its profile-likelihood interval (the covariance a population takes would be wrong). A flagged fit, or one of another
 model or other fields than the others, is refused by name, or admitted only when the caller
 names it in ``accept_flagged``; the population then records it and why.
@@ -13,6 +14,7 @@ from __future__ import annotations
 from collections import Counter
 from typing import Any, Dict, List, Mapping, Sequence, Tuple
 
+from ..util import plausible
 from ..util.errors import InputError
 
 
@@ -32,6 +34,10 @@ def fit_flags(record: Mapping[str, Any]) -> List[str]:
         flags.append("on a bound of the search: " + ", ".join(f"{n} ({side})" for n, side in at_bound.items()))
     if record.get("identifiable") is False:
         flags.append("not identifiable (a standard error is inf)")
+    odd = [f"{n} = {v:.4g} {plausible.PLAUSIBLE[n].unit}" for n, v in (record.get("values") or {}).items()
+           if isinstance(v, (int, float)) and plausible.outside(n, float(v), full=True)]
+    if odd:
+        flags.append(f"outside the plausible range (a unit slip?): {', '.join(odd)}")
     off = [n for n, p in (record.get("profiles") or {}).items() if p.get("disagrees")]
     if off:
         flags.append(f"the Wald interval of {', '.join(off)} is more than 30 % off its profile (its covariance "

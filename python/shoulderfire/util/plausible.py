@@ -162,6 +162,18 @@ def _fmt(value: float) -> str:
     return f"{value:.4g}"
 
 
+def outside(name: str, value: float, full: bool = False) -> bool:
+    """Whether one value of field ``name`` lies outside its plausible range, by :func:`check`'s
+    rule (a field's off value, and a positive field's non-positive one, which its validator
+    refuses, are not reported; K2's and C2's low limits, which ``validation.check_human``
+    reports with the per-degree remedy, only with ``full``)."""
+    rng = PLAUSIBLE.get(name)
+    if rng is None or not math.isfinite(value):
+        return False
+    low = -math.inf if name in _OWN_LOW and not full else rng.low
+    return not (low <= value <= rng.high or value == _OFF.get(name) or (value <= 0 and name in _POSITIVE))
+
+
 def check(values: Mapping[str, Any], what: str = "", stacklevel: int = 3,
           skip: Tuple[str, ...] = ()) -> None:
     """Warn (ParameterWarning) for each field of ``values`` (scalars or columns) outside
@@ -172,7 +184,7 @@ def check(values: Mapping[str, Any], what: str = "", stacklevel: int = 3,
             continue
         low = -math.inf if name in _OWN_LOW else rng.low
         if type(value) is float or type(value) is int:  # the common case, fast
-            if low <= value <= rng.high or value == _OFF.get(name) or (value <= 0 and name in _POSITIVE):
+            if not outside(name, value):
                 continue
             bad, count = float(value), 1
         else:
@@ -181,14 +193,14 @@ def check(values: Mapping[str, Any], what: str = "", stacklevel: int = 3,
             # a tenth of a batch's Python time at 10^6 rows; NaN or inf takes the masks.
             if v.size == 0 or low <= v.min() and v.max() <= rng.high:
                 continue
-            outside = np.isfinite(v) & ((v < low) | (v > rng.high))
+            mask = np.isfinite(v) & ((v < low) | (v > rng.high))
             if name in _OFF:
-                outside &= v != _OFF[name]
+                mask &= v != _OFF[name]
             if name in _POSITIVE:
-                outside &= v > 0
-            if not outside.any():
+                mask &= v > 0
+            if not mask.any():
                 continue
-            bad, count = float(v[outside].flat[0]), int(outside.sum())
+            bad, count = float(v[mask].flat[0]), int(mask.sum())
         if not math.isfinite(bad):
             continue
         more = f" (and {count - 1} more rows)" if count > 1 else ""
