@@ -129,10 +129,9 @@ def population_config(path: str) -> Dict[str, Any]:
 
 def file_digest(path: str) -> Dict[str, str]:
     """A file as a result records it: its path and the SHA-256 of its bytes."""
-    import hashlib
+    from ..util._io import sha256_of
 
-    with open(path, "rb") as fh:
-        return {"source": path, "sha256": hashlib.sha256(fh.read()).hexdigest()}
+    return {"source": path, "sha256": sha256_of(path)}
 
 
 def accepted_paths(paths: Sequence[str], names: Sequence[str]) -> List[str]:

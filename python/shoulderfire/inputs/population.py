@@ -368,28 +368,24 @@ def record(path: Any) -> Dict[str, Any]:
     """A population file as a result records it: its content (the :meth:`Population.as_spec`
     mapping), the file it came from and the SHA-256 of that file's bytes, so that a replay
     draws from what the run drew from (:func:`from_record`)."""
-    import hashlib
-
+    from ..util._io import sha256_of
     from ..util.validation import path as check_path
 
     p = check_path("path", path)
-    pop = load(p)
-    with open(p, "rb") as fh:
-        digest = hashlib.sha256(fh.read()).hexdigest()
-    return {**pop.as_spec(), "source": str(p), "sha256": digest}
+    return {**load(p).as_spec(), "source": str(p), "sha256": sha256_of(p)}
 
 
 def from_record(spec: Mapping[str, Any]) -> Population:
     """The population a result recorded (:func:`record`, or a bare spec): drawn from the
     recorded content. A source file that still exists but has changed since is refused: the
     replay would not be what the file now says, and the file would not be what the run drew."""
-    import hashlib
     import os
+
+    from ..util._io import sha256_of
 
     source, digest = spec.get("source"), spec.get("sha256")
     if isinstance(source, str) and isinstance(digest, str) and os.path.isfile(source):
-        with open(source, "rb") as fh:
-            now = hashlib.sha256(fh.read()).hexdigest()
+        now = sha256_of(source)
         if now != digest:
             raise InputError(f"{source}: the population file has changed since the run that recorded it (SHA-256 "
                              f"{now[:12]}... against the recorded {digest[:12]}...): the replay draws from the "

@@ -162,6 +162,15 @@ def open_text(path: str) -> Iterator[IO[str]]:
             yield fh
 
 
+def sha256_of(path: str) -> str:
+    """The SHA-256 (hex) of a file's bytes: what a result records of an input it read, so
+    that a replay can tell the file has changed since."""
+    import hashlib
+
+    with open(path, "rb") as fh:
+        return hashlib.sha256(fh.read()).hexdigest()
+
+
 def write_text(path: str, text: str) -> None:
     with open_text(path) as fh:
         fh.write(text)
