@@ -461,7 +461,7 @@ def _with_profiles(res: CalibrationResult, names: Optional[Sequence[str]]) -> Ca
     warned where a Wald interval is off."""
     from dataclasses import replace
 
-    from .profile import profile
+    from .profile import WALD_TOLERANCE, profile
 
     if names is None:
         # The delay's, unless the residuals are the solver's alone (noise-free synthetic
@@ -473,7 +473,8 @@ def _with_profiles(res: CalibrationResult, names: Optional[Sequence[str]]) -> Ca
     found = {n: profile(res, n, calibrate) for n in names}
     off = [n for n, p in found.items() if p.disagrees]
     if off:
-        warnings.warn(f"the Wald interval of {', '.join(off)} is more than 30 % off its profile-likelihood interval "
+        warnings.warn(f"the Wald interval of {', '.join(off)} is more than {100 * WALD_TOLERANCE:g} % off its "
+                      "profile-likelihood interval "
                       f"(" + "; ".join(found[n].line().strip() for n in off) + "): its standard error, and the "
                       "covariance a population takes from it, misstate the uncertainty", CalibrationWarning,
                       stacklevel=3)

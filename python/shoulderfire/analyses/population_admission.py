@@ -16,6 +16,7 @@ from typing import Any, Dict, List, Mapping, Sequence, Tuple
 
 from ..util import plausible
 from ..util.errors import InputError
+from .profile import WALD_TOLERANCE
 
 
 def fit_flags(record: Mapping[str, Any]) -> List[str]:
@@ -40,8 +41,8 @@ def fit_flags(record: Mapping[str, Any]) -> List[str]:
         flags.append(f"outside the plausible range (a unit slip?): {', '.join(odd)}")
     off = [n for n, p in (record.get("profiles") or {}).items() if p.get("disagrees")]
     if off:
-        flags.append(f"the Wald interval of {', '.join(off)} is more than 30 % off its profile (its covariance "
-                     "misstates the uncertainty)")
+        flags.append(f"the Wald interval of {', '.join(off)} is more than {100 * WALD_TOLERANCE:g} % off its "
+                     "profile (its covariance misstates the uncertainty)")
     return flags
 
 
