@@ -62,3 +62,19 @@ def test_a_near_linear_field_profiles_to_its_wald_interval():
     # No delay fitted: no profile by default.
     assert sf.calibrate(data, fit=["K1", "C1", "K2", "C2"], burst=sf.Burst(rounds=5), noise=CHANNELS,
                         progress=False).profiles == {}
+
+
+def test_a_profile_refits_every_trial_with_its_own_burst():
+    """Two trials of one shooter with different bursts (3 and 5 rounds), each with its own
+    offset: each refit keeps each trial's burst and refits both offsets, so one standard
+    error from the value (K1 is near-linear) raises the chi-square by about 1, and the
+    profile is its Wald interval."""
+    truth = sf.Params(K2=62.0)
+    trials = [record(truth, sf.Burst(rounds=r), 0.001, seed=r) for r in (3, 5)]
+    fit = sf.calibrate(trials, fit=["K1", "C1", "K2", "C2"], burst=[sf.Burst(rounds=3), sf.Burst(rounds=5)],
+                       noise=CHANNELS, progress=False, profile=["K1"])
+    p = fit.profiles["K1"]
+    rises = dict(p.points)
+    for v in (p.value - p.se, p.value + p.se):
+        assert rises[v] == pytest.approx(1.0, abs=0.2)
+    assert not p.disagrees and p.interval[0] < p.value < p.interval[1]

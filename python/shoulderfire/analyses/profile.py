@@ -100,7 +100,11 @@ def profile(fit: Any, name: str, refit: Callable[..., Any], *, level: float = 0.
     if not 0 < level < 1:
         raise InputError(f"`level` must be in (0, 1), got {level:g}", field="level")
     inputs = fit.inputs
-    others = [n for n in inputs["fit"] if n != name]
+    from .fit_problem import is_offset
+
+    # The other fields refitted; the trigger offsets are refitted by ``t0`` (as the fit did),
+    # every one starting from the fit's value.
+    others = [n for n in inputs["fit"] if n != name and not is_offset(n)]
     value, se = float(fit.values[name]), float(fit.stderr[name])
     lo_b, hi_b = inputs["bounds"][name]
     chi2_min, dof = fit.quality.chi2, fit.quality.dof
@@ -108,6 +112,7 @@ def profile(fit: Any, name: str, refit: Callable[..., Any], *, level: float = 0.
     q = float(chi2_dist.ppf(level, 1))
     kw = {k: inputs[k] for k in ("noise", "weights") if k in inputs}
     data = list(fit.trials) if len(fit.trials) > 1 else fit.trials[0]
+    bursts = list(inputs["bursts"]) if len(inputs["bursts"]) > 1 else inputs["bursts"][0]  # one per trial
     seen: Dict[float, float] = {}
 
     def rise(v: float) -> float:
@@ -117,9 +122,9 @@ def profile(fit: Any, name: str, refit: Callable[..., Any], *, level: float = 0.
             raise InputError(f"the profile of {name} took more than {max_refits} refits (max_refits)")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # a refit far out misfits by design
-            res = refit(data, fit=others, params=fit.params.replace(**{name: v}), burst=inputs["bursts"][0],
-                            bounds={n: inputs["bounds"][n] for n in others},
-                            x0={n: fit.values[n] for n in others if n in fit.values}, t0=inputs["t0"],
+            res = refit(data, fit=others, params=fit.params.replace(**{name: v}), burst=bursts,
+                            bounds={n: b for n, b in inputs["bounds"].items() if n != name},
+                            x0={n: v for n, v in fit.values.items() if n != name}, t0=inputs["t0"],
                             rel_step=inputs["rel_step"], progress=False, profile=(), **kw, **inputs["solve_kw"])
         seen[v] = max(res.quality.chi2 - chi2_min, 0.0) / unit
         return seen[v]
