@@ -197,34 +197,29 @@ def population_band(population: Any, output: str = "climb_last", params: Any = N
     at = At.of(range_m, target)
     pops = [population] + [population.with_moments(m, c) for m, c in population.replicates]
     rng = np.random.default_rng(seed)
-    regular = [pool is not None and _regular(p) for p in pops]
-    pooled = [p for p, r in zip(pops, regular) if r]
-    weights: list = [None] * len(pops)
-    if pooled:
-        size = integer("pool", pool, low=2 * len(pooled))
-        # Stratified: an equal share of the pool from each regular component (a deterministic
-        # mixture, whose density is the components' mean).
-        comp = np.arange(size) % len(pooled)
-        g = ndtri(np.clip(rng.random((size, population.width)), 1e-300, None))
-        z = np.empty_like(g)
-        for j, p in enumerate(pooled):
-            z[comp == j] = p.mean + g[comp == j] @ p._root().T
-        logp = _log_densities(pooled, z)
-        ratio = np.exp(logp - (logsumexp(logp, axis=0) - np.log(len(pooled))))  # p_j / q at each shooter
-        x_pool = z.copy()
-        x_pool[:, list(population.log)] = np.exp(x_pool[:, list(population.log)])
-        for k, j in enumerate(j for j, r in enumerate(regular) if r):
-            weights[j] = ratio[k]
+    regular = [j for j, p in enumerate(pops) if pool is not None and _regular(p)]
     solve = lambda x: _solved(x, population.names, output, at, params, burst, threads, solve_kw)
     stats: list = [None] * len(pops)
     ess = [0.0] * len(pops)
-    failed = 0
-    if pooled:
-        values, good = solve(x_pool)
+    failed, solves = 0, 0
+    if regular:
+        solves = size = integer("pool", pool, low=2 * len(regular))
+        # Stratified: an equal share of the pool from each regular component (a deterministic
+        # mixture, whose density is the components' mean).
+        comp = np.arange(size) % len(regular)
+        g = ndtri(np.clip(rng.random((size, population.width)), 1e-300, None))
+        z = np.empty_like(g)
+        for k, j in enumerate(regular):
+            z[comp == k] = pops[j].mean + g[comp == k] @ pops[j]._root().T
+        logp = _log_densities([pops[j] for j in regular], z)
+        ratio = np.exp(logp - (logsumexp(logp, axis=0) - np.log(len(regular))))  # p_j / q at each shooter
+        x = z.copy()
+        x[:, list(population.log)] = np.exp(x[:, list(population.log)])
+        values, good = solve(x)
         failed += int((~good).sum())
-        for j in range(len(pops)):
-            if weights[j] is not None and good.sum() >= 2:
-                w = weights[j][good] / weights[j][good].sum()
+        if good.sum() >= 2:
+            for k, j in enumerate(regular):
+                w = ratio[k][good] / ratio[k][good].sum()
                 stats[j], ess[j] = fn(values[good], w), 1.0 / float(w @ w)
     # Its own n shooters, on uniform draws shared by all such (common random numbers): a
     # replicate without a density (a direction of zero variance), one the pool holds too few
@@ -242,7 +237,7 @@ def population_band(population: Any, output: str = "climb_last", params: Any = N
     if failed:
         warnings.warn(f"{failed} shooters drawn did not solve or have no {output}; each replicate's {stat} is of "
                       "those that did", ParameterWarning, stacklevel=2)
-    solves = (size if pooled else 0) + n * len(own)
+    solves += n * len(own)
     from dataclasses import replace
 
     return replace(band_of(output, stats[0], np.array(stats[1:]), level), output=f"{stat} of {output}",
