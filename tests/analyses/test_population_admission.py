@@ -105,8 +105,8 @@ def test_population_from_fits_refuses_a_flagged_result_by_its_index():
             self.offsets = {}
             self._rec = {**CLEAN, **rec}
 
-        def to_dict(self):
-            return self._rec
+        def to_dict(self):  # as CalibrationResult.to_dict: its values and covariance, and its checks
+            return {**self._rec, "values": self.values, "cov": self.cov.tolist()}
 
     fits = [Fit(50.0), Fit(60.0), Fit(70.0, misfit="pitch: systematic residuals")]
     with pytest.raises(sf.InputError, match=r"`fits\[2\]`: misfit"):

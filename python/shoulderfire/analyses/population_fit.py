@@ -207,11 +207,12 @@ def _posterior(z: np.ndarray, zc: np.ndarray, mean: np.ndarray, between: np.ndar
     return out
 
 
-def stack_estimates(fits: Sequence[Tuple[str, Sequence[str], Mapping[str, float], np.ndarray, Mapping[str, Any]]],
-                    names: Optional[Sequence[str]] = None, accept_flagged: Sequence[str] = ()
+def stack_estimates(fits: Sequence[Tuple[str, Mapping[str, Any]]], names: Optional[Sequence[str]] = None,
+                    accept_flagged: Sequence[str] = ()
                     ) -> Tuple[Tuple[str, ...], np.ndarray, np.ndarray, Dict[str, List[str]]]:
     """(names, estimates (m, k), covariances (m, k, k), the flagged fits admitted) of fits
-    given as (label, their fitted names in order, values, covariance, their record): only
+    given as (label, record): a fit's record (``CalibrationResult.to_dict()`` or its
+    ``calibrate --json`` file) holds its fitted ``values`` in order and their ``cov``. Only
     fits that passed their own checks, of one model and fields, unless ``accept_flagged``
     names them (:func:`~shoulderfire.analyses.population_admission.admit`). ``names``
     default to the fields every fit fitted, the trigger offsets left out. The one reading
@@ -221,16 +222,18 @@ def stack_estimates(fits: Sequence[Tuple[str, Sequence[str], Mapping[str, float]
 
     if len(fits) < 2:
         raise InputError(f"a population needs two or more fitted shooters, got {len(fits)}")
+    orders = [list(rec["values"]) for _, rec in fits]
     if names is None:
-        names = [n for n in fits[0][1] if not is_offset(n) and all(n in f[1] for f in fits)]
+        names = [n for n in orders[0] if not is_offset(n) and all(n in order for order in orders)]
         if not names:
             fitted = "; ".join(f"{label}: {', '.join(n for n in order if not is_offset(n)) or 'none'}"
-                               for label, order, _, _, _ in fits)
+                               for (label, _), order in zip(fits, orders))
             raise InputError(f"the fits have no field in common, so there is no population of them ({fitted}); "
                              "fit the same fields for every shooter")
     names = tuple(names)
     est, covs = [], []
-    for label, order, values, cov, _ in fits:
+    for (label, rec), order in zip(fits, orders):
+        values, cov = rec["values"], np.asarray(rec["cov"], dtype=np.float64)
         missing = [n for n in names if n not in order]
         if missing:
             raise InputError(f"{label} did not fit {missing}")
@@ -240,7 +243,7 @@ def stack_estimates(fits: Sequence[Tuple[str, Sequence[str], Mapping[str, float]
         est.append(row)
         covs.append(c[np.ix_(idx, idx)])
     # After each file's own consistency: a fit that cannot be read is an error before a flag.
-    admitted = admit([(f[0], f[1], f[4]) for f in fits], accept_flagged)
+    admitted = admit([(label, order, rec) for (label, rec), order in zip(fits, orders)], accept_flagged)
     return names, np.array(est, dtype=np.float64).reshape(len(fits), len(names)), \
         np.array(covs, dtype=np.float64).reshape(len(fits), len(names), len(names)), admitted
 
@@ -314,7 +317,7 @@ def population_from_fits(fits: Sequence[Any], names: Optional[Sequence[str]] = N
         if not hasattr(f, "cov") or not hasattr(f, "offsets"):
             raise InputTypeError(f"`fits[{i}]` is a {type(f).__name__}, not a CalibrationResult")
     accept = [f"`fits[{integer('accept_flagged', i, low=0)}]`" for i in accept_flagged]
-    names, est, covs, admitted = stack_estimates(
-        [(f"`fits[{i}]`", f.names, f.values, f.cov, f.to_dict()) for i, f in enumerate(fits)], names, accept)
+    names, est, covs, admitted = stack_estimates([(f"`fits[{i}]`", f.to_dict()) for i, f in enumerate(fits)], names,
+                                                 accept)
     return population_from_estimates(names, est, covs, log=log, bootstrap=bootstrap, seed=seed, method=method,
                                      provenance={"admitted_flagged": admitted})

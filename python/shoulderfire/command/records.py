@@ -79,8 +79,6 @@ def fit_estimates(paths: List[str], names: Optional[List[str]] = None, accept_fl
     per shooter: (names, estimates (m, k), covariances (m, k, k), the flagged fits admitted);
     ``names`` default to the fields every fit fitted (the offsets left out). A fit its file
     flags is refused unless ``accept_flagged`` names its path as given."""
-    import numpy as np
-
     from .config import ConfigError
 
     fits = []
@@ -95,7 +93,7 @@ def fit_estimates(paths: List[str], names: Optional[List[str]] = None, accept_fl
         if not isinstance(data, dict) or data.get("shoulderfire", {}).get("command") != "calibrate" or \
                 not {"values", "cov"} <= set(data):
             raise ConfigError(f"{path}: not a calibrate result file (shoulderfire calibrate --json)")
-        fits.append((path, list(data["values"]), data["values"], np.array(data["cov"], dtype=np.float64), data))
+        fits.append((path, data))
     from ..analyses.population_fit import stack_estimates
 
     return stack_estimates(fits, names, accepted_paths(paths, accept_flagged))
