@@ -12,7 +12,8 @@
 //! node), so a node pair costs K M multiply-adds plus the K^2/2 of the recursion.
 
 use crate::error::CoreError;
-use crate::impact::normal::{phi, phi_of_offsets};
+use crate::impact::normal::{phi, phi_coherent};
+use crate::method::simd::{Real, F};
 use rayon::prelude::*;
 
 /// Node pairs lighter than this are skipped: the outer Gauss-Hermite nodes' products
@@ -50,15 +51,13 @@ pub(super) fn interval(lo: f64, hi: f64, sd: f64) -> f64 {
 /// One axis of the target: its parts' edges there (h: offset 0, v: offset 2 of each
 /// rectangle), the distinct ones listed once (a silhouette's stacked parts share them) with
 /// each part's (low, high) index among them.
-pub(super) struct Axis<'a> {
-    rects: &'a [f64],
-    offset: usize,
+pub(super) struct Axis {
     pub(super) edges: Vec<f64>,
     pub(super) at: Vec<(usize, usize)>,
 }
 
-impl<'a> Axis<'a> {
-    pub(super) fn of(rects: &'a [f64], offset: usize) -> Self {
+impl Axis {
+    pub(super) fn of(rects: &[f64], offset: usize) -> Self {
         let mut edges: Vec<f64> = Vec::new();
         let mut index = |e: f64| match edges.iter().position(|&x| x == e) {
             Some(i) => i,
@@ -68,42 +67,7 @@ impl<'a> Axis<'a> {
             }
         };
         let at = rects.chunks(4).map(|r| (index(r[offset]), index(r[offset + 1]))).collect();
-        Axis { rects, offset, edges, at }
-    }
-
-    /// Each part's factor at every centre `c` of `centres` (shots x nodes, `nodes` per
-    /// shot): P(lo - c <= X <= hi - c) with X ~ N(0, sd^2), given to `put(part, shot,
-    /// node, factor)`. Phi at each distinct edge once, over every shot's centres at a time
-    /// (`phis`: edges x centres, one SIMD loop); the same operations, and bits, as
-    /// [`interval`] part by part.
-    fn factors(
-        &self,
-        centres: &[f64],
-        nodes: usize,
-        sd: f64,
-        phis: &mut [f64],
-        mut put: impl FnMut(usize, usize, usize, f64),
-    ) {
-        let n = centres.len();
-        if sd > 0.0 {
-            for (q, &e) in self.edges.iter().enumerate() {
-                phi_of_offsets(e, centres, sd, &mut phis[q * n..(q + 1) * n]);
-            }
-            for (m, &(lo, hi)) in self.at.iter().enumerate() {
-                let (plo, phi_) = (&phis[lo * n..(lo + 1) * n], &phis[hi * n..(hi + 1) * n]);
-                for (shot, (plo, phi_)) in plo.chunks(nodes).zip(phi_.chunks(nodes)).enumerate() {
-                    for i in 0..nodes {
-                        put(m, shot, i, phi_[i] - plo[i]);
-                    }
-                }
-            }
-        } else {
-            for (idx, &c) in centres.iter().enumerate() {
-                for (m, r) in self.rects.chunks(4).enumerate() {
-                    put(m, idx / nodes, idx % nodes, interval(r[self.offset] - c, r[self.offset + 1] - c, sd));
-                }
-            }
-        }
+        Axis { edges, at }
     }
 }
 
@@ -139,89 +103,187 @@ impl HitProblem<'_> {
         if out.len() != self.rows * (k + 1) {
             return Err(CoreError::InvalidInput("hit statistics: `out` needs (rows, rounds + 1) values".into()));
         }
-        out.par_chunks_mut(k + 1).enumerate().for_each(|(row, dist)| self.row(row, parts, nh, nv, dist));
+        let dims = Dims { parts, nh, nv };
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            self.blocks::<8>(dims, out);
+            return Ok(());
+        }
+        self.blocks::<4>(dims, out);
         Ok(())
     }
 
-    /// One row on the CPU's widest vectors (the sweeps over the v nodes pack), the same
-    /// bits on each (no fused multiply-adds).
-    fn row(&self, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) {
-        #[inline(always)]
-        fn run(p: &HitProblem<'_>, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) {
-            p.row_on(row, parts, nh, nv, out)
-        }
-        let p = self;
-        crate::on_widest_vectors!(run(p: &HitProblem<'_>, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) -> ())
+    /// Every row, L rows a block side by side in the lanes of one vector, blocks in
+    /// parallel; each thread keeps its work arrays from block to block.
+    fn blocks<const L: usize>(&self, dims: Dims, out: &mut [f64]) {
+        let k = self.rounds;
+        out.par_chunks_mut(L * (k + 1))
+            .enumerate()
+            .for_each_init(Scratch::<L>::default, |scratch, (b, out)| self.block::<L>(b * L, dims, scratch, out));
     }
 
-    #[inline(always)]
-    fn row_on(&self, row: usize, parts: usize, nh: usize, nv: usize, out: &mut [f64]) {
-        let k = self.rounds;
-        let means = &self.means[row * k * 2..(row + 1) * k * 2];
-        let (sh, sv) = (self.shot_sd[2 * row], self.shot_sd[2 * row + 1]);
-        let (zh, wh) = (&self.nodes_h[row * nh..(row + 1) * nh], &self.weights_h[row * nh..(row + 1) * nh]);
-        let (zv, wv) = (&self.nodes_v[row * nv..(row + 1) * nv], &self.weights_v[row * nv..(row + 1) * nv]);
-        // The per-axis factors: a[(node_h, shot, part)], and b[(shot, part, node_v)] with the
-        // v nodes contiguous, so that for one h node every shot's probability, and the
-        // counts' recursion, run over all v nodes at once (loops LLVM vectorises).
-        let km = k * parts;
-        let mut a = vec![0.0; nh * km];
-        let mut b = vec![0.0; km * nv];
-        let (h_axis, v_axis) = (Axis::of(self.rects, 0), Axis::of(self.rects, 2));
-        let mut phis = vec![0.0; k * (h_axis.edges.len() * nh).max(v_axis.edges.len() * nv)];
-        // Every shot's centres (shot, node): its mean plus each shift node.
-        let centres = |z: &[f64], axis: usize| -> Vec<f64> {
-            (0..k).flat_map(|s| z.iter().map(move |z| means[2 * s + axis] + z)).collect()
-        };
-        let (ch, cv) = (centres(zh, 0), centres(zv, 1));
-        h_axis.factors(&ch, nh, sh, &mut phis, |m, s, i, f| a[i * km + s * parts + m] = f);
-        v_axis.factors(&cv, nv, sv, &mut phis, |m, s, j, f| b[(s * parts + m) * nv + j] = f);
-        out.iter_mut().for_each(|x| *x = 0.0);
-        // d[(count, node_v)]: P(count hits so far) at each v node of this h node.
-        let mut d = vec![0.0; (k + 1) * nv];
-        let mut p = vec![0.0; nv];
-        for i in 0..nh {
-            // The v nodes this h node pairs with at a weight that matters; a pair this light
-            // moves no probability by more than its weight (p <= 1). Pairs inside the span
-            // that are lighter are solved but not added, as if skipped.
-            let Some(lo) = (0..nv).find(|&j| wh[i] * wv[j] >= NEGLIGIBLE_WEIGHT) else { continue };
-            let hi = (lo..nv).rev().find(|&j| wh[i] * wv[j] >= NEGLIGIBLE_WEIGHT).unwrap_or(lo) + 1;
-            let span = hi - lo;
-            let ai = &a[i * km..(i + 1) * km];
-            let p = &mut p[..span];
-            d.iter_mut().for_each(|x| *x = 0.0);
-            d[lo..hi].iter_mut().for_each(|x| *x = 1.0);
-            for s in 0..k {
-                // p_s over the v nodes: sum_m a_m b_m, in the order of the parts.
-                let b0 = &b[(s * parts) * nv + lo..(s * parts) * nv + hi];
-                p.iter_mut().zip(b0).for_each(|(x, y)| *x = ai[s * parts] * y);
-                for m in 1..parts {
-                    let bm = &b[(s * parts + m) * nv + lo..(s * parts + m) * nv + hi];
-                    let am = ai[s * parts + m];
-                    p.iter_mut().zip(bm).for_each(|(x, y)| *x += am * y);
-                }
-                p.iter_mut().for_each(|x| *x = x.clamp(0.0, 1.0));
-                // Add shot s: P(c) <- P(c) (1 - p) + P(c - 1) p, counts above s + 1 still 0.
-                // (p = 0 leaves the counts exactly as they are: d (1 - 0) + d' 0 = d.)
-                for c in (1..=s + 1).rev() {
-                    let (below, here) = d.split_at_mut(c * nv);
-                    let prev = &below[(c - 1) * nv + lo..(c - 1) * nv + hi];
-                    here[lo..hi].iter_mut().zip(prev).zip(p.iter()).for_each(|((x, y), q)| {
-                        *x = *x * (1.0 - q) + y * q;
-                    });
-                }
-                d[lo..hi].iter_mut().zip(p.iter()).for_each(|(x, q)| *x *= 1.0 - q);
+    /// Rows first.. (as many as `out` holds, at most L) on the CPU's widest vectors, the
+    /// same bits on each (no fused multiply-adds).
+    fn block<const L: usize>(&self, first: usize, dims: Dims, scratch: &mut Scratch<L>, out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx512f")]
+            unsafe fn avx512<const L: usize>(p: &HitProblem<'_>, f: usize, d: Dims, s: &mut Scratch<L>, o: &mut [f64]) {
+                p.block_on::<L>(f, d, s, o)
             }
-            for j in lo..hi {
-                let w = wh[i] * wv[j];
-                if w < NEGLIGIBLE_WEIGHT {
+            #[target_feature(enable = "avx2")]
+            unsafe fn avx2<const L: usize>(p: &HitProblem<'_>, f: usize, d: Dims, s: &mut Scratch<L>, o: &mut [f64]) {
+                p.block_on::<L>(f, d, s, o)
+            }
+            if L == 8 && std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F, checked just above.
+                return unsafe { avx512::<L>(self, first, dims, scratch, out) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                return unsafe { avx2::<L>(self, first, dims, scratch, out) };
+            }
+        }
+        self.block_on::<L>(first, dims, scratch, out)
+    }
+
+    /// One block: lane l is row first + l (the last row repeated past the end, its sums
+    /// not written). Per lane, the same operations in the same order as the plain double
+    /// sum over node pairs: for each pair (h node i, v node j) whose weight w matters,
+    /// every shot's p = sum_m a_m b_m clamped to [0, 1], the Poisson-binomial recursion,
+    /// then P(c) += w P(c | pair).
+    #[inline(always)]
+    fn block_on<const L: usize>(&self, first: usize, dims: Dims, scratch: &mut Scratch<L>, out: &mut [f64]) {
+        let (k, Dims { parts, nh, nv }) = (self.rounds, dims);
+        // (Plain loops fill the lanes: `array::from_fn` is not inlined into the vector context.)
+        let mut rows = [0; L];
+        for (l, r) in rows.iter_mut().enumerate() {
+            *r = (first + l).min(self.rows - 1);
+        }
+        let km = k * parts;
+        let Scratch { a, b, d, sums } = scratch;
+        let zero = F([0.0; L]);
+        a.resize(nh * km, zero);
+        b.resize(nv * km, zero);
+        self.axis_factors::<L>(0, &rows, self.nodes_h, nh, a);
+        self.axis_factors::<L>(1, &rows, self.nodes_v, nv, b);
+        let weight = |w: &[f64], n: usize, i: usize| -> F<L> {
+            let mut v = [0.0; L];
+            for l in 0..L {
+                v[l] = w[rows[l] * n + i];
+            }
+            F(v)
+        };
+        sums.clear();
+        sums.resize(k + 1, zero);
+        d.resize(k + 1, zero);
+        let one = F([1.0; L]);
+        for i in 0..nh {
+            let wh = weight(self.weights_h, nh, i);
+            let ai = &a[i * km..(i + 1) * km];
+            for j in 0..nv {
+                let w = wh * weight(self.weights_v, nv, j);
+                // A pair this light moves no probability by more than its weight (p <= 1).
+                let mut keep = [0u64; L];
+                let mut any = 0;
+                for l in 0..L {
+                    keep[l] = if w.0[l] < NEGLIGIBLE_WEIGHT { 0 } else { u64::MAX };
+                    any |= keep[l];
+                }
+                if any == 0 {
                     continue;
                 }
-                for (c, o) in out.iter_mut().enumerate() {
-                    *o += w * d[c * nv + j];
+                let bj = &b[j * km..(j + 1) * km];
+                d.fill(zero);
+                d[0] = one;
+                for (s, (a_s, b_s)) in ai.chunks_exact(parts).zip(bj.chunks_exact(parts)).enumerate() {
+                    let mut p = a_s[0] * b_s[0];
+                    for (&am, &bm) in a_s[1..].iter().zip(&b_s[1..]) {
+                        p = p + am * bm;
+                    }
+                    for x in p.0.iter_mut() {
+                        *x = x.clamp(0.0, 1.0);
+                    }
+                    let miss = one - p;
+                    // Add shot s: P(c) <- P(c) (1 - p) + P(c - 1) p, counts above s + 1 still 0.
+                    for c in (1..=s + 1).rev() {
+                        d[c] = d[c] * miss + d[c - 1] * p;
+                    }
+                    d[0] = d[0] * miss;
+                }
+                for (sum, &dc) in sums.iter_mut().zip(d.iter()) {
+                    *sum = F::select(keep, *sum + w * dc, *sum);
                 }
             }
         }
+        for (l, row) in out.chunks_mut(k + 1).enumerate() {
+            for (o, sum) in row.iter_mut().zip(sums.iter()) {
+                *o = sum.0[l];
+            }
+        }
+    }
+
+    /// Each part's factor along `axis` (0 = h, 1 = v) at every (node, shot) of the block's
+    /// rows: P(lo - c <= X <= hi - c), c the shot's mean plus the node, X ~ N(0, sd^2)
+    /// (sd = 0: the closed interval's indicator, as [`interval`]), into
+    /// `out[(node k + shot) parts + part]`. Phi at each distinct edge once per (node, shot),
+    /// over the lanes at a time.
+    #[inline(always)]
+    fn axis_factors<const L: usize>(&self, axis: usize, rows: &[usize; L], nodes: &[f64], n: usize, out: &mut [F<L>]) {
+        let (k, parts) = (self.rounds, self.rects.len() / 4);
+        let edges = Axis::of(self.rects, 2 * axis);
+        let mut sd = [0.0; L];
+        for l in 0..L {
+            sd[l] = self.shot_sd[2 * rows[l] + axis];
+        }
+        let point = !sd.iter().all(|&s| s > 0.0);
+        let mut phis = vec![F([0.0; L]); edges.edges.len()];
+        for i in 0..n {
+            for s in 0..k {
+                let mut c = [0.0; L];
+                for l in 0..L {
+                    c[l] = self.means[(rows[l] * k + s) * 2 + axis] + nodes[rows[l] * n + i];
+                }
+                for (ph, &e) in phis.iter_mut().zip(&edges.edges) {
+                    *ph = phi_coherent((F([e; L]) - F(c)) / F(sd));
+                }
+                let at = (i * k + s) * parts;
+                for (m, &(lo, hi)) in edges.at.iter().enumerate() {
+                    out[at + m] = phis[hi] - phis[lo];
+                }
+                if point {
+                    for (m, r) in self.rects.chunks(4).enumerate() {
+                        for l in (0..L).filter(|&l| sd[l] <= 0.0) {
+                            let (lo, hi) = (r[2 * axis] - c[l], r[2 * axis + 1] - c[l]);
+                            out[at + m].0[l] = interval(lo, hi, sd[l]);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The sizes of a problem: target parts, and shift nodes per axis.
+#[derive(Clone, Copy)]
+struct Dims {
+    parts: usize,
+    nh: usize,
+    nv: usize,
+}
+
+/// One thread's work arrays, L lanes an element: the factors per axis, the counts'
+/// recursion, and the sums over node pairs.
+struct Scratch<const L: usize> {
+    a: Vec<F<L>>,
+    b: Vec<F<L>>,
+    d: Vec<F<L>>,
+    sums: Vec<F<L>>,
+}
+
+impl<const L: usize> Default for Scratch<L> {
+    fn default() -> Self {
+        Scratch { a: Vec::new(), b: Vec::new(), d: Vec::new(), sums: Vec::new() }
     }
 }
 
@@ -274,56 +336,75 @@ mod tests {
         plain_sum_check(3, weights(61, 0.35), weights(9, 1.3));
     }
 
+    /// `ROWS` rows of different means, sds (one row a point on each axis in turn), nodes
+    /// and weights, solved in blocks of lanes, each against its own plain sum.
     fn plain_sum_check(rounds: usize, wh: Vec<f64>, wv: Vec<f64>) {
+        const ROWS: usize = 11;
         let (nh, nv) = (wh.len(), wv.len());
-        let means: Vec<f64> = (0..rounds * 2).map(|i| 0.05 * (i as f64) - 0.1).collect();
-        let zh: Vec<f64> = (0..nh).map(|i| 0.5 * (i as f64 - 0.5 * (nh - 1) as f64) / nh as f64).collect();
-        let zv: Vec<f64> = (0..nv).map(|j| 0.08 * (j as f64 - 0.5 * (nv - 1) as f64)).collect();
+        let means: Vec<f64> =
+            (0..ROWS * rounds * 2).map(|i| 0.05 * ((i % (2 * rounds)) as f64) - 0.1 + 0.013 * (i / 7) as f64).collect();
+        let sds: Vec<f64> = (0..ROWS)
+            .flat_map(|r| [[0.15, 0.2], [0.0, 0.2], [0.15, 0.0]][r % 3].map(|s| s * (1.0 + 0.1 * r as f64)))
+            .collect();
+        let scale = |r: usize| 1.0 + 0.05 * r as f64;
+        let zh: Vec<f64> = (0..ROWS * nh)
+            .map(|i| scale(i / nh) * 0.5 * ((i % nh) as f64 - 0.5 * (nh - 1) as f64) / nh as f64)
+            .collect();
+        let zv: Vec<f64> =
+            (0..ROWS * nv).map(|i| scale(i / nv) * 0.08 * ((i % nv) as f64 - 0.5 * (nv - 1) as f64)).collect();
+        let (wh_rows, wv_rows): (Vec<f64>, Vec<f64>) = (
+            (0..ROWS * nh).map(|i| wh[i % nh] * scale(i / nh)).collect(),
+            (0..ROWS * nv).map(|i| wv[i % nv] / scale(i / nv)).collect(),
+        );
         let rects = [-0.2, 0.2, -0.8, -0.04, -0.25, 0.25, -0.04, 0.62, -0.11, 0.11, 0.62, 0.88];
         let p = HitProblem {
             means: &means,
-            shot_sd: &[0.15, 0.2],
+            shot_sd: &sds,
             nodes_h: &zh,
-            weights_h: &wh,
+            weights_h: &wh_rows,
             nodes_v: &zv,
-            weights_v: &wv,
+            weights_v: &wv_rows,
             rects: &rects,
-            rows: 1,
+            rows: ROWS,
             rounds,
         };
-        let mut out = vec![0.0; rounds + 1];
+        let mut out = vec![0.0; ROWS * (rounds + 1)];
         p.distribution(&mut out).unwrap();
-        let mut want = vec![0.0; rounds + 1];
-        for i in 0..nh {
-            for j in 0..nv {
-                let w = wh[i] * wv[j];
-                if w < NEGLIGIBLE_WEIGHT {
-                    continue;
-                }
-                let mut d = vec![0.0; rounds + 1];
-                d[0] = 1.0;
-                for s in 0..rounds {
-                    let (ch, cv) = (means[2 * s] + zh[i], means[2 * s + 1] + zv[j]);
-                    let mut q = 0.0;
-                    for r in rects.chunks(4) {
-                        q += interval(r[0] - ch, r[1] - ch, 0.15) * interval(r[2] - cv, r[3] - cv, 0.2);
+        for row in 0..ROWS {
+            let m = &means[row * rounds * 2..(row + 1) * rounds * 2];
+            let (sh, sv) = (sds[2 * row], sds[2 * row + 1]);
+            let mut want = vec![0.0; rounds + 1];
+            for i in 0..nh {
+                for j in 0..nv {
+                    let w = wh_rows[row * nh + i] * wv_rows[row * nv + j];
+                    if w < NEGLIGIBLE_WEIGHT {
+                        continue;
                     }
-                    let q: f64 = q.clamp(0.0, 1.0);
-                    for c in (1..=s + 1).rev() {
-                        d[c] = d[c] * (1.0 - q) + d[c - 1] * q;
+                    let mut d = vec![0.0; rounds + 1];
+                    d[0] = 1.0;
+                    for s in 0..rounds {
+                        let (ch, cv) = (m[2 * s] + zh[row * nh + i], m[2 * s + 1] + zv[row * nv + j]);
+                        let mut q = 0.0;
+                        for r in rects.chunks(4) {
+                            q += interval(r[0] - ch, r[1] - ch, sh) * interval(r[2] - cv, r[3] - cv, sv);
+                        }
+                        let q: f64 = q.clamp(0.0, 1.0);
+                        for c in (1..=s + 1).rev() {
+                            d[c] = d[c] * (1.0 - q) + d[c - 1] * q;
+                        }
+                        d[0] *= 1.0 - q;
                     }
-                    d[0] *= 1.0 - q;
-                }
-                for c in 0..=rounds {
-                    want[c] += w * d[c];
+                    for c in 0..=rounds {
+                        want[c] += w * d[c];
+                    }
                 }
             }
+            let got = &out[row * (rounds + 1)..(row + 1) * (rounds + 1)];
+            assert_eq!(got, &want[..], "row {row}, {nh} x {nv} nodes");
+            let total = wh_rows[row * nh..(row + 1) * nh].iter().sum::<f64>()
+                * wv_rows[row * nv..(row + 1) * nv].iter().sum::<f64>();
+            assert!((got.iter().sum::<f64>() - total).abs() < 1e-12 * total);
         }
-        assert_eq!(out, want, "{nh} x {nv} nodes");
-        assert!(
-            (out.iter().sum::<f64>() - wh.iter().sum::<f64>() * wv.iter().sum::<f64>()).abs()
-                < 1e-12 * out.iter().sum::<f64>()
-        );
     }
 
     #[test]

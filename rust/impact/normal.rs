@@ -110,38 +110,75 @@ fn poly<T: Real, const N: usize>(c: &[f64; N], x: T) -> T {
 /// worst in the tests).
 #[inline(always)]
 pub fn phi_lanes<T: Elementary>(x: T) -> T {
+    phi_regions(x, |_, _, _| true)
+}
+
+/// [`phi_lanes`] computing only the regions of erfc that some lane falls in (none for
+/// lanes in the tails): the same bits, as every lane's value comes from its own region's
+/// formula and the selects between them. Lanes that are rows of one batch at the same
+/// shot, edge and node (the hit kernel's) mostly share a region, so this does about one
+/// region's work instead of four.
+#[inline(always)]
+pub fn phi_coherent<const L: usize>(x: F<L>) -> F<L> {
+    phi_regions(x, |r: F<L>, lo, hi| {
+        // One OR over the lanes' comparisons (vectorises; `any` would branch per lane).
+        let mut any = false;
+        for v in r.0 {
+            any |= (v >= lo) & (v < hi);
+        }
+        any
+    })
+}
+
+/// Phi by fdlibm's erfc regions, each computed only where `need(r, lo, hi)` says that some
+/// lane's |u| (in `r`; NaN for a lane in the tails) lies in [lo, hi).
+#[inline(always)]
+fn phi_regions<T: Elementary>(x: T, need: impl Fn(T, f64, f64) -> bool) -> T {
     let c = T::splat;
     // x >= TAIL and x <= -TAIL (`ge` is the one comparison the lanes have).
     let (above, below) = (x.ge(TAIL), (-x).ge(TAIL));
+    let saturated = T::or(above, below);
+    // The tails' values: 1 above, 0 below; NaN stays NaN (both comparisons fail).
+    let tails = |p: T| T::select(above, c(1.0), T::select(below, c(0.0), p));
     // erfc(u) with u = -x / sqrt 2, x clamped so that every region stays finite.
     let xc = T::select(above, c(TAIL), T::select(below, c(-TAIL), x));
     let u = c(-std::f64::consts::FRAC_1_SQRT_2) * xc;
     let a = u.abs();
+    let r = T::select(saturated, c(f64::NAN), a);
+    if !need(r, 0.0, f64::INFINITY) {
+        return tails(x);
+    }
+    let (far_edge, unused) = (1.0 / 0.35, || (c(1.0), c(1.0)));
     // |u| < 0.84375: erf(u) = u + u P(u^2)/Q(u^2).
     let z = u * u;
-    let (n_small, d_small) = (poly(&PP, z), poly(&QQ, z));
+    let (n_small, d_small) = if need(r, 0.0, 0.84375) { (poly(&PP, z), poly(&QQ, z)) } else { unused() };
     // 0.84375 <= |u| < 1.25: erf(|u|) = ERX + P(s)/Q(s), s = |u| - 1.
     let s = a - c(1.0);
-    let (n_mid, d_mid) = (poly(&PA, s), poly(&QA, s));
+    let (n_mid, d_mid) = if need(r, 0.84375, 1.25) { (poly(&PA, s), poly(&QA, s)) } else { unused() };
     // |u| >= 1.25: erfc(|u|) = exp(-u^2 - 0.5625 + R(t)/S(t)) / |u|, t = 1/u^2, with
     // fdlibm's second pair past 1/0.35.
-    let w = c(1.0) / T::select(a.ge(1.25), a, c(1.25));
+    let any_far = need(r, 1.25, f64::INFINITY);
+    let w = if any_far { c(1.0) / T::select(a.ge(1.25), a, c(1.25)) } else { c(1.0) };
     let t = w * w;
-    let far = a.ge(1.0 / 0.35);
-    let n_far = T::select(far, poly(&RB, t), poly(&RA, t));
-    let d_far = T::select(far, poly(&SB, t), poly(&SA, t));
+    let far = a.ge(far_edge);
+    let (n_far, d_far) = match (any_far && need(r, 1.25, far_edge), any_far && need(r, far_edge, f64::INFINITY)) {
+        (true, true) => (T::select(far, poly(&RB, t), poly(&RA, t)), T::select(far, poly(&SB, t), poly(&SA, t))),
+        (true, false) => (poly(&RA, t), poly(&SA, t)),
+        (false, true) => (poly(&RB, t), poly(&SB, t)),
+        (false, false) => unused(),
+    };
     let (not_small, not_mid) = (a.ge(0.84375), a.ge(1.25));
     let num = T::select(not_mid, n_far, T::select(not_small, n_mid, n_small));
     let den = T::select(not_mid, d_far, T::select(not_small, d_mid, d_small));
     let ratio = num / den;
     let erfc_small = T::select(u.ge(0.25), c(0.5) - (u - c(0.5) + u * ratio), c(1.0) - (u + u * ratio));
     // erfc(|u|), mirrored for u <= 0: erfc(u) = 2 - erfc(|u|).
-    let erfc_abs = T::select(not_mid, exp_small(-(a * a) - c(0.5625) + ratio) * w, c(1.0 - ERX) - ratio);
+    let tail = if any_far { exp_small(-(a * a) - c(0.5625) + ratio) * w } else { c(0.0) };
+    let erfc_abs = T::select(not_mid, tail, c(1.0 - ERX) - ratio);
     let erfc_big = T::select((-u).ge(0.0), c(2.0) - erfc_abs, erfc_abs);
     let p = c(0.5) * T::select(not_small, erfc_big, erfc_small);
-    // From the tails on Phi is 0 or 1 (Phi(8.5) is 1 to the last bit, Phi(-8.5) 9.5e-18);
-    // NaN stays NaN (both comparisons fail).
-    T::select(above, c(1.0), T::select(below, c(0.0), p))
+    // From the tails on Phi is 0 or 1 (Phi(8.5) is 1 to the last bit, Phi(-8.5) 9.5e-18).
+    tails(p)
 }
 
 /// [`phi_lanes`] of one value.
@@ -214,6 +251,32 @@ mod tests {
             (phi(0.0), phi(9.0), phi(-9.0), phi(f64::INFINITY), phi(f64::NEG_INFINITY)),
             (0.5, 1.0, 0.0, 1.0, 0.0)
         );
+    }
+
+    /// Lanes all in one region, spread over several, in the tails and NaN: the regions a
+    /// lane does not need skipped, the same bits as every region computed.
+    #[test]
+    fn phi_of_the_needed_regions_is_phi_of_all_to_the_bit() {
+        let mut seed = 12345u64;
+        let mut uniform = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for spread in [1e-3, 0.1, 1.0, 4.0, 20.0] {
+            for _ in 0..4000 {
+                let centre = -10.0 + 20.0 * uniform();
+                let x = F::<8>(std::array::from_fn(|_| centre + spread * (uniform() - 0.5)));
+                let (got, want) = (phi_coherent(x), phi_lanes(x));
+                for l in 0..8 {
+                    assert_eq!(got.0[l].to_bits(), want.0[l].to_bits(), "at {}", x.0[l]);
+                }
+            }
+        }
+        let odd = F::<4>([f64::NAN, 9.0, -9.0, 0.3]);
+        let got = phi_coherent(odd);
+        assert!(got.0[0].is_nan());
+        assert_eq!([got.0[1], got.0[2], got.0[3]], [1.0, 0.0, phi(0.3)]);
+        assert!(phi_coherent(F::<4>([f64::NAN; 4])).0.iter().all(|v| v.is_nan()));
     }
 
     #[test]

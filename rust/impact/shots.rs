@@ -40,9 +40,9 @@ pub fn shot_probabilities(points: &[f64], sd: &[f64], rects: &[f64], out: &mut [
     Ok(())
 }
 
-fn task(points: &[f64], sd: &[f64], rects: &[f64], h: &Axis<'_>, v: &Axis<'_>, out: &mut [f64]) {
+fn task(points: &[f64], sd: &[f64], rects: &[f64], h: &Axis, v: &Axis, out: &mut [f64]) {
     #[inline(always)]
-    fn run(points: &[f64], sd: &[f64], rects: &[f64], h: &Axis<'_>, v: &Axis<'_>, out: &mut [f64]) {
+    fn run(points: &[f64], sd: &[f64], rects: &[f64], h: &Axis, v: &Axis, out: &mut [f64]) {
         // Phi at each distinct edge of each axis, for the shots of one pass.
         let mut phis = vec![F([0.0; PASS]); h.edges.len() + v.edges.len()];
         for (i, o) in out.chunks_mut(PASS).enumerate() {
@@ -51,14 +51,14 @@ fn task(points: &[f64], sd: &[f64], rects: &[f64], h: &Axis<'_>, v: &Axis<'_>, o
             pass(p, s, rects, h, v, &mut phis, o);
         }
     }
-    crate::on_widest_vectors!(run(points: &[f64], sd: &[f64], rects: &[f64], h: &Axis<'_>, v: &Axis<'_>, out: &mut [f64]) -> ())
+    crate::on_widest_vectors!(run(points: &[f64], sd: &[f64], rects: &[f64], h: &Axis, v: &Axis, out: &mut [f64]) -> ())
 }
 
 /// Up to PASS shots: in lanes when every sd is positive (a short pass padded with its
 /// first shot), else shot by shot through [`interval`] (its sd = 0 indicator). The same
 /// operations in the same order either way.
 #[inline(always)]
-fn pass(points: &[f64], sd: &[f64], rects: &[f64], h: &Axis<'_>, v: &Axis<'_>, phis: &mut [F<PASS>], out: &mut [f64]) {
+fn pass(points: &[f64], sd: &[f64], rects: &[f64], h: &Axis, v: &Axis, phis: &mut [F<PASS>], out: &mut [f64]) {
     let n = out.len();
     if sd.contains(&0.0) {
         for (i, o) in out.iter_mut().enumerate() {
