@@ -1,9 +1,10 @@
-//! The range card's hot loops: P(k hits) per burst over the shared shift, and single
-//! shots' P(hit) on a target of rectangles.
+//! The range card's hot loops: P(k hits) per burst over the shared shift, single
+//! shots' P(hit) on a target of rectangles, and the bursts' group statistics.
 
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2, PyReadonlyArray3};
 
 use super::*;
+use crate::impact::group::{group_columns as columns_of, GROUP_COLUMNS};
 use crate::impact::hits::HitProblem;
 use crate::impact::shots::shot_probabilities as shots_on_rects;
 
@@ -71,4 +72,26 @@ pub(super) fn shot_probabilities<'py>(
     let mut out = try_filled("the shot probabilities", n, 0.0)?;
     py.detach(|| pool.install(|| shots_on_rects(p, s, r, &mut out)))?;
     Ok(out.into_pyarray(py))
+}
+
+/// Group statistics per burst over its rounds fired (NaN points: not fired): `points`
+/// (bursts, rounds, 2) m; returns (bursts, 4): MPI h, MPI v, mean radius, extreme spread
+/// (m); GIL released, in parallel.
+#[pyfunction]
+#[pyo3(signature = (points, threads=None))]
+pub(super) fn group_columns<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray3<'py, f64>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let shape = points.shape().to_vec();
+    if shape[2] != 2 {
+        return Err(InputError::new_err(format!("impact points need shape (N, rounds, 2), got {shape:?}")));
+    }
+    let p = contiguous("points", &points)?;
+    let pool = pool::pool(threads)?;
+    let len = checked_len("the group statistics", &[shape[0], GROUP_COLUMNS])?;
+    let mut out = try_filled("the group statistics (bursts x 4)", len, 0.0)?;
+    py.detach(|| pool.install(|| columns_of(p, shape[1], &mut out)))?;
+    out.into_pyarray(py).reshape([shape[0], GROUP_COLUMNS])
 }

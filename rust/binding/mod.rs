@@ -111,6 +111,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rhs, m)?)?;
     m.add_function(wrap_pyfunction!(hits::hit_distribution, m)?)?;
     m.add_function(wrap_pyfunction!(hits::shot_probabilities, m)?)?;
+    m.add_function(wrap_pyfunction!(hits::group_columns, m)?)?;
     m.add_function(wrap_pyfunction!(status_codes, m)?)?;
     m.add_function(wrap_pyfunction!(t_end_after, m)?)?;
     m.add_function(wrap_pyfunction!(shoulder_force, m)?)?;

@@ -1,7 +1,9 @@
 //! What happens at the target once the shots land: hit statistics (`hits`), single
-//! shots' hit probabilities (`shots`) and the normal CDF both use (`normal`). Uses no
+//! shots' hit probabilities (`shots`), the normal CDF both use (`normal`), and the
+//! bursts' group statistics (`group`). Uses no
 //! other layer but the SIMD number type; the binding exposes it to the range card.
 
+pub mod group;
 pub mod hits;
 pub mod normal;
 pub mod shots;

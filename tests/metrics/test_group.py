@@ -8,7 +8,7 @@ import pytest
 
 import shoulderfire as sf
 from shoulderfire.analyses import montecarlo, sensitivity
-from shoulderfire.metrics.group import extreme_spread, radius_quantile
+from shoulderfire.metrics.group import columns, extreme_spread, mpi, radius_quantile
 from shoulderfire.metrics.shot_probability import hit_probability
 from shoulderfire.util.sketch import PointSketch
 
@@ -82,6 +82,31 @@ def test_per_burst_statistics_match_brute_force():
         assert extreme_spread(pts)[i] == pytest.approx(max(d), rel=1e-14)
         r = np.hypot(*(pts[i] - pts[i].mean(axis=0)).T)
         assert radius_quantile(pts, 0.9)[i] == pytest.approx(np.percentile(r, 90), rel=1e-14)
+
+
+def test_group_columns_over_the_rounds_fired_match_brute_force():
+    # The core's one pass (MPI, mean radius, ES) against math.dist over each burst's fired
+    # rounds, with rounds not fired (either coordinate NaN), one round fired and none.
+    rng = np.random.default_rng(11)
+    pts = rng.normal(scale=0.3, size=(300, 9, 2)) + rng.normal(size=(300, 1, 2))
+    pts[rng.random((300, 9)) < 0.3, rng.integers(0, 2)] = np.nan
+    pts[0, 1:] = np.nan
+    pts[1] = np.nan
+    cols = columns(pts)
+    for i in range(300):
+        fired = [p for p in pts[i] if not np.isnan(p).any()]
+        if not fired:
+            assert np.isnan(cols[i]).all()
+            continue
+        m = np.mean(fired, axis=0)
+        assert cols[i, :2] == pytest.approx(m, rel=1e-13, abs=1e-15)
+        assert cols[i, 2] == pytest.approx(np.mean([math.dist(p, m) for p in fired]), rel=1e-13, abs=1e-15)
+        assert cols[i, 3] == pytest.approx(max(math.dist(a, b) for a in fired for b in fired), rel=1e-14)
+    assert cols[0, 2:].tolist() == [0.0, 0.0]
+    assert np.array_equal(mpi(pts), cols[:, :2], equal_nan=True)
+    assert np.array_equal(extreme_spread(pts), cols[:, 3], equal_nan=True)
+    with pytest.raises(ValueError, match=r"shape \(N, rounds, 2\)"):
+        columns(np.zeros((3, 2)))
 
 
 def test_which_stance_parameter_most_raises_the_hit_probability():

@@ -199,14 +199,12 @@ def _engagement(target: Any, flight: Any, budget: Any, sights: str) -> Engagemen
 def _card_columns(found: AtRange) -> Dict[str, np.ndarray]:
     """The per-shooter card values (each (ranges, N)) of the hits at range ``found``."""
     hits, points, rows, shared, shot = found
+    g = np.stack([group.columns(p) for p in points], axis=1)  # (N, ranges, 4)
     cols: Dict[str, np.ndarray] = {
         "first": np.stack([h.first for h in hits]), "expected": np.stack([h.expected for h in hits]),
         "any": np.stack([h.any for h in hits]),
         # The group over each burst's rounds fired (metrics.group); a round not fired is a miss.
-        "mpi_h": np.stack([group.mpi(p)[:, 0] for p in points]),
-        "mpi_v": np.stack([group.mpi(p)[:, 1] for p in points]),
-        "mean_radius": np.stack([group.mean_radius(p) for p in points]),
-        "extreme_spread": np.stack([group.extreme_spread(p) for p in points]),
+        "mpi_h": g[..., 0].T, "mpi_v": g[..., 1].T, "mean_radius": g[..., 2].T, "extreme_spread": g[..., 3].T,
         "shot_sd_h": shot[..., 0].T, "shot_sd_v": shot[..., 1].T,
         "shared_sd_h": shared[..., 0].T, "shared_sd_v": shared[..., 1].T,
     }

@@ -17,10 +17,6 @@ from typing import Dict, Optional
 
 import numpy as np
 
-#: Rows of bursts handled at once by :func:`extreme_spread` (bounds its memory).
-_CHUNK = 65536
-
-
 def _points(points: np.ndarray) -> np.ndarray:
     return _points_fired(points)[0]
 
@@ -78,10 +74,19 @@ def fired_spread(values: np.ndarray) -> np.ndarray:
     return np.where(ok.any(axis=1), hi - lo, np.nan)
 
 
+def columns(points: np.ndarray) -> np.ndarray:
+    """MPI h, MPI v, mean radius and extreme spread (N, 4) of each burst, in m, over the
+    rounds fired (a round with a NaN coordinate was not): the core's one pass per burst
+    (``_core.group_columns``). The spreads are 0 for one round fired, every value NaN for none."""
+    from .. import _core
+
+    p = _points_fired(points)[0]
+    return _core.group_columns(np.ascontiguousarray(p))
+
+
 def mpi(points: np.ndarray) -> np.ndarray:
     """Mean point of impact (N, 2): (h, v) in m, over the rounds fired."""
-    p = _points(points)
-    return np.stack([fired_mean(p[..., 0]), fired_mean(p[..., 1])], axis=-1)
+    return columns(points)[:, :2]
 
 
 def sd(points: np.ndarray) -> np.ndarray:
@@ -98,7 +103,7 @@ def radii(points: np.ndarray) -> np.ndarray:
 
 def mean_radius(points: np.ndarray) -> np.ndarray:
     """Mean distance of the impacts from the MPI (N,) (m)."""
-    return fired_mean(radii(points))
+    return columns(points)[:, 2]
 
 
 def radius_quantile(points: np.ndarray, q: float) -> np.ndarray:
@@ -118,28 +123,14 @@ def radius_quantile(points: np.ndarray, q: float) -> np.ndarray:
 
 def extreme_spread(points: np.ndarray) -> np.ndarray:
     """Largest distance between two impacts of each burst (N,) (m); 0 for one round, NaN for none."""
-    p, fired = _points_fired(points)
-    n, rounds = p.shape[:2]
-    clean = fired is None
-    out = np.zeros(n)
-    for a in range(0, n, _CHUNK):
-        q = p[a:a + _CHUNK]
-        best = np.zeros(len(q))
-        for k in range(rounds - 1):
-            d = np.hypot(*np.moveaxis(q[:, k + 1:] - q[:, k:k + 1], 2, 0))
-            if clean:  # every round fired: the plain maxima
-                best = np.maximum(best, d.max(axis=1))
-            else:  # fmax: an unfired round's NaN drops out
-                best = np.fmax(best, np.fmax.reduce(d, axis=1))
-        out[a:a + _CHUNK] = best
-    return out if fired is None else np.where(fired.any(axis=1), out, np.nan)
+    return columns(points)[:, 3]
 
 
 def burst_group(points: np.ndarray) -> Dict[str, float]:
     """The group statistics of one burst (``points`` of shape (1, rounds, 2), m), over its
     rounds fired."""
     p = _points(points)[:1]
-    (mh, mv), (sh, sv) = mpi(p)[0], sd(p)[0]
+    (mh, mv, radius, spread), (sh, sv) = columns(p)[0], sd(p)[0]
     return {"mpi_h": float(mh), "mpi_v": float(mv), "sd_h": float(sh), "sd_v": float(sv),
-            "mean_radius": float(mean_radius(p)[0]), "r50": float(radius_quantile(p, 0.5)[0]),
-            "r90": float(radius_quantile(p, 0.9)[0]), "extreme_spread": float(extreme_spread(p)[0])}
+            "mean_radius": float(radius), "r50": float(radius_quantile(p, 0.5)[0]),
+            "r90": float(radius_quantile(p, 0.9)[0]), "extreme_spread": float(spread)}
