@@ -237,12 +237,22 @@ impl HitProblem<'_> {
             sd[l] = self.shot_sd[2 * rows[l] + axis];
         }
         let point = !sd.iter().all(|&s| s > 0.0);
+        // A shot whose mean on this axis is an earlier shot's in every lane (each shot of a
+        // planar burst has the same h) takes that shot's factors: the same operations.
+        let mean = |s: usize, l: usize| self.means[(rows[l] * k + s) * 2 + axis];
+        let same: Vec<Option<usize>> =
+            (0..k).map(|s| (0..s).find(|&e| (0..L).all(|l| mean(e, l).to_bits() == mean(s, l).to_bits()))).collect();
         let mut phis = vec![F([0.0; L]); edges.edges.len()];
         for i in 0..n {
             for s in 0..k {
+                if let Some(e) = same[s] {
+                    let (from, to) = ((i * k + e) * parts, (i * k + s) * parts);
+                    out.copy_within(from..from + parts, to);
+                    continue;
+                }
                 let mut c = [0.0; L];
                 for l in 0..L {
-                    c[l] = self.means[(rows[l] * k + s) * 2 + axis] + nodes[rows[l] * n + i];
+                    c[l] = mean(s, l) + nodes[rows[l] * n + i];
                 }
                 for (ph, &e) in phis.iter_mut().zip(&edges.edges) {
                     *ph = phi_coherent((F([e; L]) - F(c)) / F(sd));
@@ -336,13 +346,21 @@ mod tests {
         plain_sum_check(3, weights(61, 0.35), weights(9, 1.3));
     }
 
-    /// `ROWS` rows of different means, sds (one row a point on each axis in turn), nodes
-    /// and weights, solved in blocks of lanes, each against its own plain sum.
+    /// `ROWS` rows of different means (some with every shot at one h), sds (one row a point
+    /// on each axis in turn), nodes and weights, solved in blocks of lanes, each against
+    /// its own plain sum.
     fn plain_sum_check(rounds: usize, wh: Vec<f64>, wv: Vec<f64>) {
         const ROWS: usize = 11;
         let (nh, nv) = (wh.len(), wv.len());
-        let means: Vec<f64> =
-            (0..ROWS * rounds * 2).map(|i| 0.05 * ((i % (2 * rounds)) as f64) - 0.1 + 0.013 * (i / 7) as f64).collect();
+        // Rows from 8 on (a block of their own) and every third row before: each shot at
+        // the same h (a planar burst), whose factors are shared.
+        let means: Vec<f64> = (0..ROWS * rounds * 2)
+            .map(|i| {
+                let (row, at) = (i / (2 * rounds), i % (2 * rounds));
+                let at = if at % 2 == 0 && (row >= 8 || row % 3 == 0) { 0 } else { at };
+                0.05 * at as f64 - 0.1 + 0.013 * ((row * 2 * rounds + at) / 7) as f64
+            })
+            .collect();
         let sds: Vec<f64> = (0..ROWS)
             .flat_map(|r| [[0.15, 0.2], [0.0, 0.2], [0.15, 0.0]][r % 3].map(|s| s * (1.0 + 0.1 * r as f64)))
             .collect();
