@@ -161,12 +161,48 @@ impl HitProblem<'_> {
             *r = (first + l).min(self.rows - 1);
         }
         let km = k * parts;
-        let Scratch { a, b, d, sums } = scratch;
         let zero = F([0.0; L]);
-        a.resize(nh * km, zero);
-        b.resize(nv * km, zero);
-        self.axis_factors::<L>(0, &rows, self.nodes_h, nh, a);
-        self.axis_factors::<L>(1, &rows, self.nodes_v, nv, b);
+        scratch.a.resize(nh * km, zero);
+        scratch.b.resize(nv * km, zero);
+        self.axis_factors::<L>(0, &rows, self.nodes_h, nh, &mut scratch.a);
+        self.axis_factors::<L>(1, &rows, self.nodes_v, nv, &mut scratch.b);
+        let (d, sums) = (&mut scratch.d, &mut scratch.sums);
+        // Bursts of up to 12 rounds with the counts in fixed arrays (the recursion's loops
+        // unrolled, the counts in registers); longer ones in the thread's work arrays.
+        macro_rules! sweep_fixed {
+            ($($k:literal)*) => {
+                match k {
+                    $($k => {
+                        let (mut d, mut sums) = ([zero; $k + 1], [zero; $k + 1]);
+                        self.sweep::<L>(&rows, dims, $k, [&scratch.a, &scratch.b], &mut d, &mut sums);
+                        write_lanes(&sums, out);
+                    })*
+                    _ => {
+                        d.resize(k + 1, zero);
+                        sums.resize(k + 1, zero);
+                        self.sweep::<L>(&rows, dims, k, [&scratch.a, &scratch.b], d, sums);
+                        write_lanes(sums, out);
+                    }
+                }
+            };
+        }
+        sweep_fixed!(1 2 3 4 5 6 7 8 9 10 11 12);
+    }
+
+    /// The sum over node pairs (`ab`: the factors per axis) of the block's rows (lanes `rows`)
+    /// into `sums` (k + 1 counts), `d` the counts of one pair.
+    #[inline(always)]
+    fn sweep<const L: usize>(
+        &self,
+        rows: &[usize; L],
+        dims: Dims,
+        k: usize,
+        [a, b]: [&[F<L>]; 2],
+        d: &mut [F<L>],
+        sums: &mut [F<L>],
+    ) {
+        let Dims { parts, nh, nv } = dims;
+        let km = k * parts;
         let weight = |w: &[f64], n: usize, i: usize| -> F<L> {
             let mut v = [0.0; L];
             for l in 0..L {
@@ -174,10 +210,8 @@ impl HitProblem<'_> {
             }
             F(v)
         };
-        sums.clear();
-        sums.resize(k + 1, zero);
-        d.resize(k + 1, zero);
-        let one = F([1.0; L]);
+        let (zero, one) = (F([0.0; L]), F([1.0; L]));
+        sums.fill(zero);
         for i in 0..nh {
             let wh = weight(self.weights_h, nh, i);
             let ai = &a[i * km..(i + 1) * km];
@@ -196,7 +230,8 @@ impl HitProblem<'_> {
                 let bj = &b[j * km..(j + 1) * km];
                 d.fill(zero);
                 d[0] = one;
-                for (s, (a_s, b_s)) in ai.chunks_exact(parts).zip(bj.chunks_exact(parts)).enumerate() {
+                for s in 0..k {
+                    let (a_s, b_s) = (&ai[s * parts..(s + 1) * parts], &bj[s * parts..(s + 1) * parts]);
                     let mut p = a_s[0] * b_s[0];
                     for (&am, &bm) in a_s[1..].iter().zip(&b_s[1..]) {
                         p = p + am * bm;
@@ -214,11 +249,6 @@ impl HitProblem<'_> {
                 for (sum, &dc) in sums.iter_mut().zip(d.iter()) {
                     *sum = F::select(keep, *sum + w * dc, *sum);
                 }
-            }
-        }
-        for (l, row) in out.chunks_mut(k + 1).enumerate() {
-            for (o, sum) in row.iter_mut().zip(sums.iter()) {
-                *o = sum.0[l];
             }
         }
     }
@@ -270,6 +300,17 @@ impl HitProblem<'_> {
                     }
                 }
             }
+        }
+    }
+}
+
+/// Each lane's counts into its row of `out` (rows of counts.len() values, one per lane
+/// that holds a row).
+#[inline(always)]
+fn write_lanes<const L: usize>(counts: &[F<L>], out: &mut [f64]) {
+    for (l, row) in out.chunks_mut(counts.len()).enumerate() {
+        for (o, c) in row.iter_mut().zip(counts) {
+            *o = c.0[l];
         }
     }
 }
@@ -336,7 +377,8 @@ mod tests {
     /// Several parts, shots and nodes, some pairs negligible: the kernel's vectorised sweep
     /// over blocks of node pairs against the plain double sum over node pairs, written out
     /// (the same operations in the same order, so to the bit). Small rules (one block) and
-    /// a large one (several blocks, h nodes wholly negligible at both ends).
+    /// a large one (several blocks, h nodes wholly negligible at both ends), and a burst
+    /// longer than the fixed-size counts.
     #[test]
     fn the_node_sweep_is_the_plain_sum_over_node_pairs() {
         let weights = |n: usize, far: f64| -> Vec<f64> {
@@ -344,6 +386,8 @@ mod tests {
         };
         plain_sum_check(4, vec![1e-20, 0.2, 0.5, 0.3, 1e-3], vec![1e-19, 1e-3, 0.2, 0.4, 0.2, 0.1, 1e-18]);
         plain_sum_check(3, weights(61, 0.35), weights(9, 1.3));
+        // Past the fixed-size counts (12 rounds): the work arrays' path.
+        plain_sum_check(14, weights(7, 0.8), weights(6, 0.9));
     }
 
     /// `ROWS` rows of different means (some with every shot at one h), sds (one row a point
