@@ -10,6 +10,12 @@
 //! tensor rule per row (shift nodes and weights per axis); this kernel sums the
 //! Poisson-binomial over it. The per-axis factors are computed once per (shot, part,
 //! node), so a node pair costs K M multiply-adds plus the K^2/2 of the recursion.
+//!
+//! The rows of a batch run side by side, one per lane of a vector (8 on AVX-512, 4 else):
+//! every loop is full width whatever the rule's size, and the lanes' arguments of Phi (the
+//! same shot, edge and node of neighbouring shooters) mostly fall in one region of erfc,
+//! the only one then computed ([`phi_coherent`]). Each lane does exactly the plain double
+//! sum's operations for its row, so the bits do not depend on the lanes or the block.
 
 use crate::error::CoreError;
 use crate::impact::normal::{phi, phi_coherent};
