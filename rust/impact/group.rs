@@ -67,8 +67,8 @@ mod tests {
         let p = [0.0, 0.0, 3.0, 4.0, f64::NAN, 1.0, 6.0, 0.0];
         let mut out = [0.0; 4];
         group_columns(&p, 4, &mut out).unwrap();
-        let (mh, mv) = (3.0, 4.0 / 3.0);
-        let r = [(0.0 - mh as f64).hypot(-mv), (0.0f64).hypot(4.0 - mv), (3.0f64).hypot(-mv)];
+        let (mh, mv): (f64, f64) = (3.0, 4.0 / 3.0);
+        let r = [(0.0 - mh).hypot(-mv), (0.0f64).hypot(4.0 - mv), (3.0f64).hypot(-mv)];
         assert_eq!(out[..2], [mh, mv]);
         assert!((out[2] - r.iter().sum::<f64>() / 3.0).abs() < 1e-15);
         assert_eq!(out[3], 6.0);

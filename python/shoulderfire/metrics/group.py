@@ -17,6 +17,7 @@ from typing import Dict, Optional
 
 import numpy as np
 
+
 def _points(points: np.ndarray) -> np.ndarray:
     return _points_fired(points)[0]
 
