@@ -193,13 +193,15 @@ const CHUNK: usize = 8;
 
 /// `out[i] = phi((edge - centres[i]) / sd)` for every i (sd > 0): in passes of
 /// [`CHUNK`] values (the last padded), on the CPU's widest vectors (AVX-512, AVX2, else
-/// SSE2); the same bits on each, and as [`phi`] value by value.
+/// SSE2); the same bits on each, and as [`phi`] value by value. (What `benches/engine.rs`
+/// and `examples/phi_cost.rs` time per value; the kernels call [`phi_coherent`] on their
+/// own lanes.)
 pub fn phi_of_offsets(edge: f64, centres: &[f64], sd: f64, out: &mut [f64]) {
     #[inline(always)]
     fn pass(edge: f64, c: &[f64; CHUNK], sd: f64) -> [f64; CHUNK] {
         // Lanes (`F`, every operation a loop LLVM packs), not a loop over a scalar Phi,
         // whose selects the vectoriser turns back into branches.
-        phi_lanes((F([edge; CHUNK]) - F(*c)) / F([sd; CHUNK])).0
+        phi_coherent((F([edge; CHUNK]) - F(*c)) / F([sd; CHUNK])).0
     }
     #[inline(always)]
     fn run(edge: f64, centres: &[f64], sd: f64, out: &mut [f64]) {

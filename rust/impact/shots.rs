@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use crate::error::CoreError;
 use crate::impact::hits::{interval, Axis};
-use crate::impact::normal::phi_lanes;
+use crate::impact::normal::phi_coherent;
 use crate::method::simd::F;
 
 /// Shots per pass: one AVX-512 register of f64, two AVX2 ones.
@@ -83,10 +83,10 @@ fn pass(points: &[f64], sd: &[f64], rects: &[f64], h: &Axis, v: &Axis, phis: &mu
     let (ph, pv, sh, sv) = (F(cols[0]), F(cols[1]), F(cols[2]), F(cols[3]));
     let (phis_h, phis_v) = phis.split_at_mut(h.edges.len());
     for (f, &e) in phis_h.iter_mut().zip(&h.edges) {
-        *f = phi_lanes((F([e; PASS]) - ph) / sh);
+        *f = phi_coherent((F([e; PASS]) - ph) / sh);
     }
     for (f, &e) in phis_v.iter_mut().zip(&v.edges) {
-        *f = phi_lanes((F([e; PASS]) - pv) / sv);
+        *f = phi_coherent((F([e; PASS]) - pv) / sv);
     }
     let mut prob = F([0.0; PASS]);
     for (&(h0, h1), &(v0, v1)) in h.at.iter().zip(&v.at) {
