@@ -5,8 +5,8 @@ from 50 to 600 m.
 
     python benches/range_card_cost.py [N] [--repeats R]
 
-Prints the medians (s) of interleaved runs: the Monte Carlo alone (solving and keeping
-the launch angles) and the whole range card (the same Monte Carlo, the flight tables and
+Prints the medians (s) of interleaved runs, and the best of them: the Monte Carlo alone
+(solving and keeping the launch angles) and the whole range card (the same Monte Carlo, the flight tables and
 the hits integrated for every shooter at every range), and their ratio.
 """
 from __future__ import annotations
@@ -45,10 +45,10 @@ def main() -> None:
         card_t.append(time.perf_counter() - t0)
     mc, rc = statistics.median(mc_t), statistics.median(card_t)
     print(f"{args.n:,} shooters, 5 rounds, 12 ranges, wind sd {args.wind_sd:g} m/s, v0 sd {args.v0_sd:g} m/s; "
-          f"medians of {args.repeats} interleaved runs")
-    print(f"  Monte Carlo alone       {mc:8.2f} s  ({1e6 * mc / args.n:.1f} us/shooter)")
-    print(f"  range card (all of it)  {rc:8.2f} s  ({1e6 * rc / args.n:.1f} us/shooter)")
-    print(f"  ratio                   {rc / mc:8.2f}")
+          f"medians of {args.repeats} interleaved runs (best in brackets)")
+    print(f"  Monte Carlo alone       {mc:8.2f} s  ({1e6 * mc / args.n:.1f} us/shooter) [{min(mc_t):.2f} s]")
+    print(f"  range card (all of it)  {rc:8.2f} s  ({1e6 * rc / args.n:.1f} us/shooter) [{min(card_t):.2f} s]")
+    print(f"  ratio                   {rc / mc:8.2f}  [best over best {min(card_t) / min(mc_t):.2f}]")
     assert card is not None
     print(card.report())
 

@@ -438,6 +438,20 @@ mod tests {
         };
         let mut out = vec![0.0; ROWS * (rounds + 1)];
         p.distribution(&mut out).unwrap();
+        // Both block widths (this CPU runs one of them), to the bit.
+        let (parts, nh_, nv_) = p.check().unwrap();
+        for out_l in [4, 8].map(|l| {
+            let mut o = vec![0.0; ROWS * (rounds + 1)];
+            let dims = Dims { parts, nh: nh_, nv: nv_ };
+            if l == 4 {
+                p.blocks::<4>(dims, &mut o)
+            } else {
+                p.blocks::<8>(dims, &mut o)
+            }
+            o
+        }) {
+            assert_eq!(out_l, out);
+        }
         for row in 0..ROWS {
             let m = &means[row * rounds * 2..(row + 1) * rounds * 2];
             let (sh, sv) = (sds[2 * row], sds[2 * row + 1]);

@@ -22,13 +22,18 @@ def _points(points: np.ndarray) -> np.ndarray:
     return _points_fired(points)[0]
 
 
+def _impact_points(points: np.ndarray) -> np.ndarray:
+    p = np.asarray(points, dtype=np.float64)
+    if p.ndim != 3 or p.shape[2] != 2:
+        raise ValueError(f"impact points need shape (N, rounds, 2), got {p.shape}")
+    return p
+
+
 def _points_fired(points: np.ndarray) -> "tuple[np.ndarray, Optional[np.ndarray]]":
     """The points, each unfired round NaN on both axes (a planar burst's h is 0 for every
     round), and the (N, rounds) mask of the rounds fired; None for it when every round was
     (the fixed-rate case, decided by one scan)."""
-    p = np.asarray(points, dtype=np.float64)
-    if p.ndim != 3 or p.shape[2] != 2:
-        raise ValueError(f"impact points need shape (N, rounds, 2), got {p.shape}")
+    p = _impact_points(points)
     if not np.isnan(p).any():  # one scan decides the fixed-rate case
         return p, None
     unfired = np.asarray(np.isnan(p).any(axis=2))
@@ -81,8 +86,7 @@ def columns(points: np.ndarray) -> np.ndarray:
     (``_core.group_columns``). The spreads are 0 for one round fired, every value NaN for none."""
     from .. import _core
 
-    p = _points_fired(points)[0]
-    return _core.group_columns(np.ascontiguousarray(p))
+    return _core.group_columns(np.ascontiguousarray(_impact_points(points)))
 
 
 def mpi(points: np.ndarray) -> np.ndarray:

@@ -40,6 +40,7 @@ per-shot scatter takes correspondingly longer.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple, Tuple
@@ -91,9 +92,18 @@ class BurstHits:
 
 def _rule_gh(ratio: float) -> Tuple[np.ndarray, np.ndarray]:
     r = min(ratio, 1e3)
-    n = min(max(8, int(math.ceil(4 + 4 * r + 4 * r * r))), _GH_MAX_NODES)
+    return _gauss_hermite(min(max(8, int(math.ceil(4 + 4 * r + 4 * r * r))), _GH_MAX_NODES))
+
+
+@functools.lru_cache(maxsize=None)
+def _gauss_hermite(n: int) -> Tuple[np.ndarray, np.ndarray]:
+    """The n-node Gauss-Hermite rule of the standard normal (nodes, weights summing to 1),
+    read-only: a range card asks for the same few rules at every range and chunk."""
     z, w = np.polynomial.hermite_e.hermegauss(n)
-    return z, w / w.sum()
+    w = w / w.sum()
+    z.setflags(write=False)
+    w.setflags(write=False)
+    return z, w
 
 
 def _rule_panels(edges: np.ndarray, s_over_sigma: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
