@@ -242,8 +242,21 @@ impl HitProblem<'_> {
                     for (&am, &bm) in a_s[1..].iter().zip(&b_s[1..]) {
                         p = p + am * bm;
                     }
+                    let (mut never, mut sure) = (true, true);
                     for x in p.0.iter_mut() {
                         *x = x.clamp(0.0, 1.0);
+                        never &= *x == 0.0;
+                        sure &= *x == 1.0;
+                    }
+                    // A shot that misses (or hits) in every lane leaves the counts as they are
+                    // (shifts them up one): what the recursion below does then, to the bit.
+                    if never {
+                        continue;
+                    }
+                    if sure {
+                        d.copy_within(0..s + 1, 1);
+                        d[0] = zero;
+                        continue;
                     }
                     let miss = one - p;
                     // Add shot s: P(c) <- P(c) (1 - p) + P(c - 1) p, counts above s + 1 still 0.
@@ -394,12 +407,20 @@ mod tests {
         plain_sum_check(3, weights(61, 0.35), weights(9, 1.3));
         // Past the fixed-size counts (12 rounds): the work arrays' path.
         plain_sum_check(14, weights(7, 0.8), weights(6, 0.9));
+        // Every shot a sure hit in every lane but one, a sure miss: the recursion's shortcuts.
+        plain_sum_check_on(4, weights(5, 0.8), weights(6, 0.9), &[-1e3, 1e3, -1e3, 1e3], Some(2));
     }
 
     /// `ROWS` rows of different means (some with every shot at one h), sds (one row a point
     /// on each axis in turn), nodes and weights, solved in blocks of lanes, each against
     /// its own plain sum.
     fn plain_sum_check(rounds: usize, wh: Vec<f64>, wv: Vec<f64>) {
+        let rects = [-0.2, 0.2, -0.8, -0.04, -0.25, 0.25, -0.04, 0.62, -0.11, 0.11, 0.62, 0.88];
+        plain_sum_check_on(rounds, wh, wv, &rects, None);
+    }
+
+    /// [`plain_sum_check`] on `rects`, with shot `away` (if any) 10 km off in every row.
+    fn plain_sum_check_on(rounds: usize, wh: Vec<f64>, wv: Vec<f64>, rects: &[f64], away: Option<usize>) {
         const ROWS: usize = 11;
         let (nh, nv) = (wh.len(), wv.len());
         // Rows from 8 on (a block of their own) and every third row before: each shot at
@@ -411,6 +432,10 @@ mod tests {
                 0.05 * at as f64 - 0.1 + 0.013 * ((row * 2 * rounds + at) / 7) as f64
             })
             .collect();
+        let mut means = means;
+        if let Some(a) = away {
+            (0..ROWS).for_each(|r| means[(r * rounds + a) * 2 + 1] += 1e4);
+        }
         let sds: Vec<f64> = (0..ROWS)
             .flat_map(|r| [[0.15, 0.2], [0.0, 0.2], [0.15, 0.0]][r % 3].map(|s| s * (1.0 + 0.1 * r as f64)))
             .collect();
@@ -424,7 +449,6 @@ mod tests {
             (0..ROWS * nh).map(|i| wh[i % nh] * scale(i / nh)).collect(),
             (0..ROWS * nv).map(|i| wv[i % nv] / scale(i / nv)).collect(),
         );
-        let rects = [-0.2, 0.2, -0.8, -0.04, -0.25, 0.25, -0.04, 0.62, -0.11, 0.11, 0.62, 0.88];
         let p = HitProblem {
             means: &means,
             shot_sd: &sds,
@@ -432,7 +456,7 @@ mod tests {
             weights_h: &wh_rows,
             nodes_v: &zv,
             weights_v: &wv_rows,
-            rects: &rects,
+            rects,
             rows: ROWS,
             rounds,
         };
