@@ -110,47 +110,49 @@ impl HitProblem<'_> {
             return Err(CoreError::InvalidInput("hit statistics: `out` needs (rows, rounds + 1) values".into()));
         }
         let dims = Dims { parts, nh, nv };
+        let axes = [Axis::of(self.rects, 0), Axis::of(self.rects, 2)];
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx512f") {
-            self.blocks::<8>(dims, out);
+            self.blocks::<8>(dims, &axes, out);
             return Ok(());
         }
-        self.blocks::<4>(dims, out);
+        self.blocks::<4>(dims, &axes, out);
         Ok(())
     }
 
     /// Every row, L rows a block side by side in the lanes of one vector, blocks in
-    /// parallel; each thread keeps its work arrays from block to block.
-    fn blocks<const L: usize>(&self, dims: Dims, out: &mut [f64]) {
+    /// parallel; each thread keeps its work arrays from block to block. `axes`: the target's
+    /// h and v edges.
+    fn blocks<const L: usize>(&self, dims: Dims, axes: &[Axis; 2], out: &mut [f64]) {
         let k = self.rounds;
-        out.par_chunks_mut(L * (k + 1))
-            .enumerate()
-            .for_each_init(Scratch::<L>::default, |scratch, (b, out)| self.block::<L>(b * L, dims, scratch, out));
+        out.par_chunks_mut(L * (k + 1)).enumerate().for_each_init(Scratch::<L>::default, |scratch, (b, out)| {
+            self.block::<L>(Block { first: b * L, dims, axes }, scratch, out)
+        });
     }
 
     /// Rows first.. (as many as `out` holds, at most L) on the CPU's widest vectors, the
     /// same bits on each (no fused multiply-adds).
-    fn block<const L: usize>(&self, first: usize, dims: Dims, scratch: &mut Scratch<L>, out: &mut [f64]) {
+    fn block<const L: usize>(&self, at: Block<'_>, scratch: &mut Scratch<L>, out: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         {
             #[target_feature(enable = "avx512f")]
-            unsafe fn avx512<const L: usize>(p: &HitProblem<'_>, f: usize, d: Dims, s: &mut Scratch<L>, o: &mut [f64]) {
-                p.block_on::<L>(f, d, s, o)
+            unsafe fn avx512<const L: usize>(p: &HitProblem<'_>, b: Block<'_>, s: &mut Scratch<L>, o: &mut [f64]) {
+                p.block_on::<L>(b, s, o)
             }
             #[target_feature(enable = "avx2")]
-            unsafe fn avx2<const L: usize>(p: &HitProblem<'_>, f: usize, d: Dims, s: &mut Scratch<L>, o: &mut [f64]) {
-                p.block_on::<L>(f, d, s, o)
+            unsafe fn avx2<const L: usize>(p: &HitProblem<'_>, b: Block<'_>, s: &mut Scratch<L>, o: &mut [f64]) {
+                p.block_on::<L>(b, s, o)
             }
             if L == 8 && std::arch::is_x86_feature_detected!("avx512f") {
                 // SAFETY: the CPU supports AVX-512F, checked just above.
-                return unsafe { avx512::<L>(self, first, dims, scratch, out) };
+                return unsafe { avx512::<L>(self, at, scratch, out) };
             }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU supports AVX2, checked just above.
-                return unsafe { avx2::<L>(self, first, dims, scratch, out) };
+                return unsafe { avx2::<L>(self, at, scratch, out) };
             }
         }
-        self.block_on::<L>(first, dims, scratch, out)
+        self.block_on::<L>(at, scratch, out)
     }
 
     /// One block: lane l is row first + l (the last row repeated past the end, its sums
@@ -159,8 +161,9 @@ impl HitProblem<'_> {
     /// every shot's p = sum_m a_m b_m clamped to [0, 1], the Poisson-binomial recursion,
     /// then P(c) += w P(c | pair).
     #[inline(always)]
-    fn block_on<const L: usize>(&self, first: usize, dims: Dims, scratch: &mut Scratch<L>, out: &mut [f64]) {
-        let (k, Dims { parts, nh, nv }) = (self.rounds, dims);
+    fn block_on<const L: usize>(&self, at: Block<'_>, scratch: &mut Scratch<L>, out: &mut [f64]) {
+        let (k, Block { first, dims, axes }) = (self.rounds, at);
+        let Dims { parts, nh, nv } = dims;
         // (Plain loops fill the lanes: `array::from_fn` is not inlined into the vector context.)
         let mut rows = [0; L];
         for (l, r) in rows.iter_mut().enumerate() {
@@ -170,8 +173,8 @@ impl HitProblem<'_> {
         let zero = F([0.0; L]);
         scratch.a.resize(nh * km, zero);
         scratch.b.resize(nv * km, zero);
-        self.axis_factors::<L>(0, &rows, self.nodes_h, nh, &mut scratch.a);
-        self.axis_factors::<L>(1, &rows, self.nodes_v, nv, &mut scratch.b);
+        self.axis_factors::<L>((0, &axes[0]), &rows, self.nodes_h, nh, &mut scratch.phis, &mut scratch.a);
+        self.axis_factors::<L>((1, &axes[1]), &rows, self.nodes_v, nv, &mut scratch.phis, &mut scratch.b);
         let (d, sums) = (&mut scratch.d, &mut scratch.sums);
         // Bursts of up to 12 rounds with the counts in fixed arrays (the recursion's loops
         // unrolled, the counts in registers); longer ones in the thread's work arrays.
@@ -275,12 +278,19 @@ impl HitProblem<'_> {
     /// Each part's factor along `axis` (0 = h, 1 = v) at every (node, shot) of the block's
     /// rows: P(lo - c <= X <= hi - c), c the shot's mean plus the node, X ~ N(0, sd^2)
     /// (sd = 0: the closed interval's indicator, as [`interval`]), into
-    /// `out[(node k + shot) parts + part]`. Phi at each distinct edge once per (node, shot),
-    /// over the lanes at a time.
+    /// `out[(node k + shot) parts + part]`. Phi at each distinct edge of `edges` once per
+    /// (node, shot), over the lanes at a time, into `phis`.
     #[inline(always)]
-    fn axis_factors<const L: usize>(&self, axis: usize, rows: &[usize; L], nodes: &[f64], n: usize, out: &mut [F<L>]) {
+    fn axis_factors<const L: usize>(
+        &self,
+        (axis, edges): (usize, &Axis),
+        rows: &[usize; L],
+        nodes: &[f64],
+        n: usize,
+        phis: &mut Vec<F<L>>,
+        out: &mut [F<L>],
+    ) {
         let (k, parts) = (self.rounds, self.rects.len() / 4);
-        let edges = Axis::of(self.rects, 2 * axis);
         let mut sd = [0.0; L];
         for l in 0..L {
             sd[l] = self.shot_sd[2 * rows[l] + axis];
@@ -291,7 +301,7 @@ impl HitProblem<'_> {
         let mean = |s: usize, l: usize| self.means[(rows[l] * k + s) * 2 + axis];
         let same: Vec<Option<usize>> =
             (0..k).map(|s| (0..s).find(|&e| (0..L).all(|l| mean(e, l).to_bits() == mean(s, l).to_bits()))).collect();
-        let mut phis = vec![F([0.0; L]); edges.edges.len()];
+        phis.resize(edges.edges.len(), F([0.0; L]));
         for i in 0..n {
             for s in 0..k {
                 if let Some(e) = same[s] {
@@ -342,19 +352,23 @@ struct Dims {
     nv: usize,
 }
 
-/// One thread's work arrays, L lanes an element: the factors per axis, the counts'
-/// recursion, and the sums over node pairs.
+/// A block of rows: its first row, the problem's sizes and the target's h and v edges.
+#[derive(Clone, Copy)]
+struct Block<'a> {
+    first: usize,
+    dims: Dims,
+    axes: &'a [Axis; 2],
+}
+
+/// One thread's work arrays, L lanes an element: the factors per axis, Phi at one
+/// (node, shot)'s edges, the counts' recursion, and the sums over node pairs.
+#[derive(Default)]
 struct Scratch<const L: usize> {
     a: Vec<F<L>>,
     b: Vec<F<L>>,
+    phis: Vec<F<L>>,
     d: Vec<F<L>>,
     sums: Vec<F<L>>,
-}
-
-impl<const L: usize> Default for Scratch<L> {
-    fn default() -> Self {
-        Scratch { a: Vec::new(), b: Vec::new(), d: Vec::new(), sums: Vec::new() }
-    }
 }
 
 #[cfg(test)]
@@ -467,10 +481,11 @@ mod tests {
         for out_l in [4, 8].map(|l| {
             let mut o = vec![0.0; ROWS * (rounds + 1)];
             let dims = Dims { parts, nh: nh_, nv: nv_ };
+            let axes = [Axis::of(p.rects, 0), Axis::of(p.rects, 2)];
             if l == 4 {
-                p.blocks::<4>(dims, &mut o)
+                p.blocks::<4>(dims, &axes, &mut o)
             } else {
-                p.blocks::<8>(dims, &mut o)
+                p.blocks::<8>(dims, &axes, &mut o)
             }
             o
         }) {
