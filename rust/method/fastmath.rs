@@ -167,6 +167,8 @@ pub trait Elementary: Real {
     fn exp_decay(amp: Self, u: Self, rate: Self) -> Self;
     /// |x|.
     fn abs(self) -> Self;
+    /// The square root, correctly rounded (IEEE), so every lane's is the scalar one.
+    fn sqrt(self) -> Self;
     /// 2^k for `shifted` = k + 1.5 * 2^52 (an integer k in the low mantissa bits).
     fn pow2_of_shifted(self) -> Self;
 }
@@ -223,6 +225,10 @@ impl Elementary for f64 {
         f64::abs(self)
     }
     #[inline(always)]
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
     fn pow2_of_shifted(self) -> f64 {
         f64::from_bits(self.to_bits().wrapping_add(1023) << 52)
     }
@@ -246,6 +252,14 @@ impl<const L: usize> Elementary for F<L> {
         let mut o = [0.0; L];
         for l in 0..L {
             o[l] = f64::from_bits(self.0[l].to_bits() & !(1u64 << 63));
+        }
+        F(o)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let mut o = [0.0; L];
+        for l in 0..L {
+            o[l] = self.0[l].sqrt();
         }
         F(o)
     }

@@ -12,6 +12,8 @@
 //! p(u, v) ([`Host`]); at s = s_dot = 0 the correction vanishes term by term.
 
 use crate::error::{non_negative, positive, CoreError};
+pub use crate::models::carrier_system::WeaponPoint;
+use crate::models::carrier_system::{dot, free_accel_of, held_accel_of, point, BodyAt, CarrierCoeffs, FullSystem};
 use crate::models::dynamics::{Drive, Dynamics, MAX_DOF};
 use nalgebra::SVector;
 
@@ -235,157 +237,44 @@ pub trait Host<const N: usize>: Dynamics<N> {
     fn shoulder(&self) -> (f64, f64, f64);
 }
 
-/// The weapon point's geometry and gravity (see [`Host::weapon`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WeaponPoint {
-    pub ma: f64,
-    pub delta: f64,
-    pub e: f64,
-    pub g: f64,
-}
-
-/// The full coordinates: the model's DOF and s.
-const MAX_FULL: usize = MAX_DOF + 1;
-
-/// A point at p(u, delta) in the torso's frame (MODEL.md's p before the yaw Rz(psi), so
-/// that dot products are those of the inertial frame): its Jacobian's columns for x,
-/// theta, psi (d/ds is -d/dx where u = x - s), its height's gradient, and its
-/// acceleration at q_ddot = 0 (centrifugal and Coriolis).
-struct PointKinematics {
-    jac: [[f64; 3]; MAX_DOF],
-    height: [f64; MAX_DOF],
-    conv: [f64; 3],
-}
-
-/// The kinematics of the point at p(u, delta) with u_dot (m/s), for pitch (sin, cos),
-/// pitch rate `thd` and yaw rate `psd` (rad/s), on a bore offset `e` (m).
-fn point(u: f64, ud: f64, delta: f64, e: f64, (s, c): (f64, f64), thd: f64, psd: f64) -> PointKinematics {
-    let (wx, wz) = (u * c - delta * s, u * s + delta * c);
-    let jx = [c, 0.0, s];
-    let jth = [-wz, 0.0, wx];
-    let jps = [e, wx, 0.0];
-    // w_dot (no y part), then r_ddot - J q_ddot = w_ddot(velocity part) + 2 psi_dot e_z x w_dot
-    // + psi_dot^2 e_z x (e_z x w), with w_y = -e.
-    let wdx = ud * c + thd * jth[0];
-    let conv = [
-        -2.0 * ud * thd * s - (thd * thd + psd * psd) * wx,
-        2.0 * psd * wdx + psd * psd * e,
-        2.0 * ud * thd * c - thd * thd * wz,
-    ];
-    PointKinematics { jac: [jx, jth, jps], height: [s, wx, 0.0], conv }
-}
-
-fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// The carrier's system at one state: M (n x n, n = DOF + 1, s last) and f.
-struct FullSystem {
-    n: usize,
-    m: [[f64; MAX_FULL]; MAX_FULL],
-    f: [f64; MAX_FULL],
-}
-
-impl FullSystem {
-    /// M and f of model `m` with carrier `c` at state `y` (the model's) and (s, s_dot),
-    /// given the model's own dy/dt at `y` (`dy`: its generalized forces are its M times its
-    /// accelerations; M does not depend on it), the drive on the carrier `f_c` (N) and the
-    /// buffer force `f_b` (N).
-    #[allow(clippy::too_many_arguments)]
-    fn of<M: Host<N>, const N: usize>(
-        m: &M,
-        c: &Carrier,
-        dy: &SVector<f64, N>,
-        y: &SVector<f64, N>,
-        s_c: f64,
-        sd_c: f64,
-        f_c: f64,
-        f_b: f64,
-    ) -> Self {
-        let d = M::DOF;
-        let n = d + 1;
-        let mb = m.mass(y);
-        let w = m.weapon();
-        let rate = |i: usize| if i < d { y[d + i] } else { 0.0 };
+/// The model at state `y` as the carrier's equations see it, given its own dy/dt there
+/// (`dy`: its generalized forces are its M times its accelerations; M does not depend on it).
+fn body_at<M: Host<N>, const N: usize>(m: &M, y: &SVector<f64, N>, dy: &SVector<f64, N>) -> BodyAt {
+    let d = M::DOF;
+    let rate = |i: usize| if i < d { y[d + i] } else { 0.0 };
+    BodyAt {
+        mass: m.mass(y),
+        accel: std::array::from_fn(|j| if j < d { dy[d + j] } else { 0.0 }),
+        x: y[0],
+        xd: y[d],
         // The models' own sin/cos kernel (libm's is several times slower and the same to 1 ulp).
-        let sc = crate::method::fastmath::sin_cos(y[1]);
-        let (x, xd, thd, psd) = (y[0], y[d], y[d + 1], rate(2));
-        let wpt = point(x, xd, w.delta, w.e, sc, thd, psd);
-        let cpt = point(x - s_c, xd - sd_c, w.delta, w.e, sc, thd, psd);
-        let mut out = FullSystem { n, m: [[0.0; MAX_FULL]; MAX_FULL], f: [0.0; MAX_FULL] };
-        let js = [-cpt.jac[0][0], -cpt.jac[0][1], -cpt.jac[0][2]];
-        for i in 0..d {
-            // The model's generalized forces are its M times its accelerations.
-            let mut fi = 0.0;
-            for j in 0..d {
-                fi += mb[i][j] * dy[d + j];
-                out.m[i][j] = mb[i][j] + c.m_c * (dot(&cpt.jac[i], &cpt.jac[j]) - dot(&wpt.jac[i], &wpt.jac[j]));
-            }
-            out.m[i][d] = c.m_c * dot(&cpt.jac[i], &js);
-            out.m[d][i] = out.m[i][d];
-            out.f[i] = fi
-                - c.m_c * (dot(&cpt.jac[i], &cpt.conv) - dot(&wpt.jac[i], &wpt.conv))
-                - c.m_c * w.g * (cpt.height[i] - wpt.height[i]);
-        }
-        out.m[d][d] = c.m_c;
-        // Q_s: drive, buffer, spring, friction; then the carrier's velocity terms and weight.
-        out.f[d] =
-            f_c - f_b - c.k_s * (s_c + c.s_pre) - c.c_f * sd_c - c.m_c * dot(&js, &cpt.conv) + c.m_c * w.g * sc.0;
-        out
+        sc: crate::method::fastmath::sin_cos(y[1]),
+        thd: y[d + 1],
+        psd: rate(2),
     }
+}
 
-    /// The d x d system of the body's coordinates alone (the carrier's row and column left
-    /// out): entry (i, j) of its matrix from `m`, its right-hand side `f`.
-    fn body(d: usize, m: impl Fn(usize, usize) -> f64, f: impl Fn(usize) -> f64) -> Self {
-        let mut out = FullSystem { n: d, m: [[0.0; MAX_FULL]; MAX_FULL], f: [0.0; MAX_FULL] };
-        for i in 0..d {
-            for j in 0..d {
-                out.m[i][j] = m(i, j);
-            }
-            out.f[i] = f(i);
-        }
-        out
+impl Carrier {
+    /// The fields its equations of motion use.
+    pub fn coeffs(&self) -> CarrierCoeffs {
+        CarrierCoeffs { m_c: self.m_c, k_s: self.k_s, s_pre: self.s_pre, c_f: self.c_f }
     }
+}
 
-    /// Solve M a = f by Cholesky (M is symmetric positive definite: the checks on m_c and
-    /// the model's parameters keep it so; n <= 4, no pivoting needed).
-    fn solve(&self) -> [f64; MAX_FULL] {
-        let n = self.n;
-        let mut l = [[0.0; MAX_FULL]; MAX_FULL];
-        for j in 0..n {
-            let mut diag = self.m[j][j];
-            for k in 0..j {
-                diag -= l[j][k] * l[j][k];
-            }
-            let ljj = diag.sqrt();
-            l[j][j] = ljj;
-            for i in j + 1..n {
-                let mut v = self.m[i][j];
-                for k in 0..j {
-                    v -= l[i][k] * l[j][k];
-                }
-                l[i][j] = v / ljj;
-            }
-        }
-        // L z = f, then L^T a = z.
-        let mut z = [0.0; MAX_FULL];
-        for i in 0..n {
-            let mut v = self.f[i];
-            for k in 0..i {
-                v -= l[i][k] * z[k];
-            }
-            z[i] = v / l[i][i];
-        }
-        let mut a = [0.0; MAX_FULL];
-        for i in (0..n).rev() {
-            let mut v = z[i];
-            for k in i + 1..n {
-                v -= l[k][i] * a[k];
-            }
-            a[i] = v / l[i][i];
-        }
-        a
-    }
+/// [`FullSystem::of`] for model `m` with carrier `c` at its state `y` with its own dy/dt
+/// `dy`, the carrier at (s, s_dot) (m, m/s), its drive `f_c` (N) and the force on s `f_b` (N).
+#[allow(clippy::too_many_arguments)]
+fn system_of<M: Host<N>, const N: usize>(
+    m: &M,
+    c: &Carrier,
+    dy: &SVector<f64, N>,
+    y: &SVector<f64, N>,
+    s_c: f64,
+    sd_c: f64,
+    f_c: f64,
+    f_b: f64,
+) -> FullSystem {
+    FullSystem::of(M::DOF, &body_at(m, y, dy), &m.weapon(), &c.coeffs(), s_c, sd_c, f_c, f_b)
 }
 
 /// The accelerations with the carrier free: (the model's q_ddot, s_ddot), at the model's
@@ -404,15 +293,8 @@ pub fn free_accel<M: Host<N>, const N: usize>(
     f_b: f64,
     extra_x: f64,
 ) -> ([f64; MAX_DOF], f64) {
-    let mut sys = FullSystem::of(m, c, &m.rhs(drive, y), y, s, sd, f_c, f_b);
-    if extra_x != 0.0 {
-        sys.f[0] += extra_x;
-    }
-    let a = sys.solve();
-    let d = M::DOF;
-    let mut q = [0.0; MAX_DOF];
-    q[..d].copy_from_slice(&a[..d]);
-    (q, a[d])
+    let body = body_at(m, y, &m.rhs(drive, y));
+    free_accel_of(M::DOF, &body, &m.weapon(), &c.coeffs(), s, sd, f_c, f_b, extra_x)
 }
 
 /// The model's dy/dt in battery with a generalized force `extra_x` (N) on x added to its
@@ -446,14 +328,7 @@ pub fn held_accel<M: Host<N>, const N: usize>(
     s: f64,
     extra_x: f64,
 ) -> [f64; MAX_DOF] {
-    let d = M::DOF;
-    let mut sys = FullSystem::of(m, c, &m.rhs(drive, y), y, s, 0.0, 0.0, 0.0);
-    sys.n = d;
-    sys.f[0] += extra_x;
-    let a = sys.solve();
-    let mut q = [0.0; MAX_DOF];
-    q[..d].copy_from_slice(&a[..d]);
-    q
+    held_accel_of(M::DOF, &body_at(m, y, &m.rhs(drive, y)), &m.weapon(), &c.coeffs(), s, extra_x)
 }
 
 /// The bolt face's reaction N (N) in battery (s = s_dot = 0): the push the carrier needs
@@ -469,7 +344,7 @@ pub fn battery_reaction<M: Host<N>, const N: usize>(
 ) -> f64 {
     let d = M::DOF;
     let dy = locked_rhs(m, drive, y, extra_x);
-    let sys = FullSystem::of(m, c, &dy, y, 0.0, 0.0, f_c, 0.0);
+    let sys = system_of(m, c, &dy, y, 0.0, 0.0, f_c, 0.0);
     let mut n = -sys.f[d];
     for j in 0..d {
         n += sys.m[d][j] * dy[d + j];
@@ -491,8 +366,8 @@ pub fn mass_change_impact<M: Host<N>, const N: usize>(
     sd_after: f64,
 ) {
     let d = M::DOF;
-    let old = FullSystem::of(m, before, &SVector::zeros(), y, s, sd_before, 0.0, 0.0);
-    let new = FullSystem::of(m, after, &SVector::zeros(), y, s, sd_after, 0.0, 0.0);
+    let old = system_of(m, before, &SVector::zeros(), y, s, sd_before, 0.0, 0.0);
+    let new = system_of(m, after, &SVector::zeros(), y, s, sd_after, 0.0, 0.0);
     let momentum = |i: usize| {
         let mut p = old.m[i][d] * sd_before - new.m[i][d] * sd_after;
         for j in 0..d {
@@ -512,7 +387,7 @@ pub fn mass_change_impact<M: Host<N>, const N: usize>(
 pub fn return_impact<M: Host<N>, const N: usize>(m: &M, c: &Carrier, y: &mut SVector<f64, N>, sd: f64) {
     let d = M::DOF;
     // Only M is needed: the model's rates do not enter it.
-    let sys = FullSystem::of(m, c, &SVector::zeros(), y, 0.0, sd, 0.0, 0.0);
+    let sys = system_of(m, c, &SVector::zeros(), y, 0.0, sd, 0.0, 0.0);
     let dq = FullSystem::body(d, |i, j| sys.m[i][j], |i| sys.m[i][d] * sd).solve();
     for i in 0..d {
         y[d + i] += dq[i];
