@@ -19,10 +19,7 @@ use crate::method::rk::{Fsal, Method, Solver, Stats, Status, Step};
 use crate::method::roots::root;
 use crate::method::tableau::{self, Tableau};
 use crate::models::burst::Burst;
-use crate::models::carrier::{
-    battery_reaction, free_accel, held_accel, locked_rhs, mass_change_impact, return_impact, Carrier, FireMode, Firing,
-    Host,
-};
+use crate::models::carrier::{battery_reaction, mass_change_impact, return_impact, Carrier, FireMode, Firing, Host};
 use crate::models::dynamics::Drive;
 use crate::models::gas_port::PortDrive;
 use crate::models::path_loads::{Direction, PathLoads};
@@ -36,6 +33,7 @@ pub(crate) use crate::solve::cycle_forcing::Forcing;
 use crate::solve::cycle_levels::Levels;
 pub use crate::solve::cycle_record::CycleOut;
 use crate::solve::cycle_record::{model_part, CarrierPeaks, Record};
+use crate::solve::cycle_rhs::{full_rhs_one, StageInputs};
 use crate::solve::delay::Delayed;
 
 /// Where the carrier is.
@@ -258,6 +256,50 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         self.input.loads.load(dir, self.carrier().s_feed, |l| self.levels.is_above(l))
     }
 
+    /// What a stage's right-hand side takes of this trajectory in `phase` under `forcing`,
+    /// the loads against `dir`, at `t` (s) and state `y` (`crate::solve::cycle_rhs`).
+    pub(crate) fn stage_inputs(
+        &self,
+        phase: Phase,
+        dir: Direction,
+        forcing: &Forcing,
+        t: f64,
+        y: &SVector<f64, NF>,
+    ) -> StageInputs {
+        let (s, sd) = match phase {
+            Phase::Locked => (0.0, 0.0),
+            Phase::Stuck => (y[N], 0.0),
+            Phase::Free | Phase::Contact => (y[N], y[N + 1]),
+        };
+        let (f_c, f_b) = match phase {
+            Phase::Free | Phase::Contact => {
+                let f_b = if phase == Phase::Contact { self.carrier().buffer_bracket(s, sd) } else { 0.0 };
+                // The loads oppose the motion: along -sign(dir) on s, as the buffer's force does.
+                let f_b = if self.loads_on { f_b + dir.sign() * self.path_load(dir) } else { f_b };
+                (self.carrier_force(forcing, t, y), f_b)
+            }
+            Phase::Locked | Phase::Stuck => (0.0, 0.0),
+        };
+        let chamber = match (self.input.port, self.vented_at) {
+            (Some(p), None) => {
+                let p_k = y[N + 2] / self.pk_scale;
+                self.pk_scale * p.chamber_rate(p_k, s, sd, Drives::tube_pressure(p, forcing, t))
+            }
+            _ => 0.0,
+        };
+        StageInputs {
+            phase,
+            carrier: self.moving().coeffs(),
+            weapon: self.input.model.weapon(),
+            s,
+            sd,
+            f_c,
+            f_b,
+            extra: self.pad_force(y),
+            chamber,
+        }
+    }
+
     /// dy/dt of the full state in `phase` under `forcing`, the loads against `dir`.
     pub(crate) fn deriv_dir(
         &self,
@@ -267,50 +309,8 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         t: f64,
         y: &SVector<f64, NF>,
     ) -> SVector<f64, NF> {
-        let m = self.input.model;
-        let yb: SVector<f64, N> = model_part(y);
         let drive = Drive { gas: forcing.gas.gas(t), aim: self.delayed.borrow().aim(t) };
-        let mut out = SVector::<f64, NF>::zeros();
-        let dof = M::DOF;
-        let (s, sd) = match phase {
-            Phase::Locked => (0.0, 0.0),
-            Phase::Stuck => (y[N], 0.0),
-            Phase::Free | Phase::Contact => (y[N], y[N + 1]),
-        };
-        let (c, extra) = (self.moving(), self.pad_force(y));
-        match phase {
-            Phase::Locked => {
-                let d = if self.input.pad.is_some() { locked_rhs(m, drive, &yb, extra) } else { m.rhs(drive, &yb) };
-                for i in 0..N {
-                    out[i] = d[i];
-                }
-            }
-            Phase::Stuck => {
-                let qdd = held_accel(m, &c, drive, &yb, s, extra);
-                for i in 0..dof {
-                    out[i] = y[dof + i];
-                    out[dof + i] = qdd[i];
-                }
-            }
-            Phase::Free | Phase::Contact => {
-                let f_b = if phase == Phase::Contact { self.carrier().buffer_bracket(s, sd) } else { 0.0 };
-                // The loads oppose the motion: along -sign(dir) on s, as the buffer's force does.
-                let f_b = if self.loads_on { f_b + dir.sign() * self.path_load(dir) } else { f_b };
-                let f_c = self.carrier_force(forcing, t, y);
-                let (qdd, sdd) = free_accel(m, &c, drive, &yb, s, sd, f_c, f_b, extra);
-                for i in 0..dof {
-                    out[i] = y[dof + i];
-                    out[dof + i] = qdd[i];
-                }
-                out[N] = sd;
-                out[N + 1] = sdd;
-            }
-        }
-        if let (Some(p), None) = (self.input.port, self.vented_at) {
-            let p_k = y[N + 2] / self.pk_scale;
-            out[N + 2] = self.pk_scale * p.chamber_rate(p_k, s, sd, Drives::tube_pressure(p, forcing, t));
-        }
-        out
+        full_rhs_one::<M, N, NF>(self.input.model, drive, y, &self.stage_inputs(phase, dir, forcing, t, y))
     }
 
     /// dy/dt of the full state in `phase` under `forcing`.

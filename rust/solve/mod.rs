@@ -12,6 +12,7 @@ pub mod cycle_events;
 pub mod cycle_forcing;
 pub mod cycle_levels;
 pub mod cycle_record;
+pub mod cycle_rhs;
 pub mod delay;
 pub mod lanes;
 pub mod pool;
