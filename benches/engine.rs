@@ -355,6 +355,141 @@ fn hit_kernel(c: &mut Criterion) {
     group.finish();
 }
 
+/// The cycling right-hand side (issue 48's kernel): eight trajectories of different
+/// shooters out of battery, one after another on the scalar path against side by side on
+/// 8 and 4 lanes, and the same with the lanes in all four phases (each phase's kernel then
+/// runs over every lane). The ratio is the ceiling of a cycling lane engine's stage work.
+fn cycle_rhs(c: &mut Criterion) {
+    use shoulderfire::models::carrier::{Carrier, Host};
+    use shoulderfire::models::dynamics::Drive;
+    use shoulderfire::models::planar::N_PLANAR;
+    use shoulderfire::on_widest_vectors;
+    use shoulderfire::solve::cycle::Phase;
+    use shoulderfire::solve::cycle_rhs::{full_rhs_one, StageInputs};
+    const NF: usize = CYCLE_NF;
+    let params = random_params(8);
+    let models: Vec<Planar> = params
+        .chunks(N_PARAMS)
+        .map(|r| Planar::new(&Params::from_slice(r).unwrap(), Gravity::Compensated).unwrap())
+        .collect();
+    let inputs = |mixed: bool| -> [StageInputs; 8] {
+        let phases = [Phase::Free, Phase::Contact, Phase::Locked, Phase::Stuck];
+        std::array::from_fn(|l| StageInputs {
+            phase: if mixed { phases[l % 4] } else { Phase::Free },
+            carrier: Carrier::default().coeffs(),
+            weapon: models[l].weapon(),
+            s: 0.01 + 0.005 * l as f64,
+            sd: 3.0 - 0.2 * l as f64,
+            f_c: 50.0 * l as f64,
+            f_b: 0.0,
+            extra: 0.0,
+            chamber: 0.0,
+        })
+    };
+    let y: [[f64; 8]; NF] =
+        std::array::from_fn(|i| std::array::from_fn(|l| 1e-3 * (1.0 + i as f64) * (1.0 + 0.1 * l as f64)));
+    let axial: [f64; 8] = std::array::from_fn(|l| 1000.0 + 100.0 * l as f64);
+    let mut group = c.benchmark_group("cycle_rhs");
+    group.throughput(Throughput::Elements(8));
+    for (name, mixed) in [("free", false), ("four_phases", true)] {
+        let inp = inputs(mixed);
+        group.bench_function(BenchmarkId::new("scalar_8", name), |b| {
+            b.iter(|| {
+                let mut sum = 0.0;
+                for l in 0..8 {
+                    let drive: Drive = Gas::axial(axial[l]).into();
+                    let yl = nalgebra::SVector::<f64, NF>::from_fn(|i, _| y[i][l]);
+                    sum +=
+                        full_rhs_one::<Planar, N_PLANAR, NF>(&models[l], drive, black_box(&yl), &inp[l])[N_PLANAR + 1];
+                }
+                black_box(sum)
+            })
+        });
+        let (m, i, yy, a) = (&models[..], &inp[..], &y, &axial);
+        let (c8, c4) = (&planar_lanes::<8>(&models)[..], &planar_lanes::<4>(&models)[..]);
+        group.bench_function(BenchmarkId::new("lanes_8", name), |b| {
+            b.iter(|| black_box(on_widest_vectors!(lanes8(m: &[Planar], c8: &[PlanarLanes<8>], i: &[StageInputs], yy: &[[f64; 8]; NF], a: &[f64; 8]) -> f64)))
+        });
+        group.bench_function(BenchmarkId::new("lanes_4", name), |b| {
+            b.iter(|| black_box(on_widest_vectors!(lanes4(m: &[Planar], c4: &[PlanarLanes<4>], i: &[StageInputs], yy: &[[f64; 8]; NF], a: &[f64; 8]) -> f64)))
+        });
+    }
+    group.finish();
+}
+
+/// Eight trajectories' cycling right-hand sides, L lanes at a time (`cycle_rhs`).
+#[inline(always)]
+fn cycle_rhs_lanes<const L: usize>(
+    models: &[Planar],
+    coefs: &[PlanarLanes<L>],
+    inp: &[shoulderfire::solve::cycle_rhs::StageInputs],
+    y: &[[f64; 8]; CYCLE_NF],
+    axial: &[f64; 8],
+) -> f64 {
+    use shoulderfire::method::simd::F;
+    use shoulderfire::models::control::Aim;
+    use shoulderfire::models::dynamics::Drive;
+    use shoulderfire::models::planar::N_PLANAR;
+    use shoulderfire::solve::cycle_rhs::{full_rhs_lanes, StageInputs};
+    let mut sum = 0.0;
+    for (block, start) in (0..8).step_by(L).enumerate() {
+        let refs: [&Planar; L] = std::array::from_fn(|l| &models[start + l]);
+        let coef = &coefs[block];
+        let zero = F([0.0; L]);
+        let gas = Gas { axial: F(std::array::from_fn(|l| axial[start + l])), normal_v: zero, normal_h: zero };
+        let drive = Drive { gas, aim: Aim { pitch: F([-0.0; L]), yaw: F([-0.0; L]) } };
+        let yl: [[f64; L]; CYCLE_NF] = std::array::from_fn(|i| std::array::from_fn(|l| y[i][start + l]));
+        let inl: [StageInputs; L] = std::array::from_fn(|l| inp[start + l]);
+        sum +=
+            full_rhs_lanes::<Planar, N_PLANAR, CYCLE_NF, L>(&refs, &coef, drive, black_box(&yl), &inl)[N_PLANAR + 1][0];
+    }
+    sum
+}
+
+#[inline(always)]
+fn lanes8(
+    m: &[Planar],
+    c: &[PlanarLanes<8>],
+    i: &[shoulderfire::solve::cycle_rhs::StageInputs],
+    yy: &[[f64; 8]; CYCLE_NF],
+    a: &[f64; 8],
+) -> f64 {
+    cycle_rhs_lanes::<8>(m, c, i, yy, a)
+}
+
+#[inline(always)]
+fn lanes4(
+    m: &[Planar],
+    c: &[PlanarLanes<4>],
+    i: &[shoulderfire::solve::cycle_rhs::StageInputs],
+    yy: &[[f64; 8]; CYCLE_NF],
+    a: &[f64; 8],
+) -> f64 {
+    cycle_rhs_lanes::<4>(m, c, i, yy, a)
+}
+
+/// The planar model's coefficients in L lanes.
+type PlanarLanes<const L: usize> =
+    <Planar as shoulderfire::models::dynamics::Dynamics<{ shoulderfire::models::planar::N_PLANAR }>>::Lanes<L>;
+
+/// Lane blocks of eight models' coefficients, L lanes a block (built once, as a lane engine does).
+fn planar_lanes<const L: usize>(models: &[Planar]) -> Vec<PlanarLanes<L>> {
+    use shoulderfire::models::dynamics::Dynamics;
+    models
+        .chunks(L)
+        .map(|block| {
+            let mut coef = <Planar as Dynamics<{ shoulderfire::models::planar::N_PLANAR }>>::zero_lanes::<L>();
+            for (l, m) in block.iter().enumerate() {
+                m.set_lane(&mut coef, l);
+            }
+            coef
+        })
+        .collect()
+}
+
+/// The planar cycling state: the model's and (s, s_dot).
+const CYCLE_NF: usize = shoulderfire::models::planar::N_PLANAR + 2;
+
 criterion_group!(
     benches,
     rhs,
@@ -364,6 +499,7 @@ criterion_group!(
     lanes_vs_scalar,
     yardstick,
     operating_group,
-    hit_kernel
+    hit_kernel,
+    cycle_rhs
 );
 criterion_main!(benches);

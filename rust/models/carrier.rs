@@ -239,7 +239,7 @@ pub trait Host<const N: usize>: Dynamics<N> {
 
 /// The model at state `y` as the carrier's equations see it, given its own dy/dt there
 /// (`dy`: its generalized forces are its M times its accelerations; M does not depend on it).
-pub(crate) fn body_at<M: Host<N>, const N: usize>(m: &M, y: &SVector<f64, N>, dy: &SVector<f64, N>) -> BodyAt {
+pub fn body_at<M: Host<N>, const N: usize>(m: &M, y: &SVector<f64, N>, dy: &SVector<f64, N>) -> BodyAt {
     let d = M::DOF;
     let rate = |i: usize| if i < d { y[d + i] } else { 0.0 };
     BodyAt {

@@ -38,7 +38,7 @@ use crate::solve::delay::Delayed;
 
 /// Where the carrier is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Phase {
+pub enum Phase {
     /// In battery (s = s_dot = 0, held by N >= 0): the model's own equations.
     Locked,
     /// Out of battery, off the buffer.

@@ -19,7 +19,7 @@ use crate::solve::cycle::Phase;
 
 /// What a stage's right-hand side takes of one cycling trajectory beyond its state.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct StageInputs {
+pub struct StageInputs {
     pub phase: Phase,
     /// The fields of the carrier moving now (less the bolt before its pick-up).
     pub carrier: CarrierCoeffs,
@@ -40,7 +40,7 @@ pub(crate) struct StageInputs {
 
 /// [`StageInputs`]' numbers, for one trajectory (`f64`) or lanes (`F<L>`).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct StageCoeffs<T> {
+pub struct StageCoeffs<T> {
     pub carrier: CarrierCoeffs<T>,
     pub weapon: WeaponPoint<T>,
     pub s: T,
@@ -63,7 +63,7 @@ impl StageInputs {
 /// gives the model as the carrier's equations see it (asked only where needed: out of
 /// battery, or in battery with the pad's force).
 #[inline(always)]
-pub(crate) fn full_rhs<T: Elementary, const N: usize, const NF: usize>(
+pub fn full_rhs<T: Elementary, const N: usize, const NF: usize>(
     dof: usize,
     phase: Phase,
     y: &[T; NF],
@@ -105,7 +105,7 @@ pub(crate) fn full_rhs<T: Elementary, const N: usize, const NF: usize>(
 }
 
 /// [`full_rhs`] on one trajectory: model `m` under `drive` at full state `y`.
-pub(crate) fn full_rhs_one<M: Host<N>, const N: usize, const NF: usize>(
+pub fn full_rhs_one<M: Host<N>, const N: usize, const NF: usize>(
     m: &M,
     drive: Drive,
     y: &SVector<f64, NF>,
@@ -122,8 +122,10 @@ pub(crate) fn full_rhs_one<M: Host<N>, const N: usize, const NF: usize>(
 /// [`full_rhs`] on L lanes, each its own trajectory: models `models` (their coefficients
 /// in lanes `coef`), under `drive`, at full states `y` (a column per lane), each lane in
 /// its own phase. A lane's result is its trajectory's [`full_rhs_one`] to the bit.
-#[cfg_attr(not(test), allow(dead_code, reason = "the kernel of cycling on lanes (issue 48); its lane walk is next"))]
-pub(crate) fn full_rhs_lanes<M: Host<N>, const N: usize, const NF: usize, const L: usize>(
+/// Inlined, so that it runs at the vector width its caller is compiled for
+/// (`crate::on_widest_vectors!`).
+#[inline(always)]
+pub fn full_rhs_lanes<M: Host<N>, const N: usize, const NF: usize, const L: usize>(
     models: &[&M; L],
     coef: &M::Lanes<L>,
     drive: Drive<F<L>>,
@@ -133,50 +135,63 @@ pub(crate) fn full_rhs_lanes<M: Host<N>, const N: usize, const NF: usize, const 
     let yb: [[f64; L]; N] = std::array::from_fn(|i| y[i]);
     let dy = M::rhs_lanes(coef, drive, &yb);
     let d = M::DOF;
-    let lanes = |f: &dyn Fn(usize) -> f64| F::<L>(std::array::from_fn(f));
-    // The body once for all phases that need it: the mass matrix lane by lane (a model's
-    // own, as the scalar path has it), the rest from the columns.
-    let body = std::cell::OnceCell::new();
-    let body_of = || {
-        *body.get_or_init(|| {
-            let masses: [[[f64; MAX_DOF]; MAX_DOF]; L] =
-                std::array::from_fn(|l| models[l].mass(&SVector::from_fn(|i, _| yb[i][l])));
-            BodyAt {
-                mass: std::array::from_fn(|i| std::array::from_fn(|j| lanes(&|l| masses[l][i][j]))),
-                accel: std::array::from_fn(|j| if j < d { F(dy[d + j]) } else { F([0.0; L]) }),
-                x: F(y[0]),
-                xd: F(y[d]),
-                sc: F(y[1]).sin_cos(),
-                thd: F(y[d + 1]),
-                psd: if d > 2 { F(y[d + 2]) } else { F([0.0; L]) },
-            }
-        })
+    let lanes = |f: fn(&StageInputs) -> f64| pack(inputs, f);
+    // The body once for all the phases that need it (every lane out of battery, and one in
+    // battery under the pad's force): the mass matrix lane by lane (a model's own, as the
+    // scalar path has it), the rest from the columns.
+    let needs_body = inputs.iter().any(|k| k.phase != Phase::Locked || k.extra != 0.0);
+    let body = if needs_body {
+        let masses: [[[f64; MAX_DOF]; MAX_DOF]; L] =
+            std::array::from_fn(|l| models[l].mass(&SVector::from_fn(|i, _| yb[i][l])));
+        BodyAt {
+            mass: std::array::from_fn(|i| std::array::from_fn(|j| F(std::array::from_fn(|l| masses[l][i][j])))),
+            accel: std::array::from_fn(|j| if j < d { F(dy[d + j]) } else { F([0.0; L]) }),
+            x: F(y[0]),
+            xd: F(y[d]),
+            sc: F(y[1]).sin_cos(),
+            thd: F(y[d + 1]),
+            psd: if d > 2 { F(y[d + 2]) } else { F([0.0; L]) },
+        }
+    } else {
+        let zero = F([0.0; L]);
+        BodyAt {
+            mass: [[zero; MAX_DOF]; MAX_DOF],
+            accel: [zero; MAX_DOF],
+            x: zero,
+            xd: zero,
+            sc: (zero, zero),
+            thd: zero,
+            psd: zero,
+        }
     };
+    let body_of = || body;
     let k = StageCoeffs {
         carrier: CarrierCoeffs {
-            m_c: lanes(&|l| inputs[l].carrier.m_c),
-            k_s: lanes(&|l| inputs[l].carrier.k_s),
-            s_pre: lanes(&|l| inputs[l].carrier.s_pre),
-            c_f: lanes(&|l| inputs[l].carrier.c_f),
+            m_c: lanes(|k| k.carrier.m_c),
+            k_s: lanes(|k| k.carrier.k_s),
+            s_pre: lanes(|k| k.carrier.s_pre),
+            c_f: lanes(|k| k.carrier.c_f),
         },
         weapon: WeaponPoint {
-            ma: lanes(&|l| inputs[l].weapon.ma),
-            delta: lanes(&|l| inputs[l].weapon.delta),
-            e: lanes(&|l| inputs[l].weapon.e),
-            g: lanes(&|l| inputs[l].weapon.g),
+            ma: lanes(|k| k.weapon.ma),
+            delta: lanes(|k| k.weapon.delta),
+            e: lanes(|k| k.weapon.e),
+            g: lanes(|k| k.weapon.g),
         },
-        s: lanes(&|l| inputs[l].s),
-        sd: lanes(&|l| inputs[l].sd),
-        f_c: lanes(&|l| inputs[l].f_c),
-        f_b: lanes(&|l| inputs[l].f_b),
-        extra: lanes(&|l| inputs[l].extra),
-        chamber: lanes(&|l| inputs[l].chamber),
+        s: lanes(|k| k.s),
+        sd: lanes(|k| k.sd),
+        f_c: lanes(|k| k.f_c),
+        f_b: lanes(|k| k.f_b),
+        extra: lanes(|k| k.extra),
+        chamber: lanes(|k| k.chamber),
     };
     let ya: [F<L>; NF] = std::array::from_fn(|i| F(y[i]));
     let dya: [F<L>; N] = std::array::from_fn(|i| F(dy[i]));
     let mut out = [[0.0; L]; NF];
-    for phase in [Phase::Locked, Phase::Free, Phase::Contact, Phase::Stuck] {
-        let mask: [u64; L] = std::array::from_fn(|l| if inputs[l].phase == phase { u64::MAX } else { 0 });
+    // Free and Contact share a kernel (the buffer is in f_b): one pass for both.
+    let kernel = |p: Phase| if p == Phase::Contact { Phase::Free } else { p };
+    for phase in [Phase::Locked, Phase::Free, Phase::Stuck] {
+        let mask: [u64; L] = std::array::from_fn(|l| if kernel(inputs[l].phase) == phase { u64::MAX } else { 0 });
         if mask.iter().all(|&m| m == 0) {
             continue;
         }
@@ -186,6 +201,12 @@ pub(crate) fn full_rhs_lanes<M: Host<N>, const N: usize, const NF: usize, const 
         }
     }
     out
+}
+
+/// One field of L trajectories' stage inputs as lanes.
+#[inline(always)]
+fn pack<const L: usize>(inputs: &[StageInputs; L], f: impl Fn(&StageInputs) -> f64) -> F<L> {
+    F(std::array::from_fn(|l| f(&inputs[l])))
 }
 
 #[cfg(test)]
