@@ -441,7 +441,7 @@ fn cycle_rhs_lanes<const L: usize>(
         let yl: [[f64; L]; CYCLE_NF] = std::array::from_fn(|i| std::array::from_fn(|l| y[i][start + l]));
         let inl: [StageInputs; L] = std::array::from_fn(|l| inp[start + l]);
         sum +=
-            full_rhs_lanes::<Planar, N_PLANAR, CYCLE_NF, L>(&refs, &coef, drive, black_box(&yl), &inl)[N_PLANAR + 1][0];
+            full_rhs_lanes::<Planar, N_PLANAR, CYCLE_NF, L>(&refs, coef, drive, black_box(&yl), &inl)[N_PLANAR + 1][0];
     }
     sum
 }
