@@ -33,21 +33,9 @@ pub(crate) use crate::solve::cycle_forcing::Forcing;
 use crate::solve::cycle_levels::Levels;
 pub use crate::solve::cycle_record::CycleOut;
 use crate::solve::cycle_record::{model_part, CarrierPeaks, Record};
+pub use crate::solve::cycle_rhs::Phase;
 use crate::solve::cycle_rhs::{full_rhs_one, StageInputs};
 use crate::solve::delay::Delayed;
-
-/// Where the carrier is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Phase {
-    /// In battery (s = s_dot = 0, held by N >= 0): the model's own equations.
-    Locked,
-    /// Out of battery, off the buffer.
-    Free,
-    /// On the buffer (F_b = k_b (s - s_max) + c_b s_dot).
-    Contact,
-    /// Held where it turned by the loads along the path (a malfunction: s_dot = 0).
-    Stuck,
-}
 
 /// The inputs of one cycling trajectory: the port drive if any (else the carrier's
 /// impulse), and the loads along the path (all zero: none).

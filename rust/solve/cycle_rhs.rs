@@ -15,7 +15,19 @@ use crate::method::simd::{Real, F};
 use crate::models::carrier::{body_at, Host};
 use crate::models::carrier_system::{free_accel_of, held_accel_of, BodyAt, CarrierCoeffs, FullSystem, WeaponPoint};
 use crate::models::dynamics::{Drive, MAX_DOF};
-use crate::solve::cycle::Phase;
+
+/// Where the carrier is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// In battery (s = s_dot = 0, held by N >= 0): the model's own equations.
+    Locked,
+    /// Out of battery, off the buffer.
+    Free,
+    /// On the buffer (F_b = k_b (s - s_max) + c_b s_dot).
+    Contact,
+    /// Held where it turned by the loads along the path (a malfunction: s_dot = 0).
+    Stuck,
+}
 
 /// What a stage's right-hand side takes of one cycling trajectory beyond its state.
 #[derive(Debug, Clone, Copy)]
