@@ -61,6 +61,14 @@ pub(super) fn run_interruptible<T: Send>(
     }
 }
 
+/// For the test suite only (the `test-hooks` feature): how many cycling trajectories the
+/// scalar reference integrator has solved in this process (production runs on lanes: 0).
+#[cfg(feature = "test-hooks")]
+#[pyfunction]
+pub(super) fn _scalar_cycle_solves() -> u64 {
+    crate::solve::cycle::scalar_cycle_solves()
+}
+
 /// For the test suite only (the `test-hooks` feature): panic inside the core, directly or
 /// inside a rayon batch, to check that a panic surfaces as a Python RuntimeError.
 #[cfg(feature = "test-hooks")]

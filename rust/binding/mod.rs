@@ -119,5 +119,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     interior::register(m)?;
     #[cfg(feature = "test-hooks")]
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    #[cfg(feature = "test-hooks")]
+    m.add_function(wrap_pyfunction!(interrupt::_scalar_cycle_solves, m)?)?;
     Ok(())
 }

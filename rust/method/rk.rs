@@ -286,14 +286,49 @@ impl<T: Tableau> Solver<T> {
     where
         F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
     {
-        let span = t1 - t0;
-        if span <= 0.0 {
-            return (Status::Success, t0);
-        }
-        let ctl = &mut self.control;
         let mut k = T::stages(SVector::<f64, N>::zeros());
         let k = k.as_mut();
-        let last = T::S - 1;
+        if !self.start_segment(&mut f, t0, t1, y, k, carry, h0) {
+            return (Status::Success, t0);
+        }
+        loop {
+            let (t, h) = match self.next_attempt() {
+                Ok(at) => at,
+                Err(failed) => return failed,
+            };
+            for s in 1..T::S {
+                let y_stage = stage_input::<T, _>(y, k, s, &h);
+                k[s] = f(T::stage_time(s, t, h), &y_stage);
+            }
+            if let Some(end) = self.judge_attempt(&mut f, (t, h), y, k, carry, observer.as_deref_mut()) {
+                return end;
+            }
+        }
+    }
+
+    /// [`Solver::integrate_segment_carried`]'s start, for a caller that evaluates the
+    /// stages itself (the cycling lane walk, `crate::solve::cycle_lanes`): `k[0]` carried
+    /// or f(t0, y), and the first step (`h0`, or [`initial_step`]). False for an empty
+    /// segment (t1 <= t0: it ends at t0).
+    #[allow(clippy::too_many_arguments)]
+    pub fn start_segment<const N: usize, F>(
+        &mut self,
+        f: &mut F,
+        t0: f64,
+        t1: f64,
+        y: &SVector<f64, N>,
+        k: &mut [SVector<f64, N>],
+        carry: &mut Option<Fsal<N>>,
+        h0: Option<f64>,
+    ) -> bool
+    where
+        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    {
+        let span = t1 - t0;
+        if span <= 0.0 {
+            return false;
+        }
+        let ctl = &mut self.control;
         match carry.take() {
             Some(fsal) => k[0] = fsal.f,
             None => {
@@ -305,46 +340,70 @@ impl<T: Tableau> Solver<T> {
             Some(h) if h > 0.0 => h.min(span).min(self.opts.h_max),
             _ => {
                 ctl.add_lane_evaluations(0, 1);
-                initial_step::<T, N, F>(&self.opts, &mut f, t0, y, &k[0].clone(), span)
+                initial_step::<T, N, F>(&self.opts, f, t0, y, &k[0].clone(), span)
             }
         };
         ctl.begin_segment(0, t0, t1, h);
-        loop {
-            let attempt = ctl.before_attempt(&[true], self.opts.max_steps);
-            if let Some((_, status)) = attempt.failures().next() {
-                return (status, ctl.t[0]);
-            }
-            let (t, h) = (ctl.t[0], ctl.h[0]);
-            for s in 1..T::S {
-                let y_stage = stage_input::<T, _>(y, k, s, &h);
-                k[s] = f(T::stage_time(s, t, h), &y_stage);
-            }
-            ctl.add_lane_evaluations(0, last as u64);
-            // y_new is the last slot's input (the FSAL row of A); rebuild it once more.
-            let y_new = solution::<T, _>(y, k, &h);
-            let err = [error_ratio::<T, N>(|j, c| k[j][c], y, &y_new, h, &self.opts)];
-            let fac = Factors::of::<T>(&err, ctl.ln_facold());
-            let ends_segment = ctl.ends_segment() != 0;
-            let ([accepted], [t_new]) = ctl.judge::<T>(&err, &fac, &attempt.go);
-            if accepted {
-                if !y_new.iter().all(|v| v.is_finite()) {
-                    return (Status::NonFiniteState, t);
-                }
-                if let Some(obs) = observer.as_deref_mut() {
-                    if let ControlFlow::Break(status) = obs(&Step::new::<T>(t, t_new, y, &y_new, k, &mut f)) {
-                        return (status, t);
-                    }
-                    ctl.add_lane_evaluations(0, T::DENSE_EXTRA);
-                }
-                *y = y_new;
-                k[0] = k[last];
-                ctl.advance(&[true], &[t_new]);
-                if ends_segment {
-                    *carry = Some(Fsal { t: T::stage_time(last, t, h), f: k[0] });
-                    return (Status::Success, t_new);
-                }
-            }
+        true
+    }
+
+    /// The next attempt's time and step (s, s), or why there is none (too many steps, a
+    /// step below the time's resolution) and where.
+    pub fn next_attempt(&mut self) -> Result<(f64, f64), (Status, f64)> {
+        let ctl = &mut self.control;
+        let attempt = ctl.before_attempt(&[true], self.opts.max_steps);
+        if let Some((_, status)) = attempt.failures().next() {
+            return Err((status, ctl.t[0]));
         }
+        Ok((ctl.t[0], ctl.h[0]))
+    }
+
+    /// The attempt `(t, h)` judged once its stages `k[1..]` are in: the error ratio and the
+    /// step control's verdict; an accepted step is checked, observed and taken (`y`, the
+    /// FSAL slot). `Some` when the segment is over: its end reached (the FSAL stage then in
+    /// `carry`), a non-finite state, or the observer's stop (the state left at the step's
+    /// start), each with the time; `None` to attempt again.
+    pub fn judge_attempt<const N: usize, F>(
+        &mut self,
+        f: &mut F,
+        (t, h): (f64, f64),
+        y: &mut SVector<f64, N>,
+        k: &mut [SVector<f64, N>],
+        carry: &mut Option<Fsal<N>>,
+        observer: Option<&mut Observer<'_, N>>,
+    ) -> Option<(Status, f64)>
+    where
+        F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    {
+        let ctl = &mut self.control;
+        let last = T::S - 1;
+        ctl.add_lane_evaluations(0, last as u64);
+        // y_new is the last slot's input (the FSAL row of A); rebuild it once more.
+        let y_new = solution::<T, _>(y, k, &h);
+        let err = [error_ratio::<T, N>(|j, c| k[j][c], y, &y_new, h, &self.opts)];
+        let fac = Factors::of::<T>(&err, ctl.ln_facold());
+        let ends_segment = ctl.ends_segment() != 0;
+        let ([accepted], [t_new]) = ctl.judge::<T>(&err, &fac, &[true]);
+        if !accepted {
+            return None;
+        }
+        if !y_new.iter().all(|v| v.is_finite()) {
+            return Some((Status::NonFiniteState, t));
+        }
+        if let Some(obs) = observer {
+            if let ControlFlow::Break(status) = obs(&Step::new::<T>(t, t_new, y, &y_new, k, &mut *f)) {
+                return Some((status, t));
+            }
+            ctl.add_lane_evaluations(0, T::DENSE_EXTRA);
+        }
+        *y = y_new;
+        k[0] = k[last];
+        ctl.advance(&[true], &[t_new]);
+        if ends_segment {
+            *carry = Some(Fsal { t: T::stage_time(last, t, h), f: k[0] });
+            return Some((Status::Success, t_new));
+        }
+        None
     }
 }
 

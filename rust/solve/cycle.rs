@@ -10,12 +10,11 @@
 //! turn of the carrier, or the plastic return impact and the next shot's schedule.
 
 use std::cell::RefCell;
-use std::ops::ControlFlow;
 
 use nalgebra::SVector;
 
 use crate::error::CoreError;
-use crate::method::rk::{Fsal, Method, Solver, Stats, Status, Step};
+use crate::method::rk::{Method, Solver, Stats, Status, Step};
 use crate::method::roots::root;
 use crate::method::tableau::{self, Tableau};
 use crate::models::burst::Burst;
@@ -72,12 +71,23 @@ pub fn check_cycle(
     firing.validate(burst.rounds)
 }
 
-/// Solve one cycling trajectory (inputs validated: [`check_cycle`]); NF = N + 2, or N + 3
-/// with the port drive (its chamber's pressure last).
+/// Trajectories solved by [`solve_cycle`], the scalar reference: production solves run on
+/// lanes (`crate::solve::cycle_lanes`), so only tests and benches move it.
+static SCALAR_CYCLE_SOLVES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// How many trajectories the scalar reference [`solve_cycle`] has solved in this process.
+pub fn scalar_cycle_solves() -> u64 {
+    SCALAR_CYCLE_SOLVES.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Solve one cycling trajectory on the scalar integrator (inputs validated:
+/// [`check_cycle`]): the reference that the lane walk (`crate::solve::cycle_lanes`) equals
+/// bit for bit. NF = N + 2, or N + 3 with the port drive (its chamber's pressure last).
 pub fn solve_cycle<M: Host<N>, const N: usize, const NF: usize>(
     input: &CycleInput<'_, M>,
     out: CycleOut<'_>,
 ) -> (Summary, CycleReport) {
+    SCALAR_CYCLE_SOLVES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     assert_eq!(NF, N + 2 + usize::from(input.port.is_some()), "the full state is the model's, (s, s_dot) and p_k");
     match input.cfg.opts.method {
         Method::Dopri5 => Cycle::<M, N, NF>::new(input).run::<tableau::Dopri5>(out),
@@ -93,15 +103,15 @@ pub(crate) struct Cycle<'a, M, const N: usize, const NF: usize> {
     /// Shots whose muzzle exit was recorded.
     exits: usize,
     /// Future breakpoints (s), sorted.
-    agenda: Vec<f64>,
-    t_stop: f64,
+    pub(crate) agenda: Vec<f64>,
+    pub(crate) t_stop: f64,
     unlocked: bool,
     short_stroke: bool,
     stuck: bool,
     travel: Vec<f64>,
     /// The carrier's peaks: this cycle's travel, its speed and the buffer's force.
-    peaks: CarrierPeaks,
-    delayed: RefCell<Delayed>,
+    pub(crate) peaks: CarrierPeaks,
+    pub(crate) delayed: RefCell<Delayed>,
     tau: Option<f64>,
     pub(crate) extra_fev: u64,
     /// The bolt face's reaction at the end of the last step checked (time s, N), valid
@@ -124,16 +134,16 @@ pub(crate) struct Cycle<'a, M, const N: usize, const NF: usize> {
     pub(crate) chamber_empty: bool,
     /// Round two's features on (port drive or loads): steps and the first stage carried
     /// across segments (round one keeps its own choices, bit for bit).
-    tuned: bool,
+    pub(crate) tuned: bool,
     /// The last accepted step's size (s) not cut to a segment's end, the next segment's
     /// first step when tuned.
-    h_last: f64,
+    pub(crate) h_last: f64,
     /// With a one-sided pad: whether it presses (the shoulder's linear force >= 0).
     pub(crate) pressing: bool,
 }
 
 impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
-    fn new(input: &'a CycleInput<'a, M>) -> Self {
+    pub(crate) fn new(input: &'a CycleInput<'a, M>) -> Self {
         Cycle {
             input,
             phase: Phase::Locked,
@@ -302,7 +312,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
     }
 
     /// dy/dt of the full state in `phase` under `forcing`.
-    fn deriv(&self, phase: Phase, forcing: &Forcing, t: f64, y: &SVector<f64, NF>) -> SVector<f64, NF> {
+    pub(crate) fn deriv(&self, phase: Phase, forcing: &Forcing, t: f64, y: &SVector<f64, NF>) -> SVector<f64, NF> {
         self.deriv_dir(phase, self.dir, forcing, t, y)
     }
 
@@ -347,7 +357,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
 
     /// The earliest event inside an accepted step, if any: (time, event)
     /// (`crate::solve::cycle_events` says which).
-    fn locate(&mut self, forcing: &Forcing, step: &Step<'_, NF>) -> Option<(f64, Event)> {
+    pub(crate) fn locate(&mut self, forcing: &Forcing, step: &Step<'_, NF>) -> Option<(f64, Event)> {
         let c = *self.carrier();
         let mut found: Option<(f64, Event)> = None;
         let mut keep = |t: Option<f64>, e: Event| {
@@ -423,7 +433,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
     }
 
     /// Apply `event` at time `t` (s) to the state `y` reached there.
-    fn apply(&mut self, event: Event, t: f64, y: &mut SVector<f64, NF>, rec: &mut Record<'_, M, N, NF>) {
+    pub(crate) fn apply(&mut self, event: Event, t: f64, y: &mut SVector<f64, NF>, rec: &mut Record<'_, M, N, NF>) {
         let c = *self.carrier();
         match event {
             Event::Unlock => self.unlock(),
@@ -510,40 +520,79 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         self.extra_fev += 2;
     }
 
-    fn run<T: Tableau>(mut self, out: CycleOut<'_>) -> (Summary, CycleReport) {
-        let model = self.input.model;
-        self.delayed.get_mut().start(model, T::DENSE_COEFFS);
-        if self.delayed.get_mut().is_active() {
-            self.tau = Some(model.control().tau_c);
-        }
-        let mut solver = Solver::<T>::new(self.delayed.borrow().options(&self.input.cfg.opts));
-        let y0 = model.initial_state();
-        let mut y = SVector::<f64, NF>::from_fn(|i, _| if i < N { y0[i] } else { 0.0 });
-        let mut rec = Record::<M, N, NF>::new(model, out, &y);
-        self.schedule(0.0);
+    fn run<T: Tableau>(mut self, out: CycleOut<'a>) -> (Summary, CycleReport) {
+        let (mut solver, mut y, mut rec) = self.begin::<T>(out);
         let mut t = 0.0;
         while t < self.t_stop {
             let forcing = self.forcing(t);
             self.restart(&mut rec, t, &mut y, &forcing);
             match self.segment(&mut solver, &mut rec, &mut y, t, &forcing) {
                 Ok(reached) => t = reached,
-                Err((status, at)) => {
-                    let stats = self.stats(&solver);
-                    return (Summary::failed(status, at, stats), CycleReport::failed());
-                }
+                Err((status, at)) => return self.failed(&solver, status, at),
             }
         }
+        self.finish(&solver, &mut rec, t, &y)
+    }
+
+    /// The solve's start: the delayed control's history, the integrator, the state at 0,
+    /// the recorder writing to `out`, and the first shot scheduled at 0.
+    pub(crate) fn begin<T: Tableau>(
+        &mut self,
+        out: CycleOut<'a>,
+    ) -> (Solver<T>, SVector<f64, NF>, Record<'a, M, N, NF>) {
+        let model = self.input.model;
+        self.delayed.get_mut().start(model, T::DENSE_COEFFS);
+        if self.delayed.get_mut().is_active() {
+            self.tau = Some(model.control().tau_c);
+        }
+        let solver = Solver::<T>::new(self.delayed.borrow().options(&self.input.cfg.opts));
+        let y0 = model.initial_state();
+        let y = SVector::<f64, NF>::from_fn(|i, _| if i < N { y0[i] } else { 0.0 });
+        let rec = Record::<M, N, NF>::new(model, out, &y);
+        self.schedule(0.0);
+        (solver, y, rec)
+    }
+
+    /// Whether the solve has reached its end at `t` (s).
+    pub(crate) fn over(&self, t: f64) -> bool {
+        t >= self.t_stop
+    }
+
+    /// The shooter's aim torques at `t` (s) (-0.0 when passive).
+    pub(crate) fn aim(&self, t: f64) -> crate::models::control::Aim {
+        self.delayed.borrow().aim(t)
+    }
+
+    /// The solve's results at its end `t` (s), state `y`.
+    pub(crate) fn finish<T: Tableau>(
+        &mut self,
+        solver: &Solver<T>,
+        rec: &mut Record<'_, M, N, NF>,
+        t: f64,
+        y: &SVector<f64, NF>,
+    ) -> (Summary, CycleReport) {
         // A muzzle exit at the end itself (a breakpoint, so the state is exact there).
-        self.record_exits(&mut rec, t, &y);
-        let stats = self.stats(&solver);
-        let summary = rec.tracker.summary(model, &model_part::<N, NF>(&y), stats, t);
-        (summary, self.report(t, &y))
+        self.record_exits(rec, t, y);
+        let stats = self.stats(solver);
+        let summary = rec.tracker.summary(self.input.model, &model_part::<N, NF>(y), stats, t);
+        (summary, self.report(t, y))
+    }
+
+    /// The results of a solve that failed with `status` at `at` (s).
+    pub(crate) fn failed<T: Tableau>(&self, solver: &Solver<T>, status: Status, at: f64) -> (Summary, CycleReport) {
+        (Summary::failed(status, at, self.stats(solver)), CycleReport::failed())
     }
 
     /// At a restart at time `t` (s) under the segment's `forcing`: the muzzle exits reached
     /// (each is a breakpoint, so the state is exact there), an unlock where the face would
     /// have to pull (else its reaction, the first step's start), and the breakpoints passed.
-    fn restart(&mut self, rec: &mut Record<'_, M, N, NF>, t: f64, y: &mut SVector<f64, NF>, forcing: &Forcing) {
+    pub(crate) fn restart(
+        &mut self,
+        rec: &mut Record<'_, M, N, NF>,
+        t: f64,
+        y: &mut SVector<f64, NF>,
+        forcing: &Forcing,
+    ) {
         self.record_exits(rec, t, y);
         self.empty_spent_chamber(forcing, t, y, rec);
         self.reaction_end = None;
@@ -570,75 +619,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         }
     }
 
-    /// One segment from `t` (s) to the next breakpoint or the first event, whose action it
-    /// applies: the time reached, or the failure and where. The first pass looks for events;
-    /// one that found an event retakes its step from its start to end exactly there.
-    fn segment<T: Tableau>(
-        &mut self,
-        solver: &mut Solver<T>,
-        rec: &mut Record<'_, M, N, NF>,
-        y: &mut SVector<f64, NF>,
-        mut t: f64,
-        forcing: &Forcing,
-    ) -> Result<f64, (Status, f64)> {
-        let t1 = self.agenda.first().copied().unwrap_or(f64::INFINITY).min(self.t_stop);
-        let mut f_prev = self.deriv(self.phase, forcing, t, y);
-        self.extra_fev += 1;
-        let mut found = None;
-        for detect in [true, false] {
-            let (end, h0) = match (detect, found) {
-                (true, _) => (t1, (self.tuned && self.h_last > 0.0).then_some(self.h_last)),
-                (false, Some((te, _))) => (te, Some(te - t)),
-                (false, None) => break,
-            };
-            let mut carry = self.tuned.then_some(Fsal { t, f: f_prev });
-            let phase = self.phase;
-            let this = RefCell::new(&mut *self);
-            let f = |tt: f64, yy: &SVector<f64, NF>| this.borrow().deriv(phase, forcing, tt, yy);
-            let mut observe = |step: &Step<'_, NF>| {
-                let mut me = this.borrow_mut();
-                if detect {
-                    if let Some(ev) = me.locate(forcing, step) {
-                        found = Some(ev);
-                        return ControlFlow::Break(Status::Success);
-                    }
-                    // A step cut to land on the segment's end is no guide to the next.
-                    if step.t_new < end {
-                        me.h_last = step.t_new - step.t_old;
-                    }
-                }
-                if me.delayed.borrow().lost(&model_part::<N, NF>(step.y_new)) {
-                    return ControlFlow::Break(Status::ClosedLoopUnstable);
-                }
-                me.delayed.borrow_mut().record(step);
-                // f at the step's end is the dense output's slope there (both pairs' continuous
-                // extensions match the end derivatives), saving an evaluation per step.
-                let h = step.t_new - step.t_old;
-                let f_new =
-                    SVector::<f64, NF>::from_fn(|i, _| step.dense().eval_component_slope(step.y_old, 1.0, i).1 / h);
-                rec.step(step, &f_prev, &f_new);
-                if matches!(phase, Phase::Free | Phase::Contact) {
-                    let carrier = me.input.carrier;
-                    me.peaks.step::<NF>(carrier, phase == Phase::Contact, step, &f_prev, &f_new, N);
-                }
-                f_prev = f_new;
-                ControlFlow::Continue(())
-            };
-            let (status, reached) = solver.integrate_segment_carried(f, t, end, y, &mut carry, h0, Some(&mut observe));
-            if status != Status::Success {
-                return Err((status, reached));
-            }
-            // The end, or the start of the step that held the event (the state is there).
-            t = if !detect || found.is_none() { end } else { reached };
-        }
-        if let Some((te, ev)) = found {
-            t = te;
-            self.apply(ev, te, y, rec);
-        }
-        Ok(t)
-    }
-
-    fn stats<T: Tableau>(&self, solver: &Solver<T>) -> Stats {
+    pub(crate) fn stats<T: Tableau>(&self, solver: &Solver<T>) -> Stats {
         Stats { nhistory: self.delayed.borrow().peak(), nfev: solver.stats().nfev + self.extra_fev, ..solver.stats() }
     }
 

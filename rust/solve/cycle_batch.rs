@@ -12,7 +12,8 @@ use crate::observe::cycle::CycleReport;
 use crate::observe::shots::shot_values;
 use crate::observe::summary::Summary;
 use crate::solve::config::SolveConfig;
-use crate::solve::cycle::{check_cycle, solve_cycle, CycleInput, CycleOut};
+use crate::solve::cycle::{check_cycle, CycleInput, CycleOut};
+use crate::solve::cycle_lanes::{solve_cycle_rows, CYCLE_LANES};
 
 /// A batch of cycling trajectories: one model row and one carrier row each.
 pub struct CycleBatch<'a> {
@@ -108,7 +109,12 @@ impl CycleBatch<'_> {
     }
 }
 
-/// Solve validated rows on the current rayon pool; false if `stop` was set first.
+/// Rows a lane walk takes at a time (a few groups of lanes: enough to keep the lanes full,
+/// few enough to share a batch between threads).
+const ROWS_PER_WALK: usize = 4 * CYCLE_LANES;
+
+/// Solve validated rows on the current rayon pool, a lane walk per chunk of rows
+/// (`crate::solve::cycle_lanes`); false if `stop` was set first.
 pub fn run_cycles<M: Host<N>, const N: usize, const NF: usize>(
     batch: &CycleBatch<'_>,
     rows: &[CycleRow<M>],
@@ -118,33 +124,45 @@ pub fn run_cycles<M: Host<N>, const N: usize, const NF: usize>(
     use rayon::prelude::*;
     use std::sync::atomic::Ordering;
     let (w, n_t) = (shot_values(M::DOF) * batch.burst.rounds, batch.t_eval.len());
-    let samples: Vec<Option<&mut [f64]>> = match out.samples {
+    let inputs: Vec<CycleInput<'_, M>> = rows
+        .iter()
+        .map(|row| CycleInput {
+            model: &row.model,
+            carrier: &row.carrier,
+            port: row.port.as_ref(),
+            loads: &row.loads,
+            pad: row.pad.as_ref(),
+            burst: &row.burst,
+            firing: batch.firing,
+            cfg: &batch.cfg,
+        })
+        .collect();
+    let mut samples: Vec<Option<&mut [f64]>> = match out.samples {
         Some(s) if n_t > 0 => s.chunks_mut(n_t * NF).map(Some).collect(),
         _ => (0..rows.len()).map(|_| None).collect(),
     };
-    rows.par_iter()
-        .zip(out.summaries.par_iter_mut())
-        .zip(out.reports.par_iter_mut())
-        .zip(out.shot_angles.par_chunks_mut(w.max(1)))
-        .zip(samples.into_par_iter())
-        .for_each(|((((row, summary), report), shots), samples)| {
-            if stop.load(Ordering::Relaxed) {
-                return;
-            }
-            let input = CycleInput {
-                model: &row.model,
-                carrier: &row.carrier,
-                port: row.port.as_ref(),
-                loads: &row.loads,
-                pad: row.pad.as_ref(),
-                burst: &row.burst,
-                firing: batch.firing,
-                cfg: &batch.cfg,
-            };
-            let (s, r) =
-                solve_cycle::<M, N, NF>(&input, CycleOut { shot_angles: shots, t_eval: batch.t_eval, samples });
-            *summary = s;
-            *report = r;
-        });
+    let mut outs: Vec<CycleOut<'_>> = out
+        .shot_angles
+        .chunks_mut(w.max(1))
+        .zip(samples.iter_mut())
+        .map(|(shots, samples)| CycleOut { shot_angles: shots, t_eval: batch.t_eval, samples: samples.take() })
+        .collect();
+    outs.truncate(rows.len());
+    let mut results: Vec<(Summary, CycleReport)> = vec![(Summary::default(), CycleReport::failed()); rows.len()];
+    let mut chunks: Vec<Vec<CycleOut<'_>>> = Vec::new();
+    let mut outs = outs.into_iter();
+    for _ in (0..rows.len()).step_by(ROWS_PER_WALK) {
+        chunks.push(outs.by_ref().take(ROWS_PER_WALK).collect());
+    }
+    let halt = || stop.load(Ordering::Relaxed);
+    inputs
+        .par_chunks(ROWS_PER_WALK)
+        .zip(results.par_chunks_mut(ROWS_PER_WALK))
+        .zip(chunks.into_par_iter())
+        .for_each(|((inputs, results), outs)| solve_cycle_rows::<M, N, NF>(inputs, outs, results, &halt));
+    for ((summary, report), (s, r)) in out.summaries.iter_mut().zip(out.reports.iter_mut()).zip(results) {
+        *summary = s;
+        *report = r;
+    }
     !stop.load(Ordering::Relaxed)
 }
