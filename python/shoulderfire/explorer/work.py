@@ -20,9 +20,9 @@ STEP_BUDGET = 40_000_000
 #: A burst's steps per round at the default tolerance (the default shooter takes about 35).
 STEPS_PER_ROUND = 40
 #: What a round of a burst whose operating group times the shots costs, in fixed-rate
-#: rounds: it runs the scalar integrator with its events (about twice the steps, each
-#: about ten times dearer). Measured 20-25x here (2,000 rows of 10 and 30 rounds, two
-#: threads; docs/explore.md); issue 48 moves it to the lane engine.
+#: rounds: its events, about 2.6x the evaluations, each dearer. Measured 21-22x on the
+#: lane walk (27-28x before it; 2,000 rows of 10 and 30 rounds, two threads;
+#: docs/explore.md): 25 leaves a margin.
 CYCLING_COST = 25
 #: Rows of a population solved between two checks for cancellation.
 CANCEL_CHUNK = 500
