@@ -222,9 +222,8 @@ fn stages<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const L: usiz
         let (mut normal_v, mut normal_h, mut pitch, mut yaw) = ([0.0; L], [0.0; L], [-0.0; L], [-0.0; L]);
         let mut inputs: [Option<StageInputs>; L] = [None; L];
         for l in 0..L {
-            let src = if lanes[l].is_some() { l } else { first };
-            let walk = lanes[src].as_ref().expect("an active lane");
-            let (t, h) = at[src];
+            let Some(walk) = lanes[l].as_ref() else { continue };
+            let (t, h) = at[l];
             let ys = stage_input::<T, _>(&walk.y, walk.k.as_ref(), s, &h);
             let (inp, gas, aim) = walk.stage(T::stage_time(s, t, h), &ys);
             for i in 0..NF {
@@ -233,6 +232,15 @@ fn stages<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const L: usiz
             (axial[l], normal_v[l], normal_h[l]) = (gas.axial, gas.normal_v, gas.normal_h);
             (pitch[l], yaw[l]) = (aim.pitch, aim.yaw);
             inputs[l] = Some(inp);
+        }
+        // Idle lanes take lane `first`'s numbers (computed once).
+        for l in (0..L).filter(|&l| lanes[l].is_none()) {
+            for col in y.iter_mut() {
+                col[l] = col[first];
+            }
+            (axial[l], normal_v[l], normal_h[l]) = (axial[first], normal_v[first], normal_h[first]);
+            (pitch[l], yaw[l]) = (pitch[first], yaw[first]);
+            inputs[l] = inputs[first];
         }
         let inputs: [StageInputs; L] = std::array::from_fn(|l| inputs[l].expect("every lane's inputs"));
         let models: [&M; L] = std::array::from_fn(|l| {
@@ -251,7 +259,8 @@ fn stages<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const L: usiz
 }
 
 /// [`walk_rows`] with the pair the options name, compiled for the CPU's widest vectors
-/// (AVX-512 or AVX2, on [`CYCLE_LANES`] lanes each; else the build's baseline).
+/// (AVX-512 or AVX2, on [`CYCLE_LANES`] lanes each, one for a single row; else the build's
+/// baseline).
 pub fn solve_cycle_rows<M: Host<N>, const N: usize, const NF: usize>(
     inputs: &[CycleInput<'_, M>],
     outs: Vec<CycleOut<'_>>,
@@ -262,12 +271,15 @@ pub fn solve_cycle_rows<M: Host<N>, const N: usize, const NF: usize>(
     use crate::method::tableau::{Dop853, Dopri5};
     let Some(first) = inputs.first() else { return };
     match first.cfg.opts.method {
-        Method::Dopri5 => on_widest::<M, Dopri5, N, NF>(inputs, outs, results, stop),
-        Method::Dop853 => on_widest::<M, Dop853, N, NF>(inputs, outs, results, stop),
+        // One row (a lone `simulate()`) cannot fill lanes: one lane, without idle copies.
+        Method::Dopri5 if inputs.len() == 1 => on_widest::<M, Dopri5, N, NF, 1>(inputs, outs, results, stop),
+        Method::Dop853 if inputs.len() == 1 => on_widest::<M, Dop853, N, NF, 1>(inputs, outs, results, stop),
+        Method::Dopri5 => on_widest::<M, Dopri5, N, NF, CYCLE_LANES>(inputs, outs, results, stop),
+        Method::Dop853 => on_widest::<M, Dop853, N, NF, CYCLE_LANES>(inputs, outs, results, stop),
     }
 }
 
-fn on_widest<M: Host<N>, T: Tableau, const N: usize, const NF: usize>(
+fn on_widest<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const L: usize>(
     inputs: &[CycleInput<'_, M>],
     outs: Vec<CycleOut<'_>>,
     results: &mut [(Summary, CycleReport)],
@@ -276,31 +288,31 @@ fn on_widest<M: Host<N>, T: Tableau, const N: usize, const NF: usize>(
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx512f")]
-        unsafe fn avx512<M: Host<N>, T: Tableau, const N: usize, const NF: usize>(
+        unsafe fn avx512<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const L: usize>(
             inputs: &[CycleInput<'_, M>],
             outs: Vec<CycleOut<'_>>,
             results: &mut [(Summary, CycleReport)],
             stop: &dyn Fn() -> bool,
         ) {
-            walk_rows::<M, T, N, NF, CYCLE_LANES>(inputs, outs, results, stop)
+            walk_rows::<M, T, N, NF, L>(inputs, outs, results, stop)
         }
         #[target_feature(enable = "avx2")]
-        unsafe fn avx2<M: Host<N>, T: Tableau, const N: usize, const NF: usize>(
+        unsafe fn avx2<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const L: usize>(
             inputs: &[CycleInput<'_, M>],
             outs: Vec<CycleOut<'_>>,
             results: &mut [(Summary, CycleReport)],
             stop: &dyn Fn() -> bool,
         ) {
-            walk_rows::<M, T, N, NF, CYCLE_LANES>(inputs, outs, results, stop)
+            walk_rows::<M, T, N, NF, L>(inputs, outs, results, stop)
         }
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU supports AVX-512F, checked just above.
-            return unsafe { avx512::<M, T, N, NF>(inputs, outs, results, stop) };
+            return unsafe { avx512::<M, T, N, NF, L>(inputs, outs, results, stop) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { avx2::<M, T, N, NF>(inputs, outs, results, stop) };
+            return unsafe { avx2::<M, T, N, NF, L>(inputs, outs, results, stop) };
         }
     }
-    walk_rows::<M, T, N, NF, CYCLE_LANES>(inputs, outs, results, stop)
+    walk_rows::<M, T, N, NF, L>(inputs, outs, results, stop)
 }

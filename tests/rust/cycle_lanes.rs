@@ -260,6 +260,26 @@ fn reference<M: RowModel<N> + Host<N>, const N: usize, const NF: usize>(case: &C
     (rendered, outcomes)
 }
 
+/// Row `i` of `case` as a case of its own.
+fn row_alone(case: &Case, i: usize) -> Case {
+    let rows = |v: &[f64]| {
+        let w = v.len() / ROWS;
+        v[i * w..(i + 1) * w].to_vec()
+    };
+    Case {
+        name: case.name,
+        params: rows(&case.params),
+        carriers: rows(&case.carriers),
+        ports: case.ports.as_deref().map(rows),
+        loads: case.loads.as_deref().map(rows),
+        pads: case.pads.as_deref().map(rows),
+        burst: case.burst.clone(),
+        firing: case.firing.clone(),
+        cfg: case.cfg,
+        t_eval: case.t_eval.clone(),
+    }
+}
+
 fn batch_of(case: &Case) -> CycleBatch<'_> {
     CycleBatch {
         params: &case.params,
@@ -305,6 +325,11 @@ fn check<M: RowModel<N> + Host<N>, const N: usize, const NF: usize>(case: &Case)
         for (i, (g, w)) in got.iter().zip(&want).enumerate() {
             assert_eq!(g, w, "{}: row {i} on {threads} threads", case.name);
         }
+    }
+    // A batch of one row (a lone simulate()) walks one lane.
+    for i in [0, 1] {
+        let one = on_lanes::<M, N, NF>(&row_alone(case, i), 1);
+        assert_eq!(one[0], want[i], "{}: row {i} alone", case.name);
     }
     assert_eq!(scalar_cycle_solves(), before, "{}: a batch ran the scalar reference", case.name);
     outcomes
