@@ -223,34 +223,11 @@ fn operating_group(c: &mut Criterion) {
 /// mirror the Python presets (`GasPort()`, `LOWERS["carbine"]`, `TYPICAL_LOADS`).
 fn port_drive(c: &mut Criterion, models: &[Planar]) {
     use shoulderfire::models::carrier::{Carrier, FireMode, Firing};
-    use shoulderfire::models::gas_port::{le_duc, PortDrive};
     use shoulderfire::models::path_loads::PathLoads;
     use shoulderfire::models::planar::N_PLANAR;
     use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut};
     let models = &models[..200];
-    let inch = 0.0254;
-    let (m_b, area) = (55.0 * 6.479891e-5, std::f64::consts::PI * 5.70e-3f64.powi(2) / 4.0);
-    let case = 44.7e-3;
-    let (a, b, u0) = le_duc(m_b, area, 990.0, 20.0 * inch - case, 380e6, 1.0e-3).unwrap();
-    let port = PortDrive::from_slice(&[
-        a,
-        b,
-        u0,
-        m_b,
-        area,
-        20.0 * inch - case,
-        12.25 * inch - case,
-        15.0 * inch / 1000.0,
-        20.0 * inch / 1000.0,
-        1e-6,
-        std::f64::consts::PI * (0.5 * inch).powi(2) / 4.0,
-        4.888e-4,
-        1.25,
-        5e-3,
-        0.3e-3,
-        7e-3,
-    ])
-    .unwrap();
+    let (port, burst) = rows::rifle_gas_port(10);
     let carrier = Carrier { m_c: 14.5 * 0.028349523125, s_max: 0.095, s_feed: 0.0805, j_c: 3.0, ..Carrier::default() };
     let loads = PathLoads {
         f_h: 25.0,
@@ -263,8 +240,6 @@ fn port_drive(c: &mut Criterion, models: &[Planar]) {
         f_fr: 5.0,
         m_bolt: 0.0,
     };
-    let burst =
-        Burst { rounds: 10, barrel_time: port.t_exit(), muzzle_velocity: port.velocity(port.l_t), ..Burst::default() };
     let firing = Firing { mode: FireMode::Automatic, pulls: vec![], early_end: true };
     let cfg = SolveConfig { t_end: 2.0, ..SolveConfig::default() };
     let mut angles = vec![0.0; burst.rounds * 2];

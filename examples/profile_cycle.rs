@@ -1,7 +1,9 @@
 //! A fixed workload for profilers (perf, callgrind): N shooters (K1, K2, C1, C2 uniform in
 //! +-50 %) firing 10 automatic rounds, the operating group timing the shots
-//! (docs/mechanism.md), one trajectory after another on this thread. With `fixed` the same
-//! shooters fire 10 rounds at 857 rpm on the lane engine instead, for comparison.
+//! (docs/mechanism.md), on this thread: on the lane walk that every cycling batch runs
+//! (`solve::cycle_lanes`), or with `scalar` one trajectory after another on the scalar
+//! reference. With `fixed` the same shooters fire 10 rounds at 857 rpm on the lane engine
+//! instead, for comparison.
 //!   cargo build --profile profiling --example profile_cycle
 //!   valgrind --tool=callgrind target/profiling/examples/profile_cycle 200
 use shoulderfire::models::carrier::{Carrier, FireMode, Firing};
@@ -31,6 +33,10 @@ fn main() {
     let burst = Burst { rounds: 10, ..Burst::default() };
     let (carrier, firing) = (Carrier::default(), Firing { mode: FireMode::Automatic, pulls: vec![], early_end: true });
     let cfg = SolveConfig { t_end: 2.0, ..SolveConfig::default() };
+    if !std::env::args().any(|a| a == "scalar") {
+        lane_walk(&params, &burst, &carrier, &firing, cfg);
+        return;
+    }
     let (mut angles, mut sum, mut nfev) = (vec![0.0; 20], 0.0, 0);
     for row in params.chunks(N_PARAMS) {
         let model = Planar::new(&Params::from_slice(row).expect("a valid row"), Gravity::Compensated).expect("valid");
@@ -53,4 +59,35 @@ fn main() {
         nfev += summary.stats.nfev;
     }
     println!("automatic: mean theta_end {}, mean nfev {}", sum / n as f64, nfev as f64 / n as f64);
+}
+
+/// The same rows as one cycling batch on one thread (the lane walk).
+fn lane_walk(params: &[f64], burst: &Burst, carrier: &Carrier, firing: &Firing, cfg: SolveConfig) {
+    use shoulderfire::observe::cycle::CycleReport;
+    use shoulderfire::solve::cycle_batch::{run_cycles, CycleBatch, CycleBatchOut};
+    let n = params.len() / N_PARAMS;
+    let carriers: Vec<f64> = (0..n).flat_map(|_| carrier.to_array()).collect();
+    let batch = CycleBatch {
+        params,
+        carriers: &carriers,
+        ports: None,
+        loads: None,
+        pads: None,
+        burst,
+        burst_rows: None,
+        firing,
+        cfg,
+        t_eval: &[],
+    };
+    let rows = batch.validate::<Planar, N_PLANAR>().expect("valid rows");
+    let (mut summaries, mut reports) = (vec![Summary::default(); n], vec![CycleReport::failed(); n]);
+    let mut shots = vec![0.0; n * 20];
+    let out =
+        CycleBatchOut { summaries: &mut summaries, reports: &mut reports, shot_angles: &mut shots, samples: None };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool");
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    pool.install(|| run_cycles::<Planar, N_PLANAR, 6>(&batch, &rows, out, &stop));
+    let nfev: u64 = summaries.iter().map(|s| s.stats.nfev).sum();
+    let theta = summaries.iter().map(|s| s.theta_end).sum::<f64>() / n as f64;
+    println!("automatic (lane walk): mean theta_end {theta}, mean nfev {}", nfev as f64 / n as f64);
 }

@@ -47,6 +47,22 @@ pub struct CycleRow<M> {
     pub burst: Burst,
 }
 
+impl<M> CycleRow<M> {
+    /// The row's inputs to one cycling solve, with the batch's `firing` and `cfg`.
+    pub fn input<'a>(&'a self, firing: &'a Firing, cfg: &'a SolveConfig) -> CycleInput<'a, M> {
+        CycleInput {
+            model: &self.model,
+            carrier: &self.carrier,
+            port: self.port.as_ref(),
+            loads: &self.loads,
+            pad: self.pad.as_ref(),
+            burst: &self.burst,
+            firing,
+            cfg,
+        }
+    }
+}
+
 /// Where a cycling batch writes, row by row: a summary and a report each, rounds x
 /// shot_values shot values and len(t_eval) x NF samples.
 pub struct CycleBatchOut<'a> {
@@ -124,19 +140,7 @@ pub fn run_cycles<M: Host<N>, const N: usize, const NF: usize>(
     use rayon::prelude::*;
     use std::sync::atomic::Ordering;
     let (w, n_t) = (shot_values(M::DOF) * batch.burst.rounds, batch.t_eval.len());
-    let inputs: Vec<CycleInput<'_, M>> = rows
-        .iter()
-        .map(|row| CycleInput {
-            model: &row.model,
-            carrier: &row.carrier,
-            port: row.port.as_ref(),
-            loads: &row.loads,
-            pad: row.pad.as_ref(),
-            burst: &row.burst,
-            firing: batch.firing,
-            cfg: &batch.cfg,
-        })
-        .collect();
+    let inputs: Vec<CycleInput<'_, M>> = rows.iter().map(|row| row.input(batch.firing, &batch.cfg)).collect();
     let mut samples: Vec<Option<&mut [f64]>> = match out.samples {
         Some(s) if n_t > 0 => s.chunks_mut(n_t * NF).map(Some).collect(),
         _ => (0..rows.len()).map(|_| None).collect(),

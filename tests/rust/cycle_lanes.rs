@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 
 use shoulderfire::method::rk::Method;
 use shoulderfire::models::carrier::{Carrier, FireMode, Firing, Host};
-use shoulderfire::models::gas_port::{le_duc, PortDrive};
+use shoulderfire::models::gas_port::PortDrive;
 use shoulderfire::models::params::N_PARAMS;
 use shoulderfire::models::path_loads::N_LOADS;
 use shoulderfire::models::planar::{Planar, N_PLANAR};
@@ -15,9 +15,13 @@ use shoulderfire::models::spatial::{Spatial, SpatialParams, N_SPATIAL};
 use shoulderfire::observe::cycle::{CycleReport, Outcome};
 use shoulderfire::observe::shots::shot_values;
 use shoulderfire::solve::batch::RowModel;
-use shoulderfire::solve::cycle::{scalar_cycle_solves, solve_cycle, CycleInput, CycleOut};
+use shoulderfire::solve::cycle::{scalar_cycle_solves, solve_cycle, CycleOut};
 use shoulderfire::solve::cycle_batch::{run_cycles, CycleBatch, CycleBatchOut};
 use shoulderfire::{Burst, Options, Params, SolveConfig, Summary};
+
+#[path = "../../examples/common/rows.rs"]
+#[allow(dead_code)] // the benches' fixtures: this test takes the port drive's only
+mod rows;
 
 /// A fixed LCG in [0, 1): the same rows every run.
 struct Lcg(u64);
@@ -79,33 +83,9 @@ fn pads() -> Vec<f64> {
     (0..ROWS).flat_map(|i| [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 2000.0, 20.0]][i % 3]).collect()
 }
 
-/// The 20-inch rifle-gas upper's port drive (the engine bench's numbers) and its burst.
+/// The 20-inch rifle-gas upper's port drive (the engine bench's) with a 6-round burst.
 fn port() -> (PortDrive, Burst) {
-    let inch = 0.0254;
-    let (m_b, area) = (55.0 * 6.479891e-5, std::f64::consts::PI * 5.70e-3f64.powi(2) / 4.0);
-    let case = 44.7e-3;
-    let (a, b, u0) = le_duc(m_b, area, 990.0, 20.0 * inch - case, 380e6, 1.0e-3).unwrap();
-    let port = PortDrive::from_slice(&[
-        a,
-        b,
-        u0,
-        m_b,
-        area,
-        20.0 * inch - case,
-        12.25 * inch - case,
-        15.0 * inch / 1000.0,
-        20.0 * inch / 1000.0,
-        1e-6,
-        std::f64::consts::PI * (0.5 * inch).powi(2) / 4.0,
-        4.888e-4,
-        1.25,
-        5e-3,
-        0.3e-3,
-        7e-3,
-    ])
-    .unwrap();
-    let burst =
-        Burst { rounds: 6, barrel_time: port.t_exit(), muzzle_velocity: port.velocity(port.l_t), ..Burst::default() };
+    let (port, burst) = rows::rifle_gas_port(6);
     (port, burst)
 }
 
@@ -238,16 +218,7 @@ fn reference<M: RowModel<N> + Host<N>, const N: usize, const NF: usize>(case: &C
     let rendered = rows
         .iter()
         .map(|row| {
-            let input = CycleInput {
-                model: &row.model,
-                carrier: &row.carrier,
-                port: row.port.as_ref(),
-                loads: &row.loads,
-                pad: row.pad.as_ref(),
-                burst: &row.burst,
-                firing: &case.firing,
-                cfg: &case.cfg,
-            };
+            let input = row.input(&case.firing, &case.cfg);
             let (mut shots, mut samples) = (vec![0.0; w], vec![0.0; case.t_eval.len() * NF]);
             let out = CycleOut { shot_angles: &mut shots, t_eval: &case.t_eval, samples: Some(&mut samples) };
             let (s, r) = solve_cycle::<M, N, NF>(&input, out);
