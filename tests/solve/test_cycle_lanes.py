@@ -11,7 +11,7 @@ import pytest
 import shoulderfire as sf
 from shoulderfire.inputs.control import with_control
 from shoulderfire.inputs.gas_port import GasPort
-from shoulderfire.inputs.path_loads import ShoulderPad, TYPICAL_LOADS
+from shoulderfire.inputs.path_loads import TYPICAL_LOADS, ShoulderPad
 
 OUNCE = 0.028349523125
 
