@@ -13,7 +13,7 @@
 
 use crate::error::{non_negative, positive, CoreError};
 pub use crate::models::carrier_system::WeaponPoint;
-use crate::models::carrier_system::{dot, free_accel_of, held_accel_of, point, BodyAt, CarrierCoeffs, FullSystem};
+use crate::models::carrier_system::{battery_pad_accel, dot, free_accel_of, point, BodyAt, CarrierCoeffs, FullSystem};
 use crate::models::dynamics::{Drive, Dynamics, MAX_DOF};
 use nalgebra::SVector;
 
@@ -308,27 +308,12 @@ pub fn locked_rhs<M: Host<N>, const N: usize>(
     let mut dy = m.rhs(drive, y);
     if extra_x != 0.0 {
         let d = M::DOF;
-        let mb = m.mass(y);
-        let a = FullSystem::body(d, |i, j| mb[i][j], |i| if i == 0 { extra_x } else { 0.0 }).solve();
+        let a = battery_pad_accel(d, &m.mass(y), extra_x);
         for i in 0..d {
             dy[d + i] += a[i];
         }
     }
     dy
-}
-
-/// The model's accelerations with the carrier held at travel `s` (m) relative to the
-/// weapon (s_dot = 0: a carrier stuck by static friction), under `drive` and a generalized
-/// force on x `extra_x` (N) (the hold takes the forces along s).
-pub fn held_accel<M: Host<N>, const N: usize>(
-    m: &M,
-    c: &Carrier,
-    drive: Drive,
-    y: &SVector<f64, N>,
-    s: f64,
-    extra_x: f64,
-) -> [f64; MAX_DOF] {
-    held_accel_of(M::DOF, &body_at(m, y, &m.rhs(drive, y)), &m.weapon(), &c.coeffs(), s, extra_x)
 }
 
 /// The bolt face's reaction N (N) in battery (s = s_dot = 0): the push the carrier needs

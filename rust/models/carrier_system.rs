@@ -245,6 +245,14 @@ pub fn free_accel_of<T: Elementary>(
     (q, a[dof])
 }
 
+/// In battery, the accelerations a generalized force `extra_x` (N) on x adds: M^-1 e_x
+/// extra_x, with the model's mass matrix `mass` of `dof` coordinates (the pad's correction).
+#[inline(always)]
+pub fn battery_pad_accel<T: Elementary>(dof: usize, mass: &[[T; MAX_DOF]; MAX_DOF], extra_x: T) -> [T; MAX_FULL] {
+    let zero = T::splat(0.0);
+    FullSystem::body(dof, |i, j| mass[i][j], |i| if i == 0 { extra_x } else { zero }).solve()
+}
+
 /// The model's accelerations with the carrier held at travel `s` (m) (s_dot = 0: stuck by
 /// static friction), with a generalized force `extra_x` (N) on x: the hold takes the
 /// forces along s, so only the body's rows are solved.

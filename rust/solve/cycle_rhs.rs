@@ -13,7 +13,9 @@ use nalgebra::SVector;
 use crate::method::fastmath::Elementary;
 use crate::method::simd::{Real, F};
 use crate::models::carrier::{body_at, Host};
-use crate::models::carrier_system::{free_accel_of, held_accel_of, BodyAt, CarrierCoeffs, FullSystem, WeaponPoint};
+use crate::models::carrier_system::{
+    battery_pad_accel, free_accel_of, held_accel_of, BodyAt, CarrierCoeffs, WeaponPoint,
+};
 use crate::models::dynamics::{Drive, MAX_DOF};
 
 /// Where the carrier is.
@@ -90,8 +92,7 @@ pub fn full_rhs<T: Elementary, const N: usize, const NF: usize>(
             out[..N].copy_from_slice(dy);
             // In battery the pad's force adds M^-1 e_x extra (the model's mass matrix).
             if k.extra.any_nonzero() {
-                let mb = body().mass;
-                let a = FullSystem::body(dof, |i, j| mb[i][j], |i| if i == 0 { k.extra } else { zero }).solve();
+                let a = battery_pad_accel(dof, &body().mass, k.extra);
                 for i in 0..dof {
                     out[dof + i] = out[dof + i] + a[i];
                 }
