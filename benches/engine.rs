@@ -214,32 +214,21 @@ fn operating_group(c: &mut Criterion) {
         })
     });
     group.finish();
-    port_drive(c, &models);
+    port_drive(c, &models, &params);
 }
 
 /// The port drive's cost (issue 46: at most 1.3x the impulse drive's): ten automatic rounds
 /// on the carbine lower with its loads along the path, driven by the 20-inch rifle-gas
-/// upper's chamber against the typed impulse J_c = 3 N s on the same path. The numbers
-/// mirror the Python presets (`GasPort()`, `LOWERS["carbine"]`, `TYPICAL_LOADS`).
-fn port_drive(c: &mut Criterion, models: &[Planar]) {
+/// upper's chamber against the typed impulse J_c = 3 N s on the same path, on the scalar
+/// reference and on the lane walk. The numbers mirror the Python presets (`GasPort()`,
+/// `LOWERS["carbine"]`, `TYPICAL_LOADS`).
+fn port_drive(c: &mut Criterion, models: &[Planar], params: &[f64]) {
     use shoulderfire::models::carrier::{Carrier, FireMode, Firing};
-    use shoulderfire::models::path_loads::PathLoads;
     use shoulderfire::models::planar::N_PLANAR;
     use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut};
-    let models = &models[..200];
+    let (models, params) = (&models[..200], &params[..200 * N_PARAMS]);
     let (port, burst) = rows::rifle_gas_port(10);
-    let carrier = Carrier { m_c: 14.5 * 0.028349523125, s_max: 0.095, s_feed: 0.0805, j_c: 3.0, ..Carrier::default() };
-    let loads = PathLoads {
-        f_h: 25.0,
-        s_h0: 0.005,
-        s_h1: 0.045,
-        f_st: 30.0,
-        s_lock: 0.02,
-        f_cam: 15.0,
-        s_u: 0.008,
-        f_fr: 5.0,
-        m_bolt: 0.0,
-    };
+    let (carrier, loads) = rows::carbine_path();
     let firing = Firing { mode: FireMode::Automatic, pulls: vec![], early_end: true };
     let cfg = SolveConfig { t_end: 2.0, ..SolveConfig::default() };
     let mut angles = vec![0.0; burst.rounds * 2];
@@ -277,6 +266,13 @@ fn port_drive(c: &mut Criterion, models: &[Planar]) {
                 black_box(sum)
             })
         });
+    }
+    // The same rows as one batch on the lane walk, the production path (one thread).
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    for (name, drive, carrier) in cases {
+        let rows =
+            rows::CyclingRows { params, carrier, port: drive, loads: &loads, burst: &burst, firing: &firing, cfg };
+        group.bench_function(format!("{name}_lane_walk"), |bench| bench.iter(|| black_box(rows.solve(&pool))));
     }
     group.finish();
 }

@@ -2,12 +2,16 @@
 //! +-50 %) firing 10 automatic rounds, the operating group timing the shots
 //! (docs/mechanism.md), on this thread: on the lane walk that every cycling batch runs
 //! (`solve::cycle_lanes`), or with `scalar` one trajectory after another on the scalar
-//! reference. With `fixed` the same shooters fire 10 rounds at 857 rpm on the lane engine
-//! instead, for comparison.
+//! reference. With `port` the 20-inch rifle-gas upper's chamber drives the carrier on the
+//! carbine lower with its loads along the path, with `path` the typed impulse drives it on
+//! that path (issue 46's pair). With `fixed` the same shooters fire 10 rounds at 857 rpm on
+//! the lane engine instead, for comparison.
 //!   cargo build --profile profiling --example profile_cycle
 //!   valgrind --tool=callgrind target/profiling/examples/profile_cycle 200
 use shoulderfire::models::carrier::{Carrier, FireMode, Firing};
+use shoulderfire::models::gas_port::PortDrive;
 use shoulderfire::models::params::N_PARAMS;
+use shoulderfire::models::path_loads::PathLoads;
 use shoulderfire::models::planar::N_PLANAR;
 use shoulderfire::solve::batch::{run_batch_with_threads, BatchInput, BatchOutput};
 use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut};
@@ -15,6 +19,31 @@ use shoulderfire::{Burst, Gravity, Params, Planar, SolveConfig, Summary};
 
 #[path = "common/rows.rs"]
 mod rows;
+
+/// What drives the carrier, on which path.
+struct Workload {
+    burst: Burst,
+    carrier: Carrier,
+    port: Option<PortDrive>,
+    loads: PathLoads,
+    name: &'static str,
+}
+
+impl Workload {
+    fn from_args() -> Self {
+        let has = |word: &str| std::env::args().any(|a| a == word);
+        let (port, burst) = rows::rifle_gas_port(10);
+        let (carrier, loads) = rows::carbine_path();
+        if has("port") {
+            Workload { burst, carrier, port: Some(port), loads, name: "port drive" }
+        } else if has("path") {
+            Workload { burst, carrier, port: None, loads, name: "impulse on the port's path" }
+        } else {
+            let burst = Burst { rounds: 10, ..Burst::default() };
+            Workload { burst, carrier: Carrier::default(), port: None, loads: PathLoads::default(), name: "automatic" }
+        }
+    }
+}
 
 fn main() {
     let n: usize = std::env::args().nth(1).map_or(1_000, |a| a.parse().expect("N"));
@@ -30,64 +59,58 @@ fn main() {
         println!("fixed: mean theta_end {}", summaries.iter().map(|s| s.theta_end).sum::<f64>() / n as f64);
         return;
     }
-    let burst = Burst { rounds: 10, ..Burst::default() };
-    let (carrier, firing) = (Carrier::default(), Firing { mode: FireMode::Automatic, pulls: vec![], early_end: true });
+    let work = Workload::from_args();
+    let firing = Firing { mode: FireMode::Automatic, pulls: vec![], early_end: true };
     let cfg = SolveConfig { t_end: 2.0, ..SolveConfig::default() };
     if !std::env::args().any(|a| a == "scalar") {
-        lane_walk(&params, &burst, &carrier, &firing, cfg);
+        lane_walk(&params, &work, &firing, cfg);
         return;
     }
     let (mut angles, mut sum, mut nfev) = (vec![0.0; 20], 0.0, 0);
     for row in params.chunks(N_PARAMS) {
         let model = Planar::new(&Params::from_slice(row).expect("a valid row"), Gravity::Compensated).expect("valid");
-        let loads = Default::default();
         let input = CycleInput {
             model: &model,
-            carrier: &carrier,
-            port: None,
-            loads: &loads,
+            carrier: &work.carrier,
+            port: work.port.as_ref(),
+            loads: &work.loads,
             pad: None,
-            burst: &burst,
+            burst: &work.burst,
             firing: &firing,
             cfg: &cfg,
         };
-        let (summary, _) = solve_cycle::<Planar, N_PLANAR, 6>(
-            &input,
-            CycleOut { shot_angles: &mut angles, t_eval: &[], samples: None },
-        );
+        let out = CycleOut { shot_angles: &mut angles, t_eval: &[], samples: None };
+        let summary = match work.port {
+            Some(_) => solve_cycle::<Planar, N_PLANAR, 7>(&input, out).0,
+            None => solve_cycle::<Planar, N_PLANAR, 6>(&input, out).0,
+        };
         sum += summary.theta_end;
         nfev += summary.stats.nfev;
     }
-    println!("automatic: mean theta_end {}, mean nfev {}", sum / n as f64, nfev as f64 / n as f64);
+    println!("{}: mean theta_end {}, mean nfev {}", work.name, sum / n as f64, nfev as f64 / n as f64);
 }
 
 /// The same rows as one cycling batch on one thread (the lane walk).
-fn lane_walk(params: &[f64], burst: &Burst, carrier: &Carrier, firing: &Firing, cfg: SolveConfig) {
-    use shoulderfire::observe::cycle::CycleReport;
-    use shoulderfire::solve::cycle_batch::{run_cycles, CycleBatch, CycleBatchOut};
+fn lane_walk(params: &[f64], work: &Workload, firing: &Firing, cfg: SolveConfig) {
     let n = params.len() / N_PARAMS;
-    let carriers: Vec<f64> = (0..n).flat_map(|_| carrier.to_array()).collect();
-    let batch = CycleBatch {
+    let rows = rows::CyclingRows {
         params,
-        carriers: &carriers,
-        ports: None,
-        loads: None,
-        pads: None,
-        burst,
-        burst_rows: None,
+        carrier: &work.carrier,
+        port: work.port.as_ref(),
+        loads: &work.loads,
+        burst: &work.burst,
         firing,
         cfg,
-        t_eval: &[],
     };
-    let rows = batch.validate::<Planar, N_PLANAR>().expect("valid rows");
-    let (mut summaries, mut reports) = (vec![Summary::default(); n], vec![CycleReport::failed(); n]);
-    let mut shots = vec![0.0; n * 20];
-    let out =
-        CycleBatchOut { summaries: &mut summaries, reports: &mut reports, shot_angles: &mut shots, samples: None };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool");
-    let stop = std::sync::atomic::AtomicBool::new(false);
-    pool.install(|| run_cycles::<Planar, N_PLANAR, 6>(&batch, &rows, out, &stop));
-    let nfev: u64 = summaries.iter().map(|s| s.stats.nfev).sum();
-    let theta = summaries.iter().map(|s| s.theta_end).sum::<f64>() / n as f64;
-    println!("automatic (lane walk): mean theta_end {theta}, mean nfev {}", nfev as f64 / n as f64);
+    let started = std::time::Instant::now();
+    let summaries = rows.solve(&pool);
+    let seconds = started.elapsed().as_secs_f64();
+    let mean = |f: fn(&Summary) -> f64| summaries.iter().map(f).sum::<f64>() / n as f64;
+    let (theta, nfev) = (mean(|s| s.theta_end), mean(|s| s.stats.nfev as f64));
+    let (accepted, rejected) = (mean(|s| s.stats.naccepted as f64), mean(|s| s.stats.nrejected as f64));
+    println!(
+        "{} (lane walk): {seconds:.3} s, mean theta_end {theta}, mean nfev {nfev}, steps {accepted} accepted, {rejected} rejected",
+        work.name
+    );
 }

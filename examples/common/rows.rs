@@ -1,4 +1,5 @@
-//! The fixed inputs of the benches and profiling examples (included with `#[path]`).
+//! The fixed inputs of the benches and profiling examples (included with `#[path]`), and
+//! the cycling batch on the lane walk that they time.
 use shoulderfire::models::params::N_PARAMS;
 use shoulderfire::Params;
 
@@ -66,4 +67,80 @@ pub fn rifle_gas_port(rounds: usize) -> (shoulderfire::models::gas_port::PortDri
         ..shoulderfire::Burst::default()
     };
     (port, burst)
+}
+
+/// The carbine lower's carrier (14.5 oz, 95 mm travel, feed at 80.5 mm, J_c = 3 N s) and
+/// its loads along the path (hammer, stripping, cam, friction): the path on which the
+/// port drive is priced against the impulse drive (issue 46). The numbers mirror the Python
+/// presets (`LOWERS["carbine"]`, `TYPICAL_LOADS`).
+#[allow(dead_code)] // the engine bench and profile_cycle take it, the other examples do not
+pub fn carbine_path() -> (shoulderfire::models::carrier::Carrier, shoulderfire::models::path_loads::PathLoads) {
+    use shoulderfire::models::carrier::Carrier;
+    use shoulderfire::models::path_loads::PathLoads;
+    let carrier = Carrier { m_c: 14.5 * 0.028349523125, s_max: 0.095, s_feed: 0.0805, j_c: 3.0, ..Carrier::default() };
+    let loads = PathLoads {
+        f_h: 25.0,
+        s_h0: 0.005,
+        s_h1: 0.045,
+        f_st: 30.0,
+        s_lock: 0.02,
+        f_cam: 15.0,
+        s_u: 0.008,
+        f_fr: 5.0,
+        m_bolt: 0.0,
+    };
+    (carrier, loads)
+}
+
+/// What drives a cycling batch's carrier, on which path: the rows a lane walk solves.
+#[allow(dead_code)] // the engine bench and profile_cycle take it, the other examples do not
+pub struct CyclingRows<'a> {
+    pub params: &'a [f64],
+    pub carrier: &'a shoulderfire::models::carrier::Carrier,
+    pub port: Option<&'a shoulderfire::models::gas_port::PortDrive>,
+    pub loads: &'a shoulderfire::models::path_loads::PathLoads,
+    pub burst: &'a shoulderfire::Burst,
+    pub firing: &'a shoulderfire::models::carrier::Firing,
+    pub cfg: shoulderfire::SolveConfig,
+}
+
+#[allow(dead_code)]
+impl CyclingRows<'_> {
+    /// The rows as one cycling batch on `pool` (`run_cycles`, the lane walk every cycling
+    /// batch runs), planar: their summaries.
+    pub fn solve(&self, pool: &rayon::ThreadPool) -> Vec<shoulderfire::Summary> {
+        use shoulderfire::models::planar::N_PLANAR;
+        use shoulderfire::observe::cycle::CycleReport;
+        use shoulderfire::solve::cycle_batch::{run_cycles, CycleBatch, CycleBatchOut};
+        use shoulderfire::{Planar, Summary};
+        let n = self.params.len() / N_PARAMS;
+        let every = |row: &[f64]| -> Vec<f64> { (0..n).flat_map(|_| row.iter().copied()).collect() };
+        let carriers = every(&self.carrier.to_array());
+        let ports = self.port.map(|p| every(&p.to_array()));
+        let loads = every(&self.loads.to_array());
+        let batch = CycleBatch {
+            params: self.params,
+            carriers: &carriers,
+            ports: ports.as_deref(),
+            loads: Some(&loads),
+            pads: None,
+            burst: self.burst,
+            burst_rows: None,
+            firing: self.firing,
+            cfg: self.cfg,
+            t_eval: &[],
+        };
+        let rows = batch.validate::<Planar, N_PLANAR>().expect("valid rows");
+        let (mut summaries, mut reports) = (vec![Summary::default(); n], vec![CycleReport::failed(); n]);
+        let mut shots = vec![0.0; n * 2 * self.burst.rounds];
+        let out =
+            CycleBatchOut { summaries: &mut summaries, reports: &mut reports, shot_angles: &mut shots, samples: None };
+        let stop = std::sync::atomic::AtomicBool::new(false);
+        let done = match self.port {
+            Some(_) => pool.install(|| run_cycles::<Planar, N_PLANAR, 7>(&batch, &rows, out, &stop)),
+            None => pool.install(|| run_cycles::<Planar, N_PLANAR, 6>(&batch, &rows, out, &stop)),
+        };
+        assert!(done, "nothing stops the walk");
+        summaries
+    }
 }

@@ -6,6 +6,7 @@
 //! port's pressure by t_tube before it reaches the chamber.
 
 use crate::error::{positive, CoreError};
+use crate::method::chebyshev::Chebyshev;
 
 /// The port drive's fields, the column order of a batch's port rows.
 pub const N_PORT: usize = 16;
@@ -41,10 +42,20 @@ pub struct PortDrive {
     pub tau_leak: f64,
     pub tau_vent: f64,
     pub s_vent: f64,
-    /// The port's opening, the bullet's exit (s after the shot's start) and the muzzle's
-    /// pressure (Pa), computed once ([`PortDrive::from_slice`]): the right-hand side needs them.
-    cached: [f64; 3],
+    /// The port's opening, the bullet's exit (s after the shot's start), the muzzle's
+    /// pressure (Pa) and b ln u_0 + u_0 (m), computed once ([`PortDrive::from_slice`]): the
+    /// right-hand side needs them.
+    cached: [f64; 4],
+    /// ln u (u the travel in m) against the time (s) while the port sees the bore, from the
+    /// port's opening to the bullet's exit: where [`PortDrive::travel`]'s Newton iteration
+    /// starts, one step from its root (none for a row that cannot be fitted).
+    travel_fit: Option<Chebyshev>,
 }
+
+/// A Newton step in w = ln u this small leaves an error below the rounding of u: on
+/// h(w) = b w + e^w - rhs the error after a step is h'' / (2 h') step^2 = u / (2 (b + u)) step^2
+/// <= step^2 / 2 < 1e-18.
+const TRAVEL_LAST_STEP: f64 = 1e-9;
 
 /// A decay this many time constants old is below 1e-17 of its start (e^-40 = 4.2e-18):
 /// the solve takes it as over (a blowdown at the port, a vented chamber).
@@ -83,9 +94,11 @@ impl PortDrive {
             tau_leak: v(13),
             tau_vent: v(14),
             s_vent: v(15),
-            cached: [0.0; 3],
+            cached: [0.0; 4],
+            travel_fit: None,
         };
-        p.cached = [p.time(p.u_p), p.time(p.l_t), p.pressure(p.l_t)];
+        p.cached = [p.time(p.u_p), p.time(p.l_t), p.pressure(p.l_t), p.b * p.u0.ln() + p.u0];
+        p.travel_fit = Chebyshev::fit(p.t_open(), p.t_exit(), |tau| p.travel(tau).ln());
         Ok(p)
     }
 
@@ -177,19 +190,23 @@ impl PortDrive {
 
     /// The travel (m) at time tau >= 0 (s) after the shot's start: the root of
     /// b ln(u/u_0) + u - u_0 = a tau, by Newton's method in w = ln u, where the left side is
-    /// convex and increasing: from u_0 + a tau (to the right of the root) it converges
-    /// monotonically.
+    /// convex and increasing. While the port sees the bore it starts from the fitted series
+    /// (`travel_fit`), one step from the root; elsewhere from u_0 + a tau, to the right of
+    /// the root, where it converges monotonically.
     pub fn travel(&self, tau: f64) -> f64 {
-        let rhs = self.a * tau + self.b * self.u0.ln() + self.u0;
-        let mut w = (self.u0 + self.a * tau.max(0.0)).ln();
+        let rhs = self.a * tau + self.cached[3];
+        let mut w = match &self.travel_fit {
+            Some(fit) if fit.covers(tau) => fit.at(tau),
+            _ => (self.u0 + self.a * tau.max(0.0)).ln(),
+        };
         for _ in 0..60 {
             let u = w.exp();
-            let g = self.b * w + u - rhs;
-            let step = g / (self.b + u);
-            w -= step;
-            if step.abs() <= 4.0 * f64::EPSILON * w.abs().max(1.0) {
-                break;
+            let step = (self.b * w + u - rhs) / (self.b + u);
+            if step.abs() <= TRAVEL_LAST_STEP {
+                // u e^-step to rounding: step^2 / 2 < 1e-18.
+                return u - u * step;
             }
+            w -= step;
         }
         w.exp()
     }
@@ -304,6 +321,39 @@ mod tests {
         for u in [p.u0, 1e-4, 1e-3, 0.05, 0.2, p.l_t] {
             let t = p.time(u);
             assert!((p.travel(t) - u).abs() <= 1e-12 * u.max(1e-3), "u {u}: {}", p.travel(t));
+        }
+    }
+
+    /// The travel by bisection on the time, which is increasing in u.
+    fn travel_by_bisection(p: &PortDrive, tau: f64) -> f64 {
+        let (mut lo, mut hi) = (p.u0, 10.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if p.time(mid) < tau {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    #[test]
+    fn travel_from_the_fit_is_the_root_wherever_the_port_is() {
+        // Rifle, carbine and pistol ports, and ports so near the bolt face that the fit
+        // starts far from the root and the iteration goes on.
+        for u_p in [0.3175 - 0.0447, 0.1778 - 0.0447, 0.1016 - 0.0447, 1e-3, 1e-4] {
+            let mut row = m193().to_array();
+            row[6] = u_p;
+            let p = PortDrive::from_slice(&row).unwrap();
+            assert!(p.travel_fit.is_some(), "u_p {u_p}");
+            for i in 0..=200 {
+                let tau = p.t_open() + (p.t_exit() - p.t_open()) * i as f64 / 200.0;
+                let (u, reference) = (p.travel(tau), travel_by_bisection(&p, tau));
+                // The equation's terms are rounded at about eps (2 a tau); du/d(terms) = u / (b + u).
+                let conditioning = 4.0 * f64::EPSILON * 2.0 * p.a * tau * u / (p.b + u);
+                assert!((u - reference).abs() <= conditioning, "u_p {u_p}, tau {tau}: {u} against {reference}");
+            }
         }
     }
 
