@@ -32,6 +32,7 @@ pub(crate) use crate::solve::cycle_forcing::Forcing;
 use crate::solve::cycle_levels::Levels;
 pub use crate::solve::cycle_record::CycleOut;
 use crate::solve::cycle_record::{model_part, CarrierPeaks, Record};
+use crate::solve::cycle_restarts::Restarts;
 pub use crate::solve::cycle_rhs::Phase;
 use crate::solve::cycle_rhs::{full_rhs_one, StageInputs};
 use crate::solve::delay::Delayed;
@@ -138,6 +139,8 @@ pub(crate) struct Cycle<'a, M, const N: usize, const NF: usize> {
     /// The last accepted step's size (s) not cut to a segment's end, the next segment's
     /// first step when tuned.
     pub(crate) h_last: f64,
+    /// When tuned, what began the current segment and the first steps its causes took.
+    pub(crate) restarts: Restarts,
     /// With a one-sided pad: whether it presses (the shoulder's linear force >= 0).
     pub(crate) pressing: bool,
 }
@@ -168,6 +171,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
             chamber_empty: false,
             tuned: input.port.is_some() || input.loads.any() || input.loads.pickup() || input.pad.is_some(),
             h_last: 0.0,
+            restarts: Restarts::new(),
             pressing: true,
         }
     }
@@ -223,6 +227,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
     fn schedule(&mut self, t: f64) {
         let b = self.input.burst;
         self.shots.push(t);
+        self.restarts.shot();
         for edge in self.drives().edges(t) {
             self.add_breakpoint(edge);
         }
@@ -478,6 +483,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
             // the pad's state from the state reached.
             self.pressing = self.shoulder_linear(y) >= 0.0;
         }
+        self.restarts.event(event);
         self.add_breakpoint(t);
     }
 
@@ -593,6 +599,7 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         y: &mut SVector<f64, NF>,
         forcing: &Forcing,
     ) {
+        self.restarts.segment();
         self.record_exits(rec, t, y);
         self.empty_spent_chamber(forcing, t, y, rec);
         self.reaction_end = None;

@@ -29,6 +29,9 @@ pub(crate) struct Pass<const NF: usize> {
     pub phase: Phase,
     pub f_prev: SVector<f64, NF>,
     pub found: Option<(f64, Event)>,
+    /// Until the first pass's first accepted step: its first step (s) and whether a
+    /// restart of its cause capped it (`crate::solve::cycle_restarts`).
+    pub learn: Option<(f64, bool)>,
 }
 
 impl<M: Host<N>, const N: usize, const NF: usize> Cycle<'_, M, N, NF> {
@@ -68,8 +71,17 @@ impl<M: Host<N>, const N: usize, const NF: usize> Cycle<'_, M, N, NF> {
         let end = self.agenda.first().copied().unwrap_or(f64::INFINITY).min(self.t_stop);
         let f_prev = self.deriv(self.phase, forcing, t, y);
         self.extra_fev += 1;
-        let h0 = (self.tuned && self.h_last > 0.0).then_some(self.h_last);
-        Pass { detect: true, start: t, end, h0, phase: self.phase, f_prev, found: None }
+        let first = (self.tuned && self.h_last > 0.0).then(|| self.restarts.first_step(self.h_last));
+        Pass {
+            detect: true,
+            start: t,
+            end,
+            h0: first.map(|f| f.0),
+            phase: self.phase,
+            f_prev,
+            found: None,
+            learn: first,
+        }
     }
 
     /// The FSAL stage a pass starts from: f at its start, when tuned (round one evaluates it).
@@ -95,7 +107,11 @@ impl<M: Host<N>, const N: usize, const NF: usize> Cycle<'_, M, N, NF> {
             // A step cut to land on the segment's end is no guide to the next.
             if step.t_new < pass.end {
                 self.h_last = step.t_new - step.t_old;
+                if let Some(first) = pass.learn.take() {
+                    self.restarts.learn(first, self.h_last);
+                }
             }
+            pass.learn = None;
         }
         if self.delayed.borrow().lost(&model_part::<N, NF>(step.y_new)) {
             return ControlFlow::Break(Status::ClosedLoopUnstable);
@@ -127,7 +143,15 @@ impl<M: Host<N>, const N: usize, const NF: usize> Cycle<'_, M, N, NF> {
         let t = if !pass.detect || pass.found.is_none() { pass.end } else { reached };
         match pass.found {
             Some((te, _)) if pass.detect => {
-                *pass = Pass { detect: false, start: t, end: te, h0: Some(te - t), phase: self.phase, ..*pass };
+                *pass = Pass {
+                    detect: false,
+                    start: t,
+                    end: te,
+                    h0: Some(te - t),
+                    phase: self.phase,
+                    learn: None,
+                    ..*pass
+                };
                 None
             }
             Some((te, ev)) => {

@@ -14,6 +14,7 @@ pub mod cycle_lanes;
 pub mod cycle_levels;
 pub mod cycle_pass;
 pub mod cycle_record;
+pub mod cycle_restarts;
 pub mod cycle_rhs;
 pub mod delay;
 pub mod lanes;
