@@ -29,9 +29,9 @@ pub(crate) struct Pass<const NF: usize> {
     pub phase: Phase,
     pub f_prev: SVector<f64, NF>,
     pub found: Option<(f64, Event)>,
-    /// Until the first pass's first accepted step: its first step (s) and whether a
-    /// restart of its cause capped it (`crate::solve::cycle_restarts`).
-    pub learn: Option<(f64, bool)>,
+    /// Until the first pass's first accepted step: its first step (s), to learn from
+    /// (`crate::solve::cycle_restarts`).
+    pub learn: Option<f64>,
 }
 
 impl<M: Host<N>, const N: usize, const NF: usize> Cycle<'_, M, N, NF> {
@@ -71,17 +71,8 @@ impl<M: Host<N>, const N: usize, const NF: usize> Cycle<'_, M, N, NF> {
         let end = self.agenda.first().copied().unwrap_or(f64::INFINITY).min(self.t_stop);
         let f_prev = self.deriv(self.phase, forcing, t, y);
         self.extra_fev += 1;
-        let first = (self.tuned && self.h_last > 0.0).then(|| self.restarts.first_step(self.h_last));
-        Pass {
-            detect: true,
-            start: t,
-            end,
-            h0: first.map(|f| f.0),
-            phase: self.phase,
-            f_prev,
-            found: None,
-            learn: first,
-        }
+        let h0 = (self.tuned && self.h_last > 0.0).then(|| self.restarts.first_step(self.h_last));
+        Pass { detect: true, start: t, end, h0, phase: self.phase, f_prev, found: None, learn: h0 }
     }
 
     /// The FSAL stage a pass starts from: f at its start, when tuned (round one evaluates it).
@@ -100,18 +91,19 @@ impl<M: Host<N>, const N: usize, const NF: usize> Cycle<'_, M, N, NF> {
         rec: &mut Record<'_, M, N, NF>,
     ) -> ControlFlow<Status> {
         if pass.detect {
+            // A step cut to land on the segment's end is no guide to the next. The first
+            // step passed the error test even if it holds an event, and is retaken.
+            let uncut = step.t_new < pass.end;
+            if let Some(first) = pass.learn.take().filter(|_| uncut) {
+                self.restarts.learn(first, step.t_new - step.t_old);
+            }
             if let Some(ev) = self.locate(forcing, step) {
                 pass.found = Some(ev);
                 return ControlFlow::Break(Status::Success);
             }
-            // A step cut to land on the segment's end is no guide to the next.
-            if step.t_new < pass.end {
+            if uncut {
                 self.h_last = step.t_new - step.t_old;
-                if let Some(first) = pass.learn.take() {
-                    self.restarts.learn(first, self.h_last);
-                }
             }
-            pass.learn = None;
         }
         if self.delayed.borrow().lost(&model_part::<N, NF>(step.y_new)) {
             return ControlFlow::Break(Status::ClosedLoopUnstable);

@@ -12,7 +12,7 @@ const EVENT_CAUSES: usize = 16;
 /// not cut to land on a breakpoint; after an unlock, the gas reaching the chamber or the
 /// buffer's contact that step is too large for what starts there, and was rejected two or
 /// three times every cycle. The cycles repeat, so a restart of the same cause starts from
-/// no more than the first step accepted there the time before.
+/// no more than the first step accepted after a rejection there before.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Restarts {
     cause: usize,
@@ -56,24 +56,23 @@ impl Restarts {
         };
     }
 
-    /// The first step (s) from the last one `h_last` (s), and whether it was capped.
-    pub fn first_step(&self, h_last: f64) -> (f64, bool) {
+    /// The first step (s) from the last one `h_last` (s).
+    pub fn first_step(&self, h_last: f64) -> f64 {
         let learned = self.first_h[self.cause];
-        if learned > 0.0 && learned < h_last {
-            (learned, true)
+        if learned > 0.0 {
+            h_last.min(learned)
         } else {
-            (h_last, false)
+            h_last
         }
     }
 
     /// The segment's first accepted step `h` (s), not cut to its end, from a first step
-    /// `h0` (s): smaller after rejections, it is what the next restart of this cause starts
-    /// from; a capped first step accepted at once lets the cap grow.
-    pub fn learn(&mut self, (h0, capped): (f64, bool), h: f64) {
+    /// `h0` (s): smaller, attempts were rejected before it, and it is what the next restart
+    /// of this cause starts from. A cap never grows: one that grew by 1.25 when accepted at
+    /// once was rejected again in every other cycle (4 % more evaluations on the port drive).
+    pub fn learn(&mut self, h0: f64, h: f64) {
         if h < h0 {
             self.first_h[self.cause] = h;
-        } else if capped {
-            self.first_h[self.cause] = h0 * 1.25;
         }
     }
 }
@@ -87,22 +86,21 @@ mod tests {
         let mut r = Restarts::new();
         r.event(Event::Unlock);
         r.segment();
-        assert_eq!(r.first_step(2e-4), (2e-4, false), "nothing learned yet");
+        assert_eq!(r.first_step(2e-4), 2e-4, "nothing learned yet");
         // Rejected from 2e-4, accepted at 4e-5: the next unlock starts there.
-        r.learn((2e-4, false), 4e-5);
+        r.learn(2e-4, 4e-5);
         r.event(Event::Contact);
         r.segment();
-        assert_eq!(r.first_step(2e-4), (2e-4, false), "another cause learned nothing");
+        assert_eq!(r.first_step(2e-4), 2e-4, "another cause learned nothing");
         r.event(Event::Unlock);
         r.segment();
-        assert_eq!(r.first_step(2e-4), (4e-5, true));
-        assert_eq!(r.first_step(1e-5), (1e-5, false), "a smaller last step is kept");
-        // Accepted at once from the cap: it grows, until the last step is the smaller.
-        r.learn((4e-5, true), 4e-5);
-        assert_eq!(r.first_step(2e-4), (5e-5, true));
-        // Accepted at once, not capped: nothing changes.
-        r.learn((2e-4, false), 2e-4);
-        assert_eq!(r.first_step(2e-4), (5e-5, true));
+        assert_eq!(r.first_step(2e-4), 4e-5);
+        assert_eq!(r.first_step(1e-5), 1e-5, "a smaller last step is kept");
+        // Accepted at once: nothing changes; rejected again: the smaller step.
+        r.learn(4e-5, 4e-5);
+        assert_eq!(r.first_step(2e-4), 4e-5);
+        r.learn(4e-5, 3e-5);
+        assert_eq!(r.first_step(2e-4), 3e-5);
     }
 
     #[test]
@@ -110,33 +108,33 @@ mod tests {
         let mut r = Restarts::new();
         r.shot();
         r.segment();
-        r.learn((1e-3, false), 1e-4);
+        r.learn(1e-3, 1e-4);
         r.segment();
-        assert_eq!(r.first_step(1e-3), (1e-3, false), "the second breakpoint is another cause");
-        r.learn((1e-3, false), 3e-4);
+        assert_eq!(r.first_step(1e-3), 1e-3, "the second breakpoint is another cause");
+        r.learn(1e-3, 3e-4);
         // The next shot: its first breakpoint is the first's cause again, then the second's.
         r.shot();
         r.segment();
-        assert_eq!(r.first_step(1e-3), (1e-4, true));
+        assert_eq!(r.first_step(1e-3), 1e-4);
         r.segment();
-        assert_eq!(r.first_step(1e-3), (3e-4, true));
+        assert_eq!(r.first_step(1e-3), 3e-4);
         // An event between breakpoints does not shift their order.
         r.event(Event::Level(2));
         r.segment();
-        assert_eq!(r.first_step(1e-3), (1e-3, false));
-        r.learn((1e-3, false), 2e-4);
+        assert_eq!(r.first_step(1e-3), 1e-3);
+        r.learn(1e-3, 2e-4);
         r.event(Event::Level(3));
         r.segment();
-        assert_eq!(r.first_step(1e-3), (1e-3, false), "each level its own cause");
+        assert_eq!(r.first_step(1e-3), 1e-3, "each level its own cause");
         r.event(Event::Level(2));
         r.segment();
-        assert_eq!(r.first_step(1e-3), (2e-4, true));
+        assert_eq!(r.first_step(1e-3), 2e-4);
         // Many levels or breakpoints share the last cause instead of overflowing.
         r.event(Event::Level(1000));
         r.segment();
         for _ in 0..100 {
             r.segment();
         }
-        assert_eq!(r.first_step(1e-3), (1e-3, false));
+        assert_eq!(r.first_step(1e-3), 1e-3);
     }
 }
