@@ -69,7 +69,7 @@ impl<'a, M: Host<N>, T: Tableau, const N: usize, const NF: usize> Walk<'a, M, T,
             phase: cycle.phase,
             f_prev: SVector::zeros(),
             found: None,
-            learn: None,
+            learn: false,
         };
         let k = T::stages(SVector::zeros());
         Walk { row, cycle, solver, rec, y, k, t: 0.0, forcing, pass, carry: None, in_pass: false }

@@ -29,9 +29,9 @@ pub(crate) struct Pass<const NF: usize> {
     pub phase: Phase,
     pub f_prev: SVector<f64, NF>,
     pub found: Option<(f64, Event)>,
-    /// Until the first pass's first accepted step: its first step (s), to learn from
+    /// Until the first pass's first accepted step: whether to learn from it, against `h0`
     /// (`crate::solve::cycle_restarts`).
-    pub learn: Option<f64>,
+    pub learn: bool,
 }
 
 impl<M: Host<N>, const N: usize, const NF: usize> Cycle<'_, M, N, NF> {
@@ -72,7 +72,7 @@ impl<M: Host<N>, const N: usize, const NF: usize> Cycle<'_, M, N, NF> {
         let f_prev = self.deriv(self.phase, forcing, t, y);
         self.extra_fev += 1;
         let h0 = (self.tuned && self.h_last > 0.0).then(|| self.restarts.first_step(self.h_last));
-        Pass { detect: true, start: t, end, h0, phase: self.phase, f_prev, found: None, learn: h0 }
+        Pass { detect: true, start: t, end, h0, phase: self.phase, f_prev, found: None, learn: h0.is_some() }
     }
 
     /// The FSAL stage a pass starts from: f at its start, when tuned (round one evaluates it).
@@ -94,8 +94,8 @@ impl<M: Host<N>, const N: usize, const NF: usize> Cycle<'_, M, N, NF> {
             // A step cut to land on the segment's end is no guide to the next. The first
             // step passed the error test even if it holds an event, and is retaken.
             let uncut = step.t_new < pass.end;
-            if let Some(first) = pass.learn.take().filter(|_| uncut) {
-                self.restarts.learn(first, step.t_new - step.t_old);
+            if let (true, true, Some(h0)) = (std::mem::take(&mut pass.learn), uncut, pass.h0) {
+                self.restarts.learn(h0, step.t_new - step.t_old);
             }
             if let Some(ev) = self.locate(forcing, step) {
                 pass.found = Some(ev);
@@ -141,7 +141,7 @@ impl<M: Host<N>, const N: usize, const NF: usize> Cycle<'_, M, N, NF> {
                     end: te,
                     h0: Some(te - t),
                     phase: self.phase,
-                    learn: None,
+                    learn: false,
                     ..*pass
                 };
                 None

@@ -18,12 +18,13 @@ pub(crate) struct Restarts {
     cause: usize,
     event: Option<usize>,
     since_shot: usize,
+    /// Each cause's cap on the first step (s; infinite: none learned).
     first_h: [f64; CAUSES],
 }
 
 impl Restarts {
     pub fn new() -> Self {
-        Restarts { cause: 0, event: None, since_shot: 0, first_h: [0.0; CAUSES] }
+        Restarts { cause: 0, event: None, since_shot: 0, first_h: [f64::INFINITY; CAUSES] }
     }
 
     /// `event` applied: the next segment starts from it.
@@ -58,18 +59,13 @@ impl Restarts {
 
     /// The first step (s) from the last one `h_last` (s).
     pub fn first_step(&self, h_last: f64) -> f64 {
-        let learned = self.first_h[self.cause];
-        if learned > 0.0 {
-            h_last.min(learned)
-        } else {
-            h_last
-        }
+        h_last.min(self.first_h[self.cause])
     }
 
     /// The segment's first accepted step `h` (s), not cut to its end, from a first step
     /// `h0` (s): smaller, attempts were rejected before it, and it is what the next restart
     /// of this cause starts from. A cap never grows: one that grew by 1.25 when accepted at
-    /// once was rejected again in every other cycle (4 % more evaluations on the port drive).
+    /// once was rejected again in every other cycle (2.4 % more evaluations on the port drive).
     pub fn learn(&mut self, h0: f64, h: f64) {
         if h < h0 {
             self.first_h[self.cause] = h;
