@@ -12,7 +12,7 @@ def _readme_commands():
 
 def test_ci_runs_the_readme_test_command():
     test_cmd = ('MATURIN_PEP517_ARGS="--features test-hooks" pip install ".[test]" && cargo test --profile '
-                'test-release && python -m pytest')
+                'test-release --tests && python -m pytest -n 2')
     assert test_cmd in _readme_commands()
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     assert test_cmd in ci

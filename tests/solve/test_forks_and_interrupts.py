@@ -1,14 +1,11 @@
 """Forks and interrupts: a forked child solves, Ctrl-C is seen promptly (issue 9)."""
-import os
-import signal
-import threading
 import time
 
 import numpy as np
 import pytest
 
 import shoulderfire as sf
-from limits import run_python
+from limits import ctrl_c_after, run_python
 
 
 def test_a_child_forked_after_a_batch_can_solve():
@@ -27,12 +24,6 @@ def test_a_child_forked_after_a_batch_can_solve():
     assert proc.stdout.strip() == "0"
 
 
-def _interrupt_after(seconds):
-    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
-    return timer
-
-
 @pytest.mark.parametrize("call", [
     # One 16,384-row slice of 200-round bursts used to take 7.7 s before Ctrl-C was seen.
     lambda: sf.simulate_batch({"K1": np.full(16384, 2000.0)}, sf.Burst(rounds=200), t_end=20.0),
@@ -41,11 +32,9 @@ def _interrupt_after(seconds):
 ])
 @pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")  # implausible on purpose
 def test_ctrl_c_is_seen_within_a_fraction_of_a_second(call):
-    timer = _interrupt_after(0.3)
     t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
+    with ctrl_c_after(0.3), pytest.raises(KeyboardInterrupt):
         call()
-    timer.join()
     assert time.perf_counter() - t0 < 1.5
 
 

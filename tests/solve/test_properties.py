@@ -4,7 +4,6 @@ import contextlib
 import math
 import os
 import signal
-import threading
 import time
 
 import numpy as np
@@ -13,6 +12,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import shoulderfire as sf
+from limits import ctrl_c_after
 from reference_model import rhs_factory
 from shoulderfire.analyses import montecarlo
 
@@ -200,30 +200,20 @@ def _timeout(seconds):
 
 # ------------------------------------------------------------- interruption, panics
 
-def _interrupt_after(seconds):
-    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
-    return timer
-
-
 def test_ctrl_c_stops_a_long_batch_within_a_second():
     rng = np.random.default_rng(0)
     cols = {"K1": 2000 * rng.uniform(0.5, 1.5, 3_000_000)}  # ~15 s of work
-    timer = _interrupt_after(0.5)
     t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
+    with ctrl_c_after(0.5), pytest.raises(KeyboardInterrupt):
         sf.simulate_batch(cols)
-    timer.join()
     # Well before the batch's ~15 s; the bound has room for a loaded 2-core host (1.8 s seen).
     assert time.perf_counter() - t0 < 3.0
 
 
 def test_ctrl_c_stops_a_monte_carlo_within_a_second():
-    timer = _interrupt_after(0.5)
     t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
+    with ctrl_c_after(0.5), pytest.raises(KeyboardInterrupt):
         montecarlo.run(dists={"K1": "normal:rel_sd=0.1"}, n=5_000_000, seed=1, progress=False)
-    timer.join()
     assert time.perf_counter() - t0 < 3.0
 
 

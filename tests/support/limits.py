@@ -1,10 +1,13 @@
 """Helpers of the robustness tests: run Python or the CLI in a subprocess under an
 address-space limit, so that an abort (a failed allocation, a Rust abort) shows as a
 failure rather than a crash of the test run, and check one-line errors."""
+import contextlib
 import os
+import signal
 import subprocess
 import sys
 import textwrap
+import threading
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ENV = {**os.environ, "PYTHONUNBUFFERED": "1"}
@@ -37,3 +40,18 @@ def assert_one_line_error(proc, code=2):
     assert len(lines) == 1, proc.stderr
     assert ".shoulderfire-tmp" not in proc.stderr
     return lines[0]
+
+
+@contextlib.contextmanager
+def ctrl_c_after(seconds):
+    """SIGINT to this process after `seconds` (s), as a user's Ctrl-C, while the block runs.
+    Python's own handler is installed for it: a test runner's worker (pytest-xdist) ignores
+    SIGINT, and an ignored signal would never reach the code under test."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, previous)
