@@ -219,7 +219,8 @@ fn operating_group(c: &mut Criterion) {
 
 /// The port drive's cost (issue 46: at most 1.3x the impulse drive's): ten automatic rounds
 /// on the carbine lower with its loads along the path, driven by the 20-inch rifle-gas
-/// upper's chamber against the typed impulse J_c = 3 N s on the same path, on the scalar
+/// upper's chamber against the typed impulse J_c = 3 N s on the same path and against the
+/// impulse that fires at the port's rate ([`rows::J_C_AT_PORT_RATE`]), on the scalar
 /// reference and on the lane walk. The numbers mirror the Python presets (`GasPort()`,
 /// `LOWERS["carbine"]`, `TYPICAL_LOADS`).
 fn port_drive(c: &mut Criterion, models: &[Planar], params: &[f64]) {
@@ -235,8 +236,8 @@ fn port_drive(c: &mut Criterion, models: &[Planar], params: &[f64]) {
     let mut group = c.benchmark_group("port_drive");
     group.sample_size(10);
     group.throughput(Throughput::Elements(models.len() as u64));
-    // J_c = 2.8 N s fires these shooters at about the port's rate (754 against 768 rpm).
-    let at_port_rate = Carrier { j_c: 2.8, ..carrier };
+    // The same gun in round one's terms: the impulse that gives the port drive's rate.
+    let at_port_rate = Carrier { j_c: rows::J_C_AT_PORT_RATE, ..carrier };
     let cases = [
         ("impulse_same_path", None, &carrier),
         ("impulse_at_port_rate", None, &at_port_rate),

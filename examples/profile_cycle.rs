@@ -4,7 +4,8 @@
 //! (`solve::cycle_lanes`), or with `scalar` one trajectory after another on the scalar
 //! reference. With `port` the 20-inch rifle-gas upper's chamber drives the carrier on the
 //! carbine lower with its loads along the path, with `path` the typed impulse drives it on
-//! that path (issue 46's pair). With `fixed` the same shooters fire 10 rounds at 857 rpm on
+//! that path (issue 46's pair), with `path-at-port-rate` the impulse that fires at the port's
+//! rate. With `fixed` the same shooters fire 10 rounds at 857 rpm on
 //! the lane engine instead, for comparison.
 //!   cargo build --profile profiling --example profile_cycle
 //!   valgrind --tool=callgrind target/profiling/examples/profile_cycle 200
@@ -36,6 +37,9 @@ impl Workload {
         let (carrier, loads) = rows::carbine_path();
         if has("port") {
             Workload { burst, carrier, port: Some(port), loads, name: "port drive" }
+        } else if has("path-at-port-rate") {
+            let carrier = Carrier { j_c: rows::J_C_AT_PORT_RATE, ..carrier };
+            Workload { burst, carrier, port: None, loads, name: "impulse at the port's rate on its path" }
         } else if has("path") {
             Workload { burst, carrier, port: None, loads, name: "impulse on the port's path" }
         } else {
