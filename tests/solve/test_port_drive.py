@@ -251,3 +251,21 @@ def test_a_sealed_chamber_is_taken_and_its_pressure_only_grows_before_the_vent()
     before = s < sealed.port.s_vent  # in battery and unvented: inflow only, no leak
     locked = before & (s == 0.0)
     assert np.all(np.diff(p_k[locked]) >= 0) and p_k[locked].max() > 0
+
+
+def test_the_benches_rate_matched_impulse_fires_at_the_port_drives_rate():
+    # The engine bench and profile_cycle price the port drive against the impulse that fires
+    # the same gun at the same rate (examples/common/rows.rs, J_C_AT_PORT_RATE): it must, or
+    # the two bursts solve different lengths of time.
+    import dataclasses
+    import pathlib
+    import re
+
+    rows = (pathlib.Path(__file__).resolve().parents[2] / "examples" / "common" / "rows.rs").read_text()
+    j_c = float(re.search(r"pub const J_C_AT_PORT_RATE: f64 = ([\d.]+);", rows).group(1))
+    port = sf.OperatingGroup.preset(lower="carbine")
+    impulse = dataclasses.replace(port, drive="impulse", port=None, J_c=j_c)
+    rate = [sf.simulate(burst=sf.Burst(rounds=10, group=g)).cycle.cyclic_rate[0] for g in (port, impulse)]
+    assert port.drive == "port" and rate[0] == pytest.approx(771.0, abs=1.0)
+    # 0.01 N s moves the rate by ~6 rpm here: the constant is the grid's nearest.
+    assert abs(rate[1] - rate[0]) < 3.0
