@@ -162,8 +162,6 @@ fn yardstick(c: &mut Criterion) {
 fn operating_group(c: &mut Criterion) {
     use shoulderfire::models::carrier::Firing;
     use shoulderfire::models::carrier::{Carrier, FireMode};
-    use shoulderfire::models::planar::N_PLANAR;
-    use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut};
     use shoulderfire::solve::simulate::solve_scalar;
     let n = 1_000usize;
     let params = random_params(n);
@@ -191,28 +189,17 @@ fn operating_group(c: &mut Criterion) {
     let automatic = Burst { rounds: 10, ..Burst::default() };
     let (carrier, firing) = (Carrier::default(), Firing { mode: FireMode::Automatic, pulls: vec![], early_end: true });
     let loads = shoulderfire::models::path_loads::PathLoads::default();
-    let cycle_cfg = SolveConfig { t_end: 2.0, ..SolveConfig::default() };
-    let mut angles = vec![0.0; automatic.rounds * 2];
-    group.bench_function("automatic_cycle", |b| {
-        b.iter(|| {
-            let mut sum = 0.0;
-            for m in &models {
-                let input = CycleInput {
-                    model: m,
-                    carrier: &carrier,
-                    port: None,
-                    loads: &loads,
-                    pad: None,
-                    burst: &automatic,
-                    firing: &firing,
-                    cfg: &cycle_cfg,
-                };
-                let out = CycleOut { shot_angles: &mut angles, t_eval: &[], samples: None };
-                sum += solve_cycle::<Planar, N_PLANAR, 6>(&input, out).0.theta_end;
-            }
-            black_box(sum)
-        })
-    });
+    let cfg = SolveConfig { t_end: 2.0, ..SolveConfig::default() };
+    let rows = rows::CyclingRows {
+        params: &params,
+        carrier: &carrier,
+        port: None,
+        loads: &loads,
+        burst: &automatic,
+        firing: &firing,
+        cfg,
+    };
+    group.bench_function("automatic_cycle", |b| b.iter(|| black_box(rows.solve_scalar(&models))));
     group.finish();
     port_drive(c, &models, &params);
 }
@@ -225,14 +212,11 @@ fn operating_group(c: &mut Criterion) {
 /// `LOWERS["carbine"]`, `TYPICAL_LOADS`).
 fn port_drive(c: &mut Criterion, models: &[Planar], params: &[f64]) {
     use shoulderfire::models::carrier::{Carrier, FireMode, Firing};
-    use shoulderfire::models::planar::N_PLANAR;
-    use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut};
     let (models, params) = (&models[..200], &params[..200 * N_PARAMS]);
     let (port, burst) = rows::rifle_gas_port(10);
     let (carrier, loads) = rows::carbine_path();
     let firing = Firing { mode: FireMode::Automatic, pulls: vec![], early_end: true };
     let cfg = SolveConfig { t_end: 2.0, ..SolveConfig::default() };
-    let mut angles = vec![0.0; burst.rounds * 2];
     let mut group = c.benchmark_group("port_drive");
     group.sample_size(10);
     group.throughput(Throughput::Elements(models.len() as u64));
@@ -243,36 +227,23 @@ fn port_drive(c: &mut Criterion, models: &[Planar], params: &[f64]) {
         ("impulse_at_port_rate", None, &at_port_rate),
         ("port_same_path", Some(&port), &carrier),
     ];
+    let rows_of = |drive, carrier| rows::CyclingRows {
+        params,
+        carrier,
+        port: drive,
+        loads: &loads,
+        burst: &burst,
+        firing: &firing,
+        cfg,
+    };
     for (name, drive, carrier) in cases {
-        group.bench_function(name, |bench| {
-            bench.iter(|| {
-                let mut sum = 0.0;
-                for m in models {
-                    let input = CycleInput {
-                        model: m,
-                        carrier,
-                        port: drive,
-                        loads: &loads,
-                        pad: None,
-                        burst: &burst,
-                        firing: &firing,
-                        cfg: &cfg,
-                    };
-                    let out = CycleOut { shot_angles: &mut angles, t_eval: &[], samples: None };
-                    sum += match drive {
-                        Some(_) => solve_cycle::<Planar, N_PLANAR, 7>(&input, out).0.theta_end,
-                        None => solve_cycle::<Planar, N_PLANAR, 6>(&input, out).0.theta_end,
-                    };
-                }
-                black_box(sum)
-            })
-        });
+        let rows = rows_of(drive, carrier);
+        group.bench_function(name, |bench| bench.iter(|| black_box(rows.solve_scalar(models))));
     }
     // The same rows as one batch on the lane walk, the production path (one thread).
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     for (name, drive, carrier) in cases {
-        let rows =
-            rows::CyclingRows { params, carrier, port: drive, loads: &loads, burst: &burst, firing: &firing, cfg };
+        let rows = rows_of(drive, carrier);
         group.bench_function(format!("{name}_lane_walk"), |bench| bench.iter(|| black_box(rows.solve(&pool))));
     }
     group.finish();

@@ -15,7 +15,6 @@ use shoulderfire::models::params::N_PARAMS;
 use shoulderfire::models::path_loads::PathLoads;
 use shoulderfire::models::planar::N_PLANAR;
 use shoulderfire::solve::batch::{run_batch_with_threads, BatchInput, BatchOutput};
-use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut};
 use shoulderfire::{Burst, Gravity, Params, Planar, SolveConfig, Summary};
 
 #[path = "common/rows.rs"]
@@ -31,6 +30,19 @@ struct Workload {
 }
 
 impl Workload {
+    /// `params`' rows under this workload's drive and path.
+    fn rows<'a>(&'a self, params: &'a [f64], firing: &'a Firing, cfg: SolveConfig) -> rows::CyclingRows<'a> {
+        rows::CyclingRows {
+            params,
+            carrier: &self.carrier,
+            port: self.port.as_ref(),
+            loads: &self.loads,
+            burst: &self.burst,
+            firing,
+            cfg,
+        }
+    }
+
     fn from_args() -> Self {
         let has = |word: &str| std::env::args().any(|a| a == word);
         let (port, burst) = rows::rifle_gas_port(10);
@@ -70,42 +82,18 @@ fn main() {
         lane_walk(&params, &work, &firing, cfg);
         return;
     }
-    let (mut angles, mut sum, mut nfev) = (vec![0.0; 20], 0.0, 0);
-    for row in params.chunks(N_PARAMS) {
-        let model = Planar::new(&Params::from_slice(row).expect("a valid row"), Gravity::Compensated).expect("valid");
-        let input = CycleInput {
-            model: &model,
-            carrier: &work.carrier,
-            port: work.port.as_ref(),
-            loads: &work.loads,
-            pad: None,
-            burst: &work.burst,
-            firing: &firing,
-            cfg: &cfg,
-        };
-        let out = CycleOut { shot_angles: &mut angles, t_eval: &[], samples: None };
-        let summary = match work.port {
-            Some(_) => solve_cycle::<Planar, N_PLANAR, 7>(&input, out).0,
-            None => solve_cycle::<Planar, N_PLANAR, 6>(&input, out).0,
-        };
-        sum += summary.theta_end;
-        nfev += summary.stats.nfev;
-    }
+    let models: Vec<Planar> = params
+        .chunks(N_PARAMS)
+        .map(|row| Planar::new(&Params::from_slice(row).expect("a valid row"), Gravity::Compensated).expect("valid"))
+        .collect();
+    let (sum, nfev) = work.rows(&params, &firing, cfg).solve_scalar(&models);
     println!("{}: mean theta_end {}, mean nfev {}", work.name, sum / n as f64, nfev as f64 / n as f64);
 }
 
 /// The same rows as one cycling batch on one thread (the lane walk).
 fn lane_walk(params: &[f64], work: &Workload, firing: &Firing, cfg: SolveConfig) {
     let n = params.len() / N_PARAMS;
-    let rows = rows::CyclingRows {
-        params,
-        carrier: &work.carrier,
-        port: work.port.as_ref(),
-        loads: &work.loads,
-        burst: &work.burst,
-        firing,
-        cfg,
-    };
+    let rows = work.rows(params, firing, cfg);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool");
     let started = std::time::Instant::now();
     let summaries = rows.solve(&pool);

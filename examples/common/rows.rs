@@ -100,7 +100,8 @@ pub fn carbine_path() -> (shoulderfire::models::carrier::Carrier, shoulderfire::
 #[allow(dead_code)] // the engine bench and profile_cycle take it, the other examples do not
 pub const J_C_AT_PORT_RATE: f64 = 2.82;
 
-/// What drives a cycling batch's carrier, on which path: the rows a lane walk solves.
+/// What drives a cycling batch's carrier, on which path: the rows a lane walk (or the scalar
+/// reference) solves.
 #[allow(dead_code)] // the engine bench and profile_cycle take it, the other examples do not
 pub struct CyclingRows<'a> {
     pub params: &'a [f64],
@@ -150,5 +151,36 @@ impl CyclingRows<'_> {
         };
         assert!(done, "nothing stops the walk");
         summaries
+    }
+
+    /// The rows one after another on the scalar reference (`solve_cycle`), planar, each
+    /// with its model in `models` (built from `params`, outside what a bench times): the
+    /// sum of their theta_end (rad) and of their evaluations.
+    pub fn solve_scalar(&self, models: &[shoulderfire::Planar]) -> (f64, u64) {
+        use shoulderfire::models::planar::N_PLANAR;
+        use shoulderfire::solve::cycle::{solve_cycle, CycleInput, CycleOut};
+        use shoulderfire::Planar;
+        let mut angles = vec![0.0; 2 * self.burst.rounds];
+        let (mut theta_end, mut nfev) = (0.0, 0);
+        for model in models {
+            let input = CycleInput {
+                model,
+                carrier: self.carrier,
+                port: self.port,
+                loads: self.loads,
+                pad: None,
+                burst: self.burst,
+                firing: self.firing,
+                cfg: &self.cfg,
+            };
+            let out = CycleOut { shot_angles: &mut angles, t_eval: &[], samples: None };
+            let summary = match self.port {
+                Some(_) => solve_cycle::<Planar, N_PLANAR, 7>(&input, out).0,
+                None => solve_cycle::<Planar, N_PLANAR, 6>(&input, out).0,
+            };
+            theta_end += summary.theta_end;
+            nfev += summary.stats.nfev;
+        }
+        (theta_end, nfev)
     }
 }
