@@ -95,8 +95,8 @@ pub fn carbine_path() -> (shoulderfire::models::carrier::Carrier, shoulderfire::
 /// The typed impulse (N s) that fires Table 1's shooter on [`carbine_path`] at the port
 /// drive's rate (771.3 rpm with it against the 20-inch rifle-gas upper's 771.0): round one's
 /// drive for the same gun, so that both drives solve the same burst over the same time
-/// (found on a 0.01 N s grid with `sf.simulate`; tests/solve/test_port_drive.py holds it;
-/// docs/performance.md, "The port drive").
+/// (found on a 0.01 N s grid with `sf.simulate`; tests/solve/test_port_drive.py holds it,
+/// and benches/port_drive_cost.py reads it from here; docs/performance.md, "The port drive").
 #[allow(dead_code)] // the engine bench and profile_cycle take it, the other examples do not
 pub const J_C_AT_PORT_RATE: f64 = 2.82;
 

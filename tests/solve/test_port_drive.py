@@ -254,9 +254,9 @@ def test_a_sealed_chamber_is_taken_and_its_pressure_only_grows_before_the_vent()
 
 
 def test_the_benches_rate_matched_impulse_fires_at_the_port_drives_rate():
-    # The engine bench and profile_cycle price the port drive against the impulse that fires
-    # the same gun at the same rate (examples/common/rows.rs, J_C_AT_PORT_RATE): it must, or
-    # the two bursts solve different lengths of time.
+    # The engine bench, profile_cycle and benches/port_drive_cost.py price the port drive
+    # against the impulse that fires the same gun at the same rate (examples/common/rows.rs,
+    # J_C_AT_PORT_RATE): it must, or the two bursts solve different lengths of time.
     import dataclasses
     import pathlib
     import re
