@@ -393,9 +393,11 @@ def test_non_finite_values_in_an_answer_are_null():
 
 
 def test_work_is_sized_before_it_starts():
-    assert S.Work.max_steps(S.MAX_POPULATION, S.MAX_ROUNDS, "population_n") * S.MAX_POPULATION <= W.STEP_BUDGET
+    fixed = S.build({"rounds": S.MAX_ROUNDS}).burst
+    assert S.Work.max_steps(S.MAX_POPULATION, fixed, "population_n") * S.MAX_POPULATION <= W.STEP_BUDGET
+    one = S.build({"rounds": 1}).burst
     with pytest.raises(S.StateError) as info:
-        S.Work.max_steps(W.STEP_BUDGET // W.STEPS_PER_ROUND + 1, 1, "population_n")
+        S.Work.max_steps(W.STEP_BUDGET // W.STEPS_PER_ROUND["fixed"] + 1, one, "population_n")
     assert info.value.field == "population_n"
 
 
@@ -565,14 +567,41 @@ def test_the_gas_preset_is_the_apis():
     assert "at 100 m" in view["headline"]["hit_context"] and "dispersion 1 mrad" in view["headline"]["hit_context"]
 
 
+TIMINGS = {"automatic": {"mode": "automatic"}, "semi": {"mode": "semi"},
+           "port": {"mode": "automatic", "lower": "carbine", "upper": "16-carbine"}, "fixed": {}}
+
+
 def test_the_work_budget_prices_cycling_rows_at_their_cost():
-    """A cycling round costs CYCLING_COST fixed-rate ones (measured in docs/explore.md): the
+    """A cycling step costs STEP_COST fixed-rate ones (measured in docs/explore.md): the
     5,000 x 60 cycling population is refused up front, while the same fixed-rate one fits,
     and a cycling request's rows get a step limit that shares the budget at that price."""
-    with pytest.raises(S.StateError, match="timed by the operating group") as e:
-        S.Work.max_steps(S.MAX_POPULATION, S.MAX_ROUNDS, "population_n", cycling=True)
-    assert e.value.field == "population_n"
-    S.Work.max_steps(S.MAX_POPULATION, S.MAX_ROUNDS, "population_n")
-    rows = W.STEP_BUDGET // (S.MAX_ROUNDS * W.STEPS_PER_ROUND * W.CYCLING_COST)
-    limit = S.Work.max_steps(rows, S.MAX_ROUNDS, "population_n", cycling=True)
-    assert limit * rows * W.CYCLING_COST <= W.STEP_BUDGET
+    assert sorted(W.STEPS_PER_ROUND) == sorted(W.STEP_COST) == sorted(TIMINGS)
+    for timing, state in TIMINGS.items():
+        burst = S.build({**state, "rounds": S.MAX_ROUNDS}).burst
+        assert W.shot_timing(burst) == timing
+        if timing == "fixed":
+            S.Work.max_steps(S.MAX_POPULATION, burst, "population_n")
+            continue
+        with pytest.raises(S.StateError, match="timed by the operating group") as e:
+            S.Work.max_steps(S.MAX_POPULATION, burst, "population_n")
+        assert e.value.field == "population_n"
+        rows = W.STEP_BUDGET // (S.MAX_ROUNDS * W.STEPS_PER_ROUND[timing] * W.STEP_COST[timing])
+        limit = S.Work.max_steps(rows, burst, "population_n")
+        assert limit * rows * W.STEP_COST[timing] <= W.STEP_BUDGET
+        assert limit >= S.MAX_ROUNDS * W.STEPS_PER_ROUND[timing]
+
+
+@pytest.mark.parametrize("timing", sorted(TIMINGS))
+@pytest.mark.parametrize("model", ["planar", "spatial"])
+def test_the_largest_request_the_budget_admits_solves_every_row(timing, model, monkeypatch):
+    """At the admission boundary (the most shooters whose rounds fit), every row of a
+    population gets the steps per round its timing is priced at: none stops at its limit.
+    (1,000 automatic shooters of 40 rounds were admitted and none solved: each row's limit
+    divided the budget by a cycling round's cost, 40 steps a round where it takes 56.)"""
+    monkeypatch.setattr(W, "STEP_BUDGET", 2_000_000)  # the rule is scale-free: a small budget keeps this quick
+    state = {**TIMINGS[timing], "model": model, "rounds": S.MAX_ROUNDS}
+    n = W.STEP_BUDGET // (S.MAX_ROUNDS * W.STEPS_PER_ROUND[timing] * W.STEP_COST[timing])
+    out = S.population_view(state, n, 0.1)
+    assert (out["solved"], out["note"]) == (n, "")
+    with pytest.raises(S.StateError, match="fewer rounds or shooters"):
+        S.population_view(state, n + 1, 0.1)

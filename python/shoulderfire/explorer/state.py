@@ -446,7 +446,7 @@ def burst_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Dict[st
     from ..solve.simulation import default_t_end, simulate
 
     b = build(state)
-    max_steps = Work.max_steps(1, b.burst.rounds, "rounds", b.burst.cycles)
+    max_steps = Work.max_steps(1, b.burst, "rounds")
     span = cycle_t_end(b.burst) if b.burst.cycles else default_t_end(b.burst)
     t = np.linspace(0.0, span, CURVE_POINTS)
     res = simulate(b.params, b.burst, method=b.method, t_eval=t, max_steps=max_steps)
@@ -498,7 +498,7 @@ def population_view(state: Mapping[str, Any], n: int, rel_sd: float, seed: int =
     n = REQUESTS["population"][0].check(n)
     rel_sd = REQUESTS["population"][1].check(rel_sd)
     b = build(state)
-    max_steps = Work.max_steps(n, b.burst.rounds, "population_n", b.burst.cycles)
+    max_steps = Work.max_steps(n, b.burst, "population_n")
     rng = np.random.default_rng(seed)
     sigma = math.sqrt(math.log1p(rel_sd ** 2))
     draws = {k: getattr(b.params, k) * rng.lognormal(-0.5 * sigma ** 2, sigma, n) for k in ("K1", "K2", "C1", "C2")}
@@ -533,7 +533,7 @@ def tornado_view(state: Mapping[str, Any], output: str, points: int = 5,
         raise StateError(f"{output} is what the operating group does: choose the fire mode automatic or semi in "
                          "`mode` (the mode fixed has no cycle)", field="tornado_output")
     names = ("K1", "K2", "C1", "C2")
-    max_steps = Work.max_steps(len(names) * points, b.burst.rounds, "rounds", b.burst.cycles)
+    max_steps = Work.max_steps(len(names) * points, b.burst, "rounds")
     o = OUTPUTS[output]
     rows: List[Dict[str, Any]] = []
     base = math.nan
@@ -565,7 +565,7 @@ def range_card_view(state: Mapping[str, Any], work: Optional[Work] = None) -> Di
     from ..inputs.flight import ErrorBudget
 
     b = build(state)
-    max_steps = Work.max_steps(1, b.burst.rounds, "rounds", b.burst.cycles)
+    max_steps = Work.max_steps(1, b.burst, "rounds")
     card = range_card(b.params, b.burst, ranges="25:600:25", target=b.target,
                       budget=ErrorBudget(aim_sd_mrad=b.aim_sd_mrad), method=b.method, max_steps=max_steps)
     c = card.columns

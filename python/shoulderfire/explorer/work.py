@@ -6,24 +6,32 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..util.errors import InputError
 
-#: The most integrator steps one request may take: about 1-3 s of this engine on one core.
-#: A request is sized before it starts (rows x rounds x STEPS_PER_ROUND must fit) and every
-#: row's step limit is its share of the budget, so even a stiff shooter whose every row
-#: runs to its limit stops within the budget.
+if TYPE_CHECKING:  # pragma: no cover
+    from ..inputs.burst import Burst
+
+#: The most integrator steps one request may take, in fixed-rate steps: about 1.4 s of
+#: this engine on two threads (36 ns a step, an AMD EPYC with AVX-512). A request is sized
+#: before it starts (its rows' rounds x :data:`STEPS_PER_ROUND` x :data:`STEP_COST` must fit)
+#: and every row's step limit is its share of the budget at its step's cost, so even a
+#: stiff shooter whose every row runs to its limit stops within the budget, and a row that
+#: takes the steps per round its request was priced at is never stopped.
 STEP_BUDGET = 40_000_000
-#: A burst's steps per round at the default tolerance (the default shooter takes about 35).
-STEPS_PER_ROUND = 40
-#: What a round of a burst whose operating group times the shots costs, in fixed-rate
-#: rounds: its events, about 2.6x the evaluations, each dearer. Measured 21-22x on the
-#: lane walk (27-28x before it; 2,000 rows of 10 and 30 rounds, two threads;
-#: docs/explore.md): 25 leaves a margin.
-CYCLING_COST = 25
+#: A burst's steps per round at the default tolerance, by what times its shots: the most
+#: that 200 shooters (K1, K2, C1, C2 lognormal, relative sd 0.1) took over the explorer's
+#: presets, rounded up. Measured: fixed rate 37; the operating group's impulse drive in
+#: automatic 67 (the default shooter 56), semi 86, the port drive 92 (every lower and upper).
+STEPS_PER_ROUND = {"fixed": 40, "automatic": 70, "semi": 90, "port": 95}
+#: What one step costs, in fixed-rate steps: a row whose operating group times the shots
+#: integrates the carrier with the weapon and locates its events. Measured 10.0 (automatic),
+#: 11.8 (semi) and 11.3 (port drive) on the lane walk, planar and spatial alike (2,000
+#: shooters of 10 rounds, two threads; docs/explore.md): 13 leaves a margin.
+STEP_COST = {"fixed": 1, "automatic": 13, "semi": 13, "port": 13}
 #: Rows of a population solved between two checks for cancellation.
 CANCEL_CHUNK = 500
 
@@ -51,21 +59,35 @@ class Work:
             raise Cancelled()
 
     @staticmethod
-    def max_steps(rows: int, rounds: int, field: str, cycling: bool = False) -> int:
-        """Each row's step limit for a request of ``rows`` bursts of ``rounds``: refused
-        up front where the request cannot fit the budget at a normal burst's cost (a
-        cycling burst's round priced at :data:`CYCLING_COST` fixed-rate rounds)."""
-        cost = CYCLING_COST if cycling else 1
-        need = rows * rounds * STEPS_PER_ROUND * cost
+    def max_steps(rows: int, burst: "Burst", field: str) -> int:
+        """Each row's step limit for a request of ``rows`` bursts like ``burst``: refused up
+        front where the request cannot fit the budget at its timing's steps per round and
+        step cost (:data:`STEPS_PER_ROUND`, :data:`STEP_COST`)."""
+        timing = shot_timing(burst)
+        cost = STEP_COST[timing]
+        need = rows * burst.rounds * STEPS_PER_ROUND[timing] * cost
         if need > STEP_BUDGET:
-            what = " timed by the operating group, each round the work of " \
-                   f"{CYCLING_COST} fixed-rate ones" if cycling else ""
+            what = f" timed by the operating group ({_TIMED_BY[timing]}), each step the work of {cost} " \
+                   "fixed-rate ones" if timing != "fixed" else ""
             raise StateError(f"this request would take the work of about {need:,} integrator steps ({rows:,} bursts "
-                             f"of {rounds} rounds{what}); the explorer takes at most {STEP_BUDGET:,} in one request: "
-                             "fewer rounds or shooters (the command line has no such limit)", field=field)
+                             f"of {burst.rounds} rounds{what}); the explorer takes at most {STEP_BUDGET:,} in one "
+                             "request: fewer rounds or shooters (the command line has no such limit)", field=field)
         from ..solve.simulation import DEFAULT_MAX_STEPS
 
         return int(min(DEFAULT_MAX_STEPS, STEP_BUDGET // (rows * cost)))
+
+
+_TIMED_BY = {"automatic": "automatic, the impulse drive", "semi": "semi, the impulse drive", "port": "the port drive"}
+
+
+def shot_timing(burst: "Burst") -> str:
+    """What times a burst's shots, as :data:`STEPS_PER_ROUND` prices it: ``"fixed"`` (the
+    cyclic rate), or the operating group's ``"port"`` drive, else its mode (``"automatic"``,
+    ``"semi"``) with the impulse drive."""
+    group = burst.group
+    if group is None or not group.cycles:
+        return "fixed"
+    return "port" if group.drive == "port" else group.mode
 
 
 def over_budget(status: Any, max_steps: int) -> str:
