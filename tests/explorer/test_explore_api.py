@@ -597,7 +597,7 @@ def test_the_largest_request_the_budget_admits_solves_every_row(timing, model, m
     """At the admission boundary (the most shooters whose rounds fit), every row of a
     population gets the steps per round its timing is priced at: none stops at its limit.
     (1,000 automatic shooters of 40 rounds were admitted and none solved: each row's limit
-    divided the budget by a cycling round's cost, 40 steps a round where it takes 56.)"""
+    divided the budget by a cycling round's cost, 40 steps a round where it takes 55.)"""
     monkeypatch.setattr(W, "STEP_BUDGET", 2_000_000)  # the rule is scale-free: a small budget keeps this quick
     state = {**TIMINGS[timing], "model": model, "rounds": S.MAX_ROUNDS}
     n = W.STEP_BUDGET // (S.MAX_ROUNDS * W.STEPS_PER_ROUND[timing] * W.STEP_COST[timing])

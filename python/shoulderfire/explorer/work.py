@@ -15,8 +15,8 @@ from ..util.errors import InputError
 if TYPE_CHECKING:  # pragma: no cover
     from ..inputs.burst import Burst
 
-#: The most integrator steps one request may take, in fixed-rate steps: about 1.4 s of
-#: this engine on two threads (36 ns a step, an AMD EPYC with AVX-512). A request is sized
+#: The most integrator steps one request may take, in fixed-rate steps: 1.4-2.2 s of this
+#: engine on two threads (36-54 ns a step on a shared AMD EPYC with AVX-512). A request is sized
 #: before it starts (its rows' rounds x :data:`STEPS_PER_ROUND` x :data:`STEP_COST` must fit)
 #: and every row's step limit is its share of the budget at its step's cost, so even a
 #: stiff shooter whose every row runs to its limit stops within the budget, and a row that
@@ -24,13 +24,14 @@ if TYPE_CHECKING:  # pragma: no cover
 STEP_BUDGET = 40_000_000
 #: A burst's steps per round at the default tolerance, by what times its shots: the most
 #: that 200 shooters (K1, K2, C1, C2 lognormal, relative sd 0.1) took over the explorer's
-#: presets, rounded up. Measured: fixed rate 37; the operating group's impulse drive in
-#: automatic 67 (the default shooter 56), semi 86, the port drive 92 (every lower and upper).
+#: presets, rounded up (benches/explorer_budget.py). Measured: fixed rate 38; the operating
+#: group's impulse drive in automatic 64 (the median 55), semi 86, the port drive 92 (every
+#: lower and upper).
 STEPS_PER_ROUND = {"fixed": 40, "automatic": 70, "semi": 90, "port": 95}
 #: What one step costs, in fixed-rate steps: a row whose operating group times the shots
-#: integrates the carrier with the weapon and locates its events. Measured 10.0 (automatic),
-#: 11.8 (semi) and 11.3 (port drive) on the lane walk, planar and spatial alike (2,000
-#: shooters of 10 rounds, two threads; docs/explore.md): 13 leaves a margin.
+#: integrates the carrier with the weapon and locates its events. Measured 9.8-12.0 on the
+#: lane walk (benches/explorer_budget.py, two runs: automatic 10.6-11.6, semi 9.8-10.4, the
+#: port drive 10.7-12.0; 2,000 shooters of 10 rounds, two threads; docs/explore.md): 13.
 STEP_COST = {"fixed": 1, "automatic": 13, "semi": 13, "port": 13}
 #: Rows of a population solved between two checks for cancellation.
 CANCEL_CHUNK = 500
