@@ -16,7 +16,6 @@ Prints, per timing:
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import time
 
@@ -52,9 +51,7 @@ def batch(state: dict, n: int, rounds: int):
     """n shooters about the state's, K1, K2, C1, C2 lognormal with relative sd 0.1 (the
     explorer's default cloud), solved as the explorer solves them."""
     b = S.build({**state, "rounds": rounds})
-    rng = np.random.default_rng(1)
-    sigma = math.sqrt(math.log1p(0.1 ** 2))
-    rows = {k: getattr(b.params, k) * rng.lognormal(-0.5 * sigma ** 2, sigma, n) for k in ("K1", "K2", "C1", "C2")}
+    rows = S.population_rows(b, n, 0.1)
     t0 = time.perf_counter()
     res = simulate_batch(rows, b.burst, base=b.params, method=b.method, check_plausible=False)
     return res, time.perf_counter() - t0

@@ -487,6 +487,14 @@ def _outline(target: Any) -> Dict[str, Any]:
     return {"rects": target.rectangles().tolist()}
 
 
+def population_rows(b: Built, n: int, rel_sd: float, seed: int = 1) -> Dict[str, np.ndarray]:
+    """A population cloud's shooters: K1, K2, C1, C2 lognormal of relative sd ``rel_sd``
+    (mean the state's), ``n`` of each, from ``seed``."""
+    rng = np.random.default_rng(seed)
+    sigma = math.sqrt(math.log1p(rel_sd ** 2))
+    return {k: getattr(b.params, k) * rng.lognormal(-0.5 * sigma ** 2, sigma, n) for k in ("K1", "K2", "C1", "C2")}
+
+
 def population_view(state: Mapping[str, Any], n: int, rel_sd: float, seed: int = 1,
                     work: Optional[Work] = None) -> Dict[str, Any]:
     """A population cloud: ``n`` shooters with K1, K2, C1, C2 lognormal of relative sd
@@ -499,9 +507,7 @@ def population_view(state: Mapping[str, Any], n: int, rel_sd: float, seed: int =
     rel_sd = REQUESTS["population"][1].check(rel_sd)
     b = build(state)
     max_steps = Work.max_steps(n, b.burst, "population_n")
-    rng = np.random.default_rng(seed)
-    sigma = math.sqrt(math.log1p(rel_sd ** 2))
-    draws = {k: getattr(b.params, k) * rng.lognormal(-0.5 * sigma ** 2, sigma, n) for k in ("K1", "K2", "C1", "C2")}
+    draws = population_rows(b, n, rel_sd, seed)
     pts, status = [], []
     for lo in range(0, n, CANCEL_CHUNK):
         work.check()
