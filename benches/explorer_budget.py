@@ -66,7 +66,8 @@ def main() -> None:
     for timing, states in presets().items():
         per = np.concatenate([batch(st, 200, 20)[0].nsteps / 20 for st in states])
         p50, p99, top = np.percentile(per, [50, 99, 100])
-        print(f"  {timing:9s} {p50:5.1f} {p99:5.1f} {top:5.1f}   {W.STEPS_PER_ROUND[timing]} ({len(states)} presets)")
+        price = W.PRICES[timing].steps_per_round
+        print(f"  {timing:9s} {p50:5.1f} {p99:5.1f} {top:5.1f}   {price} ({len(states)} presets)")
     print(f"a step's cost in fixed-rate steps ({args.shooters:,} shooters, 10 rounds; medians of {args.repeats}); "
           "the price")
     per_step = {t: [] for t in TIMINGS}
@@ -80,11 +81,11 @@ def main() -> None:
     fixed = statistics.median(per_step["fixed"])
     for timing in TIMINGS:
         cost = statistics.median(per_step[timing])
-        print(f"  {timing:9s} {cost / fixed:5.1f} ({cost * 1e9:.1f} ns a step)   {W.STEP_COST[timing]}")
+        print(f"  {timing:9s} {cost / fixed:5.1f} ({cost * 1e9:.1f} ns a step)   {W.PRICES[timing].step_cost}")
     print(f"the largest population of 40 rounds the budget admits ({W.STEP_BUDGET:,} fixed-rate steps), "
           f"solved as the server does (medians of {args.repeats})")
     for timing, st in TIMINGS.items():
-        n = min(S.MAX_POPULATION, W.STEP_BUDGET // (40 * W.STEPS_PER_ROUND[timing] * W.STEP_COST[timing]))
+        n = min(S.MAX_POPULATION, W.STEP_BUDGET // (40 * W.PRICES[timing].steps_per_round * W.PRICES[timing].step_cost))
         times = []
         for _ in range(args.repeats):
             t0 = time.perf_counter()

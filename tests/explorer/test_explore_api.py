@@ -397,7 +397,7 @@ def test_work_is_sized_before_it_starts():
     assert S.Work.max_steps(S.MAX_POPULATION, fixed, "population_n") * S.MAX_POPULATION <= W.STEP_BUDGET
     one = S.build({"rounds": 1}).burst
     with pytest.raises(S.StateError) as info:
-        S.Work.max_steps(W.STEP_BUDGET // W.STEPS_PER_ROUND["fixed"] + 1, one, "population_n")
+        S.Work.max_steps(W.STEP_BUDGET // W.PRICES["fixed"].steps_per_round + 1, one, "population_n")
     assert info.value.field == "population_n"
 
 
@@ -572,10 +572,10 @@ TIMINGS = {"automatic": {"mode": "automatic"}, "semi": {"mode": "semi"},
 
 
 def test_the_work_budget_prices_cycling_rows_at_their_cost():
-    """A cycling step costs STEP_COST fixed-rate ones (measured in docs/explore.md): the
+    """A cycling step costs its price's step_cost fixed-rate ones (measured in docs/explore.md): the
     5,000 x 60 cycling population is refused up front, while the same fixed-rate one fits,
     and a cycling request's rows get a step limit that shares the budget at that price."""
-    assert sorted(W.STEPS_PER_ROUND) == sorted(W.STEP_COST) == sorted(TIMINGS)
+    assert sorted(W.PRICES) == sorted(TIMINGS)
     for timing, state in TIMINGS.items():
         burst = S.build({**state, "rounds": S.MAX_ROUNDS}).burst
         assert W.shot_timing(burst) == timing
@@ -585,10 +585,10 @@ def test_the_work_budget_prices_cycling_rows_at_their_cost():
         with pytest.raises(S.StateError, match="timed by the operating group") as e:
             S.Work.max_steps(S.MAX_POPULATION, burst, "population_n")
         assert e.value.field == "population_n"
-        rows = W.STEP_BUDGET // (S.MAX_ROUNDS * W.STEPS_PER_ROUND[timing] * W.STEP_COST[timing])
+        rows = W.STEP_BUDGET // (S.MAX_ROUNDS * W.PRICES[timing].steps_per_round * W.PRICES[timing].step_cost)
         limit = S.Work.max_steps(rows, burst, "population_n")
-        assert limit * rows * W.STEP_COST[timing] <= W.STEP_BUDGET
-        assert limit >= S.MAX_ROUNDS * W.STEPS_PER_ROUND[timing]
+        assert limit * rows * W.PRICES[timing].step_cost <= W.STEP_BUDGET
+        assert limit >= S.MAX_ROUNDS * W.PRICES[timing].steps_per_round
 
 
 @pytest.mark.parametrize("timing", sorted(TIMINGS))
@@ -600,7 +600,7 @@ def test_the_largest_request_the_budget_admits_solves_every_row(timing, model, m
     divided the budget by a cycling round's cost, 40 steps a round where it takes 55.)"""
     monkeypatch.setattr(W, "STEP_BUDGET", 2_000_000)  # the rule is scale-free: a small budget keeps this quick
     state = {**TIMINGS[timing], "model": model, "rounds": S.MAX_ROUNDS}
-    n = W.STEP_BUDGET // (S.MAX_ROUNDS * W.STEPS_PER_ROUND[timing] * W.STEP_COST[timing])
+    n = W.STEP_BUDGET // (S.MAX_ROUNDS * W.PRICES[timing].steps_per_round * W.PRICES[timing].step_cost)
     out = S.population_view(state, n, 0.1)
     assert (out["solved"], out["note"]) == (n, "")
     with pytest.raises(S.StateError, match="fewer rounds or shooters"):
