@@ -1,5 +1,4 @@
 """Forks and interrupts: a forked child solves, Ctrl-C is seen promptly (issue 9)."""
-import time
 
 import numpy as np
 import pytest
@@ -32,10 +31,9 @@ def test_a_child_forked_after_a_batch_can_solve():
 ])
 @pytest.mark.filterwarnings("ignore::shoulderfire.ParameterWarning")  # implausible on purpose
 def test_ctrl_c_is_seen_within_a_fraction_of_a_second(call):
-    t0 = time.perf_counter()
-    with ctrl_c_after(0.3), pytest.raises(KeyboardInterrupt):
+    with ctrl_c_after(0.3) as ctrl_c, pytest.raises(KeyboardInterrupt):
         call()
-    assert time.perf_counter() - t0 < 1.5
+    assert ctrl_c.held_back() < 1.0 and ctrl_c.seconds_since() < 1.0
 
 
 def test_tabulated_force_matches_linear_interpolation_at_scale():

@@ -4,7 +4,6 @@ import contextlib
 import math
 import os
 import signal
-import time
 
 import numpy as np
 import pytest
@@ -202,19 +201,19 @@ def _timeout(seconds):
 
 def test_ctrl_c_stops_a_long_batch_within_a_second():
     rng = np.random.default_rng(0)
-    cols = {"K1": 2000 * rng.uniform(0.5, 1.5, 3_000_000)}  # ~15 s of work
-    t0 = time.perf_counter()
-    with ctrl_c_after(0.5), pytest.raises(KeyboardInterrupt):
-        sf.simulate_batch(cols)
-    # Well before the batch's ~15 s; the bound has room for a loaded 2-core host (1.8 s seen).
-    assert time.perf_counter() - t0 < 3.0
+    cols = {"K1": 2000 * rng.uniform(0.5, 1.5, 60_000)}  # 100-round bursts: ~15 s of work
+    with ctrl_c_after(0.5) as ctrl_c, pytest.raises(KeyboardInterrupt):
+        sf.simulate_batch(cols, sf.Burst(rounds=100))
+    # A core that kept the GIL would hold the signal back to the batch's end, ~15 s; one
+    # that ignored it would raise as late, counted from the signal. Room for a loaded
+    # 2-core host (the core polls every 20 ms).
+    assert ctrl_c.held_back() < 1.0 and ctrl_c.seconds_since() < 1.0
 
 
 def test_ctrl_c_stops_a_monte_carlo_within_a_second():
-    t0 = time.perf_counter()
-    with ctrl_c_after(0.5), pytest.raises(KeyboardInterrupt):
+    with ctrl_c_after(0.5) as ctrl_c, pytest.raises(KeyboardInterrupt):
         montecarlo.run(dists={"K1": "normal:rel_sd=0.1"}, n=5_000_000, seed=1, progress=False)
-    assert time.perf_counter() - t0 < 3.0
+    assert ctrl_c.held_back() < 1.0 and ctrl_c.seconds_since() < 1.0
 
 
 @pytest.mark.parametrize("in_parallel", [False, True])

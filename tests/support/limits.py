@@ -8,6 +8,7 @@ import subprocess
 import sys
 import textwrap
 import threading
+import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ENV = {**os.environ, "PYTHONUNBUFFERED": "1"}
@@ -42,16 +43,44 @@ def assert_one_line_error(proc, code=2):
     return lines[0]
 
 
+class _Signal:
+    """When the helper's SIGINT was due and when it was sent (time.perf_counter(), s)."""
+
+    def __init__(self, seconds):
+        self.due = time.perf_counter() + seconds
+        self.sent = None
+
+    def held_back(self):
+        """Seconds the signal waited past its time for the GIL: a solve that kept the GIL
+        would hold it back to its end (and then see it at once)."""
+        assert self.sent is not None, "the SIGINT was never sent"
+        return self.sent - self.due
+
+    def seconds_since(self):
+        """Seconds from the signal to now: how late the code under test saw it."""
+        assert self.sent is not None, "the SIGINT was never sent"
+        return time.perf_counter() - self.sent
+
+
 @contextlib.contextmanager
 def ctrl_c_after(seconds):
-    """SIGINT to this process after `seconds` (s), as a user's Ctrl-C, while the block runs.
+    """SIGINT to this process after `seconds` (s), as a user's Ctrl-C, while the block runs;
+    yields a record of when it was sent. The timer thread needs the GIL to send it: a test
+    checks both that the signal was not held back (the code under test let go of the GIL)
+    and, counted from the signal, how late it was seen.
     Python's own handler is installed for it: a test runner's worker (pytest-xdist) ignores
     SIGINT, and an ignored signal would never reach the code under test."""
+    record = _Signal(seconds)
+
+    def send():
+        record.sent = time.perf_counter()
+        os.kill(os.getpid(), signal.SIGINT)
+
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
+    timer = threading.Timer(seconds, send)
     timer.start()
     try:
-        yield
+        yield record
     finally:
         timer.join()
         signal.signal(signal.SIGINT, previous)
