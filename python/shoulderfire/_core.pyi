@@ -13,7 +13,8 @@ __all__ = [
     "simulate_one", "param_names", "rhs", "hit_distribution", "shot_probabilities", "status_codes", "t_end_after",
     "shoulder_force",
     "validate_params", "FIRE_MODES", "OUTCOMES", "CARRIER_NAMES", "CARRIER_DEFAULTS", "simulate_cycle", "carrier_rhs",
-    "PORT_NAMES", "N_PORT", "LOAD_NAMES", "PAD_NAMES", "le_duc_constants", "bore_ballistics",
+    "PORT_NAMES", "N_PORT", "LOAD_NAMES", "PAD_NAMES", "le_duc_constants", "bore_ballistics", "FLIGHT_TERMS",
+    "flight_impacts",
 ]
 
 PARAM_NAMES: List[str]
@@ -24,6 +25,8 @@ GRAVITY_MODES: List[str]
 METHODS: List[str]
 SHAPES: List[str]
 MODELS: List[str]
+#: The flight table's terms that `flight_impacts` reads, in its order.
+FLIGHT_TERMS: List[str]
 SOLVER_DEFAULTS: Dict[str, Any]
 PARAM_DEFAULTS: Dict[str, float]
 BURST_DEFAULTS: Dict[str, Any]
@@ -141,6 +144,16 @@ def rhs(
     normal_h: float = 0.0,
     aim_pitch: float = 0.0,
     aim_yaw: float = 0.0,
+) -> npt.NDArray[np.float64]: ...
+def flight_impacts(
+    terms: List[npt.NDArray[np.float64]],
+    v_angles: npt.NDArray[np.float64],
+    h_angles: npt.NDArray[np.float64],
+    dv0: Optional[npt.NDArray[np.float64]] = None,
+    dwind: Optional[npt.NDArray[np.float64]] = None,
+    range_major: bool = False,
+    from_nominal: bool = False,
+    threads: Optional[int] = None,
 ) -> npt.NDArray[np.float64]: ...
 def hit_distribution(
     means: npt.NDArray[np.float64],

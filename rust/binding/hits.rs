@@ -1,9 +1,11 @@
-//! The range card's hot loops: P(k hits) per burst over the shared shift, single
-//! shots' P(hit) on a target of rectangles, and the bursts' group statistics.
+//! The range card's hot loops: the shots' mean impact points through the flight's
+//! small-deviation form, P(k hits) per burst over the shared shift, single shots' P(hit)
+//! on a target of rectangles, and the bursts' group statistics.
 
-use numpy::{PyArray1, PyArray2, PyReadonlyArray2, PyReadonlyArray3};
+use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
 
 use super::*;
+use crate::impact::flight::{impacts, Departures, FlightForm, Layout, TERMS};
 use crate::impact::group::{group_columns as columns_of, GROUP_COLUMNS};
 use crate::impact::hits::HitProblem;
 use crate::impact::shots::shot_probabilities as shots_on_rects;
@@ -94,4 +96,59 @@ pub(super) fn group_columns<'py>(
     let mut out = try_filled("the group statistics (bursts x 4)", len, 0.0)?;
     py.detach(|| pool.install(|| columns_of(p, shape[1], &mut out)))?;
     out.into_pyarray(py).reshape([shape[0], GROUP_COLUMNS])
+}
+
+/// Mean impact points through the flight's small-deviation form: `terms`, the table's
+/// [`TERMS`] in that order, each (tables, ranges); the shots' launch angles `v_angles`,
+/// `h_angles` (shots,) rad and deviations `dv0`, `dwind` (shots,) m/s or None (zero), a
+/// table serving each equal run of consecutive shots. Returns (ranges, shots, 2) when
+/// `range_major`, else (shots, ranges, 2): (h, v) m, from the nominal shot's point when
+/// `from_nominal`; GIL released, in parallel.
+#[pyfunction]
+#[pyo3(signature = (terms, v_angles, h_angles, dv0=None, dwind=None, range_major=false, from_nominal=false, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn flight_impacts<'py>(
+    py: Python<'py>,
+    terms: Vec<PyReadonlyArray2<'py, f64>>,
+    v_angles: PyReadonlyArray1<'py, f64>,
+    h_angles: PyReadonlyArray1<'py, f64>,
+    dv0: Option<PyReadonlyArray1<'py, f64>>,
+    dwind: Option<PyReadonlyArray1<'py, f64>>,
+    range_major: bool,
+    from_nominal: bool,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    if terms.len() != TERMS.len() {
+        return Err(InputError::new_err(format!(
+            "`terms` needs the {} terms {TERMS:?}, got {}",
+            TERMS.len(),
+            terms.len()
+        )));
+    }
+    let shape = terms[0].shape().to_vec();
+    if let Some(t) = terms.iter().position(|t| t.shape() != shape.as_slice()) {
+        return Err(InputError::new_err(format!(
+            "term {:?} has shape {:?}, the first {shape:?}",
+            TERMS[t],
+            terms[t].shape()
+        )));
+    }
+    let slices = terms.iter().zip(TERMS).map(|(t, name)| contiguous(name, t)).collect::<PyResult<Vec<_>>>()?;
+    let form = FlightForm { terms: std::array::from_fn(|t| slices[t]), tables: shape[0], ranges: shape[1] };
+    let shots = Departures {
+        v_angles: contiguous("v_angles", &v_angles)?,
+        h_angles: contiguous("h_angles", &h_angles)?,
+        dv0: dv0.as_ref().map(|a| contiguous("dv0", a)).transpose()?,
+        dwind: dwind.as_ref().map(|a| contiguous("dwind", a)).transpose()?,
+    };
+    let n = shots.v_angles.len();
+    let pool = pool::pool(threads)?;
+    let mut out = try_filled(
+        "the impact points (shots x ranges x 2)",
+        checked_len("the impact points", &[n, form.ranges, 2])?,
+        0.0,
+    )?;
+    py.detach(|| pool.install(|| impacts(&form, &shots, Layout { range_major, from_nominal }, &mut out)))?;
+    let dims = if range_major { [form.ranges, n, 2] } else { [n, form.ranges, 2] };
+    out.into_pyarray(py).reshape(dims)
 }

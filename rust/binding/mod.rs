@@ -66,6 +66,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("METHODS", Method::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>())?;
     m.add("SHAPES", PulseShape::NAMES.to_vec())?;
     m.add("MODELS", ModelName::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>())?;
+    m.add("FLIGHT_TERMS", crate::impact::flight::TERMS.to_vec())?;
     let solve = SolveConfig::default();
     let defaults = PyDict::new(m.py());
     // No t_end: the Python layer's default follows the burst (simulation.default_t_end).
@@ -109,6 +110,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate_params, m)?)?;
     m.add_function(wrap_pyfunction!(param_names, m)?)?;
     m.add_function(wrap_pyfunction!(rhs, m)?)?;
+    m.add_function(wrap_pyfunction!(hits::flight_impacts, m)?)?;
     m.add_function(wrap_pyfunction!(hits::hit_distribution, m)?)?;
     m.add_function(wrap_pyfunction!(hits::shot_probabilities, m)?)?;
     m.add_function(wrap_pyfunction!(hits::group_columns, m)?)?;

@@ -90,3 +90,60 @@ def test_the_cached_table_is_read_only():
             getattr(t, name)[0] = 1.0
     np.testing.assert_array_equal(f.table([100.0, 200.0], 915.0).drop, drop)
     assert f.table([100.0, 200.0], 915.0) is t  # the same cached object, unharmed
+
+
+def _form_written_out(t, av, ah, dv0, dw, j):
+    """The small-deviation form of docs/model.md, term by term (numpy), at range j of a
+    table `t` of (ranges,) fields: the core's evaluation is checked against it."""
+    tv, th = np.tan(av), np.tan(ah)
+    v = t.drop[j] + t.dv_dangle[j] * tv + 0.5 * t.d2v_dangle2[j] * tv**2 + 0.5 * t.d2v_dhangle2[j] * th**2 \
+        + t.dv_dv0[j] * dv0 + 0.5 * t.d2v_dv02[j] * dv0**2
+    h = t.drift[j] + t.dh_dangle[j] * th + t.dh_dvangle[j] * tv + 0.5 * t.d2h_dvangle2[j] * tv**2 \
+        + (t.dh_dwind[j] + t.dh_dwind_dv0[j] * dv0) * dw + t.dh_dv0[j] * dv0 + 0.5 * t.d2h_dv02[j] * dv0**2
+    return h, v
+
+
+def test_per_row_tables_layouts_and_the_nominal_offset_follow_the_form():
+    """Each row of a per-row table (N, ranges) serves its own burst's rounds; the
+    range-major layout holds the same points transposed; `from_nominal` leaves out exactly
+    the drop and drift; broadcast deviations count per shot."""
+    rng = np.random.default_rng(3)
+    f = Flight(crosswind=2.0)
+    v0 = np.array([880.0, 915.0, 940.0])
+    rows = row_tables(f, RANGES, v0)
+    av, ah = rng.uniform(-0.01, 0.04, (3, 5)), rng.uniform(-0.02, 0.02, (3, 5))
+    dv0, dw = rng.normal(0.0, 8.0, (3, 5)), 1.5
+    by_shot = rows.impacts(av, ah, dv0, dw)  # (3, 5, ranges, 2)
+    by_range = rows.impacts(av, ah, dv0, dw, range_major=True, from_nominal=True)  # (ranges, 3, 5, 2)
+    assert by_shot.shape == (3, 5, len(RANGES), 2) and by_range.shape == (len(RANGES), 3, 5, 2)
+    for i, v in enumerate(v0):
+        exact = f.table(RANGES, float(v))
+        for j in range(len(RANGES)):
+            h, vv = _form_written_out(exact, av[i], ah[i], dv0[i], dw, j)
+            np.testing.assert_allclose(by_shot[i, :, j, 0], h, rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(by_shot[i, :, j, 1], vv, rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(by_range[j, i, :, 0], h - exact.drift[j], rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(by_range[j, i, :, 1], vv - exact.drop[j], rtol=1e-9, atol=1e-9)
+
+
+def test_a_shared_table_takes_angles_of_any_shape_and_nan_stays_nan():
+    f = Flight()
+    t = f.table(RANGES, 915.0)
+    av = np.full((2, 3, 4), 0.01)
+    av[1, 2, 3] = np.nan  # a round not fired
+    out = t.impacts(av, 0.0)
+    assert out.shape == (2, 3, 4, len(RANGES), 2)
+    assert np.isnan(out[1, 2, 3]).all() and np.isfinite(out[0]).all()
+    h, v = _form_written_out(t, 0.01, 0.0, 0.0, 0.0, 2)
+    assert out[0, 0, 0, 2, 0] == pytest.approx(h, abs=1e-12) and out[0, 0, 0, 2, 1] == pytest.approx(v, abs=1e-12)
+    assert t.impacts(0.01, 0.0).shape == (len(RANGES), 2)
+
+
+def test_a_per_row_table_refuses_angles_of_another_row_count():
+    from shoulderfire import InputError
+
+    rows = row_tables(Flight(), RANGES, np.array([900.0, 915.0]))
+    with pytest.raises(InputError, match="2 rows"):
+        rows.impacts(np.zeros((3, 5)), np.zeros((3, 5)))
+    with pytest.raises(InputError, match="2 rows"):
+        rows.impacts(0.0, 0.0)

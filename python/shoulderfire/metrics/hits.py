@@ -246,13 +246,13 @@ def at_range(engagement: "Engagement", v_angles: Any, h_angles: Any, muzzle_velo
     its operating group short-stroked) count as misses."""
     va, ha = np.asarray(v_angles, np.float64), np.asarray(h_angles, np.float64)
     rows = row_tables(engagement.flight, ranges, np.broadcast_to(muzzle_velocity, va.shape[:1]))
-    pts = rows.impacts(va, ha)  # (N, K, ranges, 2)
-    if engagement.sights == "range":  # sights set for the range and the mean wind: the nominal shot on the aim
-        pts = pts - np.stack([rows.drift, rows.drop], axis=-1)[:, None, :, :]
-    points = np.moveaxis(pts, 2, 0)  # (ranges, N, K, 2): NaN for a round not fired
+    # (ranges, N, K, 2): NaN for a round not fired. Sights set for the range and the mean
+    # wind put the nominal shot on the aim.
+    points = rows.impacts(va, ha, range_major=True, from_nominal=engagement.sights == "range")
     # The hits count a solved row's unfired rounds as misses; the points stay as fired (NaN
     # for the others), for the group statistics over the rounds fired.
-    aimed = points if solved is None else np.stack([unfired_away(p, solved) for p in points])
+    aimed = points if solved is None else \
+        unfired_away(points.reshape(-1, *points.shape[2:]), np.tile(solved, len(points))).reshape(points.shape)
     shared, shot = error_spreads(engagement.budget, rows, engagement.target.dispersion_mrad)  # (N, ranges, 2)
     hits = [burst_hits(aimed[j], shot[:, j], shared[:, j], engagement.target) for j in range(points.shape[0])]
     return AtRange(hits, points, rows, shared, shot)

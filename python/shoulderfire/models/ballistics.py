@@ -106,27 +106,34 @@ class FlightTable:
     velocity: np.ndarray
     energy: np.ndarray
 
-    def impacts(self, v_angles: Any, h_angles: Any, dv0: Any = 0.0, dwind: Any = 0.0) -> np.ndarray:
+    def impacts(self, v_angles: Any, h_angles: Any, dv0: Any = 0.0, dwind: Any = 0.0, *,
+                range_major: bool = False, from_nominal: bool = False) -> np.ndarray:
         """Mean impact points (..., ranges, 2) (h, v in m from the point of aim) of
         shots leaving at ``v_angles``, ``h_angles`` (rad, any shape ...) from the zeroed
         bore, with muzzle-velocity and crosswind deviations ``dv0``, ``dwind`` (m/s,
         broadcast against the angles). A table of per-row fields (N, ranges) takes
-        angles (N, K) and gives (N, K, ranges, 2)."""
-        tv = np.tan(np.asarray(v_angles, np.float64))[..., None]
-        th = np.tan(np.asarray(h_angles, np.float64))[..., None]
-        dv0 = np.asarray(dv0, np.float64)[..., None]
-        dwind = np.asarray(dwind, np.float64)[..., None]
-        rowwise = np.ndim(self.drop) == 2
+        angles (N, ...) and gives (N, ..., ranges, 2).
 
-        def f(name: str) -> np.ndarray:
-            x = getattr(self, name)
-            return x[:, None, :] if rowwise else x
+        ``range_major`` gives (ranges, ..., 2) instead, each range's points contiguous
+        (as the hit kernel reads them); ``from_nominal`` measures them from the nominal
+        shot's point (the drop and drift left out: sights set for the range and the mean
+        wind). The core evaluates the form (:data:`shoulderfire._core.FLIGHT_TERMS`), in
+        one pass per shot."""
+        from .. import _core
 
-        v = f("drop") + (f("dv_dangle") + 0.5 * f("d2v_dangle2") * tv) * tv + 0.5 * f("d2v_dhangle2") * th * th \
-            + (f("dv_dv0") + 0.5 * f("d2v_dv02") * dv0) * dv0
-        h = f("drift") + f("dh_dangle") * th + (f("dh_dvangle") + 0.5 * f("d2h_dvangle2") * tv) * tv \
-            + (f("dh_dwind") + f("dh_dwind_dv0") * dv0) * dwind + (f("dh_dv0") + 0.5 * f("d2h_dv02") * dv0) * dv0
-        return np.stack(np.broadcast_arrays(h, v), axis=-1)
+        va, ha, dv, dw = np.broadcast_arrays(*(np.asarray(x, np.float64) for x in (v_angles, h_angles, dv0, dwind)))
+        n_ranges = len(self.ranges)
+        if np.ndim(self.drop) == 2 and (va.ndim == 0 or va.shape[0] != self.drop.shape[0]):
+            raise InputError(f"a flight table of {self.drop.shape[0]} rows needs angles of shape "
+                             f"({self.drop.shape[0]}, ...), got {va.shape}")
+
+        def flat(x: np.ndarray) -> np.ndarray:
+            return np.ascontiguousarray(x).reshape(-1)
+
+        terms = [np.ascontiguousarray(getattr(self, t), np.float64).reshape(-1, n_ranges) for t in _core.FLIGHT_TERMS]
+        out = _core.flight_impacts(terms, flat(va), flat(ha), flat(dv) if np.any(dv != 0) else None,
+                                   flat(dw) if np.any(dw != 0) else None, range_major, from_nominal)
+        return out.reshape((n_ranges, *va.shape, 2) if range_major else (*va.shape, n_ranges, 2))
 
 
 #: The table's fields that vary with the range (all but the ranges and v0).
