@@ -276,6 +276,7 @@ fn hit_kernel(c: &mut Criterion) {
         nodes_v: &nodes_v,
         weights_v: &weights_v,
         rects: &rects,
+        min_pair_weight: shoulderfire::impact::hits::NEGLIGIBLE_WEIGHT,
         rows,
         rounds,
     };

@@ -14,7 +14,7 @@ __all__ = [
     "shoulder_force",
     "validate_params", "FIRE_MODES", "OUTCOMES", "CARRIER_NAMES", "CARRIER_DEFAULTS", "simulate_cycle", "carrier_rhs",
     "PORT_NAMES", "N_PORT", "LOAD_NAMES", "PAD_NAMES", "le_duc_constants", "bore_ballistics", "FLIGHT_TERMS",
-    "flight_impacts",
+    "flight_impacts", "NEGLIGIBLE_PAIR_WEIGHT",
 ]
 
 PARAM_NAMES: List[str]
@@ -27,6 +27,8 @@ SHAPES: List[str]
 MODELS: List[str]
 #: The flight table's terms that `flight_impacts` reads, in its order.
 FLIGHT_TERMS: List[str]
+#: The hit kernel's default cut: it skips node pairs of a smaller weight.
+NEGLIGIBLE_PAIR_WEIGHT: float
 SOLVER_DEFAULTS: Dict[str, Any]
 PARAM_DEFAULTS: Dict[str, float]
 BURST_DEFAULTS: Dict[str, Any]
@@ -163,6 +165,7 @@ def hit_distribution(
     nodes_v: npt.NDArray[np.float64],
     weights_v: npt.NDArray[np.float64],
     rects: npt.NDArray[np.float64],
+    min_pair_weight: float = ...,
     threads: Optional[int] = None,
 ) -> npt.NDArray[np.float64]: ...
 def shot_probabilities(

@@ -7,7 +7,7 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, Py
 use super::*;
 use crate::impact::flight::{impacts, Departures, FlightForm, Layout, TERMS};
 use crate::impact::group::{group_columns as columns_of, GROUP_COLUMNS};
-use crate::impact::hits::HitProblem;
+use crate::impact::hits::{HitProblem, NEGLIGIBLE_WEIGHT};
 use crate::impact::shots::shot_probabilities as shots_on_rects;
 
 fn contiguous<'a, D: numpy::ndarray::Dimension>(
@@ -19,9 +19,10 @@ fn contiguous<'a, D: numpy::ndarray::Dimension>(
 
 /// P(exactly c hits), c = 0..=rounds, per burst: `means` (rows, rounds, 2) m, `shot_sd`
 /// (rows, 2) m, the shift rule per axis `nodes_*`, `weights_*` (rows, n) and the target's
-/// `rects` (parts, 4) m; GIL released, rows in parallel.
+/// `rects` (parts, 4) m; node pairs lighter than `min_pair_weight` skipped (their summed
+/// weight bounds the change); GIL released, rows in parallel.
 #[pyfunction]
-#[pyo3(signature = (means, shot_sd, nodes_h, weights_h, nodes_v, weights_v, rects, threads=None))]
+#[pyo3(signature = (means, shot_sd, nodes_h, weights_h, nodes_v, weights_v, rects, min_pair_weight=NEGLIGIBLE_WEIGHT, threads=None))]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn hit_distribution<'py>(
     py: Python<'py>,
@@ -32,6 +33,7 @@ pub(super) fn hit_distribution<'py>(
     nodes_v: PyReadonlyArray2<'py, f64>,
     weights_v: PyReadonlyArray2<'py, f64>,
     rects: PyReadonlyArray2<'py, f64>,
+    min_pair_weight: f64,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let shape = means.shape().to_vec();
@@ -44,6 +46,7 @@ pub(super) fn hit_distribution<'py>(
         nodes_v: contiguous("nodes_v", &nodes_v)?,
         weights_v: contiguous("weights_v", &weights_v)?,
         rects: contiguous("rects", &rects)?,
+        min_pair_weight,
         rows,
         rounds,
     };

@@ -67,6 +67,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SHAPES", PulseShape::NAMES.to_vec())?;
     m.add("MODELS", ModelName::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>())?;
     m.add("FLIGHT_TERMS", crate::impact::flight::TERMS.to_vec())?;
+    m.add("NEGLIGIBLE_PAIR_WEIGHT", crate::impact::hits::NEGLIGIBLE_WEIGHT)?;
     let solve = SolveConfig::default();
     let defaults = PyDict::new(m.py());
     // No t_end: the Python layer's default follows the burst (simulation.default_t_end).

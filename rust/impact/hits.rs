@@ -22,9 +22,9 @@ use crate::impact::normal::{phi, phi_coherent};
 use crate::method::simd::{Real, F};
 use rayon::prelude::*;
 
-/// Node pairs lighter than this are skipped: the outer Gauss-Hermite nodes' products
-/// (their sum over the skipped pairs bounds the change, < 1e-13).
-const NEGLIGIBLE_WEIGHT: f64 = 1e-16;
+/// The default [`HitProblem::min_pair_weight`]: only the outer Gauss-Hermite nodes'
+/// products (under 1e-13 in all).
+pub const NEGLIGIBLE_WEIGHT: f64 = 1e-16;
 
 /// One batch of bursts, every array row-major.
 pub struct HitProblem<'a> {
@@ -39,6 +39,10 @@ pub struct HitProblem<'a> {
     pub weights_v: &'a [f64],
     /// The target: rectangles (parts, 4) of h_lo, h_hi, v_lo, v_hi (m), not overlapping.
     pub rects: &'a [f64],
+    /// Node pairs lighter than this are skipped (the tensor rule's corners). Their summed
+    /// weight bounds the change in every P(k hits), each pair's being a probability: the
+    /// caller chooses it and states that sum (`shoulderfire.metrics.hits`).
+    pub min_pair_weight: f64,
     pub rows: usize,
     pub rounds: usize,
 }
@@ -98,6 +102,9 @@ impl HitProblem<'_> {
         }
         if self.shot_sd.iter().any(|s| !(s.is_finite() && *s >= 0.0)) {
             return bad("`shot_sd` must be finite and >= 0 (m)");
+        }
+        if !(0.0..=1.0).contains(&self.min_pair_weight) {
+            return bad("`min_pair_weight` must be in [0, 1]");
         }
         Ok((parts, nh, nv))
     }
@@ -230,7 +237,7 @@ impl HitProblem<'_> {
                 let mut keep = [0u64; L];
                 let mut any = 0;
                 for l in 0..L {
-                    keep[l] = if w.0[l] < NEGLIGIBLE_WEIGHT { 0 } else { u64::MAX };
+                    keep[l] = if w.0[l] < self.min_pair_weight { 0 } else { u64::MAX };
                     any |= keep[l];
                 }
                 if any == 0 {
@@ -385,6 +392,7 @@ mod tests {
             nodes_v: &[0.0],
             weights_v: &[1.0],
             rects: &[-0.25, 0.25, -0.5, 0.5],
+            min_pair_weight: NEGLIGIBLE_WEIGHT,
             rows: 1,
             rounds,
         }
@@ -422,7 +430,10 @@ mod tests {
         // Past the fixed-size counts (12 rounds): the work arrays' path.
         plain_sum_check(14, weights(7, 0.8), weights(6, 0.9));
         // Every shot a sure hit in every lane but one, a sure miss: the recursion's shortcuts.
-        plain_sum_check_on(4, weights(5, 0.8), weights(6, 0.9), &[-1e3, 1e3, -1e3, 1e3], Some(2));
+        plain_sum_check_on(4, weights(5, 0.8), weights(6, 0.9), &[-1e3, 1e3, -1e3, 1e3], Some(2), NEGLIGIBLE_WEIGHT);
+        // A cut that skips the rule's corner pairs (products under 0.02 of 1).
+        let rects = [-0.2, 0.2, -0.8, -0.04, -0.25, 0.25, -0.04, 0.62, -0.11, 0.11, 0.62, 0.88];
+        plain_sum_check_on(5, weights(9, 0.6), weights(8, 0.7), &rects, None, 0.02);
     }
 
     /// `ROWS` rows of different means (some with every shot at one h), sds (one row a point
@@ -430,11 +441,12 @@ mod tests {
     /// its own plain sum.
     fn plain_sum_check(rounds: usize, wh: Vec<f64>, wv: Vec<f64>) {
         let rects = [-0.2, 0.2, -0.8, -0.04, -0.25, 0.25, -0.04, 0.62, -0.11, 0.11, 0.62, 0.88];
-        plain_sum_check_on(rounds, wh, wv, &rects, None);
+        plain_sum_check_on(rounds, wh, wv, &rects, None, NEGLIGIBLE_WEIGHT);
     }
 
-    /// [`plain_sum_check`] on `rects`, with shot `away` (if any) 10 km off in every row.
-    fn plain_sum_check_on(rounds: usize, wh: Vec<f64>, wv: Vec<f64>, rects: &[f64], away: Option<usize>) {
+    /// [`plain_sum_check`] on `rects`, with shot `away` (if any) 10 km off in every row,
+    /// node pairs lighter than `cut` skipped.
+    fn plain_sum_check_on(rounds: usize, wh: Vec<f64>, wv: Vec<f64>, rects: &[f64], away: Option<usize>, cut: f64) {
         const ROWS: usize = 11;
         let (nh, nv) = (wh.len(), wv.len());
         // Rows from 8 on (a block of their own) and every third row before: each shot at
@@ -471,6 +483,7 @@ mod tests {
             nodes_v: &zv,
             weights_v: &wv_rows,
             rects,
+            min_pair_weight: cut,
             rows: ROWS,
             rounds,
         };
@@ -494,13 +507,14 @@ mod tests {
         for row in 0..ROWS {
             let m = &means[row * rounds * 2..(row + 1) * rounds * 2];
             let (sh, sv) = (sds[2 * row], sds[2 * row + 1]);
-            let mut want = vec![0.0; rounds + 1];
+            let (mut want, mut kept) = (vec![0.0; rounds + 1], 0.0);
             for i in 0..nh {
                 for j in 0..nv {
                     let w = wh_rows[row * nh + i] * wv_rows[row * nv + j];
-                    if w < NEGLIGIBLE_WEIGHT {
+                    if w < p.min_pair_weight {
                         continue;
                     }
+                    kept += w;
                     let mut d = vec![0.0; rounds + 1];
                     d[0] = 1.0;
                     for s in 0..rounds {
@@ -522,9 +536,8 @@ mod tests {
             }
             let got = &out[row * (rounds + 1)..(row + 1) * (rounds + 1)];
             assert_eq!(got, &want[..], "row {row}, {nh} x {nv} nodes");
-            let total = wh_rows[row * nh..(row + 1) * nh].iter().sum::<f64>()
-                * wv_rows[row * nv..(row + 1) * nv].iter().sum::<f64>();
-            assert!((got.iter().sum::<f64>() - total).abs() < 1e-12 * total);
+            // The counts of every pair kept sum to its weight.
+            assert!((got.iter().sum::<f64>() - kept).abs() < 1e-12 * kept);
         }
     }
 
@@ -532,5 +545,9 @@ mod tests {
     fn malformed_inputs_are_errors() {
         assert!(one_node(&[0.0; 3], &[0.1, 0.1], 2).distribution(&mut [0.0; 3]).is_err());
         assert!(one_node(&[0.0; 4], &[-0.1, 0.1], 2).distribution(&mut [0.0; 3]).is_err());
+        for cut in [-1e-3, 1.5, f64::NAN] {
+            let p = HitProblem { min_pair_weight: cut, ..one_node(&[0.0; 4], &[0.1, 0.1], 2) };
+            assert!(p.distribution(&mut [0.0; 3]).is_err(), "cut {cut}");
+        }
     }
 }

@@ -173,3 +173,41 @@ def test_the_kernels_normal_cdf_keeps_the_far_tails_digits():
     # (The rounding of x / sqrt 2 alone moves Phi by about x^2 1e-16 relative: 7e-15 at 8.)
     np.testing.assert_allclose(dist[:, 1], ndtr(x), rtol=3e-14, atol=0)
     np.testing.assert_allclose(dist[:, 0] + dist[:, 1], 1.0, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("ratio", [1.0, 1.5, 2.0])
+def test_the_pairs_left_out_change_no_probability_by_more_than_their_stated_weight(ratio):
+    """The kernel leaves the tensor rule's lightest node pairs out, up to PAIR_BUDGET of
+    weight: against the sum over every pair (the same kernel, no cut), each P(k hits)
+    moves by at most `skipped_weight`, which is the weight of the pairs left out (the
+    distribution sums to 1 less it) and within the budget."""
+    from shoulderfire import _core
+    from shoulderfire.metrics import hits
+
+    target = sf.Target.named("standing")
+    rng = np.random.default_rng(5)
+    pts = np.stack([rng.uniform(-0.2, 0.2, (40, 5)), rng.uniform(-0.3, 0.9, (40, 5))], axis=-1)
+    shot = np.array([0.12, 0.15])
+    got = burst_hits(pts, shot, ratio * shot, target)
+    rule_h = hits._nodes(target, 0, pts[:, :, 0], np.full(40, shot[0]), np.full(40, ratio * shot[0]))
+    rule_v = hits._nodes(target, 1, pts[:, :, 1], np.full(40, shot[1]), np.full(40, ratio * shot[1]))
+    assert rule_h.gauss_hermite and rule_v.gauss_hermite
+
+    def rows(x):
+        return np.ascontiguousarray(np.broadcast_to(x, (40, x.shape[-1])))
+
+    every_pair = _core.hit_distribution(np.ascontiguousarray(pts), rows(shot[None]), rows(rule_h.z), rows(rule_h.w),
+                                        rows(rule_v.z), rows(rule_v.w), target.rectangles(), 0.0)
+    assert 0 < got.skipped_weight[0] <= hits.PAIR_BUDGET
+    assert np.all(np.abs(got.distribution - every_pair) <= got.skipped_weight[:, None] + 1e-15)
+    np.testing.assert_allclose(got.distribution.sum(axis=1), 1.0 - got.skipped_weight, atol=1e-13)
+    np.testing.assert_allclose(every_pair.sum(axis=1), 1.0, atol=1e-13)
+
+
+def test_the_composite_rule_and_an_ellipse_leave_out_only_what_they_state():
+    pts = np.array([[[0.0, 0.1], [0.05, 0.4]]])
+    wide = burst_hits(pts, [0.02, 0.02], [0.3, 0.3], sf.Target.named("standing"))  # the composite rule
+    assert 0 <= wide.skipped_weight[0] < 1e-9
+    np.testing.assert_allclose(wide.distribution.sum(), 1.0, atol=1e-12)
+    ellipse = burst_hits(pts, [0.1, 0.1], [0.1, 0.1], TARGETS["ellipse"])  # numpy, every pair
+    assert ellipse.skipped_weight[0] == 0.0

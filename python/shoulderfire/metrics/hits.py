@@ -31,6 +31,12 @@ The rule per axis depends on the ratio r = sigma / s of the shared to the per-sh
   Every panel holds a smooth piece, so the rule stays accurate however small s is (1e-11
   on the same check).
 
+On both axes' Gauss-Hermite rules the core leaves the tensor product's lightest node pairs
+out, up to PAIR_BUDGET (1e-9) of weight: each pair adds a probability times its weight, so
+that weight bounds the change in every P(k hits), and each burst states it
+(``BurstHits.skipped_weight``). A 13 x 12 rule drops 20 of its 156 pairs, a 28 x 28 one 440
+of 784.
+
 An ellipse's per-shot probability is itself a quadrature, too costly at the composite
 rule's node count: ellipses keep Gauss-Hermite, with at most 64 nodes per axis, whose
 error grows past r = 2 (about 1e-3 at r = 4, 1e-2 at r = 10); a warning says so, and
@@ -63,6 +69,11 @@ _GH_MAX_NODES = 64
 _SPAN, _PANEL, _GL = 8.0, 0.5, 6
 #: Elements of the (rows, shots, nodes_h, nodes_v) work arrays held at once.
 _WORK = 4_000_000
+#: The most weight the hit kernel may leave out of a burst's sum over node pairs of a
+#: Gauss-Hermite tensor rule (a bound on the change in every P(k hits)): the lightest
+#: pairs up to this sum, 20 of a 13 x 12 rule's 156 pairs, 440 of a 28 x 28 one's 784;
+#: under every rule's own stated error (3e-8 and up).
+PAIR_BUDGET = 1e-9
 
 
 @dataclass(frozen=True)
@@ -81,6 +92,10 @@ class BurstHits:
         P(at least one hit), integrated over the shared errors.
     distribution : ndarray (N, K + 1)
         P(exactly k hits), k = 0..K.
+    skipped_weight : ndarray (N,)
+        The summed weight of the shift's node pairs left out of each burst's sum (the
+        tensor rule's corners, at most :data:`PAIR_BUDGET`): a bound on what they change in
+        each of ``distribution`` and ``any``, on top of the rule's own error.
     """
 
     per_shot: np.ndarray
@@ -88,6 +103,7 @@ class BurstHits:
     expected: np.ndarray
     any: np.ndarray
     distribution: np.ndarray
+    skipped_weight: np.ndarray
 
 
 def _rule_gh(ratio: float) -> Tuple[np.ndarray, np.ndarray]:
@@ -129,13 +145,22 @@ def _axis_edges(target: "Target", axis: int) -> np.ndarray:
     return np.unique(rects[:, 2 * axis:2 * axis + 2].ravel())
 
 
+class _Rule(NamedTuple):
+    """One axis's shift rule: nodes (N, n) in m, weights (N, n), and whether the weights
+    are one rule's in every row (Gauss-Hermite, scaled per row: its pairs may be cut)."""
+
+    z: np.ndarray
+    w: np.ndarray
+    gauss_hermite: bool
+
+
 def _nodes(target: "Target", axis: int, means: np.ndarray, shot_sd: np.ndarray,
-           shared_sd: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    """Shift nodes (N, n) in m and weights (N, n) along ``axis`` for bursts whose shots'
-    means are ``means`` (N, K) on that axis."""
+           shared_sd: np.ndarray) -> _Rule:
+    """The shift's rule along ``axis`` for bursts whose shots' means are ``means`` (N, K)
+    on that axis."""
     n_rows = means.shape[0]
     if np.all(shared_sd == 0.0):
-        return np.zeros((n_rows, 1)), np.ones((n_rows, 1))
+        return _Rule(np.zeros((n_rows, 1)), np.ones((n_rows, 1)), False)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(shot_sd > 0, shared_sd / shot_sd, np.inf)
     worst = float(np.max(ratio))
@@ -147,13 +172,13 @@ def _nodes(target: "Target", axis: int, means: np.ndarray, shot_sd: np.ndarray,
                           "P(>= 1 hit) and the hits' distribution carry a quadrature error up to ~1e-2 at 10x; "
                           "a rectangle or silhouette target has none", RuntimeWarning, stacklevel=4)
         z, w = _rule_gh(worst)
-        return shared_sd[:, None] * z, np.broadcast_to(w, (n_rows, len(w)))
+        return _Rule(shared_sd[:, None] * z, np.broadcast_to(w, (n_rows, len(w))), True)
     edges = _axis_edges(target, axis)
     safe = np.where(shared_sd > 0, shared_sd, 1.0)
     rel = (edges[None, None, :] - means[:, :, None]).reshape(n_rows, -1) / safe[:, None]
     z, w = _rule_panels(rel, shot_sd / safe)
-    return np.where(shared_sd[:, None] > 0, shared_sd[:, None] * z, 0.0), \
-        np.where(shared_sd[:, None] > 0, w, 1.0 / w.shape[1])
+    return _Rule(np.where(shared_sd[:, None] > 0, shared_sd[:, None] * z, 0.0),
+                 np.where(shared_sd[:, None] > 0, w, 1.0 / w.shape[1]), False)
 
 
 def burst_hits(points: Any, shot_sd: Any, shared_sd: Any, target: "Target") -> BurstHits:
@@ -184,7 +209,7 @@ def burst_hits(points: Any, shot_sd: Any, shared_sd: Any, target: "Target") -> B
         raise InputError("`shot_sd` and `shared_sd` must be finite and >= 0 (m)")
     total = np.hypot(s, g)
     per_shot = shot_probability(target, p, total[:, None, 0], total[:, None, 1])
-    dist = np.empty((n, k + 1))
+    dist, skipped = np.empty((n, k + 1)), np.zeros(n)
     if n:
         # Rows per piece: the work arrays (rows, K, nodes_h, nodes_v) of an ellipse, and
         # the node arrays of the composite rule, stay bounded.
@@ -194,16 +219,34 @@ def burst_hits(points: Any, shot_sd: Any, shared_sd: Any, target: "Target") -> B
         step = max(1, _WORK // max(1, per_row))
         for a in range(0, n, step):
             b = min(n, a + step)
-            dist[a:b] = _distribution(p[a:b], s[a:b], g[a:b], target)
+            dist[a:b], skipped[a:b] = _distribution(p[a:b], s[a:b], g[a:b], target)
     return BurstHits(per_shot=per_shot, first=per_shot[:, 0], expected=per_shot.sum(axis=1), any=1.0 - dist[:, 0],
-                     distribution=dist)
+                     distribution=dist, skipped_weight=skipped)
 
 
-def _distribution(p: np.ndarray, s: np.ndarray, g: np.ndarray, target: "Target") -> np.ndarray:
+def _pair_cut(h: _Rule, v: _Rule) -> Tuple[float, np.ndarray]:
+    """The kernel's cut for the rules ``h``, ``v``, and the weight it leaves out of each
+    row's sum (N,). For Gauss-Hermite on both axes (one rule in every row), the lightest
+    pairs up to :data:`PAIR_BUDGET`; else the default cut, bounded by pairs x cut (the
+    composite rule keeps its stated 1e-10: its many light pairs would sum past that)."""
+    from .. import _core
+
+    n = h.w.shape[0]
+    if n == 0 or not (h.gauss_hermite and v.gauss_hermite):
+        cut = _core.NEGLIGIBLE_PAIR_WEIGHT
+        return cut, np.full(n, cut * h.w.shape[1] * v.w.shape[1])
+    pairs = np.sort(np.multiply.outer(h.w[0], v.w[0]).ravel())
+    light = int(np.searchsorted(np.cumsum(pairs), PAIR_BUDGET, side="right"))
+    cut = float(pairs[light]) if light < len(pairs) else 1.0
+    return cut, np.full(n, pairs[pairs < cut].sum())
+
+
+def _distribution(p: np.ndarray, s: np.ndarray, g: np.ndarray, target: "Target") -> Tuple[np.ndarray, np.ndarray]:
     """P(k hits) (N, K + 1): the Poisson-binomial given the shift, averaged over the
-    nodes (the core's loop for rectangles and silhouettes, numpy for an ellipse)."""
-    zh, wh = _nodes(target, 0, p[:, :, 0], s[:, 0], g[:, 0])
-    zv, wv = _nodes(target, 1, p[:, :, 1], s[:, 1], g[:, 1])
+    nodes (the core's loop for rectangles and silhouettes, numpy for an ellipse), and the
+    weight left out of each row's sum (N,)."""
+    rule_h, rule_v = _nodes(target, 0, p[:, :, 0], s[:, 0], g[:, 0]), _nodes(target, 1, p[:, :, 1], s[:, 1], g[:, 1])
+    (zh, wh, _), (zv, wv, _) = rule_h, rule_v
     n, k = p.shape[:2]
     if target.shape != "ellipse":
         from .. import _core
@@ -211,7 +254,9 @@ def _distribution(p: np.ndarray, s: np.ndarray, g: np.ndarray, target: "Target")
         def c(x: np.ndarray) -> np.ndarray:  # every row's own copy, contiguous, as the core reads it
             return np.ascontiguousarray(np.broadcast_to(x, (n, x.shape[-1])) if x.ndim == 2 else x)
 
-        return _core.hit_distribution(c(p), c(s), c(zh), c(wh), c(zv), c(wv), np.ascontiguousarray(target.rectangles()))
+        cut, skipped = _pair_cut(rule_h, rule_v)
+        return _core.hit_distribution(c(p), c(s), c(zh), c(wh), c(zv), c(wv), np.ascontiguousarray(target.rectangles()),
+                                      cut), skipped
     pts = np.stack(np.broadcast_arrays(p[:, :, None, None, 0] + zh[:, None, :, None],
                                        p[:, :, None, None, 1] + zv[:, None, None, :]), axis=-1)
     prob = shot_probability(target, pts, s[:, None, None, None, 0], s[:, None, None, None, 1])  # (N, K, nh, nv)
@@ -222,7 +267,7 @@ def _distribution(p: np.ndarray, s: np.ndarray, g: np.ndarray, target: "Target")
         dist[..., 1:] = dist[..., 1:] * (1.0 - q) + dist[..., :-1] * q
         dist[..., 0] *= 1.0 - prob[:, j]
     w = wh[:, :, None] * wv[:, None, :]
-    return np.einsum("nij,nijk->nk", w, dist)
+    return np.einsum("nij,nijk->nk", w, dist), np.zeros(n)
 
 
 class AtRange(NamedTuple):
