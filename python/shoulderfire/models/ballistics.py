@@ -117,7 +117,7 @@ class FlightTable:
         ``range_major`` gives (ranges, ..., 2) instead, each range's points contiguous
         (as the hit kernel reads them); ``from_nominal`` measures them from the nominal
         shot's point (the drop and drift left out: sights set for the range and the mean
-        wind). The core evaluates the form (:data:`shoulderfire._core.FLIGHT_TERMS`), in
+        wind). The core evaluates the form (its terms: ``shoulderfire._core.FLIGHT_TERMS``), in
         one pass per shot."""
         from .. import _core
 
