@@ -85,7 +85,7 @@ def main() -> None:
     print(f"the largest population of 40 rounds the budget admits ({W.STEP_BUDGET:,} fixed-rate steps), "
           f"solved as the server does (medians of {args.repeats})")
     for timing, st in TIMINGS.items():
-        n = min(S.MAX_POPULATION, W.STEP_BUDGET // (40 * W.PRICES[timing].steps_per_round * W.PRICES[timing].step_cost))
+        n = min(S.MAX_POPULATION, W.PRICES[timing].rows_within(40))
         times = []
         for _ in range(args.repeats):
             t0 = time.perf_counter()

@@ -100,8 +100,17 @@ pub fn impacts(
         return Ok(());
     }
     let per_table = n / form.tables;
+    // The angles' tangents once per shot, not once per range.
+    let mut tans = crate::error::try_filled("the launch angles' tangents (shots x 2)", 2 * n, 0.0)?;
+    tans.par_chunks_mut(2 * TASK).enumerate().for_each(|(t, o)| {
+        for (k, pair) in o.chunks_exact_mut(2).enumerate() {
+            let i = t * TASK + k;
+            pair[0] = shots.v_angles[i].tan();
+            pair[1] = shots.h_angles[i].tan();
+        }
+    });
     let at = |i: usize, j: usize, o: &mut [f64]| {
-        let (h, v) = point(form, shots, layout.from_nominal, i / per_table, i, j);
+        let (h, v) = point(form, shots, (tans[2 * i], tans[2 * i + 1]), layout.from_nominal, i / per_table, i, j);
         o[0] = h;
         o[1] = v;
     };
@@ -125,19 +134,20 @@ pub fn impacts(
     Ok(())
 }
 
-/// Shot `i`'s point (h, v) at range `j` of table `table`: the Taylor form in tan of the
-/// angles (the operations in `FlightTable.impacts`' order, which numpy's used).
+/// Shot `i`'s point (h, v) at range `j` of table `table`: the Taylor form in `tv`, `th`,
+/// the tangents of its angles (the operations in `FlightTable.impacts`' order, which
+/// numpy's used).
 #[inline(always)]
 fn point(
     form: &FlightForm<'_>,
     shots: &Departures<'_>,
+    (tv, th): (f64, f64),
     from_nominal: bool,
     table: usize,
     i: usize,
     j: usize,
 ) -> (f64, f64) {
     let c = |term: usize| form.terms[term][table * form.ranges + j];
-    let (tv, th) = (shots.v_angles[i].tan(), shots.h_angles[i].tan());
     let dv0 = shots.dv0.map_or(0.0, |d| d[i]);
     let dwind = shots.dwind.map_or(0.0, |d| d[i]);
     let (drop, drift) = if from_nominal { (0.0, 0.0) } else { (c(DROP), c(DRIFT)) };

@@ -397,7 +397,7 @@ def test_work_is_sized_before_it_starts():
     assert S.Work.max_steps(S.MAX_POPULATION, fixed, "population_n") * S.MAX_POPULATION <= W.STEP_BUDGET
     one = S.build({"rounds": 1}).burst
     with pytest.raises(S.StateError) as info:
-        S.Work.max_steps(W.STEP_BUDGET // W.PRICES["fixed"].steps_per_round + 1, one, "population_n")
+        S.Work.max_steps(W.PRICES["fixed"].rows_within(1) + 1, one, "population_n")
     assert info.value.field == "population_n"
 
 
@@ -585,7 +585,7 @@ def test_the_work_budget_prices_cycling_rows_at_their_cost():
         with pytest.raises(S.StateError, match="timed by the operating group") as e:
             S.Work.max_steps(S.MAX_POPULATION, burst, "population_n")
         assert e.value.field == "population_n"
-        rows = W.STEP_BUDGET // (S.MAX_ROUNDS * W.PRICES[timing].steps_per_round * W.PRICES[timing].step_cost)
+        rows = W.PRICES[timing].rows_within(S.MAX_ROUNDS)
         limit = S.Work.max_steps(rows, burst, "population_n")
         assert limit * rows * W.PRICES[timing].step_cost <= W.STEP_BUDGET
         assert limit >= S.MAX_ROUNDS * W.PRICES[timing].steps_per_round
@@ -600,7 +600,7 @@ def test_the_largest_request_the_budget_admits_solves_every_row(timing, model, m
     divided the budget by a cycling round's cost, 40 steps a round where it takes 55.)"""
     monkeypatch.setattr(W, "STEP_BUDGET", 2_000_000)  # the rule is scale-free: a small budget keeps this quick
     state = {**TIMINGS[timing], "model": model, "rounds": S.MAX_ROUNDS}
-    n = W.STEP_BUDGET // (S.MAX_ROUNDS * W.PRICES[timing].steps_per_round * W.PRICES[timing].step_cost)
+    n = W.PRICES[timing].rows_within(S.MAX_ROUNDS)
     out = S.population_view(state, n, 0.1)
     assert (out["solved"], out["note"]) == (n, "")
     with pytest.raises(S.StateError, match="fewer rounds or shooters"):

@@ -34,6 +34,10 @@ class Price(NamedTuple):
     #: The timing in a refusal's words.
     words: str
 
+    def rows_within(self, rounds: int) -> int:
+        """The most bursts of ``rounds`` that one request may hold at this price."""
+        return STEP_BUDGET // (rounds * self.steps_per_round * self.step_cost)
+
 
 #: Each timing's price (:func:`shot_timing` names it). Steps per round: the most that 200
 #: shooters (K1, K2, C1, C2 lognormal, relative sd 0.1) took over the explorer's presets,
@@ -83,8 +87,8 @@ class Work:
         timing = shot_timing(burst)
         price = PRICES[timing]
         cost = price.step_cost
-        need = rows * burst.rounds * price.steps_per_round * cost
-        if need > STEP_BUDGET:
+        if rows > price.rows_within(burst.rounds):
+            need = rows * burst.rounds * price.steps_per_round * cost
             what = f" timed by the operating group ({price.words}), each step the work of {cost} " \
                    "fixed-rate ones" if timing != "fixed" else ""
             raise StateError(f"this request would take the work of about {need:,} integrator steps ({rows:,} bursts "

@@ -93,8 +93,9 @@ class BurstHits:
     distribution : ndarray (N, K + 1)
         P(exactly k hits), k = 0..K.
     skipped_weight : ndarray (N,)
-        The summed weight of the shift's node pairs left out of each burst's sum (the
-        tensor rule's corners, at most :data:`PAIR_BUDGET`): a bound on what they change in
+        The summed weight of the shift's node pairs left out of each burst's sum (a
+        Gauss-Hermite tensor's corners, at most :data:`PAIR_BUDGET`; for the composite
+        rule a bound, its pairs times the core's 1e-16 cut): a bound on what they change in
         each of ``distribution`` and ``any``, on top of the rule's own error.
     """
 
