@@ -69,6 +69,15 @@ pub(super) fn _scalar_cycle_solves() -> u64 {
     crate::solve::cycle::scalar_cycle_solves()
 }
 
+/// For the test suite only (the `test-hooks` feature): how many scalar integrators
+/// (`rk::Solver`, the references' attempt loop) this process has made (production solves,
+/// fixed-rate and cycling, run on the lane engine's step control: 0).
+#[cfg(feature = "test-hooks")]
+#[pyfunction]
+pub(super) fn _scalar_integrators() -> u64 {
+    crate::method::rk::scalar_integrators()
+}
+
 /// For the test suite only (the `test-hooks` feature): panic inside the core, directly or
 /// inside a rayon batch, to check that a panic surfaces as a Python RuntimeError.
 #[cfg(feature = "test-hooks")]

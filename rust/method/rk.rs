@@ -222,8 +222,19 @@ pub type Dopri5 = Solver<crate::method::tableau::Dopri5>;
 /// The scalar DOP853.
 pub type Dop853 = Solver<crate::method::tableau::Dop853>;
 
+/// Scalar integrators made ([`Solver::new`]): the references' (`solve::simulate::solve_scalar`,
+/// `solve::cycle::solve_cycle`); production solves, fixed-rate and cycling, run on the lane
+/// engine's step control, so only tests and benches move it.
+static SCALAR_INTEGRATORS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// How many scalar integrators ([`Solver`]) this process has made.
+pub fn scalar_integrators() -> u64 {
+    SCALAR_INTEGRATORS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 impl<T: Tableau> Solver<T> {
     pub fn new(opts: Options) -> Self {
+        SCALAR_INTEGRATORS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let mut control = LaneControl::default();
         control.reset(0, opts.h_max);
         Solver { opts, control, pair: PhantomData }
@@ -306,12 +317,11 @@ impl<T: Tableau> Solver<T> {
         }
     }
 
-    /// [`Solver::integrate_segment_carried`]'s start, for a caller that evaluates the
-    /// stages itself (the cycling lane walk, `crate::solve::cycle_lanes`): `k[0]` carried
+    /// [`Solver::integrate_segment_carried`]'s start: `k[0]` carried
     /// or f(t0, y), and the first step (`h0`, or [`initial_step`]). False for an empty
     /// segment (t1 <= t0: it ends at t0).
     #[allow(clippy::too_many_arguments)]
-    pub fn start_segment<const N: usize, F>(
+    fn start_segment<const N: usize, F>(
         &mut self,
         f: &mut F,
         t0: f64,
@@ -349,7 +359,7 @@ impl<T: Tableau> Solver<T> {
 
     /// The next attempt's time and step (s, s), or why there is none (too many steps, a
     /// step below the time's resolution) and where.
-    pub fn next_attempt(&mut self) -> Result<(f64, f64), (Status, f64)> {
+    fn next_attempt(&mut self) -> Result<(f64, f64), (Status, f64)> {
         let ctl = &mut self.control;
         let attempt = ctl.before_attempt(&[true], self.opts.max_steps);
         if let Some((_, status)) = attempt.failures().next() {
@@ -363,7 +373,7 @@ impl<T: Tableau> Solver<T> {
     /// FSAL slot). `Some` when the segment is over: its end reached (the FSAL stage then in
     /// `carry`), a non-finite state, or the observer's stop (the state left at the step's
     /// start), each with the time; `None` to attempt again.
-    pub fn judge_attempt<const N: usize, F>(
+    fn judge_attempt<const N: usize, F>(
         &mut self,
         f: &mut F,
         (t, h): (f64, f64),

@@ -14,7 +14,7 @@ use std::cell::RefCell;
 use nalgebra::SVector;
 
 use crate::error::CoreError;
-use crate::method::rk::{Method, Solver, Stats, Status, Step};
+use crate::method::rk::{Method, Options, Solver, Stats, Status, Step};
 use crate::method::roots::root;
 use crate::method::tableau::{self, Tableau};
 use crate::models::burst::Burst;
@@ -527,36 +527,35 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
     }
 
     fn run<T: Tableau>(mut self, out: CycleOut<'a>) -> (Summary, CycleReport) {
-        let (mut solver, mut y, mut rec) = self.begin::<T>(out);
+        let (opts, mut y, mut rec) = self.begin::<T>(out);
+        let mut solver = Solver::<T>::new(opts);
         let mut t = 0.0;
         while t < self.t_stop {
             let forcing = self.forcing(t);
             self.restart(&mut rec, t, &mut y, &forcing);
             match self.segment(&mut solver, &mut rec, &mut y, t, &forcing) {
                 Ok(reached) => t = reached,
-                Err((status, at)) => return self.failed(&solver, status, at),
+                Err((status, at)) => return self.failed(solver.stats(), status, at),
             }
         }
-        self.finish(&solver, &mut rec, t, &y)
+        self.finish(solver.stats(), &mut rec, t, &y)
     }
 
-    /// The solve's start: the delayed control's history, the integrator, the state at 0,
-    /// the recorder writing to `out`, and the first shot scheduled at 0.
-    pub(crate) fn begin<T: Tableau>(
-        &mut self,
-        out: CycleOut<'a>,
-    ) -> (Solver<T>, SVector<f64, NF>, Record<'a, M, N, NF>) {
+    /// The solve's start: the delayed control's history, the integrator's options (the step
+    /// capped at the delay under active control), the state at 0, the recorder writing to
+    /// `out`, and the first shot scheduled at 0.
+    pub(crate) fn begin<T: Tableau>(&mut self, out: CycleOut<'a>) -> (Options, SVector<f64, NF>, Record<'a, M, N, NF>) {
         let model = self.input.model;
         self.delayed.get_mut().start(model, T::DENSE_COEFFS);
         if self.delayed.get_mut().is_active() {
             self.tau = Some(model.control().tau_c);
         }
-        let solver = Solver::<T>::new(self.delayed.borrow().options(&self.input.cfg.opts));
+        let opts = self.delayed.borrow().options(&self.input.cfg.opts);
         let y0 = model.initial_state();
         let y = SVector::<f64, NF>::from_fn(|i, _| if i < N { y0[i] } else { 0.0 });
         let rec = Record::<M, N, NF>::new(model, out, &y);
         self.schedule(0.0);
-        (solver, y, rec)
+        (opts, y, rec)
     }
 
     /// Whether the solve has reached its end at `t` (s).
@@ -569,24 +568,26 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         self.delayed.borrow().aim(t)
     }
 
-    /// The solve's results at its end `t` (s), state `y`.
-    pub(crate) fn finish<T: Tableau>(
+    /// The solve's results at its end `t` (s), state `y`, with the integrator's counters
+    /// `counted`.
+    pub(crate) fn finish(
         &mut self,
-        solver: &Solver<T>,
+        counted: Stats,
         rec: &mut Record<'_, M, N, NF>,
         t: f64,
         y: &SVector<f64, NF>,
     ) -> (Summary, CycleReport) {
         // A muzzle exit at the end itself (a breakpoint, so the state is exact there).
         self.record_exits(rec, t, y);
-        let stats = self.stats(solver);
+        let stats = self.stats(counted);
         let summary = rec.tracker.summary(self.input.model, &model_part::<N, NF>(y), stats, t);
         (summary, self.report(t, y))
     }
 
-    /// The results of a solve that failed with `status` at `at` (s).
-    pub(crate) fn failed<T: Tableau>(&self, solver: &Solver<T>, status: Status, at: f64) -> (Summary, CycleReport) {
-        (Summary::failed(status, at, self.stats(solver)), CycleReport::failed())
+    /// The results of a solve that failed with `status` at `at` (s), with the integrator's
+    /// counters `counted`.
+    pub(crate) fn failed(&self, counted: Stats, status: Status, at: f64) -> (Summary, CycleReport) {
+        (Summary::failed(status, at, self.stats(counted)), CycleReport::failed())
     }
 
     /// At a restart at time `t` (s) under the segment's `forcing`: the muzzle exits reached
@@ -626,8 +627,10 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Cycle<'a, M, N, NF> {
         }
     }
 
-    pub(crate) fn stats<T: Tableau>(&self, solver: &Solver<T>) -> Stats {
-        Stats { nhistory: self.delayed.borrow().peak(), nfev: solver.stats().nfev + self.extra_fev, ..solver.stats() }
+    /// The solve's counters: the integrator's `counted`, with the evaluations outside it and
+    /// the delayed control's history.
+    pub(crate) fn stats(&self, counted: Stats) -> Stats {
+        Stats { nhistory: self.delayed.borrow().peak(), nfev: counted.nfev + self.extra_fev, ..counted }
     }
 
     /// What the operating group did, at the end `t` (s) with the state `y`. A round counts

@@ -1,19 +1,21 @@
-//! Cycling trajectories L at a time (`crate::solve::cycle`). Each lane runs its own
-//! trajectory's logic as the scalar path does, with the same pieces: its segments' two
-//! passes and events (`crate::solve::cycle_pass`), the integrator's start, attempts and
-//! judgement (`Solver::start_segment`, `next_attempt`, `judge_attempt`) and the recorder.
-//! Only the stages' right-hand sides run side by side, on lanes
-//! ([`crate::solve::cycle_rhs::full_rhs_lanes`]), which is most of a cycling step's work.
-//! Each lane's bits are those of its trajectory alone on the scalar path, so a row's results
-//! do not depend on its neighbours, on L or on the CPU.
-
-use std::cell::RefCell;
+//! Cycling trajectories L at a time (`crate::solve::cycle`), on the lane engine's attempt
+//! loop: one step control for the L lanes in columns ([`LaneControl`], the fixed-rate
+//! engine's, `crate::solve::lanes`), the states and stages in columns, and the stage,
+//! solution and error sums over all lanes at once (`crate::method::combine`). What depends
+//! on a trajectory's own history runs per lane, with the scalar path's pieces: its segments'
+//! two passes and events (`crate::solve::cycle_pass`), the stage inputs and the recorder.
+//! The stages' right-hand sides run side by side
+//! ([`crate::solve::cycle_rhs::full_rhs_lanes`]). Each lane's bits are those of its
+//! trajectory alone on the scalar reference (`Cycle::run`, on `rk::Solver`, the same step
+//! control with one lane), so a row's results do not depend on its neighbours, on L or on
+//! the CPU.
 
 use nalgebra::SVector;
 
-use crate::method::combine::stage_input;
-use crate::method::rk::{Fsal, Solver, Step};
+use crate::method::combine::{solution, stage_input};
+use crate::method::rk::{error_terms, initial_step, Options, Status, Step};
 use crate::method::simd::F;
+use crate::method::stepcontrol::{bits_of, lanes_of, Factors, LaneControl};
 use crate::method::tableau::Tableau;
 use crate::models::carrier::Host;
 use crate::models::control::Aim;
@@ -25,41 +27,67 @@ use crate::solve::cycle::{Cycle, CycleInput, CycleOut, Forcing};
 use crate::solve::cycle_pass::Pass;
 use crate::solve::cycle_record::Record;
 use crate::solve::cycle_rhs::{full_rhs_lanes, StageInputs};
+use std::ops::ControlFlow;
 
 /// Lanes per group: four fill an AVX2 register, and on AVX-512 four beat eight (the
 /// carrier's system in eight lanes spills registers; docs/performance.md).
 pub const CYCLE_LANES: usize = 4;
 
-/// One lane's trajectory and where its integration stands.
-struct Walk<'a, M: Host<N>, T: Tableau, const N: usize, const NF: usize> {
+type Cols<const L: usize, const NF: usize> = [[f64; L]; NF];
+
+/// One lane's state gathered from columns.
+#[inline(always)]
+fn lane_state<const L: usize, const NF: usize>(c: &Cols<L, NF>, l: usize) -> SVector<f64, NF> {
+    SVector::from_fn(|i, _| c[i][l])
+}
+
+/// One lane's state scattered into columns.
+#[inline(always)]
+fn set_lane<const L: usize, const NF: usize>(c: &mut Cols<L, NF>, l: usize, v: &SVector<f64, NF>) {
+    for i in 0..NF {
+        c[i][l] = v[i];
+    }
+}
+
+/// The columns of L lanes: their step control, states and the pair's stage slots.
+struct Group<T: Tableau, const L: usize, const NF: usize> {
+    ctl: LaneControl<L>,
+    y: Cols<L, NF>,
+    k: T::Stages<Cols<L, NF>>,
+}
+
+/// One lane's trajectory and where its integration stands (its state and stages are the
+/// group's columns).
+struct Walk<'a, M: Host<N>, const N: usize, const NF: usize> {
     /// Index of its row (into the outputs).
     row: usize,
     cycle: Cycle<'a, M, N, NF>,
-    solver: Solver<T>,
     rec: Record<'a, M, N, NF>,
-    y: SVector<f64, NF>,
-    k: T::Stages<SVector<f64, NF>>,
-    /// The current segment's start (s) and forcing, its pass and that pass's FSAL carry;
-    /// `in_pass` while the integrator is inside a pass.
+    /// Its integrator's options (the step capped at the delay under active control).
+    opts: Options,
+    /// The current segment's start (s) and forcing, and its pass; `in_pass` while the
+    /// integrator is inside the pass.
     t: f64,
     forcing: Forcing,
     pass: Pass<NF>,
-    carry: Option<Fsal<NF>>,
     in_pass: bool,
 }
 
-/// What a lane has to do next.
-enum Next {
-    /// Attempt a step from t of size h (s, s).
-    Attempt(f64, f64),
-    /// The trajectory is over: its results.
-    Done(Box<(Summary, CycleReport)>),
-}
+type Results = Box<(Summary, CycleReport)>;
 
-impl<'a, M: Host<N>, T: Tableau, const N: usize, const NF: usize> Walk<'a, M, T, N, NF> {
-    fn new(row: usize, input: &'a CycleInput<'a, M>, out: CycleOut<'a>) -> Self {
+impl<'a, M: Host<N>, const N: usize, const NF: usize> Walk<'a, M, N, NF> {
+    /// Row `row`'s trajectory in lane `l` of `g`, at its start.
+    fn new<T: Tableau, const L: usize>(
+        row: usize,
+        input: &'a CycleInput<'a, M>,
+        out: CycleOut<'a>,
+        g: &mut Group<T, L, NF>,
+        l: usize,
+    ) -> Self {
         let mut cycle = Cycle::new(input);
-        let (solver, y, rec) = cycle.begin::<T>(out);
+        let (opts, y, rec) = cycle.begin::<T>(out);
+        g.ctl.reset(l, opts.h_max);
+        set_lane(&mut g.y, l, &y);
         let forcing = cycle.forcing(0.0);
         let pass = Pass {
             detect: true,
@@ -71,60 +99,94 @@ impl<'a, M: Host<N>, T: Tableau, const N: usize, const NF: usize> Walk<'a, M, T,
             found: None,
             learn: false,
         };
-        let k = T::stages(SVector::zeros());
-        Walk { row, cycle, solver, rec, y, k, t: 0.0, forcing, pass, carry: None, in_pass: false }
+        Walk { row, cycle, rec, opts, t: 0.0, forcing, pass, in_pass: false }
     }
 
-    /// On to the next attempt, through the segments' starts and the passes' ends that come
-    /// first (what `Cycle::run` and `Cycle::segment` do between the integrator's steps).
-    fn next(&mut self) -> Next {
+    /// On into a pass, through the segments' starts and the passes' ends that come first
+    /// (what `Cycle::run` and `Cycle::segment` do between the integrator's steps): `None`
+    /// once inside one, else the trajectory's results.
+    fn next<T: Tableau, const L: usize>(&mut self, g: &mut Group<T, L, NF>, l: usize) -> Option<Results> {
+        if self.in_pass {
+            return None;
+        }
+        let mut y = lane_state(&g.y, l);
         loop {
-            if self.in_pass {
-                match self.solver.next_attempt() {
-                    Ok((t, h)) => return Next::Attempt(t, h),
-                    Err((status, at)) => return Next::Done(Box::new(self.cycle.failed(&self.solver, status, at))),
-                }
-            }
             if self.cycle.over(self.t) {
-                let done = self.cycle.finish(&self.solver, &mut self.rec, self.t, &self.y);
-                return Next::Done(Box::new(done));
+                return Some(Box::new(self.cycle.finish(g.ctl.stats(l), &mut self.rec, self.t, &y)));
             }
             self.forcing = self.cycle.forcing(self.t);
-            self.cycle.restart(&mut self.rec, self.t, &mut self.y, &self.forcing);
-            self.pass = self.cycle.first_pass(&self.forcing, self.t, &self.y);
-            self.start_pass();
+            self.cycle.restart(&mut self.rec, self.t, &mut y, &self.forcing);
+            self.pass = self.cycle.first_pass(&self.forcing, self.t, &y);
+            if self.start_pass(g, l, &mut y) {
+                set_lane(&mut g.y, l, &y);
+                return None;
+            }
         }
     }
 
-    /// Start the integrator on the current pass; an empty one ends at once.
-    fn start_pass(&mut self) {
+    /// Start the step control of lane `l` on the current pass from state `y` (as
+    /// `Solver::start_segment`: f at its start carried or evaluated, then the pass's first
+    /// step or Hairer's estimate): true inside it; an empty pass ends at once, and false
+    /// if that ends the segment.
+    fn start_pass<T: Tableau, const L: usize>(
+        &mut self,
+        g: &mut Group<T, L, NF>,
+        l: usize,
+        y: &mut SVector<f64, NF>,
+    ) -> bool {
         loop {
-            self.carry = self.cycle.carry(&self.pass);
-            let (cycle, forcing, phase) = (&self.cycle, &self.forcing, self.pass.phase);
-            let mut f = |tt: f64, yy: &SVector<f64, NF>| cycle.deriv(phase, forcing, tt, yy);
-            let Pass { start, end, h0, .. } = self.pass;
-            if self.solver.start_segment(&mut f, start, end, &self.y, self.k.as_mut(), &mut self.carry, h0) {
+            let Pass { start, end, h0, phase, .. } = self.pass;
+            let span = end - start;
+            if span > 0.0 {
+                let (cycle, forcing) = (&self.cycle, &self.forcing);
+                let mut f = |tt: f64, yy: &SVector<f64, NF>| cycle.deriv(phase, forcing, tt, yy);
+                let k0 = match cycle.carry(&self.pass) {
+                    Some(fsal) => fsal.f,
+                    None => {
+                        g.ctl.add_lane_evaluations(l, 1);
+                        f(start, y)
+                    }
+                };
+                let h = match h0 {
+                    Some(h) if h > 0.0 => h.min(span).min(self.opts.h_max),
+                    _ => {
+                        g.ctl.add_lane_evaluations(l, 1);
+                        initial_step::<T, NF, _>(&self.opts, &mut f, start, y, &k0, span)
+                    }
+                };
+                set_lane(&mut g.k.as_mut()[0], l, &k0);
+                g.ctl.begin_segment(l, start, end, h);
                 self.in_pass = true;
-                return;
+                return true;
             }
             // An empty pass: it ends where it starts.
-            if !self.pass_over(start) {
-                return;
+            if !self.pass_over(start, y) {
+                return false;
             }
         }
     }
 
-    /// The pass ended at `reached` (s): true if a retake follows (to be started), else the
-    /// segment is over and the next begins at the next `next`.
-    fn pass_over(&mut self, reached: f64) -> bool {
+    /// The pass ended at `reached` (s), state `y`: true if a retake follows (to be started),
+    /// else the segment is over and the next begins at the next `next`.
+    fn pass_over(&mut self, reached: f64, y: &mut SVector<f64, NF>) -> bool {
         self.in_pass = false;
-        match self.cycle.pass_over(&mut self.pass, reached, &mut self.y, &mut self.rec) {
+        match self.cycle.pass_over(&mut self.pass, reached, y, &mut self.rec) {
             None => true,
             Some(t) => {
                 self.t = t;
                 false
             }
         }
+    }
+
+    /// The pass of lane `l` ended at `reached` (s): on to what follows, its state in the
+    /// columns before and after.
+    fn pass_ended<T: Tableau, const L: usize>(&mut self, g: &mut Group<T, L, NF>, l: usize, reached: f64) {
+        let mut y = lane_state(&g.y, l);
+        if self.pass_over(reached, &mut y) {
+            self.start_pass(g, l, &mut y);
+        }
+        set_lane(&mut g.y, l, &y);
     }
 
     /// The stage inputs and drive at stage time `ts` (s), stage state `ys`.
@@ -134,29 +196,36 @@ impl<'a, M: Host<N>, T: Tableau, const N: usize, const NF: usize> Walk<'a, M, T,
         (inputs, self.forcing.gas.gas(ts), c.aim(ts))
     }
 
-    /// The attempt (t, h) judged once its stages are in; the trajectory's results if it ended.
-    fn judge(&mut self, at: (f64, f64)) -> Option<Box<(Summary, CycleReport)>> {
-        let Walk { cycle, solver, rec, y, k, forcing, pass, carry, .. } = self;
-        let phase = pass.phase;
-        let this = RefCell::new(cycle);
-        let mut f = |tt: f64, yy: &SVector<f64, NF>| this.borrow().deriv(phase, forcing, tt, yy);
-        let mut observe = |step: &Step<'_, NF>| this.borrow_mut().on_step(pass, forcing, step, rec);
-        let end = solver.judge_attempt(&mut f, at, y, k.as_mut(), carry, Some(&mut observe));
-        match end {
-            None => None,
-            Some((crate::method::rk::Status::Success, reached)) => {
-                if self.pass_over(reached) {
-                    self.start_pass();
-                }
-                None
-            }
-            Some((status, at)) => Some(Box::new(self.cycle.failed(&self.solver, status, at))),
+    /// Lane `l`'s accepted step from `t` to `t_new` (s), from state `y_old` to `y_new`
+    /// (stages in the columns of `g`): the pass's observers (events, the recorder, the
+    /// delayed control's history). `Break` as `Solver::judge_attempt`'s observer.
+    fn observe<T: Tableau, const L: usize>(
+        &mut self,
+        g: &mut Group<T, L, NF>,
+        l: usize,
+        (t, t_new): (f64, f64),
+        y_old: &SVector<f64, NF>,
+        y_new: &SVector<f64, NF>,
+    ) -> ControlFlow<Status> {
+        let mut k = T::stages(SVector::<f64, NF>::zeros());
+        for (kj, col) in k.as_mut().iter_mut().zip(g.k.as_ref()) {
+            *kj = lane_state(col, l);
         }
+        let (cycle, forcing, phase) = (&self.cycle, &self.forcing, self.pass.phase);
+        let step = Step::new::<T>(t, t_new, y_old, y_new, k.as_ref(), |tt, yy| cycle.deriv(phase, forcing, tt, yy));
+        let flow = self.cycle.on_step(&mut self.pass, &self.forcing, &step, &mut self.rec);
+        if flow.is_continue() {
+            g.ctl.add_lane_evaluations(l, T::DENSE_EXTRA);
+        }
+        flow
     }
 }
 
-/// Solve the cycling trajectories of `inputs` (validated), their outputs in `outs`, L at a
-/// time; `results[i]` gets row i's summary and report. `stop()` is asked between rows.
+/// Solve the cycling trajectories of `inputs` (validated; one configuration), their outputs
+/// in `outs`, L at a time; `results[i]` gets row i's summary and report. `stop()` is asked
+/// between rows. One iteration is one attempted step of every lane: each lane on into a
+/// pass (refilled from the next row when its row is over), the checks before the attempt,
+/// the stages, and the judgement.
 #[inline(always)]
 pub fn walk_rows<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const L: usize>(
     inputs: &[CycleInput<'_, M>],
@@ -164,72 +233,80 @@ pub fn walk_rows<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const 
     results: &mut [(Summary, CycleReport)],
     stop: &dyn Fn() -> bool,
 ) {
+    let Some(first) = inputs.first() else { return };
+    let opts = first.cfg.opts;
     let mut outs = outs.into_iter();
     let mut next_row = 0;
-    let mut lanes: [Option<Walk<'_, M, T, N, NF>>; L] = std::array::from_fn(|_| None);
+    let mut lanes: [Option<Walk<'_, M, N, NF>>; L] = std::array::from_fn(|_| None);
+    let mut g = Group::<T, L, NF> { ctl: LaneControl::default(), y: [[0.0; L]; NF], k: T::stages([[0.0; L]; NF]) };
     let mut coef = M::zero_lanes::<L>();
-    let mut at = [(0.0, 0.0); L];
     loop {
-        // Every lane on its next attempt: refilled from the next row when its row is over.
-        for l in 0..L {
-            loop {
-                if lanes[l].is_none() {
-                    if next_row == inputs.len() || stop() {
-                        break;
+        // Every lane on into a pass and past the checks before its attempt (a lane that
+        // cannot step ends, and its refill is checked in turn).
+        let mut go = [false; L];
+        loop {
+            for l in (0..L).filter(|&l| !go[l]) {
+                loop {
+                    if lanes[l].is_none() {
+                        if next_row == inputs.len() || stop() {
+                            break;
+                        }
+                        let out = outs.next().expect("an output per row");
+                        inputs[next_row].model.set_lane(&mut coef, l);
+                        lanes[l] = Some(Walk::new(next_row, &inputs[next_row], out, &mut g, l));
+                        next_row += 1;
                     }
-                    let out = outs.next().expect("an output per row");
-                    inputs[next_row].model.set_lane(&mut coef, l);
-                    lanes[l] = Some(Walk::new(next_row, &inputs[next_row], out));
-                    next_row += 1;
+                    let walk = lanes[l].as_mut().expect("a lane just filled");
+                    match walk.next(&mut g, l) {
+                        None => break,
+                        Some(r) => {
+                            results[walk.row] = *r;
+                            lanes[l] = None;
+                        }
+                    }
                 }
-                let walk = lanes[l].as_mut().expect("a lane just filled");
-                match walk.next() {
-                    Next::Attempt(t, h) => {
-                        at[l] = (t, h);
-                        break;
-                    }
-                    Next::Done(r) => {
-                        results[walk.row] = *r;
-                        lanes[l] = None;
-                    }
-                }
+            }
+            let pending: [bool; L] = std::array::from_fn(|l| !go[l] && lanes[l].is_some());
+            let attempt = g.ctl.before_attempt(&pending, opts.max_steps);
+            for l in 0..L {
+                go[l] |= attempt.go[l];
+            }
+            if attempt.max_steps | attempt.underflow == 0 {
+                break;
+            }
+            for (l, status) in attempt.failures() {
+                let walk = lanes[l].take().expect("a failing lane is a walk");
+                results[walk.row] = walk.cycle.failed(g.ctl.stats(l), status, g.ctl.t[l]);
             }
         }
         let Some(first) = lanes.iter().position(Option::is_some) else { return };
-        stages::<M, T, N, NF, L>(&mut lanes, first, &coef, &at);
-        for l in 0..L {
-            if let Some(walk) = lanes[l].as_mut() {
-                if let Some(r) = walk.judge(at[l]) {
-                    results[walk.row] = *r;
-                    lanes[l] = None;
-                }
-            }
-        }
+        stages::<M, T, N, NF, L>(&lanes, &mut g, first, &coef);
+        judge::<M, T, N, NF, L>(&mut lanes, &mut g, &go, &opts, results);
     }
 }
 
-/// The stages 1..S of every lane's attempt `at`, their right-hand sides on lanes (idle
-/// lanes copy lane `first`'s inputs; their results are not used).
+/// The stages 1..S of every lane's attempt, their right-hand sides on lanes (idle lanes
+/// copy lane `first`'s inputs; their results are not used).
 #[inline(always)]
 fn stages<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const L: usize>(
-    lanes: &mut [Option<Walk<'_, M, T, N, NF>>; L],
+    lanes: &[Option<Walk<'_, M, N, NF>>; L],
+    g: &mut Group<T, L, NF>,
     first: usize,
     coef: &M::Lanes<L>,
-    at: &[(f64, f64); L],
 ) {
+    let (tv, hv) = (g.ctl.t, g.ctl.h);
+    let models: [&M; L] = std::array::from_fn(|l| {
+        let src = if lanes[l].is_some() { l } else { first };
+        lanes[src].as_ref().expect("an active lane").cycle.input.model
+    });
     for s in 1..T::S {
-        let mut y = [[0.0; L]; NF];
+        let mut y = stage_input::<T, _>(&g.y, g.k.as_ref(), s, &hv);
         let mut axial = [0.0; L];
         let (mut normal_v, mut normal_h, mut pitch, mut yaw) = ([0.0; L], [0.0; L], [-0.0; L], [-0.0; L]);
         let mut inputs: [Option<StageInputs>; L] = [None; L];
         for l in 0..L {
             let Some(walk) = lanes[l].as_ref() else { continue };
-            let (t, h) = at[l];
-            let ys = stage_input::<T, _>(&walk.y, walk.k.as_ref(), s, &h);
-            let (inp, gas, aim) = walk.stage(T::stage_time(s, t, h), &ys);
-            for i in 0..NF {
-                y[i][l] = ys[i];
-            }
+            let (inp, gas, aim) = walk.stage(T::stage_time(s, tv[l], hv[l]), &lane_state(&y, l));
             (axial[l], normal_v[l], normal_h[l]) = (gas.axial, gas.normal_v, gas.normal_h);
             (pitch[l], yaw[l]) = (aim.pitch, aim.yaw);
             inputs[l] = Some(inp);
@@ -244,21 +321,79 @@ fn stages<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const L: usiz
             inputs[l] = inputs[first];
         }
         let inputs: [StageInputs; L] = std::array::from_fn(|l| inputs[l].expect("every lane's inputs"));
-        let models: [&M; L] = std::array::from_fn(|l| {
-            let src = if lanes[l].is_some() { l } else { first };
-            lanes[src].as_ref().expect("an active lane").cycle.input.model
-        });
         let gas = Gas { axial: F(axial), normal_v: F(normal_v), normal_h: F(normal_h) };
         let drive = Drive { gas, aim: Aim { pitch: F(pitch), yaw: F(yaw) } };
-        let k = full_rhs_lanes::<M, N, NF, L>(&models, coef, drive, &y, &inputs);
-        for (l, lane) in lanes.iter_mut().enumerate() {
-            if let Some(walk) = lane.as_mut() {
-                walk.k.as_mut()[s] = SVector::from_fn(|i, _| k[i][l]);
-            }
-        }
+        g.k.as_mut()[s] = full_rhs_lanes::<M, N, NF, L>(&models, coef, drive, &y, &inputs);
     }
 }
 
+/// The attempts of the lanes of `go` judged, as `Solver::judge_attempt` judges one: the
+/// solution and error ratios and the step control over all lanes at once; then, lane by
+/// lane, each accepted step's checks and observers; the moved lanes' new states and FSAL
+/// slots (a blend over the columns); and the lanes whose pass ended on to what follows.
+#[inline(always)]
+fn judge<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const L: usize>(
+    lanes: &mut [Option<Walk<'_, M, N, NF>>; L],
+    g: &mut Group<T, L, NF>,
+    go: &[bool; L],
+    opts: &Options,
+    results: &mut [(Summary, CycleReport)],
+) {
+    let last = T::S - 1;
+    let (tv, hv) = (g.ctl.t, g.ctl.h);
+    let y_new = solution::<T, _>(&g.y, g.k.as_ref(), &hv);
+    let mut sums = [[0.0; L]; 2];
+    let k = g.k.as_ref();
+    for c in 0..NF {
+        for l in 0..L {
+            let [e0, e1] = error_terms::<T>(|j| k[j][c][l], g.y[c][l], y_new[c][l], hv[l], opts);
+            sums[0][l] += e0;
+            sums[1][l] += e1;
+        }
+    }
+    let err: [f64; L] = std::array::from_fn(|l| T::error_ratio([sums[0][l], sums[1][l]], hv[l], NF));
+    g.ctl.add_evaluations(go, last as u64);
+    let fac = Factors::of::<T>(&err, g.ctl.ln_facold());
+    let ends = g.ctl.ends_segment();
+    let (accepted, t_new) = g.ctl.judge::<T>(&err, &fac, go);
+    let mut moved = accepted;
+    // Lanes whose pass ends at the step's start (an event found in it), with the time.
+    let mut stopped = [None; L];
+    for l in lanes_of(bits_of(&accepted)) {
+        let walk = lanes[l].as_mut().expect("an accepted lane is a walk");
+        let yn = lane_state(&y_new, l);
+        let status = if !yn.iter().all(|v| v.is_finite()) {
+            Status::NonFiniteState
+        } else {
+            match walk.observe(g, l, (tv[l], t_new[l]), &lane_state(&g.y, l), &yn) {
+                ControlFlow::Continue(()) => continue,
+                ControlFlow::Break(status) => status,
+            }
+        };
+        moved[l] = false;
+        if status == Status::Success {
+            stopped[l] = Some(tv[l]);
+        } else {
+            results[walk.row] = walk.cycle.failed(g.ctl.stats(l), status, tv[l]);
+            lanes[l] = None;
+        }
+    }
+    let k = g.k.as_mut();
+    for c in 0..NF {
+        for l in 0..L {
+            g.y[c][l] = if moved[l] { y_new[c][l] } else { g.y[c][l] };
+            k[0][c][l] = if moved[l] { k[last][c][l] } else { k[0][c][l] };
+        }
+    }
+    g.ctl.advance(&moved, &t_new);
+    let ended = bits_of(&moved) & ends;
+    for l in 0..L {
+        let reached = if ended >> l & 1 == 1 { Some(t_new[l]) } else { stopped[l] };
+        if let (Some(reached), Some(walk)) = (reached, lanes[l].as_mut()) {
+            walk.pass_ended(g, l, reached);
+        }
+    }
+}
 /// [`walk_rows`] with the pair the options name, compiled for the CPU's widest vectors
 /// (AVX-512 or AVX2, on [`CYCLE_LANES`] lanes each, one for a single row; else the build's
 /// baseline).

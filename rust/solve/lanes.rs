@@ -401,9 +401,11 @@ impl<
     }
 
     /// Start rows in the idle lanes; end those that cannot step (rare: scalar), then refill
-    /// again. The lanes that attempt a step.
+    /// those and check only them (a lane checked twice would count its attempt twice). The
+    /// lanes that attempt a step.
     #[inline(always)]
     fn refill(&mut self, next_row: &mut usize, end: usize) -> [bool; L] {
+        let mut go = [false; L];
         loop {
             for l in 0..L {
                 if !self.g.active[l] && *next_row < end {
@@ -411,9 +413,13 @@ impl<
                     *next_row += 1;
                 }
             }
-            let attempt = self.g.ctl.before_attempt(&self.g.active, self.cfg.opts.max_steps);
+            let pending: [bool; L] = std::array::from_fn(|l| self.g.active[l] & !go[l]);
+            let attempt = self.g.ctl.before_attempt(&pending, self.cfg.opts.max_steps);
+            for l in 0..L {
+                go[l] |= attempt.go[l];
+            }
             if attempt.max_steps | attempt.underflow == 0 {
-                return attempt.go;
+                return go;
             }
             for (l, status) in attempt.failures() {
                 self.finish(l, status);

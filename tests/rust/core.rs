@@ -163,6 +163,44 @@ fn batch_equals_singles_and_is_thread_independent() {
 }
 
 #[test]
+fn a_row_that_cannot_step_leaves_its_neighbours_as_they_are_alone() {
+    // A step limit that half the rows reach: each lane that ends there is refilled while its
+    // neighbours wait to attempt their step, which they must count once (their summaries,
+    // counters included, are those of their single solves).
+    let n = 64;
+    let params = batch_params(n);
+    let burst = Burst { rounds: 6, ..Burst::default() };
+    let singles = |cfg: &SolveConfig| -> Vec<Summary> {
+        (0..n)
+            .map(|row| {
+                let p = Params::from_slice(&params[row * N_PARAMS..(row + 1) * N_PARAMS]).unwrap();
+                solve(&p, &burst, cfg).unwrap().0
+            })
+            .collect()
+    };
+    let cfg = SolveConfig { t_end: Burst::t_end_after(6, burst.rate_rpm), ..SolveConfig::default() };
+    let mut steps: Vec<u64> = singles(&cfg).iter().map(|s| s.stats.nsteps).collect();
+    steps.sort_unstable();
+    let cfg = SolveConfig { opts: Options { max_steps: steps[n / 2], ..cfg.opts }, ..cfg };
+    let want = singles(&cfg);
+    let failed = want.iter().filter(|s| s.status == Status::MaxStepsReached).count();
+    assert!(failed > n / 4 && failed < n, "{failed} of {n} rows reach the limit");
+    let input = BatchInput { params: &params, burst: &burst, burst_rows: None, cfg, t_eval: None };
+    for threads in [1, 2] {
+        let mut sums = vec![Summary::default(); n];
+        let mut shots = vec![0.0; n * 6 * 2];
+        let mut out = BatchOutput { summaries: &mut sums, shot_angles: &mut shots, samples: None };
+        run_batch_with_threads::<Planar, 4>(&input, &mut out, Some(threads)).unwrap();
+        for row in 0..n {
+            // What a row did (a failed one's values are NaN): its outcome, where it ended,
+            // its counters and its state's bits.
+            let seen = |s: &Summary| (s.status, s.t_reached.to_bits(), s.stats, s.theta_end.to_bits());
+            assert_eq!(seen(&sums[row]), seen(&want[row]), "row {row} on {threads} threads");
+        }
+    }
+}
+
+#[test]
 fn bad_rows_report_their_index() {
     let mut params = batch_params(5);
     params[3 * N_PARAMS] = -1.0; // MA of row 3

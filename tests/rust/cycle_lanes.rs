@@ -5,6 +5,7 @@
 
 use std::sync::atomic::AtomicBool;
 
+use shoulderfire::method::rk::scalar_integrators;
 use shoulderfire::method::rk::Method;
 use shoulderfire::models::carrier::{Carrier, FireMode, Firing, Host};
 use shoulderfire::models::gas_port::PortDrive;
@@ -291,6 +292,7 @@ fn on_lanes<M: RowModel<N> + Host<N>, const N: usize, const NF: usize>(case: &Ca
 fn check<M: RowModel<N> + Host<N>, const N: usize, const NF: usize>(case: &Case) -> Vec<i32> {
     let (want, outcomes) = reference::<M, N, NF>(case);
     let before = scalar_cycle_solves();
+    let integrators = scalar_integrators();
     for threads in [1, 2, 7] {
         let got = on_lanes::<M, N, NF>(case, threads);
         for (i, (g, w)) in got.iter().zip(&want).enumerate() {
@@ -303,6 +305,8 @@ fn check<M: RowModel<N> + Host<N>, const N: usize, const NF: usize>(case: &Case)
         assert_eq!(one[0], want[i], "{}: row {i} alone", case.name);
     }
     assert_eq!(scalar_cycle_solves(), before, "{}: a batch ran the scalar reference", case.name);
+    // Nor its attempt loop: the lanes share one step control, the fixed-rate engine's.
+    assert_eq!(scalar_integrators(), integrators, "{}: a batch made a scalar integrator", case.name);
     outcomes
 }
 
