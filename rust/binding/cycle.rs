@@ -13,7 +13,7 @@ fn cycle_dict<'py, M: RowModel<N> + Host<N>, const N: usize, const NF: usize>(
     threads: Option<usize>,
     row_offset: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let rows = batch.validate::<M, N>().map_err(|e| e.offset_row(row_offset))?;
+    let rows = py.detach(|| batch.validate::<M, N>()).map_err(|e| e.offset_row(row_offset))?;
     let (n, rounds, w, n_t) = (rows.len(), batch.burst.rounds, shot_values(M::DOF), batch.t_eval.len());
     let pool = pool::pool(threads)?;
     let mut summaries = try_filled("the batch summaries", n, Summary::default())?;

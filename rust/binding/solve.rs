@@ -9,9 +9,11 @@ pub(super) fn batch_dict<'py, M: RowModel<N>, const N: usize>(
     threads: Option<usize>,
     row_offset: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    // Validate everything, then size the outputs (an impossible size is an error, not
-    // an abort), then solve with the GIL released, checking for Ctrl-C meanwhile.
-    let valid = input.validate::<M, N>().map_err(|e| e.offset_row(row_offset))?;
+    // Validate everything (with the GIL released: a million rows take a tenth of a second,
+    // in which other Python threads and the signal handlers run), then size the outputs
+    // (an impossible size is an error, not an abort), then solve with the GIL released,
+    // checking for Ctrl-C meanwhile.
+    let valid = py.detach(|| input.validate::<M, N>()).map_err(|e| e.offset_row(row_offset))?;
     let (n, rounds, w) = (valid.rows(), input.burst.rounds, shot_values(M::DOF));
     let n_t = input.t_eval.map_or(0, <[f64]>::len);
     let pool = pool::pool(threads)?;

@@ -160,6 +160,27 @@ pub fn error_ratio<T: Tableau, const N: usize>(
     T::error_ratio(sums, h, N)
 }
 
+/// [`error_ratio`] of L lanes at once: slot j of component c of lane l at `k[j][c][l]`, the
+/// states `y` and `y_new` and the steps `h` (s) as columns; the same arithmetic per lane.
+#[inline(always)]
+pub fn error_ratios<T: Tableau, const L: usize, const N: usize>(
+    k: &[[[f64; L]; N]],
+    y: &[[f64; L]; N],
+    y_new: &[[f64; L]; N],
+    h: &[f64; L],
+    opts: &Options,
+) -> [f64; L] {
+    let mut sums = [[0.0; L]; 2];
+    for c in 0..N {
+        for l in 0..L {
+            let [e0, e1] = error_terms::<T>(|j| k[j][c][l], y[c][l], y_new[c][l], h[l], opts);
+            sums[0][l] += e0;
+            sums[1][l] += e1;
+        }
+    }
+    std::array::from_fn(|l| T::error_ratio([sums[0][l], sums[1][l]], h[l], N))
+}
+
 /// Hairer's `hinit`: a first step from the size of f and a finite-difference
 /// estimate of the second derivative. Calls `f` once; returns the step (s).
 pub fn initial_step<T: Tableau, const N: usize, F>(

@@ -10,10 +10,12 @@
 //! control with one lane), so a row's results do not depend on its neighbours, on L or on
 //! the CPU.
 
+use std::ops::ControlFlow;
+
 use nalgebra::SVector;
 
 use crate::method::combine::{solution, stage_input};
-use crate::method::rk::{error_terms, initial_step, Options, Status, Step};
+use crate::method::rk::{error_ratios, initial_step, Options, Status, Step};
 use crate::method::simd::F;
 use crate::method::stepcontrol::{bits_of, lanes_of, Factors, LaneControl};
 use crate::method::tableau::Tableau;
@@ -27,27 +29,11 @@ use crate::solve::cycle::{Cycle, CycleInput, CycleOut, Forcing};
 use crate::solve::cycle_pass::Pass;
 use crate::solve::cycle_record::Record;
 use crate::solve::cycle_rhs::{full_rhs_lanes, StageInputs};
-use std::ops::ControlFlow;
+use crate::solve::lanes::{lane_state, set_lane, Cols};
 
 /// Lanes per group: four fill an AVX2 register, and on AVX-512 four beat eight (the
 /// carrier's system in eight lanes spills registers; docs/performance.md).
 pub const CYCLE_LANES: usize = 4;
-
-type Cols<const L: usize, const NF: usize> = [[f64; L]; NF];
-
-/// One lane's state gathered from columns.
-#[inline(always)]
-fn lane_state<const L: usize, const NF: usize>(c: &Cols<L, NF>, l: usize) -> SVector<f64, NF> {
-    SVector::from_fn(|i, _| c[i][l])
-}
-
-/// One lane's state scattered into columns.
-#[inline(always)]
-fn set_lane<const L: usize, const NF: usize>(c: &mut Cols<L, NF>, l: usize, v: &SVector<f64, NF>) {
-    for i in 0..NF {
-        c[i][l] = v[i];
-    }
-}
 
 /// The columns of L lanes: their step control, states and the pair's stage slots.
 struct Group<T: Tableau, const L: usize, const NF: usize> {
@@ -342,16 +328,7 @@ fn judge<M: Host<N>, T: Tableau, const N: usize, const NF: usize, const L: usize
     let last = T::S - 1;
     let (tv, hv) = (g.ctl.t, g.ctl.h);
     let y_new = solution::<T, _>(&g.y, g.k.as_ref(), &hv);
-    let mut sums = [[0.0; L]; 2];
-    let k = g.k.as_ref();
-    for c in 0..NF {
-        for l in 0..L {
-            let [e0, e1] = error_terms::<T>(|j| k[j][c][l], g.y[c][l], y_new[c][l], hv[l], opts);
-            sums[0][l] += e0;
-            sums[1][l] += e1;
-        }
-    }
-    let err: [f64; L] = std::array::from_fn(|l| T::error_ratio([sums[0][l], sums[1][l]], hv[l], NF));
+    let err = error_ratios::<T, L, NF>(g.k.as_ref(), &g.y, &y_new, &hv, opts);
     g.ctl.add_evaluations(go, last as u64);
     let fac = Factors::of::<T>(&err, g.ctl.ln_facold());
     let ends = g.ctl.ends_segment();

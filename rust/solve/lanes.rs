@@ -18,9 +18,9 @@ use std::ops::Range;
 use nalgebra::SVector;
 
 use crate::method::combine::{solution, stage_input};
-use crate::method::rk::{error_terms, initial_step, Method, Options, Stats, Status, Step};
+use crate::method::rk::{error_ratios, initial_step, Method, Options, Stats, Status, Step};
 use crate::method::simd::F;
-use crate::method::stepcontrol::{bits_of, lanes_of, Factors, LaneControl};
+use crate::method::stepcontrol::{bits_of, lanes_of, Attempt, Factors, LaneControl};
 use crate::method::tableau::{Dop853, Dopri5, Tableau};
 use crate::models::burst::Burst;
 use crate::models::control::Aim;
@@ -124,7 +124,8 @@ fn exit_of(burst: &Burst, k: usize) -> f64 {
     }
 }
 
-type Cols<const L: usize, const N: usize> = [[f64; L]; N];
+/// A state per lane as columns: component i of lane l at `[i][l]`.
+pub(crate) type Cols<const L: usize, const N: usize> = [[f64; L]; N];
 
 /// The column data of L lanes: which lanes hold a trajectory, their step control,
 /// coefficients, force pieces, states and the pair's stage slots.
@@ -139,7 +140,7 @@ struct Group<M: Dynamics<N>, T: Tableau, const L: usize, const N: usize> {
 
 /// One lane's state gathered from columns.
 #[inline(always)]
-fn lane_state<const L: usize, const N: usize>(c: &Cols<L, N>, l: usize) -> SVector<f64, N> {
+pub(crate) fn lane_state<const L: usize, const N: usize>(c: &Cols<L, N>, l: usize) -> SVector<f64, N> {
     let mut v = [0.0; N];
     for i in 0..N {
         v[i] = c[i][l];
@@ -149,7 +150,7 @@ fn lane_state<const L: usize, const N: usize>(c: &Cols<L, N>, l: usize) -> SVect
 
 /// One lane's state scattered into columns.
 #[inline(always)]
-fn set_lane<const L: usize, const N: usize>(c: &mut Cols<L, N>, l: usize, v: &SVector<f64, N>) {
+pub(crate) fn set_lane<const L: usize, const N: usize>(c: &mut Cols<L, N>, l: usize, v: &SVector<f64, N>) {
     for i in 0..N {
         c[i][l] = v[i];
     }
@@ -400,29 +401,48 @@ impl<
         }
     }
 
-    /// Start rows in the idle lanes; end those that cannot step (rare: scalar), then refill
-    /// those and check only them (a lane checked twice would count its attempt twice). The
-    /// lanes that attempt a step.
+    /// Start rows in the idle lanes and check every lane before its attempt; the lanes
+    /// that attempt a step.
     #[inline(always)]
     fn refill(&mut self, next_row: &mut usize, end: usize) -> [bool; L] {
-        let mut go = [false; L];
-        loop {
-            for l in 0..L {
-                if !self.g.active[l] && *next_row < end {
-                    self.start_row(l, *next_row);
-                    *next_row += 1;
-                }
+        self.start_idle(next_row, end);
+        let attempt = self.g.ctl.before_attempt(&self.g.active, self.cfg.opts.max_steps);
+        if attempt.max_steps | attempt.underflow == 0 {
+            return attempt.go;
+        }
+        self.refill_failed(attempt, next_row, end)
+    }
+
+    /// Rows started in the idle lanes.
+    #[inline(always)]
+    fn start_idle(&mut self, next_row: &mut usize, end: usize) {
+        for l in 0..L {
+            if !self.g.active[l] && *next_row < end {
+                self.start_row(l, *next_row);
+                *next_row += 1;
             }
-            let pending: [bool; L] = std::array::from_fn(|l| self.g.active[l] & !go[l]);
-            let attempt = self.g.ctl.before_attempt(&pending, self.cfg.opts.max_steps);
+        }
+    }
+
+    /// After a check that some lanes failed (rare): end them, refill their lanes and check
+    /// only the new rows (a lane checked twice would count its attempt twice), until none
+    /// fails. The lanes that attempt a step.
+    #[cold]
+    fn refill_failed(&mut self, mut attempt: Attempt<L>, next_row: &mut usize, end: usize) -> [bool; L] {
+        let mut go = attempt.go;
+        loop {
+            for (l, status) in attempt.failures() {
+                self.finish(l, status);
+            }
+            let before = self.g.active;
+            self.start_idle(next_row, end);
+            let started: [bool; L] = std::array::from_fn(|l| self.g.active[l] & !before[l]);
+            attempt = self.g.ctl.before_attempt(&started, self.cfg.opts.max_steps);
             for l in 0..L {
                 go[l] |= attempt.go[l];
             }
             if attempt.max_steps | attempt.underflow == 0 {
                 return go;
-            }
-            for (l, status) in attempt.failures() {
-                self.finish(l, status);
             }
         }
     }
@@ -473,18 +493,7 @@ impl<
             k[s] = <R::Model as Dynamics<N>>::rhs_lanes(&g.coef, drive, &ys);
         }
         let y_new = solution::<T, _>(&g.y, k, hv);
-        let mut err = [0.0; L];
-        let mut sums = [[0.0; L]; 2];
-        for c in 0..N {
-            for l in 0..L {
-                let [e0, e1] = error_terms::<T>(|j| k[j][c][l], g.y[c][l], y_new[c][l], hv[l], opts);
-                sums[0][l] += e0;
-                sums[1][l] += e1;
-            }
-        }
-        for l in 0..L {
-            err[l] = T::error_ratio([sums[0][l], sums[1][l]], hv[l], N);
-        }
+        let err = error_ratios::<T, L, N>(k, &g.y, &y_new, hv, opts);
         (y_new, err)
     }
 

@@ -59,7 +59,8 @@ def test_the_wheel_holds_every_file_of_the_package_with_its_bytes_and_nothing_el
 def test_the_wheel_is_the_stable_abis_without_the_test_hooks_and_installs_the_command():
     extension = Path(sf._core.__file__)
     assert extension.parent.resolve() == INSTALLED and extension.name == "_core.abi3.so"
-    assert not hasattr(sf._core, "_scalar_cycle_solves"), "the released wheel has no test hooks"
+    for hook in ("_scalar_cycle_solves", "_scalar_integrators", "_panic_for_tests"):
+        assert not hasattr(sf._core, hook), f"the released wheel has no test hooks ({hook})"
     scripts = {e.name: e.value for e in importlib.metadata.entry_points(group="console_scripts")}
     assert scripts.get("shoulderfire") == "shoulderfire.command.cli:main"
     command = Path(sys.executable).parent / "shoulderfire"
