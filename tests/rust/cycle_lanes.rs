@@ -51,6 +51,9 @@ struct Case {
 
 const ROWS: usize = 37;
 
+/// The step limit of the case that some rows reach (6 automatic rounds take 260-400 steps).
+const STEP_LIMIT: u64 = 320;
+
 fn model_rows(base: Vec<f64>, rng: &mut Lcg) -> Vec<f64> {
     let mut out = Vec::new();
     for i in 0..ROWS {
@@ -156,7 +159,7 @@ fn cases() -> Vec<(Case, bool)> {
         (
             Case {
                 name: "planar: semi-automatic pulls",
-                params: model_rows(planar, &mut rng),
+                params: model_rows(planar.clone(), &mut rng),
                 carriers: carriers(Carrier::default(), &mut rng),
                 ports: None,
                 loads: Some(loads()),
@@ -164,6 +167,26 @@ fn cases() -> Vec<(Case, bool)> {
                 burst: rounds.clone(),
                 firing: Firing { mode: FireMode::Semi, pulls: semi_pulls, early_end: true },
                 cfg: cfg(Method::Dopri5),
+                t_eval: vec![],
+            },
+            false,
+        ),
+        (
+            Case {
+                // Rows that cannot step end while their neighbours are between the check
+                // and their attempt: the lanes refilled are checked alone.
+                name: "planar: a step limit that some rows reach",
+                params: model_rows(planar, &mut rng),
+                carriers: carriers(Carrier::default(), &mut rng),
+                ports: None,
+                loads: Some(loads()),
+                pads: None,
+                burst: rounds.clone(),
+                firing: automatic(),
+                cfg: SolveConfig {
+                    opts: Options { max_steps: STEP_LIMIT, ..Options::default() },
+                    ..cfg(Method::Dopri5)
+                },
                 t_eval: vec![],
             },
             false,
@@ -324,6 +347,11 @@ fn every_cycling_batch_row_is_its_scalar_reference_to_the_bit_on_any_thread_coun
             (true, true) => check::<Spatial, N_SPATIAL, { N_SPATIAL + 3 }>(&case),
         };
         outcomes.extend(seen);
+        if case.cfg.opts.max_steps == STEP_LIMIT {
+            let (rows, _) = reference::<Planar, N_PLANAR, { N_PLANAR + 2 }>(&case);
+            let limited = rows.iter().filter(|r| r.contains("MaxStepsReached")).count();
+            assert!(limited > 0 && limited < ROWS, "{limited} of {ROWS} rows at the step limit");
+        }
     }
     assert!(outcomes.contains(&Outcome::Complete.code()) && outcomes.contains(&Outcome::Stuck.code()), "{outcomes:?}");
 }
