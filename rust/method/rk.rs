@@ -181,6 +181,44 @@ pub fn error_ratios<T: Tableau, const L: usize, const N: usize>(
     std::array::from_fn(|l| T::error_ratio([sums[0][l], sums[1][l]], h[l], N))
 }
 
+/// Lane `l` of `ctl` starts the segment [t0, t1] (t1 > t0) from state `y`: f there
+/// `carried` (the caller vouches for it) or evaluated, then the first step `h0` clamped to
+/// the segment and `opts.h_max`, or else [`initial_step`]; the evaluations counted. Returns
+/// f(t0, y). The scalar integrator's segment start and the cycling lane walk's, one rule.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn start_lane<T: Tableau, const N: usize, const L: usize, F>(
+    ctl: &mut LaneControl<L>,
+    l: usize,
+    opts: &Options,
+    f: &mut F,
+    (t0, t1): (f64, f64),
+    y: &SVector<f64, N>,
+    carried: Option<SVector<f64, N>>,
+    h0: Option<f64>,
+) -> SVector<f64, N>
+where
+    F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+{
+    let span = t1 - t0;
+    let f0 = match carried {
+        Some(f0) => f0,
+        None => {
+            ctl.add_lane_evaluations(l, 1);
+            f(t0, y)
+        }
+    };
+    let h = match h0 {
+        Some(h) if h > 0.0 => h.min(span).min(opts.h_max),
+        _ => {
+            ctl.add_lane_evaluations(l, 1);
+            initial_step::<T, N, F>(opts, f, t0, y, &f0, span)
+        }
+    };
+    ctl.begin_segment(l, t0, t1, h);
+    f0
+}
+
 /// Hairer's `hinit`: a first step from the size of f and a finite-difference
 /// estimate of the second derivative. Calls `f` once; returns the step (s).
 pub fn initial_step<T: Tableau, const N: usize, F>(
@@ -338,9 +376,8 @@ impl<T: Tableau> Solver<T> {
         }
     }
 
-    /// [`Solver::integrate_segment_carried`]'s start: `k[0]` carried
-    /// or f(t0, y), and the first step (`h0`, or [`initial_step`]). False for an empty
-    /// segment (t1 <= t0: it ends at t0).
+    /// [`Solver::integrate_segment_carried`]'s start: `k[0]` carried or f(t0, y), and the
+    /// first step ([`start_lane`]). False for an empty segment (t1 <= t0: it ends at t0).
     #[allow(clippy::too_many_arguments)]
     fn start_segment<const N: usize, F>(
         &mut self,
@@ -355,26 +392,11 @@ impl<T: Tableau> Solver<T> {
     where
         F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
     {
-        let span = t1 - t0;
-        if span <= 0.0 {
+        if t1 - t0 <= 0.0 {
             return false;
         }
-        let ctl = &mut self.control;
-        match carry.take() {
-            Some(fsal) => k[0] = fsal.f,
-            None => {
-                k[0] = f(t0, y);
-                ctl.add_lane_evaluations(0, 1);
-            }
-        }
-        let h = match h0 {
-            Some(h) if h > 0.0 => h.min(span).min(self.opts.h_max),
-            _ => {
-                ctl.add_lane_evaluations(0, 1);
-                initial_step::<T, N, F>(&self.opts, f, t0, y, &k[0].clone(), span)
-            }
-        };
-        ctl.begin_segment(0, t0, t1, h);
+        let carried = carry.take().map(|fsal| fsal.f);
+        k[0] = start_lane::<T, N, 1, F>(&mut self.control, 0, &self.opts, f, (t0, t1), y, carried, h0);
         true
     }
 

@@ -15,7 +15,7 @@ use std::ops::ControlFlow;
 use nalgebra::SVector;
 
 use crate::method::combine::{solution, stage_input};
-use crate::method::rk::{error_ratios, initial_step, Options, Status, Step};
+use crate::method::rk::{error_ratios, start_lane, Options, Status, Step};
 use crate::method::simd::F;
 use crate::method::stepcontrol::{bits_of, lanes_of, Factors, LaneControl};
 use crate::method::tableau::Tableau;
@@ -110,10 +110,9 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Walk<'a, M, N, NF> {
         }
     }
 
-    /// Start the step control of lane `l` on the current pass from state `y` (as
-    /// `Solver::start_segment`: f at its start carried or evaluated, then the pass's first
-    /// step or Hairer's estimate): true inside it; an empty pass ends at once, and false
-    /// if that ends the segment.
+    /// Start the step control of lane `l` on the current pass from state `y`
+    /// ([`start_lane`], as the scalar reference starts it): true inside it; an empty pass
+    /// ends at once, and false if that ends the segment.
     fn start_pass<T: Tableau, const L: usize>(
         &mut self,
         g: &mut Group<T, L, NF>,
@@ -122,26 +121,12 @@ impl<'a, M: Host<N>, const N: usize, const NF: usize> Walk<'a, M, N, NF> {
     ) -> bool {
         loop {
             let Pass { start, end, h0, phase, .. } = self.pass;
-            let span = end - start;
-            if span > 0.0 {
+            if end - start > 0.0 {
                 let (cycle, forcing) = (&self.cycle, &self.forcing);
                 let mut f = |tt: f64, yy: &SVector<f64, NF>| cycle.deriv(phase, forcing, tt, yy);
-                let k0 = match cycle.carry(&self.pass) {
-                    Some(fsal) => fsal.f,
-                    None => {
-                        g.ctl.add_lane_evaluations(l, 1);
-                        f(start, y)
-                    }
-                };
-                let h = match h0 {
-                    Some(h) if h > 0.0 => h.min(span).min(self.opts.h_max),
-                    _ => {
-                        g.ctl.add_lane_evaluations(l, 1);
-                        initial_step::<T, NF, _>(&self.opts, &mut f, start, y, &k0, span)
-                    }
-                };
+                let carried = cycle.carry(&self.pass).map(|fsal| fsal.f);
+                let k0 = start_lane::<T, NF, L, _>(&mut g.ctl, l, &self.opts, &mut f, (start, end), y, carried, h0);
                 set_lane(&mut g.k.as_mut()[0], l, &k0);
-                g.ctl.begin_segment(l, start, end, h);
                 self.in_pass = true;
                 return true;
             }
